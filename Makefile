@@ -1,0 +1,28 @@
+# swimkit — one entry point for set-up, the main job, tests and benchmarks.
+# Data flow: simulate -> learn gait -> dataset -> distil -> export -> run (runtime_cpp, unity_package).
+SHELL := /bin/bash
+VENV  := .venv
+PY    := $(VENV)/bin/python
+PIP   := $(VENV)/bin/pip
+OUT   ?= out
+
+.PHONY: setup demo test
+# Creates .venv and builds the package (C++ core included). Idempotent: re-runs when pyproject.toml changes.
+setup: $(VENV)/.setup-done
+$(VENV)/.setup-done: pyproject.toml
+	test -x $(PY) || python3 -m venv $(VENV)
+	# torch is pinned first so nothing later pulls a CUDA build.
+	$(PIP) install -q torch==2.13.0
+	$(PIP) install -q "scikit-build-core>=0.10" "pybind11>=2.13" pin==4.1.0 cmeel-eigen cmeel-urdfdom-headers
+	$(PIP) install -q --no-build-isolation -e ".[learn,dev]"
+	touch $@
+
+# Main job on shipped defaults: simulate a shipped swimmer with a built-in gait, write a picture and a video.
+demo: setup
+	$(PY) -m swimkit.cli demo --swimmer five_link --out $(OUT)/demo
+
+TEST_PREREQS :=
+include $(sort $(wildcard mk/*.mk))
+
+test: setup $(TEST_PREREQS)
+	$(PY) -m pytest tests

@@ -1,0 +1,35 @@
+// Boids-style school steering: separation, alignment, cohesion, goal or path following, and avoidance
+// of circles and half-planes, producing each member's desired velocity.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "swimkit/swimkit.h"
+
+namespace swk {
+
+struct Circle {
+  float cx, cy, r;
+};
+struct HalfPlane {  // solid where dot(n, p) < offset; n is unit length
+  float nx, ny, offset;
+};
+
+// Preallocated per school; grows only when the school does.
+struct SteerScratch {
+  std::vector<uint32_t> bucket_start;  // [buckets + 1]
+  std::vector<uint32_t> order;         // member indices sorted by bucket
+  std::vector<uint32_t> bucket_of;     // [members]
+};
+
+struct SteerTarget {
+  bool active = false;
+  float x = 0.f, y = 0.f;
+};
+
+// pos, vel: [n][2] world positions and velocities of the members; out: [n][2] desired velocities.
+void steering_compute(const swk_school_params& prm, const float* pos, const float* vel, int n,
+                      const SteerTarget& target, const Circle* circles, int ncircles, const HalfPlane* planes,
+                      int nplanes, SteerScratch* scratch, float* out);
+
+}  // namespace swk

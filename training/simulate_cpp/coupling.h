@@ -1,0 +1,40 @@
+// Two-way solid-fluid coupling (Tan et al. 2011 with Batty et al. 2007 face fractions): the fluid
+// pressure and the body's next generalized velocity are solved together in one SPD system.
+#pragma once
+#include <Eigen/Dense>
+#include <vector>
+
+#include "fluid_grid.h"
+#include "pressure_solver.h"
+#include "swimmer_body.h"
+
+namespace swimkit {
+
+// Which part of each face is water, and which link covers the rest.
+struct FaceCoverage {
+  std::vector<double> wu, wv;       // fluid fraction per u / v face (1 = all water)
+  std::vector<int> link_u, link_v;  // covering link, -1 where w == 1
+  std::vector<int> touched_u, touched_v;  // faces with w < 1, reset before the next update
+  std::vector<double> corner_phi;   // signed distance at corners inside the body's box
+  std::vector<uint8_t> active;      // cells that carry pressure
+};
+
+void coverage_init(FaceCoverage& cov, const FluidGrid& g);
+// Rasterises the body's capsules at its current pose (body_update_kinematics done).
+void coverage_update(FaceCoverage& cov, const FluidGrid& g, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses);
+
+struct CouplingWork {
+  LowRankCoupling low_rank;
+  std::vector<double> rhs;
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> link_J;
+  std::vector<int> cell_row;  // row of each cell in low_rank.rows, -1 if none
+};
+
+// One coupled projection over dt. On entry body.v holds the predicted velocity v* and Mt the
+// effective (stable-PD) mass matrix; on exit both fluid and body velocities are updated.
+// body may be null for a fluid-only scene; faces with zero weight (walls) keep their velocity.
+int coupling_project(FluidGrid& g, PressureSolver& solver, FaceCoverage& cov, CouplingWork& work, SwimmerBody* body,
+                     const std::vector<Eigen::Vector3d>& poses, const Eigen::MatrixXd& Mt, double rho, double dt,
+                     double tol, int max_iters);
+
+}  // namespace swimkit

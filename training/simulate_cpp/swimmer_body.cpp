@@ -1,0 +1,135 @@
+#include "swimmer_body.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <pinocchio/algorithm/center-of-mass.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/multibody/joint/joints.hpp>
+
+namespace swimkit {
+
+namespace {
+
+// Mass properties of a capsule of unit thickness: rectangle plus two half discs.
+pinocchio::Inertia capsule_inertia(const Capsule& c, double density) {
+  const double L = (c.b - c.a).norm();
+  const double r = c.radius;
+  const double m_rect = density * 2.0 * r * L;
+  const double m_caps = density * M_PI * r * r;
+  const double m = m_rect + m_caps;
+  const Vec2 mid = 0.5 * (c.a + c.b);
+  // About the centre: rectangle term plus the two half discs treated as discs at the segment ends.
+  const double izz = m_rect * (L * L + 4.0 * r * r) / 12.0 + m_caps * (0.5 * r * r + 0.25 * L * L);
+  Eigen::Matrix3d I = Eigen::Matrix3d::Identity() * izz;
+  return pinocchio::Inertia(m, Eigen::Vector3d(mid.x(), mid.y(), 0.0), I);
+}
+
+pinocchio::SE3 planar_placement(const Vec2& t, double angle) {
+  Eigen::Matrix3d R = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return pinocchio::SE3(R, Eigen::Vector3d(t.x(), t.y(), 0.0));
+}
+
+}  // namespace
+
+SwimmerBody body_build(const SwimmerSpec& spec) {
+  if (spec.links.empty()) throw std::invalid_argument("swimmer has no links");
+  SwimmerBody body;
+  pinocchio::Model& model = body.model;
+  model.gravity.setZero();  // neutrally buoyant swimmers in a horizontal plane
+  body.link_joint.assign(spec.links.size(), -1);
+  body.capsules.resize(spec.links.size());
+  for (size_t i = 0; i < spec.links.size(); ++i) body.capsules[i] = spec.links[i].capsule;
+
+  const auto root_id = model.addJoint(0, pinocchio::JointModelPlanar(), pinocchio::SE3::Identity(), "root");
+  model.appendBodyToJoint(root_id, capsule_inertia(spec.links[0].capsule, spec.links[0].density),
+                          pinocchio::SE3::Identity());
+  body.link_joint[0] = (int)root_id;
+
+  for (const JointSpec& js : spec.joints) {
+    if (js.parent_link < 0 || js.parent_link >= (int)spec.links.size() || js.child_link <= 0 ||
+        js.child_link >= (int)spec.links.size())
+      throw std::invalid_argument("joint '" + js.name + "' refers to an unknown link");
+    const int parent = body.link_joint[js.parent_link];
+    if (parent < 0) throw std::invalid_argument("joint '" + js.name + "' comes before its parent link is attached");
+    if (body.link_joint[js.child_link] >= 0) throw std::invalid_argument("link attached twice by joint '" + js.name + "'");
+    const auto jid = model.addJoint(parent, pinocchio::JointModelRZ(), planar_placement(js.anchor, js.rest_angle), js.name);
+    const LinkSpec& link = spec.links[js.child_link];
+    model.appendBodyToJoint(jid, capsule_inertia(link.capsule, link.density), pinocchio::SE3::Identity());
+    body.link_joint[js.child_link] = (int)jid;
+    Hinge h;
+    h.q_index = model.joints[jid].idx_q();
+    h.v_index = model.joints[jid].idx_v();
+    h.lower = js.lower;
+    h.upper = js.upper;
+    h.torque_limit = js.torque_limit;
+    h.kp = js.kp;
+    h.kd = js.kd;
+    body.hinges.push_back(h);
+  }
+  for (size_t i = 0; i < body.link_joint.size(); ++i)
+    if (body.link_joint[i] < 0) throw std::invalid_argument("link '" + spec.links[i].name + "' is not attached by any joint");
+
+  body.data = pinocchio::Data(model);
+  body.q = pinocchio::neutral(model);
+  body.v = Eigen::VectorXd::Zero(model.nv);
+  for (const auto& in : model.inertias) body.total_mass += in.mass();
+  body_update_kinematics(body);
+  return body;
+}
+
+void body_update_kinematics(SwimmerBody& body) {
+  pinocchio::computeJointJacobians(body.model, body.data, body.q);  // also runs forward kinematics
+}
+
+Eigen::Vector3d body_link_pose(const SwimmerBody& body, int link) {
+  const pinocchio::SE3& M = body.data.oMi[body.link_joint[link]];
+  return Eigen::Vector3d(M.translation().x(), M.translation().y(), std::atan2(M.rotation()(1, 0), M.rotation()(0, 0)));
+}
+
+void body_link_jacobian(SwimmerBody& body, int link, Eigen::Matrix<double, 3, Eigen::Dynamic>& J) {
+  pinocchio::Data::Matrix6x J6 = pinocchio::Data::Matrix6x::Zero(6, body.model.nv);
+  pinocchio::getJointJacobian(body.model, body.data, body.link_joint[link], pinocchio::LOCAL_WORLD_ALIGNED, J6);
+  J.resize(3, body.model.nv);
+  J.row(0) = J6.row(0);
+  J.row(1) = J6.row(1);
+  J.row(2) = J6.row(5);
+}
+
+void body_dynamics(SwimmerBody& body, Eigen::MatrixXd& M, Eigen::VectorXd& bias) {
+  pinocchio::crba(body.model, body.data, body.q);
+  M = body.data.M;
+  M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
+  bias = pinocchio::nonLinearEffects(body.model, body.data, body.q, body.v);
+  body_update_kinematics(body);  // crba/rnea overwrite placements with their own passes; keep ours consistent
+}
+
+double body_capsule_distance(const Capsule& c, const Eigen::Vector3d& pose, const Vec2& p) {
+  const double cs = std::cos(pose.z()), sn = std::sin(pose.z());
+  const Vec2 a(pose.x() + cs * c.a.x() - sn * c.a.y(), pose.y() + sn * c.a.x() + cs * c.a.y());
+  const Vec2 b(pose.x() + cs * c.b.x() - sn * c.b.y(), pose.y() + sn * c.b.x() + cs * c.b.y());
+  const Vec2 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  double t = len2 > 0.0 ? (p - a).dot(ab) / len2 : 0.0;
+  t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+  return (p - (a + t * ab)).norm() - c.radius;
+}
+
+Eigen::Vector2d body_com(SwimmerBody& body, Eigen::Vector2d* com_velocity) {
+  pinocchio::centerOfMass(body.model, body.data, body.q, body.v);
+  if (com_velocity) *com_velocity = body.data.vcom[0].head<2>();
+  return body.data.com[0].head<2>();
+}
+
+double body_kinetic_energy(SwimmerBody& body) {
+  Eigen::MatrixXd M;
+  Eigen::VectorXd bias;
+  body_dynamics(body, M, bias);
+  return 0.5 * body.v.dot(M * body.v);
+}
+
+}  // namespace swimkit

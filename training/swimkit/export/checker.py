@@ -1,0 +1,239 @@
+"""Automatic contract checker: does an ONNX controller obey docs/controller_contract.md and stay within
+what Unity Barracuda (profile "barracuda") or Sentis (profile "sentis") import?
+
+    python -m swimkit.export.checker model.onnx [--profile barracuda|sentis]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass
+from typing import Dict, List, Union
+
+import onnx
+from onnx import TensorProto
+
+from . import contract as C
+
+# Plain ops both importers handle. Anything else is rejected: Barracuda silently replaces unknown ops
+# with Identity, which would make a wrong controller look like it loaded.
+ALLOWED_OPS = frozenset("""
+Add Sub Mul Div Neg Abs Sqrt Pow Exp Log Reciprocal Min Max Clip Sum Mean
+MatMul Gemm Relu LeakyRelu Elu Selu Sigmoid Tanh Softmax Softplus HardSigmoid
+Concat Split Slice Reshape Flatten Transpose Squeeze Unsqueeze Identity Constant
+ReduceSum ReduceMean ReduceMax ReduceMin Cast Floor Ceil Sin Cos
+""".split())
+# Named with the reason, so an exporter change that introduces one gets a precise message.
+FORBIDDEN_OPS: Dict[str, str] = {
+    "LSTM": "write the cell out as Gemm/Sigmoid/Tanh and pass h/c through recurrent_in/out",
+    "GRU": "not imported by Barracuda", "RNN": "not imported by Barracuda",
+    "Einsum": "replaced by Identity in Barracuda", "LayerNormalization": "replaced by Identity in Barracuda",
+    "Scan": "control flow is not imported", "Loop": "control flow is not imported",
+    "If": "control flow is not imported", "GatherElements": "replaced by Identity in Barracuda",
+    "CumSum": "replaced by Identity in Barracuda",
+}
+AXES_AS_ATTRIBUTE_OPS = ("Squeeze", "Unsqueeze", "ReduceSum", "ReduceMean", "ReduceMax", "ReduceMin")
+PROFILES = {"barracuda": (7, 9), "sentis": (7, 15)}
+MAX_RANK = 4
+
+
+@dataclass
+class Finding:
+    where: str
+    message: str
+
+    def __str__(self) -> str:
+        return f"{self.where}: {self.message}"
+
+
+class ContractError(ValueError):
+    def __init__(self, findings: List[Finding]):
+        super().__init__("controller violates the contract:\n  " + "\n  ".join(map(str, findings)))
+        self.findings = findings
+
+
+def _shape(vi) -> List[Union[int, str, None]]:
+    t = vi.type.tensor_type
+    if not t.HasField("shape"):
+        return []
+    return [d.dim_value if d.HasField("dim_value") else (d.dim_param or None) for d in t.shape.dim]
+
+
+def _check_io(vi, width: int, where: str, out: List[Finding]) -> None:
+    if vi.type.tensor_type.elem_type != TensorProto.FLOAT:
+        out.append(Finding(where, f"'{vi.name}' must be float32"))
+    shape = _shape(vi)
+    if len(shape) != 2:
+        out.append(Finding(where, f"'{vi.name}' must be rank 2 [batch, {width}], got {shape}"))
+        return
+    if isinstance(shape[0], int):
+        out.append(Finding(where, f"'{vi.name}' axis 0 must be the dynamic batch axis, got {shape[0]}"))
+    if shape[1] != width:
+        out.append(Finding(where, f"'{vi.name}' width must be {width} (from the layout), got {shape[1]}"))
+
+
+def _check_layout(text: str, key: str, out: List[Finding]) -> C.Layout:
+    try:
+        layout = C.layout_parse(text)
+    except ValueError:
+        out.append(Finding(key, f"cannot parse layout {text!r} (want name:offset:size;...)"))
+        return []
+    off = 0
+    for name, o, s in layout:
+        if o != off or s <= 0:
+            out.append(Finding(key, f"slice '{name}' must start at {off} with a positive size"))
+        off = o + s
+    names = [n for n, _, _ in layout]
+    if len(set(names)) != len(names):
+        out.append(Finding(key, "duplicate slice names"))
+    return layout
+
+
+def _slice_size(layout: C.Layout, name: str) -> int:
+    return next((s for n, _, s in layout if n == name), -1)
+
+
+def _check_metadata(meta: Dict[str, str], out: List[Finding]) -> Dict[str, object]:
+    for key in C.REQUIRED_META:
+        if key not in meta:
+            out.append(Finding("metadata", f"missing '{key}'"))
+    if any(k not in meta for k in C.REQUIRED_META):
+        return {}
+    if meta[C.META_CONTRACT_VERSION] != str(C.CONTRACT_VERSION):
+        out.append(Finding(C.META_CONTRACT_VERSION, f"version {meta[C.META_CONTRACT_VERSION]!r} is not "
+                                                    f"{C.CONTRACT_VERSION}"))
+    kind = meta[C.META_KIND]
+    if kind not in C.KINDS:
+        out.append(Finding(C.META_KIND, f"unknown kind {kind!r}"))
+    try:
+        rate = float(meta[C.META_CONTROL_RATE])
+        if not rate > 0:
+            raise ValueError
+    except ValueError:
+        out.append(Finding(C.META_CONTROL_RATE, "must be a positive number"))
+    try:
+        geom = C.geometry_parse(meta[C.META_LINKS], meta[C.META_JOINTS])
+    except ValueError:
+        out.append(Finding("geometry", "cannot parse links/joints"))
+        geom = C.Geometry("", [], [])
+    if not geom.links:
+        out.append(Finding(C.META_LINKS, "at least the root link is required"))
+    for j in geom.joints:
+        if not (0 <= j.parent < len(geom.links) and j.parent < j.child < len(geom.links)):
+            out.append(Finding(C.META_JOINTS, f"joint '{j.name}': parent must precede child, both valid links"))
+        if not j.lower < j.upper:
+            out.append(Finding(C.META_JOINTS, f"joint '{j.name}': lower limit must be below upper"))
+    n = len(geom.joints)
+    state = _check_layout(meta[C.META_STATE_LAYOUT], C.META_STATE_LAYOUT, out)
+    want = {nm: s for nm, _, s in C.state_layout(n)}
+    for name, size in want.items():
+        if _slice_size(state, name) != size:
+            out.append(Finding(C.META_STATE_LAYOUT, f"slice '{name}' must have size {size}"))
+    control = _check_layout(meta[C.META_CONTROL_LAYOUT], C.META_CONTROL_LAYOUT, out)
+    recurrent = _check_layout(meta.get(C.META_RECURRENT_LAYOUT, ""), C.META_RECURRENT_LAYOUT, out)
+    past = [float(t) for t in filter(None, meta.get(C.META_PAST_TIMES, "").split(","))]
+    future = [float(t) for t in filter(None, meta.get(C.META_FUTURE_TIMES, "").split(","))]
+    if kind in (C.KIND_DIRECT_DISTILLATION, C.KIND_GAIT_POLICY):
+        if _slice_size(control, C.CONTROL_TARGET_DIRECTION) != 2:
+            out.append(Finding(C.META_CONTROL_LAYOUT, "needs 'target_direction' of size 2"))
+    if kind == C.KIND_MOTION_MATCHING:
+        if not future or any(t <= 0 for t in future) or any(t >= 0 for t in past):
+            out.append(Finding(C.META_FUTURE_TIMES, "motion matching needs future times > 0 and past times < 0"))
+        if _slice_size(control, C.CONTROL_DESIRED_TRAJECTORY) != C.TRAJECTORY_SAMPLE_WIDTH * len(future):
+            out.append(Finding(C.META_CONTROL_LAYOUT, "'desired_trajectory' must be 4 x future samples"))
+        if past and _slice_size(control, C.CONTROL_PAST_TRAJECTORY) != C.TRAJECTORY_SAMPLE_WIDTH * len(past):
+            out.append(Finding(C.META_CONTROL_LAYOUT, "'past_trajectory' must be 4 x past samples"))
+    return {"kind": kind, "state": C.layout_width(state), "control": C.layout_width(control),
+            "recurrent": C.layout_width(recurrent), "future": len(future)}
+
+
+def check_controller(model: Union[str, bytes, onnx.ModelProto], profile: str = "barracuda") -> List[Finding]:
+    """Every contract violation found (empty when the model conforms)."""
+    if profile not in PROFILES:
+        raise ValueError(f"unknown profile {profile!r}; one of {sorted(PROFILES)}")
+    if isinstance(model, str):
+        model = onnx.load(model)
+    elif isinstance(model, bytes):
+        model = onnx.load_model_from_string(model)
+    out: List[Finding] = []
+    try:
+        onnx.checker.check_model(model)
+    except onnx.checker.ValidationError as e:
+        out.append(Finding("onnx", f"invalid model: {str(e).splitlines()[0]}"))
+    lo, hi = PROFILES[profile]
+    for imp in model.opset_import:
+        if imp.domain in ("", "ai.onnx"):
+            if not lo <= imp.version <= hi:
+                out.append(Finding("opset", f"opset {imp.version} outside {profile}'s {lo}..{hi}"))
+        else:
+            out.append(Finding("opset", f"custom domain '{imp.domain}' is not importable"))
+    g = model.graph
+    for node in g.node:
+        where = f"node '{node.name or node.op_type}'"
+        if node.domain not in ("", "ai.onnx"):
+            out.append(Finding(where, f"op from custom domain '{node.domain}'"))
+        elif node.op_type in FORBIDDEN_OPS:
+            out.append(Finding(where, f"{node.op_type} is forbidden: {FORBIDDEN_OPS[node.op_type]}"))
+        elif node.op_type not in ALLOWED_OPS:
+            out.append(Finding(where, f"{node.op_type} is not in the contract's op set"))
+        if node.op_type in AXES_AS_ATTRIBUTE_OPS and len(node.input) > 1:
+            out.append(Finding(where, f"{node.op_type} takes axes as an input; the contract wants an attribute"))
+    try:
+        inferred = onnx.shape_inference.infer_shapes(model)
+        for vi in list(inferred.graph.value_info) + list(g.input) + list(g.output):
+            if len(_shape(vi)) > MAX_RANK:
+                out.append(Finding(f"tensor '{vi.name}'", f"rank {len(_shape(vi))} > {MAX_RANK}"))
+    except Exception as e:  # shape inference failing is itself a finding, not a crash
+        out.append(Finding("shapes", f"shape inference failed: {e}"))
+    meta = {p.key: p.value for p in model.metadata_props}
+    dims = _check_metadata(meta, out)
+    if not dims:
+        return out
+    init_names = {i.name for i in g.initializer}
+    inputs = {vi.name: vi for vi in g.input if vi.name not in init_names}
+    outputs = {vi.name: vi for vi in g.output}
+    want_in = {C.INPUT_STATE: dims["state"], C.INPUT_CONTROL: dims["control"]}
+    want_out = {C.OUTPUT_STATE: dims["state"]}
+    if dims["kind"] == C.KIND_GAIT_POLICY:
+        want_out = {C.OUTPUT_ACTION: _joint_count(meta)}
+    if dims["recurrent"]:
+        want_in[C.INPUT_RECURRENT] = dims["recurrent"]
+        want_out[C.OUTPUT_RECURRENT] = dims["recurrent"]
+    if dims["kind"] == C.KIND_MOTION_MATCHING:
+        want_out[C.OUTPUT_TRAJECTORY] = C.TRAJECTORY_SAMPLE_WIDTH * int(dims["future"])
+    for names, want, what in ((inputs, want_in, "input"), (outputs, want_out, "output")):
+        for name in names:
+            if name not in want:
+                out.append(Finding(what, f"unexpected {what} '{name}'"))
+        for name, width in want.items():
+            if name not in names:
+                out.append(Finding(what, f"missing {what} '{name}'"))
+            else:
+                _check_io(names[name], width, what, out)
+    return out
+
+
+def _joint_count(meta: Dict[str, str]) -> int:
+    return len([j for j in meta.get(C.META_JOINTS, "").split(";") if j])
+
+
+def assert_conforms(model, profile: str = "barracuda") -> None:
+    findings = check_controller(model, profile)
+    if findings:
+        raise ContractError(findings)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("model")
+    ap.add_argument("--profile", default="barracuda", choices=sorted(PROFILES))
+    args = ap.parse_args(argv)
+    findings = check_controller(args.model, args.profile)
+    for f in findings:
+        print(f)
+    print(f"{args.model}: {'conforms' if not findings else f'{len(findings)} violation(s)'} ({args.profile})")
+    return 1 if findings else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,230 @@
+"""Environment drivers: what PPO steps through.
+
+``GymDriver``   any registered gymnasium env with a Box action space, via gymnasium's
+                SyncVectorEnv in same-step autoreset mode (no learning aids).
+``SwimDriver``  the swimmer simulator's C++ batch (``swimkit.simulate.SwimVecEnv``) with the
+                thesis learning aids of ``aids.py`` around it.
+
+Both give PPO the same contract: ``reset(seed) -> obs``, ``step(env_actions) -> StepResult``,
+``end_batch(ppo) -> stats``, ``state_dict`` / ``load_state_dict``, ``obs_dim``, ``action_map``.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from .aids import AidConfig, Curriculum, RetryBuffer, TargetEasing, gait_prior_map
+from .ppo import ActionMap, StepResult
+
+SWIM_ENV_ID = "swimkit/Swim-v0"
+
+
+def _box_bounds(space: gym.spaces.Space) -> tuple[np.ndarray, np.ndarray]:
+    if not isinstance(space, gym.spaces.Box):
+        raise ValueError(f"continuous (Box) action space required, got {space}")
+    lo, hi = np.asarray(space.low, np.float64), np.asarray(space.high, np.float64)
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+        raise ValueError("action space bounds must be finite")
+    return lo, hi
+
+
+class GymDriver:
+    """A foreign gymnasium env id, ``num_envs`` copies in one process."""
+
+    def __init__(self, env_id: str, num_envs: int, env_kwargs: dict[str, Any] | None = None):
+        kw = dict(env_kwargs or {})
+        self.env = gym.vector.SyncVectorEnv(
+            [lambda: gym.make(env_id, **kw) for _ in range(num_envs)],
+            autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
+        self.num_envs = num_envs
+        self.obs_dim = int(np.prod(self.env.single_observation_space.shape))
+        lo, hi = _box_bounds(self.env.single_action_space)
+        self.action_map = ActionMap(lo, hi)
+        self.info: dict[str, Any] = {"env_id": env_id}
+
+    def reset(self, seed: int | None = None) -> np.ndarray:
+        obs, _ = self.env.reset(seed=seed)
+        return obs.reshape(self.num_envs, -1)
+
+    def step(self, actions: np.ndarray) -> StepResult:
+        obs, rew, term, trunc, info = self.env.step(actions)
+        obs = obs.reshape(self.num_envs, -1)
+        final = obs.copy()
+        if "final_obs" in info:
+            for i in np.flatnonzero(info["_final_obs"]):
+                final[i] = np.asarray(info["final_obs"][i]).reshape(-1)
+        return StepResult(obs, np.asarray(rew, np.float64), np.asarray(term, bool),
+                          np.asarray(trunc, bool), final)
+
+    def end_batch(self, ppo: Any) -> dict[str, float]:
+        return {}
+
+    def state_dict(self) -> dict[str, Any]:
+        return {}
+
+    def load_state_dict(self, d: dict[str, Any]) -> None:
+        pass
+
+    def close(self) -> None:
+        self.env.close()
+
+
+def _spec_length(spec: Any) -> float:
+    for name in ("total_length", "length"):
+        if hasattr(spec, name):
+            return float(getattr(spec, name))
+    return 1.0
+
+
+def _spec_limits(spec: Any) -> np.ndarray | None:
+    for name in ("joint_limits", "action_bounds", "joint_bounds"):
+        if hasattr(spec, name):
+            lim = np.asarray(getattr(spec, name), np.float64)
+            if lim.ndim == 2 and lim.shape[1] == 2:
+                return lim
+    return None
+
+
+class SwimDriver:
+    """The simulator's vectorised env plus curriculum, target easing, varied initial states,
+    retry and gait priors (each switchable in ``AidConfig``).
+
+    Per episode the driver picks a goal direction (uniform on the circle) and, with
+    ``init_variation``, a random heading and a random initial root speed (applied as a one-step
+    root velocity kick, since the env's reset options do not carry velocities). Episode starts are
+    driven by ``reset_env`` so the driver knows each episode's heading and goal.
+    """
+
+    def __init__(self, swimmer: str, num_envs: int, aids: AidConfig, hydro: str = "simplified",
+                 grid: int = 80, threads: int = 2, seed: int = 0, max_episode_steps: int = 256,
+                 vec_env: Any = None):
+        if vec_env is None:
+            import swimkit.simulate as sim  # registers the env, builds the C++ batch
+            vec_env = sim.SwimVecEnv(num_envs, swimmer=swimmer, hydro=hydro, grid=grid,
+                                     threads=threads, seed=seed, max_episode_steps=max_episode_steps)
+        self.env = vec_env
+        self.num_envs = num_envs
+        self.aids = aids
+        self.max_episode_steps = max_episode_steps
+        self.spec = vec_env.swimmer_spec
+        self.length = _spec_length(self.spec)
+        self.dt = float(getattr(vec_env, "dt", getattr(self.spec, "control_dt", 1.0 / 30.0)))
+        self.obs_dim = int(np.prod(vec_env.single_observation_space.shape))
+        lo, hi = _box_bounds(vec_env.single_action_space)
+        self.n_joints = lo.shape[0]
+        if aids.gait_priors and getattr(self.spec, "gait_priors", None):
+            M, c = gait_prior_map(self.spec.joint_names, self.spec.gait_priors, _spec_limits(self.spec))
+        else:
+            M, c = None, None
+        self.action_map = ActionMap(lo, hi, M, c)
+        self.curriculum = Curriculum(self.length, self.dt, aids)
+        self.easing = TargetEasing(num_envs, aids.slerp_alpha, aids.slerp)
+        self.retry = RetryBuffer(num_envs, aids.retry_prob, aids.retry, seed)
+        self.rng = np.random.default_rng(seed + 1)
+        self.fwd = np.asarray(aids.forward_axis, np.float64)
+        self._obs = np.zeros((num_envs, self.obs_dim), np.float32)
+        self._v_prev = np.zeros(num_envs)
+        self._kick = np.zeros(num_envs)
+        self._ep_len = np.zeros(num_envs, np.int64)
+        self._ep_ret = np.zeros(num_envs)
+        self._batch_returns: list[float] = []
+        self.info = {"swimmer": swimmer, "hydro": hydro, "grid": grid, "length": self.length,
+                     "dt": self.dt, "policy_dim": self.action_map.policy_dim, "env_dim": self.n_joints}
+
+    # -- episode starts
+    def _episode_options(self, i: int) -> dict[str, Any]:
+        a = self.aids
+        heading = float(self.rng.uniform(-math.pi, math.pi)) if a.init_variation else 0.0
+        goal_ang = float(self.rng.uniform(-math.pi, math.pi))
+        goal = np.array([math.cos(goal_ang), math.sin(goal_ang)])
+        self.easing.reset(i, goal, heading)
+        self._kick[i] = float(self.rng.uniform(-1, 1)) * a.init_speed_frac * self.length if a.init_variation else 0.0
+        opts: dict[str, Any] = {"heading": heading, "target_direction": self.easing.current[i].copy(),
+                                "reset_fluid": True}
+        state = self.retry.take(i)
+        if state is not None:
+            opts["body_state"] = state
+            opts.pop("heading")
+            self._kick[i] = 0.0
+        return opts
+
+    def _start(self, i: int) -> np.ndarray:
+        out = self.env.reset_env(i, self._episode_options(i))
+        obs = out[0] if isinstance(out, tuple) else out
+        obs = np.asarray(obs, np.float32).reshape(-1)
+        self._obs[i] = obs
+        self._v_prev[i] = float(obs[0:2] @ self.fwd)
+        self._ep_len[i] = 0
+        self._ep_ret[i] = 0.0
+        return obs
+
+    def reset(self, seed: int | None = None) -> np.ndarray:
+        self.env.reset(seed=seed)
+        if seed is not None:
+            self.rng = np.random.default_rng(seed + 1)
+        for i in range(self.num_envs):
+            self._start(i)
+        return self._obs.copy()
+
+    # -- one control step
+    def step(self, actions: np.ndarray) -> StepResult:
+        a = self.aids
+        v_fwd = self._obs[:, 0:2].astype(np.float64) @ self.fwd
+        aid = self.curriculum.aid(v_fwd, self._v_prev)
+        aid = aid + np.where(self._ep_len == 0, self._kick, 0.0)
+        self._v_prev = v_fwd
+        self.env.set_aid_velocity(aid.astype(np.float64))
+        if a.slerp:
+            self.env.set_target_direction(self.easing.step().astype(np.float64))
+        if a.retry:
+            nxt = self._ep_len + 1
+            due = (nxt % a.retry_snapshot_every == 0) | (nxt == self.max_episode_steps - 1)
+            for i in np.flatnonzero(due):
+                self.retry.snapshot(int(i), self.env.get_body_state(int(i)))
+        obs, rew, term, trunc, infos = self.env.step(actions)
+        obs = np.asarray(obs, np.float32)
+        term, trunc = np.asarray(term, bool), np.asarray(trunc, bool)
+        rew = np.asarray(rew, np.float64)
+        final = obs.copy()
+        self._ep_ret += rew
+        self._ep_len += 1
+        done = term | trunc
+        self._obs = obs
+        if done.any():
+            fo = infos.get("final_obs") if isinstance(infos, dict) else None
+            for i in np.flatnonzero(done):
+                if fo is not None:
+                    final[i] = np.asarray(fo[i], np.float32).reshape(-1)
+                # terminated = diverged (the env's only termination); never retry from those
+                self.retry.episode_end(int(i), float(self._ep_ret[i]), bool(term[i]))
+                self._batch_returns.append(float(self._ep_ret[i]))
+                self._start(int(i))
+            obs = self._obs.copy()
+        extras = {"aid_velocity": aid, "v_eps": np.array([self.curriculum.v_eps])}
+        for key in ("speed_toward_target", "forward_speed"):
+            if isinstance(infos, dict) and key in infos:
+                extras[key] = np.asarray(infos[key], np.float64)
+        extras["diverged"] = term.astype(np.float64)
+        return StepResult(obs, rew, term, trunc, final, extras)
+
+    def end_batch(self, ppo: Any) -> dict[str, float]:
+        self.curriculum.observe(ppo.cfg.batch_size, self._batch_returns)
+        self._batch_returns = []
+        return {"curriculum_stage": float(self.curriculum.stage), "v_eps": self.curriculum.v_eps,
+                "retries": float(self.retry.retries)}
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"curriculum": self.curriculum.state_dict(), "retry": self.retry.state_dict(),
+                "rng": self.rng.bit_generator.state}
+
+    def load_state_dict(self, d: dict[str, Any]) -> None:
+        self.curriculum.load_state_dict(d["curriculum"])
+        self.retry.load_state_dict(d["retry"])
+        self.rng.bit_generator.state = d["rng"]
+
+    def close(self) -> None:
+        if hasattr(self.env, "close"):
+            self.env.close()

@@ -1,0 +1,260 @@
+"""A gait-training run: run folder, logging, atomic checkpoints, exact resume, final outputs.
+
+Run folder layout (``--out``)::
+
+    config.json        resolved configuration (PPO + aids + env), written once
+    checkpoint.pt      latest learner state (atomic: temp file + fsync + os.replace)
+    progress.csv       one row per PPO update
+    tb/                TensorBoard event files
+    summary.json       final numbers (the JSON line printed at the end)
+    policy.onnx        deterministic policy, normalisation and action mapping folded in
+    learning_curve.png drawn from progress.csv after training
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from .aids import AidConfig
+from .drivers import SWIM_ENV_ID, GymDriver, SwimDriver
+from .ppo import PPO, PPOConfig
+
+
+@dataclass
+class RunConfig:
+    """Everything that defines a run besides PPO and aid settings."""
+    env_id: str = SWIM_ENV_ID
+    swimmer: str = "five_link"
+    hydro: str = "simplified"
+    grid: int = 80
+    max_episode_steps: int = 256
+    sim_threads: int = 2
+    checkpoint_every: int = 5        # PPO updates between checkpoints
+    out: str = "runs/gait"
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    aids: AidConfig = field(default_factory=AidConfig)
+
+    @property
+    def is_swim(self) -> bool:
+        return self.env_id == SWIM_ENV_ID
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        if not self.is_swim:
+            d.pop("aids")
+        return d
+
+    @staticmethod
+    def from_dict(d: dict[str, Any]) -> "RunConfig":
+        d = dict(d)
+        ppo = PPOConfig.from_dict(d.pop("ppo"))
+        aids_d = dict(d.pop("aids", {}) or {})
+        if "forward_axis" in aids_d:
+            aids_d["forward_axis"] = tuple(aids_d["forward_axis"])
+        return RunConfig(ppo=ppo, aids=AidConfig(**aids_d), **d)
+
+
+# ----------------------------------------------------------------------------------- atomic files
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` so that ``path`` always holds either the old or the new complete content."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+    try:
+        dfd = os.open(path.parent, os.O_RDONLY)
+        try:
+            os.fsync(dfd)
+        finally:
+            os.close(dfd)
+    except OSError:
+        pass
+
+
+def atomic_torch_save(obj: Any, path: Path) -> None:
+    buf = io.BytesIO()
+    torch.save(obj, buf)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def load_checkpoint(path: Path) -> dict[str, Any]:
+    return torch.load(path, map_location="cpu", weights_only=False)
+
+
+# ------------------------------------------------------------------------------------------ build
+def build_driver(rc: RunConfig, seed: int | None = None):
+    seed = rc.ppo.seed if seed is None else seed
+    if rc.is_swim:
+        return SwimDriver(rc.swimmer, rc.ppo.num_envs, rc.aids, hydro=rc.hydro, grid=rc.grid,
+                          threads=rc.sim_threads, seed=seed, max_episode_steps=rc.max_episode_steps)
+    return GymDriver(rc.env_id, rc.ppo.num_envs)
+
+
+def build_learner(rc: RunConfig) -> PPO:
+    return PPO(rc.ppo, build_driver(rc))
+
+
+# ------------------------------------------------------------------------------------------ logs
+CSV_FIELDS = ["global_step", "update", "wall_s", "steps_per_s", "collect_steps_per_s",
+              "mean_episode_return", "mean_episode_length", "episodes", "batch_reward_mean",
+              "policy_loss", "value_loss", "entropy", "approx_kl", "clipfrac", "explained_variance",
+              "action_std", "lr", "update_s", "curriculum_stage", "v_eps", "aid_velocity",
+              "speed_toward_target", "forward_speed", "diverged", "retries"]
+
+
+def _trim_csv(path: Path, max_step: int) -> None:
+    """Keep the header and complete rows up to ``max_step`` (a killed run may have logged rows past
+    its last checkpoint, or half a row)."""
+    if not path.exists():
+        return
+    keep = []
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return
+    header = rows[0]
+    for r in rows[1:]:
+        if len(r) != len(header):
+            continue
+        try:
+            if int(float(r[0])) <= max_step:
+                keep.append(r)
+        except ValueError:
+            continue
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(header)
+    w.writerows(keep)
+    atomic_write_bytes(path, buf.getvalue().encode())
+
+
+def read_csv(path: Path) -> dict[str, np.ndarray]:
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    out: dict[str, np.ndarray] = {}
+    for k in (rows[0].keys() if rows else []):
+        vals = []
+        for r in rows:
+            try:
+                vals.append(float(r[k]))
+            except (TypeError, ValueError):
+                vals.append(np.nan)
+        out[k] = np.asarray(vals)
+    return out
+
+
+# ------------------------------------------------------------------------------------------ train
+def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bool = True,
+          plot: bool = True, log=print) -> dict[str, Any]:
+    out = Path(rc.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ckpt_path = out / "checkpoint.pt"
+    if resume and ckpt_path.exists():
+        state = load_checkpoint(ckpt_path)
+        saved = RunConfig.from_dict(state["run_config"])
+        saved.out = rc.out
+        # steps may be extended on resume; everything else is the saved run's
+        saved.ppo = saved.ppo.replace(total_steps=max(rc.ppo.total_steps, saved.ppo.total_steps))
+        rc = saved
+        learner = build_learner(rc)
+        learner.load_state_dict(state["learner"])
+        _trim_csv(out / "progress.csv", learner.global_step)
+        log(f"resumed {out} at step {learner.global_step} (update {learner.update_idx})")
+    else:
+        if resume:
+            log(f"no checkpoint in {out}; starting a new run")
+        learner = build_learner(rc)
+        for name in ("progress.csv",):
+            if (out / name).exists():
+                (out / name).unlink()
+    cfg_d = rc.to_dict()
+    cfg_d["resolved"] = {"obs_dim": learner.obs_dim, "policy_action_dim": learner.act_dim,
+                         "env_action_dim": learner.act_map.env_dim, "torch_threads": torch.get_num_threads(),
+                         **getattr(learner.driver, "info", {})}
+    atomic_write_bytes(out / "config.json", json.dumps(cfg_d, indent=2, default=str).encode())
+
+    from torch.utils.tensorboard import SummaryWriter
+    tb = SummaryWriter(str(out / "tb"), purge_step=learner.global_step or None)
+    csv_path = out / "progress.csv"
+    new_csv = not csv_path.exists()
+    csv_f = open(csv_path, "a", newline="")
+    writer = csv.DictWriter(csv_f, fieldnames=CSV_FIELDS, extrasaction="ignore")
+    if new_csv:
+        writer.writeheader()
+        csv_f.flush()
+
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=rc.ppo.total_steps, initial=learner.global_step, unit="step",
+                   dynamic_ncols=True, mininterval=1.0)
+    t_start = time.perf_counter()
+    wall0 = learner.wall_s
+    try:
+        while learner.global_step < rc.ppo.total_steps:
+            st = learner.train_batch()
+            writer.writerow({k: st.get(k, "") for k in CSV_FIELDS})
+            csv_f.flush()
+            for k, v in st.items():
+                if isinstance(v, (int, float)) and np.isfinite(v):
+                    tb.add_scalar(f"gait/{k}", v, learner.global_step)
+            if bar is not None:
+                bar.update(rc.ppo.batch_size)
+                post = {"sps": f"{st['steps_per_s']:.0f}", "R": f"{st['mean_episode_return']:.2f}"}
+                if rc.is_swim:
+                    post["stage"] = int(st.get("curriculum_stage", 0))
+                    post["v_eps"] = f"{st.get('v_eps', 0.0):.3f}"
+                bar.set_postfix(post)
+            if learner.update_idx % rc.checkpoint_every == 0 or learner.global_step >= rc.ppo.total_steps:
+                atomic_torch_save({"run_config": rc.to_dict(), "learner": learner.state_dict()}, ckpt_path)
+    finally:
+        if bar is not None:
+            bar.close()
+        csv_f.close()
+        tb.close()
+    summary: dict[str, Any] = {
+        "env_steps": learner.global_step,
+        "wall_s": round(learner.wall_s, 2),
+        "session_wall_s": round(time.perf_counter() - t_start, 2),
+        "mean_episode_return": learner.mean_return(10),
+        "env_steps_per_s": round((learner.global_step) / max(learner.wall_s, 1e-9), 1),
+        "updates": learner.update_idx,
+        "run": str(out),
+    }
+    if rc.is_swim:
+        summary["curriculum_stage"] = learner.driver.curriculum.stage
+        summary["v_eps"] = learner.driver.curriculum.v_eps
+    if export:
+        from .export import export_onnx
+        summary["onnx"] = export_onnx(learner, out / "policy.onnx", rc)
+    if plot:
+        from .plots import learning_curve
+        learning_curve(out / "progress.csv", out / "learning_curve.png",
+                       title=f"{rc.swimmer if rc.is_swim else rc.env_id} seed {rc.ppo.seed}")
+    atomic_write_bytes(out / "summary.json", json.dumps(summary, indent=2, default=str).encode())
+    del wall0
+    return summary
+
+
+def load_policy(path: Path) -> tuple[PPO, RunConfig]:
+    """Learner from a checkpoint (or a run folder), with freshly built envs of ``num_envs`` copies."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "checkpoint.pt"
+    state = load_checkpoint(path)
+    rc = RunConfig.from_dict(state["run_config"])
+    learner = build_learner(rc)
+    learner.load_state_dict(state["learner"])
+    return learner, rc
