@@ -121,8 +121,15 @@ PYBIND11_MODULE(_sim, m) {
       .def("reset", &Simulation::reset, py::arg("root_pose"), py::arg("hinge_angles"), py::arg("velocity"), py::arg("clear_fluid") = true)
       .def("set_state", &Simulation::set_state, py::arg("q"), py::arg("v"))
       .def("clear_fluid", &Simulation::clear_fluid)
-      .def("step", [](Simulation& s, const Eigen::VectorXd& t, double aid) { return report_dict(s.step(t, aid)); },
-           py::arg("hinge_targets"), py::arg("aid_velocity") = 0.0, py::call_guard<py::gil_scoped_release>())
+      .def("step", [](Simulation& s, const Eigen::VectorXd& t, double aid) {
+             StepReport r;
+             {
+               py::gil_scoped_release release;
+               r = s.step(t, aid);
+             }
+             return report_dict(r);
+           },
+           py::arg("hinge_targets"), py::arg("aid_velocity") = 0.0)
       .def_property_readonly("nq", &Simulation::nq)
       .def_property_readonly("nv", &Simulation::nv)
       .def_property_readonly("num_hinges", &Simulation::num_hinges)

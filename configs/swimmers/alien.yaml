@@ -1,0 +1,24 @@
+# Alien (thesis Fig. 4.7): two long two-segment arms that row and a short tail that steadies it.
+# Arms are mirrored by a gait prior (the left arm's angles are the right arm's negated).
+name: alien
+description: Round body with two long rowing arms and a short tail.
+density: 1000.0
+links:
+  - {name: body, capsule: {from: [0.12, 0.0], to: [-0.12, 0.0], radius: 0.09}}
+  - {name: arm_left_upper,  capsule: {from: [0.0, 0.0], to: [-0.28, 0.0], radius: 0.03}}
+  - {name: arm_left_lower,  capsule: {from: [0.0, 0.0], to: [-0.28, 0.0], radius: 0.025}}
+  - {name: arm_right_upper, capsule: {from: [0.0, 0.0], to: [-0.28, 0.0], radius: 0.03}}
+  - {name: arm_right_lower, capsule: {from: [0.0, 0.0], to: [-0.28, 0.0], radius: 0.025}}
+  - {name: tail1, capsule: {from: [0.0, 0.0], to: [-0.13, 0.0], radius: 0.045}}
+  - {name: tail2, capsule: {from: [0.0, 0.0], to: [-0.13, 0.0], radius: 0.03}}
+joints:
+  - {name: shoulder_left,  parent: body, child: arm_left_upper,  anchor: [0.06, 0.1],  rest_angle: 2.0,  limits: [-1.2, 1.2], torque_limit: 60.0, kp: 60.0, kd: 3.0}
+  - {name: elbow_left,     parent: arm_left_upper,  child: arm_left_lower,  anchor: [-0.28, 0.0], limits: [-1.2, 1.2], torque_limit: 30.0, kp: 30.0, kd: 1.5}
+  - {name: shoulder_right, parent: body, child: arm_right_upper, anchor: [0.06, -0.1], rest_angle: -2.0, limits: [-1.2, 1.2], torque_limit: 60.0, kp: 60.0, kd: 3.0}
+  - {name: elbow_right,    parent: arm_right_upper, child: arm_right_lower, anchor: [-0.28, 0.0], limits: [-1.2, 1.2], torque_limit: 30.0, kp: 30.0, kd: 1.5}
+  - {name: tail_root, parent: body,  child: tail1, anchor: [-0.12, 0.0], limits: [-0.8, 0.8], torque_limit: 30.0, kp: 30.0, kd: 1.5}
+  - {name: tail_mid,  parent: tail1, child: tail2, anchor: [-0.13, 0.0], limits: [-0.8, 0.8], torque_limit: 15.0, kp: 15.0, kd: 0.8}
+gait_priors:
+  mirror:
+    - [shoulder_left, shoulder_right]
+    - [elbow_left, elbow_right]

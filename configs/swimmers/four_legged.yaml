@@ -1,0 +1,32 @@
+# Four-legged swimmer (thesis Fig. 4.8): a body and four two-segment legs; it swims breaststroke.
+# Left and right legs are mirrored and the lower legs move in sync (the thesis' extra constraint).
+name: four_legged
+description: Body with four two-segment legs, breaststroke gait.
+density: 1000.0
+links:
+  - {name: body, capsule: {from: [0.2, 0.0], to: [-0.2, 0.0], radius: 0.07}}
+  - {name: front_left_upper,  capsule: {from: [0.0, 0.0], to: [-0.18, 0.0], radius: 0.03}}
+  - {name: front_left_lower,  capsule: {from: [0.0, 0.0], to: [-0.16, 0.0], radius: 0.025}}
+  - {name: front_right_upper, capsule: {from: [0.0, 0.0], to: [-0.18, 0.0], radius: 0.03}}
+  - {name: front_right_lower, capsule: {from: [0.0, 0.0], to: [-0.16, 0.0], radius: 0.025}}
+  - {name: back_left_upper,   capsule: {from: [0.0, 0.0], to: [-0.18, 0.0], radius: 0.03}}
+  - {name: back_left_lower,   capsule: {from: [0.0, 0.0], to: [-0.16, 0.0], radius: 0.025}}
+  - {name: back_right_upper,  capsule: {from: [0.0, 0.0], to: [-0.18, 0.0], radius: 0.03}}
+  - {name: back_right_lower,  capsule: {from: [0.0, 0.0], to: [-0.16, 0.0], radius: 0.025}}
+joints:
+  - {name: front_left_hip,   parent: body, child: front_left_upper,  anchor: [0.14, 0.07],   rest_angle: 2.0,  limits: [-1.0, 1.0], torque_limit: 40.0, kp: 40.0, kd: 2.0}
+  - {name: front_left_knee,  parent: front_left_upper,  child: front_left_lower,  anchor: [-0.18, 0.0], limits: [-1.2, 1.2], torque_limit: 20.0, kp: 20.0, kd: 1.0}
+  - {name: front_right_hip,  parent: body, child: front_right_upper, anchor: [0.14, -0.07],  rest_angle: -2.0, limits: [-1.0, 1.0], torque_limit: 40.0, kp: 40.0, kd: 2.0}
+  - {name: front_right_knee, parent: front_right_upper, child: front_right_lower, anchor: [-0.18, 0.0], limits: [-1.2, 1.2], torque_limit: 20.0, kp: 20.0, kd: 1.0}
+  - {name: back_left_hip,    parent: body, child: back_left_upper,   anchor: [-0.14, 0.07],  rest_angle: 2.4,  limits: [-1.0, 1.0], torque_limit: 40.0, kp: 40.0, kd: 2.0}
+  - {name: back_left_knee,   parent: back_left_upper,   child: back_left_lower,   anchor: [-0.18, 0.0], limits: [-1.2, 1.2], torque_limit: 20.0, kp: 20.0, kd: 1.0}
+  - {name: back_right_hip,   parent: body, child: back_right_upper,  anchor: [-0.14, -0.07], rest_angle: -2.4, limits: [-1.0, 1.0], torque_limit: 40.0, kp: 40.0, kd: 2.0}
+  - {name: back_right_knee,  parent: back_right_upper,  child: back_right_lower,  anchor: [-0.18, 0.0], limits: [-1.2, 1.2], torque_limit: 20.0, kp: 20.0, kd: 1.0}
+gait_priors:
+  mirror:
+    - [front_left_hip, front_right_hip]
+    - [back_left_hip, back_right_hip]
+    - [front_left_knee, front_right_knee]
+    - [back_left_knee, back_right_knee]
+  sync:
+    - [front_left_knee, back_left_knee]
