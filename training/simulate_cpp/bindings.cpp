@@ -207,7 +207,27 @@ PYBIND11_MODULE(_sim, m) {
           diverged.mutable_at(i) = b.reports[i].diverged;
           reasons.append(b.reports[i].reason);
         }
+        // Stacked state so the vectorised task needs no per-simulation Python calls.
+        const auto& s0 = *b.sims[0];
+        py::array_t<double> q({(py::ssize_t)n, (py::ssize_t)s0.nq()}), v({(py::ssize_t)n, (py::ssize_t)s0.nv()});
+        py::array_t<double> com({(py::ssize_t)n, (py::ssize_t)2}), vcom({(py::ssize_t)n, (py::ssize_t)2});
+        auto Q = q.mutable_unchecked<2>();
+        auto Vv = v.mutable_unchecked<2>();
+        auto C = com.mutable_unchecked<2>();
+        auto VC = vcom.mutable_unchecked<2>();
+        for (size_t i = 0; i < n; ++i) {
+          Simulation& s = *b.sims[i];
+          for (int k = 0; k < s.nq(); ++k) Q(i, k) = s.q()[k];
+          for (int k = 0; k < s.nv(); ++k) Vv(i, k) = s.v()[k];
+          Eigen::Vector2d cv;
+          const Eigen::Vector2d cp = s.com(&cv);
+          C(i, 0) = cp.x(); C(i, 1) = cp.y(); VC(i, 0) = cv.x(); VC(i, 1) = cv.y();
+        }
         py::dict d;
+        d["q"] = q;
+        d["v"] = v;
+        d["com"] = com;
+        d["com_velocity"] = vcom;
         d["substeps"] = substeps;
         d["solver_iters_mean"] = iters;
         d["power"] = power;

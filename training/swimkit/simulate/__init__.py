@@ -6,3 +6,13 @@ __all__ = [
     "SimSettings", "Simulation", "SimulationBatch", "lid_driven_cavity",
     "SwimmerConfigError", "SwimmerSpec", "available_swimmers", "load_swimmer",
 ]
+
+from swimkit.simulate.env import SwimEnv, SwimVecEnv  # noqa: E402
+from swimkit.simulate.task import SwimTask, TaskSettings  # noqa: E402
+
+__all__ += ["SwimEnv", "SwimVecEnv", "SwimTask", "TaskSettings"]
+
+import gymnasium as _gym  # noqa: E402
+
+if "swimkit/Swim-v0" not in _gym.registry:
+    _gym.register(id="swimkit/Swim-v0", entry_point="swimkit.simulate.env:SwimEnv", max_episode_steps=None)

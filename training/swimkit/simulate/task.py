@@ -1,0 +1,192 @@
+"""The swimming task (thesis §3.1.1-3.1.2), vectorised over N simulations.
+
+Observation, in the root's local frame (all float32):
+    [root linear velocity (2), root angular velocity (1), COM velocity (2), joint angles (n),
+     joint velocities (n), last action (n), target direction (2, unit)]
+Action: [0, 1]^n, mapped linearly onto each joint's [lower, upper] as the PD target angle.
+Reward per step: r = r_velocity * r_direction + r_energy + r_exploration with
+    r_velocity    = v_avg . forward + v_root . target   (v_avg: COM velocity averaged over 1 s)
+    r_direction   = ((forward . target + 1) / 2)^2
+    r_energy      = -w_energy * (W - W_bound) when W >= W_bound, W = sum tau_i qdot_i
+    r_exploration = w_exploration * sum |q_i,t - q_i,t-1|
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from swimkit.simulate.simulation import SimSettings, Simulation, SimulationBatch
+from swimkit.simulate.swimmer_config import SwimmerSpec, load_swimmer
+
+
+@dataclass
+class TaskSettings:
+    max_episode_steps: int = 256
+    velocity_window: int = 30            # frames averaged for v_avg (1 s at 30 Hz)
+    w_energy: float = 1.0
+    w_exploration: float = 0.1
+    energy_bound_scale: float = 0.5      # W_bound = scale * sum(torque_limit * joint range) per second
+    init_joint_fraction: float = 0.3     # random initial joint angles within this fraction of the range
+    init_speed: float = 0.1              # random initial root speed up to this (m/s)
+    init_angular_speed: float = 0.5      # rad/s
+
+
+class SwimTask:
+    """N swimmers, one target direction each, stepped together."""
+
+    def __init__(self, num_envs: int, swimmer: str | SwimmerSpec = "five_link", hydro: str = "cfd", grid: int = 80,
+                 threads: int = 1, seed: int | None = None, task: TaskSettings | None = None,
+                 sim_settings: SimSettings | None = None):
+        if num_envs < 1:
+            raise ValueError("num_envs must be at least 1")
+        self.spec = swimmer if isinstance(swimmer, SwimmerSpec) else load_swimmer(swimmer)
+        self.task = task or TaskSettings()
+        base = sim_settings or SimSettings()
+        self.sims = [Simulation(self.spec, SimSettings(**{**base.__dict__, "hydro": hydro, "grid": grid}))
+                     for _ in range(num_envs)]
+        self.batch = SimulationBatch(self.sims, threads)
+        self.num_envs = num_envs
+        n = self.spec.num_joints
+        self.n_joints = n
+        self.obs_dim = 5 + 3 * n + 2
+        self.lower = np.array(self.spec.joint_lower)
+        self.upper = np.array(self.spec.joint_upper)
+        torque = np.array([j.torque_limit for j in self.spec.joints])
+        self.energy_bound = self.task.energy_bound_scale * float(np.sum(torque * (self.upper - self.lower)))
+        self.rng = np.random.default_rng(seed)
+        N = num_envs
+        self.q = np.zeros((N, self.sims[0].core.nq))
+        self.v = np.zeros((N, self.sims[0].core.nv))
+        self.com = np.zeros((N, 2))
+        self.com_velocity = np.zeros((N, 2))
+        self.last_action = np.full((N, n), 0.5)
+        self.target = np.tile([1.0, 0.0], (N, 1))
+        self.aid = np.zeros(N)
+        self.applied_aid = np.zeros(N)
+        self.vel_hist = np.zeros((N, self.task.velocity_window, 2))
+        self.vel_count = np.zeros(N, dtype=int)
+        self.steps = np.zeros(N, dtype=int)
+
+    # -- helpers -----------------------------------------------------------------------------
+    def action_to_targets(self, action: np.ndarray) -> np.ndarray:
+        return self.lower + action * (self.upper - self.lower)
+
+    def _refresh(self, i: int):
+        s = self.sims[i]
+        self.q[i] = s.core.q
+        self.v[i] = s.core.v
+        p, vel = s.core.com()
+        self.com[i], self.com_velocity[i] = p, vel
+
+    def heading(self) -> np.ndarray:
+        return np.arctan2(self.q[:, 3], self.q[:, 2])
+
+    def observe(self) -> np.ndarray:
+        c, s = self.q[:, 2], self.q[:, 3]
+        def to_local(w):  # rotate world vectors (N, 2) into the root frame
+            return np.stack([c * w[:, 0] + s * w[:, 1], -s * w[:, 0] + c * w[:, 1]], axis=1)
+        n = self.n_joints
+        obs = np.concatenate([
+            self.v[:, 0:2], self.v[:, 2:3], to_local(self.com_velocity),
+            self.q[:, 4:4 + n], self.v[:, 3:3 + n], self.last_action, to_local(self.target),
+        ], axis=1)
+        return obs.astype(np.float32)
+
+    # -- episode control ---------------------------------------------------------------------
+    def reset_one(self, i: int, options: dict | None = None):
+        options = dict(options or {})
+        rng = self.rng
+        sim = self.sims[i]
+        n = self.n_joints
+        target = options.get("target_direction")
+        if target is None:
+            a = rng.uniform(-np.pi, np.pi)
+            target = (np.cos(a), np.sin(a))
+        target = np.asarray(target, float)
+        norm = np.linalg.norm(target)
+        if target.shape != (2,) or not np.isfinite(norm) or norm == 0:
+            raise ValueError(f"target_direction must be a non-zero finite 2-vector, got {target}")
+        self.target[i] = target / norm
+        state = options.get("body_state")
+        if state is not None:
+            sim.set_state(state["q"], state["v"])
+            if options.get("reset_fluid", True):
+                sim.clear_fluid()
+            self.last_action[i] = state.get("last_action", np.full(n, 0.5))
+        else:
+            heading = options.get("heading")
+            heading = rng.uniform(-np.pi, np.pi) if heading is None else float(heading)
+            mid = 0.5 * (self.lower + self.upper)
+            half = 0.5 * (self.upper - self.lower) * self.task.init_joint_fraction
+            angles = np.clip(mid + rng.uniform(-1, 1, n) * half, self.lower, self.upper)
+            vel = np.zeros(sim.core.nv)
+            speed = rng.uniform(0, self.task.init_speed)
+            direction = rng.uniform(-np.pi, np.pi)
+            vel[0:2] = speed * np.cos(direction), speed * np.sin(direction)
+            vel[2] = rng.uniform(-1, 1) * self.task.init_angular_speed
+            pos = options.get("position", (0.0, 0.0))
+            sim.reset(position=pos, heading=heading, joint_angles=angles, velocity=vel, clear_fluid=True)
+            self.last_action[i] = np.where(self.upper > self.lower, (angles - self.lower) / np.maximum(self.upper - self.lower, 1e-12), 0.5)
+        self._refresh(i)
+        self.vel_hist[i] = 0.0
+        self.vel_count[i] = 0
+        self.steps[i] = 0
+        self.aid[i] = 0.0
+
+    def body_state(self, i: int) -> dict:
+        return {"q": self.q[i].copy(), "v": self.v[i].copy(), "last_action": self.last_action[i].copy()}
+
+    def step(self, action: np.ndarray):
+        action = np.asarray(action, dtype=float).reshape(self.num_envs, self.n_joints)
+        if not np.all(np.isfinite(action)):
+            raise ValueError("action contains NaN or Inf")
+        action = np.clip(action, 0.0, 1.0)  # documented: out-of-range actions are clipped
+        joints_before = self.q[:, 4:4 + self.n_joints].copy()
+        self.applied_aid = self.aid.copy()
+        rep = self.batch.step(self.action_to_targets(action), self.applied_aid)
+        self.aid[:] = 0.0  # the aid is a per-step hook
+        self.q, self.v, self.com, self.com_velocity = rep["q"], rep["v"], rep["com"], rep["com_velocity"]
+        self.last_action = action
+        self.steps += 1
+        diverged = np.asarray(rep["diverged"], bool)
+        # Averaged COM velocity over the last second (fewer frames right after a reset).
+        w = self.task.velocity_window
+        self.vel_hist[np.arange(self.num_envs), self.steps % w] = self.com_velocity
+        self.vel_count = np.minimum(self.vel_count + 1, w)
+        v_avg = self.vel_hist.sum(axis=1) / self.vel_count[:, None]
+        c, s = self.q[:, 2], self.q[:, 3]
+        forward = np.stack([c, s], axis=1)
+        root_vel_world = np.stack([c * self.v[:, 0] - s * self.v[:, 1], s * self.v[:, 0] + c * self.v[:, 1]], axis=1)
+        r_velocity = np.sum(v_avg * forward, 1) + np.sum(root_vel_world * self.target, 1)
+        r_direction = ((np.sum(forward * self.target, 1) + 1.0) * 0.5) ** 2
+        power = np.asarray(rep["power"], float)
+        r_energy = np.where(power >= self.energy_bound, -self.task.w_energy * (power - self.energy_bound), 0.0)
+        r_explore = self.task.w_exploration * np.abs(self.q[:, 4:4 + self.n_joints] - joints_before).sum(1)
+        reward = r_velocity * r_direction + r_energy + r_explore
+        # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
+        obs = self.observe()
+        bad = diverged | ~np.all(np.isfinite(obs), axis=1) | ~np.isfinite(reward)
+        obs[bad] = 0.0
+        reward = np.where(bad, 0.0, reward)
+        terminated = bad
+        truncated = (self.steps >= self.task.max_episode_steps) & ~terminated
+        info = {
+            "root_position": self.q[:, 0:2].copy(),
+            "root_heading": self.heading(),
+            "com_position": self.com.copy(),
+            "aid_velocity": self.applied_aid.copy(),
+            "forward_speed": self.v[:, 0].copy(),
+            "speed_toward_target": np.sum(self.com_velocity * self.target, 1),
+            "target_direction": self.target.copy(),
+            "reward_velocity": r_velocity, "reward_direction": r_direction,
+            "reward_energy": r_energy, "reward_exploration": r_explore,
+            "power": power,
+            "substeps": np.asarray(rep["substeps"]),
+            "solver_iters": np.asarray(rep["solver_iters_mean"]),
+            "diverged": [rep["reason"][i] if bad[i] else "" for i in range(self.num_envs)],
+        }
+        for i in np.nonzero(bad)[0]:
+            if not info["diverged"][i]:
+                info["diverged"][i] = "non-finite observation or reward"
+        return obs, reward.astype(np.float64), terminated, truncated, info
