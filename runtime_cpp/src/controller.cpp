@@ -43,6 +43,11 @@ static void ort_check(OrtStatus* st, swk_status code, const char* what) {
   fail(code, msg);
 }
 
+// AllocatorFree reports a status too; a failure to free leaves nothing to do but drop it.
+static void ort_free(OrtAllocator* a, void* p) {
+  if (OrtStatus* st = g_ort->AllocatorFree(a, p)) g_ort->ReleaseStatus(st);
+}
+
 struct IoInfo {
   std::string name;
   ONNXTensorElementDataType type;
@@ -62,7 +67,7 @@ static std::vector<IoInfo> session_io(OrtSession* s, bool inputs) {
               SWK_MODEL_ERROR, "io name");
     IoInfo io;
     io.name = name;
-    g_ort->AllocatorFree(alloc, name);
+    ort_free(alloc, name);
     OrtTypeInfo* ti = nullptr;
     ort_check(inputs ? g_ort->SessionGetInputTypeInfo(s, i, &ti) : g_ort->SessionGetOutputTypeInfo(s, i, &ti),
               SWK_MODEL_ERROR, "io type");
@@ -100,11 +105,11 @@ static MetadataMap session_metadata(OrtSession* s) {
     st = g_ort->ModelMetadataLookupCustomMetadataMap(md, alloc, keys[i], &value);
     if (!st && value) {
       out[keys[i]] = value;
-      g_ort->AllocatorFree(alloc, value);
+      ort_free(alloc, value);
     }
   }
-  for (int64_t i = 0; keys && i < nkeys; i++) g_ort->AllocatorFree(alloc, keys[i]);
-  if (keys) g_ort->AllocatorFree(alloc, keys);
+  for (int64_t i = 0; keys && i < nkeys; i++) ort_free(alloc, keys[i]);
+  if (keys) ort_free(alloc, keys);
   g_ort->ReleaseModelMetadata(md);
   ort_check(st, SWK_MODEL_ERROR, "metadata");
   return out;

@@ -20,6 +20,7 @@ struct SteerScratch {
   std::vector<uint32_t> bucket_start;  // [buckets + 1]
   std::vector<uint32_t> order;         // member indices sorted by bucket
   std::vector<uint32_t> bucket_of;     // [members]
+  std::vector<uint32_t> cursor;        // [buckets], fill position while sorting
 };
 
 struct SteerTarget {

@@ -1,0 +1,72 @@
+// make bench-runtime: swimmer-steps per second versus school size on one core (intra-op threads = 1),
+// projection and steering included; p50/p99 step latency; memory per swimmer; bare ABI call cost.
+// Prints one JSON object per line.
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+#include "bench_common.h"
+
+using Clock = std::chrono::steady_clock;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    fprintf(stderr, "usage: swk_bench model.onnx [sizes...]\n");
+    return 2;
+  }
+  swk_controller_options opt = {1};
+  swk_controller* c = NULL;
+  bench_check(swk_controller_load_file(argv[1], &opt, &c), "load");
+  swk_controller_info info;
+  swk_controller_get_info(c, &info);
+  std::vector<int> sizes = {1, 10, 100, 1000, 5000};
+  if (argc > 2) {
+    sizes.clear();
+    for (int i = 2; i < argc; i++) sizes.push_back(atoi(argv[i]));
+  }
+  {
+    const int calls = 5000000;
+    auto t0 = Clock::now();
+    int bad = 0;
+    for (int i = 0; i < calls; i++) bad += swk_noop(i & 1) != SWK_OK;
+    double ns = std::chrono::duration<double, std::nano>(Clock::now() - t0).count() / calls;
+    printf("{\"bench\": \"abi_call\", \"abi_call_ns\": %.2f, \"calls\": %d, \"errors\": %d}\n", ns, calls, bad);
+  }
+  for (int n : sizes) {
+    long rss0 = rss_kib();
+    swk_world* w = bench_world(c, n, NULL);
+    const float dt = 1.f / 30.f;
+    for (int i = 0; i < 10; i++) bench_check(swk_world_step(w, dt), "warm-up");
+    long rss1 = rss_kib();
+    // Enough steps for a stable p99 without the 5,000 case taking minutes.
+    const int steps = std::max(30, std::min(2000, 200000 / n));
+    std::vector<double> ms(steps);
+    double infer = 0, proj = 0, steer = 0;
+    auto t0 = Clock::now();
+    for (int i = 0; i < steps; i++) {
+      auto s0 = Clock::now();
+      bench_check(swk_world_step(w, dt), "step");
+      ms[i] = std::chrono::duration<double, std::milli>(Clock::now() - s0).count();
+      swk_world_stats st;
+      swk_world_get_stats(w, &st);
+      infer += st.last_inference_ms;
+      proj += st.last_projection_ms;
+      steer += st.last_steering_ms;
+    }
+    double total = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::sort(ms.begin(), ms.end());
+    swk_world_stats st;
+    swk_world_get_stats(w, &st);
+    printf("{\"bench\": \"school_step\", \"school_size\": %d, \"steps\": %d, \"swimmer_steps_per_s\": %.0f, "
+           "\"steps_per_s\": %.1f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"inference_ms\": %.3f, "
+           "\"projection_integration_ms\": %.3f, \"steering_ms\": %.3f, \"projected_per_step\": %.2f, "
+           "\"memory_per_swimmer_bytes\": %.0f, \"intra_op_threads\": 1, \"state_dim\": %u, \"control_dim\": %u}\n",
+           n, steps, (double)n * steps / total, steps / total, ms[steps / 2], ms[std::min(steps - 1, steps * 99 / 100)],
+           infer / steps, proj / steps, steer / steps, (double)st.projected_states / (steps + 10),
+           n > 0 ? (double)(rss1 - rss0) * 1024.0 / n : 0.0, info.state_dim, info.control_dim);
+    fflush(stdout);
+    swk_world_release(w);
+  }
+  swk_controller_release(c);
+  return 0;
+}

@@ -1,0 +1,21 @@
+# ctest: install the runtime into the build tree, then configure, build and run a consumer project
+# that only knows find_package(swimkit_runtime).
+set(PREFIX "${BIN}/consumer-install")
+file(REMOVE_RECURSE "${PREFIX}" "${BIN}/consumer-build")
+execute_process(COMMAND ${CMAKE_COMMAND} --install "${BIN}" --prefix "${PREFIX}" RESULT_VARIABLE rc OUTPUT_QUIET)
+if(rc)
+  message(FATAL_ERROR "install failed")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -S "${SRC}/examples/consumer" -B "${BIN}/consumer-build"
+                "-DCMAKE_PREFIX_PATH=${PREFIX}" RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "consumer configure failed")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build "${BIN}/consumer-build" RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "consumer build failed")
+endif()
+execute_process(COMMAND "${BIN}/consumer-build/consumer" "${MODELS}/dd.onnx" RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "consumer run failed")
+endif()

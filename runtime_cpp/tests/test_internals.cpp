@@ -1,0 +1,143 @@
+// Unit tests of the pieces behind the ABI: domain projection, steering, metadata parsing.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include "domain.h"
+#include "error.h"
+#include "metadata.h"
+#include "steering.h"
+
+#ifdef SWK_TEST_STATUS_STRING
+extern "C" const char* swk_status_string(swk_status) { return "status"; }
+#endif
+
+static int g_failed = 0, g_passed = 0;
+#define CHECK(c)                                                          \
+  do {                                                                    \
+    if (c) g_passed++;                                                    \
+    else { g_failed++; std::fprintf(stderr, "%s:%d: CHECK(%s)\n", __FILE__, __LINE__, #c); } \
+  } while (0)
+
+// A 2-feature domain with 1 PCA dimension along x, points at x = 0, 1, 2.
+static std::vector<char> domain_bytes(float radius) {
+  std::vector<char> b(32);
+  std::memcpy(b.data(), "SWKD", 4);
+  uint32_t h[4] = {1, 2, 1, 3};
+  std::memcpy(b.data() + 4, h, 16);
+  std::memcpy(b.data() + 20, &radius, 4);
+  float rmax = 0.5f;
+  std::memcpy(b.data() + 24, &rmax, 4);
+  const float body[] = {0, 0, 1, 1, 1, 0, 0, 1, 2};
+  b.insert(b.end(), (const char*)body, (const char*)body + sizeof(body));
+  return b;
+}
+
+static void test_domain() {
+  swk::Domain d;
+  std::vector<char> b = domain_bytes(0.25f);
+  swk::domain_parse(b.data(), b.size(), 2, &d);
+  float scratch[8];
+  int hint = 0;
+  float inside[2] = {1.1f, 0.2f};
+  CHECK(swk::domain_project(d, inside, &hint, scratch) == 0.f);
+  CHECK(inside[0] == 1.1f && inside[1] == 0.2f && hint == 1);
+  float outside[2] = {5.f, 2.f};
+  float moved = swk::domain_project(d, outside, &hint, scratch);
+  CHECK(moved > 0.f && hint == 2);
+  CHECK(std::fabs(outside[0] - 2.25f) < 1e-5f && std::fabs(outside[1] - 0.5f) < 1e-5f);
+  bool threw = false;
+  try {
+    swk::domain_parse(b.data(), b.size() - 1, 2, &d);
+  } catch (const swk::Error& e) {
+    threw = e.status == SWK_MODEL_ERROR;
+  }
+  CHECK(threw);
+  threw = false;
+  try {
+    swk::domain_parse(b.data(), b.size(), 3, &d);
+  } catch (const swk::Error&) {
+    threw = true;
+  }
+  CHECK(threw);
+}
+
+static void test_steering() {
+  swk_school_params p{1.f, 0.5f, 1.f, 1.f, 1.f, 0.f, 0.f, 0.f, 1.f};
+  // Two close members: separation pushes them apart along x.
+  float pos[4] = {0.f, 0.f, 0.2f, 0.f}, vel[4] = {0, 1, 0, 1}, out[4];
+  swk::SteerScratch s;
+  swk::steering_compute(p, pos, vel, 2, swk::SteerTarget(), nullptr, 0, nullptr, 0, &s, out);
+  CHECK(out[0] < 0.f && out[2] > 0.f);
+  CHECK(std::fabs(std::hypot(out[0], out[1]) - 1.f) < 1e-4f);
+  // One member heading at a wall y < 0 (solid): avoidance turns it to +y.
+  swk::HalfPlane wall{0.f, 1.f, 0.f};
+  float p1[2] = {0.f, 0.3f}, v1[2] = {0.f, -1.f}, o1[2];
+  swk::steering_compute(p, p1, v1, 1, swk::SteerTarget(), nullptr, 0, &wall, 1, &s, o1);
+  CHECK(o1[1] > 0.9f);
+  // Grid neighbours across cell borders and negative coordinates are found like a brute-force scan.
+  const int n = 300;
+  std::vector<float> P(2 * n), V(2 * n, 0.f), O(2 * n);
+  for (int i = 0; i < n; i++) {
+    P[2 * i] = std::sin(i * 12.9898f) * 6.f;
+    P[2 * i + 1] = std::cos(i * 78.233f) * 6.f;
+  }
+  swk_school_params q{1.f, 1.f, 1.f, 1.f, 0.f, 0.f, 1.f, 0.f, 0.f};
+  swk::steering_compute(q, P.data(), V.data(), n, swk::SteerTarget(), nullptr, 0, nullptr, 0, &s, O.data());
+  int agree = 0;
+  for (int i = 0; i < n; i++) {
+    float cx = 0, cy = 0;
+    int c = 0;
+    for (int j = 0; j < n; j++) {
+      float dx = P[2 * j] - P[2 * i], dy = P[2 * j + 1] - P[2 * i + 1];
+      if (j != i && dx * dx + dy * dy <= 1.f) { cx += dx; cy += dy; c++; }
+    }
+    float m = std::hypot(cx, cy);
+    if (c == 0 || m < 1e-4f) { agree++; continue; }
+    agree += std::fabs(O[2 * i] - cx / m) < 1e-3f && std::fabs(O[2 * i + 1] - cy / m) < 1e-3f;
+  }
+  CHECK(agree == n);
+}
+
+static void test_metadata() {
+  swk::MetadataMap m = {{"swimkit.contract_version", "1"},
+                        {"swimkit.controller_kind", "direct_distillation"},
+                        {"swimkit.control_rate_hz", "30"},
+                        {"swimkit.state_layout",
+                         "root_linear_velocity:0:2;root_angular_velocity:2:1;com_velocity:3:2;joint_angles:5:1;"
+                         "joint_velocities:6:1"},
+                        {"swimkit.control_layout", "target_direction:0:2"},
+                        {"swimkit.links", "a,0,0,1,0,0.1;b,0,0,1,0,0.1"},
+                        {"swimkit.joints", "j,0,1,1,0,-1,1"}};
+  swk::ControllerSpec s;
+  swk::spec_parse(m, &s);
+  CHECK(s.state.width == 7 && s.s_joint_angles == 5 && s.c_target == 0);
+  const char* bad[][2] = {{"swimkit.contract_version", "2"},
+                          {"swimkit.control_rate_hz", "nan"},
+                          {"swimkit.state_layout", "root_linear_velocity:1:2"},
+                          {"swimkit.joints", "j,1,0,1,0,-1,1"},
+                          {"swimkit.joints", "j,0,1,1,0,1,-1"},
+                          {"swimkit.links", "a,0,0,1,0"},
+                          {"swimkit.controller_kind", "teleport"},
+                          {"swimkit.domain_file", "../etc/passwd"}};
+  for (auto& kv : bad) {
+    swk::MetadataMap mm = m;
+    mm[kv[0]] = kv[1];
+    bool threw = false;
+    try {
+      swk::spec_parse(mm, &s);
+    } catch (const swk::Error& e) {
+      threw = e.status == SWK_MODEL_ERROR && !e.message.empty();
+    }
+    CHECK(threw);
+  }
+}
+
+int main() {
+  test_domain();
+  test_steering();
+  test_metadata();
+  std::printf("%d passed, %d failed\n", g_passed, g_failed);
+  return g_failed ? 1 : 0;
+}
