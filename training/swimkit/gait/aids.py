@@ -39,7 +39,6 @@ class AidConfig:
     # retry
     retry: bool = True
     retry_prob: float = 0.5         # chance to retry an episode whose return is below average
-    retry_snapshot_every: int = 32  # body-state snapshot interval (and one before the time limit)
     # gait priors
     gait_priors: bool = True
 

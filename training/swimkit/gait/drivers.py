@@ -80,6 +80,8 @@ def _spec_length(spec: Any) -> float:
 
 
 def _spec_limits(spec: Any) -> np.ndarray | None:
+    if hasattr(spec, "joint_lower") and hasattr(spec, "joint_upper"):
+        return np.stack([np.asarray(spec.joint_lower, np.float64), np.asarray(spec.joint_upper, np.float64)], 1)
     for name in ("joint_limits", "action_bounds", "joint_bounds"):
         if hasattr(spec, name):
             lim = np.asarray(getattr(spec, name), np.float64)
@@ -95,7 +97,8 @@ class SwimDriver:
     Per episode the driver picks a goal direction (uniform on the circle) and, with
     ``init_variation``, a random heading and a random initial root speed (applied as a one-step
     root velocity kick, since the env's reset options do not carry velocities). Episode starts are
-    driven by ``reset_env`` so the driver knows each episode's heading and goal.
+    driven by ``reset_env`` so the driver knows each episode's heading and goal. Retry candidates
+    are the env's ``infos["final_body_state"]`` rows (the state the episode ended in).
     """
 
     def __init__(self, swimmer: str, num_envs: int, aids: AidConfig, hydro: str = "simplified",
@@ -149,6 +152,10 @@ class SwimDriver:
             opts["body_state"] = state
             opts.pop("heading")
             self._kick[i] = 0.0
+            q = np.asarray(state.get("q", [])) if isinstance(state, dict) else np.zeros(0)
+            if q.size >= 4:  # planar root (x, y, cos, sin): ease from the retried state's heading
+                self.easing.reset(i, self.easing.goal[i], math.atan2(q[3], q[2]))
+                opts["target_direction"] = self.easing.current[i].copy()
         return opts
 
     def _start(self, i: int) -> np.ndarray:
@@ -179,11 +186,6 @@ class SwimDriver:
         self.env.set_aid_velocity(aid.astype(np.float64))
         if a.slerp:
             self.env.set_target_direction(self.easing.step().astype(np.float64))
-        if a.retry:
-            nxt = self._ep_len + 1
-            due = (nxt % a.retry_snapshot_every == 0) | (nxt == self.max_episode_steps - 1)
-            for i in np.flatnonzero(due):
-                self.retry.snapshot(int(i), self.env.get_body_state(int(i)))
         obs, rew, term, trunc, infos = self.env.step(actions)
         obs = np.asarray(obs, np.float32)
         term, trunc = np.asarray(term, bool), np.asarray(trunc, bool)
@@ -195,10 +197,14 @@ class SwimDriver:
         self._obs = obs
         if done.any():
             fo = infos.get("final_obs") if isinstance(infos, dict) else None
+            fbs = infos.get("final_body_state") if isinstance(infos, dict) else None
             for i in np.flatnonzero(done):
                 if fo is not None:
                     final[i] = np.asarray(fo[i], np.float32).reshape(-1)
-                # terminated = diverged (the env's only termination); never retry from those
+                # the episode's terminal body state is the retry candidate; terminated = diverged
+                # (the env's only termination), never retried from
+                if fbs is not None:
+                    self.retry.snapshot(int(i), fbs[i])
                 self.retry.episode_end(int(i), float(self._ep_ret[i]), bool(term[i]))
                 self._batch_returns.append(float(self._ep_ret[i]))
                 self._start(int(i))

@@ -245,7 +245,7 @@ class PPO:
         self.act_dim = self.act_map.policy_dim
         self.model = ActorCritic(self.obs_dim, self.act_dim, cfg)
         self.opt = torch.optim.AdamW(self.model.parameters(), lr=cfg.learning_rate,
-                                     weight_decay=cfg.weight_decay, eps=1e-5)
+                                     weight_decay=cfg.weight_decay, eps=1e-5, fused=True)
         self.obs_rms = RunningMeanStd((self.obs_dim,))
         self.ret_rms = RunningMeanStd(())
         self.global_step = 0
@@ -415,7 +415,7 @@ class PPO:
             "policy_loss": float(pg_l.detach()), "value_loss": float(v_l.detach()), "entropy": float(ent.detach()),
             "approx_kl": float(np.mean(kls)), "clipfrac": float(np.mean(clipfracs)),
             "explained_variance": float("nan") if var_y == 0 else 1 - float(np.var(y - yhat)) / var_y,
-            "action_std": float(self.model.log_std.exp().mean()), "kl_early_stop": float(stop),
+            "action_std": float(self.model.log_std.detach().exp().mean()), "kl_early_stop": float(stop),
             "lr": float(self.opt.param_groups[0]["lr"]),
         }
 

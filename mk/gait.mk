@@ -1,0 +1,33 @@
+# Gait policy learning (thesis §3.1): PPO + curriculum. Owner: gait. See docs/gait.md.
+PY ?= .venv/bin/python
+GAIT := $(PY) -m swimkit.gait.cli
+GAIT_SWIMMERS := five_link four_link goldfish alien four_legged
+# Budgets sized for the 2-core machine with the simplified hydrodynamics; override on the command line.
+GAIT_STEPS ?= 1000000
+EXP_STEPS  ?= 300000
+EXP_SEEDS  ?= 3
+COMPARE_STEPS ?= 200000
+
+.PHONY: bench-train experiment-curriculum compare-sb3 train-gait-all test-gait
+
+## bench-train: one JSON line with env_steps_per_s and five_link's wall time to a fixed speed
+bench-train: setup
+	$(GAIT) gait-bench --swimmer five_link --hydro simplified --out runs/bench
+
+## experiment-curriculum: thesis Fig 4.4 / Table 4.1 (curriculum vs plain PPO, >= 3 seeds)
+experiment-curriculum: setup
+	$(GAIT) gait-experiment --swimmers four_link four_legged --seeds $(EXP_SEEDS) --steps $(EXP_STEPS) \
+	  --hydro simplified --jobs 2 --out runs/experiment_curriculum
+
+## compare-sb3: our PPO vs stable-baselines3 PPO on the swimmer env, same budget and hyperparameters
+compare-sb3: setup
+	$(GAIT) gait-compare --swimmer five_link --hydro simplified --steps $(COMPARE_STEPS) --out runs/compare_sb3
+
+## train-gait-all: gait policies for every swimmer into models/<swimmer>/
+train-gait-all: setup
+	for s in $(GAIT_SWIMMERS); do \
+	  $(PY) -m swimkit.gait.publish --swimmer $$s --steps $(GAIT_STEPS) --hydro simplified || exit 1; \
+	done
+
+test-gait: setup
+	$(PY) -m pytest tests/gait

@@ -1,0 +1,77 @@
+import numpy as np
+import pytest
+
+from gait_helpers import ToySwimVecEnv
+from swimkit.gait.aids import AidConfig
+from swimkit.gait.drivers import SwimDriver
+from swimkit.gait.ppo import PPO, PPOConfig
+
+
+def make(aids, **kw):
+    env = ToySwimVecEnv(**kw)
+    return env, SwimDriver("toy", env.num_envs, aids, vec_env=env, seed=0, max_episode_steps=env.max_episode_steps)
+
+
+def test_curriculum_aid_is_applied_along_forward_axis_only_when_enabled():
+    env, drv = make(AidConfig(init_variation=False, retry=False))
+    drv.reset(seed=1)
+    drv.step(np.full((4, 3), 0.5))
+    # swimmer at rest, v_eps = 0.2: aid = kp * v_eps * dt (no derivative term at rest)
+    np.testing.assert_allclose(env.aid_calls[-1], 0.2 / 30, rtol=1e-6)
+    env2, drv2 = make(AidConfig(curriculum=False, init_variation=False, retry=False))
+    drv2.reset(seed=1)
+    drv2.step(np.full((4, 3), 0.5))
+    np.testing.assert_allclose(env2.aid_calls[-1], 0.0)
+
+
+def test_targets_are_eased_from_heading_to_goal():
+    env, drv = make(AidConfig(curriculum=False, retry=False, slerp_alpha=0.2))
+    drv.reset(seed=3)
+    starts = [o for (_, o) in env.reset_calls if "heading" in o][-4:]
+    for o in starts:
+        np.testing.assert_allclose(o["target_direction"], [np.cos(o["heading"]), np.sin(o["heading"])], atol=1e-9)
+    for _ in range(10):
+        drv.step(np.full((4, 3), 0.5))
+    d0 = np.abs(np.arccos(np.clip((env.target_calls[0] * drv.easing.goal).sum(1), -1, 1)))
+    d9 = np.abs(np.arccos(np.clip((env.target_calls[-1] * drv.easing.goal).sum(1), -1, 1)))
+    assert np.all(d9 <= d0 + 1e-9)
+
+
+def test_initial_headings_vary_only_with_init_variation():
+    env, drv = make(AidConfig(curriculum=False, retry=False))
+    drv.reset(seed=0)
+    hs = [o["heading"] for (_, o) in env.reset_calls if "heading" in o]
+    assert np.std(hs) > 0.1
+    env2, drv2 = make(AidConfig(curriculum=False, retry=False, init_variation=False))
+    drv2.reset(seed=0)
+    assert all(o["heading"] == 0.0 for (_, o) in env2.reset_calls if "heading" in o)
+
+
+def test_retry_restarts_from_an_earlier_state_with_fresh_fluid():
+    env, drv = make(AidConfig(curriculum=False, retry_prob=1.0), max_episode_steps=8)
+    drv.retry.recent.extend([1e9] * 10)   # every episode is below this average
+    drv.reset(seed=0)
+    for _ in range(8):
+        drv.step(np.random.default_rng(0).uniform(0, 1, (4, 3)))
+    drv.reset(seed=1)
+    retried = [o for (_, o) in env.reset_calls if "body_state" in o]
+    assert len(retried) == 4 and all(o["reset_fluid"] for o in retried)
+    assert drv.retry.retries == 4
+
+
+def test_gait_priors_reduce_policy_dims():
+    env, drv = make(AidConfig(), priors={"sync": [["j0", "j1"]]})
+    assert drv.action_map.policy_dim == 2 and drv.action_map.env_dim == 3
+    env2, drv2 = make(AidConfig(gait_priors=False), priors={"sync": [["j0", "j1"]]})
+    assert drv2.action_map.policy_dim == 3
+
+
+def test_ppo_runs_on_swim_driver_and_curriculum_stage_advances():
+    env, drv = make(AidConfig(stage_steps=64), num_envs=4, max_episode_steps=16)
+    cfg = PPOConfig(num_envs=4, num_steps=16, minibatch_size=16, update_epochs=1, total_steps=64 * 3)
+    p = PPO(cfg, drv)
+    for _ in range(3):
+        st = p.train_batch()
+    assert st["curriculum_stage"] >= 1
+    assert st["v_eps"] < 0.2
+    assert np.isfinite(st["mean_episode_return"])

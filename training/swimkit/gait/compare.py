@@ -1,0 +1,165 @@
+"""Side-by-side check against stable-baselines3's PPO (a dev dependency) at equal budget.
+
+Both learners see the *same* driver (same env batch, same episode starts, same action mapping:
+SB3 gets the policy space Box(-1, 1)), the same thesis hyperparameters and the same documented
+implementation choices (GAE 0.95, 4 epochs, advantage normalisation, grad-norm clip 0.5,
+tanh 128x128 separate nets, log sigma init -0.5, observation normalisation: ours built in, SB3's
+via VecNormalize), one torch thread each. The curriculum and retry are off for both (SB3 has no
+hook for them): this compares the PPO implementations, not the aids.
+
+Prints one JSON line: per learner env_steps, wall_s, env_steps_per_s, mean_episode_return (last
+10 training episodes) and an unaided deterministic evaluation.
+"""
+from __future__ import annotations
+
+import time
+from collections import deque
+from typing import Any
+
+import numpy as np
+import torch
+
+from .drivers import SWIM_ENV_ID
+
+
+def _sb3_vecenv(driver: Any, seed: int):
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import VecEnv
+
+    class DriverVecEnv(VecEnv):
+        def __init__(self):
+            obs_space = gym.spaces.Box(-np.inf, np.inf, (driver.obs_dim,), np.float32)
+            act_space = gym.spaces.Box(-1.0, 1.0, (driver.action_map.policy_dim,), np.float32)
+            super().__init__(driver.num_envs, obs_space, act_space)
+            self._seed = seed
+            self._ret = np.zeros(driver.num_envs)
+            self._len = np.zeros(driver.num_envs, int)
+            self.returns: deque[float] = deque(maxlen=100)
+
+        def reset(self):
+            self._ret[:] = 0
+            self._len[:] = 0
+            return driver.reset(seed=self._seed)
+
+        def step_async(self, actions):
+            self._a = np.asarray(actions)
+
+        def step_wait(self):
+            res = driver.step(driver.action_map(self._a))
+            done = res.terminated | res.truncated
+            self._ret += res.reward
+            self._len += 1
+            infos: list[dict] = [{} for _ in range(self.num_envs)]
+            for i in np.flatnonzero(done):
+                infos[i]["terminal_observation"] = res.final_obs[i]
+                infos[i]["TimeLimit.truncated"] = bool(res.truncated[i] and not res.terminated[i])
+                infos[i]["episode"] = {"r": float(self._ret[i]), "l": int(self._len[i]), "t": 0.0}
+                self.returns.append(float(self._ret[i]))
+                self._ret[i] = 0
+                self._len[i] = 0
+            return res.obs, res.reward.astype(np.float32), done, infos
+
+        def close(self):
+            pass
+
+        def get_attr(self, name, indices=None):
+            return [getattr(self, name, None)] * self.num_envs
+
+        def set_attr(self, name, value, indices=None):
+            pass
+
+        def env_method(self, name, *args, indices=None, **kw):
+            return [None] * self.num_envs
+
+        def env_is_wrapped(self, wrapper_class, indices=None):
+            return [False] * self.num_envs
+
+        def seed(self, seed=None):
+            self._seed = seed
+            return [seed] * self.num_envs
+
+    return DriverVecEnv()
+
+
+def run_sb3(rc: Any) -> dict[str, Any]:
+    from stable_baselines3 import PPO as SB3PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from .train import build_driver
+
+    c = rc.ppo
+    torch.set_num_threads(c.torch_threads)
+    driver = build_driver(rc)
+    venv = _sb3_vecenv(driver, c.seed)
+    env = VecNormalize(venv, norm_obs=c.norm_obs, norm_reward=c.norm_reward, clip_obs=c.obs_clip, gamma=c.gamma)
+    act = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU}[c.activation]
+    model = SB3PPO(
+        "MlpPolicy", env, learning_rate=c.learning_rate, n_steps=c.num_steps, batch_size=c.minibatch_size,
+        n_epochs=c.update_epochs, gamma=c.gamma, gae_lambda=c.gae_lambda, clip_range=c.clip_coef,
+        normalize_advantage=c.norm_adv, ent_coef=c.ent_coef, vf_coef=c.vf_coef,
+        max_grad_norm=c.max_grad_norm, target_kl=c.target_kl, seed=c.seed, device="cpu", verbose=0,
+        policy_kwargs=dict(net_arch=dict(pi=list(c.hidden_sizes), vf=list(c.hidden_sizes)), activation_fn=act,
+                           log_std_init=c.log_std_init, ortho_init=c.ortho_init,
+                           optimizer_class=torch.optim.AdamW,
+                           optimizer_kwargs=dict(weight_decay=c.weight_decay, eps=1e-5)))
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=c.total_steps, progress_bar=False)
+    wall = time.perf_counter() - t0
+    steps = int(model.num_timesteps)
+    env.training = False
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        a, _ = model.predict(env.normalize_obs(obs), deterministic=True)
+        return driver.action_map(a)
+
+    r = list(venv.returns)[-10:]
+    out = {"env_steps": steps, "wall_s": round(wall, 2), "env_steps_per_s": round(steps / wall, 1),
+           "mean_episode_return": float(np.mean(r)) if r else float("nan")}
+    out.update(_evaluate(policy, rc))
+    return out
+
+
+def run_ours(rc: Any) -> dict[str, Any]:
+    from .export import FrozenPolicy
+    from .train import train
+
+    s = train(rc, progress=False, export=False, plot=False, log=lambda m: None)
+    pol = FrozenPolicy.load(rc.out)
+    out = {k: s[k] for k in ("env_steps", "wall_s", "env_steps_per_s", "mean_episode_return")}
+    out.update(_evaluate(pol.act, rc))
+    return out
+
+
+def _evaluate(act: Any, rc: Any) -> dict[str, float]:
+    if rc.is_swim:
+        from .evaluate import eval_returns
+        return eval_returns(act, rc.to_dict(), episodes=16)
+    import gymnasium as gym
+    rets = []
+    for ep in range(10):
+        env = gym.make(rc.env_id)
+        obs, _ = env.reset(seed=10_000 + ep)
+        done, R = False, 0.0
+        while not done:
+            obs, r, te, tr, _ = env.step(act(obs[None])[0])
+            R += float(r)
+            done = te or tr
+        rets.append(R)
+    return {"eval_return_mean": float(np.mean(rets))}
+
+
+def run_compare(a: Any) -> dict[str, Any]:
+    from dataclasses import replace
+    from .cli import run_config_from_args
+
+    name = a.env.replace("/", "_") if a.env else a.swimmer
+    rc = run_config_from_args(a, a.steps, a.seed, f"{a.out}/{name}_ours_s{a.seed}")
+    rc.aids = replace(rc.aids, curriculum=False, retry=False)
+    rc.checkpoint_every = 10 ** 9
+    ours = run_ours(rc)
+    sb3 = run_sb3(rc)
+    res = {"env": rc.env_id if rc.env_id != SWIM_ENV_ID else f"{SWIM_ENV_ID}:{rc.swimmer}:{rc.hydro}",
+           "steps": a.steps, "seed": a.seed, "ours": ours, "sb3": sb3,
+           "ours_learns_at_least_as_well": bool(ours["eval_return_mean"] >= sb3["eval_return_mean"]),
+           "ours_at_least_as_fast": bool(ours["env_steps_per_s"] >= sb3["env_steps_per_s"])}
+    return res

@@ -1,0 +1,202 @@
+"""Evaluation of a trained gait policy on the simulator (no aid velocity, deterministic policy).
+
+    target_rollouts  one episode per target direction (8 by default, heading 0), eased targets
+    eval_returns     episode returns with random goals/headings, as in training but unaided
+    targets8_figure  trajectories toward 8 target directions (models/<swimmer>/targets8.png)
+    rollout_video    a rollout over the vorticity field with the target drawn
+    evaluate_run     all of the above for a run folder; returns a stats dict
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .aids import AidConfig, TargetEasing
+from .export import FrozenPolicy
+
+
+def _make_vec(rc: dict[str, Any], n: int, seed: int, max_steps: int):
+    import swimkit.simulate as sim
+    return sim.SwimVecEnv(n, swimmer=rc["swimmer"], hydro=rc["hydro"], grid=rc["grid"],
+                          threads=rc.get("sim_threads", 2), seed=seed, max_episode_steps=max_steps)
+
+
+def _first(x):
+    return x[0] if isinstance(x, tuple) else x
+
+
+def target_rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], n_dirs: int = 8,
+                    steps: int = 256, seed: int = 123, slerp: bool | None = None,
+                    heading: float = 0.0, record_frames: int = -1) -> dict[str, Any]:
+    """Roll out ``act`` toward ``n_dirs`` evenly spaced world directions from rest."""
+    aids = rc.get("aids", {})
+    alpha = float(aids.get("slerp_alpha", AidConfig.slerp_alpha))
+    use_slerp = bool(aids.get("slerp", True)) if slerp is None else slerp
+    env = _make_vec(rc, n_dirs, seed, steps + 2)
+    angles = np.arange(n_dirs) * 2 * math.pi / n_dirs
+    goals = np.stack([np.cos(angles), np.sin(angles)], -1)
+    easing = TargetEasing(n_dirs, alpha, use_slerp)
+    env.reset(seed=seed)
+    obs = np.zeros((n_dirs, int(np.prod(env.single_observation_space.shape))), np.float32)
+    for i in range(n_dirs):
+        easing.reset(i, goals[i], heading)
+        obs[i] = np.asarray(_first(env.reset_env(i, {"heading": heading, "target_direction": easing.current[i].copy(),
+                                                     "reset_fluid": True})), np.float32).reshape(-1)
+    com = np.zeros((steps + 1, n_dirs, 2))
+    root = np.zeros((steps + 1, n_dirs, 2))
+    rew = np.zeros((steps, n_dirs))
+    alive = np.ones(n_dirs, bool)
+    frames = []
+    info0 = None
+    for t in range(steps):
+        env.set_aid_velocity(np.zeros(n_dirs))
+        env.set_target_direction(easing.step())
+        obs, r, term, trunc, info = env.step(act(obs))
+        obs = np.asarray(obs, np.float32)
+        if info0 is None:
+            info0 = info
+        c = np.asarray(info["com_position"], np.float64)
+        p = np.asarray(info["root_position"], np.float64)
+        if t == 0:
+            com[0], root[0] = c, p
+        com[t + 1] = np.where(alive[:, None], c, com[t])
+        root[t + 1] = np.where(alive[:, None], p, root[t])
+        rew[t] = np.where(alive, r, 0.0)
+        alive &= ~(np.asarray(term, bool) | np.asarray(trunc, bool))
+        if record_frames >= 0 and hasattr(env, "render_frame"):
+            frames.append(env.render_frame(record_frames))
+    dt = float(getattr(env, "dt", 1.0 / 30.0))
+    disp = com[-1] - com[1]
+    speed = (disp * goals).sum(-1) / (dt * (steps - 1))
+    half = steps // 2
+    speed_late = ((com[-1] - com[half]) * goals).sum(-1) / (dt * (steps - half))
+    if hasattr(env, "close"):
+        env.close()
+    return {"angles": angles, "goals": goals, "com": com, "root": root, "reward": rew,
+            "returns": rew.sum(0), "speed_toward_target": speed, "speed_late": speed_late,
+            "diverged": (~alive).tolist(), "dt": dt, "frames": frames}
+
+
+def eval_returns(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], episodes: int = 16,
+                 seed: int = 999) -> dict[str, float]:
+    """Unaided episode returns with random goals and headings (the training distribution)."""
+    from .drivers import SwimDriver
+
+    aids = AidConfig(**{k: (tuple(v) if k == "forward_axis" else v) for k, v in rc.get("aids", {}).items()})
+    aids = AidConfig(**{**aids.__dict__, "curriculum": False, "retry": False})
+    steps = int(rc.get("max_episode_steps", 256))
+    drv = SwimDriver(rc["swimmer"], episodes, aids, hydro=rc["hydro"], grid=rc["grid"],
+                     threads=rc.get("sim_threads", 2), seed=seed, max_episode_steps=steps)
+    obs = drv.reset(seed=seed)
+    ret = np.zeros(episodes)
+    spd = np.zeros(episodes)
+    alive = np.ones(episodes, bool)
+    for _ in range(steps):
+        res = drv.step(act(obs))
+        ret += np.where(alive, res.reward, 0.0)
+        if "speed_toward_target" in res.extras:
+            spd += np.where(alive, res.extras["speed_toward_target"], 0.0)
+        alive &= ~(res.terminated | res.truncated)
+        obs = res.obs
+    drv.close()
+    return {"eval_return_mean": float(ret.mean()), "eval_return_median": float(np.median(ret)),
+            "eval_return_min": float(ret.min()), "eval_return_max": float(ret.max()),
+            "eval_speed_toward_target": float(spd.mean() / steps)}
+
+
+def targets8_figure(ro: dict[str, Any], png: str | Path, title: str = "") -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.6, 5.6))
+    cmap = plt.get_cmap("hsv")
+    com = ro["com"]
+    span = max(1e-3, float(np.abs(com - com[:1]).max()))
+    for i, (ang, g) in enumerate(zip(ro["angles"], ro["goals"])):
+        col = cmap(i / len(ro["angles"]))
+        xy = com[:, i] - com[0, i]
+        ax.plot(xy[:, 0], xy[:, 1], color=col, lw=1.6)
+        ax.plot(xy[-1, 0], xy[-1, 1], "o", color=col, ms=4)
+        ax.annotate("", xy=g * span * 1.15, xytext=g * span * 0.95,
+                    arrowprops=dict(arrowstyle="->", color=col, lw=1.5))
+        ax.text(*(g * span * 1.25), f"{math.degrees(ang):.0f}°", color=col, ha="center", va="center", fontsize=8)
+    ax.plot(0, 0, "k+", ms=10)
+    ax.set_aspect("equal")
+    ax.set_xlim(-span * 1.4, span * 1.4)
+    ax.set_ylim(-span * 1.4, span * 1.4)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    st = ro["speed_toward_target"]
+    ax.set_title(f"{title}\nmean speed toward target {np.mean(st):.3f} m/s (min {np.min(st):.3f})", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+
+
+def rollout_video(policy: FrozenPolicy, rc: dict[str, Any], path: str | Path, steps: int = 180,
+                  target_angle: float = math.pi / 2, seed: int = 7, hydro: str = "cfd") -> dict[str, Any]:
+    """One unaided episode toward ``target_angle`` drawn with the simulator's renderer
+    (``swimkit.simulate.render.FrameRecorder``: vorticity field, body, trail, target arrow).
+
+    ``hydro="cfd"`` (default) plays the policy in the grid fluid so the vorticity is visible, even
+    when it was trained with the simplified model (then the video shows how the gait transfers)."""
+    from swimkit.simulate.render import FrameRecorder
+
+    rc2 = {**rc, "hydro": hydro, "sim_threads": 1}
+    env = _make_vec(rc2, 1, seed, steps + 2)
+    goal = np.array([[math.cos(target_angle), math.sin(target_angle)]])
+    aids = rc.get("aids", {})
+    easing = TargetEasing(1, float(aids.get("slerp_alpha", AidConfig.slerp_alpha)), bool(aids.get("slerp", True)))
+    easing.reset(0, goal[0], 0.0)
+    env.reset(seed=seed)
+    obs = np.asarray(_first(env.reset_env(0, {"heading": 0.0, "target_direction": easing.current[0].copy(),
+                                              "reset_fluid": True})), np.float32).reshape(1, -1)
+    sim = env._task.sims[0]
+    rec = FrameRecorder(size_px=480, title=f"{rc['swimmer']} gait policy (trained: {rc['hydro']}, shown: {hydro})")
+    trail: list[np.ndarray] = []
+    t = 0
+    for t in range(steps):
+        env.set_aid_velocity(np.zeros(1))
+        env.set_target_direction(easing.step())
+        obs, r, term, trunc, info = env.step(policy.act(obs))
+        obs = np.asarray(obs, np.float32)
+        trail.append(np.asarray(info["com_position"][0], float))
+        rec.capture(sim, target=goal[0], trail=np.array(trail), caption=f"t={t / 30:.1f}s")
+        if term[0] or trunc[0]:
+            break
+    rec.save_video(path)
+    rec.save_png(Path(path).with_suffix(".png"), index=len(rec.frames) // 2)
+    rec.close()
+    return {"video": str(path), "frames": t + 1, "renderer": "swimkit.simulate.render.FrameRecorder",
+            "video_hydro": hydro}
+
+
+def evaluate_run(run: str | Path, video: bool = True, out_dir: str | Path | None = None,
+                 steps: int = 256) -> dict[str, Any]:
+    run = Path(run)
+    out = Path(out_dir) if out_dir else (run if run.is_dir() else run.parent)
+    out.mkdir(parents=True, exist_ok=True)
+    policy = FrozenPolicy.load(run)
+    rc = policy.run_config
+    ro = target_rollouts(policy.act, rc, steps=steps)
+    targets8_figure(ro, out / "targets8.png", title=f"{rc['swimmer']} ({rc['hydro']})")
+    res: dict[str, Any] = {
+        "mean_speed_toward_target": float(np.mean(ro["speed_toward_target"])),
+        "min_speed_toward_target": float(np.min(ro["speed_toward_target"])),
+        "speed_toward_target_per_direction": [round(float(s), 4) for s in ro["speed_toward_target"]],
+        "target_episode_return_mean": float(np.mean(ro["returns"])),
+        "targets8_png": str(out / "targets8.png"),
+    }
+    res.update(eval_returns(policy.act, rc))
+    if video:
+        try:
+            res.update(rollout_video(policy, rc, out / "rollout.mp4"))
+        except Exception as e:  # noqa: BLE001 - the stats stay useful without the video
+            res["video_error"] = f"{type(e).__name__}: {e}"
+    (out / "eval.json").write_text(json.dumps(res, indent=2))
+    return res
