@@ -4,9 +4,12 @@ GAIT := $(PY) -m swimkit.gait.cli
 GAIT_SWIMMERS := five_link four_link goldfish alien four_legged
 # Budgets sized for the 2-core machine with the simplified hydrodynamics; override on the command line.
 GAIT_STEPS ?= 1000000
-EXP_STEPS  ?= 300000
+EXP_STEPS  ?= 122880
 EXP_SEEDS  ?= 3
-COMPARE_STEPS ?= 200000
+EXP_JOBS   ?= 2
+# budget-limited runs use 3x the thesis learning rate (our budgets are far below its 5 M steps)
+GAIT_LR    ?= 3e-4
+COMPARE_STEPS ?= 122880
 
 .PHONY: bench-train experiment-curriculum compare-sb3 train-gait-all test-gait
 
@@ -17,7 +20,7 @@ bench-train: setup
 ## experiment-curriculum: thesis Fig 4.4 / Table 4.1 (curriculum vs plain PPO, >= 3 seeds)
 experiment-curriculum: setup
 	$(GAIT) gait-experiment --swimmers four_link four_legged --seeds $(EXP_SEEDS) --steps $(EXP_STEPS) \
-	  --hydro simplified --jobs 2 --out runs/experiment_curriculum
+	  --hydro simplified --jobs $(EXP_JOBS) --set learning_rate=$(GAIT_LR) --out runs/experiment_curriculum
 
 ## compare-sb3: our PPO vs stable-baselines3 PPO on the swimmer env, same budget and hyperparameters
 compare-sb3: setup

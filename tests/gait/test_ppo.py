@@ -110,3 +110,16 @@ def test_cli_trains_a_foreign_env(tmp_path, capsys):
     js = json.loads(line)
     assert js["env_steps"] == 512 and {"wall_s", "mean_episode_return"} <= set(js)
     assert (tmp_path / "policy.onnx").exists()
+
+
+def test_cli_auto_stage_steps_is_a_tenth_of_the_budget():
+    import argparse
+    from swimkit.gait.cli import add_subcommands, run_config_from_args
+    ap = argparse.ArgumentParser()
+    add_subcommands(ap.add_subparsers())
+    a = ap.parse_args(["train-gait", "--swimmer", "five_link"])
+    rc = run_config_from_args(a, 1_000_000, 0, "x")
+    assert rc.aids.stage_steps == (100_000 // 8192) * 8192
+    a2 = ap.parse_args(["train-gait", "--aid", "stage_steps=50000", "--no-curriculum"])
+    rc2 = run_config_from_args(a2, 1_000_000, 0, "x")
+    assert rc2.aids.stage_steps == 50000 and rc2.aids.curriculum is False

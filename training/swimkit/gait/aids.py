@@ -25,7 +25,9 @@ class AidConfig:
     kp: float = 1.0                 # proportional gain of the aid PD law
     kd: float = 0.1                 # derivative gain of the aid PD law
     v_eps_frac: float = 0.2         # v_eps starts at h / 5 (h = swimmer length head to tail)
-    stage_steps: int = 200_000      # env steps a stage runs before its average reward is checked
+    stage_steps: int = 0            # env steps a stage runs before its average reward is checked;
+                                    # 0 = auto: a tenth of the run's budget (at least one batch), so
+                                    # that the aid can reach 0 by mid-run if every check passes
     advance_ratio: float = 0.6      # advance when avg >= 60 % of the previous stage's average
     zero_after: int = 5             # after this many halvings v_eps snaps to 0 (the unaided stage)
     window_episodes: int = 64       # "average reward" = mean return of the stage's last episodes

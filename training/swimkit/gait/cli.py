@@ -5,6 +5,7 @@
     swimkit gait-experiment  thesis Fig 4.4 / Table 4.1: curriculum vs plain PPO over seeds
     swimkit gait-bench       training throughput and time-to-speed (one JSON line)
     swimkit gait-compare     side by side with stable-baselines3 PPO at equal budget
+    swimkit gait-publish     train + publish models/<swimmer>/gait_policy.{pt,onnx,json}, targets8.png
 
 Standalone: ``python -m swimkit.gait.cli <subcommand> ...``.
 """
@@ -74,6 +75,9 @@ def run_config_from_args(a: argparse.Namespace, steps: int, seed: int, out: str)
                      init_variation=not a.no_init_variation, gait_priors=not a.no_gait_priors)
     for item in a.aid:
         aids = _aid_override(aids, item)
+    if aids.stage_steps <= 0:
+        from dataclasses import replace
+        aids = replace(aids, stage_steps=max(ppo.batch_size, (int(steps) // 10) // ppo.batch_size * ppo.batch_size))
     return RunConfig(env_id=a.env or SWIM_ENV_ID, swimmer=a.swimmer, hydro=a.hydro, grid=a.grid,
                      sim_threads=a.sim_threads, out=out, ppo=ppo, aids=aids,
                      max_episode_steps=ppo.num_steps if a.env is None else 256)
@@ -121,6 +125,14 @@ def cmd_compare(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_publish(a: argparse.Namespace) -> int:
+    from .publish import main as publish_main
+    argv = ["--swimmer", a.swimmer, "--steps", str(a.steps), "--seed", str(a.seed), "--hydro", a.hydro]
+    if a.from_run:
+        argv += ["--from-run", a.from_run]
+    return publish_main(argv)
+
+
 def add_subcommands(subparsers: Any) -> None:
     p = subparsers.add_parser("train-gait", help="learn a swimmer's gait policy with PPO")
     _add_common(p)
@@ -157,6 +169,14 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--max-wall", type=float, default=900.0, help="give up time-to-speed after this (s)")
     p.add_argument("--out", default="runs/bench")
     p.set_defaults(func=cmd_bench)
+
+    p = subparsers.add_parser("gait-publish", help="train and publish models/<swimmer>/gait_policy.*")
+    p.add_argument("--swimmer", required=True)
+    p.add_argument("--steps", type=int, default=1_000_000)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--hydro", choices=["cfd", "simplified"], default="simplified")
+    p.add_argument("--from-run", default=None, help="publish this run folder instead of training")
+    p.set_defaults(func=cmd_publish)
 
     p = subparsers.add_parser("gait-compare", help="side by side with stable-baselines3 PPO")
     _add_common(p)

@@ -123,6 +123,10 @@ class SwimDriver:
         else:
             M, c = None, None
         self.action_map = ActionMap(lo, hi, M, c)
+        if aids.stage_steps <= 0:  # direct use without the CLI: a fixed default
+            from dataclasses import replace
+            aids = replace(aids, stage_steps=200_000)
+            self.aids = aids
         self.curriculum = Curriculum(self.length, self.dt, aids)
         self.easing = TargetEasing(num_envs, aids.slerp_alpha, aids.slerp)
         self.retry = RetryBuffer(num_envs, aids.retry_prob, aids.retry, seed)

@@ -56,7 +56,9 @@ class PPOConfig:
     hidden_sizes: tuple[int, ...] = (128, 128)  # MLP widths, actor and critic (separate nets)
     activation: str = "tanh"          # "tanh" | "relu" | "elu"
     ortho_init: bool = True           # orthogonal init (gain sqrt 2 hidden, 0.01 policy, 1 value)
-    log_std_init: float = -0.5        # initial log sigma of the Gaussian (in squashed action units)
+    log_std_init: float = -1.0        # initial log sigma (squashed action units); -1 keeps the
+                                      # early energy penalty of random jitter small (probe: -58 vs
+                                      # -2240 return at 41 k steps with -0.5)
     squash: str = "clip"              # how a sample becomes an env action: "clip" to [-1, 1]
     bootstrap_truncated: bool = True  # add gamma * V(final_obs) to the reward on time-limit truncation
     episode_aligned: bool = True      # reset every env at the start of each batch (32 episodes x 256

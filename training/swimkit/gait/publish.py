@@ -1,0 +1,98 @@
+"""Train (or take) a run and publish its gait policy under ``models/<swimmer>/``:
+
+    gait_policy.pt      policy-only checkpoint (weights, normaliser, action map, run config)
+    gait_policy.onnx    deterministic policy, opset 9, checked against PyTorch with onnxruntime
+    gait_policy.json    command, budget, hydro model, wall time, final reward, mean speed to target
+    targets8.png        trajectories toward 8 target directions
+    learning_curve.png  from the run's progress.csv
+
+Usage: ``python -m swimkit.gait.publish --swimmer five_link --steps 1000000 [--from-run DIR]``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import torch
+
+
+def publish(run: Path, models: Path, command: str) -> dict[str, Any]:
+    from .evaluate import eval_returns, target_rollouts, targets8_figure
+    from .export import FrozenPolicy, export_onnx
+    from .plots import learning_curve
+    from .train import atomic_torch_save, load_checkpoint
+
+    state = load_checkpoint(run / "checkpoint.pt")
+    rc = state["run_config"]
+    ls = state["learner"]
+    sw = rc["swimmer"]
+    dst = models / sw
+    dst.mkdir(parents=True, exist_ok=True)
+    small = {"run_config": rc, "learner": {k: ls[k] for k in ("config", "model", "obs_rms", "action_map",
+                                                               "global_step", "wall_s")}}
+    atomic_torch_save(small, dst / "gait_policy.pt")
+    pol = FrozenPolicy.load(dst / "gait_policy.pt")
+    onnx_res = export_onnx(pol, dst / "gait_policy.onnx", rc)
+    ro = target_rollouts(pol.act, rc, steps=256)
+    targets8_figure(ro, dst / "targets8.png", title=f"{sw} gait policy ({rc['hydro']} hydrodynamics)")
+    learning_curve(run / "progress.csv", dst / "learning_curve.png", title=f"{sw} ({rc['hydro']})")
+    ev = eval_returns(pol.act, rc, episodes=16)
+    summ = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
+    info = {
+        "swimmer": sw, "command": command, "hydro": rc["hydro"], "grid": rc["grid"],
+        "env_steps": int(ls["global_step"]), "wall_s": round(float(ls["wall_s"]), 1),
+        "final_training_return_last10": summ.get("mean_episode_return"),
+        "curriculum_stage": summ.get("curriculum_stage"), "v_eps_final": summ.get("v_eps"),
+        "eval_unaided": ev,
+        "mean_speed_toward_target_8dirs_m_s": round(float(ro["speed_toward_target"].mean()), 4),
+        "min_speed_toward_target_8dirs_m_s": round(float(ro["speed_toward_target"].min()), 4),
+        "speed_toward_target_per_direction_m_s": [round(float(x), 4) for x in ro["speed_toward_target"]],
+        "swimmer_length_m": None,
+        "onnx": {"opset": onnx_res["opset"], "max_abs_diff_vs_torch": onnx_res["max_abs_diff"]},
+        "ppo": rc["ppo"], "aids": rc.get("aids"),
+        "torch_version": torch.__version__,
+    }
+    try:
+        from swimkit.simulate import load_swimmer
+        info["swimmer_length_m"] = round(float(load_swimmer(sw).total_length), 4)
+    except Exception:  # noqa: BLE001
+        pass
+    (dst / "gait_policy.json").write_text(json.dumps(info, indent=2, default=str) + "\n")
+    return info
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--swimmer", required=True)
+    ap.add_argument("--steps", type=int, default=1_000_000)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--hydro", default="simplified", choices=["cfd", "simplified"])
+    ap.add_argument("--from-run", default=None, help="publish an existing run folder instead of training")
+    ap.add_argument("--models", default="models")
+    ap.add_argument("train_args", nargs="*", help="extra train-gait arguments after --")
+    a = ap.parse_args(argv)
+    if a.from_run:
+        run = Path(a.from_run)
+        cfg = json.loads((run / "config.json").read_text())
+        command = (f"swimkit train-gait --swimmer {cfg['swimmer']} --hydro {cfg['hydro']} "
+                   f"--steps {cfg['ppo']['total_steps']} --seed {cfg['ppo']['seed']}"
+                   + ("" if cfg.get("aids", {}).get("curriculum", True) else " --no-curriculum"))
+    else:
+        run = Path(f"runs/models/{a.swimmer}_s{a.seed}")
+        cmd = [sys.executable, "-m", "swimkit.gait.cli", "train-gait", "--swimmer", a.swimmer, "--hydro", a.hydro,
+               "--steps", str(a.steps), "--seed", str(a.seed), "--out", str(run), "--resume", "--no-eval",
+               "--no-progress", *a.train_args]
+        command = "swimkit " + " ".join(shlex.quote(c) for c in cmd[3:])
+        subprocess.run(cmd, check=True)
+    print(json.dumps(publish(run, Path(a.models), command), default=str))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
