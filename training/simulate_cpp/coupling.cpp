@@ -45,12 +45,56 @@ inline void point_row(const Eigen::Matrix<double, 3, Eigen::Dynamic>& J, const E
 
 }  // namespace
 
-void coverage_update(FaceCoverage& cov, const FluidGrid& g, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses) {
+void coverage_shift(FaceCoverage& cov, const FluidGrid& g, int di, int dj) {
   const int nx = g.nx, ny = g.ny;
+  std::vector<double> wu(cov.wu.size(), 1.0), wv(cov.wv.size(), 1.0);
+  std::vector<int> lu(cov.link_u.size(), -1), lv(cov.link_v.size(), -1);
+  cov.touched_u.clear();
+  cov.touched_v.clear();
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i <= nx; ++i) {
+      const int si = i + di, sj = j + dj;
+      if (si < 0 || si > nx || sj < 0 || sj >= ny) continue;
+      const int k = j * (nx + 1) + i, sk = sj * (nx + 1) + si;
+      wu[k] = cov.wu[sk];
+      lu[k] = cov.link_u[sk];
+      if (wu[k] < 1.0) cov.touched_u.push_back(k);
+    }
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int si = i + di, sj = j + dj;
+      if (si < 0 || si >= nx || sj < 0 || sj > ny) continue;
+      const int k = j * nx + i, sk = sj * nx + si;
+      wv[k] = cov.wv[sk];
+      lv[k] = cov.link_v[sk];
+      if (wv[k] < 1.0) cov.touched_v.push_back(k);
+    }
+  cov.wu.swap(wu);
+  cov.wv.swap(wv);
+  cov.link_u.swap(lu);
+  cov.link_v.swap(lv);
+}
+
+void coverage_update(FaceCoverage& cov, FluidGrid& g, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses) {
+  const int nx = g.nx, ny = g.ny;
+  cov.prev_wu = cov.wu;
+  cov.prev_wv = cov.wv;
+  const std::vector<int> prev_touched_u = cov.touched_u, prev_touched_v = cov.touched_v;
   for (int k : cov.touched_u) { cov.wu[k] = 1.0; cov.link_u[k] = -1; }
   for (int k : cov.touched_v) { cov.wv[k] = 1.0; cov.link_v[k] = -1; }
   cov.touched_u.clear();
   cov.touched_v.clear();
+  // Energy-neutral re-rasterisation (see the header); only faces that had solid before can gain water.
+  auto rescale = [&]() {
+    for (int k : prev_touched_u) {
+      const double w0 = cov.prev_wu[k], w1 = cov.wu[k];
+      if (w1 > w0) g.U(k % (nx + 1), k / (nx + 1)) *= std::sqrt(w0 / w1);
+    }
+    for (int k : prev_touched_v) {
+      const double w0 = cov.prev_wv[k], w1 = cov.wv[k];
+      if (w1 > w0) g.V(k % nx, k / nx) *= std::sqrt(w0 / w1);
+    }
+  };
   std::fill(cov.active.begin(), cov.active.end(), 1);
 
   // Bounding box of the capsules in corner indices, with a cell of margin.
@@ -66,7 +110,7 @@ void coverage_update(FaceCoverage& cov, const FluidGrid& g, const SwimmerBody& b
   }
   const int i0 = std::max(0, (int)std::floor((xmin - g.ox) / g.dx) - 1), i1 = std::min(nx, (int)std::ceil((xmax - g.ox) / g.dx) + 1);
   const int j0 = std::max(0, (int)std::floor((ymin - g.oy) / g.dx) - 1), j1 = std::min(ny, (int)std::ceil((ymax - g.oy) / g.dx) + 1);
-  if (i0 > i1 || j0 > j1) return;  // body outside the window
+  if (i0 > i1 || j0 > j1) { rescale(); return; }  // body outside the window
 
   auto phi = [&](int i, int j) -> double& { return cov.corner_phi[(size_t)j * (nx + 1) + i]; };
   for (int j = j0; j <= j1; ++j)
@@ -93,6 +137,7 @@ void coverage_update(FaceCoverage& cov, const FluidGrid& g, const SwimmerBody& b
     }
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i <= i1; ++i) phi(i, j) = 1e9;
+  rescale();
 }
 
 int coupling_project(FluidGrid& g, PressureSolver& solver, FaceCoverage& cov, CouplingWork& work, SwimmerBody* body_ptr,

@@ -15,13 +15,18 @@ struct FaceCoverage {
   std::vector<double> wu, wv;       // fluid fraction per u / v face (1 = all water)
   std::vector<int> link_u, link_v;  // covering link, -1 where w == 1
   std::vector<int> touched_u, touched_v;  // faces with w < 1, reset before the next update
+  std::vector<double> prev_wu, prev_wv;
   std::vector<double> corner_phi;   // signed distance at corners inside the body's box
   std::vector<uint8_t> active;      // cells that carry pressure
 };
 
 void coverage_init(FaceCoverage& cov, const FluidGrid& g);
-// Rasterises the body's capsules at its current pose (body_update_kinematics done).
-void coverage_update(FaceCoverage& cov, const FluidGrid& g, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses);
+// Rasterises the body's capsules at their current poses. Where a face gains water (the body moved
+// off it) its velocity is scaled by sqrt(w_old / w_new): the water that appears carries no kinetic
+// energy of its own, so re-rasterising never adds energy to the system.
+void coverage_update(FaceCoverage& cov, FluidGrid& g, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses);
+// Moves the fractions with the fluid window (see fluid_shift).
+void coverage_shift(FaceCoverage& cov, const FluidGrid& g, int di, int dj);
 
 struct CouplingWork {
   LowRankCoupling low_rank;

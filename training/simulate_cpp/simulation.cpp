@@ -80,6 +80,8 @@ void Simulation::recenter_domain() {
     grid_.ox = grid_.dx * std::round((c.x() - 0.5 * grid_.nx * grid_.dx) / grid_.dx);
     grid_.oy = grid_.dx * std::round((c.y() - 0.5 * grid_.ny * grid_.dx) / grid_.dx);
     clear_fluid();
+    coverage_init(coverage_, grid_);
+    coverage_update(coverage_, grid_, body_, poses_);
     return;
   }
   const int di = (int)std::lround((c.x() - cx) / grid_.dx), dj = (int)std::lround((c.y() - cy) / grid_.dx);
@@ -94,6 +96,7 @@ void Simulation::recenter_domain() {
         if (si >= 0 && si < nx && sj >= 0 && sj < ny) p[(size_t)j * nx + i] = solver_.p[(size_t)sj * nx + si];
       }
     solver_.p.swap(p);
+    coverage_shift(coverage_, grid_, di, dj);  // fractions are indexed by cell: they move with the window
   }
 }
 
