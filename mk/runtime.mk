@@ -8,7 +8,9 @@ RUNTIME_MODELS := $(CURDIR)/$(RUNTIME_BUILD)/models
 ORT_ROOT       := $(CURDIR)/third_party/onnxruntime
 RUNTIME_DEPS   := $(wildcard $(RUNTIME_SRC)/src/* $(RUNTIME_SRC)/include/swimkit/* $(RUNTIME_SRC)/tests/* \
                     $(RUNTIME_SRC)/bench/* $(RUNTIME_SRC)/fuzz/* $(RUNTIME_SRC)/CMakeLists.txt)
-FUZZ_SECONDS   ?= 240
+FUZZ_CONTRACT_SECONDS ?= 100
+FUZZ_LOADER_SECONDS   ?= 240
+FUZZ_API_SECONDS      ?= 200
 SOAK_SWIMMERS  ?= 1000
 SOAK_STEPS     ?= 1000
 
@@ -49,11 +51,12 @@ bench-runtime: runtime-build runtime-models
 soak-runtime: runtime-build runtime-models
 	$(RUNTIME_BUILD)/swk_soak $(RUNTIME_MODELS)/mm.onnx $(SOAK_SWIMMERS) $(SOAK_STEPS)
 
-# libFuzzer (Debian clang) on the loader and on API call sequences; FUZZ_SECONDS each, 2 workers.
+# libFuzzer (Debian clang): contract parsers, model loader (through ONNX Runtime), API call sequences.
 fuzz-runtime: runtime-ort runtime-models
 	command -v clang++ > /dev/null || (apt-get update && apt-get install -y clang)
 	CC=clang CXX=clang++ cmake -S $(RUNTIME_SRC) -B $(RUNTIME_FUZZ) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DSWK_BUILD_FUZZ=ON -DSWK_BUILD_TESTS=OFF -DSWK_BUILD_TOOLS=OFF -DONNXRUNTIME_ROOT=$(ORT_ROOT) \
 	  -DSWK_MODELS_DIR=$(RUNTIME_MODELS) > /dev/null
 	cmake --build $(RUNTIME_FUZZ) -j2
-	bash scripts/runtime/fuzz.sh $(RUNTIME_FUZZ) $(RUNTIME_MODELS) $(FUZZ_SECONDS)
+	bash scripts/runtime/fuzz.sh $(RUNTIME_FUZZ) $(RUNTIME_MODELS) $(FUZZ_CONTRACT_SECONDS) \
+	  $(FUZZ_LOADER_SECONDS) $(FUZZ_API_SECONDS)

@@ -1,5 +1,6 @@
 #include "domain.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -51,6 +52,18 @@ void domain_parse(const void* data, size_t size, int state_dim, Domain* out) {
   take(d.scale, d.features);
   take(d.components, (size_t)d.dims * d.features);
   take(d.point_data, (size_t)d.points * d.dims);
+  // Sort points by their first coordinate so a search can prune on that axis alone.
+  {
+    const int P = d.dims;
+    std::vector<int> order(d.points);
+    for (int i = 0; i < d.points; i++) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return d.point_data[(size_t)a * P] < d.point_data[(size_t)b * P]; });
+    std::vector<float> sorted((size_t)d.points * P);
+    for (int i = 0; i < d.points; i++)
+      std::memcpy(&sorted[(size_t)i * P], &d.point_data[(size_t)order[i] * P], P * sizeof(float));
+    d.point_data.swap(sorted);
+  }
   d.inv_scale.resize(d.features);
   for (int i = 0; i < d.features; i++) {
     if (!(d.scale[i] > 0.f)) fail(SWK_MODEL_ERROR, "domain scale must be positive");
@@ -91,12 +104,41 @@ float domain_project(const Domain& d, float* x, int* hint, float* scratch) {
   int best = (*hint >= 0 && *hint < d.points) ? *hint : 0;
   float best_d2 = dist2(y, &d.point_data[(size_t)best * P], P);
   if (best_d2 > r2) {
-    for (int j = 0; j < d.points; j++) {
-      float e = dist2(y, &d.point_data[(size_t)j * P], P);
-      if (e < best_d2) {
-        best_d2 = e;
-        best = j;
+    // First point whose first coordinate is >= y[0].
+    int lo = 0, hi = d.points;
+    while (lo < hi) {
+      int mid = (lo + hi) / 2;
+      if (d.point_data[(size_t)mid * P] < y[0]) lo = mid + 1;
+      else hi = mid;
+    }
+    int up = lo, down = lo - 1;
+    while (best_d2 > r2 && (up < d.points || down >= 0)) {
+      bool moved = false;
+      if (up < d.points) {
+        const float* q = &d.point_data[(size_t)up * P];
+        const float gap = q[0] - y[0];
+        if (gap * gap < best_d2) {
+          float e = dist2(y, q, P);
+          if (e < best_d2) { best_d2 = e; best = up; }
+          up++;
+          moved = true;
+        } else {
+          up = d.points;  // every later point is at least this far along axis 0
+        }
       }
+      if (down >= 0 && best_d2 > r2) {
+        const float* q = &d.point_data[(size_t)down * P];
+        const float gap = y[0] - q[0];
+        if (gap * gap < best_d2) {
+          float e = dist2(y, q, P);
+          if (e < best_d2) { best_d2 = e; best = down; }
+          down--;
+          moved = true;
+        } else {
+          down = -1;
+        }
+      }
+      if (!moved && up >= d.points && down < 0) break;
     }
   }
   *hint = best;

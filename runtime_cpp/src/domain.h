@@ -11,7 +11,7 @@ struct Domain {
   float radius = 0.f, residual_max = 0.f;
   std::vector<float> mean, scale, inv_scale;  // [features]
   std::vector<float> components;              // [dims][features], orthonormal rows
-  std::vector<float> point_data;              // [points][dims]
+  std::vector<float> point_data;              // [points][dims], sorted by the first PCA coordinate
 };
 
 // Throws Error{SWK_MODEL_ERROR} on a malformed or mismatched file.
@@ -20,9 +20,11 @@ void domain_parse(const void* data, size_t size, int state_dim, Domain* out);
 // Floats of scratch that domain_project needs.
 inline int domain_scratch_size(const Domain& d) { return 2 * d.features + d.dims; }
 
-// Projects x (features floats) in place. *hint is the nearest point found last time for this swimmer:
-// if x is still within radius of it, x is inside the domain and the full search is skipped (the common
-// case). Returns the distance moved in normalised units (0 when x was inside).
+// Projects x (features floats) in place. *hint is the point found last time for this swimmer: if x is
+// still within radius of it, x is inside and nothing is searched (the common case). Otherwise points are
+// scanned outward from x's first PCA coordinate (the axis of largest variance, which the points are sorted
+// by), stopping at the first point within radius or once that axis alone rules out the rest. Returns the
+// distance moved in normalised units (0 when x was inside).
 float domain_project(const Domain& d, float* x, int* hint, float* scratch);
 
 }  // namespace swk

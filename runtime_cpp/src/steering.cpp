@@ -114,7 +114,9 @@ void steering_compute(const swk_school_params& prm, const float* pos, const floa
       if (gm > 1e-6f) { dx += prm.w_goal * gx / gm; dy += prm.w_goal * gy / gm; }
     }
     float ax = 0, ay = 0;
+    // Avoid from where the member will be in half a second: it turns slowly, so it must start early.
     avoid_obstacles(px, py, vx, vy, prm.avoid_distance, circles, ncircles, planes, nplanes, &ax, &ay);
+    avoid_obstacles(px + 0.5f * vx, py + 0.5f * vy, vx, vy, prm.avoid_distance, circles, ncircles, planes, nplanes, &ax, &ay);
     dx += prm.w_avoid * ax;
     dy += prm.w_avoid * ay;
     float m = std::sqrt(dx * dx + dy * dy);

@@ -63,6 +63,48 @@ static void test_domain() {
   CHECK(threw);
 }
 
+// The pruned search finds the same nearest point as a brute-force scan (checked through the result of
+// projecting far-away states, which lands on the nearest point's ball).
+static void test_domain_search() {
+  const int F = 3, P = 2, N = 500;
+  std::vector<float> body;
+  for (int i = 0; i < F; i++) body.push_back(0.f);  // mean
+  for (int i = 0; i < F; i++) body.push_back(1.f);  // scale
+  const float comps[] = {1, 0, 0, 0, 1, 0};
+  body.insert(body.end(), comps, comps + 6);
+  std::vector<float> pts;
+  for (int i = 0; i < N; i++) {
+    pts.push_back(std::sin(i * 1.7f) * 5.f);
+    pts.push_back(std::cos(i * 2.3f) * 5.f);
+  }
+  body.insert(body.end(), pts.begin(), pts.end());
+  std::vector<char> b(32);
+  std::memcpy(b.data(), "SWKD", 4);
+  uint32_t h[4] = {1, F, P, N};
+  std::memcpy(b.data() + 4, h, 16);
+  float radius = 0.05f, rmax = 10.f;
+  std::memcpy(b.data() + 20, &radius, 4);
+  std::memcpy(b.data() + 24, &rmax, 4);
+  b.insert(b.end(), (const char*)body.data(), (const char*)(body.data() + body.size()));
+  swk::Domain d;
+  swk::domain_parse(b.data(), b.size(), F, &d);
+  int agree = 0;
+  for (int t = 0; t < 200; t++) {
+    float x[3] = {std::sin(t * 0.37f) * 7.f, std::cos(t * 0.91f) * 7.f, 0.f};
+    float best = 1e30f, bx = 0, by = 0;
+    for (int i = 0; i < N; i++) {
+      float e = (pts[2 * i] - x[0]) * (pts[2 * i] - x[0]) + (pts[2 * i + 1] - x[1]) * (pts[2 * i + 1] - x[1]);
+      if (e < best) { best = e; bx = pts[2 * i]; by = pts[2 * i + 1]; }
+    }
+    float scratch[16];
+    int hint = t % N;
+    swk::domain_project(d, x, &hint, scratch);
+    float dd = std::hypot(x[0] - bx, x[1] - by);
+    agree += best <= radius * radius ? 1 : std::fabs(dd - radius) < 1e-3f;
+  }
+  CHECK(agree == 200);
+}
+
 static void test_steering() {
   swk_school_params p{1.f, 0.5f, 1.f, 1.f, 1.f, 0.f, 0.f, 0.f, 1.f};
   // Two close members: separation pushes them apart along x.
@@ -136,6 +178,7 @@ static void test_metadata() {
 
 int main() {
   test_domain();
+  test_domain_search();
   test_steering();
   test_metadata();
   std::printf("%d passed, %d failed\n", g_passed, g_failed);

@@ -218,7 +218,7 @@ static void test_school(void) {
   printf("school: mean nearest neighbour %.3f m (no separation: %.3f), centroid x %.2f, min obstacle gap %.3f\n",
          nn, nn0, cx, gap);
   CHECK(cx > 6.f);        /* the school got past the obstacle toward the goal */
-  CHECK(gap > -0.25f);    /* without swimming through it (roots; bodies have 0.05 m radius) */
+  CHECK(gap > 0.f);       /* without any root entering it */
   CHECK(nn > 0.2f && nn > 1.5f * nn0); /* separation spreads the members */
 
   /* Membership, removal and argument checks. */

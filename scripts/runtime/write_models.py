@@ -25,7 +25,35 @@ def main(out: str) -> None:
         if p.key == C.META_CONTROL_LAYOUT:
             p.value = "target_direction:0:2;extra:2:1"
     onnx.save(m, os.path.join(out, "bad_width.onnx"))
+    write_tiny(os.path.join(out, "tiny.onnx"))
     print(f"reference controllers written to {out}")
+
+
+def write_tiny(path: str) -> None:
+    """A contract-conformant controller of a few nodes (one joint): the loader fuzzer's seed, small so
+    each execution is cheap."""
+    from onnx import TensorProto, helper
+    meta = C.metadata_for(C.KIND_DIRECT_DISTILLATION, C.chain_geometry("tiny", [0.2, 0.2]), C.state_layout(1),
+                          C.layout_from_sizes([(C.CONTROL_TARGET_DIRECTION, 2)]), [])
+    w = helper.make_tensor("w", TensorProto.FLOAT, [2, 7], [0.1] * 14)
+    g = helper.make_graph([helper.make_node("MatMul", ["control", "w"], ["m"]),
+                           helper.make_node("Tanh", ["m"], ["t"]),
+                           helper.make_node("Add", ["state", "t"], ["next_state"])], "tiny",
+                          [helper.make_tensor_value_info("state", TensorProto.FLOAT, ["batch", 7]),
+                           helper.make_tensor_value_info("control", TensorProto.FLOAT, ["batch", 2])],
+                          [helper.make_tensor_value_info("next_state", TensorProto.FLOAT, ["batch", 7])],
+                          initializer=[w])
+    m = helper.make_model(g, opset_imports=[helper.make_opsetid("", 9)])
+    m.ir_version = 7
+    for k, v in meta.items():
+        p = m.metadata_props.add()
+        p.key, p.value = k, v
+    onnx.save(m, path)
+    # A small domain (8 points) to go with it, so domain fuzzing also runs on small inputs.
+    import numpy as np
+    from swimkit.export.domain import build_domain
+    states = np.random.default_rng(0).normal(size=(64, 7))
+    build_domain(states, pca_dim=2, max_points=8).save(os.path.splitext(path)[0] + ".domain")
 
 
 if __name__ == "__main__":

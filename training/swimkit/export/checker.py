@@ -131,6 +131,9 @@ def _check_metadata(meta: Dict[str, str], out: List[Finding]) -> Dict[str, objec
             out.append(Finding(C.META_STATE_LAYOUT, f"slice '{name}' must have size {size}"))
     control = _check_layout(meta[C.META_CONTROL_LAYOUT], C.META_CONTROL_LAYOUT, out)
     recurrent = _check_layout(meta.get(C.META_RECURRENT_LAYOUT, ""), C.META_RECURRENT_LAYOUT, out)
+    init = [t for t in meta.get(C.META_RECURRENT_INIT, "").split(",") if t]
+    if init and len(init) != C.layout_width(recurrent):
+        out.append(Finding(C.META_RECURRENT_INIT, "needs one value per recurrent slot"))
     past = [float(t) for t in filter(None, meta.get(C.META_PAST_TIMES, "").split(","))]
     future = [float(t) for t in filter(None, meta.get(C.META_FUTURE_TIMES, "").split(","))]
     if kind in (C.KIND_DIRECT_DISTILLATION, C.KIND_GAIT_POLICY):

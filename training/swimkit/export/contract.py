@@ -40,6 +40,7 @@ META_JOINTS = "swimkit.joints"
 META_SWIMMER = "swimkit.swimmer"
 META_DOMAIN_FILE = "swimkit.domain_file"
 META_NOMINAL_SPEED = "swimkit.nominal_speed"
+META_RECURRENT_INIT = "swimkit.recurrent_init"
 
 REQUIRED_META = (META_CONTRACT_VERSION, META_KIND, META_CONTROL_RATE, META_STATE_LAYOUT,
                  META_CONTROL_LAYOUT, META_LINKS, META_JOINTS)
@@ -163,7 +164,8 @@ def chain_geometry(name: str, link_lengths: Sequence[float], radius: float = 0.0
 def metadata_for(kind: str, geometry: Geometry, state: Layout, control: Layout,
                  recurrent: Layout, control_rate_hz: float = 30.0,
                  past_times: Sequence[float] = (), future_times: Sequence[float] = (),
-                 domain_file: str = "", nominal_speed: float = 0.0) -> Dict[str, str]:
+                 domain_file: str = "", nominal_speed: float = 0.0,
+                 recurrent_init: Sequence[float] = ()) -> Dict[str, str]:
     if kind not in KINDS:
         raise ValueError(f"unknown controller kind {kind!r}")
     meta = {
@@ -183,6 +185,10 @@ def metadata_for(kind: str, geometry: Geometry, state: Layout, control: Layout,
         meta[META_FUTURE_TIMES] = times_format(future_times)
     if domain_file:
         meta[META_DOMAIN_FILE] = domain_file
+    if len(recurrent_init):
+        if len(recurrent_init) != layout_width(recurrent):
+            raise ValueError("recurrent_init must have one value per recurrent slot")
+        meta[META_RECURRENT_INIT] = times_format(recurrent_init)
     if nominal_speed > 0:
         meta[META_NOMINAL_SPEED] = f"{nominal_speed:.9g}"
     return meta

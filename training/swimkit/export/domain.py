@@ -80,7 +80,10 @@ def build_domain(states: np.ndarray, pca_dim: int = 8, max_points: int = 2048,
     pca_dim = int(min(pca_dim, f))
     rng = np.random.default_rng(seed)
     mean = states.mean(0)
-    scale = states.std(0) + 1e-3   # constant features (e.g. a locked joint) must not divide by zero
+    std = states.std(0)
+    # A near-constant feature (a locked joint, a lateral velocity the data never exercised) must not turn
+    # a controller's harmless 1e-3 wobble into a large normalised distance: floor the scale.
+    scale = np.maximum(std, 0.1 * float(std.mean()) + 1e-6)
     z = (states - mean) / scale
     _, _, vt = np.linalg.svd(z - z.mean(0), full_matrices=False)
     comps = vt[:pca_dim]
@@ -96,6 +99,6 @@ def build_domain(states: np.ndarray, pca_dim: int = 8, max_points: int = 2048,
     else:
         radius = 0.1
     resid = np.linalg.norm(z - y @ comps, axis=1)
-    residual_max = float(np.quantile(resid, 0.999)) + 1e-3
+    residual_max = float(np.quantile(resid, 0.999)) + 0.1
     return Domain(mean.astype(np.float32), scale.astype(np.float32), comps.astype(np.float32),
                   pts.astype(np.float32), radius, residual_max)

@@ -196,7 +196,8 @@ def write_direct_distillation(path: str, joints: int = 4, drift: float = 0.0, se
     model = DirectDistillation(joints, drift=drift)
     state, control, rec = model.layouts()
     meta = C.metadata_for(C.KIND_DIRECT_DISTILLATION, reference_geometry(joints), state, control, rec,
-                          control_rate_hz=1.0 / DT, nominal_speed=model.speed)
+                          control_rate_hz=1.0 / DT, nominal_speed=model.speed,
+                          recurrent_init=[1.0, 0.0] + [0.0] * (2 * model.h))
     return export_controller(model, path, meta, reference_domain(joints) if with_domain else None)
 
 
@@ -207,7 +208,7 @@ def write_motion_matching(path: str, joints: int = 4, experts: int = 4, hidden: 
     state, control, rec = model.layouts()
     meta = C.metadata_for(C.KIND_MOTION_MATCHING, reference_geometry(joints), state, control, rec,
                           control_rate_hz=1.0 / DT, past_times=PAST_TIMES, future_times=FUTURE_TIMES,
-                          nominal_speed=0.5)
+                          nominal_speed=0.5, recurrent_init=[1.0, 0.0])
     return export_controller(model, path, meta, reference_domain(joints) if with_domain else None)
 
 

@@ -1,0 +1,134 @@
+// libFuzzer: the input is a program of API calls (opcode + operands, floats taken raw so NaN/Inf and
+// huge values occur) against one world with two real controllers. Checks that every call returns a
+// status, nothing crashes or leaks, and read-backs never hold NaN.
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <string>
+#include <vector>
+
+#include "swimkit/swimkit.h"
+
+static swk_controller* g_ctrl[2];
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  const char* dir = getenv("SWK_FUZZ_MODELS");
+  std::string base = dir ? dir : "build/runtime/models";
+  const char* names[2] = {"/dd.onnx", "/mm.onnx"};
+  for (int i = 0; i < 2; i++)
+    if (swk_controller_load_file((base + names[i]).c_str(), nullptr, &g_ctrl[i]) != SWK_OK) {
+      fprintf(stderr, "fuzz_api: %s\n", swk_last_error_message());
+      abort();
+    }
+  return 0;
+}
+
+struct Reader {
+  const uint8_t* p;
+  size_t n;
+  uint8_t u8() { return n ? (n--, *p++) : 0; }
+  uint32_t u32() {
+    uint32_t v = 0;
+    for (int i = 0; i < 4; i++) v = v << 8 | u8();
+    return v;
+  }
+  float f32() {
+    // Mostly small sane values, sometimes raw bits (NaN, Inf, denormals, 1e38).
+    uint8_t mode = u8();
+    if (mode < 200) return ((float)(int8_t)u8()) * 0.1f;
+    uint32_t bits = u32();
+    float f;
+    memcpy(&f, &bits, 4);
+    return f;
+  }
+};
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  Reader r{data, size};
+  swk_world* w = nullptr;
+  if (swk_world_create(&w) != SWK_OK) abort();
+  std::vector<uint32_t> ids, schools, obstacles;
+  auto pick = [&](std::vector<uint32_t>& v) -> uint32_t {
+    uint8_t k = r.u8();
+    if (v.empty() || k == 255) return r.u32();  // sometimes an arbitrary (likely unknown) id
+    return v[k % v.size()];
+  };
+  int steps = 0;
+  while (r.n > 0) {
+    const uint8_t op = r.u8() % 16;
+    swk_status s = SWK_OK;
+    switch (op) {
+      case 0: {
+        swk_swimmer_desc d = {{r.f32(), r.f32(), r.f32()}, nullptr, nullptr};
+        uint32_t id;
+        s = swk_world_add_swimmer(w, g_ctrl[r.u8() & 1], &d, &id);
+        if (s == SWK_OK && ids.size() < 64) ids.push_back(id);
+        break;
+      }
+      case 1: s = swk_world_remove_swimmer(w, pick(ids)); break;
+      case 2: s = swk_swimmer_set_direction(w, pick(ids), r.f32(), r.f32(), r.f32()); break;
+      case 3: s = swk_swimmer_set_goal(w, pick(ids), r.f32(), r.f32(), r.f32()); break;
+      case 4: {
+        float pts[8];
+        size_t n = r.u8() % 5;
+        for (float& f : pts) f = r.f32();
+        s = swk_swimmer_set_path(w, pick(ids), n ? pts : nullptr, n, r.f32(), r.u8() & 1);
+        break;
+      }
+      case 5:
+        if (steps++ < 8) s = swk_world_step(w, r.u8() & 1 ? 1.f / 30.f : r.f32());
+        break;
+      case 6: {
+        swk_school_params p = swk_school_params_default();
+        if (r.u8() & 1) p.neighbor_radius = r.f32();
+        if (r.u8() & 1) p.w_avoid = r.f32();
+        uint32_t id;
+        s = swk_school_create(w, &p, &id);
+        if (s == SWK_OK) schools.push_back(id);
+        break;
+      }
+      case 7: s = swk_school_add_member(w, pick(schools), pick(ids)); break;
+      case 8: s = swk_school_remove_member(w, pick(schools), pick(ids)); break;
+      case 9: s = swk_school_set_goal(w, pick(schools), r.f32(), r.f32()); break;
+      case 10: {
+        uint32_t id;
+        s = (r.u8() & 1) ? swk_world_add_circle(w, r.f32(), r.f32(), r.f32(), &id)
+                         : swk_world_add_half_plane(w, r.f32(), r.f32(), r.f32(), &id);
+        if (s == SWK_OK) obstacles.push_back(id);
+        break;
+      }
+      case 11: s = swk_world_remove_obstacle(w, pick(obstacles)); break;
+      case 12: s = swk_school_remove(w, pick(schools)); break;
+      case 13: {
+        swk_transform2 links[8];
+        size_t count;
+        s = swk_swimmer_get_links(w, pick(ids), links, r.u8() % 9, &count);
+        if (s == SWK_OK)
+          for (size_t i = 0; i < count; i++)
+            if (!isfinite(links[i].x) || !isfinite(links[i].angle)) abort();
+        break;
+      }
+      case 14: {
+        swk_pose2 roots[64];
+        size_t count;
+        s = swk_world_get_roots(w, roots, r.u8() % 65, &count);
+        if (s == SWK_OK)
+          for (size_t i = 0; i < count; i++)
+            if (!isfinite(roots[i].x) || !isfinite(roots[i].y) || !isfinite(roots[i].heading)) abort();
+        break;
+      }
+      case 15: {
+        float st[16];
+        size_t count;
+        s = swk_swimmer_get_state(w, pick(ids), r.u8() & 1 ? st : nullptr, r.u8() % 17, &count);
+        break;
+      }
+    }
+    if (s != SWK_OK && swk_last_error_message()[0] == '\0') abort();  // every failure says why
+  }
+  swk_world_release(w);
+  return 0;
+}

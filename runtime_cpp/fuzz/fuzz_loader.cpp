@@ -1,0 +1,51 @@
+// libFuzzer: arbitrary bytes as a model, then as domain data for a valid model. Any crash, leak or
+// sanitizer report is a finding; error statuses are the expected outcome.
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <string>
+#include <vector>
+
+#include "swimkit/swimkit.h"
+
+static swk_controller* g_valid = nullptr;
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  const char* dir = getenv("SWK_FUZZ_MODELS");
+  std::string path = std::string(dir ? dir : "build/runtime/models") + "/tiny.onnx";
+  if (swk_controller_load_file(path.c_str(), nullptr, &g_valid) != SWK_OK) {
+    fprintf(stderr, "fuzz_loader: %s\n", swk_last_error_message());
+    abort();
+  }
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  // The first byte picks the target so one corpus exercises both parsers.
+  const uint8_t* body = data + 1;
+  const size_t n = size - 1;
+  if (data[0] & 1) {
+    swk_controller* c = nullptr;
+    swk_status s = swk_controller_load_memory(body, n, nullptr, &c);
+    if (s == SWK_OK) {
+      swk_controller_info info;
+      swk_controller_get_info(c, &info);
+      swk_world* w = nullptr;
+      swk_world_create(&w);
+      swk_swimmer_desc d = {{0, 0, 0}, nullptr, nullptr};
+      uint32_t id;
+      if (swk_world_add_swimmer(w, c, &d, &id) == SWK_OK) swk_world_step(w, 1.f / 30.f);
+      swk_world_release(w);
+      swk_controller_release(c);
+    } else if (c != nullptr || swk_last_error_message()[0] == '\0') {
+      abort();  // a failure must leave no handle and must say why
+    }
+  } else {
+    swk_status s = swk_controller_load_domain_memory(g_valid, body, n);
+    if (s != SWK_OK && swk_last_error_message()[0] == '\0') abort();
+  }
+  return 0;
+}

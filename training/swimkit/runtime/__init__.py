@@ -1,0 +1,279 @@
+"""Python binding (ctypes) of the real-time runtime library (runtime_cpp/, libswimkit.so).
+
+    from swimkit.runtime import Controller, World
+    ctrl = Controller.load("models/eel/mm.onnx")
+    world = World()
+    fish = world.add_swimmer(ctrl, x=0, y=0, heading=0)
+    world.set_goal(fish, 3.0, 2.0, speed=0.5)
+    world.step(1 / 30)
+    world.roots()            # [n, 3] x, y, heading
+
+The library is found at `lib_path`, $SWIMKIT_RUNTIME_LIB, or build/runtime/libswimkit.so.
+"""
+from __future__ import annotations
+
+import ctypes as ct
+from typing import Dict, Optional, Sequence
+
+import numpy as np
+
+from . import _native as N
+
+__all__ = ["Controller", "World", "SwimkitError", "library"]
+
+_LIB: Optional[ct.CDLL] = None
+
+
+class SwimkitError(Exception):
+    def __init__(self, status: int, message: str):
+        super().__init__(message)
+        self.status = status
+
+
+def library(lib_path=None) -> ct.CDLL:
+    global _LIB
+    if _LIB is None or lib_path is not None:
+        _LIB = N.load_library(lib_path)
+    return _LIB
+
+
+def _check(status: int) -> None:
+    if status != N.OK:
+        raise SwimkitError(status, library().swk_last_error_message().decode("utf-8", "replace"))
+
+
+def _floats(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float32)
+
+
+def _fp(a: np.ndarray):
+    return a.ctypes.data_as(ct.POINTER(ct.c_float))
+
+
+class Controller:
+    """A loaded ONNX controller (and its feasible-domain data when the model names a sidecar)."""
+
+    def __init__(self, handle: ct.c_void_p):
+        self._h = handle
+        self._lib = library()
+
+    @staticmethod
+    def load(path: str, intra_op_threads: int = 1, lib_path=None) -> "Controller":
+        lib = library(lib_path)
+        h = ct.c_void_p()
+        opt = N.ControllerOptions(intra_op_threads)
+        _check(lib.swk_controller_load_file(str(path).encode(), ct.byref(opt), ct.byref(h)))
+        return Controller(h)
+
+    @staticmethod
+    def from_bytes(data: bytes, intra_op_threads: int = 1) -> "Controller":
+        lib = library()
+        h = ct.c_void_p()
+        opt = N.ControllerOptions(intra_op_threads)
+        _check(lib.swk_controller_load_memory(data, len(data), ct.byref(opt), ct.byref(h)))
+        return Controller(h)
+
+    def load_domain(self, path: Optional[str] = None, data: Optional[bytes] = None) -> None:
+        if data is not None:
+            _check(self._lib.swk_controller_load_domain_memory(self._h, data, len(data)))
+        else:
+            _check(self._lib.swk_controller_load_domain_file(self._h, str(path).encode()))
+
+    @property
+    def info(self) -> Dict[str, object]:
+        i = N.ControllerInfo()
+        _check(self._lib.swk_controller_get_info(self._h, ct.byref(i)))
+        out = {name: getattr(i, name) for name, _ in N.ControllerInfo._fields_}
+        out["kind"] = N.KINDS[i.kind]
+        out["has_domain"] = bool(i.has_domain)
+        return out
+
+    def metadata(self, key: str) -> str:
+        need = ct.c_size_t(0)
+        status = self._lib.swk_controller_get_metadata(self._h, key.encode(), None, 0, ct.byref(need))
+        if status == N.NOT_FOUND:
+            raise KeyError(key)
+        buf = ct.create_string_buffer(need.value)
+        _check(self._lib.swk_controller_get_metadata(self._h, key.encode(), buf, need.value, ct.byref(need)))
+        return buf.value.decode()
+
+    def links(self) -> np.ndarray:
+        """[links, 5]: capsule p0x, p0y, p1x, p1y, radius in each link's frame."""
+        n = self.info["link_count"]
+        arr = (N.LinkShape * n)()
+        _check(self._lib.swk_controller_get_links(self._h, arr, n))
+        return np.array([[l.p0x, l.p0y, l.p1x, l.p1y, l.radius] for l in arr], dtype=np.float32)
+
+    def close(self) -> None:
+        if self._h:
+            self._lib.swk_controller_release(self._h)
+            self._h = None
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+
+class World:
+    """Swimmers, schools and obstacles; `step` runs one batched inference per controller."""
+
+    def __init__(self, projection: bool = True):
+        self._lib = library()
+        self._h = ct.c_void_p()
+        _check(self._lib.swk_world_create(ct.byref(self._h)))
+        self._controllers = []  # keep Python wrappers alive as long as the world uses them
+        self.set_projection(projection)
+
+    def set_projection(self, enabled: bool) -> None:
+        _check(self._lib.swk_world_set_projection(self._h, 1 if enabled else 0))
+
+    def add_swimmer(self, controller: Controller, x: float = 0.0, y: float = 0.0, heading: float = 0.0,
+                    state: Optional[Sequence[float]] = None, recurrent: Optional[Sequence[float]] = None) -> int:
+        d = N.SwimmerDesc(N.Pose2(x, y, heading), None, None)
+        keep = []
+        info = controller.info
+        if state is not None:
+            s = _floats(state)
+            if s.size != info["state_dim"]:
+                raise ValueError(f"state has {s.size} values, the controller wants {info['state_dim']}")
+            keep.append(s)
+            d.initial_state = _fp(s)
+        if recurrent is not None:
+            r = _floats(recurrent)
+            if r.size != info["recurrent_dim"]:
+                raise ValueError(f"recurrent has {r.size} values, the controller wants {info['recurrent_dim']}")
+            keep.append(r)
+            d.initial_recurrent = _fp(r)
+        out = ct.c_uint32()
+        _check(self._lib.swk_world_add_swimmer(self._h, controller._h, ct.byref(d), ct.byref(out)))
+        if controller not in self._controllers:
+            self._controllers.append(controller)
+        return out.value
+
+    def remove_swimmer(self, swimmer: int) -> None:
+        _check(self._lib.swk_world_remove_swimmer(self._h, swimmer))
+
+    def __len__(self) -> int:
+        n = ct.c_size_t()
+        _check(self._lib.swk_world_swimmer_count(self._h, ct.byref(n)))
+        return n.value
+
+    def ids(self) -> np.ndarray:
+        n = len(self)
+        out = np.zeros(n, dtype=np.uint32)
+        cnt = ct.c_size_t()
+        _check(self._lib.swk_world_get_ids(self._h, out.ctypes.data_as(ct.POINTER(ct.c_uint32)), n, ct.byref(cnt)))
+        return out
+
+    def step(self, dt: float = 1.0 / 30.0) -> None:
+        _check(self._lib.swk_world_step(self._h, dt))
+
+    def stats(self) -> Dict[str, float]:
+        s = N.WorldStats()
+        _check(self._lib.swk_world_get_stats(self._h, ct.byref(s)))
+        return {name: getattr(s, name) for name, _ in N.WorldStats._fields_}
+
+    # controls
+    def set_direction(self, swimmer: int, dx: float, dy: float, speed: float) -> None:
+        _check(self._lib.swk_swimmer_set_direction(self._h, swimmer, dx, dy, speed))
+
+    def set_goal(self, swimmer: int, x: float, y: float, speed: float) -> None:
+        _check(self._lib.swk_swimmer_set_goal(self._h, swimmer, x, y, speed))
+
+    def set_path(self, swimmer: int, points, speed: float, loop: bool = False) -> None:
+        p = _floats(points).reshape(-1, 2)
+        _check(self._lib.swk_swimmer_set_path(self._h, swimmer, _fp(p), p.shape[0], speed, int(loop)))
+
+    # read back
+    def root(self, swimmer: int) -> np.ndarray:
+        p = N.Pose2()
+        _check(self._lib.swk_swimmer_get_root(self._h, swimmer, ct.byref(p)))
+        return np.array([p.x, p.y, p.heading], dtype=np.float32)
+
+    def roots(self) -> np.ndarray:
+        """[n, 3] x, y, heading in the order of ids()."""
+        n = len(self)
+        out = np.zeros((n, 3), dtype=np.float32)
+        cnt = ct.c_size_t()
+        _check(self._lib.swk_world_get_roots(self._h, out.ctypes.data_as(ct.POINTER(N.Pose2)), n, ct.byref(cnt)))
+        return out
+
+    def links(self, swimmer: int, capacity: int = 64) -> np.ndarray:
+        """[links, 3] x, y, angle of each link frame."""
+        out = np.zeros((capacity, 3), dtype=np.float32)
+        cnt = ct.c_size_t()
+        _check(self._lib.swk_swimmer_get_links(self._h, swimmer, out.ctypes.data_as(ct.POINTER(N.Transform2)),
+                                               capacity, ct.byref(cnt)))
+        return out[:cnt.value]
+
+    def state(self, swimmer: int, capacity: int = 4096) -> np.ndarray:
+        out = np.zeros(capacity, dtype=np.float32)
+        cnt = ct.c_size_t()
+        _check(self._lib.swk_swimmer_get_state(self._h, swimmer, _fp(out), capacity, ct.byref(cnt)))
+        return out[:cnt.value]
+
+    def trajectory(self, swimmer: int, capacity: int = 1024) -> np.ndarray:
+        out = np.zeros(capacity, dtype=np.float32)
+        cnt = ct.c_size_t()
+        _check(self._lib.swk_swimmer_get_trajectory(self._h, swimmer, _fp(out), capacity, ct.byref(cnt)))
+        return out[:cnt.value].reshape(-1, 4)
+
+    # schools and obstacles
+    def _school_params(self, params) -> N.SchoolParams:
+        """The library's defaults with the named fields (see swk_school_params) replaced."""
+        p = self._lib.swk_school_params_default()
+        for k, v in params.items():
+            if k not in dict(N.SchoolParams._fields_):
+                raise TypeError(f"unknown school parameter {k!r}")
+            setattr(p, k, v)
+        return p
+
+    def create_school(self, **params) -> int:
+        p = self._school_params(params)
+        out = ct.c_uint32()
+        _check(self._lib.swk_school_create(self._h, ct.byref(p), ct.byref(out)))
+        return out.value
+
+    def set_school_params(self, school: int, **params) -> None:
+        p = self._school_params(params)
+        _check(self._lib.swk_school_set_params(self._h, school, ct.byref(p)))
+
+    def add_member(self, school: int, swimmer: int) -> None:
+        _check(self._lib.swk_school_add_member(self._h, school, swimmer))
+
+    def remove_member(self, school: int, swimmer: int) -> None:
+        _check(self._lib.swk_school_remove_member(self._h, school, swimmer))
+
+    def set_school_goal(self, school: int, x: float, y: float) -> None:
+        _check(self._lib.swk_school_set_goal(self._h, school, x, y))
+
+    def set_school_path(self, school: int, points, loop: bool = False) -> None:
+        p = _floats(points).reshape(-1, 2)
+        _check(self._lib.swk_school_set_path(self._h, school, _fp(p), p.shape[0], int(loop)))
+
+    def add_circle(self, cx: float, cy: float, radius: float) -> int:
+        out = ct.c_uint32()
+        _check(self._lib.swk_world_add_circle(self._h, cx, cy, radius, ct.byref(out)))
+        return out.value
+
+    def add_half_plane(self, nx: float, ny: float, offset: float) -> int:
+        out = ct.c_uint32()
+        _check(self._lib.swk_world_add_half_plane(self._h, nx, ny, offset, ct.byref(out)))
+        return out.value
+
+    def remove_obstacle(self, obstacle: int) -> None:
+        _check(self._lib.swk_world_remove_obstacle(self._h, obstacle))
+
+    def close(self) -> None:
+        if self._h:
+            self._lib.swk_world_release(self._h)
+            self._h = None
+            self._controllers = []
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass

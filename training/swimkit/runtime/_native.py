@@ -1,0 +1,146 @@
+"""ctypes declarations of runtime_cpp/include/swimkit/swimkit.h (SWK_API_VERSION 1).
+
+Struct layouts mirror the header field for field; `load_library` checks the library's API version so a
+stale build fails loudly instead of reading misaligned structs.
+"""
+from __future__ import annotations
+
+import ctypes as ct
+import os
+from pathlib import Path
+
+API_VERSION = 1
+
+OK, INVALID_ARGUMENT, NOT_FOUND, IO_ERROR, MODEL_ERROR, UNSUPPORTED, RUNTIME_ERROR, CAPACITY, INTERNAL = range(9)
+KINDS = {0: "direct_distillation", 1: "motion_matching", 2: "gait_policy"}
+
+
+class Pose2(ct.Structure):
+    _fields_ = [("x", ct.c_float), ("y", ct.c_float), ("heading", ct.c_float)]
+
+
+class Transform2(ct.Structure):
+    _fields_ = [("x", ct.c_float), ("y", ct.c_float), ("angle", ct.c_float)]
+
+
+class ControllerInfo(ct.Structure):
+    _fields_ = [("contract_version", ct.c_uint32), ("kind", ct.c_int), ("state_dim", ct.c_uint32),
+                ("control_dim", ct.c_uint32), ("recurrent_dim", ct.c_uint32), ("link_count", ct.c_uint32),
+                ("joint_count", ct.c_uint32), ("past_samples", ct.c_uint32), ("future_samples", ct.c_uint32),
+                ("control_rate_hz", ct.c_float), ("nominal_speed", ct.c_float), ("has_domain", ct.c_int32)]
+
+
+class LinkShape(ct.Structure):
+    _fields_ = [("p0x", ct.c_float), ("p0y", ct.c_float), ("p1x", ct.c_float), ("p1y", ct.c_float),
+                ("radius", ct.c_float)]
+
+
+class JointDesc(ct.Structure):
+    _fields_ = [("parent", ct.c_int32), ("child", ct.c_int32), ("anchor_x", ct.c_float), ("anchor_y", ct.c_float),
+                ("lower", ct.c_float), ("upper", ct.c_float)]
+
+
+class ControllerOptions(ct.Structure):
+    _fields_ = [("intra_op_threads", ct.c_int32)]
+
+
+class SwimmerDesc(ct.Structure):
+    _fields_ = [("pose", Pose2), ("initial_state", ct.POINTER(ct.c_float)),
+                ("initial_recurrent", ct.POINTER(ct.c_float))]
+
+
+class SchoolParams(ct.Structure):
+    _fields_ = [(n, ct.c_float) for n in ("neighbor_radius", "separation_radius", "avoid_distance", "speed",
+                                          "w_separation", "w_alignment", "w_cohesion", "w_goal", "w_avoid")]
+
+
+class WorldStats(ct.Structure):
+    _fields_ = [("steps", ct.c_uint64), ("projected_states", ct.c_uint64), ("nonfinite_resets", ct.c_uint64),
+                ("last_step_ms", ct.c_double), ("last_inference_ms", ct.c_double),
+                ("last_projection_ms", ct.c_double), ("last_steering_ms", ct.c_double),
+                ("mean_projection_distance", ct.c_double)]
+
+
+_P = ct.c_void_p
+_F = ct.c_float
+_U = ct.c_uint32
+_S = ct.c_size_t
+_FP = ct.POINTER(ct.c_float)
+_UP = ct.POINTER(ct.c_uint32)
+_SP = ct.POINTER(ct.c_size_t)
+
+# name: (restype, argtypes); restype None means the function returns a status (c_int).
+_SIGNATURES = {
+    "swk_noop": [ct.c_int32],
+    "swk_controller_load_file": [ct.c_char_p, ct.POINTER(ControllerOptions), ct.POINTER(_P)],
+    "swk_controller_load_memory": [ct.c_char_p, _S, ct.POINTER(ControllerOptions), ct.POINTER(_P)],
+    "swk_controller_load_domain_file": [_P, ct.c_char_p],
+    "swk_controller_load_domain_memory": [_P, ct.c_char_p, _S],
+    "swk_controller_get_info": [_P, ct.POINTER(ControllerInfo)],
+    "swk_controller_get_metadata": [_P, ct.c_char_p, ct.c_char_p, _S, _SP],
+    "swk_controller_get_links": [_P, ct.POINTER(LinkShape), _S],
+    "swk_controller_get_joints": [_P, ct.POINTER(JointDesc), _S],
+    "swk_world_create": [ct.POINTER(_P)],
+    "swk_world_add_swimmer": [_P, _P, ct.POINTER(SwimmerDesc), _UP],
+    "swk_world_remove_swimmer": [_P, _U],
+    "swk_world_swimmer_count": [_P, _SP],
+    "swk_world_get_ids": [_P, _UP, _S, _SP],
+    "swk_world_set_projection": [_P, ct.c_int32],
+    "swk_world_step": [_P, _F],
+    "swk_world_get_stats": [_P, ct.POINTER(WorldStats)],
+    "swk_swimmer_set_direction": [_P, _U, _F, _F, _F],
+    "swk_swimmer_set_goal": [_P, _U, _F, _F, _F],
+    "swk_swimmer_set_path": [_P, _U, _FP, _S, _F, ct.c_int32],
+    "swk_swimmer_get_root": [_P, _U, ct.POINTER(Pose2)],
+    "swk_world_get_roots": [_P, ct.POINTER(Pose2), _S, _SP],
+    "swk_swimmer_get_links": [_P, _U, ct.POINTER(Transform2), _S, _SP],
+    "swk_swimmer_get_state": [_P, _U, _FP, _S, _SP],
+    "swk_swimmer_get_trajectory": [_P, _U, _FP, _S, _SP],
+    "swk_school_create": [_P, ct.POINTER(SchoolParams), _UP],
+    "swk_school_remove": [_P, _U],
+    "swk_school_set_params": [_P, _U, ct.POINTER(SchoolParams)],
+    "swk_school_add_member": [_P, _U, _U],
+    "swk_school_remove_member": [_P, _U, _U],
+    "swk_school_set_goal": [_P, _U, _F, _F],
+    "swk_school_set_path": [_P, _U, _FP, _S, ct.c_int32],
+    "swk_world_add_circle": [_P, _F, _F, _F, _UP],
+    "swk_world_add_half_plane": [_P, _F, _F, _F, _UP],
+    "swk_world_remove_obstacle": [_P, _U],
+}
+
+
+def default_library_path() -> Path:
+    """$SWIMKIT_RUNTIME_LIB, else the make build in build/runtime/ of the repository."""
+    env = os.environ.get("SWIMKIT_RUNTIME_LIB")
+    if env:
+        return Path(env)
+    here = Path(__file__).resolve()
+    for root in here.parents:
+        cand = root / "build" / "runtime" / "libswimkit.so"
+        if cand.exists():
+            return cand
+    return Path.cwd() / "build" / "runtime" / "libswimkit.so"
+
+
+def load_library(path=None) -> ct.CDLL:
+    path = Path(path) if path else default_library_path()
+    if not path.exists():
+        raise FileNotFoundError(f"swimkit runtime library not found at {path}; run `make runtime-build`")
+    lib = ct.CDLL(str(path))
+    for name, args in _SIGNATURES.items():
+        fn = getattr(lib, name)
+        fn.argtypes = args
+        fn.restype = ct.c_int
+    lib.swk_api_version.restype = ct.c_uint32
+    lib.swk_api_version.argtypes = []
+    lib.swk_last_error_message.restype = ct.c_char_p
+    lib.swk_last_error_message.argtypes = []
+    lib.swk_school_params_default.restype = SchoolParams
+    lib.swk_school_params_default.argtypes = []
+    lib.swk_controller_release.argtypes = [_P]
+    lib.swk_controller_release.restype = None
+    lib.swk_world_release.argtypes = [_P]
+    lib.swk_world_release.restype = None
+    if lib.swk_api_version() != API_VERSION:
+        raise RuntimeError(f"{path} has API version {lib.swk_api_version()}, the binding wants {API_VERSION}")
+    return lib
