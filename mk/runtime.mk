@@ -8,9 +8,9 @@ RUNTIME_MODELS := $(CURDIR)/$(RUNTIME_BUILD)/models
 ORT_ROOT       := $(CURDIR)/third_party/onnxruntime
 RUNTIME_DEPS   := $(wildcard $(RUNTIME_SRC)/src/* $(RUNTIME_SRC)/include/swimkit/* $(RUNTIME_SRC)/tests/* \
                     $(RUNTIME_SRC)/bench/* $(RUNTIME_SRC)/fuzz/* $(RUNTIME_SRC)/CMakeLists.txt)
-FUZZ_CONTRACT_SECONDS ?= 100
+FUZZ_CONTRACT_SECONDS ?= 180
 FUZZ_LOADER_SECONDS   ?= 240
-FUZZ_API_SECONDS      ?= 200
+FUZZ_API_SECONDS      ?= 240
 SOAK_SWIMMERS  ?= 1000
 SOAK_STEPS     ?= 1000
 

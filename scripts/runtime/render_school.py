@@ -17,20 +17,21 @@ from matplotlib.collections import LineCollection  # noqa: E402
 
 from swimkit.runtime import Controller, World  # noqa: E402
 
-CIRCLES = [(4.5, 1.2, 1.1), (8.5, -1.0, 1.0), (12.0, 1.5, 0.8)]
-WALLS = [(0.0, 1.0, -3.5), (0.0, -1.0, -4.0)]   # water is 3.5 <= y... i.e. between y = -3.5 and y = 4
-PATH = [(15.5, 0.0), (15.5, 2.5), (-1.0, 2.5), (-1.0, -1.0)]
+CIRCLES = [(3.6, 0.3, 0.9), (7.2, -1.0, 0.8), (5.0, 2.6, 0.6)]
+WALLS = [(0.0, 1.0, -3.0), (0.0, -1.0, -3.6)]   # solid below y = -3 and above y = 3.6
+PATH = [(10.5, -0.5), (10.5, 2.0), (-1.0, 2.0), (-1.0, -1.5)]
+VIEW = (-3.0, 12.5, -3.6, 4.2)
 
 
 def build(model: str, members: int, seed: int):
     ctrl = Controller.load(model)
     world = World(projection=True)
     school = world.create_school(speed=0.55, neighbor_radius=1.2, separation_radius=0.45, w_goal=0.9,
-                                 w_avoid=3.0, avoid_distance=1.0)
+                                 w_avoid=4.0, avoid_distance=1.3)
     rng = np.random.default_rng(seed)
     ids = []
     for k in range(members):
-        x, y = -1.5 + 0.45 * (k % 6) + rng.uniform(-0.1, 0.1), -1.5 + 0.45 * (k // 6) + rng.uniform(-0.1, 0.1)
+        x, y = -2.5 + 0.45 * (k % 6) + rng.uniform(-0.1, 0.1), -2.5 + 0.45 * (k // 6) + rng.uniform(-0.1, 0.1)
         ph = rng.uniform(0, 2 * math.pi)
         rec = np.zeros(ctrl.info["recurrent_dim"], np.float32)
         rec[0], rec[1] = math.cos(ph), math.sin(ph)   # desynchronise the gait phases
@@ -62,33 +63,37 @@ def main():
     ap.add_argument("out")
     ap.add_argument("--members", type=int, default=36)
     ap.add_argument("--seconds", type=float, default=24.0)
-    ap.add_argument("--fps", type=int, default=12)
+    ap.add_argument("--fps", type=int, default=8)
     args = ap.parse_args()
     ctrl, world, ids = build(args.model, args.members, seed=3)
     steps_per_frame = round(30 / args.fps)
     frames = []
     trail = []
-    fig, ax = plt.subplots(figsize=(6.4, 3.2), dpi=60)
+    fig = plt.figure(figsize=(6.2, 3.1), dpi=100)
+    ax = fig.add_axes([0, 0, 1, 1])
+    x0, x1, y0, y1 = VIEW
     for f in range(int(args.seconds * args.fps)):
         for _ in range(steps_per_frame):
             world.step(1 / 30)
         roots = world.roots()
         trail.append(roots[:, :2].mean(0))
         ax.clear()
-        ax.set_xlim(-3, 17.5)
-        ax.set_ylim(-3.6, 4.1)
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
         ax.set_aspect("equal")
         ax.axis("off")
-        ax.add_patch(plt.Rectangle((-3, -3.6), 20.5, 7.7, color="#0d3b66", zorder=0))
+        ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, color="#0d3b66", zorder=0))
+        ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, -3.0 - y0, color="#5c4b3a", zorder=1))
+        ax.add_patch(plt.Rectangle((x0, 3.6), x1 - x0, y1 - 3.6, color="#5c4b3a", zorder=1))
         for cx, cy, r in CIRCLES:
             ax.add_patch(plt.Circle((cx, cy), r, color="#c9a66b", zorder=1))
         ax.plot(*zip(*(PATH + PATH[:1])), ls=":", color="#9fd3ff", lw=0.8, zorder=1)
         t = np.array(trail)
         ax.plot(t[:, 0], t[:, 1], color="#f4d35e", lw=0.8, alpha=0.6, zorder=2)
         segs, widths = body_segments(world, ctrl, ids)
-        ax.add_collection(LineCollection(segs, linewidths=widths * 90, colors="#f95738", capstyle="round", zorder=3))
-        ax.text(-2.8, 3.6, f"swimkit runtime: {len(ids)} swimmers, t = {world.stats()['steps'] / 30:4.1f} s",
-                color="white", fontsize=8, va="top")
+        ax.add_collection(LineCollection(segs, linewidths=widths * 55, colors="#f95738", capstyle="round", zorder=3))
+        ax.text(x0 + 0.2, y1 - 0.12, f"swimkit runtime: a school of {len(ids)} following a path around obstacles,"
+                f" t = {world.stats()['steps'] / 30:4.1f} s", color="white", fontsize=7, va="top")
         buf = io.BytesIO()
         fig.savefig(buf, format="png", facecolor="#0d3b66")
         buf.seek(0)

@@ -132,20 +132,17 @@ class World:
     def add_swimmer(self, controller: Controller, x: float = 0.0, y: float = 0.0, heading: float = 0.0,
                     state: Optional[Sequence[float]] = None, recurrent: Optional[Sequence[float]] = None) -> int:
         d = N.SwimmerDesc(N.Pose2(x, y, heading), None, None)
-        keep = []
         info = controller.info
-        if state is not None:
-            s = _floats(state)
-            if s.size != info["state_dim"]:
-                raise ValueError(f"state has {s.size} values, the controller wants {info['state_dim']}")
-            keep.append(s)
-            d.initial_state = _fp(s)
-        if recurrent is not None:
-            r = _floats(recurrent)
-            if r.size != info["recurrent_dim"]:
-                raise ValueError(f"recurrent has {r.size} values, the controller wants {info['recurrent_dim']}")
-            keep.append(r)
-            d.initial_recurrent = _fp(r)
+        keep = []  # the arrays must outlive the call
+        for field, values, dim in (("initial_state", state, "state_dim"),
+                                   ("initial_recurrent", recurrent, "recurrent_dim")):
+            if values is None:
+                continue
+            a = _floats(values)
+            if a.size != info[dim]:
+                raise ValueError(f"{field} has {a.size} values, the controller wants {info[dim]}")
+            keep.append(a)
+            setattr(d, field, _fp(a))
         out = ct.c_uint32()
         _check(self._lib.swk_world_add_swimmer(self._h, controller._h, ct.byref(d), ct.byref(out)))
         if controller not in self._controllers:
