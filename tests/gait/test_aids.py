@@ -20,6 +20,15 @@ def test_aid_velocity_follows_eq_3_9():
     assert got[0] > 0 and got[2] == 0 and got[3] == 0
 
 
+def test_aid_clip_bounds_the_push_by_the_deficit():
+    cur = Curriculum(1.0, 1 / 30, AidConfig(aid_clip=True))
+    v_fwd, v_prev = np.array([0.1, 0.1, 0.19]), np.array([0.05, 3.0, 0.0])
+    got = cur.aid(v_fwd, v_prev)
+    assert got[0] == 0.0                                  # eq. 3.9 negative -> 0
+    assert got[1] == pytest.approx(0.1)                   # large k_d kick capped at v_eps - v_fwd
+    assert 0 <= got[2] <= 0.2 - 0.19 + 1e-12
+
+
 def test_curriculum_schedule_halves_on_60_percent_and_stays_otherwise():
     cfg = AidConfig(stage_steps=100, window_episodes=4, zero_after=3)
     cur = Curriculum(length=2.0, dt=1 / 30, cfg=cfg)

@@ -31,6 +31,10 @@ class AidConfig:
     advance_ratio: float = 0.6      # advance when avg >= 60 % of the previous stage's average
     zero_after: int = 5             # after this many halvings v_eps snaps to 0 (the unaided stage)
     window_episodes: int = 64       # "average reward" = mean return of the stage's last episodes
+    aid_clip: bool = False          # clip v_ext to [0, v_eps - v_fwd] (not in the thesis). Off = eq. 3.9
+                                    # as written, whose k_d term, applied only below v_eps, acts as a
+                                    # ratchet on an oscillating root: a swimmer can learn to wiggle
+                                    # for aid even when v_eps is small (seen on five_link)
     forward_axis: tuple[float, float] = (1.0, 0.0)  # root forward axis in the root's local frame
     # target direction easing
     slerp: bool = True
@@ -79,6 +83,8 @@ class Curriculum:
         if not self.active:
             return np.zeros_like(v_fwd)
         v = -self.cfg.kp * (v_fwd - self.v_eps) * self.dt - self.cfg.kd * (v_fwd - np.asarray(v_fwd_prev))
+        if self.cfg.aid_clip:
+            v = np.clip(v, 0.0, np.maximum(self.v_eps - v_fwd, 0.0))
         return np.where(self.v_eps <= v_fwd, 0.0, v)
 
     @staticmethod

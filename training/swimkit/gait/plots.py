@@ -31,7 +31,8 @@ def learning_curve(csv_path: str | Path, png_path: str | Path, title: str = "") 
         if "v_eps" in d and np.isfinite(d["v_eps"]).any():
             ax[1].plot(x, d["v_eps"], "--", lw=1, label="curriculum v_eps")
         ax[1].set_xlabel("env steps")
-        ax[1].legend(loc="best", fontsize=8)
+        if ax[1].get_legend_handles_labels()[0]:
+            ax[1].legend(loc="best", fontsize=8)
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(png_path, dpi=110)

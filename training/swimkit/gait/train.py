@@ -165,8 +165,8 @@ def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bo
         state = load_checkpoint(ckpt_path)
         saved = RunConfig.from_dict(state["run_config"])
         saved.out = rc.out
-        # steps may be extended on resume; everything else is the saved run's
-        saved.ppo = saved.ppo.replace(total_steps=max(rc.ppo.total_steps, saved.ppo.total_steps))
+        # the requested budget (total env steps) applies; everything else is the saved run's
+        saved.ppo = saved.ppo.replace(total_steps=rc.ppo.total_steps)
         rc = saved
         learner = build_learner(rc)
         learner.load_state_dict(state["learner"])
