@@ -9,8 +9,8 @@ ORT_ROOT       := $(CURDIR)/third_party/onnxruntime
 RUNTIME_DEPS   := $(wildcard $(RUNTIME_SRC)/src/* $(RUNTIME_SRC)/include/swimkit/* $(RUNTIME_SRC)/tests/* \
                     $(RUNTIME_SRC)/bench/* $(RUNTIME_SRC)/fuzz/* $(RUNTIME_SRC)/CMakeLists.txt)
 FUZZ_CONTRACT_SECONDS ?= 180
-FUZZ_LOADER_SECONDS   ?= 240
-FUZZ_API_SECONDS      ?= 240
+FUZZ_LOADER_SECONDS   ?= 450
+FUZZ_API_SECONDS      ?= 300
 SOAK_SWIMMERS  ?= 1000
 SOAK_STEPS     ?= 1000
 
@@ -47,6 +47,7 @@ runtime-test: runtime-build runtime-asan runtime-models
 bench-runtime: runtime-build runtime-models
 	$(RUNTIME_BUILD)/swk_bench $(RUNTIME_MODELS)/mm.onnx
 	$(RUNTIME_BUILD)/swk_bench $(RUNTIME_MODELS)/mm_large.onnx 1 100 1000
+	PYTHONPATH=$(CURDIR)/training $(PY) scripts/runtime/projection_study.py $(RUNTIME_MODELS)
 
 soak-runtime: runtime-build runtime-models
 	$(RUNTIME_BUILD)/swk_soak $(RUNTIME_MODELS)/mm.onnx $(SOAK_SWIMMERS) $(SOAK_STEPS)
