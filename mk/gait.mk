@@ -10,12 +10,15 @@ EXP_JOBS   ?= 2
 # budget-limited runs use 3x the thesis learning rate (our budgets are far below its 5 M steps)
 GAIT_LR    ?= 3e-4
 COMPARE_STEPS ?= 122880
+BENCH_SPEED ?= 0.05
+BENCH_MAX_WALL ?= 600
 
 .PHONY: bench-train experiment-curriculum compare-sb3 train-gait-all test-gait
 
 ## bench-train: one JSON line with env_steps_per_s and five_link's wall time to a fixed speed
 bench-train: setup
-	$(GAIT) gait-bench --swimmer five_link --hydro simplified --out runs/bench
+	$(GAIT) gait-bench --swimmer five_link --hydro simplified --speed $(BENCH_SPEED) --max-wall $(BENCH_MAX_WALL) \
+	  --set learning_rate=$(GAIT_LR) --out runs/bench
 
 ## experiment-curriculum: thesis Fig 4.4 / Table 4.1 (curriculum vs plain PPO, >= 3 seeds)
 experiment-curriculum: setup
@@ -24,7 +27,7 @@ experiment-curriculum: setup
 
 ## compare-sb3: our PPO vs stable-baselines3 PPO on the swimmer env, same budget and hyperparameters
 compare-sb3: setup
-	$(GAIT) gait-compare --swimmer five_link --hydro simplified --steps $(COMPARE_STEPS) --out runs/compare_sb3
+	$(GAIT) gait-compare --swimmer five_link --hydro simplified --steps $(COMPARE_STEPS) --set learning_rate=$(GAIT_LR) --out runs/compare_sb3
 
 ## train-gait-all: gait policies for every swimmer into models/<swimmer>/
 train-gait-all: setup
