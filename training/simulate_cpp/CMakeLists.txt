@@ -1,5 +1,5 @@
 # The simulation core: Pinocchio bodies, MAC-grid fluid, two-way coupling, simplified hydrodynamics.
-pybind11_add_module(_sim
+pybind11_add_module(_sim NO_EXTRAS
   swimmer_body.cpp
   fluid_grid.cpp
   pressure_solver.cpp
@@ -9,7 +9,7 @@ pybind11_add_module(_sim
   cavity.cpp
   bindings.cpp)
 target_link_libraries(_sim PRIVATE pinocchio::pinocchio)
-target_compile_options(_sim PRIVATE -O3 -Wall -Wno-unused-parameter)
+target_compile_options(_sim PRIVATE -O3 -g -Wall -Wno-unused-parameter)
 find_package(Threads REQUIRED)
 target_link_libraries(_sim PRIVATE Threads::Threads)
 # Pinocchio's shared libraries live in site-packages/cmeel.prefix/lib; the module is installed in

@@ -76,15 +76,15 @@ inline Stencil sample_v(const FluidGrid& g, const std::vector<double>& v, double
 double fluid_sample_u(const FluidGrid& g, const std::vector<double>& u, double x, double y) { return sample_u(g, u, x, y).value; }
 double fluid_sample_v(const FluidGrid& g, const std::vector<double>& v, double x, double y) { return sample_v(g, v, x, y).value; }
 
-// Semi-Lagrangian step of both components from (us, vs) into (ud, vd), RK2 back-trace through the
-// current velocity. With clamp_src set, results are clamped to the source stencil (MacCormack limiter).
+// Semi-Lagrangian step of both components from (us, vs) into (ud, vd): RK2 back-trace through the
+// current velocity, starting from the exact staggered velocity at the face. With lo/hi given, the
+// source stencil's bounds are stored too (the MacCormack limiter needs them).
 static void advect_pass(FluidGrid& g, double dt, const std::vector<double>& us, const std::vector<double>& vs,
-                        std::vector<double>& ud, std::vector<double>& vd, const std::vector<double>* corr_u,
-                        const std::vector<double>* corr_v) {
+                        std::vector<double>& ud, std::vector<double>& vd, std::vector<double>* u_lo,
+                        std::vector<double>* u_hi, std::vector<double>* v_lo, std::vector<double>* v_hi) {
   const int nx = g.nx, ny = g.ny;
   const double dx = g.dx;
-  auto trace = [&](double x, double y, double& bx, double& by) {
-    const double u0 = sample_u(g, g.u, x, y).value, v0 = sample_v(g, g.v, x, y).value;
+  auto trace = [&](double x, double y, double u0, double v0, double& bx, double& by) {
     const double mx = x - 0.5 * dt * u0, my = y - 0.5 * dt * v0;
     bx = x - dt * sample_u(g, g.u, mx, my).value;
     by = y - dt * sample_v(g, g.v, mx, my).value;
@@ -92,39 +92,42 @@ static void advect_pass(FluidGrid& g, double dt, const std::vector<double>& us, 
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i <= nx; ++i) {
       const double x = g.ox + i * dx, y = g.oy + (j + 0.5) * dx;
+      const double v0 = 0.25 * (g.V(i - 1, j) + g.V(i, j) + g.V(i - 1, j + 1) + g.V(i, j + 1));
       double bx, by;
-      trace(x, y, bx, by);
-      const Stencil s = sample_u(g, us, bx, by);
+      trace(x, y, g.U(i, j), v0, bx, by);
+      const Stencil st = sample_u(g, us, bx, by);
       const size_t k = (size_t)(j + 1) * (nx + 1) + i;
-      double val = s.value;
-      if (corr_u) val = std::min(std::max(s.value + (*corr_u)[k], s.lo), s.hi);
-      ud[k] = val;
+      ud[k] = st.value;
+      if (u_lo) { (*u_lo)[k] = st.lo; (*u_hi)[k] = st.hi; }
     }
   for (int j = 0; j <= ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const double x = g.ox + (i + 0.5) * dx, y = g.oy + j * dx;
+      const double u0 = 0.25 * (g.U(i, j - 1) + g.U(i + 1, j - 1) + g.U(i, j) + g.U(i + 1, j));
       double bx, by;
-      trace(x, y, bx, by);
-      const Stencil s = sample_v(g, vs, bx, by);
+      trace(x, y, u0, g.V(i, j), bx, by);
+      const Stencil st = sample_v(g, vs, bx, by);
       const size_t k = (size_t)j * (nx + 2) + (i + 1);
-      double val = s.value;
-      if (corr_v) val = std::min(std::max(s.value + (*corr_v)[k], s.lo), s.hi);
-      vd[k] = val;
+      vd[k] = st.value;
+      if (v_lo) { (*v_lo)[k] = st.lo; (*v_hi)[k] = st.hi; }
     }
 }
 
 void fluid_advect(FluidGrid& g, double dt, Advection scheme) {
   fluid_fill_ghosts(g);
   if (scheme == Advection::SemiLagrangian) {
-    advect_pass(g, dt, g.u, g.v, g.u_scratch, g.v_scratch, nullptr, nullptr);
+    advect_pass(g, dt, g.u, g.v, g.u_scratch, g.v_scratch, nullptr, nullptr, nullptr, nullptr);
   } else {
-    // MacCormack: forward step, backward step, half the round-trip error added back, clamped.
-    advect_pass(g, dt, g.u, g.v, g.u_scratch, g.v_scratch, nullptr, nullptr);
+    // MacCormack (Selle et al. 2008): forward step, backward step, half the round-trip error added
+    // back, clamped to the forward step's source stencil so no new extrema appear.
+    g.u_lo.resize(g.u.size()); g.u_hi.resize(g.u.size()); g.v_lo.resize(g.v.size()); g.v_hi.resize(g.v.size());
+    advect_pass(g, dt, g.u, g.v, g.u_scratch, g.v_scratch, &g.u_lo, &g.u_hi, &g.v_lo, &g.v_hi);
     fill_ghosts(g, g.u_scratch, g.v_scratch);
-    advect_pass(g, -dt, g.u_scratch, g.v_scratch, g.u_back, g.v_back, nullptr, nullptr);
-    for (size_t k = 0; k < g.u.size(); ++k) g.u_back[k] = 0.5 * (g.u[k] - g.u_back[k]);
-    for (size_t k = 0; k < g.v.size(); ++k) g.v_back[k] = 0.5 * (g.v[k] - g.v_back[k]);
-    advect_pass(g, dt, g.u, g.v, g.u_scratch, g.v_scratch, &g.u_back, &g.v_back);
+    advect_pass(g, -dt, g.u_scratch, g.v_scratch, g.u_back, g.v_back, nullptr, nullptr, nullptr, nullptr);
+    for (size_t k = 0; k < g.u.size(); ++k)
+      g.u_scratch[k] = std::min(std::max(g.u_scratch[k] + 0.5 * (g.u[k] - g.u_back[k]), g.u_lo[k]), g.u_hi[k]);
+    for (size_t k = 0; k < g.v.size(); ++k)
+      g.v_scratch[k] = std::min(std::max(g.v_scratch[k] + 0.5 * (g.v[k] - g.v_back[k]), g.v_lo[k]), g.v_hi[k]);
   }
   g.u.swap(g.u_scratch);
   g.v.swap(g.v_scratch);

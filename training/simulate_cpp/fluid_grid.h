@@ -21,7 +21,7 @@ struct FluidGrid {
   double lid_speed = 0.0;
   // u: (nx+1) x (ny+2), rows j = -1..ny; v: (nx+2) x (ny+1), columns i = -1..nx.
   std::vector<double> u, v;
-  std::vector<double> u_scratch, v_scratch, u_back, v_back;
+  std::vector<double> u_scratch, v_scratch, u_back, v_back, u_lo, u_hi, v_lo, v_hi;
 
   double& U(int i, int j) { return u[(std::size_t)(j + 1) * (nx + 1) + i]; }
   double U(int i, int j) const { return u[(std::size_t)(j + 1) * (nx + 1) + i]; }

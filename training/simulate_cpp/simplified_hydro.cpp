@@ -39,18 +39,30 @@ void hydro_init(SimplifiedHydro& h, const SwimmerBody& body, double rho, double 
 void hydro_forces(const SimplifiedHydro& h, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses,
                   const std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>>& link_J, Eigen::VectorXd& Q, Eigen::MatrixXd& B) {
   const int nv = body.model.nv;
+  const size_t nlinks = poses.size();
   Q.setZero(nv);
   B.setZero(nv, nv);
-  Eigen::Matrix<double, 2, Eigen::Dynamic> Jp(2, nv);
+  // Accumulate each link's wrench (fx, fy, tz about its origin) and 3x3 damping in link space with
+  // fixed-size maths, then map to joint space once per link: Jp = A(r) J_link, A = [[1,0,-ry],[0,1,rx]].
+  // Per-link work buffers: thread_local so a batch's threads never share them and nothing is
+  // allocated per step after the first.
+  thread_local std::vector<Eigen::Vector3d> twist, wrench;
+  thread_local std::vector<Eigen::Matrix3d> damp;
+  thread_local std::vector<Eigen::Vector2d> rot;
+  twist.resize(nlinks);
+  wrench.assign(nlinks, Eigen::Vector3d::Zero());
+  damp.assign(nlinks, Eigen::Matrix3d::Zero());
+  rot.resize(nlinks);
+  for (size_t k = 0; k < nlinks; ++k) {
+    twist[k].noalias() = link_J[k] * body.v;
+    rot[k] = Eigen::Vector2d(std::cos(poses[k].z()), std::sin(poses[k].z()));
+  }
   for (const SurfaceElement& e : h.elements) {
-    const Eigen::Vector3d& pose = poses[e.link];
-    const double cs = std::cos(pose.z()), sn = std::sin(pose.z());
+    const double cs = rot[e.link].x(), sn = rot[e.link].y();
     const Vec2 r(cs * e.p.x() - sn * e.p.y(), sn * e.p.x() + cs * e.p.y());  // from link origin, world
     const Vec2 n(cs * e.n.x() - sn * e.n.y(), sn * e.n.x() + cs * e.n.y());
-    const auto& J = link_J[e.link];
-    Jp.row(0) = J.row(0) - r.y() * J.row(2);
-    Jp.row(1) = J.row(1) + r.x() * J.row(2);
-    const Vec2 vel = Jp * body.v;
+    const Eigen::Vector3d& tw = twist[e.link];
+    const Vec2 vel(tw.x() - r.y() * tw.z(), tw.y() + r.x() * tw.z());
     const double vn = vel.dot(n);
     const Vec2 vt = vel - vn * n;
     const double vt_norm = vt.norm();
@@ -67,8 +79,14 @@ void hydro_forces(const SimplifiedHydro& h, const SwimmerBody& body, const std::
       f -= k * vt_norm * vt;
       D += 2.0 * k * vt_norm * (t * t.transpose());
     }
-    Q.noalias() += Jp.transpose() * f;
-    B.noalias() += Jp.transpose() * D * Jp;
+    Eigen::Matrix<double, 2, 3> A;
+    A << 1.0, 0.0, -r.y(), 0.0, 1.0, r.x();
+    wrench[e.link].noalias() += A.transpose() * f;
+    damp[e.link].noalias() += A.transpose() * D * A;
+  }
+  for (size_t k = 0; k < nlinks; ++k) {
+    Q.noalias() += link_J[k].transpose() * wrench[k];
+    B.noalias() += link_J[k].transpose() * damp[k] * link_J[k];
   }
 }
 

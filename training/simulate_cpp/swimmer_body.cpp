@@ -92,7 +92,8 @@ Eigen::Vector3d body_link_pose(const SwimmerBody& body, int link) {
 }
 
 void body_link_jacobian(SwimmerBody& body, int link, Eigen::Matrix<double, 3, Eigen::Dynamic>& J) {
-  pinocchio::Data::Matrix6x J6 = pinocchio::Data::Matrix6x::Zero(6, body.model.nv);
+  thread_local pinocchio::Data::Matrix6x J6;
+  J6.setZero(6, body.model.nv);
   pinocchio::getJointJacobian(body.model, body.data, body.link_joint[link], pinocchio::LOCAL_WORLD_ALIGNED, J6);
   J.resize(3, body.model.nv);
   J.row(0) = J6.row(0);
@@ -105,7 +106,7 @@ void body_dynamics(SwimmerBody& body, Eigen::MatrixXd& M, Eigen::VectorXd& bias)
   M = body.data.M;
   M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
   bias = pinocchio::nonLinearEffects(body.model, body.data, body.q, body.v);
-  body_update_kinematics(body);  // crba/rnea overwrite placements with their own passes; keep ours consistent
+  // crba (world convention) leaves data.J and data.oMi at q, which is all the Jacobian queries need.
 }
 
 double body_capsule_distance(const Capsule& c, const Eigen::Vector3d& pose, const Vec2& p) {
