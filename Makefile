@@ -6,7 +6,7 @@ PY    := $(VENV)/bin/python
 PIP   := $(VENV)/bin/pip
 OUT   ?= out
 
-.PHONY: setup demo test
+.PHONY: setup demo test validate-sim bench-sim
 # Creates .venv and builds the package (C++ core included). Idempotent: re-runs when pyproject.toml changes.
 setup: $(VENV)/.setup-done
 $(VENV)/.setup-done: pyproject.toml
@@ -20,6 +20,12 @@ $(VENV)/.setup-done: pyproject.toml
 # Main job on shipped defaults: simulate a shipped swimmer with a built-in gait, write a picture and a video.
 demo: setup
 	$(PY) -m swimkit.cli demo --swimmer five_link --out $(OUT)/demo
+
+# Simulator checks (JSON): validation table and throughput, at the default (validated) settings.
+validate-sim: setup
+	$(PY) -m swimkit.cli validate-sim --out $(OUT)/validation
+bench-sim: setup
+	$(PY) -m swimkit.cli bench-sim
 
 TEST_PREREQS :=
 include $(sort $(wildcard mk/*.mk))

@@ -126,9 +126,14 @@ class SimulationBatch:
         self.core = _sim.SimBatch([s.core for s in sims], int(threads))
 
     def step(self, hinge_targets: np.ndarray, aid_velocity: np.ndarray | None = None) -> dict:
-        n = len(self.sims)
+        n, j = len(self.sims), self.sims[0].spec.num_joints
+        targets = np.asarray(hinge_targets, float)
+        if targets.shape != (n, j):
+            raise ValueError(f"hinge_targets must have shape ({n}, {j}) (simulations, joints), got {targets.shape}")
         aid = np.zeros(n) if aid_velocity is None else np.asarray(aid_velocity, float)
-        return self.core.step(np.asarray(hinge_targets, float).reshape(n, -1), aid)
+        if aid.shape != (n,):
+            raise ValueError(f"aid_velocity must have shape ({n},), got {aid.shape}")
+        return self.core.step(targets, aid)
 
 
 def lid_driven_cavity(reynolds: float = 100.0, resolution: int = 64, t_end: float = 30.0, cfl: float = 0.5,
