@@ -1,6 +1,8 @@
 """Simulator throughput (`make bench-sim`): one JSON object per line.
 
-Every measurement runs the five-link swimmer with the built-in travelling-wave gait at the same
+Wall-clock rates need an otherwise idle machine; control_steps_per_cpu_s (steps per CPU-second of
+this process, all threads) is the per-core rate that stays meaningful when other work shares the
+cores. Every measurement runs the five-link swimmer with the built-in travelling-wave gait at the same
 settings as `make validate-sim` (SimSettings defaults), after one simulated second of warm-up so a
 wake exists. Time is wall-clock around the C++ step calls only.
 """
@@ -21,14 +23,15 @@ def _measure(hydro: str, grid: int, seconds: float, num_sims: int, threads: int)
     batch = SimulationBatch(sims, threads)
     spec = sims[0].spec
     warm, steps = 30, max(1, int(round(seconds * 30)))
-    iters, substeps, elapsed = [], [], 0.0
+    iters, substeps, elapsed, cpu = [], [], 0.0, 0.0
     for k in range(warm + steps):
         targets = np.tile(traveling_wave(spec, k / 30.0), (num_sims, 1))
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         rep = batch.step(targets)
-        dt = time.perf_counter() - t0
+        dt, dc = time.perf_counter() - t0, time.process_time() - c0
         if k >= warm:
             elapsed += dt
+            cpu += dc
             iters.append(np.mean(rep["solver_iters_mean"]))
             substeps.append(np.mean(rep["substeps"]))
         if np.any(rep["diverged"]):
@@ -38,6 +41,8 @@ def _measure(hydro: str, grid: int, seconds: float, num_sims: int, threads: int)
     return {"bench": "sim", "swimmer": "five_link", "grid": grid if hydro == "cfd" else None, "hydro": hydro,
             "threads": threads, "simulations": num_sims, "control_steps_per_s": round(total, 1),
             "control_steps_per_s_per_core": round(total / threads, 1),
+            # CPU seconds of this process (all its threads): robust when other work shares the cores.
+            "control_steps_per_cpu_s": round(steps * num_sims / cpu, 1),
             "solver_iters_mean": round(float(np.mean(iters)), 2) if hydro == "cfd" else 0.0,
             "substeps_mean": round(float(np.mean(substeps)), 2), "solver_tol": settings.solver_tol,
             "cfl": settings.cfl, "advection": settings.advection, "measured_steps": steps * num_sims}
