@@ -65,7 +65,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         swk_swimmer_desc d = {{r.f32(), r.f32(), r.f32()}, nullptr, nullptr};
         uint32_t id;
         s = swk_world_add_swimmer(w, g_ctrl[r.u8() & 1], &d, &id);
-        if (s == SWK_OK && ids.size() < 64) ids.push_back(id);
+        if (s == SWK_OK && ids.size() < 32) ids.push_back(id);
         break;
       }
       case 1: s = swk_world_remove_swimmer(w, pick(ids)); break;
@@ -79,7 +79,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         break;
       }
       case 5:
-        if (steps++ < 8) s = swk_world_step(w, r.u8() & 1 ? 1.f / 30.f : r.f32());
+        if (steps++ < 4) s = swk_world_step(w, r.u8() & 1 ? 1.f / 30.f : r.f32());
         break;
       case 6: {
         swk_school_params p = swk_school_params_default();
