@@ -159,6 +159,8 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--steps", type=int, default=300_000)
     p.add_argument("--out", default="runs/experiment_curriculum")
     p.add_argument("--jobs", type=int, default=1, help="runs in parallel (each with --sim-threads)")
+    p.add_argument("--eval-episodes", type=int, default=16, help="unaided evaluation episodes per run")
+    p.add_argument("--eval-only", action="store_true", help="only evaluate the runs already in --out")
     p.set_defaults(func=cmd_experiment)
 
     p = subparsers.add_parser("gait-bench", help="training throughput + time to a target speed")

@@ -34,6 +34,8 @@ def run_experiment(swimmers: list[str], seeds: list[int], steps: int, hydro: str
     root = Path(out)
     root.mkdir(parents=True, exist_ok=True)
     jobs = max(1, int(getattr(args, "jobs", 1)))
+    if getattr(args, "eval_only", False):
+        jobs = 0
     threads = 1 if jobs > 1 else int(getattr(args, "sim_threads", 2))
     extra: list[str] = []
     for item in getattr(args, "set", []) or []:
@@ -58,7 +60,7 @@ def run_experiment(swimmers: list[str], seeds: list[int], steps: int, hydro: str
     running: list[tuple[Any, subprocess.Popen]] = []
     queue = list(todo)
     failed = []
-    while queue or running:
+    while (queue or running) and jobs > 0:
         while queue and len(running) < jobs:
             item = queue.pop(0)
             done_file = item[3] / "summary.json"
@@ -81,7 +83,7 @@ def run_experiment(swimmers: list[str], seeds: list[int], steps: int, hydro: str
         if not (run / "checkpoint.pt").exists():
             continue
         pol = FrozenPolicy.load(run)
-        ev = eval_returns(pol.act, pol.run_config, episodes=16, seed=4242)
+        ev = eval_returns(pol.act, pol.run_config, episodes=int(getattr(args, "eval_episodes", 16)), seed=4242)
         summ = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
         entry = table.setdefault(sw, {}).setdefault(cond, {"eval": [], "train": [], "speed": []})
         entry["eval"].append(ev["eval_return_mean"])

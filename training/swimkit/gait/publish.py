@@ -78,11 +78,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("train_args", nargs="*", help="extra train-gait arguments after --")
     a = ap.parse_args(argv)
     if a.from_run:
+        from .ppo import PPOConfig
         run = Path(a.from_run)
         cfg = json.loads((run / "config.json").read_text())
         command = (f"swimkit train-gait --swimmer {cfg['swimmer']} --hydro {cfg['hydro']} "
                    f"--steps {cfg['ppo']['total_steps']} --seed {cfg['ppo']['seed']}"
-                   + ("" if cfg.get("aids", {}).get("curriculum", True) else " --no-curriculum"))
+                   + ("" if cfg.get("aids", {}).get("curriculum", True) else " --no-curriculum")
+                   + "".join(f" --set {k}={v}" for k, v in cfg["ppo"].items()
+                             if k in ("learning_rate", "log_std_init", "update_epochs", "norm_reward")
+                             and v != getattr(PPOConfig(), k)))
     else:
         run = Path(f"runs/models/{a.swimmer}_s{a.seed}")
         cmd = [sys.executable, "-m", "swimkit.gait.cli", "train-gait", "--swimmer", a.swimmer, "--hydro", a.hydro,
