@@ -84,3 +84,17 @@ def test_vector_env_same_step_autoreset_and_retry_state():
     first = venv.reset_env(0, {"body_state": state, "target_direction": [1.0, 0.0]})
     np.testing.assert_allclose(venv.get_body_state(0)["q"], state["q"])
     assert np.isfinite(first).all()
+
+
+def test_reset_with_given_joint_angles_and_velocity():
+    venv = SwimVecEnv(2, swimmer="four_link", hydro="simplified", threads=1, seed=0)
+    venv.reset(seed=0)
+    vel = np.zeros(6)
+    vel[0] = 0.2
+    venv.reset_env(1, {"heading": 0.0, "joint_angles": [0.1, -0.2, 0.3], "velocity": vel})
+    state = venv.get_body_state(1)
+    np.testing.assert_allclose(state["q"][4:], [0.1, -0.2, 0.3])
+    assert state["v"][0] == 0.2 and venv.dt == 1.0 / 30.0
+    assert venv.simulation(1).spec.name == "four_link"
+    with pytest.raises(ValueError, match="joint_angles"):
+        venv.reset_env(0, {"joint_angles": [0.0]})

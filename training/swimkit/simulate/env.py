@@ -1,5 +1,8 @@
 """gymnasium environments: `swimkit/Swim-v0` (one swimmer) and SwimVecEnv (a C++-threaded batch).
 
+Reset options: heading, target_direction, position, joint_angles, velocity (generalized: root
+local vx, vy, angular, then joints), body_state (from get_body_state; continues a stored state) and
+reset_fluid (with body_state; default True).
 Action handling: actions outside [0, 1] are clipped; a NaN or Inf action raises ValueError.
 A diverging simulation ends the episode (terminated=True) with the reason in info["diverged"];
 observations never contain NaN.
@@ -36,6 +39,10 @@ class SwimEnv(gym.Env):
     @property
     def simulation(self):
         return self._task.sims[0]
+
+    @property
+    def dt(self) -> float:
+        return self.simulation.settings.control_dt
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
@@ -137,6 +144,14 @@ class SwimVecEnv(gym.vector.VectorEnv):
 
     def get_body_state(self, i: int) -> dict:
         return self._task.body_state(i)
+
+    def simulation(self, i: int):
+        """The i-th swimmer's Simulation (for rendering and inspection)."""
+        return self._task.sims[i]
+
+    @property
+    def dt(self) -> float:
+        return self._task.sims[0].settings.control_dt
 
     @property
     def target_direction(self) -> np.ndarray:

@@ -125,6 +125,14 @@ class SwimTask:
             direction = rng.uniform(-np.pi, np.pi)
             vel[0:2] = speed * np.cos(direction), speed * np.sin(direction)
             vel[2] = rng.uniform(-1, 1) * self.task.init_angular_speed
+            if options.get("joint_angles") is not None:
+                angles = np.asarray(options["joint_angles"], float)
+                if angles.shape != (n,) or not np.all(np.isfinite(angles)):
+                    raise ValueError(f"joint_angles must be {n} finite angles, got {angles}")
+            if options.get("velocity") is not None:
+                vel = np.asarray(options["velocity"], float)  # generalized: root (local vx, vy, w), joints
+                if vel.shape != (sim.core.nv,) or not np.all(np.isfinite(vel)):
+                    raise ValueError(f"velocity must be {sim.core.nv} finite numbers, got {vel}")
             pos = options.get("position", (0.0, 0.0))
             sim.reset(position=pos, heading=heading, joint_angles=angles, velocity=vel, clear_fluid=True)
             self.last_action[i] = np.where(self.upper > self.lower, (angles - self.lower) / np.maximum(self.upper - self.lower, 1e-12), 0.5)
