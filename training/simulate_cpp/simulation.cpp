@@ -142,7 +142,6 @@ StepReport Simulation::step(const Eigen::VectorXd& targets, double aid_velocity)
 }
 
 void Simulation::substep(const Eigen::VectorXd& targets, double dt, StepReport& report) {
-  const int nv = body_.model.nv;
   body_dynamics(body_, M_, bias_);
   update_poses();
   // Stable PD (Tan, Liu, Turk 2011), implicit in the next velocity: tau = -kp (q + dt v' - qbar) - kd v'.
@@ -205,7 +204,6 @@ void Simulation::substep(const Eigen::VectorXd& targets, double dt, StepReport& 
       report.reason = "fluid speed above divergence limit";
     }
   }
-  (void)nv;
 }
 
 }  // namespace swimkit
