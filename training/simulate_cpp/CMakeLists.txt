@@ -9,6 +9,8 @@ pybind11_add_module(_sim NO_EXTRAS
   cavity.cpp
   bindings.cpp)
 target_link_libraries(_sim PRIVATE pinocchio::pinocchio)
+# No -march=native: AVX changes Eigen's alignment (EIGEN_MAX_ALIGN_BYTES) and the prebuilt Pinocchio
+# library was compiled without it; mixing the two crashes at the first Pinocchio call.
 target_compile_options(_sim PRIVATE -O3 -g -Wall -Wno-unused-parameter)
 find_package(Threads REQUIRED)
 target_link_libraries(_sim PRIVATE Threads::Threads)
