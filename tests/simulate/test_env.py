@@ -66,7 +66,7 @@ def test_aid_velocity_pushes_forward_for_one_step():
 def test_divergence_ends_episode_without_nan():
     env = gym.make("swimkit/Swim-v0", swimmer="five_link", hydro="simplified").unwrapped
     env.reset(seed=0)
-    env.simulation.core  # the C++ settings are fixed at construction: use a huge aid instead
+    # The divergence limit is fixed at construction, so provoke it with an absurd aid velocity.
     env.set_aid_velocity(1e6)
     obs, r, term, trunc, info = env.step(np.full(4, 0.5))
     assert term and info["diverged"]

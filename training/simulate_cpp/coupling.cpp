@@ -77,21 +77,26 @@ void coverage_shift(FaceCoverage& cov, const FluidGrid& g, int di, int dj) {
 
 void coverage_update(FaceCoverage& cov, FluidGrid& g, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses) {
   const int nx = g.nx, ny = g.ny;
-  cov.prev_wu = cov.wu;
-  cov.prev_wv = cov.wv;
+  // Only faces that had solid before can gain water: remember just those (not whole arrays).
   const std::vector<int> prev_touched_u = cov.touched_u, prev_touched_v = cov.touched_v;
+  cov.prev_wu.resize(prev_touched_u.size());
+  cov.prev_wv.resize(prev_touched_v.size());
+  for (size_t n = 0; n < prev_touched_u.size(); ++n) cov.prev_wu[n] = cov.wu[prev_touched_u[n]];
+  for (size_t n = 0; n < prev_touched_v.size(); ++n) cov.prev_wv[n] = cov.wv[prev_touched_v[n]];
   for (int k : cov.touched_u) { cov.wu[k] = 1.0; cov.link_u[k] = -1; }
   for (int k : cov.touched_v) { cov.wv[k] = 1.0; cov.link_v[k] = -1; }
   cov.touched_u.clear();
   cov.touched_v.clear();
   // Energy-neutral re-rasterisation (see the header); only faces that had solid before can gain water.
   auto rescale = [&]() {
-    for (int k : prev_touched_u) {
-      const double w0 = cov.prev_wu[k], w1 = cov.wu[k];
+    for (size_t n = 0; n < prev_touched_u.size(); ++n) {
+      const int k = prev_touched_u[n];
+      const double w0 = cov.prev_wu[n], w1 = cov.wu[k];
       if (w1 > w0) g.U(k % (nx + 1), k / (nx + 1)) *= std::sqrt(w0 / w1);
     }
-    for (int k : prev_touched_v) {
-      const double w0 = cov.prev_wv[k], w1 = cov.wv[k];
+    for (size_t n = 0; n < prev_touched_v.size(); ++n) {
+      const int k = prev_touched_v[n];
+      const double w0 = cov.prev_wv[n], w1 = cov.wv[k];
       if (w1 > w0) g.V(k % nx, k / nx) *= std::sqrt(w0 / w1);
     }
   };

@@ -15,7 +15,7 @@ struct FaceCoverage {
   std::vector<double> wu, wv;       // fluid fraction per u / v face (1 = all water)
   std::vector<int> link_u, link_v;  // covering link, -1 where w == 1
   std::vector<int> touched_u, touched_v;  // faces with w < 1, reset before the next update
-  std::vector<double> prev_wu, prev_wv;
+  std::vector<double> prev_wu, prev_wv;  // fractions of the previously touched faces, in that order
   std::vector<double> corner_phi;   // signed distance at corners inside the body's box
   std::vector<uint8_t> active;      // cells that carry pressure
 };
