@@ -14,6 +14,11 @@
 
 static swk_controller* g_ctrl[2];
 
+// Releasing the controllers at exit also releases ONNX Runtime's environment (and joins its thread).
+static void release_controllers() {
+  for (swk_controller*& c : g_ctrl) swk_controller_release(c), c = nullptr;
+}
+
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   const char* dir = getenv("SWK_FUZZ_MODELS");
   std::string base = dir ? dir : "build/runtime/models";
@@ -23,6 +28,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
       fprintf(stderr, "fuzz_api: %s\n", swk_last_error_message());
       abort();
     }
+  atexit(release_controllers);
   return 0;
 }
 

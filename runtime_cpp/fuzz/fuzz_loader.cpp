@@ -12,6 +12,12 @@
 
 static swk_controller* g_valid = nullptr;
 
+// Releasing the last controller at exit also releases ONNX Runtime's environment (and joins its thread).
+static void release_valid() {
+  swk_controller_release(g_valid);
+  g_valid = nullptr;
+}
+
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   const char* dir = getenv("SWK_FUZZ_MODELS");
   std::string path = std::string(dir ? dir : "build/runtime/models") + "/tiny.onnx";
@@ -19,6 +25,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     fprintf(stderr, "fuzz_loader: %s\n", swk_last_error_message());
     abort();
   }
+  atexit(release_valid);
   return 0;
 }
 

@@ -10,11 +10,18 @@
 namespace swk {
 
 static const OrtApi* g_ort = nullptr;
-static OrtEnv* g_env = nullptr;
 static OrtMemoryInfo* g_cpu = nullptr;
 
-// ONNX Runtime wants one environment per process; it lives until exit (still reachable, not a leak).
-static void ort_init() {
+// The OrtEnv lives exactly as long as some controller does. ONNX Runtime starts a thread inside
+// CreateEnv; an environment left alive until exit races that thread against ONNX Runtime's own static
+// destructors (ASan saw a heap-use-after-free at exit). Releasing it with the last controller joins
+// that thread while everything is still alive, and leaves nothing behind after the last release.
+static std::mutex g_env_mutex;
+static OrtEnv* g_env = nullptr;
+static int g_env_users = 0;
+
+// API table and CPU memory info: process-wide, created once, hold no threads.
+static void ort_api_init() {
   static std::once_flag once;
   static std::string init_error;
   std::call_once(once, [] {
@@ -24,15 +31,36 @@ static void ort_init() {
       init_error = "ONNX Runtime library does not provide API version " + std::to_string(ORT_API_VERSION);
       return;
     }
-    OrtStatus* st = g_ort->CreateEnv(ORT_LOGGING_LEVEL_FATAL, "swimkit", &g_env);
-    if (!st) st = g_ort->CreateCpuMemoryInfo(OrtArenaAllocator, OrtMemTypeDefault, &g_cpu);
-    if (st) {
+    if (OrtStatus* st = g_ort->CreateCpuMemoryInfo(OrtArenaAllocator, OrtMemTypeDefault, &g_cpu)) {
       init_error = g_ort->GetErrorMessage(st);
       g_ort->ReleaseStatus(st);
-      g_env = nullptr;
+      g_cpu = nullptr;
     }
   });
-  if (!g_env) fail(SWK_RUNTIME_ERROR, "cannot initialise ONNX Runtime: " + init_error);
+  if (!g_cpu) fail(SWK_RUNTIME_ERROR, "cannot initialise ONNX Runtime: " + init_error);
+}
+
+static OrtEnv* env_acquire() {
+  ort_api_init();
+  std::lock_guard<std::mutex> lock(g_env_mutex);
+  if (!g_env) {
+    if (OrtStatus* st = g_ort->CreateEnv(ORT_LOGGING_LEVEL_FATAL, "swimkit", &g_env)) {
+      std::string msg = std::string("cannot create the ONNX Runtime environment: ") + g_ort->GetErrorMessage(st);
+      g_ort->ReleaseStatus(st);
+      g_env = nullptr;
+      fail(SWK_RUNTIME_ERROR, msg);
+    }
+  }
+  ++g_env_users;
+  return g_env;
+}
+
+static void env_release() {
+  std::lock_guard<std::mutex> lock(g_env_mutex);
+  if (--g_env_users == 0) {
+    g_ort->ReleaseEnv(g_env);
+    g_env = nullptr;
+  }
 }
 
 // Turns an OrtStatus into our error, releasing it.
@@ -160,12 +188,21 @@ static void controller_bind_contract(swk_controller* c, OrtSession* s) {
   c->output_trajectory = sp.kind == SWK_KIND_MOTION_MATCHING ? (int)out.size() - 1 : -1;
 }
 
+// Holds one environment reference for the scope unless released to a controller.
+struct EnvRef {
+  OrtEnv* env = env_acquire();
+  bool owned = true;
+  ~EnvRef() {
+    if (owned) env_release();
+  }
+};
+
 void controller_create(const void* data, size_t size, const swk_controller_options* options, swk_controller** out) {
-  ort_init();
   if (size < 16) fail(SWK_MODEL_ERROR, "model data is truncated");
   if (size > (size_t)1 << 30) fail(SWK_MODEL_ERROR, "model data larger than 1 GiB");
   int threads = options ? options->intra_op_threads : 0;
   if (threads < 0 || threads > 256) fail(SWK_INVALID_ARGUMENT, "intra_op_threads must be in [0, 256]");
+  EnvRef env;
   OrtSessionOptions* so = nullptr;
   ort_check(g_ort->CreateSessionOptions(&so), SWK_RUNTIME_ERROR, "session options");
   OrtStatus* st = g_ort->SetIntraOpNumThreads(so, threads == 0 ? 1 : threads);
@@ -174,7 +211,7 @@ void controller_create(const void* data, size_t size, const swk_controller_optio
   // No spinning worker threads: a game frame should not have the runtime burning idle cores.
   if (!st) st = g_ort->AddSessionConfigEntry(so, "session.intra_op.allow_spinning", "0");
   OrtSession* session = nullptr;
-  if (!st) st = g_ort->CreateSessionFromArray(g_env, data, size, so, &session);
+  if (!st) st = g_ort->CreateSessionFromArray(env.env, data, size, so, &session);
   g_ort->ReleaseSessionOptions(so);
   ort_check(st, SWK_MODEL_ERROR, "ONNX Runtime rejected the model");
   swk_controller* c = new swk_controller();
@@ -186,6 +223,7 @@ void controller_create(const void* data, size_t size, const swk_controller_optio
     delete c;
     throw;
   }
+  env.owned = false;  // the controller's reference now; controller_release gives it back
   *out = c;
 }
 
@@ -196,6 +234,7 @@ void controller_release(swk_controller* c) {
   if (c->refs.fetch_sub(1) == 1) {
     if (c->session) g_ort->ReleaseSession(c->session);
     delete c;
+    env_release();
   }
 }
 

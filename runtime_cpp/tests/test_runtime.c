@@ -33,6 +33,49 @@ static unsigned char* read_all(const char* path, size_t* size) {
   return d;
 }
 
+/* Threads of this process (Linux: entries of /proc/self/task); -1 where that cannot be read. */
+#if defined(__linux__)
+#include <dirent.h>
+static int thread_count(void) {
+  DIR* d = opendir("/proc/self/task");
+  if (!d) return -1;
+  int n = 0;
+  for (struct dirent* e; (e = readdir(d));)
+    if (e->d_name[0] != '.') n++;
+  closedir(d);
+  return n;
+}
+#else
+static int thread_count(void) { return -1; }
+#endif
+
+/* The ONNX Runtime environment lives as long as some controller does: releasing the last one releases it
+   (an environment alive at exit races ONNX Runtime's static destructors), loading again must work, and
+   load/release cycles must not accumulate threads. */
+static void test_environment_lifetime(void) {
+  int settled = -1;
+  for (int round = 0; round < 3; round++) {
+    swk_controller* a = NULL;
+    swk_controller* b = NULL;
+    CHECK(swk_controller_load_file(model("dd.onnx"), NULL, &a) == SWK_OK && a);
+    CHECK(swk_controller_load_file(model("mm.onnx"), NULL, &b) == SWK_OK && b);
+    swk_controller_release(a);
+    swk_world* w = NULL;
+    CHECK(swk_world_create(&w) == SWK_OK);
+    swk_swimmer_desc d = {{0, 0, 0}, NULL, NULL};
+    uint32_t id = 0;
+    CHECK(swk_world_add_swimmer(w, b, &d, &id) == SWK_OK);
+    CHECK(swk_world_step(w, 1.f / 30.f) == SWK_OK); /* b still runs after a's release */
+    swk_controller_release(b);                       /* deferred: the world still uses b */
+    CHECK(swk_world_step(w, 1.f / 30.f) == SWK_OK);
+    swk_world_release(w);
+    swk_controller* bad = NULL;
+    CHECK(swk_controller_load_memory("not a model at all", 18, NULL, &bad) == SWK_MODEL_ERROR && !bad);
+    if (round == 0) settled = thread_count();
+    else if (settled >= 0) CHECK(thread_count() == settled);
+  }
+}
+
 static void test_load_and_metadata(void) {
   swk_controller* c = NULL;
   CHECK(swk_controller_load_file(model("dd.onnx"), NULL, &c) == SWK_OK && c);
@@ -287,6 +330,7 @@ int main(int argc, char** argv) {
   snprintf(g_dir, sizeof(g_dir), "%s", argc > 1 ? argv[1] : "build/runtime/models");
   CHECK(swk_api_version() == SWK_API_VERSION);
   CHECK(swk_noop(1) == SWK_OK && swk_noop(-1) == SWK_INVALID_ARGUMENT);
+  test_environment_lifetime();
   test_load_and_metadata();
   test_single_swimmer();
   test_path_and_mm();
