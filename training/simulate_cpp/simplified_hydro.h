@@ -9,21 +9,28 @@
 
 namespace swimkit {
 
+// One surface element, everything precomputed in its link's frame. For a link twist (vx, vy, w) given
+// in that frame, the element's normal speed is g . twist and its tangential speed h . twist, where
+// g = (n, p x n) and h = (t, p x t); the link wrench of a force f n + s t is f g + s h. The cross
+// products are scalars in 2D and do not change when the link rotates, so nothing here is per step.
 struct SurfaceElement {
   int link;
-  Vec2 p, n;      // position and outward normal in the link frame
-  double length;  // surface length it stands for (2D: area per unit depth)
+  Eigen::Vector3d g, h;  // normal and tangential wrench directions (link frame)
+  double k_normal;       // rho * c_normal * surface length
+  double k_tangent;      // rho * c_tangent * surface length
 };
 
 struct SimplifiedHydro {
-  std::vector<SurfaceElement> elements;
+  std::vector<SurfaceElement> elements;  // grouped by link: link k owns [link_first[k], link_first[k + 1])
+  std::vector<int> link_first;
   double rho = 1.0, c_normal = 1.0, c_tangent = 0.05;
 };
 
 void hydro_init(SimplifiedHydro& h, const SwimmerBody& body, double rho, double c_normal, double c_tangent, int per_side);
 
-// Generalised drag force Q at the current velocity and B = -dQ/dv (symmetric PSD).
-void hydro_forces(const SimplifiedHydro& h, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses,
+// Generalised drag force Q at the current velocity and B = -dQ/dv (symmetric PSD). link_rot[k] is
+// (cos, sin) of link k's world rotation; link_J[k] its (vx, vy, w) Jacobian in world-aligned axes.
+void hydro_forces(const SimplifiedHydro& h, const SwimmerBody& body, const std::vector<Eigen::Vector2d>& link_rot,
                   const std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>>& link_J, Eigen::VectorXd& Q, Eigen::MatrixXd& B);
 
 }  // namespace swimkit

@@ -16,12 +16,17 @@ Simulation::Simulation(const SwimmerSpec& spec, const SimSettings& settings) : s
   hydro_init(hydro_, body_, settings_.fluid_density, settings_.drag_normal, settings_.drag_tangent,
              settings_.drag_elements_per_side);
   poses_.resize(body_.capsules.size());
+  link_rot_.resize(body_.capsules.size());
   link_J_.resize(body_.capsules.size());
   reset(Eigen::Vector3d::Zero(), Eigen::VectorXd::Zero(num_hinges()), Eigen::VectorXd::Zero(nv()), true);
 }
 
 void Simulation::update_poses() {
-  for (size_t k = 0; k < poses_.size(); ++k) poses_[k] = body_link_pose(body_, (int)k);
+  for (size_t k = 0; k < poses_.size(); ++k) {
+    poses_[k] = body_link_pose(body_, (int)k);
+    const auto& R = body_.data.oMi[body_.link_joint[k]].rotation();
+    link_rot_[k] = Eigen::Vector2d(R(0, 0), R(1, 0));
+  }
 }
 
 void Simulation::reset(const Eigen::Vector3d& root_pose, const Eigen::VectorXd& hinge_angles, const Eigen::VectorXd& velocity,
@@ -134,6 +139,9 @@ StepReport Simulation::step(const Eigen::VectorXd& targets, double aid_velocity)
     iters += report.solver_iters_mean;
     if (report.diverged) break;
   }
+  // Sub-steps start from crba's kinematics; the caller reads poses, Jacobians and the COM after the step.
+  body_update_kinematics(body_);
+  update_poses();
   report.substeps = n;
   report.solver_iters_mean = iters / n;
   report.power /= n;
@@ -156,17 +164,20 @@ void Simulation::substep(const Eigen::VectorXd& targets, double dt, StepReport& 
   if (settings_.hydro == Hydro::Cfd) {
     fluid_advect(grid_, dt, settings_.advection);
     fluid_diffuse(grid_, settings_.viscosity, dt);
-    body_.v = Mt_.llt().solve(rhs_);  // v*: everything but the water's pressure
+    llt_.compute(Mt_);
+    body_.v = llt_.solve(rhs_);  // v*: everything but the water's pressure
     coverage_update(coverage_, grid_, body_, poses_);
     report.solver_iters_mean = coupling_project(grid_, solver_, coverage_, work_, &body_, poses_, Mt_, settings_.fluid_density,
                                                 dt, settings_.solver_tol, settings_.solver_max_iters);
   } else {
     for (size_t k = 0; k < poses_.size(); ++k) body_link_jacobian(body_, (int)k, link_J_[k]);
-    hydro_forces(hydro_, body_, poses_, link_J_, Q_, B_);
+    hydro_forces(hydro_, body_, link_rot_, link_J_, Q_, B_);
     // Drag linearised about the current velocity: (Mt + dt B) v' = rhs + dt (Q + B v).
-    rhs_ += dt * (Q_ + B_ * body_.v);
+    rhs_ += dt * Q_;
+    rhs_.noalias() += dt * B_ * body_.v;
     Mt_ += dt * B_;
-    body_.v = Mt_.llt().solve(rhs_);
+    llt_.compute(Mt_);
+    body_.v = llt_.solve(rhs_);
     report.solver_iters_mean = 0.0;
   }
   double power = 0.0;
@@ -178,17 +189,15 @@ void Simulation::substep(const Eigen::VectorXd& targets, double dt, StepReport& 
     power += tau * vq;
   }
   report.power += power;
-  Eigen::VectorXd qn(body_.model.nq);
-  pinocchio::integrate(body_.model, body_.q, body_.v * dt, qn);
-  body_.q = qn;
+  q_next_.resize(body_.model.nq);
+  pinocchio::integrate(body_.model, body_.q, body_.v * dt, q_next_);
+  body_.q = q_next_;
   for (const Hinge& hg : body_.hinges) {
     double& a = body_.q[hg.q_index];
     double& w = body_.v[hg.v_index];
     if (a > hg.upper) { a = hg.upper; w = std::min(w, 0.0); }
     if (a < hg.lower) { a = hg.lower; w = std::max(w, 0.0); }
   }
-  body_update_kinematics(body_);
-  update_poses();
   bool finite = body_.q.allFinite() && body_.v.allFinite();
   double speed = finite ? body_.v.cwiseAbs().maxCoeff() : 0.0;
   if (!finite) {

@@ -89,9 +89,11 @@ class Simulation {
   CouplingWork work_;
   SimplifiedHydro hydro_;
   std::vector<Eigen::Vector3d> poses_;
+  std::vector<Eigen::Vector2d> link_rot_;  // (cos, sin) of each link's rotation, read off the kinematics
   std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> link_J_;
   Eigen::MatrixXd M_, Mt_, B_;
-  Eigen::VectorXd bias_, rhs_, Q_;
+  Eigen::VectorXd bias_, rhs_, Q_, q_next_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;  // kept so the per-substep factorisation reuses its storage
 };
 
 }  // namespace swimkit

@@ -102,11 +102,12 @@ void body_link_jacobian(SwimmerBody& body, int link, Eigen::Matrix<double, 3, Ei
 }
 
 void body_dynamics(SwimmerBody& body, Eigen::MatrixXd& M, Eigen::VectorXd& bias) {
-  pinocchio::crba(body.model, body.data, body.q);
+  // WORLD convention: besides M, crba then leaves data.oMi and data.J at q, which is all the pose and
+  // Jacobian queries of a sub-step need (the default LOCAL convention does not fill data.J).
+  pinocchio::crba(body.model, body.data, body.q, pinocchio::Convention::WORLD);
   M = body.data.M;
   M.triangularView<Eigen::StrictlyLower>() = M.transpose().triangularView<Eigen::StrictlyLower>();
   bias = pinocchio::nonLinearEffects(body.model, body.data, body.q, body.v);
-  // crba (world convention) leaves data.J and data.oMi at q, which is all the Jacobian queries need.
 }
 
 double body_capsule_distance(const Capsule& c, const Eigen::Vector3d& pose, const Vec2& p) {

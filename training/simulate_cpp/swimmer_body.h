@@ -65,7 +65,8 @@ Eigen::Vector3d body_link_pose(const SwimmerBody& body, int link);
 // Rows (vx, vy, wz) of a link's Jacobian at its frame origin, world aligned: 3 x nv.
 void body_link_jacobian(SwimmerBody& body, int link, Eigen::Matrix<double, 3, Eigen::Dynamic>& J);
 
-// Joint-space mass matrix (full, symmetric) and bias forces at (q, v).
+// Joint-space mass matrix (full, symmetric) and bias forces at (q, v); also leaves the forward
+// kinematics and joint Jacobians at q (as body_update_kinematics does).
 void body_dynamics(SwimmerBody& body, Eigen::MatrixXd& M, Eigen::VectorXd& bias);
 
 double body_capsule_distance(const Capsule& c, const Eigen::Vector3d& pose, const Vec2& p);
