@@ -123,3 +123,22 @@ def test_cli_auto_stage_steps_is_a_tenth_of_the_budget():
     a2 = ap.parse_args(["train-gait", "--aid", "stage_steps=50000", "--no-curriculum"])
     rc2 = run_config_from_args(a2, 1_000_000, 0, "x")
     assert rc2.aids.stage_steps == 50000 and rc2.aids.curriculum is False
+
+
+def test_cli_clock_reaches_the_env_and_survives_the_run_config_round_trip():
+    import argparse
+    from swimkit.gait.cli import add_subcommands, run_config_from_args
+    from swimkit.gait.train import RunConfig, build_driver
+    ap = argparse.ArgumentParser()
+    add_subcommands(ap.add_subparsers())
+    base = run_config_from_args(ap.parse_args(["train-gait", "--swimmer", "four_link"]), 8192, 0, "x")
+    a = ap.parse_args(["train-gait", "--swimmer", "four_link", "--clock-hz", "1.5", "--num-envs", "2"])
+    rc = run_config_from_args(a, 8192, 0, "x")
+    assert base.clock_hz == 0.0 and rc.clock_hz == 1.5
+    assert RunConfig.from_dict(rc.to_dict()).clock_hz == 1.5
+    assert RunConfig.from_dict({k: v for k, v in base.to_dict().items() if k != "clock_hz"}).clock_hz == 0.0
+    drv = build_driver(RunConfig.from_dict({**rc.to_dict(), "sim_threads": 1}))
+    assert drv.obs_dim == build_driver(RunConfig.from_dict({**base.to_dict(), "ppo": rc.to_dict()["ppo"],
+                                                            "sim_threads": 1})).obs_dim + 2
+    obs = drv.reset(seed=0)
+    np.testing.assert_allclose(obs[:, -2:], [[0.0, 1.0]] * 2, atol=1e-6)

@@ -4,7 +4,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import swimkit.simulate  # noqa: F401  (registers swimkit/Swim-v0)
-from swimkit.simulate import SwimVecEnv
+from swimkit.simulate import SwimVecEnv, TaskSettings
 
 
 @pytest.mark.parametrize("hydro", ["simplified", "cfd"])
@@ -25,6 +25,25 @@ def test_observation_layout_and_info():
     for key in ("root_position", "root_heading", "com_position", "aid_velocity"):
         assert key in info
     assert np.isfinite(r)
+
+
+def test_gait_clock_observation_is_opt_in_and_restarts_each_episode():
+    hz = 1.5
+    env = SwimVecEnv(2, swimmer="four_link", hydro="simplified", threads=1, seed=0, max_episode_steps=4,
+                     task_settings=TaskSettings(clock_hz=hz))
+    n = env.swimmer_spec.num_joints
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (2, 5 + 3 * n + 2 + 2)
+    np.testing.assert_allclose(obs[:, -2:], [[0.0, 1.0]] * 2, atol=1e-6)  # (sin, cos) at t = 0
+    for k in range(1, 4):
+        obs, *_ = env.step(np.full((2, n), 0.5, np.float32))
+        phase = 2 * np.pi * hz * env.dt * k
+        np.testing.assert_allclose(obs[:, -2:], [[np.sin(phase), np.cos(phase)]] * 2, atol=1e-5)
+    obs, _, term, trunc, _ = env.step(np.full((2, n), 0.5, np.float32))  # 4th step: time limit, autoreset
+    assert trunc.all()
+    np.testing.assert_allclose(obs[:, -2:], [[0.0, 1.0]] * 2, atol=1e-6)  # the new episode's clock
+    with pytest.raises(ValueError, match="clock_hz"):
+        SwimVecEnv(1, swimmer="four_link", hydro="simplified", task_settings=TaskSettings(clock_hz=-1.0))
 
 
 def test_seeded_resets_are_reproducible():

@@ -36,6 +36,8 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-retry", action="store_true", help="no retry from earlier states")
     p.add_argument("--no-init-variation", action="store_true", help="fixed heading, no initial speed")
     p.add_argument("--no-gait-priors", action="store_true", help="do not tie mirrored/synced joints")
+    p.add_argument("--clock-hz", type=float, default=0.0, metavar="HZ",
+                   help="observe a gait clock (sin, cos) of this frequency (0: thesis observation)")
 
 
 def _aid_override(aids: Any, item: str) -> Any:
@@ -79,7 +81,7 @@ def run_config_from_args(a: argparse.Namespace, steps: int, seed: int, out: str)
         from dataclasses import replace
         aids = replace(aids, stage_steps=max(ppo.batch_size, (int(steps) // 10) // ppo.batch_size * ppo.batch_size))
     return RunConfig(env_id=a.env or SWIM_ENV_ID, swimmer=a.swimmer, hydro=a.hydro, grid=a.grid,
-                     sim_threads=a.sim_threads, out=out, ppo=ppo, aids=aids,
+                     sim_threads=a.sim_threads, clock_hz=a.clock_hz, out=out, ppo=ppo, aids=aids,
                      max_episode_steps=ppo.num_steps if a.env is None else 256)
 
 

@@ -22,7 +22,8 @@ from .export import FrozenPolicy
 def _make_vec(rc: dict[str, Any], n: int, seed: int, max_steps: int):
     import swimkit.simulate as sim
     return sim.SwimVecEnv(n, swimmer=rc["swimmer"], hydro=rc["hydro"], grid=rc["grid"],
-                          threads=rc.get("sim_threads", 2), seed=seed, max_episode_steps=max_steps)
+                          threads=rc.get("sim_threads", 2), seed=seed, max_episode_steps=max_steps,
+                          task_settings=sim.TaskSettings(clock_hz=float(rc.get("clock_hz", 0.0))))
 
 
 def _first(x):

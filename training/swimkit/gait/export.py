@@ -101,8 +101,11 @@ def export_onnx(policy_or_learner: Any, path: str | Path, run_config: Any = None
                                   "joint_vels(n),last_action(n),target_dir_local(2)"}
     if run_config is not None:
         rcd = run_config.to_dict() if hasattr(run_config, "to_dict") else dict(run_config)
+        clock_hz = float(rcd.get("clock_hz", 0.0) or 0.0)
         meta.update({"env_id": str(rcd.get("env_id")), "swimmer": str(rcd.get("swimmer")),
-                     "hydro": str(rcd.get("hydro"))})
+                     "hydro": str(rcd.get("hydro")), "clock_hz": repr(clock_hz)})
+        if clock_hz > 0:  # the clock's (sin, cos) of 2 pi clock_hz t, t from the episode start
+            meta["observation_layout"] += ",clock_sin_cos(2)"
     for k, v in meta.items():
         e = model.metadata_props.add()
         e.key, e.value = k, v

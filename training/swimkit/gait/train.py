@@ -38,6 +38,7 @@ class RunConfig:
     grid: int = 80
     max_episode_steps: int = 256
     sim_threads: int = 2
+    clock_hz: float = 0.0            # gait clock in the observation (TaskSettings.clock_hz); 0 = thesis
     checkpoint_every: int = 5        # PPO updates between checkpoints
     out: str = "runs/gait"
     ppo: PPOConfig = field(default_factory=PPOConfig)
@@ -98,7 +99,8 @@ def build_driver(rc: RunConfig, seed: int | None = None):
     seed = rc.ppo.seed if seed is None else seed
     if rc.is_swim:
         return SwimDriver(rc.swimmer, rc.ppo.num_envs, rc.aids, hydro=rc.hydro, grid=rc.grid,
-                          threads=rc.sim_threads, seed=seed, max_episode_steps=rc.max_episode_steps)
+                          threads=rc.sim_threads, seed=seed, max_episode_steps=rc.max_episode_steps,
+                          clock_hz=rc.clock_hz)
     return GymDriver(rc.env_id, rc.ppo.num_envs)
 
 

@@ -30,6 +30,7 @@ class TaskSettings:
     init_joint_fraction: float = 0.3     # random initial joint angles within this fraction of the range
     init_speed: float = 0.1              # random initial root speed up to this (m/s)
     init_angular_speed: float = 0.5      # rad/s
+    clock_hz: float = 0.0                # > 0: observe a gait clock's (sin, cos); 0 = thesis observation
 
 
 class SwimTask:
@@ -49,7 +50,10 @@ class SwimTask:
         self.num_envs = num_envs
         n = self.spec.num_joints
         self.n_joints = n
-        self.obs_dim = 5 + 3 * n + 2
+        if not (self.task.clock_hz >= 0.0 and np.isfinite(self.task.clock_hz)):
+            raise ValueError(f"clock_hz must be a finite frequency >= 0, got {self.task.clock_hz}")
+        self.obs_dim = 5 + 3 * n + 2 + (2 if self.task.clock_hz > 0 else 0)
+        self.control_dt = self.sims[0].settings.control_dt
         self.lower = np.array(self.spec.joint_lower)
         self.upper = np.array(self.spec.joint_upper)
         torque = np.array([j.torque_limit for j in self.spec.joints])
@@ -87,11 +91,12 @@ class SwimTask:
         def to_local(w):  # rotate world vectors (N, 2) into the root frame
             return np.stack([c * w[:, 0] + s * w[:, 1], -s * w[:, 0] + c * w[:, 1]], axis=1)
         n = self.n_joints
-        obs = np.concatenate([
-            self.v[:, 0:2], self.v[:, 2:3], to_local(self.com_velocity),
-            self.q[:, 4:4 + n], self.v[:, 3:3 + n], self.last_action, to_local(self.target),
-        ], axis=1)
-        return obs.astype(np.float32)
+        parts = [self.v[:, 0:2], self.v[:, 2:3], to_local(self.com_velocity),
+                 self.q[:, 4:4 + n], self.v[:, 3:3 + n], self.last_action, to_local(self.target)]
+        if self.task.clock_hz > 0:
+            phase = 2.0 * np.pi * self.task.clock_hz * self.control_dt * self.steps
+            parts.append(np.stack([np.sin(phase), np.cos(phase)], axis=1))
+        return np.concatenate(parts, axis=1).astype(np.float32)
 
     # -- episode control ---------------------------------------------------------------------
     def reset_one(self, i: int, options: dict | None = None):
