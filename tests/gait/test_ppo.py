@@ -142,3 +142,22 @@ def test_cli_clock_reaches_the_env_and_survives_the_run_config_round_trip():
                                                             "sim_threads": 1})).obs_dim + 2
     obs = drv.reset(seed=0)
     np.testing.assert_allclose(obs[:, -2:], [[0.0, 1.0]] * 2, atol=1e-6)
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.9])
+def test_correlated_exploration_noise_has_the_set_lag1_correlation(rho):
+    from swimkit.gait.ppo import PPO
+    from swimkit.gait.train import build_driver
+    rc = reach_cfg("unused", 256, noise_correlation=rho, log_std_init=-1.5)
+    learner = PPO(rc.ppo, build_driver(rc))
+    seen, original = [], learner.act_map
+    learner.act_map = lambda a: (seen.append(a.copy()), original(a))[1]
+    learner.collect()
+    a = np.stack(seen)                        # (steps, envs, dims): one 32-step episode per env
+    z = a - a.mean(axis=0, keepdims=True)     # the policy mean barely varies at init: a - mean ~ noise
+    lag1 = np.sum(z[1:] * z[:-1]) / np.sum(z * z)
+    assert abs(lag1 - rho) < 0.12, lag1
+    std = np.exp(-1.5)
+    assert 0.7 * std < z.std() < 1.3 * std   # marginal spread stays the policy's sigma
+    with pytest.raises(ValueError, match="noise_correlation"):
+        PPO(rc.ppo.replace(noise_correlation=1.0), build_driver(rc))

@@ -14,6 +14,7 @@ PPO only sees ``reset(seed) -> obs`` and ``step(actions) -> StepResult``.
 """
 from __future__ import annotations
 
+import math
 import random
 import time
 from collections import deque
@@ -60,6 +61,11 @@ class PPOConfig:
                                       # early energy penalty of random jitter small (probe: -58 vs
                                       # -2240 return at 41 k steps with -0.5)
     squash: str = "clip"              # how a sample becomes an env action: "clip" to [-1, 1]
+    noise_correlation: float = 0.0    # exploration noise as AR(1) over an episode's steps:
+                                      # eps_t = rho eps_t-1 + sqrt(1 - rho^2) xi_t (0 = i.i.d., the
+                                      # usual Gaussian policy). Each step's marginal is still the
+                                      # policy's N(mu, sigma); slow, coherent joint motions explore
+                                      # thrust better than 30 Hz jitter. Not in the thesis.
     bootstrap_truncated: bool = True  # add gamma * V(final_obs) to the reward on time-limit truncation
     episode_aligned: bool = True      # reset every env at the start of each batch (32 episodes x 256
                                       # steps, as in the thesis); makes resume bit-exact
@@ -236,6 +242,8 @@ class PPO:
     ``state_dict()`` / ``load_state_dict()``."""
 
     def __init__(self, cfg: PPOConfig, driver: Any):
+        if not 0.0 <= cfg.noise_correlation < 1.0:
+            raise ValueError(f"noise_correlation must be in [0, 1), got {cfg.noise_correlation}")
         self.cfg = cfg
         self.driver = driver
         torch.set_num_threads(cfg.torch_threads)
@@ -261,6 +269,7 @@ class PPO:
         self._ep_ret = np.zeros(cfg.num_envs)
         self._ep_len = np.zeros(cfg.num_envs, np.int64)
         self._disc_ret = np.zeros(cfg.num_envs)
+        self._eps: torch.Tensor | None = None  # correlated exploration noise (noise_correlation > 0)
 
     # -- helpers
     def normalise(self, obs: np.ndarray) -> np.ndarray:
@@ -298,8 +307,10 @@ class PPO:
             self._ep_ret[:] = 0.0
             self._ep_len[:] = 0
             self._disc_ret[:] = 0.0
+            self._eps = None
         else:
             obs = self._obs
+        rho = float(cfg.noise_correlation)
         for t in range(T):
             if cfg.norm_obs:
                 self.obs_rms.update(obs)
@@ -307,7 +318,12 @@ class PPO:
             with torch.no_grad():
                 ot = torch.from_numpy(o)
                 d = self.model.dist(ot)
-                a = d.sample()
+                if rho > 0.0:
+                    xi = torch.randn_like(d.mean)
+                    self._eps = xi if self._eps is None else rho * self._eps + math.sqrt(1.0 - rho * rho) * xi
+                    a = d.mean + d.stddev * self._eps
+                else:
+                    a = d.sample()
                 logp = d.log_prob(a).sum(-1)
                 v = self.model.value(ot)
             a_np = a.numpy()
@@ -322,6 +338,8 @@ class PPO:
                 self.total_episodes += 1
             self._ep_ret[done] = 0.0
             self._ep_len[done] = 0
+            if rho > 0.0 and done.any():  # a new episode starts with fresh noise
+                self._eps[torch.from_numpy(done)] = torch.randn(int(done.sum()), self.act_dim)
             if cfg.norm_reward:
                 self._disc_ret = self._disc_ret * cfg.gamma + r
                 self.ret_rms.update(self._disc_ret)
