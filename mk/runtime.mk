@@ -46,6 +46,8 @@ runtime-test: runtime-build runtime-asan runtime-models
 
 bench-runtime: runtime-build runtime-models
 	$(RUNTIME_BUILD)/swk_bench $(RUNTIME_MODELS)/mm.onnx
+	$(RUNTIME_BUILD)/swk_bench $(RUNTIME_MODELS)/mm_8x128.onnx 1000
+	$(RUNTIME_BUILD)/swk_bench $(RUNTIME_MODELS)/mm_4x256.onnx 1000
 	$(RUNTIME_BUILD)/swk_bench $(RUNTIME_MODELS)/mm_large.onnx 1 100 1000
 	PYTHONPATH=$(CURDIR)/training $(PY) scripts/runtime/projection_study.py $(RUNTIME_MODELS)
 

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   bench_check(swk_controller_load_file(argv[1], &opt, &c), "load");
   swk_controller_info info;
   swk_controller_get_info(c, &info);
+  const char* slash = strrchr(argv[1], '/');
+  const char* model_name = slash ? slash + 1 : argv[1];
   std::vector<int> sizes = {1, 10, 100, 1000, 5000};
   if (argc > 2) {
     sizes.clear();
@@ -57,11 +59,11 @@ int main(int argc, char** argv) {
     std::sort(ms.begin(), ms.end());
     swk_world_stats st;
     swk_world_get_stats(w, &st);
-    printf("{\"bench\": \"school_step\", \"school_size\": %d, \"steps\": %d, \"swimmer_steps_per_s\": %.0f, "
+    printf("{\"bench\": \"school_step\", \"model\": \"%s\", \"school_size\": %d, \"steps\": %d, \"swimmer_steps_per_s\": %.0f, "
            "\"steps_per_s\": %.1f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"inference_ms\": %.3f, "
            "\"projection_integration_ms\": %.3f, \"steering_ms\": %.3f, \"projected_per_step\": %.2f, "
            "\"memory_per_swimmer_bytes\": %.0f, \"intra_op_threads\": 1, \"state_dim\": %u, \"control_dim\": %u}\n",
-           n, steps, (double)n * steps / total, steps / total, ms[steps / 2], ms[std::min(steps - 1, steps * 99 / 100)],
+           model_name, n, steps, (double)n * steps / total, steps / total, ms[steps / 2], ms[std::min(steps - 1, steps * 99 / 100)],
            infer / steps, proj / steps, steer / steps, (double)st.projected_states / (steps + 10),
            n > 0 ? (double)(rss1 - rss0) * 1024.0 / n : 0.0, info.state_dim, info.control_dim);
     fflush(stdout);

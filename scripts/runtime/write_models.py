@@ -15,7 +15,10 @@ def main(out: str) -> None:
     R.write_direct_distillation(os.path.join(out, "dd_drift.onnx"), drift=0.15)
     R.write_motion_matching(os.path.join(out, "mm.onnx"))
     R.write_motion_matching(os.path.join(out, "mm_drift.onnx"), drift=0.15)
-    # The benchmark's "realistic size" motion-matching controller: 8 experts of 256 units.
+    # The benchmark's range of "realistic size" motion-matching controllers: mm.onnx is 4 experts of
+    # 128 units; these span the rest of 4-8 experts x 128-256 units.
+    R.write_motion_matching(os.path.join(out, "mm_8x128.onnx"), experts=8, hidden=128)
+    R.write_motion_matching(os.path.join(out, "mm_4x256.onnx"), experts=4, hidden=256)
     R.write_motion_matching(os.path.join(out, "mm_large.onnx"), experts=8, hidden=256)
     m = onnx.load(os.path.join(out, "dd.onnx"))
     del m.metadata_props[:]

@@ -158,3 +158,20 @@ def test_school_links_follow_path(models, runtime):
     assert np.allclose(links[0], w.root(members[0]))
     seg = np.hypot(*(links[1:, :2] - links[:-1, :2]).T)
     assert np.all(seg > 0.05) and np.all(seg < 0.25)  # consecutive link frames sit one link length apart
+
+
+def test_exit_hook_releases_every_open_handle(models, runtime):
+    import subprocess
+    import sys
+    ctrl = runtime.Controller.load(models / "dd.onnx")
+    world = runtime.World()
+    world.add_swimmer(ctrl)
+    assert ctrl in runtime._OPEN and world in runtime._OPEN
+    runtime._close_all()  # what atexit runs: nothing is left for ONNX Runtime's static destructors
+    assert ctrl._h is None and world._h is None
+    # A process that exits with live handles exits cleanly.
+    code = ("import swimkit.runtime as rt\n"
+            f"rt.library({str(runtime.library()._name)!r})\n"
+            f"c = rt.Controller.load({str(models / 'mm.onnx')!r}); w = rt.World(); w.add_swimmer(c); w.step(1 / 30)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr

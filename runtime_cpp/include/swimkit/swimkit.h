@@ -119,7 +119,10 @@ SWK_EXPORT swk_status swk_controller_load_file(const char* path, const swk_contr
                                                swk_controller** out);
 SWK_EXPORT swk_status swk_controller_load_memory(const void* data, size_t size,
                                                  const swk_controller_options* options, swk_controller** out);
-/* Releasing a controller that worlds still use is deferred until the last such world is released. */
+/* Releasing a controller that worlds still use is deferred until the last such world is released.
+ * The ONNX Runtime environment lives from the first controller load to the last release; release
+ * every controller (and world) before the process exits, so ONNX Runtime shuts down before its own
+ * static destructors run. */
 SWK_EXPORT void swk_controller_release(swk_controller* controller);
 SWK_EXPORT swk_status swk_controller_load_domain_file(swk_controller* controller, const char* path);
 SWK_EXPORT swk_status swk_controller_load_domain_memory(swk_controller* controller, const void* data,

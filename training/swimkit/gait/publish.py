@@ -5,6 +5,7 @@
     gait_policy.json    command, budget, hydro model, wall time, final reward, mean speed to target
     targets8.png        trajectories toward 8 target directions
     learning_curve.png  from the run's progress.csv
+    rollout.mp4 / .png  one unaided episode over the vorticity field (grid fluid), target drawn
 
 Usage: ``python -m swimkit.gait.publish --swimmer five_link --steps 1000000 [--from-run DIR]``.
 """
@@ -23,7 +24,7 @@ import torch
 
 
 def publish(run: Path, models: Path, command: str) -> dict[str, Any]:
-    from .evaluate import eval_returns, target_rollouts, targets8_figure
+    from .evaluate import eval_returns, rollout_video, target_rollouts, targets8_figure
     from .export import FrozenPolicy, export_onnx
     from .plots import learning_curve
     from .train import atomic_torch_save, load_checkpoint
@@ -43,6 +44,10 @@ def publish(run: Path, models: Path, command: str) -> dict[str, Any]:
     targets8_figure(ro, dst / "targets8.png", title=f"{sw} gait policy ({rc['hydro']} hydrodynamics)")
     learning_curve(run / "progress.csv", dst / "learning_curve.png", title=f"{sw} ({rc['hydro']})")
     ev = eval_returns(pol.act, rc, episodes=16)
+    try:
+        video = rollout_video(pol, rc, dst / "rollout.mp4")
+    except Exception as e:  # noqa: BLE001 - the policy and its numbers stay useful without the video
+        video = {"video_error": f"{type(e).__name__}: {e}"}
     summ = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
     info = {
         "swimmer": sw, "command": command, "hydro": rc["hydro"], "grid": rc["grid"],
@@ -55,6 +60,7 @@ def publish(run: Path, models: Path, command: str) -> dict[str, Any]:
         "speed_toward_target_per_direction_m_s": [round(float(x), 4) for x in ro["speed_toward_target"]],
         "swimmer_length_m": None,
         "onnx": {"opset": onnx_res["opset"], "max_abs_diff_vs_torch": onnx_res["max_abs_diff"]},
+        "rollout_video": video,
         "ppo": rc["ppo"], "aids": rc.get("aids"),
         "torch_version": torch.__version__,
     }

@@ -12,7 +12,9 @@ The library is found at `lib_path`, $SWIMKIT_RUNTIME_LIB, or build/runtime/libsw
 """
 from __future__ import annotations
 
+import atexit
 import ctypes as ct
+import weakref
 from typing import Dict, Optional, Sequence
 
 import numpy as np
@@ -22,6 +24,15 @@ from . import _native as N
 __all__ = ["Controller", "World", "SwimkitError", "library"]
 
 _LIB: Optional[ct.CDLL] = None
+# Every open handle, so that exit releases them all: the library's ONNX Runtime environment lives
+# until the last controller is released and must be gone before ONNX Runtime's static destructors.
+_OPEN: "weakref.WeakSet" = weakref.WeakSet()
+
+
+@atexit.register
+def _close_all() -> None:
+    for obj in list(_OPEN):
+        obj.close()
 
 
 class SwimkitError(Exception):
@@ -56,6 +67,7 @@ class Controller:
     def __init__(self, handle: ct.c_void_p):
         self._h = handle
         self._lib = library()
+        _OPEN.add(self)
 
     @staticmethod
     def load(path: str, intra_op_threads: int = 1, lib_path=None) -> "Controller":
@@ -123,6 +135,7 @@ class World:
         self._lib = library()
         self._h = ct.c_void_p()
         _check(self._lib.swk_world_create(ct.byref(self._h)))
+        _OPEN.add(self)
         self._controllers = []  # keep Python wrappers alive as long as the world uses them
         self.set_projection(projection)
 
