@@ -44,6 +44,8 @@ def run_experiment(swimmers: list[str], seeds: list[int], steps: int, hydro: str
         extra += ["--aid", item]
     if getattr(args, "num_envs", None):
         extra += ["--num-envs", str(args.num_envs)]
+    if getattr(args, "clock_hz", 0.0):
+        extra += ["--clock-hz", str(args.clock_hz)]
     todo = []
     for sw in swimmers:
         for cond in ("plain", "curriculum"):
