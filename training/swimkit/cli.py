@@ -5,6 +5,10 @@ import argparse
 import json
 import sys
 
+import swimkit
+
+swimkit.limit_blas_threads()  # before anything imports numpy
+
 
 def _demo(args):
     from swimkit.simulate.demo import run_demo

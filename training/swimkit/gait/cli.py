@@ -16,6 +16,10 @@ import json
 import sys
 from typing import Any
 
+import swimkit
+
+swimkit.limit_blas_threads()  # before anything imports numpy
+
 
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--swimmer", default="five_link", help="swimmer config name")
