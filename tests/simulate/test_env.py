@@ -46,6 +46,22 @@ def test_gait_clock_observation_is_opt_in_and_restarts_each_episode():
         SwimVecEnv(1, swimmer="four_link", hydro="simplified", task_settings=TaskSettings(clock_hz=-1.0))
 
 
+def test_action_smoothing_filters_the_control_and_observes_it():
+    b = 0.25
+    env = SwimVecEnv(1, swimmer="four_link", hydro="simplified", threads=1, seed=0,
+                     task_settings=TaskSettings(action_smoothing=b))
+    n = env.swimmer_spec.num_joints
+    sl = slice(5 + 2 * n, 5 + 3 * n)  # "last action" = the control sent to the servos
+    obs, _ = env.reset(seed=0)
+    u = obs[0, sl].astype(float)
+    for _ in range(3):
+        obs, *_ = env.step(np.ones((1, n), np.float32))
+        u = u + b * (1.0 - u)
+        np.testing.assert_allclose(obs[0, sl], u, atol=1e-6)
+    with pytest.raises(ValueError, match="action_smoothing"):
+        SwimVecEnv(1, swimmer="four_link", hydro="simplified", task_settings=TaskSettings(action_smoothing=0.0))
+
+
 def test_seeded_resets_are_reproducible():
     a = gym.make("swimkit/Swim-v0", swimmer="goldfish", hydro="simplified").unwrapped
     b = gym.make("swimkit/Swim-v0", swimmer="goldfish", hydro="simplified").unwrapped

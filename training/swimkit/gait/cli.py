@@ -42,6 +42,8 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-gait-priors", action="store_true", help="do not tie mirrored/synced joints")
     p.add_argument("--clock-hz", type=float, default=0.0, metavar="HZ",
                    help="observe a gait clock (sin, cos) of this frequency (0: thesis observation)")
+    p.add_argument("--action-smoothing", type=float, default=1.0, metavar="B",
+                   help="actuator control follows the action by u += B (a - u) per step (1: thesis)")
 
 
 def _aid_override(aids: Any, item: str) -> Any:
@@ -85,7 +87,7 @@ def run_config_from_args(a: argparse.Namespace, steps: int, seed: int, out: str)
         from dataclasses import replace
         aids = replace(aids, stage_steps=max(ppo.batch_size, (int(steps) // 10) // ppo.batch_size * ppo.batch_size))
     return RunConfig(env_id=a.env or SWIM_ENV_ID, swimmer=a.swimmer, hydro=a.hydro, grid=a.grid,
-                     sim_threads=a.sim_threads, clock_hz=a.clock_hz, out=out, ppo=ppo, aids=aids,
+                     sim_threads=a.sim_threads, clock_hz=a.clock_hz, action_smoothing=a.action_smoothing, out=out, ppo=ppo, aids=aids,
                      max_episode_steps=ppo.num_steps if a.env is None else 256)
 
 

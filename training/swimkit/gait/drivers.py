@@ -103,12 +103,13 @@ class SwimDriver:
 
     def __init__(self, swimmer: str, num_envs: int, aids: AidConfig, hydro: str = "simplified",
                  grid: int = 80, threads: int = 2, seed: int = 0, max_episode_steps: int = 256,
-                 vec_env: Any = None, clock_hz: float = 0.0):
+                 vec_env: Any = None, clock_hz: float = 0.0, action_smoothing: float = 1.0):
         if vec_env is None:
             import swimkit.simulate as sim  # registers the env, builds the C++ batch
             vec_env = sim.SwimVecEnv(num_envs, swimmer=swimmer, hydro=hydro, grid=grid,
                                      threads=threads, seed=seed, max_episode_steps=max_episode_steps,
-                                     task_settings=sim.TaskSettings(clock_hz=clock_hz))
+                                     task_settings=sim.TaskSettings(clock_hz=clock_hz,
+                                                                    action_smoothing=action_smoothing))
         self.env = vec_env
         self.num_envs = num_envs
         self.aids = aids

@@ -23,7 +23,8 @@ def _make_vec(rc: dict[str, Any], n: int, seed: int, max_steps: int):
     import swimkit.simulate as sim
     return sim.SwimVecEnv(n, swimmer=rc["swimmer"], hydro=rc["hydro"], grid=rc["grid"],
                           threads=rc.get("sim_threads", 2), seed=seed, max_episode_steps=max_steps,
-                          task_settings=sim.TaskSettings(clock_hz=float(rc.get("clock_hz", 0.0))))
+                          task_settings=sim.TaskSettings(clock_hz=float(rc.get("clock_hz", 0.0)),
+                                                         action_smoothing=float(rc.get("action_smoothing", 1.0))))
 
 
 def _first(x):

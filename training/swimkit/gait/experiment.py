@@ -46,6 +46,8 @@ def run_experiment(swimmers: list[str], seeds: list[int], steps: int, hydro: str
         extra += ["--num-envs", str(args.num_envs)]
     if getattr(args, "clock_hz", 0.0):
         extra += ["--clock-hz", str(args.clock_hz)]
+    if getattr(args, "action_smoothing", 1.0) != 1.0:
+        extra += ["--action-smoothing", str(args.action_smoothing)]
     todo = []
     for sw in swimmers:
         for cond in ("plain", "curriculum"):

@@ -102,8 +102,10 @@ def export_onnx(policy_or_learner: Any, path: str | Path, run_config: Any = None
     if run_config is not None:
         rcd = run_config.to_dict() if hasattr(run_config, "to_dict") else dict(run_config)
         clock_hz = float(rcd.get("clock_hz", 0.0) or 0.0)
+        # With action_smoothing b < 1 the env sends u += b (action - u) to the servos, not the action.
         meta.update({"env_id": str(rcd.get("env_id")), "swimmer": str(rcd.get("swimmer")),
-                     "hydro": str(rcd.get("hydro")), "clock_hz": repr(clock_hz)})
+                     "hydro": str(rcd.get("hydro")), "clock_hz": repr(clock_hz),
+                     "action_smoothing": repr(float(rcd.get("action_smoothing", 1.0) or 1.0))})
         if clock_hz > 0:  # the clock's (sin, cos) of 2 pi clock_hz t, t from the episode start
             meta["observation_layout"] += ",clock_sin_cos(2)"
     for k, v in meta.items():

@@ -39,6 +39,7 @@ class RunConfig:
     max_episode_steps: int = 256
     sim_threads: int = 2
     clock_hz: float = 0.0            # gait clock in the observation (TaskSettings.clock_hz); 0 = thesis
+    action_smoothing: float = 1.0    # actuator control low-pass (TaskSettings.action_smoothing); 1 = thesis
     checkpoint_every: int = 5        # PPO updates between checkpoints
     out: str = "runs/gait"
     ppo: PPOConfig = field(default_factory=PPOConfig)
@@ -100,7 +101,7 @@ def build_driver(rc: RunConfig, seed: int | None = None):
     if rc.is_swim:
         return SwimDriver(rc.swimmer, rc.ppo.num_envs, rc.aids, hydro=rc.hydro, grid=rc.grid,
                           threads=rc.sim_threads, seed=seed, max_episode_steps=rc.max_episode_steps,
-                          clock_hz=rc.clock_hz)
+                          clock_hz=rc.clock_hz, action_smoothing=rc.action_smoothing)
     return GymDriver(rc.env_id, rc.ppo.num_envs)
 
 

@@ -3,7 +3,10 @@
 Observation, in the root's local frame (all float32):
     [root linear velocity (2), root angular velocity (1), COM velocity (2), joint angles (n),
      joint velocities (n), last action (n), target direction (2, unit)]
-Action: [0, 1]^n, mapped linearly onto each joint's [lower, upper] as the PD target angle.
+Action: [0, 1]^n, mapped linearly onto each joint's [lower, upper] as the PD target angle. With
+TaskSettings.action_smoothing = b < 1 (not in the thesis) the actuator control follows the action
+through a first-order filter, u_t = u_t-1 + b (a_t - u_t-1); "last action" in the observation is
+then that control u (the thesis' "last actuator control vector"), which keeps the task Markov.
 Reward per step: r = r_velocity * r_direction + r_energy + r_exploration with
     r_velocity    = v_avg . forward + v_root . target   (v_avg: COM velocity averaged over 1 s)
     r_direction   = ((forward . target + 1) / 2)^2
@@ -31,6 +34,7 @@ class TaskSettings:
     init_speed: float = 0.1              # random initial root speed up to this (m/s)
     init_angular_speed: float = 0.5      # rad/s
     clock_hz: float = 0.0                # > 0: observe a gait clock's (sin, cos); 0 = thesis observation
+    action_smoothing: float = 1.0        # b in (0, 1]: actuator control low-pass; 1 = thesis (none)
 
 
 class SwimTask:
@@ -52,6 +56,8 @@ class SwimTask:
         self.n_joints = n
         if not (self.task.clock_hz >= 0.0 and np.isfinite(self.task.clock_hz)):
             raise ValueError(f"clock_hz must be a finite frequency >= 0, got {self.task.clock_hz}")
+        if not 0.0 < self.task.action_smoothing <= 1.0:
+            raise ValueError(f"action_smoothing must be in (0, 1], got {self.task.action_smoothing}")
         self.obs_dim = 5 + 3 * n + 2 + (2 if self.task.clock_hz > 0 else 0)
         self.control_dt = self.sims[0].settings.control_dt
         self.lower = np.array(self.spec.joint_lower)
@@ -155,6 +161,9 @@ class SwimTask:
         if not np.all(np.isfinite(action)):
             raise ValueError("action contains NaN or Inf")
         action = np.clip(action, 0.0, 1.0)  # documented: out-of-range actions are clipped
+        b = self.task.action_smoothing
+        if b < 1.0:  # the control actually sent to the PD servos, and observed as "last action"
+            action = self.last_action + b * (action - self.last_action)
         joints_before = self.q[:, 4:4 + self.n_joints].copy()
         self.applied_aid = self.aid.copy()
         rep = self.batch.step(self.action_to_targets(action), self.applied_aid)
