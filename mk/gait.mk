@@ -3,27 +3,31 @@ PY ?= .venv/bin/python
 GAIT := $(PY) -m swimkit.gait.cli
 GAIT_SWIMMERS := five_link four_link goldfish alien four_legged
 # Budgets sized for the 2-core machine with the simplified hydrodynamics; override on the command line.
-GAIT_STEPS ?= 1000000
-EXP_STEPS  ?= 122880
+GAIT_STEPS ?= 1507328
+EXP_STEPS  ?= 1007616
 EXP_SEEDS  ?= 3
 EXP_JOBS   ?= 2
 # budget-limited runs use 3x the thesis learning rate (our budgets are far below its 5 M steps)
 GAIT_LR    ?= 3e-4
+# What makes a gait emerge within these budgets (docs/gait.md, "Beyond the thesis"): a gait clock in the
+# observation and a low-pass on the actuator control. Set GAIT_RECIPE= for the thesis' exact setup.
+GAIT_RECIPE ?= --clock-hz 1.0 --action-smoothing 0.2
 COMPARE_STEPS ?= 122880
-BENCH_SPEED ?= 0.05
-BENCH_MAX_WALL ?= 600
+BENCH_SPEED ?= 0.1
+BENCH_MAX_WALL ?= 900
 
 .PHONY: bench-train experiment-curriculum compare-sb3 train-gait-all test-gait
 
 ## bench-train: one JSON line with env_steps_per_s and five_link's wall time to a fixed speed
 bench-train: setup
 	$(GAIT) gait-bench --swimmer five_link --hydro simplified --speed $(BENCH_SPEED) --max-wall $(BENCH_MAX_WALL) \
-	  --set learning_rate=$(GAIT_LR) --out runs/bench
+	  --set learning_rate=$(GAIT_LR) --no-curriculum $(GAIT_RECIPE) --out runs/bench
 
 ## experiment-curriculum: thesis Fig 4.4 / Table 4.1 (curriculum vs plain PPO, >= 3 seeds)
 experiment-curriculum: setup
 	$(GAIT) gait-experiment --swimmers four_link four_legged --seeds $(EXP_SEEDS) --steps $(EXP_STEPS) \
-	  --hydro simplified --jobs $(EXP_JOBS) --set learning_rate=$(GAIT_LR) --out runs/experiment_curriculum
+	  --hydro simplified --jobs $(EXP_JOBS) --set learning_rate=$(GAIT_LR) --aid aid_clip=true $(GAIT_RECIPE) \
+	  --out runs/experiment_curriculum
 
 ## compare-sb3: our PPO vs stable-baselines3 PPO on the swimmer env, same budget and hyperparameters
 compare-sb3: setup
@@ -32,7 +36,8 @@ compare-sb3: setup
 ## train-gait-all: gait policies for every swimmer into models/<swimmer>/
 train-gait-all: setup
 	for s in $(GAIT_SWIMMERS); do \
-	  $(PY) -m swimkit.gait.publish --swimmer $$s --steps $(GAIT_STEPS) --hydro simplified || exit 1; \
+	  $(PY) -m swimkit.gait.publish --swimmer $$s --steps $(GAIT_STEPS) --hydro simplified -- \
+	    --set learning_rate=$(GAIT_LR) --no-curriculum $(GAIT_RECIPE) || exit 1; \
 	done
 
 test-gait: setup

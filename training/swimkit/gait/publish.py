@@ -87,11 +87,17 @@ def main(argv: list[str] | None = None) -> int:
         from .ppo import PPOConfig
         run = Path(a.from_run)
         cfg = json.loads((run / "config.json").read_text())
+        aids = cfg.get("aids", {}) or {}
         command = (f"swimkit train-gait --swimmer {cfg['swimmer']} --hydro {cfg['hydro']} "
                    f"--steps {cfg['ppo']['total_steps']} --seed {cfg['ppo']['seed']}"
-                   + ("" if cfg.get("aids", {}).get("curriculum", True) else " --no-curriculum")
+                   + ("" if aids.get("curriculum", True) else " --no-curriculum")
+                   + (" --aid aid_clip=true" if aids.get("aid_clip") else "")
+                   + (f" --clock-hz {cfg['clock_hz']}" if cfg.get("clock_hz") else "")
+                   + (f" --action-smoothing {cfg['action_smoothing']}"
+                      if cfg.get("action_smoothing", 1.0) != 1.0 else "")
                    + "".join(f" --set {k}={v}" for k, v in cfg["ppo"].items()
-                             if k in ("learning_rate", "log_std_init", "update_epochs", "norm_reward")
+                             if k in ("learning_rate", "log_std_init", "update_epochs", "norm_reward",
+                                      "noise_correlation")
                              and v != getattr(PPOConfig(), k)))
     else:
         run = Path(f"runs/models/{a.swimmer}_s{a.seed}")
