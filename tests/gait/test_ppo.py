@@ -161,3 +161,16 @@ def test_correlated_exploration_noise_has_the_set_lag1_correlation(rho):
     assert 0.7 * std < z.std() < 1.3 * std   # marginal spread stays the policy's sigma
     with pytest.raises(ValueError, match="noise_correlation"):
         PPO(rc.ppo.replace(noise_correlation=1.0), build_driver(rc))
+
+
+def test_evaluation_builds_the_env_the_policy_was_trained_in():
+    from swimkit.gait.evaluate import eval_returns, target_rollouts
+    rc = {"swimmer": "four_link", "hydro": "simplified", "grid": 80, "sim_threads": 1, "max_episode_steps": 8,
+          "clock_hz": 1.0, "action_smoothing": 0.5, "aids": {}}
+    n_obs = 5 + 3 * 3 + 2 + 2
+    def act(obs):
+        assert obs.shape[1] == n_obs  # the clock is in every observation the policy sees
+        return np.full((obs.shape[0], 3), 0.5, np.float32)
+    ev = eval_returns(act, rc, episodes=2)
+    ro = target_rollouts(act, rc, n_dirs=2, steps=8)
+    assert np.isfinite(ev["eval_return_mean"]) and ro["speed_toward_target"].shape == (2,)

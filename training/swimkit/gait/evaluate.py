@@ -92,7 +92,9 @@ def eval_returns(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], ep
     aids = AidConfig(**{**aids.__dict__, "curriculum": False, "retry": False})
     steps = int(rc.get("max_episode_steps", 256))
     drv = SwimDriver(rc["swimmer"], episodes, aids, hydro=rc["hydro"], grid=rc["grid"],
-                     threads=rc.get("sim_threads", 2), seed=seed, max_episode_steps=steps)
+                     threads=rc.get("sim_threads", 2), seed=seed, max_episode_steps=steps,
+                     clock_hz=float(rc.get("clock_hz", 0.0)),
+                     action_smoothing=float(rc.get("action_smoothing", 1.0)))
     obs = drv.reset(seed=seed)
     ret = np.zeros(episodes)
     spd = np.zeros(episodes)
