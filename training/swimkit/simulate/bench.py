@@ -53,4 +53,5 @@ def run_benchmark(grids=(40, 80, 160), seconds: float = 3.0, threads: int = 2):
         yield _measure("cfd", grid, seconds, 1, 1)
         yield _measure("cfd", grid, seconds, 2 * threads, threads)
     yield _measure("simplified", 80, 4 * seconds, 1, 1)
+    yield _measure("simplified", 80, 4 * seconds, 32, 1)  # the per-core rate of a training batch
     yield _measure("simplified", 80, 4 * seconds, 32, threads)
