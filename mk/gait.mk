@@ -13,7 +13,7 @@ GAIT_LR    ?= 3e-4
 # observation and a low-pass on the actuator control. Set GAIT_RECIPE= for the thesis' exact setup.
 GAIT_RECIPE ?= --clock-hz 1.0 --action-smoothing 0.2
 COMPARE_STEPS ?= 122880
-BENCH_SPEED ?= 0.1
+BENCH_SPEED ?= 0.05
 BENCH_MAX_WALL ?= 900
 
 .PHONY: bench-train experiment-curriculum compare-sb3 train-gait-all test-gait
