@@ -90,6 +90,14 @@ def _spec_limits(spec: Any) -> np.ndarray | None:
     return None
 
 
+def task_settings_for(run_config: Any):
+    """The env's ``TaskSettings`` a run trained with, from a ``RunConfig`` or its dict (older run
+    folders lack the fields: thesis defaults)."""
+    from swimkit.simulate.task import TaskSettings
+    get = run_config.get if isinstance(run_config, dict) else lambda k, d: getattr(run_config, k, d)
+    return TaskSettings(clock_hz=float(get("clock_hz", 0.0)), action_smoothing=float(get("action_smoothing", 1.0)))
+
+
 class SwimDriver:
     """The simulator's vectorised env plus curriculum, target easing, varied initial states,
     retry and gait priors (each switchable in ``AidConfig``).
@@ -103,13 +111,12 @@ class SwimDriver:
 
     def __init__(self, swimmer: str, num_envs: int, aids: AidConfig, hydro: str = "simplified",
                  grid: int = 80, threads: int = 2, seed: int = 0, max_episode_steps: int = 256,
-                 vec_env: Any = None, clock_hz: float = 0.0, action_smoothing: float = 1.0):
+                 vec_env: Any = None, task_settings: Any = None):
         if vec_env is None:
             import swimkit.simulate as sim  # registers the env, builds the C++ batch
             vec_env = sim.SwimVecEnv(num_envs, swimmer=swimmer, hydro=hydro, grid=grid,
                                      threads=threads, seed=seed, max_episode_steps=max_episode_steps,
-                                     task_settings=sim.TaskSettings(clock_hz=clock_hz,
-                                                                    action_smoothing=action_smoothing))
+                                     task_settings=task_settings)
         self.env = vec_env
         self.num_envs = num_envs
         self.aids = aids

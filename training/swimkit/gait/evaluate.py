@@ -21,10 +21,10 @@ from .export import FrozenPolicy
 
 def _make_vec(rc: dict[str, Any], n: int, seed: int, max_steps: int):
     import swimkit.simulate as sim
+    from .drivers import task_settings_for
     return sim.SwimVecEnv(n, swimmer=rc["swimmer"], hydro=rc["hydro"], grid=rc["grid"],
                           threads=rc.get("sim_threads", 2), seed=seed, max_episode_steps=max_steps,
-                          task_settings=sim.TaskSettings(clock_hz=float(rc.get("clock_hz", 0.0)),
-                                                         action_smoothing=float(rc.get("action_smoothing", 1.0))))
+                          task_settings=task_settings_for(rc))
 
 
 def _first(x):
@@ -86,15 +86,14 @@ def target_rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any],
 def eval_returns(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], episodes: int = 16,
                  seed: int = 999) -> dict[str, float]:
     """Unaided episode returns with random goals and headings (the training distribution)."""
-    from .drivers import SwimDriver
+    from .drivers import SwimDriver, task_settings_for
 
     aids = AidConfig(**{k: (tuple(v) if k == "forward_axis" else v) for k, v in rc.get("aids", {}).items()})
     aids = AidConfig(**{**aids.__dict__, "curriculum": False, "retry": False})
     steps = int(rc.get("max_episode_steps", 256))
     drv = SwimDriver(rc["swimmer"], episodes, aids, hydro=rc["hydro"], grid=rc["grid"],
                      threads=rc.get("sim_threads", 2), seed=seed, max_episode_steps=steps,
-                     clock_hz=float(rc.get("clock_hz", 0.0)),
-                     action_smoothing=float(rc.get("action_smoothing", 1.0)))
+                     task_settings=task_settings_for(rc))
     obs = drv.reset(seed=seed)
     ret = np.zeros(episodes)
     spd = np.zeros(episodes)

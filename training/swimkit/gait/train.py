@@ -25,7 +25,7 @@ import numpy as np
 import torch
 
 from .aids import AidConfig
-from .drivers import SWIM_ENV_ID, GymDriver, SwimDriver
+from .drivers import SWIM_ENV_ID, GymDriver, SwimDriver, task_settings_for
 from .ppo import PPO, PPOConfig
 
 
@@ -101,7 +101,7 @@ def build_driver(rc: RunConfig, seed: int | None = None):
     if rc.is_swim:
         return SwimDriver(rc.swimmer, rc.ppo.num_envs, rc.aids, hydro=rc.hydro, grid=rc.grid,
                           threads=rc.sim_threads, seed=seed, max_episode_steps=rc.max_episode_steps,
-                          clock_hz=rc.clock_hz, action_smoothing=rc.action_smoothing)
+                          task_settings=task_settings_for(rc))
     return GymDriver(rc.env_id, rc.ppo.num_envs)
 
 
