@@ -1,5 +1,7 @@
 #include "pressure_solver.h"
 
+#include "simd.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -14,8 +16,13 @@ void level_alloc(PoissonLevel& L, int nx, int ny) {
   L.ny = ny;
   L.stride = nx + 2;
   const size_t n = (size_t)(nx + 2) * (ny + 2);
-  for (auto* v : {&L.cw, &L.ce, &L.cs, &L.cn, &L.diag, &L.diag_active, &L.inv_diag, &L.x, &L.b, &L.r}) v->assign(n, 0.0);
+  for (auto* v : {&L.ce, &L.cn, &L.diag, &L.diag_active, &L.inv_diag, &L.x, &L.b, &L.r}) v->assign(n, 0.0);
   L.active.assign((size_t)nx * ny, 0);
+  L.row.assign((size_t)nx, 0.0);
+  for (int c = 0; c < 2; ++c) {
+    L.colour_mask[c].assign((size_t)nx, 0.0);
+    for (int i = c; i < nx; i += 2) L.colour_mask[c][i] = 1.0;
+  }
 }
 
 // Face weights (unpadded face arrays) to per-cell coefficients; a coefficient towards an inactive
@@ -38,75 +45,145 @@ void level_from_faces(PoissonLevel& L, const std::vector<double>& wu, const std:
       L.diag[k] = U(i, j) + U(i + 1, j) + V(i, j) + V(i, j + 1);
       L.inv_diag[k] = a ? 1.0 / L.diag[k] : 0.0;
       L.diag_active[k] = a ? L.diag[k] : 0.0;
-      L.cw[k] = a && act(i - 1, j) ? U(i, j) : 0.0;
       L.ce[k] = a && act(i + 1, j) ? U(i + 1, j) : 0.0;
-      L.cs[k] = a && act(i, j - 1) ? V(i, j) : 0.0;
       L.cn[k] = a && act(i, j + 1) ? V(i, j + 1) : 0.0;
     }
 }
 
-inline double neighbours(const PoissonLevel& L, const double* x, size_t k) {
-  return L.cw[k] * x[k - 1] + L.ce[k] * x[k + 1] + L.cs[k] * x[k - L.stride] + L.cn[k] * x[k + L.stride];
-}
-
 // y = L x. Inactive cells have zero diagonal and coefficients (and x = 0 there), so no branch.
+SWIMKIT_SIMD_CLONES
 void level_apply(const PoissonLevel& L, const std::vector<double>& xv, std::vector<double>& y) {
   const double* x = xv.data();
-  const double *cw = L.cw.data(), *ce = L.ce.data(), *cs = L.cs.data(), *cn = L.cn.data(), *dg = L.diag_active.data();
+  const double *ce = L.ce.data(), *cn = L.cn.data(), *dg = L.diag_active.data();
   const int st = L.stride;
   for (int j = 0; j < L.ny; ++j) {
     const size_t row = (size_t)(j + 1) * st + 1;
     for (size_t k = row; k < row + L.nx; ++k)
-      y[k] = dg[k] * x[k] - (cw[k] * x[k - 1] + ce[k] * x[k + 1] + cs[k] * x[k - st] + cn[k] * x[k + st]);
+      y[k] = dg[k] * x[k] - (ce[k - 1] * x[k - 1] + ce[k] * x[k + 1] + cn[k - st] * x[k - st] + cn[k] * x[k + st]);
+  }
+}
+
+// r = b - L x in one pass (the V-cycle's residual before restriction).
+SWIMKIT_SIMD_CLONES
+void level_residual(PoissonLevel& L) {
+  const double* x = L.x.data();
+  const double *b = L.b.data(), *ce = L.ce.data(), *cn = L.cn.data();
+  const double* dg = L.diag_active.data();
+  double* r = L.r.data();
+  const int st = L.stride;
+  for (int j = 0; j < L.ny; ++j) {
+    const size_t row = (size_t)(j + 1) * st + 1;
+    for (size_t k = row; k < row + L.nx; ++k)
+      r[k] = b[k] - (dg[k] * x[k] - (ce[k - 1] * x[k - 1] + ce[k] * x[k + 1] + cn[k - st] * x[k - st] + cn[k] * x[k + st]));
+  }
+}
+
+// One colour of a red-black Gauss-Seidel sweep (cells with (i + j) % 2 == parity). Each row is
+// computed for every cell into a scratch row and then only the colour's cells are kept: the
+// neighbours all have the other colour, so this is the same update, but in contiguous loops that
+// vectorise (a stride-2 store does not).
+SWIMKIT_SIMD_CLONES
+void level_half_sweep(PoissonLevel& L, int parity) {
+  double* x = L.x.data();
+  const double *b = L.b.data(), *id = L.inv_diag.data();
+  const double *ce = L.ce.data(), *cn = L.cn.data();
+  const int st = L.stride, nx = L.nx;
+  double* t = L.row.data();
+  for (int j = 0; j < L.ny; ++j) {
+    const size_t row = (size_t)(j + 1) * st + 1;
+    for (int i = 0; i < nx; ++i) {
+      const size_t k = row + i;
+      t[i] = (b[k] + (ce[k - 1] * x[k - 1] + ce[k] * x[k + 1] + cn[k - st] * x[k - st] + cn[k] * x[k + st])) * id[k];
+    }
+    const double* keep = L.colour_mask[(j + parity) & 1].data();
+    double* xr = x + row;
+    for (int i = 0; i < nx; ++i) xr[i] = keep[i] != 0.0 ? t[i] : xr[i];
   }
 }
 
 // One red-black Gauss-Seidel sweep; `first` picks the colour that goes first (reversing it on the
 // way up keeps the V-cycle symmetric, which CG needs of a preconditioner).
 void level_smooth(PoissonLevel& L, int first) {
+  level_half_sweep(L, first);
+  level_half_sweep(L, first ^ 1);
+}
+
+// The same sweep started from x = 0: the first colour sees only zero neighbours, so it is
+// x = b / diag; writing that to every cell is harmless (the second colour overwrites its own cells
+// from first-colour values only) and replaces clearing x.
+void level_smooth_from_zero(PoissonLevel& L, int first) {
   double* x = L.x.data();
-  for (int colour = 0; colour < 2; ++colour) {
-    const int parity = (first + colour) & 1;
-    for (int j = 0; j < L.ny; ++j) {
-      const size_t row = (size_t)(j + 1) * L.stride + 1;
-      for (int i = (j + parity) & 1; i < L.nx; i += 2) {
-        const size_t k = row + i;
-        x[k] = (L.b[k] + neighbours(L, x, k)) * L.inv_diag[k];
-      }
-    }
-  }
+  const double *b = L.b.data(), *id = L.inv_diag.data();
+  for (size_t k = 0; k < L.x.size(); ++k) x[k] = b[k] * id[k];
+  level_half_sweep(L, first ^ 1);
 }
 
 void vcycle(std::vector<PoissonLevel>& levels, size_t l) {
   PoissonLevel& L = levels[l];
-  std::fill(L.x.begin(), L.x.end(), 0.0);
   if (l + 1 == levels.size()) {
-    for (int it = 0; it < 10; ++it) { level_smooth(L, 0); level_smooth(L, 1); }
+    level_smooth_from_zero(L, 0);
+    level_smooth(L, 1);
+    for (int it = 1; it < 10; ++it) { level_smooth(L, 0); level_smooth(L, 1); }
     return;
   }
-  level_smooth(L, 0);
-  level_apply(L, L.x, L.r);
-  for (size_t k = 0; k < L.r.size(); ++k) L.r[k] = L.b[k] - L.r[k];
+  level_smooth_from_zero(L, 0);
+  level_residual(L);
   PoissonLevel& C = levels[l + 1];
   // Restriction sums the four children: the coarse operator has the same dimensionless scaling.
-  for (int J = 0; J < C.ny; ++J)
+  const int fs = L.stride;
+  for (int J = 0; J < C.ny; ++J) {
+    const double* r0 = L.r.data() + (size_t)(2 * J + 1) * fs + 1;
+    const double* r1 = r0 + fs;
+    const size_t crow = (size_t)(J + 1) * C.stride + 1;
     for (int I = 0; I < C.nx; ++I) {
-      const size_t f = pad(L, 2 * I, 2 * J), cc = pad(C, I, J);
-      C.b[cc] = C.inv_diag[cc] != 0.0 ? L.r[f] + L.r[f + 1] + L.r[f + L.stride] + L.r[f + L.stride + 1] : 0.0;
+      const double sum = r0[2 * I] + r0[2 * I + 1] + r1[2 * I] + r1[2 * I + 1];
+      C.b[crow + I] = C.inv_diag[crow + I] != 0.0 ? sum : 0.0;
     }
+  }
   vcycle(levels, l + 1);
-  for (int j = 0; j < L.ny; ++j)
-    for (int i = 0; i < L.nx; ++i) {
-      const size_t k = pad(L, i, j);
-      if (L.inv_diag[k] != 0.0) L.x[k] += C.x[pad(C, i / 2, j / 2)];
-    }
+  // Piecewise-constant prolongation onto active fine cells.
+  for (int j = 0; j < L.ny; ++j) {
+    const double* cx = C.x.data() + (size_t)(j / 2 + 1) * C.stride + 1;
+    const size_t row = (size_t)(j + 1) * fs + 1;
+    double* x = L.x.data() + row;
+    const double* id = L.inv_diag.data() + row;
+    for (int i = 0; i < L.nx; ++i) x[i] += id[i] != 0.0 ? cx[i / 2] : 0.0;
+  }
   level_smooth(L, 1);
 }
 
-inline double dot(const std::vector<double>& a, const std::vector<double>& b) {
-  double s = 0.0;
-  for (size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-  return s;
+// Reductions keep four partial sums (in a fixed order, so results stay deterministic): one running
+// sum is a chain of dependent adds that runs at the adder's latency, not its throughput.
+SWIMKIT_SIMD_CLONES
+double dot(const double* a, const double* b, size_t n) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    s0 += a[i] * b[i];
+    s1 += a[i + 1] * b[i + 1];
+    s2 += a[i + 2] * b[i + 2];
+    s3 += a[i + 3] * b[i + 3];
+  }
+  for (; i < n; ++i) s0 += a[i] * b[i];
+  return (s0 + s1) + (s2 + s3);
+}
+
+inline double dot(const std::vector<double>& a, const std::vector<double>& b) { return dot(a.data(), b.data(), a.size()); }
+
+// x += alpha d, r -= alpha q; returns |r|^2.
+SWIMKIT_SIMD_CLONES
+double cg_update(double* x, double* r, const double* d, const double* q, double alpha, size_t n) {
+  for (size_t k = 0; k < n; ++k) {
+    x[k] += alpha * d[k];
+    r[k] -= alpha * q[k];
+  }
+  return dot(r, r, n);
+}
+
+// d = z + beta d.
+SWIMKIT_SIMD_CLONES
+void cg_direction(double* d, const double* z, double beta, size_t n) {
+  for (size_t k = 0; k < n; ++k) d[k] = z[k] + beta * d[k];
 }
 
 void apply_full(PressureSolver& s, const std::vector<double>& x, std::vector<double>& y, LowRankCoupling* k) {
@@ -195,35 +272,38 @@ int pressure_solve(PressureSolver& s, const std::vector<double>& b_unpadded, Low
     for (int c : coupling->cells) s.padded_cells.push_back((int)pad(L0, c % nx, c / nx));
   int it = 0;
   double rnorm = 0.0;
+  const size_t n = x.size();
+  double *xv = x.data(), *r = s.r.data(), *d = s.d.data(), *q = s.q.data();
   if (bnorm > 0.0) {
     apply_full(s, x, s.q, coupling);
-    for (size_t k = 0; k < x.size(); ++k) s.r[k] = bp[k] - s.q[k];
+    for (size_t k = 0; k < n; ++k) r[k] = bp[k] - q[k];
     rnorm = std::sqrt(dot(s.r, s.r));
+    // z = V-cycle(r). The level-0 buffers are swapped in rather than copied.
     auto precondition = [&]() {
-      std::copy(s.r.begin(), s.r.end(), L0.b.begin());
+      L0.b.swap(s.r);
       vcycle(s.levels, 0);
-      std::copy(L0.x.begin(), L0.x.end(), s.z.begin());
+      L0.b.swap(s.r);
+      L0.x.swap(s.z);
+      r = s.r.data();
     };
     if (rnorm > tol * bnorm) {
       precondition();
       s.d = s.z;
+      d = s.d.data();
       double rz = dot(s.r, s.z);
       for (it = 1; it <= max_iters; ++it) {
         apply_full(s, s.d, s.q, coupling);
+        q = s.q.data();
         const double dq = dot(s.d, s.q);
         if (!(dq > 0.0)) break;  // breakdown (not expected for SPD A): keep the best iterate
         const double alpha = rz / dq;
-        for (size_t k = 0; k < x.size(); ++k) {
-          x[k] += alpha * s.d[k];
-          s.r[k] -= alpha * s.q[k];
-        }
-        rnorm = std::sqrt(dot(s.r, s.r));
+        rnorm = std::sqrt(cg_update(xv, r, d, q, alpha, n));
         if (rnorm <= tol * bnorm) break;
         precondition();
         const double rz_new = dot(s.r, s.z);
         const double beta = rz_new / rz;
         rz = rz_new;
-        for (size_t k = 0; k < x.size(); ++k) s.d[k] = s.z[k] + beta * s.d[k];
+        cg_direction(d, s.z.data(), beta, n);
       }
       it = std::min(it, max_iters);
     }

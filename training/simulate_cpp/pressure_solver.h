@@ -14,10 +14,14 @@ namespace swimkit {
 struct PoissonLevel {
   int nx = 0, ny = 0;
   int stride = 0;                    // nx + 2
-  std::vector<double> cw, ce, cs, cn;  // coefficient to each neighbour, per padded cell
+  // Coefficient to the east and north neighbour, per padded cell; the operator is symmetric, so the
+  // west and south ones are ce[k - 1] and cn[k - stride] (zero across an inactive cell or the ring).
+  std::vector<double> ce, cn;
   std::vector<double> diag, diag_active, inv_diag;  // the last two are 0 where the cell is inactive (p = 0)
   std::vector<uint8_t> active;         // unpadded, nx * ny
   std::vector<double> x, b, r;         // padded
+  std::vector<double> row;             // smoother scratch, nx
+  std::vector<double> colour_mask[2];  // 1 on cells i = c, c + 2, ... of a row (even rows start with colour 0)
 };
 
 // Rows of C for the cells the body touches (cells x ndof) and S = rho dx^2 Mtilde^{-1}.
