@@ -12,7 +12,8 @@ GAIT_LR    ?= 3e-4
 # What makes a gait emerge within these budgets (docs/gait.md, "Beyond the thesis"): a gait clock in the
 # observation and a low-pass on the actuator control. Set GAIT_RECIPE= for the thesis' exact setup.
 GAIT_RECIPE ?= --clock-hz 1.0 --action-smoothing 0.2
-COMPARE_STEPS ?= 122880
+COMPARE_STEPS ?= 327680
+COMPARE_SEEDS ?= 0 1 2
 BENCH_SPEED ?= 0.05
 BENCH_MAX_WALL ?= 900
 
@@ -29,9 +30,12 @@ experiment-curriculum: setup
 	  --hydro simplified --jobs $(EXP_JOBS) --set learning_rate=$(GAIT_LR) --aid aid_clip=true $(GAIT_RECIPE) \
 	  --out runs/experiment_curriculum
 
-## compare-sb3: our PPO vs stable-baselines3 PPO on the swimmer env, same budget and hyperparameters
+## compare-sb3: our PPO vs stable-baselines3 PPO on the swimmer env, same budget and hyperparameters (one JSON line per seed)
 compare-sb3: setup
-	$(GAIT) gait-compare --swimmer five_link --hydro simplified --steps $(COMPARE_STEPS) --set learning_rate=$(GAIT_LR) --out runs/compare_sb3
+	for seed in $(COMPARE_SEEDS); do \
+	  $(GAIT) gait-compare --swimmer five_link --hydro simplified --steps $(COMPARE_STEPS) --seed $$seed --sim-threads 1 \
+	    --set learning_rate=$(GAIT_LR) $(GAIT_RECIPE) --out runs/compare_sb3 || exit 1; \
+	done
 
 ## train-gait-all: gait policies for every swimmer into models/<swimmer>/
 train-gait-all: setup

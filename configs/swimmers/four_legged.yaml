@@ -1,5 +1,7 @@
 # Four-legged swimmer (thesis Fig. 4.8): a body and four two-segment legs; it swims breaststroke.
-# Left and right legs are mirrored and the lower legs move in sync (the thesis' extra constraint).
+# The lower legs are mirrored left/right and move in sync front/back (the thesis' constraint that
+# gives the breaststroke); the hips are free, so the stroke can be asymmetric and the swimmer can
+# turn (with the hips mirrored as well it is left-right symmetric and cannot).
 name: four_legged
 description: Body with four two-segment legs, breaststroke gait.
 density: 1000.0
@@ -24,8 +26,6 @@ joints:
   - {name: back_right_knee,  parent: back_right_upper,  child: back_right_lower,  anchor: [-0.18, 0.0], limits: [-1.2, 1.2], torque_limit: 20.0, kp: 20.0, kd: 1.0}
 gait_priors:
   mirror:
-    - [front_left_hip, front_right_hip]
-    - [back_left_hip, back_right_hip]
     - [front_left_knee, front_right_knee]
     - [back_left_knee, back_right_knee]
   sync:

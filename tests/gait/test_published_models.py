@@ -1,0 +1,45 @@
+"""The committed gait policies (models/<swimmer>/) load, match the shipped swimmer configs, and swim."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from swimkit.gait.aids import gait_prior_map
+from swimkit.gait.drivers import _spec_limits
+from swimkit.gait.evaluate import target_rollouts
+from swimkit.gait.export import FrozenPolicy
+from swimkit.simulate.swimmer_config import load_swimmer
+
+MODELS = Path(__file__).resolve().parents[2] / "models"
+SWIMMERS = sorted(p.name for p in MODELS.iterdir() if (p / "gait_policy.pt").is_file())
+
+
+def test_every_thesis_swimmer_has_a_published_gait():
+    assert set(SWIMMERS) == {"four_link", "five_link", "goldfish", "alien", "four_legged"}
+
+
+@pytest.mark.parametrize("swimmer", SWIMMERS)
+def test_published_gait_matches_the_shipped_config(swimmer):
+    # A config edit (joints, limits, gait priors) that the committed policy was not trained for
+    # must show up here, not as a swimmer that silently moves the wrong joints.
+    pol = FrozenPolicy.load(MODELS / swimmer / "gait_policy.pt")
+    spec = load_swimmer(swimmer)
+    assert pol.act_map.env_dim == len(spec.joint_names)
+    if pol.run_config["aids"]["gait_priors"] and spec.gait_priors:
+        expand, offset = gait_prior_map(spec.joint_names, spec.gait_priors, _spec_limits(spec))
+        np.testing.assert_allclose(pol.act_map.expand, expand)
+        np.testing.assert_allclose(pol.act_map.offset, offset)
+    meta = json.loads((MODELS / swimmer / "gait_policy.json").read_text())
+    assert meta["swimmer"] == swimmer and meta["env_steps"] == pol.cfg.total_steps
+
+
+@pytest.mark.parametrize("swimmer", SWIMMERS)
+def test_published_gait_swims_toward_a_target_ahead(swimmer):
+    pol = FrozenPolicy.load(MODELS / swimmer / "gait_policy.pt")
+    rc = dict(pol.run_config, sim_threads=1)
+    ro = target_rollouts(pol.act, rc, n_dirs=1, steps=120)
+    assert not any(ro["diverged"])
+    assert ro["speed_toward_target"][0] > 0.03, ro["speed_toward_target"]
