@@ -4,7 +4,8 @@
 // baseline build: results do not depend on which clone runs.
 #pragma once
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// target_clones dispatches through an ELF ifunc, so it is limited to Linux on x86-64.
+#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
 #define SWIMKIT_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define SWIMKIT_SIMD_CLONES
