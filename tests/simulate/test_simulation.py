@@ -70,6 +70,20 @@ def test_coupled_solver_converges_and_wake_forms():
     assert np.isfinite(w).all() and np.abs(w).max() > 1.0
 
 
+def test_simd_kernels_give_the_scalar_numbers():
+    # The AVX2 advection does the scalar code's operations in the same order: identical results,
+    # whichever kernel the CPU gets (a reordered sum or an FMA would show here within a few steps).
+    runs = []
+    for simd in (True, False):
+        sim = Simulation("five_link", SimSettings(grid=80, simd=simd))
+        sim.reset(heading=0.4)
+        _swim(sim, 90)
+        runs.append((sim.q, sim.fluid_fields()["u"], sim.fluid_fields()["v"]))
+    for a, b in zip(*runs):
+        np.testing.assert_array_equal(a, b)
+    assert np.abs(runs[0][1]).max() > 0.01  # a flow worth comparing
+
+
 def test_reset_clears_fluid_on_demand():
     sim = Simulation("four_link", hydro="cfd", grid=40)
     sim.reset()

@@ -114,7 +114,8 @@ PYBIND11_MODULE(_sim, m) {
       .def_readwrite("drag_normal", &SimSettings::drag_normal)
       .def_readwrite("drag_tangent", &SimSettings::drag_tangent)
       .def_readwrite("drag_elements_per_side", &SimSettings::drag_elements_per_side)
-      .def_readwrite("divergence_speed", &SimSettings::divergence_speed);
+      .def_readwrite("divergence_speed", &SimSettings::divergence_speed)
+      .def_readwrite("simd", &SimSettings::simd);
 
   py::class_<Simulation, std::shared_ptr<Simulation>>(m, "Simulation")
       .def(py::init<const SwimmerSpec&, const SimSettings&>(), py::arg("spec"), py::arg("settings"))

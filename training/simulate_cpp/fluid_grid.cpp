@@ -1,7 +1,13 @@
 #include "fluid_grid.h"
 
+#include "simd.h"
+
 #include <algorithm>
 #include <cmath>
+
+#ifdef SWIMKIT_X86_DISPATCH
+#include <immintrin.h>
+#endif
 
 namespace swimkit {
 
@@ -77,40 +83,157 @@ double fluid_sample_u(const FluidGrid& g, const std::vector<double>& u, double x
 double fluid_sample_v(const FluidGrid& g, const std::vector<double>& v, double x, double y) { return sample_v(g, v, x, y).value; }
 
 // Semi-Lagrangian step of both components from (us, vs) into (ud, vd): RK2 back-trace through the
-// current velocity, starting from the exact staggered velocity at the face. With lo/hi given, the
-// source stencil's bounds are stored too (the MacCormack limiter needs them).
+// current velocity (g.u, g.v), starting from the exact staggered velocity at the face. With bounds
+// arrays, the source stencil's min and max are stored too (the MacCormack limiter needs them).
+//
+// Positions are in index units (distance / dx from the window origin): the u array is sampled at
+// (X, Y + 0.5), the v array at (X + 0.5, Y), clamped to the stored ghosts. Rows go four faces at a
+// time through an AVX2 kernel where the CPU has it (the compiler does not vectorise these gathers);
+// it performs the same IEEE operations in the same order as the scalar code (min/max operands
+// ordered like std::min/max, no FMA), so both give identical numbers.
+namespace {
+
+struct AdvectRow {
+  const double *u, *v, *src;  // velocity (traced through) and the advected component
+  double *dst, *lo, *hi;      // lo/hi may be null
+  int su, sv;                 // row strides of u and v
+  int s_stride, s_imax, s_jmax;  // the advected component's layout
+  double s_ox, s_oy;          // its sample offset: (X + s_ox, Y + s_oy)
+  double a, half_a;           // dt / dx and 0.5 dt / dx
+};
+
+inline double bilerp(const double* q, int stride, int imax, int jmax, double gx, double gy, double* lo, double* hi) {
+  gx = std::min(std::max(gx, 0.0), (double)imax);
+  gy = std::min(std::max(gy, 0.0), (double)jmax);
+  const int i = std::min((int)gx, imax - 1), j = std::min((int)gy, jmax - 1);
+  const double fx = gx - (double)i, fy = gy - (double)j;
+  const int k = j * stride + i;
+  const double a00 = q[k], a10 = q[k + 1], a01 = q[k + stride], a11 = q[k + stride + 1];
+  if (lo) {
+    *lo = std::min(std::min(a00, a10), std::min(a01, a11));
+    *hi = std::max(std::max(a00, a10), std::max(a01, a11));
+  }
+  return (1.0 - fy) * ((1.0 - fx) * a00 + fx * a10) + fy * ((1.0 - fx) * a01 + fx * a11);
+}
+
+// One face at (X, Y) with its own-component velocity w0 and the 4-neighbour mean of the other.
+inline void advect_face(const AdvectRow& r, int nx, int ny, double X, double Y, double u0, double v0, int k) {
+  const double mx = X - r.half_a * u0, my = Y - r.half_a * v0;
+  const double um = bilerp(r.u, r.su, nx, ny + 1, mx, my + 0.5, nullptr, nullptr);
+  const double vm = bilerp(r.v, r.sv, nx + 1, ny, mx + 0.5, my, nullptr, nullptr);
+  const double bx = X - r.a * um, by = Y - r.a * vm;
+  r.dst[k] = bilerp(r.src, r.s_stride, r.s_imax, r.s_jmax, bx + r.s_ox, by + r.s_oy, r.lo ? r.lo + k : nullptr,
+                    r.hi ? r.hi + k : nullptr);
+}
+
+#ifdef SWIMKIT_X86_DISPATCH
+__attribute__((target("avx2"))) inline __m256d bilerp4(const double* q, int stride, int imax, int jmax, __m256d gx,
+                                                       __m256d gy, __m256d* lo, __m256d* hi) {
+  const __m256d zero = _mm256_setzero_pd();
+  gx = _mm256_min_pd(_mm256_set1_pd((double)imax), _mm256_max_pd(zero, gx));  // == std::min(std::max(gx, 0), imax)
+  gy = _mm256_min_pd(_mm256_set1_pd((double)jmax), _mm256_max_pd(zero, gy));
+  const __m128i i = _mm_min_epi32(_mm256_cvttpd_epi32(gx), _mm_set1_epi32(imax - 1));
+  const __m128i j = _mm_min_epi32(_mm256_cvttpd_epi32(gy), _mm_set1_epi32(jmax - 1));
+  const __m256d fx = _mm256_sub_pd(gx, _mm256_cvtepi32_pd(i)), fy = _mm256_sub_pd(gy, _mm256_cvtepi32_pd(j));
+  const __m128i k = _mm_add_epi32(_mm_mullo_epi32(j, _mm_set1_epi32(stride)), i);
+  const __m256d a00 = _mm256_i32gather_pd(q, k, 8), a10 = _mm256_i32gather_pd(q + 1, k, 8);
+  const __m256d a01 = _mm256_i32gather_pd(q + stride, k, 8), a11 = _mm256_i32gather_pd(q + stride + 1, k, 8);
+  if (lo) {
+    // std::min(a, b) is (b < a) ? b : a == _mm256_min_pd(b, a); likewise for max.
+    *lo = _mm256_min_pd(_mm256_min_pd(a11, a01), _mm256_min_pd(a10, a00));
+    *hi = _mm256_max_pd(_mm256_max_pd(a11, a01), _mm256_max_pd(a10, a00));
+  }
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d omfx = _mm256_sub_pd(one, fx), omfy = _mm256_sub_pd(one, fy);
+  const __m256d r0 = _mm256_add_pd(_mm256_mul_pd(omfx, a00), _mm256_mul_pd(fx, a10));
+  const __m256d r1 = _mm256_add_pd(_mm256_mul_pd(omfx, a01), _mm256_mul_pd(fx, a11));
+  return _mm256_add_pd(_mm256_mul_pd(omfy, r0), _mm256_mul_pd(fy, r1));
+}
+
+// Four faces X0 .. X0 + 3 of one row; u0/v0 as in advect_face.
+__attribute__((target("avx2"))) inline void advect_face4(const AdvectRow& r, int nx, int ny, double X0, double Y,
+                                                         __m256d u0, __m256d v0, int k) {
+  const __m256d X = _mm256_add_pd(_mm256_set1_pd(X0), _mm256_set_pd(3.0, 2.0, 1.0, 0.0)), Yv = _mm256_set1_pd(Y);
+  const __m256d ha = _mm256_set1_pd(r.half_a), a = _mm256_set1_pd(r.a), h = _mm256_set1_pd(0.5);
+  const __m256d mx = _mm256_sub_pd(X, _mm256_mul_pd(ha, u0)), my = _mm256_sub_pd(Yv, _mm256_mul_pd(ha, v0));
+  const __m256d um = bilerp4(r.u, r.su, nx, ny + 1, mx, _mm256_add_pd(my, h), nullptr, nullptr);
+  const __m256d vm = bilerp4(r.v, r.sv, nx + 1, ny, _mm256_add_pd(mx, h), my, nullptr, nullptr);
+  const __m256d bx = _mm256_sub_pd(X, _mm256_mul_pd(a, um)), by = _mm256_sub_pd(Yv, _mm256_mul_pd(a, vm));
+  __m256d lo, hi;
+  const __m256d val = bilerp4(r.src, r.s_stride, r.s_imax, r.s_jmax, _mm256_add_pd(bx, _mm256_set1_pd(r.s_ox)),
+                              _mm256_add_pd(by, _mm256_set1_pd(r.s_oy)), r.lo ? &lo : nullptr, r.lo ? &hi : nullptr);
+  _mm256_storeu_pd(r.dst + k, val);
+  if (r.lo) { _mm256_storeu_pd(r.lo + k, lo); _mm256_storeu_pd(r.hi + k, hi); }
+}
+
+__attribute__((target("avx2"))) void advect_rows_avx2(const AdvectRow& ru, const AdvectRow& rv, int nx, int ny) {
+  const __m256d quarter = _mm256_set1_pd(0.25);
+  for (int j = 0; j < ny; ++j) {
+    int i = 0;
+    for (; i + 3 <= nx; i += 4) {  // u faces i .. i + 3 (of 0 .. nx)
+      const double* vr0 = ru.v + j * ru.sv + i;
+      const double* vr1 = vr0 + ru.sv;
+      const __m256d v0 = _mm256_mul_pd(quarter, _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(vr0), _mm256_loadu_pd(vr0 + 1)),
+                                                                               _mm256_loadu_pd(vr1)), _mm256_loadu_pd(vr1 + 1)));
+      const int k = (j + 1) * ru.su + i;
+      advect_face4(ru, nx, ny, (double)i, j + 0.5, _mm256_loadu_pd(ru.u + k), v0, k);
+    }
+    for (; i <= nx; ++i) {
+      const int k = (j + 1) * ru.su + i;
+      const double v0 = 0.25 * (ru.v[j * ru.sv + i] + ru.v[j * ru.sv + i + 1] + ru.v[(j + 1) * ru.sv + i] + ru.v[(j + 1) * ru.sv + i + 1]);
+      advect_face(ru, nx, ny, (double)i, j + 0.5, ru.u[k], v0, k);
+    }
+  }
+  for (int j = 0; j <= ny; ++j) {
+    int i = 0;
+    for (; i + 4 <= nx; i += 4) {  // v faces i .. i + 3 (of 0 .. nx - 1)
+      const double* ur0 = rv.u + j * rv.su + i;
+      const double* ur1 = ur0 + rv.su;
+      const __m256d u0 = _mm256_mul_pd(quarter, _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(ur0), _mm256_loadu_pd(ur0 + 1)),
+                                                                               _mm256_loadu_pd(ur1)), _mm256_loadu_pd(ur1 + 1)));
+      const int k = j * rv.sv + i + 1;
+      advect_face4(rv, nx, ny, i + 0.5, (double)j, u0, _mm256_loadu_pd(rv.v + k), k);
+    }
+    for (; i < nx; ++i) {
+      const int k = j * rv.sv + i + 1;
+      const double u0 = 0.25 * (rv.u[j * rv.su + i] + rv.u[j * rv.su + i + 1] + rv.u[(j + 1) * rv.su + i] + rv.u[(j + 1) * rv.su + i + 1]);
+      advect_face(rv, nx, ny, i + 0.5, (double)j, u0, rv.v[k], k);
+    }
+  }
+}
+#endif
+
+void advect_rows_scalar(const AdvectRow& ru, const AdvectRow& rv, int nx, int ny) {
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i <= nx; ++i) {
+      const int k = (j + 1) * ru.su + i;
+      const double v0 = 0.25 * (ru.v[j * ru.sv + i] + ru.v[j * ru.sv + i + 1] + ru.v[(j + 1) * ru.sv + i] + ru.v[(j + 1) * ru.sv + i + 1]);
+      advect_face(ru, nx, ny, (double)i, j + 0.5, ru.u[k], v0, k);
+    }
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const int k = j * rv.sv + i + 1;
+      const double u0 = 0.25 * (rv.u[j * rv.su + i] + rv.u[j * rv.su + i + 1] + rv.u[(j + 1) * rv.su + i] + rv.u[(j + 1) * rv.su + i + 1]);
+      advect_face(rv, nx, ny, i + 0.5, (double)j, u0, rv.v[k], k);
+    }
+}
+
+}  // namespace
+
 static void advect_pass(FluidGrid& g, double dt, const std::vector<double>& us, const std::vector<double>& vs,
                         std::vector<double>& ud, std::vector<double>& vd, std::vector<double>* u_lo,
                         std::vector<double>* u_hi, std::vector<double>* v_lo, std::vector<double>* v_hi) {
   const int nx = g.nx, ny = g.ny;
-  const double dx = g.dx;
-  auto trace = [&](double x, double y, double u0, double v0, double& bx, double& by) {
-    const double mx = x - 0.5 * dt * u0, my = y - 0.5 * dt * v0;
-    bx = x - dt * sample_u(g, g.u, mx, my).value;
-    by = y - dt * sample_v(g, g.v, mx, my).value;
-  };
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i <= nx; ++i) {
-      const double x = g.ox + i * dx, y = g.oy + (j + 0.5) * dx;
-      const double v0 = 0.25 * (g.V(i - 1, j) + g.V(i, j) + g.V(i - 1, j + 1) + g.V(i, j + 1));
-      double bx, by;
-      trace(x, y, g.U(i, j), v0, bx, by);
-      const Stencil st = sample_u(g, us, bx, by);
-      const size_t k = (size_t)(j + 1) * (nx + 1) + i;
-      ud[k] = st.value;
-      if (u_lo) { (*u_lo)[k] = st.lo; (*u_hi)[k] = st.hi; }
-    }
-  for (int j = 0; j <= ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      const double x = g.ox + (i + 0.5) * dx, y = g.oy + j * dx;
-      const double u0 = 0.25 * (g.U(i, j - 1) + g.U(i + 1, j - 1) + g.U(i, j) + g.U(i + 1, j));
-      double bx, by;
-      trace(x, y, u0, g.V(i, j), bx, by);
-      const Stencil st = sample_v(g, vs, bx, by);
-      const size_t k = (size_t)j * (nx + 2) + (i + 1);
-      vd[k] = st.value;
-      if (v_lo) { (*v_lo)[k] = st.lo; (*v_hi)[k] = st.hi; }
-    }
+  const double a = dt / g.dx;
+  const AdvectRow ru{g.u.data(), g.v.data(), us.data(), ud.data(), u_lo ? u_lo->data() : nullptr, u_hi ? u_hi->data() : nullptr,
+                     nx + 1, nx + 2, nx + 1, nx, ny + 1, 0.0, 0.5, a, 0.5 * a};
+  const AdvectRow rv{g.u.data(), g.v.data(), vs.data(), vd.data(), v_lo ? v_lo->data() : nullptr, v_hi ? v_hi->data() : nullptr,
+                     nx + 1, nx + 2, nx + 2, nx + 1, ny, 0.5, 0.0, a, 0.5 * a};
+#ifdef SWIMKIT_X86_DISPATCH
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2 && !g.scalar_advection) return advect_rows_avx2(ru, rv, nx, ny);
+#endif
+  advect_rows_scalar(ru, rv, nx, ny);
 }
 
 void fluid_advect(FluidGrid& g, double dt, Advection scheme) {

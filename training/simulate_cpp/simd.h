@@ -7,6 +7,7 @@
 // target_clones dispatches through an ELF ifunc, so it is limited to Linux on x86-64.
 #if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
 #define SWIMKIT_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#define SWIMKIT_X86_DISPATCH 1  // hand-written AVX2 kernels chosen at run time (__builtin_cpu_supports)
 #else
 #define SWIMKIT_SIMD_CLONES
 #endif

@@ -32,6 +32,7 @@ struct SimSettings {
   double drag_normal = 1.0, drag_tangent = 0.05;
   int drag_elements_per_side = 6;
   double divergence_speed = 100.0;  // any speed above this (m/s) ends the run as diverged
+  bool simd = true;            // AVX2 advection where the CPU has it; false forces the scalar path (same numbers)
 };
 
 struct StepReport {

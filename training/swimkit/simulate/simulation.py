@@ -31,6 +31,7 @@ class SimSettings:
     drag_normal: float = 1.0
     drag_tangent: float = 0.05
     divergence_speed: float = 100.0
+    simd: bool = True                 # AVX2 advection where the CPU has it; False: scalar (same numbers)
 
     def to_core(self, spec: SwimmerSpec):
         if self.hydro not in HYDRO_MODELS:
