@@ -31,6 +31,11 @@ spec.loader.exec_module(mod)
 import swimkit
 swimkit._sim = mod
 swimkit.limit_blas_threads()
+# An older build lacks settings added since: pass it only the fields it has.
+import dataclasses
+import swimkit.simulate.simulation as S
+_core_fields = set(dir(mod.SimSettings()))
+S.asdict = lambda o: {k: v for k, v in dataclasses.asdict(o).items() if k in _core_fields or k in ("hydro", "advection", "extent")}
 from swimkit.simulate.bench import _measure
 print(json.dumps(_measure(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), int(sys.argv[5]), int(sys.argv[6]))))
 """
