@@ -2,24 +2,26 @@
 
     .venv/bin/python scripts/simulate/compare_simd.py GRID ROUNDS
 
-Five-link swimmer, travelling wave, one simulated second of warm-up, then 90 control steps per
-measurement; prints one JSON line with the median CFL sub-steps per CPU-second of each and their
-ratio (both kernels give identical numbers: tests/simulate/test_simulation.py checks it).
+Each round runs the benchmark's own measurement (`swimkit.simulate.bench`, same settings as
+`make bench-sim`, 3 simulated seconds) with each kernel; prints one JSON line with the median CFL
+sub-steps per CPU-second of each and their ratio. Both kernels give identical numbers
+(tests/simulate/test_simulation.py checks it), so the two runs see the same flow.
 """
-import swimkit; swimkit.limit_blas_threads()
-import sys, time, statistics, json
-import numpy as np
-from swimkit.simulate.simulation import SimSettings, Simulation
-from swimkit.simulate.gaits import traveling_wave
-grid = int(sys.argv[1]); rounds = int(sys.argv[2])
-rates = {True: [], False: []}
-for r in range(rounds):
+import json
+import statistics
+import sys
+
+import swimkit
+
+swimkit.limit_blas_threads()
+from swimkit.simulate.bench import _measure  # noqa: E402
+
+grid, rounds = int(sys.argv[1]), int(sys.argv[2])
+rates: dict[bool, list[float]] = {True: [], False: []}
+for _ in range(rounds):
     for simd in (True, False):
-        s = Simulation("five_link", SimSettings(grid=grid, simd=simd)); s.reset()
-        for k in range(30): s.step(traveling_wave(s.spec, k / 30.0))
-        sub, c0 = 0, time.process_time()
-        for k in range(30, 120): sub += s.step(traveling_wave(s.spec, k / 30.0))["substeps"]
-        rates[simd].append(sub / (time.process_time() - c0))
-print(json.dumps({"grid": grid, "rounds": rounds, "substeps_per_cpu_s_simd": round(statistics.median(rates[True]), 1),
-                  "substeps_per_cpu_s_scalar": round(statistics.median(rates[False]), 1),
-                  "ratio": round(statistics.median(rates[True]) / statistics.median(rates[False]), 3)}))
+        m = _measure("cfd", grid, 3.0, 1, 1, simd=simd)
+        rates[simd].append(m["control_steps_per_cpu_s"] * m["substeps_mean"])
+fast, slow = statistics.median(rates[True]), statistics.median(rates[False])
+print(json.dumps({"grid": grid, "rounds": rounds, "substeps_per_cpu_s_simd": round(fast, 1),
+                  "substeps_per_cpu_s_scalar": round(slow, 1), "ratio": round(fast / slow, 3)}))

@@ -7,8 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from swimkit.gait.aids import gait_prior_map
-from swimkit.gait.drivers import _spec_limits
+from swimkit.gait.drivers import gait_prior_expansion
 from swimkit.gait.evaluate import target_rollouts
 from swimkit.gait.export import FrozenPolicy
 from swimkit.simulate.swimmer_config import load_swimmer
@@ -29,7 +28,7 @@ def test_published_gait_matches_the_shipped_config(swimmer):
     spec = load_swimmer(swimmer)
     assert pol.act_map.env_dim == len(spec.joint_names)
     if pol.run_config["aids"]["gait_priors"] and spec.gait_priors:
-        expand, offset = gait_prior_map(spec.joint_names, spec.gait_priors, _spec_limits(spec))
+        expand, offset = gait_prior_expansion(spec)
         np.testing.assert_allclose(pol.act_map.expand, expand)
         np.testing.assert_allclose(pol.act_map.offset, offset)
     meta = json.loads((MODELS / swimmer / "gait_policy.json").read_text())

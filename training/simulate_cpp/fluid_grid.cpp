@@ -50,37 +50,31 @@ void fluid_fill_ghosts(FluidGrid& g) { fill_ghosts(g, g.u, g.v); }
 
 namespace {
 
-struct Stencil {
-  double value, lo, hi;
-};
-
-// Bilinear sample of a component stored with row stride `stride`; (gx, gy) in index units of that array.
-inline Stencil sample(const std::vector<double>& a, int stride, int imax, int jmax, double gx, double gy) {
+// Bilinear sample of a component stored with row stride `stride`, (gx, gy) in index units of that
+// array, clamped to the stored ghosts; with lo/hi, also the stencil's min and max.
+inline double bilerp(const double* q, int stride, int imax, int jmax, double gx, double gy, double* lo, double* hi) {
   gx = std::min(std::max(gx, 0.0), (double)imax);
   gy = std::min(std::max(gy, 0.0), (double)jmax);
-  int i = std::min((int)gx, imax - 1), j = std::min((int)gy, jmax - 1);
-  const double fx = gx - i, fy = gy - j;
-  const double a00 = a[(size_t)j * stride + i], a10 = a[(size_t)j * stride + i + 1];
-  const double a01 = a[(size_t)(j + 1) * stride + i], a11 = a[(size_t)(j + 1) * stride + i + 1];
-  Stencil s;
-  s.value = (1 - fy) * ((1 - fx) * a00 + fx * a10) + fy * ((1 - fx) * a01 + fx * a11);
-  s.lo = std::min(std::min(a00, a10), std::min(a01, a11));
-  s.hi = std::max(std::max(a00, a10), std::max(a01, a11));
-  return s;
-}
-
-// u array index space: column i = x/dx, row r = y/dx - 0.5 + 1 (ghost row first).
-inline Stencil sample_u(const FluidGrid& g, const std::vector<double>& u, double x, double y) {
-  return sample(u, g.nx + 1, g.nx, g.ny + 1, (x - g.ox) / g.dx, (y - g.oy) / g.dx + 0.5);
-}
-inline Stencil sample_v(const FluidGrid& g, const std::vector<double>& v, double x, double y) {
-  return sample(v, g.nx + 2, g.nx + 1, g.ny, (x - g.ox) / g.dx + 0.5, (y - g.oy) / g.dx);
+  const int i = std::min((int)gx, imax - 1), j = std::min((int)gy, jmax - 1);
+  const double fx = gx - (double)i, fy = gy - (double)j;
+  const int k = j * stride + i;
+  const double a00 = q[k], a10 = q[k + 1], a01 = q[k + stride], a11 = q[k + stride + 1];
+  if (lo) {
+    *lo = std::min(std::min(a00, a10), std::min(a01, a11));
+    *hi = std::max(std::max(a00, a10), std::max(a01, a11));
+  }
+  return (1.0 - fy) * ((1.0 - fx) * a00 + fx * a10) + fy * ((1.0 - fx) * a01 + fx * a11);
 }
 
 }  // namespace
 
-double fluid_sample_u(const FluidGrid& g, const std::vector<double>& u, double x, double y) { return sample_u(g, u, x, y).value; }
-double fluid_sample_v(const FluidGrid& g, const std::vector<double>& v, double x, double y) { return sample_v(g, v, x, y).value; }
+// World position to the u array's index space: column = x/dx, row = y/dx - 0.5 + 1 (ghost row first).
+double fluid_sample_u(const FluidGrid& g, const std::vector<double>& u, double x, double y) {
+  return bilerp(u.data(), g.nx + 1, g.nx, g.ny + 1, (x - g.ox) / g.dx, (y - g.oy) / g.dx + 0.5, nullptr, nullptr);
+}
+double fluid_sample_v(const FluidGrid& g, const std::vector<double>& v, double x, double y) {
+  return bilerp(v.data(), g.nx + 2, g.nx + 1, g.ny, (x - g.ox) / g.dx + 0.5, (y - g.oy) / g.dx, nullptr, nullptr);
+}
 
 // Semi-Lagrangian step of both components from (us, vs) into (ud, vd): RK2 back-trace through the
 // current velocity (g.u, g.v), starting from the exact staggered velocity at the face. With bounds
@@ -102,19 +96,6 @@ struct AdvectRow {
   double a, half_a;           // dt / dx and 0.5 dt / dx
 };
 
-inline double bilerp(const double* q, int stride, int imax, int jmax, double gx, double gy, double* lo, double* hi) {
-  gx = std::min(std::max(gx, 0.0), (double)imax);
-  gy = std::min(std::max(gy, 0.0), (double)jmax);
-  const int i = std::min((int)gx, imax - 1), j = std::min((int)gy, jmax - 1);
-  const double fx = gx - (double)i, fy = gy - (double)j;
-  const int k = j * stride + i;
-  const double a00 = q[k], a10 = q[k + 1], a01 = q[k + stride], a11 = q[k + stride + 1];
-  if (lo) {
-    *lo = std::min(std::min(a00, a10), std::min(a01, a11));
-    *hi = std::max(std::max(a00, a10), std::max(a01, a11));
-  }
-  return (1.0 - fy) * ((1.0 - fx) * a00 + fx * a10) + fy * ((1.0 - fx) * a01 + fx * a11);
-}
 
 // One face at (X, Y) with its own-component velocity w0 and the 4-neighbour mean of the other.
 inline void advect_face(const AdvectRow& r, int nx, int ny, double X, double Y, double u0, double v0, int k) {
@@ -124,6 +105,18 @@ inline void advect_face(const AdvectRow& r, int nx, int ny, double X, double Y, 
   const double bx = X - r.a * um, by = Y - r.a * vm;
   r.dst[k] = bilerp(r.src, r.s_stride, r.s_imax, r.s_jmax, bx + r.s_ox, by + r.s_oy, r.lo ? r.lo + k : nullptr,
                     r.hi ? r.hi + k : nullptr);
+}
+
+// u face (i, j) at (i, j + 0.5), v averaged from its four neighbours; v face (i, j) at (i + 0.5, j).
+inline void advect_u_face(const AdvectRow& r, int nx, int ny, int i, int j) {
+  const int k = (j + 1) * r.su + i;
+  const double v0 = 0.25 * (r.v[j * r.sv + i] + r.v[j * r.sv + i + 1] + r.v[(j + 1) * r.sv + i] + r.v[(j + 1) * r.sv + i + 1]);
+  advect_face(r, nx, ny, (double)i, j + 0.5, r.u[k], v0, k);
+}
+inline void advect_v_face(const AdvectRow& r, int nx, int ny, int i, int j) {
+  const int k = j * r.sv + i + 1;
+  const double u0 = 0.25 * (r.u[j * r.su + i] + r.u[j * r.su + i + 1] + r.u[(j + 1) * r.su + i] + r.u[(j + 1) * r.su + i + 1]);
+  advect_face(r, nx, ny, i + 0.5, (double)j, u0, r.v[k], k);
 }
 
 #ifdef SWIMKIT_X86_DISPATCH
@@ -178,11 +171,7 @@ __attribute__((target("avx2"))) void advect_rows_avx2(const AdvectRow& ru, const
       const int k = (j + 1) * ru.su + i;
       advect_face4(ru, nx, ny, (double)i, j + 0.5, _mm256_loadu_pd(ru.u + k), v0, k);
     }
-    for (; i <= nx; ++i) {
-      const int k = (j + 1) * ru.su + i;
-      const double v0 = 0.25 * (ru.v[j * ru.sv + i] + ru.v[j * ru.sv + i + 1] + ru.v[(j + 1) * ru.sv + i] + ru.v[(j + 1) * ru.sv + i + 1]);
-      advect_face(ru, nx, ny, (double)i, j + 0.5, ru.u[k], v0, k);
-    }
+    for (; i <= nx; ++i) advect_u_face(ru, nx, ny, i, j);
   }
   for (int j = 0; j <= ny; ++j) {
     int i = 0;
@@ -194,28 +183,16 @@ __attribute__((target("avx2"))) void advect_rows_avx2(const AdvectRow& ru, const
       const int k = j * rv.sv + i + 1;
       advect_face4(rv, nx, ny, i + 0.5, (double)j, u0, _mm256_loadu_pd(rv.v + k), k);
     }
-    for (; i < nx; ++i) {
-      const int k = j * rv.sv + i + 1;
-      const double u0 = 0.25 * (rv.u[j * rv.su + i] + rv.u[j * rv.su + i + 1] + rv.u[(j + 1) * rv.su + i] + rv.u[(j + 1) * rv.su + i + 1]);
-      advect_face(rv, nx, ny, i + 0.5, (double)j, u0, rv.v[k], k);
-    }
+    for (; i < nx; ++i) advect_v_face(rv, nx, ny, i, j);
   }
 }
 #endif
 
 void advect_rows_scalar(const AdvectRow& ru, const AdvectRow& rv, int nx, int ny) {
   for (int j = 0; j < ny; ++j)
-    for (int i = 0; i <= nx; ++i) {
-      const int k = (j + 1) * ru.su + i;
-      const double v0 = 0.25 * (ru.v[j * ru.sv + i] + ru.v[j * ru.sv + i + 1] + ru.v[(j + 1) * ru.sv + i] + ru.v[(j + 1) * ru.sv + i + 1]);
-      advect_face(ru, nx, ny, (double)i, j + 0.5, ru.u[k], v0, k);
-    }
+    for (int i = 0; i <= nx; ++i) advect_u_face(ru, nx, ny, i, j);
   for (int j = 0; j <= ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      const int k = j * rv.sv + i + 1;
-      const double u0 = 0.25 * (rv.u[j * rv.su + i] + rv.u[j * rv.su + i + 1] + rv.u[(j + 1) * rv.su + i] + rv.u[(j + 1) * rv.su + i + 1]);
-      advect_face(rv, nx, ny, i + 0.5, (double)j, u0, rv.v[k], k);
-    }
+    for (int i = 0; i < nx; ++i) advect_v_face(rv, nx, ny, i, j);
 }
 
 }  // namespace
@@ -231,7 +208,7 @@ static void advect_pass(FluidGrid& g, double dt, const std::vector<double>& us, 
                      nx + 1, nx + 2, nx + 2, nx + 1, ny, 0.5, 0.0, a, 0.5 * a};
 #ifdef SWIMKIT_X86_DISPATCH
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2 && !g.scalar_advection) return advect_rows_avx2(ru, rv, nx, ny);
+  if (avx2 && g.simd) return advect_rows_avx2(ru, rv, nx, ny);
 #endif
   advect_rows_scalar(ru, rv, nx, ny);
 }

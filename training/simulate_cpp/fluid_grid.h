@@ -22,7 +22,7 @@ struct FluidGrid {
   // u: (nx+1) x (ny+2), rows j = -1..ny; v: (nx+2) x (ny+1), columns i = -1..nx.
   std::vector<double> u, v;
   std::vector<double> u_scratch, v_scratch, u_back, v_back, u_lo, u_hi, v_lo, v_hi;
-  bool scalar_advection = false;  // skip the AVX2 kernel (it gives the same numbers; tests compare)
+  bool simd = true;  // AVX2 advection where the CPU has it (same numbers as the scalar path)
 
   double& U(int i, int j) { return u[(std::size_t)(j + 1) * (nx + 1) + i]; }
   double U(int i, int j) const { return u[(std::size_t)(j + 1) * (nx + 1) + i]; }

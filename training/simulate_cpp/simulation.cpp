@@ -12,7 +12,7 @@ Simulation::Simulation(const SwimmerSpec& spec, const SimSettings& settings) : s
   if (!(settings_.extent > 0.0)) throw std::invalid_argument("extent must be positive");
   const double dx = settings_.extent / settings_.grid;
   fluid_init(grid_, settings_.grid, settings_.grid, dx, FluidBoundary::Open);
-  grid_.scalar_advection = !settings_.simd;
+  grid_.simd = settings_.simd;
   coverage_init(coverage_, grid_);
   hydro_init(hydro_, body_, settings_.fluid_density, settings_.drag_normal, settings_.drag_tangent,
              settings_.drag_elements_per_side);

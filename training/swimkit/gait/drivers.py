@@ -90,6 +90,14 @@ def _spec_limits(spec: Any) -> np.ndarray | None:
     return None
 
 
+def gait_prior_expansion(spec: Any) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """The (expand, offset) that ties a swimmer's joints by its config's gait priors (None, None
+    when it has none); what ``SwimDriver`` builds its action map from."""
+    if not getattr(spec, "gait_priors", None):
+        return None, None
+    return gait_prior_map(spec.joint_names, spec.gait_priors, _spec_limits(spec))
+
+
 def task_settings_for(run_config: Any):
     """The env's ``TaskSettings`` a run trained with, from a ``RunConfig`` or its dict (older run
     folders lack the fields: thesis defaults)."""
@@ -127,10 +135,7 @@ class SwimDriver:
         self.obs_dim = int(np.prod(vec_env.single_observation_space.shape))
         lo, hi = _box_bounds(vec_env.single_action_space)
         self.n_joints = lo.shape[0]
-        if aids.gait_priors and getattr(self.spec, "gait_priors", None):
-            M, c = gait_prior_map(self.spec.joint_names, self.spec.gait_priors, _spec_limits(self.spec))
-        else:
-            M, c = None, None
+        M, c = gait_prior_expansion(self.spec) if aids.gait_priors else (None, None)
         self.action_map = ActionMap(lo, hi, M, c)
         if aids.stage_steps <= 0:  # direct use without the CLI: a fixed default
             from dataclasses import replace

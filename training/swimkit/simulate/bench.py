@@ -16,8 +16,8 @@ from swimkit.simulate.gaits import traveling_wave
 from swimkit.simulate.simulation import SimSettings, Simulation, SimulationBatch
 
 
-def _measure(hydro: str, grid: int, seconds: float, num_sims: int, threads: int) -> dict:
-    sims = [Simulation("five_link", SimSettings(hydro=hydro, grid=grid)) for _ in range(num_sims)]
+def _measure(hydro: str, grid: int, seconds: float, num_sims: int, threads: int, **overrides) -> dict:
+    sims = [Simulation("five_link", SimSettings(hydro=hydro, grid=grid, **overrides)) for _ in range(num_sims)]
     for i, s in enumerate(sims):
         s.reset(heading=0.3 * i)
     batch = SimulationBatch(sims, threads)
