@@ -276,11 +276,26 @@ void fluid_shift(FluidGrid& g, int di, int dj) {
   fluid_fill_ghosts(g);
 }
 
+namespace {
+// Four running maxima: one is a chain of dependent compares. max is order-independent (NaNs are
+// skipped either way, as std::max skips them), so the result does not change.
+SWIMKIT_SIMD_CLONES
+double max_abs(const double* x, size_t n) {
+  double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    m0 = std::max(m0, std::abs(x[i]));
+    m1 = std::max(m1, std::abs(x[i + 1]));
+    m2 = std::max(m2, std::abs(x[i + 2]));
+    m3 = std::max(m3, std::abs(x[i + 3]));
+  }
+  for (; i < n; ++i) m0 = std::max(m0, std::abs(x[i]));
+  return std::max(std::max(m0, m1), std::max(m2, m3));
+}
+}  // namespace
+
 double fluid_max_speed(const FluidGrid& g) {
-  double m = 0.0;
-  for (double x : g.u) m = std::max(m, std::abs(x));
-  for (double x : g.v) m = std::max(m, std::abs(x));
-  return m;
+  return std::max(max_abs(g.u.data(), g.u.size()), max_abs(g.v.data(), g.v.size()));
 }
 
 double fluid_kinetic_energy(const FluidGrid& g, double rho, const std::vector<double>& wu, const std::vector<double>& wv) {

@@ -118,6 +118,28 @@ void level_smooth_from_zero(PoissonLevel& L, int first) {
   level_half_sweep(L, first ^ 1);
 }
 
+// Restriction sums the four children of each coarse cell (the coarse operator has the same
+// dimensionless scaling); inactive coarse cells get 0.
+SWIMKIT_SIMD_CLONES
+void restrict_row(const double* r0, const double* r1, const double* coarse_inv_diag, double* coarse_b, int cnx) {
+  for (int I = 0; I < cnx; ++I) {
+    const double sum = r0[2 * I] + r0[2 * I + 1] + r1[2 * I] + r1[2 * I + 1];
+    coarse_b[I] = coarse_inv_diag[I] != 0.0 ? sum : 0.0;
+  }
+}
+
+// Piecewise-constant prolongation, added to every fine cell: an inactive fine cell has zero
+// coefficients to its neighbours and the post-smoothing sweep resets it to 0, so it needs no mask
+// (the mask and the i / 2 index kept this loop scalar).
+SWIMKIT_SIMD_CLONES
+void prolong_row(const double* coarse_x, double* fine_x, int cnx) {
+  for (int I = 0; I < cnx; ++I) {
+    const double c = coarse_x[I];
+    fine_x[2 * I] += c;
+    fine_x[2 * I + 1] += c;
+  }
+}
+
 void vcycle(std::vector<PoissonLevel>& levels, size_t l) {
   PoissonLevel& L = levels[l];
   if (l + 1 == levels.size()) {
@@ -129,26 +151,15 @@ void vcycle(std::vector<PoissonLevel>& levels, size_t l) {
   level_smooth_from_zero(L, 0);
   level_residual(L);
   PoissonLevel& C = levels[l + 1];
-  // Restriction sums the four children: the coarse operator has the same dimensionless scaling.
   const int fs = L.stride;
   for (int J = 0; J < C.ny; ++J) {
     const double* r0 = L.r.data() + (size_t)(2 * J + 1) * fs + 1;
-    const double* r1 = r0 + fs;
     const size_t crow = (size_t)(J + 1) * C.stride + 1;
-    for (int I = 0; I < C.nx; ++I) {
-      const double sum = r0[2 * I] + r0[2 * I + 1] + r1[2 * I] + r1[2 * I + 1];
-      C.b[crow + I] = C.inv_diag[crow + I] != 0.0 ? sum : 0.0;
-    }
+    restrict_row(r0, r0 + fs, C.inv_diag.data() + crow, C.b.data() + crow, C.nx);
   }
   vcycle(levels, l + 1);
-  // Piecewise-constant prolongation onto active fine cells.
-  for (int j = 0; j < L.ny; ++j) {
-    const double* cx = C.x.data() + (size_t)(j / 2 + 1) * C.stride + 1;
-    const size_t row = (size_t)(j + 1) * fs + 1;
-    double* x = L.x.data() + row;
-    const double* id = L.inv_diag.data() + row;
-    for (int i = 0; i < L.nx; ++i) x[i] += id[i] != 0.0 ? cx[i / 2] : 0.0;
-  }
+  for (int j = 0; j < L.ny; ++j)
+    prolong_row(C.x.data() + (size_t)(j / 2 + 1) * C.stride + 1, L.x.data() + (size_t)(j + 1) * fs + 1, C.nx);
   level_smooth(L, 1);
 }
 
