@@ -193,6 +193,8 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--steps", type=int, default=200_000)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="runs/compare_sb3")
+    p.add_argument("--side", choices=["both", "ours", "sb3"], default="both",
+                   help="run one trainer only (e.g. ours with a --set override against SB3 runs already made)")
     p.set_defaults(func=cmd_compare)
 
 

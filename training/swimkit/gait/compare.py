@@ -156,10 +156,15 @@ def run_compare(a: Any) -> dict[str, Any]:
     rc = run_config_from_args(a, a.steps, a.seed, f"{a.out}/{name}_ours_s{a.seed}")
     rc.aids = replace(rc.aids, curriculum=False, retry=False)
     rc.checkpoint_every = 10 ** 9
-    ours = run_ours(rc)
-    sb3 = run_sb3(rc)
-    res = {"env": rc.env_id if rc.env_id != SWIM_ENV_ID else f"{SWIM_ENV_ID}:{rc.swimmer}:{rc.hydro}",
-           "steps": a.steps, "seed": a.seed, "ours": ours, "sb3": sb3,
-           "ours_learns_at_least_as_well": bool(ours["eval_return_mean"] >= sb3["eval_return_mean"]),
-           "ours_at_least_as_fast": bool(ours["env_steps_per_s"] >= sb3["env_steps_per_s"])}
+    side = getattr(a, "side", "both")
+    res: dict[str, Any] = {"env": rc.env_id if rc.env_id != SWIM_ENV_ID else f"{SWIM_ENV_ID}:{rc.swimmer}:{rc.hydro}",
+                           "steps": a.steps, "seed": a.seed, "overrides": list(getattr(a, "set", None) or [])}
+    if side in ("both", "ours"):
+        res["ours"] = run_ours(rc)
+    if side in ("both", "sb3"):
+        res["sb3"] = run_sb3(rc)
+    if side == "both":
+        ours, sb3 = res["ours"], res["sb3"]
+        res["ours_learns_at_least_as_well"] = bool(ours["eval_return_mean"] >= sb3["eval_return_mean"])
+        res["ours_at_least_as_fast"] = bool(ours["env_steps_per_s"] >= sb3["env_steps_per_s"])
     return res
