@@ -50,19 +50,6 @@ void level_from_faces(PoissonLevel& L, const std::vector<double>& wu, const std:
     }
 }
 
-// y = L x. Inactive cells have zero diagonal and coefficients (and x = 0 there), so no branch.
-SWIMKIT_SIMD_CLONES
-void level_apply(const PoissonLevel& L, const std::vector<double>& xv, std::vector<double>& y) {
-  const double* x = xv.data();
-  const double *ce = L.ce.data(), *cn = L.cn.data(), *dg = L.diag_active.data();
-  const int st = L.stride;
-  for (int j = 0; j < L.ny; ++j) {
-    const size_t row = (size_t)(j + 1) * st + 1;
-    for (size_t k = row; k < row + L.nx; ++k)
-      y[k] = dg[k] * x[k] - (ce[k - 1] * x[k - 1] + ce[k] * x[k + 1] + cn[k - st] * x[k - st] + cn[k] * x[k + st]);
-  }
-}
-
 // r = b - L x in one pass (the V-cycle's residual before restriction).
 SWIMKIT_SIMD_CLONES
 void level_residual(PoissonLevel& L) {
@@ -140,12 +127,17 @@ void prolong_row(const double* coarse_x, double* fine_x, int cnx) {
   }
 }
 
+// Symmetric sweep pairs on the coarsest level (after the first pair from zero). It is not solved
+// exactly: 2 pairs took fewer MGPCG iterations than 10 (12.6 vs 12.95 at 80², 11.1 vs 11.2 at 40²,
+// 13.7 vs 13.7 at 160²) and cost less.
+constexpr int kCoarsestSweepPairs = 2;
+
 void vcycle(std::vector<PoissonLevel>& levels, size_t l) {
   PoissonLevel& L = levels[l];
   if (l + 1 == levels.size()) {
     level_smooth_from_zero(L, 0);
     level_smooth(L, 1);
-    for (int it = 1; it < 10; ++it) { level_smooth(L, 0); level_smooth(L, 1); }
+    for (int it = 1; it < kCoarsestSweepPairs; ++it) { level_smooth(L, 0); level_smooth(L, 1); }
     return;
   }
   level_smooth_from_zero(L, 0);
@@ -161,6 +153,176 @@ void vcycle(std::vector<PoissonLevel>& levels, size_t l) {
   for (int j = 0; j < L.ny; ++j)
     prolong_row(C.x.data() + (size_t)(j / 2 + 1) * C.stride + 1, L.x.data() + (size_t)(j + 1) * fs + 1, C.nx);
   level_smooth(L, 1);
+}
+
+// ------------------------------------------------------------------ the finest level, colour-split
+inline size_t split_index(const SplitLevel& F, int pi, int pj) {
+  return (size_t)((pi + pj) & 1) * F.block + (size_t)pj * F.half + (size_t)(pi >> 1);
+}
+
+void split_alloc(SplitLevel& F, int nx, int ny) {
+  F.nx = nx;
+  F.ny = ny;
+  F.half = (nx + 3) / 2;
+  F.block = (size_t)F.half * (ny + 2);
+  for (auto* v : {&F.cw, &F.ce, &F.cs, &F.cn, &F.diag_active, &F.inv_diag, &F.x, &F.b, &F.r}) v->assign(2 * F.block, 0.0);
+}
+
+// Level 0's coefficients in colour-split order. The ring (and, for odd nx, one unused slot per row)
+// keeps zero coefficients and 1/diag = 0, so the row kernels below run over whole rows.
+void split_from_level(SplitLevel& F, const PoissonLevel& L) {
+  const int st = L.stride;
+  for (int pj = 1; pj <= L.ny; ++pj)
+    for (int pi = 1; pi <= L.nx; ++pi) {
+      const size_t k = (size_t)pj * st + pi, c = split_index(F, pi, pj);
+      F.cw[c] = L.ce[k - 1];
+      F.ce[c] = L.ce[k];
+      F.cs[c] = L.cn[k - st];
+      F.cn[c] = L.cn[k];
+      F.diag_active[c] = L.diag_active[k];
+      F.inv_diag[c] = L.inv_diag[k];
+    }
+}
+
+// Pointers to one padded row of colour c and to its four neighbours (other colour): the row's
+// cell m is padded column 2m + s, s = (c + pj) % 2, so its west and east neighbours are the other
+// colour's cells m + s - 1 and m + s in the same row, north and south its cells m in the rows
+// above and below. The neighbour sum keeps the natural kernels' order (west, east, south, north).
+struct SplitRow {
+  size_t own;                 // first cell of the row, colour c
+  size_t west, south, north;  // first west / south / north neighbour (east = west + 1)
+};
+
+inline SplitRow split_row(const SplitLevel& F, int c, int pj) {
+  const size_t h = (size_t)F.half, other = (size_t)(c ^ 1) * F.block;
+  const size_t s = (size_t)((c + pj) & 1);
+  SplitRow r;
+  r.own = (size_t)c * F.block + (size_t)pj * h;
+  r.west = other + (size_t)pj * h + s - 1;  // may be the last cell of the row below: its weight is 0
+  r.south = other + (size_t)(pj - 1) * h;
+  r.north = other + (size_t)(pj + 1) * h;
+  return r;
+}
+
+SWIMKIT_SIMD_CLONES
+void sweep_row(double* __restrict x, const double* __restrict xw, const double* __restrict xs,
+               const double* __restrict xn, const double* __restrict b, const double* __restrict cw,
+               const double* __restrict ce, const double* __restrict cs, const double* __restrict cn,
+               const double* __restrict id, int n) {
+  for (int m = 0; m < n; ++m)
+    x[m] = (b[m] + (cw[m] * xw[m] + ce[m] * xw[m + 1] + cs[m] * xs[m] + cn[m] * xn[m])) * id[m];
+}
+
+// y = b - A x (with b = null: y = A x) on one row.
+SWIMKIT_SIMD_CLONES
+void apply_row(double* __restrict y, const double* __restrict x, const double* __restrict xw,
+               const double* __restrict xs, const double* __restrict xn, const double* __restrict b,
+               const double* __restrict cw, const double* __restrict ce, const double* __restrict cs,
+               const double* __restrict cn, const double* __restrict dg, int n) {
+  if (b) {
+    for (int m = 0; m < n; ++m)
+      y[m] = b[m] - (dg[m] * x[m] - (cw[m] * xw[m] + ce[m] * xw[m + 1] + cs[m] * xs[m] + cn[m] * xn[m]));
+  } else {
+    for (int m = 0; m < n; ++m)
+      y[m] = dg[m] * x[m] - (cw[m] * xw[m] + ce[m] * xw[m + 1] + cs[m] * xs[m] + cn[m] * xn[m]);
+  }
+}
+
+// The neighbour sum alone: the residual of colour 0 right after the pre-smoothing from zero (see
+// fine_vcycle).
+SWIMKIT_SIMD_CLONES
+void neighbour_sum_row(double* __restrict y, const double* __restrict xw, const double* __restrict xs,
+                       const double* __restrict xn, const double* __restrict cw, const double* __restrict ce,
+                       const double* __restrict cs, const double* __restrict cn, int n) {
+  for (int m = 0; m < n; ++m) y[m] = cw[m] * xw[m] + ce[m] * xw[m + 1] + cs[m] * xs[m] + cn[m] * xn[m];
+}
+
+// One colour of a red-black Gauss-Seidel sweep, every cell of that colour (ring cells have b, the
+// weights and 1/diag at 0, so they stay 0).
+void split_half_sweep(SplitLevel& F, int c) {
+  double* x = F.x.data();
+  for (int pj = 1; pj <= F.ny; ++pj) {
+    const SplitRow r = split_row(F, c, pj);
+    sweep_row(x + r.own, x + r.west, x + r.south, x + r.north, F.b.data() + r.own, F.cw.data() + r.own,
+              F.ce.data() + r.own, F.cs.data() + r.own, F.cn.data() + r.own, F.inv_diag.data() + r.own, F.half);
+  }
+}
+
+// y = A x (b = null) or y = b - A x over both colours.
+void split_apply(const SplitLevel& F, const double* x, const double* b, double* y) {
+  for (int c = 0; c < 2; ++c)
+    for (int pj = 1; pj <= F.ny; ++pj) {
+      const SplitRow r = split_row(F, c, pj);
+      apply_row(y + r.own, x + r.own, x + r.west, x + r.south, x + r.north, b ? b + r.own : nullptr,
+                F.cw.data() + r.own, F.ce.data() + r.own, F.cs.data() + r.own, F.cn.data() + r.own,
+                F.diag_active.data() + r.own, F.half);
+    }
+}
+
+// Restriction from the split fine residual: coarse cell I of row J sums its four children, fine
+// padded cells (2I+1..2I+2, 2J+1..2J+2); the two of colour 0 are cell I of colour 0 in padded row
+// 2J+1 and cell I+1 in row 2J+2 (the colour-1 ones have zero residual).
+SWIMKIT_SIMD_CLONES
+void restrict_split_row(const double* __restrict a, const double* __restrict d, const double* __restrict coarse_inv_diag,
+                        double* __restrict coarse_b, int cnx) {
+  for (int I = 0; I < cnx; ++I) {
+    const double sum = a[I] + d[I];
+    coarse_b[I] = coarse_inv_diag[I] != 0.0 ? sum : 0.0;
+  }
+}
+
+// Piecewise-constant prolongation onto one split row: fine cell m (padded column 2m + s) lies in
+// coarse padded column m + s; the ring's coarse values are 0. Added to every cell, as prolong_row.
+SWIMKIT_SIMD_CLONES
+void prolong_split_row(const double* __restrict coarse_x, double* __restrict fine_x, int n) {
+  for (int m = 0; m < n; ++m) fine_x[m] += coarse_x[m];
+}
+
+void fine_vcycle(PressureSolver& s) {
+  SplitLevel& F = s.fine;
+  // Pre-smoothing from x = 0: colour 0 is x = b / diag, then colour 1 sees only colour-0 values.
+  {
+    double* x = F.x.data();
+    const double *b = F.b.data(), *id = F.inv_diag.data();
+    for (size_t k = 0; k < F.block; ++k) x[k] = b[k] * id[k];
+  }
+  split_half_sweep(F, 1);
+  if (s.levels.size() == 1) {  // level 0 is also the coarsest: same sweeps as vcycle's coarsest
+    split_half_sweep(F, 1);
+    split_half_sweep(F, 0);
+    for (int it = 1; it < kCoarsestSweepPairs; ++it) {
+      split_half_sweep(F, 0);
+      split_half_sweep(F, 1);
+      split_half_sweep(F, 1);
+      split_half_sweep(F, 0);
+    }
+    return;
+  }
+  // Residual after that sweep, in exact arithmetic: 0 on colour 1 (just relaxed) and on colour 0
+  // b - diag (b / diag) + neighbours = the neighbour sum; so only colour 0 is computed and the
+  // restriction adds its two colour-0 children.
+  double* x = F.x.data();
+  double* R = F.r.data();
+  for (int pj = 1; pj <= F.ny; ++pj) {
+    const SplitRow r = split_row(F, 0, pj);
+    neighbour_sum_row(R + r.own, x + r.west, x + r.south, x + r.north, F.cw.data() + r.own, F.ce.data() + r.own,
+                      F.cs.data() + r.own, F.cn.data() + r.own, F.half);
+  }
+  PoissonLevel& C = s.levels[1];
+  const size_t h = (size_t)F.half;
+  for (int J = 0; J < C.ny; ++J) {
+    const size_t row0 = (size_t)(2 * J + 1) * h, row1 = row0 + h;
+    const size_t crow = (size_t)(J + 1) * C.stride + 1;
+    restrict_split_row(R + row0, R + row1 + 1, C.inv_diag.data() + crow, C.b.data() + crow, C.nx);
+  }
+  vcycle(s.levels, 1);
+  for (int pj = 1; pj <= F.ny; ++pj) {
+    const double* cx = C.x.data() + (size_t)((pj - 1) / 2 + 1) * C.stride;
+    for (int c = 0; c < 2; ++c)
+      prolong_split_row(cx + ((c + pj) & 1), F.x.data() + (size_t)c * F.block + (size_t)pj * h, F.half);
+  }
+  split_half_sweep(F, 1);
+  split_half_sweep(F, 0);
 }
 
 // Reductions keep four partial sums (in a fixed order, so results stay deterministic): one running
@@ -198,7 +360,7 @@ void cg_direction(double* d, const double* z, double beta, size_t n) {
 }
 
 void apply_full(PressureSolver& s, const std::vector<double>& x, std::vector<double>& y, LowRankCoupling* k) {
-  level_apply(s.levels[0], x, y);
+  split_apply(s.fine, x.data(), nullptr, y.data());
   if (!k || k->cells.empty()) return;
   const int nd = (int)k->rows.cols();
   k->tmp_a.setZero(nd);
@@ -221,13 +383,14 @@ void pressure_setup(PressureSolver& s, int nx, int ny, const std::vector<double>
       lx /= 2;
       ly /= 2;
     }
-    const size_t np = (size_t)(nx + 2) * (ny + 2);
+    split_alloc(s.fine, nx, ny);
     s.p.assign((size_t)nx * ny, 0.0);
-    for (auto* v : {&s.xp, &s.bp, &s.r, &s.z, &s.d, &s.q}) v->assign(np, 0.0);
+    for (auto* v : {&s.xp, &s.bp, &s.r, &s.z, &s.d, &s.q}) v->assign(2 * s.fine.block, 0.0);
   }
   PoissonLevel& L0 = s.levels[0];
   L0.active = active;
   level_from_faces(L0, wu, wv);
+  split_from_level(s.fine, L0);
   std::vector<double> fu = wu, fv = wv, cu, cv;
   for (size_t l = 1; l < s.levels.size(); ++l) {
     const PoissonLevel& F = s.levels[l - 1];
@@ -262,8 +425,8 @@ void pressure_setup(PressureSolver& s, int nx, int ny, const std::vector<double>
 }
 
 int pressure_solve(PressureSolver& s, const std::vector<double>& b_unpadded, LowRankCoupling* coupling, double tol, int max_iters) {
-  PoissonLevel& L0 = s.levels[0];
-  const int nx = L0.nx, ny = L0.ny;
+  SplitLevel& F = s.fine;
+  const int nx = F.nx, ny = F.ny;
   std::vector<double>& x = s.xp;
   std::vector<double>& bp = s.bp;
   std::fill(x.begin(), x.end(), 0.0);
@@ -271,8 +434,8 @@ int pressure_solve(PressureSolver& s, const std::vector<double>& b_unpadded, Low
   double bnorm = 0.0;
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
-      const size_t c = (size_t)j * nx + i, k = pad(L0, i, j);
-      if (L0.inv_diag[k] == 0.0) continue;
+      const size_t c = (size_t)j * nx + i, k = split_index(F, i + 1, j + 1);
+      if (F.inv_diag[k] == 0.0) continue;
       bp[k] = b_unpadded[c];
       x[k] = s.p[c];
       bnorm += bp[k] * bp[k];
@@ -280,7 +443,7 @@ int pressure_solve(PressureSolver& s, const std::vector<double>& b_unpadded, Low
   bnorm = std::sqrt(bnorm);
   s.padded_cells.clear();
   if (coupling)
-    for (int c : coupling->cells) s.padded_cells.push_back((int)pad(L0, c % nx, c / nx));
+    for (int c : coupling->cells) s.padded_cells.push_back((int)split_index(F, c % nx + 1, c / nx + 1));
   int it = 0;
   double rnorm = 0.0;
   const size_t n = x.size();
@@ -291,10 +454,10 @@ int pressure_solve(PressureSolver& s, const std::vector<double>& b_unpadded, Low
     rnorm = std::sqrt(dot(s.r, s.r));
     // z = V-cycle(r). The level-0 buffers are swapped in rather than copied.
     auto precondition = [&]() {
-      L0.b.swap(s.r);
-      vcycle(s.levels, 0);
-      L0.b.swap(s.r);
-      L0.x.swap(s.z);
+      F.b.swap(s.r);
+      fine_vcycle(s);
+      F.b.swap(s.r);
+      F.x.swap(s.z);
       r = s.r.data();
     };
     if (rnorm > tol * bnorm) {
@@ -322,7 +485,7 @@ int pressure_solve(PressureSolver& s, const std::vector<double>& b_unpadded, Low
     std::fill(x.begin(), x.end(), 0.0);
   }
   for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) s.p[(size_t)j * nx + i] = x[pad(L0, i, j)];
+    for (int i = 0; i < nx; ++i) s.p[(size_t)j * nx + i] = x[split_index(F, i + 1, j + 1)];
   s.last_iterations = it;
   s.last_residual = bnorm > 0.0 ? rnorm / bnorm : 0.0;
   return it;

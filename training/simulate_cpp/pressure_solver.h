@@ -24,6 +24,22 @@ struct PoissonLevel {
   std::vector<double> colour_mask[2];  // 1 on cells i = c, c + 2, ... of a row (even rows start with colour 0)
 };
 
+// The finest level again, with its cells stored by colour: all red cells of the padded grid, then all
+// black ones, each colour row by row (cell (pi, pj) of the padded grid, colour c = (pi + pj) % 2, sits
+// at c * block + pj * half + pi / 2). A red-black half sweep then reads and writes contiguous
+// memory and computes only its own colour; in natural order it had to compute whole rows and keep
+// half (or use stride-2 stores that do not vectorise). Its four neighbours are all of the other
+// colour: east and west in the same row at pi / 2 and pi / 2 -/+ 1, north and south at pi / 2 in the
+// rows above and below. The CG vectors live in this layout too.
+struct SplitLevel {
+  int nx = 0, ny = 0;
+  int half = 0;      // cells per colour per padded row: ceil((nx + 2) / 2)
+  size_t block = 0;  // cells per colour: half * (ny + 2)
+  std::vector<double> cw, ce, cs, cn;  // coefficient to each neighbour (0 across inactive cells / the ring)
+  std::vector<double> diag_active, inv_diag;  // 0 where inactive
+  std::vector<double> x, b, r;
+};
+
 // Rows of C for the cells the body touches (cells x ndof) and S = rho dx^2 Mtilde^{-1}.
 struct LowRankCoupling {
   std::vector<int> cells;  // unpadded cell indices
@@ -33,10 +49,11 @@ struct LowRankCoupling {
 };
 
 struct PressureSolver {
-  std::vector<PoissonLevel> levels;
+  std::vector<PoissonLevel> levels;  // natural order; levels[0] keeps the active mask and diagonal
+  SplitLevel fine;                   // levels[0]'s operator in colour-split order (what the CG runs on)
   std::vector<double> p;                // unpadded solution, kept between steps as the warm start
-  std::vector<double> xp, bp, r, z, d, q;  // padded CG vectors
-  std::vector<int> padded_cells;        // low-rank cells in padded indexing
+  std::vector<double> xp, bp, r, z, d, q;  // CG vectors, colour-split order
+  std::vector<int> padded_cells;        // low-rank cells in colour-split indexing
   int last_iterations = 0;
   double last_residual = 0.0;
 };
