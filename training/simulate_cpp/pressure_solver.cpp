@@ -168,20 +168,40 @@ void split_alloc(SplitLevel& F, int nx, int ny) {
   for (auto* v : {&F.cw, &F.ce, &F.cs, &F.cn, &F.diag_active, &F.inv_diag, &F.x, &F.b, &F.r}) v->assign(2 * F.block, 0.0);
 }
 
-// Level 0's coefficients in colour-split order. The ring (and, for odd nx, one unused slot per row)
-// keeps zero coefficients and 1/diag = 0, so the row kernels below run over whole rows.
-void split_from_level(SplitLevel& F, const PoissonLevel& L) {
-  const int st = L.stride;
-  for (int pj = 1; pj <= L.ny; ++pj)
-    for (int pi = 1; pi <= L.nx; ++pi) {
-      const size_t k = (size_t)pj * st + pi, c = split_index(F, pi, pj);
-      F.cw[c] = L.ce[k - 1];
-      F.ce[c] = L.ce[k];
-      F.cs[c] = L.cn[k - st];
-      F.cn[c] = L.cn[k];
-      F.diag_active[c] = L.diag_active[k];
-      F.inv_diag[c] = L.inv_diag[k];
+// Level 0 straight from the face weights: the active mask and the diagonal that the coarse levels
+// are built from (natural order), and the operator in colour-split order. The ring (and, for odd nx,
+// one unused slot per row) keeps zero weights and 1/diag = 0, so the row kernels below run over
+// whole rows. Same arithmetic as level_from_faces.
+void split_from_faces(SplitLevel& F, PoissonLevel& L0, const std::vector<double>& wu, const std::vector<double>& wv) {
+  const int nx = L0.nx, ny = L0.ny;
+  uint8_t* act = L0.active.data();
+  for (int j = 0; j < ny; ++j) {
+    const double* u = wu.data() + (size_t)j * (nx + 1);
+    const double* v0 = wv.data() + (size_t)j * nx;
+    const double* v1 = v0 + nx;
+    double* dg = L0.diag.data() + (size_t)(j + 1) * L0.stride + 1;
+    for (int i = 0; i < nx; ++i) {
+      dg[i] = u[i] + u[i + 1] + v0[i] + v1[i];
+      if (dg[i] <= 1e-12) act[(size_t)j * nx + i] = 0;
     }
+  }
+  for (int j = 0; j < ny; ++j) {
+    const double* u = wu.data() + (size_t)j * (nx + 1);
+    const double* v0 = wv.data() + (size_t)j * nx;
+    const double* v1 = v0 + nx;
+    const double* dg = L0.diag.data() + (size_t)(j + 1) * L0.stride + 1;
+    const uint8_t* a = act + (size_t)j * nx;
+    for (int i = 0; i < nx; ++i) {
+      const size_t k = split_index(F, i + 1, j + 1);
+      const bool on = a[i] != 0;
+      F.inv_diag[k] = on ? 1.0 / dg[i] : 0.0;
+      F.diag_active[k] = on ? dg[i] : 0.0;
+      F.cw[k] = on && i > 0 && a[i - 1] ? u[i] : 0.0;
+      F.ce[k] = on && i + 1 < nx && a[i + 1] ? u[i + 1] : 0.0;
+      F.cs[k] = on && j > 0 && a[i - nx] ? v0[i] : 0.0;
+      F.cn[k] = on && j + 1 < ny && a[i + nx] ? v1[i] : 0.0;
+    }
+  }
 }
 
 // Pointers to one padded row of colour c and to its four neighbours (other colour): the row's
@@ -389,8 +409,7 @@ void pressure_setup(PressureSolver& s, int nx, int ny, const std::vector<double>
   }
   PoissonLevel& L0 = s.levels[0];
   L0.active = active;
-  level_from_faces(L0, wu, wv);
-  split_from_level(s.fine, L0);
+  split_from_faces(s.fine, L0, wu, wv);
   std::vector<double> fu = wu, fv = wv, cu, cv;
   for (size_t l = 1; l < s.levels.size(); ++l) {
     const PoissonLevel& F = s.levels[l - 1];
