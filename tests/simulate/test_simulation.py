@@ -70,6 +70,16 @@ def test_coupled_solver_converges_and_wake_forms():
     assert np.isfinite(w).all() and np.abs(w).max() > 1.0
 
 
+@pytest.mark.parametrize("grid, most", [(40, 16), (41, 30), (80, 16)])
+def test_multigrid_keeps_iterations_low_on_any_grid(grid, most):
+    # 40² and 80² coarsen to 5²; 41² is odd and has a single level, which the coarsest-level
+    # smoother then carries alone (with too few sweeps it took 39-46 iterations instead of 18-24).
+    sim = Simulation("five_link", hydro="cfd", grid=grid)
+    sim.reset(heading=0.4)
+    iters = [sim.step(traveling_wave(sim.spec, k / 30.0))["solver_iters_mean"] for k in range(10)]
+    assert 0 < np.mean(iters) <= most
+
+
 def test_simd_kernels_give_the_scalar_numbers():
     # The AVX2 advection does the scalar code's operations in the same order: identical results,
     # whichever kernel the CPU gets (a reordered sum or an FMA would show here within a few steps).

@@ -2,8 +2,16 @@
 // (dimensionless, 5-point) and C S C^T the rank-ndof body coupling term. A is SPD, so we run CG
 // preconditioned by a geometric multigrid V-cycle on L alone (McAdams et al. 2010), warm-started.
 //
-// Internally every level is stored with a one-cell ring of zeros around it, and inactive cells have
-// zero coefficients, so the smoother and the operator run without a single branch or bounds check.
+// Every level is stored with a one-cell ring of zeros around it, and inactive cells have zero
+// coefficients, so the smoother and the operator run without a single branch or bounds check.
+//
+// Cells are stored by colour: all red cells of the padded grid, then all black ones, each colour row
+// by row (cell (pi, pj) of the padded grid, colour c = (pi + pj) % 2, sits at
+// c * block + pj * half + pi / 2). A red-black half sweep then reads and writes contiguous memory and
+// computes only its own colour; in natural order it had to compute whole rows and keep half (or use
+// stride-2 stores that do not vectorise). A cell's four neighbours all have the other colour: west
+// and east in the same row at pi / 2 - 1 and pi / 2 (even pi) or pi / 2 and pi / 2 + 1 (odd pi), south
+// and north at pi / 2 in the rows below and above. The CG vectors use the finest level's layout.
 #pragma once
 #include <Eigen/Dense>
 #include <cstdint>
@@ -13,31 +21,13 @@ namespace swimkit {
 
 struct PoissonLevel {
   int nx = 0, ny = 0;
-  int stride = 0;                    // nx + 2
-  // Coefficient to the east and north neighbour, per padded cell; the operator is symmetric, so the
-  // west and south ones are ce[k - 1] and cn[k - stride] (zero across an inactive cell or the ring).
-  std::vector<double> ce, cn;
-  std::vector<double> diag, diag_active, inv_diag;  // the last two are 0 where the cell is inactive (p = 0)
-  std::vector<uint8_t> active;         // unpadded, nx * ny
-  std::vector<double> x, b, r;         // padded
-  std::vector<double> row;             // smoother scratch, nx
-  std::vector<double> colour_mask[2];  // 1 on cells i = c, c + 2, ... of a row (even rows start with colour 0)
-};
-
-// The finest level again, with its cells stored by colour: all red cells of the padded grid, then all
-// black ones, each colour row by row (cell (pi, pj) of the padded grid, colour c = (pi + pj) % 2, sits
-// at c * block + pj * half + pi / 2). A red-black half sweep then reads and writes contiguous
-// memory and computes only its own colour; in natural order it had to compute whole rows and keep
-// half (or use stride-2 stores that do not vectorise). Its four neighbours are all of the other
-// colour: east and west in the same row at pi / 2 and pi / 2 -/+ 1, north and south at pi / 2 in the
-// rows above and below. The CG vectors live in this layout too.
-struct SplitLevel {
-  int nx = 0, ny = 0;
   int half = 0;      // cells per colour per padded row: ceil((nx + 2) / 2)
   size_t block = 0;  // cells per colour: half * (ny + 2)
-  std::vector<double> cw, ce, cs, cn;  // coefficient to each neighbour (0 across inactive cells / the ring)
-  std::vector<double> diag_active, inv_diag;  // 0 where inactive
+  std::vector<double> cw, ce, cs, cn;         // weight of each neighbour (0 across inactive cells / the ring)
+  std::vector<double> diag_active, inv_diag;  // 0 where the cell is inactive (p = 0 there)
   std::vector<double> x, b, r;
+  std::vector<uint8_t> active;  // natural order, nx * ny
+  std::vector<double> diag;     // natural order, nx * ny, also where inactive (the next level's test)
 };
 
 // Rows of C for the cells the body touches (cells x ndof) and S = rho dx^2 Mtilde^{-1}.
@@ -49,11 +39,10 @@ struct LowRankCoupling {
 };
 
 struct PressureSolver {
-  std::vector<PoissonLevel> levels;  // natural order; levels[0] keeps the active mask and diagonal
-  SplitLevel fine;                   // levels[0]'s operator in colour-split order (what the CG runs on)
+  std::vector<PoissonLevel> levels;
   std::vector<double> p;                // unpadded solution, kept between steps as the warm start
-  std::vector<double> xp, bp, r, z, d, q;  // CG vectors, colour-split order
-  std::vector<int> padded_cells;        // low-rank cells in colour-split indexing
+  std::vector<double> xp, bp, r, z, d, q;  // CG vectors, levels[0]'s layout
+  std::vector<int> padded_cells;        // low-rank cells in that layout
   int last_iterations = 0;
   double last_residual = 0.0;
 };
