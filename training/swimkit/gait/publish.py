@@ -73,6 +73,32 @@ def publish(run: Path, models: Path, command: str) -> dict[str, Any]:
     return info
 
 
+def _check_run_folder(run: Path, train_argv: list[str]) -> None:
+    """Publishing resumes ``run`` after a crash; a folder left by a run with other settings would be
+    resumed (and published) silently, so it is refused instead."""
+    if any(t in ("--out", "--resume") or t.startswith("--out=") for t in train_argv[train_argv.index("--no-progress") + 1:]):
+        raise SystemExit("publish picks the run folder itself (runs/models/<swimmer>_s<seed>); "
+                         "drop --out/--resume from the train-gait arguments")
+    cfg_path = run / "config.json"
+    if not cfg_path.exists():
+        return
+    from .cli import add_subcommands, run_config_from_args
+
+    ap = argparse.ArgumentParser()
+    add_subcommands(ap.add_subparsers(dest="command", required=True))
+    a = ap.parse_args(train_argv)
+    want = json.loads(json.dumps(run_config_from_args(a, a.steps, a.seed, str(run)).to_dict()))  # tuples as lists
+    have = json.loads(cfg_path.read_text())
+    for d in (want, have):
+        d.pop("out", None)
+        d.pop("resolved", None)
+        d.get("ppo", {}).pop("total_steps", None)  # a resumed run may extend its budget
+    diff = sorted(k for k in set(want) | set(have) if want.get(k) != have.get(k))
+    if diff:
+        raise SystemExit(f"{run} holds a run with other settings ({', '.join(diff)} differ); "
+                         f"move it away or publish it with --from-run {run}")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--swimmer", required=True)
@@ -105,6 +131,7 @@ def main(argv: list[str] | None = None) -> int:
                "--steps", str(a.steps), "--seed", str(a.seed), "--out", str(run), "--resume", "--no-eval",
                "--no-progress", *a.train_args]
         command = "swimkit " + " ".join(shlex.quote(c) for c in cmd[3:])
+        _check_run_folder(run, cmd[3:])
         subprocess.run(cmd, check=True)
     print(json.dumps(publish(run, Path(a.models), command), default=str))
     return 0
