@@ -1,5 +1,6 @@
 # Alien (thesis Fig. 4.7): two long two-segment arms that row and a short tail that steadies it.
-# Arms are mirrored by a gait prior (the left arm's angles are the right arm's negated).
+# The elbows are mirrored by a gait prior (the left elbow's angle is the right one's negated); the
+# shoulders are free, so the arms can row unequally and the swimmer can turn with them.
 name: alien
 description: Round body with two long rowing arms and a short tail.
 density: 1000.0
@@ -20,5 +21,4 @@ joints:
   - {name: tail_mid,  parent: tail1, child: tail2, anchor: [-0.13, 0.0], limits: [-0.8, 0.8], torque_limit: 15.0, kp: 15.0, kd: 0.8}
 gait_priors:
   mirror:
-    - [shoulder_left, shoulder_right]
     - [elbow_left, elbow_right]

@@ -20,11 +20,12 @@ def test_all_thesis_shapes_ship_and_load():
 
 def test_gait_priors_name_real_joints():
     alien = load_swimmer("alien")
-    assert ["shoulder_left", "shoulder_right"] in alien.gait_priors["mirror"]
+    assert ["elbow_left", "elbow_right"] in alien.gait_priors["mirror"]
     legged = load_swimmer("four_legged")
     assert legged.gait_priors["sync"], "the lower legs move in sync (thesis §4.2)"
-    for group in legged.gait_priors["mirror"] + legged.gait_priors["sync"]:
-        assert set(group) <= set(legged.joint_names)
+    for spec in (alien, legged):
+        for group in spec.gait_priors.get("mirror", []) + spec.gait_priors.get("sync", []):
+            assert set(group) <= set(spec.joint_names)
 
 
 def _base():
