@@ -158,9 +158,9 @@ void restrict_row(const double* __restrict a, const double* __restrict d, const 
 
 // Piecewise-constant prolongation onto one fine row of colour c: fine cell m (padded column 2m + s)
 // lies in coarse padded column m + s, whose colour alternates with m: even m read coarse row `even`
-// at m / 2, odd m coarse row `odd` at (m - 1) / 2 + s. Added to every cell, ring included (the
-// coarse ring is 0): an inactive fine cell has no weight to its neighbours and the post-smoothing
-// resets it to 0, so it needs no mask.
+// at m / 2, odd m coarse row `odd` at (m - 1) / 2 + s. Added to every cell of the row, ring included
+// (the coarse ring is 0): an inactive fine cell has no weight to its neighbours and the
+// post-smoothing resets it to 0, so it needs no mask.
 SWIMKIT_SIMD_CLONES
 void prolong_row(const double* __restrict even, const double* __restrict odd, double* __restrict fine, int n) {
   const int pairs = n / 2;
@@ -205,14 +205,14 @@ void vcycle(std::vector<PoissonLevel>& levels, size_t l) {
                  C.inv_diag.data() + odd, C.b.data() + odd, C.half);
   }
   vcycle(levels, l + 1);
+  // Only colour 0 is corrected: the post-smoothing's first half sweep recomputes every colour-1 cell
+  // from its colour-0 neighbours alone, so a correction there would be overwritten unread.
   for (int pj = 1; pj <= L.ny; ++pj) {
     const int PJ = (pj + 1) / 2;
-    for (int c = 0; c < 2; ++c) {
-      const int s = (c + pj) & 1, ce = (s + PJ) & 1;
-      const double* even = C.x.data() + (size_t)ce * C.block + (size_t)PJ * ch;
-      const double* odd = C.x.data() + (size_t)(ce ^ 1) * C.block + (size_t)PJ * ch + s;
-      prolong_row(even, odd, x + (size_t)c * L.block + (size_t)pj * h, L.half);
-    }
+    const int s = pj & 1, ce = (s + PJ) & 1;
+    const double* even = C.x.data() + (size_t)ce * C.block + (size_t)PJ * ch;
+    const double* odd = C.x.data() + (size_t)(ce ^ 1) * C.block + (size_t)PJ * ch + s;
+    prolong_row(even, odd, x + (size_t)pj * h, L.half);
   }
   level_smooth(L, 1);
 }
