@@ -78,42 +78,46 @@ inline RowStart row_start(const PoissonLevel& L, int c, int pj) {
   return r;
 }
 
-// The neighbour sums keep one order everywhere (west, east, south, north).
+// What a row pass writes for cell m, with S its neighbour sum: the Gauss-Seidel update
+// (b + S) / diag, the operator diag x - S, or S alone.
+enum class RowPass { Relax, Apply, NeighbourSum };
+
+// One pass over a padded row of colour c. S has one order everywhere (west, east, south, north), so
+// every pass rounds alike. d is 1/diag for Relax and the active diagonal for Apply.
 SWIMKIT_SIMD_CLONES
-void sweep_row(double* __restrict x, const double* __restrict xw, const double* __restrict xs,
-               const double* __restrict xn, const double* __restrict b, const double* __restrict cw,
-               const double* __restrict ce, const double* __restrict cs, const double* __restrict cn,
-               const double* __restrict id, int n) {
-  for (int m = 0; m < n; ++m)
-    x[m] = (b[m] + (cw[m] * xw[m] + ce[m] * xw[m + 1] + cs[m] * xs[m] + cn[m] * xn[m])) * id[m];
+void row_pass(RowPass pass, double* __restrict y, const double* __restrict x, const double* __restrict xw,
+              const double* __restrict xs, const double* __restrict xn, const double* __restrict cw,
+              const double* __restrict ce, const double* __restrict cs, const double* __restrict cn,
+              const double* __restrict b, const double* __restrict d, int n) {
+  auto sum = [&](int m) { return cw[m] * xw[m] + ce[m] * xw[m + 1] + cs[m] * xs[m] + cn[m] * xn[m]; };
+  switch (pass) {
+    case RowPass::Relax:
+      for (int m = 0; m < n; ++m) y[m] = (b[m] + sum(m)) * d[m];
+      break;
+    case RowPass::Apply:
+      for (int m = 0; m < n; ++m) y[m] = d[m] * x[m] - sum(m);
+      break;
+    case RowPass::NeighbourSum:
+      for (int m = 0; m < n; ++m) y[m] = sum(m);
+      break;
+  }
 }
 
-SWIMKIT_SIMD_CLONES
-void apply_row(double* __restrict y, const double* __restrict x, const double* __restrict xw,
-               const double* __restrict xs, const double* __restrict xn, const double* __restrict cw,
-               const double* __restrict ce, const double* __restrict cs, const double* __restrict cn,
-               const double* __restrict dg, int n) {
-  for (int m = 0; m < n; ++m)
-    y[m] = dg[m] * x[m] - (cw[m] * xw[m] + ce[m] * xw[m + 1] + cs[m] * xs[m] + cn[m] * xn[m]);
-}
-
-SWIMKIT_SIMD_CLONES
-void neighbour_sum_row(double* __restrict y, const double* __restrict xw, const double* __restrict xs,
-                       const double* __restrict xn, const double* __restrict cw, const double* __restrict ce,
-                       const double* __restrict cs, const double* __restrict cn, int n) {
-  for (int m = 0; m < n; ++m) y[m] = cw[m] * xw[m] + ce[m] * xw[m + 1] + cs[m] * xs[m] + cn[m] * xn[m];
+// The pass over every row of colour c; x, b, y are level-sized vectors in its layout (y may be x for
+// Relax: it writes colour c and reads only the other colour).
+void level_pass(const PoissonLevel& L, RowPass pass, int c, const double* x, const double* b, double* y) {
+  const double* d = pass == RowPass::Relax ? L.inv_diag.data() : L.diag_active.data();
+  for (int pj = 1; pj <= L.ny; ++pj) {
+    const RowStart r = row_start(L, c, pj);
+    const size_t o = r.own;
+    row_pass(pass, y + o, x + o, x + r.west, x + r.south, x + r.north, L.cw.data() + o, L.ce.data() + o,
+             L.cs.data() + o, L.cn.data() + o, b ? b + o : nullptr, d + o, L.half);
+  }
 }
 
 // One colour of a red-black Gauss-Seidel sweep, every cell of that colour (ring cells have b, the
 // weights and 1/diag at 0, so they stay 0).
-void level_half_sweep(PoissonLevel& L, int c) {
-  double* x = L.x.data();
-  for (int pj = 1; pj <= L.ny; ++pj) {
-    const RowStart r = row_start(L, c, pj);
-    sweep_row(x + r.own, x + r.west, x + r.south, x + r.north, L.b.data() + r.own, L.cw.data() + r.own,
-              L.ce.data() + r.own, L.cs.data() + r.own, L.cn.data() + r.own, L.inv_diag.data() + r.own, L.half);
-  }
-}
+void level_half_sweep(PoissonLevel& L, int c) { level_pass(L, RowPass::Relax, c, L.x.data(), L.b.data(), L.x.data()); }
 
 // A full sweep; `first` picks the colour that goes first (reversing it on the way up keeps the
 // V-cycle symmetric, which CG needs of a preconditioner).
@@ -133,12 +137,7 @@ void level_smooth_from_zero(PoissonLevel& L) {
 
 // y = L x over both colours.
 void level_apply(const PoissonLevel& L, const double* x, double* y) {
-  for (int c = 0; c < 2; ++c)
-    for (int pj = 1; pj <= L.ny; ++pj) {
-      const RowStart r = row_start(L, c, pj);
-      apply_row(y + r.own, x + r.own, x + r.west, x + r.south, x + r.north, L.cw.data() + r.own, L.ce.data() + r.own,
-                L.cs.data() + r.own, L.cn.data() + r.own, L.diag_active.data() + r.own, L.half);
-    }
+  for (int c = 0; c < 2; ++c) level_pass(L, RowPass::Apply, c, x, nullptr, y);
 }
 
 // Restriction of one coarse padded row PJ: cell PI sums its four fine children (2PI-1 .. 2PI,
@@ -191,11 +190,7 @@ void vcycle(std::vector<PoissonLevel>& levels, size_t l) {
   // b - diag (b / diag) + neighbours = the neighbour sum. Only colour 0 is computed.
   double* x = L.x.data();
   double* R = L.r.data();
-  for (int pj = 1; pj <= L.ny; ++pj) {
-    const RowStart r = row_start(L, 0, pj);
-    neighbour_sum_row(R + r.own, x + r.west, x + r.south, x + r.north, L.cw.data() + r.own, L.ce.data() + r.own,
-                      L.cs.data() + r.own, L.cn.data() + r.own, L.half);
-  }
+  level_pass(L, RowPass::NeighbourSum, 0, x, nullptr, R);
   PoissonLevel& C = levels[l + 1];
   const size_t h = (size_t)L.half, ch = (size_t)C.half;
   for (int PJ = 1; PJ <= C.ny; ++PJ) {
