@@ -251,9 +251,9 @@ void apply_full(PressureSolver& s, const std::vector<double>& x, std::vector<dou
   if (!k || k->cells.empty()) return;
   const int nd = (int)k->rows.cols();
   k->tmp_a.setZero(nd);
-  for (size_t r = 0; r < s.padded_cells.size(); ++r) k->tmp_a += k->rows.row(r).transpose() * x[s.padded_cells[r]];
+  for (size_t r = 0; r < s.coupled_cells.size(); ++r) k->tmp_a += k->rows.row(r).transpose() * x[s.coupled_cells[r]];
   k->tmp_b.noalias() = k->S * k->tmp_a;
-  for (size_t r = 0; r < s.padded_cells.size(); ++r) y[s.padded_cells[r]] += k->rows.row(r).dot(k->tmp_b);
+  for (size_t r = 0; r < s.coupled_cells.size(); ++r) y[s.coupled_cells[r]] += k->rows.row(r).dot(k->tmp_b);
 }
 
 }  // namespace
@@ -325,9 +325,9 @@ int pressure_solve(PressureSolver& s, const std::vector<double>& b_unpadded, Low
       bnorm += bp[k] * bp[k];
     }
   bnorm = std::sqrt(bnorm);
-  s.padded_cells.clear();
+  s.coupled_cells.clear();
   if (coupling)
-    for (int c : coupling->cells) s.padded_cells.push_back((int)cell_index(L0, c % nx + 1, c / nx + 1));
+    for (int c : coupling->cells) s.coupled_cells.push_back((int)cell_index(L0, c % nx + 1, c / nx + 1));
   int it = 0;
   double rnorm = 0.0;
   const size_t n = x.size();

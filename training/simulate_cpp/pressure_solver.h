@@ -42,7 +42,7 @@ struct PressureSolver {
   std::vector<PoissonLevel> levels;
   std::vector<double> p;                // unpadded solution, kept between steps as the warm start
   std::vector<double> xp, bp, r, z, d, q;  // CG vectors, levels[0]'s layout
-  std::vector<int> padded_cells;        // low-rank cells in that layout
+  std::vector<int> coupled_cells;       // the low-rank cells, indexed in that layout
   int last_iterations = 0;
   double last_residual = 0.0;
 };
