@@ -1,19 +1,16 @@
-import argparse
 import json
 
 import pytest
 
-from swimkit.gait.cli import add_subcommands, run_config_from_args
-from swimkit.gait.publish import _check_run_folder
+from swimkit.gait.cli import build_parser, run_config_from_args
+from swimkit.gait.publish import _check_run_folder, _reject_folder_options
 
 BASE = ["train-gait", "--swimmer", "five_link", "--hydro", "simplified", "--steps", "65536", "--seed", "0",
         "--out", "RUN", "--resume", "--no-eval", "--no-progress"]
 
 
 def _saved_run(tmp_path, extra):
-    ap = argparse.ArgumentParser()
-    add_subcommands(ap.add_subparsers(dest="command", required=True))
-    a = ap.parse_args(BASE + extra)
+    a = build_parser().parse_args(BASE + extra)
     run = tmp_path / "five_link_s0"
     run.mkdir()
     (run / "config.json").write_text(json.dumps(run_config_from_args(a, a.steps, a.seed, str(run)).to_dict()))
@@ -29,6 +26,8 @@ def test_publish_resumes_only_a_run_with_the_same_settings(tmp_path):
 
 
 def test_publish_refuses_its_own_folder_options(tmp_path):
-    with pytest.raises(SystemExit, match="--out/--resume"):
-        _check_run_folder(tmp_path / "none", BASE + ["--out", "elsewhere"])
+    for args in (["--out", "elsewhere"], ["--out=elsewhere"], ["--resume"]):
+        with pytest.raises(SystemExit, match="--out/--resume"):
+            _reject_folder_options(["--no-curriculum", *args])
+    _reject_folder_options(["--no-curriculum", "--clock-hz", "1.0"])
     _check_run_folder(tmp_path / "none", BASE)  # no folder yet: a new run

@@ -198,11 +198,14 @@ def add_subcommands(subparsers: Any) -> None:
     p.set_defaults(func=cmd_compare)
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="swimkit", description="swimkit gait policy learning")
-    sub = ap.add_subparsers(dest="command", required=True)
-    add_subcommands(sub)
-    a = ap.parse_args(argv)
+    add_subcommands(ap.add_subparsers(dest="command", required=True))
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    a = build_parser().parse_args(argv)
     return int(a.func(a) or 0)
 
 

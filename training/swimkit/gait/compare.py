@@ -156,9 +156,9 @@ def run_compare(a: Any) -> dict[str, Any]:
     rc = run_config_from_args(a, a.steps, a.seed, f"{a.out}/{name}_ours_s{a.seed}")
     rc.aids = replace(rc.aids, curriculum=False, retry=False)
     rc.checkpoint_every = 10 ** 9
-    side = getattr(a, "side", "both")
+    side = a.side
     res: dict[str, Any] = {"env": rc.env_id if rc.env_id != SWIM_ENV_ID else f"{SWIM_ENV_ID}:{rc.swimmer}:{rc.hydro}",
-                           "steps": a.steps, "seed": a.seed, "overrides": list(getattr(a, "set", None) or [])}
+                           "steps": a.steps, "seed": a.seed, "overrides": list(a.set)}
     if side in ("both", "ours"):
         res["ours"] = run_ours(rc)
     if side in ("both", "sb3"):

@@ -73,20 +73,23 @@ def publish(run: Path, models: Path, command: str) -> dict[str, Any]:
     return info
 
 
+def _reject_folder_options(train_args: list[str]) -> None:
+    """The run folder is publish's own (runs/models/<swimmer>_s<seed>): with --out the run went
+    elsewhere and a stale folder was published."""
+    if any(t in ("--out", "--resume") or t.startswith("--out=") for t in train_args):
+        raise SystemExit("publish picks the run folder itself (runs/models/<swimmer>_s<seed>); "
+                         "drop --out/--resume from the train-gait arguments")
+
+
 def _check_run_folder(run: Path, train_argv: list[str]) -> None:
     """Publishing resumes ``run`` after a crash; a folder left by a run with other settings would be
     resumed (and published) silently, so it is refused instead."""
-    if any(t in ("--out", "--resume") or t.startswith("--out=") for t in train_argv[train_argv.index("--no-progress") + 1:]):
-        raise SystemExit("publish picks the run folder itself (runs/models/<swimmer>_s<seed>); "
-                         "drop --out/--resume from the train-gait arguments")
     cfg_path = run / "config.json"
     if not cfg_path.exists():
         return
-    from .cli import add_subcommands, run_config_from_args
+    from .cli import build_parser, run_config_from_args
 
-    ap = argparse.ArgumentParser()
-    add_subcommands(ap.add_subparsers(dest="command", required=True))
-    a = ap.parse_args(train_argv)
+    a = build_parser().parse_args(train_argv)
     want = json.loads(json.dumps(run_config_from_args(a, a.steps, a.seed, str(run)).to_dict()))  # tuples as lists
     have = json.loads(cfg_path.read_text())
     for d in (want, have):
@@ -126,6 +129,7 @@ def main(argv: list[str] | None = None) -> int:
                                       "noise_correlation")
                              and v != getattr(PPOConfig(), k)))
     else:
+        _reject_folder_options(a.train_args)
         run = Path(f"runs/models/{a.swimmer}_s{a.seed}")
         cmd = [sys.executable, "-m", "swimkit.gait.cli", "train-gait", "--swimmer", a.swimmer, "--hydro", a.hydro,
                "--steps", str(a.steps), "--seed", str(a.seed), "--out", str(run), "--resume", "--no-eval",
