@@ -8,6 +8,9 @@ ratio measured in one run with both builds interleaved. Copy each build's extens
 
 Each measurement runs in a fresh process that loads the given module in place of swimkit._sim and
 calls the benchmark's own measurement (`swimkit.simulate.bench`, same settings as `make bench-sim`).
+With --concurrent both builds run at the same time, each pinned to its own core (the cores swap every
+round): the host's drift then hits both alike, and the per-round ratio is what the summary's
+median_round_ratio reports. Needs two idle cores; use it for single-threaded measurements.
 Prints one JSON line per measurement and a summary line with the medians and their ratios. The
 builds may round differently, and the wake is chaotic, so after the warm-up the two can be in flows
 that need different numbers of CFL sub-steps: the cost per sub-step (`substeps_per_cpu_s`) is the
@@ -17,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -41,6 +45,12 @@ print(json.dumps(_measure(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), int
 """
 
 
+def _start(build: Path, args: list[str], core: int | None) -> subprocess.Popen:
+    pin = (lambda: os.sched_setaffinity(0, {core})) if core is not None else None
+    return subprocess.Popen([sys.executable, "-c", _CHILD, str(build.resolve()), *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, preexec_fn=pin)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("builds", nargs=2, type=Path, help="two _sim extension modules (before, after)")
@@ -50,30 +60,49 @@ def main() -> int:
     ap.add_argument("--simulations", type=int, default=1)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--concurrent", action="store_true", help="run both builds at once, one per core")
     a = ap.parse_args()
+    if a.concurrent and (a.threads != 1 or len(os.sched_getaffinity(0)) < 2):
+        ap.error("--concurrent needs --threads 1 and two usable cores")
     for b in a.builds:
         if not b.is_file():
             ap.error(f"{b}: no such module file")
     rates: dict[str, list[float]] = {str(b): [] for b in a.builds}
     sub_rates: dict[str, list[float]] = {str(b): [] for b in a.builds}
+    round_ratios: list[float] = []
     for r in range(a.rounds):
-        for b in a.builds:
-            out = subprocess.run([sys.executable, "-c", _CHILD, str(b.resolve()), a.hydro, str(a.grid), str(a.seconds),
-                                  str(a.simulations), str(a.threads)], capture_output=True, text=True)
+        args = [a.hydro, str(a.grid), str(a.seconds), str(a.simulations), str(a.threads)]
+        if a.concurrent:
+            cores = sorted(os.sched_getaffinity(0))[:2]
+            if r % 2:
+                cores.reverse()
+            procs = [_start(b, args, core) for b, core in zip(a.builds, cores)]
+        else:
+            procs = []
+        results = []
+        for i, b in enumerate(a.builds):
+            out = procs[i] if procs else _start(b, args, None)
+            stdout, stderr = out.communicate()
             if out.returncode != 0:
-                print(out.stderr, file=sys.stderr)
+                print(stderr, file=sys.stderr)
                 return out.returncode
-            m = json.loads(out.stdout.strip().splitlines()[-1])
+            m = json.loads(stdout.strip().splitlines()[-1])
             m.update(build=str(b), round=r)
+            if a.concurrent:
+                m["core"] = cores[i]
             rates[str(b)].append(m["control_steps_per_cpu_s"])
             m["substeps_per_cpu_s"] = round(m["control_steps_per_cpu_s"] * m["substeps_mean"], 1)
             sub_rates[str(b)].append(m["substeps_per_cpu_s"])
+            results.append(m)
             print(json.dumps(m), flush=True)
+        round_ratios.append(results[1]["substeps_per_cpu_s"] / results[0]["substeps_per_cpu_s"])
     before, after = (statistics.median(rates[str(b)]) for b in a.builds)
     sub_before, sub_after = (statistics.median(sub_rates[str(b)]) for b in a.builds)
     print(json.dumps({"summary": "medians", "hydro": a.hydro, "grid": a.grid, "rounds": a.rounds,
                       "control_steps_per_cpu_s": [before, after], "ratio": round(after / before, 3),
-                      "substeps_per_cpu_s": [sub_before, sub_after], "substep_ratio": round(sub_after / sub_before, 3)}))
+                      "substeps_per_cpu_s": [sub_before, sub_after], "substep_ratio": round(sub_after / sub_before, 3),
+                      "median_round_ratio": round(statistics.median(round_ratios), 3),
+                      "round_ratios": [round(x, 3) for x in round_ratios], "concurrent": a.concurrent}))
     return 0
 
 

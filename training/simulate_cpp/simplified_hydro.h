@@ -9,20 +9,23 @@
 
 namespace swimkit {
 
-// One surface element, everything precomputed in its link's frame. For a link twist (vx, vy, w) given
-// in that frame, the element's normal speed is g . twist and its tangential speed h . twist, where
+// Surface elements, everything precomputed in their link's frame. For a link twist (vx, vy, w) given
+// in that frame, an element's normal speed is g . twist and its tangential speed h . twist, where
 // g = (n, p x n) and h = (t, p x t); the link wrench of a force f n + s t is f g + s h. The cross
 // products are scalars in 2D and do not change when the link rotates, so nothing here is per step.
-struct SurfaceElement {
-  int link;
-  Eigen::Vector3d g, h;  // normal and tangential wrench directions (link frame)
-  double k_normal;       // rho * c_normal * surface length
-  double k_tangent;      // rho * c_tangent * surface length
-};
+//
+// Stored as structure of arrays, each link's block padded with zero-drag elements to a multiple of
+// kHydroLanes: the drag loop then runs in fixed lanes that vectorise, and its sums are taken in the
+// same order whichever SIMD clone runs (a padded element adds exactly zero).
+constexpr int kHydroLanes = 4;
 
 struct SimplifiedHydro {
-  std::vector<SurfaceElement> elements;  // grouped by link: link k owns [link_first[k], link_first[k + 1])
-  std::vector<int> link_first;
+  std::vector<double> gx, gy, gz;  // normal wrench direction g
+  std::vector<double> hx, hy, hz;  // tangential wrench direction h
+  std::vector<double> k_normal;    // rho * c_normal * surface length (0 for padding)
+  std::vector<double> k_tangent;   // rho * c_tangent * surface length (0 for padding)
+  std::vector<int> link_first;     // link k owns [link_first[k], link_first[k + 1]), multiples of kHydroLanes
+  int num_elements = 0;            // real elements, padding excluded
   double rho = 1.0, c_normal = 1.0, c_tangent = 0.05;
 };
 

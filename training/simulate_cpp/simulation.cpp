@@ -22,12 +22,16 @@ Simulation::Simulation(const SwimmerSpec& spec, const SimSettings& settings) : s
   reset(Eigen::Vector3d::Zero(), Eigen::VectorXd::Zero(num_hinges()), Eigen::VectorXd::Zero(nv()), true);
 }
 
-void Simulation::update_poses() {
-  for (size_t k = 0; k < poses_.size(); ++k) {
-    poses_[k] = body_link_pose(body_, (int)k);
+void Simulation::update_link_rotations() {
+  for (size_t k = 0; k < link_rot_.size(); ++k) {
     const auto& R = body_.data.oMi[body_.link_joint[k]].rotation();
     link_rot_[k] = Eigen::Vector2d(R(0, 0), R(1, 0));
   }
+}
+
+void Simulation::update_poses() {
+  update_link_rotations();
+  for (size_t k = 0; k < poses_.size(); ++k) poses_[k] = body_link_pose(body_, (int)k);
 }
 
 void Simulation::reset(const Eigen::Vector3d& root_pose, const Eigen::VectorXd& hinge_angles, const Eigen::VectorXd& velocity,
@@ -152,7 +156,9 @@ StepReport Simulation::step(const Eigen::VectorXd& targets, double aid_velocity)
 
 void Simulation::substep(const Eigen::VectorXd& targets, double dt, StepReport& report) {
   body_dynamics(body_, M_, bias_);
-  update_poses();
+  // The grid coupling needs the link poses; the simplified drag only their rotations (no atan2).
+  if (settings_.hydro == Hydro::Cfd) update_poses();
+  else update_link_rotations();
   // Stable PD (Tan, Liu, Turk 2011), implicit in the next velocity: tau = -kp (q + dt v' - qbar) - kd v'.
   Mt_ = M_;
   rhs_ = M_ * body_.v - dt * bias_;

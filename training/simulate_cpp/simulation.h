@@ -78,7 +78,8 @@ class Simulation {
 
  private:
   void substep(const Eigen::VectorXd& targets, double dt, StepReport& report);
-  void update_poses();
+  void update_poses();           // link_rot_ and poses_
+  void update_link_rotations();  // link_rot_ only
   void recenter_domain();
   int choose_substeps();
 

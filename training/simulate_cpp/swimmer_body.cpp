@@ -3,7 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
@@ -74,6 +73,11 @@ SwimmerBody body_build(const SwimmerSpec& spec) {
   for (size_t i = 0; i < body.link_joint.size(); ++i)
     if (body.link_joint[i] < 0) throw std::invalid_argument("link '" + spec.links[i].name + "' is not attached by any joint");
 
+  body.link_columns.resize(spec.links.size());
+  for (size_t i = 0; i < spec.links.size(); ++i)
+    for (const auto j : model.supports[body.link_joint[i]])
+      if (j > 0)  // joint 0 is the universe, not a degree of freedom
+        for (int c = 0; c < model.joints[j].nv(); ++c) body.link_columns[i].push_back(model.joints[j].idx_v() + c);
   body.data = pinocchio::Data(model);
   body.q = pinocchio::neutral(model);
   body.v = Eigen::VectorXd::Zero(model.nv);
@@ -92,13 +96,17 @@ Eigen::Vector3d body_link_pose(const SwimmerBody& body, int link) {
 }
 
 void body_link_jacobian(SwimmerBody& body, int link, Eigen::Matrix<double, 3, Eigen::Dynamic>& J) {
-  thread_local pinocchio::Data::Matrix6x J6;
-  J6.setZero(6, body.model.nv);
-  pinocchio::getJointJacobian(body.model, body.data, body.link_joint[link], pinocchio::LOCAL_WORLD_ALIGNED, J6);
-  J.resize(3, body.model.nv);
-  J.row(0) = J6.row(0);
-  J.row(1) = J6.row(1);
-  J.row(2) = J6.row(5);
+  // Read straight off data.J (world frame, at the world origin; only the link's supporting columns
+  // are non-zero) and move the linear part to the link origin p: v_p = v_O + w x p. Same result as
+  // pinocchio::getJointJacobian(LOCAL_WORLD_ALIGNED) without its 6 x nv work per link.
+  const Eigen::Vector3d& p = body.data.oMi[body.link_joint[link]].translation();
+  J.setZero(3, body.model.nv);
+  for (const int c : body.link_columns[link]) {
+    const double w = body.data.J(5, c);
+    J(0, c) = body.data.J(0, c) - w * p.y();
+    J(1, c) = body.data.J(1, c) + w * p.x();
+    J(2, c) = w;
+  }
 }
 
 void body_dynamics(SwimmerBody& body, Eigen::MatrixXd& M, Eigen::VectorXd& bias) {
@@ -122,9 +130,25 @@ double body_capsule_distance(const Capsule& c, const Eigen::Vector3d& pose, cons
 }
 
 Eigen::Vector2d body_com(SwimmerBody& body, Eigen::Vector2d* com_velocity) {
-  pinocchio::centerOfMass(body.model, body.data, body.q, body.v);
-  if (com_velocity) *com_velocity = body.data.vcom[0].head<2>();
-  return body.data.com[0].head<2>();
+  // From the kinematics already at q (data.oMi, data.J), instead of pinocchio::centerOfMass, which
+  // reruns the forward kinematics: each body's centre of mass c and velocity v_O + w x c.
+  Eigen::Vector2d com = Eigen::Vector2d::Zero(), vcom = Eigen::Vector2d::Zero();
+  for (size_t k = 0; k < body.link_joint.size(); ++k) {
+    const int j = body.link_joint[k];
+    const pinocchio::Inertia& I = body.model.inertias[j];
+    const Eigen::Vector3d c = body.data.oMi[j].act(I.lever());
+    com += I.mass() * c.head<2>();
+    if (!com_velocity) continue;
+    double vx = 0.0, vy = 0.0, w = 0.0;
+    for (const int col : body.link_columns[k]) {
+      vx += body.data.J(0, col) * body.v[col];
+      vy += body.data.J(1, col) * body.v[col];
+      w += body.data.J(5, col) * body.v[col];
+    }
+    vcom += I.mass() * Eigen::Vector2d(vx - w * c.y(), vy + w * c.x());
+  }
+  if (com_velocity) *com_velocity = vcom / body.total_mass;
+  return com / body.total_mass;
 }
 
 double body_kinetic_energy(SwimmerBody& body) {

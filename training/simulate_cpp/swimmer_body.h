@@ -47,6 +47,7 @@ struct SwimmerBody {
   pinocchio::Model model;
   pinocchio::Data data;
   std::vector<int> link_joint;  // Pinocchio joint id carrying each link
+  std::vector<std::vector<int>> link_columns;  // velocity indices that move each link (its joint and ancestors)
   std::vector<Capsule> capsules;
   std::vector<Hinge> hinges;
   Eigen::VectorXd q, v;
@@ -71,6 +72,7 @@ void body_dynamics(SwimmerBody& body, Eigen::MatrixXd& M, Eigen::VectorXd& bias)
 
 double body_capsule_distance(const Capsule& c, const Eigen::Vector3d& pose, const Vec2& p);
 
+// Centre of mass and its velocity at (q, v); valid after body_update_kinematics (or body_dynamics).
 Eigen::Vector2d body_com(SwimmerBody& body, Eigen::Vector2d* com_velocity);
 
 double body_kinetic_energy(SwimmerBody& body);
