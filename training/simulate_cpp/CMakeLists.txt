@@ -7,6 +7,7 @@ pybind11_add_module(_sim NO_EXTRAS
   simplified_hydro.cpp
   simulation.cpp
   cavity.cpp
+  worker_pool.cpp
   bindings.cpp)
 target_link_libraries(_sim PRIVATE pinocchio::pinocchio)
 # No -march=native: AVX changes Eigen's alignment (EIGEN_MAX_ALIGN_BYTES) and the prebuilt Pinocchio

@@ -4,10 +4,12 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <thread>
+#include <functional>
+#include <memory>
 
 #include "cavity.h"
 #include "simulation.h"
+#include "worker_pool.h"
 
 namespace py = pybind11;
 using namespace swimkit;
@@ -55,6 +57,7 @@ struct SimBatch {
   std::vector<std::shared_ptr<Simulation>> sims;
   int threads = 1;
   std::vector<StepReport> reports;
+  std::unique_ptr<WorkerPool> pool;  // created on the first step, reused by every later one
 
   void step(const Eigen::Ref<const Eigen::MatrixXd>& targets, const Eigen::Ref<const Eigen::VectorXd>& aid) {
     const int n = (int)sims.size();
@@ -62,22 +65,20 @@ struct SimBatch {
     if (n && targets.cols() != sims[0]->num_hinges()) throw std::invalid_argument("batch step: targets has the wrong number of hinges");
     reports.assign(n, StepReport());
     std::vector<std::string> errors(n);
-    auto work = [&](int begin, int end) {
-      for (int i = begin; i < end; ++i) {
-        try {
-          reports[i] = sims[i]->step(targets.row(i).transpose(), aid[i]);
-        } catch (const std::exception& e) {
-          errors[i] = e.what();
-        }
+    const std::function<void(int)> work = [&](int i) {
+      try {
+        reports[i] = sims[i]->step(targets.row(i).transpose(), aid[i]);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
       }
     };
-    const int t = std::max(1, std::min(threads, n));
+    // After a fork the child has none of the parent's pool threads: leave that pool unjoined (its
+    // threads do not exist here) and start a new one.
+    if (pool && !pool->owned_by_this_process()) (void)pool.release();
+    if (!pool) pool = std::make_unique<WorkerPool>(std::max(1, std::min(threads, n)));
     {
       py::gil_scoped_release release;
-      std::vector<std::thread> pool;
-      for (int k = 1; k < t; ++k) pool.emplace_back(work, (int)((long)n * k / t), (int)((long)n * (k + 1) / t));
-      work(0, (int)((long)n / t));
-      for (auto& th : pool) th.join();
+      pool->run(n, work);
     }
     for (int i = 0; i < n; ++i)
       if (!errors[i].empty()) throw std::runtime_error("simulation " + std::to_string(i) + ": " + errors[i]);

@@ -131,12 +131,14 @@ void hydro_forces(const SimplifiedHydro& h, const SwimmerBody& body, const std::
       const double da[3] = {D[0][0] * ja[0] + D[0][1] * ja[1] + D[0][2] * ja[2],
                             D[1][0] * ja[0] + D[1][1] * ja[1] + D[1][2] * ja[2],
                             D[2][0] * ja[0] + D[2][1] * ja[1] + D[2][2] * ja[2]};
-      for (int b = 0; b < m; ++b) {
+      // B is symmetric: fill its upper triangle here (cols ascend, so b <= a is row <= column), mirror once below.
+      for (int b = 0; b <= a; ++b) {
         const double* jb = &JL[3 * b];
         B(cols[b], cols[a]) += jb[0] * da[0] + jb[1] * da[1] + jb[2] * da[2];
       }
     }
   }
+  B.triangularView<Eigen::StrictlyLower>() = B.transpose();
 }
 
 }  // namespace swimkit

@@ -78,6 +78,7 @@ SwimmerBody body_build(const SwimmerSpec& spec) {
     for (const auto j : model.supports[body.link_joint[i]])
       if (j > 0)  // joint 0 is the universe, not a degree of freedom
         for (int c = 0; c < model.joints[j].nv(); ++c) body.link_columns[i].push_back(model.joints[j].idx_v() + c);
+  // Ascending (supports run root to leaf and idx_v grows along them): the drag fills one triangle of B by it.
   body.data = pinocchio::Data(model);
   body.q = pinocchio::neutral(model);
   body.v = Eigen::VectorXd::Zero(model.nv);
