@@ -1,3 +1,5 @@
+import os
+import signal
 import numpy as np
 import pytest
 
@@ -118,6 +120,27 @@ def test_batch_equals_sequential_and_is_deterministic():
     for i in range(3):
         np.testing.assert_array_equal(out["q"][i], ref[i].q)
         np.testing.assert_array_equal(sims[i].fluid_fields()["u"], ref[i].fluid_fields()["u"])
+
+
+def test_batch_keeps_stepping_in_a_forked_child():
+    # The batch's worker threads exist only in the process that started them; a forked child (as
+    # multiprocessing's fork start method makes) must step with threads of its own, not hang.
+    sims = [Simulation("four_link", hydro="simplified") for _ in range(4)]
+    batch = SimulationBatch(sims, threads=2)
+    targets = np.zeros((4, sims[0].spec.num_joints))
+    batch.step(targets)
+    pid = os.fork()
+    if pid == 0:  # child: exit 0 only if two more steps complete; a hang is cut off by the alarm
+        signal.alarm(60)
+        try:
+            batch.step(targets)
+            batch.step(targets)
+            os._exit(0)
+        except BaseException:
+            os._exit(1)
+    _, status = os.waitpid(pid, 0)
+    assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0
+    batch.step(targets)  # the parent's pool is untouched
 
 
 def test_batch_rejects_wrong_shapes():
