@@ -47,6 +47,19 @@ def test_initial_headings_vary_only_with_init_variation():
     assert all(o["heading"] == 0.0 for (_, o) in env2.reset_calls if "heading" in o)
 
 
+def test_goal_spread_bounds_the_goal_around_the_initial_heading():
+    def goal_offsets(spread):
+        env, drv = make(AidConfig(curriculum=False, retry=False, goal_spread=spread))
+        drv.reset(seed=0)
+        hs = np.array([o["heading"] for (_, o) in env.reset_calls if "heading" in o][-4:])
+        g = drv.easing.goal
+        return np.abs(np.angle(np.exp(1j * (np.arctan2(g[:, 1], g[:, 0]) - hs))))
+    np.testing.assert_allclose(goal_offsets(0.0), 0.0, atol=1e-9)  # straight ahead
+    assert np.all(goal_offsets(0.3) <= 0.3 + 1e-9)
+    with pytest.raises(ValueError, match="goal_spread"):
+        make(AidConfig(goal_spread=-0.1))
+
+
 def test_retry_restarts_from_an_earlier_state_with_fresh_fluid():
     env, drv = make(AidConfig(curriculum=False, retry_prob=1.0), max_episode_steps=8)
     drv.retry.recent.extend([1e9] * 10)   # every episode is below this average

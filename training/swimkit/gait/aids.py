@@ -11,6 +11,8 @@ The driver (``drivers.SwimDriver``) wires them around the vectorised simulator.
 """
 from __future__ import annotations
 
+import math
+
 from collections import deque
 from dataclasses import dataclass
 from typing import Any, Sequence
@@ -42,6 +44,9 @@ class AidConfig:
     # varied initial states
     init_variation: bool = True     # random heading + random initial root speed per episode
     init_speed_frac: float = 0.1    # initial forward speed ~ U(-f, f) * h per second
+    # goal directions
+    goal_spread: float = math.pi    # goal angle: heading + U(-spread, spread) radians; pi (default) =
+                                    # any direction, 0 = straight ahead (the aid's forward axis)
     # retry
     retry: bool = True
     retry_prob: float = 0.5         # chance to retry an episode whose return is below average

@@ -120,6 +120,8 @@ class SwimDriver:
     def __init__(self, swimmer: str, num_envs: int, aids: AidConfig, hydro: str = "simplified",
                  grid: int = 80, threads: int = 2, seed: int = 0, max_episode_steps: int = 256,
                  vec_env: Any = None, task_settings: Any = None):
+        if not aids.goal_spread >= 0.0:
+            raise ValueError(f"goal_spread must be >= 0 radians, got {aids.goal_spread}")
         if vec_env is None:
             import swimkit.simulate as sim  # registers the env, builds the C++ batch
             vec_env = sim.SwimVecEnv(num_envs, swimmer=swimmer, hydro=hydro, grid=grid,
@@ -159,7 +161,10 @@ class SwimDriver:
     def _episode_options(self, i: int) -> dict[str, Any]:
         a = self.aids
         heading = float(self.rng.uniform(-math.pi, math.pi)) if a.init_variation else 0.0
-        goal_ang = float(self.rng.uniform(-math.pi, math.pi))
+        if a.goal_spread >= math.pi:  # any direction (drawn on its own: seeded runs stay as they were)
+            goal_ang = float(self.rng.uniform(-math.pi, math.pi))
+        else:
+            goal_ang = heading + float(self.rng.uniform(-a.goal_spread, a.goal_spread))
         goal = np.array([math.cos(goal_ang), math.sin(goal_ang)])
         self.easing.reset(i, goal, heading)
         self._kick[i] = float(self.rng.uniform(-1, 1)) * a.init_speed_frac * self.length if a.init_variation else 0.0
