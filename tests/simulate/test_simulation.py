@@ -38,6 +38,36 @@ def test_travelling_wave_swims_forward(hydro):
     assert sim.com()[0][0] - start[0] > 0.05
 
 
+@pytest.mark.parametrize("swimmer", ["five_link", "four_legged"])
+def test_centre_of_mass_matches_the_link_geometry(swimmer):
+    # The simulator reads the COM off its kinematics; here it is rebuilt from the link poses and the
+    # capsules' own mass properties (rectangle + two half discs, centre at the segment midpoint), and
+    # its velocity is checked against a central difference of the positions.
+    sim = Simulation(swimmer, hydro="simplified")
+    sim.reset(heading=0.7)
+    coms, vels = [], []
+    for k in range(40):
+        sim.step(traveling_wave(sim.spec, k / 30.0) if swimmer == "five_link" else np.full(sim.spec.num_joints, 0.3 + 0.2 * np.sin(k / 5)))
+        c, v = sim.com()
+        coms.append(c)
+        vels.append(v)
+    poses = sim.link_poses()
+    mass, moment = 0.0, np.zeros(2)
+    for link, (x, y, th) in zip(sim.spec.links, poses):
+        a, b = np.asarray(link.a, float), np.asarray(link.b, float)
+        m = link.density * (2 * link.radius * np.linalg.norm(b - a) + np.pi * link.radius ** 2)
+        mid = 0.5 * (a + b)
+        rot = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+        mass += m
+        moment += m * (np.array([x, y]) + rot @ mid)
+    np.testing.assert_allclose(coms[-1], moment / mass, atol=1e-12)
+    np.testing.assert_allclose(mass, sim.core.total_mass, rtol=1e-12)
+    dt = 1.0 / 30.0
+    fd = (np.array(coms[-1]) - np.array(coms[-3])) / (2 * dt)
+    assert np.linalg.norm(fd) > 1e-3  # it moves
+    np.testing.assert_allclose(vels[-2], fd, rtol=0.1, atol=2e-3)
+
+
 def test_fluid_window_follows_the_swimmer():
     sim = Simulation("five_link", hydro="cfd", grid=40)
     sim.reset()
