@@ -37,6 +37,11 @@ class AidConfig:
                                     # as written, whose k_d term, applied only below v_eps, acts as a
                                     # ratchet on an oscillating root: a swimmer can learn to wiggle
                                     # for aid even when v_eps is small (seen on five_link)
+    aid_mode: str = "servo"         # "servo": eq. 3.9, a PD law toward v_eps. It gives back whatever
+                                    # the swimmer's own thrust adds below v_eps (its push shrinks as the
+                                    # swimmer speeds up), so thrust earns little while the aid is on.
+                                    # "push" (not in the thesis): a fixed kp * v_eps * dt per step while
+                                    # v_fwd < v_eps, 0 above; own thrust then counts in full
     forward_axis: tuple[float, float] = (1.0, 0.0)  # root forward axis in the root's local frame
     # target direction easing
     slerp: bool = True
@@ -69,6 +74,8 @@ class Curriculum:
     """
 
     def __init__(self, length: float, dt: float, cfg: AidConfig):
+        if cfg.aid_mode not in ("servo", "push"):
+            raise ValueError(f"aid_mode must be 'servo' or 'push', got {cfg.aid_mode!r}")
         self.cfg, self.dt = cfg, float(dt)
         self.v_eps_max = cfg.v_eps_frac * float(length)
         self.v_eps = self.v_eps_max if cfg.curriculum else 0.0
@@ -83,10 +90,12 @@ class Curriculum:
         return self.cfg.curriculum and self.v_eps > 0.0
 
     def aid(self, v_fwd: np.ndarray, v_fwd_prev: np.ndarray) -> np.ndarray:
-        """eq. 3.9, vectorised over envs."""
+        """eq. 3.9 (or the fixed push of aid_mode "push"), vectorised over envs."""
         v_fwd = np.asarray(v_fwd, np.float64)
         if not self.active:
             return np.zeros_like(v_fwd)
+        if self.cfg.aid_mode == "push":
+            return np.where(v_fwd < self.v_eps, self.cfg.kp * self.v_eps * self.dt, 0.0)
         v = -self.cfg.kp * (v_fwd - self.v_eps) * self.dt - self.cfg.kd * (v_fwd - np.asarray(v_fwd_prev))
         if self.cfg.aid_clip:
             v = np.clip(v, 0.0, np.maximum(self.v_eps - v_fwd, 0.0))

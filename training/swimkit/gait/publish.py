@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import shlex
 import shutil
 import subprocess
@@ -121,6 +122,8 @@ def main(argv: list[str] | None = None) -> int:
                    f"--steps {cfg['ppo']['total_steps']} --seed {cfg['ppo']['seed']}"
                    + ("" if aids.get("curriculum", True) else " --no-curriculum")
                    + (" --aid aid_clip=true" if aids.get("aid_clip") else "")
+                   + (f" --aid aid_mode={aids['aid_mode']}" if aids.get("aid_mode", "servo") != "servo" else "")
+                   + (f" --aid goal_spread={aids['goal_spread']}" if aids.get("goal_spread", math.pi) < math.pi else "")
                    + (f" --clock-hz {cfg['clock_hz']}" if cfg.get("clock_hz") else "")
                    + (f" --action-smoothing {cfg['action_smoothing']}"
                       if cfg.get("action_smoothing", 1.0) != 1.0 else "")
