@@ -29,11 +29,11 @@ def test_aid_clip_bounds_the_push_by_the_deficit():
     assert 0 <= got[2] <= 0.2 - 0.19 + 1e-12
 
 
-def test_push_mode_gives_a_fixed_push_below_v_eps_whatever_the_swimmer_does():
+def test_push_mode_gives_a_fixed_push_whatever_the_swimmer_does():
     cur = Curriculum(1.0, 1 / 30, AidConfig(aid_mode="push", kp=1.0))
     v_fwd = np.array([-0.1, 0.0, 0.15, 0.2, 0.3])
     got = cur.aid(v_fwd, v_fwd + np.array([0.5, -0.5, 0.0, 0.1, 0.0]))
-    np.testing.assert_allclose(got, [0.2 / 30, 0.2 / 30, 0.2 / 30, 0.0, 0.0])
+    np.testing.assert_allclose(got, np.full(5, 0.2 / 30))
     cur.v_eps = 0.1  # a later stage pushes half as hard
     assert cur.aid(np.array([0.0]), np.array([0.0]))[0] == pytest.approx(0.1 / 30)
     with pytest.raises(ValueError, match="aid_mode"):

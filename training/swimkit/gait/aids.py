@@ -40,8 +40,9 @@ class AidConfig:
     aid_mode: str = "servo"         # "servo": eq. 3.9, a PD law toward v_eps. It gives back whatever
                                     # the swimmer's own thrust adds below v_eps (its push shrinks as the
                                     # swimmer speeds up), so thrust earns little while the aid is on.
-                                    # "push" (not in the thesis): a fixed kp * v_eps * dt per step while
-                                    # v_fwd < v_eps, 0 above; own thrust then counts in full
+                                    # "push" (not in the thesis): a fixed kp * v_eps * dt every step,
+                                    # whatever the swimmer's speed, so its own thrust always adds to the
+                                    # speed (a cap at v_eps would mask thrust below it, like the servo)
     forward_axis: tuple[float, float] = (1.0, 0.0)  # root forward axis in the root's local frame
     # target direction easing
     slerp: bool = True
@@ -95,7 +96,7 @@ class Curriculum:
         if not self.active:
             return np.zeros_like(v_fwd)
         if self.cfg.aid_mode == "push":
-            return np.where(v_fwd < self.v_eps, self.cfg.kp * self.v_eps * self.dt, 0.0)
+            return np.full_like(v_fwd, self.cfg.kp * self.v_eps * self.dt)
         v = -self.cfg.kp * (v_fwd - self.v_eps) * self.dt - self.cfg.kd * (v_fwd - np.asarray(v_fwd_prev))
         if self.cfg.aid_clip:
             v = np.clip(v, 0.0, np.maximum(self.v_eps - v_fwd, 0.0))
