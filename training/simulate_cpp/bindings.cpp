@@ -70,6 +70,8 @@ struct SimBatch {
         reports[i] = sims[i]->step(targets.row(i).transpose(), aid[i]);
       } catch (const std::exception& e) {
         errors[i] = e.what();
+      } catch (...) {  // nothing may escape into a worker thread (that would terminate the process)
+        errors[i] = "unknown error";
       }
     };
     // After a fork the child has none of the parent's pool threads: leave that pool unjoined (its

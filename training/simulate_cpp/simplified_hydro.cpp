@@ -31,7 +31,6 @@ void hydro_init(SimplifiedHydro& h, const SwimmerBody& body, double rho, double 
     const double L = ab.norm();
     const Vec2 t = L > 0 ? Vec2(ab / L) : Vec2(1, 0);
     const Vec2 nrm(-t.y(), t.x());
-    const size_t first = h.gx.size();
     // Two flat sides.
     for (int s = 0; s < per_side && L > 0; ++s) {
       const Vec2 mid = c.a + ab * ((s + 0.5) / per_side);
@@ -49,7 +48,6 @@ void hydro_init(SimplifiedHydro& h, const SwimmerBody& body, double rho, double 
         element_push(h, centre + c.radius * n, n, M_PI * c.radius / cap_n);
       }
     }
-    h.num_elements += (int)(h.gx.size() - first);
     // Zero-drag padding: a unit normal keeps the geometry harmless, k = 0 makes its force exactly 0.
     while (h.gx.size() % kHydroLanes) element_push(h, Vec2(0, 0), Vec2(1, 0), 0.0);
     h.link_first.push_back((int)h.gx.size());

@@ -25,7 +25,6 @@ struct SimplifiedHydro {
   std::vector<double> k_normal;    // rho * c_normal * surface length (0 for padding)
   std::vector<double> k_tangent;   // rho * c_tangent * surface length (0 for padding)
   std::vector<int> link_first;     // link k owns [link_first[k], link_first[k + 1]), multiples of kHydroLanes
-  int num_elements = 0;            // real elements, padding excluded
   double rho = 1.0, c_normal = 1.0, c_tangent = 0.05;
 };
 
