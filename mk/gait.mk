@@ -7,6 +7,10 @@ GAIT_STEPS ?= 1507328
 EXP_STEPS  ?= 1007616
 EXP_SEEDS  ?= 3
 EXP_JOBS   ?= 2
+# AidConfig options for both arms (the plain arm has no curriculum, so there only e.g. goal_spread
+# matters); e.g. EXP_AID="--aid aid_clip=true --aid goal_spread=0" EXP_OUT=runs/experiment_ahead (docs/gait.md)
+EXP_AID    ?= --aid aid_clip=true
+EXP_OUT    ?= runs/experiment_curriculum
 # budget-limited runs use 3x the thesis learning rate (our budgets are far below its 5 M steps)
 GAIT_LR    ?= 3e-4
 # What makes a gait emerge within these budgets (docs/gait.md, "Beyond the thesis"): a gait clock in the
@@ -27,8 +31,8 @@ bench-train: setup
 ## experiment-curriculum: thesis Fig 4.4 / Table 4.1 (curriculum vs plain PPO, >= 3 seeds)
 experiment-curriculum: setup
 	$(GAIT) gait-experiment --swimmers four_link four_legged --seeds $(EXP_SEEDS) --steps $(EXP_STEPS) \
-	  --hydro simplified --jobs $(EXP_JOBS) --set learning_rate=$(GAIT_LR) --aid aid_clip=true $(GAIT_RECIPE) \
-	  --out runs/experiment_curriculum
+	  --hydro simplified --jobs $(EXP_JOBS) --set learning_rate=$(GAIT_LR) $(EXP_AID) $(GAIT_RECIPE) \
+	  --out $(EXP_OUT)
 
 ## compare-sb3: our PPO vs stable-baselines3 PPO on the swimmer env, same budget and hyperparameters (one JSON line per seed)
 compare-sb3: setup
