@@ -37,7 +37,7 @@ def test_push_mode_gives_a_fixed_push_whatever_the_swimmer_does():
     cur.v_eps = 0.1  # a later stage pushes half as hard
     assert cur.aid(np.array([0.0]), np.array([0.0]))[0] == pytest.approx(0.1 / 30)
     with pytest.raises(ValueError, match="aid_mode"):
-        Curriculum(1.0, 1 / 30, AidConfig(aid_mode="pull"))
+        AidConfig(aid_mode="pull")
 
 
 def test_curriculum_schedule_halves_on_60_percent_and_stays_otherwise():

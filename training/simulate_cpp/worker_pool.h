@@ -24,7 +24,6 @@ class WorkerPool {
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
 
-  int threads() const { return (int)workers_.size() + 1; }
   // The pool's threads exist only in the process that created it (a fork copies none of them).
   bool owned_by_this_process() const { return owner_pid_ == getpid(); }
 

@@ -33,7 +33,7 @@ class AidConfig:
     advance_ratio: float = 0.6      # advance when avg >= 60 % of the previous stage's average
     zero_after: int = 5             # after this many halvings v_eps snaps to 0 (the unaided stage)
     window_episodes: int = 64       # "average reward" = mean return of the stage's last episodes
-    aid_clip: bool = False          # clip v_ext to [0, v_eps - v_fwd] (not in the thesis). Off = eq. 3.9
+    aid_clip: bool = False          # servo only: clip v_ext to [0, v_eps - v_fwd] (not in the thesis). Off = eq. 3.9
                                     # as written, whose k_d term, applied only below v_eps, acts as a
                                     # ratchet on an oscillating root: a swimmer can learn to wiggle
                                     # for aid even when v_eps is small (seen on five_link)
@@ -59,6 +59,12 @@ class AidConfig:
     # gait priors
     gait_priors: bool = True
 
+    def __post_init__(self) -> None:
+        if self.aid_mode not in ("servo", "push"):
+            raise ValueError(f"aid_mode must be 'servo' or 'push', got {self.aid_mode!r}")
+        if not self.goal_spread >= 0.0:
+            raise ValueError(f"goal_spread must be >= 0 radians, got {self.goal_spread}")
+
 
 # -------------------------------------------------------------------------------------- curriculum
 class Curriculum:
@@ -75,8 +81,6 @@ class Curriculum:
     """
 
     def __init__(self, length: float, dt: float, cfg: AidConfig):
-        if cfg.aid_mode not in ("servo", "push"):
-            raise ValueError(f"aid_mode must be 'servo' or 'push', got {cfg.aid_mode!r}")
         self.cfg, self.dt = cfg, float(dt)
         self.v_eps_max = cfg.v_eps_frac * float(length)
         self.v_eps = self.v_eps_max if cfg.curriculum else 0.0

@@ -63,7 +63,15 @@ def _aid_override(aids: Any, item: str) -> Any:
         val = tuple(float(x) for x in raw.split(","))
     else:
         val = raw
-    return replace(aids, **{name: val})
+    try:
+        return replace(aids, **{name: val})
+    except ValueError as e:  # AidConfig's own checks (aid_mode, goal_spread)
+        raise SystemExit(f"--aid {item}: {e}") from None
+
+
+def auto_stage_steps(steps: int, batch_size: int) -> int:
+    """What stage_steps = 0 resolves to: a tenth of the budget in whole batches (at least one)."""
+    return max(batch_size, (int(steps) // 10) // batch_size * batch_size)
 
 
 def run_config_from_args(a: argparse.Namespace, steps: int, seed: int, out: str):
@@ -85,7 +93,7 @@ def run_config_from_args(a: argparse.Namespace, steps: int, seed: int, out: str)
         aids = _aid_override(aids, item)
     if aids.stage_steps <= 0:
         from dataclasses import replace
-        aids = replace(aids, stage_steps=max(ppo.batch_size, (int(steps) // 10) // ppo.batch_size * ppo.batch_size))
+        aids = replace(aids, stage_steps=auto_stage_steps(steps, ppo.batch_size))
     return RunConfig(env_id=a.env or SWIM_ENV_ID, swimmer=a.swimmer, hydro=a.hydro, grid=a.grid,
                      sim_threads=a.sim_threads, clock_hz=a.clock_hz, action_smoothing=a.action_smoothing, out=out, ppo=ppo, aids=aids,
                      max_episode_steps=ppo.num_steps if a.env is None else 256)

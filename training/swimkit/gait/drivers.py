@@ -120,8 +120,6 @@ class SwimDriver:
     def __init__(self, swimmer: str, num_envs: int, aids: AidConfig, hydro: str = "simplified",
                  grid: int = 80, threads: int = 2, seed: int = 0, max_episode_steps: int = 256,
                  vec_env: Any = None, task_settings: Any = None):
-        if not aids.goal_spread >= 0.0:
-            raise ValueError(f"goal_spread must be >= 0 radians, got {aids.goal_spread}")
         if vec_env is None:
             import swimkit.simulate as sim  # registers the env, builds the C++ batch
             vec_env = sim.SwimVecEnv(num_envs, swimmer=swimmer, hydro=hydro, grid=grid,

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import shlex
 import shutil
 import subprocess
@@ -74,6 +73,38 @@ def publish(run: Path, models: Path, command: str) -> dict[str, Any]:
     return info
 
 
+_AID_SWITCHES = {"curriculum": "--no-curriculum", "slerp": "--no-slerp", "retry": "--no-retry",
+                 "init_variation": "--no-init-variation", "gait_priors": "--no-gait-priors"}
+
+
+def aid_arguments(aids: dict[str, Any], steps: int, batch_size: int) -> list[str]:
+    """train-gait arguments that recreate a run's AidConfig (as saved in config.json): the --no-*
+    switch of each aid that is off, and --aid NAME=VALUE for every other field that differs from its
+    default (stage_steps only where it is not what 0 = auto resolves to for this budget)."""
+    from dataclasses import fields
+
+    from .aids import AidConfig
+    from .cli import auto_stage_steps
+
+    default = AidConfig()
+    args: list[str] = []
+    for f in fields(AidConfig):
+        if f.name not in aids:
+            continue
+        value, base = aids[f.name], getattr(default, f.name)
+        if f.name in _AID_SWITCHES:
+            args += [] if value else [_AID_SWITCHES[f.name]]
+            continue
+        if isinstance(base, tuple):
+            value = tuple(value)
+        if value == base or (f.name == "stage_steps" and value == auto_stage_steps(steps, batch_size)):
+            continue
+        text = (",".join(str(x) for x in value) if isinstance(value, tuple)
+                else str(value).lower() if isinstance(value, bool) else str(value))
+        args += ["--aid", f"{f.name}={text}"]
+    return args
+
+
 def _reject_folder_options(train_args: list[str]) -> None:
     """The run folder is publish's own (runs/models/<swimmer>_s<seed>): with --out the run went
     elsewhere and a stale folder was published."""
@@ -120,10 +151,8 @@ def main(argv: list[str] | None = None) -> int:
         aids = cfg.get("aids", {}) or {}
         command = (f"swimkit train-gait --swimmer {cfg['swimmer']} --hydro {cfg['hydro']} "
                    f"--steps {cfg['ppo']['total_steps']} --seed {cfg['ppo']['seed']}"
-                   + ("" if aids.get("curriculum", True) else " --no-curriculum")
-                   + (" --aid aid_clip=true" if aids.get("aid_clip") else "")
-                   + (f" --aid aid_mode={aids['aid_mode']}" if aids.get("aid_mode", "servo") != "servo" else "")
-                   + (f" --aid goal_spread={aids['goal_spread']}" if aids.get("goal_spread", math.pi) < math.pi else "")
+                   + "".join(" " + t for t in aid_arguments(aids, cfg["ppo"]["total_steps"],
+                                                           PPOConfig.from_dict(cfg["ppo"]).batch_size))
                    + (f" --clock-hz {cfg['clock_hz']}" if cfg.get("clock_hz") else "")
                    + (f" --action-smoothing {cfg['action_smoothing']}"
                       if cfg.get("action_smoothing", 1.0) != 1.0 else "")
