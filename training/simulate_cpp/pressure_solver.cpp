@@ -276,11 +276,17 @@ void pressure_setup(PressureSolver& s, int nx, int ny, const std::vector<double>
   PoissonLevel& L0 = s.levels[0];
   L0.active = active;
   level_from_faces(L0, wu, wv);
-  std::vector<double> fu = wu, fv = wv, cu, cv;
+  // The finer level's face weights: the caller's arrays for level 1, then the last coarse ones
+  // (read in place, not copied each sub-step).
+  std::vector<double> cu, cv, prev_u, prev_v;
+  const std::vector<double>* fu_ptr = &wu;
+  const std::vector<double>* fv_ptr = &wv;
   for (size_t l = 1; l < s.levels.size(); ++l) {
     const PoissonLevel& F = s.levels[l - 1];
     PoissonLevel& C = s.levels[l];
     // Coarse face weight: mean of the two fine faces it covers.
+    const std::vector<double>& fu = *fu_ptr;
+    const std::vector<double>& fv = *fv_ptr;
     cu.assign((size_t)(C.nx + 1) * C.ny, 0.0);
     cv.assign((size_t)C.nx * (C.ny + 1), 0.0);
     for (int J = 0; J < C.ny; ++J)
@@ -301,8 +307,10 @@ void pressure_setup(PressureSolver& s, int nx, int ny, const std::vector<double>
         C.active[(size_t)J * C.nx + I] = (any_active && !any_pinned) ? 1 : 0;
       }
     level_from_faces(C, cu, cv);
-    fu.swap(cu);
-    fv.swap(cv);
+    prev_u.swap(cu);
+    prev_v.swap(cv);
+    fu_ptr = &prev_u;
+    fv_ptr = &prev_v;
   }
   for (size_t c = 0; c < s.p.size(); ++c)
     if (!L0.active[c]) s.p[c] = 0.0;
