@@ -11,6 +11,8 @@ EXP_JOBS   ?= 2
 # matters); e.g. EXP_AID="--aid aid_clip=true --aid goal_spread=0" EXP_OUT=runs/experiment_ahead (docs/gait.md)
 EXP_AID    ?= --aid aid_clip=true
 EXP_OUT    ?= runs/experiment_curriculum
+# The hydrodynamics both arms train in, e.g. EXP_HYDRO="--hydro cfd --grid 40" (docs/gait.md)
+EXP_HYDRO  ?= --hydro simplified
 # budget-limited runs use 3x the thesis learning rate (our budgets are far below its 5 M steps)
 GAIT_LR    ?= 3e-4
 # What makes a gait emerge within these budgets (docs/gait.md, "Beyond the thesis"): a gait clock in the
@@ -21,7 +23,7 @@ COMPARE_SEEDS ?= 0 1 2
 BENCH_SPEED ?= 0.05
 BENCH_MAX_WALL ?= 900
 
-.PHONY: bench-train experiment-curriculum compare-sb3 train-gait-all test-gait
+.PHONY: bench-train experiment-curriculum compare-sb3 compare-sb3-summary train-gait-all test-gait
 
 ## bench-train: one JSON line with env_steps_per_s and five_link's wall time to a fixed speed
 bench-train: setup
@@ -31,7 +33,7 @@ bench-train: setup
 ## experiment-curriculum: thesis Fig 4.4 / Table 4.1 (curriculum vs plain PPO, >= 3 seeds)
 experiment-curriculum: setup
 	$(GAIT) gait-experiment --swimmers four_link four_legged --seeds $(EXP_SEEDS) --steps $(EXP_STEPS) \
-	  --hydro simplified --jobs $(EXP_JOBS) --set learning_rate=$(GAIT_LR) $(EXP_AID) $(GAIT_RECIPE) \
+	  $(EXP_HYDRO) --jobs $(EXP_JOBS) --set learning_rate=$(GAIT_LR) $(EXP_AID) $(GAIT_RECIPE) \
 	  --out $(EXP_OUT)
 
 ## compare-sb3: our PPO vs stable-baselines3 PPO on the swimmer env, same budget and hyperparameters (one JSON line per seed)
@@ -40,6 +42,10 @@ compare-sb3: setup
 	  $(GAIT) gait-compare --swimmer five_link --hydro simplified --steps $(COMPARE_STEPS) --seed $$seed --sim-threads 1 \
 	    --set learning_rate=$(GAIT_LR) $(GAIT_RECIPE) --out runs/compare_sb3 || exit 1; \
 	done
+
+## compare-sb3-summary: paired statistics and the non-inferiority verdict over every seed compare-sb3 has run
+compare-sb3-summary: setup
+	$(GAIT) gait-compare-summary runs/compare_sb3/results.jsonl
 
 ## train-gait-all: gait policies for every swimmer into models/<swimmer>/
 train-gait-all: setup

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 from typing import Any
 
 import swimkit
@@ -137,7 +138,23 @@ def cmd_bench(a: argparse.Namespace) -> int:
 
 def cmd_compare(a: argparse.Namespace) -> int:
     from .compare import run_compare
-    print(json.dumps(run_compare(a), default=str))
+    line = json.dumps(run_compare(a), default=str)
+    print(line)
+    # Kept with the runs too, so gait-compare-summary can read every seed without a saved log.
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "results.jsonl", "a") as f:
+        f.write(line + "\n")
+    return 0
+
+
+def cmd_compare_summary(a: argparse.Namespace) -> int:
+    from .compare_stats import paired_summary, read_results
+    try:
+        summary = paired_summary(read_results(a.files), metric=a.metric, margin=a.margin)
+    except (OSError, ValueError) as e:
+        raise SystemExit(f"gait-compare-summary: {e}")
+    print(json.dumps(summary))
     return 0
 
 
@@ -204,6 +221,14 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--side", choices=["both", "ours", "sb3"], default="both",
                    help="run one trainer only (e.g. ours with a --set override against SB3 runs already made)")
     p.set_defaults(func=cmd_compare)
+
+    p = subparsers.add_parser("gait-compare-summary",
+                              help="paired statistics and non-inferiority over gait-compare's JSON lines")
+    p.add_argument("files", nargs="+", help="logs or .jsonl files holding gait-compare's lines")
+    p.add_argument("--metric", default="eval_return_mean", help="per-learner field to compare")
+    p.add_argument("--margin", type=float, default=0.05,
+                   help="non-inferiority margin as a fraction of SB3's mean (0.05: within 5 %%)")
+    p.set_defaults(func=cmd_compare_summary)
 
 
 def build_parser() -> argparse.ArgumentParser:
