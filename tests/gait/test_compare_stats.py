@@ -66,3 +66,15 @@ def test_cli_prints_one_json_line_and_reports_bad_input(tmp_path, capsys):
     assert out["n"] == 5 and out["seeds"] == [0, 1, 2, 3, 4]
     with pytest.raises(SystemExit, match="No such file"):
         gait_main(["gait-compare-summary", str(tmp_path / "missing.jsonl")])
+
+
+def test_gait_compare_keeps_every_seed_line_with_its_runs(tmp_path, monkeypatch, capsys):
+    # The trainers themselves are exercised elsewhere; here only what cmd_compare does with their result.
+    import swimkit.gait.compare as compare
+    monkeypatch.setattr(compare, "run_compare", lambda a: json.loads(_line(a.seed, 50.0 + a.seed, 50.0)))
+    out = tmp_path / "cmp"
+    for seed in (0, 1, 2):
+        assert gait_main(["gait-compare", "--swimmer", "five_link", "--seed", str(seed), "--out", str(out)]) == 0
+    printed = [json.loads(x) for x in capsys.readouterr().out.split("\n") if x.strip()]
+    kept = read_results([out / "results.jsonl"])
+    assert [d["seed"] for d in printed] == [0, 1, 2] and kept == printed

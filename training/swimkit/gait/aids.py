@@ -66,6 +66,11 @@ class AidConfig:
             raise ValueError(f"goal_spread must be >= 0 radians, got {self.goal_spread}")
 
 
+def auto_stage_steps(steps: int, batch_size: int) -> int:
+    """What stage_steps = 0 resolves to: a tenth of the budget in whole batches (at least one)."""
+    return max(batch_size, (int(steps) // 10) // batch_size * batch_size)
+
+
 # -------------------------------------------------------------------------------------- curriculum
 class Curriculum:
     """Aid velocity along the root's forward axis toward v_eps, and its schedule.

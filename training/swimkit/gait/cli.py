@@ -70,11 +70,6 @@ def _aid_override(aids: Any, item: str) -> Any:
         raise SystemExit(f"--aid {item}: {e}") from None
 
 
-def auto_stage_steps(steps: int, batch_size: int) -> int:
-    """What stage_steps = 0 resolves to: a tenth of the budget in whole batches (at least one)."""
-    return max(batch_size, (int(steps) // 10) // batch_size * batch_size)
-
-
 def run_config_from_args(a: argparse.Namespace, steps: int, seed: int, out: str):
     from .aids import AidConfig
     from .drivers import SWIM_ENV_ID
@@ -94,6 +89,7 @@ def run_config_from_args(a: argparse.Namespace, steps: int, seed: int, out: str)
         aids = _aid_override(aids, item)
     if aids.stage_steps <= 0:
         from dataclasses import replace
+        from .aids import auto_stage_steps
         aids = replace(aids, stage_steps=auto_stage_steps(steps, ppo.batch_size))
     return RunConfig(env_id=a.env or SWIM_ENV_ID, swimmer=a.swimmer, hydro=a.hydro, grid=a.grid,
                      sim_threads=a.sim_threads, clock_hz=a.clock_hz, action_smoothing=a.action_smoothing, out=out, ppo=ppo, aids=aids,

@@ -83,8 +83,7 @@ def aid_arguments(aids: dict[str, Any], steps: int, batch_size: int) -> list[str
     default (stage_steps only where it is not what 0 = auto resolves to for this budget)."""
     from dataclasses import fields
 
-    from .aids import AidConfig
-    from .cli import auto_stage_steps
+    from .aids import AidConfig, auto_stage_steps
 
     default = AidConfig()
     args: list[str] = []
