@@ -1,12 +1,14 @@
 # swimkit — one entry point for set-up, the main job, tests and benchmarks.
 # Data flow: simulate -> learn gait -> dataset -> distil -> export -> run (runtime_cpp, unity_package).
+# Each stage's targets live in mk/<stage>.mk (simulate, gait, export, runtime; dataset and distil get
+# theirs when they have something to run); this file holds set-up, the demo and the whole test suite.
 SHELL := /bin/bash
 VENV  := .venv
 PY    := $(VENV)/bin/python
 PIP   := $(VENV)/bin/pip
 OUT   ?= out
 
-.PHONY: setup demo test validate-sim bench-sim
+.PHONY: setup demo test
 # Creates .venv and builds the package (C++ core included). Idempotent: re-runs when pyproject.toml changes.
 setup: $(VENV)/.setup-done
 $(VENV)/.setup-done: pyproject.toml
@@ -20,12 +22,6 @@ $(VENV)/.setup-done: pyproject.toml
 # Main job on shipped defaults: simulate a shipped swimmer with a built-in gait, write a picture and a video.
 demo: setup
 	$(PY) -m swimkit.cli demo --swimmer five_link --out $(OUT)/demo
-
-# Simulator checks (JSON): validation table and throughput, at the default (validated) settings.
-validate-sim: setup
-	$(PY) -m swimkit.cli validate-sim --out $(OUT)/validation
-bench-sim: setup
-	$(PY) -m swimkit.cli bench-sim
 
 TEST_PREREQS :=
 include $(sort $(wildcard mk/*.mk))

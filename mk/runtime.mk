@@ -20,11 +20,11 @@ TEST_PREREQS += runtime-test
 # Headers from the npm package, library from the onnxruntime==1.29.0 wheel in .venv: one ORT version.
 runtime-ort: $(ORT_ROOT)/.assembled-1.29.0
 $(ORT_ROOT)/.assembled-1.29.0: | setup
-	bash scripts/runtime/assemble_onnxruntime.sh
+	bash $(RUNTIME_SRC)/tools/assemble_onnxruntime.sh
 
 runtime-models: $(RUNTIME_MODELS)/.written
-$(RUNTIME_MODELS)/.written: scripts/runtime/write_models.py $(wildcard training/swimkit/export/*.py) | setup
-	PYTHONPATH=$(CURDIR)/training $(PY) scripts/runtime/write_models.py $(RUNTIME_MODELS)
+$(RUNTIME_MODELS)/.written: $(RUNTIME_SRC)/tools/write_models.py $(wildcard training/swimkit/export/*.py) | setup
+	PYTHONPATH=$(CURDIR)/training $(PY) $(RUNTIME_SRC)/tools/write_models.py $(RUNTIME_MODELS)
 	touch $@
 
 runtime-build: runtime-ort
@@ -49,7 +49,7 @@ bench-runtime: runtime-build runtime-models
 	$(RUNTIME_BUILD)/swk_bench $(RUNTIME_MODELS)/mm_8x128.onnx 1000
 	$(RUNTIME_BUILD)/swk_bench $(RUNTIME_MODELS)/mm_4x256.onnx 1000
 	$(RUNTIME_BUILD)/swk_bench $(RUNTIME_MODELS)/mm_large.onnx 1 100 1000
-	PYTHONPATH=$(CURDIR)/training $(PY) scripts/runtime/projection_study.py $(RUNTIME_MODELS)
+	PYTHONPATH=$(CURDIR)/training $(PY) studies/runtime/projection_study.py $(RUNTIME_MODELS)
 
 soak-runtime: runtime-build runtime-models
 	$(RUNTIME_BUILD)/swk_soak $(RUNTIME_MODELS)/mm.onnx $(SOAK_SWIMMERS) $(SOAK_STEPS)
@@ -61,5 +61,5 @@ fuzz-runtime: runtime-ort runtime-models
 	  -DSWK_BUILD_FUZZ=ON -DSWK_BUILD_TESTS=OFF -DSWK_BUILD_TOOLS=OFF -DONNXRUNTIME_ROOT=$(ORT_ROOT) \
 	  -DSWK_MODELS_DIR=$(RUNTIME_MODELS) > /dev/null
 	cmake --build $(RUNTIME_FUZZ) -j2
-	bash scripts/runtime/fuzz.sh $(RUNTIME_FUZZ) $(RUNTIME_MODELS) $(FUZZ_CONTRACT_SECONDS) \
+	bash $(RUNTIME_SRC)/tools/fuzz.sh $(RUNTIME_FUZZ) $(RUNTIME_MODELS) $(FUZZ_CONTRACT_SECONDS) \
 	  $(FUZZ_LOADER_SECONDS) $(FUZZ_API_SECONDS)

@@ -17,7 +17,7 @@ option(SWK_BUILD_TOOLS "Build the benchmark and soak tools" ON)
 option(SWK_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 # One ONNX Runtime root in the release layout (include/ + lib/). The default is the one that
-# scripts/runtime/assemble_onnxruntime.sh prepares from the registry packages.
+# tools/assemble_onnxruntime.sh prepares from the registry packages.
 set(ONNXRUNTIME_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../third_party/onnxruntime" CACHE PATH "ONNX Runtime root")
 find_path(ONNXRUNTIME_INCLUDE_DIR onnxruntime_c_api.h PATHS "${ONNXRUNTIME_ROOT}/include" NO_DEFAULT_PATH REQUIRED)
 find_library(ONNXRUNTIME_LIBRARY NAMES onnxruntime PATHS "${ONNXRUNTIME_ROOT}/lib" NO_DEFAULT_PATH REQUIRED)

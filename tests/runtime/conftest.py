@@ -22,7 +22,7 @@ def models(tmp_path_factory):
     if (built / ".written").exists():
         return built
     out = tmp_path_factory.mktemp("models")
-    sys.path.insert(0, str(ROOT / "scripts" / "runtime"))
+    sys.path.insert(0, str(ROOT / "runtime_cpp" / "tools"))
     import write_models
     write_models.main(str(out))
     return out

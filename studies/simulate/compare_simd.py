@@ -1,6 +1,6 @@
 """The AVX2 advection kernel against the scalar one, in one build, alternated (`SimSettings.simd`).
 
-    .venv/bin/python scripts/simulate/compare_simd.py GRID ROUNDS
+    .venv/bin/python studies/simulate/compare_simd.py GRID ROUNDS
 
 Each round runs the benchmark's own measurement (`swimkit.simulate.bench`, same settings as
 `make bench-sim`, 3 simulated seconds) with each kernel; prints one JSON line with the median CFL

@@ -1,6 +1,6 @@
 """Top-down render of a school steering around obstacles, through the ctypes binding, to a GIF.
 
-    PYTHONPATH=training .venv/bin/python scripts/runtime/render_school.py \
+    PYTHONPATH=training .venv/bin/python runtime_cpp/tools/render_school.py \
         build/runtime/models/mm.onnx docs/images/school.gif
 """
 import argparse

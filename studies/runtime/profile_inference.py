@@ -1,7 +1,7 @@
 """Where a controller's inference time goes: ONNX Runtime's per-operator profile (one intra-op thread,
 the runtime's settings) at a given batch, printed as one JSON line.
 
-    .venv/bin/python scripts/runtime/profile_inference.py build/runtime/models/mm_large.onnx 1000
+    .venv/bin/python studies/runtime/profile_inference.py build/runtime/models/mm_large.onnx 1000
 """
 import collections
 import json

@@ -4,7 +4,7 @@ This host's speed drifts by tens of percent over minutes, so a speed-up is only 
 ratio measured in one run with both builds interleaved. Copy each build's extension module (after
 `import swimkit._sim` has rebuilt it: build/<tag>/training/simulate_cpp/_sim*.so) somewhere, then:
 
-    .venv/bin/python scripts/simulate/compare_builds.py before.so after.so --grid 80 --rounds 5
+    .venv/bin/python studies/simulate/compare_builds.py before.so after.so --grid 80 --rounds 5
 
 Each measurement runs in a fresh process that loads the given module in place of swimkit._sim and
 calls the benchmark's own measurement (`swimkit.simulate.bench`, same settings as `make bench-sim`).
