@@ -1,5 +1,9 @@
 """Python binding (ctypes) of the real-time runtime library (runtime_cpp/, libswimkit.so).
 
+Stage 6, the last. Takes ONNX controllers that obey the contract (from ``swimkit.export``) and a
+world's swimmers, schools, obstacles and goals; hands on each step's root poses, link transforms and
+states.
+
     from swimkit.runtime import Controller, World
     ctrl = Controller.load("models/eel/mm.onnx")
     world = World()

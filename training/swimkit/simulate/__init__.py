@@ -1,4 +1,10 @@
-"""Stage 1: swimmer simulation (C++ core), the gymnasium environment and its pictures."""
+"""Stage 1: swimmer simulation (C++ core), the gymnasium environment and its pictures.
+
+Takes a swimmer spec (``configs/swimmers/*.yaml``) and per-step actuator targets; hands on the
+simulated body and fluid (``Simulation``, ``SimulationBatch``), the thesis task as the gymnasium env
+``swimkit/Swim-v0`` (observation, reward) for ``swimkit.gait`` and later ``swimkit.dataset``, and
+renders of the vorticity field.
+"""
 from swimkit.simulate.simulation import SimSettings, Simulation, SimulationBatch, lid_driven_cavity
 from swimkit.simulate.swimmer_config import SwimmerConfigError, SwimmerSpec, available_swimmers, load_swimmer
 
