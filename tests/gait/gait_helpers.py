@@ -45,6 +45,7 @@ class ToySwimVecEnv:
         self.single_observation_space = gym.spaces.Box(-np.inf, np.inf, (obs_dim,), np.float32)
         self.single_action_space = gym.spaces.Box(0, 1, (n_joints,), np.float32)
         self.swimmer_spec = SimpleNamespace(total_length=1.0, joint_names=[f"j{i}" for i in range(n_joints)],
+                                            joint_lower=[-0.6] * n_joints, joint_upper=[0.6] * n_joints,
                                             gait_priors=priors or {})
         self.dt = 1.0 / 30.0
         self.rng = np.random.default_rng(seed)
@@ -86,7 +87,10 @@ class ToySwimVecEnv:
 
     def reset_env(self, i, options=None):
         self._reset_one(i, options or {})
-        return self._obs(i), {}
+        return self._obs(i)
+
+    def close(self):
+        pass
 
     def set_aid_velocity(self, v):
         self._aid = np.asarray(v, float).copy()

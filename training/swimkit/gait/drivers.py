@@ -72,30 +72,13 @@ class GymDriver:
         self.env.close()
 
 
-def _spec_length(spec: Any) -> float:
-    for name in ("total_length", "length"):
-        if hasattr(spec, name):
-            return float(getattr(spec, name))
-    return 1.0
-
-
-def _spec_limits(spec: Any) -> np.ndarray | None:
-    if hasattr(spec, "joint_lower") and hasattr(spec, "joint_upper"):
-        return np.stack([np.asarray(spec.joint_lower, np.float64), np.asarray(spec.joint_upper, np.float64)], 1)
-    for name in ("joint_limits", "action_bounds", "joint_bounds"):
-        if hasattr(spec, name):
-            lim = np.asarray(getattr(spec, name), np.float64)
-            if lim.ndim == 2 and lim.shape[1] == 2:
-                return lim
-    return None
-
-
 def gait_prior_expansion(spec: Any) -> tuple[np.ndarray | None, np.ndarray | None]:
     """The (expand, offset) that ties a swimmer's joints by its config's gait priors (None, None
     when it has none); what ``SwimDriver`` builds its action map from."""
     if not getattr(spec, "gait_priors", None):
         return None, None
-    return gait_prior_map(spec.joint_names, spec.gait_priors, _spec_limits(spec))
+    limits = np.stack([np.asarray(spec.joint_lower, np.float64), np.asarray(spec.joint_upper, np.float64)], 1)
+    return gait_prior_map(spec.joint_names, spec.gait_priors, limits)
 
 
 def task_settings_for(run_config: Any):
@@ -130,8 +113,8 @@ class SwimDriver:
         self.aids = aids
         self.max_episode_steps = max_episode_steps
         self.spec = vec_env.swimmer_spec
-        self.length = _spec_length(self.spec)
-        self.dt = float(getattr(vec_env, "dt", getattr(self.spec, "control_dt", 1.0 / 30.0)))
+        self.length = float(self.spec.total_length)
+        self.dt = float(vec_env.dt)
         self.obs_dim = int(np.prod(vec_env.single_observation_space.shape))
         lo, hi = _box_bounds(vec_env.single_action_space)
         self.n_joints = lo.shape[0]
@@ -180,8 +163,7 @@ class SwimDriver:
         return opts
 
     def _start(self, i: int) -> np.ndarray:
-        out = self.env.reset_env(i, self._episode_options(i))
-        obs = out[0] if isinstance(out, tuple) else out
+        obs = self.env.reset_env(i, self._episode_options(i))
         obs = np.asarray(obs, np.float32).reshape(-1)
         self._obs[i] = obs
         self._v_prev[i] = float(obs[0:2] @ self.fwd)
@@ -217,23 +199,19 @@ class SwimDriver:
         done = term | trunc
         self._obs = obs
         if done.any():
-            fo = infos.get("final_obs") if isinstance(infos, dict) else None
-            fbs = infos.get("final_body_state") if isinstance(infos, dict) else None
+            fo, fbs = infos["final_obs"], infos["final_body_state"]
             for i in np.flatnonzero(done):
-                if fo is not None:
-                    final[i] = np.asarray(fo[i], np.float32).reshape(-1)
+                final[i] = np.asarray(fo[i], np.float32).reshape(-1)
                 # the episode's terminal body state is the retry candidate; terminated = diverged
                 # (the env's only termination), never retried from
-                if fbs is not None:
-                    self.retry.snapshot(int(i), fbs[i])
+                self.retry.snapshot(int(i), fbs[i])
                 self.retry.episode_end(int(i), float(self._ep_ret[i]), bool(term[i]))
                 self._batch_returns.append(float(self._ep_ret[i]))
                 self._start(int(i))
             obs = self._obs.copy()
         extras = {"aid_velocity": aid, "v_eps": np.array([self.curriculum.v_eps])}
         for key in ("speed_toward_target", "forward_speed"):
-            if isinstance(infos, dict) and key in infos:
-                extras[key] = np.asarray(infos[key], np.float64)
+            extras[key] = np.asarray(infos[key], np.float64)
         extras["diverged"] = term.astype(np.float64)
         return StepResult(obs, rew, term, trunc, final, extras)
 
@@ -253,5 +231,4 @@ class SwimDriver:
         self.rng.bit_generator.state = d["rng"]
 
     def close(self) -> None:
-        if hasattr(self.env, "close"):
-            self.env.close()
+        self.env.close()
