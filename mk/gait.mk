@@ -1,6 +1,8 @@
 # Gait policy learning (thesis §3.1): PPO + curriculum. Owner: gait. See docs/gait.md.
 PY ?= .venv/bin/python
 GAIT := $(PY) -m swimkit.gait.cli
+# The studies (curriculum experiment, SB3 comparison) live in studies/gait/ and import the package.
+STUDY := $(PY) studies/gait
 GAIT_SWIMMERS := five_link four_link goldfish alien four_legged
 # Budgets sized for the 2-core machine with the simplified hydrodynamics; override on the command line.
 GAIT_STEPS ?= 1507328
@@ -32,25 +34,25 @@ bench-train: setup
 
 ## experiment-curriculum: thesis Fig 4.4 / Table 4.1 (curriculum vs plain PPO, >= 3 seeds)
 experiment-curriculum: setup
-	$(GAIT) gait-experiment --swimmers four_link four_legged --seeds $(EXP_SEEDS) --steps $(EXP_STEPS) \
+	$(STUDY)/experiment.py --swimmers four_link four_legged --seeds $(EXP_SEEDS) --steps $(EXP_STEPS) \
 	  $(EXP_HYDRO) --jobs $(EXP_JOBS) --set learning_rate=$(GAIT_LR) $(EXP_AID) $(GAIT_RECIPE) \
 	  --out $(EXP_OUT)
 
 ## compare-sb3: our PPO vs stable-baselines3 PPO on the swimmer env, same budget and hyperparameters (one JSON line per seed)
 compare-sb3: setup
 	for seed in $(COMPARE_SEEDS); do \
-	  $(GAIT) gait-compare --swimmer five_link --hydro simplified --steps $(COMPARE_STEPS) --seed $$seed --sim-threads 1 \
+	  $(STUDY)/compare.py --swimmer five_link --hydro simplified --steps $(COMPARE_STEPS) --seed $$seed --sim-threads 1 \
 	    --set learning_rate=$(GAIT_LR) $(GAIT_RECIPE) --out runs/compare_sb3 || exit 1; \
 	done
 
 ## compare-sb3-summary: paired statistics and the non-inferiority verdict over every seed compare-sb3 has run
 compare-sb3-summary: setup
-	$(GAIT) gait-compare-summary runs/compare_sb3/results.jsonl
+	$(STUDY)/compare_stats.py runs/compare_sb3/results.jsonl
 
 ## train-gait-all: gait policies for every swimmer into models/<swimmer>/
 train-gait-all: setup
 	for s in $(GAIT_SWIMMERS); do \
-	  $(PY) -m swimkit.gait.publish --swimmer $$s --steps $(GAIT_STEPS) --hydro simplified -- \
+	  $(GAIT) gait-publish --swimmer $$s --steps $(GAIT_STEPS) --hydro simplified \
 	    --set learning_rate=$(GAIT_LR) --no-curriculum $(GAIT_RECIPE) || exit 1; \
 	done
 

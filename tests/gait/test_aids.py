@@ -29,17 +29,6 @@ def test_aid_clip_bounds_the_push_by_the_deficit():
     assert 0 <= got[2] <= 0.2 - 0.19 + 1e-12
 
 
-def test_push_mode_gives_a_fixed_push_whatever_the_swimmer_does():
-    cur = Curriculum(1.0, 1 / 30, AidConfig(aid_mode="push", kp=1.0))
-    v_fwd = np.array([-0.1, 0.0, 0.15, 0.2, 0.3])
-    got = cur.aid(v_fwd, v_fwd + np.array([0.5, -0.5, 0.0, 0.1, 0.0]))
-    np.testing.assert_allclose(got, np.full(5, 0.2 / 30))
-    cur.v_eps = 0.1  # a later stage pushes half as hard
-    assert cur.aid(np.array([0.0]), np.array([0.0]))[0] == pytest.approx(0.1 / 30)
-    with pytest.raises(ValueError, match="aid_mode"):
-        AidConfig(aid_mode="pull")
-
-
 def test_curriculum_schedule_halves_on_60_percent_and_stays_otherwise():
     cfg = AidConfig(stage_steps=100, window_episodes=4, zero_after=3)
     cur = Curriculum(length=2.0, dt=1 / 30, cfg=cfg)

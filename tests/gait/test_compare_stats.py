@@ -1,11 +1,16 @@
-"""gait-compare-summary: pairing by seed, the statistics, and the non-inferiority verdict."""
+"""The SB3 comparison study (studies/gait/): pairing by seed, the statistics, the non-inferiority
+verdict, and the per-seed lines compare.py keeps."""
 import json
 import math
+import sys
+from pathlib import Path
 
 import pytest
 
-from swimkit.gait.cli import main as gait_main
-from swimkit.gait.compare_stats import paired_summary, read_results
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "studies" / "gait"))
+import compare  # noqa: E402
+import compare_stats  # noqa: E402
+from compare_stats import paired_summary, read_results  # noqa: E402
 
 
 def _line(seed, ours, sb3, steps=1000, overrides=("learning_rate=3e-4",), rate=(200.0, 100.0)):
@@ -61,20 +66,30 @@ def test_non_inferiority_needs_the_lower_bound_inside_the_margin():
 def test_cli_prints_one_json_line_and_reports_bad_input(tmp_path, capsys):
     f = tmp_path / "results.jsonl"
     f.write_text("\n".join(_line(s, 50.0 + s % 2, 50.0) for s in range(5)) + "\n")
-    assert gait_main(["gait-compare-summary", str(f)]) == 0
+    assert compare_stats.main([str(f)]) == 0
     out = json.loads(capsys.readouterr().out.strip())
     assert out["n"] == 5 and out["seeds"] == [0, 1, 2, 3, 4]
     with pytest.raises(SystemExit, match="No such file"):
-        gait_main(["gait-compare-summary", str(tmp_path / "missing.jsonl")])
+        compare_stats.main([str(tmp_path / "missing.jsonl")])
 
 
-def test_gait_compare_keeps_every_seed_line_with_its_runs(tmp_path, monkeypatch, capsys):
-    # The trainers themselves are exercised elsewhere; here only what cmd_compare does with their result.
-    import swimkit.gait.compare as compare
-    monkeypatch.setattr(compare, "run_compare", lambda a: json.loads(_line(a.seed, 50.0 + a.seed, 50.0)))
+def test_compare_keeps_every_seed_line_with_its_runs(tmp_path, monkeypatch, capsys):
+    # The trainers themselves are exercised elsewhere; here the config compare.py hands them and
+    # what it does with their result.
+    seen = []
+
+    def fake(rc, side, overrides):
+        seen.append((rc, side, overrides))
+        return json.loads(_line(rc.ppo.seed, 50.0 + rc.ppo.seed, 50.0))
+
+    monkeypatch.setattr(compare, "run_compare", fake)
     out = tmp_path / "cmp"
     for seed in (0, 1, 2):
-        assert gait_main(["gait-compare", "--swimmer", "five_link", "--seed", str(seed), "--out", str(out)]) == 0
+        assert compare.main(["--swimmer", "five_link", "--seed", str(seed), "--out", str(out),
+                             "--set", "learning_rate=3e-4"]) == 0
+    rc, side, overrides = seen[-1]
+    assert (rc.ppo.total_steps, rc.ppo.learning_rate, rc.out, side) == (200_000, 3e-4, str(out / "five_link_ours_s2"), "both")
+    assert overrides == ["learning_rate=3e-4"]
     printed = [json.loads(x) for x in capsys.readouterr().out.split("\n") if x.strip()]
     kept = read_results([out / "results.jsonl"])
     assert [d["seed"] for d in printed] == [0, 1, 2] and kept == printed

@@ -7,8 +7,9 @@ import torch
 
 import gait_helpers  # noqa: F401  (registers the reach task)
 from swimkit.gait.export import FrozenPolicy, check_onnx
-from swimkit.gait.ppo import PPOConfig, parse_override
-from swimkit.gait.train import RunConfig, atomic_write_bytes, load_checkpoint, train
+from swimkit.gait.config import RunConfig
+from swimkit.gait.ppo import PPOConfig
+from swimkit.gait.train import atomic_write_bytes, load_checkpoint, train
 
 REACH = gait_helpers.REACH_ID
 
@@ -21,7 +22,7 @@ def reach_cfg(tmp, steps, seed=0, **kw):
 
 def test_learning_improves_reward_on_a_small_task(tmp_path):
     s = train(reach_cfg(tmp_path, 256 * 40), progress=False, export=False, plot=False, log=lambda m: None)
-    from swimkit.gait.train import read_csv
+    from swimkit.gait.plots import read_csv
     d = read_csv(tmp_path / "progress.csv")
     first, last = np.nanmean(d["mean_episode_return"][:3]), np.nanmean(d["mean_episode_return"][-3:])
     assert last > first + 3.0, (first, last)
@@ -88,79 +89,23 @@ def test_onnx_export_matches_pytorch(tmp_path):
     assert cfg["ppo"]["learning_rate"] == 3e-3 and cfg["resolved"]["torch_threads"] == 1
 
 
-def test_thesis_defaults_and_overrides():
-    c = PPOConfig()
-    assert (c.learning_rate, c.weight_decay, c.gamma, c.clip_coef) == (1e-4, 5e-5, 0.99, 0.2)
-    assert (c.num_envs, c.num_steps, c.minibatch_size) == (32, 256, 64)
-    c2 = parse_override(c, "gae_lambda=0.9")
-    c2 = parse_override(c2, "norm_obs=false")
-    c2 = parse_override(c2, "hidden_sizes=64,64")
-    c2 = parse_override(c2, "target_kl=0.02")
-    assert c2.gae_lambda == 0.9 and c2.norm_obs is False and c2.hidden_sizes == (64, 64) and c2.target_kl == 0.02
-    with pytest.raises(ValueError):
-        parse_override(c, "nope=1")
-
-
-def test_cli_trains_a_foreign_env(tmp_path, capsys):
+def test_cli_trains_a_foreign_env_and_resume_reads_its_recorded_config(tmp_path, capsys):
     from swimkit.gait.cli import main
     rc = main(["train-gait", "--env", REACH, "--steps", "512", "--num-envs", "4", "--num-steps", "64",
                "--out", str(tmp_path), "--no-progress", "--set", "hidden_sizes=16,16"])
     assert rc == 0
-    line = capsys.readouterr().out.strip().splitlines()[-1]
-    js = json.loads(line)
+    js = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert js["env_steps"] == 512 and {"wall_s", "mean_episode_return"} <= set(js)
     assert (tmp_path / "policy.onnx").exists()
-
-
-def test_cli_auto_stage_steps_is_a_tenth_of_the_budget():
-    import argparse
-    from swimkit.gait.cli import add_subcommands, run_config_from_args
-    ap = argparse.ArgumentParser()
-    add_subcommands(ap.add_subparsers())
-    a = ap.parse_args(["train-gait", "--swimmer", "five_link"])
-    rc = run_config_from_args(a, 1_000_000, 0, "x")
-    assert rc.aids.stage_steps == (100_000 // 8192) * 8192
-    a2 = ap.parse_args(["train-gait", "--aid", "stage_steps=50000", "--no-curriculum"])
-    rc2 = run_config_from_args(a2, 1_000_000, 0, "x")
-    assert rc2.aids.stage_steps == 50000 and rc2.aids.curriculum is False
-
-
-def test_cli_clock_reaches_the_env_and_survives_the_run_config_round_trip():
-    import argparse
-    from swimkit.gait.cli import add_subcommands, run_config_from_args
-    from swimkit.gait.train import RunConfig, build_driver
-    ap = argparse.ArgumentParser()
-    add_subcommands(ap.add_subparsers())
-    base = run_config_from_args(ap.parse_args(["train-gait", "--swimmer", "four_link"]), 8192, 0, "x")
-    a = ap.parse_args(["train-gait", "--swimmer", "four_link", "--clock-hz", "1.5", "--num-envs", "2"])
-    rc = run_config_from_args(a, 8192, 0, "x")
-    assert base.clock_hz == 0.0 and rc.clock_hz == 1.5
-    assert RunConfig.from_dict(rc.to_dict()).clock_hz == 1.5
-    assert RunConfig.from_dict({k: v for k, v in base.to_dict().items() if k != "clock_hz"}).clock_hz == 0.0
-    drv = build_driver(RunConfig.from_dict({**rc.to_dict(), "sim_threads": 1}))
-    assert drv.obs_dim == build_driver(RunConfig.from_dict({**base.to_dict(), "ppo": rc.to_dict()["ppo"],
-                                                            "sim_threads": 1})).obs_dim + 2
-    obs = drv.reset(seed=0)
-    np.testing.assert_allclose(obs[:, -2:], [[0.0, 1.0]] * 2, atol=1e-6)
-
-
-@pytest.mark.parametrize("rho", [0.0, 0.9])
-def test_correlated_exploration_noise_has_the_set_lag1_correlation(rho):
-    from swimkit.gait.ppo import PPO
-    from swimkit.gait.train import build_driver
-    rc = reach_cfg("unused", 256, noise_correlation=rho, log_std_init=-1.5)
-    learner = PPO(rc.ppo, build_driver(rc))
-    seen, original = [], learner.act_map
-    learner.act_map = lambda a: (seen.append(a.copy()), original(a))[1]
-    learner.collect()
-    a = np.stack(seen)                        # (steps, envs, dims): one 32-step episode per env
-    z = a - a.mean(axis=0, keepdims=True)     # the policy mean barely varies at init: a - mean ~ noise
-    lag1 = np.sum(z[1:] * z[:-1]) / np.sum(z * z)
-    assert abs(lag1 - rho) < 0.12, lag1
-    std = np.exp(-1.5)
-    assert 0.7 * std < z.std() < 1.3 * std   # marginal spread stays the policy's sigma
-    with pytest.raises(ValueError, match="noise_correlation"):
-        PPO(rc.ppo.replace(noise_correlation=1.0), build_driver(rc))
+    # --resume with only a new budget: env, batch shape and network come from config.json
+    assert main(["train-gait", "--out", str(tmp_path), "--resume", "--steps", "1024", "--no-progress"]) == 0
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["env_steps"] == 1024
+    cfg = json.loads((tmp_path / "config.json").read_text())
+    assert (cfg["env_id"], cfg["ppo"]["num_envs"], cfg["ppo"]["hidden_sizes"]) == (REACH, 4, [16, 16])
+    assert cfg["ppo"]["total_steps"] == 1024
+    # an option that would change the run is refused, naming the field and both values
+    with pytest.raises(SystemExit, match=r"ppo.hidden_sizes: \[16, 16\] -> \[32, 32\]"):
+        main(["train-gait", "--out", str(tmp_path), "--resume", "--set", "hidden_sizes=32,32"])
 
 
 def test_evaluation_builds_the_env_the_policy_was_trained_in():

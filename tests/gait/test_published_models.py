@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from swimkit.gait.cli import build_parser, config_from_args
+from swimkit.gait.config import read_config
 from swimkit.gait.drivers import gait_prior_expansion
 from swimkit.gait.evaluate import target_rollouts
 from swimkit.gait.export import FrozenPolicy
@@ -33,6 +35,16 @@ def test_published_gait_matches_the_shipped_config(swimmer):
         np.testing.assert_allclose(pol.act_map.offset, offset)
     meta = json.loads((MODELS / swimmer / "gait_policy.json").read_text())
     assert meta["swimmer"] == swimmer and meta["env_steps"] == pol.cfg.total_steps
+
+
+@pytest.mark.parametrize("swimmer", SWIMMERS)
+def test_published_run_config_still_loads_and_retrains_from_the_file(swimmer):
+    # Recorded before options were removed (their kept values are dropped on load).
+    pt = MODELS / swimmer / "gait_policy.pt"
+    rc = read_config(pt)
+    assert rc.swimmer == swimmer and rc.ppo.total_steps == FrozenPolicy.load(pt).cfg.total_steps
+    a = build_parser().parse_args(["train-gait", "--config", str(pt)])
+    assert config_from_args(a) == rc
 
 
 @pytest.mark.parametrize("swimmer", SWIMMERS)

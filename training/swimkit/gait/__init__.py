@@ -1,7 +1,9 @@
 """Gait policy learning (thesis §3.1): PPO with the thesis' reward, curriculum and gait priors.
 
 Modules: ``ppo`` (the learner), ``aids`` (curriculum, target easing, retry, gait priors),
-``drivers`` (vectorised envs), ``train`` (runs, checkpoints, logs), ``export`` (ONNX),
-``evaluate`` (rollouts, 8-target figure, video), ``experiment`` (curriculum vs plain PPO),
-``bench`` (throughput), ``compare`` (side by side with stable-baselines3), ``cli``.
+``drivers`` (vectorised envs), ``config`` (``RunConfig``: a run as data), ``options`` (reading
+option dataclasses from JSON and ``NAME=VALUE``), ``train`` (runs, checkpoints, logs), ``export``
+(ONNX), ``evaluate`` (rollouts, 8-target figure, video), ``plots``, ``bench`` (throughput),
+``publish`` (``models/<swimmer>/``), ``cli``. Studies built on them (curriculum vs plain PPO,
+stable-baselines3 side by side) live in ``studies/gait/``.
 """

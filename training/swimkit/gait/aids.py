@@ -12,16 +12,19 @@ The driver (``drivers.SwimDriver``) wires them around the vectorised simulator.
 from __future__ import annotations
 
 import math
-
 from collections import deque
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, ClassVar, Sequence
 
 import numpy as np
+
+from . import options
 
 
 @dataclass
 class AidConfig:
+    """Switches and constants of every aid (``--no-<aid>``, ``--aid NAME=VALUE``)."""
+
     # curriculum (eq. 3.9 and the stage schedule)
     curriculum: bool = True
     kp: float = 1.0                 # proportional gain of the aid PD law
@@ -33,16 +36,10 @@ class AidConfig:
     advance_ratio: float = 0.6      # advance when avg >= 60 % of the previous stage's average
     zero_after: int = 5             # after this many halvings v_eps snaps to 0 (the unaided stage)
     window_episodes: int = 64       # "average reward" = mean return of the stage's last episodes
-    aid_clip: bool = False          # servo only: clip v_ext to [0, v_eps - v_fwd] (not in the thesis). Off = eq. 3.9
+    aid_clip: bool = False          # clip v_ext to [0, v_eps - v_fwd] (not in the thesis). Off = eq. 3.9
                                     # as written, whose k_d term, applied only below v_eps, acts as a
                                     # ratchet on an oscillating root: a swimmer can learn to wiggle
                                     # for aid even when v_eps is small (seen on five_link)
-    aid_mode: str = "servo"         # "servo": eq. 3.9, a PD law toward v_eps. It gives back whatever
-                                    # the swimmer's own thrust adds below v_eps (its push shrinks as the
-                                    # swimmer speeds up), so thrust earns little while the aid is on.
-                                    # "push" (not in the thesis): a fixed kp * v_eps * dt every step,
-                                    # whatever the swimmer's speed, so its own thrust always adds to the
-                                    # speed (a cap at v_eps would mask thrust below it, like the servo)
     forward_axis: tuple[float, float] = (1.0, 0.0)  # root forward axis in the root's local frame
     # target direction easing
     slerp: bool = True
@@ -59,11 +56,17 @@ class AidConfig:
     # gait priors
     gait_priors: bool = True
 
+    # options every measurement rejected, with the value all runs now behave as (see options.REMOVED_DOC)
+    removed_options: ClassVar[dict[str, Any]] = {"aid_mode": "servo"}
+
     def __post_init__(self) -> None:
-        if self.aid_mode not in ("servo", "push"):
-            raise ValueError(f"aid_mode must be 'servo' or 'push', got {self.aid_mode!r}")
         if not self.goal_spread >= 0.0:
             raise ValueError(f"goal_spread must be >= 0 radians, got {self.goal_spread}")
+
+    @staticmethod
+    def from_dict(d: dict[str, Any], where: str = "AidConfig") -> "AidConfig":
+        """From a recorded dict (``options.from_dict``: defaults for missing fields, errors name the field)."""
+        return options.from_dict(AidConfig, d, where)
 
 
 def auto_stage_steps(steps: int, batch_size: int) -> int:
@@ -100,12 +103,10 @@ class Curriculum:
         return self.cfg.curriculum and self.v_eps > 0.0
 
     def aid(self, v_fwd: np.ndarray, v_fwd_prev: np.ndarray) -> np.ndarray:
-        """eq. 3.9 (or the fixed push of aid_mode "push"), vectorised over envs."""
+        """eq. 3.9, vectorised over envs."""
         v_fwd = np.asarray(v_fwd, np.float64)
         if not self.active:
             return np.zeros_like(v_fwd)
-        if self.cfg.aid_mode == "push":
-            return np.full_like(v_fwd, self.cfg.kp * self.v_eps * self.dt)
         v = -self.cfg.kp * (v_fwd - self.v_eps) * self.dt - self.cfg.kd * (v_fwd - np.asarray(v_fwd_prev))
         if self.cfg.aid_clip:
             v = np.clip(v, 0.0, np.maximum(self.v_eps - v_fwd, 0.0))

@@ -1,12 +1,15 @@
 """``make bench-train``: training throughput on this machine and five_link's time to a target speed.
 
-Part 1 (throughput): a few full PPO batches (32 x 256 steps, collect + update) with the default
+Takes a ``RunConfig`` (its ``out`` is the bench folder, emptied first; its budget is the throughput
+part's); hands on one dict of measurements.
+
+Part 1 (throughput): a few full PPO batches (32 x 256 steps, collect + update) of that
 configuration; ``env_steps_per_s`` = env steps / wall time of those batches, plus the split into
 rollout-only and update time.
 
-Part 2 (time to speed): five_link from scratch with the default aids until a deterministic,
-unaided 8-direction evaluation reaches ``--speed`` m/s toward the target on average (checked after
-each batch whose training-time speed is at least 80 % of it), or ``--max-wall`` seconds pass.
+Part 2 (time to speed): the same configuration from scratch until a deterministic, unaided
+8-direction evaluation reaches ``speed`` m/s toward the target on average (checked after each batch
+whose training-time speed is at least 80 % of it), or ``max_wall`` seconds pass.
 """
 from __future__ import annotations
 
@@ -17,22 +20,22 @@ from typing import Any
 
 import numpy as np
 
+from .config import RunConfig
+from .evaluate import target_rollouts
+from .export import FrozenPolicy
+from .train import build_learner
 
-def run_bench(a: Any) -> dict[str, Any]:
-    from .cli import run_config_from_args
-    from .evaluate import target_rollouts
-    from .export import FrozenPolicy
-    from .train import build_learner
 
-    out = Path(a.out)
+def run_bench(config: RunConfig, speed: float | None = None, max_wall: float = 900.0) -> dict[str, Any]:
+    out = Path(config.out)
     shutil.rmtree(out, ignore_errors=True)
-    rc = run_config_from_args(a, a.steps, 0, str(out / "throughput"))
+    rc = config.replace(out=str(out / "throughput"))
     lr = build_learner(rc)
     lr.train_batch()  # warm-up (first-touch allocations)
     t0 = time.perf_counter()
     st = None
     col = upd = 0.0
-    n = max(1, a.steps // rc.ppo.batch_size)
+    n = max(1, rc.ppo.total_steps // rc.ppo.batch_size)
     for _ in range(n):
         st = lr.train_batch()
         upd += st["update_s"]
@@ -50,14 +53,14 @@ def run_bench(a: Any) -> dict[str, Any]:
         return res
 
     # -- time to speed
-    rc2 = run_config_from_args(a, 10 ** 9, 0, str(out / "to_speed"))
+    rc2 = config.replace(out=str(out / "to_speed"), ppo=config.ppo.replace(total_steps=10 ** 9))
     lr2 = build_learner(rc2)
-    target = a.speed if a.speed is not None else 0.1 * lr2.driver.length
+    target = speed if speed is not None else 0.1 * lr2.driver.length
     t0 = time.perf_counter()
     reached, best, evals = None, -np.inf, 0
-    while time.perf_counter() - t0 < a.max_wall:
+    while time.perf_counter() - t0 < max_wall:
         st = lr2.train_batch()
-        if st.get("speed_toward_target", -np.inf) - st.get("aid_velocity", 0.0) * 0 >= 0.8 * target:
+        if st.get("speed_toward_target", -np.inf) >= 0.8 * target:
             pol = FrozenPolicy.from_learner(lr2)
             ro = target_rollouts(pol.act, rc2.to_dict(), steps=128)
             evals += 1

@@ -88,7 +88,7 @@ def eval_returns(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], ep
     """Unaided episode returns with random goals and headings (the training distribution)."""
     from .drivers import SwimDriver, task_settings_for
 
-    aids = AidConfig(**{k: (tuple(v) if k == "forward_axis" else v) for k, v in rc.get("aids", {}).items()})
+    aids = AidConfig.from_dict(rc.get("aids", {}), "run config: aids")
     aids = AidConfig(**{**aids.__dict__, "curriculum": False, "retry": False})
     steps = int(rc.get("max_episode_steps", 256))
     drv = SwimDriver(rc["swimmer"], episodes, aids, hydro=rc["hydro"], grid=rc["grid"],

@@ -1,10 +1,30 @@
-"""Figures, always drawn after training from the CSV logs (never inside the training loop)."""
+"""Figures, always drawn after training from a run's ``progress.csv`` (never inside the training loop).
+
+Takes the CSV logs that ``train`` writes (read back with ``read_csv``); hands on PNG files.
+"""
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+
+
+def read_csv(path: Path) -> dict[str, np.ndarray]:
+    """Column name -> values of a ``progress.csv`` (empty cells and text as NaN)."""
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    out: dict[str, np.ndarray] = {}
+    for k in (rows[0].keys() if rows else []):
+        vals = []
+        for r in rows:
+            try:
+                vals.append(float(r[k]))
+            except (TypeError, ValueError):
+                vals.append(np.nan)
+        out[k] = np.asarray(vals)
+    return out
 
 
 def _plt():
@@ -15,8 +35,6 @@ def _plt():
 
 
 def learning_curve(csv_path: str | Path, png_path: str | Path, title: str = "") -> None:
-    from .train import read_csv
-
     d = read_csv(Path(csv_path))
     plt = _plt()
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
@@ -42,8 +60,6 @@ def learning_curve(csv_path: str | Path, png_path: str | Path, title: str = "") 
 def spread_curves(groups: dict[str, Sequence[str | Path]], png_path: str | Path, title: str = "",
                   key: str = "mean_episode_return") -> None:
     """One panel per swimmer-less group list: mean +- min/max band over seeds for each label."""
-    from .train import read_csv
-
     plt = _plt()
     panels = sorted({lbl.split("|")[0] for lbl in groups})
     fig, axes = plt.subplots(len(panels), 1, figsize=(7, 3.2 * len(panels)), squeeze=False)

@@ -3,7 +3,7 @@
 One file, read top to bottom:
 
     PPOConfig       every hyperparameter and implementation detail, each named and documented
-    ActionMap       policy action (R^k, squashed to [-1, 1]) -> environment action (R^n, its bounds)
+    ActionMap       policy action (R^k, clipped to [-1, 1]) -> environment action (R^n, its bounds)
     RunningMeanStd  observation / return normaliser (numpy, float64)
     ActorCritic     Gaussian policy with a learned state-independent log sigma + value network
     PPO             rollout collection through a ``Driver`` (see ``drivers.py``), GAE, clipped update,
@@ -14,16 +14,17 @@ PPO only sees ``reset(seed) -> obs`` and ``step(actions) -> StepResult``.
 """
 from __future__ import annotations
 
-import math
 import random
 import time
 from collections import deque
-from dataclasses import asdict, dataclass, field, fields
-from typing import Any
+from dataclasses import asdict, dataclass, field
+from typing import Any, ClassVar
 
 import numpy as np
 import torch
 import torch.nn as nn
+
+from . import options
 
 
 # --------------------------------------------------------------------------------------------- config
@@ -57,21 +58,19 @@ class PPOConfig:
     hidden_sizes: tuple[int, ...] = (128, 128)  # MLP widths, actor and critic (separate nets)
     activation: str = "tanh"          # "tanh" | "relu" | "elu"
     ortho_init: bool = True           # orthogonal init (gain sqrt 2 hidden, 0.01 policy, 1 value)
-    log_std_init: float = -1.0        # initial log sigma (squashed action units); -1 keeps the
+    log_std_init: float = -1.0        # initial log sigma (policy action units); -1 keeps the
                                       # early energy penalty of random jitter small (probe: -58 vs
                                       # -2240 return at 41 k steps with -0.5)
-    squash: str = "clip"              # how a sample becomes an env action: "clip" to [-1, 1]
-    noise_correlation: float = 0.0    # exploration noise as AR(1) over an episode's steps:
-                                      # eps_t = rho eps_t-1 + sqrt(1 - rho^2) xi_t (0 = i.i.d., the
-                                      # usual Gaussian policy). Each step's marginal is still the
-                                      # policy's N(mu, sigma); slow, coherent joint motions explore
-                                      # thrust better than 30 Hz jitter. Not in the thesis.
     bootstrap_truncated: bool = True  # add gamma * V(final_obs) to the reward on time-limit truncation
     episode_aligned: bool = True      # reset every env at the start of each batch (32 episodes x 256
                                       # steps, as in the thesis); makes resume bit-exact
     torch_threads: int = 1            # torch intra-op threads (the simulator batch owns the cores)
     seed: int = 0
     total_steps: int = 1_000_000      # environment steps (all envs together)
+
+    # options every measurement rejected, with the value all runs now behave as (recorded configs
+    # that hold exactly that value still load; see options.REMOVED_DOC)
+    removed_options: ClassVar[dict[str, Any]] = {"squash": "clip", "noise_correlation": 0.0}
 
     @property
     def batch_size(self) -> int:
@@ -83,35 +82,9 @@ class PPOConfig:
         return PPOConfig.from_dict(d)
 
     @staticmethod
-    def from_dict(d: dict[str, Any]) -> "PPOConfig":
-        names = {f.name for f in fields(PPOConfig)}
-        unknown = set(d) - names
-        if unknown:
-            raise ValueError(f"unknown PPOConfig fields: {sorted(unknown)}")
-        d = dict(d)
-        if "hidden_sizes" in d:
-            d["hidden_sizes"] = tuple(int(h) for h in d["hidden_sizes"])
-        return PPOConfig(**d)
-
-
-def parse_override(cfg: PPOConfig, item: str) -> PPOConfig:
-    """Apply one ``name=value`` override (``--set gae_lambda=0.9``) with the field's type."""
-    name, _, raw = item.partition("=")
-    kinds = {f.name: f.type for f in fields(PPOConfig)}
-    if name not in kinds:
-        raise ValueError(f"unknown PPO option {name!r}; options: {sorted(kinds)}")
-    cur = getattr(cfg, name)
-    if isinstance(cur, bool):
-        val: Any = raw.lower() in ("1", "true", "yes", "on")
-    elif isinstance(cur, int):
-        val = int(raw)
-    elif isinstance(cur, float) or (cur is None and "float" in str(kinds[name])):
-        val = None if raw.lower() == "none" else float(raw)
-    elif isinstance(cur, tuple):
-        val = tuple(int(x) for x in raw.split(",") if x)
-    else:
-        val = raw
-    return cfg.replace(**{name: val})
+    def from_dict(d: dict[str, Any], where: str = "PPOConfig") -> "PPOConfig":
+        """From a recorded dict (``options.from_dict``: defaults for missing fields, errors name the field)."""
+        return options.from_dict(PPOConfig, d, where)
 
 
 # ---------------------------------------------------------------------------------------- action map
@@ -242,8 +215,6 @@ class PPO:
     ``state_dict()`` / ``load_state_dict()``."""
 
     def __init__(self, cfg: PPOConfig, driver: Any):
-        if not 0.0 <= cfg.noise_correlation < 1.0:
-            raise ValueError(f"noise_correlation must be in [0, 1), got {cfg.noise_correlation}")
         self.cfg = cfg
         self.driver = driver
         torch.set_num_threads(cfg.torch_threads)
@@ -269,7 +240,6 @@ class PPO:
         self._ep_ret = np.zeros(cfg.num_envs)
         self._ep_len = np.zeros(cfg.num_envs, np.int64)
         self._disc_ret = np.zeros(cfg.num_envs)
-        self._eps: torch.Tensor | None = None  # correlated exploration noise (noise_correlation > 0)
 
     # -- helpers
     def normalise(self, obs: np.ndarray) -> np.ndarray:
@@ -307,10 +277,8 @@ class PPO:
             self._ep_ret[:] = 0.0
             self._ep_len[:] = 0
             self._disc_ret[:] = 0.0
-            self._eps = None
         else:
             obs = self._obs
-        rho = float(cfg.noise_correlation)
         for t in range(T):
             if cfg.norm_obs:
                 self.obs_rms.update(obs)
@@ -318,12 +286,7 @@ class PPO:
             with torch.no_grad():
                 ot = torch.from_numpy(o)
                 d = self.model.dist(ot)
-                if rho > 0.0:
-                    xi = torch.randn_like(d.mean)
-                    self._eps = xi if self._eps is None else rho * self._eps + math.sqrt(1.0 - rho * rho) * xi
-                    a = d.mean + d.stddev * self._eps
-                else:
-                    a = d.sample()
+                a = d.sample()
                 logp = d.log_prob(a).sum(-1)
                 v = self.model.value(ot)
             a_np = a.numpy()
@@ -338,8 +301,6 @@ class PPO:
                 self.total_episodes += 1
             self._ep_ret[done] = 0.0
             self._ep_len[done] = 0
-            if rho > 0.0 and done.any():  # a new episode starts with fresh noise
-                self._eps[torch.from_numpy(done)] = torch.randn(int(done.sum()), self.act_dim)
             if cfg.norm_reward:
                 self._disc_ret = self._disc_ret * cfg.gamma + r
                 self.ret_rms.update(self._disc_ret)

@@ -1,8 +1,8 @@
 """A gait-training run: run folder, logging, atomic checkpoints, exact resume, final outputs.
 
-Run folder layout (``--out``)::
+Takes a ``config.RunConfig``; hands on the run folder (``rc.out``) and a summary dict::
 
-    config.json        resolved configuration (PPO + aids + env), written once
+    config.json        the whole RunConfig (every field) + the sizes it resolved to ("resolved")
     checkpoint.pt      latest learner state (atomic: temp file + fsync + os.replace)
     progress.csv       one row per PPO update
     tb/                TensorBoard event files
@@ -17,52 +17,16 @@ import io
 import json
 import os
 import time
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
 
-from .aids import AidConfig
-from .drivers import SWIM_ENV_ID, GymDriver, SwimDriver, task_settings_for
-from .ppo import PPO, PPOConfig
-
-
-@dataclass
-class RunConfig:
-    """Everything that defines a run besides PPO and aid settings."""
-    env_id: str = SWIM_ENV_ID
-    swimmer: str = "five_link"
-    hydro: str = "simplified"
-    grid: int = 80
-    max_episode_steps: int = 256
-    sim_threads: int = 2
-    clock_hz: float = 0.0            # gait clock in the observation (TaskSettings.clock_hz); 0 = thesis
-    action_smoothing: float = 1.0    # actuator control low-pass (TaskSettings.action_smoothing); 1 = thesis
-    checkpoint_every: int = 5        # PPO updates between checkpoints
-    out: str = "runs/gait"
-    ppo: PPOConfig = field(default_factory=PPOConfig)
-    aids: AidConfig = field(default_factory=AidConfig)
-
-    @property
-    def is_swim(self) -> bool:
-        return self.env_id == SWIM_ENV_ID
-
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        if not self.is_swim:
-            d.pop("aids")
-        return d
-
-    @staticmethod
-    def from_dict(d: dict[str, Any]) -> "RunConfig":
-        d = dict(d)
-        ppo = PPOConfig.from_dict(d.pop("ppo"))
-        aids_d = dict(d.pop("aids", {}) or {})
-        if "forward_axis" in aids_d:
-            aids_d["forward_axis"] = tuple(aids_d["forward_axis"])
-        return RunConfig(ppo=ppo, aids=AidConfig(**aids_d), **d)
+from .config import RunConfig, read_config
+from .drivers import GymDriver, SwimDriver, task_settings_for
+from .options import ConfigError
+from .ppo import PPO
 
 
 # ----------------------------------------------------------------------------------- atomic files
@@ -143,34 +107,23 @@ def _trim_csv(path: Path, max_step: int) -> None:
     atomic_write_bytes(path, buf.getvalue().encode())
 
 
-def read_csv(path: Path) -> dict[str, np.ndarray]:
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    out: dict[str, np.ndarray] = {}
-    for k in (rows[0].keys() if rows else []):
-        vals = []
-        for r in rows:
-            try:
-                vals.append(float(r[k]))
-            except (TypeError, ValueError):
-                vals.append(np.nan)
-        out[k] = np.asarray(vals)
-    return out
-
-
 # ------------------------------------------------------------------------------------------ train
 def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bool = True,
           plot: bool = True, log=print) -> dict[str, Any]:
+    """Train ``rc`` into ``rc.out``. With ``resume`` a run already there continues from its checkpoint;
+    its recorded config.json must match ``rc`` except for the execution fields and the budget
+    (``RunConfig.differences``), else a ``ConfigError`` names what differs."""
     out = Path(rc.out)
     out.mkdir(parents=True, exist_ok=True)
     ckpt_path = out / "checkpoint.pt"
+    if resume and (out / "config.json").exists():
+        recorded = read_config(out)
+        diff = recorded.differences(rc)
+        if diff:
+            raise ConfigError(f"{out} holds a run with other settings ({'; '.join(diff)}); "
+                              "give a new run folder or drop the differing options")
     if resume and ckpt_path.exists():
         state = load_checkpoint(ckpt_path)
-        saved = RunConfig.from_dict(state["run_config"])
-        saved.out = rc.out
-        # the requested budget (total env steps) applies; everything else is the saved run's
-        saved.ppo = saved.ppo.replace(total_steps=rc.ppo.total_steps)
-        rc = saved
         learner = build_learner(rc)
         learner.load_state_dict(state["learner"])
         _trim_csv(out / "progress.csv", learner.global_step)
@@ -204,7 +157,6 @@ def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bo
         bar = tqdm(total=rc.ppo.total_steps, initial=learner.global_step, unit="step",
                    dynamic_ncols=True, mininterval=1.0)
     t_start = time.perf_counter()
-    wall0 = learner.wall_s
     try:
         while learner.global_step < rc.ppo.total_steps:
             st = learner.train_batch()
@@ -247,17 +199,4 @@ def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bo
         learning_curve(out / "progress.csv", out / "learning_curve.png",
                        title=f"{rc.swimmer if rc.is_swim else rc.env_id} seed {rc.ppo.seed}")
     atomic_write_bytes(out / "summary.json", json.dumps(summary, indent=2, default=str).encode())
-    del wall0
     return summary
-
-
-def load_policy(path: Path) -> tuple[PPO, RunConfig]:
-    """Learner from a checkpoint (or a run folder), with freshly built envs of ``num_envs`` copies."""
-    path = Path(path)
-    if path.is_dir():
-        path = path / "checkpoint.pt"
-    state = load_checkpoint(path)
-    rc = RunConfig.from_dict(state["run_config"])
-    learner = build_learner(rc)
-    learner.load_state_dict(state["learner"])
-    return learner, rc

@@ -1,4 +1,8 @@
-"""Paired statistics over `swimkit gait-compare` results (one JSON line per seed).
+"""Paired statistics over compare.py's results, one JSON line per seed (`make compare-sb3-summary`).
+
+    .venv/bin/python studies/gait/compare_stats.py runs/compare_sb3/results.jsonl [more logs ...]
+
+Takes logs or .jsonl files holding compare.py's lines; hands on one JSON line of statistics.
 
 Each seed trains both learners on the same seeded driver, so the seeds pair up: the question
 "does ours learn at least as well as SB3?" is a non-inferiority test on the paired differences
@@ -8,8 +12,10 @@ A plain "no significant difference" (p > 0.05) is not that: it also holds for a 
 """
 from __future__ import annotations
 
+import argparse
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -84,3 +90,22 @@ def paired_summary(results: list[dict], metric: str = "eval_return_mean", margin
         "faster_seeds": int(np.sum(rate_ours > rate_sb3)),
         "env_steps_per_s_median": [round(float(np.median(rate_ours)), 1), round(float(np.median(rate_sb3)), 1)],
     }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("files", nargs="+", help="logs or .jsonl files holding compare.py's lines")
+    ap.add_argument("--metric", default="eval_return_mean", help="per-learner field to compare")
+    ap.add_argument("--margin", type=float, default=0.05,
+                    help="non-inferiority margin as a fraction of SB3's mean (0.05: within 5 %%)")
+    a = ap.parse_args(argv)
+    try:
+        summary = paired_summary(read_results(a.files), metric=a.metric, margin=a.margin)
+    except (OSError, ValueError) as e:
+        raise SystemExit(f"compare_stats: {e}") from None
+    print(json.dumps(summary))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

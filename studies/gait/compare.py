@@ -1,4 +1,10 @@
-"""Side-by-side check against stable-baselines3's PPO (a dev dependency) at equal budget.
+"""Side-by-side check against stable-baselines3's PPO (a dev dependency) at equal budget (`make compare-sb3`).
+
+    .venv/bin/python studies/gait/compare.py --swimmer five_link --steps 327680 --seed 0 --sim-threads 1 \
+        --set learning_rate=3e-4 --clock-hz 1.0 --action-smoothing 0.2 --out runs/compare_sb3
+
+Takes the gait run options (``swimkit.gait.cli.add_run_options``, one ``RunConfig``) and ``--side``;
+hands on one JSON line, printed and appended to ``<out>/results.jsonl`` for ``compare_stats.py``.
 
 Both learners see the *same* driver (same env batch, same episode starts, same action mapping:
 SB3 gets the policy space Box(-1, 1)), the same thesis hyperparameters and the same documented
@@ -7,19 +13,34 @@ tanh 128x128 separate nets, log sigma init -0.5, observation normalisation: ours
 via VecNormalize), one torch thread each. The curriculum and retry are off for both (SB3 has no
 hook for them): this compares the PPO implementations, not the aids.
 
-Prints one JSON line: per learner env_steps, wall_s, env_steps_per_s, mean_episode_return (last
-10 training episodes) and an unaided deterministic evaluation.
+The line holds per learner env_steps, wall_s, env_steps_per_s, mean_episode_return (last 10
+training episodes) and an unaided deterministic evaluation.
 """
 from __future__ import annotations
 
+import argparse
+import json
+import sys
 import time
 from collections import deque
+from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
-import numpy as np
-import torch
+import swimkit
 
-from .drivers import SWIM_ENV_ID
+swimkit.limit_blas_threads()  # before anything imports numpy
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+
+from swimkit.gait.cli import add_run_options, config_from_args  # noqa: E402
+from swimkit.gait.config import RunConfig  # noqa: E402
+from swimkit.gait.drivers import SWIM_ENV_ID  # noqa: E402
+from swimkit.gait.evaluate import eval_returns  # noqa: E402
+from swimkit.gait.export import FrozenPolicy  # noqa: E402
+from swimkit.gait.options import ConfigError  # noqa: E402
+from swimkit.gait.train import build_driver, train  # noqa: E402
 
 
 def _sb3_vecenv(driver: Any, seed: int):
@@ -81,11 +102,9 @@ def _sb3_vecenv(driver: Any, seed: int):
     return DriverVecEnv()
 
 
-def run_sb3(rc: Any) -> dict[str, Any]:
+def run_sb3(rc: RunConfig) -> dict[str, Any]:
     from stable_baselines3 import PPO as SB3PPO
     from stable_baselines3.common.vec_env import VecNormalize
-
-    from .train import build_driver
 
     c = rc.ppo
     torch.set_num_threads(c.torch_threads)
@@ -119,10 +138,7 @@ def run_sb3(rc: Any) -> dict[str, Any]:
     return out
 
 
-def run_ours(rc: Any) -> dict[str, Any]:
-    from .export import FrozenPolicy
-    from .train import train
-
+def run_ours(rc: RunConfig) -> dict[str, Any]:
     s = train(rc, progress=False, export=False, plot=False, log=lambda m: None)
     pol = FrozenPolicy.load(rc.out)
     out = {k: s[k] for k in ("env_steps", "wall_s", "env_steps_per_s", "mean_episode_return")}
@@ -130,9 +146,8 @@ def run_ours(rc: Any) -> dict[str, Any]:
     return out
 
 
-def _evaluate(act: Any, rc: Any) -> dict[str, float]:
+def _evaluate(act: Any, rc: RunConfig) -> dict[str, float]:
     if rc.is_swim:
-        from .evaluate import eval_returns
         return eval_returns(act, rc.to_dict(), episodes=16)
     import gymnasium as gym
     rets = []
@@ -148,17 +163,11 @@ def _evaluate(act: Any, rc: Any) -> dict[str, float]:
     return {"eval_return_mean": float(np.mean(rets))}
 
 
-def run_compare(a: Any) -> dict[str, Any]:
-    from dataclasses import replace
-    from .cli import run_config_from_args
-
-    name = a.env.replace("/", "_") if a.env else a.swimmer
-    rc = run_config_from_args(a, a.steps, a.seed, f"{a.out}/{name}_ours_s{a.seed}")
-    rc.aids = replace(rc.aids, curriculum=False, retry=False)
-    rc.checkpoint_every = 10 ** 9
-    side = a.side
+def run_compare(rc: RunConfig, side: str = "both", overrides: list[str] | None = None) -> dict[str, Any]:
+    """Train ``rc`` with both learners (or one: ``side``), curriculum and retry off for both."""
+    rc = rc.replace(aids=replace(rc.aids, curriculum=False, retry=False), checkpoint_every=10 ** 9)
     res: dict[str, Any] = {"env": rc.env_id if rc.env_id != SWIM_ENV_ID else f"{SWIM_ENV_ID}:{rc.swimmer}:{rc.hydro}",
-                           "steps": a.steps, "seed": a.seed, "overrides": list(a.set)}
+                           "steps": rc.ppo.total_steps, "seed": rc.ppo.seed, "overrides": list(overrides or [])}
     if side in ("both", "ours"):
         res["ours"] = run_ours(rc)
     if side in ("both", "sb3"):
@@ -168,3 +177,31 @@ def run_compare(a: Any) -> dict[str, Any]:
         res["ours_learns_at_least_as_well"] = bool(ours["eval_return_mean"] >= sb3["eval_return_mean"])
         res["ours_at_least_as_fast"] = bool(ours["env_steps_per_s"] >= sb3["env_steps_per_s"])
     return res
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_run_options(ap)
+    ap.set_defaults(steps=200_000)
+    ap.add_argument("--out", dest="root", default="runs/compare_sb3",
+                    help="folder of the runs and of results.jsonl")
+    ap.add_argument("--side", choices=["both", "ours", "sb3"], default="both",
+                    help="run one trainer only (e.g. ours with a --set override against SB3 runs already made)")
+    a = ap.parse_args(argv)
+    try:
+        rc = config_from_args(a)
+    except ConfigError as e:
+        raise SystemExit(f"compare: {e}") from None
+    root = Path(a.root)
+    rc = rc.replace(out=str(root / f"{rc.name}_ours_s{rc.ppo.seed}"))
+    line = json.dumps(run_compare(rc, a.side, overrides=getattr(a, "set", [])), default=str)
+    print(line)
+    # Kept with the runs too, so compare_stats.py can read every seed without a saved log.
+    root.mkdir(parents=True, exist_ok=True)
+    with open(root / "results.jsonl", "a") as f:
+        f.write(line + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

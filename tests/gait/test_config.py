@@ -1,0 +1,121 @@
+"""The run configuration as data: JSON round trip, removed options, the override rules, the CLI."""
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from swimkit.gait.aids import AidConfig
+from swimkit.gait.cli import build_parser, config_from_args
+from swimkit.gait.config import RunConfig, read_config
+from swimkit.gait.options import ConfigError, override
+from swimkit.gait.ppo import PPOConfig
+
+
+def cli_config(*args, base=None):
+    return config_from_args(build_parser().parse_args(["train-gait", *args]), base=base)
+
+
+def names(cls):
+    return {f.name for f in dataclasses.fields(cls)}
+
+
+def test_thesis_defaults():
+    c = PPOConfig()
+    assert (c.learning_rate, c.weight_decay, c.gamma, c.clip_coef) == (1e-4, 5e-5, 0.99, 0.2)
+    assert (c.num_envs, c.num_steps, c.minibatch_size) == (32, 256, 64)
+
+
+@pytest.mark.parametrize("rc", [
+    RunConfig(),
+    RunConfig(swimmer="alien", hydro="cfd", grid=40, clock_hz=1.5, action_smoothing=0.2, sim_threads=1,
+              ppo=PPOConfig(hidden_sizes=(64, 32), target_kl=0.02, learning_rate=3e-4, seed=7),
+              aids=AidConfig(curriculum=False, forward_axis=(0.0, 1.0), goal_spread=0.0, stage_steps=8192)),
+])
+def test_run_config_round_trips_through_json_with_every_field(rc):
+    d = json.loads(json.dumps(rc.to_dict()))
+    assert set(d) == names(RunConfig) and set(d["ppo"]) == names(PPOConfig) and set(d["aids"]) == names(AidConfig)
+    back = RunConfig.from_dict(d)
+    assert back == rc and isinstance(back.ppo.hidden_sizes, tuple) and isinstance(back.aids.forward_axis, tuple)
+    assert RunConfig.from_dict({"swimmer": "alien"}) == RunConfig(swimmer="alien")  # older records: defaults
+
+
+def test_removed_options_load_only_with_the_value_every_run_now_has():
+    ppo = {**PPOConfig().__dict__, "squash": "clip", "noise_correlation": 0.0}
+    assert PPOConfig.from_dict(ppo) == PPOConfig()
+    assert AidConfig.from_dict({"aid_mode": "servo"}) == AidConfig()
+    with pytest.raises(ConfigError, match=r"noise_correlation=0\.9 was removed .*dropped-options"):
+        PPOConfig.from_dict({**ppo, "noise_correlation": 0.9})
+    with pytest.raises(ConfigError, match="aids: option aid_mode='push' was removed"):
+        RunConfig.from_dict({"aids": {"aid_mode": "push"}})
+
+
+@pytest.mark.parametrize("record, message", [
+    ({"ppo": {"lerning_rate": 1e-3}}, r"ppo: unknown PPOConfig fields \['lerning_rate'\]"),
+    ({"ppo": {"norm_obs": "yes"}}, "ppo: norm_obs takes true or false, got 'yes'"),
+    ({"grid": 40.5}, "grid takes an integer, got 40.5"),
+    ({"hydro": "lbm"}, "hydro must be one of"),
+    ({"aids": {"forward_axis": [1.0]}}, "forward_axis takes 2 comma-separated floats"),
+])
+def test_bad_records_name_the_field_and_value(record, message):
+    with pytest.raises(ConfigError, match=message):
+        RunConfig.from_dict(record, "run/config.json")
+
+
+@pytest.mark.parametrize("obj, item, field, value", [
+    (PPOConfig(), "gae_lambda=0.9", "gae_lambda", 0.9),
+    (PPOConfig(), "norm_obs=off", "norm_obs", False),
+    (PPOConfig(norm_obs=False), "norm_obs=YES", "norm_obs", True),
+    (PPOConfig(), "hidden_sizes=64,64,32", "hidden_sizes", (64, 64, 32)),
+    (PPOConfig(target_kl=0.1), "target_kl=None", "target_kl", None),
+    (PPOConfig(), "target_kl=0.02", "target_kl", 0.02),
+    (PPOConfig(), "update_epochs=1e1", "update_epochs", 10),
+    (PPOConfig(), "activation=relu", "activation", "relu"),
+    (AidConfig(), "forward_axis=0,1", "forward_axis", (0.0, 1.0)),
+    (AidConfig(), "stage_steps=100_000", "stage_steps", 100_000),
+])
+def test_override_rules(obj, item, field, value):
+    got = getattr(override(obj, item, "--set"), field)
+    assert got == value and type(got) is type(value)
+
+
+@pytest.mark.parametrize("obj, item, message", [
+    (PPOConfig(), "norm_obs=maybe", "--set norm_obs=maybe: norm_obs takes true or false, got 'maybe'"),
+    (PPOConfig(), "update_epochs=2.5", "update_epochs takes an integer, got '2.5'"),
+    (PPOConfig(), "hidden_sizes=", "hidden_sizes takes comma-separated ints"),
+    (PPOConfig(), "gae_lambda", "expected NAME=VALUE"),
+    (PPOConfig(), "nope=1", "unknown option 'nope'; options: .*gae_lambda"),
+    (AidConfig(), "forward_axis=1", "forward_axis takes 2 comma-separated floats"),
+    (AidConfig(), "goal_spread=-1", "goal_spread must be >= 0"),
+    (AidConfig(), "aid_mode=push", "--set aid_mode=push: option 'aid_mode' was removed"),
+])
+def test_override_errors_name_the_option_and_value(obj, item, message):
+    with pytest.raises(ConfigError, match=message):
+        override(obj, item, "--set")
+
+
+def test_cli_builds_the_config_once_with_only_the_given_options_changed(tmp_path):
+    assert cli_config() == RunConfig().resolved()
+    assert cli_config().aids.stage_steps == (100_000 // 8192) * 8192   # auto: a tenth of the budget
+    rc = cli_config("--swimmer", "four_link", "--steps", "65536", "--seed", "3", "--num-steps", "128",
+                    "--no-curriculum", "--no-slerp", "--aid", "stage_steps=50000", "--set", "gae_lambda=0.9",
+                    "--clock-hz", "1.5")
+    assert (rc.swimmer, rc.ppo.total_steps, rc.ppo.seed, rc.ppo.gae_lambda, rc.clock_hz) == ("four_link", 65536, 3, 0.9, 1.5)
+    assert (rc.aids.curriculum, rc.aids.slerp, rc.aids.retry, rc.aids.stage_steps) == (False, False, True, 50000)
+    assert rc.max_episode_steps == 128  # the swimmer env's episode is one batch row
+    # --config FILE is the base; options given on top replace only themselves
+    (tmp_path / "config.json").write_text(json.dumps({**rc.to_dict(), "resolved": {"obs_dim": 21}}))
+    assert read_config(tmp_path) == rc
+    again = cli_config("--config", str(tmp_path / "config.json"), "--seed", "4")
+    assert again == rc.replace(ppo=rc.ppo.replace(seed=4))
+    with pytest.raises(ConfigError, match="--aid stage_steps=x: stage_steps takes an integer"):
+        cli_config("--aid", "stage_steps=x")
+
+
+def test_cli_clock_reaches_the_env():
+    from swimkit.gait.train import build_driver
+    plain = cli_config("--swimmer", "four_link", "--num-envs", "2", "--sim-threads", "1")
+    clock = cli_config("--swimmer", "four_link", "--num-envs", "2", "--sim-threads", "1", "--clock-hz", "1.5")
+    drv = build_driver(clock)
+    assert drv.obs_dim == build_driver(plain).obs_dim + 2
+    np.testing.assert_allclose(drv.reset(seed=0)[:, -2:], [[0.0, 1.0]] * 2, atol=1e-6)  # sin, cos at t = 0
