@@ -42,8 +42,35 @@ py::array_t<double> grid_array(const std::vector<double>& data, int rows, int co
   return out;
 }
 
+py::list trace_list(const std::vector<SubstepTrace>& trace) {
+  py::list out;
+  for (const SubstepTrace& t : trace) {
+    py::dict d;
+    d["dt"] = t.dt;
+    d["water_speed"] = t.water_speed;
+    d["water_speed_fraction"] = t.water_speed_fraction;
+    d["solid_speed"] = t.solid_speed;
+    d["surface_speed"] = t.surface_speed;
+    d["cfl"] = t.cfl;
+    d["solver_iters"] = t.solver_iters;
+    d["solver_residual"] = t.solver_residual;
+    d["solver_converged"] = t.solver_converged;
+    d["min_pivot"] = t.min_pivot;
+    d["mt_condition"] = t.mt_condition;
+    d["body_energy"] = t.body_energy;
+    d["fluid_energy"] = t.fluid_energy;
+    d["min_fraction"] = t.min_fraction;
+    d["small_faces"] = t.small_faces;
+    d["min_cell_weight"] = t.min_cell_weight;
+    d["overlap_faces"] = t.overlap_faces;
+    out.append(d);
+  }
+  return out;
+}
+
 py::dict report_dict(const StepReport& r) {
   py::dict d;
+  if (!r.trace.empty()) d["trace"] = trace_list(r.trace);
   d["substeps"] = r.substeps;
   d["solver_iters_mean"] = r.solver_iters_mean;
   d["power"] = r.power;
@@ -110,6 +137,7 @@ PYBIND11_MODULE(_sim, m) {
       .def_readwrite("control_dt", &SimSettings::control_dt)
       .def_readwrite("cfl", &SimSettings::cfl)
       .def_readwrite("max_substeps", &SimSettings::max_substeps)
+      .def_readwrite("min_face_fraction", &SimSettings::min_face_fraction)
       .def_readwrite("advection", &SimSettings::advection)
       .def_readwrite("solver_tol", &SimSettings::solver_tol)
       .def_readwrite("solver_max_iters", &SimSettings::solver_max_iters)
@@ -118,7 +146,8 @@ PYBIND11_MODULE(_sim, m) {
       .def_readwrite("drag_tangent", &SimSettings::drag_tangent)
       .def_readwrite("drag_elements_per_side", &SimSettings::drag_elements_per_side)
       .def_readwrite("divergence_speed", &SimSettings::divergence_speed)
-      .def_readwrite("simd", &SimSettings::simd);
+      .def_readwrite("simd", &SimSettings::simd)
+      .def_readwrite("trace", &SimSettings::trace);
 
   py::class_<Simulation, std::shared_ptr<Simulation>>(m, "Simulation")
       .def(py::init<const SwimmerSpec&, const SimSettings&>(), py::arg("spec"), py::arg("settings"))
@@ -197,6 +226,12 @@ PYBIND11_MODULE(_sim, m) {
              return b;
            }),
            py::arg("sims"), py::arg("threads"))
+      .def("traces", [](const SimBatch& b) {
+        // Sub-step traces of the last step, one list per simulation (empty unless SimSettings::trace).
+        py::list out;
+        for (const StepReport& r : b.reports) out.append(trace_list(r.trace));
+        return out;
+      })
       .def("step", [](SimBatch& b, const Eigen::MatrixXd& targets, const Eigen::VectorXd& aid) {
         b.step(targets, aid);
         const size_t n = b.reports.size();

@@ -124,8 +124,9 @@ void coverage_update(FaceCoverage& cov, FluidGrid& g, const SwimmerBody& body, c
   // u face (i, j) spans corners (i, j)-(i, j+1); v face (i, j) spans (i, j)-(i+1, j).
   for (int j = j0; j < j1; ++j)
     for (int i = i0; i <= i1; ++i) {
-      const double w = water_fraction(phi(i, j), phi(i, j + 1));
+      double w = water_fraction(phi(i, j), phi(i, j + 1));
       if (w >= 1.0) continue;
+      if (w < cov.min_fraction) w = 0.0;
       const int k = j * (nx + 1) + i;
       cov.wu[k] = w;
       body_distance(body, poses, Vec2(g.ox + i * g.dx, g.oy + (j + 0.5) * g.dx), &cov.link_u[k]);
@@ -133,8 +134,9 @@ void coverage_update(FaceCoverage& cov, FluidGrid& g, const SwimmerBody& body, c
     }
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i < i1; ++i) {
-      const double w = water_fraction(phi(i, j), phi(i + 1, j));
+      double w = water_fraction(phi(i, j), phi(i + 1, j));
       if (w >= 1.0) continue;
+      if (w < cov.min_fraction) w = 0.0;
       const int k = j * nx + i;
       cov.wv[k] = w;
       body_distance(body, poses, Vec2(g.ox + (i + 0.5) * g.dx, g.oy + j * g.dx), &cov.link_v[k]);

@@ -18,6 +18,11 @@ struct FaceCoverage {
   std::vector<double> prev_wu, prev_wv;  // fractions of the previously touched faces, in that order
   std::vector<double> corner_phi;   // signed distance at corners inside the body's box
   std::vector<uint8_t> active;      // cells that carry pressure
+  // Faces whose water fraction is below this count as solid (w = 0). A sliver of water between
+  // overlapping or touching capsules has a face weight near 0: the solve then pushes whatever flux
+  // the moving solid asks of that cell through it at flux / w (hundreds of m/s at w ~ 1e-5), and
+  // advection carries that speed into the open water. Kept across coverage_init.
+  double min_fraction = 0.0;
 };
 
 void coverage_init(FaceCoverage& cov, const FluidGrid& g);

@@ -10,10 +10,13 @@ namespace swimkit {
 Simulation::Simulation(const SwimmerSpec& spec, const SimSettings& settings) : settings_(settings), body_(body_build(spec)) {
   if (settings_.grid < 4) throw std::invalid_argument("grid must have at least 4 cells per side");
   if (!(settings_.extent > 0.0)) throw std::invalid_argument("extent must be positive");
+  if (!(settings_.min_face_fraction >= 0.0 && settings_.min_face_fraction < 0.5))
+    throw std::invalid_argument("min_face_fraction must be in [0, 0.5)");
   const double dx = settings_.extent / settings_.grid;
   fluid_init(grid_, settings_.grid, settings_.grid, dx, FluidBoundary::Open);
   grid_.simd = settings_.simd;
   coverage_init(coverage_, grid_);
+  coverage_.min_fraction = settings_.min_face_fraction;
   hydro_init(hydro_, body_, settings_.fluid_density, settings_.drag_normal, settings_.drag_tangent,
              settings_.drag_elements_per_side);
   poses_.resize(body_.capsules.size());
@@ -110,8 +113,8 @@ void Simulation::recenter_domain() {
   }
 }
 
-int Simulation::choose_substeps() {
-  if (settings_.hydro != Hydro::Cfd) return std::max(1, settings_.simplified_substeps);
+double Simulation::max_speed() {
+  // Between sub-steps the Jacobians are those of the last sub-step's start: close enough for a bound.
   double vmax = fluid_max_speed(grid_);
   for (size_t k = 0; k < poses_.size(); ++k) {
     body_link_jacobian(body_, (int)k, link_J_[k]);
@@ -124,25 +127,47 @@ int Simulation::choose_substeps() {
       vmax = std::max(vmax, std::hypot(vx, vy));
     }
   }
-  int n = (int)std::ceil(vmax * settings_.control_dt / (settings_.cfl * grid_.dx));
+  return vmax;
+}
+
+int Simulation::substeps_for(double speed, double duration) const {
+  int n = (int)std::ceil(speed * duration / (settings_.cfl * grid_.dx));
   if (settings_.viscosity > 0.0) {
     const double dt_visc = 0.2 * grid_.dx * grid_.dx / settings_.viscosity;
-    n = std::max(n, (int)std::ceil(settings_.control_dt / dt_visc));
+    n = std::max(n, (int)std::ceil(duration / dt_visc));
   }
-  return std::min(std::max(n, 1), settings_.max_substeps);
+  return std::max(n, 1);
 }
 
 StepReport Simulation::step(const Eigen::VectorXd& targets, double aid_velocity) {
   StepReport report;
   if (targets.size() != num_hinges()) throw std::invalid_argument("targets has the wrong size");
   body_.v[0] += aid_velocity;  // root's local forward axis
-  const int n = choose_substeps();
-  const double dt = settings_.control_dt / n;
   double iters = 0.0;
-  for (int s = 0; s < n; ++s) {
-    substep(targets, dt, report);
-    iters += report.solver_iters_mean;
-    if (report.diverged) break;
+  int n = 0;
+  if (settings_.hydro != Hydro::Cfd) {
+    n = std::max(1, settings_.simplified_substeps);
+    for (int s = 0; s < n && !report.diverged; ++s) {
+      substep(targets, settings_.control_dt / n, report);
+      if (settings_.trace) report.trace.push_back(substep_trace(settings_.control_dt / n, 0.0, 0));
+    }
+  } else {
+    // The sub-step length is chosen anew before every sub-step from the speeds the last one left:
+    // a limb that accelerates within the control step, or water the projection sped up, shortens
+    // the rest of the step instead of being advected past CFL. The last allowed sub-step takes
+    // what remains (the trace's cfl shows it if max_substeps ran out).
+    double remaining = settings_.control_dt;
+    while (true) {
+      const double speed = max_speed();
+      const int m = std::min(substeps_for(speed, remaining), std::max(1, settings_.max_substeps - n));
+      const double dt = remaining / m;
+      substep(targets, dt, report);
+      iters += report.solver_iters_mean;
+      ++n;
+      if (settings_.trace) report.trace.push_back(substep_trace(dt, speed, (int)report.solver_iters_mean));
+      if (report.diverged || m == 1) break;
+      remaining -= dt;
+    }
   }
   // Sub-steps start from crba's kinematics; the caller reads poses, Jacobians and the COM after the step.
   body_update_kinematics(body_);
@@ -199,12 +224,7 @@ void Simulation::substep(const Eigen::VectorXd& targets, double dt, StepReport& 
   q_next_.resize(body_.model.nq);
   pinocchio::integrate(body_.model, body_.q, body_.v * dt, q_next_);
   body_.q = q_next_;
-  for (const Hinge& hg : body_.hinges) {
-    double& a = body_.q[hg.q_index];
-    double& w = body_.v[hg.v_index];
-    if (a > hg.upper) { a = hg.upper; w = std::min(w, 0.0); }
-    if (a < hg.lower) { a = hg.lower; w = std::max(w, 0.0); }
-  }
+  apply_joint_limits();
   bool finite = body_.q.allFinite() && body_.v.allFinite();
   double speed = finite ? body_.v.cwiseAbs().maxCoeff() : 0.0;
   if (!finite) {
@@ -220,6 +240,96 @@ void Simulation::substep(const Eigen::VectorXd& targets, double dt, StepReport& 
       report.reason = "fluid speed above divergence limit";
     }
   }
+}
+
+void Simulation::apply_joint_limits() {
+  // The angle is clamped (a position projection, no energy). The velocity into the stop is taken
+  // out by the impulse that costs the least kinetic energy: v -= M^-1 E (E^T M^-1 E)^-1 E^T v over
+  // the joints E pressing on their stops. Zeroing those coordinates of v alone is no projection in
+  // the mass metric: through M's coupling terms it can give the rest of the body energy.
+  stopped_.clear();
+  for (int h = 0; h < num_hinges(); ++h) {
+    const Hinge& hg = body_.hinges[h];
+    double& a = body_.q[hg.q_index];
+    const double w = body_.v[hg.v_index];
+    if (a > hg.upper) { a = hg.upper; if (w > 0.0) stopped_.push_back(hg.v_index); }
+    if (a < hg.lower) { a = hg.lower; if (w < 0.0) stopped_.push_back(hg.v_index); }
+  }
+  if (stopped_.empty()) return;
+  const int k = (int)stopped_.size();
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nv(), k);
+  for (int c = 0; c < k; ++c) E(stopped_[c], c) = 1.0;
+  const Eigen::MatrixXd MinvE = Eigen::LLT<Eigen::MatrixXd>(M_).solve(E);
+  const Eigen::VectorXd lambda = (E.transpose() * MinvE).ldlt().solve(E.transpose() * body_.v);
+  body_.v -= MinvE * lambda;
+  for (int c = 0; c < k; ++c) body_.v[stopped_[c]] = 0.0;  // exactly at rest against the stop
+}
+
+SubstepTrace Simulation::substep_trace(double dt, double start_speed, int iters) {
+  // Reads the state the sub-step left: new v, the link poses and Jacobians of the sub-step's start.
+  SubstepTrace t;
+  t.dt = dt;
+  const double dx = grid_.dx;
+  const int nx = grid_.nx, ny = grid_.ny;
+  const bool cfd = settings_.hydro == Hydro::Cfd;
+  if (cfd) {
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i <= nx; ++i) {
+        const double w = coverage_.wu[(size_t)j * (nx + 1) + i], s = std::abs(grid_.U(i, j));
+        if (w > 0.0 && s > t.water_speed) { t.water_speed = s; t.water_speed_fraction = w; }
+        if (w <= 0.0) t.solid_speed = std::max(t.solid_speed, s);
+        if (w > 0.0) t.min_fraction = std::min(t.min_fraction, w);
+        if (w > 0.0 && w < 0.1) ++t.small_faces;
+      }
+    for (int j = 0; j <= ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const double w = coverage_.wv[(size_t)j * nx + i], s = std::abs(grid_.V(i, j));
+        if (w > 0.0 && s > t.water_speed) { t.water_speed = s; t.water_speed_fraction = w; }
+        if (w <= 0.0) t.solid_speed = std::max(t.solid_speed, s);
+        if (w > 0.0) t.min_fraction = std::min(t.min_fraction, w);
+        if (w > 0.0 && w < 0.1) ++t.small_faces;
+      }
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const double sum = coverage_.wu[(size_t)j * (nx + 1) + i] + coverage_.wu[(size_t)j * (nx + 1) + i + 1] +
+                           coverage_.wv[(size_t)j * nx + i] + coverage_.wv[(size_t)(j + 1) * nx + i];
+        if (sum > 0.0) t.min_cell_weight = std::min(t.min_cell_weight, sum);
+      }
+    auto inside_count = [&](const Vec2& p) {
+      int c = 0;
+      for (size_t k = 0; k < body_.capsules.size(); ++k) c += body_capsule_distance(body_.capsules[k], poses_[k], p) < 0.0;
+      return c;
+    };
+    for (int k : coverage_.touched_u) {
+      const int i = k % (nx + 1), j = k / (nx + 1);
+      t.overlap_faces += inside_count(Vec2(grid_.ox + i * dx, grid_.oy + (j + 0.5) * dx)) >= 2;
+    }
+    for (int k : coverage_.touched_v) {
+      const int i = k % nx, j = k / nx;
+      t.overlap_faces += inside_count(Vec2(grid_.ox + (i + 0.5) * dx, grid_.oy + j * dx)) >= 2;
+    }
+    t.solver_iters = iters;
+    t.solver_residual = solver_.last_residual;
+    t.solver_converged = solver_.last_residual <= settings_.solver_tol;
+  }
+  for (size_t k = 0; k < poses_.size(); ++k) {
+    body_link_jacobian(body_, (int)k, link_J_[k]);
+    const Capsule& c = body_.capsules[k];
+    const double cs = std::cos(poses_[k].z()), sn = std::sin(poses_[k].z());
+    const Eigen::Vector3d lv = link_J_[k] * body_.v;
+    for (const Vec2& e : {c.a, c.b}) {
+      const Vec2 r(cs * e.x() - sn * e.y(), sn * e.x() + cs * e.y());
+      t.surface_speed = std::max(t.surface_speed, std::hypot(lv.x() - r.y() * lv.z(), lv.y() + r.x() * lv.z()));
+    }
+  }
+  t.cfl = start_speed * dt / dx;
+  const Eigen::VectorXd L = llt_.matrixLLT().diagonal();
+  t.min_pivot = L.size() ? L.cwiseAbs2().minCoeff() : 0.0;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Mt_, Eigen::EigenvaluesOnly);
+  t.mt_condition = eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff();
+  t.body_energy = body_kinetic_energy(body_);
+  t.fluid_energy = fluid_energy();
+  return t;
 }
 
 }  // namespace swimkit

@@ -23,8 +23,9 @@ struct SimSettings {
   double fluid_density = 1000.0;
   double viscosity = 1e-6;     // kinematic (m^2/s); 0 disables the viscosity step
   double control_dt = 1.0 / 30.0;
-  double cfl = 1.0;            // sub-steps so that max speed * dt <= cfl * dx
-  int max_substeps = 16;
+  double cfl = 1.0;            // every sub-step keeps max speed * dt <= cfl * dx (re-checked after each one)
+  int max_substeps = 16;       // per control step; the last one takes what is left of it
+  double min_face_fraction = 0.1;  // water fractions below this count as solid (FaceCoverage::min_fraction)
   Advection advection = Advection::MacCormack;
   double solver_tol = 1e-6;    // relative residual of the coupled pressure solve
   int solver_max_iters = 200;
@@ -33,6 +34,28 @@ struct SimSettings {
   int drag_elements_per_side = 6;
   double divergence_speed = 100.0;  // any speed above this (m/s) ends the run as diverged
   bool simd = true;            // AVX2 advection where the CPU has it; false forces the scalar path (same numbers)
+  bool trace = false;          // record a SubstepTrace per sub-step (diagnostics; costs a few % more per step)
+};
+
+// What one fluid sub-step did, for finding why a run diverges (SimSettings::trace). Speeds are
+// maxima after the sub-step's projection; "water faces" are faces with a positive fluid fraction.
+struct SubstepTrace {
+  double dt = 0.0;
+  double water_speed = 0.0;        // max |u| over water faces
+  double water_speed_fraction = 1.0;  // fluid fraction of the face holding that maximum
+  double solid_speed = 0.0;        // max |u| over faces fully inside the body (they carry its velocity)
+  double surface_speed = 0.0;      // max speed of a capsule end point (the body's fastest material point)
+  double cfl = 0.0;                // max fluid or body speed at the sub-step's start * dt / dx: what advection saw
+  int solver_iters = 0;
+  double solver_residual = 0.0;    // relative residual the pressure solve stopped at
+  bool solver_converged = true;    // residual <= solver_tol
+  double min_pivot = 0.0;          // smallest pivot of the body block Mt = L L^T (min L_ii^2)
+  double mt_condition = 0.0;       // 2-norm condition number of Mt
+  double body_energy = 0.0, fluid_energy = 0.0;  // kinetic energies after the sub-step (J per m, 2D)
+  double min_fraction = 1.0;       // smallest positive fluid fraction of any face
+  int small_faces = 0;             // faces with 0 < w < 0.1 (cut-cell slivers)
+  double min_cell_weight = 4.0;    // smallest positive sum of a pressure cell's four face fractions
+  int overlap_faces = 0;           // cut faces whose midpoint lies inside two or more capsules
 };
 
 struct StepReport {
@@ -41,6 +64,7 @@ struct StepReport {
   double power = 0.0;          // mean actuator power sum(tau_i * qdot_i) over the control step
   bool diverged = false;
   std::string reason;
+  std::vector<SubstepTrace> trace;  // one entry per sub-step when SimSettings::trace is set
 };
 
 class Simulation {
@@ -78,10 +102,13 @@ class Simulation {
 
  private:
   void substep(const Eigen::VectorXd& targets, double dt, StepReport& report);
+  SubstepTrace substep_trace(double dt, double start_speed, int iters);
   void update_poses();           // link_rot_ and poses_
   void update_link_rotations();  // link_rot_ only
   void recenter_domain();
-  int choose_substeps();
+  void apply_joint_limits();     // after integrating q: stops at the hinge limits, inelastic
+  double max_speed();            // fastest water face or capsule end point now (m/s)
+  int substeps_for(double speed, double duration) const;
 
   SimSettings settings_;
   SwimmerBody body_;
@@ -95,6 +122,7 @@ class Simulation {
   std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> link_J_;
   Eigen::MatrixXd M_, Mt_, B_;
   Eigen::VectorXd bias_, rhs_, Q_, q_next_;
+  std::vector<int> stopped_;     // velocity indices of hinges pressing on a limit this sub-step
   Eigen::LLT<Eigen::MatrixXd> llt_;  // kept so the per-substep factorisation reuses its storage
 };
 

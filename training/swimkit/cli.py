@@ -29,6 +29,69 @@ def _bench(args):
         print(json.dumps(row), flush=True)
 
 
+def _gait_policy(swimmer: str, models: str):
+    """The shipped gait policy of ``swimmer`` as (act, TaskSettings), or (None, None) if there is none."""
+    from pathlib import Path
+    path = Path(models) / swimmer / "gait_policy.pt"
+    if not path.is_file():
+        return None, None
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.gait.export import FrozenPolicy
+    policy = FrozenPolicy.load(path)
+    return policy.act, task_settings_for(policy.run_config or {})
+
+
+def _stability(args):
+    from pathlib import Path
+    from swimkit.simulate import stability
+    from tqdm import tqdm
+    out = Path(args.out) if args.out else None
+    if out:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    jobs = [(s, g, c) for s in args.swimmers for g in args.grids for c in args.checks]
+    bad = 0
+    with tqdm(jobs, desc="stability", unit="run", disable=args.quiet) as bar:
+        for swimmer, grid, check in bar:
+            bar.set_postfix_str(f"{swimmer} {grid}^2 {check}")
+            if check == "policy":
+                act, task = _gait_policy(swimmer, args.models)
+                if act is None:
+                    row = {"check": "policy", "swimmer": swimmer, "grid": grid, "skipped": "no gait_policy.pt"}
+                else:
+                    row = stability.policy_rollouts(swimmer, grid, act, task, directions=args.directions,
+                                                    seconds=args.seconds, threads=args.threads)
+            elif check == "random":
+                row = stability.random_actuation(swimmer, grid, sims=args.sims, steps=args.episode_steps,
+                                                 episodes=args.episodes, seed=args.seed, threads=args.threads)
+            else:
+                row = stability.passive_energy(swimmer, grid, seconds=args.passive_seconds, seed=args.seed)
+            bad += int(row.get("divergences", 0) > 0 or row.get("passed") is False)
+            line = json.dumps(row)
+            print(json.dumps({k: v for k, v in row.items() if k != "failures"}), flush=True)
+            if out:
+                with out.open("a") as f:
+                    f.write(line + "\n")
+    summary = {"summary": True, "runs": len(jobs), "failed_runs": bad}
+    print(json.dumps(summary), flush=True)
+    if bad:
+        sys.exit(1)
+
+
+def _stability_replay(args):
+    from pathlib import Path
+    from swimkit.simulate import stability
+    lines = [json.loads(x) for x in Path(args.results).read_text().splitlines() if x.strip()]
+    records = [f for row in lines for f in row.get("failures", [])]
+    if not records:
+        sys.exit(f"{args.results}: no diverged run recorded")
+    if not 0 <= args.index < len(records):
+        sys.exit(f"--index {args.index}: {args.results} records {len(records)} diverged runs (0..{len(records) - 1})")
+    rec = records[args.index]
+    act, task = _gait_policy(rec["swimmer"], args.models) if rec["check"] == "policy" else (None, None)
+    for row in stability.replay(rec, act, task):
+        print(json.dumps(row), flush=True)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="swimkit", description="Learned, physically based swimming animation.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -51,6 +114,29 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--seconds", type=float, default=3.0, help="simulated seconds per measurement")
     b.add_argument("--threads", type=int, default=2)
     b.set_defaults(func=_bench)
+
+    st = sub.add_parser("stability", help="stability suite of the coupled solve (JSON lines; exit 1 on any failure)")
+    st.add_argument("--swimmers", nargs="+", default=["five_link", "four_link", "goldfish", "alien", "four_legged"])
+    st.add_argument("--grids", type=int, nargs="+", default=[40, 80, 160])
+    st.add_argument("--checks", nargs="+", default=["policy", "random", "passive"], choices=["policy", "random", "passive"])
+    st.add_argument("--directions", type=int, default=16, help="policy: target directions")
+    st.add_argument("--seconds", type=float, default=10.0, help="policy: seconds per rollout")
+    st.add_argument("--sims", type=int, default=16, help="random: simulations per episode round")
+    st.add_argument("--episode-steps", type=int, default=300, help="random: control steps per episode")
+    st.add_argument("--episodes", type=int, default=5, help="random: episode rounds (16 x 300 x 5 = 24,000 steps)")
+    st.add_argument("--passive-seconds", type=float, default=3.0)
+    st.add_argument("--seed", type=int, default=0)
+    st.add_argument("--threads", type=int, default=2)
+    st.add_argument("--models", default="models", help="folder with <swimmer>/gait_policy.pt")
+    st.add_argument("--out", default="out/stability/results.jsonl", help="full rows incl. replay records (appended)")
+    st.add_argument("--quiet", action="store_true", help="no progress bar")
+    st.set_defaults(func=_stability)
+
+    rp = sub.add_parser("stability-replay", help="replay one diverged run of a stability results file with sub-step traces")
+    rp.add_argument("results", help="a results.jsonl written by `swimkit stability`")
+    rp.add_argument("--index", type=int, default=0, help="which recorded divergence (in file order)")
+    rp.add_argument("--models", default="models")
+    rp.set_defaults(func=_stability_replay)
 
     try:  # later stages register their own subcommands
         from swimkit.gait.cli import add_subcommands as add_gait

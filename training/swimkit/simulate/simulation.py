@@ -22,8 +22,9 @@ class SimSettings:
     fluid_density: float = 1000.0     # kg/m^2 (2D)
     viscosity: float = 1e-6           # m^2/s (water)
     control_dt: float = 1.0 / 30.0    # s
-    cfl: float = 1.0                  # fluid sub-steps keep max speed * dt <= cfl * dx
-    max_substeps: int = 16
+    cfl: float = 1.0                  # every fluid sub-step keeps max speed * dt <= cfl * dx
+    max_substeps: int = 16            # per control step (the last one takes what remains)
+    min_face_fraction: float = 0.1    # water fractions below this count as solid (cut-cell slivers)
     advection: str = "maccormack"     # or "semi_lagrangian"
     solver_tol: float = 1e-6          # relative residual of the coupled pressure solve
     solver_max_iters: int = 200
@@ -32,6 +33,7 @@ class SimSettings:
     drag_tangent: float = 0.05
     divergence_speed: float = 100.0
     simd: bool = True                 # AVX2 advection where the CPU has it; False: scalar (same numbers)
+    trace: bool = False               # per-sub-step diagnostics in each step's report["trace"]
 
     def to_core(self, spec: SwimmerSpec):
         if self.hydro not in HYDRO_MODELS:
