@@ -32,18 +32,21 @@ def test_passive_energy_never_grows(swimmer):
 
 def test_trace_reports_each_substep_consistently():
     sim = Simulation("five_link", SimSettings(grid=40, trace=True))
-    sim.reset(joint_angles=[0.3, -0.3, 0.3, -0.3], velocity=[0.2, 0.0, 0.5, 2.0, -2.0, 2.0, -2.0])
+    sim.reset(joint_angles=[0.3, -0.3, 0.3, -0.3], velocity=[0.5, 0.0, 1.0, 9.0, -9.0, 9.0, -9.0])
     rep = sim.step([-0.3, 0.3, -0.3, 0.3])
     trace = rep["trace"]
-    assert len(trace) == rep["substeps"]
+    assert len(trace) == rep["substeps"] >= 2
     dx = sim.core.dx
+    for before, t in zip(trace, trace[1:]):
+        # a sub-step's CFL is taken from the speeds the previous one left
+        assert t["cfl"] * dx / t["dt"] >= max(before["water_speed"], before["solid_speed"]) - 1e-12
     for t in trace:
-        assert t["cfl"] == pytest.approx(max(t["water_speed"], t["surface_speed"]) * t["dt"] / dx)
+        assert 0.0 < t["cfl"] <= sim.settings.cfl + 1e-9
         assert t["solver_converged"] == (t["solver_residual"] <= sim.settings.solver_tol)
         assert 0.0 < t["min_fraction"] <= 1.0 and t["min_pivot"] > 0.0 and t["mt_condition"] >= 1.0
     assert sum(t["dt"] for t in trace) == pytest.approx(sim.settings.control_dt)
     plain = Simulation("five_link", SimSettings(grid=40))
-    plain.reset(joint_angles=[0.3, -0.3, 0.3, -0.3], velocity=[0.2, 0.0, 0.5, 2.0, -2.0, 2.0, -2.0])
+    plain.reset(joint_angles=[0.3, -0.3, 0.3, -0.3], velocity=[0.5, 0.0, 1.0, 9.0, -9.0, 9.0, -9.0])
     plain.step([-0.3, 0.3, -0.3, 0.3])
     np.testing.assert_array_equal(plain.q, sim.q)  # tracing observes, it does not change the numbers
 

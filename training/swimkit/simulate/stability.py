@@ -128,11 +128,12 @@ def policy_rollouts(swimmer: str, grid: int, policy: Policy, task: TaskSettings,
 
 
 def passive_energy(swimmer: str, grid: int, seconds: float = 2.0, seed: int = 0, hydro: str = "cfd",
-                   joint_speed: float = 3.0, root_speed: float = 0.3, tolerance: float = 1e-3) -> dict[str, Any]:
+                   joint_speed: float = 3.0, root_speed: float = 0.3, tolerance: float = 1e-9) -> dict[str, Any]:
     """Zero PD gains, a random kick, no actuation: body + fluid kinetic energy may only fall.
 
-    ``energy_growth`` is the largest rise of the total over any control step relative to the initial
-    energy; ``passed`` when it stays below ``tolerance``."""
+    ``energy_growth`` is the largest change of the total over any control step relative to the
+    initial energy (negative: it fell every step); ``passed`` when it stays at or below
+    ``tolerance`` (the validation table's energy check uses the same 1e-9)."""
     base = load_swimmer(swimmer)
     spec = dataclasses.replace(base, joints=tuple(dataclasses.replace(j, kp=0.0, kd=0.0) for j in base.joints))
     rng = np.random.default_rng(seed)
@@ -147,7 +148,7 @@ def passive_energy(swimmer: str, grid: int, seconds: float = 2.0, seed: int = 0,
     sim.reset(heading=float(rng.uniform(-math.pi, math.pi)), joint_angles=angles, velocity=vel)
     e0 = sum(sim.kinetic_energy().values())
     acc = _new_acc()
-    prev, growth, diverged = e0, 0.0, ""
+    prev, growth, diverged = e0, -math.inf, ""
     for _ in range(int(round(seconds * 30.0))):
         rep = sim.step(angles)
         _trace_summary(acc, [rep.get("trace", [])])
