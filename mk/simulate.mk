@@ -2,7 +2,7 @@
 # at the default (validated) settings. See docs/simulation.md.
 PY  ?= .venv/bin/python
 
-.PHONY: validate-sim bench-sim
+.PHONY: validate-sim bench-sim stability-sim
 
 ## validate-sim: cavity vs Ghia et al., energy, heading isotropy, self-propulsion (figures in $(OUT)/validation)
 validate-sim: setup
@@ -11,3 +11,10 @@ validate-sim: setup
 ## bench-sim: control steps/s per grid size, threads and solver iterations, one JSON line each
 bench-sim: setup
 	$(PY) -m swimkit.cli bench-sim
+
+## stability-sim: every shipped swimmer at 40², 80², 160² — its gait policy toward 16 directions for 10 s,
+## 24,000 control steps of smooth random actuation, a passive energy check; JSON lines, exit 1 on any failure.
+## Rows with replay records of any divergence: $(OUT)/stability/results.jsonl (swimkit stability-replay).
+STABILITY_ARGS ?=
+stability-sim: setup
+	$(PY) -m swimkit.cli stability --out $(OUT)/stability/results.jsonl $(STABILITY_ARGS)

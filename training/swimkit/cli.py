@@ -48,6 +48,7 @@ def _stability(args):
     out = Path(args.out) if args.out else None
     if out:
         out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text("")  # one run per file: replay indices count from this run's first divergence
     jobs = [(s, g, c) for s in args.swimmers for g in args.grids for c in args.checks]
     bad = 0
     with tqdm(jobs, desc="stability", unit="run", disable=args.quiet) as bar:
@@ -128,7 +129,7 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--seed", type=int, default=0)
     st.add_argument("--threads", type=int, default=2)
     st.add_argument("--models", default="models", help="folder with <swimmer>/gait_policy.pt")
-    st.add_argument("--out", default="out/stability/results.jsonl", help="full rows incl. replay records (appended)")
+    st.add_argument("--out", default="out/stability/results.jsonl", help="full rows incl. replay records (rewritten, one line per run as it finishes)")
     st.add_argument("--quiet", action="store_true", help="no progress bar")
     st.set_defaults(func=_stability)
 

@@ -108,11 +108,13 @@ def random_actuation(swimmer: str, grid: int, sims: int = 16, steps: int = 300, 
 
 
 def policy_rollouts(swimmer: str, grid: int, policy: Policy, task: TaskSettings, directions: int = 16,
-                    seconds: float = 10.0, hydro: str = "cfd", threads: int = 2, seed: int = 0) -> dict[str, Any]:
+                    seconds: float = 10.0, hydro: str = "cfd", threads: int = 2, seed: int = 0,
+                    overrides: dict | None = None) -> dict[str, Any]:
     """The gait policy from rest (heading 0, joints at mid-range) toward ``directions`` world directions."""
     spec = load_swimmer(swimmer)
     steps = int(round(seconds * 30.0))
-    t = _task(spec, directions, grid, hydro, dataclasses.replace(task, max_episode_steps=steps + 1), threads, seed)
+    t = _task(spec, directions, grid, hydro, dataclasses.replace(task, max_episode_steps=steps + 1), threads, seed,
+              overrides)
     mid = 0.5 * (np.array(spec.joint_lower) + np.array(spec.joint_upper))
     for i in range(directions):
         a = 2 * math.pi * i / directions
@@ -122,7 +124,7 @@ def policy_rollouts(swimmer: str, grid: int, policy: Policy, task: TaskSettings,
     acc = _new_acc()
     act = _rowwise(policy)
     failures = _run(t, steps, lambda obs, _k: act(obs), acc, starts, "policy", swimmer, grid, hydro,
-                    {"steps": steps})
+                    {"steps": steps, "overrides": dict(overrides or {})})
     return {"check": "policy", "swimmer": swimmer, "grid": grid, "hydro": hydro, "control_steps": directions * steps,
             "divergences": len(failures), **acc, "failures": failures}
 
