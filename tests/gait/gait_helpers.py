@@ -8,6 +8,8 @@ from types import SimpleNamespace
 import gymnasium as gym
 import numpy as np
 
+from swimkit import layouts as L
+
 REACH_ID = "GaitTest/Reach-v0"
 
 
@@ -41,8 +43,8 @@ class ToySwimVecEnv:
     def __init__(self, num_envs=4, n_joints=3, max_episode_steps=16, priors=None, seed=0):
         self.num_envs, self.n = num_envs, n_joints
         self.max_episode_steps = max_episode_steps
-        obs_dim = 5 + 3 * n_joints + 2
-        self.single_observation_space = gym.spaces.Box(-np.inf, np.inf, (obs_dim,), np.float32)
+        self.observation_layout = L.gait_observation_layout(n_joints)
+        self.single_observation_space = gym.spaces.Box(-np.inf, np.inf, (self.observation_layout.total,), np.float32)
         self.single_action_space = gym.spaces.Box(0, 1, (n_joints,), np.float32)
         self.swimmer_spec = SimpleNamespace(total_length=1.0, joint_names=[f"j{i}" for i in range(n_joints)],
                                             joint_lower=[-0.6] * n_joints, joint_upper=[0.6] * n_joints,
@@ -63,7 +65,11 @@ class ToySwimVecEnv:
     def _obs(self, i):
         c, s = math.cos(self.head[i]), math.sin(self.head[i])
         tl = np.array([c * self.target[i, 0] + s * self.target[i, 1], -s * self.target[i, 0] + c * self.target[i, 1]])
-        return np.concatenate([[self.vel[i], 0.0, 0.0, self.vel[i], 0.0], self.q[i], self.dq[i], self.last[i], tl]).astype(np.float32)
+        v = np.array([self.vel[i], 0.0])
+        return self.observation_layout.pack({
+            L.ROOT_LINEAR_VELOCITY: v, L.ROOT_ANGULAR_VELOCITY: np.zeros(1), L.COM_VELOCITY: v,
+            L.JOINT_ANGLES: self.q[i], L.JOINT_VELOCITIES: self.dq[i], L.LAST_ACTION: self.last[i],
+            L.TARGET_DIRECTION: tl}).astype(np.float32)
 
     def reset(self, seed=None, options=None):
         if seed is not None:

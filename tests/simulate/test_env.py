@@ -4,6 +4,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import swimkit.simulate  # noqa: F401  (registers swimkit/Swim-v0)
+from swimkit.layouts import GAIT_CLOCK, LAST_ACTION, TARGET_DIRECTION
 from swimkit.simulate import SwimVecEnv, TaskSettings
 
 
@@ -17,9 +18,9 @@ def test_observation_layout_and_info():
     env = gym.make("swimkit/Swim-v0", swimmer="four_link", hydro="simplified").unwrapped
     obs, info = env.reset(seed=1, options={"heading": np.pi / 2, "target_direction": [0.0, 1.0]})
     n = env.swimmer_spec.num_joints
-    assert obs.shape == (5 + 3 * n + 2,)
+    assert obs.shape == (5 + 3 * n + 2,) == (env.observation_layout.total,)
     # Facing +y with a +y target: the local target is straight ahead.
-    np.testing.assert_allclose(obs[-2:], [1.0, 0.0], atol=1e-6)
+    np.testing.assert_allclose(env.observation_layout.get(obs, TARGET_DIRECTION), [1.0, 0.0], atol=1e-6)
     assert info["root_heading"] == pytest.approx(np.pi / 2)
     obs, r, term, trunc, info = env.step(np.full(n, 0.5, np.float32))
     for key in ("root_position", "root_heading", "com_position", "aid_velocity"):
@@ -32,16 +33,17 @@ def test_gait_clock_observation_is_opt_in_and_restarts_each_episode():
     env = SwimVecEnv(2, swimmer="four_link", hydro="simplified", threads=1, seed=0, max_episode_steps=4,
                      task_settings=TaskSettings(clock_hz=hz))
     n = env.swimmer_spec.num_joints
+    clock = env.observation_layout[GAIT_CLOCK].slice
     obs, _ = env.reset(seed=0)
     assert obs.shape == (2, 5 + 3 * n + 2 + 2)
-    np.testing.assert_allclose(obs[:, -2:], [[0.0, 1.0]] * 2, atol=1e-6)  # (sin, cos) at t = 0
+    np.testing.assert_allclose(obs[:, clock], [[0.0, 1.0]] * 2, atol=1e-6)  # (sin, cos) at t = 0
     for k in range(1, 4):
         obs, *_ = env.step(np.full((2, n), 0.5, np.float32))
         phase = 2 * np.pi * hz * env.dt * k
-        np.testing.assert_allclose(obs[:, -2:], [[np.sin(phase), np.cos(phase)]] * 2, atol=1e-5)
+        np.testing.assert_allclose(obs[:, clock], [[np.sin(phase), np.cos(phase)]] * 2, atol=1e-5)
     obs, _, term, trunc, _ = env.step(np.full((2, n), 0.5, np.float32))  # 4th step: time limit, autoreset
     assert trunc.all()
-    np.testing.assert_allclose(obs[:, -2:], [[0.0, 1.0]] * 2, atol=1e-6)  # the new episode's clock
+    np.testing.assert_allclose(obs[:, clock], [[0.0, 1.0]] * 2, atol=1e-6)  # the new episode's clock
     with pytest.raises(ValueError, match="clock_hz"):
         SwimVecEnv(1, swimmer="four_link", hydro="simplified", task_settings=TaskSettings(clock_hz=-1.0))
 
@@ -51,7 +53,7 @@ def test_action_smoothing_filters_the_control_and_observes_it():
     env = SwimVecEnv(1, swimmer="four_link", hydro="simplified", threads=1, seed=0,
                      task_settings=TaskSettings(action_smoothing=b))
     n = env.swimmer_spec.num_joints
-    sl = slice(5 + 2 * n, 5 + 3 * n)  # "last action" = the control sent to the servos
+    sl = env.observation_layout[LAST_ACTION].slice  # "last action" = the control sent to the servos
     obs, _ = env.reset(seed=0)
     u = obs[0, sl].astype(float)
     for _ in range(3):
@@ -81,7 +83,7 @@ def test_actions_are_clipped_and_nan_rejected():
     env.reset(seed=0)
     n = env.action_space.shape[0]
     obs, *_ = env.step(np.full(n, 7.0))
-    assert np.allclose(obs[5 + 2 * n:5 + 3 * n], 1.0)  # the recorded last action is the clipped one
+    assert np.allclose(env.observation_layout.get(obs, LAST_ACTION), 1.0)  # the recorded last action is the clipped one
     with pytest.raises(ValueError, match="NaN"):
         env.step(np.full(n, np.nan))
 

@@ -167,6 +167,16 @@ PYBIND11_MODULE(_sim, m) {
       .def_property_readonly("nv", &Simulation::nv)
       .def_property_readonly("num_hinges", &Simulation::num_hinges)
       .def_property_readonly("num_links", &Simulation::num_links)
+      .def_property_readonly("hinge_q_index", [](const Simulation& s) {
+        std::vector<int> out;
+        for (const Hinge& h : s.hinges()) out.push_back(h.q_index);
+        return out;
+      })
+      .def_property_readonly("hinge_v_index", [](const Simulation& s) {
+        std::vector<int> out;
+        for (const Hinge& h : s.hinges()) out.push_back(h.v_index);
+        return out;
+      })
       .def_property_readonly("total_mass", &Simulation::total_mass)
       .def_property_readonly("q", &Simulation::q)
       .def_property_readonly("v", &Simulation::v)

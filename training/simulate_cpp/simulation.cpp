@@ -41,10 +41,10 @@ void Simulation::reset(const Eigen::Vector3d& root_pose, const Eigen::VectorXd& 
                        bool clear) {
   if (hinge_angles.size() != num_hinges()) throw std::invalid_argument("hinge_angles has the wrong size");
   if (velocity.size() != nv()) throw std::invalid_argument("velocity has the wrong size");
-  body_.q[0] = root_pose.x();
-  body_.q[1] = root_pose.y();
-  body_.q[2] = std::cos(root_pose.z());
-  body_.q[3] = std::sin(root_pose.z());
+  body_.q[kQRootX] = root_pose.x();
+  body_.q[kQRootY] = root_pose.y();
+  body_.q[kQRootCos] = std::cos(root_pose.z());
+  body_.q[kQRootSin] = std::sin(root_pose.z());
   for (int h = 0; h < num_hinges(); ++h) body_.q[body_.hinges[h].q_index] = hinge_angles[h];
   body_.v = velocity;
   body_update_kinematics(body_);
@@ -56,10 +56,10 @@ void Simulation::reset(const Eigen::Vector3d& root_pose, const Eigen::VectorXd& 
 void Simulation::set_state(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
   if (q.size() != nq() || v.size() != nv()) throw std::invalid_argument("state has the wrong size");
   body_.q = q;
-  const double n = std::hypot(q[2], q[3]);
+  const double n = std::hypot(q[kQRootCos], q[kQRootSin]);
   if (!(n > 0.0)) throw std::invalid_argument("root rotation (cos, sin) must be non-zero");
-  body_.q[2] /= n;
-  body_.q[3] /= n;
+  body_.q[kQRootCos] /= n;
+  body_.q[kQRootSin] /= n;
   body_.v = v;
   body_update_kinematics(body_);
   update_poses();
@@ -72,7 +72,7 @@ void Simulation::clear_fluid() {
 }
 
 Eigen::Vector3d Simulation::root_pose() const {
-  return Eigen::Vector3d(body_.q[0], body_.q[1], std::atan2(body_.q[3], body_.q[2]));
+  return Eigen::Vector3d(body_.q[kQRootX], body_.q[kQRootY], std::atan2(body_.q[kQRootSin], body_.q[kQRootCos]));
 }
 
 Eigen::Vector2d Simulation::com(Eigen::Vector2d* com_velocity) { return body_com(body_, com_velocity); }
@@ -142,7 +142,7 @@ int Simulation::substeps_for(double speed, double duration) const {
 StepReport Simulation::step(const Eigen::VectorXd& targets, double aid_velocity) {
   StepReport report;
   if (targets.size() != num_hinges()) throw std::invalid_argument("targets has the wrong size");
-  body_.v[0] += aid_velocity;  // root's local forward axis
+  body_.v[kVRootForward] += aid_velocity;
   double iters = 0.0;
   int n = 0;
   if (settings_.hydro != Hydro::Cfd) {

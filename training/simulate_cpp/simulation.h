@@ -86,6 +86,7 @@ class Simulation {
   int nv() const { return body_.model.nv; }
   int num_hinges() const { return (int)body_.hinges.size(); }
   int num_links() const { return (int)body_.capsules.size(); }
+  const std::vector<Hinge>& hinges() const { return body_.hinges; }  // joint order of the spec
   const Eigen::VectorXd& q() const { return body_.q; }
   const Eigen::VectorXd& v() const { return body_.v; }
   Eigen::Vector3d root_pose() const;

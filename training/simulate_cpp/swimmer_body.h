@@ -12,6 +12,11 @@ namespace swimkit {
 
 using Vec2 = Eigen::Vector2d;
 
+// Generalized coordinates of the planar root (Pinocchio's planar joint), ahead of one coordinate per
+// hinge (Hinge::q_index, v_index). The Python side names the same slices in swimkit/layouts.py.
+constexpr int kQRootX = 0, kQRootY = 1, kQRootCos = 2, kQRootSin = 3;  // q: world position, cos/sin heading
+constexpr int kVRootForward = 0;  // v: root velocity along the root's local x axis (then lateral, angular)
+
 struct Capsule {
   Vec2 a, b;      // segment end points in the link frame
   double radius;

@@ -16,6 +16,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from swimkit import layouts as L
+
 from .aids import AidConfig, Curriculum, RetryBuffer, TargetEasing, gait_prior_map
 from .ppo import ActionMap, StepResult
 
@@ -118,6 +120,8 @@ class SwimDriver:
         self.obs_dim = int(np.prod(vec_env.single_observation_space.shape))
         lo, hi = _box_bounds(vec_env.single_action_space)
         self.n_joints = lo.shape[0]
+        self.obs_layout: L.Layout = vec_env.observation_layout
+        self.q_layout = L.body_q_layout(self.n_joints)
         M, c = gait_prior_expansion(self.spec) if aids.gait_priors else (None, None)
         self.action_map = ActionMap(lo, hi, M, c)
         if aids.stage_steps <= 0:  # direct use without the CLI: a fixed default
@@ -157,8 +161,9 @@ class SwimDriver:
             opts.pop("heading")
             self._kick[i] = 0.0
             q = np.asarray(state.get("q", [])) if isinstance(state, dict) else np.zeros(0)
-            if q.size >= 4:  # planar root (x, y, cos, sin): ease from the retried state's heading
-                self.easing.reset(i, self.easing.goal[i], math.atan2(q[3], q[2]))
+            if q.size == self.q_layout.total:  # a body state: ease from the retried state's heading
+                cos, sin = self.q_layout.get(q, L.ROOT_ROTATION)
+                self.easing.reset(i, self.easing.goal[i], math.atan2(sin, cos))
                 opts["target_direction"] = self.easing.current[i].copy()
         return opts
 
@@ -166,7 +171,7 @@ class SwimDriver:
         obs = self.env.reset_env(i, self._episode_options(i))
         obs = np.asarray(obs, np.float32).reshape(-1)
         self._obs[i] = obs
-        self._v_prev[i] = float(obs[0:2] @ self.fwd)
+        self._v_prev[i] = float(self.obs_layout.get(obs, L.ROOT_LINEAR_VELOCITY) @ self.fwd)
         self._ep_len[i] = 0
         self._ep_ret[i] = 0.0
         return obs
@@ -182,7 +187,7 @@ class SwimDriver:
     # -- one control step
     def step(self, actions: np.ndarray) -> StepResult:
         a = self.aids
-        v_fwd = self._obs[:, 0:2].astype(np.float64) @ self.fwd
+        v_fwd = self.obs_layout.get(self._obs, L.ROOT_LINEAR_VELOCITY).astype(np.float64) @ self.fwd
         aid = self.curriculum.aid(v_fwd, self._v_prev)
         aid = aid + np.where(self._ep_len == 0, self._kick, 0.0)
         self._v_prev = v_fwd

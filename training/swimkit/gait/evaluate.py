@@ -43,7 +43,7 @@ def target_rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any],
     goals = np.stack([np.cos(angles), np.sin(angles)], -1)
     easing = TargetEasing(n_dirs, alpha, use_slerp)
     env.reset(seed=seed)
-    obs = np.zeros((n_dirs, int(np.prod(env.single_observation_space.shape))), np.float32)
+    obs = np.zeros((n_dirs, env.observation_layout.total), np.float32)
     for i in range(n_dirs):
         easing.reset(i, goals[i], heading)
         obs[i] = np.asarray(_first(env.reset_env(i, {"heading": heading, "target_direction": easing.current[i].copy(),

@@ -5,7 +5,8 @@ local vx, vy, angular, then joints), body_state (from get_body_state; continues 
 reset_fluid (with body_state; default True).
 Action handling: actions outside [0, 1] are clipped; a NaN or Inf action raises ValueError.
 A diverging simulation ends the episode (terminated=True) with the reason in info["diverged"];
-observations never contain NaN.
+observations never contain NaN. The observation's layout is ``observation_layout``
+(``swimkit.layouts.gait_observation_layout``).
 """
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from swimkit.layouts import ROOT_POSITION, Layout
 from swimkit.simulate.task import SwimTask, TaskSettings
 
 
@@ -41,6 +43,10 @@ class SwimEnv(gym.Env):
         return self._task.sims[0]
 
     @property
+    def observation_layout(self) -> Layout:
+        return self._task.obs_layout
+
+    @property
     def dt(self) -> float:
         return self.simulation.settings.control_dt
 
@@ -53,7 +59,7 @@ class SwimEnv(gym.Env):
 
     def _info_after_reset(self):
         t = self._task
-        return {"root_position": t.q[0, 0:2].copy(), "root_heading": float(t.heading()[0]),
+        return {"root_position": t.q_layout.get(t.q[0], ROOT_POSITION).copy(), "root_heading": float(t.heading()[0]),
                 "com_position": t.com[0].copy(), "aid_velocity": 0.0, "target_direction": t.target[0].copy()}
 
     def step(self, action):
@@ -152,6 +158,10 @@ class SwimVecEnv(gym.vector.VectorEnv):
     @property
     def dt(self) -> float:
         return self._task.sims[0].settings.control_dt
+
+    @property
+    def observation_layout(self) -> Layout:
+        return self._task.obs_layout
 
     @property
     def target_direction(self) -> np.ndarray:

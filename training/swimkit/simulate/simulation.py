@@ -6,6 +6,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from swimkit import _sim
+from swimkit.layouts import JOINT_ANGLES, body_q_layout, body_v_layout
 from swimkit.simulate.swimmer_config import SwimmerSpec, load_swimmer
 
 HYDRO_MODELS = ("cfd", "simplified")
@@ -54,7 +55,8 @@ class SimSettings:
 
 
 class Simulation:
-    """One swimmer. Hinge targets are joint angles (rad) for the stable PD controllers."""
+    """One swimmer. Hinge targets are joint angles (rad) for the stable PD controllers. ``q`` and ``v``
+    are the body's generalized position and velocity, laid out as ``q_layout`` and ``v_layout``."""
 
     def __init__(self, swimmer: str | SwimmerSpec = "five_link", settings: SimSettings | None = None, **overrides):
         self.spec = swimmer if isinstance(swimmer, SwimmerSpec) else load_swimmer(swimmer)
@@ -64,6 +66,8 @@ class Simulation:
                 raise TypeError(f"unknown simulation setting {k!r}")
             setattr(self.settings, k, v)
         self.core = _sim.Simulation(self.spec.to_core(), self.settings.to_core(self.spec))
+        self.q_layout = body_q_layout(self.spec)
+        self.v_layout = body_v_layout(self.spec)
         self.last_report: dict = {}
 
     # -- state -------------------------------------------------------------------------------
@@ -95,7 +99,7 @@ class Simulation:
         return np.array(self.core.root_pose())
 
     def joint_angles(self) -> np.ndarray:
-        return self.q[4:]
+        return self.q_layout.get(self.q, JOINT_ANGLES)
 
     def link_poses(self) -> np.ndarray:
         return self.core.link_poses()

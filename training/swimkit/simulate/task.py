@@ -1,8 +1,9 @@
 """The swimming task (thesis §3.1.1-3.1.2), vectorised over N simulations.
 
-Observation, in the root's local frame (all float32):
+Observation, in the root's local frame (all float32), laid out by
+``swimkit.layouts.gait_observation_layout`` (``SwimTask.obs_layout``):
     [root linear velocity (2), root angular velocity (1), COM velocity (2), joint angles (n),
-     joint velocities (n), last action (n), target direction (2, unit)]
+     joint velocities (n), last action (n), target direction (2, unit)(, gait clock (2))]
 Action: [0, 1]^n, mapped linearly onto each joint's [lower, upper] as the PD target angle. With
 TaskSettings.action_smoothing = b < 1 (not in the thesis) the actuator control follows the action
 through a first-order filter, u_t = u_t-1 + b (a_t - u_t-1); "last action" in the observation is
@@ -19,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from swimkit import layouts as L
 from swimkit.simulate.simulation import SimSettings, Simulation, SimulationBatch
 from swimkit.simulate.swimmer_config import SwimmerSpec, load_swimmer
 
@@ -58,7 +60,9 @@ class SwimTask:
             raise ValueError(f"clock_hz must be a finite frequency >= 0, got {self.task.clock_hz}")
         if not 0.0 < self.task.action_smoothing <= 1.0:
             raise ValueError(f"action_smoothing must be in (0, 1], got {self.task.action_smoothing}")
-        self.obs_dim = 5 + 3 * n + 2 + (2 if self.task.clock_hz > 0 else 0)
+        self.obs_layout = L.gait_observation_layout(self.spec, clock=self.task.clock_hz > 0)
+        self.obs_dim = self.obs_layout.total
+        self.q_layout, self.v_layout = self.sims[0].q_layout, self.sims[0].v_layout
         self.control_dt = self.sims[0].settings.control_dt
         self.lower = np.array(self.spec.joint_lower)
         self.upper = np.array(self.spec.joint_upper)
@@ -89,20 +93,31 @@ class SwimTask:
         p, vel = s.core.com()
         self.com[i], self.com_velocity[i] = p, vel
 
+    def _rotation(self) -> tuple[np.ndarray, np.ndarray]:
+        """cos and sin of each root heading (N,)."""
+        rot = self.q_layout.get(self.q, L.ROOT_ROTATION)
+        return rot[:, 0], rot[:, 1]
+
     def heading(self) -> np.ndarray:
-        return np.arctan2(self.q[:, 3], self.q[:, 2])
+        c, s = self._rotation()
+        return np.arctan2(s, c)
+
+    def joint_angles(self) -> np.ndarray:
+        return self.q_layout.get(self.q, L.JOINT_ANGLES)
 
     def observe(self) -> np.ndarray:
-        c, s = self.q[:, 2], self.q[:, 3]
+        c, s = self._rotation()
         def to_local(w):  # rotate world vectors (N, 2) into the root frame
             return np.stack([c * w[:, 0] + s * w[:, 1], -s * w[:, 0] + c * w[:, 1]], axis=1)
-        n = self.n_joints
-        parts = [self.v[:, 0:2], self.v[:, 2:3], to_local(self.com_velocity),
-                 self.q[:, 4:4 + n], self.v[:, 3:3 + n], self.last_action, to_local(self.target)]
+        V = self.v_layout
+        parts = {name: V.get(self.v, name) for name in (L.ROOT_LINEAR_VELOCITY, L.ROOT_ANGULAR_VELOCITY,
+                                                         L.JOINT_VELOCITIES)}
+        parts.update({L.COM_VELOCITY: to_local(self.com_velocity), L.JOINT_ANGLES: self.joint_angles(),
+                      L.LAST_ACTION: self.last_action, L.TARGET_DIRECTION: to_local(self.target)})
         if self.task.clock_hz > 0:
             phase = 2.0 * np.pi * self.task.clock_hz * self.control_dt * self.steps
-            parts.append(np.stack([np.sin(phase), np.cos(phase)], axis=1))
-        return np.concatenate(parts, axis=1).astype(np.float32)
+            parts[L.GAIT_CLOCK] = np.stack([np.sin(phase), np.cos(phase)], axis=1)
+        return self.obs_layout.pack(parts).astype(np.float32)
 
     # -- episode control ---------------------------------------------------------------------
     def reset_one(self, i: int, options: dict | None = None):
@@ -131,11 +146,12 @@ class SwimTask:
             mid = 0.5 * (self.lower + self.upper)
             half = 0.5 * (self.upper - self.lower) * self.task.init_joint_fraction
             angles = np.clip(mid + rng.uniform(-1, 1, n) * half, self.lower, self.upper)
-            vel = np.zeros(sim.core.nv)
+            V = self.v_layout
+            vel = np.zeros(V.total)
             speed = rng.uniform(0, self.task.init_speed)
             direction = rng.uniform(-np.pi, np.pi)
-            vel[0:2] = speed * np.cos(direction), speed * np.sin(direction)
-            vel[2] = rng.uniform(-1, 1) * self.task.init_angular_speed
+            V.set(vel, L.ROOT_LINEAR_VELOCITY, (speed * np.cos(direction), speed * np.sin(direction)))
+            V.set(vel, L.ROOT_ANGULAR_VELOCITY, rng.uniform(-1, 1) * self.task.init_angular_speed)
             if options.get("joint_angles") is not None:
                 angles = np.asarray(options["joint_angles"], float)
                 if angles.shape != (n,) or not np.all(np.isfinite(angles)):
@@ -164,7 +180,7 @@ class SwimTask:
         b = self.task.action_smoothing
         if b < 1.0:  # the control actually sent to the PD servos, and observed as "last action"
             action = self.last_action + b * (action - self.last_action)
-        joints_before = self.q[:, 4:4 + self.n_joints].copy()
+        joints_before = self.joint_angles().copy()
         self.applied_aid = self.aid.copy()
         rep = self.batch.step(self.action_to_targets(action), self.applied_aid)
         self.aid[:] = 0.0  # the aid is a per-step hook
@@ -177,14 +193,15 @@ class SwimTask:
         self.vel_hist[np.arange(self.num_envs), self.steps % w] = self.com_velocity
         self.vel_count = np.minimum(self.vel_count + 1, w)
         v_avg = self.vel_hist.sum(axis=1) / self.vel_count[:, None]
-        c, s = self.q[:, 2], self.q[:, 3]
+        c, s = self._rotation()
         forward = np.stack([c, s], axis=1)
-        root_vel_world = np.stack([c * self.v[:, 0] - s * self.v[:, 1], s * self.v[:, 0] + c * self.v[:, 1]], axis=1)
+        v_root = self.v_layout.get(self.v, L.ROOT_LINEAR_VELOCITY)
+        root_vel_world = np.stack([c * v_root[:, 0] - s * v_root[:, 1], s * v_root[:, 0] + c * v_root[:, 1]], axis=1)
         r_velocity = np.sum(v_avg * forward, 1) + np.sum(root_vel_world * self.target, 1)
         r_direction = ((np.sum(forward * self.target, 1) + 1.0) * 0.5) ** 2
         power = np.asarray(rep["power"], float)
         r_energy = np.where(power >= self.energy_bound, -self.task.w_energy * (power - self.energy_bound), 0.0)
-        r_explore = self.task.w_exploration * np.abs(self.q[:, 4:4 + self.n_joints] - joints_before).sum(1)
+        r_explore = self.task.w_exploration * np.abs(self.joint_angles() - joints_before).sum(1)
         reward = r_velocity * r_direction + r_energy + r_explore
         # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
         obs = self.observe()
@@ -194,11 +211,11 @@ class SwimTask:
         terminated = bad
         truncated = (self.steps >= self.task.max_episode_steps) & ~terminated
         info = {
-            "root_position": self.q[:, 0:2].copy(),
+            "root_position": self.q_layout.get(self.q, L.ROOT_POSITION).copy(),
             "root_heading": self.heading(),
             "com_position": self.com.copy(),
             "aid_velocity": self.applied_aid.copy(),
-            "forward_speed": self.v[:, 0].copy(),
+            "forward_speed": v_root[:, 0].copy(),
             "speed_toward_target": np.sum(self.com_velocity * self.target, 1),
             "target_direction": self.target.copy(),
             "reward_velocity": r_velocity, "reward_direction": r_direction,

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from swimkit.layouts import ROOT_LINEAR_VELOCITY
 from swimkit.simulate.gaits import traveling_wave
 from swimkit.simulate.simulation import SimSettings, Simulation, lid_driven_cavity
 
@@ -43,8 +44,8 @@ def check_cavity(resolution: int = 64) -> dict:
 def _glide(heading_deg: float, grid: int, seconds: float, speed: float = 0.3, swimmer: str = "four_link"):
     sim = Simulation(swimmer, SimSettings(hydro="cfd", grid=grid))
     h = math.radians(heading_deg)
-    vel = np.zeros(sim.core.nv)
-    vel[0] = speed  # along the root's forward axis
+    vel = np.zeros(sim.v_layout.total)
+    sim.v_layout.set(vel, ROOT_LINEAR_VELOCITY, (speed, 0.0))  # along the root's forward axis
     # A non-grid-aligned start position too, so nothing lines up with the cells by construction.
     sim.reset(position=(0.013, -0.021), heading=h, velocity=vel)
     targets = np.zeros(sim.spec.num_joints)
