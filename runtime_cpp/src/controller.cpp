@@ -168,8 +168,8 @@ static void controller_bind_contract(swk_controller* c, OrtSession* s) {
   spec_parse(c->metadata, &c->spec);
   const ControllerSpec& sp = c->spec;
   if (sp.kind == SWK_KIND_GAIT_POLICY)
-    fail(SWK_UNSUPPORTED, "gait policies need the simulator; the runtime steps direct-distillation and "
-                          "motion-matching controllers");
+    fail(SWK_UNSUPPORTED, "gait policies need the simulator (their action drives the swimmer's joint servos in "
+                          "swimkit.simulate); the runtime steps direct-distillation and motion-matching controllers");
   std::vector<std::pair<std::string, int>> in = {{"state", sp.state.width}, {"control", sp.control.width}};
   std::vector<std::pair<std::string, int>> out = {{"next_state", sp.state.width}};
   if (sp.recurrent.width) {

@@ -83,9 +83,9 @@ static std::vector<float> parse_floats(const std::string& text, const char* key)
 void spec_parse(const MetadataMap& meta, ControllerSpec* out) {
   ControllerSpec s;
   s.contract_version = parse_int(require(meta, "swimkit.contract_version"), "swimkit.contract_version", 0, 1 << 20);
-  if (s.contract_version != SWK_CONTRACT_VERSION)
-    fail(SWK_MODEL_ERROR, "contract version " + std::to_string(s.contract_version) + " is not the runtime's " +
-                              std::to_string(SWK_CONTRACT_VERSION));
+  if (s.contract_version < SWK_CONTRACT_VERSION_MIN || s.contract_version > SWK_CONTRACT_VERSION)
+    fail(SWK_MODEL_ERROR, "contract version " + std::to_string(s.contract_version) + " is not one this runtime reads (" +
+                              std::to_string(SWK_CONTRACT_VERSION_MIN) + ".." + std::to_string(SWK_CONTRACT_VERSION) + ")");
   const std::string& kind = require(meta, "swimkit.controller_kind");
   if (kind == "direct_distillation") s.kind = SWK_KIND_DIRECT_DISTILLATION;
   else if (kind == "motion_matching") s.kind = SWK_KIND_MOTION_MATCHING;

@@ -154,8 +154,18 @@ static void test_metadata() {
                         {"swimkit.joints", "j,0,1,1,0,-1,1"}};
   swk::ControllerSpec s;
   swk::spec_parse(m, &s);
-  CHECK(s.state.width == 7 && s.s_joint_angles == 5 && s.c_target == 0);
-  const char* bad[][2] = {{"swimkit.contract_version", "2"},
+  CHECK(s.state.width == 7 && s.s_joint_angles == 5 && s.c_target == 0 && s.contract_version == 1);
+  // Version 2: the same keys mean the same; a gait policy (with its own state and control extras) is a
+  // kind the parser knows (the controller then refuses it: it needs the simulator).
+  swk::MetadataMap g = m;
+  g["swimkit.contract_version"] = "2";
+  g["swimkit.controller_kind"] = "gait_policy";
+  g["swimkit.state_layout"] = m["swimkit.state_layout"] + ";last_action:7:1";
+  g["swimkit.control_layout"] = "target_direction:0:2;gait_clock:2:2";
+  swk::spec_parse(g, &s);
+  CHECK(s.kind == SWK_KIND_GAIT_POLICY && s.state.width == 8 && s.control.width == 4 && s.contract_version == 2);
+  const char* bad[][2] = {{"swimkit.contract_version", "3"},
+                          {"swimkit.contract_version", "0"},
                           {"swimkit.control_rate_hz", "nan"},
                           {"swimkit.state_layout", "root_linear_velocity:1:2"},
                           {"swimkit.joints", "j,1,0,1,0,-1,1"},

@@ -5,6 +5,7 @@ import sys
 
 import onnx
 
+from swimkit import layouts as L
 from swimkit.export import contract as C
 from swimkit.export import reference_models as R
 
@@ -36,8 +37,9 @@ def write_tiny(path: str) -> None:
     """A contract-conformant controller of a few nodes (one joint): the loader fuzzer's seed, small so
     each execution is cheap."""
     from onnx import TensorProto, helper
-    meta = C.metadata_for(C.KIND_DIRECT_DISTILLATION, C.chain_geometry("tiny", [0.2, 0.2]), C.state_layout(1),
-                          C.layout_from_sizes([(C.CONTROL_TARGET_DIRECTION, 2)]), [])
+    kind = C.KIND_DIRECT_DISTILLATION
+    meta = C.metadata_for(kind, C.chain_geometry("tiny", [0.2, 0.2]), L.controller_state_layout(kind, 1),
+                          L.controller_control_layout(kind))
     w = helper.make_tensor("w", TensorProto.FLOAT, [2, 7], [0.1] * 14)
     g = helper.make_graph([helper.make_node("MatMul", ["control", "w"], ["m"]),
                            helper.make_node("Tanh", ["m"], ["t"]),

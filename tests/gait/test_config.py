@@ -118,4 +118,5 @@ def test_cli_clock_reaches_the_env():
     clock = cli_config("--swimmer", "four_link", "--num-envs", "2", "--sim-threads", "1", "--clock-hz", "1.5")
     drv = build_driver(clock)
     assert drv.obs_dim == build_driver(plain).obs_dim + 2
-    np.testing.assert_allclose(drv.reset(seed=0)[:, -2:], [[0.0, 1.0]] * 2, atol=1e-6)  # sin, cos at t = 0
+    np.testing.assert_allclose(drv.obs_layout.get(drv.reset(seed=0), "gait_clock"), [[0.0, 1.0]] * 2,
+                               atol=1e-6)  # sin, cos at t = 0

@@ -6,7 +6,6 @@ import pytest
 import torch
 
 import gait_helpers  # noqa: F401  (registers the reach task)
-from swimkit.gait.export import FrozenPolicy, check_onnx
 from swimkit.gait.config import RunConfig
 from swimkit.gait.ppo import PPOConfig
 from swimkit.gait.train import atomic_write_bytes, load_checkpoint, train
@@ -76,15 +75,11 @@ def test_atomic_write_keeps_old_file_when_interrupted(tmp_path, monkeypatch):
     assert p.read_bytes() == b"old"
 
 
-def test_onnx_export_matches_pytorch(tmp_path):
+def test_foreign_env_runs_write_no_onnx(tmp_path):
+    # A controller file is a contract kind, and every kind needs a swimmer: a foreign env's run has none.
     s = train(reach_cfg(tmp_path, 256 * 2), progress=False, export=True, plot=True, log=lambda m: None)
-    assert s["onnx"]["max_abs_diff"] < 1e-4
-    import onnx
-    m = onnx.load(str(tmp_path / "policy.onnx"))
-    assert m.opset_import[0].version == 9
+    assert "not the swimmer env" in s["onnx"]["skipped"] and not (tmp_path / "policy.onnx").exists()
     assert (tmp_path / "learning_curve.png").stat().st_size > 1000
-    pol = FrozenPolicy.load(tmp_path)
-    assert check_onnx(pol, tmp_path / "policy.onnx") < 1e-4
     cfg = json.loads((tmp_path / "config.json").read_text())
     assert cfg["ppo"]["learning_rate"] == 3e-3 and cfg["resolved"]["torch_threads"] == 1
 
@@ -96,7 +91,7 @@ def test_cli_trains_a_foreign_env_and_resume_reads_its_recorded_config(tmp_path,
     assert rc == 0
     js = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert js["env_steps"] == 512 and {"wall_s", "mean_episode_return"} <= set(js)
-    assert (tmp_path / "policy.onnx").exists()
+    assert not (tmp_path / "policy.onnx").exists()  # no contract kind for a foreign env
     # --resume with only a new budget: env, batch shape and network come from config.json
     assert main(["train-gait", "--out", str(tmp_path), "--resume", "--steps", "1024", "--no-progress"]) == 0
     assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["env_steps"] == 1024

@@ -1,12 +1,15 @@
 """The ctypes binding drives the real libswimkit.so: inference matches ONNX Runtime in Python, the
 projection matches the reference maths, errors come back as statuses with messages."""
 import math
+from pathlib import Path
 
 import numpy as np
 import onnxruntime as ort
 import pytest
 
 from swimkit.export.domain import Domain
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _session(path):
@@ -137,6 +140,34 @@ def test_errors_are_statuses_with_messages(models, runtime, tmp_path):
     w.remove_swimmer(i)
     with pytest.raises(E, match="unknown swimmer"):
         w.set_direction(i, 1, 0, 0.5)
+
+
+def _with_version(path, version: str) -> bytes:
+    import onnx
+    m = onnx.load(str(path))
+    for p in m.metadata_props:
+        if p.key == "swimkit.contract_version":
+            p.value = version
+    return m.SerializeToString()
+
+
+def test_contract_versions_the_runtime_reads(models, runtime):
+    """Version-1 files (written before the gait_policy kind was defined) keep loading; unknown
+    versions are refused with the range the runtime reads."""
+    c = runtime.Controller.from_bytes(_with_version(models / "dd.onnx", "1"))
+    assert c.info["contract_version"] == 1 and c.info["kind"] == "direct_distillation"
+    assert runtime.Controller.load(models / "mm.onnx").info["contract_version"] == 2
+    with pytest.raises(runtime.SwimkitError, match=r"reads \(1\.\.2\)") as e:
+        runtime.Controller.from_bytes(_with_version(models / "dd.onnx", "3"))
+    assert e.value.status == 4
+
+
+@pytest.mark.parametrize("swimmer", ["five_link", "four_legged"])
+def test_shipped_gait_policies_are_recognised_and_refused(runtime, swimmer):
+    path = ROOT / "models" / swimmer / "gait_policy.onnx"
+    with pytest.raises(runtime.SwimkitError, match="gait policies need the simulator") as e:
+        runtime.Controller.load(path)
+    assert e.value.status == 5  # SWK_UNSUPPORTED: a valid file of a kind this runtime does not step
 
 
 def test_school_links_follow_path(models, runtime):

@@ -4,10 +4,12 @@ import pytest
 import torch
 from onnx import TensorProto, helper
 
+from swimkit import layouts as L
 from swimkit.export import contract as C
 from swimkit.export.checker import ContractError, assert_conforms, check_controller
 from swimkit.export.reference_models import reference_geometry
 from swimkit.export.writer import export_controller
+from swimkit.layouts import Layout
 
 
 @pytest.mark.parametrize("name", ["dd.onnx", "mm.onnx", "mm_large.onnx"])
@@ -23,15 +25,15 @@ def test_reference_graphs_use_plain_ops_and_opset9(models):
     assert "LSTM" not in ops and {"Gemm", "Sigmoid", "Tanh"} <= ops
     meta = {p.key: p.value for p in m.metadata_props}
     assert meta[C.META_KIND] == C.KIND_DIRECT_DISTILLATION
-    assert C.layout_parse(meta[C.META_STATE_LAYOUT])[3] == ("joint_angles", 5, 4)
+    assert Layout.parse(meta[C.META_STATE_LAYOUT])[3] == ("joint_angles", 5, 4)
     geom = C.geometry_parse(meta[C.META_LINKS], meta[C.META_JOINTS])
     assert len(geom.links) == 5 and geom.joints[0].parent == 0
 
 
 def _meta(**over):
-    state = C.state_layout(1)
-    meta = C.metadata_for(C.KIND_DIRECT_DISTILLATION, C.chain_geometry("t", [0.2, 0.2]), state,
-                          C.layout_from_sizes([("target_direction", 2)]), [])
+    kind = C.KIND_DIRECT_DISTILLATION
+    meta = C.metadata_for(kind, C.chain_geometry("t", [0.2, 0.2]), L.controller_state_layout(kind, 1),
+                          L.controller_control_layout(kind))
     meta.update(over)
     return meta
 
@@ -94,7 +96,9 @@ def test_rejects_bad_metadata():
     node = [helper.make_node("Identity", ["state"], ["next_state"])]
     assert "missing 'swimkit.links'" in _findings(
         _graph_model(node, ins, outs, meta={k: v for k, v in _meta().items() if k != C.META_LINKS}))
-    assert "version '2'" in _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_CONTRACT_VERSION: "2"})))
+    assert "version '3'" in _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_CONTRACT_VERSION: "3"})))
+    # Version-1 direct-distillation and motion-matching files mean the same under version 2.
+    assert _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_CONTRACT_VERSION: "1"}))) == ""
     assert "unknown kind" in _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_KIND: "teleport"})))
     assert "joint_angles" in _findings(_graph_model(
         node, ins, outs, meta=_meta(**{C.META_STATE_LAYOUT: "root_linear_velocity:0:2;root_angular_velocity:2:1;"

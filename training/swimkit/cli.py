@@ -93,6 +93,11 @@ def _stability_replay(args):
         print(json.dumps(row), flush=True)
 
 
+def _check_controller(args):
+    from swimkit.export.checker import run
+    sys.exit(run(args))
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="swimkit", description="Learned, physically based swimming animation.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -138,6 +143,17 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--index", type=int, default=0, help="which recorded divergence (in file order)")
     rp.add_argument("--models", default="models")
     rp.set_defaults(func=_stability_replay)
+
+    c = sub.add_parser("check-controller", help="check ONNX controllers against the controller contract "
+                                                "(docs/controller_contract.md)")
+    try:
+        from swimkit.export.checker import add_arguments as add_check
+    except ImportError:  # the export stage needs the [learn] extras (onnx)
+        c.add_argument("args", nargs=argparse.REMAINDER)
+        c.set_defaults(func=lambda a: sys.exit("check-controller needs onnx: pip install -e '.[learn]'"))
+    else:
+        add_check(c)
+        c.set_defaults(func=_check_controller)
 
     try:  # later stages register their own subcommands
         from swimkit.gait.cli import add_subcommands as add_gait

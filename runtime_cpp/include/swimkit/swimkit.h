@@ -31,8 +31,10 @@ extern "C" {
 
 /* Bumped on any change to a signature or struct below. */
 #define SWK_API_VERSION 1
-/* The controller contract version this runtime reads. */
-#define SWK_CONTRACT_VERSION 1
+/* The controller contract versions this runtime reads: SWK_CONTRACT_VERSION_MIN..SWK_CONTRACT_VERSION
+   (docs/controller_contract.md; version 2 defined the gait_policy kind, which stays unsupported). */
+#define SWK_CONTRACT_VERSION 2
+#define SWK_CONTRACT_VERSION_MIN 1
 
 typedef enum swk_status {
   SWK_OK = 0,

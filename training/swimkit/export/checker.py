@@ -1,17 +1,22 @@
 """Automatic contract checker: does an ONNX controller obey docs/controller_contract.md and stay within
 what Unity Barracuda (profile "barracuda") or Sentis (profile "sentis") import?
 
-    python -m swimkit.export.checker model.onnx [--profile barracuda|sentis]
+    swimkit check-controller model.onnx [more.onnx ...] [--profile barracuda|sentis]
+    python -m swimkit.export.checker model.onnx [...]         (the same)
 """
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from dataclasses import dataclass
 from typing import Dict, List, Union
 
 import onnx
 from onnx import TensorProto
+
+from swimkit import layouts as L
+from swimkit.layouts import Layout
 
 from . import contract as C
 
@@ -72,25 +77,59 @@ def _check_io(vi, width: int, where: str, out: List[Finding]) -> None:
         out.append(Finding(where, f"'{vi.name}' width must be {width} (from the layout), got {shape[1]}"))
 
 
-def _check_layout(text: str, key: str, out: List[Finding]) -> C.Layout:
+def _check_layout(text: str, key: str, out: List[Finding]) -> Layout:
     try:
-        layout = C.layout_parse(text)
+        layout = Layout.parse(text)
     except ValueError:
         out.append(Finding(key, f"cannot parse layout {text!r} (want name:offset:size;...)"))
-        return []
+        return Layout()
     off = 0
     for name, o, s in layout:
         if o != off or s <= 0:
             out.append(Finding(key, f"slice '{name}' must start at {off} with a positive size"))
         off = o + s
-    names = [n for n, _, _ in layout]
-    if len(set(names)) != len(names):
+    if len(set(layout.names)) != len(layout.names):
         out.append(Finding(key, "duplicate slice names"))
     return layout
 
 
-def _slice_size(layout: C.Layout, name: str) -> int:
-    return next((s for n, _, s in layout if n == name), -1)
+def _want_slices(layout: Layout, want: Layout, key: str, out: List[Finding]) -> None:
+    for name, _, size in want:
+        if layout.size(name) != size:
+            out.append(Finding(key, f"slice '{name}' must have size {size}"))
+
+
+def _number(meta: Dict[str, str], key: str, out: List[Finding], ok, rule: str) -> float:
+    try:
+        x = float(meta[key])
+        if math.isfinite(x) and ok(x):
+            return x
+    except ValueError:
+        pass
+    out.append(Finding(key, f"must be {rule}, got {meta[key]!r}"))
+    return 0.0
+
+
+def _check_gait_policy(meta: Dict[str, str], n: int, state: Layout, control: Layout,
+                       out: List[Finding]) -> int:
+    """The gait_policy extras; returns the action width (0 when it cannot be read)."""
+    missing = [k for k in C.REQUIRED_GAIT_META if k not in meta]
+    for key in missing:
+        out.append(Finding("metadata", f"missing '{key}' (required for {C.KIND_GAIT_POLICY})"))
+    if L.LAST_ACTION in state and state.size(L.LAST_ACTION) != n:
+        out.append(Finding(C.META_STATE_LAYOUT, f"slice '{L.LAST_ACTION}' must have size {n}"))
+    if missing:
+        return 0
+    action = _check_layout(meta[C.META_ACTION_LAYOUT], C.META_ACTION_LAYOUT, out)
+    _want_slices(action, L.action_layout(n), C.META_ACTION_LAYOUT, out)
+    clock_hz = _number(meta, C.META_GAIT_CLOCK_HZ, out, lambda x: x >= 0, "a frequency >= 0")
+    _number(meta, C.META_ACTION_SMOOTHING, out, lambda x: 0 < x <= 1, "a number in (0, 1]")
+    if (clock_hz > 0) != (L.GAIT_CLOCK in control):
+        out.append(Finding(C.META_CONTROL_LAYOUT, f"'{L.GAIT_CLOCK}' (size 2) is present exactly when "
+                                                  f"{C.META_GAIT_CLOCK_HZ} > 0"))
+    elif clock_hz > 0 and control.size(L.GAIT_CLOCK) != 2:
+        out.append(Finding(C.META_CONTROL_LAYOUT, f"slice '{L.GAIT_CLOCK}' must have size 2"))
+    return action.total
 
 
 def _check_metadata(meta: Dict[str, str], out: List[Finding]) -> Dict[str, object]:
@@ -99,18 +138,17 @@ def _check_metadata(meta: Dict[str, str], out: List[Finding]) -> Dict[str, objec
             out.append(Finding("metadata", f"missing '{key}'"))
     if any(k not in meta for k in C.REQUIRED_META):
         return {}
-    if meta[C.META_CONTRACT_VERSION] != str(C.CONTRACT_VERSION):
-        out.append(Finding(C.META_CONTRACT_VERSION, f"version {meta[C.META_CONTRACT_VERSION]!r} is not "
-                                                    f"{C.CONTRACT_VERSION}"))
+    version = meta[C.META_CONTRACT_VERSION]
     kind = meta[C.META_KIND]
+    if version not in map(str, C.READABLE_VERSIONS):
+        out.append(Finding(C.META_CONTRACT_VERSION, f"version {version!r} is not one of "
+                                                    f"{', '.join(map(str, C.READABLE_VERSIONS))}"))
+    elif kind == C.KIND_GAIT_POLICY and int(version) < C.GAIT_POLICY_SINCE:
+        out.append(Finding(C.META_CONTRACT_VERSION, f"{C.KIND_GAIT_POLICY} files are defined from version "
+                                                    f"{C.GAIT_POLICY_SINCE}; this one says {version!r}"))
     if kind not in C.KINDS:
         out.append(Finding(C.META_KIND, f"unknown kind {kind!r}"))
-    try:
-        rate = float(meta[C.META_CONTROL_RATE])
-        if not rate > 0:
-            raise ValueError
-    except ValueError:
-        out.append(Finding(C.META_CONTROL_RATE, "must be a positive number"))
+    _number(meta, C.META_CONTROL_RATE, out, lambda x: x > 0, "a positive number")
     try:
         geom = C.geometry_parse(meta[C.META_LINKS], meta[C.META_JOINTS])
     except ValueError:
@@ -125,29 +163,30 @@ def _check_metadata(meta: Dict[str, str], out: List[Finding]) -> Dict[str, objec
             out.append(Finding(C.META_JOINTS, f"joint '{j.name}': lower limit must be below upper"))
     n = len(geom.joints)
     state = _check_layout(meta[C.META_STATE_LAYOUT], C.META_STATE_LAYOUT, out)
-    want = {nm: s for nm, _, s in C.state_layout(n)}
-    for name, size in want.items():
-        if _slice_size(state, name) != size:
-            out.append(Finding(C.META_STATE_LAYOUT, f"slice '{name}' must have size {size}"))
+    _want_slices(state, L.body_state_layout(n), C.META_STATE_LAYOUT, out)
     control = _check_layout(meta[C.META_CONTROL_LAYOUT], C.META_CONTROL_LAYOUT, out)
     recurrent = _check_layout(meta.get(C.META_RECURRENT_LAYOUT, ""), C.META_RECURRENT_LAYOUT, out)
     init = [t for t in meta.get(C.META_RECURRENT_INIT, "").split(",") if t]
-    if init and len(init) != C.layout_width(recurrent):
+    if init and len(init) != recurrent.total:
         out.append(Finding(C.META_RECURRENT_INIT, "needs one value per recurrent slot"))
     past = [float(t) for t in filter(None, meta.get(C.META_PAST_TIMES, "").split(","))]
     future = [float(t) for t in filter(None, meta.get(C.META_FUTURE_TIMES, "").split(","))]
+    action = 0
     if kind in (C.KIND_DIRECT_DISTILLATION, C.KIND_GAIT_POLICY):
-        if _slice_size(control, C.CONTROL_TARGET_DIRECTION) != 2:
-            out.append(Finding(C.META_CONTROL_LAYOUT, "needs 'target_direction' of size 2"))
+        if control.size(L.TARGET_DIRECTION) != 2:
+            out.append(Finding(C.META_CONTROL_LAYOUT, f"needs '{L.TARGET_DIRECTION}' of size 2"))
+    if kind == C.KIND_GAIT_POLICY:
+        action = _check_gait_policy(meta, n, state, control, out)
     if kind == C.KIND_MOTION_MATCHING:
         if not future or any(t <= 0 for t in future) or any(t >= 0 for t in past):
             out.append(Finding(C.META_FUTURE_TIMES, "motion matching needs future times > 0 and past times < 0"))
-        if _slice_size(control, C.CONTROL_DESIRED_TRAJECTORY) != C.TRAJECTORY_SAMPLE_WIDTH * len(future):
-            out.append(Finding(C.META_CONTROL_LAYOUT, "'desired_trajectory' must be 4 x future samples"))
-        if past and _slice_size(control, C.CONTROL_PAST_TRAJECTORY) != C.TRAJECTORY_SAMPLE_WIDTH * len(past):
-            out.append(Finding(C.META_CONTROL_LAYOUT, "'past_trajectory' must be 4 x past samples"))
-    return {"kind": kind, "state": C.layout_width(state), "control": C.layout_width(control),
-            "recurrent": C.layout_width(recurrent), "future": len(future)}
+        w = C.TRAJECTORY_SAMPLE_WIDTH
+        if control.size(L.DESIRED_TRAJECTORY) != w * len(future):
+            out.append(Finding(C.META_CONTROL_LAYOUT, f"'{L.DESIRED_TRAJECTORY}' must be {w} x future samples"))
+        if past and control.size(L.PAST_TRAJECTORY) != w * len(past):
+            out.append(Finding(C.META_CONTROL_LAYOUT, f"'{L.PAST_TRAJECTORY}' must be {w} x past samples"))
+    return {"kind": kind, "state": state.total, "control": control.total,
+            "recurrent": recurrent.total, "future": len(future), "action": action}
 
 
 def check_controller(model: Union[str, bytes, onnx.ModelProto], profile: str = "barracuda") -> List[Finding]:
@@ -198,7 +237,7 @@ def check_controller(model: Union[str, bytes, onnx.ModelProto], profile: str = "
     want_in = {C.INPUT_STATE: dims["state"], C.INPUT_CONTROL: dims["control"]}
     want_out = {C.OUTPUT_STATE: dims["state"]}
     if dims["kind"] == C.KIND_GAIT_POLICY:
-        want_out = {C.OUTPUT_ACTION: _joint_count(meta)}
+        want_out = {C.OUTPUT_ACTION: int(dims["action"])}
     if dims["recurrent"]:
         want_in[C.INPUT_RECURRENT] = dims["recurrent"]
         want_out[C.OUTPUT_RECURRENT] = dims["recurrent"]
@@ -216,26 +255,33 @@ def check_controller(model: Union[str, bytes, onnx.ModelProto], profile: str = "
     return out
 
 
-def _joint_count(meta: Dict[str, str]) -> int:
-    return len([j for j in meta.get(C.META_JOINTS, "").split(";") if j])
-
-
 def assert_conforms(model, profile: str = "barracuda") -> None:
     findings = check_controller(model, profile)
     if findings:
         raise ContractError(findings)
 
 
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    ap.add_argument("models", nargs="+", metavar="MODEL", help="ONNX controller file(s)")
+    ap.add_argument("--profile", default="barracuda", choices=sorted(PROFILES))
+
+
+def run(args: argparse.Namespace) -> int:
+    """Prints each file's findings and a verdict line; 1 when any file violates the contract."""
+    bad = 0
+    for path in args.models:
+        findings = check_controller(path, args.profile)
+        for f in findings:
+            print(f"  {f}")
+        print(f"{path}: {'conforms' if not findings else f'{len(findings)} violation(s)'} ({args.profile})")
+        bad += bool(findings)
+    return 1 if bad else 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("model")
-    ap.add_argument("--profile", default="barracuda", choices=sorted(PROFILES))
-    args = ap.parse_args(argv)
-    findings = check_controller(args.model, args.profile)
-    for f in findings:
-        print(f)
-    print(f"{args.model}: {'conforms' if not findings else f'{len(findings)} violation(s)'} ({args.profile})")
-    return 1 if findings else 0
+    add_arguments(ap)
+    return run(ap.parse_args(argv))
 
 
 if __name__ == "__main__":

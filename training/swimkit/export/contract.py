@@ -2,18 +2,25 @@
 
 Everything a runtime needs travels inside the ONNX file as metadata properties, written as short
 text formats that a C parser (runtime_cpp/src/metadata.cpp) and C# can read without a JSON library.
+The vectors' layouts (state, control, action) come from `swimkit.layouts`; this module writes them
+and the swimmer's geometry into metadata.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Sequence, Tuple
+from typing import Any, Dict, List, Sequence, Tuple
 
-CONTRACT_VERSION = 1
+from swimkit import layouts as L
+from swimkit.layouts import KIND_DIRECT_DISTILLATION, KIND_GAIT_POLICY, KIND_MOTION_MATCHING, KINDS  # noqa: F401
+from swimkit.layouts import Layout
 
-KIND_DIRECT_DISTILLATION = "direct_distillation"
-KIND_MOTION_MATCHING = "motion_matching"
-KIND_GAIT_POLICY = "gait_policy"
-KINDS = (KIND_DIRECT_DISTILLATION, KIND_MOTION_MATCHING, KIND_GAIT_POLICY)
+# 2: the gait_policy kind gained its state/control extras and its swimkit.action_layout,
+# swimkit.gait_clock_hz and swimkit.action_smoothing keys. Version-1 files (direct distillation,
+# motion matching) mean the same under version 2, so readers accept both.
+CONTRACT_VERSION = 2
+READABLE_VERSIONS = (1, 2)
+GAIT_POLICY_SINCE = 2
 
 # Graph inputs and outputs. Every tensor is float32 and rank 2: [batch, width], batch dynamic.
 INPUT_STATE = "state"
@@ -41,55 +48,16 @@ META_SWIMMER = "swimkit.swimmer"
 META_DOMAIN_FILE = "swimkit.domain_file"
 META_NOMINAL_SPEED = "swimkit.nominal_speed"
 META_RECURRENT_INIT = "swimkit.recurrent_init"
+META_ACTION_LAYOUT = "swimkit.action_layout"          # gait policy
+META_GAIT_CLOCK_HZ = "swimkit.gait_clock_hz"          # gait policy: 0 = no gait_clock in the control
+META_ACTION_SMOOTHING = "swimkit.action_smoothing"    # gait policy: b of u += b (action - u)
+META_HYDRO = "swimkit.hydro"                          # gait policy: the water model it was trained in
 
 REQUIRED_META = (META_CONTRACT_VERSION, META_KIND, META_CONTROL_RATE, META_STATE_LAYOUT,
                  META_CONTROL_LAYOUT, META_LINKS, META_JOINTS)
+REQUIRED_GAIT_META = (META_ACTION_LAYOUT, META_GAIT_CLOCK_HZ, META_ACTION_SMOOTHING)
 
-# Named slices of the state vector (thesis: the gait policy's observation without the last action).
-STATE_ROOT_LINEAR_VELOCITY = "root_linear_velocity"     # 2, root local frame, m/s
-STATE_ROOT_ANGULAR_VELOCITY = "root_angular_velocity"   # 1, rad/s
-STATE_COM_VELOCITY = "com_velocity"                     # 2, root local frame
-STATE_JOINT_ANGLES = "joint_angles"                     # n, rad
-STATE_JOINT_VELOCITIES = "joint_velocities"             # n, rad/s
-# Named slices of the control vector.
-CONTROL_TARGET_DIRECTION = "target_direction"           # 2, unit vector, root local frame
-CONTROL_PAST_TRAJECTORY = "past_trajectory"             # 4 per past sample
-CONTROL_DESIRED_TRAJECTORY = "desired_trajectory"       # 4 per future sample
-TRAJECTORY_SAMPLE_WIDTH = 4                             # x, y, vx, vy relative to the current root frame
-
-
-Layout = List[Tuple[str, int, int]]   # (name, offset, size)
-
-
-def layout_format(layout: Layout) -> str:
-    """`name:offset:size;...` with contiguous, non-overlapping slices."""
-    return ";".join(f"{n}:{o}:{s}" for n, o, s in layout)
-
-
-def layout_parse(text: str) -> Layout:
-    out: Layout = []
-    for item in filter(None, text.split(";")):
-        name, off, size = item.split(":")
-        out.append((name, int(off), int(size)))
-    return out
-
-
-def layout_width(layout: Layout) -> int:
-    return max((o + s for _, o, s in layout), default=0)
-
-
-def layout_from_sizes(sizes: Sequence[Tuple[str, int]]) -> Layout:
-    out, off = [], 0
-    for name, size in sizes:
-        out.append((name, off, size))
-        off += size
-    return out
-
-
-def state_layout(joint_count: int) -> Layout:
-    return layout_from_sizes([(STATE_ROOT_LINEAR_VELOCITY, 2), (STATE_ROOT_ANGULAR_VELOCITY, 1),
-                              (STATE_COM_VELOCITY, 2), (STATE_JOINT_ANGLES, joint_count),
-                              (STATE_JOINT_VELOCITIES, joint_count)])
+TRAJECTORY_SAMPLE_WIDTH = L.TRAJECTORY_SAMPLE.total   # x, y, vx, vy relative to the current root frame
 
 
 @dataclass
@@ -161,8 +129,31 @@ def chain_geometry(name: str, link_lengths: Sequence[float], radius: float = 0.0
     return Geometry(name, links, joints)
 
 
+def geometry_from_spec(spec: Any) -> Geometry:
+    """A swimmer config's (``SwimmerSpec``) links and joints as contract geometry.
+
+    The contract has no rest angles: a joint rotates its child by the joint angle alone. A config's
+    rest angles are folded into the link frames instead: each link's contract frame is its config
+    frame turned back by the sum of rest angles from the root, so capsules and anchors are rotated by
+    that sum and every link lands where the simulator puts it, for any joint angles.
+    """
+    index = {link.name: i for i, link in enumerate(spec.links)}
+    turn = {spec.links[0].name: 0.0}
+    for j in spec.joints:
+        turn[j.child] = turn[j.parent] + j.rest_angle
+
+    def rotate(p: Tuple[float, float], a: float) -> Tuple[float, float]:
+        c, s = math.cos(a), math.sin(a)
+        return (c * p[0] - s * p[1], s * p[0] + c * p[1])
+
+    links = [Link(k.name, rotate(k.a, turn[k.name]), rotate(k.b, turn[k.name]), k.radius) for k in spec.links]
+    joints = [Joint(j.name, index[j.parent], index[j.child], rotate(j.anchor, turn[j.parent]), j.lower, j.upper)
+              for j in spec.joints]
+    return Geometry(spec.name, links, joints)
+
+
 def metadata_for(kind: str, geometry: Geometry, state: Layout, control: Layout,
-                 recurrent: Layout, control_rate_hz: float = 30.0,
+                 recurrent: Layout = Layout(), control_rate_hz: float = 30.0,
                  past_times: Sequence[float] = (), future_times: Sequence[float] = (),
                  domain_file: str = "", nominal_speed: float = 0.0,
                  recurrent_init: Sequence[float] = ()) -> Dict[str, str]:
@@ -172,9 +163,9 @@ def metadata_for(kind: str, geometry: Geometry, state: Layout, control: Layout,
         META_CONTRACT_VERSION: str(CONTRACT_VERSION),
         META_KIND: kind,
         META_CONTROL_RATE: f"{control_rate_hz:.9g}",
-        META_STATE_LAYOUT: layout_format(state),
-        META_CONTROL_LAYOUT: layout_format(control),
-        META_RECURRENT_LAYOUT: layout_format(recurrent),
+        META_STATE_LAYOUT: state.to_metadata(),
+        META_CONTROL_LAYOUT: control.to_metadata(),
+        META_RECURRENT_LAYOUT: recurrent.to_metadata(),
         META_LINKS: links_format(geometry.links),
         META_JOINTS: joints_format(geometry.joints),
         META_SWIMMER: geometry.name,
@@ -186,9 +177,29 @@ def metadata_for(kind: str, geometry: Geometry, state: Layout, control: Layout,
     if domain_file:
         meta[META_DOMAIN_FILE] = domain_file
     if len(recurrent_init):
-        if len(recurrent_init) != layout_width(recurrent):
+        if len(recurrent_init) != recurrent.total:
             raise ValueError("recurrent_init must have one value per recurrent slot")
         meta[META_RECURRENT_INIT] = times_format(recurrent_init)
     if nominal_speed > 0:
         meta[META_NOMINAL_SPEED] = f"{nominal_speed:.9g}"
+    return meta
+
+
+def gait_policy_metadata(spec: Any, control_rate_hz: float, clock_hz: float = 0.0,
+                         action_smoothing: float = 1.0, hydro: str = "") -> Dict[str, str]:
+    """Metadata of a gait policy for swimmer ``spec`` (a ``SwimmerSpec``) trained with a gait clock of
+    ``clock_hz`` (0: none) and actuator smoothing ``action_smoothing``; layouts from swimkit.layouts."""
+    if not (math.isfinite(clock_hz) and clock_hz >= 0):
+        raise ValueError(f"clock_hz must be a finite frequency >= 0, got {clock_hz}")
+    if not 0.0 < action_smoothing <= 1.0:
+        raise ValueError(f"action_smoothing must be in (0, 1], got {action_smoothing}")
+    meta = metadata_for(KIND_GAIT_POLICY, geometry_from_spec(spec),
+                        L.controller_state_layout(KIND_GAIT_POLICY, spec),
+                        L.controller_control_layout(KIND_GAIT_POLICY, clock=clock_hz > 0),
+                        control_rate_hz=control_rate_hz)
+    meta[META_ACTION_LAYOUT] = L.action_layout(spec).to_metadata()
+    meta[META_GAIT_CLOCK_HZ] = f"{clock_hz:.9g}"
+    meta[META_ACTION_SMOOTHING] = f"{action_smoothing:.9g}"
+    if hydro:
+        meta[META_HYDRO] = hydro
     return meta

@@ -16,6 +16,9 @@ import numpy as np
 import torch
 from torch import nn
 
+from swimkit import layouts as L
+from swimkit.layouts import Layout
+
 from . import contract as C
 from .domain import Domain, build_domain
 from .writer import export_controller
@@ -24,6 +27,7 @@ DT = 1.0 / 30.0
 GAIT_HZ = 1.6
 PAST_TIMES = tuple(-k / 6.0 for k in range(6, 0, -1))
 FUTURE_TIMES = tuple(k / 6.0 for k in range(1, 7))
+PHASE, LSTM_H, LSTM_C = "phase", "lstm_h0", "lstm_c0"   # the reference controllers' recurrent slices
 
 
 def reference_geometry(joint_count: int = 4) -> C.Geometry:
@@ -37,6 +41,7 @@ class SwimDynamics(nn.Module):
     def __init__(self, joints: int, drift: float = 0.0):
         super().__init__()
         self.n = joints
+        self.layout = L.body_state_layout(joints)
         a = math.tau * GAIT_HZ * DT
         self.register_buffer("rot", torch.tensor([[math.cos(a), math.sin(a)], [-math.sin(a), math.cos(a)]]))
         lag = 0.9
@@ -48,20 +53,23 @@ class SwimDynamics(nn.Module):
         self.drift = float(drift)
 
     def forward(self, state, target, speed, phase):
-        n = self.n
+        S = self.layout
         t = target / (torch.sqrt((target * target).sum(1, keepdim=True)) + 1e-6)
         tx, ty = t[:, 0:1], t[:, 1:2]
         behind = torch.relu(-tx)
         turn = torch.clamp(ty * (1.0 + 2.0 * behind) + 0.15 * behind, -1.0, 1.0)
-        w = 0.85 * state[:, 2:3] + 0.15 * 2.5 * turn
+        w = 0.85 * S.get(state, L.ROOT_ANGULAR_VELOCITY) + 0.15 * 2.5 * turn
         fwd = speed * (0.55 + 0.45 * torch.relu(tx))
-        vx = 0.9 * state[:, 0:1] + 0.1 * fwd
-        vy = 0.7 * state[:, 1:2]
+        lin = S.get(state, L.ROOT_LINEAR_VELOCITY)
+        vx = 0.9 * lin[:, 0:1] + 0.1 * fwd
+        vy = 0.7 * lin[:, 1:2]
         ph = phase @ self.rot
         ph = ph / (torch.sqrt((ph * ph).sum(1, keepdim=True)) + 1e-6)
         ja = ph @ self.wave + w @ self.bend
-        jv = (ja - state[:, 5:5 + n]) / DT
-        nxt = torch.cat([vx, vy, w, vx, vy + 0.02 * ph[:, 1:2], ja, jv], 1)
+        jv = (ja - S.get(state, L.JOINT_ANGLES)) / DT
+        nxt = S.pack({L.ROOT_LINEAR_VELOCITY: torch.cat([vx, vy], 1), L.ROOT_ANGULAR_VELOCITY: w,
+                      L.COM_VELOCITY: torch.cat([vx, vy + 0.02 * ph[:, 1:2]], 1), L.JOINT_ANGLES: ja,
+                      L.JOINT_VELOCITIES: jv})
         if self.drift:
             nxt = nxt + self.drift * state
         return nxt, ph
@@ -84,28 +92,29 @@ class DirectDistillation(nn.Module):
 
     def __init__(self, joints: int = 4, hidden: int = 32, speed: float = 0.5, drift: float = 0.0):
         super().__init__()
-        s = 5 + 2 * joints
-        self.s, self.h, self.speed = s, hidden, speed
+        self.state = L.controller_state_layout(L.KIND_DIRECT_DISTILLATION, joints)
+        self.control = L.controller_control_layout(L.KIND_DIRECT_DISTILLATION)
+        self.recurrent = Layout.of((PHASE, 2), (LSTM_H, hidden), (LSTM_C, hidden))
+        s, din = self.state.total, self.state.total + self.control.total
+        self.h, self.speed = hidden, speed
         self.dyn = SwimDynamics(joints, drift)
-        self.norm = InputNorm(torch.zeros(s + 2), torch.ones(s + 2))
-        self.enc = nn.Linear(s + 2, hidden)
+        self.norm = InputNorm(torch.zeros(din), torch.ones(din))
+        self.enc = nn.Linear(din, hidden)
         self.cell = nn.LSTMCell(hidden, hidden)
         self.dec = nn.Linear(hidden, s)
 
     def forward(self, state, control, recurrent):
-        h0, c0 = recurrent[:, 2:2 + self.h], recurrent[:, 2 + self.h:2 + 2 * self.h]
+        R = self.recurrent
         x = torch.relu(self.enc(self.norm(torch.cat([state, control], 1))))
-        h, c = self.cell(x, (h0, c0))
-        speed = control[:, 0:1] * 0.0 + self.speed
-        nxt, ph = self.dyn(state, control, speed, recurrent[:, 0:2])
+        h, c = self.cell(x, (R.get(recurrent, LSTM_H), R.get(recurrent, LSTM_C)))
+        target = self.control.get(control, L.TARGET_DIRECTION)
+        speed = target[:, 0:1] * 0.0 + self.speed
+        nxt, ph = self.dyn(state, target, speed, R.get(recurrent, PHASE))
         nxt = nxt + 0.01 * torch.tanh(self.dec(h))
-        return nxt, torch.cat([ph, h, c], 1)
+        return nxt, R.pack({PHASE: ph, LSTM_H: h, LSTM_C: c})
 
     def layouts(self):
-        state = C.state_layout(self.dyn.n)
-        control = C.layout_from_sizes([(C.CONTROL_TARGET_DIRECTION, 2)])
-        rec = C.layout_from_sizes([("phase", 2), ("lstm_h0", self.h), ("lstm_c0", self.h)])
-        return state, control, rec
+        return self.state, self.control, self.recurrent
 
 
 class MotionMatching(nn.Module):
@@ -115,11 +124,16 @@ class MotionMatching(nn.Module):
     def __init__(self, joints: int = 4, experts: int = 4, hidden: int = 128, gate_hidden: int = 64,
                  drift: float = 0.0):
         super().__init__()
-        s = 5 + 2 * joints
         p, f = len(PAST_TIMES), len(FUTURE_TIMES)
-        self.s, self.k, self.hid, self.p, self.f = s, experts, hidden, p, f
-        din = s + 4 * (p + f) + 2
-        dout = s + 4 * f
+        self.state = L.controller_state_layout(L.KIND_MOTION_MATCHING, joints)
+        self.control = L.controller_control_layout(L.KIND_MOTION_MATCHING, past_samples=p, future_samples=f)
+        self.recurrent = Layout.of((PHASE, 2))
+        # the residual the experts add to the next state and the predicted trajectory
+        self.output = Layout.of((C.OUTPUT_STATE, self.state.total),
+                                (C.OUTPUT_TRAJECTORY, C.TRAJECTORY_SAMPLE_WIDTH * f))
+        self.k, self.hid = experts, hidden
+        din = self.state.total + self.control.total + self.recurrent.total
+        dout = self.output.total
         self.dyn = SwimDynamics(joints, drift)
         self.norm = InputNorm(torch.zeros(din), torch.ones(din))
         self.gate = nn.Sequential(nn.Linear(din, gate_hidden), nn.ELU(), nn.Linear(gate_hidden, gate_hidden),
@@ -139,24 +153,21 @@ class MotionMatching(nn.Module):
         h = nn.functional.elu(self._blend(self.l1(x), alpha, self.hid))
         h = nn.functional.elu(self._blend(self.l2(h), alpha, self.hid))
         res = torch.tanh(self._blend(self.l3(h), alpha, self.dout))
-        # The first desired sample's velocity (local frame) carries direction and speed.
-        d0 = control[:, 4 * self.p:4 * self.p + 4]
-        v = d0[:, 2:4]
+        # The first desired sample's velocity (local frame) carries direction and speed: the sample
+        # layout read on the trajectory's leading entries is its first sample.
+        desired = self.control.get(control, L.DESIRED_TRAJECTORY)
+        v = L.TRAJECTORY_SAMPLE.get(desired, L.SAMPLE_VELOCITY)
         speed = torch.sqrt((v * v).sum(1, keepdim=True))
-        nxt, ph = self.dyn(state, v, speed, recurrent)
-        nxt = nxt + 0.01 * res[:, :self.s]
-        desired = control[:, 4 * self.p:]
-        vel = nxt[:, 0:2]
-        pred = torch.cat([torch.cat([vel * t, vel], 1) for t in FUTURE_TIMES], 1)
-        traj = 0.5 * (pred + desired) + 0.01 * res[:, self.s:]
+        nxt, ph = self.dyn(state, v, speed, self.recurrent.get(recurrent, PHASE))
+        nxt = nxt + 0.01 * self.output.get(res, C.OUTPUT_STATE)
+        vel = self.state.get(nxt, L.ROOT_LINEAR_VELOCITY)
+        pred = torch.cat([L.TRAJECTORY_SAMPLE.pack({L.SAMPLE_POSITION: vel * t, L.SAMPLE_VELOCITY: vel})
+                          for t in FUTURE_TIMES], 1)
+        traj = 0.5 * (pred + desired) + 0.01 * self.output.get(res, C.OUTPUT_TRAJECTORY)
         return nxt, ph, traj
 
     def layouts(self):
-        state = C.state_layout(self.dyn.n)
-        control = C.layout_from_sizes([(C.CONTROL_PAST_TRAJECTORY, 4 * self.p),
-                                       (C.CONTROL_DESIRED_TRAJECTORY, 4 * self.f)])
-        rec = C.layout_from_sizes([("phase", 2)])
-        return state, control, rec
+        return self.state, self.control, self.recurrent
 
 
 def sample_states(joints: int = 4, swimmers: int = 256, steps: int = 240, seed: int = 0) -> np.ndarray:
@@ -164,8 +175,7 @@ def sample_states(joints: int = 4, swimmers: int = 256, steps: int = 240, seed: 
     for the distillation dataset that the feasible domain is built from."""
     g = torch.Generator().manual_seed(seed)
     dyn = SwimDynamics(joints)
-    s = 5 + 2 * joints
-    state = torch.zeros(swimmers, s)
+    state = torch.zeros(swimmers, dyn.layout.total)
     ang = torch.rand(swimmers, 1, generator=g) * math.tau
     phase = torch.cat([torch.cos(ang), torch.sin(ang)], 1)
     heading = torch.zeros(swimmers, 1)
@@ -180,7 +190,7 @@ def sample_states(joints: int = 4, swimmers: int = 256, steps: int = 240, seed: 
             rel = target - heading
             local = torch.cat([torch.cos(rel), torch.sin(rel)], 1)
             state, phase = dyn(state, local, speed, phase)
-            heading = heading + state[:, 2:3] * DT
+            heading = heading + dyn.layout.get(state, L.ROOT_ANGULAR_VELOCITY) * DT
             if k >= 30:
                 out.append(state.numpy().copy())
     return np.concatenate(out, 0)
@@ -197,7 +207,8 @@ def write_direct_distillation(path: str, joints: int = 4, drift: float = 0.0, se
     state, control, rec = model.layouts()
     meta = C.metadata_for(C.KIND_DIRECT_DISTILLATION, reference_geometry(joints), state, control, rec,
                           control_rate_hz=1.0 / DT, nominal_speed=model.speed,
-                          recurrent_init=[1.0, 0.0] + [0.0] * (2 * model.h))
+                          recurrent_init=rec.pack({PHASE: np.array([1.0, 0.0]), LSTM_H: np.zeros(model.h),
+                                                   LSTM_C: np.zeros(model.h)}))
     return export_controller(model, path, meta, reference_domain(joints) if with_domain else None)
 
 
@@ -208,7 +219,7 @@ def write_motion_matching(path: str, joints: int = 4, experts: int = 4, hidden: 
     state, control, rec = model.layouts()
     meta = C.metadata_for(C.KIND_MOTION_MATCHING, reference_geometry(joints), state, control, rec,
                           control_rate_hz=1.0 / DT, past_times=PAST_TIMES, future_times=FUTURE_TIMES,
-                          nominal_speed=0.5, recurrent_init=[1.0, 0.0])
+                          nominal_speed=0.5, recurrent_init=rec.pack({PHASE: np.array([1.0, 0.0])}))
     return export_controller(model, path, meta, reference_domain(joints) if with_domain else None)
 
 

@@ -10,6 +10,8 @@ from typing import Dict, Optional
 import onnx
 import torch
 
+from swimkit.layouts import Layout
+
 from . import contract as C
 from .checker import assert_conforms
 from .domain import Domain
@@ -37,9 +39,9 @@ def export_controller(module: torch.nn.Module, path: str, metadata: Dict[str, st
     Normalisation belongs inside `module` so that it is folded into the graph.
     """
     kind = metadata[C.META_KIND]
-    s = C.layout_width(C.layout_parse(metadata[C.META_STATE_LAYOUT]))
-    c = C.layout_width(C.layout_parse(metadata[C.META_CONTROL_LAYOUT]))
-    r = C.layout_width(C.layout_parse(metadata.get(C.META_RECURRENT_LAYOUT, "")))
+    s = Layout.parse(metadata[C.META_STATE_LAYOUT]).total
+    c = Layout.parse(metadata[C.META_CONTROL_LAYOUT]).total
+    r = Layout.parse(metadata.get(C.META_RECURRENT_LAYOUT, "")).total
     args = [torch.zeros(2, s), torch.zeros(2, c)]
     names = [C.INPUT_STATE, C.INPUT_CONTROL]
     if r:
@@ -54,14 +56,17 @@ def export_controller(module: torch.nn.Module, path: str, metadata: Dict[str, st
         domain.save(os.path.join(os.path.dirname(path) or ".", side))
         meta[C.META_DOMAIN_FILE] = side
     module = module.eval()
+    # Written beside the target and moved there only once it conforms: a failed export never leaves a
+    # non-conforming file under the final name.
+    tmp = os.path.join(os.path.dirname(path) or ".", f".{os.path.basename(path)}.tmp{os.getpid()}")
     with torch.no_grad():
-        torch.onnx.export(module, tuple(args), path, input_names=names, output_names=outs,
+        torch.onnx.export(module, tuple(args), tmp, input_names=names, output_names=outs,
                           dynamic_axes={n: {0: C.BATCH_DIM} for n in names + outs},
                           opset_version=opset, dynamo=False, do_constant_folding=True)
-    model = onnx.load(path)
+    model = onnx.load(tmp)
     # The exporter may leave widths symbolic behind a Reshape; the contract fixes them, so write them.
     widths = {C.INPUT_STATE: s, C.INPUT_CONTROL: c, C.INPUT_RECURRENT: r, C.OUTPUT_STATE: s,
-              C.OUTPUT_RECURRENT: r, C.OUTPUT_ACTION: len(C.geometry_parse("", metadata[C.META_JOINTS]).joints),
+              C.OUTPUT_RECURRENT: r, C.OUTPUT_ACTION: Layout.parse(metadata.get(C.META_ACTION_LAYOUT, "")).total,
               C.OUTPUT_TRAJECTORY: C.TRAJECTORY_SAMPLE_WIDTH * len(
                   [t for t in metadata.get(C.META_FUTURE_TIMES, "").split(",") if t])}
     for vi in list(model.graph.input) + list(model.graph.output):
@@ -74,6 +79,11 @@ def export_controller(module: torch.nn.Module, path: str, metadata: Dict[str, st
         p = model.metadata_props.add()
         p.key, p.value = k, v
     model.producer_name = "swimkit"
-    onnx.save(model, path)
-    assert_conforms(model, profile)
+    try:
+        assert_conforms(model, profile)
+        onnx.save(model, tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
     return path

@@ -1,12 +1,17 @@
-"""Deterministic gait policy: a frozen, env-free view of a checkpoint, and its ONNX export.
+"""Deterministic gait policy: a frozen, env-free view of a checkpoint, and its ONNX export as a
+contract controller of kind ``gait_policy`` (docs/controller_contract.md) through ``swimkit.export``.
 
-The ONNX graph maps a raw observation (batch, obs_dim) to the env action (batch, n) in the env's
-action bounds: observation normalisation, the policy mean, the clip to [-1, 1], gait-prior ties and
-the linear map to the bounds are all inside (opset 9, plain Gemm/Add/Mul/Sub/Div/Clip/Tanh ops,
-dynamic batch axis only), so a runtime needs nothing else.
+The graph maps (state, control) — the gait observation split by ``swimkit.layouts`` into the body state
+plus last action, and the target direction plus gait clock — to the env action (batch, n) in [0, 1]:
+observation normalisation, the policy mean, the clip to [-1, 1], gait-prior ties and the linear map to
+the bounds are all inside (opset 9, plain ops), so a runtime needs nothing else. Re-export a published
+checkpoint without retraining:
+
+    python -m swimkit.gait.export models/five_link/gait_policy.pt [--out models/five_link/gait_policy.onnx]
 """
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 from typing import Any
@@ -14,6 +19,8 @@ from typing import Any
 import numpy as np
 import torch
 import torch.nn as nn
+
+from swimkit.layouts import Layout
 
 from .ppo import ActionMap, ActorCritic, PPOConfig, RunningMeanStd
 
@@ -80,56 +87,99 @@ class _DeterministicPolicy(nn.Module):
         return self.act_map(self.actor(z))
 
 
+class _GaitPolicyGraph(nn.Module):
+    """The contract's inputs: the observation is ``concat(state, control)`` (gait_observation_layout)."""
+
+    def __init__(self, p: FrozenPolicy):
+        super().__init__()
+        self.policy = _DeterministicPolicy(p)
+
+    def forward(self, state: torch.Tensor, control: torch.Tensor) -> torch.Tensor:
+        return self.policy(torch.cat([state, control], 1))
+
+
+def _run_config_dict(run_config: Any) -> dict[str, Any]:
+    if run_config is None:
+        return {}
+    return run_config.to_dict() if hasattr(run_config, "to_dict") else dict(run_config)
+
+
 def export_onnx(policy_or_learner: Any, path: str | Path, run_config: Any = None,
                 check: bool = True) -> dict[str, Any]:
-    """Write the ONNX file and (``check``) compare onnxruntime with PyTorch on random inputs."""
-    import onnx
+    """Write a swimmer run's policy as a ``gait_policy`` controller and (``check``) compare onnxruntime
+    with PyTorch on random observations. A run on a foreign gymnasium env has no swimmer, hence no
+    contract kind: nothing is written and the result says why."""
+    from swimkit.export import contract as C
+    from swimkit.export.writer import export_controller
+    from swimkit.layouts import gait_observation_layout
+    from swimkit.simulate.simulation import SimSettings
+    from swimkit.simulate.swimmer_config import load_swimmer
+
+    from .drivers import SWIM_ENV_ID
 
     p = policy_or_learner if isinstance(policy_or_learner, FrozenPolicy) else FrozenPolicy.from_learner(policy_or_learner)
+    rc = _run_config_dict(run_config) or p.run_config
+    if rc.get("env_id", SWIM_ENV_ID) != SWIM_ENV_ID or not rc.get("swimmer"):
+        return {"skipped": f"env {rc.get('env_id')!r} is not the swimmer env: no controller contract kind fits"}
+    spec = load_swimmer(rc["swimmer"])
+    clock_hz = float(rc.get("clock_hz", 0.0) or 0.0)
+    obs = gait_observation_layout(spec, clock=clock_hz > 0)
+    if obs.total != p.obs_dim:
+        raise ValueError(f"the policy observes {p.obs_dim} numbers, but {rc['swimmer']}'s gait observation "
+                         f"(clock_hz={clock_hz}) has {obs.total}: run config and checkpoint disagree")
+    # With action_smoothing b < 1 the env sends u += b (action - u) to the servos, not the action.
+    meta = C.gait_policy_metadata(spec, control_rate_hz=1.0 / SimSettings().control_dt, clock_hz=clock_hz,
+                                  action_smoothing=float(rc.get("action_smoothing", 1.0) or 1.0),
+                                  hydro=str(rc.get("hydro") or ""))
     path = Path(path)
-    mod = p.module().eval()
-    dummy = torch.zeros(1, p.obs_dim)
-    tmp = path.with_name(f".{path.name}.tmp")
-    torch.onnx.export(mod, (dummy,), str(tmp), opset_version=OPSET, dynamo=False,
-                      input_names=["obs"], output_names=["action"],
-                      dynamic_axes={"obs": {0: "batch"}, "action": {0: "batch"}})
-    model = onnx.load(str(tmp))
-    meta = {"producer": "swimkit.gait", "opset": str(OPSET), "obs_dim": str(p.obs_dim),
-            "action_dim": str(p.act_map.env_dim),
-            "action_low": json.dumps(p.act_map.low.tolist()), "action_high": json.dumps(p.act_map.high.tolist()),
-            "observation_layout": "root_lin_vel(2),root_ang_vel(1),com_vel(2),joint_angles(n),"
-                                  "joint_vels(n),last_action(n),target_dir_local(2)"}
-    if run_config is not None:
-        rcd = run_config.to_dict() if hasattr(run_config, "to_dict") else dict(run_config)
-        clock_hz = float(rcd.get("clock_hz", 0.0) or 0.0)
-        # With action_smoothing b < 1 the env sends u += b (action - u) to the servos, not the action.
-        meta.update({"env_id": str(rcd.get("env_id")), "swimmer": str(rcd.get("swimmer")),
-                     "hydro": str(rcd.get("hydro")), "clock_hz": repr(clock_hz),
-                     "action_smoothing": repr(float(rcd.get("action_smoothing", 1.0) or 1.0))})
-        if clock_hz > 0:  # the clock's (sin, cos) of 2 pi clock_hz t, t from the episode start
-            meta["observation_layout"] += ",clock_sin_cos(2)"
-    for k, v in meta.items():
-        e = model.metadata_props.add()
-        e.key, e.value = k, v
-    onnx.checker.check_model(model)
-    onnx.save(model, str(tmp))
-    tmp.replace(path)
-    res: dict[str, Any] = {"path": str(path), "opset": OPSET}
+    export_controller(_GaitPolicyGraph(p), str(path), meta, opset=OPSET)
+    res: dict[str, Any] = {"path": str(path), "opset": OPSET, "contract_version": C.CONTRACT_VERSION}
     if check:
         res["max_abs_diff"] = check_onnx(p, path)
     return res
 
 
 def check_onnx(p: FrozenPolicy, path: str | Path, n: int = 256, seed: int = 0) -> float:
+    """Max |onnxruntime - PyTorch| over ``n`` random observations around the normaliser's mean, split
+    into the file's state and control by the layouts it declares."""
+    import onnx
     import onnxruntime as ort
 
+    from swimkit.export import contract as C
+
+    meta = {m.key: m.value for m in onnx.load(str(path)).metadata_props}
+    state, control = Layout.parse(meta[C.META_STATE_LAYOUT]), Layout.parse(meta[C.META_CONTROL_LAYOUT])
+    obs = state + control
+    if obs.total != p.obs_dim:
+        raise ValueError(f"{path}: state + control hold {obs.total} numbers, the policy observes {p.obs_dim}")
     rng = np.random.default_rng(seed)
     scale = np.sqrt(p.obs_rms.var) if p.cfg.norm_obs else np.ones(p.obs_dim)
     x = (p.obs_rms.mean + rng.normal(size=(n, p.obs_dim)) * 2 * scale).astype(np.float32)
+    feeds = {C.INPUT_STATE: state.pack({k: obs.get(x, k) for k in state.names}),
+             C.INPUT_CONTROL: control.pack({k: obs.get(x, k) for k in control.names})}
     sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
-    y_ort = sess.run(None, {"obs": x})[0]
+    y_ort = sess.run([C.OUTPUT_ACTION], feeds)[0]
     y_pt = p.act(x)
     diff = float(np.max(np.abs(y_ort - y_pt)))
     if diff > 1e-4:
         raise AssertionError(f"ONNX and PyTorch disagree: max |diff| = {diff}")
     return diff
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description="re-export a gait policy checkpoint as a gait_policy controller")
+    ap.add_argument("checkpoint", help="gait_policy.pt, a run's checkpoint.pt, or a run folder")
+    ap.add_argument("--out", help="ONNX file to write (default: the checkpoint's name with .onnx)")
+    args = ap.parse_args(argv)
+    src = Path(args.checkpoint)
+    out = Path(args.out) if args.out else (src / "policy.onnx" if src.is_dir() else src.with_suffix(".onnx"))
+    pol = FrozenPolicy.load(src)
+    if not pol.run_config:
+        raise SystemExit(f"{src}: the checkpoint has no run config (swimmer, clock): cannot build its contract")
+    res = export_onnx(pol, out)
+    print(json.dumps(res))
+    return 0 if "skipped" not in res else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
