@@ -109,9 +109,8 @@ def test_checker_rejects_broken_gait_policy_files():
     assert "present exactly when" in text(**{C.META_GAIT_CLOCK_HZ: "0"})
     assert "(0, 1]" in text(**{C.META_ACTION_SMOOTHING: "1.5"})
     assert "'joint_targets' must have size 4" in text(**{C.META_ACTION_LAYOUT: "joint_targets:0:3"})
-    n = 4
-    state = _meta(good)[C.META_STATE_LAYOUT].replace(f"last_action:{5 + 2 * n}:{n}", f"last_action:{5 + 2 * n}:2")
-    assert "'last_action' must have size 4" in text(**{C.META_STATE_LAYOUT: state})
+    short_last_action = L.body_state_layout(4) + L.Layout.of((L.LAST_ACTION, 2))
+    assert "'last_action' must have size 4" in text(**{C.META_STATE_LAYOUT: short_last_action.to_metadata()})
 
 
 def test_reexport_command_line(tmp_path, capsys):
