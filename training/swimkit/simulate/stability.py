@@ -21,6 +21,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from swimkit import layouts as L
 from swimkit.simulate.simulation import SimSettings, Simulation
 from swimkit.simulate.swimmer_config import SwimmerSpec, load_swimmer
 from swimkit.simulate.task import SwimTask, TaskSettings
@@ -143,10 +144,11 @@ def passive_energy(swimmer: str, grid: int, seconds: float = 2.0, seed: int = 0,
     n = spec.num_joints
     lo, hi = np.array(spec.joint_lower), np.array(spec.joint_upper)
     angles = 0.5 * (lo + hi) + rng.uniform(-0.25, 0.25, n) * (hi - lo)
-    vel = np.zeros(sim.core.nv)
+    V = sim.v_layout
+    vel = np.zeros(V.total)
     d = rng.uniform(-math.pi, math.pi)
-    vel[:2] = root_speed * math.cos(d), root_speed * math.sin(d)
-    vel[-n:] = rng.uniform(-joint_speed, joint_speed, n)  # the hinge rates follow the root's three
+    V.set(vel, L.ROOT_LINEAR_VELOCITY, (root_speed * math.cos(d), root_speed * math.sin(d)))
+    V.set(vel, L.JOINT_VELOCITIES, rng.uniform(-joint_speed, joint_speed, n))
     sim.reset(heading=float(rng.uniform(-math.pi, math.pi)), joint_angles=angles, velocity=vel)
     e0 = sum(sim.kinetic_energy().values())
     acc = _new_acc()
