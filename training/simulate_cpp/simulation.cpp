@@ -113,22 +113,23 @@ void Simulation::recenter_domain() {
   }
 }
 
-double Simulation::max_speed() {
+double Simulation::surface_speed() {
   // Between sub-steps the Jacobians are those of the last sub-step's start: close enough for a bound.
-  double vmax = fluid_max_speed(grid_);
+  double vmax = 0.0;
   for (size_t k = 0; k < poses_.size(); ++k) {
     body_link_jacobian(body_, (int)k, link_J_[k]);
     const Capsule& c = body_.capsules[k];
     const double cs = std::cos(poses_[k].z()), sn = std::sin(poses_[k].z());
+    const Eigen::Vector3d lv = link_J_[k] * body_.v;
     for (const Vec2& e : {c.a, c.b}) {
       const Vec2 r(cs * e.x() - sn * e.y(), sn * e.x() + cs * e.y());
-      const double vx = link_J_[k].row(0).dot(body_.v) - r.y() * link_J_[k].row(2).dot(body_.v);
-      const double vy = link_J_[k].row(1).dot(body_.v) + r.x() * link_J_[k].row(2).dot(body_.v);
-      vmax = std::max(vmax, std::hypot(vx, vy));
+      vmax = std::max(vmax, std::hypot(lv.x() - r.y() * lv.z(), lv.y() + r.x() * lv.z()));
     }
   }
   return vmax;
 }
+
+double Simulation::max_speed() { return std::max(fluid_max_speed(grid_), surface_speed()); }
 
 int Simulation::substeps_for(double speed, double duration) const {
   int n = (int)std::ceil(speed * duration / (settings_.cfl * grid_.dx));
@@ -273,22 +274,17 @@ SubstepTrace Simulation::substep_trace(double dt, double start_speed, int iters)
   const int nx = grid_.nx, ny = grid_.ny;
   const bool cfd = settings_.hydro == Hydro::Cfd;
   if (cfd) {
+    auto scan_face = [&](double w, double u) {
+      const double s = std::abs(u);
+      if (w <= 0.0) { t.solid_speed = std::max(t.solid_speed, s); return; }
+      if (s > t.water_speed) { t.water_speed = s; t.water_speed_fraction = w; }
+      t.min_fraction = std::min(t.min_fraction, w);
+      if (w < 0.1) ++t.small_faces;
+    };
     for (int j = 0; j < ny; ++j)
-      for (int i = 0; i <= nx; ++i) {
-        const double w = coverage_.wu[(size_t)j * (nx + 1) + i], s = std::abs(grid_.U(i, j));
-        if (w > 0.0 && s > t.water_speed) { t.water_speed = s; t.water_speed_fraction = w; }
-        if (w <= 0.0) t.solid_speed = std::max(t.solid_speed, s);
-        if (w > 0.0) t.min_fraction = std::min(t.min_fraction, w);
-        if (w > 0.0 && w < 0.1) ++t.small_faces;
-      }
+      for (int i = 0; i <= nx; ++i) scan_face(coverage_.wu[(size_t)j * (nx + 1) + i], grid_.U(i, j));
     for (int j = 0; j <= ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        const double w = coverage_.wv[(size_t)j * nx + i], s = std::abs(grid_.V(i, j));
-        if (w > 0.0 && s > t.water_speed) { t.water_speed = s; t.water_speed_fraction = w; }
-        if (w <= 0.0) t.solid_speed = std::max(t.solid_speed, s);
-        if (w > 0.0) t.min_fraction = std::min(t.min_fraction, w);
-        if (w > 0.0 && w < 0.1) ++t.small_faces;
-      }
+      for (int i = 0; i < nx; ++i) scan_face(coverage_.wv[(size_t)j * nx + i], grid_.V(i, j));
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const double sum = coverage_.wu[(size_t)j * (nx + 1) + i] + coverage_.wu[(size_t)j * (nx + 1) + i + 1] +
@@ -312,16 +308,7 @@ SubstepTrace Simulation::substep_trace(double dt, double start_speed, int iters)
     t.solver_residual = solver_.last_residual;
     t.solver_converged = solver_.last_residual <= settings_.solver_tol;
   }
-  for (size_t k = 0; k < poses_.size(); ++k) {
-    body_link_jacobian(body_, (int)k, link_J_[k]);
-    const Capsule& c = body_.capsules[k];
-    const double cs = std::cos(poses_[k].z()), sn = std::sin(poses_[k].z());
-    const Eigen::Vector3d lv = link_J_[k] * body_.v;
-    for (const Vec2& e : {c.a, c.b}) {
-      const Vec2 r(cs * e.x() - sn * e.y(), sn * e.x() + cs * e.y());
-      t.surface_speed = std::max(t.surface_speed, std::hypot(lv.x() - r.y() * lv.z(), lv.y() + r.x() * lv.z()));
-    }
-  }
+  t.surface_speed = surface_speed();
   t.cfl = start_speed * dt / dx;
   const Eigen::VectorXd L = llt_.matrixLLT().diagonal();
   t.min_pivot = L.size() ? L.cwiseAbs2().minCoeff() : 0.0;

@@ -108,7 +108,8 @@ class Simulation {
   void update_link_rotations();  // link_rot_ only
   void recenter_domain();
   void apply_joint_limits();     // after integrating q: stops at the hinge limits, inelastic
-  double max_speed();            // fastest water face or capsule end point now (m/s)
+  double surface_speed();        // fastest capsule end point now (m/s)
+  double max_speed();            // that or the fastest fluid face, whichever is faster
   int substeps_for(double speed, double duration) const;
 
   SimSettings settings_;
