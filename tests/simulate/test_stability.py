@@ -9,15 +9,17 @@ SWIMMERS = ["five_link", "four_link", "goldfish", "alien", "four_legged"]
 
 @pytest.mark.parametrize("swimmer", SWIMMERS)
 def test_random_actuation_miniature_has_no_divergence(swimmer):
-    row = stability.random_actuation(swimmer, grid=40, sims=4, steps=40, seed=3)
-    assert row["control_steps"] == 160
+    row = stability.random_actuation(swimmer, grid=40, sims=4, steps=150, seed=3)
+    assert row["control_steps"] == 600
     assert row["divergences"] == 0, row["failures"][:1]
     assert row["unconverged_substeps"] == 0
     assert 0.0 < row["max_cfl"] <= 1.0 + 1e-9  # sub-steps keep every sub-step within CFL 1
 
 
-def test_four_legged_at_80_has_no_divergence():
-    row = stability.random_actuation("four_legged", grid=80, sims=4, steps=60, seed=1)
+@pytest.mark.parametrize("grid, steps", [(80, 150), (160, 40)])
+def test_four_legged_on_finer_grids_has_no_divergence(grid, steps):
+    # its legs overlap the torso: the slivers between them were what diverged
+    row = stability.random_actuation("four_legged", grid=grid, sims=4, steps=steps, seed=1)
     assert row["divergences"] == 0, row["failures"][:1]
     assert row["max_cfl"] <= 1.0 + 1e-9
 
