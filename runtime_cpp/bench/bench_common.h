@@ -14,30 +14,31 @@ static inline void bench_check(swk_status s, const char* what) {
   }
 }
 
-// Members on a grid, one school seeking a far goal past two circles and between two walls.
-static inline swk_world* bench_world(swk_controller* c, int n, uint32_t* school_out) {
+// Swimmers on a grid heading for a far goal along a looping path past two circles and between two
+// walls: as one school, or (solo) each on its own with its own obstacle avoidance.
+static inline swk_world* bench_world(swk_controller* c, int n, int solo) {
   swk_world* w = NULL;
   bench_check(swk_world_create(&w), "world");
   swk_school_params p = swk_school_params_default();
-  uint32_t school = 0, ob = 0;
+  swk_id school = 0, ob = 0;
   bench_check(swk_school_create(w, &p, &school), "school");
   int side = 1;
   while (side * side < n) side++;
   const float spacing = 0.45f;
-  for (int i = 0; i < n; i++) {
-    swk_swimmer_desc d = {{(float)(i % side) * spacing, (float)(i / side) * spacing, 0.f}, NULL, NULL};
-    uint32_t id = 0;
-    bench_check(swk_world_add_swimmer(w, c, &d, &id), "add");
-    bench_check(swk_school_add_member(w, school, id), "member");
-  }
   const float extent = side * spacing;
+  const float path[] = {extent + 12.f, extent * 0.5f, -8.f, extent * 0.5f};
+  for (int i = 0; i < n; i++) {
+    swk_swimmer_desc d = {{(float)(i % side) * spacing, (float)(i / side) * spacing, 0.f}, NULL, 0, NULL, 0};
+    swk_id id = 0;
+    bench_check(swk_world_add_swimmer(w, c, &d, &id), "add");
+    if (!solo) bench_check(swk_school_add_member(w, school, id), "member");
+    else bench_check(swk_swimmer_set_path(w, id, path, 2, 0.5f, 1, 0.3f), "path");
+  }
   bench_check(swk_world_add_circle(w, extent + 3.f, extent * 0.3f, 1.5f, &ob), "circle");
   bench_check(swk_world_add_circle(w, extent + 6.f, extent * 0.7f, 1.5f, &ob), "circle");
   bench_check(swk_world_add_half_plane(w, 0.f, 1.f, -3.f, &ob), "plane");
   bench_check(swk_world_add_half_plane(w, 0.f, -1.f, -(extent + 3.f), &ob), "plane");
-  const float path[] = {extent + 12.f, extent * 0.5f, -8.f, extent * 0.5f};
   bench_check(swk_school_set_path(w, school, path, 2, 1), "path");
-  if (school_out) *school_out = school;
   return w;
 }
 

@@ -1,11 +1,13 @@
 // make bench-runtime: swimmer-steps per second versus school size on one core (intra-op threads = 1),
-// projection and steering included; p50/p99 step latency; memory per swimmer; bare ABI call cost.
-// Prints one JSON object per line.
+// projection and steering included, for one school and for as many swimmers each steering on its own
+// with obstacle avoidance; p50/p99 step latency; memory per swimmer; bare ABI call cost; tail-beat
+// frequency and speed at several frame rates (frame_rate.h). Prints one JSON object per line.
 #include <algorithm>
 #include <chrono>
 #include <vector>
 
 #include "bench_common.h"
+#include "frame_rate.h"
 
 using Clock = std::chrono::steady_clock;
 
@@ -14,7 +16,7 @@ int main(int argc, char** argv) {
     fprintf(stderr, "usage: swk_bench model.onnx [sizes...]\n");
     return 2;
   }
-  swk_controller_options opt = {1};
+  swk_controller_options opt = {1, 0, NULL, 0};
   swk_controller* c = NULL;
   bench_check(swk_controller_load_file(argv[1], &opt, &c), "load");
   swk_controller_info info;
@@ -34,9 +36,20 @@ int main(int argc, char** argv) {
     double ns = std::chrono::duration<double, std::nano>(Clock::now() - t0).count() / calls;
     printf("{\"bench\": \"abi_call\", \"abi_call_ns\": %.2f, \"calls\": %d, \"errors\": %d}\n", ns, calls, bad);
   }
-  for (int n : sizes) {
+  {
+    const double rates[5] = {24, 30, 60, 144, 60}, jitter[5] = {0, 0, 0, 0, 0.5};
+    for (int k = 0; k < 5; k++) {
+      gait_measure m = gait_measure_run(c, rates[k], jitter[k], 10.0);
+      bench_check((swk_status)m.status, "frame rate");
+      printf("{\"bench\": \"frame_rate\", \"model\": \"%s\", \"frame_hz\": %g, \"dt_jitter\": %g, "
+             "\"tail_beat_hz\": %.4f, \"speed_m_per_s\": %.4f, \"frames\": %ld}\n",
+             model_name, rates[k], jitter[k], m.tail_hz, m.speed, m.frames);
+    }
+  }
+  for (int job = 0; job < 2 * (int)sizes.size(); job++) {
+    const int n = sizes[job / 2], solo = job % 2;
     long rss0 = rss_kib();
-    swk_world* w = bench_world(c, n, NULL);
+    swk_world* w = bench_world(c, n, solo);
     const float dt = 1.f / 30.f;
     for (int i = 0; i < 10; i++) bench_check(swk_world_step(w, dt), "warm-up");
     long rss1 = rss_kib();
@@ -59,11 +72,11 @@ int main(int argc, char** argv) {
     std::sort(ms.begin(), ms.end());
     swk_world_stats st;
     swk_world_get_stats(w, &st);
-    printf("{\"bench\": \"school_step\", \"model\": \"%s\", \"school_size\": %d, \"steps\": %d, \"swimmer_steps_per_s\": %.0f, "
+    printf("{\"bench\": \"%s\", \"model\": \"%s\", \"school_size\": %d, \"steps\": %d, \"swimmer_steps_per_s\": %.0f, "
            "\"steps_per_s\": %.1f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"inference_ms\": %.3f, "
            "\"projection_integration_ms\": %.3f, \"steering_ms\": %.3f, \"projected_per_step\": %.2f, "
            "\"memory_per_swimmer_bytes\": %.0f, \"intra_op_threads\": 1, \"state_dim\": %u, \"control_dim\": %u}\n",
-           model_name, n, steps, (double)n * steps / total, steps / total, ms[steps / 2], ms[std::min(steps - 1, steps * 99 / 100)],
+           solo ? "solo_step" : "school_step", model_name, n, steps, (double)n * steps / total, steps / total, ms[steps / 2], ms[std::min(steps - 1, steps * 99 / 100)],
            infer / steps, proj / steps, steer / steps, (double)st.projected_states / (steps + 10),
            n > 0 ? (double)(rss1 - rss0) * 1024.0 / n : 0.0, info.state_dim, info.control_dim);
     fflush(stdout);

@@ -14,14 +14,14 @@ int main(int argc, char** argv) {
   }
   const int n = argc > 2 ? atoi(argv[2]) : 1000;
   const int steps = argc > 3 ? atoi(argv[3]) : 1000;
-  swk_controller_options opt = {1};
+  swk_controller_options opt = {1, 0, NULL, 0};
   swk_controller* c = NULL;
   bench_check(swk_controller_load_file(argv[1], &opt, &c), "load");
   swk_controller_info info;
   swk_controller_get_info(c, &info);
-  swk_world* w = bench_world(c, n, NULL);
+  swk_world* w = bench_world(c, n, 0);
   std::vector<float> state(info.state_dim);
-  std::vector<uint32_t> ids(n);
+  std::vector<swk_id> ids(n);
   std::vector<swk_pose2> roots(n);
   size_t count = 0;
   bench_check(swk_world_get_ids(w, ids.data(), ids.size(), &count), "ids");

@@ -1,5 +1,6 @@
 // libFuzzer: arbitrary bytes as a model, then as domain data for a valid model. Any crash, leak or
 // sanitizer report is a finding; error statuses are the expected outcome.
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -36,15 +37,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const size_t n = size - 1;
   if (data[0] & 1) {
     swk_controller* c = nullptr;
-    swk_status s = swk_controller_load_memory(body, n, nullptr, &c);
+    // Mutated metadata may name a domain file: load without it rather than stop at that check.
+    const swk_controller_options opt = {1, 1, nullptr, 0};
+    swk_status s = swk_controller_load_memory(body, n, &opt, &c);
     if (s == SWK_OK) {
       swk_controller_info info;
       swk_controller_get_info(c, &info);
       swk_world* w = nullptr;
       swk_world_create(&w);
-      swk_swimmer_desc d = {{0, 0, 0}, nullptr, nullptr};
-      uint32_t id;
-      if (swk_world_add_swimmer(w, c, &d, &id) == SWK_OK) swk_world_step(w, 1.f / 30.f);
+      swk_swimmer_desc d = {{0, 0, 0}, nullptr, 0, nullptr, 0};
+      swk_id id;
+      swk_pose2 p;
+      if (swk_world_add_swimmer(w, c, &d, &id) == SWK_OK && swk_world_step(w, 1.f / 30.f) == SWK_OK &&
+          swk_swimmer_get_root(w, id, &p) == SWK_OK &&
+          !(fabsf(p.x) <= SWK_POSITION_LIMIT && fabsf(p.y) <= SWK_POSITION_LIMIT && fabsf(p.heading) <= 3.1416f))
+        abort();  // a model's output never reaches a read-back unbounded
       swk_world_release(w);
       swk_controller_release(c);
     } else if (c != nullptr || swk_last_error_message()[0] == '\0') {

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -17,6 +18,18 @@ void need(const void* p, const char* name) {
   if (!p) fail(SWK_INVALID_ARGUMENT, std::string(name) + " is null");
 }
 
+swk_world* need_world(const swk_world* w) {
+  need(w, "world");
+  if (w->magic != WORLD_LIVE) fail(SWK_INVALID_ARGUMENT, "world was released");
+  return const_cast<swk_world*>(w);
+}
+
+swk_controller* need_controller(const swk_controller* c) {
+  need(c, "controller");
+  if (c->magic != CONTROLLER_LIVE || c->caller_released.load()) fail(SWK_INVALID_ARGUMENT, "controller was released");
+  return const_cast<swk_controller*>(c);
+}
+
 void need_finite(float v, const char* name) {
   if (!std::isfinite(v)) fail(SWK_INVALID_ARGUMENT, std::string(name) + " is NaN or infinite");
 }
@@ -27,6 +40,8 @@ void need_speed(float v) {
 }
 
 std::vector<char> file_read(const char* path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) fail(SWK_IO_ERROR, std::string("'") + path + "' is a directory, not a file");
   std::ifstream f(path, std::ios::binary);
   if (!f) fail(SWK_IO_ERROR, std::string("cannot open '") + path + "'");
   std::vector<char> data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -53,35 +68,109 @@ void check_path(const float* xy, size_t n) {
   for (size_t i = 0; i < 2 * n; i++) need_finite(xy[i], "path point");
 }
 
+// The one size-query convention: *count gets the n needed; a NULL out asks for that only (true: nothing to
+// copy); a short buffer fails and names the size it needs.
+bool size_query(const void* out, size_t capacity, size_t* count, size_t n) {
+  if (count) *count = n;
+  if (!out) {
+    if (!count) fail(SWK_INVALID_ARGUMENT, "out and count are both null");
+    return true;
+  }
+  if (capacity < n)
+    fail(SWK_INVALID_ARGUMENT, "buffer holds " + std::to_string(capacity) + ", needs " + std::to_string(n));
+  return false;
+}
+
 template <class T>
 void write_out(T* out, size_t capacity, size_t* count, const T* src, size_t n) {
-  if (count) *count = n;
-  if (n && !out) fail(SWK_INVALID_ARGUMENT, "out is null");
-  if (capacity < n) fail(SWK_INVALID_ARGUMENT, "buffer holds " + std::to_string(capacity) + ", needs " + std::to_string(n));
+  if (size_query(out, capacity, count, n)) return;
   if (n) std::memcpy(out, src, n * sizeof(T));
 }
 
-swk_swimmer_desc desc_from(const swk_swimmer_desc* d) {
+// A caller array of exactly `want` finite floats within `limit`, or none (NULL with count 0).
+void check_array(const float* v, size_t count, int want, const char* name, float limit) {
+  if (!v) {
+    if (count) fail(SWK_INVALID_ARGUMENT, std::string(name) + " is null but its count is " + std::to_string(count));
+    return;
+  }
+  if (count != (size_t)want)
+    fail(SWK_INVALID_ARGUMENT, std::string(name) + " has " + std::to_string(count) + " floats, the controller wants " +
+                                   std::to_string(want));
+  for (int i = 0; i < want; i++) {
+    need_finite(v[i], name);
+    if (std::fabs(v[i]) > limit) fail(SWK_INVALID_ARGUMENT, std::string(name) + " has a value beyond its bound");
+  }
+}
+
+swk_swimmer_desc desc_from(const swk_swimmer_desc* d, const ControllerSpec& sp) {
   need(d, "desc");
   need_finite(d->pose.x, "pose.x");
   need_finite(d->pose.y, "pose.y");
   need_finite(d->pose.heading, "pose.heading");
-  if (std::fabs(d->pose.x) > 1e6f || std::fabs(d->pose.y) > 1e6f) fail(SWK_INVALID_ARGUMENT, "pose beyond 1e6 m");
-  return *d;
+  if (std::fabs(d->pose.x) > SWK_POSITION_LIMIT || std::fabs(d->pose.y) > SWK_POSITION_LIMIT)
+    fail(SWK_INVALID_ARGUMENT, "pose beyond SWK_POSITION_LIMIT (1e6 m)");
+  check_array(d->initial_state, d->initial_state_count, sp.state.width, "initial_state", SWK_STATE_LIMIT);
+  check_array(d->initial_recurrent, d->initial_recurrent_count, sp.recurrent.width, "initial_recurrent", INFINITY);
+  swk_swimmer_desc out = *d;
+  out.pose.heading = wrap_angle(d->pose.heading);
+  return out;
 }
 
-// Copies one per-swimmer column of every group, in group order, into a caller buffer.
-template <class T, class Column>
-swk_status gather(const swk_world* w, T* out, size_t capacity, size_t* count, Column column) {
+// Writes one value per swimmer of every group, in group order.
+template <class T, class Value>
+swk_status gather(const swk_world* cw, T* out, size_t capacity, size_t* count, Value value) {
   return guard([&] {
-    need(w, "world");
+    const swk_world* w = need_world(cw);
     size_t n = 0;
     for (const Group& g : w->groups) n += g.ids.size();
-    if (count) *count = n;
-    if (n && !out) fail(SWK_INVALID_ARGUMENT, "out is null");
-    if (capacity < n) fail(SWK_INVALID_ARGUMENT, "buffer holds " + std::to_string(capacity) + ", needs " + std::to_string(n));
-    for (const Group& g : w->groups) out = std::copy(column(g).begin(), column(g).end(), out);
+    if (size_query(out, capacity, count, n)) return;
+    for (const Group& g : w->groups)
+      for (size_t i = 0; i < g.ids.size(); i++) *out++ = value(w, g, i);
   });
+}
+
+swk_controller_options options_from(const swk_controller_options* o) {
+  swk_controller_options out{};
+  if (o) out = *o;
+  if (out.domain_data == nullptr && out.domain_size != 0)
+    fail(SWK_INVALID_ARGUMENT, "options.domain_data is null but domain_size is not 0");
+  return out;
+}
+
+void controller_domain(swk_controller* c, const void* data, size_t size) {
+  Domain d;
+  domain_parse(data, size, c->spec.state.width, &d);
+  c->domain = std::move(d);
+  c->has_domain = true;
+}
+
+// Loads the domain a model names (or the caller's bytes); releases the controller on any failure.
+void controller_finish(swk_controller* c, const swk_controller_options& o, const char* model_path) {
+  try {
+    if (o.domain_data) {
+      controller_domain(c, o.domain_data, o.domain_size);
+    } else if (!c->spec.domain_file.empty()) {
+      if (model_path) {
+        std::string dir(model_path);
+        size_t cut = dir.find_last_of('/');
+        std::string side = (cut == std::string::npos ? std::string() : dir.substr(0, cut + 1)) + c->spec.domain_file;
+        std::error_code ec;
+        if (std::filesystem::exists(side, ec) || !o.allow_missing_domain) {
+          if (!std::filesystem::exists(side, ec))
+            fail(SWK_IO_ERROR, "the model's domain file '" + side + "' is missing: copy it next to the model, or "
+                               "set options.allow_missing_domain to load without projection");
+          std::vector<char> dd = file_read(side.c_str());
+          controller_domain(c, dd.data(), dd.size());
+        }
+      } else if (!o.allow_missing_domain) {
+        fail(SWK_INVALID_ARGUMENT, "the model names domain file '" + c->spec.domain_file + "': pass its bytes in "
+                                   "options.domain_data, or set options.allow_missing_domain");
+      }
+    }
+  } catch (...) {
+    controller_release(c);
+    throw;
+  }
 }
 
 }  // namespace
@@ -132,7 +221,11 @@ swk_status swk_controller_load_memory(const void* data, size_t size, const swk_c
     need(out, "out");
     *out = nullptr;
     need(data, "data");
-    controller_create(data, size, options, out);
+    const swk_controller_options o = options_from(options);
+    swk_controller* c = nullptr;
+    controller_create(data, size, &o, &c);
+    controller_finish(c, o, nullptr);
+    *out = c;
   });
 }
 
@@ -141,56 +234,43 @@ swk_status swk_controller_load_file(const char* path, const swk_controller_optio
     need(out, "out");
     *out = nullptr;
     need(path, "path");
+    const swk_controller_options o = options_from(options);
     std::vector<char> data = file_read(path);
     swk_controller* c = nullptr;
-    controller_create(data.data(), data.size(), options, &c);
-    if (!c->spec.domain_file.empty()) {
-      std::string dir(path);
-      size_t cut = dir.find_last_of('/');
-      std::string side = (cut == std::string::npos ? std::string() : dir.substr(0, cut + 1)) + c->spec.domain_file;
-      try {
-        std::vector<char> dd = file_read(side.c_str());
-        domain_parse(dd.data(), dd.size(), c->spec.state.width, &c->domain);
-        c->has_domain = true;
-      } catch (...) {
-        controller_release(c);
-        throw;
-      }
-    }
+    controller_create(data.data(), data.size(), &o, &c);
+    controller_finish(c, o, path);
     *out = c;
   });
 }
 
 void swk_controller_release(swk_controller* c) {
-  guard([&] { controller_release(c); });
+  guard([&] {
+    // Only the caller's own reference, once: a second release (or one of a tombstone) does nothing.
+    if (!c || c->magic != CONTROLLER_LIVE || c->caller_released.exchange(true)) return;
+    controller_release(c);
+  });
 }
 
 swk_status swk_controller_load_domain_memory(swk_controller* c, const void* data, size_t size) {
   return guard([&] {
-    need(c, "controller");
+    need_controller(c);
     need(data, "data");
-    Domain d;
-    domain_parse(data, size, c->spec.state.width, &d);
-    c->domain = std::move(d);
-    c->has_domain = true;
+    controller_domain(c, data, size);
   });
 }
 
 swk_status swk_controller_load_domain_file(swk_controller* c, const char* path) {
   return guard([&] {
-    need(c, "controller");
+    need_controller(c);
     need(path, "path");
     std::vector<char> data = file_read(path);
-    Domain d;
-    domain_parse(data.data(), data.size(), c->spec.state.width, &d);
-    c->domain = std::move(d);
-    c->has_domain = true;
+    controller_domain(c, data.data(), data.size());
   });
 }
 
 swk_status swk_controller_get_info(const swk_controller* c, swk_controller_info* out) {
   return guard([&] {
-    need(c, "controller");
+    need_controller(c);
     need(out, "out");
     const ControllerSpec& s = c->spec;
     out->contract_version = (uint32_t)s.contract_version;
@@ -205,74 +285,67 @@ swk_status swk_controller_get_info(const swk_controller* c, swk_controller_info*
     out->control_rate_hz = s.control_rate_hz;
     out->nominal_speed = s.nominal_speed;
     out->has_domain = c->has_domain ? 1 : 0;
+    out->capabilities = controller_capabilities(s);
   });
 }
 
 swk_status swk_controller_get_metadata(const swk_controller* c, const char* key, char* buffer, size_t size,
                                        size_t* needed) {
   return guard([&] {
-    need(c, "controller");
+    need_controller(c);
     need(key, "key");
     auto it = c->metadata.find(key);
     if (it == c->metadata.end()) fail(SWK_NOT_FOUND, std::string("no metadata '") + key + "'");
-    const size_t n = it->second.size() + 1;
-    if (needed) *needed = n;
-    if (!buffer || size < n) fail(SWK_INVALID_ARGUMENT, "buffer too small for metadata value");
-    std::memcpy(buffer, it->second.c_str(), n);
+    write_out(buffer, size, needed, it->second.c_str(), it->second.size() + 1);
   });
 }
 
-swk_status swk_controller_get_links(const swk_controller* c, swk_link_shape* out, size_t capacity) {
+swk_status swk_controller_get_links(const swk_controller* c, swk_link_shape* out, size_t capacity, size_t* count) {
   return guard([&] {
-    need(c, "controller");
-    write_out(out, capacity, nullptr, c->spec.links.data(), c->spec.links.size());
+    need_controller(c);
+    write_out(out, capacity, count, c->spec.links.data(), c->spec.links.size());
   });
 }
 
-swk_status swk_controller_get_joints(const swk_controller* c, swk_joint_desc* out, size_t capacity) {
+swk_status swk_controller_get_joints(const swk_controller* c, swk_joint_desc* out, size_t capacity, size_t* count) {
   return guard([&] {
-    need(c, "controller");
-    write_out(out, capacity, nullptr, c->spec.joints.data(), c->spec.joints.size());
+    need_controller(c);
+    write_out(out, capacity, count, c->spec.joints.data(), c->spec.joints.size());
   });
 }
 
 swk_status swk_world_create(swk_world** out) {
   return guard([&] {
     need(out, "out");
-    *out = new swk_world();
+    *out = world_create();
   });
 }
 
 void swk_world_release(swk_world* w) {
   guard([&] {
-    if (w) world_release(w);
+    if (w && w->magic == WORLD_LIVE) world_release(w);
   });
 }
 
-swk_status swk_world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc* d, uint32_t* out_id) {
+swk_status swk_world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc* d, swk_id* out_id) {
   return guard([&] {
-    need(w, "world");
-    need(c, "controller");
+    need_world(w);
+    need_controller(c);
     need(out_id, "out_id");
-    swk_swimmer_desc desc = desc_from(d);
-    if (desc.initial_state)
-      for (int i = 0; i < c->spec.state.width; i++) need_finite(desc.initial_state[i], "initial_state");
-    if (desc.initial_recurrent)
-      for (int i = 0; i < c->spec.recurrent.width; i++) need_finite(desc.initial_recurrent[i], "initial_recurrent");
-    *out_id = world_add_swimmer(w, c, desc);
+    *out_id = world_add_swimmer(w, c, desc_from(d, c->spec));
   });
 }
 
-swk_status swk_world_remove_swimmer(swk_world* w, uint32_t id) {
+swk_status swk_world_remove_swimmer(swk_world* w, swk_id id) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     world_remove_swimmer(w, id);
   });
 }
 
 swk_status swk_world_swimmer_count(const swk_world* w, size_t* out) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     need(out, "out");
     size_t n = 0;
     for (const Group& g : w->groups) n += g.ids.size();
@@ -280,24 +353,49 @@ swk_status swk_world_swimmer_count(const swk_world* w, size_t* out) {
   });
 }
 
-swk_status swk_world_get_ids(const swk_world* w, uint32_t* out, size_t capacity, size_t* count) {
-  return gather(w, out, capacity, count, [](const Group& g) -> const std::vector<uint32_t>& { return g.ids; });
+swk_status swk_world_get_ids(const swk_world* w, swk_id* out, size_t capacity, size_t* count) {
+  return gather(w, out, capacity, count, [](const swk_world*, const Group& g, size_t i) { return g.ids[i]; });
 }
 
 swk_status swk_world_get_roots(const swk_world* w, swk_pose2* out, size_t capacity, size_t* count) {
-  return gather(w, out, capacity, count, [](const Group& g) -> const std::vector<swk_pose2>& { return g.pose; });
+  return gather(w, out, capacity, count, swimmer_pose);
+}
+
+swk_status swk_world_get_links(const swk_world* cw, swk_transform2* out, size_t capacity, size_t* count) {
+  return guard([&] {
+    const swk_world* w = need_world(cw);
+    size_t n = 0;
+    for (const Group& g : w->groups) n += g.ids.size() * g.ctrl->spec.links.size();
+    if (size_query(out, capacity, count, n)) return;
+    for (const Group& g : w->groups)
+      for (size_t i = 0; i < g.ids.size(); i++, out += g.ctrl->spec.links.size()) swimmer_links(w, g, i, out);
+  });
 }
 
 swk_status swk_world_set_projection(swk_world* w, int32_t enabled) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     w->projection = enabled != 0;
+  });
+}
+
+swk_status swk_world_set_interpolation(swk_world* w, int32_t enabled) {
+  return guard([&] {
+    need_world(w);
+    w->interpolation = enabled != 0;
+  });
+}
+
+swk_status swk_world_get_events(const swk_world* w, swk_event* out, size_t capacity, size_t* count) {
+  return guard([&] {
+    need_world(w);
+    write_out(out, capacity, count, w->events.data(), w->events.size());
   });
 }
 
 swk_status swk_world_step(swk_world* w, float dt) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     need_finite(dt, "dt");
     if (!(dt > 0.f && dt <= 1.f)) fail(SWK_INVALID_ARGUMENT, "dt must be in (0, 1] s");
     world_step(w, dt);
@@ -306,21 +404,29 @@ swk_status swk_world_step(swk_world* w, float dt) {
 
 swk_status swk_world_get_stats(const swk_world* w, swk_world_stats* out) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     need(out, "out");
     *out = w->stats;
   });
 }
 
-static SwimmerControl& control_of(swk_world* w, uint32_t id) {
+// A single swimmer's controls, with its arrival state cleared for a new order.
+static SwimmerControl& control_of(swk_world* w, swk_id id) {
   Slot& s = world_slot(w, id);
   if (s.school >= 0) fail(SWK_INVALID_ARGUMENT, "swimmer is steered by its school; remove it from the school first");
-  return w->groups[s.group].controls[s.index];
+  SwimmerControl& c = w->groups[s.group].controls[s.index];
+  c.arrived = c.path_finished = false;
+  return c;
 }
 
-swk_status swk_swimmer_set_direction(swk_world* w, uint32_t id, float dx, float dy, float speed) {
+static void need_radius(float r) {
+  need_finite(r, "arrival_radius");
+  if (!(r > 0.f && r <= 100.f)) fail(SWK_INVALID_ARGUMENT, "arrival_radius must be in (0, 100] m");
+}
+
+swk_status swk_swimmer_set_direction(swk_world* w, swk_id id, float dx, float dy, float speed) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     need_finite(dx, "dir_x");
     need_finite(dy, "dir_y");
     need_speed(speed);
@@ -333,25 +439,29 @@ swk_status swk_swimmer_set_direction(swk_world* w, uint32_t id, float dx, float 
   });
 }
 
-swk_status swk_swimmer_set_goal(swk_world* w, uint32_t id, float x, float y, float speed) {
+swk_status swk_swimmer_set_goal(swk_world* w, swk_id id, float x, float y, float speed, float arrival_radius) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     need_finite(x, "x");
     need_finite(y, "y");
     need_speed(speed);
+    need_radius(arrival_radius);
     SwimmerControl& c = control_of(w, id);
     c.mode = CONTROL_GOAL;
     c.goal_x = x;
     c.goal_y = y;
     c.speed = speed;
+    c.arrival_radius = arrival_radius;
   });
 }
 
-swk_status swk_swimmer_set_path(swk_world* w, uint32_t id, const float* xy, size_t n, float speed, int32_t loop) {
+swk_status swk_swimmer_set_path(swk_world* w, swk_id id, const float* xy, size_t n, float speed, int32_t loop,
+                                float arrival_radius) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     check_path(xy, n);
     need_speed(speed);
+    need_radius(arrival_radius);
     SwimmerControl& c = control_of(w, id);
     c.path.assign(xy, xy + 2 * n);
     c.path_next = 0;
@@ -359,56 +469,86 @@ swk_status swk_swimmer_set_path(swk_world* w, uint32_t id, const float* xy, size
     c.goal_x = xy[2 * n - 2];
     c.goal_y = xy[2 * n - 1];
     c.speed = speed;
+    c.arrival_radius = arrival_radius;
     c.mode = CONTROL_PATH;
   });
 }
 
-swk_status swk_swimmer_get_root(const swk_world* w, uint32_t id, swk_pose2* out) {
+swk_status swk_swimmer_set_avoidance(swk_world* w, swk_id id, float weight, float distance) {
   return guard([&] {
-    need(w, "world");
-    need(out, "out");
-    const Slot& s = world_slot(w, id);
-    *out = w->groups[s.group].pose[s.index];
+    need_world(w);
+    need_finite(weight, "weight");
+    need_finite(distance, "distance");
+    if (!(weight >= 0.f && weight <= 1000.f)) fail(SWK_INVALID_ARGUMENT, "weight must be in [0, 1000]");
+    if (!(distance > 1e-3f && distance <= 1000.f)) fail(SWK_INVALID_ARGUMENT, "distance must be in (0.001, 1000] m");
+    Slot& s = world_slot(w, id);
+    SwimmerControl& c = w->groups[s.group].controls[s.index];
+    c.avoid_weight = weight;
+    c.avoid_distance = distance;
   });
 }
 
-swk_status swk_swimmer_get_links(const swk_world* w, uint32_t id, swk_transform2* out, size_t capacity,
-                                 size_t* count) {
+swk_status swk_swimmer_get_status(const swk_world* w, swk_id id, swk_swimmer_status* out) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
+    need(out, "out");
     const Slot& s = world_slot(w, id);
     const Group& g = w->groups[s.group];
-    const ControllerSpec& sp = g.ctrl->spec;
-    const size_t n = sp.links.size();
-    if (count) *count = n;
-    need(out, "out");
-    if (capacity < n) fail(SWK_INVALID_ARGUMENT, "buffer too small for all links");
-    const float* ja = sp.joints.empty() ? nullptr : &g.state[(size_t)s.index * g.S + sp.s_joint_angles];
-    links_compute(sp, g.pose[s.index], ja, out);
+    const SwimmerControl& c = g.controls[s.index];
+    const bool single = c.mode != CONTROL_SCHOOL;
+    uint32_t flags = 0;
+    if (single && c.arrived) flags |= SWK_STATUS_ARRIVED | SWK_STATUS_IDLE;
+    if (single && c.path_finished) flags |= SWK_STATUS_PATH_FINISHED;
+    if (c.projected) flags |= SWK_STATUS_PROJECTED;
+    if (!(controller_capabilities(g.ctrl->spec) & SWK_CAP_SPEED)) flags |= SWK_STATUS_SPEED_IGNORED;
+    out->flags = flags;
+    out->path_next = single && c.mode == CONTROL_PATH ? (uint32_t)c.path_next : 0u;
+    out->goal_distance = single ? c.goal_distance : 0.f;
+    out->interpolation = group_alpha(w, g);
   });
 }
 
-swk_status swk_swimmer_get_state(const swk_world* w, uint32_t id, float* out, size_t capacity, size_t* count) {
+swk_status swk_swimmer_get_root(const swk_world* w, swk_id id, swk_pose2* out) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
+    need(out, "out");
+    const Slot& s = world_slot(w, id);
+    *out = swimmer_pose(w, w->groups[s.group], s.index);
+  });
+}
+
+swk_status swk_swimmer_get_links(const swk_world* w, swk_id id, swk_transform2* out, size_t capacity,
+                                 size_t* count) {
+  return guard([&] {
+    need_world(w);
+    const Slot& s = world_slot(w, id);
+    const Group& g = w->groups[s.group];
+    if (size_query(out, capacity, count, g.ctrl->spec.links.size())) return;
+    swimmer_links(w, g, s.index, out);
+  });
+}
+
+swk_status swk_swimmer_get_state(const swk_world* w, swk_id id, float* out, size_t capacity, size_t* count) {
+  return guard([&] {
+    need_world(w);
     const Slot& s = world_slot(w, id);
     const Group& g = w->groups[s.group];
     write_out(out, capacity, count, &g.state[(size_t)s.index * g.S], (size_t)g.S);
   });
 }
 
-swk_status swk_swimmer_get_trajectory(const swk_world* w, uint32_t id, float* out, size_t capacity, size_t* count) {
+swk_status swk_swimmer_get_trajectory(const swk_world* w, swk_id id, float* out, size_t capacity, size_t* count) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     const Slot& s = world_slot(w, id);
     const Group& g = w->groups[s.group];
     write_out(out, capacity, count, g.T ? &g.trajectory[(size_t)s.index * g.T] : nullptr, (size_t)g.T);
   });
 }
 
-swk_status swk_school_create(swk_world* w, const swk_school_params* p, uint32_t* out_id) {
+swk_status swk_school_create(swk_world* w, const swk_school_params* p, swk_id* out_id) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     need(out_id, "out_id");
     check_params(p);
     size_t slot = 0;
@@ -421,31 +561,31 @@ swk_status swk_school_create(swk_world* w, const swk_school_params* p, uint32_t*
     sc.members.clear();
     sc.path.clear();
     sc.target = SteerTarget();
-    *out_id = id_make((uint32_t)slot, sc.generation);
+    *out_id = school_id(w, (uint32_t)slot);
   });
 }
 
-swk_status swk_school_remove(swk_world* w, uint32_t id) {
+swk_status swk_school_remove(swk_world* w, swk_id id) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     School& sc = world_school(w, id);
     while (!sc.members.empty()) school_remove_member(w, id, sc.members.back());
     sc.alive = false;
-    sc.generation = (sc.generation % 0xFFFu) + 1;
+    sc.generation = gen_next(sc.generation);
   });
 }
 
-swk_status swk_school_set_params(swk_world* w, uint32_t id, const swk_school_params* p) {
+swk_status swk_school_set_params(swk_world* w, swk_id id, const swk_school_params* p) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     check_params(p);
     world_school(w, id).params = *p;
   });
 }
 
-swk_status swk_school_add_member(swk_world* w, uint32_t school, uint32_t swimmer) {
+swk_status swk_school_add_member(swk_world* w, swk_id school, swk_id swimmer) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     School& sc = world_school(w, school);
     Slot& s = world_slot(w, swimmer);
     if (s.school >= 0) fail(SWK_INVALID_ARGUMENT, "swimmer already belongs to a school");
@@ -455,16 +595,16 @@ swk_status swk_school_add_member(swk_world* w, uint32_t school, uint32_t swimmer
   });
 }
 
-swk_status swk_school_remove_member(swk_world* w, uint32_t school, uint32_t swimmer) {
+swk_status swk_school_remove_member(swk_world* w, swk_id school, swk_id swimmer) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     school_remove_member(w, school, swimmer);
   });
 }
 
-swk_status swk_school_set_goal(swk_world* w, uint32_t id, float x, float y) {
+swk_status swk_school_set_goal(swk_world* w, swk_id id, float x, float y) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     need_finite(x, "x");
     need_finite(y, "y");
     School& sc = world_school(w, id);
@@ -475,9 +615,9 @@ swk_status swk_school_set_goal(swk_world* w, uint32_t id, float x, float y) {
   });
 }
 
-swk_status swk_school_set_path(swk_world* w, uint32_t id, const float* xy, size_t n, int32_t loop) {
+swk_status swk_school_set_path(swk_world* w, swk_id id, const float* xy, size_t n, int32_t loop) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     check_path(xy, n);
     School& sc = world_school(w, id);
     sc.path.assign(xy, xy + 2 * n);
@@ -486,7 +626,7 @@ swk_status swk_school_set_path(swk_world* w, uint32_t id, const float* xy, size_
   });
 }
 
-static uint32_t obstacle_add(swk_world* w, bool circle, float a, float b, float c) {
+static swk_id obstacle_add(swk_world* w, bool circle, float a, float b, float c) {
   size_t slot = 0;
   while (slot < w->obstacles.size() && w->obstacles[slot].alive) slot++;
   if (slot >= 4096) fail(SWK_CAPACITY, "a world holds at most 4096 obstacles");
@@ -498,12 +638,12 @@ static uint32_t obstacle_add(swk_world* w, bool circle, float a, float b, float 
   o.b = b;
   o.c = c;
   world_obstacles_changed(w);
-  return id_make((uint32_t)slot, o.generation);
+  return id_make(w, ID_OBSTACLE, (uint32_t)slot, o.generation);
 }
 
-swk_status swk_world_add_circle(swk_world* w, float cx, float cy, float r, uint32_t* out_id) {
+swk_status swk_world_add_circle(swk_world* w, float cx, float cy, float r, swk_id* out_id) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     need(out_id, "out_id");
     need_finite(cx, "cx");
     need_finite(cy, "cy");
@@ -513,9 +653,9 @@ swk_status swk_world_add_circle(swk_world* w, float cx, float cy, float r, uint3
   });
 }
 
-swk_status swk_world_add_half_plane(swk_world* w, float nx, float ny, float offset, uint32_t* out_id) {
+swk_status swk_world_add_half_plane(swk_world* w, float nx, float ny, float offset, swk_id* out_id) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     need(out_id, "out_id");
     need_finite(nx, "nx");
     need_finite(ny, "ny");
@@ -526,14 +666,15 @@ swk_status swk_world_add_half_plane(swk_world* w, float nx, float ny, float offs
   });
 }
 
-swk_status swk_world_remove_obstacle(swk_world* w, uint32_t id) {
+swk_status swk_world_remove_obstacle(swk_world* w, swk_id id) {
   return guard([&] {
-    need(w, "world");
+    need_world(w);
     uint32_t s = id_slot(id);
-    if (s >= w->obstacles.size() || !w->obstacles[s].alive || w->obstacles[s].generation != id_gen(id))
+    if (!id_owned(w, ID_OBSTACLE, id) || s >= w->obstacles.size() || !w->obstacles[s].alive ||
+        w->obstacles[s].generation != id_gen(id))
       fail(SWK_NOT_FOUND, "unknown obstacle id " + std::to_string(id));
     w->obstacles[s].alive = false;
-    w->obstacles[s].generation = (w->obstacles[s].generation % 0xFFFu) + 1;
+    w->obstacles[s].generation = gen_next(w->obstacles[s].generation);
     world_obstacles_changed(w);
   });
 }

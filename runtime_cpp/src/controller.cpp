@@ -6,6 +6,7 @@
 #include <onnxruntime_c_api.h>
 
 #include "error.h"
+#include "tombstone.h"
 
 namespace swk {
 
@@ -215,6 +216,7 @@ void controller_create(const void* data, size_t size, const swk_controller_optio
   g_ort->ReleaseSessionOptions(so);
   ort_check(st, SWK_MODEL_ERROR, "ONNX Runtime rejected the model");
   swk_controller* c = new swk_controller();
+  c->magic = CONTROLLER_LIVE;
   c->session = session;
   try {
     controller_bind_contract(c, session);
@@ -233,9 +235,17 @@ void controller_release(swk_controller* c) {
   if (!c) return;
   if (c->refs.fetch_sub(1) == 1) {
     if (c->session) g_ort->ReleaseSession(c->session);
-    delete c;
+    tombstone(c, CONTROLLER_DEAD);
     env_release();
   }
+}
+
+uint32_t controller_capabilities(const ControllerSpec& sp) {
+  // Both kinds take a direction, so goals and paths work through it; only motion matching's desired
+  // trajectory carries a speed.
+  uint32_t caps = SWK_CAP_DIRECTION | SWK_CAP_GOAL | SWK_CAP_PATH;
+  if (sp.kind == SWK_KIND_MOTION_MATCHING) caps |= SWK_CAP_SPEED;
+  return caps;
 }
 
 void binding_release(InferenceBinding* b) {

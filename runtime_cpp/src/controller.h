@@ -11,6 +11,9 @@ struct OrtSession;
 struct OrtValue;
 
 struct swk_controller {
+  uint32_t magic = 0;  // swk::CONTROLLER_LIVE until the last reference goes, then a tombstone
+  std::atomic<bool> caller_released{false};
+  swk_controller* next_dead = nullptr;
   swk::ControllerSpec spec;
   swk::MetadataMap metadata;
   swk::Domain domain;
@@ -27,11 +30,16 @@ struct swk_controller {
 namespace swk {
 
 enum { INPUT_STATE = 0, INPUT_CONTROL = 1, INPUT_RECURRENT = 2 };
+enum : uint32_t { CONTROLLER_LIVE = 0x53574B43u, CONTROLLER_DEAD = 0x44454144u };
 
 void controller_create(const void* data, size_t size, const swk_controller_options* options,
                        swk_controller** out);
 void controller_retain(swk_controller* c);
+// Drops one reference; the last one releases the session and leaves a tombstone (never freed, so a
+// stale handle reads valid memory).
 void controller_release(swk_controller* c);
+// SWK_CAP_* bits from the controller's inputs.
+uint32_t controller_capabilities(const ControllerSpec& sp);
 
 // Tensors bound to caller buffers for one batch size. Rebuilt only when the batch or the buffers change,
 // so a steady-state step allocates nothing on our side.

@@ -8,7 +8,15 @@ static inline uint32_t bucket_hash(int32_t cx, int32_t cy, uint32_t mask) {
   return ((uint32_t)cx * 73856093u ^ (uint32_t)cy * 19349663u) & mask;
 }
 
-static inline int32_t cell_of(float v, float inv) { return (int32_t)std::floor(v * inv); }
+// Grid cell of a coordinate. The float is checked before it becomes an integer: NaN goes to cell 0 and
+// anything beyond +-2^30 cells is clamped, so the conversion and the +-1 neighbour cells never overflow.
+static inline int32_t cell_of(float v, float inv) {
+  const float c = std::floor(v * inv);
+  const float lim = 1073741824.f;  // 2^30
+  if (!(c > -lim)) return c < 0.f ? -(int32_t)(1 << 30) : 0;
+  if (!(c < lim)) return (int32_t)(1 << 30);
+  return (int32_t)c;
+}
 
 // Counting sort of members into hashed grid cells of size neighbor_radius: a neighbour query then
 // reads 3x3 cells instead of every member, so steering stays O(n) for a school of thousands.
@@ -30,14 +38,14 @@ static uint32_t grid_build(const float* pos, int n, float inv, SteerScratch* s) 
   return mask;
 }
 
-static void avoid_obstacles(float px, float py, float vx, float vy, float dist, const Circle* circles, int nc,
-                            const HalfPlane* planes, int np, float* ax, float* ay) {
+void avoid_obstacles(float px, float py, float vx, float vy, float dist, const Circle* circles, int nc,
+                     const HalfPlane* planes, int np, float* ax, float* ay) {
   for (int k = 0; k < nc; k++) {
     const Circle& c = circles[k];
     float dx = px - c.cx, dy = py - c.cy;
     float d = std::sqrt(dx * dx + dy * dy);
     float gap = d - c.r;
-    if (gap >= dist || d < 1e-6f) continue;
+    if (!(gap < dist) || d < 1e-6f) continue;  // NaN distances are skipped too
     float nx = dx / d, ny = dy / d;
     float w = 1.f - std::fmax(gap, 0.f) / dist;
     w *= w;
@@ -51,7 +59,7 @@ static void avoid_obstacles(float px, float py, float vx, float vy, float dist, 
   for (int k = 0; k < np; k++) {
     const HalfPlane& h = planes[k];
     float gap = h.nx * px + h.ny * py - h.offset;
-    if (gap >= dist) continue;
+    if (!(gap < dist)) continue;
     float w = 1.f - std::fmax(gap, 0.f) / dist;
     w *= w;
     *ax += w * h.nx * 2.f;
@@ -85,7 +93,7 @@ void steering_compute(const swk_school_params& prm, const float* pos, const floa
           if ((int)j == i) continue;
           float dx = pos[2 * j] - px, dy = pos[2 * j + 1] - py;
           float d2 = dx * dx + dy * dy;
-          if (d2 > R2) continue;
+          if (!(d2 <= R2)) continue;  // a NaN neighbour is never counted
           count++;
           alx += vel[2 * j];
           aly += vel[2 * j + 1];

@@ -28,6 +28,11 @@ struct SteerTarget {
   float x = 0.f, y = 0.f;
 };
 
+// Adds to (ax, ay) the push away from (and along) every circle and half-plane closer than dist to the
+// point (px, py) moving at (vx, vy).
+void avoid_obstacles(float px, float py, float vx, float vy, float dist, const Circle* circles, int nc,
+                     const HalfPlane* planes, int np, float* ax, float* ay);
+
 // pos, vel: [n][2] world positions and velocities of the members; out: [n][2] desired velocities.
 void steering_compute(const swk_school_params& prm, const float* pos, const float* vel, int n,
                       const SteerTarget& target, const Circle* circles, int ncircles, const HalfPlane* planes,

@@ -1,27 +1,48 @@
+// A world's lifetime, its swimmers, and its step: the fixed-rate tick loop, steering of single swimmers
+// (direction, goal with arrival, path, obstacle avoidance), inference, bounds, and integration.
 #include "world.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 
 #include "error.h"
 #include "kinematics.h"
+#include "tombstone.h"
 
 namespace swk {
 
-Slot& world_slot(swk_world* w, uint32_t id) {
+static std::atomic<uint32_t> g_serial{0};
+
+swk_world* world_create() {
+  swk_world* w = new swk_world();
+  uint32_t s = 0;
+  while (s == 0) s = (g_serial.fetch_add(1) + 1) & ((1u << 28) - 1);  // 28 bits, never 0
+  w->serial = s;
+  w->magic = WORLD_LIVE;
+  w->events.reserve(256);
+  return w;
+}
+
+swk_id swimmer_id(const swk_world* w, uint32_t slot) { return id_make(w, ID_SWIMMER, slot, w->slots[slot].generation); }
+swk_id school_id(const swk_world* w, uint32_t slot) { return id_make(w, ID_SCHOOL, slot, w->schools[slot].generation); }
+
+Slot& world_slot(swk_world* w, swk_id id) {
   uint32_t s = id_slot(id);
-  if (s >= w->slots.size() || w->slots[s].group < 0 || w->slots[s].generation != id_gen(id))
+  if (!id_owned(w, ID_SWIMMER, id) || s >= w->slots.size() || w->slots[s].group < 0 ||
+      w->slots[s].generation != id_gen(id))
     fail(SWK_NOT_FOUND, "unknown swimmer id " + std::to_string(id));
   return w->slots[s];
 }
 
-const Slot& world_slot(const swk_world* w, uint32_t id) { return world_slot(const_cast<swk_world*>(w), id); }
+const Slot& world_slot(const swk_world* w, swk_id id) { return world_slot(const_cast<swk_world*>(w), id); }
 
-School& world_school(swk_world* w, uint32_t id) {
+School& world_school(swk_world* w, swk_id id) {
   uint32_t s = id_slot(id);
-  if (s >= w->schools.size() || !w->schools[s].alive || w->schools[s].generation != id_gen(id))
+  if (!id_owned(w, ID_SCHOOL, id) || s >= w->schools.size() || !w->schools[s].alive ||
+      w->schools[s].generation != id_gen(id))
     fail(SWK_NOT_FOUND, "unknown school id " + std::to_string(id));
   return w->schools[s];
 }
@@ -36,6 +57,8 @@ static Group& group_for(swk_world* w, swk_controller* c) {
   g.C = sp.control.width;
   g.R = sp.recurrent.width;
   g.T = 4 * (int)sp.future_times.size();
+  g.J = (int)sp.joints.size();
+  g.tick_s = 1.0 / (double)sp.control_rate_hz;
   float oldest = 0.f;
   for (float t : sp.past_times) oldest = std::min(oldest, t);
   g.H = sp.past_times.empty() ? 0 : (int)std::ceil(-oldest * sp.control_rate_hz) + 1;
@@ -49,7 +72,21 @@ static void row_push(std::vector<T>& v, const T* src, int width) {
   v.insert(v.end(), src, src + width);
 }
 
-uint32_t world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc& d) {
+static bool row_ok(const float* v, int n, float limit) {
+  for (int i = 0; i < n; i++)
+    if (!(std::fabs(v[i]) <= limit)) return false;  // NaN fails too
+  return true;
+}
+
+// The state a swimmer starts from or is reset to: the domain mean when there is one within bounds.
+static void state_reset(const swk_controller* c, float* row, int S) {
+  if (c->has_domain && row_ok(c->domain.mean.data(), S, SWK_STATE_LIMIT))
+    std::memcpy(row, c->domain.mean.data(), S * sizeof(float));
+  else
+    std::fill(row, row + S, 0.f);
+}
+
+swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc& d) {
   if (w->free_slots.empty() && w->slots.size() >= (1u << ID_SLOT_BITS) - 1)
     fail(SWK_CAPACITY, "a world holds at most 2^20 - 1 swimmers");
   Group& g = group_for(w, c);
@@ -66,6 +103,7 @@ uint32_t world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_de
   const size_t n = g.ids.size();
   g.ids.reserve(n + 1);
   g.pose.reserve(n + 1);
+  g.prev_pose.reserve(n + 1);
   g.controls.reserve(n + 1);
   g.domain_hint.reserve(n + 1);
   for (auto* v : {&g.state, &g.next_state}) v->reserve((n + 1) * g.S);
@@ -74,19 +112,22 @@ uint32_t world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_de
   g.trajectory.reserve((n + 1) * g.T);
   g.desired.reserve((n + 1) * 2);
   g.history.reserve((n + 1) * g.H * 4);
+  g.prev_joints.reserve((n + 1) * g.J);
 
   Slot& s = w->slots[slot];
   s.group = (int)(&g - w->groups.data());
   s.index = (int)n;
   s.school = -1;
-  const uint32_t id = id_make(slot, s.generation);
+  const swk_id id = swimmer_id(w, slot);
   g.ids.push_back(id);
   g.pose.push_back(d.pose);
+  g.prev_pose.push_back(d.pose);
   std::vector<float> init(g.S, 0.f);
   if (d.initial_state) std::memcpy(init.data(), d.initial_state, g.S * sizeof(float));
-  else if (c->has_domain) init = c->domain.mean;
+  else state_reset(c, init.data(), g.S);
   row_push(g.state, init.data(), g.S);
   row_push(g.next_state, init.data(), g.S);
+  if (g.J) row_push(g.prev_joints, init.data() + sp.s_joint_angles, g.J);
   const float* rec = d.initial_recurrent ? d.initial_recurrent : sp.recurrent_init.data();
   row_push(g.recurrent, rec, g.R);
   row_push(g.recurrent_out, rec, g.R);
@@ -96,6 +137,9 @@ uint32_t world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_de
   ctl.dir_x = std::cos(d.pose.heading);
   ctl.dir_y = std::sin(d.pose.heading);
   ctl.speed = sp.nominal_speed;
+  const swk_school_params def = swk_school_params_default();
+  ctl.avoid_weight = def.w_avoid;
+  ctl.avoid_distance = def.avoid_distance;
   g.controls.push_back(ctl);
   g.desired.push_back(ctl.dir_x * ctl.speed);
   g.desired.push_back(ctl.dir_y * ctl.speed);
@@ -114,9 +158,9 @@ static void row_swap_remove(std::vector<T>& v, size_t i, size_t last, int width)
   v.resize(last * width);
 }
 
-void world_remove_swimmer(swk_world* w, uint32_t id) {
+void world_remove_swimmer(swk_world* w, swk_id id) {
   Slot& s = world_slot(w, id);
-  if (s.school >= 0) school_remove_member(w, id_make(s.school, w->schools[s.school].generation), id);
+  if (s.school >= 0) school_remove_member(w, school_id(w, (uint32_t)s.school), id);
   Group& g = w->groups[s.group];
   const size_t i = s.index, last = g.ids.size() - 1;
   for (auto* v : {&g.state, &g.next_state}) row_swap_remove(*v, i, last, g.S);
@@ -125,20 +169,23 @@ void world_remove_swimmer(swk_world* w, uint32_t id) {
   row_swap_remove(g.trajectory, i, last, g.T);
   row_swap_remove(g.desired, i, last, 2);
   row_swap_remove(g.history, i, last, g.H * 4);
+  row_swap_remove(g.prev_joints, i, last, g.J);
   if (i != last) {
     g.ids[i] = g.ids[last];
     g.pose[i] = g.pose[last];
+    g.prev_pose[i] = g.prev_pose[last];
     g.controls[i] = std::move(g.controls[last]);
     g.domain_hint[i] = g.domain_hint[last];
     w->slots[id_slot(g.ids[i])].index = (int)i;
   }
   g.ids.pop_back();
   g.pose.pop_back();
+  g.prev_pose.pop_back();
   g.controls.pop_back();
   g.domain_hint.pop_back();
   s.group = -1;
   s.index = -1;
-  s.generation = (s.generation % 0xFFFu) + 1;  // 12 bits of generation, never 0
+  s.generation = gen_next(s.generation);
   w->free_slots.push_back(id_slot(id));
 }
 
@@ -147,7 +194,7 @@ void world_release(swk_world* w) {
     binding_release(&g.binding);
     controller_release(g.ctrl);
   }
-  delete w;
+  tombstone(w, WORLD_DEAD);
 }
 
 void world_obstacles_changed(swk_world* w) {
@@ -160,7 +207,7 @@ void world_obstacles_changed(swk_world* w) {
   }
 }
 
-void school_remove_member(swk_world* w, uint32_t school, uint32_t swimmer) {
+void school_remove_member(swk_world* w, swk_id school, swk_id swimmer) {
   School& sc = world_school(w, school);
   Slot& s = world_slot(w, swimmer);
   auto it = std::find(sc.members.begin(), sc.members.end(), swimmer);
@@ -170,19 +217,30 @@ void school_remove_member(swk_world* w, uint32_t school, uint32_t swimmer) {
   w->groups[s.group].controls[s.index].mode = CONTROL_DIRECTION;
 }
 
-// Waypoint following shared by swimmers and schools: returns the point to head for.
-static void path_target(const std::vector<float>& path, int* next, bool loop, float x, float y, float reach,
+static void event_push(swk_world* w, swk_id id, swk_event_type type) {
+  if (w->events.size() >= SWK_MAX_EVENTS) {
+    w->stats.events_dropped++;
+    return;
+  }
+  w->events.push_back(swk_event{id, (int32_t)type, w->tick_in_step});
+}
+
+// Waypoint following shared by swimmers and schools: the point to head for. Returns true when a
+// looping path wrapped to its first point.
+static bool path_target(const std::vector<float>& path, int* next, bool loop, float x, float y, float reach,
                         float* tx, float* ty) {
   const int n = (int)path.size() / 2;
+  bool wrapped = false;
   for (int guard = 0; guard < n; guard++) {
     float dx = path[2 * *next] - x, dy = path[2 * *next + 1] - y;
     if (dx * dx + dy * dy > reach * reach) break;
     if (*next + 1 < n) (*next)++;
-    else if (loop) *next = 0;
+    else if (loop) *next = 0, wrapped = true;
     else break;
   }
   *tx = path[2 * *next];
   *ty = path[2 * *next + 1];
+  return wrapped;
 }
 
 static void steer_schools(swk_world* w) {
@@ -222,16 +280,47 @@ static void steer_schools(swk_world* w) {
   }
 }
 
-static void desired_velocity(const swk_pose2& p, SwimmerControl& c, float* out) {
+// A single swimmer's desired world velocity: its direction, goal or path waypoint, with arrival at the
+// final point (idle: no turning, zero speed) and obstacle avoidance.
+static void desired_velocity(swk_world* w, Group& g, size_t i) {
+  const swk_pose2& p = g.pose[i];
+  SwimmerControl& c = g.controls[i];
+  float* out = &g.desired[2 * i];
   float dx = c.dir_x, dy = c.dir_y, speed = c.speed;
+  c.goal_distance = 0.f;
   if (c.mode == CONTROL_GOAL || c.mode == CONTROL_PATH) {
     float tx = c.goal_x, ty = c.goal_y;
-    if (c.mode == CONTROL_PATH) path_target(c.path, &c.path_next, c.loop, p.x, p.y, 0.4f, &tx, &ty);
+    bool final_point = c.mode == CONTROL_GOAL;
+    if (c.mode == CONTROL_PATH) {
+      if (path_target(c.path, &c.path_next, c.loop, p.x, p.y, std::max(0.4f, c.arrival_radius), &tx, &ty))
+        event_push(w, g.ids[i], SWK_EVENT_PATH_LOOPED);
+      final_point = !c.loop && c.path_next + 1 == (int)c.path.size() / 2;
+    }
     dx = tx - p.x;
     dy = ty - p.y;
     const float d = std::sqrt(dx * dx + dy * dy);
-    // Arrive: slow down over the last half metre instead of circling the goal at full speed.
-    speed *= std::min(1.f, d / 0.5f);
+    c.goal_distance = d;
+    if (final_point) {
+      if (!c.arrived && d <= c.arrival_radius) {
+        c.arrived = true;
+        event_push(w, g.ids[i], SWK_EVENT_ARRIVED);
+        if (c.mode == CONTROL_PATH && !c.path_finished) {
+          c.path_finished = true;
+          event_push(w, g.ids[i], SWK_EVENT_PATH_FINISHED);
+        }
+      } else if (c.arrived && d > 2.f * c.arrival_radius) {
+        c.arrived = false;  // drifted off: swim back
+      }
+    }
+    if (c.arrived) {
+      // Idle: ask for no motion along the current heading, so nothing turns it.
+      dx = std::cos(p.heading);
+      dy = std::sin(p.heading);
+      speed = 0.f;
+    } else {
+      // Arrive: slow down over the last half metre instead of circling the goal at full speed.
+      speed *= std::min(1.f, d / 0.5f);
+    }
   }
   const float m = std::sqrt(dx * dx + dy * dy);
   if (m < 1e-6f) {
@@ -240,6 +329,22 @@ static void desired_velocity(const swk_pose2& p, SwimmerControl& c, float* out) 
   } else {
     dx /= m;
     dy /= m;
+  }
+  if (c.avoid_weight > 0.f && !c.arrived && (!w->circles.empty() || !w->planes.empty())) {
+    const float* st = &g.state[i * g.S + g.ctrl->spec.s_root_velocity];
+    float vx, vy, ax = 0.f, ay = 0.f;
+    root_world_velocity(p, st[0], st[1], &vx, &vy);
+    // As for schools: avoid from where it is and from where it will be in half a second.
+    avoid_obstacles(p.x, p.y, vx, vy, c.avoid_distance, w->circles.data(), (int)w->circles.size(), w->planes.data(),
+                    (int)w->planes.size(), &ax, &ay);
+    avoid_obstacles(p.x + 0.5f * vx, p.y + 0.5f * vy, vx, vy, c.avoid_distance, w->circles.data(),
+                    (int)w->circles.size(), w->planes.data(), (int)w->planes.size(), &ax, &ay);
+    const float nx = dx + c.avoid_weight * ax, ny = dy + c.avoid_weight * ay;
+    const float nm = std::sqrt(nx * nx + ny * ny);
+    if (nm > 1e-6f && std::isfinite(nm)) {
+      dx = nx / nm;
+      dy = ny / nm;
+    }
   }
   out[0] = dx * speed;
   out[1] = dy * speed;
@@ -281,22 +386,37 @@ static void control_build(const Group& g, size_t i, float* ctl) {
   }
 }
 
-static bool row_finite(const float* v, int n) {
-  for (int i = 0; i < n; i++)
-    if (!std::isfinite(v[i])) return false;
-  return true;
-}
-
 static double ms_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
-static void group_step(swk_world* w, Group& g, float dt, double* infer_ms, double* proj_ms) {
+// An idle (arrived) swimmer comes to rest: its root velocities decay with a half-second time constant
+// instead of following the prediction, so it neither drifts off nor turns. With `joints` its joint angles
+// decay too (a glide); otherwise they keep the controller's gait.
+static void settle(const ControllerSpec& sp, const float* old_state, float* ns, int J, double tick_s, bool joints) {
+  const float k = (float)std::exp(-tick_s / 0.5);
+  for (int a : {sp.s_root_velocity, sp.s_com_velocity}) {
+    ns[a] = old_state[a] * k;
+    ns[a + 1] = old_state[a + 1] * k;
+  }
+  ns[sp.s_root_angular] = old_state[sp.s_root_angular] * k;
+  for (int j = 0; j < J && joints; j++) {
+    ns[sp.s_joint_angles + j] = old_state[sp.s_joint_angles + j] * k;
+    ns[sp.s_joint_velocities + j] = (float)((ns[sp.s_joint_angles + j] - old_state[sp.s_joint_angles + j]) / tick_s);
+  }
+}
+
+// One control tick of one group: controls, one batched inference, then per swimmer reset / projection
+// / glide / joint limits / bounds / integration.
+static void group_tick(swk_world* w, Group& g, double* infer_ms, double* proj_ms) {
   const int n = (int)g.ids.size();
   if (n == 0) return;
   const ControllerSpec& sp = g.ctrl->spec;
+  std::copy(g.pose.begin(), g.pose.end(), g.prev_pose.begin());
+  for (int i = 0; i < n && g.J; i++)
+    std::memcpy(&g.prev_joints[(size_t)i * g.J], &g.state[(size_t)i * g.S + sp.s_joint_angles], g.J * sizeof(float));
   for (int i = 0; i < n; i++) {
-    if (g.controls[i].mode != CONTROL_SCHOOL) desired_velocity(g.pose[i], g.controls[i], &g.desired[2 * i]);
+    if (g.controls[i].mode != CONTROL_SCHOOL) desired_velocity(w, g, i);
     control_build(g, i, &g.control[(size_t)i * g.C]);
   }
   auto t0 = std::chrono::steady_clock::now();
@@ -305,29 +425,53 @@ static void group_step(swk_world* w, Group& g, float dt, double* infer_ms, doubl
   *infer_ms += ms_since(t0);
   t0 = std::chrono::steady_clock::now();
   const bool project = w->projection && g.ctrl->has_domain;
-  const int nj = (int)sp.joints.size();
+  const bool speed_input = (controller_capabilities(sp) & SWK_CAP_SPEED) != 0;
   for (int i = 0; i < n; i++) {
+    SwimmerControl& ctl = g.controls[i];
     float* ns = &g.next_state[(size_t)i * g.S];
     float* nr = g.R ? &g.recurrent_out[(size_t)i * g.R] : nullptr;
-    // A NaN never reaches the pose: reset this swimmer's state, keep everyone else's.
-    if (!row_finite(ns, g.S) || (nr && !row_finite(nr, g.R)) || (g.T && !row_finite(&g.trajectory[(size_t)i * g.T], g.T))) {
-      if (g.ctrl->has_domain) std::memcpy(ns, g.ctrl->domain.mean.data(), g.S * sizeof(float));
-      else std::fill(ns, ns + g.S, 0.f);
+    float* tr = g.T ? &g.trajectory[(size_t)i * g.T] : nullptr;
+    const bool idle = ctl.arrived && ctl.mode != CONTROL_SCHOOL;
+    ctl.projected = false;
+    // A NaN or a runaway value never reaches the pose: reset this swimmer's state, keep everyone else's.
+    const bool nonfinite = !row_ok(ns, g.S, INFINITY) || (nr && !row_ok(nr, g.R, INFINITY)) ||
+                           (tr && !row_ok(tr, g.T, INFINITY));
+    const bool beyond = !nonfinite && (!row_ok(ns, g.S, SWK_STATE_LIMIT) || (tr && !row_ok(tr, g.T, SWK_STATE_LIMIT)));
+    if (nonfinite || beyond) {
+      state_reset(g.ctrl, ns, g.S);
       if (nr) std::memcpy(nr, sp.recurrent_init.data(), g.R * sizeof(float));
-      if (g.T) std::fill(&g.trajectory[(size_t)i * g.T], &g.trajectory[(size_t)i * g.T] + g.T, 0.f);
-      w->stats.nonfinite_resets++;
-    } else if (project) {
-      float moved = domain_project(g.ctrl->domain, ns, &g.domain_hint[i], w->project_scratch.data());
-      if (moved > 0.f) {
-        w->stats.projected_states++;
-        w->projection_distance_sum += moved;
+      if (tr) std::fill(tr, tr + g.T, 0.f);
+      if (nonfinite) w->stats.nonfinite_resets++;
+      else w->stats.bound_resets++;
+      event_push(w, g.ids[i], SWK_EVENT_RESET);
+    } else {
+      if (project && !(idle && !speed_input)) {
+        float moved = domain_project(g.ctrl->domain, ns, &g.domain_hint[i], w->project_scratch.data());
+        if (moved > 0.f) {
+          w->stats.projected_states++;
+          w->projection_distance_sum += moved;
+          ctl.projected = true;
+          event_push(w, g.ids[i], SWK_EVENT_PROJECTED);
+        }
       }
+      // Idle: a controller asked for zero speed keeps its gait while the root settles; one without a
+      // speed input glides.
+      if (idle) settle(sp, &g.state[(size_t)i * g.S], ns, g.J, g.tick_s, !speed_input);
     }
-    for (int j = 0; j < nj; j++) {
+    for (int j = 0; j < g.J; j++) {
       float& a = ns[sp.s_joint_angles + j];
       a = std::min(std::max(a, sp.joints[j].lower), sp.joints[j].upper);
     }
-    root_integrate(&g.pose[i], ns[sp.s_root_velocity], ns[sp.s_root_velocity + 1], ns[sp.s_root_angular], dt);
+    swk_pose2& pose = g.pose[i];
+    root_integrate(&pose, ns[sp.s_root_velocity], ns[sp.s_root_velocity + 1], ns[sp.s_root_angular], (float)g.tick_s);
+    if (!(std::fabs(pose.x) <= SWK_POSITION_LIMIT && std::fabs(pose.y) <= SWK_POSITION_LIMIT &&
+          std::isfinite(pose.heading))) {
+      // Left the world's bounds: stop at the edge, at rest.
+      pose = g.prev_pose[i];
+      state_reset(g.ctrl, ns, g.S);
+      w->stats.bound_resets++;
+      event_push(w, g.ids[i], SWK_EVENT_RESET);
+    }
   }
   std::memcpy(g.state.data(), g.next_state.data(), (size_t)n * g.S * sizeof(float));
   if (g.R) std::memcpy(g.recurrent.data(), g.recurrent_out.data(), (size_t)n * g.R * sizeof(float));
@@ -346,21 +490,75 @@ static void group_step(swk_world* w, Group& g, float dt, double* infer_ms, doubl
 
 void world_step(swk_world* w, float dt) {
   auto t0 = std::chrono::steady_clock::now();
+  w->events.clear();
   size_t scratch = 0;
   for (const Group& g : w->groups)
     if (g.ctrl->has_domain) scratch = std::max(scratch, (size_t)domain_scratch_size(g.ctrl->domain));
   if (w->project_scratch.size() < scratch) w->project_scratch.resize(scratch);
-  steer_schools(w);
-  const double steer_ms = ms_since(t0);
-  double infer_ms = 0, proj_ms = 0;
-  for (Group& g : w->groups) group_step(w, g, dt, &infer_ms, &proj_ms);
+  // The accumulator: each group runs the ticks that bring its simulated time level with or just past
+  // the time reached. A remainder within 1e-4 tick is float rounding of the caller's dt and is dropped,
+  // so dt = 1 / rate stays exactly one tick per step however long the game runs.
+  int rounds = 0;
+  for (Group& g : w->groups) {
+    g.ahead_s -= dt;
+    int due = 0;
+    const double eps = 1e-4 * g.tick_s;
+    while (g.ahead_s < -eps) {
+      g.ahead_s += g.tick_s;
+      due++;
+    }
+    if (std::fabs(g.ahead_s) < eps) g.ahead_s = 0.0;
+    if (due > SWK_MAX_TICKS_PER_STEP) {
+      w->stats.dropped_ticks += (uint64_t)(due - SWK_MAX_TICKS_PER_STEP);
+      due = SWK_MAX_TICKS_PER_STEP;
+      g.ahead_s = 0.0;  // the hitch's remaining time is dropped
+    }
+    g.ticks_due = due;
+    rounds = std::max(rounds, due);
+  }
+  double steer_ms = 0, infer_ms = 0, proj_ms = 0;
+  for (int r = 0; r < rounds; r++) {
+    w->tick_in_step = (uint32_t)r;
+    auto s0 = std::chrono::steady_clock::now();
+    steer_schools(w);
+    steer_ms += ms_since(s0);
+    for (Group& g : w->groups)
+      if (g.ticks_due > r) group_tick(w, g, &infer_ms, &proj_ms);
+  }
   w->stats.steps++;
+  w->stats.ticks += (uint64_t)rounds;
   w->stats.last_steering_ms = steer_ms;
   w->stats.last_inference_ms = infer_ms;
   w->stats.last_projection_ms = proj_ms;
   w->stats.last_step_ms = ms_since(t0);
   w->stats.mean_projection_distance =
       w->stats.projected_states ? w->projection_distance_sum / (double)w->stats.projected_states : 0.0;
+}
+
+float group_alpha(const swk_world* w, const Group& g) {
+  if (!w->interpolation) return 1.f;
+  const double a = 1.0 - g.ahead_s / g.tick_s;
+  return (float)std::min(1.0, std::max(1e-6, a));
+}
+
+swk_pose2 swimmer_pose(const swk_world* w, const Group& g, size_t i) {
+  const float a = group_alpha(w, g);
+  const swk_pose2 &p0 = g.prev_pose[i], &p1 = g.pose[i];
+  if (a >= 1.f) return p1;
+  return swk_pose2{p0.x + a * (p1.x - p0.x), p0.y + a * (p1.y - p0.y),
+                   wrap_angle(p0.heading + a * wrap_angle(p1.heading - p0.heading))};
+}
+
+void swimmer_links(const swk_world* w, const Group& g, size_t i, swk_transform2* out) {
+  const ControllerSpec& sp = g.ctrl->spec;
+  const float a = group_alpha(w, g);
+  float ja[MAX_LINKS];
+  for (int j = 0; j < g.J; j++) {
+    const float j1 = g.state[i * g.S + sp.s_joint_angles + j], j0 = g.prev_joints[i * g.J + j];
+    ja[j] = j0 + a * (j1 - j0);
+  }
+  links_compute(sp, swimmer_pose(w, g, i), ja, out);
+  for (size_t k = 0; k < sp.links.size(); k++) out[k].angle = wrap_angle(out[k].angle);
 }
 
 }  // namespace swk

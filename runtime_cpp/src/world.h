@@ -14,9 +14,14 @@ struct SwimmerControl {
   ControlMode mode = CONTROL_DIRECTION;
   float dir_x = 1.f, dir_y = 0.f, speed = 0.f;
   float goal_x = 0.f, goal_y = 0.f;
+  float arrival_radius = 0.25f;
   std::vector<float> path;  // (x, y) pairs
   int path_next = 0;
   bool loop = false;
+  bool arrived = false, path_finished = false;  // idle while arrived
+  bool projected = false;                       // the last tick was projected
+  float avoid_weight = 3.f, avoid_distance = 1.f;
+  float goal_distance = 0.f;
 };
 
 // Struct-of-arrays for every swimmer running one controller; rows are swap-removed so the batch stays
@@ -24,14 +29,20 @@ struct SwimmerControl {
 struct Group {
   swk_controller* ctrl = nullptr;
   int S = 0, C = 0, R = 0, T = 0, H = 0;  // widths; T = trajectory floats; H = history length in steps
-  std::vector<uint32_t> ids;
+  std::vector<swk_id> ids;
   std::vector<swk_pose2> pose;
   std::vector<float> state, control, recurrent, next_state, recurrent_out, trajectory;
   std::vector<float> desired;    // [count][2] desired world velocity
   std::vector<float> history;    // [count][H][4] world x, y, vx, vy at past control steps (ring)
   std::vector<int> domain_hint;
   std::vector<SwimmerControl> controls;
+  std::vector<swk_pose2> prev_pose;   // the tick before the last, for interpolated read-backs
+  std::vector<float> prev_joints;     // [count][joints] joint angles of that tick
+  int J = 0;                          // joints
   int history_head = 0;          // ring index of the newest history entry, shared by the group
+  double tick_s = 0.0;           // 1 / control_rate_hz
+  double ahead_s = 0.0;          // simulated time beyond the time the steps reached, in [0, tick_s)
+  int ticks_due = 0;             // ticks this step still has to run
   InferenceBinding binding;
 };
 
@@ -45,7 +56,7 @@ struct School {
   bool alive = false;
   uint32_t generation = 1;
   swk_school_params params{};
-  std::vector<uint32_t> members;
+  std::vector<swk_id> members;
   SteerTarget target;
   std::vector<float> path;
   int path_next = 0;
@@ -64,6 +75,9 @@ struct Obstacle {
 }  // namespace swk
 
 struct swk_world {
+  uint32_t magic = 0;              // swk::WORLD_LIVE until released, then a tombstone
+  uint32_t serial = 0;             // the world part of its ids
+  swk_world* next_dead = nullptr;  // tombstone list
   std::vector<swk::Group> groups;
   std::vector<swk::Slot> slots;
   std::vector<uint32_t> free_slots;
@@ -72,29 +86,52 @@ struct swk_world {
   std::vector<swk::Circle> circles;       // rebuilt from obstacles when they change
   std::vector<swk::HalfPlane> planes;
   std::vector<float> project_scratch;
-  bool projection = true;
+  bool projection = true, interpolation = true;
+  std::vector<swk_event> events;   // raised by the last step
+  uint32_t tick_in_step = 0;
   swk_world_stats stats{};
   double projection_distance_sum = 0.0;
 };
 
 namespace swk {
 
-// Ids carry a generation so a stale id (removed, slot reused) is rejected instead of aliasing.
-enum { ID_SLOT_BITS = 20 };
-inline uint32_t id_make(uint32_t slot, uint32_t gen) { return (gen << ID_SLOT_BITS) | slot; }
-inline uint32_t id_slot(uint32_t id) { return id & ((1u << ID_SLOT_BITS) - 1); }
-inline uint32_t id_gen(uint32_t id) { return id >> ID_SLOT_BITS; }
+enum : uint32_t { WORLD_LIVE = 0x53574B57u, WORLD_DEAD = 0x44454144u };
 
-// Throws Error{SWK_NOT_FOUND} for unknown or stale ids.
-Slot& world_slot(swk_world* w, uint32_t id);
-const Slot& world_slot(const swk_world* w, uint32_t id);
-School& world_school(swk_world* w, uint32_t id);
+// Ids: [world serial 28 bits][kind 4][generation 12][slot 20]. The generation rejects a stale id
+// (removed, slot reused); the serial and kind reject another world's id or another kind's.
+enum IdKind : uint32_t { ID_SWIMMER = 1, ID_SCHOOL = 2, ID_OBSTACLE = 3 };
+enum { ID_SLOT_BITS = 20, ID_GEN_BITS = 12, ID_KIND_SHIFT = 32, ID_SERIAL_SHIFT = 36 };
+inline swk_id id_make(const swk_world* w, IdKind kind, uint32_t slot, uint32_t gen) {
+  return ((swk_id)w->serial << ID_SERIAL_SHIFT) | ((swk_id)kind << ID_KIND_SHIFT) | ((swk_id)gen << ID_SLOT_BITS) |
+         slot;
+}
+inline uint32_t id_slot(swk_id id) { return (uint32_t)(id & ((1u << ID_SLOT_BITS) - 1)); }
+inline uint32_t id_gen(swk_id id) { return (uint32_t)(id >> ID_SLOT_BITS) & ((1u << ID_GEN_BITS) - 1); }
+inline bool id_owned(const swk_world* w, IdKind kind, swk_id id) {
+  return (id >> ID_SERIAL_SHIFT) == w->serial && ((id >> ID_KIND_SHIFT) & 0xFu) == kind;
+}
+inline uint32_t gen_next(uint32_t gen) { return (gen % ((1u << ID_GEN_BITS) - 1)) + 1; }  // never 0
 
-uint32_t world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc& d);
-void world_remove_swimmer(swk_world* w, uint32_t id);
+swk_world* world_create();
+// Throws Error{SWK_NOT_FOUND} for unknown, stale or foreign ids.
+Slot& world_slot(swk_world* w, swk_id id);
+const Slot& world_slot(const swk_world* w, swk_id id);
+School& world_school(swk_world* w, swk_id id);
+swk_id swimmer_id(const swk_world* w, uint32_t slot);
+swk_id school_id(const swk_world* w, uint32_t slot);
+
+swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc& d);
+void world_remove_swimmer(swk_world* w, swk_id id);
+// Releases everything the world holds and leaves a tombstone (never freed, so a second release or a
+// later call on the handle reads valid memory).
 void world_release(swk_world* w);
 void world_step(swk_world* w, float dt);
 void world_obstacles_changed(swk_world* w);
-void school_remove_member(swk_world* w, uint32_t school, uint32_t swimmer);
+void school_remove_member(swk_world* w, swk_id school, swk_id swimmer);
+
+// Interpolated read-backs of swimmer `i` of group g (the last tick when interpolation is off).
+float group_alpha(const swk_world* w, const Group& g);
+swk_pose2 swimmer_pose(const swk_world* w, const Group& g, size_t i);
+void swimmer_links(const swk_world* w, const Group& g, size_t i, swk_transform2* out);
 
 }  // namespace swk

@@ -140,6 +140,15 @@ static void test_steering() {
     agree += std::fabs(O[2 * i] - cx / m) < 1e-3f && std::fabs(O[2 * i + 1] - cy / m) < 1e-3f;
   }
   CHECK(agree == n);
+  // Non-finite and huge coordinates never become an out-of-range integer in the spatial hash (UBSan
+  // checks the conversions and the neighbour-cell arithmetic); the finite members still get finite output.
+  float bad[10] = {NAN, 0.f, INFINITY, -INFINITY, 3e38f, -3e38f, -2.2e9f, 2.2e9f, 0.5f, 0.5f}, bv[10] = {}, bo[10];
+  swk::steering_compute(q, bad, bv, 5, swk::SteerTarget(), nullptr, 0, nullptr, 0, &s, bo);
+  CHECK(std::isfinite(bo[8]) && std::isfinite(bo[9]));
+  swk::Circle circle{0.f, 0.f, 1.f};
+  float ax = 0.f, ay = 0.f;
+  swk::avoid_obstacles(1.5f, 0.f, 0.f, 1.f, 1.f, &circle, 1, nullptr, 0, &ax, &ay);
+  CHECK(ax > 0.f && ay > 0.f);  // pushed out, and along the side it already heads to
 }
 
 static void test_metadata() {
@@ -172,7 +181,9 @@ static void test_metadata() {
                           {"swimkit.joints", "j,0,1,1,0,1,-1"},
                           {"swimkit.links", "a,0,0,1,0"},
                           {"swimkit.controller_kind", "teleport"},
-                          {"swimkit.domain_file", "../etc/passwd"}};
+                          {"swimkit.domain_file", "../etc/passwd"},
+                          {"swimkit.links", "a,0,0,1,0,0.1;b,0,0,1e30,0,0.1"},
+                          {"swimkit.joints", "j,0,1,1e9,0,-1,1"}};
   for (auto& kv : bad) {
     swk::MetadataMap mm = m;
     mm[kv[0]] = kv[1];

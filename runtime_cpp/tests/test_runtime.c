@@ -1,37 +1,5 @@
 /* C tests of the public ABI against the reference controllers (written by mk/runtime.mk). */
-#include <math.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-
-#include "swimkit/swimkit.h"
-
-static int g_failed = 0, g_passed = 0;
-#define CHECK(cond)                                                                \
-  do {                                                                             \
-    if (cond) g_passed++;                                                          \
-    else { g_failed++; fprintf(stderr, "%s:%d: CHECK(%s) failed; last error: %s\n", \
-                               __FILE__, __LINE__, #cond, swk_last_error_message()); } \
-  } while (0)
-
-static char g_dir[1024];
-static const char* model(const char* name) {
-  static char buf[1200];
-  snprintf(buf, sizeof(buf), "%s/%s", g_dir, name);
-  return buf;
-}
-
-static unsigned char* read_all(const char* path, size_t* size) {
-  FILE* f = fopen(path, "rb");
-  if (!f) return NULL;
-  fseek(f, 0, SEEK_END);
-  long n = ftell(f);
-  fseek(f, 0, SEEK_SET);
-  unsigned char* d = (unsigned char*)malloc((size_t)n);
-  *size = fread(d, 1, (size_t)n, f);
-  fclose(f);
-  return d;
-}
+#include "test_common.h"
 
 /* Threads of this process (Linux: entries of /proc/self/task); -1 where that cannot be read. */
 #if defined(__linux__)
@@ -62,8 +30,8 @@ static void test_environment_lifetime(void) {
     swk_controller_release(a);
     swk_world* w = NULL;
     CHECK(swk_world_create(&w) == SWK_OK);
-    swk_swimmer_desc d = {{0, 0, 0}, NULL, NULL};
-    uint32_t id = 0;
+    swk_swimmer_desc d = {{0, 0, 0}, NULL, 0, NULL, 0};
+    swk_id id = 0;
     CHECK(swk_world_add_swimmer(w, b, &d, &id) == SWK_OK);
     CHECK(swk_world_step(w, 1.f / 30.f) == SWK_OK); /* b still runs after a's release */
     swk_controller_release(b);                       /* deferred: the world still uses b */
@@ -93,15 +61,21 @@ static void test_load_and_metadata(void) {
   CHECK(swk_controller_get_metadata(c, "nope", buf, sizeof(buf), &needed) == SWK_NOT_FOUND);
   swk_link_shape links[5];
   swk_joint_desc joints[4];
-  CHECK(swk_controller_get_links(c, links, 5) == SWK_OK && links[0].radius > 0.f);
-  CHECK(swk_controller_get_links(c, links, 4) == SWK_INVALID_ARGUMENT);
-  CHECK(swk_controller_get_joints(c, joints, 4) == SWK_OK && joints[3].child == 4);
+  size_t count = 0;
+  CHECK(swk_controller_get_links(c, links, 5, &count) == SWK_OK && links[0].radius > 0.f && count == 5);
+  CHECK(swk_controller_get_links(c, links, 4, &count) == SWK_INVALID_ARGUMENT && count == 5);
+  CHECK(strstr(swk_last_error_message(), "needs 5") != NULL);
+  CHECK(swk_controller_get_joints(c, joints, 4, &count) == SWK_OK && joints[3].child == 4 && count == 4);
   swk_controller_release(c);
 
   size_t size = 0;
   unsigned char* data = read_all(model("mm.onnx"), &size);
   CHECK(data != NULL);
-  CHECK(swk_controller_load_memory(data, size, NULL, &c) == SWK_OK);
+  /* From memory, the domain the model names must come along unless the caller says to go without. */
+  CHECK(swk_controller_load_memory(data, size, NULL, &c) == SWK_INVALID_ARGUMENT && c == NULL);
+  CHECK(strstr(swk_last_error_message(), "mm.domain") != NULL);
+  swk_controller_options no_domain = {1, 1, NULL, 0};
+  CHECK(swk_controller_load_memory(data, size, &no_domain, &c) == SWK_OK);
   CHECK(swk_controller_get_info(c, &info) == SWK_OK && info.kind == SWK_KIND_MOTION_MATCHING);
   CHECK(info.has_domain == 0 && info.future_samples == 6 && info.past_samples == 6);
   size_t dsize = 0;
@@ -132,8 +106,8 @@ static void test_single_swimmer(void) {
   swk_world* w = NULL;
   CHECK(swk_controller_load_file(model("dd.onnx"), NULL, &c) == SWK_OK);
   CHECK(swk_world_create(&w) == SWK_OK);
-  swk_swimmer_desc d = {{0.f, 0.f, 0.f}, NULL, NULL};
-  uint32_t id = 0;
+  swk_swimmer_desc d = {{0.f, 0.f, 0.f}, NULL, 0, NULL, 0};
+  swk_id id = 0;
   CHECK(swk_world_add_swimmer(w, c, &d, &id) == SWK_OK);
   /* Target straight up (+y): the swimmer must turn left and end up heading roughly +y. */
   CHECK(swk_swimmer_set_direction(w, id, 0.f, 1.f, 0.5f) == SWK_OK);
@@ -143,7 +117,7 @@ static void test_single_swimmer(void) {
   CHECK(fabsf(p.heading - 1.5708f) < 0.35f);
   CHECK(p.y > 0.5f);
   /* Goal following: the swimmer gets close to a goal point. */
-  CHECK(swk_swimmer_set_goal(w, id, 3.f, 3.f, 0.5f) == SWK_OK);
+  CHECK(swk_swimmer_set_goal(w, id, 3.f, 3.f, 0.5f, 0.25f) == SWK_OK);
   for (int i = 0; i < 600; i++) swk_world_step(w, 1.f / 30.f);
   CHECK(swk_swimmer_get_root(w, id, &p) == SWK_OK);
   CHECK(hypotf(p.x - 3.f, p.y - 3.f) < 0.8f);
@@ -159,17 +133,17 @@ static void test_single_swimmer(void) {
   /* Argument checks. */
   CHECK(swk_swimmer_set_direction(w, id, NAN, 1.f, 0.5f) == SWK_INVALID_ARGUMENT);
   CHECK(swk_swimmer_set_direction(w, id, 0.f, 0.f, 0.5f) == SWK_INVALID_ARGUMENT);
-  CHECK(swk_swimmer_set_goal(w, id, 1.f, INFINITY, 0.5f) == SWK_INVALID_ARGUMENT);
+  CHECK(swk_swimmer_set_goal(w, id, 1.f, INFINITY, 0.5f, 0.25f) == SWK_INVALID_ARGUMENT);
   CHECK(swk_world_step(w, NAN) == SWK_INVALID_ARGUMENT);
   CHECK(swk_world_step(w, -1.f) == SWK_INVALID_ARGUMENT);
   CHECK(swk_world_step(NULL, 0.03f) == SWK_INVALID_ARGUMENT);
-  CHECK(swk_swimmer_set_path(w, id, NULL, 3, 0.5f, 0) == SWK_INVALID_ARGUMENT);
+  CHECK(swk_swimmer_set_path(w, id, NULL, 3, 0.5f, 0, 0.3f) == SWK_INVALID_ARGUMENT);
   CHECK(swk_swimmer_get_root(w, id + 1, &p) == SWK_NOT_FOUND);
   CHECK(strstr(swk_last_error_message(), "unknown swimmer") != NULL);
   CHECK(swk_world_remove_swimmer(w, id) == SWK_OK);
   CHECK(swk_world_remove_swimmer(w, id) == SWK_NOT_FOUND);
   /* A new swimmer may reuse the slot, never the id. */
-  uint32_t id2 = 0;
+  swk_id id2 = 0;
   CHECK(swk_world_add_swimmer(w, c, &d, &id2) == SWK_OK && id2 != id);
   CHECK(swk_swimmer_get_root(w, id, &p) == SWK_NOT_FOUND);
   swk_controller_release(c); /* deferred: the world still runs it */
@@ -182,11 +156,11 @@ static void test_path_and_mm(void) {
   swk_world* w = NULL;
   CHECK(swk_controller_load_file(model("mm.onnx"), NULL, &c) == SWK_OK);
   swk_world_create(&w);
-  swk_swimmer_desc d = {{0.f, 0.f, 0.f}, NULL, NULL};
-  uint32_t id = 0;
+  swk_swimmer_desc d = {{0.f, 0.f, 0.f}, NULL, 0, NULL, 0};
+  swk_id id = 0;
   CHECK(swk_world_add_swimmer(w, c, &d, &id) == SWK_OK);
   const float path[] = {2.f, 0.f, 2.f, 2.f, 0.f, 2.f};
-  CHECK(swk_swimmer_set_path(w, id, path, 3, 0.5f, 0) == SWK_OK);
+  CHECK(swk_swimmer_set_path(w, id, path, 3, 0.5f, 0, 0.3f) == SWK_OK);
   float min_d[3] = {1e9f, 1e9f, 1e9f};
   for (int i = 0; i < 900; i++) {
     CHECK(swk_world_step(w, 1.f / 30.f) == SWK_OK);
@@ -212,13 +186,13 @@ static float school_run(swk_controller* c, float w_separation, float* centroid_x
   swk_world_create(&w);
   swk_school_params prm = swk_school_params_default();
   prm.w_separation = w_separation;
-  uint32_t school = 0, obstacle = 0, wall = 0;
+  swk_id school = 0, obstacle = 0, wall = 0;
   CHECK(swk_school_create(w, &prm, &school) == SWK_OK);
   CHECK(swk_world_add_circle(w, 4.f, 0.f, 1.f, &obstacle) == SWK_OK);
   CHECK(swk_world_add_half_plane(w, 0.f, 1.f, -3.f, &wall) == SWK_OK);
-  uint32_t ids[40];
+  swk_id ids[40];
   for (int i = 0; i < 40; i++) {
-    swk_swimmer_desc d = {{(float)(i % 8) * 0.3f - 1.f, (float)(i / 8) * 0.3f - 0.6f, 0.f}, NULL, NULL};
+    swk_swimmer_desc d = {{(float)(i % 8) * 0.3f - 1.f, (float)(i / 8) * 0.3f - 0.6f, 0.f}, NULL, 0, NULL, 0};
     CHECK(swk_world_add_swimmer(w, c, &d, &ids[i]) == SWK_OK);
     CHECK(swk_school_add_member(w, school, ids[i]) == SWK_OK);
   }
@@ -267,7 +241,7 @@ static void test_school(void) {
   /* Membership, removal and argument checks. */
   swk_world_create(&w);
   swk_school_params prm = swk_school_params_default();
-  uint32_t school = 0, obstacle = 0, ids[3];
+  swk_id school = 0, obstacle = 0, ids[3];
   CHECK(swk_school_create(w, &prm, &school) == SWK_OK);
   prm.neighbor_radius = NAN;
   CHECK(swk_school_set_params(w, school, &prm) == SWK_INVALID_ARGUMENT);
@@ -275,7 +249,7 @@ static void test_school(void) {
   CHECK(swk_world_add_half_plane(w, 0.f, 0.f, 1.f, &obstacle) == SWK_INVALID_ARGUMENT);
   CHECK(swk_world_add_circle(w, 4.f, 0.f, 1.f, &obstacle) == SWK_OK);
   for (int i = 0; i < 3; i++) {
-    swk_swimmer_desc d = {{(float)i, 0.f, 0.f}, NULL, NULL};
+    swk_swimmer_desc d = {{(float)i, 0.f, 0.f}, NULL, 0, NULL, 0};
     CHECK(swk_world_add_swimmer(w, c, &d, &ids[i]) == SWK_OK);
     CHECK(swk_school_add_member(w, school, ids[i]) == SWK_OK);
   }
@@ -300,8 +274,8 @@ static double rollout_max_speed(const char* name, int projection) {
   swk_controller_load_file(model(name), NULL, &c);
   swk_world_create(&w);
   swk_world_set_projection(w, projection);
-  swk_swimmer_desc d = {{0.f, 0.f, 0.f}, NULL, NULL};
-  uint32_t id = 0;
+  swk_swimmer_desc d = {{0.f, 0.f, 0.f}, NULL, 0, NULL, 0};
+  swk_id id = 0;
   swk_world_add_swimmer(w, c, &d, &id);
   swk_swimmer_set_direction(w, id, 1.f, 1.f, 0.5f);
   double vmax = 0;
@@ -327,7 +301,7 @@ static void test_projection(void) {
 }
 
 int main(int argc, char** argv) {
-  snprintf(g_dir, sizeof(g_dir), "%s", argc > 1 ? argv[1] : "build/runtime/models");
+  test_init(argc, argv);
   CHECK(swk_api_version() == SWK_API_VERSION);
   CHECK(swk_noop(1) == SWK_OK && swk_noop(-1) == SWK_INVALID_ARGUMENT);
   test_environment_lifetime();
@@ -336,6 +310,5 @@ int main(int argc, char** argv) {
   test_path_and_mm();
   test_school();
   test_projection();
-  printf("%d passed, %d failed\n", g_passed, g_failed);
-  return g_failed ? 1 : 0;
+  return test_finish();
 }

@@ -11,8 +11,8 @@ int main(int argc, char** argv) {
   }
   swk_world* w = NULL;
   swk_world_create(&w);
-  swk_swimmer_desc d = {{0.f, 0.f, 0.f}, NULL, NULL};
-  uint32_t id = 0;
+  swk_swimmer_desc d = {{0.f, 0.f, 0.f}, NULL, 0, NULL, 0};
+  swk_id id = 0;
   swk_world_add_swimmer(w, c, &d, &id);
   for (int i = 0; i < 30; i++)
     if (swk_world_step(w, 1.f / 30.f) != SWK_OK) { fprintf(stderr, "%s\n", swk_last_error_message()); return 1; }

@@ -5,9 +5,25 @@
  *   - every function returns an swk_status (or a plain value that cannot fail);
  *   - on failure, swk_last_error_message() holds a message for the calling thread until its next call;
  *   - handles are opaque; no C++ exception and no abort crosses this boundary;
- *   - the caller owns every output buffer and says how large it is;
- *   - swimmer, school and obstacle ids are plain integers that become invalid (SWK_NOT_FOUND) once removed.
+ *   - every array argument comes with its length; the caller owns every output buffer;
+ *   - size queries: a read-back given a NULL buffer writes the count it needs and returns SWK_OK; a
+ *     non-NULL buffer that is too small gives SWK_INVALID_ARGUMENT, the count, and the size in the message;
+ *   - swimmer, school and obstacle ids (swk_id) belong to one world and one kind: another world's id, a
+ *     removed one or one of another kind is SWK_NOT_FOUND;
+ *   - releasing a world or controller twice, or NULL, does nothing; any other call on a released handle
+ *     returns SWK_INVALID_ARGUMENT (a released handle keeps a small tombstone so this stays safe);
+ *   - every value read back after SWK_OK is finite and within the bounds below.
  * A world is not thread-safe: call it from one thread at a time. Controllers may be shared by worlds.
+ *
+ * Conventions. Units: metres, seconds, radians. The swimming plane is x-y, right-handed: +x right,
+ * +y up, +z out of the plane toward the viewer; positive angles turn counter-clockwise (x toward y).
+ * A heading or angle of 0 looks along +x; every angle read back lies in [-pi, pi], and headings given
+ * to the runtime are wrapped into that range. A root pose is the root link's frame; link transform k is
+ * the frame of link k: for k > 0 its origin is the pivot of the joint that attaches it (the anchor in
+ * its parent), not the capsule centre; the capsule (swk_link_shape) is given in that frame.
+ * Into a Y-up 3D engine, seen from above (the floor plane): right-handed (OpenGL, Godot): position
+ * (x, 0, -y), yaw `angle` about +Y; left-handed (Unity): position (x, 0, y), yaw `-angle` about +Y.
+ * Seen from the side: position (x, y, 0), `angle` about +Z (both keep the picture unmirrored).
  */
 #ifndef SWIMKIT_H
 #define SWIMKIT_H
@@ -30,17 +46,25 @@ extern "C" {
 #endif
 
 /* Bumped on any change to a signature or struct below. */
-#define SWK_API_VERSION 1
+#define SWK_API_VERSION 2
 /* The controller contract versions this runtime reads: SWK_CONTRACT_VERSION_MIN..SWK_CONTRACT_VERSION
    (docs/controller_contract.md; version 2 defined the gait_policy kind, which stays unsupported). */
 #define SWK_CONTRACT_VERSION 2
 #define SWK_CONTRACT_VERSION_MIN 1
 
+/* Bounds every read-back keeps: a swimmer whose state leaves them is reset (stats count it). */
+#define SWK_POSITION_LIMIT 1.0e6f   /* |x|, |y| of any root, m */
+#define SWK_STATE_LIMIT 1.0e4f      /* |value| of any state or trajectory entry */
+/* A step runs at most this many control ticks of a controller; time beyond them (a hitch) is dropped. */
+#define SWK_MAX_TICKS_PER_STEP 8
+
+typedef uint64_t swk_id;            /* 0 is never a valid id */
+
 typedef enum swk_status {
   SWK_OK = 0,
   SWK_INVALID_ARGUMENT = 1, /* null pointer, NaN/Inf, out-of-range value, buffer too small */
   SWK_NOT_FOUND = 2,        /* unknown or removed id, missing metadata key */
-  SWK_IO_ERROR = 3,         /* a file could not be read */
+  SWK_IO_ERROR = 3,         /* a file could not be read (the message names the path) */
   SWK_MODEL_ERROR = 4,      /* malformed model or domain data, or one that violates the contract */
   SWK_UNSUPPORTED = 5,      /* valid, but not something this runtime can run (e.g. a gait policy) */
   SWK_RUNTIME_ERROR = 6,    /* inference failed */
@@ -60,6 +84,15 @@ typedef struct swk_world swk_world;
 typedef struct swk_pose2 { float x, y, heading; } swk_pose2;      /* heading in rad; forward = +x */
 typedef struct swk_transform2 { float x, y, angle; } swk_transform2;
 
+/* What a controller's inputs let the runtime honour (swk_controller_info.capabilities). */
+enum {
+  SWK_CAP_DIRECTION = 1,   /* set_direction */
+  SWK_CAP_GOAL = 2,        /* set_goal, arrival */
+  SWK_CAP_PATH = 4,        /* set_path */
+  SWK_CAP_SPEED = 8        /* the requested speed reaches the controller; without it speed is ignored and
+                              an arrived swimmer glides to rest instead of holding with a slow gait */
+};
+
 typedef struct swk_controller_info {
   uint32_t contract_version;
   swk_controller_kind kind;
@@ -69,6 +102,7 @@ typedef struct swk_controller_info {
   float control_rate_hz;
   float nominal_speed;                   /* m/s the controller was trained around; 0 if unknown */
   int32_t has_domain;                    /* feasible-domain data loaded */
+  uint32_t capabilities;                 /* SWK_CAP_* bits */
 } swk_controller_info;
 
 typedef struct swk_link_shape {          /* a capsule in the link frame */
@@ -83,12 +117,18 @@ typedef struct swk_joint_desc {
 
 typedef struct swk_controller_options {
   int32_t intra_op_threads;              /* ONNX Runtime intra-op threads; 0 -> 1 */
+  int32_t allow_missing_domain;          /* 0: a model naming a domain file fails to load without it;
+                                            1: it loads without projection (has_domain = 0) */
+  const void* domain_data;               /* swk_controller_load_memory: the domain bytes, or NULL */
+  size_t domain_size;                    /* bytes at domain_data */
 } swk_controller_options;
 
 typedef struct swk_swimmer_desc {
-  swk_pose2 pose;
-  const float* initial_state;            /* state_dim floats, or NULL for the domain mean / zeros */
-  const float* initial_recurrent;        /* recurrent_dim floats, or NULL for the model's initial value */
+  swk_pose2 pose;                        /* |x|, |y| <= SWK_POSITION_LIMIT; heading is wrapped */
+  const float* initial_state;            /* NULL for the domain mean / zeros, or exactly state_dim floats, */
+  size_t initial_state_count;            /*   each |v| <= SWK_STATE_LIMIT */
+  const float* initial_recurrent;        /* NULL for the model's initial value, or recurrent_dim floats */
+  size_t initial_recurrent_count;
 } swk_swimmer_desc;
 
 typedef struct swk_school_params {
@@ -100,12 +140,48 @@ typedef struct swk_school_params {
 } swk_school_params;
 
 typedef struct swk_world_stats {
-  uint64_t steps;
+  uint64_t steps;                        /* swk_world_step calls */
+  uint64_t ticks;                        /* control ticks run (the most of any controller) */
+  uint64_t dropped_ticks;                /* ticks not run because a step's dt exceeded SWK_MAX_TICKS_PER_STEP */
+  uint64_t bound_resets;                 /* swimmers reset or clamped for leaving the SWK_*_LIMIT bounds */
   uint64_t projected_states;             /* states moved by the feasible-domain projection, total */
   uint64_t nonfinite_resets;             /* swimmers whose prediction was NaN/Inf and were reset */
   double last_step_ms, last_inference_ms, last_projection_ms, last_steering_ms;
   double mean_projection_distance;       /* in normalised state units, over projected states */
+  uint64_t events_dropped;               /* events beyond SWK_MAX_EVENTS in one step */
 } swk_world_stats;
+
+/* Per-swimmer flags (swk_swimmer_status.flags). */
+enum {
+  SWK_STATUS_ARRIVED = 1,                /* within the arrival radius of its goal (or its path's last point) */
+  SWK_STATUS_PATH_FINISHED = 2,          /* reached the last point of a non-looping path */
+  SWK_STATUS_IDLE = 4,                   /* arrived and idling (holding with a slow gait, or gliding) */
+  SWK_STATUS_PROJECTED = 8,              /* the last tick's state was pulled back into the feasible domain */
+  SWK_STATUS_SPEED_IGNORED = 16          /* its controller has no speed input (no SWK_CAP_SPEED) */
+};
+
+typedef struct swk_swimmer_status {
+  uint32_t flags;                        /* SWK_STATUS_* */
+  uint32_t path_next;                    /* index of the path point it heads for (0 without a path) */
+  float goal_distance;                   /* m to its goal or current path point; 0 when steered by direction */
+  float interpolation;                   /* in (0, 1]: where read-backs lie between its last two ticks */
+} swk_swimmer_status;
+
+typedef enum swk_event_type {
+  SWK_EVENT_ARRIVED = 1,                 /* entered the arrival radius of its goal or final path point */
+  SWK_EVENT_PATH_FINISHED = 2,           /* reached the last point of a non-looping path */
+  SWK_EVENT_PATH_LOOPED = 3,             /* a looping path wrapped to its first point */
+  SWK_EVENT_PROJECTED = 4,               /* a tick's state was pulled back into the feasible domain */
+  SWK_EVENT_RESET = 5                    /* a non-finite or out-of-bounds state was reset */
+} swk_event_type;
+
+#define SWK_MAX_EVENTS 65536             /* events kept per step */
+
+typedef struct swk_event {
+  swk_id swimmer;
+  int32_t type;                          /* swk_event_type */
+  uint32_t tick;                         /* 0-based tick within the step that raised it */
+} swk_event;
 
 /* ---- library ---- */
 SWK_EXPORT uint32_t swk_api_version(void);
@@ -115,13 +191,16 @@ SWK_EXPORT swk_status swk_noop(int32_t value);          /* the bare cost of one 
 SWK_EXPORT swk_school_params swk_school_params_default(void);
 
 /* ---- controllers ---- */
-/* Loads an ONNX controller. When loaded from a path and the model names a domain file
- * (swimkit.domain_file), that file is loaded from the model's folder too. options may be NULL. */
+/* Loads an ONNX controller; options may be NULL (defaults: one thread, domain required). When the model
+ * names a domain file (swimkit.domain_file), load_file reads it from the model's folder and load_memory
+ * takes it from options->domain_data; without it the load fails (SWK_IO_ERROR naming the path, or
+ * SWK_INVALID_ARGUMENT from memory) unless options->allow_missing_domain is set. */
 SWK_EXPORT swk_status swk_controller_load_file(const char* path, const swk_controller_options* options,
                                                swk_controller** out);
 SWK_EXPORT swk_status swk_controller_load_memory(const void* data, size_t size,
                                                  const swk_controller_options* options, swk_controller** out);
-/* Releasing a controller that worlds still use is deferred until the last such world is released.
+/* Releasing a controller that worlds still use is deferred until the last such world is released;
+ * releasing it again (or NULL) does nothing.
  * The ONNX Runtime environment lives from the first controller load to the last release; release
  * every controller (and world) before the process exits, so ONNX Runtime shuts down before its own
  * static destructors run. */
@@ -131,63 +210,87 @@ SWK_EXPORT swk_status swk_controller_load_domain_memory(swk_controller* controll
                                                         size_t size);
 SWK_EXPORT swk_status swk_controller_get_info(const swk_controller* controller, swk_controller_info* out);
 /* Copies a metadata value (NUL-terminated) into buffer; *needed gets its size including the NUL.
- * A too-small buffer gives SWK_INVALID_ARGUMENT with *needed set, so callers can size and retry. */
+ * buffer NULL: *needed only, SWK_OK. A too-small buffer gives SWK_INVALID_ARGUMENT with *needed set. */
 SWK_EXPORT swk_status swk_controller_get_metadata(const swk_controller* controller, const char* key,
                                                   char* buffer, size_t buffer_size, size_t* needed);
 SWK_EXPORT swk_status swk_controller_get_links(const swk_controller* controller, swk_link_shape* out,
-                                               size_t capacity);
+                                               size_t capacity, size_t* count);
 SWK_EXPORT swk_status swk_controller_get_joints(const swk_controller* controller, swk_joint_desc* out,
-                                                size_t capacity);
+                                                size_t capacity, size_t* count);
 
 /* ---- worlds and swimmers ---- */
 SWK_EXPORT swk_status swk_world_create(swk_world** out);
-SWK_EXPORT void swk_world_release(swk_world* world);
+SWK_EXPORT void swk_world_release(swk_world* world);   /* twice, or NULL: nothing */
 SWK_EXPORT swk_status swk_world_add_swimmer(swk_world* world, swk_controller* controller,
-                                            const swk_swimmer_desc* desc, uint32_t* out_id);
-SWK_EXPORT swk_status swk_world_remove_swimmer(swk_world* world, uint32_t swimmer);
+                                            const swk_swimmer_desc* desc, swk_id* out_id);
+SWK_EXPORT swk_status swk_world_remove_swimmer(swk_world* world, swk_id swimmer);
 SWK_EXPORT swk_status swk_world_swimmer_count(const swk_world* world, size_t* out);
 /* Ids of all swimmers in the order swk_world_get_roots writes them. */
-SWK_EXPORT swk_status swk_world_get_ids(const swk_world* world, uint32_t* out, size_t capacity, size_t* count);
+SWK_EXPORT swk_status swk_world_get_ids(const swk_world* world, swk_id* out, size_t capacity, size_t* count);
 SWK_EXPORT swk_status swk_world_set_projection(swk_world* world, int32_t enabled);
-/* Advances every swimmer: one batched inference per controller, then projection and integration.
- * dt in (0, 1] s; controllers are trained for dt = 1 / control_rate_hz. */
+/* enabled (the default): root and link read-backs lie between each swimmer's last two control ticks,
+ * at the time the steps have reached; 0: they give the last tick. */
+SWK_EXPORT swk_status swk_world_set_interpolation(swk_world* world, int32_t enabled);
+/* Advances the world by dt in (0, 1] s of game time. Each controller runs at its own control rate,
+ * whatever dt is: an accumulator runs as many ticks of 1 / control_rate_hz as the time reached needs
+ * (none, one or several; at most SWK_MAX_TICKS_PER_STEP, the rest of a hitch is dropped and counted).
+ * A tick: steering, one batched inference per controller, projection, bounds, integration. */
 SWK_EXPORT swk_status swk_world_step(swk_world* world, float dt);
 SWK_EXPORT swk_status swk_world_get_stats(const swk_world* world, swk_world_stats* out);
+/* Events raised by the last swk_world_step, in order (size query as above). */
+SWK_EXPORT swk_status swk_world_get_events(const swk_world* world, swk_event* out, size_t capacity, size_t* count);
 
-/* Controls (the latest call wins; a swimmer in a school is steered by the school instead). */
-SWK_EXPORT swk_status swk_swimmer_set_direction(swk_world* world, uint32_t swimmer, float dir_x, float dir_y,
+/* Controls (the latest call wins; a swimmer in a school is steered by the school instead). speed in
+ * [0, 100] m/s; a controller without SWK_CAP_SPEED ignores it (SWK_STATUS_SPEED_IGNORED). */
+SWK_EXPORT swk_status swk_swimmer_set_direction(swk_world* world, swk_id swimmer, float dir_x, float dir_y,
                                                 float speed);
-SWK_EXPORT swk_status swk_swimmer_set_goal(swk_world* world, uint32_t swimmer, float x, float y, float speed);
-/* xy: point_count (x, y) pairs, copied. loop != 0 restarts at the first point after the last. */
-SWK_EXPORT swk_status swk_swimmer_set_path(swk_world* world, uint32_t swimmer, const float* xy,
-                                           size_t point_count, float speed, int32_t loop);
+/* arrival_radius in (0, 100] m: inside it the swimmer has arrived (SWK_EVENT_ARRIVED) and idles without
+ * turning: with SWK_CAP_SPEED it holds with a slow gait, otherwise it glides to rest. It swims again
+ * once it drifts beyond twice the radius. */
+SWK_EXPORT swk_status swk_swimmer_set_goal(swk_world* world, swk_id swimmer, float x, float y, float speed,
+                                           float arrival_radius);
+/* xy: point_count (x, y) pairs, copied. loop != 0 restarts at the first point after the last; otherwise
+ * the last point is a goal with arrival_radius (SWK_EVENT_PATH_FINISHED, then idle). */
+SWK_EXPORT swk_status swk_swimmer_set_path(swk_world* world, swk_id swimmer, const float* xy,
+                                           size_t point_count, float speed, int32_t loop, float arrival_radius);
+/* Obstacle avoidance of a swimmer that is not in a school (schools use their own params): weight >= 0
+ * (0 turns it off), distance > 0 m. Every swimmer starts with the school defaults' w_avoid and
+ * avoid_distance. */
+SWK_EXPORT swk_status swk_swimmer_set_avoidance(swk_world* world, swk_id swimmer, float weight, float distance);
+SWK_EXPORT swk_status swk_swimmer_get_status(const swk_world* world, swk_id swimmer, swk_swimmer_status* out);
 
-/* Read back into caller-owned buffers. */
-SWK_EXPORT swk_status swk_swimmer_get_root(const swk_world* world, uint32_t swimmer, swk_pose2* out);
+/* Read back into caller-owned buffers. Roots and links are interpolated (swk_world_set_interpolation);
+ * state and trajectory are the last tick's. */
+SWK_EXPORT swk_status swk_swimmer_get_root(const swk_world* world, swk_id swimmer, swk_pose2* out);
 SWK_EXPORT swk_status swk_world_get_roots(const swk_world* world, swk_pose2* out, size_t capacity,
                                           size_t* count);
-SWK_EXPORT swk_status swk_swimmer_get_links(const swk_world* world, uint32_t swimmer, swk_transform2* out,
+SWK_EXPORT swk_status swk_swimmer_get_links(const swk_world* world, swk_id swimmer, swk_transform2* out,
                                             size_t capacity, size_t* count);
-SWK_EXPORT swk_status swk_swimmer_get_state(const swk_world* world, uint32_t swimmer, float* out,
+/* Every swimmer's link transforms in one buffer, swimmers in swk_world_get_ids order, each its
+ * controller's link_count entries (for engines that upload them to GPU instancing). */
+SWK_EXPORT swk_status swk_world_get_links(const swk_world* world, swk_transform2* out, size_t capacity,
+                                          size_t* count);
+SWK_EXPORT swk_status swk_swimmer_get_state(const swk_world* world, swk_id swimmer, float* out,
                                             size_t capacity, size_t* count);
 /* The controller's predicted future trajectory (motion matching; 4 floats per sample, root frame). */
-SWK_EXPORT swk_status swk_swimmer_get_trajectory(const swk_world* world, uint32_t swimmer, float* out,
+SWK_EXPORT swk_status swk_swimmer_get_trajectory(const swk_world* world, swk_id swimmer, float* out,
                                                  size_t capacity, size_t* count);
 
 /* ---- schools and obstacles ---- */
-SWK_EXPORT swk_status swk_school_create(swk_world* world, const swk_school_params* params, uint32_t* out_id);
-SWK_EXPORT swk_status swk_school_remove(swk_world* world, uint32_t school);
-SWK_EXPORT swk_status swk_school_set_params(swk_world* world, uint32_t school, const swk_school_params* params);
-SWK_EXPORT swk_status swk_school_add_member(swk_world* world, uint32_t school, uint32_t swimmer);
-SWK_EXPORT swk_status swk_school_remove_member(swk_world* world, uint32_t school, uint32_t swimmer);
-SWK_EXPORT swk_status swk_school_set_goal(swk_world* world, uint32_t school, float x, float y);
-SWK_EXPORT swk_status swk_school_set_path(swk_world* world, uint32_t school, const float* xy, size_t point_count,
+SWK_EXPORT swk_status swk_school_create(swk_world* world, const swk_school_params* params, swk_id* out_id);
+SWK_EXPORT swk_status swk_school_remove(swk_world* world, swk_id school);
+SWK_EXPORT swk_status swk_school_set_params(swk_world* world, swk_id school, const swk_school_params* params);
+SWK_EXPORT swk_status swk_school_add_member(swk_world* world, swk_id school, swk_id swimmer);
+SWK_EXPORT swk_status swk_school_remove_member(swk_world* world, swk_id school, swk_id swimmer);
+SWK_EXPORT swk_status swk_school_set_goal(swk_world* world, swk_id school, float x, float y);
+SWK_EXPORT swk_status swk_school_set_path(swk_world* world, swk_id school, const float* xy, size_t point_count,
                                           int32_t loop);
-/* Obstacles steer school members away: circles, and half-planes {p : dot(n, p) < offset} of solid. */
-SWK_EXPORT swk_status swk_world_add_circle(swk_world* world, float cx, float cy, float radius, uint32_t* out_id);
+/* Obstacles steer every swimmer away (school members by their school's params, others by
+ * swk_swimmer_set_avoidance): circles, and half-planes {p : dot(n, p) < offset} of solid. */
+SWK_EXPORT swk_status swk_world_add_circle(swk_world* world, float cx, float cy, float radius, swk_id* out_id);
 SWK_EXPORT swk_status swk_world_add_half_plane(swk_world* world, float nx, float ny, float offset,
-                                               uint32_t* out_id);
-SWK_EXPORT swk_status swk_world_remove_obstacle(swk_world* world, uint32_t obstacle);
+                                               swk_id* out_id);
+SWK_EXPORT swk_status swk_world_remove_obstacle(swk_world* world, swk_id obstacle);
 
 #ifdef __cplusplus
 }
