@@ -1,4 +1,4 @@
-"""ctypes declarations of runtime_cpp/include/swimkit/swimkit.h (SWK_API_VERSION 1).
+"""ctypes declarations of runtime_cpp/include/swimkit/swimkit.h (SWK_API_VERSION 2).
 
 Struct layouts mirror the header field for field; `load_library` checks the library's API version so a
 stale build fails loudly instead of reading misaligned structs.
@@ -9,10 +9,16 @@ import ctypes as ct
 import os
 from pathlib import Path
 
-API_VERSION = 1
+API_VERSION = 2
+POSITION_LIMIT = 1.0e6
+STATE_LIMIT = 1.0e4
+MAX_TICKS_PER_STEP = 8
 
 OK, INVALID_ARGUMENT, NOT_FOUND, IO_ERROR, MODEL_ERROR, UNSUPPORTED, RUNTIME_ERROR, CAPACITY, INTERNAL = range(9)
 KINDS = {0: "direct_distillation", 1: "motion_matching", 2: "gait_policy"}
+CAPABILITIES = {1: "direction", 2: "goal", 4: "path", 8: "speed"}
+STATUS_FLAGS = {1: "arrived", 2: "path_finished", 4: "idle", 8: "projected", 16: "speed_ignored"}
+EVENTS = {1: "arrived", 2: "path_finished", 3: "path_looped", 4: "projected", 5: "reset"}
 
 
 class Pose2(ct.Structure):
@@ -27,7 +33,8 @@ class ControllerInfo(ct.Structure):
     _fields_ = [("contract_version", ct.c_uint32), ("kind", ct.c_int), ("state_dim", ct.c_uint32),
                 ("control_dim", ct.c_uint32), ("recurrent_dim", ct.c_uint32), ("link_count", ct.c_uint32),
                 ("joint_count", ct.c_uint32), ("past_samples", ct.c_uint32), ("future_samples", ct.c_uint32),
-                ("control_rate_hz", ct.c_float), ("nominal_speed", ct.c_float), ("has_domain", ct.c_int32)]
+                ("control_rate_hz", ct.c_float), ("nominal_speed", ct.c_float), ("has_domain", ct.c_int32),
+                ("capabilities", ct.c_uint32)]
 
 
 class LinkShape(ct.Structure):
@@ -41,12 +48,13 @@ class JointDesc(ct.Structure):
 
 
 class ControllerOptions(ct.Structure):
-    _fields_ = [("intra_op_threads", ct.c_int32)]
+    _fields_ = [("intra_op_threads", ct.c_int32), ("allow_missing_domain", ct.c_int32), ("domain_data", ct.c_void_p),
+                ("domain_size", ct.c_size_t)]
 
 
 class SwimmerDesc(ct.Structure):
-    _fields_ = [("pose", Pose2), ("initial_state", ct.POINTER(ct.c_float)),
-                ("initial_recurrent", ct.POINTER(ct.c_float))]
+    _fields_ = [("pose", Pose2), ("initial_state", ct.POINTER(ct.c_float)), ("initial_state_count", ct.c_size_t),
+                ("initial_recurrent", ct.POINTER(ct.c_float)), ("initial_recurrent_count", ct.c_size_t)]
 
 
 class SchoolParams(ct.Structure):
@@ -55,18 +63,28 @@ class SchoolParams(ct.Structure):
 
 
 class WorldStats(ct.Structure):
-    _fields_ = [("steps", ct.c_uint64), ("projected_states", ct.c_uint64), ("nonfinite_resets", ct.c_uint64),
+    _fields_ = [("steps", ct.c_uint64), ("ticks", ct.c_uint64), ("dropped_ticks", ct.c_uint64),
+                ("bound_resets", ct.c_uint64), ("projected_states", ct.c_uint64), ("nonfinite_resets", ct.c_uint64),
                 ("last_step_ms", ct.c_double), ("last_inference_ms", ct.c_double),
                 ("last_projection_ms", ct.c_double), ("last_steering_ms", ct.c_double),
-                ("mean_projection_distance", ct.c_double)]
+                ("mean_projection_distance", ct.c_double), ("events_dropped", ct.c_uint64)]
+
+
+class SwimmerStatus(ct.Structure):
+    _fields_ = [("flags", ct.c_uint32), ("path_next", ct.c_uint32), ("goal_distance", ct.c_float),
+                ("interpolation", ct.c_float)]
+
+
+class Event(ct.Structure):
+    _fields_ = [("swimmer", ct.c_uint64), ("type", ct.c_int32), ("tick", ct.c_uint32)]
 
 
 _P = ct.c_void_p
 _F = ct.c_float
-_U = ct.c_uint32
+_U = ct.c_uint64  # swk_id
 _S = ct.c_size_t
 _FP = ct.POINTER(ct.c_float)
-_UP = ct.POINTER(ct.c_uint32)
+_UP = ct.POINTER(ct.c_uint64)
 _SP = ct.POINTER(ct.c_size_t)
 
 # name: (restype, argtypes); restype None means the function returns a status (c_int).
@@ -78,19 +96,24 @@ _SIGNATURES = {
     "swk_controller_load_domain_memory": [_P, ct.c_char_p, _S],
     "swk_controller_get_info": [_P, ct.POINTER(ControllerInfo)],
     "swk_controller_get_metadata": [_P, ct.c_char_p, ct.c_char_p, _S, _SP],
-    "swk_controller_get_links": [_P, ct.POINTER(LinkShape), _S],
-    "swk_controller_get_joints": [_P, ct.POINTER(JointDesc), _S],
+    "swk_controller_get_links": [_P, ct.POINTER(LinkShape), _S, _SP],
+    "swk_controller_get_joints": [_P, ct.POINTER(JointDesc), _S, _SP],
     "swk_world_create": [ct.POINTER(_P)],
     "swk_world_add_swimmer": [_P, _P, ct.POINTER(SwimmerDesc), _UP],
     "swk_world_remove_swimmer": [_P, _U],
     "swk_world_swimmer_count": [_P, _SP],
     "swk_world_get_ids": [_P, _UP, _S, _SP],
     "swk_world_set_projection": [_P, ct.c_int32],
+    "swk_world_set_interpolation": [_P, ct.c_int32],
+    "swk_world_get_events": [_P, ct.POINTER(Event), _S, _SP],
+    "swk_world_get_links": [_P, ct.POINTER(Transform2), _S, _SP],
+    "swk_swimmer_set_avoidance": [_P, _U, _F, _F],
+    "swk_swimmer_get_status": [_P, _U, ct.POINTER(SwimmerStatus)],
     "swk_world_step": [_P, _F],
     "swk_world_get_stats": [_P, ct.POINTER(WorldStats)],
     "swk_swimmer_set_direction": [_P, _U, _F, _F, _F],
-    "swk_swimmer_set_goal": [_P, _U, _F, _F, _F],
-    "swk_swimmer_set_path": [_P, _U, _FP, _S, _F, ct.c_int32],
+    "swk_swimmer_set_goal": [_P, _U, _F, _F, _F, _F],
+    "swk_swimmer_set_path": [_P, _U, _FP, _S, _F, ct.c_int32, _F],
     "swk_swimmer_get_root": [_P, _U, ct.POINTER(Pose2)],
     "swk_world_get_roots": [_P, ct.POINTER(Pose2), _S, _SP],
     "swk_swimmer_get_links": [_P, _U, ct.POINTER(Transform2), _S, _SP],
