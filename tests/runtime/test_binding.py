@@ -154,7 +154,8 @@ def _with_version(path, version: str) -> bytes:
 def test_contract_versions_the_runtime_reads(models, runtime):
     """Version-1 files (written before the gait_policy kind was defined) keep loading; unknown
     versions are refused with the range the runtime reads."""
-    c = runtime.Controller.from_bytes(_with_version(models / "dd.onnx", "1"))
+    domain = (models / "dd.domain").read_bytes()
+    c = runtime.Controller.from_bytes(_with_version(models / "dd.onnx", "1"), domain=domain)
     assert c.info["contract_version"] == 1 and c.info["kind"] == "direct_distillation"
     assert runtime.Controller.load(models / "mm.onnx").info["contract_version"] == 2
     with pytest.raises(runtime.SwimkitError, match=r"reads \(1\.\.2\)") as e:
