@@ -1,6 +1,7 @@
-// make soak-runtime: a long run of one school (default 1,000 swimmers x 1,000 steps = 1,000,000
-// swimmer-steps) checking for NaN, bounded state and no memory growth. Prints one JSON line; exits
-// non-zero on any failure.
+// make soak-runtime: a long run of one school (default 1,000 swimmers x 1,000 control ticks = 1,000,000
+// swimmer-steps) checking for NaN, bounded state and no memory growth. Frames come at 45 Hz for the 30 Hz
+// controllers, so read-backs are interpolated between ticks. Prints one JSON line; exits non-zero on
+// any failure.
 #include <math.h>
 
 #include <vector>
@@ -28,10 +29,11 @@ int main(int argc, char** argv) {
   long rss_after_warmup = 0, rss_end = 0;
   double max_abs_state = 0, max_abs_pos = 0;
   long nonfinite = 0;
-  for (int s = 0; s < steps; s++) {
-    bench_check(swk_world_step(w, 1.f / 30.f), "step");
-    if (s == 49) rss_after_warmup = rss_kib();
-    if (s % 10 == 0 || s == steps - 1) {
+  const int frames = steps * 3 / 2;
+  for (int s = 0; s < frames; s++) {
+    bench_check(swk_world_step(w, 1.f / 45.f), "step");
+    if (s == 74) rss_after_warmup = rss_kib();
+    if (s % 15 == 0 || s == frames - 1) {
       bench_check(swk_world_get_roots(w, roots.data(), roots.size(), &count), "roots");
       for (int i = 0; i < n; i++) {
         bench_check(swk_swimmer_get_state(w, ids[i], state.data(), state.size(), &count), "state");
@@ -55,10 +57,10 @@ int main(int argc, char** argv) {
   // the few tens of metres the path spans.
   const bool ok = nonfinite == 0 && st.nonfinite_resets == 0 && max_abs_state < 50.0 && max_abs_pos < 1000.0 &&
                   growth < 2048;
-  printf("{\"bench\": \"soak\", \"swimmers\": %d, \"steps\": %d, \"swimmer_steps\": %lld, \"nonfinite\": %ld, "
+  printf("{\"bench\": \"soak\", \"swimmers\": %d, \"ticks\": %llu, \"frames\": %d, \"swimmer_steps\": %lld, \"nonfinite\": %ld, "
          "\"nonfinite_resets\": %llu, \"max_abs_state\": %.3f, \"max_abs_position\": %.2f, \"rss_after_warmup_kib\": %ld, "
          "\"rss_end_kib\": %ld, \"rss_growth_kib\": %ld, \"projected_states\": %llu, \"ok\": %s}\n",
-         n, steps, (long long)n * steps, nonfinite, (unsigned long long)st.nonfinite_resets, max_abs_state, max_abs_pos,
+         n, (unsigned long long)st.ticks, frames, (long long)n * (long long)st.ticks, nonfinite, (unsigned long long)st.nonfinite_resets, max_abs_state, max_abs_pos,
          rss_after_warmup, rss_end, growth, (unsigned long long)st.projected_states, ok ? "true" : "false");
   swk_world_release(w);
   swk_controller_release(c);

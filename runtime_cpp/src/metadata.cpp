@@ -103,8 +103,6 @@ void spec_parse(const MetadataMap& meta, ControllerSpec* out) {
                      parse_float(f[3], "swimkit.links"), parse_float(f[4], "swimkit.links"),
                      parse_float(f[5], "swimkit.links")};
     if (l.radius < 0.f) fail(SWK_MODEL_ERROR, "swimkit.links: negative radius");
-    for (float v : {l.p0x, l.p0y, l.p1x, l.p1y, l.radius})
-      if (std::fabs(v) > MAX_EXTENT) fail(SWK_MODEL_ERROR, "swimkit.links: a coordinate beyond 1000 m");
     s.links.push_back(l);
     if (s.links.size() > MAX_LINKS) fail(SWK_MODEL_ERROR, "swimkit.links: too many links");
   }
@@ -119,9 +117,6 @@ void spec_parse(const MetadataMap& meta, ControllerSpec* out) {
     // Forward kinematics walks joints in order, so a parent must already be placed.
     if (!(j.parent < j.child)) fail(SWK_MODEL_ERROR, "swimkit.joints: parent must precede child");
     if (!(j.lower < j.upper)) fail(SWK_MODEL_ERROR, "swimkit.joints: lower limit must be below upper");
-    // Bounded geometry keeps every link transform finite for any root within SWK_POSITION_LIMIT.
-    for (float v : {j.anchor_x, j.anchor_y, j.lower, j.upper})
-      if (std::fabs(v) > MAX_EXTENT) fail(SWK_MODEL_ERROR, "swimkit.joints: an anchor or limit beyond 1000");
     for (const swk_joint_desc& o : s.joints)
       if (o.child == j.child) fail(SWK_MODEL_ERROR, "swimkit.joints: a link has two parent joints");
     s.joints.push_back(j);

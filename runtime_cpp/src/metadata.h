@@ -19,7 +19,6 @@ struct Layout {
 
 // Limits keep a hostile file from asking for absurd allocations.
 enum { MAX_WIDTH = 4096, MAX_LINKS = 64, MAX_SAMPLES = 64 };
-constexpr float MAX_EXTENT = 1000.f;  // m or rad: link coordinates, anchors and joint limits
 
 struct ControllerSpec {
   int contract_version = 0;

@@ -408,18 +408,20 @@ static void settle(const ControllerSpec& sp, const float* old_state, float* ns, 
 
 // One control tick of one group: controls, one batched inference, then per swimmer reset / projection
 // / glide / joint limits / bounds / integration.
-static void group_tick(swk_world* w, Group& g, double* infer_ms, double* proj_ms) {
+static void group_tick(swk_world* w, Group& g, double* steer_ms, double* infer_ms, double* proj_ms) {
   const int n = (int)g.ids.size();
   if (n == 0) return;
   const ControllerSpec& sp = g.ctrl->spec;
   std::copy(g.pose.begin(), g.pose.end(), g.prev_pose.begin());
   for (int i = 0; i < n && g.J; i++)
     std::memcpy(&g.prev_joints[(size_t)i * g.J], &g.state[(size_t)i * g.S + sp.s_joint_angles], g.J * sizeof(float));
+  auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < n; i++) {
     if (g.controls[i].mode != CONTROL_SCHOOL) desired_velocity(w, g, i);
     control_build(g, i, &g.control[(size_t)i * g.C]);
   }
-  auto t0 = std::chrono::steady_clock::now();
+  *steer_ms += ms_since(t0);
+  t0 = std::chrono::steady_clock::now();
   controller_run(g.ctrl, &g.binding, n, g.state.data(), g.control.data(), g.R ? g.recurrent.data() : nullptr,
                  g.next_state.data(), g.R ? g.recurrent_out.data() : nullptr, g.T ? g.trajectory.data() : nullptr);
   *infer_ms += ms_since(t0);
@@ -458,9 +460,10 @@ static void group_tick(swk_world* w, Group& g, double* infer_ms, double* proj_ms
       // speed input glides.
       if (idle) settle(sp, &g.state[(size_t)i * g.S], ns, g.J, g.tick_s, !speed_input);
     }
-    for (int j = 0; j < g.J; j++) {
+    for (int j = 0; j < g.J; j++) {  // joint limits, then the state bound (a model's limits may exceed it)
       float& a = ns[sp.s_joint_angles + j];
       a = std::min(std::max(a, sp.joints[j].lower), sp.joints[j].upper);
+      a = std::min(std::max(a, -SWK_STATE_LIMIT), SWK_STATE_LIMIT);
     }
     swk_pose2& pose = g.pose[i];
     root_integrate(&pose, ns[sp.s_root_velocity], ns[sp.s_root_velocity + 1], ns[sp.s_root_angular], (float)g.tick_s);
@@ -523,7 +526,7 @@ void world_step(swk_world* w, float dt) {
     steer_schools(w);
     steer_ms += ms_since(s0);
     for (Group& g : w->groups)
-      if (g.ticks_due > r) group_tick(w, g, &infer_ms, &proj_ms);
+      if (g.ticks_due > r) group_tick(w, g, &steer_ms, &infer_ms, &proj_ms);
   }
   w->stats.steps++;
   w->stats.ticks += (uint64_t)rounds;
@@ -558,6 +561,13 @@ void swimmer_links(const swk_world* w, const Group& g, size_t i, swk_transform2*
     ja[j] = j0 + a * (j1 - j0);
   }
   links_compute(sp, swimmer_pose(w, g, i), ja, out);
+  // Only a model whose anchors approach the float range can overflow here: such a link reads back at
+  // its parent's origin rather than as Inf (the root is always finite).
+  for (const swk_joint_desc& jd : sp.joints)
+    if (!(std::isfinite(out[jd.child].x) && std::isfinite(out[jd.child].y))) {
+      out[jd.child].x = out[jd.parent].x;
+      out[jd.child].y = out[jd.parent].y;
+    }
   for (size_t k = 0; k < sp.links.size(); k++) out[k].angle = wrap_angle(out[k].angle);
 }
 

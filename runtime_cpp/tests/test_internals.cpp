@@ -181,9 +181,7 @@ static void test_metadata() {
                           {"swimkit.joints", "j,0,1,1,0,1,-1"},
                           {"swimkit.links", "a,0,0,1,0"},
                           {"swimkit.controller_kind", "teleport"},
-                          {"swimkit.domain_file", "../etc/passwd"},
-                          {"swimkit.links", "a,0,0,1,0,0.1;b,0,0,1e30,0,0.1"},
-                          {"swimkit.joints", "j,0,1,1e9,0,-1,1"}};
+                          {"swimkit.domain_file", "../etc/passwd"}};
   for (auto& kv : bad) {
     swk::MetadataMap mm = m;
     mm[kv[0]] = kv[1];

@@ -146,7 +146,8 @@ typedef struct swk_world_stats {
   uint64_t bound_resets;                 /* swimmers reset or clamped for leaving the SWK_*_LIMIT bounds */
   uint64_t projected_states;             /* states moved by the feasible-domain projection, total */
   uint64_t nonfinite_resets;             /* swimmers whose prediction was NaN/Inf and were reset */
-  double last_step_ms, last_inference_ms, last_projection_ms, last_steering_ms;
+  double last_step_ms, last_inference_ms, last_projection_ms;
+  double last_steering_ms;               /* school steering, single swimmers' steering and control vectors */
   double mean_projection_distance;       /* in normalised state units, over projected states */
   uint64_t events_dropped;               /* events beyond SWK_MAX_EVENTS in one step */
 } swk_world_stats;
