@@ -24,7 +24,7 @@ struct SimSettings {
   double viscosity = 1e-6;     // kinematic (m^2/s); 0 disables the viscosity step
   double control_dt = 1.0 / 30.0;
   double cfl = 1.0;            // every sub-step keeps max speed * dt <= cfl * dx (re-checked after each one)
-  int max_substeps = 16;       // per control step; the last one takes what is left of it
+  int max_substeps = 64;       // per control step; the last one takes what is left of it (16 ran out at 160²)
   double min_face_fraction = 0.1;  // water fractions below this count as solid (FaceCoverage::min_fraction)
   Advection advection = Advection::MacCormack;
   double solver_tol = 1e-6;    // relative residual of the coupled pressure solve

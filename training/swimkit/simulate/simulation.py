@@ -24,7 +24,7 @@ class SimSettings:
     viscosity: float = 1e-6           # m^2/s (water)
     control_dt: float = 1.0 / 30.0    # s
     cfl: float = 1.0                  # every fluid sub-step keeps max speed * dt <= cfl * dx
-    max_substeps: int = 16            # per control step (the last one takes what remains)
+    max_substeps: int = 64            # per control step (the last one takes what remains)
     min_face_fraction: float = 0.1    # water fractions below this count as solid (cut-cell slivers)
     advection: str = "maccormack"     # or "semi_lagrangian"
     solver_tol: float = 1e-6          # relative residual of the coupled pressure solve
