@@ -34,6 +34,12 @@ void need_finite(float v, const char* name) {
   if (!std::isfinite(v)) fail(SWK_INVALID_ARGUMENT, std::string(name) + " is NaN or infinite");
 }
 
+// Goals and path points live where roots may: within SWK_POSITION_LIMIT (distances to them stay finite).
+void need_position(float v, const char* name) {
+  need_finite(v, name);
+  if (std::fabs(v) > SWK_POSITION_LIMIT) fail(SWK_INVALID_ARGUMENT, std::string(name) + " beyond SWK_POSITION_LIMIT (1e6 m)");
+}
+
 void need_speed(float v) {
   need_finite(v, "speed");
   if (v < 0.f || v > 100.f) fail(SWK_INVALID_ARGUMENT, "speed must be in [0, 100] m/s");
@@ -65,7 +71,7 @@ void check_params(const swk_school_params* p) {
 void check_path(const float* xy, size_t n) {
   need(xy, "xy");
   if (n == 0 || n > 65536) fail(SWK_INVALID_ARGUMENT, "a path has 1 to 65536 points");
-  for (size_t i = 0; i < 2 * n; i++) need_finite(xy[i], "path point");
+  for (size_t i = 0; i < 2 * n; i++) need_position(xy[i], "path point");
 }
 
 // The one size-query convention: *count gets the n needed; a NULL out asks for that only (true: nothing to
@@ -442,8 +448,8 @@ swk_status swk_swimmer_set_direction(swk_world* w, swk_id id, float dx, float dy
 swk_status swk_swimmer_set_goal(swk_world* w, swk_id id, float x, float y, float speed, float arrival_radius) {
   return guard([&] {
     need_world(w);
-    need_finite(x, "x");
-    need_finite(y, "y");
+    need_position(x, "x");
+    need_position(y, "y");
     need_speed(speed);
     need_radius(arrival_radius);
     SwimmerControl& c = control_of(w, id);

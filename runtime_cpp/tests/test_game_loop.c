@@ -85,6 +85,11 @@ static void test_arrival(const char* name) {
   CHECK(swk_world_add_swimmer(w, c, &d, &id) == SWK_OK);
   CHECK(swk_swimmer_set_goal(w, id, 2.f, 1.f, 0.5f, 0.3f) == SWK_OK);
   CHECK(swk_swimmer_set_goal(w, id, 2.f, 1.f, 0.5f, 0.f) == SWK_INVALID_ARGUMENT);
+  CHECK(swk_swimmer_set_goal(w, id, 2.0e6f, 1.f, 0.5f, 0.3f) == SWK_INVALID_ARGUMENT); /* beyond SWK_POSITION_LIMIT */
+  {
+    const float far_path[4] = {0.f, 0.f, 3.0e38f, 0.f}; /* its distance would overflow to inf */
+    CHECK(swk_swimmer_set_path(w, id, far_path, 2, 0.5f, 0, 0.3f) == SWK_INVALID_ARGUMENT);
+  }
   int arrived = 0, arrived_at = -1;
   double sweep = 0, max_dist = 0, last_heading = 0, speed = 0;
   swk_pose2 p, q;

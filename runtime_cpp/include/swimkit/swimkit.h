@@ -245,7 +245,7 @@ SWK_EXPORT swk_status swk_world_get_events(const swk_world* world, swk_event* ou
  * [0, 100] m/s; a controller without SWK_CAP_SPEED ignores it (SWK_STATUS_SPEED_IGNORED). */
 SWK_EXPORT swk_status swk_swimmer_set_direction(swk_world* world, swk_id swimmer, float dir_x, float dir_y,
                                                 float speed);
-/* arrival_radius in (0, 100] m: inside it the swimmer has arrived (SWK_EVENT_ARRIVED) and idles without
+/* Goal and path points within SWK_POSITION_LIMIT. arrival_radius in (0, 100] m: inside it the swimmer has arrived (SWK_EVENT_ARRIVED) and idles without
  * turning: with SWK_CAP_SPEED it holds with a slow gait, otherwise it glides to rest. It swims again
  * once it drifts beyond twice the radius. */
 SWK_EXPORT swk_status swk_swimmer_set_goal(swk_world* world, swk_id swimmer, float x, float y, float speed,
