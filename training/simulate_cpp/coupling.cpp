@@ -36,6 +36,40 @@ inline double body_distance(const SwimmerBody& body, const std::vector<Eigen::Ve
   return best;
 }
 
+struct Box {
+  double xmin = 1e30, xmax = -1e30, ymin = 1e30, ymax = -1e30;
+};
+
+// Bounding box of the capsules at their poses (NaN where a pose or a capsule is not finite).
+Box capsule_box(const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses) {
+  Box b;
+  bool finite = true;
+  for (size_t k = 0; k < body.capsules.size(); ++k) {
+    const Capsule& c = body.capsules[k];
+    const double cs = std::cos(poses[k].z()), sn = std::sin(poses[k].z());
+    for (const Vec2& e : {c.a, c.b}) {
+      const double x = poses[k].x() + cs * e.x() - sn * e.y(), y = poses[k].y() + sn * e.x() + cs * e.y();
+      finite = finite && std::isfinite(x - c.radius) && std::isfinite(x + c.radius) && std::isfinite(y - c.radius) &&
+               std::isfinite(y + c.radius);
+      b.xmin = std::min(b.xmin, x - c.radius); b.xmax = std::max(b.xmax, x + c.radius);
+      b.ymin = std::min(b.ymin, y - c.radius); b.ymax = std::max(b.ymax, y + c.radius);
+    }
+  }
+  if (!finite) b.xmin = b.xmax = b.ymin = b.ymax = std::nan("");
+  return b;
+}
+
+CoverageStatus box_status(const FluidGrid& g, const Box& b) {
+  if (!std::isfinite(b.xmin)) return CoverageStatus::NonFinite;
+  const double x1 = g.ox + g.nx * g.dx, y1 = g.oy + g.ny * g.dx;
+  return b.xmin >= g.ox && b.xmax <= x1 && b.ymin >= g.oy && b.ymax <= y1 ? CoverageStatus::Inside
+                                                                          : CoverageStatus::OutsideWindow;
+}
+
+// floor/ceil of a position in cells as a clamped int: the cast itself is undefined for NaN or
+// anything beyond int's range (a body 1e300 m wide), so clamp in double first; NaN gives lo.
+inline int cell_index(double x, int lo, int hi) { return x > lo ? (x < hi ? (int)x : hi) : lo; }
+
 // Normal-velocity row (1 x nv) of link k's material point p along axis (0: x, 1: y).
 inline void point_row(const Eigen::Matrix<double, 3, Eigen::Dynamic>& J, const Eigen::Vector3d& pose, const Vec2& p,
                       int axis, Eigen::Ref<Eigen::RowVectorXd> out) {
@@ -75,7 +109,12 @@ void coverage_shift(FaceCoverage& cov, const FluidGrid& g, int di, int dj) {
   cov.link_v.swap(lv);
 }
 
-void coverage_update(FaceCoverage& cov, FluidGrid& g, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses) {
+CoverageStatus coverage_check(const FluidGrid& g, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses) {
+  return box_status(g, capsule_box(body, poses));
+}
+
+CoverageStatus coverage_update(FaceCoverage& cov, FluidGrid& g, const SwimmerBody& body,
+                               const std::vector<Eigen::Vector3d>& poses) {
   const int nx = g.nx, ny = g.ny;
   // Only faces that had solid before can gain water: remember just those (not whole arrays).
   const std::vector<int> prev_touched_u = cov.touched_u, prev_touched_v = cov.touched_v;
@@ -103,19 +142,13 @@ void coverage_update(FaceCoverage& cov, FluidGrid& g, const SwimmerBody& body, c
   std::fill(cov.active.begin(), cov.active.end(), 1);
 
   // Bounding box of the capsules in corner indices, with a cell of margin.
-  double xmin = 1e30, xmax = -1e30, ymin = 1e30, ymax = -1e30;
-  for (size_t k = 0; k < body.capsules.size(); ++k) {
-    const Capsule& c = body.capsules[k];
-    const double cs = std::cos(poses[k].z()), sn = std::sin(poses[k].z());
-    for (const Vec2& e : {c.a, c.b}) {
-      const double x = poses[k].x() + cs * e.x() - sn * e.y(), y = poses[k].y() + sn * e.x() + cs * e.y();
-      xmin = std::min(xmin, x - c.radius); xmax = std::max(xmax, x + c.radius);
-      ymin = std::min(ymin, y - c.radius); ymax = std::max(ymax, y + c.radius);
-    }
-  }
-  const int i0 = std::max(0, (int)std::floor((xmin - g.ox) / g.dx) - 1), i1 = std::min(nx, (int)std::ceil((xmax - g.ox) / g.dx) + 1);
-  const int j0 = std::max(0, (int)std::floor((ymin - g.oy) / g.dx) - 1), j1 = std::min(ny, (int)std::ceil((ymax - g.oy) / g.dx) + 1);
-  if (i0 > i1 || j0 > j1) { rescale(); return; }  // body outside the window
+  const Box box = capsule_box(body, poses);
+  const CoverageStatus status = box_status(g, box);
+  const int i0 = cell_index(std::floor((box.xmin - g.ox) / g.dx) - 1, 0, nx + 1);
+  const int i1 = cell_index(std::ceil((box.xmax - g.ox) / g.dx) + 1, -1, nx);
+  const int j0 = cell_index(std::floor((box.ymin - g.oy) / g.dx) - 1, 0, ny + 1);
+  const int j1 = cell_index(std::ceil((box.ymax - g.oy) / g.dx) + 1, -1, ny);
+  if (status == CoverageStatus::NonFinite || i0 > i1 || j0 > j1) { rescale(); return status; }  // nothing to rasterise
 
   auto phi = [&](int i, int j) -> double& { return cov.corner_phi[(size_t)j * (nx + 1) + i]; };
   for (int j = j0; j <= j1; ++j)
@@ -145,6 +178,7 @@ void coverage_update(FaceCoverage& cov, FluidGrid& g, const SwimmerBody& body, c
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i <= i1; ++i) phi(i, j) = 1e9;
   rescale();
+  return status;
 }
 
 int coupling_project(FluidGrid& g, PressureSolver& solver, FaceCoverage& cov, CouplingWork& work, SwimmerBody* body_ptr,

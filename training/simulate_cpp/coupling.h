@@ -26,10 +26,15 @@ struct FaceCoverage {
 };
 
 void coverage_init(FaceCoverage& cov, const FluidGrid& g);
+// Where the capsules' bounding box lies: finite and inside the window is what rasterising relies on.
+enum class CoverageStatus { Inside, OutsideWindow, NonFinite };
+CoverageStatus coverage_check(const FluidGrid& g, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses);
 // Rasterises the body's capsules at their current poses. Where a face gains water (the body moved
 // off it) its velocity is scaled by sqrt(w_old / w_new): the water that appears carries no kinetic
-// energy of its own, so re-rasterising never adds energy to the system.
-void coverage_update(FaceCoverage& cov, FluidGrid& g, const SwimmerBody& body, const std::vector<Eigen::Vector3d>& poses);
+// energy of its own, so re-rasterising never adds energy to the system. Parts outside the window
+// are not rasterised; a non-finite pose rasterises nothing. Returns coverage_check's answer.
+CoverageStatus coverage_update(FaceCoverage& cov, FluidGrid& g, const SwimmerBody& body,
+                               const std::vector<Eigen::Vector3d>& poses);
 // Moves the fractions with the fluid window (see fluid_shift).
 void coverage_shift(FaceCoverage& cov, const FluidGrid& g, int di, int dj);
 

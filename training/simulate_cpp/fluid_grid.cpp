@@ -53,8 +53,9 @@ namespace {
 // Bilinear sample of a component stored with row stride `stride`, (gx, gy) in index units of that
 // array, clamped to the stored ghosts; with lo/hi, also the stencil's min and max.
 inline double bilerp(const double* q, int stride, int imax, int jmax, double gx, double gy, double* lo, double* hi) {
-  gx = std::min(std::max(gx, 0.0), (double)imax);
-  gy = std::min(std::max(gy, 0.0), (double)jmax);
+  // max(0, g) (this operand order) maps NaN to 0, so no NaN position can reach the int cast below.
+  gx = std::min(std::max(0.0, gx), (double)imax);
+  gy = std::min(std::max(0.0, gy), (double)jmax);
   const int i = std::min((int)gx, imax - 1), j = std::min((int)gy, jmax - 1);
   const double fx = gx - (double)i, fy = gy - (double)j;
   const int k = j * stride + i;
@@ -123,8 +124,8 @@ inline void advect_v_face(const AdvectRow& r, int nx, int ny, int i, int j) {
 __attribute__((target("avx2"))) inline __m256d bilerp4(const double* q, int stride, int imax, int jmax, __m256d gx,
                                                        __m256d gy, __m256d* lo, __m256d* hi) {
   const __m256d zero = _mm256_setzero_pd();
-  gx = _mm256_min_pd(_mm256_set1_pd((double)imax), _mm256_max_pd(zero, gx));  // == std::min(std::max(gx, 0), imax)
-  gy = _mm256_min_pd(_mm256_set1_pd((double)jmax), _mm256_max_pd(zero, gy));
+  gx = _mm256_min_pd(_mm256_set1_pd((double)imax), _mm256_max_pd(gx, zero));  // == std::min(std::max(0, gx), imax)
+  gy = _mm256_min_pd(_mm256_set1_pd((double)jmax), _mm256_max_pd(gy, zero));
   const __m128i i = _mm_min_epi32(_mm256_cvttpd_epi32(gx), _mm_set1_epi32(imax - 1));
   const __m128i j = _mm_min_epi32(_mm256_cvttpd_epi32(gy), _mm_set1_epi32(jmax - 1));
   const __m256d fx = _mm256_sub_pd(gx, _mm256_cvtepi32_pd(i)), fy = _mm256_sub_pd(gy, _mm256_cvtepi32_pd(j));
@@ -277,25 +278,34 @@ void fluid_shift(FluidGrid& g, int di, int dj) {
 }
 
 namespace {
-// Four running maxima: one is a chain of dependent compares. max is order-independent (NaNs are
-// skipped either way, as std::max skips them), so the result does not change.
+// Four running maxima: one is a chain of dependent compares. max is order-independent, so the
+// result does not change. std::max skips NaNs; the z sums do not (x * 0 is 0 for finite x, NaN for
+// NaN and Inf), so a field with any non-finite value gives NaN instead of passing for a slow one.
 SWIMKIT_SIMD_CLONES
 double max_abs(const double* x, size_t n) {
-  double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
+  double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0, z0 = 0.0, z1 = 0.0, z2 = 0.0, z3 = 0.0;
   size_t i = 0;
   for (; i + 4 <= n; i += 4) {
     m0 = std::max(m0, std::abs(x[i]));
     m1 = std::max(m1, std::abs(x[i + 1]));
     m2 = std::max(m2, std::abs(x[i + 2]));
     m3 = std::max(m3, std::abs(x[i + 3]));
+    z0 += x[i] * 0.0;
+    z1 += x[i + 1] * 0.0;
+    z2 += x[i + 2] * 0.0;
+    z3 += x[i + 3] * 0.0;
   }
-  for (; i < n; ++i) m0 = std::max(m0, std::abs(x[i]));
-  return std::max(std::max(m0, m1), std::max(m2, m3));
+  for (; i < n; ++i) {
+    m0 = std::max(m0, std::abs(x[i]));
+    z0 += x[i] * 0.0;
+  }
+  return std::max(std::max(m0, m1), std::max(m2, m3)) + ((z0 + z1) + (z2 + z3));
 }
 }  // namespace
 
 double fluid_max_speed(const FluidGrid& g) {
-  return std::max(max_abs(g.u.data(), g.u.size()), max_abs(g.v.data(), g.v.size()));
+  const double a = max_abs(g.u.data(), g.u.size()), b = max_abs(g.v.data(), g.v.size());
+  return std::max(a, b) + ((a - a) + (b - b));  // NaN if either is
 }
 
 double fluid_kinetic_energy(const FluidGrid& g, double rho, const std::vector<double>& wu, const std::vector<double>& wv) {

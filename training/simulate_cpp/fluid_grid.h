@@ -43,6 +43,7 @@ void fluid_advect(FluidGrid& g, double dt, Advection scheme);
 void fluid_diffuse(FluidGrid& g, double nu, double dt);
 // Moves the window by whole cells so the grid keeps following the swimmer without resampling.
 void fluid_shift(FluidGrid& g, int di, int dj);
+// Largest |u| or |v| over the whole grid; NaN if any velocity is NaN or Inf.
 double fluid_max_speed(const FluidGrid& g);
 // Fluid kinetic energy 0.5 * rho * dx^2 * sum(w_f u_f^2), weights = fluid fraction of each face.
 double fluid_kinetic_energy(const FluidGrid& g, double rho, const std::vector<double>& wu, const std::vector<double>& wv);

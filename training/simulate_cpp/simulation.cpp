@@ -2,14 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include <pinocchio/algorithm/joint-configuration.hpp>
 
 namespace swimkit {
 
 Simulation::Simulation(const SwimmerSpec& spec, const SimSettings& settings) : settings_(settings), body_(body_build(spec)) {
-  if (settings_.grid < 4) throw std::invalid_argument("grid must have at least 4 cells per side");
-  if (!(settings_.extent > 0.0)) throw std::invalid_argument("extent must be positive");
+  if (settings_.grid < 4 || settings_.grid > 4096) throw std::invalid_argument("grid must have 4 to 4096 cells per side");
+  if (!(settings_.extent > 0.0 && std::isfinite(settings_.extent / settings_.grid)))
+    throw std::invalid_argument("extent must be positive and finite");
+  if (!(settings_.control_dt > 0.0 && std::isfinite(settings_.control_dt)))
+    throw std::invalid_argument("control_dt must be positive and finite");
+  if (!(settings_.fluid_density > 0.0 && std::isfinite(settings_.fluid_density)))
+    throw std::invalid_argument("fluid_density must be positive and finite");
   if (!(settings_.min_face_fraction >= 0.0 && settings_.min_face_fraction < 0.5))
     throw std::invalid_argument("min_face_fraction must be in [0, 0.5)");
   const double dx = settings_.extent / settings_.grid;
@@ -23,6 +30,10 @@ Simulation::Simulation(const SwimmerSpec& spec, const SimSettings& settings) : s
   link_rot_.resize(body_.capsules.size());
   link_J_.resize(body_.capsules.size());
   reset(Eigen::Vector3d::Zero(), Eigen::VectorXd::Zero(num_hinges()), Eigen::VectorXd::Zero(nv()), true);
+  // The rest pose must fit; a later pose that does not ends its step as diverged.
+  if (settings_.hydro == Hydro::Cfd && coverage_check(grid_, body_, poses_) != CoverageStatus::Inside)
+    throw std::invalid_argument("the swimmer does not fit the fluid window (side " + std::to_string(settings_.extent) +
+                                " m) at rest: raise extent");
 }
 
 void Simulation::update_link_rotations() {
@@ -41,6 +52,8 @@ void Simulation::reset(const Eigen::Vector3d& root_pose, const Eigen::VectorXd& 
                        bool clear) {
   if (hinge_angles.size() != num_hinges()) throw std::invalid_argument("hinge_angles has the wrong size");
   if (velocity.size() != nv()) throw std::invalid_argument("velocity has the wrong size");
+  if (!root_pose.allFinite() || !hinge_angles.allFinite() || !velocity.allFinite())
+    throw std::invalid_argument("reset: root pose, hinge angles and velocity must be finite");
   body_.q[kQRootX] = root_pose.x();
   body_.q[kQRootY] = root_pose.y();
   body_.q[kQRootCos] = std::cos(root_pose.z());
@@ -55,6 +68,7 @@ void Simulation::reset(const Eigen::Vector3d& root_pose, const Eigen::VectorXd& 
 
 void Simulation::set_state(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
   if (q.size() != nq() || v.size() != nv()) throw std::invalid_argument("state has the wrong size");
+  if (!q.allFinite() || !v.allFinite()) throw std::invalid_argument("state (q, v) must be finite");
   body_.q = q;
   const double n = std::hypot(q[kQRootCos], q[kQRootSin]);
   if (!(n > 0.0)) throw std::invalid_argument("root rotation (cos, sin) must be non-zero");
@@ -132,17 +146,26 @@ double Simulation::surface_speed() {
 double Simulation::max_speed() { return std::max(fluid_max_speed(grid_), surface_speed()); }
 
 int Simulation::substeps_for(double speed, double duration) const {
-  int n = (int)std::ceil(speed * duration / (settings_.cfl * grid_.dx));
+  // In double, then clamped: casting a huge (or NaN) count to int is undefined.
+  double n = std::ceil(speed * duration / (settings_.cfl * grid_.dx));
   if (settings_.viscosity > 0.0) {
     const double dt_visc = 0.2 * grid_.dx * grid_.dx / settings_.viscosity;
-    n = std::max(n, (int)std::ceil(duration / dt_visc));
+    n = std::max(n, std::ceil(duration / dt_visc));
   }
-  return std::max(n, 1);
+  if (!(n < 1e6)) return 1000000;  // also NaN; the caller caps the count at max_substeps
+  return n > 1.0 ? (int)n : 1;
 }
 
 StepReport Simulation::step(const Eigen::VectorXd& targets, double aid_velocity) {
   StepReport report;
   if (targets.size() != num_hinges()) throw std::invalid_argument("targets has the wrong size");
+  // A diverged run left non-finite numbers behind: stepping them on would index the grid with NaN.
+  if (!body_.q.allFinite() || !body_.v.allFinite() || !targets.allFinite() || !std::isfinite(aid_velocity) ||
+      (settings_.hydro == Hydro::Cfd && !std::isfinite(fluid_max_speed(grid_)))) {
+    report.diverged = true;
+    report.reason = "non-finite state or input at the start of the step";
+    return report;
+  }
   body_.v[kVRootForward] += aid_velocity;
   double iters = 0.0;
   int n = 0;
@@ -182,6 +205,11 @@ StepReport Simulation::step(const Eigen::VectorXd& targets, double aid_velocity)
 
 void Simulation::substep(const Eigen::VectorXd& targets, double dt, StepReport& report) {
   body_dynamics(body_, M_, bias_);
+  if (!M_.allFinite() || !bias_.allFinite()) {
+    report.diverged = true;
+    report.reason = "non-finite mass matrix or bias forces";
+    return;
+  }
   // The grid coupling needs the link poses; the simplified drag only their rotations (no atan2).
   if (settings_.hydro == Hydro::Cfd) update_poses();
   else update_link_rotations();
@@ -199,7 +227,13 @@ void Simulation::substep(const Eigen::VectorXd& targets, double dt, StepReport& 
     fluid_diffuse(grid_, settings_.viscosity, dt);
     llt_.compute(Mt_);
     body_.v = llt_.solve(rhs_);  // v*: everything but the water's pressure
-    coverage_update(coverage_, grid_, body_, poses_);
+    const CoverageStatus cs = coverage_update(coverage_, grid_, body_, poses_);
+    if (cs != CoverageStatus::Inside || llt_.info() != Eigen::Success) {
+      report.diverged = true;
+      report.reason = llt_.info() != Eigen::Success ? "effective mass matrix not positive definite"
+                      : cs == CoverageStatus::NonFinite ? "non-finite body pose" : "body outside the fluid window";
+      return;
+    }
     report.solver_iters_mean = coupling_project(grid_, solver_, coverage_, work_, &body_, poses_, Mt_, settings_.fluid_density,
                                                 dt, settings_.solver_tol, settings_.solver_max_iters);
   } else {
@@ -210,6 +244,11 @@ void Simulation::substep(const Eigen::VectorXd& targets, double dt, StepReport& 
     rhs_.noalias() += dt * B_ * body_.v;
     Mt_ += dt * B_;
     llt_.compute(Mt_);
+    if (llt_.info() != Eigen::Success) {
+      report.diverged = true;
+      report.reason = "effective mass matrix not positive definite";
+      return;
+    }
     body_.v = llt_.solve(rhs_);
     report.solver_iters_mean = 0.0;
   }
@@ -238,7 +277,7 @@ void Simulation::substep(const Eigen::VectorXd& targets, double dt, StepReport& 
     const double f = fluid_max_speed(grid_);
     if (!std::isfinite(f) || f > settings_.divergence_speed) {
       report.diverged = true;
-      report.reason = "fluid speed above divergence limit";
+      report.reason = std::isfinite(f) ? "fluid speed above divergence limit" : "non-finite fluid velocity";
     }
   }
 }

@@ -33,10 +33,32 @@ pinocchio::SE3 planar_placement(const Vec2& t, double angle) {
   return pinocchio::SE3(R, Eigen::Vector3d(t.x(), t.y(), 0.0));
 }
 
+// What the dynamics rely on: finite geometry, positive mass and gains that do not add energy.
+void check_spec(const SwimmerSpec& spec) {
+  auto bad = [](const std::string& what, const std::string& name, const char* rule) {
+    throw std::invalid_argument(what + " '" + name + "': " + rule);
+  };
+  for (const LinkSpec& l : spec.links) {
+    const Capsule& c = l.capsule;
+    if (!c.a.allFinite() || !c.b.allFinite()) bad("link", l.name, "capsule end points must be finite");
+    if (!(c.radius > 0.0 && std::isfinite(c.radius))) bad("link", l.name, "capsule radius must be positive and finite");
+    if (!(l.density > 0.0 && std::isfinite(l.density))) bad("link", l.name, "density must be positive and finite");
+  }
+  for (const JointSpec& j : spec.joints) {
+    if (!j.anchor.allFinite() || !std::isfinite(j.rest_angle)) bad("joint", j.name, "anchor and rest angle must be finite");
+    if (!(std::isfinite(j.lower) && std::isfinite(j.upper) && j.lower <= j.upper))
+      bad("joint", j.name, "limits must be finite with lower <= upper");
+    if (!(j.torque_limit >= 0.0 && j.kp >= 0.0 && j.kd >= 0.0 && std::isfinite(j.torque_limit) && std::isfinite(j.kp) &&
+          std::isfinite(j.kd)))
+      bad("joint", j.name, "torque limit, kp and kd must be finite and >= 0");
+  }
+}
+
 }  // namespace
 
 SwimmerBody body_build(const SwimmerSpec& spec) {
   if (spec.links.empty()) throw std::invalid_argument("swimmer has no links");
+  check_spec(spec);
   SwimmerBody body;
   pinocchio::Model& model = body.model;
   model.gravity.setZero();  // neutrally buoyant swimmers in a horizontal plane
@@ -83,6 +105,14 @@ SwimmerBody body_build(const SwimmerSpec& spec) {
   body.q = pinocchio::neutral(model);
   body.v = Eigen::VectorXd::Zero(model.nv);
   for (const auto& in : model.inertias) body.total_mass += in.mass();
+  // The sizes can each be finite and still overflow together (mass ~ density r L, inertia ~ m L^2).
+  if (!(body.total_mass > 0.0 && std::isfinite(body.total_mass)))
+    throw std::invalid_argument("the body's total mass is not a positive finite number: check link sizes and densities");
+  Eigen::MatrixXd M;
+  Eigen::VectorXd bias;
+  body_dynamics(body, M, bias);
+  if (!M.allFinite() || Eigen::LLT<Eigen::MatrixXd>(M).info() != Eigen::Success)
+    throw std::invalid_argument("the body's mass matrix is not finite and positive definite: check link sizes, densities and anchors");
   body_update_kinematics(body);
   return body;
 }
