@@ -1,8 +1,9 @@
-# Simulator (training/simulate_cpp, swimkit.simulate): validation table and throughput, both as JSON,
-# at the default (validated) settings. See docs/simulation.md.
+# Simulator (training/simulate_cpp, swimkit.simulate): validation table, throughput, stability suite and
+# the swimmer-config property check, all as JSON, at the default (validated) settings.
+# See docs/simulation.md and docs/swimmer_config.md.
 PY  ?= .venv/bin/python
 
-.PHONY: validate-sim bench-sim stability-sim
+.PHONY: validate-sim bench-sim stability-sim fuzz-configs
 
 ## validate-sim: cavity vs Ghia et al., energy, heading isotropy, self-propulsion (figures in $(OUT)/validation)
 validate-sim: setup
@@ -18,3 +19,8 @@ bench-sim: setup
 STABILITY_ARGS ?=
 stability-sim: setup
 	$(PY) -m swimkit.cli stability --out $(OUT)/stability/results.jsonl $(STABILITY_ARGS)
+
+## fuzz-configs: CASES (10000) mutated swimmer configs, each rejected with a named field or simulated safely
+CASES ?= 10000
+fuzz-configs: setup
+	$(PY) -m swimkit.cli fuzz-configs --cases $(CASES) --out $(OUT)/fuzz-configs.jsonl

@@ -98,6 +98,35 @@ def _check_controller(args):
     sys.exit(run(args))
 
 
+def _fuzz_configs(args):
+    from pathlib import Path
+    from swimkit.simulate.config_fuzz import fuzz
+
+    class Lines:  # every case line to stdout and, with --out, to the file
+        def __init__(self, path):
+            self.file = None
+            if path:
+                Path(path).parent.mkdir(parents=True, exist_ok=True)
+                self.file = open(path, "w")
+
+        def write(self, line):
+            sys.stdout.write(line)
+            if self.file:
+                self.file.write(line)
+
+        def flush(self):
+            sys.stdout.flush()
+            if self.file:
+                self.file.flush()
+
+    out = Lines(args.out)
+    summary = fuzz(args.cases, seed=args.seed, out=out)
+    out.write(json.dumps(summary) + "\n")
+    out.flush()
+    if summary["failures"]:
+        sys.exit(1)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="swimkit", description="Learned, physically based swimming animation.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -154,6 +183,13 @@ def build_parser() -> argparse.ArgumentParser:
     else:
         add_check(c)
         c.set_defaults(func=_check_controller)
+
+    fz = sub.add_parser("fuzz-configs", help="mutated swimmer configs: rejected with a named field or simulated safely "
+                                             "(JSON line per case, summary last; exit 1 on any failure)")
+    fz.add_argument("--cases", type=int, default=10000)
+    fz.add_argument("--seed", type=int, default=0)
+    fz.add_argument("--out", default=None, help="also write the lines to this file")
+    fz.set_defaults(func=_fuzz_configs)
 
     try:  # later stages register their own subcommands
         from swimkit.gait.cli import add_subcommands as add_gait
