@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
+from swimkit.layouts import ROOT_POSITION, body_q_layout
 from swimkit.simulate import Simulation, SwimEnv, load_swimmer
 from swimkit.simulate.swimmer_config import MAX_LENGTH, MIN_LENGTH, parse_swimmer
 
@@ -65,7 +66,7 @@ def test_non_finite_reset_and_state_are_refused():
     with pytest.raises(ValueError, match="must be finite"):
         sim.reset(joint_angles=[0.0, math.inf, 0.0, 0.0])
     q = sim.q
-    q[0] = math.nan
+    body_q_layout(sim.spec).set(q, ROOT_POSITION, [math.nan, 0.0])
     with pytest.raises(ValueError, match="must be finite"):
         sim.set_state(q, sim.v)
 
@@ -74,13 +75,15 @@ def test_stepping_on_after_a_divergence_reports_it_and_never_crashes():
     # In a subprocess, so a crash fails this test instead of ending the suite.
     script = textwrap.dedent("""
         import numpy as np
+        from swimkit.layouts import JOINT_VELOCITIES, ROOT_LINEAR_VELOCITY, body_v_layout
         from swimkit.simulate import Simulation
         for hydro in ("cfd", "simplified"):
             for big in (1e3, 1e10, 1e150, 1e300):
                 sim = Simulation("five_link", hydro=hydro, grid=40)
                 sim.reset()
-                v = np.zeros(sim.core.nv)
-                v[0], v[3] = big, -big
+                v, layout = np.zeros(sim.core.nv), body_v_layout(sim.spec)
+                layout.set(v, ROOT_LINEAR_VELOCITY, [big, 0.0])
+                layout.set(v, JOINT_VELOCITIES, [-big, 0.0, 0.0, 0.0])
                 sim.set_state(sim.q, v)
                 first = sim.step(np.zeros(4))
                 assert first["diverged"] and first["reason"], (hydro, big, first)

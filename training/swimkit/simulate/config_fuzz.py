@@ -201,7 +201,8 @@ def expected_field(data, mutations, text_mutation) -> str | None:
         key = _schema_key(path)
         if where is None or key is None or FIELDS[key].low is None:
             return None
-        value = _mul(where[0][where[1]], arg) if op == "scale" else arg
+        parent, key_in_parent = where
+        value = _mul(parent[key_in_parent], arg) if op == "scale" else arg
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             return field_path(path)
         f = FIELDS[key]
