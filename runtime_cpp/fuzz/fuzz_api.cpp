@@ -178,7 +178,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         static swk_transform2 all[32 * 8];
         size_t count;
         const bool query = r.u8() & 1;
-        s = swk_world_get_links(w, query ? nullptr : all, r.u8() * 2u, &count);
+        s = swk_world_get_links(w, query ? nullptr : all, (r.u8() * 2u) % (32 * 8 + 1), &count);  // never past all[]
         if (s == SWK_OK && !query) need_links(all, count);
         break;
       }
