@@ -53,7 +53,4 @@ def test_published_gait_swims_toward_a_target_ahead(swimmer):
     rc = dict(pol.run_config, sim_threads=1)
     ro = target_rollouts(pol.act, rc, n_dirs=1, steps=120)
     assert not any(ro["diverged"])
-    # 0.02 m/s: the policies were trained with hinge stops that pushed the body from outside; with
-    # momentum-keeping stops four_legged's shipped gait makes 0.028 m/s here (0.132 before; see
-    # docs/results/2026-12-13-coupled-stability.md). A policy that does not swim stays near 0.
-    assert ro["speed_toward_target"][0] > 0.02, ro["speed_toward_target"]
+    assert ro["speed_toward_target"][0] > 0.03, ro["speed_toward_target"]
