@@ -40,8 +40,8 @@ import dataclasses
 import swimkit.simulate.simulation as S
 _core_fields = set(dir(mod.SimSettings()))
 S.asdict = lambda o: {k: v for k, v in dataclasses.asdict(o).items() if k in _core_fields or k in ("hydro", "advection", "extent")}
-from swimkit.simulate.bench import _measure
-print(json.dumps(_measure(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), int(sys.argv[5]), int(sys.argv[6]))))
+from swimkit.simulate.bench import measure
+print(json.dumps(measure(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), int(sys.argv[5]), int(sys.argv[6]))))
 """
 
 

@@ -14,13 +14,13 @@ import sys
 import swimkit
 
 swimkit.limit_blas_threads()
-from swimkit.simulate.bench import _measure  # noqa: E402
+from swimkit.simulate.bench import measure  # noqa: E402
 
 grid, rounds = int(sys.argv[1]), int(sys.argv[2])
 rates: dict[bool, list[float]] = {True: [], False: []}
 for _ in range(rounds):
     for simd in (True, False):
-        m = _measure("cfd", grid, 3.0, 1, 1, simd=simd)
+        m = measure("cfd", grid, 3.0, 1, 1, simd=simd)
         rates[simd].append(m["control_steps_per_cpu_s"] * m["substeps_mean"])
 fast, slow = statistics.median(rates[True]), statistics.median(rates[False])
 print(json.dumps({"grid": grid, "rounds": rounds, "substeps_per_cpu_s_simd": round(fast, 1),

@@ -197,6 +197,12 @@ def build_parser() -> argparse.ArgumentParser:
         add_gait = None
     if add_gait:
         add_gait(sub)
+    try:
+        from swimkit.dataset.cli import add_subcommands as add_dataset
+    except ImportError:
+        add_dataset = None
+    if add_dataset:
+        add_dataset(sub)
     return p
 
 

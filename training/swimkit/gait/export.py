@@ -12,6 +12,7 @@ checkpoint without retraining:
 from __future__ import annotations
 
 import argparse
+import io
 import json
 from pathlib import Path
 from typing import Any
@@ -40,11 +41,15 @@ class FrozenPolicy:
         return FrozenPolicy(learner.cfg, learner.model, learner.obs_rms, learner.act_map)
 
     @staticmethod
-    def load(path: str | Path) -> "FrozenPolicy":
-        path = Path(path)
-        if path.is_dir():
-            path = path / "checkpoint.pt"
-        s = torch.load(path, map_location="cpu", weights_only=False)
+    def load(path: str | Path | bytes) -> "FrozenPolicy":
+        """From a checkpoint file, a run folder (its checkpoint.pt) or a checkpoint's bytes."""
+        if isinstance(path, (bytes, bytearray)):
+            source: Any = io.BytesIO(path)
+        else:
+            source = Path(path)
+            if source.is_dir():
+                source = source / "checkpoint.pt"
+        s = torch.load(source, map_location="cpu", weights_only=False)
         ls = s["learner"] if "learner" in s else s
         cfg = PPOConfig.from_dict(ls["config"])
         am = ls["action_map"]

@@ -15,7 +15,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
 import time
 from pathlib import Path
 from typing import Any
@@ -23,36 +22,15 @@ from typing import Any
 import numpy as np
 import torch
 
+from swimkit.files import atomic_torch_save, atomic_write_bytes
+
 from .config import RunConfig, read_config
 from .drivers import GymDriver, SwimDriver, task_settings_for
 from .options import ConfigError
 from .ppo import PPO
 
 
-# ----------------------------------------------------------------------------------- atomic files
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` so that ``path`` always holds either the old or the new complete content."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-    try:
-        dfd = os.open(path.parent, os.O_RDONLY)
-        try:
-            os.fsync(dfd)
-        finally:
-            os.close(dfd)
-    except OSError:
-        pass
-
-
-def atomic_torch_save(obj: Any, path: Path) -> None:
-    buf = io.BytesIO()
-    torch.save(obj, buf)
-    atomic_write_bytes(path, buf.getvalue())
+# Atomic files live in swimkit.files (shared with the dataset and distillation stages).
 
 
 def load_checkpoint(path: Path) -> dict[str, Any]:

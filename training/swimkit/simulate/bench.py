@@ -16,7 +16,7 @@ from swimkit.simulate.gaits import traveling_wave
 from swimkit.simulate.simulation import SimSettings, Simulation, SimulationBatch
 
 
-def _measure(hydro: str, grid: int, seconds: float, num_sims: int, threads: int, **overrides) -> dict:
+def measure(hydro: str, grid: int, seconds: float, num_sims: int, threads: int, **overrides) -> dict:
     sims = [Simulation("five_link", SimSettings(hydro=hydro, grid=grid, **overrides)) for _ in range(num_sims)]
     for i, s in enumerate(sims):
         s.reset(heading=0.3 * i)
@@ -50,8 +50,8 @@ def _measure(hydro: str, grid: int, seconds: float, num_sims: int, threads: int,
 
 def run_benchmark(grids=(40, 80, 160), seconds: float = 3.0, threads: int = 2):
     for grid in grids:
-        yield _measure("cfd", grid, seconds, 1, 1)
-        yield _measure("cfd", grid, seconds, 2 * threads, threads)
-    yield _measure("simplified", 80, 4 * seconds, 1, 1)
-    yield _measure("simplified", 80, 4 * seconds, 32, 1)  # the per-core rate of a training batch
-    yield _measure("simplified", 80, 4 * seconds, 32, threads)
+        yield measure("cfd", grid, seconds, 1, 1)
+        yield measure("cfd", grid, seconds, 2 * threads, threads)
+    yield measure("simplified", 80, 4 * seconds, 1, 1)
+    yield measure("simplified", 80, 4 * seconds, 32, 1)  # the per-core rate of a training batch
+    yield measure("simplified", 80, 4 * seconds, 32, threads)

@@ -1,0 +1,161 @@
+"""Motion datasets (swimkit.dataset): content, reproducibility, resuming, Ray, and bad input.
+
+Tiny datasets at a coarse grid of the shipped five_link gait policy in the fluid; the full-size
+runs are `swimkit make-dataset` / `make datasets` (docs/dataset.md).
+"""
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from swimkit import layouts as L
+from swimkit.dataset import schema as S
+from swimkit.dataset.generate import DatasetSettings, generate, make_shard, load_policy
+from swimkit.simulate.swimmer_config import load_swimmer
+
+ROOT = Path(__file__).resolve().parents[2]
+POLICY = str(ROOT / "models" / "five_link" / "gait_policy.pt")
+
+
+def tiny(**kw) -> DatasetSettings:
+    base = dict(swimmer="five_link", policy=POLICY, grid=24, frames=360, shard_frames=180, sims=3,
+                min_episode_s=1.0, max_episode_s=2.0, seed=5)
+    base.update(kw)
+    return DatasetSettings(**base)
+
+
+@pytest.fixture(scope="module")
+def made(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ds")
+    m = generate(tiny(), out, threads=2, progress=False)
+    return out, m
+
+
+def test_manifest_and_columns(made):
+    out, m = made
+    assert m["complete"] and len(m["shards"]) == 2
+    ds = S.load_dataset(out, "five_link")
+    assert ds.num_frames == m["summary"]["frames_kept"] >= 360
+    spec = load_swimmer("five_link")
+    for name, (shape, dtype) in S.frame_columns(spec).items():
+        assert ds.frames[name].shape == (ds.num_frames, *shape) and ds.frames[name].dtype == np.dtype(dtype)
+    assert m["policy"]["sha256"] == S.file_sha256(Path(POLICY))
+    for sh in m["shards"]:
+        assert S.file_sha256(out / sh["file"]) == sh["sha256"]
+    # every kept episode's frames are there, in step order, with a constant unit goal direction
+    kept = ds.episodes[S.EP_KEPT]
+    assert kept.any() and (m["summary"]["episodes_kept"] == kept.sum())
+    for eid, length in zip(ds.episodes[S.EP_ID][kept], ds.episodes[S.EP_LENGTH][kept]):
+        rows = np.nonzero(ds.frames[S.EPISODE] == eid)[0]
+        assert rows.size == length and np.array_equal(ds.frames[S.STEP][rows], np.arange(length))
+        assert np.allclose(np.linalg.norm(ds.frames[S.TARGET][rows], axis=1), 1.0, atol=1e-5)
+    frac = ds.episodes[S.EP_RELATIVE_ANGLE]
+    assert np.all(np.abs(frac) <= np.pi) and ds.episodes[S.EP_LENGTH].max() <= 60
+
+
+def test_root_velocities_retrace_the_root_path(made):
+    """state's root velocities are those the runtime's midpoint integrator turns pose t-1 into pose t."""
+    ds = S.load_dataset(made[0])
+    BS = L.body_state_layout(load_swimmer("five_link"))
+    dt = ds.manifest["control_dt"]
+    checked = 0
+    for rows in ds.chains():
+        pose = ds.frames[S.ROOT_POSE][rows]
+        st = ds.frames[S.STATE][rows].astype(np.float64)
+        v = BS.get(st, L.ROOT_LINEAR_VELOCITY)[1:]
+        w = BS.get(st, L.ROOT_ANGULAR_VELOCITY)[1:, 0]
+        mid = pose[:-1, 2] + 0.5 * w * dt
+        x = pose[:-1, 0] + (np.cos(mid) * v[:, 0] - np.sin(mid) * v[:, 1]) * dt
+        y = pose[:-1, 1] + (np.sin(mid) * v[:, 0] + np.cos(mid) * v[:, 1]) * dt
+        assert np.allclose(x, pose[1:, 0], atol=2e-6) and np.allclose(y, pose[1:, 1], atol=2e-6)
+        assert np.allclose(np.angle(np.exp(1j * (pose[:-1, 2] + w * dt - pose[1:, 2]))), 0, atol=2e-6)
+        checked += rows.size - 1
+    assert checked > 300
+
+
+def test_discard_rule_follows_running_averages(made):
+    """Episodes are discarded exactly when mean reward and reward rate are both below the running means
+    of the shard's earlier judged episodes (divergences and the shard's cut-off are not judged)."""
+    ds = S.load_dataset(made[0])
+    ep = ds.episodes
+    judged = ep[S.EP_REASON] <= S.REASONS.index("below_running_average")
+    shard = ep[S.EP_ID] // 1_000_000
+    assert np.any(ep[S.EP_REASON] == S.REASONS.index("below_running_average"))
+    for s in np.unique(shard):
+        idx = np.nonzero((shard == s) & judged)[0]
+        order = idx[np.argsort(ep[S.EP_ID][idx], kind="stable")]
+        means, rates = [], []
+        for k in order:
+            below = bool(means) and ep[S.EP_MEAN_REWARD][k] < np.mean(means) and ep[S.EP_REWARD_RATE][k] < np.mean(rates)
+            assert bool(ep[S.EP_KEPT][k]) == (not below)
+            means.append(ep[S.EP_MEAN_REWARD][k])
+            rates.append(ep[S.EP_REWARD_RATE][k])
+
+
+def test_shards_do_not_depend_on_threads_and_resume_after_a_kill(made, tmp_path):
+    out, _ = made
+    s = tiny()
+    _, pb = load_policy(POLICY, "five_link")
+    assert make_shard(s, 1, pb, threads=1) == (out / S.shard_name(1)).read_bytes()
+    # A run killed after its first shard: the manifest and shard 0 exist, a temporary file is left over.
+    part = tmp_path / "resume"
+    part.mkdir()
+    shutil.copy(out / S.shard_name(0), part / S.shard_name(0))
+    (part / f".{S.shard_name(1)}.tmp123").write_bytes(b"half")
+    made_shards = []
+    m = generate(s, part, threads=2, progress=False, on_shard=made_shards.append)
+    assert made_shards == [1] and m["complete"]
+    for k in range(2):
+        assert (part / S.shard_name(k)).read_bytes() == (out / S.shard_name(k)).read_bytes()
+
+
+def test_ray_local_gives_the_same_bytes(made, tmp_path):
+    ray = pytest.importorskip("ray")
+    out, _ = made
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        generate(tiny(), tmp_path, threads=2, ray_address="local", progress=False)
+    finally:
+        ray.shutdown()
+    for k in range(2):
+        assert (tmp_path / S.shard_name(k)).read_bytes() == (out / S.shard_name(k)).read_bytes()
+
+
+def test_bad_inputs_name_the_file(made, tmp_path):
+    out, _ = made
+    with pytest.raises(S.DatasetError, match="alien"):
+        S.load_dataset(out, "alien")
+    with pytest.raises(S.DatasetError, match=r"gait_policy\.pt.*four_link"):
+        load_policy(POLICY, "four_link")
+    with pytest.raises(S.DatasetError, match="not a gait-policy checkpoint"):
+        bad = tmp_path / "bad.pt"
+        bad.write_bytes(b"not a checkpoint")
+        load_policy(bad, "five_link")
+    with pytest.raises(S.DatasetError, match="no manifest"):
+        S.load_dataset(tmp_path)
+    # a truncated shard is never read as complete
+    cut = tmp_path / "cut"
+    shutil.copytree(out, cut)
+    data = (cut / S.shard_name(1)).read_bytes()
+    (cut / S.shard_name(1)).write_bytes(data[: len(data) // 2])
+    with pytest.raises(S.DatasetError, match=S.shard_name(1)):
+        S.load_dataset(cut)
+    with pytest.raises(S.DatasetError, match="not a readable shard"):
+        S.read_shard(cut / S.shard_name(1), load_swimmer("five_link"))
+    # an empty dataset
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    m = json.loads((out / S.MANIFEST).read_text())
+    m["shards"] = []
+    (empty / S.MANIFEST).write_text(json.dumps(m))
+    with pytest.raises(S.DatasetError, match="empty"):
+        S.load_dataset(empty)
+    # generating into another swimmer's folder, or with other settings into a finished one
+    with pytest.raises(S.DatasetError, match="other settings"):
+        generate(tiny(seed=6), cut, threads=1, progress=False)
+    with pytest.raises(ValueError, match="--frames"):
+        tiny(frames=0).check()

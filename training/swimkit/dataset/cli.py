@@ -1,0 +1,87 @@
+"""Subcommands of the dataset stage: ``make-dataset``, ``dataset-report``, ``bench-dataset``.
+
+Each prints JSON (one line per result) and exits 1 with a message naming the file or option on bad input.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from .schema import DatasetError
+
+
+def _settings(a: argparse.Namespace):
+    from .generate import DatasetSettings
+    policy = a.policy or f"models/{a.swimmer}/gait_policy.pt"
+    return DatasetSettings(swimmer=a.swimmer, policy=policy, hydro=a.hydro, grid=a.grid, frames=a.frames,
+                           shard_frames=a.shard_frames, sims=a.sims, seed=a.seed, min_episode_s=a.min_episode_s,
+                           max_episode_s=a.max_episode_s, target_range_deg=a.target_range_deg,
+                           action_noise=a.action_noise)
+
+
+def _make(a: argparse.Namespace) -> None:
+    from .generate import generate
+    try:
+        s = _settings(a)
+        m = generate(s, a.out or f"datasets/{a.swimmer}", threads=a.threads, ray_address=a.ray,
+                     command=["swimkit"] + sys.argv[1:], progress=not a.quiet)
+    except (DatasetError, ValueError) as e:
+        sys.exit(f"make-dataset: {e}")
+    print(json.dumps({"dataset": a.out or f"datasets/{a.swimmer}", "complete": m["complete"], "wall_s": m["wall_s"],
+                      "new_frames": m["new_frames"], **{k: m["summary"][k] for k in
+                      ("frames_kept", "frames_discarded", "episodes", "episodes_kept", "episodes_by_reason")}}))
+
+
+def _report(a: argparse.Namespace) -> None:
+    from .report import write_report
+    try:
+        print(json.dumps(write_report(a.dataset, a.out)))
+    except DatasetError as e:
+        sys.exit(f"dataset-report: {e}")
+
+
+def _bench(a: argparse.Namespace) -> None:
+    from .bench import run_bench
+    for row in run_bench(a.swimmer, a.policy or f"models/{a.swimmer}/gait_policy.pt", grid=a.grid,
+                         frames=a.frames, rounds=a.rounds, threads=a.threads, sims=a.sims):
+        print(json.dumps(row), flush=True)
+
+
+def add_subcommands(sub: Any) -> None:
+    m = sub.add_parser("make-dataset", help="roll a gait policy out in the fluid into a motion dataset (resumable)")
+    m.add_argument("--swimmer", required=True)
+    m.add_argument("--policy", default=None, help="gait-policy checkpoint (default models/<swimmer>/gait_policy.pt)")
+    m.add_argument("--hydro", default="cfd", choices=["cfd", "simplified"])
+    m.add_argument("--grid", type=int, default=80)
+    m.add_argument("--frames", type=int, default=300_000, help="kept frames in all")
+    m.add_argument("--shard-frames", type=int, default=10_000, help="kept frames per shard")
+    m.add_argument("--sims", type=int, default=4, help="simulations per shard, stepped as one batch")
+    m.add_argument("--seed", type=int, default=0)
+    m.add_argument("--min-episode-s", type=float, default=3.0)
+    m.add_argument("--max-episode-s", type=float, default=10.0)
+    m.add_argument("--target-range-deg", type=float, default=180.0,
+                   help="goal direction uniform within ± this of the heading at episode start")
+    m.add_argument("--action-noise", type=float, default=0.0, help="std of Gaussian action noise (0: deterministic)")
+    m.add_argument("--threads", type=int, default=2, help="simulator threads (with --ray local: Ray workers)")
+    m.add_argument("--ray", default=None, metavar="ADDRESS|local",
+                   help="make shards as Ray tasks: 'local' starts Ray here, else the address of a running cluster")
+    m.add_argument("--out", default=None, help="dataset folder (default datasets/<swimmer>)")
+    m.add_argument("--quiet", action="store_true", help="no progress bar")
+    m.set_defaults(func=_make)
+
+    r = sub.add_parser("dataset-report", help="plots of a dataset's distributions (speed per angle, joints, discards)")
+    r.add_argument("dataset")
+    r.add_argument("--out", default=None, help="folder for the PNGs (default <dataset>/report)")
+    r.set_defaults(func=_report)
+
+    b = sub.add_parser("bench-dataset", help="dataset generation against bench-sim's 2-thread batch (JSON lines)")
+    b.add_argument("--swimmer", default="five_link")
+    b.add_argument("--policy", default=None)
+    b.add_argument("--grid", type=int, default=80)
+    b.add_argument("--frames", type=int, default=1200)
+    b.add_argument("--rounds", type=int, default=2)
+    b.add_argument("--threads", type=int, default=2)
+    b.add_argument("--sims", type=int, default=4)
+    b.set_defaults(func=_bench)

@@ -1,0 +1,372 @@
+"""Motion-dataset generation (thesis §3.2.1): a gait policy rolled out in the fluid, in shards.
+
+Takes ``DatasetSettings`` (swimmer, gait-policy checkpoint, water model, frame count, sampling ranges)
+and an output folder; hands on the shards and manifest described in ``swimkit.dataset.schema``.
+
+Per shard, ``DatasetSettings.sims`` simulations run as one C++ batch. Each runs a chain of episodes:
+    - an episode draws its length uniformly in [min_episode_s, max_episode_s] and its goal direction
+      uniformly within ±target_range_deg of the current heading; the policy sees the goal eased in by
+      the slerp it was trained with (``swimkit.gait.aids.TargetEasing``);
+    - the next episode starts from the body state the last one left, with the fluid reset; the gait
+      clock keeps running across the chain;
+    - an episode whose mean reward and reward increase rate (slope of a line fitted to its rewards) are
+      both below the running averages of the shard's earlier episodes is discarded, and its
+      simulation restarts from a random initial state (a new chain).
+The policy is deterministic unless ``action_noise`` > 0. A shard's bytes depend only on the settings
+and its index (seeds derive from both; torch runs one thread), not on threads, on the order shards run
+in, or on Ray: ``--ray`` hands shards to Ray tasks and writes what they return.
+
+Resuming is by shard: a shard file is complete by construction (written under a temporary name, then
+renamed), so a restart keeps every shard whose content matches the settings and makes the rest.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional
+
+import numpy as np
+
+from swimkit import layouts as L
+
+from . import schema as S
+
+
+@dataclass(frozen=True)
+class DatasetSettings:
+    """Everything a shard's content depends on (threads and Ray do not count)."""
+    swimmer: str
+    policy: str                    # gait-policy checkpoint (.pt)
+    hydro: str = "cfd"
+    grid: int = 80
+    frames: int = 300_000          # kept frames in all
+    shard_frames: int = 10_000     # kept frames per shard (the last shard holds the rest)
+    sims: int = 4                  # simulations per shard, stepped as one batch
+    seed: int = 0
+    min_episode_s: float = 3.0
+    max_episode_s: float = 10.0
+    target_range_deg: float = 180.0   # goal direction within ± this of the heading at episode start
+    action_noise: float = 0.0         # std of Gaussian noise on the action (0: deterministic policy)
+
+    def check(self) -> None:
+        def bad(name: str, why: str) -> None:
+            raise ValueError(f"--{name.replace('_', '-')}: {why}")
+        if self.hydro not in ("cfd", "simplified"):
+            bad("hydro", f"must be cfd or simplified, got {self.hydro!r}")
+        if not 16 <= self.grid <= 512:
+            bad("grid", f"must be within [16, 512], got {self.grid}")
+        for name in ("frames", "shard_frames", "sims"):
+            if getattr(self, name) < 1:
+                bad(name, f"must be at least 1, got {getattr(self, name)}")
+        if not 0 < self.min_episode_s <= self.max_episode_s:
+            bad("min_episode_s", f"need 0 < min <= max episode length, got {self.min_episode_s}, {self.max_episode_s}")
+        if not 0 <= self.target_range_deg <= 180:
+            bad("target_range_deg", f"must be within [0, 180], got {self.target_range_deg}")
+        if not (self.action_noise >= 0 and math.isfinite(self.action_noise)):
+            bad("action_noise", f"must be a finite number >= 0, got {self.action_noise}")
+
+    @property
+    def num_shards(self) -> int:
+        return -(-self.frames // self.shard_frames)
+
+    def shard_quota(self, index: int) -> int:
+        return min(self.shard_frames, self.frames - index * self.shard_frames)
+
+    def content_key(self, policy_sha: str) -> Dict[str, Any]:
+        """What a shard must match to be reused: the settings (policy by hash, not by path)."""
+        d = dataclasses.asdict(self)
+        d["policy"] = policy_sha
+        return d
+
+
+# -- the policy ---------------------------------------------------------------------------------------
+def load_policy(path: str | Path, swimmer: str):
+    """(FrozenPolicy, checkpoint bytes) of a gait-policy checkpoint made for ``swimmer``."""
+    from swimkit.gait.export import FrozenPolicy
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except OSError as e:
+        raise S.DatasetError(f"{path}: cannot read the gait policy: {e.strerror}") from None
+    try:
+        policy = FrozenPolicy.load(data)
+    except Exception as e:  # noqa: BLE001 - torch raises many kinds for a non-checkpoint
+        raise S.DatasetError(f"{path}: not a gait-policy checkpoint ({type(e).__name__}: {e})") from None
+    trained = (policy.run_config or {}).get("swimmer")
+    if trained != swimmer:
+        raise S.DatasetError(f"{path}: a gait policy of {trained!r}, not of {swimmer!r}")
+    return policy, data
+
+
+# -- one shard ----------------------------------------------------------------------------------------
+class _Episode:
+    """One running episode of one simulation: what it was drawn with and where its frames start in
+    the shard's step log."""
+
+    def __init__(self, ep_id: int, chain: int, seed: int, length: int, goal_angle: float, rel_angle: float,
+                 first_step: int, start_xy: np.ndarray):
+        self.id, self.chain, self.seed, self.length = ep_id, chain, seed, length
+        self.goal_angle, self.rel_angle = goal_angle, rel_angle
+        self.first_step, self.start_xy = first_step, start_xy
+        self.rewards: List[float] = []
+
+
+def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threads: int = 1) -> bytes:
+    """The bytes of shard ``index`` (see the module docstring)."""
+    import torch
+    from swimkit.gait.aids import AidConfig, TargetEasing
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.gait.export import FrozenPolicy
+    from swimkit.simulate.swimmer_config import load_swimmer
+    from swimkit.simulate.task import SwimTask
+
+    torch.set_num_threads(1)  # reductions in one order: equal bytes on any machine with this build
+    policy = FrozenPolicy.load(policy_bytes)
+    rc = policy.run_config or {}
+    spec = load_swimmer(settings.swimmer)
+    base = task_settings_for(rc)
+    task_settings = dataclasses.replace(base, max_episode_steps=2 ** 31 - 1)
+    B = settings.sims
+    task = SwimTask(B, spec, hydro=settings.hydro, grid=settings.grid, threads=threads, seed=0, task=task_settings)
+    if policy.obs_dim != task.obs_dim:
+        raise S.DatasetError(f"{settings.policy}: the policy observes {policy.obs_dim} numbers, {spec.name}'s "
+                             f"task gives {task.obs_dim} (made for another version of the swimmer?)")
+    aids = rc.get("aids", {})
+    easing = TargetEasing(B, float(aids.get("slerp_alpha", AidConfig.slerp_alpha)), bool(aids.get("slerp", True)))
+    dt = task.control_dt
+    min_steps = max(2, int(round(settings.min_episode_s / dt)))
+    max_steps = max(min_steps, int(round(settings.max_episode_s / dt)))
+    quota = settings.shard_quota(index)
+    rng_range = math.radians(settings.target_range_deg)
+    O, BS = task.obs_layout, L.body_state_layout(spec)
+    id_base = index * 1_000_000
+
+    counters = {"episode": 0, "chain": 0}
+    episodes: List[Optional[_Episode]] = [None] * B
+    noise_rng: List[Optional[np.random.Generator]] = [None] * B
+    prev_pose = np.zeros((B, 3))
+    chain_of = np.zeros(B, np.int64)   # the chain each simulation is on
+    fresh = np.ones(B, bool)  # first frame of a chain: no previous pose to difference against
+    done_eps: Dict[str, list] = {k: [] for k in S.EPISODE_COLUMNS}
+    kept_parts: List[Dict[str, np.ndarray]] = []
+    kept_frames = 0
+    history = {"mean": [], "rate": []}
+
+    log: Dict[str, list] = {k: [] for k in S.frame_columns(spec)}   # per control step, (B, ...) each
+
+    def poses() -> np.ndarray:
+        return np.concatenate([task.q_layout.get(task.q, L.ROOT_POSITION), task.heading()[:, None]], axis=1)
+
+    def start(i: int, chained: bool) -> None:
+        ep_seed = int(np.random.SeedSequence([settings.seed, index, counters["episode"]]).generate_state(1)[0])
+        rng = np.random.default_rng(ep_seed)
+        length = int(rng.integers(min_steps, max_steps + 1))
+        rel = float(rng.uniform(-rng_range, rng_range))
+        if chained:
+            clock = int(task.steps[i])
+            task.reset_one(i, {"body_state": task.body_state(i), "target_direction": (1.0, 0.0), "reset_fluid": True})
+            task.steps[i] = clock
+        else:
+            task.rng = rng  # the random initial state comes from this episode's seed
+            task.reset_one(i, {"target_direction": (1.0, 0.0)})
+            counters["chain"] += 1
+            chain_of[i] = id_base + counters["chain"]
+            fresh[i] = True
+        heading = float(task.heading()[i])
+        goal = heading + rel
+        easing.reset(i, np.array([math.cos(goal), math.sin(goal)]), heading)
+        episodes[i] = _Episode(id_base + counters["episode"], int(chain_of[i]), ep_seed, length, goal, rel,
+                               len(log[S.STATE]), task.q_layout.get(task.q[i], L.ROOT_POSITION).copy())
+        noise_rng[i] = rng
+        counters["episode"] += 1
+
+    def finish(i: int, reason: Optional[str]) -> bool:
+        """Close simulation i's episode: keep its frames or record why not."""
+        nonlocal kept_frames
+        ep = episodes[i]
+        episodes[i] = None
+        r = np.asarray(ep.rewards, float)
+        steps = len(r)
+        mean = float(r.mean()) if steps else 0.0
+        rate = float(np.polyfit(np.arange(steps) * dt, r, 1)[0]) if steps >= 2 else 0.0
+        if reason is None:
+            below = bool(history["mean"]) and mean < np.mean(history["mean"]) and rate < np.mean(history["rate"])
+            reason = "below_running_average" if below else "kept"
+            history["mean"].append(mean)
+            history["rate"].append(rate)
+        end_xy = task.q_layout.get(task.q[i], L.ROOT_POSITION)
+        goal = np.array([math.cos(ep.goal_angle), math.sin(ep.goal_angle)])
+        speed = float((end_xy - ep.start_xy) @ goal / max(steps * dt, dt))
+        for k, v in ((S.EP_ID, ep.id), (S.EP_CHAIN, ep.chain), (S.EP_SEED, ep.seed),
+                     (S.EP_TARGET_ANGLE, ep.goal_angle), (S.EP_RELATIVE_ANGLE, ep.rel_angle),
+                     (S.EP_LENGTH, steps), (S.EP_KEPT, reason == "kept"), (S.EP_REASON, S.REASONS.index(reason)),
+                     (S.EP_MEAN_REWARD, mean), (S.EP_REWARD_RATE, rate), (S.EP_SPEED, speed)):
+            done_eps[k].append(v)
+        if reason == "kept":
+            span = slice(ep.first_step, ep.first_step + steps)
+            kept_parts.append({k: np.stack([row[i] for row in v[span]]) for k, v in log.items()})
+            kept_frames += steps
+        return reason == "kept"
+
+    net = policy.module().eval()
+    for i in range(B):
+        start(i, chained=False)
+    while kept_frames < quota:
+        task.target[:] = easing.step()
+        obs = task.observe()
+        with torch.no_grad():
+            action = net(torch.from_numpy(obs)).numpy().astype(np.float64)
+        if settings.action_noise > 0:
+            noise = np.stack([noise_rng[i].normal(0, settings.action_noise, action.shape[1]) for i in range(B)])
+            action = np.clip(action + noise, 0.0, 1.0)
+        pose = poses()
+        heading = pose[:, 2]
+        c, s = np.cos(heading), np.sin(heading)
+        sim_v = np.concatenate([task.v_layout.get(task.v, L.ROOT_LINEAR_VELOCITY),
+                                task.v_layout.get(task.v, L.ROOT_ANGULAR_VELOCITY)], axis=1)
+        step_v = np.where(fresh[:, None], sim_v, S.root_step_velocity(prev_pose, pose, dt))
+        state = BS.pack({n: O.get(obs, n) for n in BS.names})
+        BS.set(state, L.ROOT_LINEAR_VELOCITY, step_v[:, :2])
+        BS.set(state, L.ROOT_ANGULAR_VELOCITY, step_v[:, 2:])
+        g = np.array([ep.goal_angle for ep in episodes])
+        gx, gy = np.cos(g), np.sin(g)
+        goal_local = np.stack([c * gx + s * gy, -s * gx + c * gy], axis=1)
+        step_index = len(log[S.STATE])
+        for k, v in ((S.STATE, state), (S.TARGET, goal_local), (S.POLICY_TARGET, O.get(obs, L.TARGET_DIRECTION)),
+                     (S.ACTION, action), (S.ROOT_POSE, pose), (S.SIM_ROOT_VELOCITY, sim_v),
+                     (S.LINKS, np.stack([sim.link_poses() for sim in task.sims])),
+                     (S.EPISODE, np.array([ep.id for ep in episodes])), (S.CHAIN, np.array([ep.chain for ep in episodes])),
+                     (S.STEP, np.array([step_index - ep.first_step for ep in episodes]))):
+            log[k].append(v)
+        prev_pose = pose
+        fresh[:] = False
+        _, reward, terminated, _, info = task.step(action)
+        log[S.REWARD].append(reward.astype(np.float32))
+        for i in range(B):
+            episodes[i].rewards.append(float(reward[i]))
+        for i in range(B):
+            if terminated[i]:
+                finish(i, "diverged")
+                start(i, chained=False)
+            elif len(episodes[i].rewards) >= episodes[i].length:
+                kept = finish(i, None)
+                if kept_frames >= quota:
+                    break
+                start(i, chained=kept)
+    for i in range(B):  # episodes still running when the quota was reached
+        if episodes[i] is not None and episodes[i].rewards:
+            finish(i, "shard_full")
+    # Frames chain by chain (episodes of one chain are consecutive in time), so a chain is one run of rows.
+    kept_parts.sort(key=lambda p: (int(p[S.CHAIN][0]), int(p[S.EPISODE][0])))
+    arrays: Dict[str, np.ndarray] = {}
+    cols = S.frame_columns(spec)
+    for k, (shape, dtype) in cols.items():
+        arrays[k] = (np.concatenate([p[k] for p in kept_parts]) if kept_parts else np.zeros((0, *shape))).astype(dtype)
+    for k, dtype in S.EPISODE_COLUMNS.items():
+        arrays[k] = np.asarray(done_eps[k], dtype=dtype)
+    arrays["settings"] = np.frombuffer(json.dumps(settings.content_key(S.sha256(policy_bytes)),
+                                                  sort_keys=True).encode(), np.uint8)
+    return S.shard_bytes(arrays)
+
+
+# -- the whole dataset --------------------------------------------------------------------------------
+def _shard_ok(path: Path, spec: Any, key: Dict[str, Any]) -> Optional[Dict[str, np.ndarray]]:
+    """A finished shard's arrays when it was made with these settings, else None."""
+    if not path.is_file():
+        return None
+    try:
+        arrays = S.read_shard(path, spec)
+    except S.DatasetError:
+        return None  # a corrupt file under a shard's name: made again
+    stored = arrays.get("settings")
+    if stored is None or json.loads(stored.tobytes().decode()) != key:
+        raise S.DatasetError(f"{path}: made with other settings than this run's (another swimmer, policy or "
+                             f"option); use another --out or the same options")
+    return arrays
+
+
+def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_address: Optional[str] = None,
+             command: Optional[List[str]] = None, progress: bool = True,
+             on_shard: Optional[Callable[[int], None]] = None) -> Dict[str, Any]:
+    """Make (or finish) the dataset in ``out``; returns the manifest."""
+    from tqdm import tqdm
+    from swimkit.simulate.swimmer_config import load_swimmer
+
+    settings.check()
+    spec = load_swimmer(settings.swimmer)
+    policy, policy_bytes = load_policy(settings.policy, settings.swimmer)
+    policy_sha = S.sha256(policy_bytes)
+    key = settings.content_key(policy_sha)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if (out / S.MANIFEST).is_file():
+        old = S.read_manifest(out)
+        if old["schema"]["swimmer"] != settings.swimmer:
+            raise S.DatasetError(f"{out / S.MANIFEST}: a dataset of {old['schema']['swimmer']!r}, this run makes "
+                                 f"{settings.swimmer!r}; use another --out")
+    from swimkit.simulate.simulation import SimSettings
+    dt = SimSettings().control_dt
+    done: Dict[int, Dict[str, np.ndarray]] = {}
+    for k in range(settings.num_shards):
+        arrays = _shard_ok(out / S.shard_name(k), spec, key)
+        if arrays is not None:
+            done[k] = arrays
+    t_start = time.perf_counter()
+    new_frames = 0
+
+    def manifest() -> Dict[str, Any]:
+        shards = []
+        for k in sorted(done):
+            p = out / S.shard_name(k)
+            shards.append({"file": p.name, "sha256": S.file_sha256(p), "frames": int(done[k][S.STATE].shape[0]),
+                           "episodes": int(done[k][S.EP_ID].size)})
+        return {"schema": S.schema_description(spec), "settings": dataclasses.asdict(settings),
+                "policy": {"path": str(settings.policy), "sha256": policy_sha,
+                           "hydro_trained": (policy.run_config or {}).get("hydro")},
+                "command": command or [], "control_dt": dt, "complete": len(done) == settings.num_shards,
+                "shards": shards, "summary": S.summarize([done[k] for k in sorted(done)], dt)}
+
+    def finished(k: int, data: bytes, bar) -> None:
+        nonlocal new_frames
+        path = out / S.shard_name(k)
+        S.write_atomic(path, data)
+        done[k] = S.read_shard(path, spec)
+        new_frames += int(done[k][S.STATE].shape[0])
+        S.write_atomic(out / S.MANIFEST, json.dumps(manifest(), indent=1).encode())
+        bar.update(int(done[k][S.STATE].shape[0]))
+        el = time.perf_counter() - t_start
+        bar.set_postfix_str(f"shard {k}, {new_frames / el:.0f} kept frames/s")
+        if on_shard:
+            on_shard(k)
+
+    todo = [k for k in range(settings.num_shards) if k not in done]
+    already = sum(int(a[S.STATE].shape[0]) for a in done.values())
+    with tqdm(total=settings.frames, initial=already, unit="frame", desc=f"dataset {settings.swimmer}",
+              disable=not progress, file=sys.stderr) as bar:
+        if ray_address is None:
+            for k in todo:
+                finished(k, make_shard(settings, k, policy_bytes, threads), bar)
+        else:
+            import ray
+            if not ray.is_initialized():
+                if ray_address == "local":
+                    ray.init(num_cpus=threads, include_dashboard=False, log_to_driver=False)
+                else:
+                    ray.init(address=ray_address, log_to_driver=False)
+            remote = ray.remote(num_cpus=1)(make_shard)
+            ref = ray.put(policy_bytes)
+            pending = {remote.remote(settings, k, ref, 1): k for k in todo}
+            while pending:
+                ready, _ = ray.wait(list(pending), num_returns=1)
+                k = pending.pop(ready[0])
+                finished(k, ray.get(ready[0]), bar)
+    m = manifest()
+    S.write_atomic(out / S.MANIFEST, json.dumps(m, indent=1).encode())
+    m["wall_s"] = round(time.perf_counter() - t_start, 2)
+    m["new_frames"] = new_frames
+    return m

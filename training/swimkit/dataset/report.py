@@ -1,0 +1,80 @@
+"""Pictures of a motion dataset (``swimkit dataset-report``): takes a dataset folder, writes PNGs.
+
+    speed_per_angle.png   speed toward the goal of every kept episode against its relative goal angle
+    joint_ranges.png      each joint's visited angles (violins) inside its limits
+    discards.png          episodes per outcome (kept, and each discard reason)
+
+and returns a dict of the numbers drawn, for the command's JSON line.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Dict
+
+import numpy as np
+
+from swimkit import layouts as L
+
+from . import schema as S
+
+
+def write_report(folder: str | Path, out: str | Path | None = None) -> Dict[str, Any]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from swimkit.simulate.swimmer_config import load_swimmer
+
+    ds = S.load_dataset(folder)
+    out = Path(out) if out else ds.folder / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    spec = load_swimmer(ds.manifest["schema"]["swimmer"])
+    ep = ds.episodes
+    kept = ep[S.EP_KEPT]
+    rel = np.degrees(ep[S.EP_RELATIVE_ANGLE])
+    speed = ep[S.EP_SPEED]
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.scatter(rel[kept], speed[kept], s=6, alpha=0.5, label="kept")
+    ax.scatter(rel[~kept], speed[~kept], s=6, alpha=0.5, color="tab:red", label="discarded")
+    edges = np.linspace(-180, 180, 13)
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    binned = [float(np.mean(speed[kept][(rel[kept] >= a) & (rel[kept] < b)])) if np.any((rel[kept] >= a) & (rel[kept] < b))
+              else float("nan") for a, b in zip(edges[:-1], edges[1:])]
+    ax.plot(mid, binned, "k-", lw=2, label="kept, mean per 30°")
+    ax.set_xlabel("goal angle relative to the heading at episode start (°)")
+    ax.set_ylabel("speed toward the goal over the episode (m/s)")
+    ax.set_title(f"{spec.name}: {int(kept.sum())} kept / {kept.size} episodes")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "speed_per_angle.png", dpi=110)
+    plt.close(fig)
+
+    angles = L.body_state_layout(spec).get(ds.frames[S.STATE], L.JOINT_ANGLES)
+    fig, ax = plt.subplots(figsize=(max(4.0, 0.9 * spec.num_joints + 2), 4.0))
+    pos = np.arange(spec.num_joints)
+    ax.violinplot([angles[:, j] for j in pos], positions=pos, showextrema=True)
+    ax.scatter(pos, spec.joint_lower, marker="_", s=300, color="k", label="limits")
+    ax.scatter(pos, spec.joint_upper, marker="_", s=300, color="k")
+    ax.set_xticks(pos, spec.joint_names, rotation=30, fontsize=8)
+    ax.set_ylabel("joint angle (rad)")
+    ax.set_title(f"{spec.name}: joint angles over {ds.num_frames} kept frames")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "joint_ranges.png", dpi=110)
+    plt.close(fig)
+
+    counts = {r: int(np.sum(ep[S.EP_REASON] == i)) for i, r in enumerate(S.REASONS)}
+    fig, ax = plt.subplots(figsize=(5.6, 3.4))
+    ax.bar(list(counts), list(counts.values()), color=["tab:green"] + ["tab:red"] * (len(counts) - 1))
+    for x, v in enumerate(counts.values()):
+        ax.text(x, v, str(v), ha="center", va="bottom", fontsize=8)
+    ax.set_ylabel("episodes")
+    ax.set_title(f"{spec.name}: episode outcomes")
+    fig.tight_layout()
+    fig.savefig(out / "discards.png", dpi=110)
+    plt.close(fig)
+    return {"dataset": str(ds.folder), "swimmer": spec.name, "frames_kept": ds.num_frames,
+            "episodes": int(kept.size), "episodes_by_reason": counts,
+            "mean_speed_per_30deg": [None if np.isnan(b) else round(b, 4) for b in binned],
+            "joint_angle_min": angles.min(0).round(3).tolist(), "joint_angle_max": angles.max(0).round(3).tolist(),
+            "pictures": [str(out / n) for n in ("speed_per_angle.png", "joint_ranges.png", "discards.png")]}

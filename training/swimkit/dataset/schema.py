@@ -1,0 +1,260 @@
+"""What a motion dataset holds, and reading and writing its shards and manifest safely.
+
+A dataset is a folder:
+
+    manifest.json        schema, producing command, the policy's hash, per-shard hashes and counts,
+                         summary statistics (rebuilt from the shards after every shard)
+    shard-00000.npz ...  one ``.npz`` per shard, written under a temporary name and renamed into place,
+                         so a file with a shard's name is always complete
+
+Per-frame columns (``FRAME_COLUMNS``) are named after ``swimkit.layouts``: frame ``t`` holds the body's
+contract state ``s_t`` (``layouts.body_state_layout``), the command and the action taken from it, and the
+reward of the step ``t -> t+1``. Frames of one ``chain`` are consecutive control steps; a new chain starts
+wherever an episode was discarded (the body restarts from a random state there). Per-episode columns
+(``EPISODE_COLUMNS``) record every episode, kept or not, and why.
+
+Root velocities in ``state`` are step-consistent (``root_step_velocity``): the root-frame velocity that
+``root_integrate`` (the runtime's integrator, runtime_cpp/src/kinematics.h) turns from pose ``t-1`` into
+pose ``t``; the simulator's instantaneous value is kept in ``sim_root_velocity``. A controller trained on
+``state`` and integrated by the runtime thus retraces the dataset's root path.
+
+Shards are written with fixed zip timestamps, so equal content gives equal bytes (``shard_bytes``).
+"""
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, Iterable, List, Mapping
+
+import numpy as np
+
+from swimkit import layouts as L
+from swimkit.files import atomic_write_bytes
+
+SCHEMA = "swimkit.motion_dataset"
+SCHEMA_VERSION = 1
+MANIFEST = "manifest.json"
+SHARD_PREFIX, SHARD_SUFFIX = "shard-", ".npz"
+
+# -- per-frame columns --------------------------------------------------------------------------------
+STATE = "state"                          # contract state, body_state_layout (root velocities step-consistent)
+TARGET = L.TARGET_DIRECTION              # commanded goal direction, unit vector, root frame (the DD control)
+POLICY_TARGET = "policy_target"          # the eased direction the gait policy observed, root frame
+ACTION = L.JOINT_TARGETS                 # gait policy action (action_layout), in [0, 1]
+ROOT_POSE = "root_pose"                  # ROOT_POSE_LAYOUT: world x, y, heading
+LINKS = "link_transforms"                # (links, 3): world x, y, angle of every link frame
+SIM_ROOT_VELOCITY = "sim_root_velocity"  # the simulator's instantaneous root (vx, vy, w), root frame
+REWARD = "reward"
+EPISODE = "episode"                      # episode id, unique within the dataset
+CHAIN = "chain"                          # chain id, unique within the dataset
+STEP = "step"                            # control step within the episode
+
+ROOT_POSE_LAYOUT = L.Layout.of(("x", 1), ("y", 1), ("heading", 1))
+
+# -- per-episode columns ------------------------------------------------------------------------------
+EP_ID, EP_CHAIN, EP_SEED, EP_TARGET_ANGLE, EP_RELATIVE_ANGLE = (
+    "ep_id", "ep_chain", "ep_seed", "ep_target_angle", "ep_relative_angle")
+EP_LENGTH, EP_KEPT, EP_REASON, EP_MEAN_REWARD, EP_REWARD_RATE, EP_SPEED = (
+    "ep_length", "ep_kept", "ep_reason", "ep_mean_reward", "ep_reward_rate", "ep_speed_toward_target")
+# Why an episode was (not) kept; ep_reason holds the index into this tuple.
+REASONS = ("kept", "below_running_average", "diverged", "shard_full")
+
+
+def frame_columns(spec: Any) -> Dict[str, tuple]:
+    """Column name -> (trailing shape, dtype) of every per-frame array for swimmer ``spec``."""
+    n = spec.num_joints
+    return {STATE: ((L.body_state_layout(n).total,), "float32"), TARGET: ((2,), "float32"),
+            POLICY_TARGET: ((2,), "float32"), ACTION: ((L.action_layout(n).total,), "float32"),
+            ROOT_POSE: ((ROOT_POSE_LAYOUT.total,), "float64"), LINKS: ((n + 1, 3), "float32"),
+            SIM_ROOT_VELOCITY: ((3,), "float32"), REWARD: ((), "float32"), EPISODE: ((), "int64"),
+            CHAIN: ((), "int64"), STEP: ((), "int32")}
+
+
+EPISODE_COLUMNS = {EP_ID: "int64", EP_CHAIN: "int64", EP_SEED: "int64", EP_TARGET_ANGLE: "float64",
+                   EP_RELATIVE_ANGLE: "float64", EP_LENGTH: "int32", EP_KEPT: "bool", EP_REASON: "int8",
+                   EP_MEAN_REWARD: "float64", EP_REWARD_RATE: "float64", EP_SPEED: "float64"}
+
+
+class DatasetError(ValueError):
+    """A dataset folder, shard or manifest that cannot be used; the message names the file."""
+
+
+def schema_description(spec: Any) -> Dict[str, Any]:
+    """What the manifest states about the layout; two datasets with equal descriptions can be mixed."""
+    n = spec.num_joints
+    return {"schema": SCHEMA, "version": SCHEMA_VERSION, "swimmer": spec.name, "joints": n,
+            "state_layout": L.body_state_layout(n).to_metadata(),
+            "action_layout": L.action_layout(n).to_metadata(),
+            "root_pose_layout": ROOT_POSE_LAYOUT.to_metadata(),
+            "frame_columns": {k: {"shape": list(s), "dtype": d} for k, (s, d) in frame_columns(spec).items()},
+            "episode_columns": dict(EPISODE_COLUMNS), "reasons": list(REASONS)}
+
+
+# -- step-consistent root velocity (the inverse of runtime_cpp's root_integrate) ---------------------
+def root_step_velocity(pose0: np.ndarray, pose1: np.ndarray, dt: float) -> np.ndarray:
+    """(..., 3) root-frame (vx, vy, w) that carries pose0 to pose1 (x, y, heading) in one step of dt
+    under midpoint integration: heading += w dt; position += R(heading0 + w dt / 2) v dt."""
+    P = ROOT_POSE_LAYOUT
+    dh = np.angle(np.exp(1j * (P.get(pose1, "heading") - P.get(pose0, "heading"))))[..., 0]
+    mid = P.get(pose0, "heading")[..., 0] + 0.5 * dh
+    dx = (P.get(pose1, "x") - P.get(pose0, "x"))[..., 0]
+    dy = (P.get(pose1, "y") - P.get(pose0, "y"))[..., 0]
+    c, s = np.cos(mid), np.sin(mid)
+    return np.stack([(c * dx + s * dy) / dt, (-s * dx + c * dy) / dt, dh / dt], axis=-1)
+
+
+# -- shards -------------------------------------------------------------------------------------------
+_ZIP_TIME = (2020, 1, 1, 0, 0, 0)
+
+
+def shard_name(index: int) -> str:
+    return f"{SHARD_PREFIX}{index:05d}{SHARD_SUFFIX}"
+
+
+def shard_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
+    """An ``.npz`` (readable by ``numpy.load``) whose bytes depend only on the arrays: entries sorted,
+    timestamps fixed. numpy's own ``savez`` stamps the current time into every entry."""
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for name in sorted(arrays):
+            info = zipfile.ZipInfo(name + ".npy", date_time=_ZIP_TIME)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            arr = io.BytesIO()
+            np.lib.format.write_array(arr, np.ascontiguousarray(arrays[name]), allow_pickle=False)
+            z.writestr(info, arr.getvalue())
+    return buf.getvalue()
+
+
+write_atomic = atomic_write_bytes
+
+
+def sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def file_sha256(path: Path) -> str:
+    return sha256(Path(path).read_bytes())
+
+
+def read_shard(path: Path, spec: Any) -> Dict[str, np.ndarray]:
+    """Every column of one shard, checked against the swimmer's schema (DatasetError naming the file)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: shard missing") from None
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
+        raise DatasetError(f"{path}: not a readable shard (truncated or corrupt?): {e}") from None
+    frames = None
+    for name, (shape, dtype) in frame_columns(spec).items():
+        a = arrays.get(name)
+        if a is None:
+            raise DatasetError(f"{path}: no column {name!r} (another schema?)")
+        if a.shape[1:] != tuple(shape) or a.dtype != np.dtype(dtype):
+            raise DatasetError(f"{path}: column {name!r} is {a.dtype}{list(a.shape[1:])}, the schema of "
+                               f"{spec.name} says {dtype}{list(shape)} (another swimmer or schema?)")
+        if frames is None:
+            frames = a.shape[0]
+        elif a.shape[0] != frames:
+            raise DatasetError(f"{path}: column {name!r} has {a.shape[0]} rows, others {frames}")
+    for name, dtype in EPISODE_COLUMNS.items():
+        a = arrays.get(name)
+        if a is None or a.ndim != 1 or a.dtype != np.dtype(dtype):
+            raise DatasetError(f"{path}: episode column {name!r} missing or not {dtype}")
+    if not np.all(np.isfinite(arrays[STATE])):
+        raise DatasetError(f"{path}: non-finite states")
+    return arrays
+
+
+@dataclass
+class Dataset:
+    """A whole dataset in memory: the manifest and every column concatenated over the shards."""
+    folder: Path
+    manifest: Dict[str, Any]
+    frames: Dict[str, np.ndarray]
+    episodes: Dict[str, np.ndarray]
+
+    @property
+    def num_frames(self) -> int:
+        return int(self.frames[STATE].shape[0])
+
+    def chains(self) -> List[np.ndarray]:
+        """Frame indices of each chain, in time order."""
+        c = self.frames[CHAIN]
+        cut = np.nonzero(np.diff(c))[0] + 1
+        return [idx for idx in np.split(np.arange(c.size), cut) if idx.size]
+
+
+def read_manifest(folder: Path) -> Dict[str, Any]:
+    path = Path(folder) / MANIFEST
+    try:
+        m = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: no manifest (not a dataset folder, or no shard finished yet)") from None
+    except json.JSONDecodeError as e:
+        raise DatasetError(f"{path}: not JSON: {e}") from None
+    if m.get("schema", {}).get("schema") != SCHEMA:
+        raise DatasetError(f"{path}: not a {SCHEMA} manifest")
+    if m["schema"].get("version") != SCHEMA_VERSION:
+        raise DatasetError(f"{path}: schema version {m['schema'].get('version')}, this swimkit reads {SCHEMA_VERSION}")
+    return m
+
+
+def load_dataset(folder: str | Path, swimmer: str | None = None) -> Dataset:
+    """Read a dataset folder; ``swimmer`` (if given) must be the one it was made for."""
+    from swimkit.simulate.swimmer_config import load_swimmer
+    folder = Path(folder)
+    m = read_manifest(folder)
+    name = m["schema"]["swimmer"]
+    if swimmer is not None and swimmer != name:
+        raise DatasetError(f"{folder / MANIFEST}: a dataset of {name!r}, not of {swimmer!r}")
+    spec = load_swimmer(name)
+    if m["schema"] != schema_description(spec):
+        raise DatasetError(f"{folder / MANIFEST}: its schema differs from {name}'s current one (swimmer config "
+                           f"or swimkit changed since); regenerate the dataset")
+    shards = m.get("shards", [])
+    if not shards:
+        raise DatasetError(f"{folder / MANIFEST}: the dataset is empty (no shard)")
+    parts = []
+    for sh in shards:
+        p = folder / sh["file"]
+        data = p.read_bytes() if p.is_file() else None
+        if data is None:
+            raise DatasetError(f"{p}: shard listed in the manifest is missing")
+        if sha256(data) != sh["sha256"]:
+            raise DatasetError(f"{p}: content differs from the manifest's hash (changed or truncated)")
+        parts.append(read_shard(p, spec))
+    frames = {k: np.concatenate([p[k] for p in parts]) for k in frame_columns(spec)}
+    episodes = {k: np.concatenate([p[k] for p in parts]) for k in EPISODE_COLUMNS}
+    if frames[STATE].shape[0] == 0:
+        raise DatasetError(f"{folder}: the dataset has no kept frame")
+    return Dataset(folder, m, frames, episodes)
+
+
+def summarize(parts: Iterable[Mapping[str, np.ndarray]], dt: float) -> Dict[str, Any]:
+    """Summary statistics of shards for the manifest: frame and episode counts, discards per reason,
+    and the distributions of speed toward the target and of relative target angle."""
+    parts = list(parts)
+    ep = {k: np.concatenate([p[k] for p in parts]) if parts else np.zeros(0, EPISODE_COLUMNS[k])
+          for k in EPISODE_COLUMNS}
+    kept = ep[EP_KEPT]
+    frames_kept = int(sum(p[STATE].shape[0] for p in parts))
+    frames_discarded = int(ep[EP_LENGTH][~kept].sum())
+    reasons = {r: int(np.sum(ep[EP_REASON] == i)) for i, r in enumerate(REASONS)}
+    speed_edges = np.linspace(-0.2, 0.8, 21)
+    angle_edges = np.linspace(-180, 180, 17)
+    sp = ep[EP_SPEED][kept]
+    ang = np.degrees(ep[EP_RELATIVE_ANGLE][kept])
+    return {"frames_kept": frames_kept, "frames_discarded": frames_discarded,
+            "episodes": int(kept.size), "episodes_kept": int(kept.sum()), "episodes_by_reason": reasons,
+            "seconds_kept": round(frames_kept * dt, 2),
+            "speed_toward_target_m_s": {"mean": float(sp.mean()) if sp.size else None,
+                                        "histogram_edges": speed_edges.round(3).tolist(),
+                                        "histogram": np.histogram(sp, speed_edges)[0].tolist()},
+            "relative_target_angle_deg": {"histogram_edges": angle_edges.tolist(),
+                                          "histogram": np.histogram(ang, angle_edges)[0].tolist()}}
