@@ -203,6 +203,12 @@ def build_parser() -> argparse.ArgumentParser:
         add_dataset = None
     if add_dataset:
         add_dataset(sub)
+    try:
+        from swimkit.distil.cli import add_subcommands as add_distil
+    except ImportError:
+        add_distil = None
+    if add_distil:
+        add_distil(sub)
     return p
 
 

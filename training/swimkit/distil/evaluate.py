@@ -1,0 +1,247 @@
+"""Evaluation of a distilled controller beside its teacher (thesis Fig 4.1): ``swimkit eval-dd``.
+
+Takes a controller ONNX file (run in the C++ runtime through ``swimkit.runtime``, the real library) and
+the gait policy it was distilled from (run in the fluid simulator), and hands on JSON-able rows:
+
+    direction rows   per controller and goal direction (``directions`` evenly spaced around the
+                     initial heading, from rest): mean and std of speed, speed toward the goal, time
+                     to converge, final heading error
+    turn rows        the response to a 90° change of command after steady swimming
+    long rows        ``long_frames``-frame runtime rollouts with and without projection, goals changing
+    summary          the issue's targets checked (speed within 10 %, convergence within 1.2x, heading)
+
+Definitions (docs/distillation.md): travel direction and speed are those of the root's displacement
+over the last second. A rollout has converged at the first time from which on the travel direction
+stays within 15° of the goal and the speed stays at or above half its mean over the last 2 s (null
+when it never does). Mean and
+std of speed are taken from convergence on (the last half when it never converges); the final heading
+error is the travel direction's error over the last 2 s.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+CONVERGED_DEG = 15.0
+
+
+def _unit(a: float) -> np.ndarray:
+    return np.array([math.cos(a), math.sin(a)])
+
+
+def _median_time(times: List[Optional[float]]) -> Optional[float]:
+    """Median of convergence times, a never-converged one counting as the longest (None if most never did)."""
+    t = sorted(times, key=lambda v: (v is None, v))
+    return t[len(t) // 2]
+
+
+def path_metrics(xy: np.ndarray, goal: np.ndarray, dt: float) -> Dict[str, float]:
+    """Metrics of one root path (T+1, 2) toward the unit goal (see the module docstring)."""
+    w = max(1, int(round(1.0 / dt)))
+    T = xy.shape[0] - 1
+    disp = xy[w:] - xy[:-w]                       # displacement over the last second, at times w..T
+    speed = np.linalg.norm(disp, axis=1) / (w * dt)
+    ang = np.degrees(np.abs(np.angle((disp[:, 0] + 1j * disp[:, 1]) * complex(goal[0], -goal[1]))))
+    tail = max(1, int(round(2.0 / dt)))
+    final_speed = float(speed[-tail:].mean())
+    ok = (ang < CONVERGED_DEG) & (speed >= 0.5 * final_speed)
+    bad = np.nonzero(~ok)[0]
+    k = 0 if bad.size == 0 else int(bad[-1]) + 1   # first index from which on every frame is ok
+    converged = k < speed.size
+    t_conv = (k + w) * dt if converged else None
+    steady = speed[k:] if converged and speed.size - k >= w else speed[speed.size // 2:]
+    end = xy[-1] - xy[-1 - min(tail, T)]
+    final_err = math.degrees(abs(math.atan2(goal[0] * end[1] - goal[1] * end[0], goal @ end)))
+    return {"speed_mean": float(steady.mean()), "speed_std": float(steady.std()),
+            "speed_toward_goal": float((xy[-1] - xy[0]) @ goal / (T * dt)),
+            "converge_s": t_conv, "final_heading_error_deg": final_err}
+
+
+# -- the teacher in the fluid ---------------------------------------------------------------------------
+def policy_paths(policy_path: str, goals: List[np.ndarray], seconds: float, grid: int = 80, hydro: str = "cfd",
+                 switch: Optional[List[np.ndarray]] = None, switch_at: float = 0.0, threads: int = 2) -> np.ndarray:
+    """Root paths (len(goals), T+1, 2) of the gait policy from rest at heading 0, one simulation per
+    goal; with ``switch``, goal k becomes switch[k] at ``switch_at`` seconds."""
+    import dataclasses
+
+    import torch
+    from swimkit.gait.aids import AidConfig, TargetEasing
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.gait.export import FrozenPolicy
+    from swimkit.simulate.task import SwimTask
+    from swimkit import layouts as L
+
+    policy = FrozenPolicy.load(policy_path)
+    rc = policy.run_config or {}
+    n = len(goals)
+    task = SwimTask(n, rc["swimmer"], hydro=hydro, grid=grid, threads=threads, seed=0,
+                    task=dataclasses.replace(task_settings_for(rc), max_episode_steps=2 ** 31 - 1))
+    aids = rc.get("aids", {})
+    easing = TargetEasing(n, float(aids.get("slerp_alpha", AidConfig.slerp_alpha)), bool(aids.get("slerp", True)))
+    rest = 0.5 * (task.lower + task.upper)
+    for i, g in enumerate(goals):
+        task.reset_one(i, {"heading": 0.0, "joint_angles": rest, "velocity": np.zeros(task.v.shape[1]),
+                           "target_direction": (1.0, 0.0)})
+        easing.reset(i, g, 0.0)
+    steps = int(round(seconds / task.control_dt))
+    xy = np.zeros((n, steps + 1, 2))
+    xy[:, 0] = task.q_layout.get(task.q, L.ROOT_POSITION)
+    net = policy.module().eval()
+    for t in range(steps):
+        if switch is not None and t == int(round(switch_at / task.control_dt)):
+            for i, g in enumerate(switch):
+                easing.reset(i, g, task.heading()[i])
+        task.target[:] = easing.step()
+        with torch.no_grad():
+            action = net(torch.from_numpy(task.observe())).numpy().astype(np.float64)
+        _, _, term, _, _ = task.step(action)
+        if np.any(term):
+            raise RuntimeError(f"{policy_path}: the teacher's simulation diverged in the evaluation")
+        xy[:, t + 1] = task.q_layout.get(task.q, L.ROOT_POSITION)
+    return xy
+
+
+# -- the student in the runtime -------------------------------------------------------------------------
+def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, projection: bool = True,
+                     switch: Optional[List[np.ndarray]] = None, switch_at: float = 0.0) -> np.ndarray:
+    """Root paths (len(goals), T+1, 2) of the controller in the runtime from rest at heading 0."""
+    from swimkit.runtime import Controller, World
+    ctrl = Controller.load(model_path)
+    rate = float(ctrl.info["control_rate_hz"])
+    speed = float(ctrl.info["nominal_speed"]) or 0.3
+    steps = int(round(seconds * rate))
+    out = np.zeros((len(goals), steps + 1, 2))
+    for k, g in enumerate(goals):
+        world = World(projection=projection)
+        sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0, state=np.zeros(int(ctrl.info["state_dim"])))
+        world.set_direction(sw, float(g[0]), float(g[1]), speed)
+        out[k, 0] = world.root(sw)[:2]
+        for t in range(steps):
+            if switch is not None and t == int(round(switch_at * rate)):
+                world.set_direction(sw, float(switch[k][0]), float(switch[k][1]), speed)
+            world.step(1.0 / rate)
+            out[k, t + 1] = world.root(sw)[:2]
+        world.close()
+    ctrl.close()
+    return out
+
+
+def long_rollout(model_path: str, frames: int, projection: bool, seed: int = 0) -> Dict[str, Any]:
+    """``frames`` runtime frames with a new random goal direction every 3-8 s: bounded, finite, swimming?"""
+    from swimkit.runtime import Controller, World
+    ctrl = Controller.load(model_path)
+    rate = float(ctrl.info["control_rate_hz"])
+    world = World(projection=projection)
+    sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0, state=np.zeros(int(ctrl.info["state_dim"])))
+    rng = np.random.default_rng(seed)
+    next_change, max_abs, nonfinite = 0, 0.0, 0
+    xy = np.zeros((frames + 1, 2))
+    xy[0] = world.root(sw)[:2]
+    for t in range(frames):
+        if t == next_change:
+            world.set_direction(sw, *_unit(rng.uniform(-math.pi, math.pi)), float(ctrl.info["nominal_speed"]) or 0.3)
+            next_change = t + int(rng.uniform(3, 8) * rate)
+        world.step(1.0 / rate)
+        st = world.state(sw)
+        nonfinite += int(not np.all(np.isfinite(st)))
+        max_abs = max(max_abs, float(np.abs(st).max()))
+        xy[t + 1] = world.root(sw)[:2]
+    stats = world.stats()
+    world.close()
+    ctrl.close()
+    step = np.linalg.norm(np.diff(xy, axis=0), axis=1) * rate
+    return {"frames": frames, "projection": projection, "nonfinite_frames": nonfinite, "max_abs_state": max_abs,
+            "mean_speed": float(step.mean()), "bound_resets": int(stats["bound_resets"]),
+            "nonfinite_resets": int(stats["nonfinite_resets"]),
+            "projected_fraction": float(stats["projected_states"]) / frames}
+
+
+# -- everything -----------------------------------------------------------------------------------------
+def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: float = 10.0, grid: int = 80,
+             long_frames: int = 10_000, threads: int = 2, dt: float = 1.0 / 30.0):
+    """(rows, paths): the JSON-able rows (module docstring) and the root paths of both controllers."""
+    angles = [2 * math.pi * k / directions for k in range(directions)]
+    goals = [_unit(a) for a in angles]
+    rows: List[Dict[str, Any]] = []
+    paths = {"gait_policy": policy_paths(policy_path, goals, seconds, grid, threads=threads),
+             "direct_distillation": controller_paths(model_path, goals, seconds)}
+    per: Dict[str, List[Dict[str, float]]] = {}
+    for name, xy in paths.items():
+        per[name] = []
+        for a, g, p in zip(angles, goals, xy):
+            m = path_metrics(p, g, dt)
+            per[name].append(m)
+            rows.append({"row": "direction", "controller": name, "direction_deg": round(math.degrees(a), 2), **m})
+    # the response to a 90° change of command after 5 s toward 0°
+    turn = {}
+    for name, fn in (("gait_policy", lambda: policy_paths(policy_path, [goals[0]], 10.0, grid, switch=[_unit(math.pi / 2)],
+                                                          switch_at=5.0, threads=threads)),
+                     ("direct_distillation", lambda: controller_paths(model_path, [goals[0]], 10.0, switch=[_unit(math.pi / 2)],
+                                                                      switch_at=5.0))):
+        xy = fn()[0]
+        k0 = int(round(5.0 / dt))
+        m = path_metrics(xy[k0:], _unit(math.pi / 2), dt)
+        turn[name] = m
+        rows.append({"row": "turn90", "controller": name, "response_s": m["converge_s"],
+                     "final_heading_error_deg": m["final_heading_error_deg"], "speed_mean_after": m["speed_mean"]})
+    longs = [long_rollout(model_path, long_frames, proj) for proj in (True, False)] if long_frames else []
+    rows += [{"row": "long", "controller": "direct_distillation", **r} for r in longs]
+    teacher, student = per["gait_policy"], per["direct_distillation"]
+    speed_ok = [abs(s["speed_mean"] - t["speed_mean"]) <= 0.1 * t["speed_mean"] for s, t in zip(student, teacher)]
+    conv_ok = [s["converge_s"] is not None and (t["converge_s"] is None or s["converge_s"] <= 1.2 * t["converge_s"])
+               for s, t in zip(student, teacher)]
+    head_ok = [s["final_heading_error_deg"] < CONVERGED_DEG for s in student]
+    policy_speed = float(np.mean([t["speed_mean"] for t in teacher]))
+    summary = {"row": "summary", "directions": directions,
+               "speed_within_10pct": int(sum(speed_ok)), "converge_within_1p2x": int(sum(conv_ok)),
+               "heading_error_below_15deg": int(sum(head_ok)),
+               "policy_speed_mean": policy_speed,
+               "dd_speed_mean": float(np.mean([s["speed_mean"] for s in student])),
+               "policy_converge_s_median": _median_time([t["converge_s"] for t in teacher]),
+               "dd_converge_s_median": _median_time([s["converge_s"] for s in student]),
+               "turn90_response_s": {k: v["converge_s"] for k, v in turn.items()}}
+    if longs:
+        summary["long_projection_ok"] = bool(longs[0]["nonfinite_frames"] == 0 and longs[0]["max_abs_state"] < 1e3
+                                             and longs[0]["mean_speed"] >= 0.5 * policy_speed)
+        summary["long_projection_speed_ratio"] = longs[0]["mean_speed"] / max(policy_speed, 1e-9)
+        summary["long_no_projection_speed_ratio"] = longs[1]["mean_speed"] / max(policy_speed, 1e-9)
+    rows.append(summary)
+    return rows, paths
+
+
+def figure(rows: List[Dict[str, Any]], paths: Dict[str, np.ndarray], png: str, title: str = "") -> None:
+    """Fig 4.1-style: paths toward every direction for teacher and student, speed and convergence per
+    direction."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 4, figsize=(17, 4.4))
+    cmap = plt.get_cmap("hsv")
+    span = max(float(np.abs(p - p[:, :1]).max()) for p in paths.values()) * 1.1
+    for ax, (name, xy) in zip(axes[:2], paths.items()):
+        for k, p in enumerate(xy):
+            ax.plot(p[:, 0] - p[0, 0], p[:, 1] - p[0, 1], color=cmap(k / len(xy)), lw=1.3)
+        ax.set_aspect("equal")
+        ax.set_xlim(-span, span)
+        ax.set_ylim(-span, span)
+        ax.set_title(name.replace("_", " "), fontsize=10)
+        ax.set_xlabel("x (m)")
+    dirs = [r for r in rows if r["row"] == "direction"]
+    for name, mark in (("gait_policy", "o-"), ("direct_distillation", "s-")):
+        d = [r for r in dirs if r["controller"] == name]
+        a = [r["direction_deg"] for r in d]
+        axes[2].plot(a, [r["speed_mean"] for r in d], mark, label=name.replace("_", " "), ms=4)
+        axes[3].plot(a, [12.0 if r["converge_s"] is None else min(r["converge_s"], 12.0) for r in d], mark, label=name.replace("_", " "), ms=4)
+    axes[2].set_xlabel("goal direction (°)")
+    axes[2].set_ylabel("speed after convergence (m/s)")
+    axes[3].set_xlabel("goal direction (°)")
+    axes[3].set_ylabel("time to converge (s; 12 = never)")
+    for ax in axes[2:]:
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)

@@ -1,0 +1,80 @@
+"""Publishing a trained direct-distillation run as the swimmer's shipped controller.
+
+Takes a ``distil-dd`` run folder and the models folder; hands on
+``models/<swimmer>/direct_distillation.onnx`` (+ ``.domain`` sidecar, checked against the contract for
+the barracuda and sentis profiles), ``direct_distillation.json`` (the card: dataset manifest hash,
+training command, wall time, ONNX-vs-torch error, evaluation summary) and ``direct_distillation_eval.png``
+(the Fig 4.1-style evaluation beside the gait policy).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Dict
+
+import numpy as np
+import torch
+
+from swimkit.dataset import schema as DS
+from swimkit.files import atomic_write_bytes
+
+from .direct import DirectDistillation, export_dd
+from .train_dd import load_model
+
+CONTROL_RATE_HZ = 30.0
+
+
+def onnx_vs_torch(model: DirectDistillation, path: str, state0: np.ndarray, control: np.ndarray,
+                  steps: int = 300) -> float:
+    """Largest |ONNX Runtime - torch| over a ``steps``-step torch rollout: at every step both run on the
+    rollout's state and memory, so the number measures the graph, not the rollout's sensitivity."""
+    import onnxruntime as ort
+    sess = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
+    s = torch.as_tensor(state0[None], dtype=torch.float32)
+    u = torch.as_tensor(control[None], dtype=torch.float32)
+    r = torch.zeros(1, model.recurrent.total)
+    worst = 0.0
+    with torch.no_grad():
+        for _ in range(steps):
+            so, ro = sess.run(None, {"state": s.numpy(), "control": u.numpy(), "recurrent_in": r.numpy()})
+            s, r = model(s, u, r)
+            worst = max(worst, float(np.abs(so - s.numpy()).max()), float(np.abs(ro - r.numpy()).max()))
+    return worst
+
+
+def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, grid: int = 80,
+            threads: int = 2) -> Dict[str, Any]:
+    from swimkit.simulate.swimmer_config import load_swimmer
+    from swimkit.export.checker import assert_conforms
+    import onnx
+
+    from .evaluate import evaluate, figure
+    run = Path(run)
+    meta = json.loads((run / "config.json").read_text())
+    ds = DS.load_dataset(meta["config"]["dataset"])
+    spec = load_swimmer(meta["swimmer"])
+    model = load_model(run)
+    dst = Path(models) / spec.name
+    dst.mkdir(parents=True, exist_ok=True)
+    onnx_path = str(dst / "direct_distillation.onnx")
+    speed = float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0)
+    export_dd(model, spec, ds.frames[DS.STATE], onnx_path, nominal_speed=max(speed, 0.05),
+              control_rate_hz=CONTROL_RATE_HZ)
+    assert_conforms(onnx.load(onnx_path), "sentis")
+    err = onnx_vs_torch(model, onnx_path, ds.frames[DS.STATE][0], ds.frames[DS.TARGET][0])
+    policy = ds.manifest["settings"]["policy"]
+    rows, paths = evaluate(onnx_path, policy, grid=grid, long_frames=evaluate_long, threads=threads)
+    figure(rows, paths, str(dst / "direct_distillation_eval.png"), title=f"{spec.name}: gait policy (fluid) vs "
+                                                                          f"direct distillation (runtime)")
+    trained = torch.load(run / "model.pt", map_location="cpu", weights_only=False)
+    card = {"swimmer": spec.name, "kind": "direct_distillation",
+            "onnx": {"file": "direct_distillation.onnx", "domain": "direct_distillation.domain",
+                     "max_abs_diff_vs_torch_300_steps": err, "profiles": ["barracuda", "sentis"]},
+            "dataset": {"path": meta["config"]["dataset"], "manifest_sha256": meta["dataset_manifest_sha256"],
+                        "frames": meta["dataset_frames"], "policy_sha256": ds.manifest["policy"]["sha256"]},
+            "training": {"command": " ".join(meta["command"]), "config": meta["config"],
+                         "wall_s": round(float(trained["wall_s"]), 1),
+                         "val_one_step_rms": trained["val_one_step_rms"], "val_rollout_rms": trained["val_rollout_rms"]},
+            "evaluation": rows[-1], "evaluation_rows": rows[:-1]}
+    atomic_write_bytes(dst / "direct_distillation.json", json.dumps(card, indent=1).encode())
+    return card

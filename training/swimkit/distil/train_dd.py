@@ -1,0 +1,238 @@
+"""Training the direct-distillation controller on a motion dataset (one readable file, CleanRL-style).
+
+Takes ``DDConfig`` (dataset folder, run folder, sizes, schedule) and hands on a run folder:
+
+    config.json        the configuration (and the command that made it)
+    checkpoint.pt      model, optimiser, step and every RNG state (atomic): ``--resume`` continues exactly
+    train.csv          step, loss, one-step and rollout validation errors, rollout probability, wall time
+    tb/                the same scalars for TensorBoard
+    model.pt           the final model with its normalisation statistics (input of ``export_dd``)
+
+Training: windows of ``window`` consecutive frames of one dataset chain, batches of ``batch`` windows;
+the LSTM starts from zero memory and runs ``warmup`` frames teacher-forced without loss, then the loss is
+the normalised MSE of the next state, back-propagated every ``tbptt`` frames (truncated BPTT: memory and
+fed-back states are detached between chunks). Scheduled sampling keeps long rollouts stable: each frame,
+each window feeds back its own previous prediction instead of the recorded state with probability p,
+ramped from 0 to ``rollout_prob`` over the first half of training, so the loss covers the model's own
+rollouts and gradients flow through them within a chunk. ``rollout_prob = 0`` is pure teacher forcing.
+"""
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+import torch
+
+from swimkit.dataset import schema as DS
+from swimkit.files import atomic_torch_save, atomic_write_bytes
+
+from .direct import DirectDistillation, NormStats
+
+
+@dataclass
+class DDConfig:
+    dataset: str
+    out: str
+    hidden: int = 64
+    layers: int = 2
+    encoder: int = 64
+    window: int = 72
+    warmup: int = 8
+    tbptt: int = 32
+    batch: int = 64
+    steps: int = 4000            # optimiser steps
+    lr: float = 1e-3
+    weight_decay: float = 1e-4
+    rollout_prob: float = 0.5    # scheduled sampling: final probability of feeding back the own prediction
+    validation_frames: float = 0.05   # share of chains held out
+    eval_every: int = 250
+    seed: int = 0
+
+    def check(self) -> None:
+        for name in ("hidden", "layers", "encoder", "window", "tbptt", "batch", "steps", "eval_every"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"--{name.replace('_', '-')}: must be at least 1, got {getattr(self, name)}")
+        if not 0 <= self.warmup < self.window:
+            raise ValueError(f"--warmup: must be within [0, window), got {self.warmup}")
+        if not 0 <= self.rollout_prob <= 1:
+            raise ValueError(f"--rollout-prob: must be within [0, 1], got {self.rollout_prob}")
+
+
+class Windows:
+    """Consecutive (state, control, next state) windows of a dataset's chains, split train / validation."""
+
+    def __init__(self, ds: DS.Dataset, window: int, validation: float, seed: int):
+        self.states = torch.as_tensor(ds.frames[DS.STATE], dtype=torch.float32)
+        self.controls = torch.as_tensor(ds.frames[DS.TARGET], dtype=torch.float32)
+        chains = [c for c in ds.chains() if c.size > window + 1]
+        if not chains:
+            raise DS.DatasetError(f"{ds.folder}: no chain longer than {window + 1} frames (the window); "
+                                  f"make a bigger dataset or pass a smaller --window")
+        order = np.random.default_rng(seed).permutation(len(chains))
+        n_val = max(1, int(round(validation * len(chains)))) if len(chains) > 1 else 0
+        self.val_chains = [chains[k] for k in order[:n_val]]
+        self.train_chains = [chains[k] for k in order[n_val:]] or self.val_chains
+        self.window = window
+        self.starts = np.concatenate([c[: c.size - window - 1 + 1] for c in self.train_chains])
+        pairs = np.concatenate([c[:-1] for c in self.train_chains])
+        self.stats = NormStats.from_arrays(ds.frames[DS.STATE][pairs], ds.frames[DS.TARGET][pairs],
+                                           ds.frames[DS.STATE][pairs + 1])
+
+    def batch(self, rng: np.random.Generator, size: int):
+        idx = torch.as_tensor(rng.choice(self.starts, size)[:, None] + np.arange(self.window + 1)[None])
+        return self.states[idx], self.controls[idx]
+
+
+def rollout_loss(model: DirectDistillation, states: torch.Tensor, controls: torch.Tensor, warmup: int,
+                 prob: float, gen: Optional[torch.Generator], tbptt: int = 0, backward: bool = False) -> float:
+    """Normalised next-state MSE over windows (B, W+1, S); see the module docstring. With ``backward``
+    the loss is back-propagated chunk by chunk; returns the mean loss."""
+    B, W = states.shape[0], states.shape[1] - 1
+    memory = model.zero_memory(B)
+    pred = states[:, 0]
+    total, count, chunk, chunk_n = 0.0, 0, 0.0, 0
+    inv = 1.0 / model.d_std
+    for t in range(W):
+        inp = states[:, t]
+        if t > warmup and prob > 0:
+            own = (torch.rand(B, 1, generator=gen) < prob).float()
+            inp = own * pred + (1 - own) * inp
+        pred, memory = model.step(inp, controls[:, t], memory)
+        if t >= warmup:
+            err = ((pred - states[:, t + 1]) * inv).pow(2).mean()
+            chunk = chunk + err
+            chunk_n += 1
+            if backward and (chunk_n == tbptt or t == W - 1):
+                (chunk / (W - warmup)).backward()
+                total += float(chunk.detach())
+                count += chunk_n
+                chunk, chunk_n = 0.0, 0
+                memory = [(h.detach(), c.detach()) for h, c in memory]
+                pred = pred.detach()
+    if not backward:
+        total, count = float(chunk), chunk_n
+    return total / max(count, 1)
+
+
+@torch.no_grad()
+def validation_errors(model: DirectDistillation, win: Windows, frames: int = 240) -> Dict[str, float]:
+    """One-step (teacher-forced) and open-loop rollout errors (normalised RMS) on held-out chains."""
+    model.eval()
+    one, free = [], []
+    for c in win.val_chains:
+        n = min(c.size - 1, frames)
+        s = win.states[c[: n + 1]][None]
+        u = win.controls[c[: n + 1]][None]
+        one.append(rollout_loss(model, s, u, warmup=0, prob=0.0, gen=None))
+        free.append(rollout_loss(model, s, u, warmup=8, prob=1.0, gen=None))
+    model.train()
+    return {"val_one_step_rms": float(np.sqrt(np.mean(one))), "val_rollout_rms": float(np.sqrt(np.mean(free)))}
+
+
+def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: Optional[List[str]] = None,
+          for_steps: Optional[int] = None) -> Dict[str, Any]:
+    """Train (or, with ``resume``, continue) the run ``cfg.out``. ``for_steps`` stops after that many
+    steps of this call, with a checkpoint, as a time-boxed slice of a longer run (resume it later)."""
+    from torch.utils.tensorboard import SummaryWriter
+    from tqdm import tqdm
+
+    cfg.check()
+    torch.set_num_threads(1)
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ckpt_path = out / "checkpoint.pt"
+    ds = DS.load_dataset(cfg.dataset)
+    spec_joints = int(ds.manifest["schema"]["joints"])
+    win = Windows(ds, cfg.window, cfg.validation_frames, cfg.seed)
+    torch.manual_seed(cfg.seed)
+    model = DirectDistillation(spec_joints, win.stats, cfg.hidden, cfg.layers, cfg.encoder)
+    opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, cfg.steps, eta_min=cfg.lr * 0.05)
+    rng = np.random.default_rng(cfg.seed)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    step, wall = 0, 0.0
+    if resume and ckpt_path.is_file():
+        ck = torch.load(ckpt_path, map_location="cpu", weights_only=False)
+        if ck["config"] != dataclasses.asdict(cfg):
+            diff = [k for k in ck["config"] if ck["config"][k] != dataclasses.asdict(cfg).get(k)]
+            raise ValueError(f"{ckpt_path}: --resume with other settings ({', '.join(diff)} differ)")
+        model.load_state_dict(ck["model"])
+        opt.load_state_dict(ck["optimizer"])
+        sched.load_state_dict(ck["scheduler"])
+        rng.bit_generator.state = ck["numpy_rng"]
+        gen.set_state(ck["torch_gen"])
+        step, wall = ck["step"], ck["wall_s"]
+    elif ckpt_path.exists() and not resume:
+        raise ValueError(f"{ckpt_path}: a run is already there; pass --resume to continue it or another --out")
+    meta = {"config": dataclasses.asdict(cfg), "command": command or [], "dataset_manifest_sha256":
+            DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST), "dataset_frames": ds.num_frames,
+            "swimmer": ds.manifest["schema"]["swimmer"]}
+    atomic_write_bytes(out / "config.json", json.dumps(meta, indent=1).encode())
+    csv_path = out / "train.csv"
+    fields = ["step", "loss", "rollout_prob", "lr", "val_one_step_rms", "val_rollout_rms", "wall_s"]
+    if step == 0 or not csv_path.is_file():
+        csv_path.write_text(",".join(fields) + "\n")
+    else:  # drop rows logged after the checkpoint: the resumed run logs them again
+        rows = csv_path.read_text().splitlines()
+        keep = [rows[0]] + [r for r in rows[1:] if r and int(r.split(",")[0]) <= step]
+        atomic_write_bytes(csv_path, ("\n".join(keep) + "\n").encode())
+    tb = SummaryWriter(str(out / "tb"), purge_step=step or None)
+    t0 = time.perf_counter() - wall
+    loss_acc, n_acc = 0.0, 0
+    stop_at = cfg.steps if for_steps is None else min(cfg.steps, step + for_steps)
+    with tqdm(total=cfg.steps, initial=step, unit="step", desc=f"distil {meta['swimmer']}", disable=not progress,
+              file=sys.stderr) as bar:
+        while step < stop_at:
+            prob = cfg.rollout_prob * min(1.0, step / max(1, cfg.steps // 2))
+            s, u = win.batch(rng, cfg.batch)
+            opt.zero_grad()
+            loss = rollout_loss(model, s, u, cfg.warmup, prob, gen, cfg.tbptt, backward=True)
+            torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+            opt.step()
+            sched.step()
+            step += 1
+            loss_acc += loss
+            n_acc += 1
+            bar.update(1)
+            if step % cfg.eval_every == 0 or step == stop_at:
+                row = {"step": step, "loss": loss_acc / n_acc, "rollout_prob": prob, "lr": sched.get_last_lr()[0],
+                       **validation_errors(model, win), "wall_s": time.perf_counter() - t0}
+                loss_acc, n_acc = 0.0, 0
+                with csv_path.open("a") as f:
+                    csv.DictWriter(f, fields).writerow({k: f"{v:.6g}" if isinstance(v, float) else v for k, v in row.items()})
+                for k in fields[1:]:
+                    tb.add_scalar(k, row[k], step)
+                tb.flush()
+                bar.set_postfix_str(f"loss {row['loss']:.4f} rollout {row['val_rollout_rms']:.3f}")
+                atomic_torch_save({"config": dataclasses.asdict(cfg), "model": model.state_dict(),
+                                   "optimizer": opt.state_dict(), "scheduler": sched.state_dict(),
+                                   "numpy_rng": rng.bit_generator.state, "torch_gen": gen.get_state(),
+                                   "step": step, "wall_s": time.perf_counter() - t0}, ckpt_path)
+    tb.close()
+    wall = time.perf_counter() - t0
+    if step < cfg.steps:
+        return {"run": str(out), "steps": step, "of": cfg.steps, "wall_s": round(wall, 1), "partial": True}
+    final = {"joints": spec_joints, "model_config": model.config(), "stats": win.stats.to_dict(),
+             "state_dict": model.state_dict(), "swimmer": meta["swimmer"], "wall_s": wall,
+             **validation_errors(model, win)}
+    atomic_torch_save(final, out / "model.pt")
+    return {"run": str(out), "steps": step, "wall_s": round(wall, 1), "swimmer": meta["swimmer"],
+            "val_one_step_rms": final["val_one_step_rms"], "val_rollout_rms": final["val_rollout_rms"]}
+
+
+def load_model(path: str | Path) -> DirectDistillation:
+    """The trained model of a run folder (its model.pt) or of a model.pt file."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "model.pt"
+    d = torch.load(path, map_location="cpu", weights_only=False)
+    m = DirectDistillation(d["joints"], NormStats.from_dict(d["stats"]), **d["model_config"])
+    m.load_state_dict(d["state_dict"])
+    return m.eval()
