@@ -43,11 +43,11 @@ class DDConfig:
     hidden: int = 64
     layers: int = 2
     encoder: int = 64
-    window: int = 72
+    window: int = 48
     warmup: int = 8
     tbptt: int = 32
-    batch: int = 64
-    steps: int = 4000            # optimiser steps
+    batch: int = 32
+    steps: int = 3000            # optimiser steps
     lr: float = 1e-3
     weight_decay: float = 1e-4
     rollout_prob: float = 0.5    # scheduled sampling: final probability of feeding back the own prediction
@@ -123,17 +123,16 @@ def rollout_loss(model: DirectDistillation, states: torch.Tensor, controls: torc
 
 @torch.no_grad()
 def validation_errors(model: DirectDistillation, win: Windows, frames: int = 240) -> Dict[str, float]:
-    """One-step (teacher-forced) and open-loop rollout errors (normalised RMS) on held-out chains."""
+    """One-step (teacher-forced) and open-loop rollout errors (normalised RMS) on held-out chains, the
+    first ``frames`` frames of each (shorter chains: all of theirs), batched by length."""
     model.eval()
-    one, free = [], []
-    for c in win.val_chains:
-        n = min(c.size - 1, frames)
-        s = win.states[c[: n + 1]][None]
-        u = win.controls[c[: n + 1]][None]
-        one.append(rollout_loss(model, s, u, warmup=0, prob=0.0, gen=None))
-        free.append(rollout_loss(model, s, u, warmup=8, prob=1.0, gen=None))
+    n = min(frames, min(c.size for c in win.val_chains) - 1)
+    idx = torch.as_tensor(np.stack([c[: n + 1] for c in win.val_chains]))
+    s, u = win.states[idx], win.controls[idx]
+    one = rollout_loss(model, s, u, warmup=0, prob=0.0, gen=None)
+    free = rollout_loss(model, s, u, warmup=min(8, n - 1), prob=1.0, gen=None)
     model.train()
-    return {"val_one_step_rms": float(np.sqrt(np.mean(one))), "val_rollout_rms": float(np.sqrt(np.mean(free)))}
+    return {"val_one_step_rms": float(np.sqrt(one)), "val_rollout_rms": float(np.sqrt(free))}
 
 
 def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: Optional[List[str]] = None,
