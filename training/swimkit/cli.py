@@ -127,6 +127,11 @@ def _fuzz_configs(args):
         sys.exit(1)
 
 
+def _render_school(args):
+    from swimkit.runtime.render import render_school
+    print(json.dumps(render_school(args.model, args.out, members=args.members, seconds=args.seconds, fps=args.fps)))
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="swimkit", description="Learned, physically based swimming animation.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -190,6 +195,14 @@ def build_parser() -> argparse.ArgumentParser:
     fz.add_argument("--seed", type=int, default=0)
     fz.add_argument("--out", default=None, help="also write the lines to this file")
     fz.set_defaults(func=_fuzz_configs)
+
+    rs = sub.add_parser("render-school", help="a school run by the runtime library along a path around obstacles (GIF/MP4)")
+    rs.add_argument("--model", required=True, help="controller ONNX file (with its .domain sidecar)")
+    rs.add_argument("--out", default="out/demo/school.gif")
+    rs.add_argument("--members", type=int, default=24)
+    rs.add_argument("--seconds", type=float, default=24.0)
+    rs.add_argument("--fps", type=int, default=8)
+    rs.set_defaults(func=_render_school)
 
     try:  # later stages register their own subcommands
         from swimkit.gait.cli import add_subcommands as add_gait
