@@ -1,0 +1,72 @@
+// A controller as a project asset: the ONNX model's bytes and its feasible-domain bytes, loaded into
+// one shared runtime Controller the first time a swimmer asks for it. Created in the editor from an
+// .onnx file (Assets > Create > swimkit > Controller from ONNX file) or at run time with FromBytes.
+using UnityEngine;
+
+namespace Swimkit.Components
+{
+    [CreateAssetMenu(menuName = "swimkit/Controller asset (empty)", fileName = "Controller")]
+    public sealed class ControllerAsset : ScriptableObject
+    {
+        [SerializeField, HideInInspector] byte[] model;
+        [SerializeField, HideInInspector] byte[] domain;
+        [Tooltip("ONNX Runtime intra-op threads (0: one)")]
+        [SerializeField] int intraOpThreads;
+        [Tooltip("Load a model whose domain is missing without projection instead of failing")]
+        [SerializeField] bool allowMissingDomain;
+
+        Controller loaded;
+
+        public bool HasModel { get { return model != null && model.Length > 0; } }
+        public int ModelSize { get { return model == null ? 0 : model.Length; } }
+        public int DomainSize { get { return domain == null ? 0 : domain.Length; } }
+
+        /// <summary>Sets the bytes (editor import or run-time creation); a loaded controller is dropped.</summary>
+        public void SetBytes(byte[] modelBytes, byte[] domainBytes)
+        {
+            model = modelBytes;
+            domain = domainBytes != null && domainBytes.Length > 0 ? domainBytes : null;
+            Release();
+        }
+
+        public static ControllerAsset FromBytes(byte[] modelBytes, byte[] domainBytes)
+        {
+            var asset = CreateInstance<ControllerAsset>();
+            asset.SetBytes(modelBytes, domainBytes);
+            return asset;
+        }
+
+        /// <summary>The shipped controller in Resources/Swimkit/Controllers (the default one when name is null).</summary>
+        public static ControllerAsset Shipped(string name = null)
+        {
+            string path = "Swimkit/Controllers/" + (string.IsNullOrEmpty(name) ? "default" : name);
+            var m = Resources.Load<TextAsset>(path + ".onnx");
+            if (m == null) throw new System.IO.FileNotFoundException("no shipped controller at Resources/" + path + ".onnx.bytes");
+            var d = Resources.Load<TextAsset>(path + ".domain");
+            return FromBytes(m.bytes, d != null ? d.bytes : null);
+        }
+
+        /// <summary>The runtime controller, loaded once and shared by every world.</summary>
+        public Controller Controller
+        {
+            get
+            {
+                if (loaded == null)
+                {
+                    if (!HasModel) throw new System.InvalidOperationException("controller asset '" + name + "' holds no model");
+                    var o = new ControllerLoadOptions { IntraOpThreads = intraOpThreads, AllowMissingDomain = allowMissingDomain };
+                    loaded = Controller.LoadMemory(model, domain, o);
+                }
+                return loaded;
+            }
+        }
+
+        void Release()
+        {
+            if (loaded != null) loaded.Dispose();
+            loaded = null;
+        }
+
+        void OnDisable() { Release(); }
+    }
+}

@@ -1,0 +1,115 @@
+// A school spawned from a prefab: count instances around this transform, each a runtime swimmer in one
+// school whose steering radii and weights are edited in the inspector (pushed to the runtime when they
+// change in play mode). The school follows a goal transform or a SwimPath. Each instance's SwimmerBody
+// (added if the prefab has none, driving its root only) is attached to its member.
+using UnityEngine;
+using Swimkit.Native;
+
+namespace Swimkit.Components
+{
+    [System.Serializable]
+    public struct SchoolSettings
+    {
+        [Tooltip("m: alignment and cohesion look this far")] public float neighborRadius;
+        [Tooltip("m: closer neighbours push apart")] public float separationRadius;
+        [Tooltip("m: obstacles closer than this push away")] public float avoidDistance;
+        [Tooltip("m/s: the members' desired speed")] public float speed;
+        public float separation, alignment, cohesion, goal, avoid;
+
+        public static SchoolSettings From(SwkSchoolParams p)
+        {
+            return new SchoolSettings
+            {
+                neighborRadius = p.neighbor_radius, separationRadius = p.separation_radius, avoidDistance = p.avoid_distance,
+                speed = p.speed, separation = p.w_separation, alignment = p.w_alignment, cohesion = p.w_cohesion,
+                goal = p.w_goal, avoid = p.w_avoid,
+            };
+        }
+
+        public SwkSchoolParams ToNative()
+        {
+            return new SwkSchoolParams
+            {
+                neighbor_radius = neighborRadius, separation_radius = separationRadius, avoid_distance = avoidDistance,
+                speed = speed, w_separation = separation, w_alignment = alignment, w_cohesion = cohesion, w_goal = goal,
+                w_avoid = avoid,
+            };
+        }
+    }
+
+    [AddComponentMenu("swimkit/Swim School")]
+    public sealed class SwimSchool : MonoBehaviour
+    {
+        [SerializeField] SwimWorld world;
+        [SerializeField] ControllerAsset controller;
+        [SerializeField] GameObject prefab;
+        [SerializeField, Range(1, 5000)] int count = 50;
+        [Tooltip("Unity units: members spawn on a grid this far apart")]
+        [SerializeField] float spacing = 0.5f;
+        [SerializeField] SchoolSettings settings;
+        [SerializeField] bool settingsInitialized;
+        [SerializeField] Transform goal;
+        [SerializeField] SwimPath path;
+
+        School school;
+        Vector3 lastGoal;
+
+        public School School { get { return school; } }
+        /// <summary>Sets up a school made from code (before its Start runs).</summary>
+        public void Configure(SwimWorld owner, ControllerAsset asset, GameObject instancePrefab, int members, SwimPath followPath)
+        {
+            world = owner;
+            controller = asset;
+            prefab = instancePrefab;
+            count = members;
+            path = followPath;
+        }
+
+        void Reset() { InitSettings(); }
+
+        void InitSettings()
+        {
+            settings = SchoolSettings.From(School.DefaultParams());
+            settingsInitialized = true;
+        }
+
+        void Start()
+        {
+            if (!settingsInitialized) InitSettings();
+            if (world == null) world = SwimWorld.FindOrCreate();
+            World w = world.World;
+            school = w.CreateSchool(settings.ToNative());
+            int side = Mathf.CeilToInt(Mathf.Sqrt(count));
+            for (int i = 0; i < count; i++)
+            {
+                Vector3 at = transform.TransformPoint(new Vector3((i % side - 0.5f * side) * spacing, 0f, (i / side - 0.5f * side) * spacing));
+                GameObject go = prefab != null ? Instantiate(prefab, at, transform.rotation) : new GameObject("member " + i);
+                go.transform.position = at;
+                Swimmer member = w.AddSwimmer(controller.Controller, world.ToPlanePose(go.transform));
+                school.Add(member);
+                SwimmerBody body = go.GetComponent<SwimmerBody>();
+                if (body == null)
+                {
+                    body = go.AddComponent<SwimmerBody>();
+                    body.Bones = new[] { new BoneBinding { bone = go.transform } };
+                }
+                body.Attach(world, member);
+                go.SetActive(true);
+            }
+            if (path != null) school.SetPath(path.PlanePoints(world), path.Loop);
+        }
+
+        void Update()
+        {
+            if (school == null || goal == null || goal.position == lastGoal) return;
+            Vector2 g = world.ToPlane(goal.position);
+            school.SetGoal(g.x, g.y);
+            lastGoal = goal.position;
+        }
+
+        void OnValidate()
+        {
+            if (school != null) school.Params = settings.ToNative();
+        }
+    }
+}

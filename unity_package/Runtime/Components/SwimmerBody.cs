@@ -1,0 +1,117 @@
+// Drives a rigged model from one runtime swimmer: adds the swimmer at this transform's pose, steers it
+// (direction, goal transform or SwimPath) and each LateUpdate lays the mapped bones onto the per-link
+// transforms of the world's batched read. Link k -> bone, with the bone axis that the link's forward
+// lies along and an extra rotation / position offset per bone. A SwimSchool attaches swimmers it spawns
+// instead of this component adding its own.
+using System;
+using UnityEngine;
+using Swimkit.Native;
+
+namespace Swimkit.Components
+{
+    [Serializable]
+    public sealed class BoneBinding
+    {
+        public Transform bone;
+        public BoneAxis axis = BoneAxis.PositiveX;
+        public Vector3 rotationOffset;
+        public Vector3 positionOffset;
+    }
+
+    public enum SteeringMode { None, Direction, Goal, Path }
+
+    [AddComponentMenu("swimkit/Swimmer Body")]
+    public sealed class SwimmerBody : MonoBehaviour
+    {
+        [SerializeField] SwimWorld world;
+        [SerializeField] ControllerAsset controller;
+        [Tooltip("One entry per controller link, link 0 (the root) first")]
+        [SerializeField] BoneBinding[] bones = new BoneBinding[0];
+        [Tooltip("Set every bone's position too (off: only the root moves, the others only rotate)")]
+        [SerializeField] bool drivePositions;
+        [Tooltip("The bone chain 'Guess from chain' walks (editor button)")]
+        [SerializeField] Transform chainRoot;
+
+        [SerializeField] SteeringMode steering = SteeringMode.Goal;
+        [SerializeField] Vector3 direction = Vector3.right;
+        [SerializeField] Transform goal;
+        [SerializeField] SwimPath path;
+        [SerializeField] float speed = 0.5f;
+        [SerializeField] float arrivalRadius = 0.3f;
+
+        Swimmer swimmer;
+        bool ownsSwimmer;
+        Vector3 lastGoal;
+        Quaternion[] offsets = new Quaternion[0];
+
+        public Swimmer Swimmer { get { return swimmer; } }
+        public BoneBinding[] Bones { get { return bones; } set { bones = value; CacheOffsets(); } }
+        public Transform ChainRoot { get { return chainRoot; } }
+        public ControllerAsset ControllerAsset { get { return controller; } set { controller = value; } }
+
+        /// <summary>Drives this body from a swimmer someone else added (a school's member).</summary>
+        public void Attach(SwimWorld owner, Swimmer member)
+        {
+            world = owner;
+            swimmer = member;
+            ownsSwimmer = false;
+            steering = SteeringMode.None;
+        }
+
+        void Start()
+        {
+            CacheOffsets();
+            if (swimmer != null) return;
+            if (controller == null) throw new InvalidOperationException(name + ": SwimmerBody has no controller asset");
+            if (world == null) world = SwimWorld.FindOrCreate();
+            swimmer = world.World.AddSwimmer(controller.Controller, world.ToPlanePose(transform));
+            ownsSwimmer = true;
+            if (steering == SteeringMode.Path && path != null)
+                swimmer.SetPath(path.PlanePoints(world), speed, path.Loop, arrivalRadius);
+            if (steering == SteeringMode.Direction)
+            {
+                Vector2 d = world.ToPlaneDirection(direction);
+                swimmer.SetDirection(d.x, d.y, speed);
+            }
+        }
+
+        void CacheOffsets()
+        {
+            if (offsets.Length != bones.Length) offsets = new Quaternion[bones.Length];
+            for (int k = 0; k < bones.Length; k++)
+                offsets[k] = UnityPlane.Rotation(BoneChainGuess.ToForward(bones[k].axis)) * Quaternion.Euler(bones[k].rotationOffset);
+        }
+
+        /// <summary>Swims toward a world-space point from now on.</summary>
+        public void SetGoal(Vector3 worldPoint)
+        {
+            Vector2 g = world.ToPlane(worldPoint);
+            swimmer.SetGoal(g.x, g.y, speed, arrivalRadius);
+            lastGoal = worldPoint;
+        }
+
+        void LateUpdate()
+        {
+            if (swimmer == null) return;
+            if (steering == SteeringMode.Goal && goal != null && goal.position != lastGoal) SetGoal(goal.position);
+            int n = Mathf.Min(bones.Length, swimmer.Controller.LinkCount);
+            for (int k = 0; k < n; k++)
+            {
+                Transform b = bones[k].bone;
+                if (b == null) continue;
+                Vector3 p;
+                Quaternion r;
+                world.LinkPose(swimmer.Id, k, out p, out r);
+                Quaternion rotation = r * offsets[k];
+                if (k == 0 || drivePositions) b.SetPositionAndRotation(p + r * bones[k].positionOffset, rotation);
+                else b.rotation = rotation;
+            }
+        }
+
+        void OnDestroy()
+        {
+            if (ownsSwimmer && swimmer != null && world != null && world.World != null) world.World.RemoveSwimmer(swimmer);
+            swimmer = null;
+        }
+    }
+}

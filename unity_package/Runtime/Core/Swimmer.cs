@@ -1,0 +1,86 @@
+// One swimmer of a World: its controls (direction, goal, path, avoidance) and its read-backs (root,
+// links, status, state). Positions are runtime plane metres (PlaneMapping turns them into engine
+// space). A swimmer in a school is steered by the school; its own controls wait until it leaves.
+using System;
+using Swimkit.Native;
+
+namespace Swimkit
+{
+    public sealed class Swimmer
+    {
+        readonly World world;
+        public ulong Id { get; private set; }
+        public Controller Controller { get; private set; }
+
+        internal Swimmer(World world, ulong id, Controller controller)
+        {
+            this.world = world;
+            Id = id;
+            Controller = controller;
+        }
+
+        WorldHandle H { get { return world.Handle; } }
+
+        public void SetDirection(float dirX, float dirY, float speed)
+        {
+            SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_direction(H, Id, dirX, dirY, speed), "swk_swimmer_set_direction");
+        }
+
+        public void SetGoal(float x, float y, float speed, float arrivalRadius)
+        {
+            SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_goal(H, Id, x, y, speed, arrivalRadius), "swk_swimmer_set_goal");
+        }
+
+        /// <summary>xy: interleaved (x, y) points (PathMath.Interleave builds it).</summary>
+        public void SetPath(float[] xy, float speed, bool loop, float arrivalRadius)
+        {
+            if (xy == null) throw new ArgumentNullException("xy");
+            if (xy.Length % 2 != 0) throw new ArgumentException("xy holds " + xy.Length + " floats, not (x, y) pairs", "xy");
+            SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_path(H, Id, xy, (UIntPtr)(xy.Length / 2), speed, loop ? 1 : 0, arrivalRadius),
+                                 "swk_swimmer_set_path");
+        }
+
+        public void SetAvoidance(float weight, float distance)
+        {
+            SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_avoidance(H, Id, weight, distance), "swk_swimmer_set_avoidance");
+        }
+
+        public SwkSwimmerStatus Status
+        {
+            get
+            {
+                SwkSwimmerStatus s;
+                SwimkitLibrary.Check(NativeMethods.swk_swimmer_get_status(H, Id, out s), "swk_swimmer_get_status");
+                return s;
+            }
+        }
+
+        public SwkPose2 Root
+        {
+            get
+            {
+                SwkPose2 p;
+                SwimkitLibrary.Check(NativeMethods.swk_swimmer_get_root(H, Id, out p), "swk_swimmer_get_root");
+                return p;
+            }
+        }
+
+        /// <summary>Writes this swimmer's link transforms into into[0 .. LinkCount - 1]; returns the count.</summary>
+        public int GetLinks(SwkTransform2[] into)
+        {
+            if (into == null) throw new ArgumentNullException("into");
+            UIntPtr n;
+            SwimkitLibrary.Check(NativeMethods.swk_swimmer_get_links(H, Id, into, (UIntPtr)into.Length, out n), "swk_swimmer_get_links");
+            return (int)n;
+        }
+
+        /// <summary>The last tick's state (Controller.StateDim floats).</summary>
+        public int GetState(float[] into)
+        {
+            if (into == null) throw new ArgumentNullException("into");
+            UIntPtr n;
+            SwimkitLibrary.Check(NativeMethods.swk_swimmer_get_state(H, Id, into, (UIntPtr)into.Length, out n), "swk_swimmer_get_state");
+            return (int)n;
+        }
+    }
+}
