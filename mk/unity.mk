@@ -74,3 +74,44 @@ unity-test: unity-plugin $(UNITY_ORT) $(UNITY_BUILD)/harness.exe $(UNITY_BUILD)/
 
 bench-unity: unity-test
 	cd $(UNITY_BUILD) && env -u LD_LIBRARY_PATH mono harness.exe --bench $(UNITY_MODEL) $(CURDIR)/$(RUNTIME_BUILD)/swk_bench 1000 3
+
+# Windows x64, cross-built here with Debian's mingw-w64 (posix threads) against the ONNX Runtime
+# package's own onnxruntime.dll (npm com.github.asus4.onnxruntime@0.4.9, ORT 1.29.0): an import
+# library made from the DLL's export table, libstdc++ and winpthread linked statically. Checks the
+# DLL's exports against the header's functions and runs tests/unity/windows_smoke.c under Wine.
+UNITY_WIN       := $(UNITY_BUILD)/windows
+UNITY_WIN_ORT   := $(UNITY_WIN)/onnxruntime
+UNITY_WIN_DLL   := $(UNITY_PKG)/Plugins/Windows/x86_64/swimkit.dll
+MINGW           := x86_64-w64-mingw32
+# An import library for DLL $(1), loaded by the name $(2), from its export table, written to $(3).
+unity_implib = ( echo "LIBRARY $(2)"; echo "EXPORTS"; $(MINGW)-objdump -p $(1) | \
+	  awk '/\[Ordinal\/Name Pointer\] Table/{t=1;next} t&&/^[ \t]*\[/{print $$NF} t&&/^$$/{t=0}' ) > $(3).def && \
+	  $(MINGW)-dlltool -d $(3).def -D $(2) -l $(3)
+unity-plugin-windows: runtime-ort runtime-models
+	command -v $(MINGW)-g++-posix > /dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+	  apt-get install -y -qq --no-install-recommends g++-mingw-w64-x86-64-posix > /dev/null)
+	mkdir -p $(UNITY_WIN_ORT)/include $(UNITY_WIN_ORT)/lib
+	tar -xzf $(UNITY_TGZ) -C $(UNITY_WIN) package/Plugins/Windows/x64/onnxruntime.dll
+	cp third_party/onnxruntime/include/*.h $(UNITY_WIN_ORT)/include/
+	cp $(UNITY_WIN)/package/Plugins/Windows/x64/onnxruntime.dll $(UNITY_WIN_ORT)/lib/
+	$(call unity_implib,$(UNITY_WIN_ORT)/lib/onnxruntime.dll,onnxruntime.dll,$(UNITY_WIN_ORT)/lib/libonnxruntime.dll.a)
+	cmake -S $(RUNTIME_SRC) -B $(UNITY_WIN)/build -DCMAKE_SYSTEM_NAME=Windows -DCMAKE_BUILD_TYPE=Release \
+	  -DCMAKE_C_COMPILER=$(MINGW)-gcc-posix -DCMAKE_CXX_COMPILER=$(MINGW)-g++-posix \
+	  -DCMAKE_SHARED_LINKER_FLAGS=-static -DCMAKE_EXE_LINKER_FLAGS=-static \
+	  -DSWK_BUILD_TESTS=OFF -DSWK_BUILD_TOOLS=OFF -DONNXRUNTIME_ROOT=$(CURDIR)/$(UNITY_WIN_ORT) > /dev/null
+	cmake --build $(UNITY_WIN)/build -j2
+	cp $(UNITY_WIN)/build/libswimkit.dll $(UNITY_WIN_DLL)
+	$(call unity_implib,$(UNITY_WIN_DLL),swimkit.dll,$(UNITY_WIN)/libswimkit-plugin.dll.a)
+	$(MINGW)-gcc-posix -O2 -static -I$(RUNTIME_SRC)/include tests/unity/windows_smoke.c $(UNITY_WIN)/libswimkit-plugin.dll.a \
+	  -o $(UNITY_WIN)/windows_smoke.exe
+	@echo "imports of swimkit.dll:"; $(MINGW)-objdump -p $(UNITY_WIN_DLL) | grep "DLL Name"
+	@exported=$$($(MINGW)-objdump -p $(UNITY_WIN_DLL) | grep -oE '\bswk_[a-z0-9_]+' | sort -u); \
+	 declared=$$(grep -oE 'SWK_EXPORT [^(]*\bswk_[a-z0-9_]+\(' $(RUNTIME_SRC)/include/swimkit/swimkit.h | grep -oE 'swk_[a-z0-9_]+\($$' | tr -d '(' | sort -u); \
+	 if [ "$$exported" = "$$declared" ]; then echo "exports: the header's $$(echo "$$declared" | wc -l) functions, no more"; \
+	 else echo "exports differ from the header:"; diff <(echo "$$declared") <(echo "$$exported"); exit 1; fi
+	cp $(UNITY_WIN)/package/Plugins/Windows/x64/onnxruntime.dll $(UNITY_WIN_DLL) $(UNITY_WIN)/
+	cp $(RUNTIME_MODELS)/dd.onnx $(RUNTIME_MODELS)/dd.domain $(UNITY_WIN)/
+	@wine=$$(command -v wine || command -v wine64 || ls /usr/lib/wine/wine64 2>/dev/null); \
+	if [ -n "$$wine" ]; then \
+	  cd $(UNITY_WIN) && WINEDEBUG=-all WINEPREFIX=$(CURDIR)/$(UNITY_WIN)/wineprefix $$wine windows_smoke.exe dd.onnx; \
+	else echo "wine is not installed: the smoke test was built, not run (apt-get install wine64)"; fi

@@ -24,6 +24,9 @@ find_library(ONNXRUNTIME_LIBRARY NAMES onnxruntime PATHS "${ONNXRUNTIME_ROOT}/li
 add_library(swk_onnxruntime SHARED IMPORTED)
 set_target_properties(swk_onnxruntime PROPERTIES IMPORTED_LOCATION "${ONNXRUNTIME_LIBRARY}"
                       INTERFACE_INCLUDE_DIRECTORIES "${ONNXRUNTIME_INCLUDE_DIR}")
+if(WIN32)  # a Windows DLL links through its import library (mk/unity.mk's mingw-w64 cross-build)
+  set_target_properties(swk_onnxruntime PROPERTIES IMPORTED_IMPLIB "${ONNXRUNTIME_LIBRARY}")
+endif()
 
 if(SWK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
