@@ -22,6 +22,7 @@ UNITY_CS_CORE   := $(wildcard $(UNITY_PKG)/Runtime/Core/*.cs)
 UNITY_CS_TESTS  := $(wildcard $(UNITY_PKG)/Tests/Runtime/*.cs)
 UNITY_CS_UNITY  := $(wildcard $(UNITY_PKG)/Runtime/Components/*.cs $(UNITY_PKG)/Editor/*.cs $(UNITY_PKG)/Samples~/*/*.cs)
 UNITY_HARNESS   := $(wildcard tests/unity/harness/*.cs)
+BENCH_UNITY_ROUNDS ?= 5
 MCS := mcs -langversion:7.2 -nologo -warnaserror+ -nowarn:1591
 
 .PHONY: unity-mono unity-plugin unity-test bench-unity unity-plugin-windows
@@ -73,7 +74,7 @@ unity-test: unity-plugin $(UNITY_ORT) $(UNITY_BUILD)/harness.exe $(UNITY_BUILD)/
 	  mono --debug harness.exe
 
 bench-unity: unity-test
-	cd $(UNITY_BUILD) && env -u LD_LIBRARY_PATH mono harness.exe --bench $(UNITY_MODEL) $(CURDIR)/$(RUNTIME_BUILD)/swk_bench 1000 3
+	cd $(UNITY_BUILD) && env -u LD_LIBRARY_PATH mono harness.exe --bench $(UNITY_MODEL) $(CURDIR)/$(RUNTIME_BUILD)/swk_bench 1000 $(BENCH_UNITY_ROUNDS)
 
 # Windows x64, cross-built here with Debian's mingw-w64 (posix threads) against the ONNX Runtime
 # package's own onnxruntime.dll (npm com.github.asus4.onnxruntime@0.4.9, ORT 1.29.0): an import
