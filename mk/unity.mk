@@ -41,11 +41,11 @@ unity-plugin: runtime-build runtime-models
 	cp $(UNITY_MODEL) $(UNITY_CTRL_DIR)/default.onnx.bytes
 	cp $(basename $(UNITY_MODEL)).domain $(UNITY_CTRL_DIR)/default.domain.bytes
 
-$(UNITY_ORT): $(UNITY_TGZ)
+# The npm tarball is cached in third_party/ by runtime-ort.
+$(UNITY_ORT): | runtime-ort
 	mkdir -p $(UNITY_BUILD)/onnxruntime-unity
 	tar -xzf $(UNITY_TGZ) -C $(UNITY_BUILD)/onnxruntime-unity package/Plugins/Linux/x64/libonnxruntime.so
 	touch $@
-$(UNITY_TGZ): runtime-ort
 
 $(UNITY_BUILD)/Swimkit.Native.dll: $(UNITY_CS_NATIVE) | unity-mono
 	mkdir -p $(UNITY_BUILD)
