@@ -1,0 +1,118 @@
+# Unity package (unity_package/): the Linux plugin copied into the package, its C# compiled with Mono
+# and tested against the real native library, the benchmark, and the Windows cross-build.
+#   unity-plugin          libswimkit for Linux x64 into Plugins/, the default controller into Resources/
+#   unity-test            (part of make test) Mono from Debian if missing; Native + Core + the package's
+#                         tests + the harness compiled with mcs and run with mono; the Components, Editor
+#                         and Samples code compiled against tests/unity/standin (a compile check only)
+#   bench-unity           JSON lines: P/Invoke cost, 1,000-swimmer school from C# vs swk_bench
+#   unity-plugin-windows  mingw-w64 cross-build of swimkit.dll against the ONNX Runtime package's DLL,
+#                         export check, and a C smoke test under Wine (not part of make test)
+UNITY_PKG      := unity_package
+UNITY_BUILD    := build/unity
+UNITY_PLUGIN   := $(UNITY_PKG)/Plugins/Linux/x86_64/libswimkit.so
+UNITY_CTRL_DIR := $(UNITY_PKG)/Runtime/Resources/Swimkit/Controllers
+UNITY_TGZ      := third_party/com.github.asus4.onnxruntime-0.4.9.tgz
+# ONNX Runtime exactly as the ONNX Runtime package for Unity ships it (its Plugins/Linux/x64 folder).
+UNITY_ORT      := $(UNITY_BUILD)/onnxruntime-unity/package/Plugins/Linux/x64/libonnxruntime.so
+# The controller: the first shipped learned one when there is one, the reference controller otherwise.
+UNITY_MODEL    ?= $(or $(firstword $(wildcard $(CURDIR)/models/*/direct_distillation.onnx)),$(RUNTIME_MODELS)/dd.onnx)
+UNITY_GAIT     := $(firstword $(wildcard $(CURDIR)/models/*/gait_policy.onnx))
+UNITY_CS_NATIVE := $(wildcard $(UNITY_PKG)/Runtime/Native/*.cs)
+UNITY_CS_CORE   := $(wildcard $(UNITY_PKG)/Runtime/Core/*.cs)
+UNITY_CS_TESTS  := $(wildcard $(UNITY_PKG)/Tests/Runtime/*.cs)
+UNITY_CS_UNITY  := $(wildcard $(UNITY_PKG)/Runtime/Components/*.cs $(UNITY_PKG)/Editor/*.cs $(UNITY_PKG)/Samples~/*/*.cs)
+UNITY_HARNESS   := $(wildcard tests/unity/harness/*.cs)
+BENCH_UNITY_ROUNDS ?= 5
+MCS := mcs -langversion:7.2 -nologo -warnaserror+ -nowarn:1591
+
+.PHONY: unity-mono unity-plugin unity-test bench-unity unity-plugin-windows
+TEST_PREREQS += unity-test
+
+unity-mono:
+	@command -v mcs > /dev/null && command -v mono > /dev/null || \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends mono-mcs > /dev/null)
+
+# The installed libswimkit (RUNPATH $ORIGIN), without ONNX Runtime beside it: the project gets ONNX
+# Runtime from the ONNX Runtime package.
+unity-plugin: runtime-build runtime-models
+	cmake --install $(RUNTIME_BUILD) --prefix $(UNITY_BUILD)/install > /dev/null
+	mkdir -p $(dir $(UNITY_PLUGIN)) $(UNITY_CTRL_DIR)
+	cp $(UNITY_BUILD)/install/lib/libswimkit.so.0.1.0 $(UNITY_PLUGIN)
+	cp $(UNITY_MODEL) $(UNITY_CTRL_DIR)/default.onnx.bytes
+	cp $(basename $(UNITY_MODEL)).domain $(UNITY_CTRL_DIR)/default.domain.bytes
+
+# The npm tarball is cached in third_party/ by runtime-ort.
+$(UNITY_ORT): | runtime-ort
+	mkdir -p $(UNITY_BUILD)/onnxruntime-unity
+	tar -xzf $(UNITY_TGZ) -C $(UNITY_BUILD)/onnxruntime-unity package/Plugins/Linux/x64/libonnxruntime.so
+	touch $@
+
+$(UNITY_BUILD)/Swimkit.Native.dll: $(UNITY_CS_NATIVE) | unity-mono
+	mkdir -p $(UNITY_BUILD)
+	$(MCS) -target:library -out:$@ $(UNITY_CS_NATIVE)
+$(UNITY_BUILD)/Swimkit.Core.dll: $(UNITY_CS_CORE) $(UNITY_BUILD)/Swimkit.Native.dll
+	$(MCS) -target:library -out:$@ -r:$(UNITY_BUILD)/Swimkit.Native.dll $(UNITY_CS_CORE)
+# The harness holds the NUnit stand-in, the runner, its own fixtures and the package's tests.
+$(UNITY_BUILD)/harness.exe: $(UNITY_HARNESS) $(UNITY_CS_TESTS) $(UNITY_BUILD)/Swimkit.Core.dll
+	$(MCS) -target:exe -out:$@ -r:$(UNITY_BUILD)/Swimkit.Native.dll -r:$(UNITY_BUILD)/Swimkit.Core.dll \
+	  -r:System.Core.dll $(UNITY_HARNESS) $(UNITY_CS_TESTS)
+# Compile check only: Components, Editor and Samples against tests/unity/standin (UnityEngine and
+# UnityEditor declarations with no behaviour). It proves the code compiles and that Native and Core
+# need no UnityEngine; it does not run anything.
+$(UNITY_BUILD)/compile-check.stamp: $(UNITY_CS_UNITY) $(wildcard tests/unity/standin/*.cs) $(UNITY_BUILD)/Swimkit.Core.dll
+	$(MCS) -target:library -out:$(UNITY_BUILD)/UnityStandIn.dll $(wildcard tests/unity/standin/*.cs)
+	$(MCS) -target:library -out:$(UNITY_BUILD)/Swimkit.UnityLayers.CompileCheck.dll -r:$(UNITY_BUILD)/UnityStandIn.dll \
+	  -r:$(UNITY_BUILD)/Swimkit.Native.dll -r:$(UNITY_BUILD)/Swimkit.Core.dll $(UNITY_CS_UNITY)
+	touch $@
+
+# Swimkit.Native.dll.config maps the two native libraries to their files, as Unity loads plugins by path.
+unity-test: unity-plugin $(UNITY_ORT) $(UNITY_BUILD)/harness.exe $(UNITY_BUILD)/compile-check.stamp
+	@printf '<configuration>\n  <dllmap dll="swimkit" target="%s"/>\n  <dllmap dll="onnxruntime" target="%s"/>\n</configuration>\n' \
+	  "$(CURDIR)/$(UNITY_PLUGIN)" "$(CURDIR)/$(UNITY_ORT)" > $(UNITY_BUILD)/Swimkit.Native.dll.config
+	cd $(UNITY_BUILD) && env -u LD_LIBRARY_PATH SWIMKIT_TEST_MODEL=$(UNITY_MODEL) SWIMKIT_TEST_GAIT_POLICY=$(UNITY_GAIT) \
+	  SWIMKIT_HEADER=$(CURDIR)/$(RUNTIME_SRC)/include/swimkit/swimkit.h SWIMKIT_UNITY_ORT=$(CURDIR)/$(UNITY_ORT) \
+	  mono --debug harness.exe
+
+bench-unity: unity-test
+	cd $(UNITY_BUILD) && env -u LD_LIBRARY_PATH mono harness.exe --bench $(UNITY_MODEL) $(CURDIR)/$(RUNTIME_BUILD)/swk_bench 1000 $(BENCH_UNITY_ROUNDS)
+
+# Windows x64, cross-built here with Debian's mingw-w64 (posix threads) against the ONNX Runtime
+# package's own onnxruntime.dll (npm com.github.asus4.onnxruntime@0.4.9, ORT 1.29.0): an import
+# library made from the DLL's export table, libstdc++ and winpthread linked statically. Checks the
+# DLL's exports against the header's functions and runs tests/unity/windows_smoke.c under Wine.
+UNITY_WIN       := $(UNITY_BUILD)/windows
+UNITY_WIN_ORT   := $(UNITY_WIN)/onnxruntime
+UNITY_WIN_DLL   := $(UNITY_PKG)/Plugins/Windows/x86_64/swimkit.dll
+MINGW           := x86_64-w64-mingw32
+# An import library for DLL $(1), loaded by the name $(2), from its export table, written to $(3).
+unity_implib = ( echo "LIBRARY $(2)"; echo "EXPORTS"; $(MINGW)-objdump -p $(1) | \
+	  awk '/\[Ordinal\/Name Pointer\] Table/{t=1;next} t&&/^[ \t]*\[/{print $$NF} t&&/^$$/{t=0}' ) > $(3).def && \
+	  $(MINGW)-dlltool -d $(3).def -D $(2) -l $(3)
+unity-plugin-windows: runtime-ort runtime-models
+	command -v $(MINGW)-g++-posix > /dev/null || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+	  apt-get install -y -qq --no-install-recommends g++-mingw-w64-x86-64-posix > /dev/null)
+	mkdir -p $(UNITY_WIN_ORT)/include $(UNITY_WIN_ORT)/lib
+	tar -xzf $(UNITY_TGZ) -C $(UNITY_WIN) package/Plugins/Windows/x64/onnxruntime.dll
+	cp third_party/onnxruntime/include/*.h $(UNITY_WIN_ORT)/include/
+	cp $(UNITY_WIN)/package/Plugins/Windows/x64/onnxruntime.dll $(UNITY_WIN_ORT)/lib/
+	$(call unity_implib,$(UNITY_WIN_ORT)/lib/onnxruntime.dll,onnxruntime.dll,$(UNITY_WIN_ORT)/lib/libonnxruntime.dll.a)
+	cmake -S $(RUNTIME_SRC) -B $(UNITY_WIN)/build -DCMAKE_SYSTEM_NAME=Windows -DCMAKE_BUILD_TYPE=Release \
+	  -DCMAKE_C_COMPILER=$(MINGW)-gcc-posix -DCMAKE_CXX_COMPILER=$(MINGW)-g++-posix \
+	  -DCMAKE_SHARED_LINKER_FLAGS=-static -DCMAKE_EXE_LINKER_FLAGS=-static \
+	  -DSWK_BUILD_TESTS=OFF -DSWK_BUILD_TOOLS=OFF -DONNXRUNTIME_ROOT=$(CURDIR)/$(UNITY_WIN_ORT) > /dev/null
+	cmake --build $(UNITY_WIN)/build -j2
+	cp $(UNITY_WIN)/build/libswimkit.dll $(UNITY_WIN_DLL)
+	$(call unity_implib,$(UNITY_WIN_DLL),swimkit.dll,$(UNITY_WIN)/libswimkit-plugin.dll.a)
+	$(MINGW)-gcc-posix -O2 -static -I$(RUNTIME_SRC)/include tests/unity/windows_smoke.c $(UNITY_WIN)/libswimkit-plugin.dll.a \
+	  -o $(UNITY_WIN)/windows_smoke.exe
+	@echo "imports of swimkit.dll:"; $(MINGW)-objdump -p $(UNITY_WIN_DLL) | grep "DLL Name"
+	@exported=$$($(MINGW)-objdump -p $(UNITY_WIN_DLL) | grep -oE '\bswk_[a-z0-9_]+' | sort -u); \
+	 declared=$$(grep -oE 'SWK_EXPORT [^(]*\bswk_[a-z0-9_]+\(' $(RUNTIME_SRC)/include/swimkit/swimkit.h | grep -oE 'swk_[a-z0-9_]+\($$' | tr -d '(' | sort -u); \
+	 if [ "$$exported" = "$$declared" ]; then echo "exports: the header's $$(echo "$$declared" | wc -l) functions, no more"; \
+	 else echo "exports differ from the header:"; diff <(echo "$$declared") <(echo "$$exported"); exit 1; fi
+	cp $(UNITY_WIN)/package/Plugins/Windows/x64/onnxruntime.dll $(UNITY_WIN_DLL) $(UNITY_WIN)/
+	cp $(RUNTIME_MODELS)/dd.onnx $(RUNTIME_MODELS)/dd.domain $(UNITY_WIN)/
+	@wine=$$(command -v wine || command -v wine64 || ls /usr/lib/wine/wine64 2>/dev/null); \
+	if [ -n "$$wine" ]; then \
+	  cd $(UNITY_WIN) && WINEDEBUG=-all WINEPREFIX=$(CURDIR)/$(UNITY_WIN)/wineprefix $$wine windows_smoke.exe dd.onnx; \
+	else echo "wine is not installed: the smoke test was built, not run (apt-get install wine64)"; fi
