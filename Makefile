@@ -19,9 +19,11 @@ $(VENV)/.setup-done: pyproject.toml
 	$(PIP) install -q --no-build-isolation -e ".[learn,dev]"
 	touch $@
 
-# Main job on shipped defaults: simulate a shipped swimmer with a built-in gait, write a picture and a video.
-demo: setup
+# Main job on shipped defaults: simulate a shipped swimmer with a built-in gait (picture and video), then
+# a school of the shipped learned controller run by the runtime library along a path around obstacles.
+demo: setup runtime-build
 	$(PY) -m swimkit.cli demo --swimmer five_link --out $(OUT)/demo
+	$(PY) -m swimkit.cli render-school --model models/five_link/direct_distillation.onnx --out $(OUT)/demo/school.gif
 
 TEST_PREREQS :=
 include $(sort $(wildcard mk/*.mk))

@@ -4,7 +4,8 @@ Takes a controller ONNX file (run in the C++ runtime through ``swimkit.runtime``
 the gait policy it was distilled from (run in the fluid simulator), and hands on JSON-able rows:
 
     direction rows   per controller and goal direction (``directions`` evenly spaced around the
-                     initial heading, from rest): mean and std of speed, speed toward the goal, time
+                     initial heading; the teacher from rest, the controller from the runtime's start
+                     state for a new swimmer): mean and std of speed, speed toward the goal, time
                      to converge, final heading error
     turn rows        the response to a 90° change of command after steady swimming
     long rows        ``long_frames``-frame runtime rollouts with and without projection, goals changing
@@ -106,7 +107,8 @@ def policy_paths(policy_path: str, goals: List[np.ndarray], seconds: float, grid
 # -- the student in the runtime -------------------------------------------------------------------------
 def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, projection: bool = True,
                      switch: Optional[List[np.ndarray]] = None, switch_at: float = 0.0) -> np.ndarray:
-    """Root paths (len(goals), T+1, 2) of the controller in the runtime from rest at heading 0."""
+    """Root paths (len(goals), T+1, 2) of the controller in the runtime at heading 0, from the state the
+    runtime gives a new swimmer (its feasible domain's mean state, zero memory): what a game gets."""
     from swimkit.runtime import Controller, World
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
@@ -115,7 +117,7 @@ def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, p
     out = np.zeros((len(goals), steps + 1, 2))
     for k, g in enumerate(goals):
         world = World(projection=projection)
-        sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0, state=np.zeros(int(ctrl.info["state_dim"])))
+        sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
         world.set_direction(sw, float(g[0]), float(g[1]), speed)
         out[k, 0] = world.root(sw)[:2]
         for t in range(steps):
@@ -134,7 +136,7 @@ def long_rollout(model_path: str, frames: int, projection: bool, seed: int = 0) 
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
     world = World(projection=projection)
-    sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0, state=np.zeros(int(ctrl.info["state_dim"])))
+    sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
     rng = np.random.default_rng(seed)
     next_change, max_abs, nonfinite = 0, 0.0, 0
     xy = np.zeros((frames + 1, 2))
