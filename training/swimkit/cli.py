@@ -199,8 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
     rs = sub.add_parser("render-school", help="a school run by the runtime library along a path around obstacles (GIF/MP4)")
     rs.add_argument("--model", required=True, help="controller ONNX file (with its .domain sidecar)")
     rs.add_argument("--out", default="out/demo/school.gif")
-    rs.add_argument("--members", type=int, default=24)
-    rs.add_argument("--seconds", type=float, default=24.0)
+    rs.add_argument("--members", type=int, default=16)
+    rs.add_argument("--seconds", type=float, default=32.0)
     rs.add_argument("--fps", type=int, default=8)
     rs.set_defaults(func=_render_school)
 

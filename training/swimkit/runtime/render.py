@@ -27,10 +27,18 @@ from swimkit.export import contract as C  # noqa: E402
 
 from . import Controller, World  # noqa: E402
 
+# The scene for a swimmer of REFERENCE_LENGTH metres; it is scaled by the controller's body length.
+REFERENCE_LENGTH = 0.8
 CIRCLES = [(3.6, 0.3, 0.9), (7.2, -1.0, 0.8), (5.0, 2.6, 0.6)]
-WALLS = [(0.0, 1.0, -3.0), (0.0, -1.0, -3.6)]   # solid below y = -3 and above y = 3.6
+FLOOR, CEILING = -3.0, 3.6                      # walls: solid below y = FLOOR and above y = CEILING
 PATH = [(10.5, -0.5), (10.5, 2.0), (-1.0, 2.0), (-1.0, -1.5)]
 VIEW = (-3.0, 12.5, -3.6, 4.2)
+
+
+def body_length(ctrl: Controller) -> float:
+    """Sum of the capsules' segment lengths plus the widest diameter: the swimmer's length at rest."""
+    caps = ctrl.links()
+    return float(np.hypot(caps[:, 2] - caps[:, 0], caps[:, 3] - caps[:, 1]).sum() + 2 * caps[:, 4].max())
 
 
 def domain_states(model: str, count: int, seed: int) -> np.ndarray | None:
@@ -50,24 +58,28 @@ def build(model: str, members: int, seed: int, speed: float = 0.0):
     ctrl = Controller.load(model)
     world = World(projection=True)
     speed = speed or float(ctrl.info["nominal_speed"]) or 0.4
-    spacing = max(0.45, 1.6 * float(np.abs(ctrl.links()[:, :4]).max()))
-    school = world.create_school(speed=speed, neighbor_radius=2.6 * spacing, separation_radius=spacing,
-                                 w_goal=0.9, w_avoid=4.0, avoid_distance=1.3)
+    k = max(1.0, body_length(ctrl) / REFERENCE_LENGTH)
+    spacing = 0.6 * k
+    # A learned swimmer turns in seconds, not instantly: strong alignment and a firm pull toward the path
+    # keep the school from chasing its members' every sideways push.
+    school = world.create_school(speed=speed, neighbor_radius=1.6 * k, separation_radius=spacing,
+                                 w_separation=0.8, w_alignment=1.6, w_cohesion=0.6, w_goal=1.6,
+                                 w_avoid=4.0, avoid_distance=1.3 * k)
     rng = np.random.default_rng(seed)
     states = domain_states(model, members, seed)
     ids = []
-    for k in range(members):
-        x = -2.5 + spacing * (k % 6) + rng.uniform(-0.1, 0.1)
-        y = -2.5 + spacing * (k // 6) + rng.uniform(-0.1, 0.1)
+    for m in range(members):
+        x = -2.5 * k + spacing * (m % 6) + rng.uniform(-0.1, 0.1)
+        y = -2.5 * k + spacing * (m // 6) + rng.uniform(-0.1, 0.1)
         ids.append(world.add_swimmer(ctrl, x=x, y=y, heading=rng.uniform(-0.3, 0.3),
-                                     state=None if states is None else states[k]))
+                                     state=None if states is None else states[m]))
         world.add_member(school, ids[-1])
-    for c in CIRCLES:
-        world.add_circle(*c)
-    for w in WALLS:
-        world.add_half_plane(*w)
-    world.set_school_path(school, PATH, loop=True)
-    return ctrl, world, ids
+    for cx, cy, r in CIRCLES:
+        world.add_circle(cx * k, cy * k, r * k)
+    world.add_half_plane(0.0, 1.0, FLOOR * k)
+    world.add_half_plane(0.0, -1.0, -CEILING * k)
+    world.set_school_path(school, [(x * k, y * k) for x, y in PATH], loop=True)
+    return ctrl, world, ids, k
 
 
 def body_segments(world, ctrl, ids):
@@ -82,16 +94,18 @@ def body_segments(world, ctrl, ids):
     return segs, np.array(widths)
 
 
-def render_school(model: str, out: str, members: int = 24, seconds: float = 24.0, fps: int = 8,
+def render_school(model: str, out: str, members: int = 16, seconds: float = 32.0, fps: int = 8,
                   seed: int = 3) -> dict:
-    ctrl, world, ids = build(model, members, seed=seed)
+    ctrl, world, ids, k = build(model, members, seed=seed)
     swimmer = ctrl.metadata(C.META_SWIMMER) or Path(model).stem
     steps_per_frame = round(30 / fps)
     frames = []
     trail = []
     fig = plt.figure(figsize=(6.2, 3.1), dpi=100)
     ax = fig.add_axes([0, 0, 1, 1])
-    x0, x1, y0, y1 = VIEW
+    x0, x1, y0, y1 = (v * k for v in VIEW)
+    floor, ceiling = FLOOR * k, CEILING * k
+    path = [(x * k, y * k) for x, y in PATH]
     for f in range(int(seconds * fps)):
         for _ in range(steps_per_frame):
             world.step(1 / 30)
@@ -103,15 +117,15 @@ def render_school(model: str, out: str, members: int = 24, seconds: float = 24.0
         ax.set_aspect("equal")
         ax.axis("off")
         ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, color="#0d3b66", zorder=0))
-        ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, -3.0 - y0, color="#5c4b3a", zorder=1))
-        ax.add_patch(plt.Rectangle((x0, 3.6), x1 - x0, y1 - 3.6, color="#5c4b3a", zorder=1))
-        for cx, cy, r in CIRCLES:
+        ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, floor - y0, color="#5c4b3a", zorder=1))
+        ax.add_patch(plt.Rectangle((x0, ceiling), x1 - x0, y1 - ceiling, color="#5c4b3a", zorder=1))
+        for cx, cy, r in ((x * k, y * k, r * k) for x, y, r in CIRCLES):
             ax.add_patch(plt.Circle((cx, cy), r, color="#c9a66b", zorder=1))
-        ax.plot(*zip(*(PATH + PATH[:1])), ls=":", color="#9fd3ff", lw=0.8, zorder=1)
+        ax.plot(*zip(*(path + path[:1])), ls=":", color="#9fd3ff", lw=0.8, zorder=1)
         t = np.array(trail)
         ax.plot(t[:, 0], t[:, 1], color="#f4d35e", lw=0.8, alpha=0.6, zorder=2)
         segs, widths = body_segments(world, ctrl, ids)
-        ax.add_collection(LineCollection(segs, linewidths=widths * 55, colors="#f95738", capstyle="round", zorder=3))
+        ax.add_collection(LineCollection(segs, linewidths=widths * 55 / k, colors="#f95738", capstyle="round", zorder=3))
         ax.text(x0 + 0.2, y1 - 0.12, f"swimkit runtime: {len(ids)} {swimmer} ({ctrl.info['kind'].replace('_', ' ')})"
                 f" following a path around obstacles, t = {world.stats()['steps'] / 30:4.1f} s", color="white",
                 fontsize=7, va="top")
