@@ -14,8 +14,8 @@ UNITY_CTRL_DIR := $(UNITY_PKG)/Runtime/Resources/Swimkit/Controllers
 UNITY_TGZ      := third_party/com.github.asus4.onnxruntime-0.4.9.tgz
 # ONNX Runtime exactly as the ONNX Runtime package for Unity ships it (its Plugins/Linux/x64 folder).
 UNITY_ORT      := $(UNITY_BUILD)/onnxruntime-unity/package/Plugins/Linux/x64/libonnxruntime.so
-# The controller: the first shipped learned one when there is one, the reference controller otherwise.
-UNITY_MODEL    ?= $(or $(firstword $(wildcard $(CURDIR)/models/*/direct_distillation.onnx)),$(RUNTIME_MODELS)/dd.onnx)
+# The controller: the shipped five_link one (else the first shipped one, else the reference controller).
+UNITY_MODEL    ?= $(or $(wildcard $(CURDIR)/models/five_link/direct_distillation.onnx),$(firstword $(wildcard $(CURDIR)/models/*/direct_distillation.onnx)),$(RUNTIME_MODELS)/dd.onnx)
 UNITY_GAIT     := $(firstword $(wildcard $(CURDIR)/models/*/gait_policy.onnx))
 UNITY_CS_NATIVE := $(wildcard $(UNITY_PKG)/Runtime/Native/*.cs)
 UNITY_CS_CORE   := $(wildcard $(UNITY_PKG)/Runtime/Core/*.cs)
@@ -112,7 +112,8 @@ unity-plugin-windows: runtime-ort runtime-models
 	 else echo "exports differ from the header:"; diff <(echo "$$declared") <(echo "$$exported"); exit 1; fi
 	cp $(UNITY_WIN)/package/Plugins/Windows/x64/onnxruntime.dll $(UNITY_WIN_DLL) $(UNITY_WIN)/
 	cp $(RUNTIME_MODELS)/dd.onnx $(RUNTIME_MODELS)/dd.domain $(UNITY_WIN)/
+	mkdir -p $(UNITY_WIN)/sub && cp $(RUNTIME_MODELS)/dd.onnx $(RUNTIME_MODELS)/dd.domain $(UNITY_WIN)/sub/
 	@wine=$$(command -v wine || command -v wine64 || ls /usr/lib/wine/wine64 2>/dev/null); \
 	if [ -n "$$wine" ]; then \
-	  cd $(UNITY_WIN) && WINEDEBUG=-all WINEPREFIX=$(CURDIR)/$(UNITY_WIN)/wineprefix $$wine windows_smoke.exe dd.onnx; \
+	  cd $(UNITY_WIN) && WINEDEBUG=-all WINEPREFIX=$(CURDIR)/$(UNITY_WIN)/wineprefix $$wine windows_smoke.exe dd.onnx 'sub\dd.onnx'; \
 	else echo "wine is not installed: the smoke test was built, not run (apt-get install wine64)"; fi

@@ -158,7 +158,12 @@ void controller_finish(swk_controller* c, const swk_controller_options& o, const
     } else if (!c->spec.domain_file.empty()) {
       if (model_path) {
         std::string dir(model_path);
-        size_t cut = dir.find_last_of('/');
+#ifdef _WIN32
+        const char* separators = "/\\";  // Windows paths may use either
+#else
+        const char* separators = "/";     // elsewhere a backslash is part of a file name
+#endif
+        size_t cut = dir.find_last_of(separators);
         std::string side = (cut == std::string::npos ? std::string() : dir.substr(0, cut + 1)) + c->spec.domain_file;
         std::error_code ec;
         if (std::filesystem::exists(side, ec) || !o.allow_missing_domain) {

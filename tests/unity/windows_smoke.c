@@ -1,7 +1,9 @@
 /* Windows smoke test of the cross-built swimkit.dll (make unity-plugin-windows, run under Wine): the
  * ABI version, a controller loaded from a file with its domain, a 20-swimmer school stepped for 2 s of
  * 60 Hz frames with every link read back in one call, and one refused call with its message.
- * Prints one line per check; exit 0 only when all pass. Usage: windows_smoke.exe model.onnx */
+ * With a second argument, the same model by a backslash path (sub\dd.onnx): its domain sidecar must be
+ * found beside it. Prints one line per check; exit 0 only when all pass.
+ * Usage: windows_smoke.exe model.onnx [dir\model.onnx] */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,6 +29,15 @@ int main(int argc, char** argv) {
   if (s != SWK_OK) return 1;
   swk_controller_info info;
   check(swk_controller_get_info(c, &info) == SWK_OK && info.has_domain && info.link_count > 1, "controller info");
+  if (argc >= 3) {
+    swk_controller* b = NULL;
+    swk_controller_info bi;
+    s = swk_controller_load_file(argv[2], NULL, &b);
+    if (s != SWK_OK) printf("     %s\n", swk_last_error_message());
+    check(s == SWK_OK && swk_controller_get_info(b, &bi) == SWK_OK && bi.has_domain,
+          "a backslash path finds the domain beside the model");
+    if (b) swk_controller_release(b);
+  }
   swk_world* w = NULL;
   swk_world_create(&w);
   swk_school_params p = swk_school_params_default();

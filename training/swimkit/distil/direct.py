@@ -113,5 +113,6 @@ def export_dd(model: DirectDistillation, spec: Any, states: np.ndarray, path: st
     meta = C.metadata_for(C.KIND_DIRECT_DISTILLATION, C.geometry_from_spec(spec), model.state_layout,
                           model.control_layout, model.recurrent, control_rate_hz=control_rate_hz,
                           nominal_speed=nominal_speed, recurrent_init=np.zeros(model.recurrent.total))
-    domain = build_domain(states, pca_dim=min(8, states.shape[1]), max_points=4096, seed=seed)
+    # 2,048 points: the runtime searches them for every swimmer each tick (its cost grows with the count)
+    domain = build_domain(states, pca_dim=min(8, states.shape[1]), max_points=2048, seed=seed)
     return export_controller(model, path, meta, domain, profile=profile)
