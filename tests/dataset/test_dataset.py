@@ -111,6 +111,12 @@ def test_shards_do_not_depend_on_threads_and_resume_after_a_kill(made, tmp_path)
     assert made_shards == [1] and m["complete"]
     for k in range(2):
         assert (part / S.shard_name(k)).read_bytes() == (out / S.shard_name(k)).read_bytes()
+    # a dataset grows: the same command with more --frames keeps its shards and adds the rest
+    grow = tmp_path / "grow"
+    generate(tiny(frames=180), grow, threads=2, progress=False)
+    added = []
+    m = generate(tiny(), grow, threads=2, progress=False, on_shard=added.append)
+    assert added == [1] and m["complete"] and (grow / S.shard_name(1)).read_bytes() == (out / S.shard_name(1)).read_bytes()
 
 
 def test_ray_local_gives_the_same_bytes(made, tmp_path):

@@ -77,11 +77,25 @@ class DatasetSettings:
     def shard_quota(self, index: int) -> int:
         return min(self.shard_frames, self.frames - index * self.shard_frames)
 
-    def content_key(self, policy_sha: str) -> Dict[str, Any]:
-        """What a shard must match to be reused: the settings (policy by hash, not by path)."""
+    def content_key(self, policy_sha: str, index: int) -> Dict[str, Any]:
+        """What shard ``index`` must match to be reused: the settings (the policy by hash, not by path)
+        with the shard's own frame quota instead of the dataset's total, so that a dataset grows by
+        running the same command with a larger ``--frames``."""
         d = dataclasses.asdict(self)
         d["policy"] = policy_sha
+        del d["frames"]
+        d["shard_quota"] = self.shard_quota(index)
         return d
+
+
+def same_content(stored: Dict[str, Any], key: Dict[str, Any], index: int) -> bool:
+    """Whether shard ``index``'s stored key matches ``key``. Keys written before shard quotas were
+    recorded hold the dataset's total ``frames`` instead, from which that shard's quota follows."""
+    stored = dict(stored)
+    if "shard_quota" not in stored and "frames" in stored:
+        total, per = stored.pop("frames"), stored["shard_frames"]
+        stored["shard_quota"] = min(per, total - index * per)
+    return stored == key
 
 
 # -- the policy ---------------------------------------------------------------------------------------
@@ -269,13 +283,13 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
         arrays[k] = (np.concatenate([p[k] for p in kept_parts]) if kept_parts else np.zeros((0, *shape))).astype(dtype)
     for k, dtype in S.EPISODE_COLUMNS.items():
         arrays[k] = np.asarray(done_eps[k], dtype=dtype)
-    arrays["settings"] = np.frombuffer(json.dumps(settings.content_key(S.sha256(policy_bytes)),
+    arrays["settings"] = np.frombuffer(json.dumps(settings.content_key(S.sha256(policy_bytes), index),
                                                   sort_keys=True).encode(), np.uint8)
     return S.shard_bytes(arrays)
 
 
 # -- the whole dataset --------------------------------------------------------------------------------
-def _shard_ok(path: Path, spec: Any, key: Dict[str, Any]) -> Optional[Dict[str, np.ndarray]]:
+def _shard_ok(path: Path, spec: Any, key: Dict[str, Any], index: int) -> Optional[Dict[str, np.ndarray]]:
     """A finished shard's arrays when it was made with these settings, else None."""
     if not path.is_file():
         return None
@@ -284,7 +298,7 @@ def _shard_ok(path: Path, spec: Any, key: Dict[str, Any]) -> Optional[Dict[str, 
     except S.DatasetError:
         return None  # a corrupt file under a shard's name: made again
     stored = arrays.get("settings")
-    if stored is None or json.loads(stored.tobytes().decode()) != key:
+    if stored is None or not same_content(json.loads(stored.tobytes().decode()), key, index):
         raise S.DatasetError(f"{path}: made with other settings than this run's (another swimmer, policy or "
                              f"option); use another --out or the same options")
     return arrays
@@ -301,7 +315,6 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
     spec = load_swimmer(settings.swimmer)
     policy, policy_bytes = load_policy(settings.policy, settings.swimmer)
     policy_sha = S.sha256(policy_bytes)
-    key = settings.content_key(policy_sha)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if (out / S.MANIFEST).is_file():
@@ -313,7 +326,7 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
     dt = SimSettings().control_dt
     done: Dict[int, Dict[str, np.ndarray]] = {}
     for k in range(settings.num_shards):
-        arrays = _shard_ok(out / S.shard_name(k), spec, key)
+        arrays = _shard_ok(out / S.shard_name(k), spec, settings.content_key(policy_sha, k), k)
         if arrays is not None:
             done[k] = arrays
     t_start = time.perf_counter()

@@ -30,6 +30,7 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 import torch
 
+from swimkit import layouts as L
 from swimkit.dataset import schema as DS
 from swimkit.files import atomic_torch_save, atomic_write_bytes
 
@@ -51,6 +52,7 @@ class DDConfig:
     lr: float = 1e-3
     weight_decay: float = 1e-4
     rollout_prob: float = 0.5    # scheduled sampling: final probability of feeding back the own prediction
+    root_weight: float = 1.0     # loss weight of the root's velocities (their errors integrate into the path)
     validation_frames: float = 0.05   # share of chains held out
     eval_every: int = 250
     seed: int = 0
@@ -63,6 +65,8 @@ class DDConfig:
             raise ValueError(f"--warmup: must be within [0, window), got {self.warmup}")
         if not 0 <= self.rollout_prob <= 1:
             raise ValueError(f"--rollout-prob: must be within [0, 1], got {self.rollout_prob}")
+        if not self.root_weight > 0:
+            raise ValueError(f"--root-weight: must be > 0, got {self.root_weight}")
 
 
 class Windows:
@@ -90,15 +94,28 @@ class Windows:
         return self.states[idx], self.controls[idx]
 
 
+def loss_weights(model: DirectDistillation, root_weight: float) -> torch.Tensor:
+    """Per state entry: ``root_weight`` on the root's linear and angular velocity, 1 elsewhere, scaled to
+    mean 1 (so losses of different weightings stay comparable)."""
+    w = torch.ones(model.state_layout.total)
+    for name in (L.ROOT_LINEAR_VELOCITY, L.ROOT_ANGULAR_VELOCITY):
+        w[model.state_layout[name].slice] = root_weight
+    return w / w.mean()
+
+
 def rollout_loss(model: DirectDistillation, states: torch.Tensor, controls: torch.Tensor, warmup: int,
-                 prob: float, gen: Optional[torch.Generator], tbptt: int = 0, backward: bool = False) -> float:
-    """Normalised next-state MSE over windows (B, W+1, S); see the module docstring. With ``backward``
-    the loss is back-propagated chunk by chunk; returns the mean loss."""
+                 prob: float, gen: Optional[torch.Generator], tbptt: int = 0, backward: bool = False,
+                 weights: Optional[torch.Tensor] = None) -> float:
+    """Normalised next-state MSE over windows (B, W+1, S), entries weighted by ``weights`` (default
+    equal); see the module docstring. With ``backward`` the loss is back-propagated chunk by chunk;
+    returns the mean loss."""
     B, W = states.shape[0], states.shape[1] - 1
     memory = model.zero_memory(B)
     pred = states[:, 0]
     total, count, chunk, chunk_n = 0.0, 0, 0.0, 0
     inv = 1.0 / model.d_std
+    if weights is not None:
+        inv = inv * weights.sqrt()
     for t in range(W):
         inp = states[:, t]
         if t > warmup and prob > 0:
@@ -156,11 +173,15 @@ def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: O
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, cfg.steps, eta_min=cfg.lr * 0.05)
     rng = np.random.default_rng(cfg.seed)
     gen = torch.Generator().manual_seed(cfg.seed)
+    weights = loss_weights(model, cfg.root_weight)
     step, wall = 0, 0.0
     if resume and ckpt_path.is_file():
         ck = torch.load(ckpt_path, map_location="cpu", weights_only=False)
-        if ck["config"] != dataclasses.asdict(cfg):
-            diff = [k for k in ck["config"] if ck["config"][k] != dataclasses.asdict(cfg).get(k)]
+        # options added since the checkpoint was written count with their defaults
+        defaults = {f.name: f.default for f in dataclasses.fields(DDConfig) if f.default is not dataclasses.MISSING}
+        stored = {**defaults, **ck["config"]}
+        if stored != dataclasses.asdict(cfg):
+            diff = [k for k in stored if stored[k] != dataclasses.asdict(cfg).get(k)]
             raise ValueError(f"{ckpt_path}: --resume with other settings ({', '.join(diff)} differ)")
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["optimizer"])
@@ -192,7 +213,7 @@ def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: O
             prob = cfg.rollout_prob * min(1.0, step / max(1, cfg.steps // 2))
             s, u = win.batch(rng, cfg.batch)
             opt.zero_grad()
-            loss = rollout_loss(model, s, u, cfg.warmup, prob, gen, cfg.tbptt, backward=True)
+            loss = rollout_loss(model, s, u, cfg.warmup, prob, gen, cfg.tbptt, backward=True, weights=weights)
             torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
             opt.step()
             sched.step()
