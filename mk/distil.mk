@@ -8,7 +8,7 @@ DISTIL_ARGS ?=
 .PHONY: distil-all $(addprefix distil-,$(DISTIL_SWIMMERS))
 
 $(addprefix distil-,$(DISTIL_SWIMMERS)): distil-%: dataset-%
-	$(PY) -m swimkit.cli distil-dd --dataset datasets/$* --out runs/dd/$* --resume $(DISTIL_ARGS)
+	$(PY) -m swimkit.cli distil-dd --dataset datasets/$* --out runs/dd/$* --resume --restart-stale $(DISTIL_ARGS)
 	$(PY) -m swimkit.cli publish-dd runs/dd/$* --models models
 
 ## distil-all: retrain every shipped swimmer's controller (run it again whenever a gait policy changes)

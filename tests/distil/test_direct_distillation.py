@@ -60,6 +60,10 @@ def test_training_logs_and_resumes_exactly(chain, tmp_path):
         train(cfg, progress=False)
     with pytest.raises(ValueError, match="differ"):
         train(dataclasses.replace(cfg, batch=9), resume=True, progress=False)
+    # make distil-<swimmer> after a new dataset: the stale run is moved aside and training starts over
+    stale = dataclasses.replace(part, batch=9, steps=10, eval_every=10)
+    assert train(stale, resume=True, progress=False, restart_stale=True)["steps"] == 10
+    assert (tmp_path / "part.stale-1" / "checkpoint.pt").is_file()
 
 
 def test_export_conforms_and_onnx_runtime_matches_torch(chain, tmp_path):

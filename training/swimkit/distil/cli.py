@@ -23,7 +23,7 @@ def _train(a: argparse.Namespace) -> None:
                    seed=a.seed)
     try:
         print(json.dumps(train(cfg, resume=a.resume, progress=not a.quiet, command=["swimkit"] + sys.argv[1:],
-                               for_steps=a.for_steps)))
+                               for_steps=a.for_steps, restart_stale=a.restart_stale)))
     except (DatasetError, ValueError) as e:
         sys.exit(f"distil-dd: {e}")
 
@@ -53,6 +53,8 @@ def add_subcommands(sub: Any) -> None:
     t.add_argument("--out", default=None, help="run folder (default runs/dd/<dataset folder name>)")
     t.add_argument("--resume", action="store_true")
     t.add_argument("--for-steps", type=int, default=None, help="stop after this many steps (checkpointed; --resume later)")
+    t.add_argument("--restart-stale", action="store_true",
+                   help="with --resume: a run made with other settings or dataset is moved aside and started over")
     t.add_argument("--hidden", type=int, default=64)
     t.add_argument("--layers", type=int, default=2)
     t.add_argument("--encoder", type=int, default=64)
@@ -65,7 +67,7 @@ def add_subcommands(sub: Any) -> None:
     t.add_argument("--weight-decay", type=float, default=1e-4)
     t.add_argument("--rollout-prob", type=float, default=0.5,
                    help="scheduled sampling: final probability of feeding back the own prediction (0: teacher forcing)")
-    t.add_argument("--root-weight", type=float, default=1.0,
+    t.add_argument("--root-weight", type=float, default=5.0,
                    help="loss weight of the root's velocities relative to the other state entries")
     t.add_argument("--eval-every", type=int, default=250)
     t.add_argument("--seed", type=int, default=0)

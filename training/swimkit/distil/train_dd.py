@@ -52,7 +52,7 @@ class DDConfig:
     lr: float = 1e-3
     weight_decay: float = 1e-4
     rollout_prob: float = 0.5    # scheduled sampling: final probability of feeding back the own prediction
-    root_weight: float = 1.0     # loss weight of the root's velocities (their errors integrate into the path)
+    root_weight: float = 5.0     # loss weight of the root's velocities (their errors integrate into the path)
     validation_frames: float = 0.05   # share of chains held out
     eval_every: int = 250
     seed: int = 0
@@ -67,6 +67,10 @@ class DDConfig:
             raise ValueError(f"--rollout-prob: must be within [0, 1], got {self.rollout_prob}")
         if not self.root_weight > 0:
             raise ValueError(f"--root-weight: must be > 0, got {self.root_weight}")
+
+
+# Options added after runs were written: the value those runs trained with.
+LEGACY_VALUES = {"root_weight": 1.0}
 
 
 class Windows:
@@ -153,9 +157,12 @@ def validation_errors(model: DirectDistillation, win: Windows, frames: int = 240
 
 
 def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: Optional[List[str]] = None,
-          for_steps: Optional[int] = None) -> Dict[str, Any]:
+          for_steps: Optional[int] = None, restart_stale: bool = False) -> Dict[str, Any]:
     """Train (or, with ``resume``, continue) the run ``cfg.out``. ``for_steps`` stops after that many
-    steps of this call, with a checkpoint, as a time-boxed slice of a longer run (resume it later)."""
+    steps of this call, with a checkpoint, as a time-boxed slice of a longer run (resume it later).
+    A run made with other settings or another dataset is an error, or with ``restart_stale`` moved
+    aside to ``<out>.stale-N`` and started over (what ``make distil-<swimmer>`` does after a new
+    dataset)."""
     from torch.utils.tensorboard import SummaryWriter
     from tqdm import tqdm
 
@@ -175,24 +182,34 @@ def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: O
     gen = torch.Generator().manual_seed(cfg.seed)
     weights = loss_weights(model, cfg.root_weight)
     step, wall = 0, 0.0
+    manifest_sha = DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST)
     if resume and ckpt_path.is_file():
         ck = torch.load(ckpt_path, map_location="cpu", weights_only=False)
-        # options added since the checkpoint was written count with their defaults
-        defaults = {f.name: f.default for f in dataclasses.fields(DDConfig) if f.default is not dataclasses.MISSING}
-        stored = {**defaults, **ck["config"]}
-        if stored != dataclasses.asdict(cfg):
-            diff = [k for k in stored if stored[k] != dataclasses.asdict(cfg).get(k)]
+        stored = {**LEGACY_VALUES, **ck["config"]}
+        diff = [k for k in stored if k != "out" and stored[k] != dataclasses.asdict(cfg).get(k)]  # a run folder may move
+        if ck.get("dataset_manifest_sha256", manifest_sha) != manifest_sha:
+            diff.append("the dataset (its manifest changed)")
+        if diff and restart_stale:
+            k = 1
+            while out.with_name(f"{out.name}.stale-{k}").exists():
+                k += 1
+            out.rename(out.with_name(f"{out.name}.stale-{k}"))
+            out.mkdir(parents=True)
+            print(f"distil-dd: {out} was made with other settings ({', '.join(diff)}); moved to "
+                  f"{out.name}.stale-{k}, starting over", file=sys.stderr)
+        elif diff:
             raise ValueError(f"{ckpt_path}: --resume with other settings ({', '.join(diff)} differ)")
-        model.load_state_dict(ck["model"])
-        opt.load_state_dict(ck["optimizer"])
-        sched.load_state_dict(ck["scheduler"])
-        rng.bit_generator.state = ck["numpy_rng"]
-        gen.set_state(ck["torch_gen"])
-        step, wall = ck["step"], ck["wall_s"]
+        else:
+            model.load_state_dict(ck["model"])
+            opt.load_state_dict(ck["optimizer"])
+            sched.load_state_dict(ck["scheduler"])
+            rng.bit_generator.state = ck["numpy_rng"]
+            gen.set_state(ck["torch_gen"])
+            step, wall = ck["step"], ck["wall_s"]
     elif ckpt_path.exists() and not resume:
         raise ValueError(f"{ckpt_path}: a run is already there; pass --resume to continue it or another --out")
     meta = {"config": dataclasses.asdict(cfg), "command": command or [], "dataset_manifest_sha256":
-            DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST), "dataset_frames": ds.num_frames,
+            manifest_sha, "dataset_frames": ds.num_frames,
             "swimmer": ds.manifest["schema"]["swimmer"]}
     atomic_write_bytes(out / "config.json", json.dumps(meta, indent=1).encode())
     csv_path = out / "train.csv"
@@ -234,6 +251,7 @@ def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: O
                 atomic_torch_save({"config": dataclasses.asdict(cfg), "model": model.state_dict(),
                                    "optimizer": opt.state_dict(), "scheduler": sched.state_dict(),
                                    "numpy_rng": rng.bit_generator.state, "torch_gen": gen.get_state(),
+                                   "dataset_manifest_sha256": manifest_sha,
                                    "step": step, "wall_s": time.perf_counter() - t0}, ckpt_path)
     tb.close()
     wall = time.perf_counter() - t0
