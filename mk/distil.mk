@@ -13,3 +13,22 @@ $(addprefix distil-,$(DISTIL_SWIMMERS)): distil-%: dataset-%
 
 ## distil-all: retrain every shipped swimmer's controller (run it again whenever a gait policy changes)
 distil-all: $(addprefix distil-,$(DISTIL_SWIMMERS))
+
+# Motion matching (thesis §3.2.3): docs/motion_matching.md. `make mm-<swimmer>` is the whole chain, each
+# step resuming: dataset -> periodic autoencoder (runs/phase/<swimmer>) -> training (runs/mm/<swimmer>)
+# -> export + four-column evaluation + card into models/<swimmer>/motion_matching.*.
+PHASE_ARGS ?=
+MM_ARGS ?=
+MM_PUBLISH_ARGS ?=
+
+.PHONY: mm-all $(addprefix mm-,$(DISTIL_SWIMMERS))
+
+runs/phase/%/model.pt: | dataset-%
+	$(PY) -m swimkit.cli train-phase --dataset datasets/$* --out runs/phase/$* --quiet $(PHASE_ARGS)
+
+$(addprefix mm-,$(DISTIL_SWIMMERS)): mm-%: dataset-% runs/phase/%/model.pt
+	$(PY) -m swimkit.cli distil-mm --dataset datasets/$* --phase runs/phase/$* --out runs/mm/$* --resume $(MM_ARGS)
+	$(PY) -m swimkit.cli publish-mm runs/mm/$* --models models $(MM_PUBLISH_ARGS)
+
+## mm-all: retrain every shipped swimmer's motion-matching controller
+mm-all: $(addprefix mm-,$(DISTIL_SWIMMERS))

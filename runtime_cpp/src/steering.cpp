@@ -67,6 +67,44 @@ void avoid_obstacles(float px, float py, float vx, float vy, float dist, const C
   }
 }
 
+void route_trajectory(float px, float py, float heading, const float* route, int npts, float speed,
+                      const float* times, int ntimes, float* out) {
+  const float c = std::cos(heading), s = std::sin(heading);
+  for (int k = 0; k < ntimes; k++) {
+    const float want = speed * times[k];
+    int seg = 0;                           // segment ending at route point seg (the root starts the first)
+    float ax = px, ay = py, walked = 0.f;  // the segment's start and the arc length there
+    float wx = c, wy = s, x = px + c * want, y = py + s * want, v = speed;  // no route: straight ahead
+    if (npts > 0) {
+      while (true) {
+        const float bx = route[2 * seg], by = route[2 * seg + 1];
+        const float len = std::sqrt((bx - ax) * (bx - ax) + (by - ay) * (by - ay));
+        if (want <= walked + len && len > 1e-6f) {
+          const float u = (want - walked) / len;
+          x = ax + u * (bx - ax);
+          y = ay + u * (by - ay);
+          wx = (bx - ax) / len;
+          wy = (by - ay) / len;
+          break;
+        }
+        if (seg + 1 >= npts) {  // past the end: rest on the last point
+          x = bx, y = by, v = 0.f;
+          break;
+        }
+        walked += len;
+        ax = bx, ay = by;
+        seg++;
+      }
+    }
+    const float rx = x - px, ry = y - py;
+    float* o = out + 4 * k;
+    o[0] = c * rx + s * ry;
+    o[1] = -s * rx + c * ry;
+    o[2] = v * (c * wx + s * wy);
+    o[3] = v * (-s * wx + c * wy);
+  }
+}
+
 void steering_compute(const swk_school_params& prm, const float* pos, const float* vel, int n,
                       const SteerTarget& target, const Circle* circles, int ncircles, const HalfPlane* planes,
                       int nplanes, SteerScratch* s, float* out) {

@@ -33,6 +33,13 @@ struct SteerTarget {
 void avoid_obstacles(float px, float py, float vx, float vy, float dist, const Circle* circles, int nc,
                      const HalfPlane* planes, int np, float* ax, float* ay);
 
+// A designer trajectory: the route from the root at (px, py) through `route` ([npts][2] world points,
+// in order) walked at `speed`, sampled at `times` (seconds > 0): out[k] = (x, y, vx, vy) relative to a
+// root frame at (px, py) facing `heading`. Beyond the route's last point a sample rests there with zero
+// velocity. With no points it is the straight line along `heading`.
+void route_trajectory(float px, float py, float heading, const float* route, int npts, float speed,
+                      const float* times, int ntimes, float* out);
+
 // pos, vel: [n][2] world positions and velocities of the members; out: [n][2] desired velocities.
 void steering_compute(const swk_school_params& prm, const float* pos, const float* vel, int n,
                       const SteerTarget& target, const Circle* circles, int ncircles, const HalfPlane* planes,

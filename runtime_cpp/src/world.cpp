@@ -288,6 +288,7 @@ static void desired_velocity(swk_world* w, Group& g, size_t i) {
   float* out = &g.desired[2 * i];
   float dx = c.dir_x, dy = c.dir_y, speed = c.speed;
   c.goal_distance = 0.f;
+  c.avoiding = false;
   if (c.mode == CONTROL_GOAL || c.mode == CONTROL_PATH) {
     float tx = c.goal_x, ty = c.goal_y;
     bool final_point = c.mode == CONTROL_GOAL;
@@ -342,6 +343,7 @@ static void desired_velocity(swk_world* w, Group& g, size_t i) {
     const float nx = dx + c.avoid_weight * ax, ny = dy + c.avoid_weight * ay;
     const float nm = std::sqrt(nx * nx + ny * ny);
     if (nm > 1e-6f && std::isfinite(nm)) {
+      c.avoiding = ax != 0.f || ay != 0.f;
       dx = nx / nm;
       dy = ny / nm;
     }
@@ -350,8 +352,29 @@ static void desired_velocity(swk_world* w, Group& g, size_t i) {
   out[1] = dy * speed;
 }
 
+// The waypoints still ahead of swimmer i on its way to a goal or along a path (none in the other modes,
+// when arrived, or while avoiding an obstacle): what its motion-matching desired trajectory walks.
+static int route_points(Group& g, size_t i) {
+  const SwimmerControl& c = g.controls[i];
+  g.route.clear();
+  if (c.arrived || c.avoiding) return 0;
+  if (c.mode == CONTROL_GOAL) {
+    g.route.push_back(c.goal_x);
+    g.route.push_back(c.goal_y);
+  } else if (c.mode == CONTROL_PATH) {
+    const int n = (int)c.path.size() / 2;
+    for (int k = 0; k < n; k++) {
+      const int p = c.path_next + k;
+      if (p >= n && !c.loop) break;
+      g.route.push_back(c.path[2 * (p % n)]);
+      g.route.push_back(c.path[2 * (p % n) + 1]);
+    }
+  }
+  return (int)g.route.size() / 2;
+}
+
 // The controller's own control vector from the desired world velocity.
-static void control_build(const Group& g, size_t i, float* ctl) {
+static void control_build(Group& g, size_t i, float* ctl) {
   const ControllerSpec& sp = g.ctrl->spec;
   const swk_pose2& p = g.pose[i];
   const float c = std::cos(p.heading), s = std::sin(p.heading);
@@ -363,8 +386,14 @@ static void control_build(const Group& g, size_t i, float* ctl) {
     ctl[sp.c_target + 1] = m > 1e-6f ? lvy / m : 0.f;
     return;
   }
-  // Desired trajectory: the straight line the desired velocity traces from the current root.
-  for (size_t k = 0; k < sp.future_times.size(); k++) {
+  // Desired trajectory: toward a goal or along a path, the route walked at the desired speed (ending
+  // on the final point); otherwise the straight line the desired velocity traces from the current root.
+  const int npts = route_points(g, i);
+  if (npts > 0) {
+    route_trajectory(p.x, p.y, p.heading, g.route.data(), npts, std::sqrt(dv[0] * dv[0] + dv[1] * dv[1]),
+                     sp.future_times.data(), (int)sp.future_times.size(), ctl + sp.c_desired);
+  }
+  for (size_t k = 0; k < sp.future_times.size() && npts == 0; k++) {
     float* o = ctl + sp.c_desired + 4 * k;
     const float t = sp.future_times[k];
     o[0] = lvx * t;

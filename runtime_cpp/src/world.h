@@ -22,6 +22,7 @@ struct SwimmerControl {
   bool projected = false;                       // the last tick was projected
   float avoid_weight = 3.f, avoid_distance = 1.f;
   float goal_distance = 0.f;
+  bool avoiding = false;                        // obstacle avoidance bent the last desired velocity
 };
 
 // Struct-of-arrays for every swimmer running one controller; rows are swap-removed so the batch stays
@@ -33,6 +34,7 @@ struct Group {
   std::vector<swk_pose2> pose;
   std::vector<float> state, control, recurrent, next_state, recurrent_out, trajectory;
   std::vector<float> desired;    // [count][2] desired world velocity
+  std::vector<float> route;      // scratch: the waypoints a motion-matching desired trajectory walks
   std::vector<float> history;    // [count][H][4] world x, y, vx, vy at past control steps (ring)
   std::vector<int> domain_hint;
   std::vector<SwimmerControl> controls;

@@ -151,6 +151,23 @@ static void test_steering() {
   CHECK(ax > 0.f && ay > 0.f);  // pushed out, and along the side it already heads to
 }
 
+// Designer trajectories: a route walked at a speed, in the root frame, resting on its last point.
+static void test_route_trajectory() {
+  const float times[3] = {0.5f, 1.5f, 3.f};
+  float out[12];
+  // Root at (1, 1) facing +y; route: 1 m up, then 1 m to the left (world -x).
+  const float route[4] = {1.f, 2.f, 0.f, 2.f};
+  swk::route_trajectory(1.f, 1.f, 1.57079633f, route, 2, 1.f, times, 3, out);
+  auto near = [](float a, float b) { return std::fabs(a - b) < 1e-5f; };
+  CHECK(near(out[0], 0.5f) && near(out[1], 0.f) && near(out[2], 1.f) && near(out[3], 0.f));    // ahead
+  CHECK(near(out[4], 1.f) && near(out[5], 0.5f) && near(out[6], 0.f) && near(out[7], 1.f));    // turned left
+  CHECK(near(out[8], 1.f) && near(out[9], 1.f) && near(out[10], 0.f) && near(out[11], 0.f));   // at rest
+  // No route: the straight line along the heading; order of the times does not matter.
+  const float back[2] = {1.f, 0.25f};
+  swk::route_trajectory(0.f, 0.f, 0.f, nullptr, 0, 2.f, back, 2, out);
+  CHECK(near(out[0], 2.f) && near(out[1], 0.f) && near(out[2], 2.f) && near(out[4], 0.5f) && near(out[6], 2.f));
+}
+
 static void test_metadata() {
   swk::MetadataMap m = {{"swimkit.contract_version", "1"},
                         {"swimkit.controller_kind", "direct_distillation"},
@@ -199,6 +216,7 @@ int main() {
   test_domain();
   test_domain_search();
   test_steering();
+  test_route_trajectory();
   test_metadata();
   std::printf("%d passed, %d failed\n", g_passed, g_failed);
   return g_failed ? 1 : 0;

@@ -8,6 +8,7 @@ and hands on ``Layout``s, ordered named ``Slice``s whose sizes follow from the s
     gait_observation_layout  the gait policy's observation = gait state ++ gait control
     controller_state_layout / controller_control_layout / action_layout
                            the vectors of each controller contract kind (docs/controller_contract.md)
+    phase_recurrent_layout motion matching's recurrent phase state
 
 A layout reads (``get``), writes (``set``) and assembles (``pack``) its slices on the last axis of numpy
 arrays and torch tensors, and converts to and from the contract's metadata text ``name:offset:size;...``.
@@ -33,6 +34,9 @@ PAST_TRAJECTORY = "past_trajectory"              # 4 per past sample
 DESIRED_TRAJECTORY = "desired_trajectory"        # 4 per future sample
 SAMPLE_POSITION = "position"                     # 2: one trajectory sample's root position, current root frame
 SAMPLE_VELOCITY = "velocity"                     # 2: its root velocity
+PHASE_SIN = "phase_sin"                          # C: A sin 2πψ per periodic-autoencoder channel
+PHASE_COS = "phase_cos"                          # C: A cos 2πψ
+PHASE_FREQUENCY = "phase_frequency"              # C: Hz, the rate ψ advances at
 
 KIND_DIRECT_DISTILLATION = "direct_distillation"
 KIND_MOTION_MATCHING = "motion_matching"
@@ -216,6 +220,14 @@ def controller_control_layout(kind: str, clock: bool = False, past_samples: int 
         return Layout.of(*([(PAST_TRAJECTORY, w * past_samples)] if past_samples else []),
                          (DESIRED_TRAJECTORY, w * future_samples))
     return gait_control_layout(clock) if kind == KIND_GAIT_POLICY else Layout.of((TARGET_DIRECTION, 2))
+
+
+def phase_recurrent_layout(channels: int) -> Layout:
+    """A motion-matching controller's recurrent state: its periodic-autoencoder phase features and
+    frequencies (``swimkit.distil.phase``), advanced by the graph itself every control step."""
+    if channels < 1:
+        raise ValueError(f"need at least one phase channel, got {channels}")
+    return Layout.of((PHASE_SIN, channels), (PHASE_COS, channels), (PHASE_FREQUENCY, channels))
 
 
 def action_layout(swimmer: Any) -> Layout:

@@ -1,5 +1,7 @@
 """Subcommands of the distillation stage: ``distil-dd`` (train), ``publish-dd`` (export + evaluate + card),
-``eval-dd`` (the Fig 4.1 evaluation of any controller file beside its gait policy).
+``eval-dd`` (the Fig 4.1 evaluation of any controller file beside its gait policy); for motion matching
+``train-phase`` (the periodic autoencoder), ``distil-mm`` (train), ``publish-mm`` (export + evaluate +
+card) and ``eval-controllers`` (the four-column evaluation).
 
 JSON lines on stdout; exit 1 with a message naming the file or option on bad input.
 """
@@ -47,7 +49,129 @@ def _publish(a: argparse.Namespace) -> None:
     print(json.dumps({k: card[k] for k in ("onnx", "evaluation")}))
 
 
+def _train_phase(a: argparse.Namespace) -> None:
+    from .phase import PhaseConfig, train_phase
+    cfg = PhaseConfig(dataset=a.dataset, out=a.out or f"runs/phase/{Path(a.dataset).name}", channels=a.channels,
+                      window=a.window, hidden=a.hidden, kernel=a.kernel, batch=a.batch, steps=a.steps, lr=a.lr,
+                      seed=a.seed)
+    try:
+        print(json.dumps(train_phase(cfg, progress=not a.quiet, command=["swimkit"] + sys.argv[1:])))
+    except (DatasetError, ValueError) as e:
+        sys.exit(f"train-phase: {e}")
+
+
+def _train_mm(a: argparse.Namespace) -> None:
+    from .train_mm import MMConfig, train
+    name = Path(a.dataset).name
+    cfg = MMConfig(dataset=a.dataset, phase=a.phase or f"runs/phase/{name}", out=a.out or f"runs/mm/{name}",
+                   experts=a.experts, hidden=a.hidden, gate_hidden=a.gate_hidden, transform=a.transform,
+                   window=a.window, batch=a.batch, steps=a.steps, lr=a.lr, weight_decay=a.weight_decay,
+                   rollout_prob=a.rollout_prob, project=not a.no_project, eval_every=a.eval_every, seed=a.seed)
+    try:
+        print(json.dumps(train(cfg, resume=a.resume, progress=not a.quiet, command=["swimkit"] + sys.argv[1:],
+                               for_steps=a.for_steps)))
+    except (DatasetError, ValueError, FileNotFoundError) as e:
+        sys.exit(f"distil-mm: {e}")
+
+
+def _publish_mm(a: argparse.Namespace) -> None:
+    from .publish_mm import publish_mm
+    try:
+        card = publish_mm(a.run, a.models, policy_rows=a.policy_rows, grid=a.grid, long_frames=a.long_frames,
+                          threads=a.threads)
+    except (DatasetError, ValueError, FileNotFoundError) as e:
+        sys.exit(f"publish-mm: {e}")
+    print(json.dumps({k: card[k] for k in ("onnx", "evaluation")}))
+
+
+def _eval_controllers(a: argparse.Namespace) -> None:
+    from .compare import evaluate_controllers, figure_controllers
+    try:
+        rows, paths = evaluate_controllers(a.mm, dd=a.dd, dataset=a.dataset, policy=a.policy,
+                                           policy_rows=a.policy_rows, directions=a.directions, seconds=a.seconds,
+                                           grid=a.grid, long_frames=a.long_frames, threads=a.threads)
+    except (DatasetError, ValueError, FileNotFoundError) as e:
+        sys.exit(f"eval-controllers: {e}")
+    for r in rows:
+        print(json.dumps(r), flush=True)
+    if a.figure:
+        figure_controllers(rows, paths, a.figure, title=a.mm)
+
+
+def _add_run_args(t: argparse.ArgumentParser) -> None:
+    """distil-mm's run and schedule options (named and defaulted as distil-dd's)."""
+    t.add_argument("--resume", action="store_true")
+    t.add_argument("--for-steps", type=int, default=None, help="stop after this many steps (checkpointed; --resume later)")
+    t.add_argument("--batch", type=int, default=32)
+    t.add_argument("--steps", type=int, default=3000)
+    t.add_argument("--lr", type=float, default=1e-3)
+    t.add_argument("--weight-decay", type=float, default=1e-4)
+    t.add_argument("--rollout-prob", type=float, default=0.5,
+                   help="scheduled sampling: final probability of feeding back the own prediction (0: teacher forcing)")
+    t.add_argument("--eval-every", type=int, default=250)
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--quiet", action="store_true")
+
+
+def _add_mm_subcommands(sub: Any) -> None:
+    f = sub.add_parser("train-phase", help="train the periodic autoencoder (phase features) on a motion dataset")
+    f.add_argument("--dataset", required=True)
+    f.add_argument("--out", default=None, help="run folder (default runs/phase/<dataset folder name>)")
+    f.add_argument("--channels", type=int, default=5)
+    f.add_argument("--window", type=int, default=61, help="frames, odd")
+    f.add_argument("--hidden", type=int, default=32)
+    f.add_argument("--kernel", type=int, default=9)
+    f.add_argument("--batch", type=int, default=64)
+    f.add_argument("--steps", type=int, default=2000)
+    f.add_argument("--lr", type=float, default=1e-3)
+    f.add_argument("--seed", type=int, default=0)
+    f.add_argument("--quiet", action="store_true")
+    f.set_defaults(func=_train_phase)
+
+    t = sub.add_parser("distil-mm", help="train a motion-matching controller on a dataset and its phases (resumable)")
+    t.add_argument("--dataset", required=True)
+    t.add_argument("--phase", default=None, help="train-phase run folder (default runs/phase/<dataset folder name>)")
+    t.add_argument("--out", default=None, help="run folder (default runs/mm/<dataset folder name>)")
+    t.add_argument("--experts", type=int, default=4)
+    t.add_argument("--hidden", type=int, default=64)
+    t.add_argument("--gate-hidden", type=int, default=32)
+    t.add_argument("--transform", type=int, default=64, help="trajectory transform width (0: no transform)")
+    t.add_argument("--window", type=int, default=16)
+    t.add_argument("--no-project", action="store_true",
+                   help="feed back raw predictions (default: projected onto the feasible domain, as the runtime does)")
+    _add_run_args(t)
+    t.set_defaults(func=_train_mm)
+
+    p = sub.add_parser("publish-mm", help="export a trained run to models/<swimmer>/motion_matching.onnx, "
+                                          "evaluate it and write its card")
+    p.add_argument("run")
+    p.add_argument("--models", default="models")
+    p.add_argument("--policy-rows", default=None,
+                   help="reuse the gait policy's direction rows of this card (a direct_distillation.json) "
+                        "instead of simulating it again")
+    p.add_argument("--grid", type=int, default=80)
+    p.add_argument("--long-frames", type=int, default=10_000)
+    p.add_argument("--threads", type=int, default=2)
+    p.set_defaults(func=_publish_mm)
+
+    e = sub.add_parser("eval-controllers", help="four columns: gait policy (fluid), DD and MM (runtime), "
+                                                "search-based motion matching (JSON lines)")
+    e.add_argument("--mm", required=True, help="motion_matching.onnx")
+    e.add_argument("--dd", default=None, help="direct_distillation.onnx (column left out if absent)")
+    e.add_argument("--dataset", required=True, help="the dataset the search baseline plays")
+    e.add_argument("--policy", default=None, help="gait_policy.pt to simulate (or --policy-rows)")
+    e.add_argument("--policy-rows", default=None, help="a card whose gait_policy direction rows to reuse")
+    e.add_argument("--directions", type=int, default=16)
+    e.add_argument("--seconds", type=float, default=10.0)
+    e.add_argument("--grid", type=int, default=80)
+    e.add_argument("--long-frames", type=int, default=10_000)
+    e.add_argument("--threads", type=int, default=2)
+    e.add_argument("--figure", default=None, help="write the Fig 4.1-style PNG here")
+    e.set_defaults(func=_eval_controllers)
+
+
 def add_subcommands(sub: Any) -> None:
+    _add_mm_subcommands(sub)
     t = sub.add_parser("distil-dd", help="train a direct-distillation controller on a motion dataset (resumable)")
     t.add_argument("--dataset", required=True)
     t.add_argument("--out", default=None, help="run folder (default runs/dd/<dataset folder name>)")

@@ -1,0 +1,158 @@
+"""Motion matching in miniature: tiny fluid dataset -> periodic autoencoder -> a few MM training steps ->
+export -> ONNX Runtime against torch -> the C++ runtime follows a path with it; and the pieces' maths
+(phase parameters of a known sinusoid, trajectory features, designer trajectories, the search baseline).
+
+The full-size runs are `make mm-all` (docs/motion_matching.md).
+"""
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import onnx
+import pytest
+import torch
+
+from swimkit import layouts as L
+from swimkit.dataset import schema as DS
+from swimkit.dataset.generate import DatasetSettings, generate
+from swimkit.distil import mm as M
+from swimkit.distil.phase import PeriodicAutoencoder, PhaseConfig, label_dataset, load_phase_model, train_phase
+from swimkit.distil.publish_mm import export_run, onnx_vs_torch_mm
+from swimkit.distil.search import SearchMatcher, route_trajectory
+from swimkit.distil.train_mm import MMConfig, load_mm, train
+from swimkit.export.checker import check_controller
+
+ROOT = Path(__file__).resolve().parents[2]
+POLICY = str(ROOT / "models" / "five_link" / "gait_policy.pt")
+LIB = ROOT / "build" / "runtime" / "libswimkit.so"
+
+
+@pytest.fixture(scope="module")
+def chain(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("mm")
+    generate(DatasetSettings("five_link", POLICY, grid=24, frames=480, shard_frames=480, sims=2,
+                             min_episode_s=2.0, max_episode_s=3.0, seed=5), tmp / "ds", threads=2, progress=False)
+    phase = train_phase(PhaseConfig(str(tmp / "ds"), str(tmp / "phase"), channels=3, window=21, hidden=8,
+                                    kernel=5, batch=16, steps=60, eval_every=20, seed=1), progress=False)
+    cfg = MMConfig(str(tmp / "ds"), str(tmp / "phase"), str(tmp / "run"), experts=2, hidden=16, gate_hidden=8,
+                   transform=16, window=6, batch=8, steps=20, eval_every=10, seed=1)
+    return tmp, phase, cfg, train(cfg, progress=False)
+
+
+def test_phase_parameters_of_a_known_sinusoid():
+    """The FFT layer reads frequency, amplitude and offset of a latent curve that is a pure sinusoid."""
+    m = PeriodicAutoencoder(inputs=2, channels=1, window=61, dt=1 / 30)
+    tau = m.tau
+    for f, a, b in ((1.5, 0.8, 0.2), (3.0, 2.0, -1.0)):
+        latent = (a * torch.sin(2 * math.pi * f * tau + 0.7) + b).reshape(1, 1, -1)
+        p = m.parameters_of(latent)
+        assert float(p["frequency"]) == pytest.approx(f, rel=0.12)
+        assert float(p["amplitude"]) == pytest.approx(a, rel=0.12)
+        assert float(p["offset"]) == pytest.approx(b, abs=0.05 * a)
+
+
+def test_phase_training_learns_and_labels_every_frame(chain):
+    tmp, phase, _, _ = chain
+    rows = list(csv.DictReader((tmp / "phase" / "train.csv").open()))
+    assert [int(r["step"]) for r in rows] == [20, 40, 60]
+    assert float(rows[-1]["loss"]) < float(rows[0]["loss"])
+    assert (tmp / "phase" / "phase_manifold.png").stat().st_size > 10_000
+    ds = DS.load_dataset(tmp / "ds")
+    lab = label_dataset(load_phase_model(tmp / "phase"), ds)
+    assert lab.features.shape == (ds.num_frames, 6) and lab.valid.sum() > ds.num_frames // 2
+    assert np.all(lab.frequency[lab.valid] > 0) and np.all(lab.frequency[~lab.valid] == 0)
+
+
+def test_trajectory_features_are_the_root_path_in_the_root_frame(chain):
+    tmp = chain[0]
+    ds = DS.load_dataset(tmp / "ds")
+    tr = M.trajectory_features(ds, nominal_speed=0.4)
+    t = int(np.nonzero(tr["valid"])[0][3])
+    pose = ds.frames[DS.ROOT_POSE]
+    c, s = math.cos(pose[t, 2]), math.sin(pose[t, 2])
+    for k, tk in enumerate(M.FUTURE_TIMES):
+        j = t + int(round(tk * 30))
+        d = pose[j, :2] - pose[t, :2]
+        got = L.TRAJECTORY_SAMPLE.get(tr["future"][t, 4 * k: 4 * k + 4], L.SAMPLE_POSITION)
+        assert got == pytest.approx([c * d[0] + s * d[1], -s * d[0] + c * d[1]], abs=1e-5)
+    # the designer path ends where the swimmer really is at the horizon, walked at one speed
+    assert tr["designer_path"][t, -4:-2] == pytest.approx(tr["future"][t, -4:-2], abs=1e-4)
+    v = tr["designer_path"][t].reshape(-1, 4)[:, 2:]
+    assert np.linalg.norm(v, axis=1) == pytest.approx(np.full(len(v), np.linalg.norm(v[0])), rel=1e-4)
+    # the direction trajectory is the straight line of the goal at the nominal speed
+    g = ds.frames[DS.TARGET][t]
+    assert tr["designer_direction"][t, -4:] == pytest.approx([0.4 * g[0], 0.4 * g[1], 0.4 * g[0], 0.4 * g[1]], rel=1e-4)
+
+
+def test_route_trajectory_matches_the_runtime_definition():
+    """The Python copy used by the search baseline gives runtime_cpp's test_route_trajectory numbers."""
+    out = route_trajectory(np.array([1.0, 1.0, math.pi / 2]), np.array([[1.0, 2.0], [0.0, 2.0]]), 1.0, (0.5, 1.5, 3.0))
+    assert out == pytest.approx([0.5, 0, 1, 0, 1, 0.5, 0, 1, 1, 1, 0, 0], abs=1e-6)
+
+
+def test_mm_training_logs_and_exports_a_conforming_controller(chain, tmp_path):
+    tmp, _, cfg, result = chain
+    rows = list(csv.DictReader((tmp / "run" / "train.csv").open()))
+    assert [int(r["step"]) for r in rows] == [10, 20]
+    assert all(math.isfinite(float(r["loss"])) for r in rows)
+    assert float(rows[-1]["val_transform_rms"]) > 0 and math.isfinite(result["val_rollout_rms"])
+    path = str(tmp_path / "motion_matching.onnx")
+    card = export_run(tmp / "run", path)
+    m = onnx.load(path)
+    for profile in ("barracuda", "sentis"):
+        assert check_controller(m, profile) == []
+    assert (tmp_path / "motion_matching.domain").is_file()
+    assert card["max_abs_diff_vs_torch_300_steps"] <= 1e-5
+    meta = {p.key: p.value for p in m.metadata_props}
+    assert meta["swimkit.recurrent_layout"] == L.phase_recurrent_layout(3).to_metadata()
+    # the graph advances the phase: rotated by 2π f dt and blended with the prediction
+    model = load_mm(tmp / "run")
+    r = torch.as_tensor(model.start_recurrent[None], dtype=torch.float32)
+    s = torch.zeros(1, model.state_layout.total)
+    u = torch.zeros(1, model.control_layout.total)
+    _, r1, _ = model(s, u, r)
+    assert not torch.allclose(r1, r)
+
+
+def test_mm_resumes_exactly(chain, tmp_path):
+    import dataclasses
+    _, _, cfg, _ = chain
+    part = dataclasses.replace(cfg, out=str(tmp_path / "part"))
+    assert train(part, progress=False, for_steps=7)["partial"]
+    train(part, resume=True, progress=False)
+    a, b = load_mm(cfg.out).state_dict(), load_mm(tmp_path / "part").state_dict()
+    assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_search_baseline_swims_toward_a_direction(chain):
+    from swimkit.distil.compare import search_course
+    ds = DS.load_dataset(chain[0] / "ds")
+    matcher = SearchMatcher(ds)
+    xy = search_course(matcher, 4.0, goal_dir=np.array([0.0, 1.0]))
+    assert xy.shape == (121, 2) and np.all(np.isfinite(xy))
+    # it plays the data's swimming, not a stuck loop: its speed is that of the frames it can play
+    data_speed = np.linalg.norm(ds.frames[DS.STATE][matcher.frames, :2], axis=1).mean()
+    assert np.linalg.norm(np.diff(xy, axis=0), axis=1).mean() * 30 > 0.5 * data_speed
+
+
+@pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")
+def test_runtime_follows_a_path_with_the_learned_controller(chain, tmp_path):
+    from swimkit.runtime import Controller, World
+    tmp = chain[0]
+    path = str(tmp_path / "motion_matching.onnx")
+    export_run(tmp / "run", path)
+    ctrl = Controller.load(path)
+    assert ctrl.info["kind"] == "motion_matching"
+    world = World()
+    sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
+    world.set_path(sw, [(1.0, 0.0), (1.0, 1.0)], 0.3)
+    for _ in range(90):
+        world.step(1 / 30)
+    st, tr = world.state(sw), world.trajectory(sw)
+    assert np.all(np.isfinite(st)) and np.all(np.isfinite(tr)) and tr.size == 4 * len(M.FUTURE_TIMES)
+    assert np.all(np.isfinite(world.root(sw)))
+    world.close()
+    ctrl.close()

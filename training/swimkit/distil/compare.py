@@ -1,0 +1,250 @@
+"""The four-column evaluation (thesis Fig 4.1 and one more): ``swimkit eval-controllers``.
+
+Takes a motion-matching controller, optionally a direct-distillation one, the dataset (for the search
+baseline) and the gait policy (simulated in the fluid, or its direction rows reused from a card), and
+hands on JSON-able rows and root paths, columns:
+
+    gait_policy          the teacher in the fluid (``evaluate.policy_paths``), directions only
+    direct_distillation  in the C++ runtime (``evaluate.controller_paths``)
+    motion_matching      in the C++ runtime
+    search_mm            classic search-based motion matching over the same dataset (``search``)
+
+Rows: ``direction`` (16 goal directions, ``evaluate.path_metrics``), ``path`` (a designer path of curves
+and a U-turn, ``path_course``: mean / max distance of the root to the path while on it, in metres and
+body lengths, and whether the end was reached), ``goal`` (a goal 4 m away at 120°: the closest approach
+and the distance after ``seconds``), ``long`` (10,000-frame runtime rollouts of the MM controller,
+``evaluate.long_rollout``) and a ``summary`` checking the targets of docs/motion_matching.md.
+"""
+from __future__ import annotations
+
+import json
+import math
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+from .evaluate import CONVERGED_DEG, _median_time, _unit, controller_paths, long_rollout, path_metrics, policy_paths
+
+RUNTIME_COLUMNS = ("direct_distillation", "motion_matching")
+COLUMNS = ("gait_policy",) + RUNTIME_COLUMNS + ("search_mm",)
+GOAL = (4.0 * math.cos(math.radians(120)), 4.0 * math.sin(math.radians(120)))
+
+
+def path_course(scale: float = 1.0) -> np.ndarray:
+    """Waypoints (every ~10 cm) of the designer path from the origin along +x: an S-curve, a U-turn of
+    radius 1.5 m and a straight way back; ``scale`` stretches it."""
+    s = np.linspace(0, 4.0, 41)
+    s_curve = np.stack([s, 0.6 * np.sin(s * math.pi / 2.0)], 1)
+    a = np.linspace(-math.pi / 2, math.pi / 2, 48)
+    u = np.stack([4.0 + 1.5 * np.cos(a), 1.5 + 1.5 * np.sin(a)], 1)
+    back = np.stack([np.linspace(4.0, 0.0, 41), np.full(41, 3.0)], 1)
+    return np.concatenate([s_curve[1:], u[1:], back[1:]]) * scale
+
+
+def distance_to_polyline(xy: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Distance of every point (T, 2) to the polyline (N, 2)."""
+    a, b = poly[:-1], poly[1:]
+    ab = b - a
+    t = np.clip(((xy[:, None] - a[None]) * ab[None]).sum(2) / np.maximum((ab * ab).sum(1), 1e-12)[None], 0, 1)
+    return np.linalg.norm(xy[:, None] - (a[None] + t[..., None] * ab[None]), axis=2).min(1)
+
+
+def path_row(xy: np.ndarray, poly: np.ndarray, body_length: float, dt: float) -> Dict[str, Any]:
+    """Path following of one root path: distances while on the path (until the end is reached, or all)."""
+    end = np.linalg.norm(xy - poly[-1], axis=1)
+    reached = np.nonzero(end <= 0.5)[0]
+    stop = int(reached[0]) + 1 if reached.size else xy.shape[0]
+    d = distance_to_polyline(xy[:stop], np.concatenate([[[0.0, 0.0]], poly]))
+    return {"mean_distance_m": float(d.mean()), "max_distance_m": float(d.max()),
+            "mean_distance_bl": float(d.mean() / body_length), "max_distance_bl": float(d.max() / body_length),
+            "reached_end": bool(reached.size), "time_s": stop * dt}
+
+
+def goal_row(xy: np.ndarray, body_length: float) -> Dict[str, Any]:
+    d = np.linalg.norm(xy - np.asarray(GOAL), axis=1)
+    return {"closest_m": float(d.min()), "final_m": float(d[-1]), "closest_bl": float(d.min() / body_length),
+            "final_bl": float(d[-1] / body_length)}
+
+
+def runtime_course(model_path: str, seconds: float, path: Optional[np.ndarray] = None) -> np.ndarray:
+    """Root path (T+1, 2) of a runtime controller from the origin at heading 0, following ``path`` (or
+    swimming to ``GOAL`` when None) at its nominal speed."""
+    from swimkit.runtime import Controller, World
+    ctrl = Controller.load(model_path)
+    rate = float(ctrl.info["control_rate_hz"])
+    speed = float(ctrl.info["nominal_speed"]) or 0.3
+    world = World()
+    sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
+    if path is None:
+        world.set_goal(sw, GOAL[0], GOAL[1], speed)
+    else:
+        world.set_path(sw, path, speed)
+    steps = int(round(seconds * rate))
+    xy = np.zeros((steps + 1, 2))
+    xy[0] = world.root(sw)[:2]
+    for t in range(steps):
+        world.step(1.0 / rate)
+        xy[t + 1] = world.root(sw)[:2]
+    world.close()
+    ctrl.close()
+    return xy
+
+
+def search_course(matcher, seconds: float, path: Optional[np.ndarray] = None,
+                  goal_dir: Optional[np.ndarray] = None) -> np.ndarray:
+    """Root path (T+1, 2) of the search baseline steered like the runtime steers a motion-matching
+    network: a goal direction (straight line), the path (its remaining waypoints), or ``GOAL``."""
+    from .search import path_target, route_trajectory
+    speed, times = matcher.nominal_speed, matcher.future_times
+    state = {"next": 0}
+
+    def desired(pose: np.ndarray) -> np.ndarray:
+        if goal_dir is not None:
+            local = goal_dir[0] * math.cos(pose[2]) + goal_dir[1] * math.sin(pose[2]), \
+                -goal_dir[0] * math.sin(pose[2]) + goal_dir[1] * math.cos(pose[2])
+            return np.concatenate([[speed * t * local[0], speed * t * local[1], speed * local[0], speed * local[1]]
+                                   for t in times])
+        if path is None:
+            d = float(np.linalg.norm(np.asarray(GOAL) - pose[:2]))
+            return route_trajectory(pose, np.asarray([GOAL]), speed * min(1.0, d / 0.5), times)
+        state["next"] = path_target(path, state["next"], pose[:2], 0.4)
+        d = float(np.linalg.norm(path[-1] - pose[:2]))
+        final = state["next"] + 1 == len(path)
+        return route_trajectory(pose, path[state["next"]:], speed * (min(1.0, d / 0.5) if final else 1.0), times)
+
+    frames = int(round(seconds / matcher.dt))
+    return matcher.run(desired, frames)[:, :2]
+
+
+def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy: Optional[str] = None,
+                         policy_rows: Optional[str] = None, directions: int = 16, seconds: float = 10.0,
+                         grid: int = 80, long_frames: int = 10_000, threads: int = 2):
+    """(rows, paths): module docstring. ``paths[column]`` holds the direction runs (directions, T+1, 2),
+    ``paths["course"]`` the path-following runs per column."""
+    from swimkit.dataset import schema as DS
+    from swimkit.runtime import Controller
+    from .search import SearchMatcher
+    ds = DS.load_dataset(dataset)
+    dt = float(ds.manifest["control_dt"])
+    links = Controller.load(mm).links()
+    body_length = float(sum(np.linalg.norm(l[2:4] - l[0:2]) for l in links))
+    angles = [2 * math.pi * k / directions for k in range(directions)]
+    goals = [_unit(a) for a in angles]
+    rows: List[Dict[str, Any]] = []
+    paths: Dict[str, Any] = {}
+    per: Dict[str, List[Dict[str, Any]]] = {}
+    if policy_rows:
+        card = json.loads(open(policy_rows).read())
+        per["gait_policy"] = [r for r in card.get("evaluation_rows", [])
+                              if r.get("row") == "direction" and r.get("controller") == "gait_policy"]
+        if len(per["gait_policy"]) != directions:
+            raise ValueError(f"{policy_rows}: has {len(per['gait_policy'])} gait_policy direction rows, not {directions}")
+        rows += [dict(r, source=policy_rows) for r in per["gait_policy"]]
+    elif policy:
+        paths["gait_policy"] = policy_paths(policy, goals, seconds, grid, threads=threads)
+    if dd:
+        paths["direct_distillation"] = controller_paths(dd, goals, seconds)
+    paths["motion_matching"] = controller_paths(mm, goals, seconds)
+    matcher = SearchMatcher(ds)
+    paths["search_mm"] = np.stack([search_course(matcher, seconds, goal_dir=g) for g in goals])
+    for name in COLUMNS:
+        if name not in paths:
+            continue
+        per[name] = []
+        for a, g, p in zip(angles, goals, paths[name]):
+            m = path_metrics(p, g, dt)
+            per[name].append(m)
+            rows.append({"row": "direction", "controller": name, "direction_deg": round(math.degrees(a), 2), **m})
+    course = path_course()
+    paths["course"] = {"waypoints": course}
+    path_s, goal_s = 60.0, 30.0
+    for name in RUNTIME_COLUMNS + ("search_mm",):
+        model = {"direct_distillation": dd, "motion_matching": mm}.get(name)
+        if name != "search_mm" and not model:
+            continue
+        on_path = runtime_course(model, path_s, course) if model else search_course(matcher, path_s, path=course)
+        to_goal = runtime_course(model, goal_s) if model else search_course(matcher, goal_s)
+        paths["course"][name] = on_path
+        rows.append({"row": "path", "controller": name, **path_row(on_path, course, body_length, dt)})
+        rows.append({"row": "goal", "controller": name, "goal": list(GOAL), **goal_row(to_goal, body_length)})
+    longs = [long_rollout(mm, long_frames, proj) for proj in (True, False)] if long_frames else []
+    rows += [{"row": "long", "controller": "motion_matching", **r} for r in longs]
+    rows.append(summary(rows, per, body_length, directions))
+    return rows, paths
+
+
+def summary(rows: List[Dict[str, Any]], per: Dict[str, List[Dict[str, Any]]], body_length: float,
+            directions: int) -> Dict[str, Any]:
+    """The targets, each a number beside its check."""
+    out: Dict[str, Any] = {"row": "summary", "directions": directions, "body_length_m": body_length}
+    for name, d in per.items():
+        sp = np.array([r["speed_mean"] for r in d])
+        out[f"{name}_speed_mean"] = float(sp.mean())
+        out[f"{name}_speed_spread"] = float(sp.std() / max(sp.mean(), 1e-9))
+        out[f"{name}_converge_s_median"] = _median_time([r["converge_s"] for r in d])
+        out[f"{name}_heading_error_below_15deg"] = int(sum(r["final_heading_error_deg"] < CONVERGED_DEG for r in d))
+    mm_t = out.get("motion_matching_converge_s_median")
+    others = [out.get(f"{n}_converge_s_median", None) for n in ("gait_policy", "direct_distillation") if n in per]
+    out["mm_converges_fastest"] = mm_t is not None and all(o is None or mm_t < o for o in others)
+    if "gait_policy" in per:
+        out["mm_speed_spread_below_policy"] = out["motion_matching_speed_spread"] < out["gait_policy_speed_spread"]
+    paths = {r["controller"]: r for r in rows if r["row"] == "path"}
+    goals = {r["controller"]: r for r in rows if r["row"] == "goal"}
+    if "motion_matching" in paths:
+        out["mm_path_mean_bl"] = paths["motion_matching"]["mean_distance_bl"]
+        out["mm_path_within_half_bl"] = paths["motion_matching"]["mean_distance_bl"] <= 0.5
+        out["mm_goal_final_bl"] = goals["motion_matching"]["final_bl"]
+        out["mm_goal_within_half_bl"] = goals["motion_matching"]["final_bl"] <= 0.5
+    if "search_mm" in paths and "motion_matching" in paths:
+        out["search_path_mean_bl"] = paths["search_mm"]["mean_distance_bl"]
+        out["mm_path_error_vs_search"] = paths["motion_matching"]["mean_distance_m"] / max(
+            paths["search_mm"]["mean_distance_m"], 1e-9)
+    longs = [r for r in rows if r["row"] == "long" and r["projection"]]
+    if longs:
+        r = longs[0]
+        out["long_projection_ok"] = bool(r["nonfinite_frames"] == 0 and r["max_abs_state"] < 1e3 and r["mean_speed"] > 0.05)
+    return out
+
+
+def figure_controllers(rows: List[Dict[str, Any]], paths: Dict[str, Any], png: str, title: str = "") -> None:
+    """Fig 4.1 with four columns: top, speed mean (red) and std (blue) per direction; middle, time to
+    converge; bottom, the path-following runs on the designer path (the policy: direction paths)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(3, len(COLUMNS), figsize=(4.2 * len(COLUMNS), 10), squeeze=False)
+    dirs = [r for r in rows if r["row"] == "direction"]
+    course = paths.get("course", {})
+    for col, name in enumerate(COLUMNS):
+        d = [r for r in dirs if r["controller"] == name]
+        ax = axes[0, col]
+        ax.set_title(name.replace("_", " "), fontsize=10)
+        if d:
+            a = [r["direction_deg"] for r in d]
+            ax.plot(a, [r["speed_mean"] for r in d], "o-", color="tab:red", ms=3, label="mean")
+            ax.plot(a, [r["speed_std"] for r in d], "s-", color="tab:blue", ms=3, label="std")
+            axes[1, col].bar(a, [12.0 if r["converge_s"] is None else min(r["converge_s"], 12.0) for r in d],
+                             width=360 / max(len(d), 1) * 0.7, color="tab:gray")
+        ax.set_ylim(bottom=0)
+        ax.set_xlabel("goal direction (°)")
+        ax.legend(fontsize=7)
+        axes[1, col].set_ylim(0, 12)
+        axes[1, col].set_xlabel("goal direction (°)")
+        bx = axes[2, col]
+        if name in course:
+            w = course["waypoints"]
+            bx.plot(w[:, 0], w[:, 1], color="0.6", lw=3, alpha=0.6)
+            bx.plot(course[name][:, 0], course[name][:, 1], color="tab:green", lw=1.2)
+        elif name in paths:
+            cmap = plt.get_cmap("hsv")
+            for k, p in enumerate(paths[name]):
+                bx.plot(p[:, 0] - p[0, 0], p[:, 1] - p[0, 1], color=cmap(k / len(paths[name])), lw=1)
+        bx.set_aspect("equal")
+        bx.set_xlabel("x (m)")
+    axes[0, 0].set_ylabel("speed (m/s)")
+    axes[1, 0].set_ylabel("time to converge (s; 12 = never)")
+    axes[2, 0].set_ylabel("path following (y, m)")
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    fig.savefig(png, dpi=90)
+    plt.close(fig)

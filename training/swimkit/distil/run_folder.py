@@ -1,0 +1,86 @@
+"""The run folder every distillation training writes (``distil-dd``, ``distil-mm``): checkpoint and logs.
+
+Takes the run folder, the configuration (a dict, compared on ``--resume``) and the log's column names;
+hands on ``RunFolder``, which
+
+    refuses to start over an existing run without ``resume`` and to resume with other settings,
+    restores model, optimiser, scheduler and both RNG states from ``checkpoint.pt`` (exact resume),
+    keeps ``train.csv`` consistent with the checkpoint (rows logged after it are dropped, since the
+    resumed run logs them again) and mirrors every row to TensorBoard (``tb/``),
+    writes the checkpoint atomically (``swimkit.files.atomic_torch_save``);
+
+and ``require_positive``, the configurations' check of their sizes.
+"""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Any, Dict, Sequence, Tuple
+
+import numpy as np
+import torch
+
+from swimkit.files import atomic_torch_save, atomic_write_bytes
+
+
+def require_positive(cfg: Any, names: Sequence[str]) -> None:
+    """ValueError naming the option of every ``cfg`` field in ``names`` below 1."""
+    for name in names:
+        if getattr(cfg, name) < 1:
+            raise ValueError(f"--{name.replace('_', '-')}: must be at least 1, got {getattr(cfg, name)}")
+
+
+class RunFolder:
+    def __init__(self, out: str | Path, config: Dict[str, Any], fields: Sequence[str], resume: bool):
+        self.out = Path(out)
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.ckpt = self.out / "checkpoint.pt"
+        self.config, self.fields, self.resume = config, list(fields), resume
+        if self.ckpt.exists() and not resume:
+            raise ValueError(f"{self.ckpt}: a run is already there; pass --resume to continue it or another --out")
+        self.tb = None
+
+    def restore(self, model: torch.nn.Module, opt: Any, sched: Any, rng: np.random.Generator,
+                gen: torch.Generator) -> Tuple[int, float]:
+        """(step, wall seconds) of the checkpoint, loaded into the objects; (0, 0) for a new run."""
+        if not (self.resume and self.ckpt.is_file()):
+            return 0, 0.0
+        ck = torch.load(self.ckpt, map_location="cpu", weights_only=False)
+        if ck["config"] != self.config:
+            diff = [k for k in ck["config"] if ck["config"][k] != self.config.get(k)]
+            raise ValueError(f"{self.ckpt}: --resume with other settings ({', '.join(diff)} differ)")
+        model.load_state_dict(ck["model"])
+        opt.load_state_dict(ck["optimizer"])
+        sched.load_state_dict(ck["scheduler"])
+        rng.bit_generator.state = ck["numpy_rng"]
+        gen.set_state(ck["torch_gen"])
+        return ck["step"], ck["wall_s"]
+
+    def open_logs(self, step: int) -> None:
+        """train.csv (new, or trimmed to the checkpoint's step) and the TensorBoard writer."""
+        from torch.utils.tensorboard import SummaryWriter
+        csv_path = self.out / "train.csv"
+        if step == 0 or not csv_path.is_file():
+            csv_path.write_text(",".join(self.fields) + "\n")
+        else:
+            rows = csv_path.read_text().splitlines()
+            keep = [rows[0]] + [r for r in rows[1:] if r and int(r.split(",")[0]) <= step]
+            atomic_write_bytes(csv_path, ("\n".join(keep) + "\n").encode())
+        self.tb = SummaryWriter(str(self.out / "tb"), purge_step=step or None)
+
+    def log(self, row: Dict[str, Any]) -> None:
+        with (self.out / "train.csv").open("a") as f:
+            csv.DictWriter(f, self.fields).writerow({k: f"{v:.6g}" if isinstance(v, float) else v for k, v in row.items()})
+        for k in self.fields[1:]:
+            self.tb.add_scalar(k, row[k], row["step"])
+        self.tb.flush()
+
+    def checkpoint(self, model: torch.nn.Module, opt: Any, sched: Any, rng: np.random.Generator,
+                   gen: torch.Generator, step: int, wall: float) -> None:
+        atomic_torch_save({"config": self.config, "model": model.state_dict(), "optimizer": opt.state_dict(),
+                           "scheduler": sched.state_dict(), "numpy_rng": rng.bit_generator.state,
+                           "torch_gen": gen.get_state(), "step": step, "wall_s": wall}, self.ckpt)
+
+    def close(self) -> None:
+        if self.tb is not None:
+            self.tb.close()
