@@ -12,7 +12,8 @@ hands on JSON-able rows and root paths, columns:
 Rows: ``direction`` (16 goal directions, ``evaluate.path_metrics``), ``path`` (a designer path of curves
 and a U-turn, ``path_course``: mean / max distance of the root to the path while on it, in metres and
 body lengths, and whether the end was reached), ``goal`` (a goal 4 m away at 120°: the closest approach
-and the distance after ``seconds``), ``long`` (10,000-frame runtime rollouts of the MM controller,
+and the distance after ``seconds``), ``speed`` (speed commands of 0.5–1.25× nominal: speed reached, tail-beat frequency and amplitude,
+``speed_rows``), ``long`` (10,000-frame runtime rollouts of the MM controller,
 ``evaluate.long_rollout``) and a ``summary`` checking the targets of docs/motion_matching.md.
 """
 from __future__ import annotations
@@ -116,6 +117,41 @@ def search_course(matcher, seconds: float, path: Optional[np.ndarray] = None,
     return matcher.run(desired, frames)[:, :2]
 
 
+def speed_rows(model_path: str, factors=(0.5, 0.75, 1.0, 1.25), seconds: float = 10.0) -> List[Dict[str, Any]]:
+    """The response to a speed command (``factors`` × the nominal speed, straight ahead): speed over the
+    last half, and the tail beat (last joint): frequency from its zero crossings, amplitude √2 × its
+    standard deviation. A gait that changes shows in frequency or amplitude; one that slides does not."""
+    from swimkit import layouts as L
+    from swimkit.runtime import Controller, World
+    ctrl = Controller.load(model_path)
+    rate = float(ctrl.info["control_rate_hz"])
+    nominal = float(ctrl.info["nominal_speed"]) or 0.3
+    joints = len(ctrl.links()) - 1
+    S = L.body_state_layout(joints)
+    rows = []
+    for f in factors:
+        world = World()
+        sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
+        world.set_direction(sw, 1.0, 0.0, f * nominal)
+        steps = int(round(seconds * rate))
+        xy, tail = np.zeros((steps + 1, 2)), np.zeros(steps)
+        xy[0] = world.root(sw)[:2]
+        for t in range(steps):
+            world.step(1.0 / rate)
+            xy[t + 1] = world.root(sw)[:2]
+            tail[t] = S.get(world.state(sw), L.JOINT_ANGLES)[-1]
+        world.close()
+        h = steps // 2
+        a = tail[h:] - tail[h:].mean()
+        crossings = int(np.sum(np.signbit(a[1:]) != np.signbit(a[:-1])))
+        rows.append({"row": "speed", "controller": ctrl.info["kind"], "requested_m_s": f * nominal,
+                     "speed_m_s": float(np.linalg.norm(xy[-1] - xy[h]) / ((steps - h) / rate)),
+                     "tail_beat_hz": crossings / 2 / ((steps - h) / rate),
+                     "tail_amplitude_rad": float(np.sqrt(2) * a.std())})
+    ctrl.close()
+    return rows
+
+
 def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy: Optional[str] = None,
                          policy_rows: Optional[str] = None, directions: int = 16, seconds: float = 10.0,
                          grid: int = 80, long_frames: int = 10_000, threads: int = 2):
@@ -167,6 +203,7 @@ def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy
         paths["course"][name] = on_path
         rows.append({"row": "path", "controller": name, **path_row(on_path, course, body_length, dt)})
         rows.append({"row": "goal", "controller": name, "goal": list(GOAL), **goal_row(to_goal, body_length)})
+    rows += speed_rows(mm) + (speed_rows(dd) if dd else [])
     longs = [long_rollout(mm, long_frames, proj) for proj in (True, False)] if long_frames else []
     rows += [{"row": "long", "controller": "motion_matching", **r} for r in longs]
     rows.append(summary(rows, per, body_length, directions))
@@ -239,6 +276,9 @@ def figure_controllers(rows: List[Dict[str, Any]], paths: Dict[str, Any], png: s
             cmap = plt.get_cmap("hsv")
             for k, p in enumerate(paths[name]):
                 bx.plot(p[:, 0] - p[0, 0], p[:, 1] - p[0, 1], color=cmap(k / len(paths[name])), lw=1)
+        else:
+            bx.text(0.5, 0.5, "direction rows from its card;\nno path run" if d else "not run", ha="center",
+                    va="center", transform=bx.transAxes, fontsize=9)
         bx.set_aspect("equal")
         bx.set_xlabel("x (m)")
     axes[0, 0].set_ylabel("speed (m/s)")

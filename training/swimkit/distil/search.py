@@ -96,7 +96,7 @@ class SearchMatcher:
         pose = np.concatenate([self.S.get(self.states, L.JOINT_ANGLES), self.S.get(self.states, L.JOINT_VELOCITIES)], 1)
         groups = {"future": traj["future"], "past": traj["past"], "pose": pose}
         self.scale = {k: WEIGHTS[k] / (v[ok].std() + 1e-9) for k, v in groups.items()}
-        feats = np.concatenate([groups[k][ok] * self.scale[k] for k in ("future", "past", "pose")], 1)
+        feats = np.concatenate([groups[k][self.frames] * self.scale[k] for k in ("future", "past", "pose")], 1)
         self.tree = cKDTree(feats)
 
     def _query(self, desired: np.ndarray, past: np.ndarray, frame: int) -> int:

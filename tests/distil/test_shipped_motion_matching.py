@@ -1,0 +1,38 @@
+"""Every shipped motion-matching controller conforms to the contract, and the C++ runtime follows the
+evaluation's designer path (curves and a U-turn) with it to the end, on average within half a body length."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import onnx
+import pytest
+
+from swimkit.distil.compare import path_course, path_row, runtime_course
+from swimkit.export.checker import check_controller
+
+ROOT = Path(__file__).resolve().parents[2]
+LIB = ROOT / "build" / "runtime" / "libswimkit.so"
+SHIPPED = sorted((ROOT / "models").glob("*/motion_matching.onnx"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.parent.name for p in SHIPPED])
+def test_shipped_motion_matching_conforms(path):
+    m = onnx.load(str(path))
+    for profile in ("barracuda", "sentis"):
+        assert check_controller(m, profile) == []
+    assert path.with_suffix(".domain").is_file() and path.with_suffix(".json").is_file()
+
+
+@pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.parent.name for p in SHIPPED])
+def test_runtime_follows_the_designer_path(path):
+    from swimkit.runtime import Controller
+    ctrl = Controller.load(str(path))
+    links = ctrl.links()
+    ctrl.close()
+    body = float(sum(np.linalg.norm(l[2:4] - l[0:2]) for l in links))
+    course = path_course()
+    row = path_row(runtime_course(str(path), 60.0, course), course, body, 1 / 30)
+    assert row["reached_end"], row
+    assert row["mean_distance_bl"] <= 0.5, row
