@@ -87,6 +87,19 @@ def test_trajectory_features_are_the_root_path_in_the_root_frame(chain):
     assert tr["designer_direction"][t, -4:] == pytest.approx([0.4 * g[0], 0.4 * g[1], 0.4 * g[0], 0.4 * g[1]], rel=1e-4)
 
 
+def test_training_projection_is_the_reference_projection():
+    """Training feeds back states projected exactly as Domain.project (and so the runtime) does."""
+    from swimkit.distil.train_mm import Projection
+    from swimkit.export.domain import build_domain
+    rng = np.random.default_rng(0)
+    d = build_domain(rng.standard_normal((3000, 13)) * np.linspace(0.1, 2, 13))
+    q = rng.standard_normal((64, 13)) * 3
+    want = d.project(q)
+    assert np.abs(want - q).max() > 1.0   # most of these are outside and move
+    got = Projection(d)(torch.as_tensor(q, dtype=torch.float32)).numpy()
+    assert np.abs(got - want).max() < 1e-4
+
+
 def test_route_trajectory_matches_the_runtime_definition():
     """The Python copy used by the search baseline gives runtime_cpp's test_route_trajectory numbers."""
     out = route_trajectory(np.array([1.0, 1.0, math.pi / 2]), np.array([[1.0, 2.0], [0.0, 2.0]]), 1.0, (0.5, 1.5, 3.0))
@@ -127,15 +140,19 @@ def test_mm_resumes_exactly(chain, tmp_path):
     assert all(torch.equal(a[k], b[k]) for k in a)
 
 
-def test_search_baseline_swims_toward_a_direction(chain):
+def test_search_baseline_plays_what_it_is_asked_for(chain):
+    """Asked for a brisk frame's future trajectory, the search baseline plays swimming of about that
+    speed (not a stuck loop), and a designer direction keeps it finite."""
     from swimkit.distil.compare import search_course
     ds = DS.load_dataset(chain[0] / "ds")
     matcher = SearchMatcher(ds)
+    speeds = np.linalg.norm(ds.frames[DS.STATE][matcher.frames, :2], axis=1)
+    k = int(np.argsort(speeds)[int(0.75 * speeds.size)])
+    want = M.trajectory_features(ds)["future"][matcher.frames[k]]
+    xy = matcher.run(lambda pose: want, 120)[:, :2]
+    assert np.linalg.norm(np.diff(xy, axis=0), axis=1).mean() * 30 > 0.5 * speeds[k]
     xy = search_course(matcher, 4.0, goal_dir=np.array([0.0, 1.0]))
     assert xy.shape == (121, 2) and np.all(np.isfinite(xy))
-    # it plays the data's swimming, not a stuck loop: its speed is that of the frames it can play
-    data_speed = np.linalg.norm(ds.frames[DS.STATE][matcher.frames, :2], axis=1).mean()
-    assert np.linalg.norm(np.diff(xy, axis=0), axis=1).mean() * 30 > 0.5 * data_speed
 
 
 @pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")

@@ -237,14 +237,19 @@ def export_mm(model: MotionMatching, spec: Any, states: np.ndarray, recurrent_in
     """Write ``model`` for swimmer ``spec`` as a contract ``motion_matching`` controller at ``path``, with
     a feasible-domain sidecar from ``states`` and ``recurrent_init`` as the phase a new swimmer starts in."""
     from swimkit.export import contract as C
-    from swimkit.export.domain import build_domain
     from swimkit.export.writer import export_controller
     meta = C.metadata_for(C.KIND_MOTION_MATCHING, C.geometry_from_spec(spec), model.state_layout,
                           model.control_layout, model.recurrent, control_rate_hz=control_rate_hz,
                           past_times=past_times, future_times=future_times, nominal_speed=nominal_speed,
                           recurrent_init=np.asarray(recurrent_init, np.float64))
-    domain = build_domain(states, pca_dim=min(8, states.shape[1]), max_points=4096, seed=seed)
-    return export_controller(model, path, meta, domain, profile=profile)
+    return export_controller(model, path, meta, mm_domain(states, seed), profile=profile)
+
+
+def mm_domain(states: np.ndarray, seed: int = 0):
+    """The feasible domain a motion-matching export ships (2,048 points, as direct distillation's), and
+    that training projects its fed-back states onto."""
+    from swimkit.export.domain import build_domain
+    return build_domain(states, pca_dim=min(8, states.shape[1]), seed=seed)
 
 
 def start_phase(states: np.ndarray, labels_features: np.ndarray, labels_frequency: np.ndarray,

@@ -27,7 +27,7 @@ from swimkit.dataset import schema as DS
 
 from . import mm as M
 
-WEIGHTS = {"future": 1.0, "past": 0.5, "pose": 0.5}
+WEIGHTS = {"future": 2.0, "past": 0.5, "pose": 0.5}   # the desired trajectory leads the search
 
 
 def root_integrate(pose: np.ndarray, v: np.ndarray, w: float, dt: float) -> np.ndarray:
