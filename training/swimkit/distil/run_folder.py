@@ -1,9 +1,10 @@
-"""The run folder every distillation training writes (``distil-dd``, ``distil-mm``): checkpoint and logs.
+"""The run folder of a distillation training (``distil-mm``; laid out as ``distil-dd``'s): checkpoint and logs.
 
 Takes the run folder, the configuration (a dict, compared on ``--resume``) and the log's column names;
 hands on ``RunFolder``, which
 
-    refuses to start over an existing run without ``resume`` and to resume with other settings,
+    refuses to start over an existing run without ``resume`` and to resume with other settings or
+    another dataset (its manifest's hash); the run folder itself may have moved,
     restores model, optimiser, scheduler and both RNG states from ``checkpoint.pt`` (exact resume),
     keeps ``train.csv`` consistent with the checkpoint (rows logged after it are dropped, since the
     resumed run logs them again) and mirrors every row to TensorBoard (``tb/``),
@@ -31,8 +32,10 @@ def require_positive(cfg: Any, names: Sequence[str]) -> None:
 
 
 class RunFolder:
-    def __init__(self, out: str | Path, config: Dict[str, Any], fields: Sequence[str], resume: bool):
+    def __init__(self, out: str | Path, config: Dict[str, Any], fields: Sequence[str], resume: bool,
+                 dataset_sha256: str = ""):
         self.out = Path(out)
+        self.dataset_sha256 = dataset_sha256
         self.out.mkdir(parents=True, exist_ok=True)
         self.ckpt = self.out / "checkpoint.pt"
         self.config, self.fields, self.resume = config, list(fields), resume
@@ -46,8 +49,10 @@ class RunFolder:
         if not (self.resume and self.ckpt.is_file()):
             return 0, 0.0
         ck = torch.load(self.ckpt, map_location="cpu", weights_only=False)
-        if ck["config"] != self.config:
-            diff = [k for k in ck["config"] if ck["config"][k] != self.config.get(k)]
+        diff = [k for k in ck["config"] if k != "out" and ck["config"][k] != self.config.get(k)]  # a run may move
+        if ck.get("dataset_sha256", self.dataset_sha256) != self.dataset_sha256:
+            diff.append("the dataset (its manifest changed)")
+        if diff:
             raise ValueError(f"{self.ckpt}: --resume with other settings ({', '.join(diff)} differ)")
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["optimizer"])
@@ -79,7 +84,8 @@ class RunFolder:
                    gen: torch.Generator, step: int, wall: float) -> None:
         atomic_torch_save({"config": self.config, "model": model.state_dict(), "optimizer": opt.state_dict(),
                            "scheduler": sched.state_dict(), "numpy_rng": rng.bit_generator.state,
-                           "torch_gen": gen.get_state(), "step": step, "wall_s": wall}, self.ckpt)
+                           "torch_gen": gen.get_state(), "step": step, "wall_s": wall,
+                           "dataset_sha256": self.dataset_sha256}, self.ckpt)
 
     def close(self) -> None:
         if self.tb is not None:

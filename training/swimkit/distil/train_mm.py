@@ -210,7 +210,8 @@ def train(cfg: MMConfig, resume: bool = False, progress: bool = True, command: O
     from tqdm import tqdm
     cfg.check()
     torch.set_num_threads(1)
-    run = RunFolder(cfg.out, dataclasses.asdict(cfg), FIELDS, resume)
+    manifest_sha = DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST)
+    run = RunFolder(cfg.out, dataclasses.asdict(cfg), FIELDS, resume, manifest_sha)
     ds = DS.load_dataset(cfg.dataset)
     data = MMData(ds, load_phase_model(cfg.phase), cfg.window, cfg.validation_frames, cfg.seed, cfg.project)
     torch.manual_seed(cfg.seed)
@@ -221,7 +222,7 @@ def train(cfg: MMConfig, resume: bool = False, progress: bool = True, command: O
     gen = torch.Generator().manual_seed(cfg.seed)
     step, wall = run.restore(model, opt, sched, rng, gen)
     meta = {"config": dataclasses.asdict(cfg), "command": command or [], "swimmer": ds.manifest["schema"]["swimmer"],
-            "dataset_manifest_sha256": DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST), "dataset_frames": ds.num_frames}
+            "dataset_manifest_sha256": manifest_sha, "dataset_frames": ds.num_frames}
     atomic_write_bytes(run.out / "config.json", json.dumps(meta, indent=1).encode())
     run.open_logs(step)
     t0 = time.perf_counter() - wall
