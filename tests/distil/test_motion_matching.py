@@ -87,19 +87,6 @@ def test_trajectory_features_are_the_root_path_in_the_root_frame(chain):
     assert tr["designer_direction"][t, -4:] == pytest.approx([0.4 * g[0], 0.4 * g[1], 0.4 * g[0], 0.4 * g[1]], rel=1e-4)
 
 
-def test_training_projection_is_the_reference_projection():
-    """Training feeds back states projected exactly as Domain.project (and so the runtime) does."""
-    from swimkit.distil.train_mm import Projection
-    from swimkit.export.domain import build_domain
-    rng = np.random.default_rng(0)
-    d = build_domain(rng.standard_normal((3000, 13)) * np.linspace(0.1, 2, 13))
-    q = rng.standard_normal((64, 13)) * 3
-    want = d.project(q)
-    assert np.abs(want - q).max() > 1.0   # most of these are outside and move
-    got = Projection(d)(torch.as_tensor(q, dtype=torch.float32)).numpy()
-    assert np.abs(got - want).max() < 1e-4
-
-
 def test_route_trajectory_matches_the_runtime_definition():
     """The Python copy used by the search baseline gives runtime_cpp's test_route_trajectory numbers."""
     out = route_trajectory(np.array([1.0, 1.0, math.pi / 2]), np.array([[1.0, 2.0], [0.0, 2.0]]), 1.0, (0.5, 1.5, 3.0))

@@ -246,8 +246,7 @@ def export_mm(model: MotionMatching, spec: Any, states: np.ndarray, recurrent_in
 
 
 def mm_domain(states: np.ndarray, seed: int = 0):
-    """The feasible domain a motion-matching export ships (2,048 points, as direct distillation's), and
-    that training projects its fed-back states onto."""
+    """The feasible domain a motion-matching export ships (2,048 points, as direct distillation's)."""
     from swimkit.export.domain import build_domain
     return build_domain(states, pca_dim=min(8, states.shape[1]), seed=seed)
 

@@ -14,10 +14,9 @@ trajectory, next phase features and frequency, and (with the trajectory transfor
 designer trajectory against the true future one. AdamW, cosine schedule, gradient clipping, and the
 direct-distillation controller's scheduled sampling: after the first frame each window feeds back its
 own predicted state and phase instead of the recorded ones with probability p, ramped from 0 to
-``rollout_prob`` over the first half of training. With ``project`` (the default) a fed-back state is
-first projected onto the feasible domain the export ships (``mm.mm_domain``), as the runtime does, so
-the network learns to steer with the states it will be given. The chains held out are
-``train_dd.Windows``'s.
+``rollout_prob`` over the first half of training. (Projecting the fed-back states onto the feasible
+domain, as the runtime does, changed no measurement: docs/results/2026-12-13-motion-matching.md.)
+The chains held out are ``train_dd.Windows``'s.
 """
 from __future__ import annotations
 
@@ -56,7 +55,6 @@ class MMConfig:
     lr: float = 1e-3
     weight_decay: float = 1e-4
     rollout_prob: float = 0.5
-    project: bool = True         # fed-back predictions are projected onto the feasible domain, as at runtime
     validation_frames: float = 0.05
     eval_every: int = 250
     seed: int = 0
@@ -69,33 +67,10 @@ class MMConfig:
             raise ValueError(f"--rollout-prob: must be within [0, 1], got {self.rollout_prob}")
 
 
-class Projection(torch.nn.Module):
-    """``Domain.project`` in torch (same maths as the reference and the runtime), for training."""
-
-    def __init__(self, domain):
-        super().__init__()
-        for name in ("mean", "scale", "components", "points"):
-            self.register_buffer(name, torch.as_tensor(np.asarray(getattr(domain, name), np.float32)))
-        self.radius, self.residual_max = float(domain.radius), float(domain.residual_max)
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        z = (x - self.mean) / self.scale
-        y = z @ self.components.T
-        resid = z - y @ self.components
-        d2 = torch.cdist(y, self.points).pow(2)
-        k = d2.argmin(1)
-        nn_, d = self.points[k], d2.gather(1, k[:, None]).sqrt()
-        y = torch.where(d > self.radius, nn_ + (y - nn_) * (self.radius / d.clamp_min(1e-12)), y)
-        rn = resid.norm(dim=1, keepdim=True)
-        resid = torch.where(rn > self.residual_max, resid * (self.residual_max / rn.clamp_min(1e-12)), resid)
-        return (y @ self.components + resid) * self.scale + self.mean
-
-
 class MMData:
     """Every per-frame array of training, as tensors, and the window starts of both splits."""
 
-    def __init__(self, ds: DS.Dataset, phase_model, window: int, validation: float, seed: int,
-                 project: bool = False):
+    def __init__(self, ds: DS.Dataset, phase_model, window: int, validation: float, seed: int):
         self.joints = int(ds.manifest["schema"]["joints"])
         self.dt = float(ds.manifest["control_dt"])
         self.nominal_speed = max(float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0), 0.05)
@@ -133,7 +108,6 @@ class MMData:
                                            np.asarray(self.future[idx]), np.asarray(self.frequency[idx]))
         self.start_features, self.start_frequency = M.start_phase(ds.frames[DS.STATE], labels.features,
                                                                   labels.frequency, ok)
-        self.projection = Projection(M.mm_domain(ds.frames[DS.STATE])) if project else None
 
     def batch(self, rng: np.random.Generator, size: int, starts: Optional[np.ndarray] = None) -> Dict[str, torch.Tensor]:
         """Windows (B, window + 1, ...) of every array; ``designer`` is one designer kind per window."""
@@ -146,9 +120,8 @@ class MMData:
 
 
 def window_loss(model: M.MotionMatching, b: Dict[str, torch.Tensor], prob: float,
-                gen: Optional[torch.Generator], projection: Optional[Projection] = None) -> Dict[str, torch.Tensor]:
-    """Mean normalised MSE of every output over the windows' rollouts (module docstring); with
-    ``projection`` a fed-back state is the projected prediction (gradients pass straight through)."""
+                gen: Optional[torch.Generator]) -> Dict[str, torch.Tensor]:
+    """Mean normalised MSE of every output over the windows' rollouts (module docstring)."""
     B, W = b["state"].shape[0], b["state"].shape[1] - 1
     fstd = model.p_std
     s, ph, fr = b["state"][:, 0], b["features"][:, 0], b["frequency"][:, 0]
@@ -170,8 +143,6 @@ def window_loss(model: M.MotionMatching, b: Dict[str, torch.Tensor], prob: float
         if model.trajectory_transform is not None:
             terms["transform"] = terms["transform"] + ((out["desired"] - b["future"][:, t]) / model.t_std).pow(2).mean()
         s, ph, fr = out["next_state"], out["phase"], out["frequency"]
-        if projection is not None:
-            s = s + (projection(s.detach()) - s).detach()
     terms = {k: v / W for k, v in terms.items()}
     terms["total"] = sum(terms.values())
     return terms
@@ -186,7 +157,7 @@ def validation_errors(model: M.MotionMatching, data: MMData, windows: int = 64) 
     rng = np.random.default_rng(0)
     starts = data.val_starts[np.linspace(0, data.val_starts.size - 1, min(windows, data.val_starts.size)).astype(int)]
     b = data.batch(rng, len(starts), starts)
-    one, free = window_loss(model, b, 0.0, None), window_loss(model, b, 1.0, None, data.projection)
+    one, free = window_loss(model, b, 0.0, None), window_loss(model, b, 1.0, None)
     raw = float(((b["designer"][:, :-1] - b["future"][:, :-1]) / model.t_std).pow(2).mean())
     model.train()
     out = {"val_one_step_rms": float(one["state"]) ** 0.5, "val_rollout_rms": float(free["state"]) ** 0.5,
@@ -213,7 +184,7 @@ def train(cfg: MMConfig, resume: bool = False, progress: bool = True, command: O
     manifest_sha = DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST)
     run = RunFolder(cfg.out, dataclasses.asdict(cfg), FIELDS, resume, manifest_sha)
     ds = DS.load_dataset(cfg.dataset)
-    data = MMData(ds, load_phase_model(cfg.phase), cfg.window, cfg.validation_frames, cfg.seed, cfg.project)
+    data = MMData(ds, load_phase_model(cfg.phase), cfg.window, cfg.validation_frames, cfg.seed)
     torch.manual_seed(cfg.seed)
     model = build_model(data, cfg)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
@@ -231,7 +202,7 @@ def train(cfg: MMConfig, resume: bool = False, progress: bool = True, command: O
     for step in tqdm(range(step + 1, stop_at + 1), initial=step, total=cfg.steps, unit="step", desc=f"mm {meta['swimmer']}",
                      disable=not progress, file=sys.stderr):
         prob = cfg.rollout_prob * min(1.0, (step - 1) / max(1, cfg.steps // 2))
-        loss = window_loss(model, data.batch(rng, cfg.batch), prob, gen, data.projection)["total"]
+        loss = window_loss(model, data.batch(rng, cfg.batch), prob, gen)["total"]
         opt.zero_grad()
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
