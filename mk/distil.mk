@@ -16,7 +16,8 @@ distil-all: $(addprefix distil-,$(DISTIL_SWIMMERS))
 
 # Motion matching (thesis §3.2.3): docs/motion_matching.md. `make mm-<swimmer>` is the whole chain, each
 # step resuming: dataset -> periodic autoencoder (runs/phase/<swimmer>) -> training (runs/mm/<swimmer>)
-# -> export + four-column evaluation + card into models/<swimmer>/motion_matching.*.
+# -> export + four-column evaluation + card into models/<swimmer>/motion_matching.* (the gait policy's
+# direction rows are reused from the swimmer's DD card when it evaluated the same policy).
 PHASE_ARGS ?=
 MM_ARGS ?=
 MM_PUBLISH_ARGS ?=
@@ -28,7 +29,8 @@ runs/phase/%/model.pt: | dataset-%
 
 $(addprefix mm-,$(DISTIL_SWIMMERS)): mm-%: dataset-% runs/phase/%/model.pt
 	$(PY) -m swimkit.cli distil-mm --dataset datasets/$* --phase runs/phase/$* --out runs/mm/$* --resume $(MM_ARGS)
-	$(PY) -m swimkit.cli publish-mm runs/mm/$* --models models $(MM_PUBLISH_ARGS)
+	$(PY) -m swimkit.cli publish-mm runs/mm/$* --models models \
+	  $(if $(wildcard models/$*/direct_distillation.json),--policy-rows models/$*/direct_distillation.json) $(MM_PUBLISH_ARGS)
 
 ## mm-all: retrain every shipped swimmer's motion-matching controller
 mm-all: $(addprefix mm-,$(DISTIL_SWIMMERS))

@@ -171,6 +171,9 @@ def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy
     per: Dict[str, List[Dict[str, Any]]] = {}
     if policy_rows:
         card = json.loads(open(policy_rows).read())
+        theirs, ours = card.get("dataset", {}).get("policy_sha256"), ds.manifest["policy"]["sha256"]
+        if theirs != ours:
+            raise ValueError(f"{policy_rows}: its gait policy (sha256 {theirs}) is not the one of {dataset} ({ours})")
         per["gait_policy"] = [r for r in card.get("evaluation_rows", [])
                               if r.get("row") == "direction" and r.get("controller") == "gait_policy"]
         if len(per["gait_policy"]) != directions:
