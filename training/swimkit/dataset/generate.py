@@ -33,6 +33,7 @@ from typing import Any, Callable, Dict, List, Optional
 import numpy as np
 
 from swimkit import layouts as L
+from swimkit.files import atomic_write_bytes
 
 from . import schema as S
 
@@ -347,10 +348,10 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
     def finished(k: int, data: bytes, bar) -> None:
         nonlocal new_frames
         path = out / S.shard_name(k)
-        S.write_atomic(path, data)
+        atomic_write_bytes(path, data)
         done[k] = S.read_shard(path, spec)
         new_frames += int(done[k][S.STATE].shape[0])
-        S.write_atomic(out / S.MANIFEST, json.dumps(manifest(), indent=1).encode())
+        atomic_write_bytes(out / S.MANIFEST, json.dumps(manifest(), indent=1).encode())
         bar.update(int(done[k][S.STATE].shape[0]))
         el = time.perf_counter() - t_start
         bar.set_postfix_str(f"shard {k}, {new_frames / el:.0f} kept frames/s")
@@ -379,7 +380,7 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
                 k = pending.pop(ready[0])
                 finished(k, ray.get(ready[0]), bar)
     m = manifest()
-    S.write_atomic(out / S.MANIFEST, json.dumps(m, indent=1).encode())
+    atomic_write_bytes(out / S.MANIFEST, json.dumps(m, indent=1).encode())
     m["wall_s"] = round(time.perf_counter() - t_start, 2)
     m["new_frames"] = new_frames
     return m

@@ -34,7 +34,6 @@ from typing import Any, Dict, Iterable, List, Mapping
 import numpy as np
 
 from swimkit import layouts as L
-from swimkit.files import atomic_write_bytes
 
 SCHEMA = "swimkit.motion_dataset"
 SCHEMA_VERSION = 1
@@ -128,9 +127,6 @@ def shard_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
             np.lib.format.write_array(arr, np.ascontiguousarray(arrays[name]), allow_pickle=False)
             z.writestr(info, arr.getvalue())
     return buf.getvalue()
-
-
-write_atomic = atomic_write_bytes
 
 
 def sha256(data: bytes) -> str:

@@ -35,6 +35,7 @@ from swimkit.dataset import schema as DS
 from swimkit.files import atomic_torch_save, atomic_write_bytes
 
 from .direct import DirectDistillation, NormStats
+from .run_folder import require_positive
 
 
 @dataclass
@@ -58,9 +59,7 @@ class DDConfig:
     seed: int = 0
 
     def check(self) -> None:
-        for name in ("hidden", "layers", "encoder", "window", "tbptt", "batch", "steps", "eval_every"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"--{name.replace('_', '-')}: must be at least 1, got {getattr(self, name)}")
+        require_positive(self, ("hidden", "layers", "encoder", "window", "tbptt", "batch", "steps", "eval_every"))
         if not 0 <= self.warmup < self.window:
             raise ValueError(f"--warmup: must be within [0, window), got {self.warmup}")
         if not 0 <= self.rollout_prob <= 1:
