@@ -4,7 +4,9 @@ Takes the run folder, the configuration (a dict, compared on ``--resume``) and t
 hands on ``RunFolder``, which
 
     refuses to start over an existing run without ``resume`` and to resume with other settings or
-    another dataset (its manifest's hash); the run folder itself may have moved,
+    another dataset (its manifest's hash) — or, with ``restart_stale``, moves such a run aside to
+    ``<out>.stale-N`` and starts over; the run folder itself may have moved; options added after a
+    checkpoint was written count with the ``legacy`` values the run trained with,
     restores model, optimiser, scheduler and both RNG states from ``checkpoint.pt`` (exact resume),
     keeps ``train.csv`` consistent with the checkpoint (rows logged after it are dropped, since the
     resumed run logs them again) and mirrors every row to TensorBoard (``tb/``),
@@ -15,6 +17,7 @@ and ``require_positive``, the configurations' check of their sizes.
 from __future__ import annotations
 
 import csv
+import sys
 from pathlib import Path
 from typing import Any, Dict, Sequence, Tuple
 
@@ -33,9 +36,10 @@ def require_positive(cfg: Any, names: Sequence[str]) -> None:
 
 class RunFolder:
     def __init__(self, out: str | Path, config: Dict[str, Any], fields: Sequence[str], resume: bool,
-                 dataset_sha256: str = ""):
+                 dataset_sha256: str = "", restart_stale: bool = False, legacy: Dict[str, Any] | None = None):
         self.out = Path(out)
         self.dataset_sha256 = dataset_sha256
+        self.restart_stale, self.legacy = restart_stale, dict(legacy or {})
         self.out.mkdir(parents=True, exist_ok=True)
         self.ckpt = self.out / "checkpoint.pt"
         self.config, self.fields, self.resume = config, list(fields), resume
@@ -49,9 +53,21 @@ class RunFolder:
         if not (self.resume and self.ckpt.is_file()):
             return 0, 0.0
         ck = torch.load(self.ckpt, map_location="cpu", weights_only=False)
-        diff = [k for k in ck["config"] if k != "out" and ck["config"][k] != self.config.get(k)]  # a run may move
-        if ck.get("dataset_sha256", self.dataset_sha256) != self.dataset_sha256:
+        stored = {**self.legacy, **ck["config"]}
+        diff = [k for k in stored if k != "out" and stored[k] != self.config.get(k)]  # a run may move
+        # "dataset_manifest_sha256": the key distil-dd checkpoints used before they shared this module
+        stored_sha = ck.get("dataset_sha256", ck.get("dataset_manifest_sha256", self.dataset_sha256))
+        if stored_sha != self.dataset_sha256:
             diff.append("the dataset (its manifest changed)")
+        if diff and self.restart_stale:
+            k = 1
+            while self.out.with_name(f"{self.out.name}.stale-{k}").exists():
+                k += 1
+            self.out.rename(self.out.with_name(f"{self.out.name}.stale-{k}"))
+            self.out.mkdir(parents=True)
+            print(f"{self.out} was made with other settings ({', '.join(diff)}); moved to "
+                  f"{self.out.name}.stale-{k}, starting over", file=sys.stderr)
+            return 0, 0.0
         if diff:
             raise ValueError(f"{self.ckpt}: --resume with other settings ({', '.join(diff)} differ)")
         model.load_state_dict(ck["model"])

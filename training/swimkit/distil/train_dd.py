@@ -18,7 +18,6 @@ rollouts and gradients flow through them within a chunk. ``rollout_prob = 0`` is
 """
 from __future__ import annotations
 
-import csv
 import dataclasses
 import json
 import sys
@@ -35,7 +34,7 @@ from swimkit.dataset import schema as DS
 from swimkit.files import atomic_torch_save, atomic_write_bytes
 
 from .direct import DirectDistillation, NormStats
-from .run_folder import require_positive
+from .run_folder import RunFolder, require_positive
 
 
 @dataclass
@@ -162,14 +161,11 @@ def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: O
     A run made with other settings or another dataset is an error, or with ``restart_stale`` moved
     aside to ``<out>.stale-N`` and started over (what ``make distil-<swimmer>`` does after a new
     dataset)."""
-    from torch.utils.tensorboard import SummaryWriter
     from tqdm import tqdm
 
     cfg.check()
     torch.set_num_threads(1)
     out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
-    ckpt_path = out / "checkpoint.pt"
     ds = DS.load_dataset(cfg.dataset)
     spec_joints = int(ds.manifest["schema"]["joints"])
     win = Windows(ds, cfg.window, cfg.validation_frames, cfg.seed)
@@ -180,46 +176,16 @@ def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: O
     rng = np.random.default_rng(cfg.seed)
     gen = torch.Generator().manual_seed(cfg.seed)
     weights = loss_weights(model, cfg.root_weight)
-    step, wall = 0, 0.0
     manifest_sha = DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST)
-    if resume and ckpt_path.is_file():
-        ck = torch.load(ckpt_path, map_location="cpu", weights_only=False)
-        stored = {**LEGACY_VALUES, **ck["config"]}
-        diff = [k for k in stored if k != "out" and stored[k] != dataclasses.asdict(cfg).get(k)]  # a run folder may move
-        if ck.get("dataset_manifest_sha256", manifest_sha) != manifest_sha:
-            diff.append("the dataset (its manifest changed)")
-        if diff and restart_stale:
-            k = 1
-            while out.with_name(f"{out.name}.stale-{k}").exists():
-                k += 1
-            out.rename(out.with_name(f"{out.name}.stale-{k}"))
-            out.mkdir(parents=True)
-            print(f"distil-dd: {out} was made with other settings ({', '.join(diff)}); moved to "
-                  f"{out.name}.stale-{k}, starting over", file=sys.stderr)
-        elif diff:
-            raise ValueError(f"{ckpt_path}: --resume with other settings ({', '.join(diff)} differ)")
-        else:
-            model.load_state_dict(ck["model"])
-            opt.load_state_dict(ck["optimizer"])
-            sched.load_state_dict(ck["scheduler"])
-            rng.bit_generator.state = ck["numpy_rng"]
-            gen.set_state(ck["torch_gen"])
-            step, wall = ck["step"], ck["wall_s"]
-    elif ckpt_path.exists() and not resume:
-        raise ValueError(f"{ckpt_path}: a run is already there; pass --resume to continue it or another --out")
+    fields = ["step", "loss", "rollout_prob", "lr", "val_one_step_rms", "val_rollout_rms", "wall_s"]
+    run = RunFolder(out, dataclasses.asdict(cfg), fields, resume, dataset_sha256=manifest_sha,
+                    restart_stale=restart_stale, legacy=LEGACY_VALUES)
+    step, wall = run.restore(model, opt, sched, rng, gen)
     meta = {"config": dataclasses.asdict(cfg), "command": command or [], "dataset_manifest_sha256":
             manifest_sha, "dataset_frames": ds.num_frames,
             "swimmer": ds.manifest["schema"]["swimmer"]}
     atomic_write_bytes(out / "config.json", json.dumps(meta, indent=1).encode())
-    csv_path = out / "train.csv"
-    fields = ["step", "loss", "rollout_prob", "lr", "val_one_step_rms", "val_rollout_rms", "wall_s"]
-    if step == 0 or not csv_path.is_file():
-        csv_path.write_text(",".join(fields) + "\n")
-    else:  # drop rows logged after the checkpoint: the resumed run logs them again
-        rows = csv_path.read_text().splitlines()
-        keep = [rows[0]] + [r for r in rows[1:] if r and int(r.split(",")[0]) <= step]
-        atomic_write_bytes(csv_path, ("\n".join(keep) + "\n").encode())
-    tb = SummaryWriter(str(out / "tb"), purge_step=step or None)
+    run.open_logs(step)
     t0 = time.perf_counter() - wall
     loss_acc, n_acc = 0.0, 0
     stop_at = cfg.steps if for_steps is None else min(cfg.steps, step + for_steps)
@@ -241,18 +207,10 @@ def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: O
                 row = {"step": step, "loss": loss_acc / n_acc, "rollout_prob": prob, "lr": sched.get_last_lr()[0],
                        **validation_errors(model, win), "wall_s": time.perf_counter() - t0}
                 loss_acc, n_acc = 0.0, 0
-                with csv_path.open("a") as f:
-                    csv.DictWriter(f, fields).writerow({k: f"{v:.6g}" if isinstance(v, float) else v for k, v in row.items()})
-                for k in fields[1:]:
-                    tb.add_scalar(k, row[k], step)
-                tb.flush()
+                run.log(row)
                 bar.set_postfix_str(f"loss {row['loss']:.4f} rollout {row['val_rollout_rms']:.3f}")
-                atomic_torch_save({"config": dataclasses.asdict(cfg), "model": model.state_dict(),
-                                   "optimizer": opt.state_dict(), "scheduler": sched.state_dict(),
-                                   "numpy_rng": rng.bit_generator.state, "torch_gen": gen.get_state(),
-                                   "dataset_manifest_sha256": manifest_sha,
-                                   "step": step, "wall_s": time.perf_counter() - t0}, ckpt_path)
-    tb.close()
+                run.checkpoint(model, opt, sched, rng, gen, step, time.perf_counter() - t0)
+    run.close()
     wall = time.perf_counter() - t0
     if step < cfg.steps:
         return {"run": str(out), "steps": step, "of": cfg.steps, "wall_s": round(wall, 1), "partial": True}
