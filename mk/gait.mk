@@ -25,12 +25,27 @@ COMPARE_SEEDS ?= 0 1 2
 BENCH_SPEED ?= 0.05
 BENCH_MAX_WALL ?= 900
 
+# In the fluid (docs/gait.md, "In the fluid"): each swimmer's simplified-hydrodynamics policy
+# (models/<swimmer>/gait_policy_simplified.pt) fine-tuned in the 80² grid fluid, with a desired-speed input
+# over the swimmer's speed range (m/s). `make gait-fluid-<swimmer>` resumes where a run stopped.
+FLUID_GRID  ?= 80
+FLUID_STEPS ?= 1048576
+FLUID_LR    ?= 1e-4
+FLUID_SPEEDS_five_link   := --speed-range 0.1 0.5
+FLUID_SPEEDS_four_link   := --speed-range 0.1 0.5
+FLUID_SPEEDS_goldfish    := --speed-range 0.1 0.45
+FLUID_SPEEDS_alien       := --speed-range 0.03 0.15
+FLUID_SPEEDS_four_legged := --speed-range 0.03 0.15
+
 .PHONY: bench-train experiment-curriculum compare-sb3 compare-sb3-summary train-gait-all test-gait
 
-## bench-train: one JSON line with env_steps_per_s and five_link's wall time to a fixed speed
+## bench-train: JSON lines: env steps/s and five_link's wall time to a fixed speed (simplified
+## hydrodynamics), then training throughput in the 80² fluid as a ratio of bench-sim's batch rate
 bench-train: setup
 	$(GAIT) gait-bench --swimmer five_link --hydro simplified --speed $(BENCH_SPEED) --max-wall $(BENCH_MAX_WALL) \
 	  --set learning_rate=$(GAIT_LR) --no-curriculum $(GAIT_RECIPE) --out runs/bench
+	$(GAIT) gait-bench --swimmer five_link --hydro cfd --grid 80 --max-wall 0 --steps 32768 \
+	  --set learning_rate=$(GAIT_LR) --no-curriculum $(GAIT_RECIPE) $(FLUID_SPEEDS_five_link) --out runs/bench_cfd
 
 ## experiment-curriculum: thesis Fig 4.4 / Table 4.1 (curriculum vs plain PPO, >= 3 seeds)
 experiment-curriculum: setup
@@ -58,3 +73,10 @@ train-gait-all: setup
 
 test-gait: setup
 	$(PY) -m pytest tests/gait
+
+## gait-fluid-<swimmer>: train (or resume) runs/gait_fluid/<swimmer> in the fluid, then its full evaluation
+gait-fluid-%: setup
+	$(GAIT) train-gait --swimmer $* --hydro cfd --grid $(FLUID_GRID) --steps $(FLUID_STEPS) --seed 0 \
+	  $(GAIT_RECIPE) $(FLUID_SPEEDS_$*) --init-from models/$*/gait_policy_simplified.pt --no-curriculum \
+	  --set learning_rate=$(FLUID_LR) --no-video --resume --out runs/gait_fluid/$*
+	$(GAIT) gait-eval runs/gait_fluid/$* --full --grid $(FLUID_GRID)

@@ -241,10 +241,10 @@ void controller_release(swk_controller* c) {
 }
 
 uint32_t controller_capabilities(const ControllerSpec& sp) {
-  // Both kinds take a direction, so goals and paths work through it; only motion matching's desired
-  // trajectory carries a speed.
+  // Both kinds take a direction, so goals and paths work through it; motion matching's desired
+  // trajectory carries a speed, and so does a desired_speed control slice (contract 3).
   uint32_t caps = SWK_CAP_DIRECTION | SWK_CAP_GOAL | SWK_CAP_PATH;
-  if (sp.kind == SWK_KIND_MOTION_MATCHING) caps |= SWK_CAP_SPEED;
+  if (sp.kind == SWK_KIND_MOTION_MATCHING || sp.c_speed >= 0) caps |= SWK_CAP_SPEED;
   return caps;
 }
 

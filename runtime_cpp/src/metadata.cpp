@@ -151,6 +151,19 @@ void spec_parse(const MetadataMap& meta, ControllerSpec* out) {
     s.c_past = slice_offset(s.control, "past_trajectory", 4 * (int)s.past_times.size(), ck, !s.past_times.empty());
   } else {
     s.c_target = slice_offset(s.control, "target_direction", 2, ck, true);
+    s.c_speed = slice_offset(s.control, "desired_speed", 1, ck, false);
+  }
+  // A desired speed comes with the range it was trained over, and only from contract 3 on.
+  const std::string range = optional(meta, "swimkit.speed_range");
+  if ((s.c_speed >= 0) != !range.empty())
+    fail(SWK_MODEL_ERROR, "swimkit.speed_range: present exactly when the control has 'desired_speed'");
+  if (s.c_speed >= 0) {
+    if (s.contract_version < 3) fail(SWK_MODEL_ERROR, "swimkit.control_layout: 'desired_speed' needs contract 3");
+    std::vector<float> r = parse_floats(range, "swimkit.speed_range");
+    if (r.size() != 2 || !(r[0] > 0.f && r[0] <= r[1] && std::isfinite(r[1])))
+      fail(SWK_MODEL_ERROR, "swimkit.speed_range: need 'low,high' m/s with 0 < low <= high");
+    s.speed_low = r[0];
+    s.speed_high = r[1];
   }
   s.recurrent_init.assign(s.recurrent.width, 0.f);
   std::string init = optional(meta, "swimkit.recurrent_init");

@@ -34,6 +34,8 @@ struct ControllerSpec {
   // Offsets of the named slices the runtime reads or writes (-1 when absent).
   int s_root_velocity = -1, s_root_angular = -1, s_com_velocity = -1, s_joint_angles = -1, s_joint_velocities = -1;
   int c_target = -1, c_past = -1, c_desired = -1;
+  int c_speed = -1;                          // desired_speed (contract 3), direct distillation / gait policy
+  float speed_low = 0.f, speed_high = 0.f;   // swimkit.speed_range: the requested speed is clamped into it
 };
 
 using MetadataMap = std::map<std::string, std::string>;

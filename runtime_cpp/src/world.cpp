@@ -384,6 +384,8 @@ static void control_build(Group& g, size_t i, float* ctl) {
     const float m = std::sqrt(lvx * lvx + lvy * lvy);
     ctl[sp.c_target] = m > 1e-6f ? lvx / m : 1.f;
     ctl[sp.c_target + 1] = m > 1e-6f ? lvy / m : 0.f;
+    // The requested speed, clamped into the range the controller learned (it knows nothing outside).
+    if (sp.c_speed >= 0) ctl[sp.c_speed] = std::min(std::max(m, sp.speed_low), sp.speed_high);
     return;
   }
   // Desired trajectory: toward a goal or along a path, the route walked at the desired speed (ending

@@ -14,6 +14,7 @@ def main(out: str) -> None:
     os.makedirs(out, exist_ok=True)
     R.write_direct_distillation(os.path.join(out, "dd.onnx"))
     R.write_direct_distillation(os.path.join(out, "dd_drift.onnx"), drift=0.15)
+    R.write_direct_distillation(os.path.join(out, "dd_speed.onnx"), speed_range=(0.2, 0.8))
     R.write_motion_matching(os.path.join(out, "mm.onnx"))
     R.write_motion_matching(os.path.join(out, "mm_drift.onnx"), drift=0.15)
     # The benchmark's range of "realistic size" motion-matching controllers: mm.onnx is 4 experts of

@@ -10,6 +10,7 @@ import onnxruntime as ort
 import pytest
 
 from swimkit import layouts as L
+from swimkit.layouts import Layout
 from swimkit.export import contract as C
 from swimkit.export.checker import check_controller, main as checker_main
 from swimkit.gait.export import FrozenPolicy, export_onnx
@@ -40,8 +41,15 @@ def test_shipped_file_matches_its_checkpoint(path):
     pol = FrozenPolicy.load(path.with_suffix(".pt"))
     meta = _meta(path)
     rc = pol.run_config
-    assert meta[C.META_KIND] == C.KIND_GAIT_POLICY and meta[C.META_CONTRACT_VERSION] == str(C.CONTRACT_VERSION)
+    # shipped files keep the version they were written with while readers accept it
+    assert meta[C.META_KIND] == C.KIND_GAIT_POLICY
+    assert C.GAIT_POLICY_SINCE <= int(meta[C.META_CONTRACT_VERSION]) <= C.CONTRACT_VERSION
     assert meta[C.META_SWIMMER] == rc["swimmer"] and meta[C.META_HYDRO] == rc["hydro"]
+    control = Layout.parse(meta[C.META_CONTROL_LAYOUT])
+    speed_range = rc.get("speed_range")
+    assert (L.DESIRED_SPEED in control) == (speed_range is not None)
+    if speed_range is not None:
+        assert [float(x) for x in meta[C.META_SPEED_RANGE].split(",")] == pytest.approx(list(speed_range))
     assert float(meta[C.META_GAIT_CLOCK_HZ]) == float(rc.get("clock_hz", 0.0))
     assert float(meta[C.META_ACTION_SMOOTHING]) == float(rc.get("action_smoothing", 1.0))
     assert float(meta[C.META_CONTROL_RATE]) == pytest.approx(30.0)
@@ -104,7 +112,7 @@ def test_checker_rejects_broken_gait_policy_files():
     good = MODELS / "five_link" / "gait_policy.onnx"
     text = lambda **kw: " | ".join(map(str, check_controller(_with_meta(good, **kw))))  # noqa: E731
     assert "defined from version 2" in text(**{C.META_CONTRACT_VERSION: "1"})
-    assert "is not one of 1, 2" in text(**{C.META_CONTRACT_VERSION: "3"})
+    assert "is not one of 1, 2, 3" in text(**{C.META_CONTRACT_VERSION: "4"})
     assert f"missing '{C.META_ACTION_SMOOTHING}'" in text(**{C.META_ACTION_SMOOTHING: None})
     assert "present exactly when" in text(**{C.META_GAIT_CLOCK_HZ: "0"})
     assert "(0, 1]" in text(**{C.META_ACTION_SMOOTHING: "1.5"})

@@ -96,9 +96,19 @@ def test_rejects_bad_metadata():
     node = [helper.make_node("Identity", ["state"], ["next_state"])]
     assert "missing 'swimkit.links'" in _findings(
         _graph_model(node, ins, outs, meta={k: v for k, v in _meta().items() if k != C.META_LINKS}))
-    assert "version '3'" in _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_CONTRACT_VERSION: "3"})))
-    # Version-1 direct-distillation and motion-matching files mean the same under version 2.
-    assert _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_CONTRACT_VERSION: "1"}))) == ""
+    assert "version '4'" in _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_CONTRACT_VERSION: "4"})))
+    # Version-1 and -2 direct-distillation and motion-matching files mean the same under version 3.
+    for old in ("1", "2"):
+        assert _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_CONTRACT_VERSION: old}))) == ""
+    # A speed range without its desired_speed slice, and a bad range with one.
+    assert "present exactly when" in _findings(_graph_model(node, ins, outs,
+                                                            meta=_meta(**{C.META_SPEED_RANGE: "0.1,0.5"})))
+    speed = _meta(**{C.META_CONTROL_LAYOUT: "target_direction:0:2;desired_speed:2:1",
+                     C.META_SPEED_RANGE: "0.5,0.1"})
+    ins3 = [ins[0], helper.make_tensor_value_info("control", TensorProto.FLOAT, ["batch", 3])]
+    assert "0 < low <= high" in _findings(_graph_model(node, ins3, outs, meta=speed))
+    assert "defined from version 3" in _findings(_graph_model(
+        node, ins3, outs, meta={**speed, C.META_SPEED_RANGE: "0.1,0.5", C.META_CONTRACT_VERSION: "2"}))
     assert "unknown kind" in _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_KIND: "teleport"})))
     assert "joint_angles" in _findings(_graph_model(
         node, ins, outs, meta=_meta(**{C.META_STATE_LAYOUT: "root_linear_velocity:0:2;root_angular_velocity:2:1;"

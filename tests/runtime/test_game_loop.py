@@ -103,3 +103,23 @@ def test_bad_initial_values_are_refused_or_wrapped(models, runtime):
         w.add_swimmer(c, state=[1e30] * 13)
     i = w.add_swimmer(c, heading=1e30)
     assert abs(w.root(i)[2]) <= np.pi + 1e-6
+
+
+def test_a_desired_speed_input_gets_the_requested_speed_clamped_to_its_range(models, runtime):
+    """Contract 3: a direct-distillation file with a `desired_speed` slice (reference model: it swims at
+    the speed it is given, trained range 0.2-0.8 m/s) reports the speed capability, is not flagged as
+    ignoring speed, and swims faster when asked; a request beyond the range swims at the range's end."""
+    c = runtime.Controller.load(models / "dd_speed.onnx")
+    assert c.info["capabilities"] == {"direction", "goal", "path", "speed"}
+    assert c.metadata("swimkit.speed_range") == "0.2,0.8" and c.info["contract_version"] == 3
+    w = runtime.World(projection=False)
+    ids = [w.add_swimmer(c, y=2.0 * k) for k in range(3)]
+    for i, v in zip(ids, (0.3, 0.6, 5.0)):
+        w.set_direction(i, 1.0, 0.0, v)
+        assert "speed_ignored" not in w.status(i)["flags"]
+    x0 = w.roots()[:, 0].copy()
+    for _ in range(60):
+        w.step(1 / 30)
+    speed = (w.roots()[:, 0] - x0) / 2.0
+    assert speed[0] < 0.8 * speed[1]
+    assert speed[2] == pytest.approx(speed[1] * 0.8 / 0.6, rel=0.15)

@@ -28,6 +28,7 @@ JOINT_ANGLES = "joint_angles"                    # n: hinge angles, rad, joint o
 JOINT_VELOCITIES = "joint_velocities"            # n: rad/s
 LAST_ACTION = "last_action"                      # n: actuator control last sent, in [0, 1]
 TARGET_DIRECTION = "target_direction"            # 2: unit vector, root frame
+DESIRED_SPEED = "desired_speed"                  # 1: m/s the swimmer is asked to hold (contract 3)
 GAIT_CLOCK = "gait_clock"                        # 2: sin, cos of 2 pi f t, t from the episode start
 JOINT_TARGETS = "joint_targets"                  # n: action in [0, 1], PD target lower + a (upper - lower)
 PAST_TRAJECTORY = "past_trajectory"              # 4 per past sample
@@ -189,15 +190,21 @@ def gait_state_layout(swimmer: Any, last_action: bool = True) -> Layout:
     return body_state_layout(swimmer) + Layout.of(*extra)
 
 
-def gait_control_layout(clock: bool = False) -> Layout:
-    """A gait policy's control: the target direction and, with a gait clock, its (sin, cos)."""
-    return Layout.of((TARGET_DIRECTION, 2), *([(GAIT_CLOCK, 2)] if clock else []))
+def steering_control_layout(speed: bool = False) -> Layout:
+    """The target direction and, for a speed-conditioned controller, the desired speed."""
+    return Layout.of((TARGET_DIRECTION, 2), *([(DESIRED_SPEED, 1)] if speed else []))
 
 
-def gait_observation_layout(swimmer: Any, clock: bool = False, last_action: bool = True) -> Layout:
+def gait_control_layout(clock: bool = False, speed: bool = False) -> Layout:
+    """A gait policy's control: the steering control and, with a gait clock, its (sin, cos)."""
+    return steering_control_layout(speed) + Layout.of(*([(GAIT_CLOCK, 2)] if clock else []))
+
+
+def gait_observation_layout(swimmer: Any, clock: bool = False, last_action: bool = True,
+                            speed: bool = False) -> Layout:
     """What the gait policy observes (swimkit.simulate.task): its state followed by its control, so the
     exported graph's input is ``concat(state, control)``."""
-    return gait_state_layout(swimmer, last_action) + gait_control_layout(clock)
+    return gait_state_layout(swimmer, last_action) + gait_control_layout(clock, speed)
 
 
 TRAJECTORY_SAMPLE = Layout.of((SAMPLE_POSITION, 2), (SAMPLE_VELOCITY, 2))
@@ -209,9 +216,10 @@ def controller_state_layout(kind: str, swimmer: Any, last_action: bool = True) -
 
 
 def controller_control_layout(kind: str, clock: bool = False, past_samples: int = 0,
-                              future_samples: int = 0) -> Layout:
+                              future_samples: int = 0, speed: bool = False) -> Layout:
     """Control of a contract kind: motion matching takes its past and desired trajectories (4 numbers a
-    sample, ``TRAJECTORY_SAMPLE``), the other kinds a target direction (gait policies also the clock)."""
+    sample, ``TRAJECTORY_SAMPLE``), the other kinds a target direction and, speed-conditioned, a desired
+    speed (gait policies also the clock)."""
     _check_kind(kind)
     if kind == KIND_MOTION_MATCHING:
         if future_samples < 1:
@@ -219,7 +227,7 @@ def controller_control_layout(kind: str, clock: bool = False, past_samples: int 
         w = TRAJECTORY_SAMPLE.total
         return Layout.of(*([(PAST_TRAJECTORY, w * past_samples)] if past_samples else []),
                          (DESIRED_TRAJECTORY, w * future_samples))
-    return gait_control_layout(clock) if kind == KIND_GAIT_POLICY else Layout.of((TARGET_DIRECTION, 2))
+    return gait_control_layout(clock, speed) if kind == KIND_GAIT_POLICY else steering_control_layout(speed)
 
 
 def phase_recurrent_layout(channels: int) -> Layout:

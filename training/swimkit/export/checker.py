@@ -132,6 +132,27 @@ def _check_gait_policy(meta: Dict[str, str], n: int, state: Layout, control: Lay
     return action.total
 
 
+def _check_speed_input(meta: Dict[str, str], control: Layout, out: List[Finding]) -> None:
+    """``desired_speed`` (size 1, version >= 3) comes exactly with a ``low,high`` speed range."""
+    has_slice, has_range = L.DESIRED_SPEED in control, C.META_SPEED_RANGE in meta
+    if has_slice != has_range:
+        out.append(Finding(C.META_SPEED_RANGE, f"present exactly when the control has '{L.DESIRED_SPEED}'"))
+    if has_slice and control.size(L.DESIRED_SPEED) != 1:
+        out.append(Finding(C.META_CONTROL_LAYOUT, f"slice '{L.DESIRED_SPEED}' must have size 1"))
+    if has_slice and meta[C.META_CONTRACT_VERSION].isdigit() and int(meta[C.META_CONTRACT_VERSION]) < C.DESIRED_SPEED_SINCE:
+        out.append(Finding(C.META_CONTRACT_VERSION, f"'{L.DESIRED_SPEED}' is defined from version "
+                                                    f"{C.DESIRED_SPEED_SINCE}"))
+    if has_range:
+        try:
+            lo, hi = (float(x) for x in meta[C.META_SPEED_RANGE].split(","))
+            ok = 0.0 < lo <= hi < math.inf
+        except ValueError:
+            ok = False
+        if not ok:
+            out.append(Finding(C.META_SPEED_RANGE, f"must be 'low,high' m/s with 0 < low <= high, "
+                                                   f"got {meta[C.META_SPEED_RANGE]!r}"))
+
+
 def _check_metadata(meta: Dict[str, str], out: List[Finding]) -> Dict[str, object]:
     for key in C.REQUIRED_META:
         if key not in meta:
@@ -175,6 +196,7 @@ def _check_metadata(meta: Dict[str, str], out: List[Finding]) -> Dict[str, objec
     if kind in (C.KIND_DIRECT_DISTILLATION, C.KIND_GAIT_POLICY):
         if control.size(L.TARGET_DIRECTION) != 2:
             out.append(Finding(C.META_CONTROL_LAYOUT, f"needs '{L.TARGET_DIRECTION}' of size 2"))
+        _check_speed_input(meta, control, out)
     if kind == C.KIND_GAIT_POLICY:
         action = _check_gait_policy(meta, n, state, control, out)
     if kind == C.KIND_MOTION_MATCHING:

@@ -18,9 +18,13 @@ from swimkit.layouts import Layout
 # 2: the gait_policy kind gained its state/control extras and its swimkit.action_layout,
 # swimkit.gait_clock_hz and swimkit.action_smoothing keys. Version-1 files (direct distillation,
 # motion matching) mean the same under version 2, so readers accept both.
-CONTRACT_VERSION = 2
-READABLE_VERSIONS = (1, 2)
+# 3: gait policies and direct-distillation controllers may take a desired speed (the `desired_speed`
+# control slice, m/s) with the swimkit.speed_range it was trained over; a gait clock then runs at
+# gait_clock_hz * v_d / mid-range. Files without the slice mean what they meant under version 2.
+CONTRACT_VERSION = 3
+READABLE_VERSIONS = (1, 2, 3)
 GAIT_POLICY_SINCE = 2
+DESIRED_SPEED_SINCE = 3
 
 # Graph inputs and outputs. Every tensor is float32 and rank 2: [batch, width], batch dynamic.
 INPUT_STATE = "state"
@@ -52,6 +56,7 @@ META_ACTION_LAYOUT = "swimkit.action_layout"          # gait policy
 META_GAIT_CLOCK_HZ = "swimkit.gait_clock_hz"          # gait policy: 0 = no gait_clock in the control
 META_ACTION_SMOOTHING = "swimkit.action_smoothing"    # gait policy: b of u += b (action - u)
 META_HYDRO = "swimkit.hydro"                          # gait policy: the water model it was trained in
+META_SPEED_RANGE = "swimkit.speed_range"              # "low,high" m/s: exactly with a desired_speed slice
 
 REQUIRED_META = (META_CONTRACT_VERSION, META_KIND, META_CONTROL_RATE, META_STATE_LAYOUT,
                  META_CONTROL_LAYOUT, META_LINKS, META_JOINTS)
@@ -156,9 +161,11 @@ def metadata_for(kind: str, geometry: Geometry, state: Layout, control: Layout,
                  recurrent: Layout = Layout(), control_rate_hz: float = 30.0,
                  past_times: Sequence[float] = (), future_times: Sequence[float] = (),
                  domain_file: str = "", nominal_speed: float = 0.0,
-                 recurrent_init: Sequence[float] = ()) -> Dict[str, str]:
+                 recurrent_init: Sequence[float] = (), speed_range: Sequence[float] | None = None) -> Dict[str, str]:
     if kind not in KINDS:
         raise ValueError(f"unknown controller kind {kind!r}")
+    if (speed_range is not None) != (L.DESIRED_SPEED in control):
+        raise ValueError(f"a speed_range is given exactly when the control has '{L.DESIRED_SPEED}'")
     meta = {
         META_CONTRACT_VERSION: str(CONTRACT_VERSION),
         META_KIND: kind,
@@ -182,21 +189,29 @@ def metadata_for(kind: str, geometry: Geometry, state: Layout, control: Layout,
         meta[META_RECURRENT_INIT] = times_format(recurrent_init)
     if nominal_speed > 0:
         meta[META_NOMINAL_SPEED] = f"{nominal_speed:.9g}"
+    if speed_range is not None:
+        lo, hi = (float(x) for x in speed_range)
+        if not 0.0 < lo <= hi < math.inf:
+            raise ValueError(f"speed_range must be 0 < low <= high m/s, got {speed_range}")
+        meta[META_SPEED_RANGE] = times_format((lo, hi))
     return meta
 
 
 def gait_policy_metadata(spec: Any, control_rate_hz: float, clock_hz: float = 0.0,
-                         action_smoothing: float = 1.0, hydro: str = "") -> Dict[str, str]:
+                         action_smoothing: float = 1.0, hydro: str = "",
+                         speed_range: Sequence[float] | None = None) -> Dict[str, str]:
     """Metadata of a gait policy for swimmer ``spec`` (a ``SwimmerSpec``) trained with a gait clock of
-    ``clock_hz`` (0: none) and actuator smoothing ``action_smoothing``; layouts from swimkit.layouts."""
+    ``clock_hz`` (0: none), actuator smoothing ``action_smoothing`` and, speed-conditioned, the desired
+    speeds of ``speed_range``; layouts from swimkit.layouts."""
     if not (math.isfinite(clock_hz) and clock_hz >= 0):
         raise ValueError(f"clock_hz must be a finite frequency >= 0, got {clock_hz}")
     if not 0.0 < action_smoothing <= 1.0:
         raise ValueError(f"action_smoothing must be in (0, 1], got {action_smoothing}")
     meta = metadata_for(KIND_GAIT_POLICY, geometry_from_spec(spec),
                         L.controller_state_layout(KIND_GAIT_POLICY, spec),
-                        L.controller_control_layout(KIND_GAIT_POLICY, clock=clock_hz > 0),
-                        control_rate_hz=control_rate_hz)
+                        L.controller_control_layout(KIND_GAIT_POLICY, clock=clock_hz > 0,
+                                                    speed=speed_range is not None),
+                        control_rate_hz=control_rate_hz, speed_range=speed_range)
     meta[META_ACTION_LAYOUT] = L.action_layout(spec).to_metadata()
     meta[META_GAIT_CLOCK_HZ] = f"{clock_hz:.9g}"
     meta[META_ACTION_SMOOTHING] = f"{action_smoothing:.9g}"

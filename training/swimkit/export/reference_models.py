@@ -88,12 +88,15 @@ class InputNorm(nn.Module):
 
 
 class DirectDistillation(nn.Module):
-    """state + local target direction -> next state; recurrent = [phase(2), h, c] of one LSTM cell."""
+    """state + local target direction (+ desired speed) -> next state; recurrent = [phase(2), h, c] of one
+    LSTM cell. Without a speed input it swims at ``speed``; with one (``speed_input``) at the desired speed."""
 
-    def __init__(self, joints: int = 4, hidden: int = 32, speed: float = 0.5, drift: float = 0.0):
+    def __init__(self, joints: int = 4, hidden: int = 32, speed: float = 0.5, drift: float = 0.0,
+                 speed_input: bool = False):
         super().__init__()
         self.state = L.controller_state_layout(L.KIND_DIRECT_DISTILLATION, joints)
-        self.control = L.controller_control_layout(L.KIND_DIRECT_DISTILLATION)
+        self.control = L.controller_control_layout(L.KIND_DIRECT_DISTILLATION, speed=speed_input)
+        self.speed_input = speed_input
         self.recurrent = Layout.of((PHASE, 2), (LSTM_H, hidden), (LSTM_C, hidden))
         s, din = self.state.total, self.state.total + self.control.total
         self.h, self.speed = hidden, speed
@@ -108,7 +111,8 @@ class DirectDistillation(nn.Module):
         x = torch.relu(self.enc(self.norm(torch.cat([state, control], 1))))
         h, c = self.cell(x, (R.get(recurrent, LSTM_H), R.get(recurrent, LSTM_C)))
         target = self.control.get(control, L.TARGET_DIRECTION)
-        speed = target[:, 0:1] * 0.0 + self.speed
+        speed = (self.control.get(control, L.DESIRED_SPEED) if self.speed_input
+                 else target[:, 0:1] * 0.0 + self.speed)
         nxt, ph = self.dyn(state, target, speed, R.get(recurrent, PHASE))
         nxt = nxt + 0.01 * torch.tanh(self.dec(h))
         return nxt, R.pack({PHASE: ph, LSTM_H: h, LSTM_C: c})
@@ -201,12 +205,13 @@ def reference_domain(joints: int = 4, seed: int = 0) -> Domain:
 
 
 def write_direct_distillation(path: str, joints: int = 4, drift: float = 0.0, seed: int = 0,
-                              with_domain: bool = True) -> str:
+                              with_domain: bool = True, speed_range: Tuple[float, float] | None = None) -> str:
+    """The reference direct-distillation controller; with ``speed_range`` it takes a desired speed."""
     torch.manual_seed(seed)
-    model = DirectDistillation(joints, drift=drift)
+    model = DirectDistillation(joints, drift=drift, speed_input=speed_range is not None)
     state, control, rec = model.layouts()
     meta = C.metadata_for(C.KIND_DIRECT_DISTILLATION, reference_geometry(joints), state, control, rec,
-                          control_rate_hz=1.0 / DT, nominal_speed=model.speed,
+                          control_rate_hz=1.0 / DT, nominal_speed=model.speed, speed_range=speed_range,
                           recurrent_init=rec.pack({PHASE: np.array([1.0, 0.0]), LSTM_H: np.zeros(model.h),
                                                    LSTM_C: np.zeros(model.h)}))
     return export_controller(model, path, meta, reference_domain(joints) if with_domain else None)

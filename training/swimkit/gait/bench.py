@@ -7,7 +7,12 @@ Part 1 (throughput): a few full PPO batches (32 x 256 steps, collect + update) o
 configuration; ``env_steps_per_s`` = env steps / wall time of those batches, plus the split into
 rollout-only and update time.
 
-Part 2 (time to speed): the same configuration from scratch until a deterministic, unaided
+In the grid fluid (``hydro="cfd"``) part 1 also measures ``make bench-sim``'s 2-thread batch rate
+(``swimkit.simulate.bench.measure``: the same grid, 2 x threads simulations) right before and right
+after the batches, in the same process, and reports training's rate as a ratio of their mean: the
+host's speed drifts too much between runs for rates measured apart to be compared.
+
+Part 2 (time to speed, skipped with ``max_wall`` <= 0): the same configuration from scratch until a deterministic, unaided
 8-direction evaluation reaches ``speed`` m/s toward the target on average (checked after each batch
 whose training-time speed is at least 80 % of it), or ``max_wall`` seconds pass.
 """
@@ -26,12 +31,19 @@ from .export import FrozenPolicy
 from .train import build_learner
 
 
+def _sim_batch_rate(rc: RunConfig) -> float:
+    """``make bench-sim``'s batch row for this grid and thread count: control steps/s."""
+    from swimkit.simulate.bench import measure
+    return float(measure("cfd", rc.grid, 3.0, 2 * rc.sim_threads, rc.sim_threads)["control_steps_per_s"])
+
+
 def run_bench(config: RunConfig, speed: float | None = None, max_wall: float = 900.0) -> dict[str, Any]:
     out = Path(config.out)
     shutil.rmtree(out, ignore_errors=True)
     rc = config.replace(out=str(out / "throughput"))
     lr = build_learner(rc)
     lr.train_batch()  # warm-up (first-touch allocations)
+    sim_rates = [_sim_batch_rate(rc)] if rc.is_swim and rc.hydro == "cfd" else []
     t0 = time.perf_counter()
     st = None
     col = upd = 0.0
@@ -41,6 +53,8 @@ def run_bench(config: RunConfig, speed: float | None = None, max_wall: float = 9
         upd += st["update_s"]
     wall = time.perf_counter() - t0
     col = wall - upd
+    if sim_rates:
+        sim_rates.append(_sim_batch_rate(rc))
     res: dict[str, Any] = {
         "env_steps_per_s": round(n * rc.ppo.batch_size / wall, 1),
         "rollout_steps_per_s": round(n * rc.ppo.batch_size / max(col, 1e-9), 1),
@@ -49,7 +63,11 @@ def run_bench(config: RunConfig, speed: float | None = None, max_wall: float = 9
         "torch_threads": rc.ppo.torch_threads, "sim_threads": rc.sim_threads,
         "hours_per_5M_steps": round(5e6 / (n * rc.ppo.batch_size / wall) / 3600, 2),
     }
-    if not rc.is_swim:
+    if sim_rates:
+        sim = float(np.mean(sim_rates))
+        res.update({"grid": rc.grid, "sim_batch_steps_per_s": [round(x, 1) for x in sim_rates],
+                    "ratio_to_sim_batch": round(res["env_steps_per_s"] / sim, 3)})
+    if not rc.is_swim or max_wall <= 0:
         return res
 
     # -- time to speed

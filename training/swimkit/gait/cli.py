@@ -33,7 +33,7 @@ from .options import ConfigError  # noqa: E402
 
 # option dest -> RunConfig field, PPOConfig field; the aids each --no-<aid> switches off
 _RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "action_smoothing",
-               "out", "checkpoint_every")
+               "speed_range", "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
 AID_SWITCHES = ("curriculum", "slerp", "retry", "init_variation", "gait_priors")
 RUN_OPTION_DESTS = frozenset({"config", "set", "aid", *_RUN_FIELDS, *_PPO_FIELDS,
@@ -69,6 +69,12 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--action-smoothing", type=float, default=S, metavar="B",
                    help=f"actuator control follows the action by u += B (a - u) per step; 1: thesis "
                         f"({d.action_smoothing})")
+    p.add_argument("--speed-range", type=float, nargs=2, default=S, metavar=("LOW", "HIGH"),
+                   help="observe a desired speed drawn per episode from [LOW, HIGH] m/s and reward holding it "
+                        "(docs/gait.md, 'Speed control'); default: the thesis task, no speed input")
+    p.add_argument("--init-from", default=S, metavar="POLICY",
+                   help="start from a trained policy (run folder, checkpoint or gait_policy.pt) of the same "
+                        "swimmer; inputs it lacks start at zero weight")
 
 
 def config_from_args(a: argparse.Namespace, base: RunConfig | None = None) -> RunConfig:
@@ -124,8 +130,14 @@ def cmd_train(a: argparse.Namespace) -> int:
 
 
 def cmd_eval(a: argparse.Namespace) -> int:
-    from .evaluate import evaluate_run
-    print(json.dumps(evaluate_run(a.run, video=not a.no_video, out_dir=a.out), default=str))
+    if not a.full:
+        from .evaluate import evaluate_run
+        print(json.dumps(evaluate_run(a.run, video=not a.no_video, out_dir=a.out), default=str))
+        return 0
+    from .assess import AssessSettings, assess_run
+    st = AssessSettings(grid=a.grid, directions=a.directions, seconds=a.seconds, threads=a.threads)
+    for line in assess_run(a.run, st, out_dir=a.out, video=not a.no_video, log=_log):
+        print(json.dumps(line, default=str), flush=True)
     return 0
 
 
@@ -165,10 +177,18 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--no-video", action="store_true", help="skip the rollout video")
     p.set_defaults(func=_reporting(cmd_train))
 
-    p = subparsers.add_parser("gait-eval", help="8-target figure, rollout video and stats of a run")
-    p.add_argument("run", help="run folder or checkpoint")
+    p = subparsers.add_parser("gait-eval", help="8-target figure, rollout video and stats of a run; --full: "
+                                                "16 directions x 3 speeds x 2 starts in the fluid (JSON lines)")
+    p.add_argument("run", help="run folder or checkpoint (gait_policy.pt)")
     p.add_argument("--out", default=None, help="output folder (default: the run folder)")
     p.add_argument("--no-video", action="store_true")
+    p.add_argument("--full", action="store_true",
+                   help="the full evaluation (swimkit.gait.assess): a JSON line per start x speed x direction, "
+                        "then one per start x speed and a verdict; targets16.png, targets4.mp4, assess.json")
+    p.add_argument("--grid", type=int, default=80, help="--full: fluid grid cells per side (80)")
+    p.add_argument("--directions", type=int, default=16, help="--full: target directions (16)")
+    p.add_argument("--seconds", type=float, default=10.0, help="--full: seconds per episode (10)")
+    p.add_argument("--threads", type=int, default=2, help="--full: simulator threads (2)")
     p.set_defaults(func=_reporting(cmd_eval))
 
     p = subparsers.add_parser("gait-bench", help="training throughput + time to a target speed")

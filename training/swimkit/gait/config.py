@@ -35,6 +35,8 @@ class RunConfig:
     sim_threads: int = 2             # threads of the simulator batch
     clock_hz: float = 0.0            # gait clock in the observation (TaskSettings.clock_hz); 0 = thesis
     action_smoothing: float = 1.0    # actuator control low-pass (TaskSettings.action_smoothing); 1 = thesis
+    speed_range: tuple[float, float] | None = None  # m/s: desired-speed input and reward (TaskSettings); None = thesis
+    init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)
     checkpoint_every: int = 5        # PPO updates between checkpoints
     out: str = "runs/gait"           # run folder
     ppo: PPOConfig = field(default_factory=PPOConfig)
@@ -47,6 +49,11 @@ class RunConfig:
     def __post_init__(self) -> None:
         if self.hydro not in HYDRO_MODELS:
             raise ValueError(f"hydro must be one of {HYDRO_MODELS}, got {self.hydro!r}")
+        if self.speed_range is not None:
+            sr = tuple(float(x) for x in self.speed_range)
+            if len(sr) != 2 or not 0.0 < sr[0] <= sr[1] < float("inf"):
+                raise ValueError(f"speed_range must be two speeds 0 < low <= high (m/s), got {self.speed_range}")
+            self.speed_range = sr
 
     @property
     def is_swim(self) -> bool:

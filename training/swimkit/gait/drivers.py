@@ -88,7 +88,9 @@ def task_settings_for(run_config: Any):
     folders lack the fields: thesis defaults)."""
     from swimkit.simulate.task import TaskSettings
     get = run_config.get if isinstance(run_config, dict) else lambda k, d: getattr(run_config, k, d)
-    return TaskSettings(clock_hz=float(get("clock_hz", 0.0)), action_smoothing=float(get("action_smoothing", 1.0)))
+    sr = get("speed_range", None)
+    return TaskSettings(clock_hz=float(get("clock_hz", 0.0)), action_smoothing=float(get("action_smoothing", 1.0)),
+                        speed_range=None if sr is None else (float(sr[0]), float(sr[1])))
 
 
 class SwimDriver:

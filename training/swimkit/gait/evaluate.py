@@ -111,29 +111,36 @@ def eval_returns(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], ep
             "eval_speed_toward_target": float(spd.mean() / steps)}
 
 
-def targets8_figure(ro: dict[str, Any], png: str | Path, title: str = "") -> None:
-    import matplotlib
-    matplotlib.use("Agg")
+def paths_panel(ax: Any, com: np.ndarray, angles: np.ndarray) -> None:
+    """COM paths ``com`` (steps, directions, 2; from the origin) in one colour per target direction, an
+    arrow and label at each target's bearing; equal axes around the origin."""
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(5.6, 5.6))
     cmap = plt.get_cmap("hsv")
-    com = ro["com"]
-    span = max(1e-3, float(np.abs(com - com[:1]).max()))
-    for i, (ang, g) in enumerate(zip(ro["angles"], ro["goals"])):
-        col = cmap(i / len(ro["angles"]))
-        xy = com[:, i] - com[0, i]
-        ax.plot(xy[:, 0], xy[:, 1], color=col, lw=1.6)
-        ax.plot(xy[-1, 0], xy[-1, 1], "o", color=col, ms=4)
+    span = max(1e-3, float(np.abs(com).max()))
+    for i, ang in enumerate(angles):
+        col = cmap(i / len(angles))
+        g = np.array([math.cos(ang), math.sin(ang)])
+        ax.plot(com[:, i, 0], com[:, i, 1], color=col, lw=1.5)
+        ax.plot(com[-1, i, 0], com[-1, i, 1], "o", color=col, ms=3)
         ax.annotate("", xy=g * span * 1.15, xytext=g * span * 0.95,
                     arrowprops=dict(arrowstyle="->", color=col, lw=1.5))
-        ax.text(*(g * span * 1.25), f"{math.degrees(ang):.0f}°", color=col, ha="center", va="center", fontsize=8)
+        ax.text(*(g * span * 1.27), f"{math.degrees(ang):.0f}°", color=col, ha="center", va="center", fontsize=7)
     ax.plot(0, 0, "k+", ms=10)
     ax.set_aspect("equal")
     ax.set_xlim(-span * 1.4, span * 1.4)
     ax.set_ylim(-span * 1.4, span * 1.4)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
+
+
+def targets8_figure(ro: dict[str, Any], png: str | Path, title: str = "") -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.6, 5.6))
+    paths_panel(ax, ro["com"] - ro["com"][:1], ro["angles"])
     st = ro["speed_toward_target"]
     ax.set_title(f"{title}\nmean speed toward target {np.mean(st):.3f} m/s (min {np.min(st):.3f})", fontsize=9)
     fig.tight_layout()

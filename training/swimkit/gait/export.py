@@ -128,14 +128,16 @@ def export_onnx(policy_or_learner: Any, path: str | Path, run_config: Any = None
         return {"skipped": f"env {rc.get('env_id')!r} is not the swimmer env: no controller contract kind fits"}
     spec = load_swimmer(rc["swimmer"])
     clock_hz = float(rc.get("clock_hz", 0.0) or 0.0)
-    obs = gait_observation_layout(spec, clock=clock_hz > 0)
+    speed_range = rc.get("speed_range")
+    obs = gait_observation_layout(spec, clock=clock_hz > 0, speed=speed_range is not None)
     if obs.total != p.obs_dim:
         raise ValueError(f"the policy observes {p.obs_dim} numbers, but {rc['swimmer']}'s gait observation "
-                         f"(clock_hz={clock_hz}) has {obs.total}: run config and checkpoint disagree")
+                         f"(clock_hz={clock_hz}, speed_range={speed_range}) has {obs.total}: "
+                         "run config and checkpoint disagree")
     # With action_smoothing b < 1 the env sends u += b (action - u) to the servos, not the action.
     meta = C.gait_policy_metadata(spec, control_rate_hz=1.0 / SimSettings().control_dt, clock_hz=clock_hz,
                                   action_smoothing=float(rc.get("action_smoothing", 1.0) or 1.0),
-                                  hydro=str(rc.get("hydro") or ""))
+                                  hydro=str(rc.get("hydro") or ""), speed_range=speed_range)
     path = Path(path)
     export_controller(_GaitPolicyGraph(p), str(path), meta, opset=OPSET)
     res: dict[str, Any] = {"path": str(path), "opset": OPSET, "contract_version": C.CONTRACT_VERSION}

@@ -47,8 +47,14 @@ def build_driver(rc: RunConfig, seed: int | None = None):
     return GymDriver(rc.env_id, rc.ppo.num_envs)
 
 
-def build_learner(rc: RunConfig) -> PPO:
-    return PPO(rc.ppo, build_driver(rc))
+def build_learner(rc: RunConfig, fresh: bool = True) -> PPO:
+    """A learner; a ``fresh`` one with ``rc.init_from`` starts from that policy (``warm_start``), one
+    about to load a checkpoint does not read it (the file may have been replaced since)."""
+    learner = PPO(rc.ppo, build_driver(rc))
+    if fresh and rc.init_from and rc.is_swim:
+        from .warm_start import warm_start
+        learner.warm_start_info = warm_start(learner, rc.init_from, rc.speed_range)
+    return learner
 
 
 # ------------------------------------------------------------------------------------------ logs
@@ -102,8 +108,10 @@ def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bo
                               "give a new run folder or drop the differing options")
     if resume and ckpt_path.exists():
         state = load_checkpoint(ckpt_path)
-        learner = build_learner(rc)
+        learner = build_learner(rc, fresh=False)
         learner.load_state_dict(state["learner"])
+        if state.get("warm_start"):
+            learner.warm_start_info = state["warm_start"]
         _trim_csv(out / "progress.csv", learner.global_step)
         log(f"resumed {out} at step {learner.global_step} (update {learner.update_idx})")
     else:
@@ -151,7 +159,8 @@ def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bo
                     post["v_eps"] = f"{st.get('v_eps', 0.0):.3f}"
                 bar.set_postfix(post)
             if learner.update_idx % rc.checkpoint_every == 0 or learner.global_step >= rc.ppo.total_steps:
-                atomic_torch_save({"run_config": rc.to_dict(), "learner": learner.state_dict()}, ckpt_path)
+                atomic_torch_save({"run_config": rc.to_dict(), "learner": learner.state_dict(),
+                                   "warm_start": getattr(learner, "warm_start_info", None)}, ckpt_path)
     finally:
         if bar is not None:
             bar.close()
@@ -166,6 +175,8 @@ def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bo
         "updates": learner.update_idx,
         "run": str(out),
     }
+    if rc.init_from:
+        summary["warm_start"] = getattr(learner, "warm_start_info", None)
     if rc.is_swim:
         summary["curriculum_stage"] = learner.driver.curriculum.stage
         summary["v_eps"] = learner.driver.curriculum.v_eps

@@ -1,7 +1,7 @@
 """gymnasium environments: `swimkit/Swim-v0` (one swimmer) and SwimVecEnv (a C++-threaded batch).
 
-Reset options: heading, target_direction, position, joint_angles, velocity (generalized: root
-local vx, vy, angular, then joints), body_state (from get_body_state; continues a stored state) and
+Reset options: heading, target_direction, desired_speed (with TaskSettings.speed_range), position,
+joint_angles, velocity (generalized: root local vx, vy, angular, then joints), body_state (from get_body_state; continues a stored state) and
 reset_fluid (with body_state; default True).
 Action handling: actions outside [0, 1] are clipped; a NaN or Inf action raises ValueError.
 A diverging simulation ends the episode (terminated=True) with the reason in info["diverged"];
@@ -147,6 +147,11 @@ class SwimVecEnv(gym.vector.VectorEnv):
         if not np.all(np.isfinite(n)) or np.any(n == 0):
             raise ValueError("target directions must be non-zero finite 2-vectors")
         self._task.target[:] = d / n
+
+    def set_desired_speed(self, v):
+        """Desired speeds (m/s, one per env) from the next step on (a speed-controlled task only)."""
+        v = np.asarray(v, float).reshape(self.num_envs)
+        self._task.desired_speed[:] = [self._task.check_speed(x) for x in v]
 
     def get_body_state(self, i: int) -> dict:
         return self._task.body_state(i)

@@ -3,7 +3,7 @@
 Observation, in the root's local frame (all float32), laid out by
 ``swimkit.layouts.gait_observation_layout`` (``SwimTask.obs_layout``):
     [root linear velocity (2), root angular velocity (1), COM velocity (2), joint angles (n),
-     joint velocities (n), last action (n), target direction (2, unit)(, gait clock (2))]
+     joint velocities (n), last action (n), target direction (2, unit)(, desired speed (1))(, gait clock (2))]
 Action: [0, 1]^n, mapped linearly onto each joint's [lower, upper] as the PD target angle. With
 TaskSettings.action_smoothing = b < 1 (not in the thesis) the actuator control follows the action
 through a first-order filter, u_t = u_t-1 + b (a_t - u_t-1); "last action" in the observation is
@@ -13,6 +13,15 @@ Reward per step: r = r_velocity * r_direction + r_energy + r_exploration with
     r_direction   = ((forward . target + 1) / 2)^2
     r_energy      = -w_energy * (W - W_bound) when W >= W_bound, W = sum tau_i qdot_i
     r_exploration = w_exploration * sum |q_i,t - q_i,t-1|
+Speed control (TaskSettings.speed_range, not in the thesis): each episode draws a desired speed v_d
+uniformly from the range, observed as ``desired_speed``, and the velocity term becomes a tent whose peak
+is where both of its parts equal v_d (r_velocity = 2 v_d when swimming at v_d toward the target):
+    r_velocity' = r_velocity - (1 + speed_overshoot) * max(0, r_velocity - 2 v_d)
+Below v_d nothing changes (the thesis' incentive to swim toward the target), above it each extra m/s
+costs ``speed_overshoot``; the direction, energy and exploration terms are the thesis'. With a gait
+clock too, the clock runs at clock_hz * v_d / v_ref (v_ref: the middle of the range), its phase summed
+step by step so that a changed desired speed changes the rate, not the phase: a swimmer that is asked
+to go faster is offered a faster beat, as fish raise their tail-beat frequency with speed.
 """
 from __future__ import annotations
 
@@ -37,6 +46,8 @@ class TaskSettings:
     init_angular_speed: float = 0.5      # rad/s
     clock_hz: float = 0.0                # > 0: observe a gait clock's (sin, cos); 0 = thesis observation
     action_smoothing: float = 1.0        # b in (0, 1]: actuator control low-pass; 1 = thesis (none)
+    speed_range: tuple[float, float] | None = None  # m/s; desired speed drawn per episode; None = thesis
+    speed_overshoot: float = 1.0         # reward slope above the desired speed (1: a symmetric tent)
 
 
 class SwimTask:
@@ -60,7 +71,17 @@ class SwimTask:
             raise ValueError(f"clock_hz must be a finite frequency >= 0, got {self.task.clock_hz}")
         if not 0.0 < self.task.action_smoothing <= 1.0:
             raise ValueError(f"action_smoothing must be in (0, 1], got {self.task.action_smoothing}")
-        self.obs_layout = L.gait_observation_layout(self.spec, clock=self.task.clock_hz > 0)
+        sr = self.task.speed_range
+        if sr is not None:
+            sr = tuple(float(x) for x in sr)
+            if len(sr) != 2 or not (np.all(np.isfinite(sr)) and 0.0 < sr[0] <= sr[1]):
+                raise ValueError(f"speed_range must be (low, high) m/s with 0 < low <= high, got {self.task.speed_range}")
+            self.task.speed_range = sr
+        if not (self.task.speed_overshoot >= 0.0 and np.isfinite(self.task.speed_overshoot)):
+            raise ValueError(f"speed_overshoot must be a finite slope >= 0, got {self.task.speed_overshoot}")
+        self.speed_control = sr is not None
+        self.obs_layout = L.gait_observation_layout(self.spec, clock=self.task.clock_hz > 0,
+                                                    speed=self.speed_control)
         self.obs_dim = self.obs_layout.total
         self.q_layout, self.v_layout = self.sims[0].q_layout, self.sims[0].v_layout
         self.control_dt = self.sims[0].settings.control_dt
@@ -76,6 +97,9 @@ class SwimTask:
         self.com_velocity = np.zeros((N, 2))
         self.last_action = np.full((N, n), 0.5)
         self.target = np.tile([1.0, 0.0], (N, 1))
+        self.reference_speed = float(np.mean(sr)) if sr else 0.0
+        self.desired_speed = np.full(N, self.reference_speed)
+        self.clock_phase = np.zeros(N)   # speed control only: the summed gait-clock phase (rad)
         self.aid = np.zeros(N)
         self.applied_aid = np.zeros(N)
         self.vel_hist = np.zeros((N, self.task.velocity_window, 2))
@@ -114,8 +138,11 @@ class SwimTask:
                                                          L.JOINT_VELOCITIES)}
         parts.update({L.COM_VELOCITY: to_local(self.com_velocity), L.JOINT_ANGLES: self.joint_angles(),
                       L.LAST_ACTION: self.last_action, L.TARGET_DIRECTION: to_local(self.target)})
+        if self.speed_control:
+            parts[L.DESIRED_SPEED] = self.desired_speed[:, None]
         if self.task.clock_hz > 0:
-            phase = 2.0 * np.pi * self.task.clock_hz * self.control_dt * self.steps
+            phase = (self.clock_phase if self.speed_control
+                     else 2.0 * np.pi * self.task.clock_hz * self.control_dt * self.steps)
             parts[L.GAIT_CLOCK] = np.stack([np.sin(phase), np.cos(phase)], axis=1)
         return self.obs_layout.pack(parts).astype(np.float32)
 
@@ -134,6 +161,9 @@ class SwimTask:
         if target.shape != (2,) or not np.isfinite(norm) or norm == 0:
             raise ValueError(f"target_direction must be a non-zero finite 2-vector, got {target}")
         self.target[i] = target / norm
+        if self.speed_control:
+            v = options.get("desired_speed")
+            self.desired_speed[i] = rng.uniform(*self.task.speed_range) if v is None else self.check_speed(v)
         state = options.get("body_state")
         if state is not None:
             sim.set_state(state["q"], state["v"])
@@ -167,7 +197,17 @@ class SwimTask:
         self.vel_hist[i] = 0.0
         self.vel_count[i] = 0
         self.steps[i] = 0
+        self.clock_phase[i] = 0.0
         self.aid[i] = 0.0
+
+    def check_speed(self, v) -> float:
+        """A desired speed (m/s) as a float; ValueError when not finite and > 0 or without speed control."""
+        if not self.speed_control:
+            raise ValueError("this task has no speed control (TaskSettings.speed_range is None)")
+        v = float(v)
+        if not (np.isfinite(v) and v > 0.0):
+            raise ValueError(f"desired speed must be a finite speed > 0 m/s, got {v}")
+        return v
 
     def body_state(self, i: int) -> dict:
         return {"q": self.q[i].copy(), "v": self.v[i].copy(), "last_action": self.last_action[i].copy()}
@@ -187,6 +227,9 @@ class SwimTask:
         self.q, self.v, self.com, self.com_velocity = rep["q"], rep["v"], rep["com"], rep["com_velocity"]
         self.last_action = action
         self.steps += 1
+        if self.speed_control:  # the rate of the step just taken: that step's desired speed
+            self.clock_phase += (2.0 * np.pi * self.task.clock_hz * self.control_dt
+                                 * self.desired_speed / self.reference_speed)
         diverged = np.asarray(rep["diverged"], bool)
         # Averaged COM velocity over the last second (fewer frames right after a reset).
         w = self.task.velocity_window
@@ -198,6 +241,9 @@ class SwimTask:
         v_root = self.v_layout.get(self.v, L.ROOT_LINEAR_VELOCITY)
         root_vel_world = np.stack([c * v_root[:, 0] - s * v_root[:, 1], s * v_root[:, 0] + c * v_root[:, 1]], axis=1)
         r_velocity = np.sum(v_avg * forward, 1) + np.sum(root_vel_world * self.target, 1)
+        if self.speed_control:
+            over = np.maximum(0.0, r_velocity - 2.0 * self.desired_speed)
+            r_velocity = r_velocity - (1.0 + self.task.speed_overshoot) * over
         r_direction = ((np.sum(forward * self.target, 1) + 1.0) * 0.5) ** 2
         power = np.asarray(rep["power"], float)
         r_energy = np.where(power >= self.energy_bound, -self.task.w_energy * (power - self.energy_bound), 0.0)
@@ -218,6 +264,7 @@ class SwimTask:
             "forward_speed": v_root[:, 0].copy(),
             "speed_toward_target": np.sum(self.com_velocity * self.target, 1),
             "target_direction": self.target.copy(),
+            "desired_speed": self.desired_speed.copy(),
             "reward_velocity": r_velocity, "reward_direction": r_direction,
             "reward_energy": r_energy, "reward_exploration": r_explore,
             "power": power,

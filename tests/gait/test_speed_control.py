@@ -1,0 +1,138 @@
+"""The desired-speed input (task, reward, clock), starting a run from a trained policy, the gait policy's
+export with a speed input, and the fluid evaluation's numbers on a small grid."""
+import math
+
+import numpy as np
+import pytest
+
+from swimkit import layouts as L
+from swimkit.export import contract as C
+from swimkit.export.checker import check_controller
+from swimkit.gait.assess import AssessSettings, _amplitude, _stroke_frequency, assess, eval_speeds
+from swimkit.gait.config import RunConfig
+from swimkit.gait.export import FrozenPolicy, export_onnx
+from swimkit.gait.options import ConfigError
+from swimkit.gait.train import build_learner
+from swimkit.simulate import SwimVecEnv, TaskSettings
+
+SOURCE = "models/five_link/gait_policy_simplified.pt"
+
+
+def _env(n=2, **kw):
+    return SwimVecEnv(n, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                      task_settings=TaskSettings(clock_hz=1.0, speed_range=(0.1, 0.3), **kw))
+
+
+def test_desired_speed_is_observed_drawn_in_range_and_settable():
+    env = _env(8)
+    lay = env.observation_layout
+    assert lay.names[-3:] == [L.TARGET_DIRECTION, L.DESIRED_SPEED, L.GAIT_CLOCK]
+    obs, _ = env.reset(seed=1)
+    v = lay.get(obs, L.DESIRED_SPEED)[:, 0]
+    assert np.all((v >= 0.1) & (v <= 0.3)) and np.ptp(v) > 0.02
+    obs = env.reset_env(0, {"desired_speed": 0.25})
+    assert lay.get(obs, L.DESIRED_SPEED)[0] == pytest.approx(0.25)
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="desired speed"):
+            env.set_desired_speed([bad] * 8)
+    plain = SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1)
+    assert L.DESIRED_SPEED not in plain.observation_layout
+    with pytest.raises(ValueError, match="no speed control"):
+        plain.set_desired_speed([0.2])
+    with pytest.raises(ValueError, match="speed_range"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", task_settings=TaskSettings(speed_range=(0.3, 0.1)))
+    with pytest.raises(ValueError, match="speed_overshoot"):
+        _env(1, speed_overshoot=-1.0)
+
+
+def test_the_clock_runs_at_a_rate_that_follows_the_desired_speed():
+    env = _env(2)
+    env.reset(seed=0)
+    env.set_desired_speed([0.2, 0.1])   # the middle of the range, and half of it
+    for _ in range(15):
+        obs, *_ = env.step(np.full((2, 4), 0.5))
+    sin_cos = env.observation_layout.get(obs, L.GAIT_CLOCK)
+    for k, f in enumerate((1.0, 0.5)):  # after 0.5 s: phase pi (1 Hz) and pi/2 (0.5 Hz)
+        phase = 2 * math.pi * f * 15 / 30
+        np.testing.assert_allclose(sin_cos[k], [math.sin(phase), math.cos(phase)], atol=1e-6)
+
+
+def test_the_velocity_reward_peaks_at_the_desired_speed():
+    """Same states, two desired speeds: below the request the thesis term is unchanged, above it each
+    m/s over costs speed_overshoot (default 1: a symmetric tent)."""
+    env = _env(2)
+    env.reset(seed=3)
+    for i in range(2):
+        env.reset_env(i, {"heading": 0.0, "target_direction": (1.0, 0.0), "desired_speed": 0.1,
+                          "velocity": np.array([0.4, 0.0, 0.0, 0, 0, 0, 0]), "joint_angles": np.zeros(4)})
+    env.set_desired_speed([0.1, 0.3])
+    _, _, _, _, info = env.step(np.full((2, 4), 0.5))
+    plain = SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                       task_settings=TaskSettings(clock_hz=1.0))
+    plain.reset(seed=3)
+    plain.reset_env(0, {"heading": 0.0, "target_direction": (1.0, 0.0),
+                        "velocity": np.array([0.4, 0.0, 0.0, 0, 0, 0, 0]), "joint_angles": np.zeros(4)})
+    _, _, _, _, raw = plain.step(np.full((1, 4), 0.5))
+    u = float(raw["reward_velocity"][0])
+    assert u > 0.6   # both parts of the thesis term near 0.4 m/s
+    want = [u - 2.0 * (u - 2 * v) if u > 2 * v else u for v in (0.1, 0.3)]
+    np.testing.assert_allclose(info["reward_velocity"], want, rtol=1e-6)
+    assert info["reward_velocity"][0] < info["reward_velocity"][1]
+
+
+def _config(**kw):
+    rc = RunConfig(swimmer="five_link", hydro="simplified", clock_hz=1.0, action_smoothing=0.2,
+                   speed_range=(0.1, 0.5), init_from=SOURCE, **kw).resolved()
+    return rc.replace(ppo=rc.ppo.replace(num_envs=4, num_steps=32), max_episode_steps=32)
+
+
+def test_warm_start_keeps_the_source_policy_and_adds_the_speed_input_at_zero_weight():
+    lr = build_learner(_config())
+    assert lr.warm_start_info["new_inputs"] == [L.DESIRED_SPEED]
+    src = FrozenPolicy.load(SOURCE)
+    lay = lr.driver.obs_layout
+    obs = lr.driver.reset(seed=0)
+    obs[:, lay[L.DESIRED_SPEED].slice] = np.array([[0.1], [0.2], [0.4], [0.5]])
+    shared = np.concatenate([np.arange(s.start, s.stop) for s in lay if s.name != L.DESIRED_SPEED])
+    np.testing.assert_allclose(FrozenPolicy.from_learner(lr).act(obs), src.act(obs[:, shared]), atol=1e-5)
+    assert lr.obs_rms.mean[lay[L.DESIRED_SPEED].start] == pytest.approx(0.3)
+    with pytest.raises(ConfigError, match="swimmer 'five_link'"):
+        build_learner(_config().replace(swimmer="four_link"))
+    with pytest.raises(ConfigError, match="no such policy"):
+        build_learner(_config().replace(init_from="models/nowhere.pt"))
+
+
+def test_a_speed_conditioned_gait_policy_exports_as_contract_3(tmp_path):
+    lr = build_learner(_config())
+    res = export_onnx(lr, tmp_path / "g.onnx", _config())
+    assert res["contract_version"] == 3 and res["max_abs_diff"] < 1e-5
+    assert check_controller(str(tmp_path / "g.onnx")) == []
+    import onnx
+    meta = {p.key: p.value for p in onnx.load(str(tmp_path / "g.onnx")).metadata_props}
+    assert meta[C.META_SPEED_RANGE] == "0.1,0.5"
+    assert L.Layout.parse(meta[C.META_CONTROL_LAYOUT]).names == [L.TARGET_DIRECTION, L.DESIRED_SPEED, L.GAIT_CLOCK]
+
+
+def test_stroke_measures_recover_a_known_beat():
+    dt, t = 1 / 30, np.arange(150) / 30
+    angles = np.stack([0.05 * np.sin(2 * np.pi * 0.7 * t), 0.4 * np.sin(2 * np.pi * 1.3 * t + 0.3)], 1)
+    assert _stroke_frequency(angles, dt) == pytest.approx(1.3, abs=0.03)
+    com = np.stack([0.3 * t, np.zeros_like(t)], 1)
+    ends = com[:, None, :] + np.stack([np.zeros_like(t), 0.1 * np.sin(2 * np.pi * t)], 1)[:, None, :]
+    assert _amplitude(ends, com, np.array([1.0, 0.0])) == pytest.approx(0.2, rel=0.02)
+    assert [n for n, _ in eval_speeds((0.1, 0.5))] == ["slow", "cruise", "fast"]
+    assert [v for _, v in eval_speeds((0.1, 0.5))] == pytest.approx([0.15, 0.3, 0.45])
+
+
+def test_fluid_evaluation_of_the_shipped_policy_on_a_small_grid():
+    """Four directions, 3 s, 32² fluid: the rows and summaries say what the policy did (it swims ahead and
+    turns toward its side targets; its beat is around its 1 Hz clock)."""
+    pol = FrozenPolicy.load(SOURCE)
+    st = AssessSettings(grid=32, directions=4, seconds=3.0, steady_seconds=1.0, window_seconds=2.0, threads=1)
+    res = assess(pol, pol.run_config, st)
+    assert len(res["rows"]) == 2 * 4 and [s["start"] for s in res["summary"]] == ["rest", "steady"]
+    ahead = res["rows"][0]
+    assert ahead["direction_deg"] == 0 and ahead["cruise_speed_m_s"] > 0.1 and ahead["turned_in_time"]
+    assert 0.5 < ahead["stroke_hz"] < 2.0 and ahead["amplitude_m"] > 0.05 and ahead["strouhal"] > 0
+    assert res["rows"][1]["final_heading_error_deg"] < 60   # 90 degrees: turning toward it
+    assert res["summary"][0]["worst_over_best"] < 1.0 and res["summary"][0]["diverged"] == 0

@@ -1,0 +1,338 @@
+"""A gait policy judged in the fluid as a swimmer: turning toward any direction, holding a requested
+speed, and the numbers biologists compare swimmers by (``swimkit gait-eval --full``).
+
+Takes a ``FrozenPolicy`` with its run config and ``AssessSettings``; hands on
+
+    rows      one dict per start x desired speed x target direction (the JSON lines)
+    summary   per start x speed: worst/best direction speed ratio, directions turned to in time,
+              speed tracking, stroke frequency, Strouhal number, body lengths per second, cost of transport
+    figures   ``targets16.png`` (trajectories toward 16 directions and speed per direction) and a video
+              toward 4 targets over the vorticity (``targets4.mp4``)
+
+Each episode starts at heading 0 with the target eased from the heading toward its goal exactly as in
+training (``AidConfig.slerp_alpha``), no aid velocity, deterministic policy, in the grid fluid:
+``rest`` starts straight and still; ``steady`` first swims straight ahead at the desired speed for
+``steady_seconds`` and then gets its goal. Over the last ``window_seconds`` of each episode:
+
+    cruise speed   COM displacement toward the goal / time (what a game sees of the speed)
+    stroke         frequency f: the spectral peak of the joint that moves most; amplitude A: the largest
+                   peak-to-peak lateral excursion of any capsule end relative to the COM, across the
+                   swimming direction (2 sqrt 2 x its standard deviation: exact for a sinusoid)
+    St = f A / U   U the cruise speed; fish and cetaceans cruise at 0.2-0.4
+    CoT            positive joint work / distance (J/m; the 2D bodies are per metre of depth)
+
+The heading is the root's, averaged over the trailing second (the beat rocks the head); an episode
+turned in time when that heading comes within ``heading_tolerance_deg`` of the goal by
+``heading_deadline_s``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .aids import AidConfig, TargetEasing
+
+STARTS = ("rest", "steady")
+SPEED_NAMES = ("slow", "cruise", "fast")
+SPEED_FRACTIONS = (0.125, 0.5, 0.875)   # where in the trained speed range slow, cruise and fast lie
+
+
+@dataclass(frozen=True)
+class AssessSettings:
+    grid: int = 80
+    directions: int = 16
+    seconds: float = 10.0
+    steady_seconds: float = 3.0
+    window_seconds: float = 5.0
+    heading_tolerance_deg: float = 20.0
+    heading_deadline_s: float = 4.0
+    threads: int = 2
+    seed: int = 321
+
+
+def eval_speeds(speed_range: Any) -> list[tuple[str, float | None]]:
+    """(name, m/s) of the slow, cruise and fast requests inside a trained range; a policy without a
+    speed input is judged once, at whatever speed it swims (``None``)."""
+    if speed_range is None:
+        return [("own", None)]
+    lo, hi = float(speed_range[0]), float(speed_range[1])
+    return [(n, round(lo + f * (hi - lo), 6)) for n, f in zip(SPEED_NAMES, SPEED_FRACTIONS)]
+
+
+def _capsule_ends(spec: Any, link_poses: np.ndarray) -> np.ndarray:
+    """World positions (2 per link, 2) of every capsule's segment ends."""
+    out = []
+    for link, (x, y, a) in zip(spec.links, link_poses):
+        c, s = math.cos(a), math.sin(a)
+        for px, py in (link.a, link.b):
+            out.append((x + c * px - s * py, y + s * px + c * py))
+    return np.asarray(out)
+
+
+def _stroke_frequency(angles: np.ndarray, dt: float) -> float:
+    """Spectral peak (Hz) of the joint angle with the largest spread; Hann window, parabolic peak."""
+    if angles.shape[0] < 8:
+        return float("nan")
+    x = angles[:, int(np.argmax(angles.std(0)))]
+    x = (x - x.mean()) * np.hanning(len(x))
+    pad = 8 * len(x)
+    mag = np.abs(np.fft.rfft(x, pad))
+    freqs = np.fft.rfftfreq(pad, dt)
+    band = freqs >= 0.1
+    k = int(np.flatnonzero(band)[np.argmax(mag[band])])
+    if 0 < k < len(mag) - 1:
+        a, b, c = np.log(mag[k - 1:k + 2] + 1e-30)
+        k = k + 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else k
+    return float(k * (freqs[1] - freqs[0]))
+
+
+def _amplitude(ends: np.ndarray, com: np.ndarray, direction: np.ndarray) -> float:
+    """Largest peak-to-peak lateral excursion (m) of a capsule end about the COM, across ``direction``."""
+    n = np.array([-direction[1], direction[0]])
+    lateral = ((ends - com[:, None, :]) @ n)          # (T, points)
+    return float(2.0 * math.sqrt(2.0) * lateral.std(0).max())
+
+
+def _heading_error(heading: np.ndarray, goal_angle: float, window: int) -> np.ndarray:
+    """|trailing-window circular mean of the heading - goal| in degrees, per step."""
+    c, s = np.cos(heading), np.sin(heading)
+    k = np.ones(window) / window
+    cm = np.convolve(c, k)[:len(c)]
+    sm = np.convolve(s, k)[:len(s)]
+    cnt = np.minimum(np.arange(1, len(c) + 1), window) / window   # start-up: mean over the steps so far
+    mean = np.arctan2(sm / cnt, cm / cnt)
+    return np.degrees(np.abs((mean - goal_angle + np.pi) % (2 * np.pi) - np.pi))
+
+
+def rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], st: AssessSettings, start: str,
+             speed: float | None, angles: np.ndarray, recorder: Callable[[Any, int, np.ndarray], None] | None = None
+             ) -> dict[str, np.ndarray]:
+    """Episodes toward ``angles`` (world, rad) from ``start``; per step: COM, heading, joint angles,
+    capsule ends, joint power. ``recorder(env, step, goals)`` is called after every measured step."""
+    import swimkit.simulate as sim
+    from .drivers import task_settings_for
+
+    n = len(angles)
+    settings = task_settings_for(rc)
+    pre = int(round(st.steady_seconds * 30)) if start == "steady" else 0
+    steps = int(round(st.seconds * 30))
+    env = sim.SwimVecEnv(n, swimmer=rc["swimmer"], hydro="cfd", grid=st.grid, threads=st.threads, seed=st.seed,
+                         max_episode_steps=pre + steps + 2, task_settings=settings)
+    spec = env.swimmer_spec
+    mid = 0.5 * (np.asarray(spec.joint_lower) + np.asarray(spec.joint_upper))
+    goals = np.stack([np.cos(angles), np.sin(angles)], 1)
+    alpha = float(rc.get("aids", {}).get("slerp_alpha", AidConfig.slerp_alpha))
+    easing = TargetEasing(n, alpha, True)
+    env.reset(seed=st.seed)
+    obs = np.zeros((n, env.observation_layout.total), np.float32)
+    opts: dict[str, Any] = {"heading": 0.0, "joint_angles": mid, "velocity": np.zeros(env.simulation(0).core.nv),
+                            "target_direction": (1.0, 0.0), "reset_fluid": True}
+    if speed is not None:
+        opts["desired_speed"] = speed
+    for i in range(n):
+        obs[i] = env.reset_env(i, opts)
+        easing.reset(i, np.array([1.0, 0.0]) if pre else goals[i], 0.0)
+    task = env._task
+    rec = {k: [] for k in ("com", "heading", "joints", "ends", "power")}
+    alive = np.ones(n, bool)
+    for t in range(pre + steps):
+        if t == pre and pre:
+            for i in range(n):
+                easing.reset(i, goals[i], float(task.heading()[i]))
+        env.set_aid_velocity(np.zeros(n))
+        env.set_target_direction(easing.step())
+        obs, _, term, trunc, info = env.step(act(obs))
+        alive &= ~np.asarray(term, bool)
+        if t < pre:
+            continue
+        rec["com"].append(np.asarray(info["com_position"], float))
+        rec["heading"].append(np.asarray(info["root_heading"], float))
+        rec["joints"].append(task.joint_angles().copy())
+        rec["ends"].append(np.stack([_capsule_ends(spec, env.simulation(i).link_poses()) for i in range(n)]))
+        rec["power"].append(np.asarray(info["power"], float))
+        if recorder is not None:
+            recorder(env, t - pre, goals)
+    env.close()
+    out = {k: np.asarray(v) for k, v in rec.items()}
+    out.update({"goals": goals, "angles": angles, "alive": alive, "dt": env.dt, "length": spec.total_length})
+    return out
+
+
+def measure(ro: dict[str, np.ndarray], st: AssessSettings) -> list[dict[str, Any]]:
+    """One row of numbers per episode of a ``rollouts`` result."""
+    dt, T = ro["dt"], ro["com"].shape[0]
+    w = min(T - 1, int(round(st.window_seconds / dt)))
+    deadline = int(round(st.heading_deadline_s / dt))
+    rows = []
+    for i, (ang, g) in enumerate(zip(ro["angles"], ro["goals"])):
+        com = ro["com"][:, i]
+        total = float((com[-1] - com[0]) @ g / (dt * (T - 1)))
+        late = com[-1] - com[-1 - w]
+        cruise = float(late @ g / (dt * w))
+        err = _heading_error(ro["heading"][:, i], float(ang), int(round(1.0 / dt)))
+        within = np.flatnonzero(err <= st.heading_tolerance_deg)
+        t_turn = float(within[0] * dt + dt) if within.size else None
+        direction = late / max(np.linalg.norm(late), 1e-9)
+        f = _stroke_frequency(ro["joints"][-w:, i], dt)
+        amp = _amplitude(ro["ends"][-w:, i], com[-w:], direction)
+        work = float(np.clip(ro["power"][-w:, i], 0.0, None).sum() * dt)
+        dist = float(np.linalg.norm(late))
+        rows.append({
+            "direction_deg": round(math.degrees(float(ang)), 2),
+            "speed_toward_target_m_s": round(total, 4),
+            "cruise_speed_m_s": round(cruise, 4),
+            "body_lengths_per_s": round(cruise / ro["length"], 4),
+            "turn_time_s": None if t_turn is None else round(t_turn, 3),
+            "turned_in_time": bool(within.size and within[0] < deadline),
+            "final_heading_error_deg": round(float(err[-1]), 2),
+            "stroke_hz": round(f, 3), "amplitude_m": round(amp, 4),
+            "strouhal": round(f * amp / cruise, 3) if cruise > 1e-3 else None,
+            "cost_of_transport_j_per_m": round(work / dist, 3) if dist > 1e-3 else None,
+            "diverged": bool(not ro["alive"][i]),
+        })
+    return rows
+
+
+def summarise(rows: list[dict[str, Any]], speed: float | None) -> dict[str, Any]:
+    """The targets' numbers over one start x speed's directions."""
+    sp = np.array([r["speed_toward_target_m_s"] for r in rows])
+    cruise = np.array([r["cruise_speed_m_s"] for r in rows])
+    st_vals = [r["strouhal"] for r in rows if r["strouhal"] is not None]
+    cot = [r["cost_of_transport_j_per_m"] for r in rows if r["cost_of_transport_j_per_m"] is not None]
+    out = {
+        "directions": len(rows),
+        "best_direction_speed_m_s": round(float(sp.max()), 4),
+        "worst_direction_speed_m_s": round(float(sp.min()), 4),
+        "worst_over_best": round(float(sp.min() / sp.max()), 3) if sp.max() > 0 else None,
+        "turned_in_time": int(sum(r["turned_in_time"] for r in rows)),
+        "mean_cruise_speed_m_s": round(float(cruise.mean()), 4),
+        "body_lengths_per_s": round(float(np.mean([r["body_lengths_per_s"] for r in rows])), 4),
+        "stroke_hz": round(float(np.median([r["stroke_hz"] for r in rows])), 3),
+        "amplitude_m": round(float(np.median([r["amplitude_m"] for r in rows])), 4),
+        "strouhal": round(float(np.median(st_vals)), 3) if st_vals else None,
+        "cost_of_transport_j_per_m": round(float(np.median(cot)), 3) if cot else None,
+        "diverged": int(sum(r["diverged"] for r in rows)),
+    }
+    if speed is not None:
+        out["speed_error"] = round(float(abs(cruise.mean() - speed) / speed), 4)
+    return out
+
+
+def assess(policy: Any, rc: dict[str, Any], st: AssessSettings = AssessSettings(), starts=STARTS,
+           progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Every start x speed x direction; returns rows, summaries and the rest-start trajectories."""
+    angles = np.arange(st.directions) * 2 * math.pi / st.directions
+    rows, summary, paths = [], [], {}
+    for start in starts:
+        for name, speed in eval_speeds(rc.get("speed_range")):
+            if progress:
+                progress(f"{rc['swimmer']}: {start}, {name} ({speed if speed is not None else 'own'} m/s)")
+            ro = rollouts(policy.act, rc, st, start, speed, angles)
+            r = measure(ro, st)
+            head = {"swimmer": rc["swimmer"], "start": start, "speed_name": name, "desired_speed_m_s": speed}
+            rows += [{**head, **x} for x in r]
+            summary.append({**head, **summarise(r, speed)})
+            if start == "rest":
+                paths[name] = ro["com"] - ro["com"][:1]
+    frequencies = [s["stroke_hz"] for s in summary if s["start"] == "rest"]
+    verdict = {
+        "frequency_rises_with_speed": bool(len(frequencies) > 1 and all(np.diff(frequencies) > 0)),
+        "settings": asdict(st),
+    }
+    return {"rows": rows, "summary": summary, "verdict": verdict, "paths": paths, "angles": angles}
+
+
+def targets16_figure(result: dict[str, Any], png: str | Path, title: str = "") -> None:
+    """Left: COM paths from rest toward every direction at the cruise (or own) speed. Right: speed
+    toward the target per direction for each requested speed (polar)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .evaluate import paths_panel
+
+    angles, paths = result["angles"], result["paths"]
+    key = "cruise" if "cruise" in paths else next(iter(paths))
+    fig = plt.figure(figsize=(10.5, 5.2))
+    ax = fig.add_subplot(1, 2, 1)
+    paths_panel(ax, paths[key], angles)
+    secs, n = result["verdict"]["settings"]["seconds"], len(angles)
+    ax.set_title(f"from rest, heading 0, {key} speed: {secs:g} s toward {n} targets", fontsize=9)
+    ax2 = fig.add_subplot(1, 2, 2, projection="polar")
+    closed = np.append(angles, angles[0])
+    for s in result["summary"]:
+        if s["start"] != "rest":
+            continue
+        sp = [r["speed_toward_target_m_s"] for r in result["rows"]
+              if r["start"] == "rest" and r["speed_name"] == s["speed_name"]]
+        label = s["speed_name"] + ("" if s["desired_speed_m_s"] is None else f" ({s['desired_speed_m_s']:.2f} m/s)")
+        sp = np.clip(sp, 0.0, None)
+        ax2.plot(closed, np.append(sp, sp[0]), marker="o", ms=3, label=label)
+    ax2.set_rmin(0.0)
+    ax2.set_title(f"speed toward the target over {secs:g} s (m/s; away from it drawn as 0)", fontsize=9)
+    ax2.legend(loc="lower left", bbox_to_anchor=(-0.15, -0.15), fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+
+
+def targets4_video(policy: Any, rc: dict[str, Any], path: str | Path, st: AssessSettings = AssessSettings(),
+                   seconds: float = 6.0) -> dict[str, Any]:
+    """The policy from rest toward 0, 90, 180 and 270 degrees at the cruise (or own) speed, one clip
+    after the other, over the vorticity (``swimkit.simulate.render.FrameRecorder``)."""
+    from swimkit.simulate.render import FrameRecorder
+
+    name, speed = eval_speeds(rc.get("speed_range"))[len(eval_speeds(rc.get("speed_range"))) // 2]
+    rec = FrameRecorder(size_px=400, title=f"{rc['swimmer']} in the {st.grid}² fluid")
+    one = AssessSettings(**{**asdict(st), "seconds": seconds, "threads": 1})
+    for deg in (0, 90, 180, 270):
+        trail: list[np.ndarray] = []
+
+        def draw(env: Any, t: int, goals: np.ndarray, deg: int = deg) -> None:
+            s = env.simulation(0)
+            trail.append(s.com()[0])
+            rec.capture(s, target=goals[0], trail=np.array(trail),
+                        caption=f"target {deg}°, {name} {'' if speed is None else f'{speed:.2f} m/s '}t={t / 30:.1f}s")
+
+        rollouts(policy.act, rc, one, "rest", speed, np.array([math.radians(deg)]), recorder=draw)
+    rec.save_video(path)
+    rec.save_png(Path(path).with_suffix(".png"), index=len(rec.frames) // 8)
+    frames = len(rec.frames)
+    rec.close()
+    return {"video": str(path), "frames": frames}
+
+
+def assess_run(run: str | Path, st: AssessSettings = AssessSettings(), out_dir: str | Path | None = None,
+               video: bool = True, log: Callable[[str], None] | None = None):
+    """``assess`` for a run folder or checkpoint: yields the JSON lines (rows, then summaries, then the
+    verdict) and writes ``assess.json``, ``assess.jsonl``, ``targets16.png`` (and ``targets4.mp4``)."""
+    import json
+
+    from swimkit.files import atomic_write_bytes
+
+    from .export import FrozenPolicy
+
+    run = Path(run)
+    out = Path(out_dir) if out_dir else (run if run.is_dir() else run.parent)
+    out.mkdir(parents=True, exist_ok=True)
+    policy = FrozenPolicy.load(run)
+    rc = policy.run_config
+    if not rc.get("swimmer"):
+        raise ValueError(f"{run}: no swimmer run config recorded; cannot evaluate it in the fluid")
+    res = assess(policy, rc, st, progress=log)
+    lines = res["rows"] + [{"summary": s} for s in res["summary"]] + [{"verdict": res["verdict"]}]
+    atomic_write_bytes(out / "assess.jsonl", "".join(json.dumps(x) + "\n" for x in lines).encode())
+    atomic_write_bytes(out / "assess.json", json.dumps({"summary": res["summary"], "verdict": res["verdict"],
+                                                        "hydro_trained": rc.get("hydro")}, indent=2).encode())
+    targets16_figure(res, out / "targets16.png", title=f"{rc['swimmer']} gait policy (trained: {rc.get('hydro')}, "
+                                                       f"shown: {st.grid}² fluid)")
+    if video:
+        if log:
+            log(f"{rc['swimmer']}: video toward 4 targets")
+        res["verdict"]["video"] = targets4_video(policy, rc, out / "targets4.mp4", st)
+    yield from lines
