@@ -9,6 +9,9 @@ GAIT_STEPS ?= 1507328
 EXP_STEPS  ?= 1007616
 EXP_SEEDS  ?= 3
 EXP_JOBS   ?= 2
+# A Ray address ("local" or a cluster head's HOST:PORT) trains the arms as Ray tasks instead of
+# EXP_JOBS processes, e.g. EXP_RAY=10.0.0.5:6379 (docs/gait.md, "On a Ray cluster")
+EXP_RAY    ?=
 # AidConfig options for both arms (the plain arm has no curriculum, so there only e.g. goal_spread
 # matters); e.g. EXP_AID="--aid aid_clip=true --aid goal_spread=0" EXP_OUT=runs/experiment_ahead (docs/gait.md)
 EXP_AID    ?= --aid aid_clip=true
@@ -35,7 +38,7 @@ bench-train: setup
 ## experiment-curriculum: thesis Fig 4.4 / Table 4.1 (curriculum vs plain PPO, >= 3 seeds)
 experiment-curriculum: setup
 	$(STUDY)/experiment.py --swimmers four_link four_legged --seeds $(EXP_SEEDS) --steps $(EXP_STEPS) \
-	  $(EXP_HYDRO) --jobs $(EXP_JOBS) --set learning_rate=$(GAIT_LR) $(EXP_AID) $(GAIT_RECIPE) \
+	  $(EXP_HYDRO) $(if $(EXP_RAY),--ray $(EXP_RAY),--jobs $(EXP_JOBS)) --set learning_rate=$(GAIT_LR) $(EXP_AID) $(GAIT_RECIPE) \
 	  --out $(EXP_OUT)
 
 ## compare-sb3: our PPO vs stable-baselines3 PPO on the swimmer env, same budget and hyperparameters (one JSON line per seed)

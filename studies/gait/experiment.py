@@ -10,10 +10,13 @@ condition, seed) is one ``Arm`` with its own ``RunConfig`` (the plain arm with t
 run folder ``<out>/<swimmer>/<condition>/s<seed>``; an arm already trained to the budget is skipped, a
 partly trained one resumes. ``--jobs 2`` trains two arms at once in worker processes, one simulator
 thread each (the PPO update is single-threaded, so two jobs keep both cores busy); each arm logs to
-its ``train.log``. Afterwards every policy is evaluated *without* the aid velocity (deterministic,
-16 episodes, random goals/headings) — the curriculum's own training returns are inflated by the
-aid — and the table gives average / median / max / min over seeds of that final episode reward (and
-of the last training returns for reference).
+its ``train.log``. ``--ray local|HOST:PORT`` trains every arm as a Ray task of ``--sim-threads`` CPUs
+instead, on a local Ray instance or a cluster (``swimkit.cluster``): the task trains in a scratch
+folder on its machine (fed with the run folder's files when it resumes) and hands the files back,
+and they land in the same run folders a local run writes. Afterwards every policy is evaluated
+*without* the aid velocity (deterministic, 16 episodes, random goals/headings) — the curriculum's
+own training returns are inflated by the aid — and the table gives average / median / max / min
+over seeds of that final episode reward (and of the last training returns for reference).
 """
 from __future__ import annotations
 
@@ -22,7 +25,6 @@ import json
 import multiprocessing
 import sys
 import time
-import traceback
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -34,13 +36,14 @@ swimkit.limit_blas_threads()  # before anything imports numpy
 
 import numpy as np  # noqa: E402
 
+from swimkit import cluster  # noqa: E402
 from swimkit.gait.cli import add_run_options, config_from_args  # noqa: E402
 from swimkit.gait.config import RunConfig, read_config  # noqa: E402
 from swimkit.gait.evaluate import eval_returns  # noqa: E402
 from swimkit.gait.export import FrozenPolicy  # noqa: E402
 from swimkit.gait.options import ConfigError  # noqa: E402
 from swimkit.gait.plots import spread_curves  # noqa: E402
-from swimkit.gait.train import train  # noqa: E402
+from swimkit.gait.unattended import train_logged, train_shipped  # noqa: E402
 
 CONDITIONS = ("plain", "curriculum")
 EVAL_SEED = 4242
@@ -57,6 +60,10 @@ class Arm:
     @property
     def run(self) -> Path:
         return Path(self.config.out)
+
+    @property
+    def name(self) -> str:
+        return f"{self.swimmer}/{self.condition}/s{self.seed}"
 
     def trained(self) -> bool:
         summary = self.run / "summary.json"
@@ -89,21 +96,42 @@ def check_folders(arms: list[Arm]) -> None:
 
 def train_arm(arm: Arm) -> str | None:
     """Train (or resume) one arm, logging to its train.log; None, or the run folder if it failed."""
-    arm.run.mkdir(parents=True, exist_ok=True)
-    with open(arm.run / "train.log", "a") as log:
-        try:
-            summary = train(arm.config, resume=True, progress=False,
-                            log=lambda m: print(m, file=log, flush=True))
-        except Exception:  # noqa: BLE001 - one failed arm must not stop the others; its log has why
-            traceback.print_exc(file=log)
-            return str(arm.run)
-        print(json.dumps(summary, default=str), file=log)
-    return None
+    return None if train_logged(arm.config) else str(arm.run)
 
 
-def train_arms(arms: list[Arm], jobs: int) -> list[str]:
-    """Train every arm not yet at its budget, ``jobs`` at a time; the failed arms' run folders."""
+def train_arms_on_ray(todo: list[Arm], address: str) -> list[str]:
+    """Train ``todo`` as Ray tasks (``address``: "local" or a cluster's HOST:PORT), each of its
+    simulator threads' CPUs, writing the files each hands back into its run folder; the failed arms'
+    run folders. A task that fails outside the training (its worker died, swimkit is missing there)
+    is reported on stderr and in the arm's train.log, naming the arm."""
+    if not todo:
+        return []
+    cluster.connect(address)
+    calls = {arm.name: (arm.config, cluster.folder_files(arm.run)) for arm in todo}
+    by_name = {arm.name: arm for arm in todo}
+    failed = []
+    for name, result, error in cluster.results(train_shipped, calls, num_cpus=todo[0].config.sim_threads):
+        arm = by_name[name]
+        if error is not None:
+            msg = f"arm {name} ({arm.run}): its Ray task failed: {error}"
+            print(f"experiment: {msg}", file=sys.stderr)
+            arm.run.mkdir(parents=True, exist_ok=True)
+            with open(arm.run / "train.log", "a") as log:
+                print(msg, file=log)
+            failed.append(str(arm.run))
+            continue
+        ok, files = result
+        cluster.write_files(arm.run, files)
+        if not ok:
+            failed.append(str(arm.run))
+    return failed
+
+
+def train_arms(arms: list[Arm], jobs: int, ray: str | None = None) -> list[str]:
+    """Train every arm not yet at its budget, ``jobs`` at a time or on Ray; the failed arms' run folders."""
     todo = [a for a in arms if not a.trained()]
+    if ray is not None:
+        return train_arms_on_ray(todo, ray)
     if jobs <= 1:
         results = [train_arm(a) for a in todo]
     else:
@@ -149,13 +177,16 @@ def table(arms: list[Arm], episodes: int) -> dict[str, Any]:
 
 
 def run_experiment(base: RunConfig, swimmers: list[str], seeds: list[int], root: Path, jobs: int = 1,
-                   eval_episodes: int = 16, eval_only: bool = False) -> dict[str, Any]:
-    """Train (unless ``eval_only``) and evaluate every arm; writes table.json and the learning curves."""
+                   eval_episodes: int = 16, eval_only: bool = False, ray: str | None = None) -> dict[str, Any]:
+    """Train (unless ``eval_only``) and evaluate every arm; writes table.json and the learning curves.
+    ``ray`` ("local" or a cluster's HOST:PORT) trains the arms as Ray tasks instead of ``jobs`` processes."""
+    if ray is not None and jobs > 1:
+        raise ConfigError("--jobs: with --ray every arm is a Ray task of --sim-threads CPUs; drop --jobs")
     root.mkdir(parents=True, exist_ok=True)
     arms = plan(base, swimmers, seeds, root, jobs)
     check_folders(arms)
     t0 = time.perf_counter()
-    failed = [] if eval_only else train_arms(arms, jobs)
+    failed = [] if eval_only else train_arms(arms, jobs, ray)
     steps, hydro = base.ppo.total_steps, base.hydro
     result: dict[str, Any] = {"steps": steps, "hydro": hydro, "seeds": seeds,
                               "train_wall_s": round(time.perf_counter() - t0, 1), "failed": failed,
@@ -181,11 +212,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jobs", type=int, default=1, help="arms trained in parallel (one simulator thread each)")
     ap.add_argument("--eval-episodes", type=int, default=16, help="unaided evaluation episodes per run")
     ap.add_argument("--eval-only", action="store_true", help="only evaluate the runs already in --out")
+    ap.add_argument("--ray", default=None, metavar="ADDRESS|local",
+                    help="train the arms as Ray tasks (--sim-threads CPUs each): 'local' starts Ray on this "
+                         "machine's cores, HOST:PORT joins the cluster whose head runs there")
     a = ap.parse_args(argv)
     try:
         res = run_experiment(config_from_args(a), a.swimmers, list(range(a.seeds)), Path(a.root), jobs=a.jobs,
-                             eval_episodes=a.eval_episodes, eval_only=a.eval_only)
-    except ConfigError as e:
+                             eval_episodes=a.eval_episodes, eval_only=a.eval_only, ray=a.ray)
+    except (ConfigError, cluster.ClusterError) as e:
         raise SystemExit(f"experiment: {e}") from None
     print(json.dumps(res, default=str))
     return 0

@@ -22,12 +22,14 @@ def _settings(a: argparse.Namespace):
 
 
 def _make(a: argparse.Namespace) -> None:
+    from swimkit.cluster import ClusterError
+
     from .generate import generate
     try:
         s = _settings(a)
         m = generate(s, a.out or f"datasets/{a.swimmer}", threads=a.threads, ray_address=a.ray,
                      command=["swimkit"] + sys.argv[1:], progress=not a.quiet)
-    except (DatasetError, ValueError) as e:
+    except (DatasetError, ValueError, ClusterError) as e:
         sys.exit(f"make-dataset: {e}")
     print(json.dumps({"dataset": a.out or f"datasets/{a.swimmer}", "complete": m["complete"], "wall_s": m["wall_s"],
                       "new_frames": m["new_frames"], **{k: m["summary"][k] for k in

@@ -32,6 +32,7 @@ from typing import Any, Callable, Dict, List, Optional
 
 import numpy as np
 
+from swimkit import cluster
 from swimkit import layouts as L
 from swimkit.files import atomic_write_bytes
 
@@ -366,19 +367,12 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
             for k in todo:
                 finished(k, make_shard(settings, k, policy_bytes, threads), bar)
         else:
-            import ray
-            if not ray.is_initialized():
-                if ray_address == "local":
-                    ray.init(num_cpus=threads, include_dashboard=False, log_to_driver=False)
-                else:
-                    ray.init(address=ray_address, log_to_driver=False)
-            remote = ray.remote(num_cpus=1)(make_shard)
+            ray = cluster.connect(ray_address, num_cpus=threads)
             ref = ray.put(policy_bytes)
-            pending = {remote.remote(settings, k, ref, 1): k for k in todo}
-            while pending:
-                ready, _ = ray.wait(list(pending), num_returns=1)
-                k = pending.pop(ready[0])
-                finished(k, ray.get(ready[0]), bar)
+            for k, data, error in cluster.results(make_shard, {k: (settings, k, ref, 1) for k in todo}):
+                if error is not None:
+                    raise S.DatasetError(f"{out / S.shard_name(k)}: its Ray task failed: {error}")
+                finished(k, data, bar)
     m = manifest()
     atomic_write_bytes(out / S.MANIFEST, json.dumps(m, indent=1).encode())
     m["wall_s"] = round(time.perf_counter() - t_start, 2)

@@ -87,28 +87,31 @@ def _trim_csv(path: Path, max_step: int) -> None:
 
 # ------------------------------------------------------------------------------------------ train
 def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bool = True,
-          plot: bool = True, log=print) -> dict[str, Any]:
+          plot: bool = True, log=print, folder: str | Path | None = None) -> dict[str, Any]:
     """Train ``rc`` into ``rc.out``. With ``resume`` a run already there continues from its checkpoint;
     its recorded config.json must match ``rc`` except for the execution fields and the budget
-    (``RunConfig.differences``), else a ``ConfigError`` names what differs."""
-    out = Path(rc.out)
+    (``RunConfig.differences``), else a ``ConfigError`` names what differs. ``folder`` writes the run's
+    files there instead, still naming ``rc.out`` as their run folder (a task on a cluster machine
+    trains in a scratch folder whose files then go to ``rc.out``)."""
+    run = Path(rc.out)
+    out = run if folder is None else Path(folder)
     out.mkdir(parents=True, exist_ok=True)
     ckpt_path = out / "checkpoint.pt"
     if resume and (out / "config.json").exists():
         recorded = read_config(out)
         diff = recorded.differences(rc)
         if diff:
-            raise ConfigError(f"{out} holds a run with other settings ({'; '.join(diff)}); "
+            raise ConfigError(f"{run} holds a run with other settings ({'; '.join(diff)}); "
                               "give a new run folder or drop the differing options")
     if resume and ckpt_path.exists():
         state = load_checkpoint(ckpt_path)
         learner = build_learner(rc)
         learner.load_state_dict(state["learner"])
         _trim_csv(out / "progress.csv", learner.global_step)
-        log(f"resumed {out} at step {learner.global_step} (update {learner.update_idx})")
+        log(f"resumed {run} at step {learner.global_step} (update {learner.update_idx})")
     else:
         if resume:
-            log(f"no checkpoint in {out}; starting a new run")
+            log(f"no checkpoint in {run}; starting a new run")
         learner = build_learner(rc)
         for name in ("progress.csv",):
             if (out / name).exists():
@@ -164,7 +167,7 @@ def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bo
         "mean_episode_return": learner.mean_return(10),
         "env_steps_per_s": round((learner.global_step) / max(learner.wall_s, 1e-9), 1),
         "updates": learner.update_idx,
-        "run": str(out),
+        "run": str(run),
     }
     if rc.is_swim:
         summary["curriculum_stage"] = learner.driver.curriculum.stage
@@ -172,6 +175,8 @@ def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bo
     if export:
         from .export import export_onnx
         summary["onnx"] = export_onnx(learner, out / "policy.onnx", rc)
+        if "path" in summary["onnx"]:
+            summary["onnx"]["path"] = str(run / "policy.onnx")
     if plot:
         from .plots import learning_curve
         learning_curve(out / "progress.csv", out / "learning_curve.png",
