@@ -40,7 +40,7 @@ FLUID_SPEEDS_goldfish    := --speed-range 0.1 0.45
 FLUID_SPEEDS_alien       := --speed-range 0.03 0.15
 FLUID_SPEEDS_four_legged := --speed-range 0.03 0.15
 
-.PHONY: bench-train experiment-curriculum compare-sb3 compare-sb3-summary train-gait-all test-gait
+.PHONY: gait-fluid-all bench-train experiment-curriculum compare-sb3 compare-sb3-summary train-gait-all test-gait
 
 ## bench-train: JSON lines: env steps/s and five_link's wall time to a fixed speed (simplified
 ## hydrodynamics), then training throughput in the 80² fluid as a ratio of bench-sim's batch rate
@@ -77,9 +77,13 @@ train-gait-all: setup
 test-gait: setup
 	$(PY) -m pytest tests/gait
 
-## gait-fluid-<swimmer>: train (or resume) runs/gait_fluid/<swimmer> in the fluid, then its full evaluation
+## gait-fluid-<swimmer>: train (or resume) runs/gait_fluid/<swimmer> in the fluid, evaluate it and the shipped
+## policy (gait-eval --full), and publish it to models/<swimmer>/ only if it scores higher
 gait-fluid-%: setup
 	$(GAIT) train-gait --swimmer $* --hydro cfd --grid $(FLUID_GRID) --steps $(FLUID_STEPS) --seed 0 \
 	  $(GAIT_RECIPE) $(FLUID_SPEEDS_$*) --init-from models/$*/gait_policy_simplified.pt --no-curriculum \
 	  --set learning_rate=$(FLUID_LR) --no-video --resume --out runs/gait_fluid/$*
-	$(GAIT) gait-eval runs/gait_fluid/$* --full --grid $(FLUID_GRID)
+	$(GAIT) gait-publish --from-run runs/gait_fluid/$* --if-better --eval-grid $(FLUID_GRID)
+
+## gait-fluid-all: every swimmer in turn
+gait-fluid-all: $(addprefix gait-fluid-,$(GAIT_SWIMMERS))

@@ -136,3 +136,20 @@ def test_fluid_evaluation_of_the_shipped_policy_on_a_small_grid():
     assert 0.5 < ahead["stroke_hz"] < 2.0 and ahead["amplitude_m"] > 0.05 and ahead["strouhal"] > 0
     assert res["rows"][1]["final_heading_error_deg"] < 60   # 90 degrees: turning toward it
     assert res["summary"][0]["worst_over_best"] < 1.0 and res["summary"][0]["diverged"] == 0
+
+
+def test_publish_if_better_publishes_a_first_policy_and_refuses_a_tie(tmp_path):
+    from swimkit.gait.publish import publish_if_better
+    from swimkit.gait.train import train
+
+    rc = _config().replace(out=str(tmp_path / "run"), ppo=_config().ppo.replace(total_steps=2 * 4 * 32))
+    train(rc, progress=False, plot=True, log=lambda m: None)
+    st = AssessSettings(grid=24, directions=2, seconds=1.0, steady_seconds=0.3, window_seconds=0.5, threads=1)
+    models = tmp_path / "models"
+    first = publish_if_better(tmp_path / "run", models, st, video=False, log=lambda m: None)
+    assert first["published"] and first["score_shipped"] is None
+    card = __import__("json").loads((models / "five_link" / "gait_eval.json").read_text())
+    assert [s["speed_name"] for s in card["summary"]] == ["slow", "cruise", "fast"] * 2
+    assert (models / "five_link" / "targets16.png").is_file() and (models / "five_link" / "gait_policy.onnx").is_file()
+    again = publish_if_better(tmp_path / "run", models, st, video=False, log=lambda m: None)
+    assert not again["published"] and again["score_new"] == again["score_shipped"]

@@ -239,11 +239,42 @@ def assess(policy: Any, rc: dict[str, Any], st: AssessSettings = AssessSettings(
             if start == "rest":
                 paths[name] = ro["com"] - ro["com"][:1]
     frequencies = [s["stroke_hz"] for s in summary if s["start"] == "rest"]
-    verdict = {
+    verdict: dict[str, Any] = {
         "frequency_rises_with_speed": bool(len(frequencies) > 1 and all(np.diff(frequencies) > 0)),
         "settings": asdict(st),
     }
+    verdict["targets"] = targets_met(summary, verdict, rc["swimmer"])
+    verdict["score"] = list(score(verdict["targets"], summary))
     return {"rows": rows, "summary": summary, "verdict": verdict, "paths": paths, "angles": angles}
+
+
+FISH_LIKE = ("five_link", "four_link", "goldfish")   # the shapes whose Strouhal number is judged
+
+
+def targets_met(summary: list[dict[str, Any]], verdict: dict[str, Any], swimmer: str) -> dict[str, bool | None]:
+    """The evaluation's targets, from rest: at every requested speed the worst direction swims at least
+    half as fast toward its target as the best and at least 15 of 16 directions are turned to within
+    4 s; each speed is held within 15 %; the stroke frequency rises with speed; a fish-like shape cruises
+    at 0.15 <= St <= 0.5. ``None``: not applicable (no speed input; not fish-like)."""
+    rest = [s for s in summary if s["start"] == "rest"]
+    need_turned = max(1, int(math.ceil(rest[0]["directions"] * 15 / 16))) if rest else 1
+    speed_in = all(s["desired_speed_m_s"] is not None for s in rest)
+    cruise = next((s for s in rest if s["speed_name"] in ("cruise", "own")), None)
+    return {
+        "worst_over_best_ge_0.5": all((s["worst_over_best"] or 0.0) >= 0.5 for s in rest),
+        "turned_in_time_15_of_16": all(s["turned_in_time"] >= need_turned for s in rest),
+        "speed_within_15pct": all(s["speed_error"] <= 0.15 for s in rest) if speed_in else False,
+        "frequency_rises_with_speed": bool(verdict.get("frequency_rises_with_speed")) if speed_in else False,
+        "strouhal_0.15_to_0.5_at_cruise": (None if swimmer not in FISH_LIKE or cruise is None or cruise["strouhal"] is None
+                                           else bool(0.15 <= cruise["strouhal"] <= 0.5)),
+    }
+
+
+def score(met: dict[str, bool | None], summary: list[dict[str, Any]]) -> tuple[int, float]:
+    """What ``gait-publish --if-better`` compares: targets met, then the cruise worst/best ratio."""
+    rest = [s for s in summary if s["start"] == "rest"]
+    cruise = next((s for s in rest if s["speed_name"] in ("cruise", "own")), rest[0] if rest else {})
+    return int(sum(bool(v) for v in met.values())), float(cruise.get("worst_over_best") or 0.0)
 
 
 def targets16_figure(result: dict[str, Any], png: str | Path, title: str = "") -> None:
@@ -311,6 +342,7 @@ def assess_run(run: str | Path, st: AssessSettings = AssessSettings(), out_dir: 
                video: bool = True, log: Callable[[str], None] | None = None):
     """``assess`` for a run folder or checkpoint: yields the JSON lines (rows, then summaries, then the
     verdict) and writes ``assess.json``, ``assess.jsonl``, ``targets16.png`` (and ``targets4.mp4``)."""
+    import hashlib
     import json
 
     from swimkit.files import atomic_write_bytes
@@ -321,14 +353,17 @@ def assess_run(run: str | Path, st: AssessSettings = AssessSettings(), out_dir: 
     out = Path(out_dir) if out_dir else (run if run.is_dir() else run.parent)
     out.mkdir(parents=True, exist_ok=True)
     policy = FrozenPolicy.load(run)
+    source = run / "checkpoint.pt" if run.is_dir() else run
     rc = policy.run_config
     if not rc.get("swimmer"):
         raise ValueError(f"{run}: no swimmer run config recorded; cannot evaluate it in the fluid")
     res = assess(policy, rc, st, progress=log)
     lines = res["rows"] + [{"summary": s} for s in res["summary"]] + [{"verdict": res["verdict"]}]
     atomic_write_bytes(out / "assess.jsonl", "".join(json.dumps(x) + "\n" for x in lines).encode())
-    atomic_write_bytes(out / "assess.json", json.dumps({"summary": res["summary"], "verdict": res["verdict"],
-                                                        "hydro_trained": rc.get("hydro")}, indent=2).encode())
+    record = {"policy": str(source), "policy_sha256": hashlib.sha256(source.read_bytes()).hexdigest(),
+              "hydro_trained": rc.get("hydro"), "grid_trained": rc.get("grid"),
+              "speed_range": rc.get("speed_range"), "summary": res["summary"], "verdict": res["verdict"]}
+    atomic_write_bytes(out / "assess.json", json.dumps(record, indent=2).encode())
     targets16_figure(res, out / "targets16.png", title=f"{rc['swimmer']} gait policy (trained: {rc.get('hydro')}, "
                                                        f"shown: {st.grid}² fluid)")
     if video:

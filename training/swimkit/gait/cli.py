@@ -154,7 +154,13 @@ def cmd_publish(a: argparse.Namespace) -> int:
         given = sorted(RUN_OPTION_DESTS & set(vars(a)))
         if given:
             raise ConfigError(f"--from-run publishes that folder's recorded run; drop {given}")
-        info = publish(Path(a.from_run), Path(a.models), video=not a.no_video)
+        if a.if_better:
+            from .assess import AssessSettings
+            from .publish import publish_if_better
+            info = publish_if_better(Path(a.from_run), Path(a.models), AssessSettings(grid=a.eval_grid),
+                                     video=not a.no_video, log=_log)
+        else:
+            info = publish(Path(a.from_run), Path(a.models), video=not a.no_video)
     else:
         rc = config_from_args(a)
         rc = rc.replace(out=f"runs/models/{rc.swimmer}_s{rc.ppo.seed}")
@@ -203,6 +209,10 @@ def add_subcommands(subparsers: Any) -> None:
     p = subparsers.add_parser("gait-publish", help="train and publish models/<swimmer>/gait_policy.*")
     add_run_options(p)
     p.add_argument("--from-run", default=None, help="publish this run folder instead of training")
+    p.add_argument("--if-better", action="store_true",
+                   help="with --from-run: publish only if the fluid evaluation (gait-eval --full) rates the run's "
+                        "policy above the shipped one; adds gait_eval.json, targets16.png, targets4.mp4")
+    p.add_argument("--eval-grid", type=int, default=80, help="--if-better: the evaluation's fluid grid (80)")
     p.add_argument("--models", default="models", help="folder of the published models")
     p.add_argument("--no-video", action="store_true", help="skip the rollout video")
     p.set_defaults(func=_reporting(cmd_publish))

@@ -10,10 +10,19 @@ finished run folder (``publish``, which reads the folder's recorded config.json)
     targets8.png        trajectories toward 8 target directions
     learning_curve.png  from the run's progress.csv
     rollout.mp4 / .png  one unaided episode over the vorticity field (grid fluid), target drawn
+
+``publish_if_better`` (``gait-publish --from-run RUN --if-better``) first judges the run's policy and
+the shipped one with the fluid evaluation (``assess``: targets met, then the cruise worst/best ratio)
+and publishes only a better one, adding::
+
+    gait_eval.json      the evaluation: per start x speed (the speed table) and the targets met
+    targets16.png       16-direction trajectories and speed per direction at three speeds
+    targets4.mp4 / .png toward 4 targets over the vorticity (replaces rollout.mp4)
 """
 from __future__ import annotations
 
 import json
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any, Callable
 
@@ -21,6 +30,7 @@ import torch
 
 from swimkit.simulate import load_swimmer
 
+from .assess import AssessSettings, assess_run
 from .config import RunConfig, read_config
 from .evaluate import eval_returns, rollout_video, target_rollouts, targets8_figure
 from .export import FrozenPolicy, export_onnx
@@ -78,3 +88,57 @@ def publish(run: Path, models: Path, video: bool = True) -> dict[str, Any]:
     }
     (dst / "gait_policy.json").write_text(json.dumps(info, indent=2, default=str) + "\n")
     return info
+
+
+def _assessment(policy: Path, out: Path, st: AssessSettings, video: bool, log: Callable[[str], None]) -> dict:
+    """``out/assess.json`` when it judged exactly this file with these settings, else a new evaluation."""
+    import hashlib
+    rec = out / "assess.json"
+    sha = hashlib.sha256(policy.read_bytes()).hexdigest()
+    if rec.is_file():
+        old = json.loads(rec.read_text())
+        same = old.get("policy_sha256") == sha and old.get("verdict", {}).get("settings") == asdict(st)
+        if same and (not video or (out / "targets4.mp4").is_file()):
+            return old
+    for _ in assess_run(policy, st, out_dir=out, video=video, log=log):
+        pass
+    return json.loads(rec.read_text())
+
+
+def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettings(), video: bool = True,
+                      log: Callable[[str], None] = print) -> dict[str, Any]:
+    """Publish ``run`` only if the fluid evaluation rates it above the shipped policy of its swimmer."""
+    import shutil
+
+    rc = read_config(run)
+    dst = models / rc.swimmer
+    new = _assessment(run / "checkpoint.pt", run, st, video, log)
+    shipped = dst / "gait_policy.pt"
+    old = None
+    if shipped.is_file():
+        eval_dir = run / "shipped_eval"
+        eval_dir.mkdir(exist_ok=True)
+        old = _assessment(shipped, eval_dir, st, False, log)
+    result = {"swimmer": rc.swimmer, "run": str(run), "score_new": new["verdict"]["score"],
+              "targets_new": new["verdict"]["targets"],
+              "score_shipped": old["verdict"]["score"] if old else None,
+              "targets_shipped": old["verdict"]["targets"] if old else None}
+    if old is not None and tuple(new["verdict"]["score"]) <= tuple(old["verdict"]["score"]):
+        return {**result, "published": False, "why": "the shipped policy scores as well or better"}
+    info = publish(run, models, video=False)
+    for name in ("targets16.png", "targets4.mp4", "targets4.png"):
+        if (run / name).is_file():
+            shutil.copyfile(run / name, dst / name)
+    if (dst / "targets4.mp4").is_file():  # the 4-target video replaces the one-target one
+        for stale in ("rollout.mp4", "rollout.png"):
+            (dst / stale).unlink(missing_ok=True)
+        info["rollout_video"] = {"video": str(dst / "targets4.mp4"), "targets": [0, 90, 180, 270]}
+    card = {k: new[k] for k in ("summary", "verdict", "speed_range", "grid_trained")}
+    card["replaced"] = result["score_shipped"]
+    (dst / "gait_eval.json").write_text(json.dumps(card, indent=2) + "\n")
+    info["evaluation"] = {"file": str(dst / "gait_eval.json"), "score": new["verdict"]["score"],
+                          "targets": new["verdict"]["targets"], "replaced_score": result["score_shipped"]}
+    info["warm_start"] = json.loads((run / "summary.json").read_text()).get("warm_start") \
+        if (run / "summary.json").is_file() else None
+    (dst / "gait_policy.json").write_text(json.dumps(info, indent=2, default=str) + "\n")
+    return {**result, "published": True}
