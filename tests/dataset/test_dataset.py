@@ -165,3 +165,24 @@ def test_bad_inputs_name_the_file(made, tmp_path):
         generate(tiny(seed=6), cut, threads=1, progress=False)
     with pytest.raises(ValueError, match="--frames"):
         tiny(frames=0).check()
+
+
+def test_a_policy_without_speed_input_gives_no_speed_column_and_version_1_still_loads(made, tmp_path):
+    out, m = made
+    ds = S.load_dataset(out)
+    assert ds.speed_range is None and m["schema"]["speed_range"] is None
+    assert S.DESIRED_SPEED not in ds.frames and S.EP_DESIRED_SPEED not in ds.episodes
+    # the manifest a swimkit before the desired speed wrote: schema version 1, no speed_range key
+    old = tmp_path / "v1"
+    shutil.copytree(out, old)
+    m1 = json.loads((old / S.MANIFEST).read_text())
+    m1["schema"]["version"] = 1
+    del m1["schema"]["speed_range"]
+    (old / S.MANIFEST).write_text(json.dumps(m1))
+    ds1 = S.load_dataset(old, "five_link")
+    assert ds1.speed_range is None and ds1.num_frames == ds.num_frames
+    assert all(np.array_equal(ds1.frames[k], ds.frames[k]) for k in ds.frames)
+    m1["schema"]["version"] = 7
+    (old / S.MANIFEST).write_text(json.dumps(m1))
+    with pytest.raises(S.DatasetError, match="schema version 7"):
+        S.load_dataset(old)

@@ -106,6 +106,11 @@ def test_runtime_loads_and_steers_the_learned_controller(chain, tmp_path):
     assert np.all(np.isfinite(world.roots()))
     world.close()
     ctrl.close()
+    # eval-dd of a controller without speed input: one request (its own speed), no speed rows
+    from swimkit.distil.evaluate import evaluate
+    rows, _ = evaluate(path, POLICY, directions=2, seconds=1.5, grid=16, long_frames=0, threads=1)
+    assert [r["row"] for r in rows] == ["direction"] * 4 + ["turn90"] * 2 + ["summary"]
+    assert not any("speed_name" in r or "desired_speed_m_s" in r for r in rows)
 
 
 def test_path_metrics_on_known_paths():

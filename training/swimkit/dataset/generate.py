@@ -7,8 +7,10 @@ Per shard, ``DatasetSettings.sims`` simulations run as one C++ batch. Each runs 
     - an episode draws its length uniformly in [min_episode_s, max_episode_s] and its goal direction
       uniformly within ±target_range_deg of the current heading; the policy sees the goal eased in by
       the slerp it was trained with (``swimkit.gait.aids.TargetEasing``);
+    - a speed-conditioned policy (run config ``speed_range``) is also asked for a desired speed,
+      uniform in its trained range, drawn per episode after the episode's other draws;
     - the next episode starts from the body state the last one left, with the fluid reset; the gait
-      clock keeps running across the chain;
+      clock keeps running across the chain (its step count, and with a speed input its summed phase);
     - an episode whose mean reward and reward increase rate (slope of a line fitted to its rewards) are
       both below the running averages of the shard's earlier episodes is discarded, and its
       simulation restarts from a random initial state (a new chain).
@@ -125,10 +127,11 @@ class _Episode:
     the shard's step log."""
 
     def __init__(self, ep_id: int, chain: int, seed: int, length: int, goal_angle: float, rel_angle: float,
-                 first_step: int, start_xy: np.ndarray):
+                 first_step: int, start_xy: np.ndarray, desired_speed: Optional[float]):
         self.id, self.chain, self.seed, self.length = ep_id, chain, seed, length
         self.goal_angle, self.rel_angle = goal_angle, rel_angle
         self.first_step, self.start_xy = first_step, start_xy
+        self.desired_speed = desired_speed
         self.rewards: List[float] = []
 
 
@@ -145,6 +148,8 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
     policy = FrozenPolicy.load(policy_bytes)
     rc = policy.run_config or {}
     spec = load_swimmer(settings.swimmer)
+    speed_range = S.as_speed_range(rc.get("speed_range"))   # a speed-conditioned policy's trained range
+    speed = speed_range is not None
     base = task_settings_for(rc)
     task_settings = dataclasses.replace(base, max_episode_steps=2 ** 31 - 1)
     B = settings.sims
@@ -168,12 +173,12 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
     prev_pose = np.zeros((B, 3))
     chain_of = np.zeros(B, np.int64)   # the chain each simulation is on
     fresh = np.ones(B, bool)  # first frame of a chain: no previous pose to difference against
-    done_eps: Dict[str, list] = {k: [] for k in S.EPISODE_COLUMNS}
+    done_eps: Dict[str, list] = {k: [] for k in S.episode_columns(speed)}
     kept_parts: List[Dict[str, np.ndarray]] = []
     kept_frames = 0
     history = {"mean": [], "rate": []}
 
-    log: Dict[str, list] = {k: [] for k in S.frame_columns(spec)}   # per control step, (B, ...) each
+    log: Dict[str, list] = {k: [] for k in S.frame_columns(spec, speed)}   # per control step, (B, ...) each
 
     def poses() -> np.ndarray:
         return np.concatenate([task.q_layout.get(task.q, L.ROOT_POSITION), task.heading()[:, None]], axis=1)
@@ -183,21 +188,28 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
         rng = np.random.default_rng(ep_seed)
         length = int(rng.integers(min_steps, max_steps + 1))
         rel = float(rng.uniform(-rng_range, rng_range))
+        # The reset keeps the desired speed (no draw from the task's generator); it is drawn below.
+        keep_speed = {"desired_speed": float(task.desired_speed[i])} if speed else {}
         if chained:
-            clock = int(task.steps[i])
-            task.reset_one(i, {"body_state": task.body_state(i), "target_direction": (1.0, 0.0), "reset_fluid": True})
-            task.steps[i] = clock
+            clock = int(task.steps[i]), float(task.clock_phase[i])
+            task.reset_one(i, {"body_state": task.body_state(i), "target_direction": (1.0, 0.0), "reset_fluid": True,
+                               **keep_speed})
+            task.steps[i], task.clock_phase[i] = clock
         else:
             task.rng = rng  # the random initial state comes from this episode's seed
-            task.reset_one(i, {"target_direction": (1.0, 0.0)})
+            task.reset_one(i, {"target_direction": (1.0, 0.0), **keep_speed})
             counters["chain"] += 1
             chain_of[i] = id_base + counters["chain"]
             fresh[i] = True
         heading = float(task.heading()[i])
         goal = heading + rel
         easing.reset(i, np.array([math.cos(goal), math.sin(goal)]), heading)
+        v_d = None
+        if speed:  # after every other draw of the episode: lengths, goals and initial states stay as they were
+            v_d = float(rng.uniform(*speed_range))
+            task.desired_speed[i] = v_d
         episodes[i] = _Episode(id_base + counters["episode"], int(chain_of[i]), ep_seed, length, goal, rel,
-                               len(log[S.STATE]), task.q_layout.get(task.q[i], L.ROOT_POSITION).copy())
+                               len(log[S.STATE]), task.q_layout.get(task.q[i], L.ROOT_POSITION).copy(), v_d)
         noise_rng[i] = rng
         counters["episode"] += 1
 
@@ -217,11 +229,12 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
             history["rate"].append(rate)
         end_xy = task.q_layout.get(task.q[i], L.ROOT_POSITION)
         goal = np.array([math.cos(ep.goal_angle), math.sin(ep.goal_angle)])
-        speed = float((end_xy - ep.start_xy) @ goal / max(steps * dt, dt))
+        toward = float((end_xy - ep.start_xy) @ goal / max(steps * dt, dt))
         for k, v in ((S.EP_ID, ep.id), (S.EP_CHAIN, ep.chain), (S.EP_SEED, ep.seed),
                      (S.EP_TARGET_ANGLE, ep.goal_angle), (S.EP_RELATIVE_ANGLE, ep.rel_angle),
                      (S.EP_LENGTH, steps), (S.EP_KEPT, reason == "kept"), (S.EP_REASON, S.REASONS.index(reason)),
-                     (S.EP_MEAN_REWARD, mean), (S.EP_REWARD_RATE, rate), (S.EP_SPEED, speed)):
+                     (S.EP_MEAN_REWARD, mean), (S.EP_REWARD_RATE, rate), (S.EP_SPEED, toward),
+                     *([(S.EP_DESIRED_SPEED, ep.desired_speed)] if speed else [])):
             done_eps[k].append(v)
         if reason == "kept":
             span = slice(ep.first_step, ep.first_step + steps)
@@ -257,7 +270,8 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
                      (S.ACTION, action), (S.ROOT_POSE, pose), (S.SIM_ROOT_VELOCITY, sim_v),
                      (S.LINKS, np.stack([sim.link_poses() for sim in task.sims])),
                      (S.EPISODE, np.array([ep.id for ep in episodes])), (S.CHAIN, np.array([ep.chain for ep in episodes])),
-                     (S.STEP, np.array([step_index - ep.first_step for ep in episodes]))):
+                     (S.STEP, np.array([step_index - ep.first_step for ep in episodes])),
+                     *([(S.DESIRED_SPEED, O.get(obs, L.DESIRED_SPEED)[:, 0])] if speed else [])):
             log[k].append(v)
         prev_pose = pose
         fresh[:] = False
@@ -280,10 +294,10 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
     # Frames chain by chain (episodes of one chain are consecutive in time), so a chain is one run of rows.
     kept_parts.sort(key=lambda p: (int(p[S.CHAIN][0]), int(p[S.EPISODE][0])))
     arrays: Dict[str, np.ndarray] = {}
-    cols = S.frame_columns(spec)
+    cols = S.frame_columns(spec, speed)
     for k, (shape, dtype) in cols.items():
         arrays[k] = (np.concatenate([p[k] for p in kept_parts]) if kept_parts else np.zeros((0, *shape))).astype(dtype)
-    for k, dtype in S.EPISODE_COLUMNS.items():
+    for k, dtype in S.episode_columns(speed).items():
         arrays[k] = np.asarray(done_eps[k], dtype=dtype)
     arrays["settings"] = np.frombuffer(json.dumps(settings.content_key(S.sha256(policy_bytes), index),
                                                   sort_keys=True).encode(), np.uint8)
@@ -291,18 +305,23 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
 
 
 # -- the whole dataset --------------------------------------------------------------------------------
-def _shard_ok(path: Path, spec: Any, key: Dict[str, Any], index: int) -> Optional[Dict[str, np.ndarray]]:
+def _shard_ok(path: Path, spec: Any, key: Dict[str, Any], index: int,
+              speed: bool) -> Optional[Dict[str, np.ndarray]]:
     """A finished shard's arrays when it was made with these settings, else None."""
     if not path.is_file():
         return None
     try:
-        arrays = S.read_shard(path, spec)
+        arrays = S.read_shard(path, spec)  # the columns of every dataset, so that another policy's is named
     except S.DatasetError:
         return None  # a corrupt file under a shard's name: made again
     stored = arrays.get("settings")
     if stored is None or not same_content(json.loads(stored.tobytes().decode()), key, index):
         raise S.DatasetError(f"{path}: made with other settings than this run's (another swimmer, policy or "
                              f"option); use another --out or the same options")
+    try:
+        S.check_columns(arrays, path, spec, speed)
+    except S.DatasetError:
+        return None  # made before shards held the desired speed: made again
     return arrays
 
 
@@ -317,6 +336,8 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
     spec = load_swimmer(settings.swimmer)
     policy, policy_bytes = load_policy(settings.policy, settings.swimmer)
     policy_sha = S.sha256(policy_bytes)
+    speed_range = S.as_speed_range((policy.run_config or {}).get("speed_range"))
+    speed = speed_range is not None
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if (out / S.MANIFEST).is_file():
@@ -328,7 +349,7 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
     dt = SimSettings().control_dt
     done: Dict[int, Dict[str, np.ndarray]] = {}
     for k in range(settings.num_shards):
-        arrays = _shard_ok(out / S.shard_name(k), spec, settings.content_key(policy_sha, k), k)
+        arrays = _shard_ok(out / S.shard_name(k), spec, settings.content_key(policy_sha, k), k, speed)
         if arrays is not None:
             done[k] = arrays
     t_start = time.perf_counter()
@@ -340,7 +361,7 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
             p = out / S.shard_name(k)
             shards.append({"file": p.name, "sha256": S.file_sha256(p), "frames": int(done[k][S.STATE].shape[0]),
                            "episodes": int(done[k][S.EP_ID].size)})
-        return {"schema": S.schema_description(spec), "settings": dataclasses.asdict(settings),
+        return {"schema": S.schema_description(spec, speed_range), "settings": dataclasses.asdict(settings),
                 "policy": {"path": str(settings.policy), "sha256": policy_sha,
                            "hydro_trained": (policy.run_config or {}).get("hydro")},
                 "command": command or [], "control_dt": dt, "complete": len(done) == settings.num_shards,
@@ -350,7 +371,7 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
         nonlocal new_frames
         path = out / S.shard_name(k)
         atomic_write_bytes(path, data)
-        done[k] = S.read_shard(path, spec)
+        done[k] = S.read_shard(path, spec, speed)
         new_frames += int(done[k][S.STATE].shape[0])
         atomic_write_bytes(out / S.MANIFEST, json.dumps(manifest(), indent=1).encode())
         bar.update(int(done[k][S.STATE].shape[0]))

@@ -3,19 +3,36 @@
     speed_per_angle.png   speed toward the goal of every kept episode against its relative goal angle
     joint_ranges.png      each joint's visited angles (violins) inside its limits
     discards.png          episodes per outcome (kept, and each discard reason)
+    speed_tracking.png    speed-conditioned policies only: speed toward the goal of every kept episode
+                          against the desired speed it was asked for, with the mean per desired-speed bin
 
 and returns a dict of the numbers drawn, for the command's JSON line.
 """
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Dict
+from typing import Any, Dict, List
 
 import numpy as np
 
 from swimkit import layouts as L
 
 from . import schema as S
+
+
+SPEED_LABEL = "speed toward the goal over the episode (m/s)"
+
+
+def _save(fig: Any, ax: Any, path: Path, title: str, ylabel: str, legend: bool = True) -> None:
+    """Title, y label and legend on ``ax``; ``fig`` written to ``path`` and closed."""
+    import matplotlib.pyplot as plt
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    if legend:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def write_report(folder: str | Path, out: str | Path | None = None) -> Dict[str, Any]:
@@ -42,12 +59,8 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Dict[str,
               else float("nan") for a, b in zip(edges[:-1], edges[1:])]
     ax.plot(mid, binned, "k-", lw=2, label="kept, mean per 30°")
     ax.set_xlabel("goal angle relative to the heading at episode start (°)")
-    ax.set_ylabel("speed toward the goal over the episode (m/s)")
-    ax.set_title(f"{spec.name}: {int(kept.sum())} kept / {kept.size} episodes")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "speed_per_angle.png", dpi=110)
-    plt.close(fig)
+    _save(fig, ax, out / "speed_per_angle.png", f"{spec.name}: {int(kept.sum())} kept / {kept.size} episodes",
+          SPEED_LABEL)
 
     angles = L.body_state_layout(spec).get(ds.frames[S.STATE], L.JOINT_ANGLES)
     fig, ax = plt.subplots(figsize=(max(4.0, 0.9 * spec.num_joints + 2), 4.0))
@@ -56,25 +69,43 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Dict[str,
     ax.scatter(pos, spec.joint_lower, marker="_", s=300, color="k", label="limits")
     ax.scatter(pos, spec.joint_upper, marker="_", s=300, color="k")
     ax.set_xticks(pos, spec.joint_names, rotation=30, fontsize=8)
-    ax.set_ylabel("joint angle (rad)")
-    ax.set_title(f"{spec.name}: joint angles over {ds.num_frames} kept frames")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "joint_ranges.png", dpi=110)
-    plt.close(fig)
+    _save(fig, ax, out / "joint_ranges.png", f"{spec.name}: joint angles over {ds.num_frames} kept frames",
+          "joint angle (rad)")
 
     counts = {r: int(np.sum(ep[S.EP_REASON] == i)) for i, r in enumerate(S.REASONS)}
     fig, ax = plt.subplots(figsize=(5.6, 3.4))
     ax.bar(list(counts), list(counts.values()), color=["tab:green"] + ["tab:red"] * (len(counts) - 1))
     for x, v in enumerate(counts.values()):
         ax.text(x, v, str(v), ha="center", va="bottom", fontsize=8)
-    ax.set_ylabel("episodes")
-    ax.set_title(f"{spec.name}: episode outcomes")
-    fig.tight_layout()
-    fig.savefig(out / "discards.png", dpi=110)
-    plt.close(fig)
-    return {"dataset": str(ds.folder), "swimmer": spec.name, "frames_kept": ds.num_frames,
-            "episodes": int(kept.size), "episodes_by_reason": counts,
-            "mean_speed_per_30deg": [None if np.isnan(b) else round(b, 4) for b in binned],
-            "joint_angle_min": angles.min(0).round(3).tolist(), "joint_angle_max": angles.max(0).round(3).tolist(),
-            "pictures": [str(out / n) for n in ("speed_per_angle.png", "joint_ranges.png", "discards.png")]}
+    _save(fig, ax, out / "discards.png", f"{spec.name}: episode outcomes", "episodes", legend=False)
+    pictures = ["speed_per_angle.png", "joint_ranges.png", "discards.png"]
+    result = {"dataset": str(ds.folder), "swimmer": spec.name, "frames_kept": ds.num_frames,
+              "episodes": int(kept.size), "episodes_by_reason": counts,
+              "mean_speed_per_30deg": [None if np.isnan(b) else round(b, 4) for b in binned],
+              "joint_angle_min": angles.min(0).round(3).tolist(), "joint_angle_max": angles.max(0).round(3).tolist()}
+    if ds.speed_range is not None:
+        result["speed_tracking"] = speed_tracking(ep[S.EP_DESIRED_SPEED][kept], speed[kept], ds.speed_range)
+        fig, ax = plt.subplots(figsize=(5.6, 4.0))
+        ax.scatter(ep[S.EP_DESIRED_SPEED][kept], speed[kept], s=6, alpha=0.5, label="kept episodes")
+        rows = [r for r in result["speed_tracking"] if r["episodes"]]
+        ax.plot([r["desired_m_s"] for r in rows], [r["mean_speed_toward_goal_m_s"] for r in rows], "k-", lw=2,
+                label="mean per bin")
+        ax.plot(ds.speed_range, ds.speed_range, "--", color="gray", label="as requested")
+        ax.set_xlabel("desired speed (m/s)")
+        _save(fig, ax, out / "speed_tracking.png", f"{spec.name}: speed tracking", SPEED_LABEL)
+        pictures.append("speed_tracking.png")
+    result["pictures"] = [str(out / n) for n in pictures]
+    return result
+
+
+def speed_tracking(desired: np.ndarray, reached: np.ndarray, speed_range: tuple, bins: int = 5) -> List[Dict[str, Any]]:
+    """Per desired-speed bin (``bins`` equal bins over the range): its middle, the episodes in it and
+    their mean speed toward the goal (None when empty)."""
+    edges = np.linspace(speed_range[0], speed_range[1], bins + 1)
+    which = np.clip(np.searchsorted(edges, desired, side="right") - 1, 0, bins - 1)
+    out = []
+    for b in range(bins):
+        sel = which == b
+        out.append({"desired_m_s": round(float(0.5 * (edges[b] + edges[b + 1])), 4), "episodes": int(sel.sum()),
+                    "mean_speed_toward_goal_m_s": round(float(reached[sel].mean()), 4) if sel.any() else None})
+    return out

@@ -11,7 +11,12 @@ Per-frame columns (``FRAME_COLUMNS``) are named after ``swimkit.layouts``: frame
 contract state ``s_t`` (``layouts.body_state_layout``), the command and the action taken from it, and the
 reward of the step ``t -> t+1``. Frames of one ``chain`` are consecutive control steps; a new chain starts
 wherever an episode was discarded (the body restarts from a random state there). Per-episode columns
-(``EPISODE_COLUMNS``) record every episode, kept or not, and why.
+(``episode_columns``) record every episode, kept or not, and why.
+
+A dataset of a speed-conditioned gait policy (its run config has ``speed_range``) also holds the desired
+speed the policy observed: per frame (``desired_speed``, constant within an episode) and per episode
+(``ep_desired_speed``); the manifest's schema states the range (``speed_range``, null without). Schema
+version 1 (before the speed input) reads as a dataset without desired speed.
 
 Root velocities in ``state`` are step-consistent (``root_step_velocity``): the root-frame velocity that
 ``root_integrate`` (the runtime's integrator, runtime_cpp/src/kinematics.h) turns from pose ``t-1`` into
@@ -29,14 +34,15 @@ import os
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Dict, Iterable, List, Mapping
+from typing import Any, Dict, Iterable, List, Mapping, Sequence, Tuple
 
 import numpy as np
 
 from swimkit import layouts as L
 
 SCHEMA = "swimkit.motion_dataset"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+READABLE_VERSIONS = (1, 2)               # version 1: no speed_range key, never a desired-speed column
 MANIFEST = "manifest.json"
 SHARD_PREFIX, SHARD_SUFFIX = "shard-", ".npz"
 
@@ -52,6 +58,7 @@ REWARD = "reward"
 EPISODE = "episode"                      # episode id, unique within the dataset
 CHAIN = "chain"                          # chain id, unique within the dataset
 STEP = "step"                            # control step within the episode
+DESIRED_SPEED = L.DESIRED_SPEED          # m/s the policy was asked to swim at (speed-conditioned policies)
 
 ROOT_POSE_LAYOUT = L.Layout.of(("x", 1), ("y", 1), ("heading", 1))
 
@@ -60,18 +67,23 @@ EP_ID, EP_CHAIN, EP_SEED, EP_TARGET_ANGLE, EP_RELATIVE_ANGLE = (
     "ep_id", "ep_chain", "ep_seed", "ep_target_angle", "ep_relative_angle")
 EP_LENGTH, EP_KEPT, EP_REASON, EP_MEAN_REWARD, EP_REWARD_RATE, EP_SPEED = (
     "ep_length", "ep_kept", "ep_reason", "ep_mean_reward", "ep_reward_rate", "ep_speed_toward_target")
+EP_DESIRED_SPEED = "ep_desired_speed"
 # Why an episode was (not) kept; ep_reason holds the index into this tuple.
 REASONS = ("kept", "below_running_average", "diverged", "shard_full")
 
 
-def frame_columns(spec: Any) -> Dict[str, tuple]:
-    """Column name -> (trailing shape, dtype) of every per-frame array for swimmer ``spec``."""
+def frame_columns(spec: Any, speed: bool = False) -> Dict[str, tuple]:
+    """Column name -> (trailing shape, dtype) of every per-frame array for swimmer ``spec``; ``speed``:
+    a speed-conditioned policy's dataset (with the desired-speed column)."""
     n = spec.num_joints
-    return {STATE: ((L.body_state_layout(n).total,), "float32"), TARGET: ((2,), "float32"),
+    cols = {STATE: ((L.body_state_layout(n).total,), "float32"), TARGET: ((2,), "float32"),
             POLICY_TARGET: ((2,), "float32"), ACTION: ((L.action_layout(n).total,), "float32"),
             ROOT_POSE: ((ROOT_POSE_LAYOUT.total,), "float64"), LINKS: ((n + 1, 3), "float32"),
             SIM_ROOT_VELOCITY: ((3,), "float32"), REWARD: ((), "float32"), EPISODE: ((), "int64"),
             CHAIN: ((), "int64"), STEP: ((), "int32")}
+    if speed:
+        cols[DESIRED_SPEED] = ((), "float32")
+    return cols
 
 
 EPISODE_COLUMNS = {EP_ID: "int64", EP_CHAIN: "int64", EP_SEED: "int64", EP_TARGET_ANGLE: "float64",
@@ -79,19 +91,43 @@ EPISODE_COLUMNS = {EP_ID: "int64", EP_CHAIN: "int64", EP_SEED: "int64", EP_TARGE
                    EP_MEAN_REWARD: "float64", EP_REWARD_RATE: "float64", EP_SPEED: "float64"}
 
 
+def episode_columns(speed: bool = False) -> Dict[str, str]:
+    """Column name -> dtype of every per-episode array (``speed`` as for ``frame_columns``)."""
+    return {**EPISODE_COLUMNS, **({EP_DESIRED_SPEED: "float64"} if speed else {})}
+
+
 class DatasetError(ValueError):
     """A dataset folder, shard or manifest that cannot be used; the message names the file."""
 
 
-def schema_description(spec: Any) -> Dict[str, Any]:
-    """What the manifest states about the layout; two datasets with equal descriptions can be mixed."""
+def schema_description(spec: Any, speed_range: Sequence[float] | None = None,
+                       version: int = SCHEMA_VERSION) -> Dict[str, Any]:
+    """What the manifest states about the layout; two datasets with equal descriptions can be mixed.
+    ``speed_range``: the (low, high) m/s of a speed-conditioned policy, None without; ``version``: the
+    description an older swimkit wrote (version 1 knows no speed range)."""
     n = spec.num_joints
-    return {"schema": SCHEMA, "version": SCHEMA_VERSION, "swimmer": spec.name, "joints": n,
+    speed = speed_range is not None
+    if speed and version < 2:
+        raise ValueError(f"schema version {version} has no desired speed")
+    desc = {"schema": SCHEMA, "version": version, "swimmer": spec.name, "joints": n,
             "state_layout": L.body_state_layout(n).to_metadata(),
             "action_layout": L.action_layout(n).to_metadata(),
             "root_pose_layout": ROOT_POSE_LAYOUT.to_metadata(),
-            "frame_columns": {k: {"shape": list(s), "dtype": d} for k, (s, d) in frame_columns(spec).items()},
-            "episode_columns": dict(EPISODE_COLUMNS), "reasons": list(REASONS)}
+            "frame_columns": {k: {"shape": list(s), "dtype": d} for k, (s, d) in frame_columns(spec, speed).items()},
+            "episode_columns": episode_columns(speed), "reasons": list(REASONS)}
+    if version >= 2:
+        desc["speed_range"] = [float(v) for v in speed_range] if speed else None
+    return desc
+
+
+def as_speed_range(value: Sequence[float] | None) -> Tuple[float, float] | None:
+    """A stored ``speed_range`` (a gait run config's, a manifest's) as (low, high) m/s; None stays None."""
+    return None if value is None else (float(value[0]), float(value[1]))
+
+
+def speed_range_of(manifest: Mapping[str, Any]) -> Tuple[float, float] | None:
+    """The (low, high) m/s desired-speed range a dataset was made over; None: not speed-conditioned."""
+    return as_speed_range(manifest["schema"].get("speed_range"))
 
 
 # -- step-consistent root velocity (the inverse of runtime_cpp's root_integrate) ---------------------
@@ -137,8 +173,9 @@ def file_sha256(path: Path) -> str:
     return sha256(Path(path).read_bytes())
 
 
-def read_shard(path: Path, spec: Any) -> Dict[str, np.ndarray]:
-    """Every column of one shard, checked against the swimmer's schema (DatasetError naming the file)."""
+def read_shard(path: Path, spec: Any, speed: bool = False) -> Dict[str, np.ndarray]:
+    """Every column of one shard, checked against the swimmer's schema (with the desired-speed columns
+    when ``speed``); DatasetError naming the file."""
     try:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
@@ -146,8 +183,14 @@ def read_shard(path: Path, spec: Any) -> Dict[str, np.ndarray]:
         raise DatasetError(f"{path}: shard missing") from None
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
         raise DatasetError(f"{path}: not a readable shard (truncated or corrupt?): {e}") from None
+    check_columns(arrays, path, spec, speed)
+    return arrays
+
+
+def check_columns(arrays: Mapping[str, np.ndarray], path: Path, spec: Any, speed: bool = False) -> None:
+    """DatasetError (naming ``path``) unless a shard's arrays hold every column of the schema."""
     frames = None
-    for name, (shape, dtype) in frame_columns(spec).items():
+    for name, (shape, dtype) in frame_columns(spec, speed).items():
         a = arrays.get(name)
         if a is None:
             raise DatasetError(f"{path}: no column {name!r} (another schema?)")
@@ -158,13 +201,12 @@ def read_shard(path: Path, spec: Any) -> Dict[str, np.ndarray]:
             frames = a.shape[0]
         elif a.shape[0] != frames:
             raise DatasetError(f"{path}: column {name!r} has {a.shape[0]} rows, others {frames}")
-    for name, dtype in EPISODE_COLUMNS.items():
+    for name, dtype in episode_columns(speed).items():
         a = arrays.get(name)
         if a is None or a.ndim != 1 or a.dtype != np.dtype(dtype):
             raise DatasetError(f"{path}: episode column {name!r} missing or not {dtype}")
     if not np.all(np.isfinite(arrays[STATE])):
         raise DatasetError(f"{path}: non-finite states")
-    return arrays
 
 
 @dataclass
@@ -174,6 +216,11 @@ class Dataset:
     manifest: Dict[str, Any]
     frames: Dict[str, np.ndarray]
     episodes: Dict[str, np.ndarray]
+
+    @property
+    def speed_range(self) -> Tuple[float, float] | None:
+        """(low, high) m/s of the desired speeds, None when the policy had no speed input."""
+        return speed_range_of(self.manifest)
 
     @property
     def num_frames(self) -> int:
@@ -196,8 +243,9 @@ def read_manifest(folder: Path) -> Dict[str, Any]:
         raise DatasetError(f"{path}: not JSON: {e}") from None
     if m.get("schema", {}).get("schema") != SCHEMA:
         raise DatasetError(f"{path}: not a {SCHEMA} manifest")
-    if m["schema"].get("version") != SCHEMA_VERSION:
-        raise DatasetError(f"{path}: schema version {m['schema'].get('version')}, this swimkit reads {SCHEMA_VERSION}")
+    if m["schema"].get("version") not in READABLE_VERSIONS:
+        raise DatasetError(f"{path}: schema version {m['schema'].get('version')}, this swimkit reads "
+                           f"{', '.join(map(str, READABLE_VERSIONS))}")
     return m
 
 
@@ -210,7 +258,8 @@ def load_dataset(folder: str | Path, swimmer: str | None = None) -> Dataset:
     if swimmer is not None and swimmer != name:
         raise DatasetError(f"{folder / MANIFEST}: a dataset of {name!r}, not of {swimmer!r}")
     spec = load_swimmer(name)
-    if m["schema"] != schema_description(spec):
+    speed_range = speed_range_of(m)
+    if m["schema"] != schema_description(spec, speed_range, m["schema"]["version"]):
         raise DatasetError(f"{folder / MANIFEST}: its schema differs from {name}'s current one (swimmer config "
                            f"or swimkit changed since); regenerate the dataset")
     shards = m.get("shards", [])
@@ -224,9 +273,9 @@ def load_dataset(folder: str | Path, swimmer: str | None = None) -> Dataset:
             raise DatasetError(f"{p}: shard listed in the manifest is missing")
         if sha256(data) != sh["sha256"]:
             raise DatasetError(f"{p}: content differs from the manifest's hash (changed or truncated)")
-        parts.append(read_shard(p, spec))
-    frames = {k: np.concatenate([p[k] for p in parts]) for k in frame_columns(spec)}
-    episodes = {k: np.concatenate([p[k] for p in parts]) for k in EPISODE_COLUMNS}
+        parts.append(read_shard(p, spec, speed_range is not None))
+    frames = {k: np.concatenate([p[k] for p in parts]) for k in frame_columns(spec, speed_range is not None)}
+    episodes = {k: np.concatenate([p[k] for p in parts]) for k in episode_columns(speed_range is not None)}
     if frames[STATE].shape[0] == 0:
         raise DatasetError(f"{folder}: the dataset has no kept frame")
     return Dataset(folder, m, frames, episodes)

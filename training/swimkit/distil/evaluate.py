@@ -11,6 +11,12 @@ the gait policy it was distilled from (run in the fluid simulator), and hands on
     long rows        ``long_frames``-frame runtime rollouts with and without projection, goals changing
     summary          the issue's targets checked (speed within 10 %, convergence within 1.2x, heading)
 
+A speed-conditioned controller (``swimkit.speed_range``) is evaluated with its teacher at the slow,
+cruise and fast requests of ``swimkit.gait.assess.eval_speeds``: its direction rows name the request
+(``speed_name``, ``desired_speed_m_s``), a ``speed`` row per controller and request holds the speed
+reached (means over the directions), and the turn, long and summary rows and the paths are those at the
+cruise request. A controller without a speed input gets the rows above only, at its nominal speed.
+
 Definitions (docs/distillation.md): travel direction and speed are those of the root's displacement
 over the last second. A rollout has converged at the first time from which on the travel direction
 stays within 15° of the goal and the speed stays at or above half its mean over the last 2 s (null
@@ -62,9 +68,11 @@ def path_metrics(xy: np.ndarray, goal: np.ndarray, dt: float) -> Dict[str, float
 
 # -- the teacher in the fluid ---------------------------------------------------------------------------
 def policy_paths(policy_path: str, goals: List[np.ndarray], seconds: float, grid: int = 80, hydro: str = "cfd",
-                 switch: Optional[List[np.ndarray]] = None, switch_at: float = 0.0, threads: int = 2) -> np.ndarray:
+                 switch: Optional[List[np.ndarray]] = None, switch_at: float = 0.0, threads: int = 2,
+                 speed: Optional[float] = None) -> np.ndarray:
     """Root paths (len(goals), T+1, 2) of the gait policy from rest at heading 0, one simulation per
-    goal; with ``switch``, goal k becomes switch[k] at ``switch_at`` seconds."""
+    goal; with ``switch``, goal k becomes switch[k] at ``switch_at`` seconds; ``speed``: the desired
+    speed asked of a speed-conditioned policy (ignored by one without a speed input)."""
     import dataclasses
 
     import torch
@@ -84,7 +92,7 @@ def policy_paths(policy_path: str, goals: List[np.ndarray], seconds: float, grid
     rest = 0.5 * (task.lower + task.upper)
     for i, g in enumerate(goals):
         task.reset_one(i, {"heading": 0.0, "joint_angles": rest, "velocity": np.zeros(task.v.shape[1]),
-                           "target_direction": (1.0, 0.0)})
+                           "target_direction": (1.0, 0.0), **({} if speed is None else {"desired_speed": speed})})
         easing.reset(i, g, 0.0)
     steps = int(round(seconds / task.control_dt))
     xy = np.zeros((n, steps + 1, 2))
@@ -105,14 +113,35 @@ def policy_paths(policy_path: str, goals: List[np.ndarray], seconds: float, grid
 
 
 # -- the student in the runtime -------------------------------------------------------------------------
+def _request(ctrl: Any, speed: Optional[float]) -> float:
+    """The speed to ask of a runtime controller: ``speed``, else its nominal speed (0.3 m/s if none)."""
+    return float(speed) if speed is not None else float(ctrl.info["nominal_speed"]) or 0.3
+
+
+def controller_speed_range(model_path: str) -> Optional[tuple]:
+    """(low, high) m/s of a controller file's ``swimkit.speed_range``; None without a speed input."""
+    from swimkit.export.contract import META_SPEED_RANGE
+    from swimkit.runtime import Controller
+    ctrl = Controller.load(model_path)
+    try:
+        lo, hi = (float(v) for v in ctrl.metadata(META_SPEED_RANGE).split(","))
+    except KeyError:
+        return None
+    finally:
+        ctrl.close()
+    return lo, hi
+
+
 def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, projection: bool = True,
-                     switch: Optional[List[np.ndarray]] = None, switch_at: float = 0.0) -> np.ndarray:
+                     switch: Optional[List[np.ndarray]] = None, switch_at: float = 0.0,
+                     speed: Optional[float] = None) -> np.ndarray:
     """Root paths (len(goals), T+1, 2) of the controller in the runtime at heading 0, from the state the
-    runtime gives a new swimmer (its feasible domain's mean state, zero memory): what a game gets."""
+    runtime gives a new swimmer (its feasible domain's mean state, zero memory): what a game gets.
+    ``speed``: the requested speed (default the controller's nominal speed)."""
     from swimkit.runtime import Controller, World
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
-    speed = float(ctrl.info["nominal_speed"]) or 0.3
+    speed = _request(ctrl, speed)
     steps = int(round(seconds * rate))
     out = np.zeros((len(goals), steps + 1, 2))
     for k, g in enumerate(goals):
@@ -130,11 +159,13 @@ def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, p
     return out
 
 
-def long_rollout(model_path: str, frames: int, projection: bool, seed: int = 0) -> Dict[str, Any]:
+def long_rollout(model_path: str, frames: int, projection: bool, seed: int = 0,
+                 speed: Optional[float] = None) -> Dict[str, Any]:
     """``frames`` runtime frames with a new random goal direction every 3-8 s: bounded, finite, swimming?"""
     from swimkit.runtime import Controller, World
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
+    speed = _request(ctrl, speed)
     world = World(projection=projection)
     sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
     rng = np.random.default_rng(seed)
@@ -143,7 +174,7 @@ def long_rollout(model_path: str, frames: int, projection: bool, seed: int = 0) 
     xy[0] = world.root(sw)[:2]
     for t in range(frames):
         if t == next_change:
-            world.set_direction(sw, *_unit(rng.uniform(-math.pi, math.pi)), float(ctrl.info["nominal_speed"]) or 0.3)
+            world.set_direction(sw, *_unit(rng.uniform(-math.pi, math.pi)), speed)
             next_change = t + int(rng.uniform(3, 8) * rate)
         world.step(1.0 / rate)
         st = world.state(sw)
@@ -164,31 +195,45 @@ def long_rollout(model_path: str, frames: int, projection: bool, seed: int = 0) 
 def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: float = 10.0, grid: int = 80,
              long_frames: int = 10_000, threads: int = 2, dt: float = 1.0 / 30.0):
     """(rows, paths): the JSON-able rows (module docstring) and the root paths of both controllers."""
+    from swimkit.gait.assess import eval_speeds
     angles = [2 * math.pi * k / directions for k in range(directions)]
     goals = [_unit(a) for a in angles]
     rows: List[Dict[str, Any]] = []
-    paths = {"gait_policy": policy_paths(policy_path, goals, seconds, grid, threads=threads),
-             "direct_distillation": controller_paths(model_path, goals, seconds)}
-    per: Dict[str, List[Dict[str, float]]] = {}
-    for name, xy in paths.items():
-        per[name] = []
-        for a, g, p in zip(angles, goals, xy):
-            m = path_metrics(p, g, dt)
-            per[name].append(m)
-            rows.append({"row": "direction", "controller": name, "direction_deg": round(math.degrees(a), 2), **m})
+    speeds = eval_speeds(controller_speed_range(model_path))
+    cruise = speeds[len(speeds) // 2][1]   # None: a controller without a speed input, at its own speed
+    reached: Dict[str, Dict[str, Any]] = {}
+    for speed_name, v in speeds:
+        here = {"gait_policy": policy_paths(policy_path, goals, seconds, grid, threads=threads, speed=v),
+                "direct_distillation": controller_paths(model_path, goals, seconds, speed=v)}
+        head = {} if v is None else {"speed_name": speed_name, "desired_speed_m_s": v}
+        metrics: Dict[str, List[Dict[str, float]]] = {}
+        for name, xy in here.items():
+            metrics[name] = [path_metrics(p, g, dt) for g, p in zip(goals, xy)]
+            rows += [{"row": "direction", "controller": name, **head, "direction_deg": round(math.degrees(a), 2), **m}
+                     for a, m in zip(angles, metrics[name])]
+        if v is not None:
+            reached[speed_name] = {"desired_m_s": v}
+            for name, ms in metrics.items():
+                mean = float(np.mean([m["speed_mean"] for m in ms]))
+                rows.append({"row": "speed", "controller": name, **head, "speed_mean": mean,
+                             "speed_toward_goal": float(np.mean([m["speed_toward_goal"] for m in ms])),
+                             "speed_error": abs(mean - v) / v})
+                reached[speed_name][name] = mean
+        if v == cruise:
+            paths, per = here, metrics
     # the response to a 90° change of command after 5 s toward 0°
     turn = {}
     for name, fn in (("gait_policy", lambda: policy_paths(policy_path, [goals[0]], 10.0, grid, switch=[_unit(math.pi / 2)],
-                                                          switch_at=5.0, threads=threads)),
+                                                          switch_at=5.0, threads=threads, speed=cruise)),
                      ("direct_distillation", lambda: controller_paths(model_path, [goals[0]], 10.0, switch=[_unit(math.pi / 2)],
-                                                                      switch_at=5.0))):
+                                                                      switch_at=5.0, speed=cruise))):
         xy = fn()[0]
         k0 = int(round(5.0 / dt))
         m = path_metrics(xy[k0:], _unit(math.pi / 2), dt)
         turn[name] = m
         rows.append({"row": "turn90", "controller": name, "response_s": m["converge_s"],
                      "final_heading_error_deg": m["final_heading_error_deg"], "speed_mean_after": m["speed_mean"]})
-    longs = [long_rollout(model_path, long_frames, proj) for proj in (True, False)] if long_frames else []
+    longs = [long_rollout(model_path, long_frames, proj, speed=cruise) for proj in (True, False)] if long_frames else []
     rows += [{"row": "long", "controller": "direct_distillation", **r} for r in longs]
     teacher, student = per["gait_policy"], per["direct_distillation"]
     speed_ok = [abs(s["speed_mean"] - t["speed_mean"]) <= 0.1 * t["speed_mean"] for s, t in zip(student, teacher)]
@@ -204,6 +249,9 @@ def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: f
                "policy_converge_s_median": _median_time([t["converge_s"] for t in teacher]),
                "dd_converge_s_median": _median_time([s["converge_s"] for s in student]),
                "turn90_response_s": {k: v["converge_s"] for k, v in turn.items()}}
+    if cruise is not None:
+        summary["desired_speed_m_s"] = cruise
+        summary["speed_reached_m_s"] = reached
     if longs:
         summary["long_projection_ok"] = bool(longs[0]["nonfinite_frames"] == 0 and longs[0]["max_abs_state"] < 1e3
                                              and longs[0]["mean_speed"] >= 0.5 * policy_speed)
@@ -230,7 +278,8 @@ def figure(rows: List[Dict[str, Any]], paths: Dict[str, np.ndarray], png: str, t
         ax.set_ylim(-span, span)
         ax.set_title(name.replace("_", " "), fontsize=10)
         ax.set_xlabel("x (m)")
-    dirs = [r for r in rows if r["row"] == "direction"]
+    want = next(r for r in rows if r["row"] == "summary").get("desired_speed_m_s")  # the cruise request
+    dirs = [r for r in rows if r["row"] == "direction" and r.get("desired_speed_m_s") == want]
     for name, mark in (("gait_policy", "o-"), ("direct_distillation", "s-")):
         d = [r for r in dirs if r["controller"] == name]
         a = [r["direction_deg"] for r in d]

@@ -18,7 +18,7 @@ import torch
 from swimkit.dataset import schema as DS
 from swimkit.files import atomic_write_bytes
 
-from .direct import DirectDistillation, export_dd
+from .direct import DirectDistillation, dataset_controls, export_dd
 from .train_dd import load_model
 
 CONTROL_RATE_HZ = 30.0
@@ -59,9 +59,9 @@ def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, gr
     onnx_path = str(dst / "direct_distillation.onnx")
     speed = float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0)
     export_dd(model, spec, ds.frames[DS.STATE], onnx_path, nominal_speed=max(speed, 0.05),
-              control_rate_hz=CONTROL_RATE_HZ)
+              control_rate_hz=CONTROL_RATE_HZ, speed_range=ds.speed_range)
     assert_conforms(onnx.load(onnx_path), "sentis")
-    err = onnx_vs_torch(model, onnx_path, ds.frames[DS.STATE][0], ds.frames[DS.TARGET][0])
+    err = onnx_vs_torch(model, onnx_path, ds.frames[DS.STATE][0], dataset_controls(ds)[0])
     policy = ds.manifest["settings"]["policy"]
     rows, paths = evaluate(onnx_path, policy, grid=grid, long_frames=evaluate_long, threads=threads)
     figure(rows, paths, str(dst / "direct_distillation_eval.png"), title=f"{spec.name}: gait policy (fluid) vs "

@@ -8,9 +8,10 @@ Takes ``DDConfig`` (dataset folder, run folder, sizes, schedule) and hands on a 
     tb/                the same scalars for TensorBoard
     model.pt           the final model with its normalisation statistics (input of ``export_dd``)
 
-Training: windows of ``window`` consecutive frames of one dataset chain, batches of ``batch`` windows;
-the LSTM starts from zero memory and runs ``warmup`` frames teacher-forced without loss, then the loss is
-the normalised MSE of the next state, back-propagated every ``tbptt`` frames (truncated BPTT: memory and
+Training: windows of ``window`` consecutive frames of one dataset chain, batches of ``batch`` windows,
+the control from ``direct.dataset_controls`` (with the desired speed for a speed-conditioned dataset);
+the LSTM starts from zero memory and runs ``warmup`` frames teacher-forced without loss, then the loss
+is the normalised MSE of the next state, back-propagated every ``tbptt`` frames (truncated BPTT: memory and
 fed-back states are detached between chunks). Scheduled sampling keeps long rollouts stable: each frame,
 each window feeds back its own previous prediction instead of the recorded state with probability p,
 ramped from 0 to ``rollout_prob`` over the first half of training, so the loss covers the model's own
@@ -33,7 +34,7 @@ from swimkit import layouts as L
 from swimkit.dataset import schema as DS
 from swimkit.files import atomic_torch_save, atomic_write_bytes
 
-from .direct import DirectDistillation, NormStats
+from .direct import DirectDistillation, NormStats, dataset_controls
 from .run_folder import RunFolder, require_positive
 
 
@@ -75,8 +76,10 @@ class Windows:
     """Consecutive (state, control, next state) windows of a dataset's chains, split train / validation."""
 
     def __init__(self, ds: DS.Dataset, window: int, validation: float, seed: int):
+        controls = dataset_controls(ds)
+        self.speed = ds.speed_range is not None
         self.states = torch.as_tensor(ds.frames[DS.STATE], dtype=torch.float32)
-        self.controls = torch.as_tensor(ds.frames[DS.TARGET], dtype=torch.float32)
+        self.controls = torch.as_tensor(controls, dtype=torch.float32)
         chains = [c for c in ds.chains() if c.size > window + 1]
         if not chains:
             raise DS.DatasetError(f"{ds.folder}: no chain longer than {window + 1} frames (the window); "
@@ -88,7 +91,7 @@ class Windows:
         self.window = window
         self.starts = np.concatenate([c[: c.size - window - 1 + 1] for c in self.train_chains])
         pairs = np.concatenate([c[:-1] for c in self.train_chains])
-        self.stats = NormStats.from_arrays(ds.frames[DS.STATE][pairs], ds.frames[DS.TARGET][pairs],
+        self.stats = NormStats.from_arrays(ds.frames[DS.STATE][pairs], controls[pairs],
                                            ds.frames[DS.STATE][pairs + 1])
 
     def batch(self, rng: np.random.Generator, size: int):
@@ -170,7 +173,7 @@ def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: O
     spec_joints = int(ds.manifest["schema"]["joints"])
     win = Windows(ds, cfg.window, cfg.validation_frames, cfg.seed)
     torch.manual_seed(cfg.seed)
-    model = DirectDistillation(spec_joints, win.stats, cfg.hidden, cfg.layers, cfg.encoder)
+    model = DirectDistillation(spec_joints, win.stats, cfg.hidden, cfg.layers, cfg.encoder, speed=win.speed)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, cfg.steps, eta_min=cfg.lr * 0.05)
     rng = np.random.default_rng(cfg.seed)
