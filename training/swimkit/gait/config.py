@@ -36,6 +36,8 @@ class RunConfig:
     clock_hz: float = 0.0            # gait clock in the observation (TaskSettings.clock_hz); 0 = thesis
     action_smoothing: float = 1.0    # actuator control low-pass (TaskSettings.action_smoothing); 1 = thesis
     speed_range: tuple[float, float] | None = None  # m/s: desired-speed input and reward (TaskSettings); None = thesis
+    speed_overshoot: float = 1.0     # reward slope above the desired speed (TaskSettings.speed_overshoot)
+    w_exploration: float = 0.1       # weight of the thesis' exploration term, eq. 3.8 (TaskSettings)
     init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)
     checkpoint_every: int = 5        # PPO updates between checkpoints
     out: str = "runs/gait"           # run folder

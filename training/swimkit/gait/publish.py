@@ -30,7 +30,7 @@ import torch
 
 from swimkit.simulate import load_swimmer
 
-from .assess import AssessSettings, assess_run
+from .assess import AssessSettings, assess_run, score, targets_met
 from .config import RunConfig, read_config
 from .evaluate import eval_returns, rollout_video, target_rollouts, targets8_figure
 from .export import FrozenPolicy, export_onnx
@@ -90,19 +90,23 @@ def publish(run: Path, models: Path, video: bool = True) -> dict[str, Any]:
     return info
 
 
-def _assessment(policy: Path, out: Path, st: AssessSettings, video: bool, log: Callable[[str], None]) -> dict:
+def _assessment(policy: Path, out: Path, swimmer: str, st: AssessSettings, video: bool,
+                log: Callable[[str], None]) -> dict:
     """``out/assess.json`` when it judged exactly this file with these settings, else a new evaluation."""
     import hashlib
     rec = out / "assess.json"
     sha = hashlib.sha256(policy.read_bytes()).hexdigest()
-    if rec.is_file():
-        old = json.loads(rec.read_text())
-        same = old.get("policy_sha256") == sha and old.get("verdict", {}).get("settings") == asdict(st)
-        if same and (not video or (out / "targets4.mp4").is_file()):
-            return old
-    for _ in assess_run(policy, st, out_dir=out, video=video, log=log):
-        pass
-    return json.loads(rec.read_text())
+    res = json.loads(rec.read_text()) if rec.is_file() else {}
+    same = res.get("policy_sha256") == sha and res.get("verdict", {}).get("settings") == asdict(st)
+    if not same or (video and not (out / "targets4.mp4").is_file()):
+        for _ in assess_run(policy, st, out_dir=out, video=video, log=log):
+            pass
+        res = json.loads(rec.read_text())
+    # judged with the current rules, whatever version of them wrote the file
+    v = res["verdict"]
+    v["targets"] = targets_met(res["summary"], v, swimmer)
+    v["score"] = list(score(v["targets"], res["summary"]))
+    return res
 
 
 def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettings(), video: bool = True,
@@ -112,13 +116,13 @@ def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettin
 
     rc = read_config(run)
     dst = models / rc.swimmer
-    new = _assessment(run / "checkpoint.pt", run, st, video, log)
+    new = _assessment(run / "checkpoint.pt", run, rc.swimmer, st, video, log)
     shipped = dst / "gait_policy.pt"
     old = None
     if shipped.is_file():
         eval_dir = run / "shipped_eval"
         eval_dir.mkdir(exist_ok=True)
-        old = _assessment(shipped, eval_dir, st, False, log)
+        old = _assessment(shipped, eval_dir, rc.swimmer, st, False, log)
     result = {"swimmer": rc.swimmer, "run": str(run), "score_new": new["verdict"]["score"],
               "targets_new": new["verdict"]["targets"],
               "score_shipped": old["verdict"]["score"] if old else None,
