@@ -153,3 +153,18 @@ def test_publish_if_better_publishes_a_first_policy_and_refuses_a_tie(tmp_path):
     assert (models / "five_link" / "targets16.png").is_file() and (models / "five_link" / "gait_policy.onnx").is_file()
     again = publish_if_better(tmp_path / "run", models, st, video=False, log=lambda m: None)
     assert not again["published"] and again["score_new"] == again["score_shipped"]
+
+
+def test_bench_train_in_the_fluid_reports_its_ratio_to_the_simulator_batch(tmp_path):
+    """The CFD row of make bench-train, on a tiny grid and batch: the simulator's batch rate is measured
+    twice in the same run and the training rate is given as a ratio of their mean."""
+    from swimkit.gait.bench import run_bench
+
+    rc = RunConfig(swimmer="five_link", hydro="cfd", grid=16, clock_hz=1.0, action_smoothing=0.2, sim_threads=1,
+                   out=str(tmp_path / "bench")).resolved()
+    rc = rc.replace(ppo=rc.ppo.replace(num_envs=2, num_steps=16, total_steps=64), max_episode_steps=16)
+    res = run_bench(rc, max_wall=0)
+    assert len(res["sim_batch_steps_per_s"]) == 2 and all(x > 0 for x in res["sim_batch_steps_per_s"])
+    assert res["ratio_to_sim_batch"] == pytest.approx(
+        res["env_steps_per_s"] / np.mean(res["sim_batch_steps_per_s"]), rel=0.01)
+    assert "time_to_speed_s" not in res and res["grid"] == 16
