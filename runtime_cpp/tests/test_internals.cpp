@@ -190,7 +190,35 @@ static void test_metadata() {
   g["swimkit.control_layout"] = "target_direction:0:2;gait_clock:2:2";
   swk::spec_parse(g, &s);
   CHECK(s.kind == SWK_KIND_GAIT_POLICY && s.state.width == 8 && s.control.width == 4 && s.contract_version == 2);
-  const char* bad[][2] = {{"swimkit.contract_version", "3"},
+  CHECK(s.c_speed == -1);
+  // Version 3: a desired speed slice with its trained range.
+  swk::MetadataMap v3 = m;
+  v3["swimkit.contract_version"] = "3";
+  v3["swimkit.control_layout"] = "target_direction:0:2;desired_speed:2:1";
+  v3["swimkit.speed_range"] = "0.1,0.5";
+  swk::spec_parse(v3, &s);
+  CHECK(s.c_speed == 2 && s.speed_low == 0.1f && s.speed_high == 0.5f && s.contract_version == 3);
+  const char* bad_speed[][2] = {{"swimkit.speed_range", ""},            // slice without its range
+                                {"swimkit.speed_range", "0.5,0.1"},     // low above high
+                                {"swimkit.speed_range", "0,0.5"},       // not a speed
+                                {"swimkit.speed_range", "0.1"},         // one number
+                                {"swimkit.contract_version", "2"}};     // slice before version 3
+  // A spec the parser must refuse with SWK_MODEL_ERROR and a message.
+  auto refused = [&s](const swk::MetadataMap& mm) {
+    try {
+      swk::spec_parse(mm, &s);
+    } catch (const swk::Error& e) {
+      return e.status == SWK_MODEL_ERROR && !e.message.empty();
+    }
+    return false;
+  };
+  for (auto& kv : bad_speed) {
+    swk::MetadataMap mm = v3;
+    if (kv[1][0]) mm[kv[0]] = kv[1]; else mm.erase(kv[0]);
+    CHECK(refused(mm));
+  }
+  const char* bad[][2] = {{"swimkit.contract_version", "4"},
+                          {"swimkit.speed_range", "0.1,0.5"},
                           {"swimkit.contract_version", "0"},
                           {"swimkit.control_rate_hz", "nan"},
                           {"swimkit.state_layout", "root_linear_velocity:1:2"},
@@ -202,13 +230,7 @@ static void test_metadata() {
   for (auto& kv : bad) {
     swk::MetadataMap mm = m;
     mm[kv[0]] = kv[1];
-    bool threw = false;
-    try {
-      swk::spec_parse(mm, &s);
-    } catch (const swk::Error& e) {
-      threw = e.status == SWK_MODEL_ERROR && !e.message.empty();
-    }
-    CHECK(threw);
+    CHECK(refused(mm));
   }
 }
 
