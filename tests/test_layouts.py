@@ -128,7 +128,10 @@ def test_shipped_gait_policy_files_declare_the_env_observation(swimmer):
     m = onnx.load(str(MODELS / swimmer / "gait_policy.onnx"))
     meta = {p.key: p.value for p in m.metadata_props}
     clock_hz = float(meta[C.META_GAIT_CLOCK_HZ])
-    env = SwimEnv(meta[C.META_SWIMMER], hydro="simplified", grid=16, task_settings=TaskSettings(clock_hz=clock_hz))
+    speed = meta.get(C.META_SPEED_RANGE)   # contract 3: a speed-conditioned policy observes its desired speed
+    speed_range = tuple(float(x) for x in speed.split(",")) if speed else None
+    env = SwimEnv(meta[C.META_SWIMMER], hydro="simplified", grid=16,
+                  task_settings=TaskSettings(clock_hz=clock_hz, speed_range=speed_range))
     declared = L.Layout.parse(meta[C.META_STATE_LAYOUT]) + L.Layout.parse(meta[C.META_CONTROL_LAYOUT])
     assert meta[C.META_SWIMMER] == swimmer and list(declared) == list(env.observation_layout)
     widths = {vi.name: vi.type.tensor_type.shape.dim[1].dim_value for vi in list(m.graph.input) + list(m.graph.output)}

@@ -18,7 +18,9 @@ from swimkit.dataset.generate import DatasetSettings, generate, make_shard, load
 from swimkit.simulate.swimmer_config import load_swimmer
 
 ROOT = Path(__file__).resolve().parents[2]
-POLICY = str(ROOT / "models" / "five_link" / "gait_policy.pt")
+# The teacher these mechanics tests were written around: the simplified-hydrodynamics policy (fixed; the
+# shipped gait_policy.pt is replaced whenever a better one is published).
+POLICY = str(ROOT / "models" / "five_link" / "gait_policy_simplified.pt")
 
 
 def tiny(**kw) -> DatasetSettings:
@@ -135,7 +137,7 @@ def test_bad_inputs_name_the_file(made, tmp_path):
     out, _ = made
     with pytest.raises(S.DatasetError, match="alien"):
         S.load_dataset(out, "alien")
-    with pytest.raises(S.DatasetError, match=r"gait_policy\.pt.*four_link"):
+    with pytest.raises(S.DatasetError, match=r"gait_policy_simplified\.pt.*four_link"):
         load_policy(POLICY, "four_link")
     with pytest.raises(S.DatasetError, match="not a gait-policy checkpoint"):
         bad = tmp_path / "bad.pt"

@@ -26,7 +26,9 @@ from swimkit.distil.train_mm import MMConfig, load_mm, train
 from swimkit.export.checker import check_controller
 
 ROOT = Path(__file__).resolve().parents[2]
-POLICY = str(ROOT / "models" / "five_link" / "gait_policy.pt")
+# The teacher these mechanics tests were written around: the simplified-hydrodynamics policy (fixed; the
+# shipped gait_policy.pt is replaced whenever a better one is published).
+POLICY = str(ROOT / "models" / "five_link" / "gait_policy_simplified.pt")
 LIB = ROOT / "build" / "runtime" / "libswimkit.so"
 
 
