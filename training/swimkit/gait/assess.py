@@ -272,10 +272,14 @@ def targets_met(summary: list[dict[str, Any]], verdict: dict[str, Any], swimmer:
 
 def score(met: dict[str, bool | None], summary: list[dict[str, Any]]) -> tuple[int, int, float]:
     """What ``gait-publish --if-better`` compares, in this order: targets met; requested speeds held
-    within 15 % from rest (0 without a speed input); the cruise worst/best direction ratio."""
+    within 15 % from rest, counted only when the speed reached rises with the request (a policy that
+    swims at one speed whatever it is asked holds none; 0 without a speed input); the cruise worst/best
+    direction ratio."""
     rest = [s for s in summary if s["start"] == "rest"]
     cruise = next((s for s in rest if s["speed_name"] in ("cruise", "own")), rest[0] if rest else {})
-    held = sum(1 for s in rest if s.get("speed_error") is not None and s["speed_error"] <= 0.15)
+    reached = [s["mean_cruise_speed_m_s"] for s in rest]
+    follows = len(reached) > 1 and all(np.diff(reached) > 0)
+    held = sum(1 for s in rest if s.get("speed_error") is not None and s["speed_error"] <= 0.15) if follows else 0
     return int(sum(bool(v) for v in met.values())), held, float(cruise.get("worst_over_best") or 0.0)
 
 
