@@ -168,3 +168,15 @@ def test_bench_train_in_the_fluid_reports_its_ratio_to_the_simulator_batch(tmp_p
     assert res["ratio_to_sim_batch"] == pytest.approx(
         res["env_steps_per_s"] / np.mean(res["sim_batch_steps_per_s"]), rel=0.01)
     assert "time_to_speed_s" not in res and res["grid"] == 16
+
+
+def test_the_publish_score_counts_held_speeds_only_when_the_speed_follows_the_request():
+    from swimkit.gait.assess import score
+
+    def summary(reached, requests=(0.15, 0.3, 0.45)):
+        return [{"start": "rest", "speed_name": n, "worst_over_best": 0.6, "mean_cruise_speed_m_s": r,
+                 "speed_error": abs(r - v) / v} for n, r, v in zip(("slow", "cruise", "fast"), reached, requests)]
+    met = {"a": True, "b": False}
+    assert score(met, summary((0.16, 0.31, 0.40))) == (1, 3, 0.6)
+    assert score(met, summary((0.16, 0.40, 0.46))) == (1, 2, 0.6)
+    assert score(met, summary((0.16, 0.16, 0.16))) == (1, 0, 0.6)  # one speed for every request holds none
