@@ -16,6 +16,16 @@ from typing import Any
 from swimkit.dataset.schema import DatasetError
 
 
+def _add_evaluation_options(e) -> None:
+    """The evaluation's size and the figure, shared by eval-controllers and eval-dd."""
+    e.add_argument("--directions", type=int, default=16)
+    e.add_argument("--seconds", type=float, default=10.0)
+    e.add_argument("--grid", type=int, default=80)
+    e.add_argument("--long-frames", type=int, default=10_000)
+    e.add_argument("--threads", type=int, default=2)
+    e.add_argument("--figure", default=None, help="write the Fig 4.1-style PNG here")
+
+
 def _train(a: argparse.Namespace) -> None:
     from .train_dd import DDConfig, train
     cfg = DDConfig(dataset=a.dataset, out=a.out or f"runs/dd/{Path(a.dataset).name}", hidden=a.hidden, layers=a.layers,
@@ -159,12 +169,7 @@ def _add_mm_subcommands(sub: Any) -> None:
     e.add_argument("--dataset", required=True, help="the dataset the search baseline plays")
     e.add_argument("--policy", default=None, help="gait_policy.pt to simulate (or --policy-rows)")
     e.add_argument("--policy-rows", default=None, help="a card whose gait_policy direction rows to reuse")
-    e.add_argument("--directions", type=int, default=16)
-    e.add_argument("--seconds", type=float, default=10.0)
-    e.add_argument("--grid", type=int, default=80)
-    e.add_argument("--long-frames", type=int, default=10_000)
-    e.add_argument("--threads", type=int, default=2)
-    e.add_argument("--figure", default=None, help="write the Fig 4.1-style PNG here")
+    _add_evaluation_options(e)
     e.set_defaults(func=_eval_controllers)
 
 
@@ -208,10 +213,5 @@ def add_subcommands(sub: Any) -> None:
     e = sub.add_parser("eval-dd", help="a controller in the runtime beside its gait policy in the fluid (JSON lines)")
     e.add_argument("--model", required=True)
     e.add_argument("--policy", required=True)
-    e.add_argument("--directions", type=int, default=16)
-    e.add_argument("--seconds", type=float, default=10.0)
-    e.add_argument("--grid", type=int, default=80)
-    e.add_argument("--long-frames", type=int, default=10_000)
-    e.add_argument("--threads", type=int, default=2)
-    e.add_argument("--figure", default=None, help="write the Fig 4.1-style PNG here")
+    _add_evaluation_options(e)
     e.set_defaults(func=_eval)

@@ -11,6 +11,7 @@ statistics start fresh: this is a new run, recorded as such.
 """
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 from typing import Any
 
@@ -81,6 +82,5 @@ def warm_start(learner: Any, source: str | Path, speed_range: Any = None) -> dic
             mean[sl.slice], var[sl.slice] = _new_input_stats(sl.name, sl.size, speed_range)
     # One batch's weight: the statistics of the new water take over within a few batches.
     rms.load_state_dict({"mean": mean, "var": var, "count": float(learner.cfg.batch_size)})
-    import hashlib
     return {"init_from": str(path), "sha256": hashlib.sha256(path.read_bytes()).hexdigest(), "new_inputs": new_inputs, "source_hydro": rc.get("hydro"),
             "source_env_steps": int(ls.get("global_step", 0))}
