@@ -31,9 +31,16 @@ BENCH_MAX_WALL ?= 900
 # In the fluid (docs/gait.md, "In the fluid"): each swimmer's simplified-hydrodynamics policy
 # (models/<swimmer>/gait_policy_simplified.pt) fine-tuned in the 80² grid fluid, with a desired-speed input
 # over the swimmer's speed range (m/s). `make gait-fluid-<swimmer>` resumes where a run stopped.
+# A second stage continues a finished run in a new folder, e.g. with rest starts (docs/gait_fluid.md):
+#   make gait-fluid-four_link FLUID_RUN=four_link_rest FLUID_INIT=runs/gait_fluid/four_link \
+#     FLUID_EXTRA="--aid rest_start_prob=0.25" FLUID_STEPS=524288
+# and FLUID_INIT= (empty) trains from scratch.
 FLUID_GRID  ?= 80
 FLUID_STEPS ?= 1048576
 FLUID_LR    ?= 1e-4
+FLUID_RUN   ?= $*
+FLUID_INIT  ?= models/$*/gait_policy_simplified.pt
+FLUID_EXTRA ?=
 FLUID_SPEEDS_five_link   := --speed-range 0.1 0.5
 FLUID_SPEEDS_four_link   := --speed-range 0.1 0.5
 FLUID_SPEEDS_goldfish    := --speed-range 0.1 0.45
@@ -81,9 +88,9 @@ test-gait: setup
 ## policy (gait-eval --full), and publish it to models/<swimmer>/ only if it scores higher
 gait-fluid-%: setup
 	$(GAIT) train-gait --swimmer $* --hydro cfd --grid $(FLUID_GRID) --steps $(FLUID_STEPS) --seed 0 \
-	  $(GAIT_RECIPE) $(FLUID_SPEEDS_$*) --init-from models/$*/gait_policy_simplified.pt --no-curriculum \
-	  --set learning_rate=$(FLUID_LR) --no-video --resume --out runs/gait_fluid/$*
-	$(GAIT) gait-publish --from-run runs/gait_fluid/$* --if-better --eval-grid $(FLUID_GRID)
+	  $(GAIT_RECIPE) $(FLUID_SPEEDS_$*) $(if $(FLUID_INIT),--init-from $(FLUID_INIT)) --no-curriculum $(FLUID_EXTRA) \
+	  --set learning_rate=$(FLUID_LR) --no-video --resume --out runs/gait_fluid/$(FLUID_RUN)
+	$(GAIT) gait-publish --from-run runs/gait_fluid/$(FLUID_RUN) --if-better --eval-grid $(FLUID_GRID)
 
 ## gait-fluid-all: every swimmer in turn
 gait-fluid-all: $(addprefix gait-fluid-,$(GAIT_SWIMMERS))

@@ -88,3 +88,23 @@ def test_ppo_runs_on_swim_driver_and_curriculum_stage_advances():
     assert st["curriculum_stage"] >= 1
     assert st["v_eps"] < 0.2
     assert np.isfinite(st["mean_episode_return"])
+
+
+def test_rest_starts_are_straight_and_still_at_the_asked_rate():
+    env, drv = make(AidConfig(curriculum=False, retry=False, rest_start_prob=1.0, init_speed_frac=0.5), num_envs=8)
+    drv.reset(seed=2)
+    starts = [o for (_, o) in env.reset_calls][-8:]
+    for o in starts:
+        np.testing.assert_array_equal(o["joint_angles"], np.zeros(3))  # mid-range of [-0.6, 0.6]
+        np.testing.assert_array_equal(o["velocity"], np.zeros(3 + 3))   # root (vx, vy, w) + 3 joint rates
+    drv.step(np.full((8, 3), 0.5))
+    np.testing.assert_allclose(env.aid_calls[-1], 0.0)  # no initial kick on a rest start
+    env2, drv2 = make(AidConfig(curriculum=False, retry=False, rest_start_prob=0.0), num_envs=8)
+    drv2.reset(seed=2)
+    assert not any("joint_angles" in o for (_, o) in env2.reset_calls)
+    env3, drv3 = make(AidConfig(curriculum=False, retry=False, rest_start_prob=0.5), num_envs=64)
+    drv3.reset(seed=2)
+    rest = sum("joint_angles" in o for (_, o) in env3.reset_calls[-64:])
+    assert 16 <= rest <= 48
+    with pytest.raises(ValueError, match="rest_start_prob"):
+        AidConfig(rest_start_prob=1.5)

@@ -47,6 +47,11 @@ class AidConfig:
     # varied initial states
     init_variation: bool = True     # random heading + random initial root speed per episode
     init_speed_frac: float = 0.1    # initial forward speed ~ U(-f, f) * h per second
+    rest_start_prob: float = 0.0    # chance an episode starts straight and still (joints mid-range, no
+                                    # velocity, no kick): the evaluation's "from rest" start, which the
+                                    # random joint angles and speeds above almost never draw; a swimmer
+                                    # that has only met bent, moving starts may not break the straight
+                                    # body's symmetry to turn round (four_link toward 180 deg)
     # goal directions
     goal_spread: float = math.pi    # goal angle: heading + U(-spread, spread) radians; pi (default) =
                                     # any direction, 0 = straight ahead (the aid's forward axis)
@@ -62,6 +67,8 @@ class AidConfig:
     def __post_init__(self) -> None:
         if not self.goal_spread >= 0.0:
             raise ValueError(f"goal_spread must be >= 0 radians, got {self.goal_spread}")
+        if not 0.0 <= self.rest_start_prob <= 1.0:
+            raise ValueError(f"rest_start_prob must be in [0, 1], got {self.rest_start_prob}")
 
     @staticmethod
     def from_dict(d: dict[str, Any], where: str = "AidConfig") -> "AidConfig":

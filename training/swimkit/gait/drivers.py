@@ -142,6 +142,9 @@ class SwimDriver:
         self._kick = np.zeros(num_envs)
         self._ep_len = np.zeros(num_envs, np.int64)
         self._ep_ret = np.zeros(num_envs)
+        # the "rest" start (AidConfig.rest_start_prob): joints mid-range, root and joints still
+        self._rest_angles = 0.5 * (np.asarray(self.spec.joint_lower, np.float64) + np.asarray(self.spec.joint_upper, np.float64))
+        self._nv = L.body_v_layout(self.n_joints).total
         self._batch_returns: list[float] = []
         self.info = {"swimmer": swimmer, "hydro": hydro, "grid": grid, "length": self.length,
                      "dt": self.dt, "policy_dim": self.action_map.policy_dim, "env_dim": self.n_joints}
@@ -159,6 +162,11 @@ class SwimDriver:
         self._kick[i] = float(self.rng.uniform(-1, 1)) * a.init_speed_frac * self.length if a.init_variation else 0.0
         opts: dict[str, Any] = {"heading": heading, "target_direction": self.easing.current[i].copy(),
                                 "reset_fluid": True}
+        # drawn only when asked for, so that seeded runs without rest starts stay as they were
+        if a.rest_start_prob > 0.0 and self.rng.uniform() < a.rest_start_prob:
+            opts["joint_angles"] = self._rest_angles
+            opts["velocity"] = np.zeros(self._nv)
+            self._kick[i] = 0.0
         state = self.retry.take(i)
         if state is not None:
             opts["body_state"] = state
