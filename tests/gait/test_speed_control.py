@@ -151,6 +151,11 @@ def test_publish_if_better_publishes_a_first_policy_and_refuses_a_tie(tmp_path):
     card = __import__("json").loads((models / "five_link" / "gait_eval.json").read_text())
     assert [s["speed_name"] for s in card["summary"]] == ["slow", "cruise", "fast"] * 2
     assert (models / "five_link" / "targets16.png").is_file() and (models / "five_link" / "gait_policy.onnx").is_file()
+    table = (models / "five_link" / "gait_eval.md").read_text().splitlines()
+    rows = [r for r in table if r.startswith("| rest") or r.startswith("| steady")]
+    assert len(rows) == 6 and f"{card['summary'][1]['mean_cruise_speed_m_s']:.3f}" in rows[1]
+    met = card["verdict"]["targets"]["worst_over_best_ge_0.5"]
+    assert f"- worst_over_best_ge_0.5: {'met' if met else 'not met'}" in table
     again = publish_if_better(tmp_path / "run", models, st, video=False, log=lambda m: None)
     assert not again["published"] and again["score_new"] == again["score_shipped"]
 

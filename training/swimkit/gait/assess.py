@@ -283,6 +283,32 @@ def score(met: dict[str, bool | None], summary: list[dict[str, Any]]) -> tuple[i
     return int(sum(bool(v) for v in met.values())), held, float(cruise.get("worst_over_best") or 0.0)
 
 
+SPEED_TABLE_COLUMNS = (  # (header, summary key, format): the speed table, one row per start x speed
+    ("start", "start", "{}"), ("speed", "speed_name", "{}"), ("asked m/s", "desired_speed_m_s", "{:.3f}"),
+    ("cruise m/s", "mean_cruise_speed_m_s", "{:.3f}"), ("error", "speed_error", "{:.0%}"),
+    ("worst/best", "worst_over_best", "{:.2f}"), ("turned ≤4 s", "turned_in_time", "{}"),
+    ("stroke Hz", "stroke_hz", "{:.2f}"), ("A m", "amplitude_m", "{:.3f}"), ("St", "strouhal", "{:.2f}"),
+    ("BL/s", "body_lengths_per_s", "{:.2f}"), ("CoT J/m", "cost_of_transport_j_per_m", "{:.0f}"))
+
+
+def speed_table_markdown(record: dict[str, Any], title: str = "") -> str:
+    """An evaluation record (``assess.json`` / ``gait_eval.json``: ``summary`` and ``verdict``) as a
+    Markdown page: the speed table (``SPEED_TABLE_COLUMNS``) and the targets met."""
+    def cell(s: dict[str, Any], key: str, fmt: str) -> str:
+        v = s.get(key)
+        return "–" if v is None else fmt.format(v)
+    head = [h for h, _, _ in SPEED_TABLE_COLUMNS]
+    lines = [f"# {title}\n" if title else "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for s in record["summary"]:
+        lines.append("| " + " | ".join(cell(s, k, f) for _, k, f in SPEED_TABLE_COLUMNS) + " |")
+    v = record["verdict"]
+    lines += ["", f"{record['summary'][0]['directions']} directions, {v['settings']['seconds']:g} s each, "
+              f"{v['settings']['grid']}² fluid; targets (from rest):", ""]
+    lines += [f"- {name}: {'n/a' if ok is None else ('met' if ok else 'not met')}" for name, ok in v["targets"].items()]
+    lines += ["", f"score {v['score']}", ""]
+    return "\n".join(x for i, x in enumerate(lines) if x or i)
+
+
 def targets16_figure(result: dict[str, Any], png: str | Path, title: str = "") -> None:
     """Left: COM paths from rest toward every direction at the cruise (or own) speed. Right: speed
     toward the target per direction for each requested speed (polar)."""
@@ -370,6 +396,7 @@ def assess_run(run: str | Path, st: AssessSettings = AssessSettings(), out_dir: 
               "hydro_trained": rc.get("hydro"), "grid_trained": rc.get("grid"),
               "speed_range": rc.get("speed_range"), "summary": res["summary"], "verdict": res["verdict"]}
     atomic_write_bytes(out / "assess.json", json.dumps(record, indent=2).encode())
+    atomic_write_bytes(out / "assess.md", speed_table_markdown(record, f"{rc['swimmer']}: {source.name}").encode())
     targets16_figure(res, out / "targets16.png", title=f"{rc['swimmer']} gait policy (trained: {rc.get('hydro')}, "
                                                        f"shown: {st.grid}² fluid)")
     if video:

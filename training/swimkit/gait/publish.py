@@ -16,6 +16,7 @@ the shipped one with the fluid evaluation (``assess``: targets met, then the cru
 and publishes only a better one, adding::
 
     gait_eval.json      the evaluation: per start x speed (the speed table) and the targets met
+    gait_eval.md        the same as a Markdown speed table
     targets16.png       16-direction trajectories and speed per direction at three speeds
     targets4.mp4 / .png toward 4 targets over the vorticity (replaces rollout.mp4)
 """
@@ -30,7 +31,7 @@ import torch
 
 from swimkit.simulate import load_swimmer
 
-from .assess import AssessSettings, assess_run, score, targets_met
+from .assess import AssessSettings, assess_run, score, speed_table_markdown, targets_met
 from .config import RunConfig, read_config
 from .evaluate import eval_returns, rollout_video, target_rollouts, targets8_figure
 from .export import FrozenPolicy, export_onnx
@@ -140,6 +141,7 @@ def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettin
     card = {k: new[k] for k in ("summary", "verdict", "speed_range", "grid_trained")}
     card["replaced"] = result["score_shipped"]
     (dst / "gait_eval.json").write_text(json.dumps(card, indent=2) + "\n")
+    (dst / "gait_eval.md").write_text(speed_table_markdown(card, f"{rc.swimmer} gait policy in the fluid"))
     info["evaluation"] = {"file": str(dst / "gait_eval.json"), "score": new["verdict"]["score"],
                           "targets": new["verdict"]["targets"], "replaced_score": result["score_shipped"]}
     info["warm_start"] = json.loads((run / "summary.json").read_text()).get("warm_start") \
