@@ -120,3 +120,24 @@ def test_cli_clock_reaches_the_env():
     assert drv.obs_dim == build_driver(plain).obs_dim + 2
     np.testing.assert_allclose(drv.obs_layout.get(drv.reset(seed=0), "gait_clock"), [[0.0, 1.0]] * 2,
                                atol=1e-6)  # sin, cos at t = 0
+
+
+def test_w_energy_reaches_the_task_and_scales_the_energy_term():
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.simulate import SwimVecEnv, TaskSettings
+
+    a = build_parser().parse_args(["train-gait", "--swimmer", "five_link", "--w-energy", "0.25"])
+    rc = config_from_args(a)
+    assert rc.w_energy == 0.25 and task_settings_for(rc).w_energy == 0.25
+    assert task_settings_for({"swimmer": "five_link"}).w_energy == TaskSettings.w_energy  # older run folders
+    terms = []
+    for w in (1.0, 0.25):  # bound 0: every watt of positive power is penalised
+        env = SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                         task_settings=TaskSettings(w_energy=w, energy_bound_scale=0.0))
+        env.reset(seed=0)
+        _, _, _, _, info = env.step(np.ones((1, env.single_action_space.shape[0]), np.float32))
+        terms.append(float(info["reward_energy"][0]))
+        env.close()
+    assert terms[0] < 0 and terms[1] == pytest.approx(0.25 * terms[0], rel=1e-9)
+    with pytest.raises(ValueError, match="w_energy"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_energy=-1.0))

@@ -38,6 +38,7 @@ class RunConfig:
     speed_range: tuple[float, float] | None = None  # m/s: desired-speed input and reward (TaskSettings); None = thesis
     speed_overshoot: float = 1.0     # reward slope above the desired speed (TaskSettings.speed_overshoot)
     w_exploration: float = 0.1       # weight of the thesis' exploration term, eq. 3.8 (TaskSettings)
+    w_energy: float = 1.0            # weight of the thesis' energy term, eq. 3.7 (TaskSettings)
     init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)
     checkpoint_every: int = 5        # PPO updates between checkpoints
     out: str = "runs/gait"           # run folder

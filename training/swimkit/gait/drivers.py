@@ -92,7 +92,8 @@ def task_settings_for(run_config: Any):
     return TaskSettings(clock_hz=float(get("clock_hz", 0.0)), action_smoothing=float(get("action_smoothing", 1.0)),
                         speed_range=None if sr is None else (float(sr[0]), float(sr[1])),
                         speed_overshoot=float(get("speed_overshoot", 1.0)),
-                        w_exploration=float(get("w_exploration", TaskSettings.w_exploration)))
+                        w_exploration=float(get("w_exploration", TaskSettings.w_exploration)),
+                        w_energy=float(get("w_energy", TaskSettings.w_energy)))
 
 
 class SwimDriver:

@@ -1,0 +1,51 @@
+"""The reward's terms, per step, of one gait policy in the grid fluid: which term its return is made of
+(one JSON line).
+
+    .venv/bin/python studies/gait/reward_parts.py runs/gait_fluid/four_legged --grid 80
+
+Takes a gait policy (run folder or checkpoint); runs ``--envs`` episodes of ``--steps`` control steps
+toward random goals from the task's random starts, with the task settings the policy trained with, and
+hands on the mean of each term (``SwimTask`` info: velocity, direction, energy, exploration), the mean
+joint power, the energy bound and the fraction of steps the energy term penalised.
+"""
+import argparse
+import json
+
+import numpy as np
+
+import swimkit.simulate as sim
+from swimkit.gait.drivers import task_settings_for
+from swimkit.gait.export import FrozenPolicy
+
+TERMS = ("reward_velocity", "reward_direction", "reward_energy", "reward_exploration", "power")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("policy")
+    ap.add_argument("--grid", type=int, default=80)
+    ap.add_argument("--envs", type=int, default=4)
+    ap.add_argument("--steps", type=int, default=256)
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args()
+    pol = FrozenPolicy.load(a.policy)
+    rc = pol.run_config
+    env = sim.SwimVecEnv(a.envs, swimmer=rc["swimmer"], hydro="cfd", grid=a.grid, threads=1, seed=a.seed,
+                         max_episode_steps=a.steps + 1, task_settings=task_settings_for(rc))
+    obs, _ = env.reset(seed=a.seed)
+    acc: dict[str, list[np.ndarray]] = {k: [] for k in (*TERMS, "reward")}
+    for _ in range(a.steps):
+        obs, r, _, _, info = env.step(pol.act(obs))
+        for k in TERMS:
+            acc[k].append(np.asarray(info[k], float))
+        acc["reward"].append(np.asarray(r, float))
+    energy = np.asarray(acc["reward_energy"])
+    out = {"policy": a.policy, "swimmer": rc["swimmer"], "grid": a.grid, "energy_bound_w": float(env._task.energy_bound),
+           **{f"mean_{k}": round(float(np.mean(v)), 4) for k, v in acc.items()},
+           "fraction_of_steps_energy_penalised": round(float(np.mean(energy < 0)), 4)}
+    env.close()
+    print(json.dumps(out), flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,23 @@
+"""studies/gait/reward_parts.py: the reward's terms of a policy in the fluid, on a tiny grid."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_reward_parts_reports_every_term_and_the_energy_bound():
+    out = subprocess.run([sys.executable, str(ROOT / "studies" / "gait" / "reward_parts.py"),
+                          "models/five_link/gait_policy_simplified.pt", "--grid", "16", "--envs", "2", "--steps", "6"],
+                         capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    r = json.loads(out.strip().splitlines()[-1])
+    from swimkit.simulate import load_swimmer
+    spec = load_swimmer("five_link")
+    bound = 0.5 * sum(j.torque_limit * (u - l) for j, l, u in zip(spec.joints, spec.joint_lower, spec.joint_upper))
+    assert r["swimmer"] == "five_link" and r["grid"] == 16
+    assert r["energy_bound_w"] == pytest.approx(bound)
+    assert 0.0 <= r["fraction_of_steps_energy_penalised"] <= 1.0 and r["mean_reward_energy"] <= 0.0
+    assert 0.0 <= r["mean_reward_direction"] <= 1.0 and r["mean_reward_exploration"] >= 0.0
