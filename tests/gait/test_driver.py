@@ -108,3 +108,19 @@ def test_rest_starts_are_straight_and_still_at_the_asked_rate():
     assert 16 <= rest <= 48
     with pytest.raises(ValueError, match="rest_start_prob"):
         AidConfig(rest_start_prob=1.5)
+
+
+def test_behind_goals_are_drawn_behind_the_start_heading_at_the_asked_rate():
+    env, drv = make(AidConfig(curriculum=False, retry=False, slerp=False, behind_goal_prob=1.0), num_envs=32)
+    drv.reset(seed=4)
+    for o in [o for (_, o) in env.reset_calls][-32:]:
+        goal = np.arctan2(o["target_direction"][1], o["target_direction"][0])
+        off = np.angle(np.exp(1j * (goal - o["heading"] - np.pi)))  # angle from straight behind
+        assert abs(off) <= np.pi / 8 + 1e-9
+    env2, drv2 = make(AidConfig(curriculum=False, retry=False, slerp=False, behind_goal_prob=0.0), num_envs=64)
+    drv2.reset(seed=4)
+    offs = [abs(np.angle(np.exp(1j * (np.arctan2(o["target_direction"][1], o["target_direction"][0]) - o["heading"]))))
+            for (_, o) in env2.reset_calls[-64:]]
+    assert max(offs) > np.pi / 2 and min(offs) < np.pi / 2  # uniform: ahead and behind
+    with pytest.raises(ValueError, match="behind_goal_prob"):
+        AidConfig(behind_goal_prob=-0.1)

@@ -55,6 +55,9 @@ class AidConfig:
     # goal directions
     goal_spread: float = math.pi    # goal angle: heading + U(-spread, spread) radians; pi (default) =
                                     # any direction, 0 = straight ahead (the aid's forward axis)
+    behind_goal_prob: float = 0.0   # chance the goal is instead drawn within +-22.5 deg of straight behind
+                                    # the start heading: the hardest turn, which a uniform goal gives one
+                                    # episode in eight
     # retry
     retry: bool = True
     retry_prob: float = 0.5         # chance to retry an episode whose return is below average
@@ -67,8 +70,9 @@ class AidConfig:
     def __post_init__(self) -> None:
         if not self.goal_spread >= 0.0:
             raise ValueError(f"goal_spread must be >= 0 radians, got {self.goal_spread}")
-        if not 0.0 <= self.rest_start_prob <= 1.0:
-            raise ValueError(f"rest_start_prob must be in [0, 1], got {self.rest_start_prob}")
+        for name in ("rest_start_prob", "behind_goal_prob"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
 
     @staticmethod
     def from_dict(d: dict[str, Any], where: str = "AidConfig") -> "AidConfig":

@@ -74,6 +74,9 @@ class GymDriver:
         self.env.close()
 
 
+BEHIND_SPREAD = math.pi / 8   # AidConfig.behind_goal_prob: goals within +-22.5 deg of straight behind
+
+
 def gait_prior_expansion(spec: Any) -> tuple[np.ndarray | None, np.ndarray | None]:
     """The (expand, offset) that ties a swimmer's joints by its config's gait priors (None, None
     when it has none); what ``SwimDriver`` builds its action map from."""
@@ -158,6 +161,9 @@ class SwimDriver:
             goal_ang = float(self.rng.uniform(-math.pi, math.pi))
         else:
             goal_ang = heading + float(self.rng.uniform(-a.goal_spread, a.goal_spread))
+        # drawn only when asked for, so that seeded runs without it stay as they were
+        if a.behind_goal_prob > 0.0 and self.rng.uniform() < a.behind_goal_prob:
+            goal_ang = heading + math.pi + float(self.rng.uniform(-BEHIND_SPREAD, BEHIND_SPREAD))
         goal = np.array([math.cos(goal_ang), math.sin(goal_ang)])
         self.easing.reset(i, goal, heading)
         self._kick[i] = float(self.rng.uniform(-1, 1)) * a.init_speed_frac * self.length if a.init_variation else 0.0
