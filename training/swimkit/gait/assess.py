@@ -114,7 +114,7 @@ def rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], st: As
     """Episodes toward ``angles`` (world, rad) from ``start``; per step: COM, heading, joint angles,
     capsule ends, joint power. ``recorder(env, step, goals)`` is called after every measured step."""
     import swimkit.simulate as sim
-    from .drivers import task_settings_for
+    from .drivers import rest_start, task_settings_for
 
     n = len(angles)
     settings = task_settings_for(rc)
@@ -123,13 +123,12 @@ def rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], st: As
     env = sim.SwimVecEnv(n, swimmer=rc["swimmer"], hydro="cfd", grid=st.grid, threads=st.threads, seed=st.seed,
                          max_episode_steps=pre + steps + 2, task_settings=settings)
     spec = env.swimmer_spec
-    mid = 0.5 * (np.asarray(spec.joint_lower) + np.asarray(spec.joint_upper))
     goals = np.stack([np.cos(angles), np.sin(angles)], 1)
     alpha = float(rc.get("aids", {}).get("slerp_alpha", AidConfig.slerp_alpha))
     easing = TargetEasing(n, alpha, True)
     env.reset(seed=st.seed)
     obs = np.zeros((n, env.observation_layout.total), np.float32)
-    opts: dict[str, Any] = {"heading": 0.0, "joint_angles": mid, "velocity": np.zeros(env.simulation(0).core.nv),
+    opts: dict[str, Any] = {"heading": 0.0, **rest_start(spec),
                             "target_direction": (1.0, 0.0), "reset_fluid": True}
     if speed is not None:
         opts["desired_speed"] = speed
@@ -298,7 +297,8 @@ def speed_table_markdown(record: dict[str, Any], title: str = "") -> str:
         v = s.get(key)
         return "–" if v is None else fmt.format(v)
     head = [h for h, _, _ in SPEED_TABLE_COLUMNS]
-    lines = [f"# {title}\n" if title else "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines = [f"# {title}", ""] if title else []
+    lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for s in record["summary"]:
         lines.append("| " + " | ".join(cell(s, k, f) for _, k, f in SPEED_TABLE_COLUMNS) + " |")
     v = record["verdict"]
@@ -306,7 +306,7 @@ def speed_table_markdown(record: dict[str, Any], title: str = "") -> str:
               f"{v['settings']['grid']}² fluid; targets (from rest):", ""]
     lines += [f"- {name}: {'n/a' if ok is None else ('met' if ok else 'not met')}" for name, ok in v["targets"].items()]
     lines += ["", f"score {v['score']}", ""]
-    return "\n".join(x for i, x in enumerate(lines) if x or i)
+    return "\n".join(lines)
 
 
 def targets16_figure(result: dict[str, Any], png: str | Path, title: str = "") -> None:

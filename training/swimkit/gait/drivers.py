@@ -77,6 +77,13 @@ class GymDriver:
 BEHIND_SPREAD = math.pi / 8   # AidConfig.behind_goal_prob: goals within +-22.5 deg of straight behind
 
 
+def rest_start(spec: Any) -> dict[str, np.ndarray]:
+    """The "rest" start: reset options with the joints mid-range and the root and joints still, the
+    start the fluid evaluation judges from (``assess.rollouts``) and ``AidConfig.rest_start_prob`` trains on."""
+    lower, upper = np.asarray(spec.joint_lower, np.float64), np.asarray(spec.joint_upper, np.float64)
+    return {"joint_angles": 0.5 * (lower + upper), "velocity": np.zeros(L.body_v_layout(len(lower)).total)}
+
+
 def gait_prior_expansion(spec: Any) -> tuple[np.ndarray | None, np.ndarray | None]:
     """The (expand, offset) that ties a swimmer's joints by its config's gait priors (None, None
     when it has none); what ``SwimDriver`` builds its action map from."""
@@ -92,11 +99,11 @@ def task_settings_for(run_config: Any):
     from swimkit.simulate.task import TaskSettings
     get = run_config.get if isinstance(run_config, dict) else lambda k, d: getattr(run_config, k, d)
     sr = get("speed_range", None)
-    return TaskSettings(clock_hz=float(get("clock_hz", 0.0)), action_smoothing=float(get("action_smoothing", 1.0)),
+    d = TaskSettings()
+    return TaskSettings(clock_hz=float(get("clock_hz", d.clock_hz)),
+                        action_smoothing=float(get("action_smoothing", d.action_smoothing)),
                         speed_range=None if sr is None else (float(sr[0]), float(sr[1])),
-                        speed_overshoot=float(get("speed_overshoot", 1.0)),
-                        w_exploration=float(get("w_exploration", TaskSettings.w_exploration)),
-                        w_energy=float(get("w_energy", TaskSettings.w_energy)))
+                        **{k: float(get(k, getattr(d, k))) for k in ("speed_overshoot", "w_exploration", "w_energy")})
 
 
 class SwimDriver:
@@ -146,9 +153,7 @@ class SwimDriver:
         self._kick = np.zeros(num_envs)
         self._ep_len = np.zeros(num_envs, np.int64)
         self._ep_ret = np.zeros(num_envs)
-        # the "rest" start (AidConfig.rest_start_prob): joints mid-range, root and joints still
-        self._rest_angles = 0.5 * (np.asarray(self.spec.joint_lower, np.float64) + np.asarray(self.spec.joint_upper, np.float64))
-        self._nv = L.body_v_layout(self.n_joints).total
+        self._rest = rest_start(self.spec)  # AidConfig.rest_start_prob
         self._batch_returns: list[float] = []
         self.info = {"swimmer": swimmer, "hydro": hydro, "grid": grid, "length": self.length,
                      "dt": self.dt, "policy_dim": self.action_map.policy_dim, "env_dim": self.n_joints}
@@ -171,8 +176,7 @@ class SwimDriver:
                                 "reset_fluid": True}
         # drawn only when asked for, so that seeded runs without rest starts stay as they were
         if a.rest_start_prob > 0.0 and self.rng.uniform() < a.rest_start_prob:
-            opts["joint_angles"] = self._rest_angles
-            opts["velocity"] = np.zeros(self._nv)
+            opts.update({k: v.copy() for k, v in self._rest.items()})
             self._kick[i] = 0.0
         state = self.retry.take(i)
         if state is not None:
