@@ -24,7 +24,8 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-from .evaluate import CONVERGED_DEG, _median_time, _unit, controller_paths, long_rollout, path_metrics, policy_paths
+from .evaluate import (CONVERGED_DEG, _median_time, _unit, controller_paths, controller_speed_range, long_rollout,
+                       path_metrics, policy_paths)
 
 RUNTIME_COLUMNS = ("direct_distillation", "motion_matching")
 COLUMNS = ("gait_policy",) + RUNTIME_COLUMNS + ("search_mm",)
@@ -152,12 +153,31 @@ def speed_rows(model_path: str, factors=(0.5, 0.75, 1.0, 1.25), seconds: float =
     return rows
 
 
+def card_policy_rows(card_path: str, policy_sha256: str, directions: int,
+                     speed_name: Optional[str] = None) -> List[Dict[str, Any]]:
+    """The gait policy's direction rows of a DD card (``models/<swimmer>/direct_distillation.json``), at
+    the request ``speed_name`` when the card evaluated several speeds. Errors name the card when it
+    evaluated another policy (sha256 of the dataset's policy) or holds another number of directions."""
+    card = json.loads(open(card_path).read())
+    theirs = card.get("dataset", {}).get("policy_sha256")
+    if theirs != policy_sha256:
+        raise ValueError(f"{card_path}: its gait policy (sha256 {theirs}) is not the dataset's ({policy_sha256})")
+    rows = [r for r in card.get("evaluation_rows", [])
+            if r.get("row") == "direction" and r.get("controller") == "gait_policy"
+            and r.get("speed_name") in (None, speed_name)]
+    if len(rows) != directions:
+        at = f" at the {speed_name} request" if speed_name else ""
+        raise ValueError(f"{card_path}: has {len(rows)} gait_policy direction rows{at}, not {directions}")
+    return rows
+
+
 def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy: Optional[str] = None,
                          policy_rows: Optional[str] = None, directions: int = 16, seconds: float = 10.0,
                          grid: int = 80, long_frames: int = 10_000, threads: int = 2):
     """(rows, paths): module docstring. ``paths[column]`` holds the direction runs (directions, T+1, 2),
     ``paths["course"]`` the path-following runs per column."""
     from swimkit.dataset import schema as DS
+    from swimkit.gait.assess import eval_speeds
     from swimkit.runtime import Controller
     from .search import SearchMatcher
     ds = DS.load_dataset(dataset)
@@ -169,21 +189,17 @@ def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy
     rows: List[Dict[str, Any]] = []
     paths: Dict[str, Any] = {}
     per: Dict[str, List[Dict[str, Any]]] = {}
+    # a speed-conditioned DD (and its teacher's card) is compared at its cruise request, MM at the same pace
+    speeds = eval_speeds(controller_speed_range(dd)) if dd else [(None, None)]
+    cruise_name, cruise = speeds[len(speeds) // 2]
     if policy_rows:
-        card = json.loads(open(policy_rows).read())
-        theirs, ours = card.get("dataset", {}).get("policy_sha256"), ds.manifest["policy"]["sha256"]
-        if theirs != ours:
-            raise ValueError(f"{policy_rows}: its gait policy (sha256 {theirs}) is not the one of {dataset} ({ours})")
-        per["gait_policy"] = [r for r in card.get("evaluation_rows", [])
-                              if r.get("row") == "direction" and r.get("controller") == "gait_policy"]
-        if len(per["gait_policy"]) != directions:
-            raise ValueError(f"{policy_rows}: has {len(per['gait_policy'])} gait_policy direction rows, not {directions}")
+        per["gait_policy"] = card_policy_rows(policy_rows, ds.manifest["policy"]["sha256"], directions, cruise_name)
         rows += [dict(r, source=policy_rows) for r in per["gait_policy"]]
     elif policy:
-        paths["gait_policy"] = policy_paths(policy, goals, seconds, grid, threads=threads)
+        paths["gait_policy"] = policy_paths(policy, goals, seconds, grid, threads=threads, speed=cruise)
     if dd:
-        paths["direct_distillation"] = controller_paths(dd, goals, seconds)
-    paths["motion_matching"] = controller_paths(mm, goals, seconds)
+        paths["direct_distillation"] = controller_paths(dd, goals, seconds, speed=cruise)
+    paths["motion_matching"] = controller_paths(mm, goals, seconds, speed=cruise)
     matcher = SearchMatcher(ds)
     paths["search_mm"] = np.stack([search_course(matcher, seconds, goal_dir=g) for g in goals])
     for name in COLUMNS:
