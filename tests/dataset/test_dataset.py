@@ -188,3 +188,23 @@ def test_a_policy_without_speed_input_gives_no_speed_column_and_version_1_still_
     (old / S.MANIFEST).write_text(json.dumps(m1))
     with pytest.raises(S.DatasetError, match="schema version 7"):
         S.load_dataset(old)
+
+
+def test_resuming_without_sims_keeps_the_folders_own(made, tmp_path):
+    """`make-dataset` without --sims resumes a folder with the simulations per shard it was made with (a
+    dataset made before the default changed would otherwise be refused as made with other settings); a
+    new folder gets the default, and an explicit --sims wins."""
+    import argparse
+    from swimkit.dataset.cli import add_subcommands, _settings
+    out, _ = made
+    p = argparse.ArgumentParser()
+    add_subcommands(p.add_subparsers())
+    args = lambda *extra: p.parse_args(["make-dataset", "--swimmer", "five_link", *extra])
+    assert tiny().sims != DatasetSettings.sims           # the fixture's folder was made with 3
+    assert _settings(args("--out", str(out))).sims == tiny().sims
+    assert _settings(args("--out", str(tmp_path / "new"))).sims == DatasetSettings.sims == 8
+    assert _settings(args("--out", str(out), "--sims", "5")).sims == 5
+    # and the resumed settings are those the shards were made with: the run adds nothing and refuses nothing
+    s = _settings(args("--out", str(out), "--policy", POLICY, "--grid", "24", "--frames", "360",
+                       "--shard-frames", "180", "--min-episode-s", "1", "--max-episode-s", "2", "--seed", "5"))
+    assert generate(s, out, threads=2, progress=False)["new_frames"] == 0

@@ -16,7 +16,7 @@ from .generate import DatasetSettings, generate
 
 
 def run_bench(swimmer: str, policy: str, grid: int = 80, frames: int = 1200, rounds: int = 2,
-              threads: int = 2, sims: int = 4, seconds: float = 3.0) -> Iterator[Dict[str, Any]]:
+              threads: int = 2, sims: int = DatasetSettings.sims, seconds: float = 3.0) -> Iterator[Dict[str, Any]]:
     from swimkit.simulate.bench import measure
     gen, ref = [], []
     for r in range(rounds):

@@ -13,10 +13,11 @@ from .schema import DatasetError
 
 
 def _settings(a: argparse.Namespace):
-    from .generate import DatasetSettings
+    from .generate import DatasetSettings, resumed_sims
     policy = a.policy or f"models/{a.swimmer}/gait_policy.pt"
+    sims = a.sims if a.sims is not None else resumed_sims(a.out or f"datasets/{a.swimmer}")
     return DatasetSettings(swimmer=a.swimmer, policy=policy, hydro=a.hydro, grid=a.grid, frames=a.frames,
-                           shard_frames=a.shard_frames, sims=a.sims, seed=a.seed, min_episode_s=a.min_episode_s,
+                           shard_frames=a.shard_frames, sims=sims, seed=a.seed, min_episode_s=a.min_episode_s,
                            max_episode_s=a.max_episode_s, target_range_deg=a.target_range_deg,
                            action_noise=a.action_noise)
 
@@ -59,7 +60,9 @@ def add_subcommands(sub: Any) -> None:
     m.add_argument("--grid", type=int, default=80)
     m.add_argument("--frames", type=int, default=300_000, help="kept frames in all")
     m.add_argument("--shard-frames", type=int, default=10_000, help="kept frames per shard")
-    m.add_argument("--sims", type=int, default=4, help="simulations per shard, stepped as one batch")
+    m.add_argument("--sims", type=int, default=None,
+                   help="simulations per shard, stepped as one batch (default: the folder's own when it resumes, "
+                        "else 8)")
     m.add_argument("--seed", type=int, default=0)
     m.add_argument("--min-episode-s", type=float, default=3.0)
     m.add_argument("--max-episode-s", type=float, default=10.0)
@@ -85,5 +88,5 @@ def add_subcommands(sub: Any) -> None:
     b.add_argument("--frames", type=int, default=1200)
     b.add_argument("--rounds", type=int, default=2)
     b.add_argument("--threads", type=int, default=2)
-    b.add_argument("--sims", type=int, default=4)
+    b.add_argument("--sims", type=int, default=8)
     b.set_defaults(func=_bench)

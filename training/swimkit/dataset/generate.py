@@ -50,7 +50,10 @@ class DatasetSettings:
     grid: int = 80
     frames: int = 300_000          # kept frames in all
     shard_frames: int = 10_000     # kept frames per shard (the last shard holds the rest)
-    sims: int = 4                  # simulations per shard, stepped as one batch
+    # Simulations per shard, stepped as one batch. 8 rather than 4 halves the per-frame share of the
+    # Python work around each batched C++ step (policy, logging): 0.84-0.86x bench-sim's rate against
+    # 0.65-0.71x (docs/dataset.md).
+    sims: int = 8
     seed: int = 0
     min_episode_s: float = 3.0
     max_episode_s: float = 10.0
@@ -90,6 +93,17 @@ class DatasetSettings:
         del d["frames"]
         d["shard_quota"] = self.shard_quota(index)
         return d
+
+
+def resumed_sims(out: str | Path) -> int:
+    """The simulations per shard of the dataset in ``out`` when it has a manifest (a dataset made before
+    the default changed resumes with its own), else the default."""
+    path = Path(out) / S.MANIFEST
+    if path.is_file():
+        sims = S.read_manifest(Path(out)).get("settings", {}).get("sims")
+        if isinstance(sims, int) and sims >= 1:
+            return sims
+    return DatasetSettings.sims
 
 
 def same_content(stored: Dict[str, Any], key: Dict[str, Any], index: int) -> bool:

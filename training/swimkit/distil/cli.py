@@ -189,7 +189,7 @@ def add_subcommands(sub: Any) -> None:
     t.add_argument("--warmup", type=int, default=8)
     t.add_argument("--tbptt", type=int, default=32)
     t.add_argument("--batch", type=int, default=32)
-    t.add_argument("--steps", type=int, default=3000)
+    t.add_argument("--steps", type=int, default=8000)
     t.add_argument("--lr", type=float, default=1e-3)
     t.add_argument("--weight-decay", type=float, default=1e-4)
     t.add_argument("--rollout-prob", type=float, default=0.5,

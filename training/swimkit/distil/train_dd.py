@@ -49,7 +49,7 @@ class DDConfig:
     warmup: int = 8
     tbptt: int = 32
     batch: int = 32
-    steps: int = 3000            # optimiser steps
+    steps: int = 8000            # optimiser steps (3,000 left goldfish's rollout error falling: docs/distillation.md)
     lr: float = 1e-3
     weight_decay: float = 1e-4
     rollout_prob: float = 0.5    # scheduled sampling: final probability of feeding back the own prediction
