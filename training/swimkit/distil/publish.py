@@ -24,18 +24,23 @@ from .train_dd import load_model
 CONTROL_RATE_HZ = 30.0
 
 
-def onnx_vs_torch(model: DirectDistillation, path: str, state0: np.ndarray, control: np.ndarray,
+def onnx_vs_torch(model: DirectDistillation, path: str, state0: np.ndarray, controls: np.ndarray,
                   steps: int = 300) -> float:
     """Largest |ONNX Runtime - torch| over a ``steps``-step torch rollout: at every step both run on the
-    rollout's state and memory, so the number measures the graph, not the rollout's sensitivity."""
+    rollout's state and memory, so the number measures the graph, not the rollout's sensitivity.
+    ``controls``: one control vector, or a sequence (T, C) fed in turn (cycled), e.g. the dataset's
+    recorded commands. A sequence is what the graph gets in use: one root-frame target held for hundreds
+    of frames asks for endless turning, under which an LSTM cell can integrate to |c| ~ 10^2, where one
+    float32 step is above 1e-5 and the comparison would measure rounding, not the graph."""
     import onnxruntime as ort
     sess = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
+    seq = np.atleast_2d(np.asarray(controls, np.float32))
     s = torch.as_tensor(state0[None], dtype=torch.float32)
-    u = torch.as_tensor(control[None], dtype=torch.float32)
     r = torch.zeros(1, model.recurrent.total)
     worst = 0.0
     with torch.no_grad():
-        for _ in range(steps):
+        for t in range(steps):
+            u = torch.as_tensor(seq[t % len(seq)][None])
             so, ro = sess.run(None, {"state": s.numpy(), "control": u.numpy(), "recurrent_in": r.numpy()})
             s, r = model(s, u, r)
             worst = max(worst, float(np.abs(so - s.numpy()).max()), float(np.abs(ro - r.numpy()).max()))
@@ -61,7 +66,7 @@ def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, gr
     export_dd(model, spec, ds.frames[DS.STATE], onnx_path, nominal_speed=max(speed, 0.05),
               control_rate_hz=CONTROL_RATE_HZ, speed_range=ds.speed_range)
     assert_conforms(onnx.load(onnx_path), "sentis")
-    err = onnx_vs_torch(model, onnx_path, ds.frames[DS.STATE][0], dataset_controls(ds)[0])
+    err = onnx_vs_torch(model, onnx_path, ds.frames[DS.STATE][0], dataset_controls(ds)[:300])
     policy = ds.manifest["settings"]["policy"]
     rows, paths = evaluate(onnx_path, policy, grid=grid, long_frames=evaluate_long, threads=threads)
     figure(rows, paths, str(dst / "direct_distillation_eval.png"), title=f"{spec.name}: gait policy (fluid) vs "
