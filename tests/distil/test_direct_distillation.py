@@ -19,7 +19,7 @@ import torch
 from swimkit import layouts as L
 from swimkit.dataset import schema as DS
 from swimkit.dataset.generate import DatasetSettings, generate
-from swimkit.distil.direct import export_dd
+from swimkit.distil.direct import dataset_controls, export_dd
 from swimkit.distil.evaluate import path_metrics
 from swimkit.distil.publish import onnx_vs_torch
 from swimkit.distil.train_dd import DDConfig, load_model, train
@@ -80,6 +80,16 @@ def test_export_conforms_and_onnx_runtime_matches_torch(chain, tmp_path):
     assert "LSTM" not in {n.op_type for n in m.graph.node}
     assert (tmp_path / "dd.domain").is_file()
     assert onnx_vs_torch(model, path, ds.frames[DS.STATE][0], ds.frames[DS.TARGET][0], steps=300) <= 1e-5
+    # publish-dd drives the check with the recorded command sequence
+    assert onnx_vs_torch(model, path, ds.frames[DS.STATE][0], dataset_controls(ds)[:300], steps=300) <= 1e-5
+    # the study behind that choice reports both sequences
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("ovt", ROOT / "studies" / "distil" / "onnx_vs_torch_controls.py")
+    study = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study)
+    held, recorded = (study.compare(str(tmp / "run"), path, h, 40) for h in (True, False))
+    assert held["controls"] == "held" and recorded["controls"] == "recorded"
+    assert max(held["max_state_diff"], recorded["max_recurrent_diff"]) <= 1e-5 and recorded["max_abs_recurrent"] > 0
 
 
 @pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")
