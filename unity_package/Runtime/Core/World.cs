@@ -18,6 +18,11 @@ namespace Swimkit
         readonly List<Controller> controllers = new List<Controller>();
         ulong[] ids = new ulong[0];
         SwkTransform2[] links = new SwkTransform2[0];
+        // Events one swimmer can raise in one control tick: one of arrived / path finished / path looped,
+        // arrived together with path finished, one projected, one reset. The buffer is sized for one tick
+        // of every swimmer when swimmers are added, so a game's steady frames read events without
+        // allocating; a frame long enough for several ticks may still grow it once.
+        const int EventsPerSwimmerTick = 4;
         SwkEvent[] events = new SwkEvent[16];
         int linkTotal, eventCount;
         bool indexStale;
@@ -93,6 +98,8 @@ namespace Swimkit
             if (!controllers.Contains(controller)) controllers.Add(controller);
             linkCountOf[id] = controller.LinkCount;
             indexStale = true;
+            if (events.Length < EventsPerSwimmerTick * linkCountOf.Count)
+                events = new SwkEvent[Math.Max(EventsPerSwimmerTick * linkCountOf.Count, 2 * events.Length)];
             return new Swimmer(this, id, controller);
         }
 
