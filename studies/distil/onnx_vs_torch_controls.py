@@ -14,33 +14,18 @@ from __future__ import annotations
 import argparse
 import json
 
-import numpy as np
-import torch
-
 
 def compare(run: str, onnx_path: str, held: bool, steps: int):
-    import onnxruntime as ort
     from swimkit.dataset import schema as DS
     from swimkit.distil.direct import dataset_controls
+    from swimkit.distil.publish import onnx_vs_torch_parts
     from swimkit.distil.train_dd import load_model
     meta = json.load(open(f"{run}/config.json"))
     ds = DS.load_dataset(meta["config"]["dataset"])
-    model = load_model(run)
-    sess = ort.InferenceSession(onnx_path, providers=["CPUExecutionProvider"])
     controls = dataset_controls(ds)
-    s = torch.as_tensor(ds.frames[DS.STATE][0][None], dtype=torch.float32)
-    r = torch.zeros(1, model.recurrent.total)
-    ds_max = dr_max = r_abs = 0.0
-    with torch.no_grad():
-        for t in range(steps):
-            u = torch.as_tensor(controls[0 if held else t % len(controls)][None], dtype=torch.float32)
-            so, ro = sess.run(None, {"state": s.numpy(), "control": u.numpy(), "recurrent_in": r.numpy()})
-            s, r = model(s, u, r)
-            ds_max = max(ds_max, float(np.abs(so - s.numpy()).max()))
-            dr_max = max(dr_max, float(np.abs(ro - r.numpy()).max()))
-            r_abs = max(r_abs, float(r.abs().max()))
-    return {"run": run, "controls": "held" if held else "recorded", "steps": steps,
-            "max_state_diff": ds_max, "max_recurrent_diff": dr_max, "max_abs_recurrent": r_abs}
+    parts = onnx_vs_torch_parts(load_model(run), onnx_path, ds.frames[DS.STATE][0],
+                                controls[0] if held else controls[:steps], steps)
+    return {"run": run, "controls": "held" if held else "recorded", "steps": steps, **parts}
 
 
 def main() -> None:
