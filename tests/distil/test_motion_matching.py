@@ -184,3 +184,14 @@ def test_card_policy_rows_pick_the_request_and_name_the_card(tmp_path):
     assert len(card_policy_rows(str(plain), "abc", 16, "cruise")) == 16
     with pytest.raises(ValueError, match="is not the dataset's"):
         card_policy_rows(str(card), "other", 16, "cruise")
+
+
+def test_course_time_scales_with_a_slow_controllers_pace():
+    from swimkit.distil.compare import GOAL_FLOOR_S, PATH_FLOOR_S, goal_seconds, path_course, path_seconds
+    course = path_course()
+    length = float(np.linalg.norm(np.diff(np.concatenate([[[0.0, 0.0]], course]), axis=0), axis=1).sum())
+    assert 12.5 < length < 14.5          # S-curve 4 m along x, U-turn of radius 1.5 m, 4 m back
+    assert path_seconds(course, 0.45) == PATH_FLOOR_S and goal_seconds(0.45) == GOAL_FLOOR_S
+    slow = path_seconds(course, 0.06)
+    assert slow > 3 * PATH_FLOOR_S and slow * 0.06 > length  # time enough to cover it, with room to turn
+    assert goal_seconds(0.06) * 0.06 > 4.0

@@ -1,5 +1,6 @@
 """Every shipped motion-matching controller conforms to the contract, and the C++ runtime follows the
-evaluation's designer path (curves and a U-turn) with it to the end, on average within half a body length."""
+evaluation's designer path (curves and a U-turn) with it to the end, in the time the evaluation allows at
+the controller's pace, on average within half a body length."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,7 +9,7 @@ import numpy as np
 import onnx
 import pytest
 
-from swimkit.distil.compare import path_course, path_row, runtime_course
+from swimkit.distil.compare import path_course, path_row, path_seconds, runtime_course, runtime_pace
 from swimkit.export.checker import check_controller
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -33,6 +34,7 @@ def test_runtime_follows_the_designer_path(path):
     ctrl.close()
     body = float(sum(np.linalg.norm(l[2:4] - l[0:2]) for l in links))
     course = path_course()
-    row = path_row(runtime_course(str(path), 60.0, course), course, body, 1 / 30)
+    seconds = path_seconds(course, runtime_pace(str(path)))
+    row = path_row(runtime_course(str(path), seconds, course), course, body, 1 / 30)
     assert row["reached_end"], row
     assert row["mean_distance_bl"] <= 0.5, row

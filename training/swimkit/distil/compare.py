@@ -12,7 +12,7 @@ hands on JSON-able rows and root paths, columns:
 Rows: ``direction`` (16 goal directions, ``evaluate.path_metrics``), ``path`` (a designer path of curves
 and a U-turn, ``path_course``: mean / max distance of the root to the path while on it, in metres and
 body lengths, and whether the end was reached), ``goal`` (a goal 4 m away at 120°: the closest approach
-and the distance after ``seconds``), ``speed`` (speed commands of 0.5–1.25× nominal: speed reached, tail-beat frequency and amplitude,
+and the final distance); both get the time ``path_seconds`` / ``goal_seconds`` allow at the controller's pace, ``speed`` (speed commands of 0.5–1.25× nominal: speed reached, tail-beat frequency and amplitude,
 ``speed_rows``), ``long`` (10,000-frame runtime rollouts of the MM controller,
 ``evaluate.long_rollout``) and a ``summary`` checking the targets of docs/motion_matching.md.
 """
@@ -30,6 +30,10 @@ from .evaluate import (CONVERGED_DEG, _median_time, _unit, controller_paths, con
 RUNTIME_COLUMNS = ("direct_distillation", "motion_matching")
 COLUMNS = ("gait_policy",) + RUNTIME_COLUMNS + ("search_mm",)
 GOAL = (4.0 * math.cos(math.radians(120)), 4.0 * math.sin(math.radians(120)))
+# Time allowed on the path and to the goal: at least these, or COURSE_SLACK x what the distance takes at the
+# controller's pace, whichever is longer (turns and the start from rest cost time). A fixed minute would
+# fail a 0.06 m/s swimmer on the 13 m path however well it follows it.
+PATH_FLOOR_S, GOAL_FLOOR_S, COURSE_SLACK = 60.0, 30.0, 1.5
 
 
 def path_course(scale: float = 1.0) -> np.ndarray:
@@ -41,6 +45,31 @@ def path_course(scale: float = 1.0) -> np.ndarray:
     u = np.stack([4.0 + 1.5 * np.cos(a), 1.5 + 1.5 * np.sin(a)], 1)
     back = np.stack([np.linspace(4.0, 0.0, 41), np.full(41, 3.0)], 1)
     return np.concatenate([s_curve[1:], u[1:], back[1:]]) * scale
+
+
+def course_seconds(distance_m: float, pace_m_s: float, floor_s: float) -> float:
+    """Seconds allowed to cover ``distance_m`` at ``pace_m_s`` (see ``COURSE_SLACK``)."""
+    return max(floor_s, COURSE_SLACK * distance_m / max(pace_m_s, 1e-3))
+
+
+def path_seconds(poly: np.ndarray, pace_m_s: float) -> float:
+    """Seconds allowed on the designer path ``poly`` from the origin."""
+    legs = np.diff(np.concatenate([[[0.0, 0.0]], poly]), axis=0)
+    return course_seconds(float(np.linalg.norm(legs, axis=1).sum()), pace_m_s, PATH_FLOOR_S)
+
+
+def goal_seconds(pace_m_s: float) -> float:
+    """Seconds allowed to reach ``GOAL`` from the origin."""
+    return course_seconds(float(np.hypot(*GOAL)), pace_m_s, GOAL_FLOOR_S)
+
+
+def runtime_pace(model_path: str) -> float:
+    """The speed the runtime asks of a controller on a course: its nominal speed (0.3 m/s if none)."""
+    from swimkit.runtime import Controller
+    ctrl = Controller.load(model_path)
+    pace = float(ctrl.info["nominal_speed"]) or 0.3
+    ctrl.close()
+    return pace
 
 
 def distance_to_polyline(xy: np.ndarray, poly: np.ndarray) -> np.ndarray:
@@ -72,9 +101,9 @@ def runtime_course(model_path: str, seconds: float, path: Optional[np.ndarray] =
     """Root path (T+1, 2) of a runtime controller from the origin at heading 0, following ``path`` (or
     swimming to ``GOAL`` when None) at its nominal speed."""
     from swimkit.runtime import Controller, World
+    speed = runtime_pace(model_path)
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
-    speed = float(ctrl.info["nominal_speed"]) or 0.3
     world = World()
     sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
     if path is None:
@@ -212,16 +241,19 @@ def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy
             rows.append({"row": "direction", "controller": name, "direction_deg": round(math.degrees(a), 2), **m})
     course = path_course()
     paths["course"] = {"waypoints": course}
-    path_s, goal_s = 60.0, 30.0
     for name in RUNTIME_COLUMNS + ("search_mm",):
         model = {"direct_distillation": dd, "motion_matching": mm}.get(name)
         if name != "search_mm" and not model:
             continue
+        pace = runtime_pace(model) if model else matcher.nominal_speed
+        path_s, goal_s = path_seconds(course, pace), goal_seconds(pace)
         on_path = runtime_course(model, path_s, course) if model else search_course(matcher, path_s, path=course)
         to_goal = runtime_course(model, goal_s) if model else search_course(matcher, goal_s)
         paths["course"][name] = on_path
-        rows.append({"row": "path", "controller": name, **path_row(on_path, course, body_length, dt)})
-        rows.append({"row": "goal", "controller": name, "goal": list(GOAL), **goal_row(to_goal, body_length)})
+        rows.append({"row": "path", "controller": name, "allowed_s": path_s,
+                     **path_row(on_path, course, body_length, dt)})
+        rows.append({"row": "goal", "controller": name, "goal": list(GOAL), "allowed_s": goal_s,
+                     **goal_row(to_goal, body_length)})
     rows += speed_rows(mm) + (speed_rows(dd) if dd else [])
     longs = [long_rollout(mm, long_frames, proj) for proj in (True, False)] if long_frames else []
     rows += [{"row": "long", "controller": "motion_matching", **r} for r in longs]
