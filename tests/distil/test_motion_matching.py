@@ -88,6 +88,16 @@ def test_trajectory_features_are_the_root_path_in_the_root_frame(chain):
     # the direction trajectory is the straight line of the goal at the nominal speed
     g = ds.frames[DS.TARGET][t]
     assert tr["designer_direction"][t, -4:] == pytest.approx([0.4 * g[0], 0.4 * g[1], 0.4 * g[0], 0.4 * g[1]], rel=1e-4)
+    # or at the pace of the frame's own episode: its mean root speed, one per episode
+    ep = M.trajectory_features(ds, nominal_speed=0.4, direction_speed="episode")["designer_direction"]
+    v = L.body_state_layout(int(ds.manifest["schema"]["joints"])).get(ds.frames[DS.STATE], L.ROOT_LINEAR_VELOCITY)
+    same = ds.frames[DS.EPISODE] == ds.frames[DS.EPISODE][t]
+    pace = float(np.linalg.norm(v[same], axis=1).mean())
+    assert ep[t, -4:] == pytest.approx([pace * g[0], pace * g[1], pace * g[0], pace * g[1]], rel=1e-4)
+    speeds = np.linalg.norm(ep[:, -2:], axis=1)
+    assert len(np.unique(np.round(speeds, 6))) > 1 and np.ptp(speeds[same]) < 1e-6
+    with pytest.raises(ValueError, match="direction_speed"):
+        M.trajectory_features(ds, direction_speed="fast")
 
 
 def test_route_trajectory_matches_the_runtime_definition():

@@ -76,7 +76,8 @@ def _train_mm(a: argparse.Namespace) -> None:
     cfg = MMConfig(dataset=a.dataset, phase=a.phase or f"runs/phase/{name}", out=a.out or f"runs/mm/{name}",
                    experts=a.experts, hidden=a.hidden, gate_hidden=a.gate_hidden, transform=a.transform,
                    window=a.window, batch=a.batch, steps=a.steps, lr=a.lr, weight_decay=a.weight_decay,
-                   rollout_prob=a.rollout_prob, eval_every=a.eval_every, seed=a.seed)
+                   rollout_prob=a.rollout_prob, direction_speed=a.direction_speed, eval_every=a.eval_every,
+                   seed=a.seed)
     try:
         print(json.dumps(train(cfg, resume=a.resume, progress=not a.quiet, command=["swimkit"] + sys.argv[1:],
                                for_steps=a.for_steps)))
@@ -147,6 +148,9 @@ def _add_mm_subcommands(sub: Any) -> None:
     t.add_argument("--gate-hidden", type=int, default=32)
     t.add_argument("--transform", type=int, default=64, help="trajectory transform width (0: no transform)")
     t.add_argument("--window", type=int, default=16)
+    t.add_argument("--direction-speed", choices=("nominal", "episode"), default="nominal",
+                   help="pace of the training's straight-line designer trajectories: the dataset's mean speed, "
+                        "or each episode's own mean speed")
     _add_run_args(t)
     t.set_defaults(func=_train_mm)
 

@@ -45,10 +45,19 @@ def _frames(times: Sequence[float], dt: float) -> np.ndarray:
     return np.array([int(round(t / dt)) for t in times])
 
 
+DIRECTION_SPEEDS = ("nominal", "episode")
+
+
 def trajectory_features(ds: DS.Dataset, past_times: Sequence[float] = PAST_TIMES,
-                        future_times: Sequence[float] = FUTURE_TIMES, nominal_speed: float = 0.3) -> Dict[str, np.ndarray]:
+                        future_times: Sequence[float] = FUTURE_TIMES, nominal_speed: float = 0.3,
+                        direction_speed: str = "nominal") -> Dict[str, np.ndarray]:
     """Per frame (module docstring): ``past``, ``future``, ``designer_direction``, ``designer_path``
-    (frames, 4 × samples each) and ``valid`` (every sample lies in the frame's chain)."""
+    (frames, 4 × samples each) and ``valid`` (every sample lies in the frame's chain).
+    ``direction_speed``: the speed of ``designer_direction``, ``nominal_speed`` everywhere or, with
+    "episode", the mean root speed the swimmer swam over the frame's episode (so a dataset of several
+    paces pairs a faster straight line with a faster episode)."""
+    if direction_speed not in DIRECTION_SPEEDS:
+        raise ValueError(f"direction_speed: one of {DIRECTION_SPEEDS}, got {direction_speed!r}")
     dt = float(ds.manifest["control_dt"])
     n = int(ds.manifest["schema"]["joints"])
     S, P = L.body_state_layout(n), DS.ROOT_POSE_LAYOUT
@@ -80,8 +89,12 @@ def trajectory_features(ds: DS.Dataset, past_times: Sequence[float] = PAST_TIMES
     past, future = local(pk), local(fk)
     tau = np.asarray(future_times)
     goal = ds.frames[DS.TARGET].astype(np.float64)
-    direction = np.concatenate([nominal_speed * tau[None, :, None] * goal[:, None],
-                                np.repeat(nominal_speed * goal[:, None], len(tau), 1)], -1)
+    pace = np.full(T, nominal_speed)
+    if direction_speed == "episode":
+        _, ep = np.unique(ds.frames[DS.EPISODE], return_inverse=True)
+        pace = (np.bincount(ep, np.linalg.norm(vw, axis=1)) / np.bincount(ep))[ep]
+    direction = np.concatenate([pace[:, None, None] * tau[None, :, None] * goal[:, None],
+                                np.repeat(pace[:, None, None] * goal[:, None], len(tau), 1)], -1)
     # designer path: the dense future path, resampled at its mean speed over the horizon
     dense = local(np.arange(1, reach + 1))[..., :2]
     poly = np.concatenate([np.zeros((T, 1, 2)), dense], 1)                  # (T, reach+1, 2)

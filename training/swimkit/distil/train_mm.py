@@ -55,6 +55,7 @@ class MMConfig:
     lr: float = 1e-3
     weight_decay: float = 1e-4
     rollout_prob: float = 0.5
+    direction_speed: str = "nominal"  # mm.trajectory_features: the pace of the designer_direction samples
     validation_frames: float = 0.05
     eval_every: int = 250
     seed: int = 0
@@ -63,6 +64,8 @@ class MMConfig:
         require_positive(self, ("experts", "hidden", "gate_hidden", "window", "batch", "steps", "eval_every"))
         if self.transform < 0:
             raise ValueError(f"--transform: must be 0 (none) or a width, got {self.transform}")
+        if self.direction_speed not in M.DIRECTION_SPEEDS:
+            raise ValueError(f"--direction-speed: one of {M.DIRECTION_SPEEDS}, got {self.direction_speed!r}")
         if not 0 <= self.rollout_prob <= 1:
             raise ValueError(f"--rollout-prob: must be within [0, 1], got {self.rollout_prob}")
 
@@ -70,12 +73,13 @@ class MMConfig:
 class MMData:
     """Every per-frame array of training, as tensors, and the window starts of both splits."""
 
-    def __init__(self, ds: DS.Dataset, phase_model, window: int, validation: float, seed: int):
+    def __init__(self, ds: DS.Dataset, phase_model, window: int, validation: float, seed: int,
+                 direction_speed: str = "nominal"):
         self.joints = int(ds.manifest["schema"]["joints"])
         self.dt = float(ds.manifest["control_dt"])
         self.nominal_speed = max(float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0), 0.05)
         labels = label_dataset(phase_model, ds)
-        traj = M.trajectory_features(ds, nominal_speed=self.nominal_speed)
+        traj = M.trajectory_features(ds, nominal_speed=self.nominal_speed, direction_speed=direction_speed)
         T = ds.num_frames
         chain = ds.frames[DS.CHAIN]
         ok = traj["valid"] & labels.valid
@@ -184,7 +188,7 @@ def train(cfg: MMConfig, resume: bool = False, progress: bool = True, command: O
     manifest_sha = DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST)
     run = RunFolder(cfg.out, dataclasses.asdict(cfg), FIELDS, resume, manifest_sha)
     ds = DS.load_dataset(cfg.dataset)
-    data = MMData(ds, load_phase_model(cfg.phase), cfg.window, cfg.validation_frames, cfg.seed)
+    data = MMData(ds, load_phase_model(cfg.phase), cfg.window, cfg.validation_frames, cfg.seed, cfg.direction_speed)
     torch.manual_seed(cfg.seed)
     model = build_model(data, cfg)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
