@@ -72,7 +72,7 @@ def test_phase_training_learns_and_labels_every_frame(chain):
 def test_trajectory_features_are_the_root_path_in_the_root_frame(chain):
     tmp = chain[0]
     ds = DS.load_dataset(tmp / "ds")
-    tr = M.trajectory_features(ds, nominal_speed=0.4)
+    tr = M.trajectory_features(ds, nominal_speed=0.4, direction_speed="nominal")
     t = int(np.nonzero(tr["valid"])[0][3])
     pose = ds.frames[DS.ROOT_POSE]
     c, s = math.cos(pose[t, 2]), math.sin(pose[t, 2])
@@ -89,7 +89,7 @@ def test_trajectory_features_are_the_root_path_in_the_root_frame(chain):
     g = ds.frames[DS.TARGET][t]
     assert tr["designer_direction"][t, -4:] == pytest.approx([0.4 * g[0], 0.4 * g[1], 0.4 * g[0], 0.4 * g[1]], rel=1e-4)
     # or at the pace of the frame's own episode: its mean root speed, one per episode
-    ep = M.trajectory_features(ds, nominal_speed=0.4, direction_speed="episode")["designer_direction"]
+    ep = M.trajectory_features(ds, nominal_speed=0.4)["designer_direction"]  # the default
     v = L.body_state_layout(int(ds.manifest["schema"]["joints"])).get(ds.frames[DS.STATE], L.ROOT_LINEAR_VELOCITY)
     same = ds.frames[DS.EPISODE] == ds.frames[DS.EPISODE][t]
     pace = float(np.linalg.norm(v[same], axis=1).mean())

@@ -148,9 +148,9 @@ def _add_mm_subcommands(sub: Any) -> None:
     t.add_argument("--gate-hidden", type=int, default=32)
     t.add_argument("--transform", type=int, default=64, help="trajectory transform width (0: no transform)")
     t.add_argument("--window", type=int, default=16)
-    t.add_argument("--direction-speed", choices=("nominal", "episode"), default="nominal",
-                   help="pace of the training's straight-line designer trajectories: the dataset's mean speed, "
-                        "or each episode's own mean speed")
+    t.add_argument("--direction-speed", choices=("episode", "nominal"), default="episode",  # mm.DIRECTION_SPEEDS
+                   help="pace of the training's straight-line designer trajectories: each episode's own mean "
+                        "speed (default), or the dataset's mean speed everywhere")
     _add_run_args(t)
     t.set_defaults(func=_train_mm)
 

@@ -45,12 +45,12 @@ def _frames(times: Sequence[float], dt: float) -> np.ndarray:
     return np.array([int(round(t / dt)) for t in times])
 
 
-DIRECTION_SPEEDS = ("nominal", "episode")
+DIRECTION_SPEEDS = ("episode", "nominal")  # the first is the default: docs/motion_matching.md
 
 
 def trajectory_features(ds: DS.Dataset, past_times: Sequence[float] = PAST_TIMES,
                         future_times: Sequence[float] = FUTURE_TIMES, nominal_speed: float = 0.3,
-                        direction_speed: str = "nominal") -> Dict[str, np.ndarray]:
+                        direction_speed: str = DIRECTION_SPEEDS[0]) -> Dict[str, np.ndarray]:
     """Per frame (module docstring): ``past``, ``future``, ``designer_direction``, ``designer_path``
     (frames, 4 × samples each) and ``valid`` (every sample lies in the frame's chain).
     ``direction_speed``: the speed of ``designer_direction``, ``nominal_speed`` everywhere or, with

@@ -55,7 +55,7 @@ class MMConfig:
     lr: float = 1e-3
     weight_decay: float = 1e-4
     rollout_prob: float = 0.5
-    direction_speed: str = "nominal"  # mm.trajectory_features: the pace of the designer_direction samples
+    direction_speed: str = M.DIRECTION_SPEEDS[0]  # mm.trajectory_features: the pace of the designer_direction samples
     validation_frames: float = 0.05
     eval_every: int = 250
     seed: int = 0
@@ -74,7 +74,7 @@ class MMData:
     """Every per-frame array of training, as tensors, and the window starts of both splits."""
 
     def __init__(self, ds: DS.Dataset, phase_model, window: int, validation: float, seed: int,
-                 direction_speed: str = "nominal"):
+                 direction_speed: str = M.DIRECTION_SPEEDS[0]):
         self.joints = int(ds.manifest["schema"]["joints"])
         self.dt = float(ds.manifest["control_dt"])
         self.nominal_speed = max(float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0), 0.05)
