@@ -21,6 +21,9 @@ distil-all: $(addprefix distil-,$(DISTIL_SWIMMERS))
 PHASE_ARGS ?=
 MM_ARGS ?=
 MM_PUBLISH_ARGS ?=
+# The training seed of a swimmer's shipped MM where seed 0 was not shipped (the card and
+# docs/results/2026-12-14-controllers-at-the-episodes-pace.md say why); 0 for the others.
+MM_SEED_goldfish := 1
 
 .PHONY: mm-all $(addprefix mm-,$(DISTIL_SWIMMERS))
 
@@ -28,7 +31,8 @@ runs/phase/%/model.pt: | dataset-%
 	$(PY) -m swimkit.cli train-phase --dataset datasets/$* --out runs/phase/$* --quiet $(PHASE_ARGS)
 
 $(addprefix mm-,$(DISTIL_SWIMMERS)): mm-%: dataset-% runs/phase/%/model.pt
-	$(PY) -m swimkit.cli distil-mm --dataset datasets/$* --phase runs/phase/$* --out runs/mm/$* --resume $(MM_ARGS)
+	$(PY) -m swimkit.cli distil-mm --dataset datasets/$* --phase runs/phase/$* --out runs/mm/$* --resume \
+	  --seed $(or $(MM_SEED_$*),0) $(MM_ARGS)
 	$(PY) -m swimkit.cli publish-mm runs/mm/$* --models models \
 	  $(if $(wildcard models/$*/direct_distillation.json),--policy-rows models/$*/direct_distillation.json) $(MM_PUBLISH_ARGS)
 

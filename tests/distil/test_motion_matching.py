@@ -23,7 +23,7 @@ from swimkit.distil import mm as M
 from swimkit.distil.phase import PeriodicAutoencoder, PhaseConfig, label_dataset, load_phase_model, train_phase
 from swimkit.distil.publish_mm import export_run, onnx_vs_torch_mm
 from swimkit.distil.search import SearchMatcher, route_trajectory
-from swimkit.distil.train_mm import MMConfig, load_mm, train
+from swimkit.distil.train_mm import MMConfig, MMData, load_mm, train
 from swimkit.export.checker import check_controller
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -98,6 +98,25 @@ def test_trajectory_features_are_the_root_path_in_the_root_frame(chain):
     assert len(np.unique(np.round(speeds, 6))) > 1 and np.ptp(speeds[same]) < 1e-6
     with pytest.raises(ValueError, match="direction_speed"):
         M.trajectory_features(ds, direction_speed="fast")
+
+
+def test_path_share_picks_the_designer_kind_per_window(chain):
+    tmp, _, cfg, _ = chain
+    ds = DS.load_dataset(tmp / "ds")
+    data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
+    designers = {k: data.designers[i] for i, k in enumerate(("designer_direction", "designer_path"))}
+    starts = data.train_starts[:40]
+    for share, kind in ((1.0, "designer_path"), (0.0, "designer_direction")):
+        data.path_share = share
+        b = data.batch(np.random.default_rng(0), len(starts), starts)
+        assert torch.equal(b["designer"][:, 0], designers[kind][torch.as_tensor(starts)])
+    data.path_share = 0.75
+    many = np.resize(starts, 400)
+    b = data.batch(np.random.default_rng(0), len(many), many)
+    on_path = (b["designer"][:, 0] == designers["designer_path"][torch.as_tensor(many)]).all(1).float().mean()
+    assert 0.65 < float(on_path) < 0.85
+    with pytest.raises(ValueError, match="path-share"):
+        MMConfig("d", "p", "o", path_share=1.5).check()
 
 
 def test_route_trajectory_matches_the_runtime_definition():

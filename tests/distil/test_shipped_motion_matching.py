@@ -9,8 +9,10 @@ import numpy as np
 import onnx
 import pytest
 
+from swimkit import layouts as L
 from swimkit.distil.compare import path_course, path_row, path_seconds, runtime_course, runtime_pace
 from swimkit.export.checker import check_controller
+from swimkit.simulate.swimmer_config import load_swimmer
 
 ROOT = Path(__file__).resolve().parents[2]
 LIB = ROOT / "build" / "runtime" / "libswimkit.so"
@@ -38,3 +40,23 @@ def test_runtime_follows_the_designer_path(path):
     row = path_row(runtime_course(str(path), seconds, course), course, body, 1 / 30)
     assert row["reached_end"], row
     assert row["mean_distance_bl"] <= 0.5, row
+
+
+@pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.parent.name for p in SHIPPED])
+@pytest.mark.parametrize("factor", (0.5, 1.0, 1.25))
+def test_shipped_motion_matching_beats_at_every_requested_pace(path, factor):
+    """Straight ahead at ½, 1 and 1¼ of its nominal speed the controller must beat its joints: a
+    goldfish candidate glided with them still at 1¼ (docs/results/2026-12-14-controllers-at-the-episodes-pace.md)."""
+    from swimkit.runtime import Controller, World
+    ctrl = Controller.load(str(path))
+    world = World()
+    fish = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
+    world.set_direction(fish, 1.0, 0.0, factor * float(ctrl.info["nominal_speed"]))
+    states = []
+    for _ in range(300):
+        world.step(1.0 / 30.0)
+        states.append(np.array(world.state(fish)))
+    world.close()
+    joints = L.body_state_layout(load_swimmer(path.parent.name)).get(np.array(states[150:]), L.JOINT_ANGLES)
+    assert joints.std(axis=0).max() >= 0.1, "joints still over seconds 5-10: a glide, not a gait"

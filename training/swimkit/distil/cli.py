@@ -76,7 +76,8 @@ def _train_mm(a: argparse.Namespace) -> None:
     cfg = MMConfig(dataset=a.dataset, phase=a.phase or f"runs/phase/{name}", out=a.out or f"runs/mm/{name}",
                    experts=a.experts, hidden=a.hidden, gate_hidden=a.gate_hidden, transform=a.transform,
                    window=a.window, batch=a.batch, steps=a.steps, lr=a.lr, weight_decay=a.weight_decay,
-                   rollout_prob=a.rollout_prob, direction_speed=a.direction_speed, eval_every=a.eval_every,
+                   rollout_prob=a.rollout_prob, direction_speed=a.direction_speed, path_share=a.path_share,
+                   eval_every=a.eval_every,
                    seed=a.seed)
     try:
         print(json.dumps(train(cfg, resume=a.resume, progress=not a.quiet, command=["swimkit"] + sys.argv[1:],
@@ -151,6 +152,8 @@ def _add_mm_subcommands(sub: Any) -> None:
     t.add_argument("--direction-speed", choices=("episode", "nominal"), default="episode",  # mm.DIRECTION_SPEEDS
                    help="pace of the training's straight-line designer trajectories: each episode's own mean "
                         "speed (default), or the dataset's mean speed everywhere")
+    t.add_argument("--path-share", type=float, default=0.75,
+                   help="share of training windows given the designer path (the rest: the straight direction)")
     _add_run_args(t)
     t.set_defaults(func=_train_mm)
 

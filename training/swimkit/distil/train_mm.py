@@ -5,8 +5,8 @@ laid out like ``distil-dd``'s (``train_dd``): config.json, checkpoint.pt (atomic
 exactly), train.csv, tb/ and model.pt (the model, its statistics, the start phase, the settings).
 
 Data per frame t (``mm.trajectory_features``, ``phase.label_dataset``): state, past trajectory, the true
-future trajectory, a designer trajectory (per window, the ``designer_direction`` or the
-``designer_path`` one, each with probability 1/2), phase features and frequency; targets are the
+future trajectory, a designer trajectory (per window, the ``designer_path`` one with probability
+``path_share``, else the ``designer_direction`` one), phase features and frequency; targets are the
 state, phase features and frequency at t+1 and the future trajectory at t. Frames qualify when every
 trajectory sample and both phase windows lie in their chain. Batches of ``batch`` windows of
 ``window`` consecutive frames are rolled out; the loss is the normalised MSE of next state, future
@@ -56,6 +56,7 @@ class MMConfig:
     weight_decay: float = 1e-4
     rollout_prob: float = 0.5
     direction_speed: str = M.DIRECTION_SPEEDS[0]  # mm.trajectory_features: the pace of the designer_direction samples
+    path_share: float = 0.75     # windows trained on designer_path (the rest on designer_direction)
     validation_frames: float = 0.05
     eval_every: int = 250
     seed: int = 0
@@ -68,13 +69,16 @@ class MMConfig:
             raise ValueError(f"--direction-speed: one of {M.DIRECTION_SPEEDS}, got {self.direction_speed!r}")
         if not 0 <= self.rollout_prob <= 1:
             raise ValueError(f"--rollout-prob: must be within [0, 1], got {self.rollout_prob}")
+        if not 0 <= self.path_share <= 1:
+            raise ValueError(f"--path-share: must be within [0, 1], got {self.path_share}")
 
 
 class MMData:
     """Every per-frame array of training, as tensors, and the window starts of both splits."""
 
     def __init__(self, ds: DS.Dataset, phase_model, window: int, validation: float, seed: int,
-                 direction_speed: str = M.DIRECTION_SPEEDS[0]):
+                 direction_speed: str = M.DIRECTION_SPEEDS[0], path_share: float = 0.75):
+        self.path_share = path_share
         self.joints = int(ds.manifest["schema"]["joints"])
         self.dt = float(ds.manifest["control_dt"])
         self.nominal_speed = max(float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0), 0.05)
@@ -114,10 +118,11 @@ class MMData:
                                                                   labels.frequency, ok)
 
     def batch(self, rng: np.random.Generator, size: int, starts: Optional[np.ndarray] = None) -> Dict[str, torch.Tensor]:
-        """Windows (B, window + 1, ...) of every array; ``designer`` is one designer kind per window."""
+        """Windows (B, window + 1, ...) of every array; ``designer`` is one designer kind per window
+        (``designer_path`` with probability ``path_share``)."""
         t0 = rng.choice(self.train_starts, size) if starts is None else starts
         idx = torch.as_tensor(t0[:, None] + np.arange(self.window + 1)[None])
-        kind = torch.as_tensor(rng.integers(0, 2, len(t0)))
+        kind = torch.as_tensor((rng.random(len(t0)) < self.path_share).astype(np.int64))  # 1: designer_path
         return {"state": self.state[idx], "past": self.past[idx], "future": self.future[idx],
                 "designer": self.designers[kind[:, None], idx], "features": self.features[idx],
                 "frequency": self.frequency[idx]}
@@ -188,7 +193,8 @@ def train(cfg: MMConfig, resume: bool = False, progress: bool = True, command: O
     manifest_sha = DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST)
     run = RunFolder(cfg.out, dataclasses.asdict(cfg), FIELDS, resume, manifest_sha)
     ds = DS.load_dataset(cfg.dataset)
-    data = MMData(ds, load_phase_model(cfg.phase), cfg.window, cfg.validation_frames, cfg.seed, cfg.direction_speed)
+    data = MMData(ds, load_phase_model(cfg.phase), cfg.window, cfg.validation_frames, cfg.seed, cfg.direction_speed,
+                  cfg.path_share)
     torch.manual_seed(cfg.seed)
     model = build_model(data, cfg)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
