@@ -68,7 +68,7 @@ def test_training_logs_and_resumes_exactly(chain, tmp_path):
     assert (tmp_path / "part.stale-1" / "checkpoint.pt").is_file()
 
 
-def test_export_conforms_and_onnx_runtime_matches_torch(chain, tmp_path):
+def test_export_conforms_and_onnx_runtime_matches_torch(chain, tmp_path, distil_study):
     tmp, cfg, _ = chain
     ds = DS.load_dataset(tmp / "ds")
     model = load_model(tmp / "run")
@@ -83,10 +83,7 @@ def test_export_conforms_and_onnx_runtime_matches_torch(chain, tmp_path):
     # publish-dd drives the check with the recorded command sequence
     assert onnx_vs_torch(model, path, ds.frames[DS.STATE][0], dataset_controls(ds)[:300], steps=300) <= 1e-5
     # the study behind that choice reports both sequences
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("ovt", ROOT / "studies" / "distil" / "onnx_vs_torch_controls.py")
-    study = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(study)
+    study = distil_study("onnx_vs_torch_controls")
     held, recorded = (study.compare(str(tmp / "run"), path, h, 40) for h in (True, False))
     assert held["controls"] == "held" and recorded["controls"] == "recorded"
     assert max(held["max_state_diff"], recorded["max_recurrent_diff"]) <= 1e-5 and recorded["max_abs_recurrent"] > 0

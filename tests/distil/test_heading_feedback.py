@@ -1,6 +1,5 @@
 """studies/distil/heading_feedback.py: the steering-correction prototype on a shipped controller, in the
 real runtime library. Gain 0 must be exactly the evaluation's own direction runs."""
-import importlib.util
 import math
 from pathlib import Path
 
@@ -12,11 +11,8 @@ MODEL = str(ROOT / "models" / "goldfish" / "motion_matching.onnx")
 
 
 @pytest.fixture(scope="module")
-def study():
-    spec = importlib.util.spec_from_file_location("heading_feedback", ROOT / "studies" / "distil" / "heading_feedback.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def study(distil_study):
+    return distil_study("heading_feedback")
 
 
 def test_corrected_angle_turns_toward_the_goal_within_its_limits(study):
