@@ -77,8 +77,7 @@ def _train_mm(a: argparse.Namespace) -> None:
                    experts=a.experts, hidden=a.hidden, gate_hidden=a.gate_hidden, transform=a.transform,
                    window=a.window, batch=a.batch, steps=a.steps, lr=a.lr, weight_decay=a.weight_decay,
                    rollout_prob=a.rollout_prob, direction_speed=a.direction_speed, path_share=a.path_share,
-                   eval_every=a.eval_every,
-                   seed=a.seed)
+                   eval_every=a.eval_every, seed=a.seed)
     try:
         print(json.dumps(train(cfg, resume=a.resume, progress=not a.quiet, command=["swimkit"] + sys.argv[1:],
                                for_steps=a.for_steps)))

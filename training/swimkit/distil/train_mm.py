@@ -77,7 +77,7 @@ class MMData:
     """Every per-frame array of training, as tensors, and the window starts of both splits."""
 
     def __init__(self, ds: DS.Dataset, phase_model, window: int, validation: float, seed: int,
-                 direction_speed: str = M.DIRECTION_SPEEDS[0], path_share: float = 0.75):
+                 direction_speed: str = MMConfig.direction_speed, path_share: float = MMConfig.path_share):
         self.path_share = path_share
         self.joints = int(ds.manifest["schema"]["joints"])
         self.dt = float(ds.manifest["control_dt"])
