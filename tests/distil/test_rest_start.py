@@ -27,14 +27,9 @@ def test_default_start_reproduces_the_card_and_rest_is_counted_alike(study):
     assert all(l["directions"] == 16 and 0 <= l["converge_within_1p2x"] <= 16 for l in lines)
 
 
-def test_the_rest_state_is_the_swimmers_first_state():
-    from swimkit import layouts as L
+def test_the_rest_state_is_the_swimmers_first_state(study):
     from swimkit.runtime import Controller, World
-    from swimkit.simulate.swimmer_config import load_swimmer
-    sc = load_swimmer("five_link")
-    lay = L.body_state_layout(sc)
-    rest = np.zeros(lay.total, np.float32)
-    lay.set(rest, L.JOINT_ANGLES, [0.5 * (j.lower + j.upper) for j in sc.joints])
+    rest = study.rest_state("five_link")
     ctrl = Controller.load(str(MODEL))
     world = World()
     sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0, state=rest)

@@ -75,14 +75,6 @@ def test_shipped_controller_swims_dead_ahead_instead_of_gliding(swimmer):
     """From the runtime's start state (its domain's mean, joints near straight) with the goal straight
     ahead, the controller must beat: a controller distilled earlier sat on a symmetric fixed point there
     and glided with its joints still (docs/distillation.md)."""
-    from swimkit.runtime import Controller, World
-    ctrl = Controller.load(str(MODELS / swimmer / "direct_distillation.onnx"))
-    world = World()
-    fish = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
-    world.set_direction(fish, 1.0, 0.0, float(ctrl.info["nominal_speed"]))
-    states = []
-    for _ in range(300):
-        world.step(1.0 / 30.0)
-        states.append(np.array(world.state(fish)))
-    joints = L.body_state_layout(load_swimmer(swimmer)).get(np.array(states[150:]), L.JOINT_ANGLES)
-    assert joints.std(axis=0).max() >= 0.1, "joints still over seconds 5-10: a glide, not a gait"
+    from swimkit.distil.evaluate import joint_beat
+    beat = joint_beat(str(MODELS / swimmer / "direct_distillation.onnx"))
+    assert beat >= 0.1, f"joints still over seconds 5-10 (largest std {beat:.3f} rad): a glide, not a gait"

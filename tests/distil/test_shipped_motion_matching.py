@@ -9,10 +9,9 @@ import numpy as np
 import onnx
 import pytest
 
-from swimkit import layouts as L
 from swimkit.distil.compare import path_course, path_row, path_seconds, runtime_course, runtime_pace
+from swimkit.distil.evaluate import joint_beat
 from swimkit.export.checker import check_controller
-from swimkit.simulate.swimmer_config import load_swimmer
 
 ROOT = Path(__file__).resolve().parents[2]
 LIB = ROOT / "build" / "runtime" / "libswimkit.so"
@@ -48,15 +47,5 @@ def test_runtime_follows_the_designer_path(path):
 def test_shipped_motion_matching_beats_at_every_requested_pace(path, factor):
     """Straight ahead at ½, 1 and 1¼ of its nominal speed the controller must beat its joints: a
     goldfish candidate glided with them still at 1¼ (docs/results/2026-12-14-controllers-at-the-episodes-pace.md)."""
-    from swimkit.runtime import Controller, World
-    ctrl = Controller.load(str(path))
-    world = World()
-    fish = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
-    world.set_direction(fish, 1.0, 0.0, factor * float(ctrl.info["nominal_speed"]))
-    states = []
-    for _ in range(300):
-        world.step(1.0 / 30.0)
-        states.append(np.array(world.state(fish)))
-    world.close()
-    joints = L.body_state_layout(load_swimmer(path.parent.name)).get(np.array(states[150:]), L.JOINT_ANGLES)
-    assert joints.std(axis=0).max() >= 0.1, "joints still over seconds 5-10: a glide, not a gait"
+    beat = joint_beat(str(path), factor * runtime_pace(str(path)))
+    assert beat >= 0.1, f"joints still over seconds 5-10 (largest std {beat:.3f} rad): a glide, not a gait"

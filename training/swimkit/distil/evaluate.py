@@ -134,10 +134,11 @@ def controller_speed_range(model_path: str) -> Optional[tuple]:
 
 def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, projection: bool = True,
                      switch: Optional[List[np.ndarray]] = None, switch_at: float = 0.0,
-                     speed: Optional[float] = None) -> np.ndarray:
+                     speed: Optional[float] = None, state: Optional[np.ndarray] = None) -> np.ndarray:
     """Root paths (len(goals), T+1, 2) of the controller in the runtime at heading 0, from the state the
-    runtime gives a new swimmer (its feasible domain's mean state, zero memory): what a game gets.
-    ``speed``: the requested speed (default the controller's nominal speed)."""
+    runtime gives a new swimmer (its feasible domain's mean state, zero memory): what a game gets; or
+    from ``state`` (the contract's body state). ``speed``: the requested speed (default the controller's
+    nominal speed)."""
     from swimkit.runtime import Controller, World
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
@@ -146,7 +147,7 @@ def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, p
     out = np.zeros((len(goals), steps + 1, 2))
     for k, g in enumerate(goals):
         world = World(projection=projection)
-        sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
+        sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0, state=state)
         world.set_direction(sw, float(g[0]), float(g[1]), speed)
         out[k, 0] = world.root(sw)[:2]
         for t in range(steps):
@@ -189,6 +190,34 @@ def long_rollout(model_path: str, frames: int, projection: bool, seed: int = 0,
             "mean_speed": float(step.mean()), "bound_resets": int(stats["bound_resets"]),
             "nonfinite_resets": int(stats["nonfinite_resets"]),
             "projected_fraction": float(stats["projected_states"]) / frames}
+
+
+def joint_beat(model_path: str, speed: Optional[float] = None, seconds: float = 10.0) -> float:
+    """Largest standard deviation of one joint angle (rad) over the second half of ``seconds`` straight
+    ahead from the runtime's start state: near zero when the controller glides instead of swimming."""
+    from swimkit import layouts as L
+    from swimkit.runtime import Controller, World
+    ctrl = Controller.load(model_path)
+    rate = float(ctrl.info["control_rate_hz"])
+    world = World()
+    sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
+    world.set_direction(sw, 1.0, 0.0, _request(ctrl, speed))
+    steps = int(round(seconds * rate))
+    states = []
+    for _ in range(steps):
+        world.step(1.0 / rate)
+        states.append(np.array(world.state(sw)))
+    layout = L.body_state_layout(int(ctrl.info["joint_count"]))
+    world.close()
+    ctrl.close()
+    return float(layout.get(np.array(states[steps // 2:]), L.JOINT_ANGLES).std(axis=0).max())
+
+
+def convergence_ok(student: List[Dict[str, Any]], teacher: List[Dict[str, Any]]) -> List[bool]:
+    """Per direction: the student converged, within 1.2x of the teacher's time (any time when the
+    teacher never converged)."""
+    return [s["converge_s"] is not None and (t["converge_s"] is None or s["converge_s"] <= 1.2 * t["converge_s"])
+            for s, t in zip(student, teacher)]
 
 
 # -- everything -----------------------------------------------------------------------------------------
@@ -237,8 +266,7 @@ def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: f
     rows += [{"row": "long", "controller": "direct_distillation", **r} for r in longs]
     teacher, student = per["gait_policy"], per["direct_distillation"]
     speed_ok = [abs(s["speed_mean"] - t["speed_mean"]) <= 0.1 * t["speed_mean"] for s, t in zip(student, teacher)]
-    conv_ok = [s["converge_s"] is not None and (t["converge_s"] is None or s["converge_s"] <= 1.2 * t["converge_s"])
-               for s, t in zip(student, teacher)]
+    conv_ok = convergence_ok(student, teacher)
     head_ok = [s["final_heading_error_deg"] < CONVERGED_DEG for s in student]
     policy_speed = float(np.mean([t["speed_mean"] for t in teacher]))
     summary = {"row": "summary", "directions": directions,
