@@ -1,6 +1,8 @@
 # Unity package (unity_package/): the Linux plugin copied into the package, its C# compiled with Mono
 # and tested against the real native library, the benchmark, and the Windows cross-build.
-#   unity-plugin          libswimkit for Linux x64 into Plugins/, the default controller into Resources/
+#   unity-plugin          libswimkit for Linux x64 into Plugins/, the shipped controllers into Resources/
+#                         (default: five_link's motion-matching controller, the package's lead;
+#                         five_link_dd: its direct-distillation controller)
 #   unity-test            (part of make test) Mono from Debian if missing; Native + Core + the package's
 #                         tests + the harness compiled with mcs and run with mono; the Components, Editor
 #                         and Samples code compiled against tests/unity/standin (a compile check only)
@@ -14,8 +16,9 @@ UNITY_CTRL_DIR := $(UNITY_PKG)/Runtime/Resources/Swimkit/Controllers
 UNITY_TGZ      := third_party/com.github.asus4.onnxruntime-0.4.9.tgz
 # ONNX Runtime exactly as the ONNX Runtime package for Unity ships it (its Plugins/Linux/x64 folder).
 UNITY_ORT      := $(UNITY_BUILD)/onnxruntime-unity/package/Plugins/Linux/x64/libonnxruntime.so
-# The controller: the shipped five_link one (else the first shipped one, else the reference controller).
+# The controllers: the shipped five_link ones (else the first shipped ones, else the reference controllers).
 UNITY_MODEL    ?= $(or $(wildcard $(CURDIR)/models/five_link/direct_distillation.onnx),$(firstword $(wildcard $(CURDIR)/models/*/direct_distillation.onnx)),$(RUNTIME_MODELS)/dd.onnx)
+UNITY_MM_MODEL ?= $(or $(wildcard $(CURDIR)/models/five_link/motion_matching.onnx),$(firstword $(wildcard $(CURDIR)/models/*/motion_matching.onnx)),$(RUNTIME_MODELS)/mm.onnx)
 UNITY_GAIT     := $(firstword $(wildcard $(CURDIR)/models/*/gait_policy.onnx))
 UNITY_CS_NATIVE := $(wildcard $(UNITY_PKG)/Runtime/Native/*.cs)
 UNITY_CS_CORE   := $(wildcard $(UNITY_PKG)/Runtime/Core/*.cs)
@@ -38,8 +41,10 @@ unity-plugin: runtime-build runtime-models
 	cmake --install $(RUNTIME_BUILD) --prefix $(UNITY_BUILD)/install > /dev/null
 	mkdir -p $(dir $(UNITY_PLUGIN)) $(UNITY_CTRL_DIR)
 	cp $(UNITY_BUILD)/install/lib/libswimkit.so.0.1.0 $(UNITY_PLUGIN)
-	cp $(UNITY_MODEL) $(UNITY_CTRL_DIR)/default.onnx.bytes
-	cp $(basename $(UNITY_MODEL)).domain $(UNITY_CTRL_DIR)/default.domain.bytes
+	cp $(UNITY_MM_MODEL) $(UNITY_CTRL_DIR)/default.onnx.bytes
+	cp $(basename $(UNITY_MM_MODEL)).domain $(UNITY_CTRL_DIR)/default.domain.bytes
+	cp $(UNITY_MODEL) $(UNITY_CTRL_DIR)/five_link_dd.onnx.bytes
+	cp $(basename $(UNITY_MODEL)).domain $(UNITY_CTRL_DIR)/five_link_dd.domain.bytes
 
 # The npm tarball is cached in third_party/ by runtime-ort.
 $(UNITY_ORT): | runtime-ort
@@ -69,7 +74,8 @@ $(UNITY_BUILD)/compile-check.stamp: $(UNITY_CS_UNITY) $(wildcard tests/unity/sta
 unity-test: unity-plugin $(UNITY_ORT) $(UNITY_BUILD)/harness.exe $(UNITY_BUILD)/compile-check.stamp
 	@printf '<configuration>\n  <dllmap dll="swimkit" target="%s"/>\n  <dllmap dll="onnxruntime" target="%s"/>\n</configuration>\n' \
 	  "$(CURDIR)/$(UNITY_PLUGIN)" "$(CURDIR)/$(UNITY_ORT)" > $(UNITY_BUILD)/Swimkit.Native.dll.config
-	cd $(UNITY_BUILD) && env -u LD_LIBRARY_PATH SWIMKIT_TEST_MODEL=$(UNITY_MODEL) SWIMKIT_TEST_GAIT_POLICY=$(UNITY_GAIT) \
+	cd $(UNITY_BUILD) && env -u LD_LIBRARY_PATH SWIMKIT_TEST_MODEL=$(UNITY_MODEL) SWIMKIT_TEST_MM_MODEL=$(UNITY_MM_MODEL) \
+	  SWIMKIT_TEST_RESOURCES=$(CURDIR)/$(UNITY_CTRL_DIR) SWIMKIT_TEST_GAIT_POLICY=$(UNITY_GAIT) \
 	  SWIMKIT_HEADER=$(CURDIR)/$(RUNTIME_SRC)/include/swimkit/swimkit.h SWIMKIT_UNITY_ORT=$(CURDIR)/$(UNITY_ORT) \
 	  mono --debug harness.exe
 

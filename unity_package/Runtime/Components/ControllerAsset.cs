@@ -15,6 +15,12 @@ namespace Swimkit.Components
         [Tooltip("Load a model whose domain is missing without projection instead of failing")]
         [SerializeField] bool allowMissingDomain;
 
+        /// <summary>The shipped lead controller: five_link's motion-matching network, steered by the
+        /// designer's desired trajectory (goal, path or direction at a pace).</summary>
+        public const string ShippedMotionMatching = "default";
+        /// <summary>five_link's direct-distillation controller (an LSTM that knows only a target direction).</summary>
+        public const string ShippedDirectDistillation = "five_link_dd";
+
         Controller loaded;
 
         public bool HasModel { get { return model != null && model.Length > 0; } }
@@ -36,10 +42,11 @@ namespace Swimkit.Components
             return asset;
         }
 
-        /// <summary>The shipped controller in Resources/Swimkit/Controllers (the default one when name is null).</summary>
+        /// <summary>A shipped controller in Resources/Swimkit/Controllers: ShippedMotionMatching (the default
+        /// when name is null) or ShippedDirectDistillation.</summary>
         public static ControllerAsset Shipped(string name = null)
         {
-            string path = "Swimkit/Controllers/" + (string.IsNullOrEmpty(name) ? "default" : name);
+            string path = "Swimkit/Controllers/" + (string.IsNullOrEmpty(name) ? ShippedMotionMatching : name);
             var m = Resources.Load<TextAsset>(path + ".onnx");
             if (m == null) throw new System.IO.FileNotFoundException("no shipped controller at Resources/" + path + ".onnx.bytes");
             var d = Resources.Load<TextAsset>(path + ".domain");

@@ -1,5 +1,6 @@
 // Sample: add to an empty GameObject in an empty scene and press Play. Spawns a school of procedural
-// fish that follows a looping path around two circle obstacles between two walls.
+// fish that follows a looping path around two circle obstacles between two walls. The fish run the
+// package's lead controller (five_link motion matching); tick Direct Distillation to compare.
 using UnityEngine;
 using Swimkit.Components;
 
@@ -8,11 +9,14 @@ namespace Swimkit.Samples
     public sealed class SchoolPathSample : MonoBehaviour
     {
         [SerializeField, Range(1, 1000)] int count = 60;
+        [Tooltip("Run five_link's direct-distillation controller instead of its motion-matching one")]
+        [SerializeField] bool directDistillation;
 
         void Start()
         {
             SwimWorld world = SwimWorld.FindOrCreate();
-            ControllerAsset controller = ControllerAsset.Shipped();
+            ControllerAsset controller = ControllerAsset.Shipped(
+                directDistillation ? ControllerAsset.ShippedDirectDistillation : ControllerAsset.ShippedMotionMatching);
             var path = new GameObject("Path").AddComponent<SwimPath>();
             path.SetWaypoints(new[] { new Vector3(-6f, 0f, -3f), new Vector3(6f, 0f, -3f), new Vector3(6f, 0f, 3f), new Vector3(-6f, 0f, 3f) }, true);
             foreach (Vector3 c in new[] { new Vector3(0f, 0f, -3f), new Vector3(0f, 0f, 3f) })

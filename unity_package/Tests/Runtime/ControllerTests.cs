@@ -55,6 +55,40 @@ namespace Swimkit.Tests
             }
         }
 
+        // The package's Resources/Swimkit/Controllers, loaded from bytes as ControllerAsset.Shipped loads
+        // them: "default" is the lead (motion matching), "five_link_dd" its direct-distillation sibling.
+        static void AssertShipped(string name, SwkControllerKind kind)
+        {
+            string dir = TestModels.ResourcesFolder;
+            byte[] model = File.ReadAllBytes(Path.Combine(dir, name + ".onnx.bytes"));
+            byte[] domain = File.ReadAllBytes(Path.Combine(dir, name + ".domain.bytes"));
+            using (Controller c = Controller.LoadMemory(model, domain))
+            {
+                Assert.AreEqual(kind, c.Kind, name);
+                Assert.IsTrue(c.HasDomain, name + " has its domain");
+                Assert.IsTrue(c.Has(SwkCapabilities.Direction | SwkCapabilities.Goal | SwkCapabilities.Path), name);
+            }
+        }
+
+        [Test]
+        public void ShippedResourcesLeadWithMotionMatching()
+        {
+            AssertShipped("default", SwkControllerKind.MotionMatching);
+            AssertShipped("five_link_dd", SwkControllerKind.DirectDistillation);
+        }
+
+        [Test]
+        public void MotionMatchingModelReadsItsKindAndTrajectory()
+        {
+            using (Controller c = Controller.LoadFile(TestModels.MotionMatchingPath))
+            {
+                Assert.AreEqual(SwkControllerKind.MotionMatching, c.Kind);
+                Assert.AreEqual("motion_matching", c.GetMetadata("swimkit.controller_kind"));
+                Assert.IsTrue(c.HasDomain);
+                Assert.Greater(c.Info.nominal_speed, 0f, "a learned pace to walk designer trajectories at");
+            }
+        }
+
         [Test]
         public void MissingDomainBytesAreRefusedUnlessAllowed()
         {

@@ -1,6 +1,6 @@
 // Worlds, swimmers and schools against the real library: steering reaches goals, the batched link read
 // matches each swimmer's own read, offsets follow removals, schools follow paths around obstacles, and
-// every read-back is finite.
+// every read-back is finite; once with each controller kind the package ships.
 using System;
 using NUnit.Framework;
 using Swimkit.Native;
@@ -8,11 +8,24 @@ using Swimkit.Native;
 namespace Swimkit.Tests
 {
     [TestFixture]
-    public class WorldTests
+    public sealed class DirectDistillationWorldTests : WorldTests
+    {
+        protected override string ModelPath { get { return TestModels.ModelPath; } }
+    }
+
+    [TestFixture]
+    public sealed class MotionMatchingWorldTests : WorldTests
+    {
+        protected override string ModelPath { get { return TestModels.MotionMatchingPath; } }
+    }
+
+    public abstract class WorldTests
     {
         Controller controller;
 
-        [OneTimeSetUp] public void Load() { controller = Controller.LoadFile(TestModels.ModelPath); }
+        protected abstract string ModelPath { get; }
+
+        [OneTimeSetUp] public void Load() { controller = Controller.LoadFile(ModelPath); }
         [OneTimeTearDown] public void Release() { if (controller != null) controller.Dispose(); }
 
         static float Distance(SwkPose2 p, float x, float y) { return (float)Math.Sqrt((p.x - x) * (p.x - x) + (p.y - y) * (p.y - y)); }
@@ -110,6 +123,46 @@ namespace Swimkit.Tests
                 Assert.IsTrue(arrived, "an Arrived event within 10 s");
                 Assert.IsTrue((s.Status.flags & SwkSwimmerFlags.Arrived) != 0);
             }
+        }
+
+        // A designer path with a curve and a turn back, at the controller's own pace: the swimmer keeps
+        // near it and raises PathFinished at its end (both shipped kinds must; the lead one is steered
+        // by its desired trajectory along the remaining waypoints).
+        [Test]
+        public void SwimmerFinishesACurvedPath()
+        {
+            using (var w = new World())
+            {
+                Swimmer s = w.AddSwimmer(controller, new SwkPose2(0f, 0f, 0f));
+                var path = new float[] { 0.8f, 0.3f, 1.6f, 0.6f, 2.2f, 1.2f, 1.6f, 1.8f, 0.8f, 1.8f };
+                float speed = controller.Info.nominal_speed > 0f ? controller.Info.nominal_speed : 0.3f;
+                s.SetPath(path, speed, false, 0.3f);
+                bool finished = false;
+                float worst = 0f;
+                int steps = 0;
+                for (; steps < 60 * 60 && !finished; steps++)
+                {
+                    w.Step(1f / 60f);
+                    for (int e = 0; e < w.EventCount; e++)
+                        finished |= w.Events[e].swimmer == s.Id && w.Events[e].type == SwkEventType.PathFinished;
+                    SwkPose2 p = s.Root;
+                    float near = float.MaxValue;
+                    for (int k = 0; k + 3 < path.Length; k += 2)
+                        near = Math.Min(near, SegmentDistance(p.x, p.y, path[k], path[k + 1], path[k + 2], path[k + 3]));
+                    if (steps > 120) worst = Math.Max(worst, near);  // the first 2 s: from the start onto the path
+                }
+                Assert.IsTrue(finished, "PathFinished within 60 s (" + steps + " steps)");
+                Assert.Less(worst, 0.6f, "stayed within 0.6 m of the path");
+                Assert.AreEqual(0UL, w.Stats.nonfinite_resets);
+            }
+        }
+
+        static float SegmentDistance(float x, float y, float ax, float ay, float bx, float by)
+        {
+            float dx = bx - ax, dy = by - ay;
+            float t = Math.Max(0f, Math.Min(1f, ((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy)));
+            float ex = ax + t * dx - x, ey = ay + t * dy - y;
+            return (float)Math.Sqrt(ex * ex + ey * ey);
         }
 
         [Test]
