@@ -227,24 +227,13 @@ static void event_push(swk_world* w, swk_id id, swk_event_type type) {
 
 // Waypoint following shared by swimmers and schools: the point to head for. Returns true when a
 // looping path wrapped to its first point.
-static bool waypoint_passed(const std::vector<float>& path, int n, int i, bool loop, float x, float y) {
-  if (!(i > 0 || loop) || !(i + 1 < n || loop) || n < 2) return false;
-  const int ip = (i + n - 1) % n, in = (i + 1) % n;
-  const float ax = path[2 * i], ay = path[2 * i + 1];
-  float ux = ax - path[2 * ip], uy = ay - path[2 * ip + 1], vx = path[2 * in] - ax, vy = path[2 * in + 1] - ay;
-  const float lu = std::sqrt(ux * ux + uy * uy), lv = std::sqrt(vx * vx + vy * vy);
-  if (lu < 1e-6f || lv < 1e-6f) return false;
-  float nx = ux / lu + vx / lv, ny = uy / lu + vy / lv;  // the corner's bisector normal
-  if (nx * nx + ny * ny < 1e-4f) nx = vx / lv, ny = vy / lv;
-  return (x - ax) * nx + (y - ay) * ny > 0.f;
-}
 static bool path_target(const std::vector<float>& path, int* next, bool loop, float x, float y, float reach,
                         float* tx, float* ty) {
   const int n = (int)path.size() / 2;
   bool wrapped = false;
   for (int guard = 0; guard < n; guard++) {
     float dx = path[2 * *next] - x, dy = path[2 * *next + 1] - y;
-    if (dx * dx + dy * dy > reach * reach && !waypoint_passed(path, n, *next, loop, x, y)) break;
+    if (dx * dx + dy * dy > reach * reach) break;
     if (*next + 1 < n) (*next)++;
     else if (loop) *next = 0, wrapped = true;
     else break;
