@@ -24,16 +24,24 @@ MM_PUBLISH_ARGS ?=
 # The training seed of a swimmer's shipped MM where seed 0 was not shipped (the card and
 # docs/results/2026-12-14-controllers-at-the-episodes-pace.md say why); 0 for the others.
 MM_SEED_goldfish := 1
+MM_SEED_four_legged := 2
+MM_SEED_alien := 4
+# The dataset (and phase run) a swimmer's MM learns from where it is not datasets/<swimmer>: four_legged's
+# controllers learn from its simplified-hydrodynamics teacher, whose dataset beat its fluid teacher's
+# (docs/distillation.md, results table; docs/results/2026-12-13-fluid-teachers-distilled.md).
+MM_DATA_four_legged := four_legged_simplified
+mm_data = $(or $(MM_DATA_$*),$*)
 
 .PHONY: mm-all $(addprefix mm-,$(DISTIL_SWIMMERS))
 
 runs/phase/%/model.pt: | dataset-%
 	$(PY) -m swimkit.cli train-phase --dataset datasets/$* --out runs/phase/$* --quiet $(PHASE_ARGS)
 
-$(addprefix mm-,$(DISTIL_SWIMMERS)): mm-%: dataset-% runs/phase/%/model.pt
-	$(PY) -m swimkit.cli distil-mm --dataset datasets/$* --phase runs/phase/$* --out runs/mm/$* --resume \
-	  --seed $(or $(MM_SEED_$*),0) $(MM_ARGS)
-	$(PY) -m swimkit.cli publish-mm runs/mm/$* --models models \
+.SECONDEXPANSION:
+$(addprefix mm-,$(DISTIL_SWIMMERS)): mm-%: dataset-$$(mm_data) runs/phase/$$(mm_data)/model.pt
+	$(PY) -m swimkit.cli distil-mm --dataset datasets/$(mm_data) --phase runs/phase/$(mm_data) --out runs/mm/$(mm_data) \
+	  --resume --seed $(or $(MM_SEED_$*),0) $(MM_ARGS)
+	$(PY) -m swimkit.cli publish-mm runs/mm/$(mm_data) --models models \
 	  $(if $(wildcard models/$*/direct_distillation.json),--policy-rows models/$*/direct_distillation.json) $(MM_PUBLISH_ARGS)
 
 ## mm-all: retrain every shipped swimmer's motion-matching controller

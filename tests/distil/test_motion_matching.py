@@ -194,6 +194,17 @@ def test_runtime_follows_a_path_with_the_learned_controller(chain, tmp_path):
     ctrl.close()
 
 
+@pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")
+def test_path_check_study_reports_a_run(chain, tmp_path, distil_study):
+    """studies/distil/mm_path_check.py on the miniature run: one record whose verdict follows its numbers."""
+    rec = distil_study("mm_path_check").check_run(str(chain[0] / "run"), tmp_path)
+    assert rec["allowed_s"] >= 60.0 and len(rec["joint_beat_rad"]) == 3
+    assert rec["time_s"] <= rec["allowed_s"] + 0.1 and rec["path_mean_bl"] >= 0.0
+    from swimkit.distil.evaluate import JOINT_BEAT_MIN_RAD
+    assert rec["passes"] == (rec["reached_end"] and rec["path_mean_bl"] <= 0.5
+                             and min(rec["joint_beat_rad"]) >= JOINT_BEAT_MIN_RAD)
+
+
 def test_card_policy_rows_pick_the_request_and_name_the_card(tmp_path):
     """The four-column evaluation reuses a DD card's teacher rows: a speed-conditioned card's rows at the
     requested speed only, and a card of another policy or with missing directions is refused by name."""

@@ -10,8 +10,10 @@ import onnx
 import pytest
 
 from swimkit.distil.compare import path_course, path_row, path_seconds, runtime_course, runtime_pace
-from swimkit.distil.evaluate import joint_beat
+from swimkit.distil.evaluate import JOINT_BEAT_MIN_RAD, joint_beat
 from swimkit.export.checker import check_controller
+
+BEAT_FACTORS = (0.5, 1.0, 1.25)  # of the nominal pace; studies/distil/mm_path_check.py checks runs the same way
 
 ROOT = Path(__file__).resolve().parents[2]
 LIB = ROOT / "build" / "runtime" / "libswimkit.so"
@@ -43,9 +45,9 @@ def test_runtime_follows_the_designer_path(path):
 
 @pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.parent.name for p in SHIPPED])
-@pytest.mark.parametrize("factor", (0.5, 1.0, 1.25))
+@pytest.mark.parametrize("factor", BEAT_FACTORS)
 def test_shipped_motion_matching_beats_at_every_requested_pace(path, factor):
     """Straight ahead at ½, 1 and 1¼ of its nominal speed the controller must beat its joints: a
     goldfish candidate glided with them still at 1¼ (docs/results/2026-12-14-controllers-at-the-episodes-pace.md)."""
     beat = joint_beat(str(path), factor * runtime_pace(str(path)))
-    assert beat >= 0.1, f"joints still over seconds 5-10 (largest std {beat:.3f} rad): a glide, not a gait"
+    assert beat >= JOINT_BEAT_MIN_RAD, f"joints still over seconds 5-10 (largest std {beat:.3f} rad): a glide, not a gait"

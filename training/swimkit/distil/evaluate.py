@@ -192,6 +192,11 @@ def long_rollout(model_path: str, frames: int, projection: bool, seed: int = 0,
             "projected_fraction": float(stats["projected_states"]) / frames}
 
 
+# Below this joint_beat a shipped controller glides instead of swimming (a goldfish MM candidate read
+# 0.079 with its tail still; shipped ones read 0.13-0.80): the shipped-controller tests' threshold.
+JOINT_BEAT_MIN_RAD = 0.1
+
+
 def joint_beat(model_path: str, speed: Optional[float] = None, seconds: float = 10.0) -> float:
     """Largest standard deviation of one joint angle (rad) over the second half of ``seconds`` straight
     ahead from the runtime's start state: near zero when the controller glides instead of swimming."""
