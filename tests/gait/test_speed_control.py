@@ -43,8 +43,6 @@ def test_desired_speed_is_observed_drawn_in_range_and_settable():
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", task_settings=TaskSettings(speed_range=(0.3, 0.1)))
     with pytest.raises(ValueError, match="speed_overshoot"):
         _env(1, speed_overshoot=-1.0)
-    with pytest.raises(ValueError, match="speed_tent"):
-        _env(1, speed_tent="peak")
 
 
 def test_the_clock_runs_at_a_rate_that_follows_the_desired_speed():
@@ -59,21 +57,16 @@ def test_the_clock_runs_at_a_rate_that_follows_the_desired_speed():
         np.testing.assert_allclose(sin_cos[k], [math.sin(phase), math.cos(phase)], atol=1e-6)
 
 
-def _brisk_step(env, desired):
-    """One step of every env from the same state (heading 0, 0.4 m/s toward the target at +x, joints
-    straight) at the desired speeds given; its info."""
-    env.reset(seed=3)
-    for i in range(len(desired)):
-        env.reset_env(i, {"heading": 0.0, "target_direction": (1.0, 0.0), "desired_speed": 0.1,
-                          "velocity": np.array([0.4, 0.0, 0.0, 0, 0, 0, 0]), "joint_angles": np.zeros(4)})
-    env.set_desired_speed(desired)
-    return env.step(np.full((len(desired), 4), 0.5))[4]
-
-
 def test_the_velocity_reward_peaks_at_the_desired_speed():
     """Same states, two desired speeds: below the request the thesis term is unchanged, above it each
     m/s over costs speed_overshoot (default 1: a symmetric tent)."""
-    info = _brisk_step(_env(2), [0.1, 0.3])
+    env = _env(2)
+    env.reset(seed=3)
+    for i in range(2):
+        env.reset_env(i, {"heading": 0.0, "target_direction": (1.0, 0.0), "desired_speed": 0.1,
+                          "velocity": np.array([0.4, 0.0, 0.0, 0, 0, 0, 0]), "joint_angles": np.zeros(4)})
+    env.set_desired_speed([0.1, 0.3])
+    _, _, _, _, info = env.step(np.full((2, 4), 0.5))
     plain = SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, seed=0,
                        task_settings=TaskSettings(clock_hz=1.0))
     plain.reset(seed=3)
@@ -85,18 +78,6 @@ def test_the_velocity_reward_peaks_at_the_desired_speed():
     want = [u - 2.0 * (u - 2 * v) if u > 2 * v else u for v in (0.1, 0.3)]
     np.testing.assert_allclose(info["reward_velocity"], want, rtol=1e-6)
     assert info["reward_velocity"][0] < info["reward_velocity"][1]
-
-
-def test_the_averaged_tent_measures_the_overshoot_on_the_com_average():
-    """speed_tent="average": the same thesis term, less 2 (1 + k) max(0, v_avg . target - v_d); on the
-    first step after a reset the 1 s average is that step's COM velocity."""
-    info = _brisk_step(_env(2, speed_tent="average", speed_overshoot=1.0), [0.1, 0.3])
-    raw = _brisk_step(_env(1), [0.5])
-    u = float(raw["reward_velocity"][0])   # the thesis term: below the 0.5 m/s peak, so left as it is
-    v_com = info["speed_toward_target"]
-    assert 2 * 0.5 > u and np.all(v_com > 0.1)
-    want = [u - 4.0 * max(0.0, float(c) - v) for c, v in zip(v_com, (0.1, 0.3))]
-    np.testing.assert_allclose(info["reward_velocity"], want, rtol=1e-5)
 
 
 def _config(**kw):

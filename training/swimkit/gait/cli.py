@@ -33,7 +33,7 @@ from .options import ConfigError  # noqa: E402
 
 # option dest -> RunConfig field, PPOConfig field; the aids each --no-<aid> switches off
 _RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "action_smoothing",
-               "speed_range", "speed_overshoot", "speed_tent", "w_exploration", "w_energy", "init_from", "out", "checkpoint_every")
+               "speed_range", "speed_overshoot", "w_exploration", "w_energy", "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
 AID_SWITCHES = ("curriculum", "slerp", "retry", "init_variation", "gait_priors")
 RUN_OPTION_DESTS = frozenset({"config", "set", "aid", *_RUN_FIELDS, *_PPO_FIELDS,
@@ -75,9 +75,6 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--speed-overshoot", type=float, default=S, metavar="K",
                    help=f"with --speed-range: reward lost per m/s above the desired speed, as a multiple of what it "
                         f"earned below ({d.speed_overshoot})")
-    p.add_argument("--speed-tent", choices=("instant", "average"), default=S,
-                   help=f"with --speed-range: measure the overshoot on the instantaneous velocity term or on the "
-                        f"1 s COM average toward the target ({d.speed_tent})")
     p.add_argument("--w-exploration", type=float, default=S, metavar="W",
                    help=f"weight of the thesis' exploration term, eq. 3.8 ({d.w_exploration})")
     p.add_argument("--w-energy", type=float, default=S, metavar="W",

@@ -37,7 +37,6 @@ class RunConfig:
     action_smoothing: float = 1.0    # actuator control low-pass (TaskSettings.action_smoothing); 1 = thesis
     speed_range: tuple[float, float] | None = None  # m/s: desired-speed input and reward (TaskSettings); None = thesis
     speed_overshoot: float = 1.0     # reward slope above the desired speed (TaskSettings.speed_overshoot)
-    speed_tent: str = "instant"      # what the overshoot is measured on (TaskSettings.speed_tent)
     w_exploration: float = 0.1       # weight of the thesis' exploration term, eq. 3.8 (TaskSettings)
     w_energy: float = 1.0            # weight of the thesis' energy term, eq. 3.7 (TaskSettings)
     init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)

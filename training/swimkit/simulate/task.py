@@ -18,10 +18,7 @@ uniformly from the range, observed as ``desired_speed``, and the velocity term b
 is where both of its parts equal v_d (r_velocity = 2 v_d when swimming at v_d toward the target):
     r_velocity' = r_velocity - (1 + speed_overshoot) * max(0, r_velocity - 2 v_d)
 Below v_d nothing changes (the thesis' incentive to swim toward the target), above it each extra m/s
-costs ``speed_overshoot``. With ``speed_tent = "average"`` the excess is measured on the smooth part
-instead, the 1 s COM average toward the target: over = 2 max(0, v_avg . target - v_d), so the
-beat's within-cycle swing of v_root does not cross the peak (a tent is concave: a signal oscillating
-about its peak loses on average, so the instantaneous tent rewards a mean below v_d); the direction, energy and exploration terms are the thesis'. With a gait
+costs ``speed_overshoot``; the direction, energy and exploration terms are the thesis'. With a gait
 clock too, the clock runs at clock_hz * v_d / v_ref (v_ref: the middle of the range), its phase summed
 step by step so that a changed desired speed changes the rate, not the phase: a swimmer that is asked
 to go faster is offered a faster beat, as fish raise their tail-beat frequency with speed.
@@ -35,9 +32,6 @@ import numpy as np
 from swimkit import layouts as L
 from swimkit.simulate.simulation import SimSettings, Simulation, SimulationBatch
 from swimkit.simulate.swimmer_config import SwimmerSpec, load_swimmer
-
-
-SPEED_TENTS = ("instant", "average")
 
 
 @dataclass
@@ -54,7 +48,6 @@ class TaskSettings:
     action_smoothing: float = 1.0        # b in (0, 1]: actuator control low-pass; 1 = thesis (none)
     speed_range: tuple[float, float] | None = None  # m/s; desired speed drawn per episode; None = thesis
     speed_overshoot: float = 1.0         # reward slope above the desired speed (1: a symmetric tent)
-    speed_tent: str = "instant"          # what the overshoot is measured on: "instant" r_velocity, "average" v_avg
 
 
 class SwimTask:
@@ -88,8 +81,6 @@ class SwimTask:
             w = getattr(self.task, name)
             if not (w >= 0.0 and np.isfinite(w)):
                 raise ValueError(f"{name} must be a finite weight >= 0, got {w}")
-        if self.task.speed_tent not in SPEED_TENTS:
-            raise ValueError(f"speed_tent must be one of {SPEED_TENTS}, got {self.task.speed_tent!r}")
         if not (self.task.speed_overshoot >= 0.0 and np.isfinite(self.task.speed_overshoot)):
             raise ValueError(f"speed_overshoot must be a finite slope >= 0, got {self.task.speed_overshoot}")
         self.speed_control = sr is not None
@@ -255,10 +246,7 @@ class SwimTask:
         root_vel_world = np.stack([c * v_root[:, 0] - s * v_root[:, 1], s * v_root[:, 0] + c * v_root[:, 1]], axis=1)
         r_velocity = np.sum(v_avg * forward, 1) + np.sum(root_vel_world * self.target, 1)
         if self.speed_control:
-            if self.task.speed_tent == "average":
-                over = 2.0 * np.maximum(0.0, np.sum(v_avg * self.target, 1) - self.desired_speed)
-            else:
-                over = np.maximum(0.0, r_velocity - 2.0 * self.desired_speed)
+            over = np.maximum(0.0, r_velocity - 2.0 * self.desired_speed)
             r_velocity = r_velocity - (1.0 + self.task.speed_overshoot) * over
         r_direction = ((np.sum(forward * self.target, 1) + 1.0) * 0.5) ** 2
         power = np.asarray(rep["power"], float)
