@@ -4,7 +4,7 @@ DATASET_SWIMMERS := five_link four_link goldfish alien four_legged
 DATASET_FRAMES ?= 300000
 DATASET_ARGS   ?=
 
-.PHONY: datasets bench-dataset $(addprefix dataset-,$(DATASET_SWIMMERS))
+.PHONY: datasets bench-dataset dataset-four_legged_simplified $(addprefix dataset-,$(DATASET_SWIMMERS))
 
 ## dataset-<swimmer>: make (or finish: it resumes by shard) datasets/<swimmer> and its report pictures
 $(addprefix dataset-,$(DATASET_SWIMMERS)): dataset-%: setup
