@@ -13,7 +13,7 @@ namespace Swimkit.Components
         [Tooltip("m: alignment and cohesion look this far")] public float neighborRadius;
         [Tooltip("m: closer neighbours push apart")] public float separationRadius;
         [Tooltip("m: obstacles closer than this push away")] public float avoidDistance;
-        [Tooltip("m/s: the members' desired speed")] public float speed;
+        [Tooltip("m/s: the members' desired speed; 0: the controller's own (nominal) speed")] public float speed;
         public float separation, alignment, cohesion, goal, avoid;
 
         public static SchoolSettings From(SwkSchoolParams p)
@@ -26,12 +26,13 @@ namespace Swimkit.Components
             };
         }
 
-        public SwkSchoolParams ToNative()
+        /// <summary>The runtime's parameters; a speed of 0 or less becomes nominalSpeed.</summary>
+        public SwkSchoolParams ToNative(float nominalSpeed)
         {
             return new SwkSchoolParams
             {
                 neighbor_radius = neighborRadius, separation_radius = separationRadius, avoid_distance = avoidDistance,
-                speed = speed, w_separation = separation, w_alignment = alignment, w_cohesion = cohesion, w_goal = goal,
+                speed = speed > 0f ? speed : nominalSpeed, w_separation = separation, w_alignment = alignment, w_cohesion = cohesion, w_goal = goal,
                 w_avoid = avoid,
             };
         }
@@ -70,6 +71,7 @@ namespace Swimkit.Components
         void InitSettings()
         {
             settings = SchoolSettings.From(School.DefaultParams());
+            settings.speed = 0f;  // the controller's nominal speed: the pace its training data swam at
             settingsInitialized = true;
         }
 
@@ -78,7 +80,7 @@ namespace Swimkit.Components
             if (!settingsInitialized) InitSettings();
             if (world == null) world = SwimWorld.FindOrCreate();
             World w = world.World;
-            school = w.CreateSchool(settings.ToNative());
+            school = w.CreateSchool(settings.ToNative(controller.Controller.Pace(0f)));
             int side = Mathf.CeilToInt(Mathf.Sqrt(count));
             for (int i = 0; i < count; i++)
             {
@@ -109,7 +111,7 @@ namespace Swimkit.Components
 
         void OnValidate()
         {
-            if (school != null) school.Params = settings.ToNative();
+            if (school != null) school.Params = settings.ToNative(controller.Controller.Pace(0f));
         }
     }
 }

@@ -36,7 +36,8 @@ namespace Swimkit.Components
         [SerializeField] Vector3 direction = Vector3.right;
         [SerializeField] Transform goal;
         [SerializeField] SwimPath path;
-        [SerializeField] float speed = 0.5f;
+        [Tooltip("m/s; 0: the controller's own (nominal) speed, the pace its training data swam at")]
+        [SerializeField] float speed;
         [SerializeField] float arrivalRadius = 0.3f;
 
         Swimmer swimmer;
@@ -67,11 +68,11 @@ namespace Swimkit.Components
             swimmer = world.World.AddSwimmer(controller.Controller, world.ToPlanePose(transform));
             ownsSwimmer = true;
             if (steering == SteeringMode.Path && path != null)
-                swimmer.SetPath(path.PlanePoints(world), speed, path.Loop, arrivalRadius);
+                swimmer.SetPath(path.PlanePoints(world), CurrentPace, path.Loop, arrivalRadius);
             if (steering == SteeringMode.Direction)
             {
                 Vector2 d = world.ToPlaneDirection(direction);
-                swimmer.SetDirection(d.x, d.y, speed);
+                swimmer.SetDirection(d.x, d.y, CurrentPace);
             }
         }
 
@@ -82,11 +83,13 @@ namespace Swimkit.Components
                 offsets[k] = UnityPlane.Rotation(BoneChainGuess.ToForward(bones[k].axis)) * Quaternion.Euler(bones[k].rotationOffset);
         }
 
+        float CurrentPace { get { return swimmer.Controller.Pace(speed); } }
+
         /// <summary>Swims toward a world-space point from now on.</summary>
         public void SetGoal(Vector3 worldPoint)
         {
             Vector2 g = world.ToPlane(worldPoint);
-            swimmer.SetGoal(g.x, g.y, speed, arrivalRadius);
+            swimmer.SetGoal(g.x, g.y, CurrentPace, arrivalRadius);
             lastGoal = worldPoint;
         }
 

@@ -35,6 +35,17 @@ namespace Swimkit
         public int RecurrentDim { get { return (int)info.recurrent_dim; } }
         public float ControlRateHz { get { return info.control_rate_hz; } }
         public float NominalSpeed { get { return info.nominal_speed; } }
+
+        /// <summary>The speed asked of a model that states no nominal speed (m/s).</summary>
+        public const float DefaultPace = 0.3f;
+
+        /// <summary>The speed to ask of this controller: requested when above 0, else its nominal speed
+        /// (the pace its training data swam at; DefaultPace when the model states none).</summary>
+        public float Pace(float requested)
+        {
+            if (requested > 0f) return requested;
+            return NominalSpeed > 0f ? NominalSpeed : DefaultPace;
+        }
         public bool HasDomain { get { return info.has_domain != 0; } }
         /// <summary>One capsule per link, in its link frame (copies: the controller's own stay intact).</summary>
         public SwkLinkShape[] Links { get { return (SwkLinkShape[])links.Clone(); } }

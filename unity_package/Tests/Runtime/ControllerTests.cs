@@ -86,6 +86,8 @@ namespace Swimkit.Tests
                 Assert.AreEqual("motion_matching", c.GetMetadata("swimkit.controller_kind"));
                 Assert.IsTrue(c.HasDomain);
                 Assert.Greater(c.Info.nominal_speed, 0f, "a learned pace to walk designer trajectories at");
+                Assert.AreEqual(c.NominalSpeed, c.Pace(0f), "0 asks for the controller's own pace");
+                Assert.AreEqual(0.2f, c.Pace(0.2f));
             }
         }
 
