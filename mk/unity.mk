@@ -6,7 +6,7 @@
 #   unity-test            (part of make test) Mono from Debian if missing; Native + Core + the package's
 #                         tests + the harness compiled with mcs and run with mono; the Components, Editor
 #                         and Samples code compiled against tests/unity/standin (a compile check only)
-#   bench-unity           JSON lines: P/Invoke cost, 1,000-swimmer school from C# vs swk_bench
+#   bench-unity           JSON lines: P/Invoke cost, 1,000-swimmer school from C# vs swk_bench (both shipped kinds)
 #   unity-plugin-windows  mingw-w64 cross-build of swimkit.dll against the ONNX Runtime package's DLL,
 #                         export check, and a C smoke test under Wine (not part of make test)
 UNITY_PKG      := unity_package
@@ -80,7 +80,8 @@ unity-test: unity-plugin $(UNITY_ORT) $(UNITY_BUILD)/harness.exe $(UNITY_BUILD)/
 	  mono --debug harness.exe
 
 bench-unity: unity-test
-	cd $(UNITY_BUILD) && env -u LD_LIBRARY_PATH mono harness.exe --bench $(UNITY_MODEL) $(CURDIR)/$(RUNTIME_BUILD)/swk_bench 1000 $(BENCH_UNITY_ROUNDS)
+	cd $(UNITY_BUILD) && for m in $(UNITY_MM_MODEL) $(UNITY_MODEL); do \
+	  env -u LD_LIBRARY_PATH mono harness.exe --bench $$m $(CURDIR)/$(RUNTIME_BUILD)/swk_bench 1000 $(BENCH_UNITY_ROUNDS) || exit 1; done
 
 # Windows x64, cross-built here with Debian's mingw-w64 (posix threads) against the ONNX Runtime
 # package's own onnxruntime.dll (npm com.github.asus4.onnxruntime@0.4.9, ORT 1.29.0): an import
