@@ -1,8 +1,8 @@
-"""The two checks a shipped motion-matching controller must pass, on ``distil-mm`` runs before any is
-published: the runtime follows the evaluation's designer path to its end in the time allowed at the
-controller's pace (``compare.path_row``), and its joints beat straight ahead at ½, 1 and 1¼ of that
-pace (``evaluate.joint_beat`` ≥ ``JOINT_BEAT_MIN_RAD``, as in tests/distil/test_shipped_motion_matching.py). Each run
-is exported (contract-checked) into a temporary folder; an ``.onnx`` argument (any controller kind) is
+"""The two checks a shipped motion-matching controller must pass (tests/distil/test_shipped_motion_matching.py),
+on ``distil-mm`` runs before any is published: the runtime follows the evaluation's designer path to its
+end in the time allowed at the controller's pace (``compare.runtime_path_row``), and its joints beat
+straight ahead at ``evaluate.JOINT_BEAT_FACTORS`` of that pace (``joint_beat`` ≥ ``JOINT_BEAT_MIN_RAD``).
+Each run is exported (contract-checked) into a temporary folder; an ``.onnx`` argument (any controller kind) is
 checked as it is. Prints one JSON line per argument, so a seed sweep can pick the runs worth a full
 ``publish-mm`` (which takes minutes).
 
@@ -17,19 +17,9 @@ import tempfile
 from pathlib import Path
 from typing import Any, Dict
 
-from swimkit.distil.compare import path_course, path_row, path_seconds, runtime_course, runtime_pace
-from swimkit.distil.evaluate import JOINT_BEAT_MIN_RAD, joint_beat
+from swimkit.distil.compare import runtime_pace, runtime_path_row
+from swimkit.distil.evaluate import JOINT_BEAT_FACTORS, JOINT_BEAT_MIN_RAD, joint_beat
 from swimkit.distil.publish_mm import export_run
-from swimkit.runtime import Controller
-
-BEAT_FACTORS = (0.5, 1.0, 1.25)
-
-
-def body_length(model: str) -> float:
-    ctrl = Controller.load(model)
-    links = ctrl.links()
-    ctrl.close()
-    return float(sum(((l[2] - l[0]) ** 2 + (l[3] - l[1]) ** 2) ** 0.5 for l in links))
 
 
 def check_run(run: str, folder: Path) -> Dict[str, Any]:
@@ -39,11 +29,9 @@ def check_run(run: str, folder: Path) -> Dict[str, Any]:
         model = str(folder / (Path(run).name + ".onnx"))
         export_run(run, model)
     pace = runtime_pace(model)
-    course = path_course()
-    seconds = path_seconds(course, pace)
-    row = path_row(runtime_course(model, seconds, course), course, body_length(model), 1 / 30)
-    beats = [joint_beat(model, f * pace) for f in BEAT_FACTORS]
-    return {"run": run, "pace_m_s": round(pace, 4), "allowed_s": round(seconds, 1),
+    row = runtime_path_row(model)
+    beats = [joint_beat(model, f * pace) for f in JOINT_BEAT_FACTORS]
+    return {"run": run, "pace_m_s": round(pace, 4), "allowed_s": round(row["allowed_s"], 1),
             "reached_end": row["reached_end"], "time_s": round(row["time_s"], 1),
             "path_mean_bl": round(row["mean_distance_bl"], 3), "path_max_bl": round(row["max_distance_bl"], 3),
             "joint_beat_rad": [round(b, 3) for b in beats],

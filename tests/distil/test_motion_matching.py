@@ -196,8 +196,18 @@ def test_runtime_follows_a_path_with_the_learned_controller(chain, tmp_path):
 
 @pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")
 def test_path_check_study_reports_a_run(chain, tmp_path, distil_study):
-    """studies/distil/mm_path_check.py on the miniature run: one record whose verdict follows its numbers."""
-    rec = distil_study("mm_path_check").check_run(str(chain[0] / "run"), tmp_path)
+    """studies/distil/mm_path_check.py on the miniature run: it exports the run and reports the runtime's
+    path row of that export (the same record as for the exported file given directly), and a verdict that
+    follows its numbers."""
+    from swimkit.distil.compare import runtime_path_row
+    study = distil_study("mm_path_check")
+    rec = study.check_run(str(chain[0] / "run"), tmp_path)
+    mine = str(tmp_path / "mine.onnx")
+    export_run(chain[0] / "run", mine)
+    direct = study.check_run(mine, tmp_path)
+    assert {k: v for k, v in rec.items() if k != "run"} == {k: v for k, v in direct.items() if k != "run"}
+    row = runtime_path_row(mine)
+    assert rec["reached_end"] == row["reached_end"] and rec["path_mean_bl"] == round(row["mean_distance_bl"], 3)
     assert rec["allowed_s"] >= 60.0 and len(rec["joint_beat_rad"]) == 3
     assert rec["time_s"] <= rec["allowed_s"] + 0.1 and rec["path_mean_bl"] >= 0.0
     from swimkit.distil.evaluate import JOINT_BEAT_MIN_RAD

@@ -5,15 +5,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import onnx
 import pytest
 
-from swimkit.distil.compare import path_course, path_row, path_seconds, runtime_course, runtime_pace
-from swimkit.distil.evaluate import JOINT_BEAT_MIN_RAD, joint_beat
+from swimkit.distil.compare import runtime_pace, runtime_path_row
+from swimkit.distil.evaluate import JOINT_BEAT_FACTORS, JOINT_BEAT_MIN_RAD, joint_beat
 from swimkit.export.checker import check_controller
-
-BEAT_FACTORS = (0.5, 1.0, 1.25)  # of the nominal pace; studies/distil/mm_path_check.py checks runs the same way
 
 ROOT = Path(__file__).resolve().parents[2]
 LIB = ROOT / "build" / "runtime" / "libswimkit.so"
@@ -31,21 +28,14 @@ def test_shipped_motion_matching_conforms(path):
 @pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.parent.name for p in SHIPPED])
 def test_runtime_follows_the_designer_path(path):
-    from swimkit.runtime import Controller
-    ctrl = Controller.load(str(path))
-    links = ctrl.links()
-    ctrl.close()
-    body = float(sum(np.linalg.norm(l[2:4] - l[0:2]) for l in links))
-    course = path_course()
-    seconds = path_seconds(course, runtime_pace(str(path)))
-    row = path_row(runtime_course(str(path), seconds, course), course, body, 1 / 30)
+    row = runtime_path_row(str(path))
     assert row["reached_end"], row
     assert row["mean_distance_bl"] <= 0.5, row
 
 
 @pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.parent.name for p in SHIPPED])
-@pytest.mark.parametrize("factor", BEAT_FACTORS)
+@pytest.mark.parametrize("factor", JOINT_BEAT_FACTORS)
 def test_shipped_motion_matching_beats_at_every_requested_pace(path, factor):
     """Straight ahead at ½, 1 and 1¼ of its nominal speed the controller must beat its joints: a
     goldfish candidate glided with them still at 1¼ (docs/results/2026-12-14-controllers-at-the-episodes-pace.md)."""

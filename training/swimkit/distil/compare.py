@@ -72,6 +72,28 @@ def runtime_pace(model_path: str) -> float:
     return pace
 
 
+def body_length(model_path: str) -> float:
+    """The evaluation's body length of a controller (m): the sum of its links' lengths."""
+    from swimkit.runtime import Controller
+    ctrl = Controller.load(model_path)
+    links = ctrl.links()
+    ctrl.close()
+    return float(sum(np.linalg.norm(l[2:4] - l[0:2]) for l in links))
+
+
+def runtime_path_row(model_path: str) -> Dict[str, Any]:
+    """``path_row`` of the runtime following the designer path (``path_course``) at the controller's
+    pace, for the time the evaluation allows; with ``allowed_s``."""
+    from swimkit.runtime import Controller
+    ctrl = Controller.load(model_path)
+    dt = 1.0 / float(ctrl.info["control_rate_hz"])
+    ctrl.close()
+    course = path_course()
+    seconds = path_seconds(course, runtime_pace(model_path))
+    row = path_row(runtime_course(model_path, seconds, course), course, body_length(model_path), dt)
+    return {"allowed_s": seconds, **row}
+
+
 def distance_to_polyline(xy: np.ndarray, poly: np.ndarray) -> np.ndarray:
     """Distance of every point (T, 2) to the polyline (N, 2)."""
     a, b = poly[:-1], poly[1:]
@@ -207,12 +229,10 @@ def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy
     ``paths["course"]`` the path-following runs per column."""
     from swimkit.dataset import schema as DS
     from swimkit.gait.assess import eval_speeds
-    from swimkit.runtime import Controller
     from .search import SearchMatcher
     ds = DS.load_dataset(dataset)
     dt = float(ds.manifest["control_dt"])
-    links = Controller.load(mm).links()
-    body_length = float(sum(np.linalg.norm(l[2:4] - l[0:2]) for l in links))
+    length = body_length(mm)
     angles = [2 * math.pi * k / directions for k in range(directions)]
     goals = [_unit(a) for a in angles]
     rows: List[Dict[str, Any]] = []
@@ -251,13 +271,13 @@ def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy
         to_goal = runtime_course(model, goal_s) if model else search_course(matcher, goal_s)
         paths["course"][name] = on_path
         rows.append({"row": "path", "controller": name, "allowed_s": path_s,
-                     **path_row(on_path, course, body_length, dt)})
+                     **path_row(on_path, course, length, dt)})
         rows.append({"row": "goal", "controller": name, "goal": list(GOAL), "allowed_s": goal_s,
-                     **goal_row(to_goal, body_length)})
+                     **goal_row(to_goal, length)})
     rows += speed_rows(mm) + (speed_rows(dd) if dd else [])
     longs = [long_rollout(mm, long_frames, proj) for proj in (True, False)] if long_frames else []
     rows += [{"row": "long", "controller": "motion_matching", **r} for r in longs]
-    rows.append(summary(rows, per, body_length, directions))
+    rows.append(summary(rows, per, length, directions))
     return rows, paths
 
 

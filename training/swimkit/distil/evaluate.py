@@ -195,6 +195,7 @@ def long_rollout(model_path: str, frames: int, projection: bool, seed: int = 0,
 # Below this joint_beat a shipped controller glides instead of swimming (a goldfish MM candidate read
 # 0.079 with its tail still; shipped ones read 0.13-0.80): the shipped-controller tests' threshold.
 JOINT_BEAT_MIN_RAD = 0.1
+JOINT_BEAT_FACTORS = (0.5, 1.0, 1.25)  # of the nominal pace: where a shipped MM must beat
 
 
 def joint_beat(model_path: str, speed: Optional[float] = None, seconds: float = 10.0) -> float:

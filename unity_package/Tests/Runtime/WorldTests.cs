@@ -146,23 +146,14 @@ namespace Swimkit.Tests
                     for (int e = 0; e < w.EventCount; e++)
                         finished |= w.Events[e].swimmer == s.Id && w.Events[e].type == SwkEventType.PathFinished;
                     SwkPose2 p = s.Root;
-                    float near = float.MaxValue;
-                    for (int k = 0; k + 3 < path.Length; k += 2)
-                        near = Math.Min(near, SegmentDistance(p.x, p.y, path[k], path[k + 1], path[k + 2], path[k + 3]));
+                    float nx, ny;
+                    float near = PathMath.Nearest(path, false, p.x, p.y, out nx, out ny);
                     if (steps > 120) worst = Math.Max(worst, near);  // the first 2 s: from the start onto the path
                 }
                 Assert.IsTrue(finished, "PathFinished within 60 s (" + steps + " steps)");
                 Assert.Less(worst, 0.6f, "stayed within 0.6 m of the path");
                 Assert.AreEqual(0UL, w.Stats.nonfinite_resets);
             }
-        }
-
-        static float SegmentDistance(float x, float y, float ax, float ay, float bx, float by)
-        {
-            float dx = bx - ax, dy = by - ay;
-            float t = Math.Max(0f, Math.Min(1f, ((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy)));
-            float ex = ax + t * dx - x, ey = ay + t * dy - y;
-            return (float)Math.Sqrt(ex * ex + ey * ey);
         }
 
         [Test]
