@@ -141,3 +141,27 @@ def test_w_energy_reaches_the_task_and_scales_the_energy_term():
     assert terms[0] < 0 and terms[1] == pytest.approx(0.25 * terms[0], rel=1e-9)
     with pytest.raises(ValueError, match="w_energy"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_energy=-1.0))
+
+
+def test_energy_bound_scale_reaches_the_task_and_sets_the_free_power():
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.simulate import SwimVecEnv, TaskSettings
+
+    a = build_parser().parse_args(["train-gait", "--swimmer", "five_link", "--energy-bound-scale", "0"])
+    rc = config_from_args(a)
+    assert rc.energy_bound_scale == 0.0 and task_settings_for(rc).energy_bound_scale == 0.0
+    assert task_settings_for({"swimmer": "five_link"}).energy_bound_scale == TaskSettings.energy_bound_scale
+    terms = {}
+    for scale in (0.0, 0.5):  # the same full-range kick: penalised from 0 W, free below the thesis' bound
+        env = SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                         task_settings=TaskSettings(energy_bound_scale=scale))
+        env.reset(seed=0)
+        _, _, _, _, info = env.step(np.ones((1, env.single_action_space.shape[0]), np.float32))
+        terms[scale] = (float(info["reward_energy"][0]), float(info["power"][0]))
+        env.close()
+    power = terms[0.0][1]
+    assert 0 < power < env._task.energy_bound  # this kick is below the thesis' 200 W bound ...
+    assert terms[0.0][0] == pytest.approx(-power, rel=1e-9) and terms[0.5][0] == 0.0  # ... so only bound 0 costs
+    with pytest.raises(ValueError, match="energy_bound_scale"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1,
+                   task_settings=TaskSettings(energy_bound_scale=-0.1))

@@ -33,7 +33,8 @@ from .options import ConfigError  # noqa: E402
 
 # option dest -> RunConfig field, PPOConfig field; the aids each --no-<aid> switches off
 _RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "action_smoothing",
-               "speed_range", "speed_overshoot", "w_exploration", "w_energy", "init_from", "out", "checkpoint_every")
+               "speed_range", "speed_overshoot", "w_exploration", "w_energy",
+               "energy_bound_scale", "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
 AID_SWITCHES = ("curriculum", "slerp", "retry", "init_variation", "gait_priors")
 RUN_OPTION_DESTS = frozenset({"config", "set", "aid", *_RUN_FIELDS, *_PPO_FIELDS,
@@ -79,6 +80,9 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    help=f"weight of the thesis' exploration term, eq. 3.8 ({d.w_exploration})")
     p.add_argument("--w-energy", type=float, default=S, metavar="W",
                    help=f"weight of the thesis' energy term, eq. 3.7: reward lost per W above the bound ({d.w_energy})")
+    p.add_argument("--energy-bound-scale", type=float, default=S, metavar="S",
+                   help=f"the energy term's bound: S x the sum over joints of torque limit x range, in W; 0: every "
+                        f"W of joint power costs ({d.energy_bound_scale})")
     p.add_argument("--init-from", default=S, metavar="POLICY",
                    help="start from a trained policy (run folder, checkpoint or gait_policy.pt) of the same "
                         "swimmer; inputs it lacks start at zero weight")

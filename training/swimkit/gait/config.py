@@ -39,6 +39,7 @@ class RunConfig:
     speed_overshoot: float = 1.0     # reward slope above the desired speed (TaskSettings.speed_overshoot)
     w_exploration: float = 0.1       # weight of the thesis' exploration term, eq. 3.8 (TaskSettings)
     w_energy: float = 1.0            # weight of the thesis' energy term, eq. 3.7 (TaskSettings)
+    energy_bound_scale: float = 0.5  # the power (share of sum torque limit x range) it is free below (TaskSettings)
     init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)
     checkpoint_every: int = 5        # PPO updates between checkpoints
     out: str = "runs/gait"           # run folder

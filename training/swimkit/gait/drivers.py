@@ -103,7 +103,8 @@ def task_settings_for(run_config: Any):
     return TaskSettings(clock_hz=float(get("clock_hz", d.clock_hz)),
                         action_smoothing=float(get("action_smoothing", d.action_smoothing)),
                         speed_range=None if sr is None else (float(sr[0]), float(sr[1])),
-                        **{k: float(get(k, getattr(d, k))) for k in ("speed_overshoot", "w_exploration", "w_energy")})
+                        **{k: float(get(k, getattr(d, k))) for k in ("speed_overshoot", "w_exploration", "w_energy",
+                                                             "energy_bound_scale")})
 
 
 class SwimDriver:

@@ -77,10 +77,10 @@ class SwimTask:
             if len(sr) != 2 or not (np.all(np.isfinite(sr)) and 0.0 < sr[0] <= sr[1]):
                 raise ValueError(f"speed_range must be (low, high) m/s with 0 < low <= high, got {self.task.speed_range}")
             self.task.speed_range = sr
-        for name in ("w_exploration", "w_energy"):
+        for name in ("w_exploration", "w_energy", "energy_bound_scale"):
             w = getattr(self.task, name)
             if not (w >= 0.0 and np.isfinite(w)):
-                raise ValueError(f"{name} must be a finite weight >= 0, got {w}")
+                raise ValueError(f"{name} must be finite and >= 0, got {w}")
         if not (self.task.speed_overshoot >= 0.0 and np.isfinite(self.task.speed_overshoot)):
             raise ValueError(f"speed_overshoot must be a finite slope >= 0, got {self.task.speed_overshoot}")
         self.speed_control = sr is not None

@@ -1,0 +1,77 @@
+"""What stride a swimmer's body can reach in the grid fluid at all: a prescribed travelling wave on its
+joints (no policy), straight ahead from rest, on one or more grids; its cruise speed, stroke, Strouhal
+number and cost of transport (one JSON line per grid x frequency x amplitude x lag).
+
+    .venv/bin/python studies/gait/open_loop_wave.py five_link --hz 1 2 3 --amp 0.5 1 --lag 0.8 1.6 --grids 80 160
+
+Joint j (head to tail) is sent the action 0.5 + amp/2 * sin(2 pi hz t - j lag), i.e. the PD target
+swings over ``amp`` of its range about the middle, through the same actuator filter the shipped policy
+trained with (``--smoothing``, default 0.2; 1 = none). ``lag`` is the phase lag between neighbouring
+joints (rad): a wave travelling tailward. Measured exactly as the fluid evaluation measures a policy
+(``swimkit.gait.assess.rollouts`` / ``measure``: 10 s, the last 5 s), so the St of a policy and of a
+prescribed wave compare directly; the joint amplitude that came through the filter is reported as the
+tail joint's peak-to-peak angle (rad).
+
+Takes a swimmer name; hands on JSON lines.
+"""
+import argparse
+import itertools
+import json
+
+import numpy as np
+
+from swimkit.gait.assess import AssessSettings, measure, rollouts
+from swimkit.simulate.swimmer_config import load_swimmer
+
+
+def wave_actions(hz: np.ndarray, amp: np.ndarray, lag: np.ndarray, joints: int, t: float) -> np.ndarray:
+    """(envs, joints) actions in [0, 1] of each env's travelling wave at time ``t`` (s)."""
+    j = np.arange(joints)[None, :]
+    return 0.5 + 0.5 * amp[:, None] * np.sin(2.0 * np.pi * hz[:, None] * t - j * lag[:, None])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("swimmer")
+    ap.add_argument("--hz", type=float, nargs="+", default=[1.0, 2.0])
+    ap.add_argument("--amp", type=float, nargs="+", default=[1.0], help="share of each joint's range swept (0-1]")
+    ap.add_argument("--lag", type=float, nargs="+", default=[1.0], help="phase lag between neighbouring joints (rad)")
+    ap.add_argument("--grids", type=int, nargs="+", default=[80])
+    ap.add_argument("--smoothing", type=float, default=0.2, help="actuator filter b (TaskSettings.action_smoothing)")
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--threads", type=int, default=2)
+    a = ap.parse_args()
+    for name, values in (("--hz", a.hz), ("--amp", a.amp)):
+        if any(not (v > 0 and np.isfinite(v)) for v in values):
+            raise SystemExit(f"{name}: every value must be > 0, got {values}")
+    if any(v > 1 for v in a.amp):
+        raise SystemExit(f"--amp: a share of the joint range, at most 1, got {a.amp}")
+    combos = list(itertools.product(a.hz, a.amp, a.lag))
+    hz, amp, lag = (np.array(c, float) for c in zip(*combos))
+    rc = {"swimmer": a.swimmer, "action_smoothing": a.smoothing}
+    joints = load_swimmer(a.swimmer).num_joints
+    for grid in a.grids:
+        st = AssessSettings(grid=grid, threads=a.threads, directions=len(combos), seconds=a.seconds)
+        clock = {"t": 0.0, "dt": 1.0 / 30.0}
+
+        def act(_obs: np.ndarray) -> np.ndarray:
+            out = wave_actions(hz, amp, lag, joints, clock["t"])
+            clock["t"] += clock["dt"]
+            return out
+
+        ro = rollouts(act, rc, st, "rest", None, np.zeros(len(combos)))
+        w = int(round(st.window_seconds * 30))
+        tail = ro["joints"][-w:, :, -1]
+        for k, row in enumerate(measure(ro, st)):
+            keys = ("cruise_speed_m_s", "body_lengths_per_s", "stroke_hz", "amplitude_m", "strouhal",
+                    "cost_of_transport_j_per_m", "diverged")
+            u = row["cruise_speed_m_s"]
+            stride = u / row["stroke_hz"] / ro["length"] if row["stroke_hz"] > 0 and u > 0 else None
+            print(json.dumps({"swimmer": a.swimmer, "grid": grid, "hz": hz[k], "amp": amp[k], "lag": lag[k],
+                              "smoothing": a.smoothing, **{key: row[key] for key in keys},
+                              "tail_joint_pp_rad": round(float(np.ptp(tail[:, k])), 3),
+                              "stride_bl_per_beat": None if stride is None else round(stride, 3)}), flush=True)
+
+
+if __name__ == "__main__":
+    main()
