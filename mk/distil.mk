@@ -23,6 +23,7 @@ MM_ARGS ?=
 MM_PUBLISH_ARGS ?=
 # The training seed of a swimmer's shipped MM where seed 0 was not shipped (the card and
 # docs/results/2026-12-14-controllers-at-the-episodes-pace.md say why); 0 for the others.
+MM_SEED_five_link := 1
 MM_SEED_goldfish := 1
 MM_SEED_four_legged := 2
 MM_SEED_alien := 4
