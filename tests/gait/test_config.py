@@ -165,3 +165,27 @@ def test_energy_bound_scale_reaches_the_task_and_sets_the_free_power():
     with pytest.raises(ValueError, match="energy_bound_scale"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1,
                    task_settings=TaskSettings(energy_bound_scale=-0.1))
+
+
+def test_energy_per_metre_divides_the_energy_term_by_the_request():
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.simulate import SwimVecEnv, TaskSettings
+
+    a = build_parser().parse_args(["train-gait", "--swimmer", "five_link", "--speed-range", "0.1", "0.5",
+                                   "--energy-per-metre"])
+    rc = config_from_args(a)
+    assert rc.energy_per_metre is True and task_settings_for(rc).energy_per_metre is True
+    assert task_settings_for({"swimmer": "five_link"}).energy_per_metre is False   # older run folders
+    terms = {}
+    for per_metre in (False, True):
+        env = SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                         task_settings=TaskSettings(energy_bound_scale=0.0, speed_range=(0.1, 0.5),
+                                                    energy_per_metre=per_metre))
+        env.reset(seed=0, options={"desired_speed": 0.25})
+        _, _, _, _, info = env.step(np.ones((1, env.single_action_space.shape[0]), np.float32))
+        terms[per_metre] = float(info["reward_energy"][0])
+        env.close()
+    assert terms[False] < 0 and terms[True] == pytest.approx(terms[False] / 0.25, rel=1e-9)
+    with pytest.raises(ValueError, match="energy_per_metre"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1,
+                   task_settings=TaskSettings(energy_per_metre=True))

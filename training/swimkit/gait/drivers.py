@@ -103,6 +103,7 @@ def task_settings_for(run_config: Any):
     return TaskSettings(clock_hz=float(get("clock_hz", d.clock_hz)),
                         action_smoothing=float(get("action_smoothing", d.action_smoothing)),
                         speed_range=None if sr is None else (float(sr[0]), float(sr[1])),
+                        energy_per_metre=bool(get("energy_per_metre", d.energy_per_metre)),
                         **{k: float(get(k, getattr(d, k))) for k in ("speed_overshoot", "w_exploration", "w_energy",
                                                              "energy_bound_scale")})
 

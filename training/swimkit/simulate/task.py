@@ -18,7 +18,9 @@ uniformly from the range, observed as ``desired_speed``, and the velocity term b
 is where both of its parts equal v_d (r_velocity = 2 v_d when swimming at v_d toward the target):
     r_velocity' = r_velocity - (1 + speed_overshoot) * max(0, r_velocity - 2 v_d)
 Below v_d nothing changes (the thesis' incentive to swim toward the target), above it each extra m/s
-costs ``speed_overshoot``; the direction, energy and exploration terms are the thesis'. With a gait
+costs ``speed_overshoot``; the direction, energy and exploration terms are the thesis'. With
+``energy_per_metre`` the energy term is divided by v_d: joint work per metre at the requested pace, so that
+a fast request is not priced out by the power a fast swim needs while a slow one still pays for a busy beat. With a gait
 clock too, the clock runs at clock_hz * v_d / v_ref (v_ref: the middle of the range), its phase summed
 step by step so that a changed desired speed changes the rate, not the phase: a swimmer that is asked
 to go faster is offered a faster beat, as fish raise their tail-beat frequency with speed.
@@ -48,6 +50,7 @@ class TaskSettings:
     action_smoothing: float = 1.0        # b in (0, 1]: actuator control low-pass; 1 = thesis (none)
     speed_range: tuple[float, float] | None = None  # m/s; desired speed drawn per episode; None = thesis
     speed_overshoot: float = 1.0         # reward slope above the desired speed (1: a symmetric tent)
+    energy_per_metre: bool = False       # speed control: the energy term / v_d, i.e. J per metre at the request
 
 
 class SwimTask:
@@ -84,6 +87,8 @@ class SwimTask:
         if not (self.task.speed_overshoot >= 0.0 and np.isfinite(self.task.speed_overshoot)):
             raise ValueError(f"speed_overshoot must be a finite slope >= 0, got {self.task.speed_overshoot}")
         self.speed_control = sr is not None
+        if self.task.energy_per_metre and not self.speed_control:
+            raise ValueError("energy_per_metre divides the energy term by the desired speed: it needs speed_range")
         self.obs_layout = L.gait_observation_layout(self.spec, clock=self.task.clock_hz > 0,
                                                     speed=self.speed_control)
         self.obs_dim = self.obs_layout.total
@@ -251,6 +256,8 @@ class SwimTask:
         r_direction = ((np.sum(forward * self.target, 1) + 1.0) * 0.5) ** 2
         power = np.asarray(rep["power"], float)
         r_energy = np.where(power >= self.energy_bound, -self.task.w_energy * (power - self.energy_bound), 0.0)
+        if self.task.energy_per_metre:  # W / (m/s) = J/m: the same price per metre at every requested pace
+            r_energy = r_energy / self.desired_speed
         r_explore = self.task.w_exploration * np.abs(self.joint_angles() - joints_before).sum(1)
         reward = r_velocity * r_direction + r_energy + r_explore
         # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
