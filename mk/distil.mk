@@ -5,10 +5,15 @@ PY ?= .venv/bin/python
 DISTIL_SWIMMERS := five_link four_link goldfish alien four_legged
 DISTIL_ARGS ?=
 
+# The training seed of a swimmer's shipped DD where seed 0 was not shipped (its card and
+# docs/results/2026-12-14-strouhal-floor-and-a-binding-energy-term.md say why); 0 for the others.
+DD_SEED_four_link := 1
+
 .PHONY: distil-all $(addprefix distil-,$(DISTIL_SWIMMERS))
 
 $(addprefix distil-,$(DISTIL_SWIMMERS)): distil-%: dataset-%
-	$(PY) -m swimkit.cli distil-dd --dataset datasets/$* --out runs/dd/$* --resume --restart-stale $(DISTIL_ARGS)
+	$(PY) -m swimkit.cli distil-dd --dataset datasets/$* --out runs/dd/$* --resume --restart-stale \
+	  --seed $(or $(DD_SEED_$*),0) $(DISTIL_ARGS)
 	$(PY) -m swimkit.cli publish-dd runs/dd/$* --models models
 
 ## distil-all: retrain every shipped swimmer's controller (run it again whenever a gait policy changes)
@@ -24,6 +29,7 @@ MM_PUBLISH_ARGS ?=
 # The training seed of a swimmer's shipped MM where seed 0 was not shipped (the card and
 # docs/results/2026-12-14-controllers-at-the-episodes-pace.md say why); 0 for the others.
 MM_SEED_five_link := 1
+MM_SEED_four_link := 2
 MM_SEED_goldfish := 1
 MM_SEED_four_legged := 2
 MM_SEED_alien := 4
