@@ -21,6 +21,7 @@ import json
 import numpy as np
 
 from swimkit.gait.assess import AssessSettings, measure, rollouts
+from swimkit.simulate.simulation import SimSettings
 from swimkit.simulate.swimmer_config import load_swimmer
 
 
@@ -52,7 +53,7 @@ def main() -> None:
     joints = load_swimmer(a.swimmer).num_joints
     for grid in a.grids:
         st = AssessSettings(grid=grid, threads=a.threads, directions=len(combos), seconds=a.seconds)
-        clock = {"t": 0.0, "dt": 1.0 / 30.0}
+        clock = {"t": 0.0, "dt": SimSettings().control_dt}
 
         def act(_obs: np.ndarray) -> np.ndarray:
             out = wave_actions(hz, amp, lag, joints, clock["t"])
@@ -60,7 +61,7 @@ def main() -> None:
             return out
 
         ro = rollouts(act, rc, st, "rest", None, np.zeros(len(combos)))
-        w = int(round(st.window_seconds * 30))
+        w = min(ro["com"].shape[0] - 1, int(round(st.window_seconds / ro["dt"])))  # measure()'s window
         tail = ro["joints"][-w:, :, -1]
         for k, row in enumerate(measure(ro, st)):
             keys = ("cruise_speed_m_s", "body_lengths_per_s", "stroke_hz", "amplitude_m", "strouhal",
