@@ -190,6 +190,57 @@ def test_a_policy_without_speed_input_gives_no_speed_column_and_version_1_still_
         S.load_dataset(old)
 
 
+def _replay_discards(ep, per_speed: bool) -> None:
+    """Assert the discard rule of every judged episode, shard by shard, with rewards per m/s requested
+    when ``per_speed``."""
+    judged = ep[S.EP_REASON] <= S.REASONS.index("below_running_average")
+    shard = ep[S.EP_ID] // 1_000_000
+    per = ep[S.EP_DESIRED_SPEED] if per_speed else np.ones(ep[S.EP_ID].size)
+    for s in np.unique(shard):
+        idx = np.nonzero((shard == s) & judged)[0]
+        history = {"mean": [], "rate": []}
+        for k in idx[np.argsort(ep[S.EP_ID][idx], kind="stable")]:
+            m, r = ep[S.EP_MEAN_REWARD][k] / per[k], ep[S.EP_REWARD_RATE][k] / per[k]
+            below = bool(history["mean"]) and m < np.mean(history["mean"]) and r < np.mean(history["rate"])
+            assert bool(ep[S.EP_KEPT][k]) == (not below), (k, per_speed)
+            history["mean"].append(m)
+            history["rate"].append(r)
+
+
+def test_a_speed_conditioned_policys_episodes_are_judged_per_requested_speed(tmp_path):
+    """With a speed input the discard rule compares reward per m/s requested (the velocity term peaks at
+    2 v_d, so raw rewards would discard slow requests for being slow); judged raw when switched off. The
+    two datasets differ, and each follows its own rule exactly."""
+    speed_policy = str(ROOT / "models" / "five_link" / "gait_policy.pt")
+    eps = {}
+    for per_speed in (True, False):
+        out = tmp_path / str(per_speed)
+        generate(tiny(policy=speed_policy, judge_per_requested_speed=per_speed, frames=540, shard_frames=540),
+                 out, threads=2, progress=False)
+        eps[per_speed] = S.load_dataset(out).episodes
+        _replay_discards(eps[per_speed], per_speed)
+        assert np.any(~eps[per_speed][S.EP_KEPT])
+    with pytest.raises(AssertionError):   # the raw rule would have decided some episode otherwise
+        _replay_discards(eps[True], False)
+
+
+def test_a_dataset_made_before_judging_per_speed_resumes_with_its_own_rule(made, tmp_path):
+    """A manifest without ``judge_per_requested_speed`` (made before it existed) resumes with the raw
+    rule it was made with, and its shards' keys match; a new folder gets the new default."""
+    from swimkit.dataset.generate import resumed_settings, same_content
+    out = tmp_path / "old"
+    shutil.copytree(made[0], out)
+    m = json.loads((out / S.MANIFEST).read_text())
+    del m["settings"]["judge_per_requested_speed"]
+    (out / S.MANIFEST).write_text(json.dumps(m))
+    assert resumed_settings(out)["judge_per_requested_speed"] is False
+    assert resumed_settings(tmp_path / "new")["judge_per_requested_speed"] is True
+    key = tiny(judge_per_requested_speed=False).content_key("sha", 0)
+    old_key = {k: v for k, v in key.items() if k != "judge_per_requested_speed"}
+    assert same_content(old_key, key, 0)
+    assert not same_content(old_key, tiny().content_key("sha", 0), 0)
+
+
 def test_resuming_without_sims_keeps_the_folders_own(made, tmp_path):
     """`make-dataset` without --sims resumes a folder with the simulations per shard it was made with (a
     dataset made before the default changed would otherwise be refused as made with other settings); a

@@ -13,13 +13,14 @@ from .schema import DatasetError
 
 
 def _settings(a: argparse.Namespace):
-    from .generate import DatasetSettings, resumed_sims
+    from .generate import DatasetSettings, resumed_settings
     policy = a.policy or f"models/{a.swimmer}/gait_policy.pt"
-    sims = a.sims if a.sims is not None else resumed_sims(a.out or f"datasets/{a.swimmer}")
+    resumed = resumed_settings(a.out or f"datasets/{a.swimmer}")
+    sims = a.sims if a.sims is not None else resumed["sims"]
     return DatasetSettings(swimmer=a.swimmer, policy=policy, hydro=a.hydro, grid=a.grid, frames=a.frames,
                            shard_frames=a.shard_frames, sims=sims, seed=a.seed, min_episode_s=a.min_episode_s,
                            max_episode_s=a.max_episode_s, target_range_deg=a.target_range_deg,
-                           action_noise=a.action_noise)
+                           action_noise=a.action_noise, judge_per_requested_speed=resumed["judge_per_requested_speed"])
 
 
 def _make(a: argparse.Namespace) -> None:

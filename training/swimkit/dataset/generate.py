@@ -13,7 +13,9 @@ Per shard, ``DatasetSettings.sims`` simulations run as one C++ batch. Each runs 
       clock keeps running across the chain (its step count, and with a speed input its summed phase);
     - an episode whose mean reward and reward increase rate (slope of a line fitted to its rewards) are
       both below the running averages of the shard's earlier episodes is discarded, and its
-      simulation restarts from a random initial state (a new chain).
+      simulation restarts from a random initial state (a new chain). With a speed input both are taken
+      per m/s requested (``judge_per_requested_speed``): the velocity term peaks at 2 v_d, so raw rewards
+      would discard a slow request for being slow.
 The policy is deterministic unless ``action_noise`` > 0. A shard's bytes depend only on the settings
 and its index (seeds derive from both; torch runs one thread), not on threads, on the order shards run
 in, or on Ray: ``--ray`` hands shards to Ray tasks and writes what they return.
@@ -59,6 +61,10 @@ class DatasetSettings:
     max_episode_s: float = 10.0
     target_range_deg: float = 180.0   # goal direction within ± this of the heading at episode start
     action_noise: float = 0.0         # std of Gaussian noise on the action (0: deterministic policy)
+    # A speed-conditioned policy's episodes are judged by reward per m/s requested. Judged raw, five_link's
+    # dataset kept 42 % of the episodes asked for 0.10-0.18 m/s against 99 % of those asked for 0.42-0.50
+    # (docs/dataset.md): the slow requests the controllers must learn were mostly thrown away.
+    judge_per_requested_speed: bool = True
 
     def check(self) -> None:
         def bad(name: str, why: str) -> None:
@@ -95,21 +101,33 @@ class DatasetSettings:
         return d
 
 
-def resumed_sims(out: str | Path) -> int:
-    """The simulations per shard of the dataset in ``out`` when it has a manifest (a dataset made before
-    the default changed resumes with its own), else the default."""
+# Settings whose default changed after datasets were made: the value a manifest or shard key without
+# the field was made with. A dataset resumes with its own (``resumed_settings``).
+BEFORE_DEFAULT = {"judge_per_requested_speed": False}
+
+
+def resumed_settings(out: str | Path) -> Dict[str, Any]:
+    """The settings a dataset in ``out`` resumes with where the command leaves them to the default:
+    ``sims`` and every ``BEFORE_DEFAULT`` field as its manifest has them (a dataset made before a
+    default changed resumes with its own, instead of being refused as made with other settings);
+    the defaults for a new folder."""
+    d = {"sims": DatasetSettings.sims, **{k: getattr(DatasetSettings, k) for k in BEFORE_DEFAULT}}
     path = Path(out) / S.MANIFEST
     if path.is_file():
-        sims = S.read_manifest(Path(out)).get("settings", {}).get("sims")
+        made = S.read_manifest(Path(out)).get("settings", {})
+        sims = made.get("sims")
         if isinstance(sims, int) and sims >= 1:
-            return sims
-    return DatasetSettings.sims
+            d["sims"] = sims
+        for k, before in BEFORE_DEFAULT.items():
+            d[k] = bool(made.get(k, before))
+    return d
 
 
 def same_content(stored: Dict[str, Any], key: Dict[str, Any], index: int) -> bool:
     """Whether shard ``index``'s stored key matches ``key``. Keys written before shard quotas were
-    recorded hold the dataset's total ``frames`` instead, from which that shard's quota follows."""
-    stored = dict(stored)
+    recorded hold the dataset's total ``frames`` instead, from which that shard's quota follows; keys
+    written before a ``BEFORE_DEFAULT`` field existed were made with its value there."""
+    stored = {**BEFORE_DEFAULT, **stored}
     if "shard_quota" not in stored and "frames" in stored:
         total, per = stored.pop("frames"), stored["shard_frames"]
         stored["shard_quota"] = min(per, total - index * per)
@@ -147,6 +165,12 @@ class _Episode:
         self.first_step, self.start_xy = first_step, start_xy
         self.desired_speed = desired_speed
         self.rewards: List[float] = []
+
+
+def episode_below(mean: float, rate: float, history: Dict[str, List[float]]) -> bool:
+    """The thesis' discard rule: an episode's mean reward and reward rate both below the means of the
+    shard's earlier judged episodes (``history``: their "mean" and "rate", judged the same way)."""
+    return bool(history["mean"]) and mean < np.mean(history["mean"]) and rate < np.mean(history["rate"])
 
 
 def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threads: int = 1) -> bytes:
@@ -237,10 +261,11 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
         mean = float(r.mean()) if steps else 0.0
         rate = float(np.polyfit(np.arange(steps) * dt, r, 1)[0]) if steps >= 2 else 0.0
         if reason is None:
-            below = bool(history["mean"]) and mean < np.mean(history["mean"]) and rate < np.mean(history["rate"])
+            per = ep.desired_speed if (ep.desired_speed is not None and settings.judge_per_requested_speed) else 1.0
+            below = episode_below(mean / per, rate / per, history)
             reason = "below_running_average" if below else "kept"
-            history["mean"].append(mean)
-            history["rate"].append(rate)
+            history["mean"].append(mean / per)
+            history["rate"].append(rate / per)
         end_xy = task.q_layout.get(task.q[i], L.ROOT_POSITION)
         goal = np.array([math.cos(ep.goal_angle), math.sin(ep.goal_angle)])
         toward = float((end_xy - ep.start_xy) @ goal / max(steps * dt, dt))

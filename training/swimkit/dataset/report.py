@@ -84,7 +84,8 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Dict[str,
               "mean_speed_per_30deg": [None if np.isnan(b) else round(b, 4) for b in binned],
               "joint_angle_min": angles.min(0).round(3).tolist(), "joint_angle_max": angles.max(0).round(3).tolist()}
     if ds.speed_range is not None:
-        result["speed_tracking"] = speed_tracking(ep[S.EP_DESIRED_SPEED][kept], speed[kept], ds.speed_range)
+        judged = ep[S.EP_REASON] <= S.REASONS.index("below_running_average")
+        result["speed_tracking"] = speed_tracking(ep[S.EP_DESIRED_SPEED], speed, kept, judged, ds.speed_range)
         fig, ax = plt.subplots(figsize=(5.6, 4.0))
         ax.scatter(ep[S.EP_DESIRED_SPEED][kept], speed[kept], s=6, alpha=0.5, label="kept episodes")
         rows = [r for r in result["speed_tracking"] if r["episodes"]]
@@ -98,14 +99,19 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Dict[str,
     return result
 
 
-def speed_tracking(desired: np.ndarray, reached: np.ndarray, speed_range: tuple, bins: int = 5) -> List[Dict[str, Any]]:
-    """Per desired-speed bin (``bins`` equal bins over the range): its middle, the episodes in it and
-    their mean speed toward the goal (None when empty)."""
+def speed_tracking(desired: np.ndarray, reached: np.ndarray, kept: np.ndarray, judged: np.ndarray,
+                   speed_range: tuple, bins: int = 5) -> List[Dict[str, Any]]:
+    """Per desired-speed bin (``bins`` equal bins over the range), over every episode (``kept`` and
+    ``judged``: masks, judged = subject to the discard rule): the bin's middle, its kept episodes and
+    their mean speed toward the goal (None when empty), and the fraction of its judged episodes kept
+    (the discard rule's bias by request; None when none was judged)."""
     edges = np.linspace(speed_range[0], speed_range[1], bins + 1)
     which = np.clip(np.searchsorted(edges, desired, side="right") - 1, 0, bins - 1)
     out = []
     for b in range(bins):
-        sel = which == b
+        sel = (which == b) & kept
+        j = (which == b) & judged
         out.append({"desired_m_s": round(float(0.5 * (edges[b] + edges[b + 1])), 4), "episodes": int(sel.sum()),
-                    "mean_speed_toward_goal_m_s": round(float(reached[sel].mean()), 4) if sel.any() else None})
+                    "mean_speed_toward_goal_m_s": round(float(reached[sel].mean()), 4) if sel.any() else None,
+                    "kept_fraction": round(float(kept[j].mean()), 3) if j.any() else None})
     return out
