@@ -29,7 +29,6 @@ MM_ARGS ?=
 MM_PUBLISH_ARGS ?=
 # The training seed of a swimmer's shipped MM where seed 0 was not shipped (the card and
 # docs/results/2026-12-14-controllers-at-the-episodes-pace.md say why); 0 for the others.
-MM_SEED_five_link := 3
 MM_SEED_four_link := 2
 MM_SEED_goldfish := 1
 MM_SEED_four_legged := 2
