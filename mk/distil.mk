@@ -6,9 +6,11 @@ DISTIL_SWIMMERS := five_link four_link goldfish alien four_legged
 DISTIL_ARGS ?=
 
 # The training seed of a swimmer's shipped DD where seed 0 was not shipped (its card and
-# docs/results/2026-12-14-strouhal-floor-and-a-binding-energy-term.md say why); 0 for the others.
+# docs/results/2026-12-14-strouhal-floor-and-a-binding-energy-term.md and 2026-12-15-stages-without-the-exploration-term.md
+# say why); 0 for the others.
 DD_SEED_five_link := 1
 DD_SEED_four_link := 1
+DD_SEED_alien := 1
 
 .PHONY: distil-all $(addprefix distil-,$(DISTIL_SWIMMERS))
 
@@ -32,7 +34,6 @@ MM_PUBLISH_ARGS ?=
 MM_SEED_four_link := 2
 MM_SEED_goldfish := 1
 MM_SEED_four_legged := 2
-MM_SEED_alien := 4
 # The dataset (and phase run) a swimmer's MM learns from where it is not datasets/<swimmer>: four_legged's
 # controllers learn from its simplified-hydrodynamics teacher, whose dataset beat its fluid teacher's
 # (docs/distillation.md, results table; docs/results/2026-12-13-fluid-teachers-distilled.md).
