@@ -20,7 +20,7 @@ import json
 
 import numpy as np
 
-from swimkit.gait.assess import AssessSettings, measure, rollouts
+from swimkit.gait.assess import AssessSettings, measure, rollouts, window_steps
 from swimkit.simulate.simulation import SimSettings
 from swimkit.simulate.swimmer_config import load_swimmer
 
@@ -61,7 +61,7 @@ def main() -> None:
             return out
 
         ro = rollouts(act, rc, st, "rest", None, np.zeros(len(combos)))
-        w = min(ro["com"].shape[0] - 1, int(round(st.window_seconds / ro["dt"])))  # measure()'s window
+        w = window_steps(ro, st)
         tail = ro["joints"][-w:, :, -1]
         for k, row in enumerate(measure(ro, st)):
             keys = ("cruise_speed_m_s", "body_lengths_per_s", "stroke_hz", "amplitude_m", "strouhal",

@@ -79,23 +79,29 @@ def test_root_velocities_retrace_the_root_path(made):
     assert checked > 300
 
 
+def _replay_discards(ep, per_speed: bool) -> None:
+    """Assert the discard rule of every judged episode, shard by shard, with rewards per m/s requested
+    when ``per_speed``."""
+    judged = np.isin(ep[S.EP_REASON], [S.REASONS.index("kept"), S.REASONS.index("below_running_average")])
+    shard = ep[S.EP_ID] // 1_000_000
+    per = ep[S.EP_DESIRED_SPEED] if per_speed else np.ones(ep[S.EP_ID].size)
+    for s in np.unique(shard):
+        idx = np.nonzero((shard == s) & judged)[0]
+        history = {"mean": [], "rate": []}
+        for k in idx[np.argsort(ep[S.EP_ID][idx], kind="stable")]:
+            m, r = ep[S.EP_MEAN_REWARD][k] / per[k], ep[S.EP_REWARD_RATE][k] / per[k]
+            below = bool(history["mean"]) and m < np.mean(history["mean"]) and r < np.mean(history["rate"])
+            assert bool(ep[S.EP_KEPT][k]) == (not below), (k, per_speed)
+            history["mean"].append(m)
+            history["rate"].append(r)
+
+
 def test_discard_rule_follows_running_averages(made):
     """Episodes are discarded exactly when mean reward and reward rate are both below the running means
     of the shard's earlier judged episodes (divergences and the shard's cut-off are not judged)."""
-    ds = S.load_dataset(made[0])
-    ep = ds.episodes
-    judged = ep[S.EP_REASON] <= S.REASONS.index("below_running_average")
-    shard = ep[S.EP_ID] // 1_000_000
+    ep = S.load_dataset(made[0]).episodes
     assert np.any(ep[S.EP_REASON] == S.REASONS.index("below_running_average"))
-    for s in np.unique(shard):
-        idx = np.nonzero((shard == s) & judged)[0]
-        order = idx[np.argsort(ep[S.EP_ID][idx], kind="stable")]
-        means, rates = [], []
-        for k in order:
-            below = bool(means) and ep[S.EP_MEAN_REWARD][k] < np.mean(means) and ep[S.EP_REWARD_RATE][k] < np.mean(rates)
-            assert bool(ep[S.EP_KEPT][k]) == (not below)
-            means.append(ep[S.EP_MEAN_REWARD][k])
-            rates.append(ep[S.EP_REWARD_RATE][k])
+    _replay_discards(ep, per_speed=False)   # a policy without a speed input: judged raw
 
 
 def test_shards_do_not_depend_on_threads_and_resume_after_a_kill(made, tmp_path):
@@ -188,23 +194,6 @@ def test_a_policy_without_speed_input_gives_no_speed_column_and_version_1_still_
     (old / S.MANIFEST).write_text(json.dumps(m1))
     with pytest.raises(S.DatasetError, match="schema version 7"):
         S.load_dataset(old)
-
-
-def _replay_discards(ep, per_speed: bool) -> None:
-    """Assert the discard rule of every judged episode, shard by shard, with rewards per m/s requested
-    when ``per_speed``."""
-    judged = ep[S.EP_REASON] <= S.REASONS.index("below_running_average")
-    shard = ep[S.EP_ID] // 1_000_000
-    per = ep[S.EP_DESIRED_SPEED] if per_speed else np.ones(ep[S.EP_ID].size)
-    for s in np.unique(shard):
-        idx = np.nonzero((shard == s) & judged)[0]
-        history = {"mean": [], "rate": []}
-        for k in idx[np.argsort(ep[S.EP_ID][idx], kind="stable")]:
-            m, r = ep[S.EP_MEAN_REWARD][k] / per[k], ep[S.EP_REWARD_RATE][k] / per[k]
-            below = bool(history["mean"]) and m < np.mean(history["mean"]) and r < np.mean(history["rate"])
-            assert bool(ep[S.EP_KEPT][k]) == (not below), (k, per_speed)
-            history["mean"].append(m)
-            history["rate"].append(r)
 
 
 def test_a_speed_conditioned_policys_episodes_are_judged_per_requested_speed(tmp_path):

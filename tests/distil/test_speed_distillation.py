@@ -144,9 +144,14 @@ def test_dataset_report_tracks_the_desired_speed(chain):
     bins = res["speed_tracking"]
     kept = ds.episodes[DS.EP_KEPT]
     assert len(bins) == 5 and sum(b["episodes"] for b in bins) == int(kept.sum())
-    judged = ds.episodes[DS.EP_REASON] <= DS.REASONS.index("below_running_average")
-    assert sum(b["kept_fraction"] * np.sum(judged & (np.abs(ds.episodes[DS.EP_DESIRED_SPEED] - b["desired_m_s"]) <= 0.04))
-               for b in bins if b["kept_fraction"] is not None) == pytest.approx(np.sum(kept & judged), abs=0.01 * len(bins))
+    # kept_fraction: per bin of width 0.08 m/s, the kept share of the episodes the discard rule decided
+    ep = ds.episodes
+    judged = np.isin(ep[DS.EP_REASON], [DS.REASONS.index("kept"), DS.REASONS.index("below_running_average")])
+    which = np.minimum(((ep[DS.EP_DESIRED_SPEED] - SPEEDS[0]) / 0.08).astype(int), 4)
+    for b, row in enumerate(bins):
+        j = judged & (which == b)
+        assert row["kept_fraction"] == (round(float(kept[j].mean()), 3) if j.any() else None), b
+    assert any(row["kept_fraction"] is not None and row["kept_fraction"] < 1 for row in bins)
     assert bins[0]["desired_m_s"] == pytest.approx(SPEEDS[0] + 0.04) and (tmp / "report" / "speed_tracking.png").is_file()
     ep_v, ep_s = ds.episodes[DS.EP_DESIRED_SPEED][kept], ds.episodes[DS.EP_SPEED][kept]
     slowest = min((b for b in bins if b["episodes"]), key=lambda b: b["desired_m_s"])

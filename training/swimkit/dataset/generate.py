@@ -119,7 +119,7 @@ def resumed_settings(out: str | Path) -> Dict[str, Any]:
         if isinstance(sims, int) and sims >= 1:
             d["sims"] = sims
         for k, before in BEFORE_DEFAULT.items():
-            d[k] = bool(made.get(k, before))
+            d[k] = made.get(k, before)
     return d
 
 

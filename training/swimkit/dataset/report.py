@@ -84,8 +84,7 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Dict[str,
               "mean_speed_per_30deg": [None if np.isnan(b) else round(b, 4) for b in binned],
               "joint_angle_min": angles.min(0).round(3).tolist(), "joint_angle_max": angles.max(0).round(3).tolist()}
     if ds.speed_range is not None:
-        judged = ep[S.EP_REASON] <= S.REASONS.index("below_running_average")
-        result["speed_tracking"] = speed_tracking(ep[S.EP_DESIRED_SPEED], speed, kept, judged, ds.speed_range)
+        result["speed_tracking"] = speed_tracking(ep[S.EP_DESIRED_SPEED], speed, kept, S.judged(ep), ds.speed_range)
         fig, ax = plt.subplots(figsize=(5.6, 4.0))
         ax.scatter(ep[S.EP_DESIRED_SPEED][kept], speed[kept], s=6, alpha=0.5, label="kept episodes")
         rows = [r for r in result["speed_tracking"] if r["episodes"]]

@@ -70,6 +70,13 @@ EP_LENGTH, EP_KEPT, EP_REASON, EP_MEAN_REWARD, EP_REWARD_RATE, EP_SPEED = (
 EP_DESIRED_SPEED = "ep_desired_speed"
 # Why an episode was (not) kept; ep_reason holds the index into this tuple.
 REASONS = ("kept", "below_running_average", "diverged", "shard_full")
+# The outcomes the discard rule decided (divergences and a shard's cut-off were not judged).
+JUDGED_REASONS = ("kept", "below_running_average")
+
+
+def judged(episodes: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Mask of the episodes the discard rule decided."""
+    return np.isin(episodes[EP_REASON], [REASONS.index(r) for r in JUDGED_REASONS])
 
 
 def frame_columns(spec: Any, speed: bool = False) -> Dict[str, tuple]:

@@ -161,10 +161,15 @@ def rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], st: As
     return out
 
 
+def window_steps(ro: dict[str, np.ndarray], st: AssessSettings) -> int:
+    """The steps of a ``rollouts`` result that ``measure`` averages over: the last ``window_seconds``."""
+    return min(ro["com"].shape[0] - 1, int(round(st.window_seconds / ro["dt"])))
+
+
 def measure(ro: dict[str, np.ndarray], st: AssessSettings) -> list[dict[str, Any]]:
     """One row of numbers per episode of a ``rollouts`` result."""
     dt, T = ro["dt"], ro["com"].shape[0]
-    w = min(T - 1, int(round(st.window_seconds / dt)))
+    w = window_steps(ro, st)
     deadline = int(round(st.heading_deadline_s / dt))
     rows = []
     for i, (ang, g) in enumerate(zip(ro["angles"], ro["goals"])):
