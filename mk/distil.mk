@@ -31,8 +31,6 @@ MM_ARGS ?=
 MM_PUBLISH_ARGS ?=
 # The training seed of a swimmer's shipped MM where seed 0 was not shipped (the card and
 # docs/results/2026-12-14-controllers-at-the-episodes-pace.md say why); 0 for the others.
-MM_SEED_four_link := 2
-MM_SEED_goldfish := 1
 MM_SEED_four_legged := 2
 # The dataset (and phase run) a swimmer's MM learns from where it is not datasets/<swimmer>: four_legged's
 # controllers learn from its simplified-hydrodynamics teacher, whose dataset beat its fluid teacher's

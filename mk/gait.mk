@@ -23,6 +23,11 @@ GAIT_LR    ?= 3e-4
 # What makes a gait emerge within these budgets (docs/gait.md, "Beyond the thesis"): a gait clock in the
 # observation and a low-pass on the actuator control. Set GAIT_RECIPE= for the thesis' exact setup.
 GAIT_RECIPE ?= --clock-hz 1.0 --action-smoothing 0.2
+# PPO minibatches of 256 instead of the thesis' 64 (a quarter of the gradient steps per batch): as fast to a
+# speed per env step from scratch (3 seeds), 1.4-2.4x faster in wall time, and a fluid stage that scored as high
+# (docs/results/2026-12-15-minibatch-256.md). The curriculum experiment and the SB3 comparison keep 64,
+# as their results were measured. Set GAIT_PPO= for the thesis' value.
+GAIT_PPO ?= --set minibatch_size=256
 COMPARE_STEPS ?= 327680
 COMPARE_SEEDS ?= 0 1 2
 BENCH_SPEED ?= 0.05
@@ -53,9 +58,9 @@ FLUID_SPEEDS_four_legged := --speed-range 0.03 0.15
 ## hydrodynamics), then training throughput in the 80² fluid as a ratio of bench-sim's batch rate
 bench-train: setup
 	$(GAIT) gait-bench --swimmer five_link --hydro simplified --speed $(BENCH_SPEED) --max-wall $(BENCH_MAX_WALL) \
-	  --set learning_rate=$(GAIT_LR) --no-curriculum $(GAIT_RECIPE) --out runs/bench
+	  --set learning_rate=$(GAIT_LR) $(GAIT_PPO) --no-curriculum $(GAIT_RECIPE) --out runs/bench
 	$(GAIT) gait-bench --swimmer five_link --hydro cfd --grid 80 --max-wall 0 --steps 32768 \
-	  --set learning_rate=$(GAIT_LR) --no-curriculum $(GAIT_RECIPE) $(FLUID_SPEEDS_five_link) --out runs/bench_cfd
+	  --set learning_rate=$(GAIT_LR) $(GAIT_PPO) --no-curriculum $(GAIT_RECIPE) $(FLUID_SPEEDS_five_link) --out runs/bench_cfd
 
 ## experiment-curriculum: thesis Fig 4.4 / Table 4.1 (curriculum vs plain PPO, >= 3 seeds)
 experiment-curriculum: setup
@@ -78,7 +83,7 @@ compare-sb3-summary: setup
 train-gait-all: setup
 	for s in $(GAIT_SWIMMERS); do \
 	  $(GAIT) gait-publish --swimmer $$s --steps $(GAIT_STEPS) --hydro simplified \
-	    --set learning_rate=$(GAIT_LR) --no-curriculum $(GAIT_RECIPE) || exit 1; \
+	    --set learning_rate=$(GAIT_LR) $(GAIT_PPO) --no-curriculum $(GAIT_RECIPE) || exit 1; \
 	done
 
 test-gait: setup
@@ -89,7 +94,7 @@ test-gait: setup
 gait-fluid-%: setup
 	$(GAIT) train-gait --swimmer $* --hydro cfd --grid $(FLUID_GRID) --steps $(FLUID_STEPS) --seed 0 \
 	  $(GAIT_RECIPE) $(FLUID_SPEEDS_$*) $(if $(FLUID_INIT),--init-from $(FLUID_INIT)) --no-curriculum $(FLUID_EXTRA) \
-	  --set learning_rate=$(FLUID_LR) --no-video --resume --out runs/gait_fluid/$(FLUID_RUN)
+	  --set learning_rate=$(FLUID_LR) $(GAIT_PPO) --no-video --resume --out runs/gait_fluid/$(FLUID_RUN)
 	$(GAIT) gait-publish --from-run runs/gait_fluid/$(FLUID_RUN) --if-better --eval-grid $(FLUID_GRID)
 
 ## gait-fluid-all: every swimmer in turn
