@@ -24,7 +24,8 @@ GAIT_LR    ?= 3e-4
 # observation and a low-pass on the actuator control. Set GAIT_RECIPE= for the thesis' exact setup.
 GAIT_RECIPE ?= --clock-hz 1.0 --action-smoothing 0.2
 # PPO minibatches of 256 instead of the thesis' 64 (a quarter of the gradient steps per batch): as fast to a
-# speed per env step from scratch (3 seeds), 1.4-2.4x faster in wall time, and a fluid stage that scored as high
+# speed per env step from scratch (3 seeds), 1.4-2.4x faster in wall time, level returns from scratch in the
+# 40² fluid (evaluation speed 6 % lower), and a fluid stage that scored as high
 # (docs/results/2026-12-15-minibatch-256.md). The curriculum experiment and the SB3 comparison keep 64,
 # as their results were measured. Set GAIT_PPO= for the thesis' value.
 GAIT_PPO ?= --set minibatch_size=256
