@@ -146,7 +146,7 @@ def test_dataset_report_tracks_the_desired_speed(chain):
     assert len(bins) == 5 and sum(b["episodes"] for b in bins) == int(kept.sum())
     # kept_fraction: per bin of width 0.08 m/s, the kept share of the episodes the discard rule decided
     ep = ds.episodes
-    judged = np.isin(ep[DS.EP_REASON], [DS.REASONS.index("kept"), DS.REASONS.index("below_running_average")])
+    judged = DS.judged(ep)
     which = np.minimum(((ep[DS.EP_DESIRED_SPEED] - SPEEDS[0]) / 0.08).astype(int), 4)
     for b, row in enumerate(bins):
         j = judged & (which == b)
