@@ -4,19 +4,12 @@ DATASET_SWIMMERS := five_link four_link goldfish alien four_legged
 DATASET_FRAMES ?= 300000
 DATASET_ARGS   ?=
 
-.PHONY: datasets bench-dataset dataset-four_legged_simplified $(addprefix dataset-,$(DATASET_SWIMMERS))
+.PHONY: datasets bench-dataset $(addprefix dataset-,$(DATASET_SWIMMERS))
 
 ## dataset-<swimmer>: make (or finish: it resumes by shard) datasets/<swimmer> and its report pictures
 $(addprefix dataset-,$(DATASET_SWIMMERS)): dataset-%: setup
 	$(PY) -m swimkit.cli make-dataset --swimmer $* --frames $(DATASET_FRAMES) --out datasets/$* $(DATASET_ARGS)
 	$(PY) -m swimkit.cli dataset-report datasets/$*
-
-## dataset-four_legged_simplified: four_legged's simplified-hydrodynamics teacher in the 80² fluid (the data
-## its controllers learn from: mk/distil.mk, MM_DATA_four_legged)
-dataset-four_legged_simplified: setup
-	$(PY) -m swimkit.cli make-dataset --swimmer four_legged --policy models/four_legged/gait_policy_simplified.pt \
-	  --frames $(DATASET_FRAMES) --out datasets/four_legged_simplified $(DATASET_ARGS)
-	$(PY) -m swimkit.cli dataset-report datasets/four_legged_simplified
 
 ## datasets: every shipped swimmer's dataset
 datasets: $(addprefix dataset-,$(DATASET_SWIMMERS))

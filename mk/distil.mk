@@ -10,7 +10,6 @@ DISTIL_ARGS ?=
 # say why); 0 for the others.
 DD_SEED_five_link := 1
 DD_SEED_four_link := 1
-DD_SEED_alien := 1
 
 .PHONY: distil-all $(addprefix distil-,$(DISTIL_SWIMMERS))
 
@@ -29,13 +28,10 @@ distil-all: $(addprefix distil-,$(DISTIL_SWIMMERS))
 PHASE_ARGS ?=
 MM_ARGS ?=
 MM_PUBLISH_ARGS ?=
-# The training seed of a swimmer's shipped MM where seed 0 was not shipped (the card and
-# docs/results/2026-12-14-controllers-at-the-episodes-pace.md say why); 0 for the others.
-MM_SEED_four_legged := 2
-# The dataset (and phase run) a swimmer's MM learns from where it is not datasets/<swimmer>: four_legged's
-# controllers learn from its simplified-hydrodynamics teacher, whose dataset beat its fluid teacher's
-# (docs/distillation.md, results table; docs/results/2026-12-13-fluid-teachers-distilled.md).
-MM_DATA_four_legged := four_legged_simplified
+# The training seed of a swimmer's shipped MM where seed 0 was not shipped; 0 for the others. alien:
+# seeds 0-2 do not reach the designer path's end in time (docs/results/2026-12-15-limbs-across-the-body.md).
+MM_SEED_alien := 3
+# The dataset (and phase run) a swimmer's MM learns from where it is not datasets/<swimmer> (MM_DATA_<swimmer>).
 mm_data = $(or $(MM_DATA_$*),$*)
 
 .PHONY: mm-all $(addprefix mm-,$(DISTIL_SWIMMERS))

@@ -46,7 +46,11 @@ FLUID_STEPS ?= 1048576
 FLUID_LR    ?= 1e-4
 FLUID_RUN   ?= $*
 FLUID_INIT  ?= models/$*/gait_policy_simplified.pt
-FLUID_EXTRA ?=
+FLUID_EXTRA ?= $(FLUID_EXTRA_$*)
+# alien's and four_legged's first stage (their limbs were redrawn on 2026-12-15, and they start again from
+# simplified policies of the new bodies): rest starts, a quarter of the goals behind, no exploration term.
+FLUID_EXTRA_alien       := --w-exploration 0 --aid rest_start_prob=0.25 --aid behind_goal_prob=0.25
+FLUID_EXTRA_four_legged := $(FLUID_EXTRA_alien)
 FLUID_SPEEDS_five_link   := --speed-range 0.1 0.5
 FLUID_SPEEDS_four_link   := --speed-range 0.1 0.5
 FLUID_SPEEDS_goldfish    := --speed-range 0.1 0.45

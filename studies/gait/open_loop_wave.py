@@ -12,6 +12,12 @@ joints (rad): a wave travelling tailward. Measured exactly as the fluid evaluati
 prescribed wave compare directly; the joint amplitude that came through the filter is reported as the
 tail joint's peak-to-peak angle (rad).
 
+``--pattern stroke`` is for the limbed shapes (four_legged, alien): every limb (a chain of joints whose
+first joint hangs on the body off its midline) strokes instead. The limb's first joint swings as above,
+each joint further out lags it by ``lag`` (so a knee or elbow folds on the recovery), the right-hand limbs
+mirror the left-hand ones (action 1 - a: the same stroke reflected), limb pairs further back lag the
+front pair by ``--pair-lag``, and joints on the midline (a tail) are held straight (action 0.5).
+
 Takes a swimmer name; hands on JSON lines.
 """
 import argparse
@@ -31,12 +37,47 @@ def wave_actions(hz: np.ndarray, amp: np.ndarray, lag: np.ndarray, joints: int, 
     return 0.5 + 0.5 * amp[:, None] * np.sin(2.0 * np.pi * hz[:, None] * t - j * lag[:, None])
 
 
+def limb_layout(spec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per joint of ``spec``: its place along its limb (0 at the body), the limb pair it belongs to
+    (0 the front pair, counted by anchor x; -1 for a midline joint) and its side (+1 left, -1 right,
+    0 midline). A limb's side and pair are its body joint's; joints below inherit them."""
+    body = spec.links[0].name
+    n = len(spec.joints)
+    depth, pair, side = np.zeros(n), -np.ones(n, int), np.zeros(n)
+    by_child = {j.child: i for i, j in enumerate(spec.joints)}
+    roots = [i for i, j in enumerate(spec.joints) if j.parent == body]
+    xs = sorted({round(-spec.joints[i].anchor[0], 6) for i in roots if abs(spec.joints[i].anchor[1]) > 1e-9})
+    for i, j in enumerate(spec.joints):
+        k, d = i, 0
+        while spec.joints[k].parent != body:
+            k, d = by_child[spec.joints[k].parent], d + 1
+        y = spec.joints[k].anchor[1]
+        depth[i] = d
+        if abs(y) > 1e-9:
+            side[i] = np.sign(y)
+            pair[i] = xs.index(round(-spec.joints[k].anchor[0], 6))
+    return depth, pair, side
+
+
+def stroke_actions(hz: np.ndarray, amp: np.ndarray, lag: np.ndarray, pair_lag: np.ndarray,
+                   layout: tuple[np.ndarray, np.ndarray, np.ndarray], t: float) -> np.ndarray:
+    """(envs, joints) actions in [0, 1] of each env's limb stroke at time ``t`` (s); see the module doc."""
+    depth, pair, side = layout
+    phase = 2.0 * np.pi * hz[:, None] * t - depth[None, :] * lag[:, None] - pair[None, :] * pair_lag[:, None]
+    swing = 0.5 * amp[:, None] * np.sin(phase) * side[None, :]
+    return 0.5 + swing
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("swimmer")
     ap.add_argument("--hz", type=float, nargs="+", default=[1.0, 2.0])
     ap.add_argument("--amp", type=float, nargs="+", default=[1.0], help="share of each joint's range swept (0-1]")
     ap.add_argument("--lag", type=float, nargs="+", default=[1.0], help="phase lag between neighbouring joints (rad)")
+    ap.add_argument("--pattern", choices=("wave", "stroke"), default="wave",
+                    help="wave: one travelling wave head to tail; stroke: mirrored limb strokes (see above)")
+    ap.add_argument("--pair-lag", type=float, nargs="+", default=[0.0],
+                    help="stroke: phase lag of each limb pair behind the one in front (rad)")
     ap.add_argument("--grids", type=int, nargs="+", default=[80])
     ap.add_argument("--smoothing", type=float, default=0.2, help="actuator filter b (TaskSettings.action_smoothing)")
     ap.add_argument("--seconds", type=float, default=10.0)
@@ -47,16 +88,24 @@ def main() -> None:
             raise SystemExit(f"{name}: every value must be > 0, got {values}")
     if any(v > 1 for v in a.amp):
         raise SystemExit(f"--amp: a share of the joint range, at most 1, got {a.amp}")
-    combos = list(itertools.product(a.hz, a.amp, a.lag))
-    hz, amp, lag = (np.array(c, float) for c in zip(*combos))
+    pair_lags = a.pair_lag if a.pattern == "stroke" else [0.0]
+    combos = list(itertools.product(a.hz, a.amp, a.lag, pair_lags))
+    hz, amp, lag, pair_lag = (np.array(c, float) for c in zip(*combos))
     rc = {"swimmer": a.swimmer, "action_smoothing": a.smoothing}
-    joints = load_swimmer(a.swimmer).num_joints
+    spec = load_swimmer(a.swimmer)
+    joints = spec.num_joints
+    layout = limb_layout(spec)
+    if a.pattern == "stroke" and not (layout[2] != 0).any():
+        raise SystemExit(f"--pattern stroke: {a.swimmer} has no limbs off its midline; use --pattern wave")
     for grid in a.grids:
         st = AssessSettings(grid=grid, threads=a.threads, directions=len(combos), seconds=a.seconds)
         clock = {"t": 0.0, "dt": SimSettings().control_dt}
 
         def act(_obs: np.ndarray) -> np.ndarray:
-            out = wave_actions(hz, amp, lag, joints, clock["t"])
+            if a.pattern == "stroke":
+                out = stroke_actions(hz, amp, lag, pair_lag, layout, clock["t"])
+            else:
+                out = wave_actions(hz, amp, lag, joints, clock["t"])
             clock["t"] += clock["dt"]
             return out
 
@@ -68,7 +117,8 @@ def main() -> None:
                     "cost_of_transport_j_per_m", "diverged")
             u = row["cruise_speed_m_s"]
             stride = u / row["stroke_hz"] / ro["length"] if row["stroke_hz"] > 0 and u > 0 else None
-            print(json.dumps({"swimmer": a.swimmer, "grid": grid, "hz": hz[k], "amp": amp[k], "lag": lag[k],
+            print(json.dumps({"swimmer": a.swimmer, "grid": grid, "pattern": a.pattern, "hz": hz[k],
+                              "amp": amp[k], "lag": lag[k], "pair_lag": pair_lag[k],
                               "smoothing": a.smoothing, **{key: row[key] for key in keys},
                               "tail_joint_pp_rad": round(float(np.ptp(tail[:, k])), 3),
                               "stride_bl_per_beat": None if stride is None else round(stride, 3)}), flush=True)

@@ -29,3 +29,38 @@ def test_bad_amplitude_is_refused_by_name():
     p = subprocess.run([sys.executable, str(STUDY), "five_link", "--amp", "1.5"], capture_output=True, text=True,
                        cwd=ROOT)
     assert p.returncode != 0 and "--amp" in p.stderr
+
+
+def _study():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("open_loop_wave", STUDY)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_limb_strokes_mirror_left_and_right_and_hold_the_tail():
+    import numpy as np
+    from swimkit.simulate.swimmer_config import load_swimmer
+
+    study = _study()
+    legs = study.limb_layout(load_swimmer("four_legged"))   # hip, knee per leg: FL, FR, BL, BR
+    np.testing.assert_array_equal(legs[0], [0, 1] * 4)
+    np.testing.assert_array_equal(legs[1], [0, 0, 0, 0, 1, 1, 1, 1])
+    np.testing.assert_array_equal(legs[2], [1, 1, -1, -1] * 2)
+    one = np.ones(1)
+    a = study.stroke_actions(0.5 * one, one, 0.8 * one, 3.0 * one, legs, 0.7)[0]
+    np.testing.assert_allclose(a[2:4], 1 - a[0:2])                  # the right front leg mirrors the left
+    np.testing.assert_allclose(a[0], 0.5 + 0.5 * np.sin(2 * np.pi * 0.5 * 0.7))
+    np.testing.assert_allclose(a[1], 0.5 + 0.5 * np.sin(2 * np.pi * 0.5 * 0.7 - 0.8))   # the knee lags its hip
+    np.testing.assert_allclose(a[4], 0.5 + 0.5 * np.sin(2 * np.pi * 0.5 * 0.7 - 3.0))   # the back pair lags
+    arms = study.limb_layout(load_swimmer("alien"))         # shoulders, elbows, then the midline tail
+    b = study.stroke_actions(one, one, one, one, arms, 0.3)[0]
+    np.testing.assert_allclose(b[4:], 0.5)
+    np.testing.assert_allclose(b[2:4], 1 - b[0:2])
+
+
+def test_stroke_pattern_is_refused_for_a_body_without_limbs():
+    p = subprocess.run([sys.executable, str(STUDY), "five_link", "--pattern", "stroke"], capture_output=True,
+                       text=True, cwd=ROOT)
+    assert p.returncode != 0 and "--pattern stroke" in p.stderr and "five_link" in p.stderr

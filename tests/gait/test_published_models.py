@@ -5,8 +5,10 @@ import json
 from pathlib import Path
 
 import numpy as np
+import onnx
 import pytest
 
+from swimkit.export import contract as C
 from swimkit.gait.cli import build_parser, config_from_args
 from swimkit.gait.config import read_config
 from swimkit.gait.drivers import gait_prior_expansion
@@ -35,6 +37,12 @@ def test_published_gait_matches_the_shipped_config(swimmer):
         np.testing.assert_allclose(pol.act_map.offset, offset)
     meta = json.loads((MODELS / swimmer / "gait_policy.json").read_text())
     assert meta["swimmer"] == swimmer and meta["env_steps"] == pol.cfg.total_steps
+    # The body itself (anchors, rest angles, capsules), as the exported file carries it: a redrawn limb
+    # (four_legged's and alien's were, 2026-12-15) means the policy must be trained again.
+    onnx_meta = {p.key: p.value for p in onnx.load(MODELS / swimmer / "gait_policy.onnx").metadata_props}
+    geometry = C.geometry_from_spec(spec)
+    assert onnx_meta[C.META_JOINTS] == C.joints_format(geometry.joints)
+    assert onnx_meta[C.META_LINKS] == C.links_format(geometry.links)
 
 
 @pytest.mark.parametrize("swimmer", SWIMMERS)

@@ -158,6 +158,18 @@ def test_publish_if_better_publishes_a_first_policy_and_refuses_a_tie(tmp_path):
     assert f"- worst_over_best_ge_0.5: {'met' if met else 'not met'}" in table
     again = publish_if_better(tmp_path / "run", models, st, video=False, log=lambda m: None)
     assert not again["published"] and again["score_new"] == again["score_shipped"]
+    # A redrawn body (the config's geometry no longer that of the shipped file): the shipped policy is
+    # still evaluated for the record, but it cannot hold its place.
+    import onnx
+    from swimkit.export import contract as C
+    path = models / "five_link" / "gait_policy.onnx"
+    model = onnx.load(str(path))
+    joints = next(p for p in model.metadata_props if p.key == C.META_JOINTS)
+    joints.value = joints.value[:-1] + ("8" if joints.value[-1] != "8" else "9")   # the last joint's limit
+    onnx.save(model, str(path))
+    third = publish_if_better(tmp_path / "run", models, st, video=False, log=lambda m: None)
+    assert third["published"] and third["score_new"] == third["score_shipped"]
+    assert "swimkit.joints differ" in third["shipped_body_changed"] and "five_link.yaml" in third["shipped_body_changed"]
 
 
 def test_bench_train_in_the_fluid_reports_its_ratio_to_the_simulator_batch(tmp_path):

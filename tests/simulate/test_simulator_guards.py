@@ -51,8 +51,8 @@ def test_a_window_too_small_for_the_body_is_refused():
 
 
 def test_a_pose_that_leaves_the_window_ends_its_step_as_diverged():
-    spec = load_swimmer("alien")
-    sim = Simulation(spec, hydro="cfd", grid=40, extent=0.9)  # holds the rest pose, not every pose
+    spec = load_swimmer("four_legged")
+    sim = Simulation(spec, hydro="cfd", grid=40, extent=0.85)  # holds the rest pose (legs splayed), not every pose
     lower = np.array(spec.joint_lower)
     sim.reset(joint_angles=lower)
     report = sim.step(lower)

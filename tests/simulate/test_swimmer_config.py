@@ -167,6 +167,26 @@ def test_a_body_the_fluid_window_cannot_hold_is_rejected():
         parse_swimmer(data, "big.yaml")
 
 
+def test_a_limb_drawn_across_the_body_is_rejected_and_the_shipped_limbs_splay_out():
+    # The shipped four_legged and alien once had every limb half a turn off: a leg anchored on the left
+    # reached across and through the body to the right, and the open-loop strokes swam backward.
+    data = yaml.safe_load((Path(sc.config_dir()) / "four_legged.yaml").read_text())
+    parse_swimmer(data, "legs.yaml")
+    data["joints"][0]["rest_angle"] = 2.0  # front_left_hip, as shipped before the fix
+    with pytest.raises(SwimmerConfigError, match=r"legs.yaml: joints\[0\]\.rest_angle: front_left_hip: at rest its limb's "
+                                                 r"link front_left_upper reaches y = -0\.09.* across the root's midline"):
+        parse_swimmer(data, "legs.yaml")
+    for name in ("four_legged", "alien"):
+        spec = load_swimmer(name)
+        poses = dict(zip(spec.link_names, sc.rest_link_poses(spec)))
+        for j in spec.joints:
+            if j.parent == spec.links[0].name and j.anchor[1] != 0:
+                link = next(l for l in spec.links if l.name == j.child)
+                tip = sc._apply(poses[j.child], link.b)
+                assert math.copysign(1, tip[1]) == math.copysign(1, j.anchor[1]) and abs(tip[1]) > abs(j.anchor[1]), \
+                    (name, j.name, tip)
+
+
 def test_link_count_names_and_priors_are_limited():
     data = _base()
     data["links"] += [dict(data["links"][-1], name=f"x{i}") for i in range(61)]

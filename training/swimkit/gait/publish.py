@@ -13,7 +13,8 @@ finished run folder (``publish``, which reads the folder's recorded config.json)
 
 ``publish_if_better`` (``gait-publish --from-run RUN --if-better``) first judges the run's policy and
 the shipped one with the fluid evaluation (``assess``: targets met, then the cruise worst/best ratio)
-and publishes only a better one, adding::
+and publishes only a better one (or the run's, whatever the scores, when the shipped policy was trained on
+a body the swimmer's config no longer describes: its ``gait_policy.onnx`` geometry differs), adding::
 
     gait_eval.json      the evaluation: per start x speed (the speed table) and the targets met
     gait_eval.md        the same as a Markdown speed table
@@ -110,6 +111,24 @@ def _assessment(policy: Path, out: Path, swimmer: str, st: AssessSettings, video
     return res
 
 
+def shipped_body_change(dst: Path, swimmer: str) -> str | None:
+    """Why the policy shipped in ``dst`` was trained on another body than ``swimmer``'s config describes
+    (its exported joints or links differ), or None when they match or nothing is exported to tell."""
+    import onnx
+
+    from swimkit.export import contract as C
+
+    path = dst / "gait_policy.onnx"
+    if not path.is_file():
+        return None
+    meta = {p.key: p.value for p in onnx.load(str(path)).metadata_props}
+    geometry = C.geometry_from_spec(load_swimmer(swimmer))
+    for key, now in ((C.META_JOINTS, C.joints_format(geometry.joints)), (C.META_LINKS, C.links_format(geometry.links))):
+        if meta.get(key) != now:
+            return f"{path}: its {key} differ from configs/swimmers/{swimmer}.yaml's (the body was redrawn)"
+    return None
+
+
 def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettings(), video: bool = True,
                       log: Callable[[str], None] = print) -> dict[str, Any]:
     """Publish ``run`` only if the fluid evaluation rates it above the shipped policy of its swimmer."""
@@ -128,7 +147,11 @@ def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettin
               "targets_new": new["verdict"]["targets"],
               "score_shipped": old["verdict"]["score"] if old else None,
               "targets_shipped": old["verdict"]["targets"] if old else None}
-    if old is not None and tuple(new["verdict"]["score"]) <= tuple(old["verdict"]["score"]):
+    changed = shipped_body_change(dst, rc.swimmer) if old is not None else None
+    if changed:
+        result["shipped_body_changed"] = changed
+        log(f"the shipped policy is not compared: {changed}")
+    elif old is not None and tuple(new["verdict"]["score"]) <= tuple(old["verdict"]["score"]):
         return {**result, "published": False, "why": "the shipped policy scores as well or better"}
     info = publish(run, models, video=False)
     for name in ("targets16.png", "targets4.mp4", "targets4.png"):

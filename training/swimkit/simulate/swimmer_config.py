@@ -396,6 +396,35 @@ def _check_body(c: _Checker, spec: SwimmerSpec):
     if reach > MAX_REACH * h:
         c.fail("joints", f"at rest the body reaches {reach:.4g} m from its centre of mass, more than its length "
                          f"({h:.4g} m): the fluid window (3 lengths wide) could not hold it; check anchors and rest angles")
+    _check_limb_sides(c, spec)
+
+
+def _check_limb_sides(c: _Checker, spec: SwimmerSpec):
+    """A limb (the chain below a joint anchored on the root link off its midline) stays on its anchor's
+    side of the midline at rest. A leg drawn across the body, through it and its partner, is a rest angle
+    off by half a turn (every link hangs from its joint along its own -x axis): the fluid sees limbs
+    overlapping the body, and the swimmer strokes the wrong way."""
+    root = spec.links[0].name
+    poses = dict(zip(spec.link_names, rest_link_poses(spec)))
+    links = {l.name: l for l in spec.links}
+    below: dict[str, list[str]] = {}
+    for j in spec.joints:
+        below.setdefault(j.parent, []).append(j.child)
+    for i, j in enumerate(spec.joints):
+        if j.parent != root or abs(j.anchor[1]) <= 1e-9:
+            continue
+        side = math.copysign(1.0, j.anchor[1])
+        todo = [j.child]
+        while todo:
+            name = todo.pop()
+            todo.extend(below.get(name, []))
+            link = links[name]
+            for end in (link.a, link.b):
+                y = _apply(poses[name], end)[1]
+                if side * y < -link.radius:
+                    c.fail(f"joints[{i}].rest_angle", f"{j.name}: at rest its limb's link {name} reaches y = {y:.3g} m, across "
+                           f"the root's midline from its anchor (y = {j.anchor[1]:g} m); links hang along their -x "
+                           "axis from the joint, so check the rest angle (half a turn off?)")
 
 
 # ---------------------------------------------------------------------------------------------
