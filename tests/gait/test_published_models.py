@@ -5,15 +5,14 @@ import json
 from pathlib import Path
 
 import numpy as np
-import onnx
 import pytest
 
-from swimkit.export import contract as C
 from swimkit.gait.cli import build_parser, config_from_args
 from swimkit.gait.config import read_config
 from swimkit.gait.drivers import gait_prior_expansion
 from swimkit.gait.evaluate import target_rollouts
 from swimkit.gait.export import FrozenPolicy
+from swimkit.gait.publish import shipped_body_change
 from swimkit.simulate.swimmer_config import load_swimmer
 
 MODELS = Path(__file__).resolve().parents[2] / "models"
@@ -39,10 +38,8 @@ def test_published_gait_matches_the_shipped_config(swimmer):
     assert meta["swimmer"] == swimmer and meta["env_steps"] == pol.cfg.total_steps
     # The body itself (anchors, rest angles, capsules), as the exported file carries it: a redrawn limb
     # (four_legged's and alien's were, 2026-12-15) means the policy must be trained again.
-    onnx_meta = {p.key: p.value for p in onnx.load(MODELS / swimmer / "gait_policy.onnx").metadata_props}
-    geometry = C.geometry_from_spec(spec)
-    assert onnx_meta[C.META_JOINTS] == C.joints_format(geometry.joints)
-    assert onnx_meta[C.META_LINKS] == C.links_format(geometry.links)
+    assert (MODELS / swimmer / "gait_policy.onnx").is_file()
+    assert shipped_body_change(MODELS / swimmer, swimmer) is None
 
 
 @pytest.mark.parametrize("swimmer", SWIMMERS)
