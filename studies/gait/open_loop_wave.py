@@ -17,6 +17,9 @@ first joint hangs on the body off its midline) strokes instead. The limb's first
 each joint further out lags it by ``lag`` (so a knee or elbow folds on the recovery), the right-hand limbs
 mirror the left-hand ones (action 1 - a: the same stroke reflected), limb pairs further back lag the
 front pair by ``--pair-lag``, and joints on the midline (a tail) are held straight (action 0.5).
+``--right-amp`` scales the right-hand limbs' swing (1: the mirror image, 0: held at mid-range, -1: the
+left-hand stroke unmirrored), so a lopsided stroke measures how fast the body can turn at all: each row
+also gives the heading turned by the evaluation's deadline (4 s) and the mean turn rate (deg/s, left +).
 
 Takes a swimmer name; hands on JSON lines.
 """
@@ -60,12 +63,23 @@ def limb_layout(spec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def stroke_actions(hz: np.ndarray, amp: np.ndarray, lag: np.ndarray, pair_lag: np.ndarray,
-                   layout: tuple[np.ndarray, np.ndarray, np.ndarray], t: float) -> np.ndarray:
-    """(envs, joints) actions in [0, 1] of each env's limb stroke at time ``t`` (s); see the module doc."""
+                   layout: tuple[np.ndarray, np.ndarray, np.ndarray], t: float,
+                   right_amp: np.ndarray | None = None) -> np.ndarray:
+    """(envs, joints) actions in [0, 1] of each env's limb stroke at time ``t`` (s); see the module doc.
+    ``right_amp`` (envs,) scales the right-hand limbs' mirrored swing (default 1: a symmetric stroke)."""
     depth, pair, side = layout
     phase = 2.0 * np.pi * hz[:, None] * t - depth[None, :] * lag[:, None] - pair[None, :] * pair_lag[:, None]
-    swing = 0.5 * amp[:, None] * np.sin(phase) * side[None, :]
-    return 0.5 + swing
+    scale = np.ones_like(hz) if right_amp is None else right_amp
+    sides = np.where(side[None, :] < 0, -scale[:, None], side[None, :])
+    return 0.5 + 0.5 * amp[:, None] * np.sin(phase) * sides
+
+
+def turn_measures(heading: np.ndarray, dt: float, deadline_s: float, window: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per env of a (steps, envs) heading record (rad): the heading turned by ``deadline_s`` (deg, unwrapped,
+    left +) and the mean turn rate over the last ``window`` steps (deg/s)."""
+    h = np.degrees(np.unwrap(heading, axis=0))
+    k = min(h.shape[0] - 1, int(round(deadline_s / dt)))
+    return h[k] - h[0], (h[-1] - h[-1 - window]) / (window * dt)
 
 
 def main() -> None:
@@ -78,6 +92,8 @@ def main() -> None:
                     help="wave: one travelling wave head to tail; stroke: mirrored limb strokes (see above)")
     ap.add_argument("--pair-lag", type=float, nargs="+", default=[0.0],
                     help="stroke: phase lag of each limb pair behind the one in front (rad)")
+    ap.add_argument("--right-amp", type=float, nargs="+", default=[1.0],
+                    help="stroke: scale of the right-hand limbs' swing, in [-1, 1] (see above)")
     ap.add_argument("--grids", type=int, nargs="+", default=[80])
     ap.add_argument("--smoothing", type=float, default=0.2, help="actuator filter b (TaskSettings.action_smoothing)")
     ap.add_argument("--seconds", type=float, default=10.0)
@@ -88,9 +104,12 @@ def main() -> None:
             raise SystemExit(f"{name}: every value must be > 0, got {values}")
     if any(v > 1 for v in a.amp):
         raise SystemExit(f"--amp: a share of the joint range, at most 1, got {a.amp}")
+    if any(not -1 <= v <= 1 for v in a.right_amp):
+        raise SystemExit(f"--right-amp: every value must be in [-1, 1], got {a.right_amp}")
     pair_lags = a.pair_lag if a.pattern == "stroke" else [0.0]
-    combos = list(itertools.product(a.hz, a.amp, a.lag, pair_lags))
-    hz, amp, lag, pair_lag = (np.array(c, float) for c in zip(*combos))
+    right_amps = a.right_amp if a.pattern == "stroke" else [1.0]
+    combos = list(itertools.product(a.hz, a.amp, a.lag, pair_lags, right_amps))
+    hz, amp, lag, pair_lag, right_amp = (np.array(c, float) for c in zip(*combos))
     rc = {"swimmer": a.swimmer, "action_smoothing": a.smoothing}
     spec = load_swimmer(a.swimmer)
     joints = spec.num_joints
@@ -103,7 +122,7 @@ def main() -> None:
 
         def act(_obs: np.ndarray) -> np.ndarray:
             if a.pattern == "stroke":
-                out = stroke_actions(hz, amp, lag, pair_lag, layout, clock["t"])
+                out = stroke_actions(hz, amp, lag, pair_lag, layout, clock["t"], right_amp)
             else:
                 out = wave_actions(hz, amp, lag, joints, clock["t"])
             clock["t"] += clock["dt"]
@@ -112,16 +131,19 @@ def main() -> None:
         ro = rollouts(act, rc, st, "rest", None, np.zeros(len(combos)))
         w = window_steps(ro, st)
         tail = ro["joints"][-w:, :, -1]
+        turned, rate = turn_measures(ro["heading"], ro["dt"], st.heading_deadline_s, w)
         for k, row in enumerate(measure(ro, st)):
             keys = ("cruise_speed_m_s", "body_lengths_per_s", "stroke_hz", "amplitude_m", "strouhal",
                     "cost_of_transport_j_per_m", "diverged")
             u = row["cruise_speed_m_s"]
             stride = u / row["stroke_hz"] / ro["length"] if row["stroke_hz"] > 0 and u > 0 else None
             print(json.dumps({"swimmer": a.swimmer, "grid": grid, "pattern": a.pattern, "hz": hz[k],
-                              "amp": amp[k], "lag": lag[k], "pair_lag": pair_lag[k],
+                              "amp": amp[k], "lag": lag[k], "pair_lag": pair_lag[k], "right_amp": right_amp[k],
                               "smoothing": a.smoothing, **{key: row[key] for key in keys},
                               "tail_joint_pp_rad": round(float(np.ptp(tail[:, k])), 3),
-                              "stride_bl_per_beat": None if stride is None else round(stride, 3)}), flush=True)
+                              "stride_bl_per_beat": None if stride is None else round(stride, 3),
+                              "turned_deg_by_deadline": round(float(turned[k]), 1),
+                              "turn_rate_deg_s": round(float(rate[k]), 2)}), flush=True)
 
 
 if __name__ == "__main__":

@@ -64,3 +64,32 @@ def test_stroke_pattern_is_refused_for_a_body_without_limbs():
     p = subprocess.run([sys.executable, str(STUDY), "five_link", "--pattern", "stroke"], capture_output=True,
                        text=True, cwd=ROOT)
     assert p.returncode != 0 and "--pattern stroke" in p.stderr and "five_link" in p.stderr
+
+
+def test_lopsided_stroke_scales_the_right_limbs_and_turns_are_measured_unwrapped():
+    import numpy as np
+    from swimkit.simulate.swimmer_config import load_swimmer
+
+    study = _study()
+    legs = study.limb_layout(load_swimmer("four_legged"))
+    one = np.ones(1)
+    args = (0.5 * one, one, 0.8 * one, 3.0 * one, legs, 0.7)
+    sym, held, same = (study.stroke_actions(*args, right_amp=r * one)[0] for r in (1.0, 0.0, -1.0))
+    np.testing.assert_allclose(sym, study.stroke_actions(*args)[0])   # 1 is the mirrored default
+    np.testing.assert_allclose(held[2:4], 0.5)                         # 0 holds the right front leg
+    np.testing.assert_allclose(held[:2], sym[:2])                      # and leaves the left one alone
+    np.testing.assert_allclose(same[2:4], same[0:2])                   # -1: the left stroke, unmirrored
+    dt = 1 / 30
+    t = np.arange(301) * dt
+    heading = np.angle(np.exp(1j * np.radians(40.0) * t))[:, None]    # 40 deg/s left, wrapped to (-pi, pi]
+    turned, rate = study.turn_measures(heading, dt, 4.0, 150)
+    np.testing.assert_allclose(turned, 160.0, atol=1e-6)               # past 180 deg would need the unwrap
+    np.testing.assert_allclose(rate, 40.0, atol=1e-6)
+    heading = np.concatenate([heading, -heading], 1)
+    assert study.turn_measures(heading, dt, 9.0, 150)[0][1] < -359
+
+
+def test_right_amp_out_of_range_is_refused_by_name():
+    p = subprocess.run([sys.executable, str(STUDY), "four_legged", "--pattern", "stroke", "--right-amp", "1.5"],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert p.returncode != 0 and "--right-amp" in p.stderr
