@@ -189,3 +189,32 @@ def test_energy_per_metre_divides_the_energy_term_by_the_request():
     with pytest.raises(ValueError, match="energy_per_metre"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1,
                    task_settings=TaskSettings(energy_per_metre=True))
+
+
+def test_beat_locking_pays_a_tail_that_beats_at_the_clocks_phase():
+    from swimkit import layouts as L
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.simulate import SwimVecEnv, TaskSettings
+
+    rc = cli_config("--swimmer", "five_link", "--clock-hz", "1", "--speed-range", "0.1", "0.5", "--w-beat", "0.2")
+    assert rc.w_beat == 0.2 and task_settings_for(rc).w_beat == 0.2
+    assert task_settings_for({"swimmer": "five_link"}).w_beat == 0.0   # older run folders: no such term
+    mean = {}
+    for name, offset in (("locked", 0.0), ("anti", np.pi), ("still", None)):
+        env = SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                         task_settings=TaskSettings(clock_hz=1.0, speed_range=(0.1, 0.5), w_beat=0.2))
+        obs, _ = env.reset(seed=0, options={"desired_speed": 0.3})   # the clock's rate: 1 Hz at mid-range
+        n = env.single_action_space.shape[0]
+        got = []
+        for _ in range(90):
+            s, c = env.observation_layout.get(obs[0], L.GAIT_CLOCK)
+            a = np.full((1, n), 0.5, np.float32)
+            if offset is not None:   # the tail's target leads the clock a little: the servo lags it
+                a[0, -1] = 0.5 + 0.5 * np.sin(np.arctan2(s, c) + offset + 0.6)
+            obs, _, _, _, info = env.step(a)
+            got.append(float(info["reward_beat"][0]))
+        mean[name] = np.mean(got[30:])
+        env.close()
+    assert 0.1 < mean["locked"] <= 0.2 and mean["anti"] < -0.1 and abs(mean["still"]) < 0.02
+    with pytest.raises(ValueError, match="w_beat"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_beat=0.1))

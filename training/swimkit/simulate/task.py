@@ -24,6 +24,13 @@ a fast request is not priced out by the power a fast swim needs while a slow one
 clock too, the clock runs at clock_hz * v_d / v_ref (v_ref: the middle of the range), its phase summed
 step by step so that a changed desired speed changes the rate, not the phase: a swimmer that is asked
 to go faster is offered a faster beat, as fish raise their tail-beat frequency with speed.
+Beat locking (TaskSettings.w_beat > 0, not in the thesis; needs the clock): the clock is only offered,
+and a policy may beat at its own rate whatever the request. This term pays for following it,
+    r_beat = w_beat * (x sin phi + y cos phi) / sqrt(x^2 + y^2 + eps^2),  x = q_tail - q_mid, y = qdot_tail / omega
+the cosine between the last joint's oscillator phase and the clock's (q = A sin phi gives (x, y) =
+A (sin phi, cos phi)): at most w_beat for a beat locked to the clock at any amplitude, so it sets the
+rate and leaves the amplitude, and with it the speed, to the velocity term. ``eps`` keeps a joint at
+rest from earning it by noise.
 """
 from __future__ import annotations
 
@@ -51,6 +58,8 @@ class TaskSettings:
     speed_range: tuple[float, float] | None = None  # m/s; desired speed drawn per episode; None = thesis
     speed_overshoot: float = 1.0         # reward slope above the desired speed (1: a symmetric tent)
     energy_per_metre: bool = False       # speed control: the energy term / v_d, i.e. J per metre at the request
+    w_beat: float = 0.0                  # > 0 (with a clock): pay the last joint for beating at the clock's phase
+    beat_eps: float = 0.05               # rad: below this amplitude the beat term fades (no reward for noise)
 
 
 class SwimTask:
@@ -80,7 +89,7 @@ class SwimTask:
             if len(sr) != 2 or not (np.all(np.isfinite(sr)) and 0.0 < sr[0] <= sr[1]):
                 raise ValueError(f"speed_range must be (low, high) m/s with 0 < low <= high, got {self.task.speed_range}")
             self.task.speed_range = sr
-        for name in ("w_exploration", "w_energy", "energy_bound_scale"):
+        for name in ("w_exploration", "w_energy", "energy_bound_scale", "w_beat", "beat_eps"):
             w = getattr(self.task, name)
             if not (w >= 0.0 and np.isfinite(w)):
                 raise ValueError(f"{name} must be finite and >= 0, got {w}")
@@ -89,6 +98,8 @@ class SwimTask:
         self.speed_control = sr is not None
         if self.task.energy_per_metre and not self.speed_control:
             raise ValueError("energy_per_metre divides the energy term by the desired speed: it needs speed_range")
+        if self.task.w_beat > 0 and not self.task.clock_hz > 0:
+            raise ValueError("w_beat pays for beating at the gait clock's phase: it needs clock_hz > 0")
         self.obs_layout = L.gait_observation_layout(self.spec, clock=self.task.clock_hz > 0,
                                                     speed=self.speed_control)
         self.obs_dim = self.obs_layout.total
@@ -150,10 +161,24 @@ class SwimTask:
         if self.speed_control:
             parts[L.DESIRED_SPEED] = self.desired_speed[:, None]
         if self.task.clock_hz > 0:
-            phase = (self.clock_phase if self.speed_control
-                     else 2.0 * np.pi * self.task.clock_hz * self.control_dt * self.steps)
+            phase = self.gait_phase()
             parts[L.GAIT_CLOCK] = np.stack([np.sin(phase), np.cos(phase)], axis=1)
         return self.obs_layout.pack(parts).astype(np.float32)
+
+    def gait_phase(self) -> np.ndarray:
+        """The gait clock's phase (rad, N) that the observation shows now."""
+        if self.speed_control:
+            return self.clock_phase
+        return 2.0 * np.pi * self.task.clock_hz * self.control_dt * self.steps
+
+    def beat_locking(self) -> np.ndarray:
+        """r_beat / w_beat (N): the cosine between the last joint's oscillator phase and the clock's."""
+        rate = self.desired_speed / self.reference_speed if self.speed_control else np.ones(self.num_envs)
+        omega = 2.0 * np.pi * self.task.clock_hz * rate
+        x = self.joint_angles()[:, -1] - 0.5 * (self.lower[-1] + self.upper[-1])
+        y = self.v_layout.get(self.v, L.JOINT_VELOCITIES)[:, -1] / omega
+        phase = self.gait_phase()
+        return (x * np.sin(phase) + y * np.cos(phase)) / np.sqrt(x * x + y * y + self.task.beat_eps ** 2)
 
     # -- episode control ---------------------------------------------------------------------
     def reset_one(self, i: int, options: dict | None = None):
@@ -259,7 +284,8 @@ class SwimTask:
         if self.task.energy_per_metre:  # W / (m/s) = J/m: the same price per metre at every requested pace
             r_energy = r_energy / self.desired_speed
         r_explore = self.task.w_exploration * np.abs(self.joint_angles() - joints_before).sum(1)
-        reward = r_velocity * r_direction + r_energy + r_explore
+        r_beat = self.task.w_beat * self.beat_locking() if self.task.w_beat > 0 else np.zeros(self.num_envs)
+        reward = r_velocity * r_direction + r_energy + r_explore + r_beat
         # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
         obs = self.observe()
         bad = diverged | ~np.all(np.isfinite(obs), axis=1) | ~np.isfinite(reward)
@@ -277,7 +303,7 @@ class SwimTask:
             "target_direction": self.target.copy(),
             "desired_speed": self.desired_speed.copy(),
             "reward_velocity": r_velocity, "reward_direction": r_direction,
-            "reward_energy": r_energy, "reward_exploration": r_explore,
+            "reward_energy": r_energy, "reward_exploration": r_explore, "reward_beat": r_beat,
             "power": power,
             "substeps": np.asarray(rep["substeps"]),
             "solver_iters": np.asarray(rep["solver_iters_mean"]),
