@@ -9,7 +9,6 @@ DISTIL_ARGS ?=
 # docs/results/2026-12-14-strouhal-floor-and-a-binding-energy-term.md and 2026-12-15-stages-without-the-exploration-term.md
 # say why); 0 for the others.
 DD_SEED_five_link := 1
-DD_SEED_four_link := 1
 
 .PHONY: distil-all $(addprefix distil-,$(DISTIL_SWIMMERS))
 
