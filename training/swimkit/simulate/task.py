@@ -171,12 +171,15 @@ class SwimTask:
             return self.clock_phase
         return 2.0 * np.pi * self.task.clock_hz * self.control_dt * self.steps
 
+    def clock_rate(self) -> np.ndarray:
+        """The gait clock's angular rate now (rad/s, N): clock_hz, scaled by v_d / v_ref with speed control."""
+        rate = 2.0 * np.pi * self.task.clock_hz * np.ones(self.num_envs)
+        return rate * self.desired_speed / self.reference_speed if self.speed_control else rate
+
     def beat_locking(self) -> np.ndarray:
         """r_beat / w_beat (N): the cosine between the last joint's oscillator phase and the clock's."""
-        rate = self.desired_speed / self.reference_speed if self.speed_control else np.ones(self.num_envs)
-        omega = 2.0 * np.pi * self.task.clock_hz * rate
         x = self.joint_angles()[:, -1] - 0.5 * (self.lower[-1] + self.upper[-1])
-        y = self.v_layout.get(self.v, L.JOINT_VELOCITIES)[:, -1] / omega
+        y = self.v_layout.get(self.v, L.JOINT_VELOCITIES)[:, -1] / self.clock_rate()
         phase = self.gait_phase()
         return (x * np.sin(phase) + y * np.cos(phase)) / np.sqrt(x * x + y * y + self.task.beat_eps ** 2)
 
@@ -262,8 +265,7 @@ class SwimTask:
         self.last_action = action
         self.steps += 1
         if self.speed_control:  # the rate of the step just taken: that step's desired speed
-            self.clock_phase += (2.0 * np.pi * self.task.clock_hz * self.control_dt
-                                 * self.desired_speed / self.reference_speed)
+            self.clock_phase += self.clock_rate() * self.control_dt
         diverged = np.asarray(rep["diverged"], bool)
         # Averaged COM velocity over the last second (fewer frames right after a reset).
         w = self.task.velocity_window
