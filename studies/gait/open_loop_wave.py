@@ -31,7 +31,7 @@ import numpy as np
 
 from swimkit.gait.assess import AssessSettings, measure, rollouts, window_steps
 from swimkit.simulate.simulation import SimSettings
-from swimkit.simulate.swimmer_config import load_swimmer
+from swimkit.simulate.swimmer_config import limb_roots, load_swimmer
 
 
 def wave_actions(hz: np.ndarray, amp: np.ndarray, lag: np.ndarray, joints: int, t: float) -> np.ndarray:
@@ -44,16 +44,11 @@ def limb_layout(spec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per joint of ``spec``: its place along its limb (0 at the body), the limb pair it belongs to
     (0 the front pair, counted by anchor x; -1 for a midline joint) and its side (+1 left, -1 right,
     0 midline). A limb's side and pair are its body joint's; joints below inherit them."""
-    body = spec.links[0].name
+    roots = limb_roots(spec)
     n = len(spec.joints)
     depth, pair, side = np.zeros(n), -np.ones(n, int), np.zeros(n)
-    by_child = {j.child: i for i, j in enumerate(spec.joints)}
-    roots = [i for i, j in enumerate(spec.joints) if j.parent == body]
-    xs = sorted({round(-spec.joints[i].anchor[0], 6) for i in roots if abs(spec.joints[i].anchor[1]) > 1e-9})
-    for i, j in enumerate(spec.joints):
-        k, d = i, 0
-        while spec.joints[k].parent != body:
-            k, d = by_child[spec.joints[k].parent], d + 1
+    xs = sorted({round(-spec.joints[k].anchor[0], 6) for k, d in roots if d == 0 and abs(spec.joints[k].anchor[1]) > 1e-9})
+    for i, (k, d) in enumerate(roots):
         y = spec.joints[k].anchor[1]
         depth[i] = d
         if abs(y) > 1e-9:

@@ -281,3 +281,10 @@ def test_loading_any_file_up_to_the_cap_takes_under_a_second_and_100_mb(tmp_path
     finally:
         tracemalloc.stop()
     assert peak < 100e6
+
+
+def test_limb_roots_name_each_joints_chain_and_depth():
+    legs = load_swimmer("four_legged")      # hip, knee per leg: FL, FR, BL, BR
+    assert sc.limb_roots(legs) == [(0, 0), (0, 1), (2, 0), (2, 1), (4, 0), (4, 1), (6, 0), (6, 1)]
+    chain = load_swimmer("five_link")       # one chain down the body
+    assert sc.limb_roots(chain) == [(0, d) for d in range(len(chain.joints))]

@@ -136,6 +136,22 @@ def rest_link_poses(spec: SwimmerSpec) -> list[tuple[float, float, float]]:
     return [poses[l.name] for l in spec.links]
 
 
+def limb_roots(spec: SwimmerSpec) -> list[tuple[int, int]]:
+    """Per joint of ``spec``: (the index of the joint that hangs its chain on the root link, how many
+    joints below that one it is). A joint on the root link is its own root at depth 0. Joints come
+    parent-first (the schema's rule), so one pass down the list is enough."""
+    root = spec.links[0].name
+    by_child = {j.child: i for i, j in enumerate(spec.joints)}
+    out: list[tuple[int, int]] = []
+    for j in spec.joints:
+        if j.parent == root:
+            out.append((len(out), 0))
+        else:
+            k, d = out[by_child[j.parent]]
+            out.append((k, d + 1))
+    return out
+
+
 # ---------------------------------------------------------------------------------------------
 # The schema: every field, its unit, its allowed range and its rule for 0 and negative values.
 # docs/swimmer_config.md explains where the bounds come from (grid, time step, body solver).
@@ -404,20 +420,14 @@ def _check_limb_sides(c: _Checker, spec: SwimmerSpec):
     side of the midline at rest. A leg drawn across the body, through it and its partner, is a rest angle
     off by half a turn (every link hangs from its joint along its own -x axis): the fluid sees limbs
     overlapping the body, and the swimmer strokes the wrong way."""
-    root = spec.links[0].name
     poses = dict(zip(spec.link_names, rest_link_poses(spec)))
     links = {l.name: l for l in spec.links}
-    below: dict[str, list[str]] = {}
-    for j in spec.joints:
-        below.setdefault(j.parent, []).append(j.child)
+    roots = limb_roots(spec)
     for i, j in enumerate(spec.joints):
-        if j.parent != root or abs(j.anchor[1]) <= 1e-9:
+        if roots[i][1] != 0 or abs(j.anchor[1]) <= 1e-9:
             continue
         side = math.copysign(1.0, j.anchor[1])
-        todo = [j.child]
-        while todo:
-            name = todo.pop()
-            todo.extend(below.get(name, []))
+        for name in (spec.joints[m].child for m, (k, _) in enumerate(roots) if k == i):
             link = links[name]
             for end in (link.a, link.b):
                 y = _apply(poses[name], end)[1]
