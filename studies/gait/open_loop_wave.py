@@ -30,43 +30,15 @@ import json
 import numpy as np
 
 from swimkit.gait.assess import AssessSettings, measure, rollouts, window_steps
+from swimkit.gait.stroke_prior import limb_layout, stroke_actions
 from swimkit.simulate.simulation import SimSettings
-from swimkit.simulate.swimmer_config import limb_roots, load_swimmer
+from swimkit.simulate.swimmer_config import load_swimmer
 
 
 def wave_actions(hz: np.ndarray, amp: np.ndarray, lag: np.ndarray, joints: int, t: float) -> np.ndarray:
     """(envs, joints) actions in [0, 1] of each env's travelling wave at time ``t`` (s)."""
     j = np.arange(joints)[None, :]
     return 0.5 + 0.5 * amp[:, None] * np.sin(2.0 * np.pi * hz[:, None] * t - j * lag[:, None])
-
-
-def limb_layout(spec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per joint of ``spec``: its place along its limb (0 at the body), the limb pair it belongs to
-    (0 the front pair, counted by anchor x; -1 for a midline joint) and its side (+1 left, -1 right,
-    0 midline). A limb's side and pair are its body joint's; joints below inherit them."""
-    roots = limb_roots(spec)
-    n = len(spec.joints)
-    depth, pair, side = np.zeros(n), -np.ones(n, int), np.zeros(n)
-    xs = sorted({round(-spec.joints[k].anchor[0], 6) for k, d in roots if d == 0 and abs(spec.joints[k].anchor[1]) > 1e-9})
-    for i, (k, d) in enumerate(roots):
-        y = spec.joints[k].anchor[1]
-        depth[i] = d
-        if abs(y) > 1e-9:
-            side[i] = np.sign(y)
-            pair[i] = xs.index(round(-spec.joints[k].anchor[0], 6))
-    return depth, pair, side
-
-
-def stroke_actions(hz: np.ndarray, amp: np.ndarray, lag: np.ndarray, pair_lag: np.ndarray,
-                   layout: tuple[np.ndarray, np.ndarray, np.ndarray], t: float,
-                   right_amp: np.ndarray | None = None) -> np.ndarray:
-    """(envs, joints) actions in [0, 1] of each env's limb stroke at time ``t`` (s); see the module doc.
-    ``right_amp`` (envs,) scales the right-hand limbs' mirrored swing (default 1: a symmetric stroke)."""
-    depth, pair, side = layout
-    phase = 2.0 * np.pi * hz[:, None] * t - depth[None, :] * lag[:, None] - pair[None, :] * pair_lag[:, None]
-    scale = np.ones_like(hz) if right_amp is None else right_amp
-    sides = np.where(side[None, :] < 0, -scale[:, None], side[None, :])
-    return 0.5 + 0.5 * amp[:, None] * np.sin(phase) * sides
 
 
 def turn_measures(heading: np.ndarray, dt: float, deadline_s: float, window: int) -> tuple[np.ndarray, np.ndarray]:
@@ -117,7 +89,7 @@ def main() -> None:
 
         def act(_obs: np.ndarray) -> np.ndarray:
             if a.pattern == "stroke":
-                out = stroke_actions(hz, amp, lag, pair_lag, layout, clock["t"], right_amp)
+                out = stroke_actions(2.0 * np.pi * hz * clock["t"], amp, lag, pair_lag, layout, right_amp=right_amp)
             else:
                 out = wave_actions(hz, amp, lag, joints, clock["t"])
             clock["t"] += clock["dt"]

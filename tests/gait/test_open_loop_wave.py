@@ -39,46 +39,16 @@ def _study():
     return mod
 
 
-def test_limb_strokes_mirror_left_and_right_and_hold_the_tail():
-    import numpy as np
-    from swimkit.simulate.swimmer_config import load_swimmer
-
-    study = _study()
-    legs = study.limb_layout(load_swimmer("four_legged"))   # hip, knee per leg: FL, FR, BL, BR
-    np.testing.assert_array_equal(legs[0], [0, 1] * 4)
-    np.testing.assert_array_equal(legs[1], [0, 0, 0, 0, 1, 1, 1, 1])
-    np.testing.assert_array_equal(legs[2], [1, 1, -1, -1] * 2)
-    one = np.ones(1)
-    a = study.stroke_actions(0.5 * one, one, 0.8 * one, 3.0 * one, legs, 0.7)[0]
-    np.testing.assert_allclose(a[2:4], 1 - a[0:2])                  # the right front leg mirrors the left
-    np.testing.assert_allclose(a[0], 0.5 + 0.5 * np.sin(2 * np.pi * 0.5 * 0.7))
-    np.testing.assert_allclose(a[1], 0.5 + 0.5 * np.sin(2 * np.pi * 0.5 * 0.7 - 0.8))   # the knee lags its hip
-    np.testing.assert_allclose(a[4], 0.5 + 0.5 * np.sin(2 * np.pi * 0.5 * 0.7 - 3.0))   # the back pair lags
-    arms = study.limb_layout(load_swimmer("alien"))         # shoulders, elbows, then the midline tail
-    b = study.stroke_actions(one, one, one, one, arms, 0.3)[0]
-    np.testing.assert_allclose(b[4:], 0.5)
-    np.testing.assert_allclose(b[2:4], 1 - b[0:2])
-
-
 def test_stroke_pattern_is_refused_for_a_body_without_limbs():
     p = subprocess.run([sys.executable, str(STUDY), "five_link", "--pattern", "stroke"], capture_output=True,
                        text=True, cwd=ROOT)
     assert p.returncode != 0 and "--pattern stroke" in p.stderr and "five_link" in p.stderr
 
 
-def test_lopsided_stroke_scales_the_right_limbs_and_turns_are_measured_unwrapped():
+def test_turns_are_measured_unwrapped():
     import numpy as np
-    from swimkit.simulate.swimmer_config import load_swimmer
 
     study = _study()
-    legs = study.limb_layout(load_swimmer("four_legged"))
-    one = np.ones(1)
-    args = (0.5 * one, one, 0.8 * one, 3.0 * one, legs, 0.7)
-    sym, held, same = (study.stroke_actions(*args, right_amp=r * one)[0] for r in (1.0, 0.0, -1.0))
-    np.testing.assert_allclose(sym, study.stroke_actions(*args)[0])   # 1 is the mirrored default
-    np.testing.assert_allclose(held[2:4], 0.5)                         # 0 holds the right front leg
-    np.testing.assert_allclose(held[:2], sym[:2])                      # and leaves the left one alone
-    np.testing.assert_allclose(same[2:4], same[0:2])                   # -1: the left stroke, unmirrored
     dt = 1 / 30
     t = np.arange(301) * dt
     heading = np.angle(np.exp(1j * np.radians(40.0) * t))[:, None]    # 40 deg/s left, wrapped to (-pi, pi]

@@ -4,6 +4,7 @@
     swimkit gait-eval        8-target trajectory figure + rollout video + stats for a run
     swimkit gait-bench       training throughput and time-to-speed (one JSON line)
     swimkit gait-publish     train + publish models/<swimmer>/gait_policy.{pt,onnx,json}, targets8.png
+    swimkit gait-prior       clone a prescribed limb stroke into a policy to start a PPO run from
 
 Takes the command line; hands on one ``RunConfig`` per command, built once here by
 ``config_from_args`` (the studies in ``studies/gait/`` build theirs with it too). The run options
@@ -185,6 +186,45 @@ def cmd_publish(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_prior(a: argparse.Namespace) -> int:
+    from swimkit.files import atomic_torch_save, atomic_write_bytes
+
+    from .assess import AssessSettings, assess
+    from .stroke_prior import StrokePrior, StrokeSettings, clone_prior
+    from .train import build_learner
+
+    rc = config_from_args(a).replace(out=a.out, init_from="")
+    st = StrokeSettings(lag=a.lag, pair_lag=a.pair_lag, amp_slow=a.amp_slow, amp_fast=a.amp_fast,
+                        turn_full_deg=a.turn_full_deg, turn_hold=a.turn_hold)
+    bad = st.out_of_range()
+    if bad:
+        raise ConfigError("out of range: " + ", ".join(f"--{k.replace('_', '-')} {getattr(st, k)}" for k in bad))
+    learner = build_learner(rc)
+    try:
+        if rc.speed_range is None:
+            raise ValueError("the stroke's amplitude follows the desired speed: give --speed-range")
+        prior = StrokePrior(learner.driver.spec, learner.driver.obs_layout, rc.speed_range, st)
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if a.assess_prior:
+        res = assess(prior, rc.to_dict(), AssessSettings(grid=a.eval_grid), progress=_log)
+        for s in res["summary"]:
+            print(json.dumps({"prior_summary": s}), flush=True)
+        print(json.dumps({"prior_verdict": res["verdict"]}), flush=True)
+        atomic_write_bytes(out / "prior_assess.json", json.dumps(
+            {"stroke": dataclasses.asdict(st), "summary": res["summary"], "verdict": res["verdict"]}, indent=2).encode())
+    stats = clone_prior(learner, prior, rounds=a.rounds, epochs=a.epochs, steps=rc.ppo.num_steps, seed=rc.ppo.seed,
+                        progress=lambda row: print(json.dumps(row), flush=True))
+    info = {"stroke": dataclasses.asdict(st), "rounds": stats}
+    atomic_torch_save({"run_config": rc.to_dict(), "learner": learner.state_dict(), "stroke_prior": info},
+                      out / "checkpoint.pt")
+    atomic_write_bytes(out / "config.json", json.dumps(rc.to_dict(), indent=2).encode())
+    atomic_write_bytes(out / "stroke_prior.json", json.dumps(info, indent=2).encode())
+    return 0
+
+
 def add_subcommands(subparsers: Any) -> None:
     p = subparsers.add_parser("train-gait", help="learn a swimmer's gait policy with PPO")
     add_run_options(p)
@@ -232,6 +272,31 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--models", default="models", help="folder of the published models")
     p.add_argument("--no-video", action="store_true", help="skip the rollout video")
     p.set_defaults(func=_reporting(cmd_publish))
+
+    p = subparsers.add_parser("gait-prior", help="clone a prescribed limb stroke (swimkit.gait.stroke_prior) into a "
+                                                 "policy; start train-gait from it with --init-from OUT")
+    add_run_options(p)
+    d = _stroke_defaults()
+    p.add_argument("--out", required=True, help="folder for checkpoint.pt, config.json and stroke_prior.json")
+    p.add_argument("--lag", type=float, default=d.lag, help=f"rad, each joint further out along a limb ({d.lag})")
+    p.add_argument("--pair-lag", type=float, default=d.pair_lag, help=f"rad, each limb pair further back ({d.pair_lag})")
+    p.add_argument("--amp-slow", type=float, default=d.amp_slow,
+                   help=f"share of the joint range swung at the speed range's low end ({d.amp_slow})")
+    p.add_argument("--amp-fast", type=float, default=d.amp_fast, help=f"and at its high end ({d.amp_fast})")
+    p.add_argument("--turn-full-deg", type=float, default=d.turn_full_deg,
+                   help=f"heading error at which the near side swings least ({d.turn_full_deg})")
+    p.add_argument("--turn-hold", type=float, default=d.turn_hold, help=f"the near side's scale there ({d.turn_hold})")
+    p.add_argument("--rounds", type=int, default=4, help="DAgger rounds, one episode per env each (4)")
+    p.add_argument("--epochs", type=int, default=30, help="passes over the samples after each round (30)")
+    p.add_argument("--assess-prior", action="store_true",
+                   help="first evaluate the prescribed stroke itself as gait-eval --full does (prior_assess.json)")
+    p.add_argument("--eval-grid", type=int, default=80, help="--assess-prior: the fluid grid (80)")
+    p.set_defaults(func=_reporting(cmd_prior))
+
+
+def _stroke_defaults():
+    from .stroke_prior import StrokeSettings
+    return StrokeSettings()
 
 
 def build_parser() -> argparse.ArgumentParser:
