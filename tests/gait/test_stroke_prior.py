@@ -4,8 +4,7 @@ import pytest
 
 from swimkit import layouts as L
 from swimkit.gait.config import RunConfig
-from swimkit.gait.stroke_prior import (StrokePrior, StrokeSettings, clone_prior, limb_layout, policy_actions,
-                                       stroke_actions)
+from swimkit.gait.stroke_prior import StrokePrior, StrokeSettings, clone_prior, limb_layout, stroke_actions
 from swimkit.gait.train import build_learner
 from swimkit.simulate.swimmer_config import load_swimmer
 
@@ -87,10 +86,10 @@ def _learner():
     return build_learner(rc.replace(ppo=rc.ppo.replace(num_envs=4, num_steps=48), max_episode_steps=48))
 
 
-def test_policy_actions_invert_the_gait_priors_action_map():
+def test_action_map_inverse_undoes_the_gait_priors_ties():
     lr = _learner()
     a = np.random.default_rng(0).uniform(-1, 1, (5, lr.act_map.policy_dim))
-    np.testing.assert_allclose(policy_actions(lr.act_map, lr.act_map(a)), a, atol=1e-5)
+    np.testing.assert_allclose(lr.act_map.inverse(lr.act_map(a)), a, atol=1e-5)
 
 
 def test_cloning_brings_the_learner_to_act_as_the_prior():

@@ -199,10 +199,10 @@ def cmd_prior(a: argparse.Namespace) -> int:
     bad = st.out_of_range()
     if bad:
         raise ConfigError("out of range: " + ", ".join(f"--{k.replace('_', '-')} {getattr(st, k)}" for k in bad))
+    if rc.speed_range is None:
+        raise ConfigError("the stroke's amplitude follows the desired speed: give --speed-range")
     learner = build_learner(rc)
     try:
-        if rc.speed_range is None:
-            raise ValueError("the stroke's amplitude follows the desired speed: give --speed-range")
         prior = StrokePrior(learner.driver.spec, learner.driver.obs_layout, rc.speed_range, st)
     except ValueError as e:
         raise ConfigError(str(e)) from None

@@ -113,6 +113,13 @@ class ActionMap:
         full = self.offset + u @ self.expand.T
         return (self.low + full * (self.high - self.low)).astype(np.float32)
 
+    def inverse(self, env_actions: np.ndarray) -> np.ndarray:
+        """The policy actions in [-1, 1] whose image is nearest ``env_actions`` (least squares through the
+        tied joints; exact when the environment actions honour the ties)."""
+        full = (np.asarray(env_actions, np.float64) - self.low) / (self.high - self.low)
+        u, *_ = np.linalg.lstsq(self.expand, (full - self.offset).T, rcond=None)
+        return np.clip(2.0 * u.T - 1.0, -1.0, 1.0)
+
     def torch_module(self) -> nn.Module:
         return _TorchActionMap(self)
 

@@ -125,14 +125,6 @@ class StrokePrior:
         return stroke_actions(np.arctan2(sin, cos), amp, full(st.lag), full(st.pair_lag), self.layout, left, right)
 
 
-def policy_actions(action_map: Any, env_actions: np.ndarray) -> np.ndarray:
-    """The policy-space actions in [-1, 1] whose ``ActionMap`` image is nearest ``env_actions`` (least
-    squares through the gait priors' tied joints; exact when the environment actions honour the ties)."""
-    full = (np.asarray(env_actions, np.float64) - action_map.low) / (action_map.high - action_map.low)
-    u, *_ = np.linalg.lstsq(action_map.expand, (full - action_map.offset).T, rcond=None)
-    return np.clip(2.0 * u.T - 1.0, -1.0, 1.0)
-
-
 def _returns(rewards: np.ndarray, done: np.ndarray, gamma: float) -> np.ndarray:
     """Discounted returns of a (T, N) rollout, cut at episode ends (the tail of the last one is left
     unbootstrapped: a fit target, not a training signal)."""
@@ -151,8 +143,7 @@ def clone_prior(learner: Any, prior: StrokePrior, rounds: int = 4, steps: int = 
     is fitted (MSE in policy space) to the prior's labels of every observation so far, the critic to the
     returns. Hands on one dict per round (mse, mean reward, speed toward the target)."""
     drv, cfg = learner.driver, learner.cfg
-    params_a = list(learner.model.actor.parameters())
-    opt_a = torch.optim.Adam(params_a, lr=lr)
+    opt_a = torch.optim.Adam(learner.model.actor.parameters(), lr=lr)
     opt_v = torch.optim.Adam(learner.model.critic.parameters(), lr=lr)
     gen = torch.Generator().manual_seed(seed)
     obs_all, lab_all, ret_all, stats = [], [], [], []
@@ -167,13 +158,12 @@ def clone_prior(learner: Any, prior: StrokePrior, rounds: int = 4, steps: int = 
             env_a = prior.act(obs) if r == 0 else learner.act(obs)
             res = drv.step(np.asarray(env_a, np.float32))
             R[t], D[t] = res.reward, (res.terminated | res.truncated)
-            if "speed_toward_target" in res.extras:
-                toward.append(float(np.mean(res.extras["speed_toward_target"])))
+            toward.append(float(np.mean(res.extras["speed_toward_target"])))
             obs = res.obs
         flat = O.reshape(-1, drv.obs_dim)
         learner.obs_rms.update(flat.astype(np.float64))
         obs_all.append(flat)
-        lab_all.append(policy_actions(learner.act_map, prior.act(flat)).astype(np.float32))
+        lab_all.append(learner.act_map.inverse(prior.act(flat)).astype(np.float32))
         ret_all.append(_returns(R, D, cfg.gamma).reshape(-1).astype(np.float32))
         X = torch.from_numpy(learner.normalise(np.concatenate(obs_all)))
         Y, G = torch.from_numpy(np.concatenate(lab_all)), torch.from_numpy(np.concatenate(ret_all))
@@ -193,7 +183,7 @@ def clone_prior(learner: Any, prior: StrokePrior, rounds: int = 4, steps: int = 
             mse = float(torch.mean((learner.model.actor(X) - Y) ** 2))
         row = {"round": r, "driver": "prior" if r == 0 else "learner", "samples": int(X.shape[0]),
                "action_mse": round(mse, 5), "mean_reward": round(float(R.mean()), 4),
-               "speed_toward_target_m_s": round(float(np.mean(toward)), 4) if toward else None}
+               "speed_toward_target_m_s": round(float(np.mean(toward)), 4)}
         stats.append(row)
         if progress:
             progress(row)
