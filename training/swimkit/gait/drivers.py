@@ -161,6 +161,11 @@ class SwimDriver:
                      "dt": self.dt, "policy_dim": self.action_map.policy_dim, "env_dim": self.n_joints}
 
     # -- episode starts
+    def mirror(self):
+        """The left-right reflection of this task (``symmetry.Mirror``) for PPO's mirror loss."""
+        from .symmetry import gait_mirror
+        return gait_mirror(self.spec, self.obs_layout, self.action_map)
+
     def _episode_options(self, i: int) -> dict[str, Any]:
         a = self.aids
         heading = float(self.rng.uniform(-math.pi, math.pi)) if a.init_variation else 0.0

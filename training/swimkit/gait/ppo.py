@@ -52,6 +52,8 @@ class PPOConfig:
     clip_vloss: bool = False          # PPO2-style clipped value loss (same clip_coef)
     vf_coef: float = 0.5              # value loss weight
     ent_coef: float = 0.0             # entropy bonus weight
+    mirror_coef: float = 0.0          # weight of the mirror loss |pi(s) - M pi(M s)|^2 (gait/symmetry.py;
+                                      # the driver's ``mirror()``); 0 = off, the thesis
     max_grad_norm: float = 0.5        # global gradient-norm clip; <= 0 disables
     target_kl: float | None = None    # stop the epoch loop early when approx KL exceeds this
     anneal_lr: bool = False           # linear learning-rate decay to 0 over total_steps
@@ -235,6 +237,12 @@ class PPO:
         self.opt = torch.optim.AdamW(self.model.parameters(), lr=cfg.learning_rate,
                                      weight_decay=cfg.weight_decay, eps=1e-5, fused=True)
         self.obs_rms = RunningMeanStd((self.obs_dim,))
+        self.mirror = None
+        if cfg.mirror_coef > 0:
+            if not hasattr(driver, "mirror"):
+                raise ValueError("mirror_coef > 0 needs a swimmer env (its left-right mirror); this env has none")
+            self.mirror = driver.mirror()
+            self._mirror_act = self.mirror.torch_maps()[1]
         self.ret_rms = RunningMeanStd(())
         self.global_step = 0
         self.update_idx = 0
@@ -271,6 +279,7 @@ class PPO:
     def collect(self) -> dict[str, float]:
         cfg, n, T = self.cfg, self.cfg.num_envs, self.cfg.num_steps
         obs_buf = np.zeros((T, n, self.obs_dim), np.float32)
+        mirror_buf = np.zeros((T, n, self.obs_dim), np.float32) if self.mirror is not None else None
         act_buf = np.zeros((T, n, self.act_dim), np.float32)
         logp_buf = np.zeros((T, n), np.float32)
         val_buf = np.zeros((T, n), np.float32)
@@ -320,6 +329,8 @@ class PPO:
                         vf = self.model.value(torch.from_numpy(self.normalise(res.final_obs[tr])))
                     r[tr] += cfg.gamma * vf.numpy()
             obs_buf[t], act_buf[t], logp_buf[t], val_buf[t] = o, a_np, logp.numpy(), v.numpy()
+            if mirror_buf is not None:
+                mirror_buf[t] = self.normalise(self.mirror.obs(obs))
             rew_buf[t], done_buf[t] = r, done
             for k, x in res.extras.items():
                 extras_sum[k] = extras_sum.get(k, 0.0) + float(np.mean(x))
@@ -343,6 +354,8 @@ class PPO:
             "logp": logp_buf.reshape(-1), "val": val_buf.reshape(-1),
             "adv": adv.reshape(-1), "ret": (adv + val_buf).reshape(-1),
         }
+        if mirror_buf is not None:
+            self._batch["mirror_obs"] = mirror_buf.reshape(T * n, -1)
         self.global_step += T * n
         stats = {k: v / max(extras_cnt, 1) for k, v in extras_sum.items()}
         stats["batch_reward_mean"] = float(rew_buf.mean())
@@ -358,7 +371,7 @@ class PPO:
         t = {k: torch.from_numpy(v) for k, v in b.items()}
         nb = t["obs"].shape[0]
         clipfracs, kls = [], []
-        pg_l = v_l = ent = torch.tensor(0.0)
+        pg_l = v_l = ent = mirror_l = torch.tensor(0.0)
         stop = False
         for _ in range(cfg.update_epochs):
             # Shuffle once per epoch, then take contiguous slices (views, no per-minibatch gathers).
@@ -388,6 +401,9 @@ class PPO:
                 # entropy of a diagonal Gaussian depends on log sigma only
                 ent = (log_std + 0.5 + _HALF_LOG_2PI).sum()
                 loss = pg_l + cfg.vf_coef * v_l - cfg.ent_coef * ent
+                if self.mirror is not None:
+                    mirror_l = ((mu - self._mirror_act(self.model.actor(mb["mirror_obs"]))) ** 2).mean()
+                    loss = loss + cfg.mirror_coef * mirror_l
                 self.opt.zero_grad(set_to_none=True)
                 loss.backward()
                 if cfg.max_grad_norm > 0:
@@ -405,6 +421,7 @@ class PPO:
             "explained_variance": float("nan") if var_y == 0 else 1 - float(np.var(y - yhat)) / var_y,
             "action_std": float(self.model.log_std.detach().exp().mean()), "kl_early_stop": float(stop),
             "lr": float(self.opt.param_groups[0]["lr"]),
+            **({"mirror_loss": float(mirror_l.detach())} if self.mirror is not None else {}),
         }
 
     def train_batch(self) -> dict[str, float]:

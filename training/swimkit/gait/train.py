@@ -62,7 +62,7 @@ CSV_FIELDS = ["global_step", "update", "wall_s", "steps_per_s", "collect_steps_p
               "mean_episode_return", "mean_episode_length", "episodes", "batch_reward_mean",
               "policy_loss", "value_loss", "entropy", "approx_kl", "clipfrac", "explained_variance",
               "action_std", "lr", "update_s", "curriculum_stage", "v_eps", "aid_velocity",
-              "speed_toward_target", "forward_speed", "diverged", "retries"]
+              "speed_toward_target", "forward_speed", "diverged", "retries", "mirror_loss"]
 
 
 def _trim_csv(path: Path, max_step: int) -> None:

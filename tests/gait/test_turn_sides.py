@@ -1,0 +1,20 @@
+"""studies/gait/turn_sides.py: which way a policy turns toward goals either side of straight behind, on a tiny grid."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_goals_either_side_of_behind_are_turned_to_from_either_side():
+    out = subprocess.run([sys.executable, str(ROOT / "studies" / "gait" / "turn_sides.py"), "models/four_link/gait_policy.pt",
+                          "--goals", "170", "190", "--grid", "16", "--seconds", "2"],
+                         capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    rows = [json.loads(x) for x in out.strip().splitlines()]
+    assert [(r["speed_name"], r["goal_deg"]) for r in rows] == [(s, g) for s in ("slow", "cruise", "fast") for g in (170.0, 190.0)]
+    for r in rows:
+        assert len(r["heading_each_second_deg"]) == 2
+        assert -180.0 <= r["late_heading_error_deg"] <= 180.0
+        first = r["heading_each_second_deg"][0]
+        assert first > 20.0 if r["goal_deg"] == 170.0 else first < -20.0, r   # left goal: counter-clockwise
