@@ -28,8 +28,9 @@ PHASE_ARGS ?=
 MM_ARGS ?=
 MM_PUBLISH_ARGS ?=
 # The training seed of a swimmer's shipped MM where seed 0 was not shipped; 0 for the others. alien:
-# seeds 0-2 do not reach the designer path's end in time (docs/results/2026-12-15-limbs-across-the-body.md).
-MM_SEED_alien := 4
+# from its mirror-loss teacher, seeds 0, 2, 3, 4 do not reach the designer path's end in time
+# (docs/results/2026-12-15-a-mirror-loss.md).
+MM_SEED_alien := 1
 # The dataset (and phase run) a swimmer's MM learns from where it is not datasets/<swimmer> (MM_DATA_<swimmer>).
 mm_data = $(or $(MM_DATA_$*),$*)
 
