@@ -12,7 +12,8 @@ DD_SEED_five_link := 1
 
 .PHONY: distil-all $(addprefix distil-,$(DISTIL_SWIMMERS))
 
-$(addprefix distil-,$(DISTIL_SWIMMERS)): distil-%: dataset-%
+# publish-dd and publish-mm run the controllers in the runtime library, so it is built first.
+$(addprefix distil-,$(DISTIL_SWIMMERS)): distil-%: dataset-% | runtime-build
 	$(PY) -m swimkit.cli distil-dd --dataset datasets/$* --out runs/dd/$* --resume --restart-stale \
 	  --seed $(or $(DD_SEED_$*),0) $(DISTIL_ARGS)
 	$(PY) -m swimkit.cli publish-dd runs/dd/$* --models models
@@ -40,7 +41,7 @@ runs/phase/%/model.pt: | dataset-%
 	$(PY) -m swimkit.cli train-phase --dataset datasets/$* --out runs/phase/$* --quiet $(PHASE_ARGS)
 
 .SECONDEXPANSION:
-$(addprefix mm-,$(DISTIL_SWIMMERS)): mm-%: dataset-$$(mm_data) runs/phase/$$(mm_data)/model.pt
+$(addprefix mm-,$(DISTIL_SWIMMERS)): mm-%: dataset-$$(mm_data) runs/phase/$$(mm_data)/model.pt | runtime-build
 	$(PY) -m swimkit.cli distil-mm --dataset datasets/$(mm_data) --phase runs/phase/$(mm_data) --out runs/mm/$(mm_data) \
 	  --resume --seed $(or $(MM_SEED_$*),0) $(MM_ARGS)
 	$(PY) -m swimkit.cli publish-mm runs/mm/$(mm_data) --models models \
