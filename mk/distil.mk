@@ -32,6 +32,8 @@ MM_PUBLISH_ARGS ?=
 # from its mirror-loss teacher, seeds 0, 2, 3, 4 do not reach the designer path's end in time
 # (docs/results/2026-12-15-a-mirror-loss.md).
 MM_SEED_alien := 1
+# four_link: from its teacher trained with goals behind after the mirror loss, seed 0 runs out of time on the path.
+MM_SEED_four_link := 1
 # The dataset (and phase run) a swimmer's MM learns from where it is not datasets/<swimmer> (MM_DATA_<swimmer>).
 mm_data = $(or $(MM_DATA_$*),$*)
 
