@@ -78,7 +78,7 @@ def _asymmetry(lr, obs):
     mirror = lr.driver.mirror()
     o, om = (torch.from_numpy(lr.normalise(x)) for x in (obs, mirror.obs(obs)))
     with torch.no_grad():
-        return float(((lr.model.actor(o) - mirror.torch_maps()[1](lr.model.actor(om))) ** 2).mean())
+        return float(((lr.model.actor(o) - mirror.torch_act()(lr.model.actor(om))) ** 2).mean())
 
 
 def _trained_asymmetry(mirror_coef):

@@ -242,7 +242,7 @@ class PPO:
             if not hasattr(driver, "mirror"):
                 raise ValueError("mirror_coef > 0 needs a swimmer env (its left-right mirror); this env has none")
             self.mirror = driver.mirror()
-            self._mirror_act = self.mirror.torch_maps()[1]
+            self._mirror_act = self.mirror.torch_act()
         self.ret_rms = RunningMeanStd(())
         self.global_step = 0
         self.update_idx = 0

@@ -51,12 +51,10 @@ class Mirror:
     def act(self, a: np.ndarray) -> np.ndarray:
         return self.act_shift + np.asarray(a) @ self.act_matrix.T
 
-    def torch_maps(self) -> tuple[Any, Any]:
-        """(obs, act) as functions of float32 tensors (batch, dim)."""
-        idx = torch.as_tensor(self.obs_index, dtype=torch.long)
-        o_sc, o_sh = (torch.as_tensor(v, dtype=torch.float32) for v in (self.obs_scale, self.obs_shift))
+    def torch_act(self) -> Any:
+        """``act`` as a function of float32 tensors (batch, dim), for the loss."""
         a_mt, a_sh = (torch.as_tensor(v, dtype=torch.float32) for v in (self.act_matrix.T, self.act_shift))
-        return (lambda x: o_sh + o_sc * x[..., idx]), (lambda a: a_sh + a @ a_mt)
+        return lambda a: a_sh + a @ a_mt
 
 
 def joint_mirror(spec: Any) -> list[int]:
