@@ -4,8 +4,8 @@
     .venv/bin/python studies/gait/reward_parts.py runs/gait_fluid/four_legged --grid 80
 
 Takes a gait policy (run folder or checkpoint); runs ``--envs`` episodes of ``--steps`` control steps
-toward random goals from the task's random starts, with the task settings the policy trained with, and
-hands on the mean of each term (``SwimTask`` info: velocity, direction, energy, exploration), the mean
+toward random goals from the task's random starts, with the task settings the policy trained with
+(``--speed M/S``: every episode asks that speed instead of a drawn one), and hands on the mean of each term (``SwimTask`` info: velocity, direction, energy, exploration), the mean
 joint power, the energy bound and the fraction of steps the energy term penalised.
 """
 import argparse
@@ -27,12 +27,18 @@ def main() -> None:
     ap.add_argument("--envs", type=int, default=4)
     ap.add_argument("--steps", type=int, default=256)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--speed", type=float, default=None, metavar="M/S",
+                    help="ask every episode for this desired speed (a policy trained with --speed-range)")
     a = ap.parse_args()
     pol = FrozenPolicy.load(a.policy)
     rc = pol.run_config
     env = sim.SwimVecEnv(a.envs, swimmer=rc["swimmer"], hydro="cfd", grid=a.grid, threads=1, seed=a.seed,
                          max_episode_steps=a.steps + 1, task_settings=task_settings_for(rc))
     obs, _ = env.reset(seed=a.seed)
+    if a.speed is not None:
+        if "speed_range" not in rc or rc["speed_range"] is None:
+            ap.error(f"--speed: {a.policy} was trained without a desired-speed input")
+        obs = np.stack([env.reset_env(i, {"desired_speed": a.speed}) for i in range(a.envs)])
     acc: dict[str, list[np.ndarray]] = {k: [] for k in (*TERMS, "reward")}
     for _ in range(a.steps):
         obs, r, _, _, info = env.step(pol.act(obs))
@@ -40,7 +46,7 @@ def main() -> None:
             acc[k].append(np.asarray(info[k], float))
         acc["reward"].append(np.asarray(r, float))
     energy = np.asarray(acc["reward_energy"])
-    out = {"policy": a.policy, "swimmer": rc["swimmer"], "grid": a.grid, "energy_bound_w": float(env._task.energy_bound),
+    out = {"policy": a.policy, "swimmer": rc["swimmer"], "grid": a.grid, "desired_speed": a.speed, "energy_bound_w": float(env._task.energy_bound),
            **{f"mean_{k}": round(float(np.mean(v)), 4) for k, v in acc.items()},
            "fraction_of_steps_energy_penalised": round(float(np.mean(energy < 0)), 4)}
     env.close()

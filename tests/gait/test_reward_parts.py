@@ -21,3 +21,22 @@ def test_reward_parts_reports_every_term_and_the_energy_bound():
     assert r["energy_bound_w"] == pytest.approx(bound)
     assert 0.0 <= r["fraction_of_steps_energy_penalised"] <= 1.0 and r["mean_reward_energy"] <= 0.0
     assert 0.0 <= r["mean_reward_direction"] <= 1.0 and r["mean_reward_exploration"] >= 0.0
+
+
+def _run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(ROOT / "studies" / "gait" / "reward_parts.py"), *args],
+                          capture_output=True, text=True, cwd=ROOT)
+
+
+def test_reward_parts_asks_one_speed_and_the_tent_caps_the_velocity_term():
+    # r_velocity peaks at 2 v_d: asked for a crawl, no step can be paid more than that.
+    p = _run("models/five_link/gait_policy.pt", "--grid", "16", "--envs", "2", "--steps", "6", "--speed", "0.01")
+    assert p.returncode == 0, p.stderr
+    r = json.loads(p.stdout.strip().splitlines()[-1])
+    assert r["desired_speed"] == 0.01
+    assert r["mean_reward_velocity"] <= 2 * 0.01 + 1e-9
+
+
+def test_reward_parts_refuses_a_speed_for_a_policy_without_the_input():
+    p = _run("models/five_link/gait_policy_simplified.pt", "--grid", "16", "--envs", "2", "--steps", "2", "--speed", "0.1")
+    assert p.returncode != 0 and "--speed" in p.stderr and "gait_policy_simplified.pt" in p.stderr
