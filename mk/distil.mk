@@ -30,7 +30,10 @@ MM_ARGS ?=
 MM_PUBLISH_ARGS ?=
 # The training seed of a swimmer's shipped MM where seed 0 was not shipped; 0 for the others. alien:
 # from its mirror-loss teacher, seeds 0, 2, 3, 4 do not reach the designer path's end in time
-# (docs/results/2026-12-15-a-mirror-loss.md).
+# (docs/results/2026-12-15-a-mirror-loss.md). The shipped alien MM is that teacher's seed 1: from the
+# teacher after it (goals behind), seeds 0-6 do not reach the end either, so `make mm-alien` now trains
+# one that tests/distil/test_shipped_motion_matching.py would refuse
+# (docs/results/2026-12-16-goals-behind-for-alien-and-what-the-other-terms-pay.md).
 MM_SEED_alien := 1
 # four_link: from its teacher trained with goals behind after the mirror loss, seed 0 runs out of time on the path.
 MM_SEED_four_link := 1
