@@ -5,8 +5,9 @@
 
 Takes a gait policy (run folder or checkpoint); runs ``--envs`` episodes of ``--steps`` control steps
 toward random goals from the task's random starts, with the task settings the policy trained with
-(``--speed M/S``: every episode asks that speed instead of a drawn one), and hands on the mean of each term (``SwimTask`` info: velocity, direction, energy, exploration), the mean
-joint power, the energy bound and the fraction of steps the energy term penalised.
+(``--speed M/S``: every episode asks that speed instead of a drawn one), and hands on the mean of each
+term (``SwimTask`` info: velocity, direction, energy, exploration), the mean joint power, the energy
+bound and the fraction of steps the energy term penalised.
 """
 import argparse
 import json
@@ -32,12 +33,12 @@ def main() -> None:
     a = ap.parse_args()
     pol = FrozenPolicy.load(a.policy)
     rc = pol.run_config
+    if a.speed is not None and rc.get("speed_range") is None:
+        ap.error(f"--speed: {a.policy} was trained without a desired-speed input")
     env = sim.SwimVecEnv(a.envs, swimmer=rc["swimmer"], hydro="cfd", grid=a.grid, threads=1, seed=a.seed,
                          max_episode_steps=a.steps + 1, task_settings=task_settings_for(rc))
     obs, _ = env.reset(seed=a.seed)
     if a.speed is not None:
-        if "speed_range" not in rc or rc["speed_range"] is None:
-            ap.error(f"--speed: {a.policy} was trained without a desired-speed input")
         obs = np.stack([env.reset_env(i, {"desired_speed": a.speed}) for i in range(a.envs)])
     acc: dict[str, list[np.ndarray]] = {k: [] for k in (*TERMS, "reward")}
     for _ in range(a.steps):
@@ -46,7 +47,8 @@ def main() -> None:
             acc[k].append(np.asarray(info[k], float))
         acc["reward"].append(np.asarray(r, float))
     energy = np.asarray(acc["reward_energy"])
-    out = {"policy": a.policy, "swimmer": rc["swimmer"], "grid": a.grid, "desired_speed": a.speed, "energy_bound_w": float(env._task.energy_bound),
+    out = {"policy": a.policy, "swimmer": rc["swimmer"], "grid": a.grid, "desired_speed": a.speed,
+           "energy_bound_w": float(env._task.energy_bound),
            **{f"mean_{k}": round(float(np.mean(v)), 4) for k, v in acc.items()},
            "fraction_of_steps_energy_penalised": round(float(np.mean(energy < 0)), 4)}
     env.close()
