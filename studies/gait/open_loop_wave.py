@@ -20,6 +20,12 @@ front pair by ``--pair-lag``, and joints on the midline (a tail) are held straig
 ``--right-amp`` scales the right-hand limbs' swing (1: the mirror image, 0: held at mid-range, -1: the
 left-hand stroke unmirrored), so a lopsided stroke measures how fast the body can turn at all: each row
 also gives the heading turned by the evaluation's deadline (4 s) and the mean turn rate (deg/s, left +).
+``--skew`` splits each stroke period unevenly: the limbs take that share of the period over the sine's
+rising half (0.5: the plain sine; 0.25: a sweep three times faster one way than back), so a stroke whose
+power and recovery differ in speed can be measured, lopsided or not. ``--limb-length L`` and
+``--limb-strength S`` measure a changed body without a new config: every link but the root is L times as
+long (the joints further out move with it), and every joint on the root has S times its torque limit, kp
+and kd; the changed description passes the config checker as a file would.
 
 Takes a swimmer name; hands on JSON lines.
 """
@@ -27,12 +33,14 @@ import argparse
 import itertools
 import json
 
+from pathlib import Path
+
 import numpy as np
 
 from swimkit.gait.assess import AssessSettings, measure, rollouts, window_steps
 from swimkit.gait.stroke_prior import limb_layout, stroke_actions
 from swimkit.simulate.simulation import SimSettings
-from swimkit.simulate.swimmer_config import load_swimmer
+from swimkit.simulate.swimmer_config import SwimmerConfigError, SwimmerSpec, config_dir, parse_swimmer, read_config_file
 
 
 def wave_actions(hz: np.ndarray, amp: np.ndarray, lag: np.ndarray, joints: int, t: float) -> np.ndarray:
@@ -49,6 +57,34 @@ def turn_measures(heading: np.ndarray, dt: float, deadline_s: float, window: int
     return h[k] - h[0], (h[-1] - h[-1 - window]) / (window * dt)
 
 
+def scaled_limbs(swimmer: str, length: float, strength: float) -> SwimmerSpec:
+    """The swimmer (name or YAML path) with its limbs ``length`` times as long and the joints on its root
+    ``strength`` times as strong, checked as a config file is."""
+    path = Path(swimmer) if Path(swimmer).suffix else config_dir() / f"{swimmer}.yaml"
+    data = read_config_file(path)
+    root = data["links"][0]["name"]
+    for link in data["links"][1:]:
+        link["capsule"] = {k: ([length * x for x in v] if k in ("from", "to") else v)
+                           for k, v in link["capsule"].items()}
+    for joint in data["joints"]:
+        if joint["parent"] == root:
+            for key in ("torque_limit", "kp", "kd"):
+                joint[key] = strength * joint[key]
+        else:
+            joint["anchor"] = [length * x for x in joint["anchor"]]
+    return parse_swimmer(data, f"{path} (limbs x{length:g} long, root joints x{strength:g} strong)")
+
+
+def skewed_phase(phase: np.ndarray, skew: np.ndarray) -> np.ndarray:
+    """Stroke phase (rad) warped so that the sine rises (from -1 at phase -pi/2 to +1 at pi/2) over the first
+    ``skew`` share of each period and falls over the rest; ``skew`` = 0.5 leaves it as it is (continuous at
+    every period's ends)."""
+    psi = phase + 0.5 * np.pi
+    frac = np.mod(psi, 2.0 * np.pi) / (2.0 * np.pi)
+    warped = np.where(frac < skew, 0.5 * frac / skew, 0.5 + 0.5 * (frac - skew) / (1.0 - skew))
+    return psi - 2.0 * np.pi * (frac - warped) - 0.5 * np.pi
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("swimmer")
@@ -61,10 +97,15 @@ def main() -> None:
                     help="stroke: phase lag of each limb pair behind the one in front (rad)")
     ap.add_argument("--right-amp", type=float, nargs="+", default=[1.0],
                     help="stroke: scale of the right-hand limbs' swing, in [-1, 1] (see above)")
+    ap.add_argument("--skew", type=float, nargs="+", default=[0.5],
+                    help="stroke: share of each period the limbs take over the sine's rising half, in (0, 1)")
     ap.add_argument("--grids", type=int, nargs="+", default=[80])
     ap.add_argument("--smoothing", type=float, default=0.2, help="actuator filter b (TaskSettings.action_smoothing)")
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--limb-length", type=float, default=1.0, help="scale of every link but the root's length")
+    ap.add_argument("--limb-strength", type=float, default=1.0,
+                    help="scale of the root joints' torque limit, kp and kd")
     a = ap.parse_args()
     for name, values in (("--hz", a.hz), ("--amp", a.amp)):
         if any(not (v > 0 and np.isfinite(v)) for v in values):
@@ -73,12 +114,21 @@ def main() -> None:
         raise SystemExit(f"--amp: a share of the joint range, at most 1, got {a.amp}")
     if any(not -1 <= v <= 1 for v in a.right_amp):
         raise SystemExit(f"--right-amp: every value must be in [-1, 1], got {a.right_amp}")
+    if any(not 0 < v < 1 for v in a.skew):
+        raise SystemExit(f"--skew: every value must be in (0, 1), got {a.skew}")
     pair_lags = a.pair_lag if a.pattern == "stroke" else [0.0]
     right_amps = a.right_amp if a.pattern == "stroke" else [1.0]
-    combos = list(itertools.product(a.hz, a.amp, a.lag, pair_lags, right_amps))
-    hz, amp, lag, pair_lag, right_amp = (np.array(c, float) for c in zip(*combos))
-    rc = {"swimmer": a.swimmer, "action_smoothing": a.smoothing}
-    spec = load_swimmer(a.swimmer)
+    skews = a.skew if a.pattern == "stroke" else [0.5]
+    combos = list(itertools.product(a.hz, a.amp, a.lag, pair_lags, right_amps, skews))
+    hz, amp, lag, pair_lag, right_amp, skew = (np.array(c, float) for c in zip(*combos))
+    for name, v in (("--limb-length", a.limb_length), ("--limb-strength", a.limb_strength)):
+        if not (v > 0 and np.isfinite(v)):
+            raise SystemExit(f"{name}: must be > 0, got {v}")
+    try:
+        spec = scaled_limbs(a.swimmer, a.limb_length, a.limb_strength)
+    except SwimmerConfigError as e:
+        raise SystemExit(f"--limb-length / --limb-strength: {e}")
+    rc = {"swimmer": spec, "action_smoothing": a.smoothing}
     joints = spec.num_joints
     layout = limb_layout(spec)
     if a.pattern == "stroke" and not (layout[2] != 0).any():
@@ -89,7 +139,7 @@ def main() -> None:
 
         def act(_obs: np.ndarray) -> np.ndarray:
             if a.pattern == "stroke":
-                out = stroke_actions(2.0 * np.pi * hz * clock["t"], amp, lag, pair_lag, layout, right_amp=right_amp)
+                out = stroke_actions(skewed_phase(2.0 * np.pi * hz * clock["t"], skew), amp, lag, pair_lag, layout, right_amp=right_amp)
             else:
                 out = wave_actions(hz, amp, lag, joints, clock["t"])
             clock["t"] += clock["dt"]
@@ -106,6 +156,7 @@ def main() -> None:
             stride = u / row["stroke_hz"] / ro["length"] if row["stroke_hz"] > 0 and u > 0 else None
             print(json.dumps({"swimmer": a.swimmer, "grid": grid, "pattern": a.pattern, "hz": hz[k],
                               "amp": amp[k], "lag": lag[k], "pair_lag": pair_lag[k], "right_amp": right_amp[k],
+                              "skew": skew[k], "limb_length": a.limb_length, "limb_strength": a.limb_strength,
                               "smoothing": a.smoothing, **{key: row[key] for key in keys},
                               "tail_joint_pp_rad": round(float(np.ptp(tail[:, k])), 3),
                               "stride_bl_per_beat": None if stride is None else round(stride, 3),

@@ -4,6 +4,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 STUDY = ROOT / "studies" / "gait" / "open_loop_wave.py"
 
@@ -63,3 +65,32 @@ def test_right_amp_out_of_range_is_refused_by_name():
     p = subprocess.run([sys.executable, str(STUDY), "four_legged", "--pattern", "stroke", "--right-amp", "1.5"],
                        capture_output=True, text=True, cwd=ROOT)
     assert p.returncode != 0 and "--right-amp" in p.stderr
+
+
+def test_a_skewed_stroke_rises_over_its_share_of_the_period():
+    import numpy as np
+
+    study = _study()
+    t = np.linspace(0.0, 2.0, 401)[:, None]                 # two periods at 1 Hz
+    phase = 2 * np.pi * t
+    np.testing.assert_allclose(study.skewed_phase(phase, np.array([0.5])), phase, atol=1e-12)
+    y = np.sin(study.skewed_phase(phase, np.array([0.25])))[:, 0]
+    rising = np.diff(y) > 0
+    assert abs(rising.mean() - 0.25) < 0.02                 # a quarter of the time rising, the rest falling
+    assert np.max(np.abs(np.diff(y))) < 0.1                 # and no jump at the periods' ends
+    assert y.max() == pytest.approx(1.0, abs=1e-3) and y.min() == pytest.approx(-1.0, abs=1e-3)
+
+
+def test_scaled_limbs_are_longer_and_stronger_and_still_checked():
+    study = _study()
+    base = study.scaled_limbs("four_legged", 1.0, 1.0)
+    big = study.scaled_limbs("four_legged", 1.5, 2.0)
+    assert [l.length for l in big.links[1:]] == pytest.approx([1.5 * l.length for l in base.links[1:]])
+    assert big.links[0].length == pytest.approx(base.links[0].length)       # the root keeps its size
+    for jb, j in zip(base.joints, big.joints):
+        on_root = j.parent == base.links[0].name
+        assert j.torque_limit == pytest.approx((2.0 if on_root else 1.0) * jb.torque_limit)
+        assert j.anchor == pytest.approx(jb.anchor if on_root else tuple(1.5 * x for x in jb.anchor))
+    p = subprocess.run([sys.executable, str(STUDY), "four_legged", "--pattern", "stroke", "--limb-length", "3"],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert p.returncode != 0 and "--limb-length" in p.stderr and "four_legged.yaml" in p.stderr
