@@ -5,36 +5,11 @@ PY ?= .venv/bin/python
 DISTIL_SWIMMERS := five_link four_link goldfish alien four_legged
 DISTIL_ARGS ?=
 
-# The training seed of a swimmer's shipped DD where seed 0 was not shipped (its card and
-# docs/results/2026-12-14-strouhal-floor-and-a-binding-energy-term.md and 2026-12-15-stages-without-the-exploration-term.md
-# say why); 0 for the others.
-DD_SEED_five_link := 1
-
-.PHONY: distil-all $(addprefix distil-,$(DISTIL_SWIMMERS))
-
-# publish-dd and publish-mm run the controllers in the runtime library, so it is built first.
-$(addprefix distil-,$(DISTIL_SWIMMERS)): distil-%: dataset-% | runtime-build
-	$(PY) -m swimkit.cli distil-dd --dataset datasets/$* --out runs/dd/$* --resume --restart-stale \
-	  --seed $(or $(DD_SEED_$*),0) $(DISTIL_ARGS)
-	$(PY) -m swimkit.cli publish-dd runs/dd/$* --models models
-
-## distil-all: retrain every shipped swimmer's controller (run it again whenever a gait policy changes)
-distil-all: $(addprefix distil-,$(DISTIL_SWIMMERS))
-
-# Motion matching (thesis §3.2.3): docs/motion_matching.md. `make mm-<swimmer>` is the whole chain, each
-# step resuming: dataset -> periodic autoencoder (runs/phase/<swimmer>) -> training (runs/mm/<swimmer>)
-# -> export + four-column evaluation + card into models/<swimmer>/motion_matching.* (the gait policy's
-# direction rows are reused from the swimmer's DD card when it evaluated the same policy).
-PHASE_ARGS ?=
-MM_ARGS ?=
-MM_PUBLISH_ARGS ?=
 # The training seed of a swimmer's shipped MM where seed 0 was not shipped; 0 for the others. alien:
-# from its mirror-loss teacher, seeds 0, 2, 3, 4 do not reach the designer path's end in time
-# (docs/results/2026-12-15-a-mirror-loss.md). The shipped alien MM is that teacher's seed 1: from the
-# teacher after it (goals behind), seeds 0-6 do not reach the end either, so `make mm-alien` now trains
-# one that tests/distil/test_shipped_motion_matching.py would refuse
-# (docs/results/2026-12-16-goals-behind-for-alien-and-what-the-other-terms-pay.md).
-MM_SEED_alien := 1
+# from its teacher with the lighter beat term, seeds 0-2 stay on the designer path but do not reach its
+# end in time; seed 3 does, in 179 of the 300 s allowed
+# (docs/results/2026-12-16-alien-beat01-published-and-a-velocity-term-per-request.md).
+MM_SEED_alien := 3
 # four_link: from its teacher trained with goals behind after the mirror loss, seed 0 runs out of time on the path.
 MM_SEED_four_link := 1
 # The dataset (and phase run) a swimmer's MM learns from where it is not datasets/<swimmer> (MM_DATA_<swimmer>).
