@@ -48,6 +48,9 @@ def test_removed_options_load_only_with_the_value_every_run_now_has():
         PPOConfig.from_dict({**ppo, "noise_correlation": 0.9})
     with pytest.raises(ConfigError, match="aids: option aid_mode='push' was removed"):
         RunConfig.from_dict({"aids": {"aid_mode": "push"}})
+    assert RunConfig.from_dict({"swimmer": "alien", "velocity_per_request": False}) == RunConfig(swimmer="alien")
+    with pytest.raises(ConfigError, match="velocity_per_request=True was removed"):
+        RunConfig.from_dict({"velocity_per_request": True})
 
 
 @pytest.mark.parametrize("record, message", [
@@ -218,29 +221,3 @@ def test_beat_locking_pays_a_tail_that_beats_at_the_clocks_phase():
     assert 0.1 < mean["locked"] <= 0.2 and mean["anti"] < -0.1 and abs(mean["still"]) < 0.02
     with pytest.raises(ValueError, match="w_beat"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_beat=0.1))
-
-
-def test_velocity_per_request_gives_every_request_the_peak_of_cruise():
-    from swimkit.gait.drivers import task_settings_for
-    from swimkit.simulate import SwimVecEnv, TaskSettings
-
-    rc = cli_config("--swimmer", "five_link", "--speed-range", "0.1", "0.5", "--velocity-per-request")
-    assert rc.velocity_per_request is True and task_settings_for(rc).velocity_per_request is True
-    assert task_settings_for({"swimmer": "five_link"}).velocity_per_request is False   # older run folders
-    terms = {}
-    for scaled in (False, True):
-        env = SwimVecEnv(2, swimmer="five_link", hydro="simplified", threads=1, seed=0,
-                         task_settings=TaskSettings(speed_range=(0.1, 0.5), velocity_per_request=scaled))
-        env.reset(seed=0)
-        for i in range(2):
-            env.reset_env(i, {"heading": 0.0, "target_direction": (1.0, 0.0),
-                              "velocity": np.array([0.05, 0.0, 0.0, 0, 0, 0, 0]), "joint_angles": np.zeros(4)})
-        env.set_desired_speed([0.1, 0.3])   # v_ref = 0.3: the slow request's term is tripled, cruise's kept
-        _, _, _, _, info = env.step(np.full((2, 4), 0.5))
-        terms[scaled] = np.asarray(info["reward_velocity"], float)
-        env.close()
-    assert terms[False][0] > 0
-    np.testing.assert_allclose(terms[True], terms[False] * [3.0, 1.0], rtol=1e-9)
-    with pytest.raises(ValueError, match="velocity_per_request"):
-        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1,
-                   task_settings=TaskSettings(velocity_per_request=True))

@@ -20,10 +20,7 @@ is where both of its parts equal v_d (r_velocity = 2 v_d when swimming at v_d to
 Below v_d nothing changes (the thesis' incentive to swim toward the target), above it each extra m/s
 costs ``speed_overshoot``; the direction, energy and exploration terms are the thesis'. With
 ``energy_per_metre`` the energy term is divided by v_d: joint work per metre at the requested pace, so that
-a fast request is not priced out by the power a fast swim needs while a slow one still pays for a busy beat. With
-``velocity_per_request`` the velocity term (after the tent) is scaled by v_ref / v_d (v_ref: the middle of the
-range), so that every request's peak pays what cruise's does: unscaled, a slow episode's whole velocity term
-is worth v_d / v_ref of a cruise one's, and turning round for it earns as little. With a gait
+a fast request is not priced out by the power a fast swim needs while a slow one still pays for a busy beat. With a gait
 clock too, the clock runs at clock_hz * v_d / v_ref (v_ref: the middle of the range), its phase summed
 step by step so that a changed desired speed changes the rate, not the phase: a swimmer that is asked
 to go faster is offered a faster beat, as fish raise their tail-beat frequency with speed.
@@ -61,7 +58,6 @@ class TaskSettings:
     speed_range: tuple[float, float] | None = None  # m/s; desired speed drawn per episode; None = thesis
     speed_overshoot: float = 1.0         # reward slope above the desired speed (1: a symmetric tent)
     energy_per_metre: bool = False       # speed control: the energy term / v_d, i.e. J per metre at the request
-    velocity_per_request: bool = False   # speed control: the velocity term x v_ref / v_d, the same peak per request
     w_beat: float = 0.0                  # > 0 (with a clock): pay the last joint for beating at the clock's phase
     beat_eps: float = 0.05               # rad: below this amplitude the beat term fades (no reward for noise)
 
@@ -102,8 +98,6 @@ class SwimTask:
         self.speed_control = sr is not None
         if self.task.energy_per_metre and not self.speed_control:
             raise ValueError("energy_per_metre divides the energy term by the desired speed: it needs speed_range")
-        if self.task.velocity_per_request and not self.speed_control:
-            raise ValueError("velocity_per_request scales the velocity term by the desired speed: it needs speed_range")
         if self.task.w_beat > 0 and not self.task.clock_hz > 0:
             raise ValueError("w_beat pays for beating at the gait clock's phase: it needs clock_hz > 0")
         self.obs_layout = L.gait_observation_layout(self.spec, clock=self.task.clock_hz > 0,
@@ -286,8 +280,6 @@ class SwimTask:
         if self.speed_control:
             over = np.maximum(0.0, r_velocity - 2.0 * self.desired_speed)
             r_velocity = r_velocity - (1.0 + self.task.speed_overshoot) * over
-            if self.task.velocity_per_request:  # the tent's peak, 2 v_d, becomes 2 v_ref at every request
-                r_velocity = r_velocity * (self.reference_speed / self.desired_speed)
         r_direction = ((np.sum(forward * self.target, 1) + 1.0) * 0.5) ** 2
         power = np.asarray(rep["power"], float)
         r_energy = np.where(power >= self.energy_bound, -self.task.w_energy * (power - self.energy_bound), 0.0)
