@@ -27,12 +27,11 @@ power and recovery differ in speed can be measured, lopsided or not. ``--limb-le
 long (the joints further out move with it), and every joint on the root has S times its torque limit, kp
 and kd; the changed description passes the config checker as a file would.
 
-Takes a swimmer name; hands on JSON lines.
+Takes a swimmer name (or a config path); hands on JSON lines.
 """
 import argparse
 import itertools
 import json
-
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +39,8 @@ import numpy as np
 from swimkit.gait.assess import AssessSettings, measure, rollouts, window_steps
 from swimkit.gait.stroke_prior import limb_layout, stroke_actions
 from swimkit.simulate.simulation import SimSettings
-from swimkit.simulate.swimmer_config import SwimmerConfigError, SwimmerSpec, config_dir, parse_swimmer, read_config_file
+from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, config_dir, parse_swimmer,
+                                             read_config_file)
 
 
 def wave_actions(hz: np.ndarray, amp: np.ndarray, lag: np.ndarray, joints: int, t: float) -> np.ndarray:
@@ -139,7 +139,8 @@ def main() -> None:
 
         def act(_obs: np.ndarray) -> np.ndarray:
             if a.pattern == "stroke":
-                out = stroke_actions(skewed_phase(2.0 * np.pi * hz * clock["t"], skew), amp, lag, pair_lag, layout, right_amp=right_amp)
+                phase = skewed_phase(2.0 * np.pi * hz * clock["t"], skew)
+                out = stroke_actions(phase, amp, lag, pair_lag, layout, right_amp=right_amp)
             else:
                 out = wave_actions(hz, amp, lag, joints, clock["t"])
             clock["t"] += clock["dt"]
