@@ -51,6 +51,8 @@ def test_removed_options_load_only_with_the_value_every_run_now_has():
     assert RunConfig.from_dict({"swimmer": "alien", "velocity_per_request": False}) == RunConfig(swimmer="alien")
     with pytest.raises(ConfigError, match="velocity_per_request=True was removed"):
         RunConfig.from_dict({"velocity_per_request": True})
+    with pytest.raises(ConfigError, match="beat_while_facing=True was removed"):
+        RunConfig.from_dict({"beat_while_facing": True})
 
 
 @pytest.mark.parametrize("record, message", [
@@ -221,31 +223,3 @@ def test_beat_locking_pays_a_tail_that_beats_at_the_clocks_phase():
     assert 0.1 < mean["locked"] <= 0.2 and mean["anti"] < -0.1 and abs(mean["still"]) < 0.02
     with pytest.raises(ValueError, match="w_beat"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_beat=0.1))
-
-
-def test_beat_while_facing_scales_the_beat_term_by_the_direction_term():
-    from swimkit.gait.drivers import task_settings_for
-    from swimkit.simulate import SwimVecEnv, TaskSettings
-
-    rc = cli_config("--swimmer", "five_link", "--clock-hz", "1", "--speed-range", "0.1", "0.5", "--w-beat", "0.2",
-                    "--beat-while-facing")
-    assert rc.beat_while_facing is True and task_settings_for(rc).beat_while_facing is True
-    assert task_settings_for({"swimmer": "five_link"}).beat_while_facing is False   # older run folders
-    terms = {}
-    for facing in (False, True):
-        env = SwimVecEnv(3, swimmer="five_link", hydro="simplified", threads=1, seed=0,
-                         task_settings=TaskSettings(clock_hz=1.0, speed_range=(0.1, 0.5), w_beat=0.2,
-                                                    beat_while_facing=facing))
-        env.reset(seed=0)
-        for i, goal in enumerate(((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0))):   # ahead, to the left, behind
-            env.reset_env(i, {"heading": 0.0, "target_direction": goal, "joint_angles": np.array([0, 0, 0, 0.4])})
-        _, _, _, _, info = env.step(np.full((3, 4), 0.5))
-        terms[facing] = (np.asarray(info["reward_beat"], float), np.asarray(info["reward_direction"], float))
-        env.close()
-    beat, direction = terms[False]
-    assert np.all(np.abs(beat) > 1e-3)                       # the tail, bent, earns (or pays) the plain term
-    assert direction[0] > 0.99 and direction[2] < 1e-3
-    np.testing.assert_allclose(terms[True][0], beat * direction, rtol=1e-9)   # full ahead, nothing behind
-    with pytest.raises(ValueError, match="beat_while_facing"):
-        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1,
-                   task_settings=TaskSettings(clock_hz=1.0, beat_while_facing=True))

@@ -30,8 +30,7 @@ and a policy may beat at its own rate whatever the request. This term pays for f
 the cosine between the last joint's oscillator phase and the clock's (q = A sin phi gives (x, y) =
 A (sin phi, cos phi)): at most w_beat for a beat locked to the clock at any amplitude, so it sets the
 rate and leaves the amplitude, and with it the speed, to the velocity term. ``eps`` keeps a joint at
-rest from earning it by noise. With ``beat_while_facing`` it is multiplied by r_direction: paid in full
-only while the swimmer faces its target, so a turn is free to beat at any rate.
+rest from earning it by noise.
 """
 from __future__ import annotations
 
@@ -60,7 +59,6 @@ class TaskSettings:
     speed_overshoot: float = 1.0         # reward slope above the desired speed (1: a symmetric tent)
     energy_per_metre: bool = False       # speed control: the energy term / v_d, i.e. J per metre at the request
     w_beat: float = 0.0                  # > 0 (with a clock): pay the last joint for beating at the clock's phase
-    beat_while_facing: bool = False      # the beat term x r_direction: free to beat off the clock while turning
     beat_eps: float = 0.05               # rad: below this amplitude the beat term fades (no reward for noise)
 
 
@@ -102,8 +100,6 @@ class SwimTask:
             raise ValueError("energy_per_metre divides the energy term by the desired speed: it needs speed_range")
         if self.task.w_beat > 0 and not self.task.clock_hz > 0:
             raise ValueError("w_beat pays for beating at the gait clock's phase: it needs clock_hz > 0")
-        if self.task.beat_while_facing and not self.task.w_beat > 0:
-            raise ValueError("beat_while_facing scales the beat term: it needs w_beat > 0")
         self.obs_layout = L.gait_observation_layout(self.spec, clock=self.task.clock_hz > 0,
                                                     speed=self.speed_control)
         self.obs_dim = self.obs_layout.total
@@ -291,8 +287,6 @@ class SwimTask:
             r_energy = r_energy / self.desired_speed
         r_explore = self.task.w_exploration * np.abs(self.joint_angles() - joints_before).sum(1)
         r_beat = self.task.w_beat * self.beat_locking() if self.task.w_beat > 0 else np.zeros(self.num_envs)
-        if self.task.beat_while_facing:
-            r_beat = r_beat * r_direction
         reward = r_velocity * r_direction + r_energy + r_explore + r_beat
         # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
         obs = self.observe()
