@@ -41,6 +41,7 @@ class RunConfig:
     w_energy: float = 1.0            # weight of the thesis' energy term, eq. 3.7 (TaskSettings)
     energy_bound_scale: float = 0.5  # the power (share of sum torque limit x range) it is free below (TaskSettings)
     energy_per_metre: bool = False   # the energy term / desired speed (TaskSettings.energy_per_metre)
+    velocity_toward_goal: bool = False  # v_avg . target in the velocity term (TaskSettings.velocity_toward_goal)
     w_beat: float = 0.0              # pay the last joint for beating at the clock's phase (TaskSettings.w_beat)
     init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)
     checkpoint_every: int = 5        # PPO updates between checkpoints
