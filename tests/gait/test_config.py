@@ -53,6 +53,8 @@ def test_removed_options_load_only_with_the_value_every_run_now_has():
         RunConfig.from_dict({"velocity_per_request": True})
     with pytest.raises(ConfigError, match="beat_while_facing=True was removed"):
         RunConfig.from_dict({"beat_while_facing": True})
+    with pytest.raises(ConfigError, match="velocity_toward_goal=True was removed"):
+        RunConfig.from_dict({"velocity_toward_goal": True})
 
 
 @pytest.mark.parametrize("record, message", [
@@ -223,25 +225,3 @@ def test_beat_locking_pays_a_tail_that_beats_at_the_clocks_phase():
     assert 0.1 < mean["locked"] <= 0.2 and mean["anti"] < -0.1 and abs(mean["still"]) < 0.02
     with pytest.raises(ValueError, match="w_beat"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_beat=0.1))
-
-
-def test_velocity_toward_goal_stops_paying_for_swimming_forward_while_facing_away():
-    from swimkit.gait.drivers import task_settings_for
-    from swimkit.simulate import SwimVecEnv, TaskSettings
-
-    rc = cli_config("--swimmer", "five_link", "--velocity-toward-goal")
-    assert rc.velocity_toward_goal is True and task_settings_for(rc).velocity_toward_goal is True
-    assert task_settings_for({"swimmer": "five_link"}).velocity_toward_goal is False   # older run folders
-    terms = {}
-    for toward in (False, True):
-        env = SwimVecEnv(2, swimmer="five_link", hydro="simplified", threads=1, seed=0,
-                         task_settings=TaskSettings(velocity_toward_goal=toward))
-        env.reset(seed=0)
-        for i, goal in enumerate(((1.0, 0.0), (0.0, 1.0))):   # swimming ahead at 0.3 m/s: goal ahead, to the left
-            env.reset_env(i, {"heading": 0.0, "target_direction": goal,
-                              "velocity": np.array([0.3, 0.0, 0.0, 0, 0, 0, 0]), "joint_angles": np.zeros(4)})
-        _, _, _, _, info = env.step(np.full((2, 4), 0.5))
-        terms[toward] = np.asarray(info["reward_velocity"], float)
-        env.close()
-    assert terms[True][0] == pytest.approx(terms[False][0], rel=1e-6)   # facing the goal: the thesis term
-    assert terms[False][1] > 0.2 and abs(terms[True][1]) < 0.05         # sideways: only progress to the goal pays

@@ -35,7 +35,7 @@ from .options import ConfigError  # noqa: E402
 # option dest -> RunConfig field, PPOConfig field; the aids each --no-<aid> switches off
 _RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "action_smoothing",
                "speed_range", "speed_overshoot", "w_exploration", "w_energy",
-               "energy_bound_scale", "energy_per_metre", "velocity_toward_goal", "w_beat", "init_from", "out", "checkpoint_every")
+               "energy_bound_scale", "energy_per_metre", "w_beat", "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
 AID_SWITCHES = ("curriculum", "slerp", "retry", "init_variation", "gait_priors")
 RUN_OPTION_DESTS = frozenset({"config", "set", "aid", *_RUN_FIELDS, *_PPO_FIELDS,
@@ -86,8 +86,6 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                         f"W of joint power costs ({d.energy_bound_scale})")
     p.add_argument("--energy-per-metre", action="store_true", default=S,
                    help="with --speed-range: divide the energy term by the desired speed (J per metre at the request)")
-    p.add_argument("--velocity-toward-goal", action="store_true", default=S,
-                   help="the velocity term's averaged part is the COM velocity toward the goal, not along the heading")
     p.add_argument("--w-beat", type=float, default=S, metavar="W",
                    help=f"with --clock-hz: pay up to W a step for the last joint beating at the clock's phase "
                         f"(docs/gait_fluid.md, 'Beat locking'; {d.w_beat})")

@@ -41,7 +41,6 @@ class RunConfig:
     w_energy: float = 1.0            # weight of the thesis' energy term, eq. 3.7 (TaskSettings)
     energy_bound_scale: float = 0.5  # the power (share of sum torque limit x range) it is free below (TaskSettings)
     energy_per_metre: bool = False   # the energy term / desired speed (TaskSettings.energy_per_metre)
-    velocity_toward_goal: bool = False  # v_avg . target in the velocity term (TaskSettings.velocity_toward_goal)
     w_beat: float = 0.0              # pay the last joint for beating at the clock's phase (TaskSettings.w_beat)
     init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)
     checkpoint_every: int = 5        # PPO updates between checkpoints
@@ -53,7 +52,8 @@ class RunConfig:
     # ppo.total_steps) from the request; every other field must match the recorded config.
     EXECUTION: ClassVar[tuple[str, ...]] = ("out", "checkpoint_every", "sim_threads")
     # Measured and dropped (docs/results/2026-12-13-dropped-options.md); recorded configs load with these values.
-    removed_options: ClassVar[dict[str, Any]] = {"velocity_per_request": False, "beat_while_facing": False}
+    removed_options: ClassVar[dict[str, Any]] = {"velocity_per_request": False, "beat_while_facing": False,
+                                                  "velocity_toward_goal": False}
 
     def __post_init__(self) -> None:
         if self.hydro not in HYDRO_MODELS:

@@ -104,7 +104,6 @@ def task_settings_for(run_config: Any):
                         action_smoothing=float(get("action_smoothing", d.action_smoothing)),
                         speed_range=None if sr is None else (float(sr[0]), float(sr[1])),
                         energy_per_metre=bool(get("energy_per_metre", d.energy_per_metre)),
-                        velocity_toward_goal=bool(get("velocity_toward_goal", d.velocity_toward_goal)),
                         **{k: float(get(k, getattr(d, k))) for k in ("speed_overshoot", "w_exploration", "w_energy",
                                                              "energy_bound_scale", "w_beat")})
 

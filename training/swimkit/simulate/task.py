@@ -31,8 +31,6 @@ the cosine between the last joint's oscillator phase and the clock's (q = A sin 
 A (sin phi, cos phi)): at most w_beat for a beat locked to the clock at any amplitude, so it sets the
 rate and leaves the amplitude, and with it the speed, to the velocity term. ``eps`` keeps a joint at
 rest from earning it by noise.
-With ``velocity_toward_goal`` the velocity term's first part is v_avg . target: swimming forward while
-still facing away no longer pays (a wide turn), only progress toward the goal does.
 """
 from __future__ import annotations
 
@@ -60,7 +58,6 @@ class TaskSettings:
     speed_range: tuple[float, float] | None = None  # m/s; desired speed drawn per episode; None = thesis
     speed_overshoot: float = 1.0         # reward slope above the desired speed (1: a symmetric tent)
     energy_per_metre: bool = False       # speed control: the energy term / v_d, i.e. J per metre at the request
-    velocity_toward_goal: bool = False   # r_velocity's first part is v_avg . target, not v_avg . forward
     w_beat: float = 0.0                  # > 0 (with a clock): pay the last joint for beating at the clock's phase
     beat_eps: float = 0.05               # rad: below this amplitude the beat term fades (no reward for noise)
 
@@ -279,8 +276,7 @@ class SwimTask:
         forward = np.stack([c, s], axis=1)
         v_root = self.v_layout.get(self.v, L.ROOT_LINEAR_VELOCITY)
         root_vel_world = np.stack([c * v_root[:, 0] - s * v_root[:, 1], s * v_root[:, 0] + c * v_root[:, 1]], axis=1)
-        heading_part = self.target if self.task.velocity_toward_goal else forward
-        r_velocity = np.sum(v_avg * heading_part, 1) + np.sum(root_vel_world * self.target, 1)
+        r_velocity = np.sum(v_avg * forward, 1) + np.sum(root_vel_world * self.target, 1)
         if self.speed_control:
             over = np.maximum(0.0, r_velocity - 2.0 * self.desired_speed)
             r_velocity = r_velocity - (1.0 + self.task.speed_overshoot) * over
