@@ -5,6 +5,29 @@ PY ?= .venv/bin/python
 DISTIL_SWIMMERS := five_link four_link goldfish alien four_legged
 DISTIL_ARGS ?=
 
+# The training seed of a swimmer's shipped DD where seed 0 was not shipped (its card and
+# docs/results/2026-12-14-strouhal-floor-and-a-binding-energy-term.md and 2026-12-15-stages-without-the-exploration-term.md
+# say why); 0 for the others.
+DD_SEED_five_link := 1
+
+.PHONY: distil-all $(addprefix distil-,$(DISTIL_SWIMMERS))
+
+# publish-dd and publish-mm run the controllers in the runtime library, so it is built first.
+$(addprefix distil-,$(DISTIL_SWIMMERS)): distil-%: dataset-% | runtime-build
+	$(PY) -m swimkit.cli distil-dd --dataset datasets/$* --out runs/dd/$* --resume --restart-stale \
+	  --seed $(or $(DD_SEED_$*),0) $(DISTIL_ARGS)
+	$(PY) -m swimkit.cli publish-dd runs/dd/$* --models models
+
+## distil-all: retrain every shipped swimmer's controller (run it again whenever a gait policy changes)
+distil-all: $(addprefix distil-,$(DISTIL_SWIMMERS))
+
+# Motion matching (thesis §3.2.3): docs/motion_matching.md. `make mm-<swimmer>` is the whole chain, each
+# step resuming: dataset -> periodic autoencoder (runs/phase/<swimmer>) -> training (runs/mm/<swimmer>)
+# -> export + four-column evaluation + card into models/<swimmer>/motion_matching.* (the gait policy's
+# direction rows are reused from the swimmer's DD card when it evaluated the same policy).
+PHASE_ARGS ?=
+MM_ARGS ?=
+MM_PUBLISH_ARGS ?=
 # The training seed of a swimmer's shipped MM where seed 0 was not shipped; 0 for the others. alien:
 # from its teacher with the lighter beat term, seeds 0-2 stay on the designer path but do not reach its
 # end in time; seed 3 does, in 179 of the 300 s allowed
