@@ -32,14 +32,13 @@ Takes a swimmer name (or a config path); hands on JSON lines.
 import argparse
 import itertools
 import json
-from pathlib import Path
 
 import numpy as np
 
 from swimkit.gait.assess import AssessSettings, measure, rollouts, window_steps
 from swimkit.gait.stroke_prior import limb_layout, stroke_actions
 from swimkit.simulate.simulation import SimSettings
-from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, config_dir, parse_swimmer,
+from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, config_path, parse_swimmer,
                                              read_config_file)
 
 
@@ -60,7 +59,7 @@ def turn_measures(heading: np.ndarray, dt: float, deadline_s: float, window: int
 def scaled_limbs(swimmer: str, length: float, strength: float) -> SwimmerSpec:
     """The swimmer (name or YAML path) with its limbs ``length`` times as long and the joints on its root
     ``strength`` times as strong, checked as a config file is."""
-    path = Path(swimmer) if Path(swimmer).suffix else config_dir() / f"{swimmer}.yaml"
+    path = config_path(swimmer)
     data = read_config_file(path)
     root = data["links"][0]["name"]
     for link in data["links"][1:]:
@@ -124,6 +123,10 @@ def main() -> None:
     for name, v in (("--limb-length", a.limb_length), ("--limb-strength", a.limb_strength)):
         if not (v > 0 and np.isfinite(v)):
             raise SystemExit(f"{name}: must be > 0, got {v}")
+    try:
+        config_path(a.swimmer)
+    except SwimmerConfigError as e:
+        raise SystemExit(str(e))
     try:
         spec = scaled_limbs(a.swimmer, a.limb_length, a.limb_strength)
     except SwimmerConfigError as e:

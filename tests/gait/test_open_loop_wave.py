@@ -94,3 +94,6 @@ def test_scaled_limbs_are_longer_and_stronger_and_still_checked():
     p = subprocess.run([sys.executable, str(STUDY), "four_legged", "--pattern", "stroke", "--limb-length", "3"],
                        capture_output=True, text=True, cwd=ROOT)
     assert p.returncode != 0 and "--limb-length" in p.stderr and "four_legged.yaml" in p.stderr
+    p = subprocess.run([sys.executable, str(STUDY), "fourlegged", "--pattern", "stroke"], capture_output=True,
+                       text=True, cwd=ROOT)
+    assert p.returncode != 0 and "unknown swimmer 'fourlegged'" in p.stderr and "--limb" not in p.stderr

@@ -546,11 +546,17 @@ def available_swimmers() -> list[str]:
     return sorted(p.stem for p in config_dir().glob("*.yaml"))
 
 
-def load_swimmer(name_or_path: str | os.PathLike) -> SwimmerSpec:
-    """Loads a shipped swimmer by name (``five_link``) or any YAML file by path."""
+def config_path(name_or_path: str | os.PathLike) -> Path:
+    """The config file of a shipped swimmer's name (``five_link``) or a YAML path as given."""
     path = Path(name_or_path)
     if not path.suffix:
         path = config_dir() / f"{name_or_path}.yaml"
         if not path.exists():
             raise SwimmerConfigError(f"unknown swimmer {str(name_or_path)!r}; shipped: {', '.join(available_swimmers())}")
+    return path
+
+
+def load_swimmer(name_or_path: str | os.PathLike) -> SwimmerSpec:
+    """Loads a shipped swimmer by name (``five_link``) or any YAML file by path."""
+    path = config_path(name_or_path)
     return parse_swimmer(read_config_file(path), str(path))
