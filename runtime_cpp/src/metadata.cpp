@@ -165,6 +165,16 @@ void spec_parse(const MetadataMap& meta, ControllerSpec* out) {
     s.speed_low = r[0];
     s.speed_high = r[1];
   }
+  // A gait clock that keeps a share of its beat at any pace: a speed-conditioned gait policy's, from contract 4.
+  const std::string base = optional(meta, "swimkit.gait_clock_base");
+  if (!base.empty()) {
+    const char* bk = "swimkit.gait_clock_base";
+    if (s.contract_version < 4) fail(SWK_MODEL_ERROR, std::string(bk) + ": needs contract 4");
+    if (s.kind != SWK_KIND_GAIT_POLICY || s.c_speed < 0 || slice_offset(s.control, "gait_clock", 2, ck, false) < 0)
+      fail(SWK_MODEL_ERROR, std::string(bk) + ": only a gait policy with 'gait_clock' and 'desired_speed' has one");
+    s.gait_clock_base = parse_float(base, bk);
+    if (!(s.gait_clock_base >= 0.f && s.gait_clock_base < 1.f)) fail(SWK_MODEL_ERROR, std::string(bk) + ": need a share in [0, 1)");
+  }
   s.recurrent_init.assign(s.recurrent.width, 0.f);
   std::string init = optional(meta, "swimkit.recurrent_init");
   if (!init.empty()) {

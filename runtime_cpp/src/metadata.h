@@ -36,6 +36,7 @@ struct ControllerSpec {
   int c_target = -1, c_past = -1, c_desired = -1;
   int c_speed = -1;                          // desired_speed (contract 3), direct distillation / gait policy
   float speed_low = 0.f, speed_high = 0.f;   // swimkit.speed_range: the requested speed is clamped into it
+  float gait_clock_base = 0.f;               // swimkit.gait_clock_base (contract 4, gait policy): share in [0, 1)
 };
 
 using MetadataMap = std::map<std::string, std::string>;

@@ -198,6 +198,18 @@ static void test_metadata() {
   v3["swimkit.speed_range"] = "0.1,0.5";
   swk::spec_parse(v3, &s);
   CHECK(s.c_speed == 2 && s.speed_low == 0.1f && s.speed_high == 0.5f && s.contract_version == 3);
+  // Version 4: a gait policy's clock that keeps a share of its beat at any pace.
+  swk::MetadataMap v4 = g;
+  v4["swimkit.contract_version"] = "4";
+  v4["swimkit.control_layout"] = "target_direction:0:2;desired_speed:2:1;gait_clock:3:2";
+  v4["swimkit.speed_range"] = "0.1,0.5";
+  v4["swimkit.gait_clock_base"] = "0.3";
+  swk::spec_parse(v4, &s);
+  CHECK(s.kind == SWK_KIND_GAIT_POLICY && s.gait_clock_base == 0.3f && s.contract_version == 4);
+  const char* bad_base[][2] = {{"swimkit.gait_clock_base", "1"},          // not a share below 1
+                               {"swimkit.gait_clock_base", "-0.1"},
+                               {"swimkit.contract_version", "3"},         // key before version 4
+                               {"swimkit.controller_kind", "direct_distillation"}};  // no clock to shape
   const char* bad_speed[][2] = {{"swimkit.speed_range", ""},            // slice without its range
                                 {"swimkit.speed_range", "0.5,0.1"},     // low above high
                                 {"swimkit.speed_range", "0,0.5"},       // not a speed
@@ -217,7 +229,18 @@ static void test_metadata() {
     if (kv[1][0]) mm[kv[0]] = kv[1]; else mm.erase(kv[0]);
     CHECK(refused(mm));
   }
-  const char* bad[][2] = {{"swimkit.contract_version", "4"},
+  for (auto& kv : bad_base) {  // refused for the clock share itself, naming its key
+    swk::MetadataMap mm = v4;
+    mm[kv[0]] = kv[1];
+    bool named = false;
+    try {
+      swk::spec_parse(mm, &s);
+    } catch (const swk::Error& e) {
+      named = e.status == SWK_MODEL_ERROR && e.message.find("swimkit.gait_clock_base") != std::string::npos;
+    }
+    CHECK(named);
+  }
+  const char* bad[][2] = {{"swimkit.contract_version", "5"},
                           {"swimkit.speed_range", "0.1,0.5"},
                           {"swimkit.contract_version", "0"},
                           {"swimkit.control_rate_hz", "nan"},

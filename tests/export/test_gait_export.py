@@ -16,6 +16,7 @@ from swimkit.export.checker import check_controller, main as checker_main
 from swimkit.gait.export import FrozenPolicy, export_onnx
 from swimkit.gait.drivers import task_settings_for
 from swimkit.simulate import SwimEnv
+from swimkit.simulate.swimmer_config import load_swimmer
 
 MODELS = Path(__file__).resolve().parents[2] / "models"
 SHIPPED = sorted(MODELS.glob("*/gait_policy.onnx"))
@@ -112,13 +113,30 @@ def test_checker_rejects_broken_gait_policy_files():
     good = MODELS / "five_link" / "gait_policy.onnx"
     text = lambda **kw: " | ".join(map(str, check_controller(_with_meta(good, **kw))))  # noqa: E731
     assert "defined from version 2" in text(**{C.META_CONTRACT_VERSION: "1"})
-    assert "is not one of 1, 2, 3" in text(**{C.META_CONTRACT_VERSION: "4"})
+    assert "is not one of 1, 2, 3, 4" in text(**{C.META_CONTRACT_VERSION: "5"})
+    assert "a share in [0, 1)" in text(**{C.META_GAIT_CLOCK_BASE: "1"})
+    assert "defined from version 4" in text(**{C.META_GAIT_CLOCK_BASE: "0.3", C.META_CONTRACT_VERSION: "3"})
+    assert text(**{C.META_GAIT_CLOCK_BASE: "0.3", C.META_CONTRACT_VERSION: "4"}) == ""
+    assert text(**{C.META_CONTRACT_VERSION: "3"}) == ""   # a version-3 file without the key still reads
     assert f"missing '{C.META_ACTION_SMOOTHING}'" in text(**{C.META_ACTION_SMOOTHING: None})
     assert "present exactly when" in text(**{C.META_GAIT_CLOCK_HZ: "0"})
     assert "(0, 1]" in text(**{C.META_ACTION_SMOOTHING: "1.5"})
     assert "'joint_targets' must have size 4" in text(**{C.META_ACTION_LAYOUT: "joint_targets:0:3"})
     short_last_action = L.body_state_layout(4) + L.Layout.of((L.LAST_ACTION, 2))
     assert "'last_action' must have size 4" in text(**{C.META_STATE_LAYOUT: short_last_action.to_metadata()})
+
+
+def test_a_clock_base_travels_in_the_exported_file(tmp_path):
+    """The run's clock_base is written as swimkit.gait_clock_base; 0 leaves the key out (the version-3 rule)."""
+    pol = FrozenPolicy.load(MODELS / "five_link" / "gait_policy.pt")
+    for base, want in ((0.3, "0.3"), (0.0, None)):
+        path = tmp_path / f"g{base}.onnx"
+        export_onnx(pol, path, {**pol.run_config, "clock_base": base})
+        meta = {p.key: p.value for p in onnx.load(str(path)).metadata_props}
+        assert meta.get(C.META_GAIT_CLOCK_BASE) == want
+        assert meta[C.META_CONTRACT_VERSION] == str(C.CONTRACT_VERSION) and check_controller(str(path), "sentis") == []
+    with pytest.raises(ValueError, match="clock_base"):
+        C.gait_policy_metadata(load_swimmer("five_link"), 30.0, clock_hz=1.0, clock_base=0.3)  # no speed range
 
 
 def test_reexport_command_line(tmp_path, capsys):

@@ -10,6 +10,7 @@ from swimkit.export import contract as C
 from swimkit.export.checker import check_controller
 from swimkit.gait.assess import AssessSettings, _amplitude, _stroke_frequency, assess, eval_speeds
 from swimkit.gait.config import RunConfig
+from swimkit.gait.drivers import task_settings_for
 from swimkit.gait.export import FrozenPolicy, export_onnx
 from swimkit.gait.options import ConfigError
 from swimkit.gait.train import build_learner
@@ -57,6 +58,27 @@ def test_the_clock_runs_at_a_rate_that_follows_the_desired_speed():
         np.testing.assert_allclose(sin_cos[k], [math.sin(phase), math.cos(phase)], atol=1e-6)
 
 
+def test_a_clock_base_keeps_a_share_of_the_beat_at_any_pace():
+    """clock_base c: rate = clock_hz (c + (1 - c) v_d / v_mid); the middle of the range still beats at clock_hz."""
+    env = _env(3, clock_base=0.4)
+    env.reset(seed=0)
+    env.set_desired_speed([0.2, 0.1, 0.3])
+    for _ in range(15):
+        obs, *_ = env.step(np.full((3, 4), 0.5))
+    sin_cos = env.observation_layout.get(obs, L.GAIT_CLOCK)
+    for k, f in enumerate((1.0, 0.4 + 0.6 * 0.5, 0.4 + 0.6 * 1.5)):
+        phase = 2 * math.pi * f * 15 / 30
+        np.testing.assert_allclose(sin_cos[k], [math.sin(phase), math.cos(phase)], atol=1e-6)
+    for bad in (-0.1, 1.0, float("nan")):
+        with pytest.raises(ValueError, match="clock_base"):
+            _env(1, clock_base=bad)
+    with pytest.raises(ValueError, match="clock_base.*speed_range"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", task_settings=TaskSettings(clock_hz=1.0, clock_base=0.3))
+    rc = RunConfig(swimmer="five_link", hydro="simplified", clock_hz=1.0, speed_range=(0.1, 0.3), clock_base=0.25)
+    assert task_settings_for(rc).clock_base == 0.25
+    assert task_settings_for({"clock_hz": 1.0}).clock_base == 0.0   # older run folders: the proportional clock
+
+
 def test_the_velocity_reward_peaks_at_the_desired_speed():
     """Same states, two desired speeds: below the request the thesis term is unchanged, above it each
     m/s over costs speed_overshoot (default 1: a symmetric tent)."""
@@ -102,10 +124,10 @@ def test_warm_start_keeps_the_source_policy_and_adds_the_speed_input_at_zero_wei
         build_learner(_config().replace(init_from="models/nowhere.pt"))
 
 
-def test_a_speed_conditioned_gait_policy_exports_as_contract_3(tmp_path):
+def test_a_speed_conditioned_gait_policy_exports_with_its_range(tmp_path):
     lr = build_learner(_config())
     res = export_onnx(lr, tmp_path / "g.onnx", _config())
-    assert res["contract_version"] == 3 and res["max_abs_diff"] < 1e-5
+    assert res["contract_version"] == C.CONTRACT_VERSION >= C.DESIRED_SPEED_SINCE and res["max_abs_diff"] < 1e-5
     assert check_controller(str(tmp_path / "g.onnx")) == []
     import onnx
     meta = {p.key: p.value for p in onnx.load(str(tmp_path / "g.onnx")).metadata_props}

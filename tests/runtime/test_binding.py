@@ -152,16 +152,16 @@ def _with_version(path, version: str) -> bytes:
 
 
 def test_contract_versions_the_runtime_reads(models, runtime):
-    """Version-1 and -2 files (written before the gait_policy kind and the speed input were defined)
+    """Version-1 to -3 files (written before the gait_policy kind, the speed input and the clock base were defined)
     keep loading; unknown versions are refused with the range the runtime reads; a desired_speed slice
     in a version-2 file is refused."""
     domain = (models / "dd.domain").read_bytes()
-    for old in ("1", "2"):
+    for old in ("1", "2", "3"):
         c = runtime.Controller.from_bytes(_with_version(models / "dd.onnx", old), domain=domain)
         assert c.info["contract_version"] == int(old) and c.info["kind"] == "direct_distillation"
-    assert runtime.Controller.load(models / "mm.onnx").info["contract_version"] == 3
-    with pytest.raises(runtime.SwimkitError, match=r"reads \(1\.\.3\)") as e:
-        runtime.Controller.from_bytes(_with_version(models / "dd.onnx", "4"))
+    assert runtime.Controller.load(models / "mm.onnx").info["contract_version"] == 4
+    with pytest.raises(runtime.SwimkitError, match=r"reads \(1\.\.4\)") as e:
+        runtime.Controller.from_bytes(_with_version(models / "dd.onnx", "5"))
     assert e.value.status == 4
     with pytest.raises(runtime.SwimkitError, match="'desired_speed' needs contract 3"):
         runtime.Controller.from_bytes(_with_version(models / "dd_speed.onnx", "2"),

@@ -96,9 +96,9 @@ def test_rejects_bad_metadata():
     node = [helper.make_node("Identity", ["state"], ["next_state"])]
     assert "missing 'swimkit.links'" in _findings(
         _graph_model(node, ins, outs, meta={k: v for k, v in _meta().items() if k != C.META_LINKS}))
-    assert "version '4'" in _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_CONTRACT_VERSION: "4"})))
-    # Version-1 and -2 direct-distillation and motion-matching files mean the same under version 3.
-    for old in ("1", "2"):
+    assert "version '5'" in _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_CONTRACT_VERSION: "5"})))
+    # Version-1 to -3 direct-distillation and motion-matching files mean the same under version 4.
+    for old in ("1", "2", "3"):
         assert _findings(_graph_model(node, ins, outs, meta=_meta(**{C.META_CONTRACT_VERSION: old}))) == ""
     # A speed range without its desired_speed slice, and a bad range with one.
     assert "present exactly when" in _findings(_graph_model(node, ins, outs,

@@ -111,7 +111,7 @@ def test_a_desired_speed_input_gets_the_requested_speed_clamped_to_its_range(mod
     ignoring speed, and swims faster when asked; a request beyond the range swims at the range's end."""
     c = runtime.Controller.load(models / "dd_speed.onnx")
     assert c.info["capabilities"] == {"direction", "goal", "path", "speed"}
-    assert c.metadata("swimkit.speed_range") == "0.2,0.8" and c.info["contract_version"] == 3
+    assert c.metadata("swimkit.speed_range") == "0.2,0.8" and c.info["contract_version"] >= 3
     w = runtime.World(projection=False)
     ids = [w.add_swimmer(c, y=2.0 * k) for k in range(3)]
     for i, v in zip(ids, (0.3, 0.6, 5.0)):

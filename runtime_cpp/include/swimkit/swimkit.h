@@ -49,7 +49,7 @@ extern "C" {
 #define SWK_API_VERSION 2
 /* The controller contract versions this runtime reads: SWK_CONTRACT_VERSION_MIN..SWK_CONTRACT_VERSION
    (docs/controller_contract.md; version 2 defined the gait_policy kind, which stays unsupported). */
-#define SWK_CONTRACT_VERSION 3
+#define SWK_CONTRACT_VERSION 4
 #define SWK_CONTRACT_VERSION_MIN 1
 
 /* Bounds every read-back keeps: a swimmer whose state leaves them is reset (stats count it). */

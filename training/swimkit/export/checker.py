@@ -129,6 +129,14 @@ def _check_gait_policy(meta: Dict[str, str], n: int, state: Layout, control: Lay
                                                   f"{C.META_GAIT_CLOCK_HZ} > 0"))
     elif clock_hz > 0 and control.size(L.GAIT_CLOCK) != 2:
         out.append(Finding(C.META_CONTROL_LAYOUT, f"slice '{L.GAIT_CLOCK}' must have size 2"))
+    if C.META_GAIT_CLOCK_BASE in meta:
+        _number(meta, C.META_GAIT_CLOCK_BASE, out, lambda x: 0 <= x < 1, "a share in [0, 1)")
+        if not (clock_hz > 0 and L.DESIRED_SPEED in control):
+            out.append(Finding(C.META_GAIT_CLOCK_BASE, f"only with a gait clock and a '{L.DESIRED_SPEED}' slice"))
+        version = meta[C.META_CONTRACT_VERSION]
+        if version.isdigit() and int(version) < C.GAIT_CLOCK_BASE_SINCE:
+            out.append(Finding(C.META_CONTRACT_VERSION, f"'{C.META_GAIT_CLOCK_BASE}' is defined from version "
+                                                        f"{C.GAIT_CLOCK_BASE_SINCE}"))
     return action.total
 
 

@@ -21,10 +21,14 @@ from swimkit.layouts import Layout
 # 3: gait policies and direct-distillation controllers may take a desired speed (the `desired_speed`
 # control slice, m/s) with the swimkit.speed_range it was trained over; a gait clock then runs at
 # gait_clock_hz * v_d / mid-range. Files without the slice mean what they meant under version 2.
-CONTRACT_VERSION = 3
-READABLE_VERSIONS = (1, 2, 3)
+# 4: a speed-conditioned gait policy's clock may keep a share of its beat at any pace
+# (swimkit.gait_clock_base c: rate gait_clock_hz * (c + (1 - c) v_d / mid-range)). Without the key c = 0,
+# what version 3 meant.
+CONTRACT_VERSION = 4
+READABLE_VERSIONS = (1, 2, 3, 4)
 GAIT_POLICY_SINCE = 2
 DESIRED_SPEED_SINCE = 3
+GAIT_CLOCK_BASE_SINCE = 4
 
 # Graph inputs and outputs. Every tensor is float32 and rank 2: [batch, width], batch dynamic.
 INPUT_STATE = "state"
@@ -55,6 +59,7 @@ META_RECURRENT_INIT = "swimkit.recurrent_init"
 META_ACTION_LAYOUT = "swimkit.action_layout"          # gait policy
 META_GAIT_CLOCK_HZ = "swimkit.gait_clock_hz"          # gait policy: 0 = no gait_clock in the control
 META_ACTION_SMOOTHING = "swimkit.action_smoothing"    # gait policy: b of u += b (action - u)
+META_GAIT_CLOCK_BASE = "swimkit.gait_clock_base"      # gait policy with clock and speed: share c in [0, 1); absent = 0
 META_HYDRO = "swimkit.hydro"                          # gait policy: the water model it was trained in
 META_SPEED_RANGE = "swimkit.speed_range"              # "low,high" m/s: exactly with a desired_speed slice
 
@@ -199,12 +204,17 @@ def metadata_for(kind: str, geometry: Geometry, state: Layout, control: Layout,
 
 def gait_policy_metadata(spec: Any, control_rate_hz: float, clock_hz: float = 0.0,
                          action_smoothing: float = 1.0, hydro: str = "",
-                         speed_range: Sequence[float] | None = None) -> Dict[str, str]:
+                         speed_range: Sequence[float] | None = None, clock_base: float = 0.0) -> Dict[str, str]:
     """Metadata of a gait policy for swimmer ``spec`` (a ``SwimmerSpec``) trained with a gait clock of
     ``clock_hz`` (0: none), actuator smoothing ``action_smoothing`` and, speed-conditioned, the desired
-    speeds of ``speed_range``; layouts from swimkit.layouts."""
+    speeds of ``speed_range`` with the clock keeping a share ``clock_base`` of its beat at any pace (0:
+    the key is left out); layouts from swimkit.layouts."""
     if not (math.isfinite(clock_hz) and clock_hz >= 0):
         raise ValueError(f"clock_hz must be a finite frequency >= 0, got {clock_hz}")
+    if not 0.0 <= clock_base < 1.0:
+        raise ValueError(f"clock_base must be a share in [0, 1), got {clock_base}")
+    if clock_base > 0 and not (clock_hz > 0 and speed_range is not None):
+        raise ValueError("clock_base needs a gait clock (clock_hz > 0) and a speed_range")
     if not 0.0 < action_smoothing <= 1.0:
         raise ValueError(f"action_smoothing must be in (0, 1], got {action_smoothing}")
     meta = metadata_for(KIND_GAIT_POLICY, geometry_from_spec(spec),
@@ -215,6 +225,8 @@ def gait_policy_metadata(spec: Any, control_rate_hz: float, clock_hz: float = 0.
     meta[META_ACTION_LAYOUT] = L.action_layout(spec).to_metadata()
     meta[META_GAIT_CLOCK_HZ] = f"{clock_hz:.9g}"
     meta[META_ACTION_SMOOTHING] = f"{action_smoothing:.9g}"
+    if clock_base > 0:
+        meta[META_GAIT_CLOCK_BASE] = f"{clock_base:.9g}"
     if hydro:
         meta[META_HYDRO] = hydro
     return meta

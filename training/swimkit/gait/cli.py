@@ -33,7 +33,7 @@ from .config import HYDRO_MODELS, RunConfig, read_config  # noqa: E402
 from .options import ConfigError  # noqa: E402
 
 # option dest -> RunConfig field, PPOConfig field; the aids each --no-<aid> switches off
-_RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "action_smoothing",
+_RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "clock_base", "action_smoothing",
                "speed_range", "speed_overshoot", "w_exploration", "w_energy",
                "energy_bound_scale", "energy_per_metre", "w_beat", "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
@@ -68,6 +68,9 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                        help=f"switch the {name.replace('_', ' ')} aid off")
     p.add_argument("--clock-hz", type=float, default=S, metavar="HZ",
                    help=f"observe a gait clock (sin, cos) of this frequency; 0: thesis observation ({d.clock_hz})")
+    p.add_argument("--clock-base", type=float, default=S, metavar="C",
+                   help=f"with --clock-hz and --speed-range: the clock runs at HZ x (C + (1 - C) v_d / v_mid), "
+                        f"C the share of the beat kept at any pace ({d.clock_base})")
     p.add_argument("--action-smoothing", type=float, default=S, metavar="B",
                    help=f"actuator control follows the action by u += B (a - u) per step; 1: thesis "
                         f"({d.action_smoothing})")

@@ -34,6 +34,7 @@ class RunConfig:
     max_episode_steps: int = 256     # swimmer env: always ppo.num_steps (one episode per batch row)
     sim_threads: int = 2             # threads of the simulator batch
     clock_hz: float = 0.0            # gait clock in the observation (TaskSettings.clock_hz); 0 = thesis
+    clock_base: float = 0.0          # share of the clock's rate kept at zero desired speed (TaskSettings.clock_base)
     action_smoothing: float = 1.0    # actuator control low-pass (TaskSettings.action_smoothing); 1 = thesis
     speed_range: tuple[float, float] | None = None  # m/s: desired-speed input and reward (TaskSettings); None = thesis
     speed_overshoot: float = 1.0     # reward slope above the desired speed (TaskSettings.speed_overshoot)

@@ -137,7 +137,8 @@ def export_onnx(policy_or_learner: Any, path: str | Path, run_config: Any = None
     # With action_smoothing b < 1 the env sends u += b (action - u) to the servos, not the action.
     meta = C.gait_policy_metadata(spec, control_rate_hz=1.0 / SimSettings().control_dt, clock_hz=clock_hz,
                                   action_smoothing=float(rc.get("action_smoothing", 1.0) or 1.0),
-                                  hydro=str(rc.get("hydro") or ""), speed_range=speed_range)
+                                  hydro=str(rc.get("hydro") or ""), speed_range=speed_range,
+                                  clock_base=float(rc.get("clock_base", 0.0) or 0.0))
     path = Path(path)
     export_controller(_GaitPolicyGraph(p), str(path), meta, opset=OPSET)
     res: dict[str, Any] = {"path": str(path), "opset": OPSET, "contract_version": C.CONTRACT_VERSION}

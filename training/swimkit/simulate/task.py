@@ -21,9 +21,12 @@ Below v_d nothing changes (the thesis' incentive to swim toward the target), abo
 costs ``speed_overshoot``; the direction, energy and exploration terms are the thesis'. With
 ``energy_per_metre`` the energy term is divided by v_d: joint work per metre at the requested pace, so that
 a fast request is not priced out by the power a fast swim needs while a slow one still pays for a busy beat. With a gait
-clock too, the clock runs at clock_hz * v_d / v_ref (v_ref: the middle of the range), its phase summed
-step by step so that a changed desired speed changes the rate, not the phase: a swimmer that is asked
-to go faster is offered a faster beat, as fish raise their tail-beat frequency with speed.
+clock too, the clock runs at clock_hz * (c + (1 - c) v_d / v_ref) (v_ref: the middle of the range, c:
+clock_base, 0 by default), its phase summed step by step so that a changed desired speed changes the
+rate, not the phase: a swimmer that is asked to go faster is offered a faster beat, as fish raise their
+tail-beat frequency with speed. c > 0 keeps a share of the beat at any pace (fish tail-beat frequency
+rises with speed along a line that does not pass through zero), so a slow request beats faster than
+in proportion and a fast one slower.
 Beat locking (TaskSettings.w_beat > 0, not in the thesis; needs the clock): the clock is only offered,
 and a policy may beat at its own rate whatever the request. This term pays for following it,
     r_beat = w_beat * (x sin phi + y cos phi) / sqrt(x^2 + y^2 + eps^2),  x = q_tail - q_mid, y = qdot_tail / omega
@@ -54,6 +57,7 @@ class TaskSettings:
     init_speed: float = 0.1              # random initial root speed up to this (m/s)
     init_angular_speed: float = 0.5      # rad/s
     clock_hz: float = 0.0                # > 0: observe a gait clock's (sin, cos); 0 = thesis observation
+    clock_base: float = 0.0              # [0, 1): share of clock_hz kept at zero desired speed (0: rate ∝ v_d)
     action_smoothing: float = 1.0        # b in (0, 1]: actuator control low-pass; 1 = thesis (none)
     speed_range: tuple[float, float] | None = None  # m/s; desired speed drawn per episode; None = thesis
     speed_overshoot: float = 1.0         # reward slope above the desired speed (1: a symmetric tent)
@@ -96,6 +100,11 @@ class SwimTask:
         if not (self.task.speed_overshoot >= 0.0 and np.isfinite(self.task.speed_overshoot)):
             raise ValueError(f"speed_overshoot must be a finite slope >= 0, got {self.task.speed_overshoot}")
         self.speed_control = sr is not None
+        if not 0.0 <= self.task.clock_base < 1.0:
+            raise ValueError(f"clock_base must be a share in [0, 1), got {self.task.clock_base}")
+        if self.task.clock_base > 0 and not (self.task.clock_hz > 0 and sr is not None):
+            raise ValueError("clock_base shapes how the gait clock follows the desired speed: "
+                             "it needs clock_hz > 0 and speed_range")
         if self.task.energy_per_metre and not self.speed_control:
             raise ValueError("energy_per_metre divides the energy term by the desired speed: it needs speed_range")
         if self.task.w_beat > 0 and not self.task.clock_hz > 0:
@@ -172,9 +181,13 @@ class SwimTask:
         return 2.0 * np.pi * self.task.clock_hz * self.control_dt * self.steps
 
     def clock_rate(self) -> np.ndarray:
-        """The gait clock's angular rate now (rad/s, N): clock_hz, scaled by v_d / v_ref with speed control."""
+        """The gait clock's angular rate now (rad/s, N): clock_hz, with speed control scaled by
+        c + (1 - c) v_d / v_ref (c: clock_base)."""
         rate = 2.0 * np.pi * self.task.clock_hz * np.ones(self.num_envs)
-        return rate * self.desired_speed / self.reference_speed if self.speed_control else rate
+        if not self.speed_control:
+            return rate
+        c = self.task.clock_base
+        return rate * (c + (1.0 - c) * self.desired_speed / self.reference_speed)
 
     def beat_locking(self) -> np.ndarray:
         """r_beat / w_beat (N): the cosine between the last joint's oscillator phase and the clock's."""

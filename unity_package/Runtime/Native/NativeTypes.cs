@@ -65,7 +65,7 @@ namespace Swimkit.Native
     public static class SwkConstants
     {
         public const uint ApiVersion = 2;             // SWK_API_VERSION
-        public const uint ContractVersion = 3;        // SWK_CONTRACT_VERSION
+        public const uint ContractVersion = 4;        // SWK_CONTRACT_VERSION
         public const uint ContractVersionMin = 1;     // SWK_CONTRACT_VERSION_MIN
         public const float PositionLimit = 1.0e6f;    // SWK_POSITION_LIMIT
         public const float StateLimit = 1.0e4f;       // SWK_STATE_LIMIT
