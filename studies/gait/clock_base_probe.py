@@ -7,8 +7,8 @@ Takes a speed-conditioned gait policy with a gait clock (run folder or checkpoin
 ``--bases`` value c, replaces its run config's ``clock_base`` (the clock then runs at
 clock_hz * (c + (1 - c) v_d / v_mid), ``swimkit.simulate.task``), runs ``gait-eval --full``'s rest-start
 episodes toward 16 directions at each of the slow / cruise / fast requests (``assess.rollouts``,
-same settings) and hands on the evaluation's own numbers: worst / best direction speed, their ratio,
-the directions turned to in time and the clock's rate. The policy was trained on its own clock, so a
+same settings) and hands on the evaluation's own numbers (``assess.summarise``): worst / best direction
+speed, their ratio, the directions turned to in time, and the clock's rate (``task.gait_clock_hz``). The policy was trained on its own clock, so a
 base it never saw asks it for a beat it only knows from another request: a cheap way to see whether
 a clock change is worth a training stage, not a measurement of one.
 """
@@ -17,14 +17,11 @@ import json
 
 import numpy as np
 
-from swimkit.gait.assess import AssessSettings, eval_speeds, measure, rollouts
+from swimkit.gait.assess import AssessSettings, eval_speeds, measure, rollouts, summarise
 from swimkit.gait.export import FrozenPolicy
+from swimkit.simulate.task import gait_clock_hz
 
-
-def clock_hz_at(rc: dict, base: float, speed: float) -> float:
-    """The clock's frequency (Hz) at desired speed ``speed`` under run config ``rc`` with clock base ``base``."""
-    lo, hi = rc["speed_range"]
-    return float(rc["clock_hz"]) * (base + (1.0 - base) * speed / (0.5 * (lo + hi)))
+KEYS = ("best_direction_speed_m_s", "worst_direction_speed_m_s", "worst_over_best", "turned_in_time")
 
 
 def main() -> None:
@@ -42,16 +39,12 @@ def main() -> None:
     angles = 2.0 * np.pi * np.arange(a.directions) / a.directions
     for base in a.bases:
         rc = {**pol.run_config, "clock_base": base}
+        lo, hi = rc["speed_range"]
         for name, speed in eval_speeds(rc["speed_range"]):
-            rows = measure(rollouts(pol.act, rc, st, "rest", speed, angles), st)
-            v = np.array([r["speed_toward_target_m_s"] for r in rows])
-            turned = sum(r["turn_time_s"] is not None and r["turn_time_s"] <= st.heading_deadline_s for r in rows)
+            summary = summarise(measure(rollouts(pol.act, rc, st, "rest", speed, angles), st), speed)
+            hz = float(gait_clock_hz(float(rc["clock_hz"]), base, speed, 0.5 * (lo + hi)))
             print(json.dumps({"clock_base": base, "speed_name": name, "desired_speed_m_s": speed,
-                              "clock_hz": round(clock_hz_at(rc, base, speed), 4),
-                              "best_direction_speed_m_s": round(float(v.max()), 4),
-                              "worst_direction_speed_m_s": round(float(v.min()), 4),
-                              "worst_over_best": round(float(v.min() / v.max()), 3) if v.max() > 0 else None,
-                              "turned_in_time": int(turned)}), flush=True)
+                              "clock_hz": round(hz, 4), **{k: summary[k] for k in KEYS}}), flush=True)
 
 
 if __name__ == "__main__":

@@ -46,6 +46,12 @@ from swimkit.simulate.simulation import SimSettings, Simulation, SimulationBatch
 from swimkit.simulate.swimmer_config import SwimmerSpec, load_swimmer
 
 
+def gait_clock_hz(clock_hz: float, clock_base: float, desired_speed, reference_speed: float):
+    """The speed-conditioned gait clock's frequency (Hz; array-like ``desired_speed``, m/s): clock_hz at the
+    reference speed v_ref, scaled by c + (1 - c) v_d / v_ref (c: clock_base; the contract's rule)."""
+    return clock_hz * (clock_base + (1.0 - clock_base) * np.asarray(desired_speed) / reference_speed)
+
+
 @dataclass
 class TaskSettings:
     max_episode_steps: int = 256
@@ -183,11 +189,10 @@ class SwimTask:
     def clock_rate(self) -> np.ndarray:
         """The gait clock's angular rate now (rad/s, N): clock_hz, with speed control scaled by
         c + (1 - c) v_d / v_ref (c: clock_base)."""
-        rate = 2.0 * np.pi * self.task.clock_hz * np.ones(self.num_envs)
         if not self.speed_control:
-            return rate
-        c = self.task.clock_base
-        return rate * (c + (1.0 - c) * self.desired_speed / self.reference_speed)
+            return 2.0 * np.pi * self.task.clock_hz * np.ones(self.num_envs)
+        return 2.0 * np.pi * gait_clock_hz(self.task.clock_hz, self.task.clock_base, self.desired_speed,
+                                           self.reference_speed)
 
     def beat_locking(self) -> np.ndarray:
         """r_beat / w_beat (N): the cosine between the last joint's oscillator phase and the clock's."""
