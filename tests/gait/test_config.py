@@ -225,3 +225,37 @@ def test_beat_locking_pays_a_tail_that_beats_at_the_clocks_phase():
     assert 0.1 < mean["locked"] <= 0.2 and mean["anti"] < -0.1 and abs(mean["still"]) < 0.02
     with pytest.raises(ValueError, match="w_beat"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_beat=0.1))
+
+
+def test_heading_shaping_pays_the_alignment_gained_and_nothing_else():
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.simulate import SwimVecEnv, TaskSettings
+
+    rc = cli_config("--swimmer", "five_link", "--w-heading", "3")
+    assert rc.w_heading == 3.0 and task_settings_for(rc).w_heading == 3.0
+    assert task_settings_for({"swimmer": "five_link"}).w_heading == 0.0   # older run folders: no such term
+    totals = {}
+    for w in (0.0, 3.0):
+        env = SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                         task_settings=TaskSettings(w_heading=w, init_angular_speed=0.0))
+        env.reset(seed=0, options={"heading": 0.0, "target_direction": (0.0, 1.0)})   # a goal 90° to the left
+        n = env.single_action_space.shape[0]
+        rng = np.random.default_rng(1)
+        paid, rewards = 0.0, []
+        for _ in range(120):
+            _, r, _, _, info = env.step(rng.uniform(0, 1, (1, n)).astype(np.float32))
+            paid += float(info["reward_heading"][0])
+            rewards.append(float(r[0]))
+        heading = float(info["root_heading"][0])
+        totals[w] = (paid, rewards)
+        env.close()
+    paid, rewards = totals[3.0]
+    assert totals[0.0][0] == 0.0
+    # it telescopes: the sum is w x (alignment at the end - alignment at the start, 0 for a goal at 90°)
+    assert paid == pytest.approx(3.0 * np.sin(heading), abs=1e-6)
+    assert abs(np.sin(heading)) > 0.01   # the random strokes did turn the body, so the check could fail
+    # and the same episode's other terms are untouched
+    other = np.array(rewards) - np.array(totals[0.0][1])
+    assert other.sum() == pytest.approx(paid, abs=1e-6)
+    with pytest.raises(ValueError, match="w_heading"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_heading=-1))

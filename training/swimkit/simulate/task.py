@@ -34,6 +34,12 @@ the cosine between the last joint's oscillator phase and the clock's (q = A sin 
 A (sin phi, cos phi)): at most w_beat for a beat locked to the clock at any amplitude, so it sets the
 rate and leaves the amplitude, and with it the speed, to the velocity term. ``eps`` keeps a joint at
 rest from earning it by noise.
+Heading shaping (TaskSettings.w_heading > 0, not in the thesis): the turn toward the target is paid
+when it happens, as the change of a potential (Ng, Harada and Russell 1999),
+    r_heading = w_heading * (forward_t+1 . target - forward_t . target)
+with both alignments taken against the step's target. Over an episode it sums to w_heading times the
+alignment gained, so a policy that turns round earns the same whichever way it wiggles on the way, and
+the velocity term's product with the direction term no longer has to carry the turn on its own.
 """
 from __future__ import annotations
 
@@ -70,6 +76,7 @@ class TaskSettings:
     energy_per_metre: bool = False       # speed control: the energy term / v_d, i.e. J per metre at the request
     w_beat: float = 0.0                  # > 0 (with a clock): pay the last joint for beating at the clock's phase
     beat_eps: float = 0.05               # rad: below this amplitude the beat term fades (no reward for noise)
+    w_heading: float = 0.0               # > 0: pay the turn toward the target as it happens (heading shaping)
 
 
 class SwimTask:
@@ -99,7 +106,7 @@ class SwimTask:
             if len(sr) != 2 or not (np.all(np.isfinite(sr)) and 0.0 < sr[0] <= sr[1]):
                 raise ValueError(f"speed_range must be (low, high) m/s with 0 < low <= high, got {self.task.speed_range}")
             self.task.speed_range = sr
-        for name in ("w_exploration", "w_energy", "energy_bound_scale", "w_beat", "beat_eps"):
+        for name in ("w_exploration", "w_energy", "energy_bound_scale", "w_beat", "beat_eps", "w_heading"):
             w = getattr(self.task, name)
             if not (w >= 0.0 and np.isfinite(w)):
                 raise ValueError(f"{name} must be finite and >= 0, got {w}")
@@ -276,6 +283,8 @@ class SwimTask:
         if b < 1.0:  # the control actually sent to the PD servos, and observed as "last action"
             action = self.last_action + b * (action - self.last_action)
         joints_before = self.joint_angles().copy()
+        c0, s0 = self._rotation()
+        aligned_before = c0 * self.target[:, 0] + s0 * self.target[:, 1]
         self.applied_aid = self.aid.copy()
         rep = self.batch.step(self.action_to_targets(action), self.applied_aid)
         self.aid[:] = 0.0  # the aid is a per-step hook
@@ -305,7 +314,8 @@ class SwimTask:
             r_energy = r_energy / self.desired_speed
         r_explore = self.task.w_exploration * np.abs(self.joint_angles() - joints_before).sum(1)
         r_beat = self.task.w_beat * self.beat_locking() if self.task.w_beat > 0 else np.zeros(self.num_envs)
-        reward = r_velocity * r_direction + r_energy + r_explore + r_beat
+        r_heading = self.task.w_heading * (np.sum(forward * self.target, 1) - aligned_before)
+        reward = r_velocity * r_direction + r_energy + r_explore + r_beat + r_heading
         # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
         obs = self.observe()
         bad = diverged | ~np.all(np.isfinite(obs), axis=1) | ~np.isfinite(reward)
@@ -324,6 +334,7 @@ class SwimTask:
             "desired_speed": self.desired_speed.copy(),
             "reward_velocity": r_velocity, "reward_direction": r_direction,
             "reward_energy": r_energy, "reward_exploration": r_explore, "reward_beat": r_beat,
+            "reward_heading": r_heading,
             "power": power,
             "substeps": np.asarray(rep["substeps"]),
             "solver_iters": np.asarray(rep["solver_iters_mean"]),
