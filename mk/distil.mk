@@ -9,6 +9,9 @@ DISTIL_ARGS ?=
 # docs/results/2026-12-14-strouhal-floor-and-a-binding-energy-term.md and 2026-12-15-stages-without-the-exploration-term.md
 # say why); 0 for the others.
 DD_SEED_five_link := 1
+# four_link: from its teacher on the clock base 0.3, seed 0 overshoots the slow request by 14 % and turns 90° in 4.5 s;
+# seed 3 overshoots by 7 % and turns in 2.7 s (docs/results/2026-12-16-turning-round-discount-and-heading-shaping.md).
+DD_SEED_four_link := 3
 
 .PHONY: distil-all $(addprefix distil-,$(DISTIL_SWIMMERS))
 
