@@ -241,21 +241,20 @@ def test_heading_shaping_pays_the_alignment_gained_and_nothing_else():
         env.reset(seed=0, options={"heading": 0.0, "target_direction": (0.0, 1.0)})   # a goal 90° to the left
         n = env.single_action_space.shape[0]
         rng = np.random.default_rng(1)
-        paid, rewards = 0.0, []
+        terms, rewards = [], []
         for _ in range(120):
             _, r, _, _, info = env.step(rng.uniform(0, 1, (1, n)).astype(np.float32))
-            paid += float(info["reward_heading"][0])
+            terms.append(float(info["reward_heading"][0]))
             rewards.append(float(r[0]))
         heading = float(info["root_heading"][0])
-        totals[w] = (paid, rewards)
+        totals[w] = (np.array(terms), np.array(rewards))
         env.close()
-    paid, rewards = totals[3.0]
-    assert totals[0.0][0] == 0.0
+    terms, rewards = totals[3.0]
+    assert np.all(totals[0.0][0] == 0.0)
     # it telescopes: the sum is w x (alignment at the end - alignment at the start, 0 for a goal at 90°)
-    assert paid == pytest.approx(3.0 * np.sin(heading), abs=1e-6)
+    assert terms.sum() == pytest.approx(3.0 * np.sin(heading), abs=1e-6)
     assert abs(np.sin(heading)) > 0.01   # the random strokes did turn the body, so the check could fail
-    # and the same episode's other terms are untouched
-    other = np.array(rewards) - np.array(totals[0.0][1])
-    assert other.sum() == pytest.approx(paid, abs=1e-6)
+    # and, step by step, the same episode's other terms are untouched
+    np.testing.assert_allclose(rewards - totals[0.0][1], terms, atol=1e-9)
     with pytest.raises(ValueError, match="w_heading"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_heading=-1))

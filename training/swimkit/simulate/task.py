@@ -164,6 +164,11 @@ class SwimTask:
         rot = self.q_layout.get(self.q, L.ROOT_ROTATION)
         return rot[:, 0], rot[:, 1]
 
+    def alignment(self) -> np.ndarray:
+        """forward . target per env (N,): the cosine of the heading error, read by the direction and heading terms."""
+        c, s = self._rotation()
+        return c * self.target[:, 0] + s * self.target[:, 1]
+
     def heading(self) -> np.ndarray:
         c, s = self._rotation()
         return np.arctan2(s, c)
@@ -283,8 +288,7 @@ class SwimTask:
         if b < 1.0:  # the control actually sent to the PD servos, and observed as "last action"
             action = self.last_action + b * (action - self.last_action)
         joints_before = self.joint_angles().copy()
-        c0, s0 = self._rotation()
-        aligned_before = c0 * self.target[:, 0] + s0 * self.target[:, 1]
+        aligned_before = self.alignment()
         self.applied_aid = self.aid.copy()
         rep = self.batch.step(self.action_to_targets(action), self.applied_aid)
         self.aid[:] = 0.0  # the aid is a per-step hook
@@ -307,14 +311,15 @@ class SwimTask:
         if self.speed_control:
             over = np.maximum(0.0, r_velocity - 2.0 * self.desired_speed)
             r_velocity = r_velocity - (1.0 + self.task.speed_overshoot) * over
-        r_direction = ((np.sum(forward * self.target, 1) + 1.0) * 0.5) ** 2
+        aligned = self.alignment()
+        r_direction = ((aligned + 1.0) * 0.5) ** 2
         power = np.asarray(rep["power"], float)
         r_energy = np.where(power >= self.energy_bound, -self.task.w_energy * (power - self.energy_bound), 0.0)
         if self.task.energy_per_metre:  # W / (m/s) = J/m: the same price per metre at every requested pace
             r_energy = r_energy / self.desired_speed
         r_explore = self.task.w_exploration * np.abs(self.joint_angles() - joints_before).sum(1)
         r_beat = self.task.w_beat * self.beat_locking() if self.task.w_beat > 0 else np.zeros(self.num_envs)
-        r_heading = self.task.w_heading * (np.sum(forward * self.target, 1) - aligned_before)
+        r_heading = self.task.w_heading * (aligned - aligned_before)
         reward = r_velocity * r_direction + r_energy + r_explore + r_beat + r_heading
         # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
         obs = self.observe()
