@@ -288,3 +288,45 @@ def test_limb_roots_name_each_joints_chain_and_depth():
     assert sc.limb_roots(legs) == [(0, 0), (0, 1), (2, 0), (2, 1), (4, 0), (4, 1), (6, 0), (6, 1)]
     chain = load_swimmer("five_link")       # one chain down the body
     assert sc.limb_roots(chain) == [(0, d) for d in range(len(chain.joints))]
+
+
+def _split_body(order):
+    """A body in two halves joined at the middle, one leg on each half; ``order`` lists the joints."""
+    def cap(name, a, b, r):
+        return {"name": name, "capsule": {"from": a, "to": b, "radius": r}}
+
+    def hinge(name, parent, child, anchor):
+        return {"name": name, "parent": parent, "child": child, "anchor": anchor, "limits": [-0.8, 0.8],
+                "torque_limit": 60.0, "kp": 60.0, "kd": 3.0}
+
+    joints = {"spine": hinge("spine", "front", "rear", [0.0, 0.0]),
+              "rear_hip": hinge("rear_hip", "rear", "rear_leg", [-0.14, 0.07]),
+              "front_hip": hinge("front_hip", "front", "front_leg", [0.14, 0.07])}
+    return {"name": "split", "density": 1000.0,
+            "links": [cap("front", [0.2, 0.0], [0.0, 0.0], 0.07), cap("rear", [0.0, 0.0], [-0.2, 0.0], 0.07),
+                      cap("rear_leg", [0.0, 0.0], [-0.18, 0.0], 0.03), cap("front_leg", [0.0, 0.0], [-0.18, 0.0], 0.03)],
+            "joints": [joints[n] for n in order]}
+
+
+def test_joints_must_come_depth_first_in_the_checker_and_in_the_core():
+    """The body solver numbers a joint's descendants right after it; a parent-first but not depth-first list
+    (a branch resumed after another began) used to build, or fail on a "mass matrix" message."""
+    from swimkit import _sim
+    from swimkit.simulate import Simulation
+    from swimkit.simulate.simulation import SimSettings
+
+    good = parse_swimmer(_split_body(["spine", "rear_hip", "front_hip"]), "split.yaml")
+    sim = Simulation(good, hydro="simplified")
+    assert sim.core.total_mass == pytest.approx(sum(l.density * (2 * l.radius * l.length + math.pi * l.radius**2)
+                                                    for l in good.links), rel=1e-9)
+    parse_swimmer(_split_body(["front_hip", "spine", "rear_hip"]), "split.yaml")   # also depth-first
+    with pytest.raises(SwimmerConfigError, match=r"split.yaml.*joints\[2\]\.parent.*'rear'.*depth-first"):
+        parse_swimmer(_split_body(["spine", "front_hip", "rear_hip"]), "split.yaml")
+    # The core refuses the same order on its own (a spec can reach it without the file checker).
+    index = {n: i for i, n in enumerate(good.link_names)}
+    rows = {j.name: (j.name, index[j.parent], index[j.child], *j.anchor, j.rest_angle, j.lower, j.upper,
+                     j.torque_limit, j.kp, j.kd) for j in good.joints}
+    links = [(l.name, *l.a, *l.b, l.radius, l.density) for l in good.links]
+    bad = _sim.SwimmerSpec(links, [rows["spine"], rows["front_hip"], rows["rear_hip"]])
+    with pytest.raises(ValueError, match="joint 'rear_hip' hangs on link 'rear'.*depth-first"):
+        _sim.Simulation(bad, SimSettings().to_core(good))

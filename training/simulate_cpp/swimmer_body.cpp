@@ -1,5 +1,6 @@
 #include "swimmer_body.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -71,6 +72,10 @@ SwimmerBody body_build(const SwimmerSpec& spec) {
                           pinocchio::SE3::Identity());
   body.link_joint[0] = (int)root_id;
 
+  // The links from the root to the child of the joint just added. Pinocchio's algorithms (crba, rnea) take
+  // a joint's descendants to be numbered right after it, so a joint must hang on a link of this chain:
+  // the joints come depth-first. Parent-first alone would build, with a wrong mass matrix.
+  std::vector<int> chain{0};
   for (const JointSpec& js : spec.joints) {
     if (js.parent_link < 0 || js.parent_link >= (int)spec.links.size() || js.child_link <= 0 ||
         js.child_link >= (int)spec.links.size())
@@ -78,6 +83,12 @@ SwimmerBody body_build(const SwimmerSpec& spec) {
     const int parent = body.link_joint[js.parent_link];
     if (parent < 0) throw std::invalid_argument("joint '" + js.name + "' comes before its parent link is attached");
     if (body.link_joint[js.child_link] >= 0) throw std::invalid_argument("link attached twice by joint '" + js.name + "'");
+    const auto on_chain = std::find(chain.begin(), chain.end(), js.parent_link);
+    if (on_chain == chain.end())
+      throw std::invalid_argument("joint '" + js.name + "' hangs on link '" + spec.links[js.parent_link].name +
+                                  "', attached before another branch: list the joints depth-first");
+    chain.erase(on_chain + 1, chain.end());
+    chain.push_back(js.child_link);
     const auto jid = model.addJoint(parent, pinocchio::JointModelRZ(), planar_placement(js.anchor, js.rest_angle), js.name);
     const LinkSpec& link = spec.links[js.child_link];
     model.appendBodyToJoint(jid, capsule_inertia(link.capsule, link.density), pinocchio::SE3::Identity());

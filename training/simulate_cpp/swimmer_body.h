@@ -40,7 +40,7 @@ struct JointSpec {
 
 struct SwimmerSpec {
   std::vector<LinkSpec> links;  // links[0] is the root
-  std::vector<JointSpec> joints;  // topologically ordered: a parent is attached before its children
+  std::vector<JointSpec> joints;  // depth-first: each link's joints right after the joint attaching it
 };
 
 struct Hinge {

@@ -139,7 +139,7 @@ def rest_link_poses(spec: SwimmerSpec) -> list[tuple[float, float, float]]:
 def limb_roots(spec: SwimmerSpec) -> list[tuple[int, int]]:
     """Per joint of ``spec``: (the index of the joint that hangs its chain on the root link, how many
     joints below that one it is). A joint on the root link is its own root at depth 0. Joints come
-    parent-first (the schema's rule), so one pass down the list is enough."""
+    depth-first (the schema's rule), so one pass down the list is enough."""
     root = spec.links[0].name
     by_child = {j.child: i for i, j in enumerate(spec.joints)}
     out: list[tuple[int, int]] = []
@@ -186,9 +186,10 @@ FIELDS: dict[str, Field] = {f.path: f for f in (
     Field("links[i].density", "kg/m²", 10.0, 30000.0, "top-level density", "rejected: a link needs positive mass",
           "this link's mass per unit area"),
     Field("joints", "", None, None, "required", "-",
-          "one hinge per non-root link (len(links) - 1), listed from the root outwards"),
+          "one hinge per non-root link (len(links) - 1), listed from the root outwards, depth-first"),
     Field("joints[i].name", "", None, None, "required", "-", f"unique joint name ({_NAME_RULE})"),
-    Field("joints[i].parent", "", None, None, "required", "-", "link the hinge sits on (attached by an earlier joint)"),
+    Field("joints[i].parent", "", None, None, "required", "-",
+          "link the hinge sits on (attached by an earlier joint; joints listed depth-first)"),
     Field("joints[i].child", "", None, None, "required", "-", "link the hinge moves (not the root, one parent only)"),
     Field("joints[i].anchor", "m", -10.0, 10.0, "required", _LENGTH_ZERO,
           "[x, y] of the hinge in the parent's frame; the child's frame origin"),
@@ -343,6 +344,9 @@ def parse_swimmer(data, source: str = "<config>") -> SwimmerSpec:
     if len(raw_joints) > len(links) - 1:
         c.fail("joints", f"{len(raw_joints)} joints for {len(links)} links: every link but the root has exactly one parent joint")
     joints, attached, joint_names = [], {links[0].name}, set()
+    # The links from the root to the child of the joint just listed. The body solver (Pinocchio) numbers a
+    # joint's descendants right after it, so each joint must hang on a link of this chain (depth-first).
+    chain = [links[0].name]
     for i, raw in enumerate(raw_joints):
         w = f"joints[{i}]"
         c.mapping(w, raw, _JOINT_KEYS, ("name", "parent", "child", "anchor", "limits", "torque_limit", "kp", "kd"))
@@ -362,6 +366,11 @@ def parse_swimmer(data, source: str = "<config>") -> SwimmerSpec:
             c.fail(f"{w}.parent", f"link {parent!r} is not attached yet: list joints from the root outwards")
         if child in attached:
             c.fail(f"{w}.child", f"link {child!r} already has a parent joint")
+        if parent not in chain:
+            c.fail(f"{w}.parent", f"link {parent!r} was attached before another branch was listed: list the "
+                                  f"joints depth-first, each link's joints right after the joint that attaches it")
+        del chain[chain.index(parent) + 1:]
+        chain.append(child)
         attached.add(child)
         limits = raw["limits"]
         if not isinstance(limits, (list, tuple)) or len(limits) != 2:
