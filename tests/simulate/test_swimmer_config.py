@@ -310,7 +310,7 @@ def _split_body(order):
 
 def test_joints_must_come_depth_first_in_the_checker_and_in_the_core():
     """The body solver numbers a joint's descendants right after it; a parent-first but not depth-first list
-    (a branch resumed after another began) used to build, or fail on a "mass matrix" message."""
+    (a branch resumed after another began) used to fail on a misleading "mass matrix" message."""
     from swimkit import _sim
     from swimkit.simulate import Simulation
     from swimkit.simulate.simulation import SimSettings
