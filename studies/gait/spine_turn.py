@@ -1,0 +1,140 @@
+"""Would a spine turn four_legged round in time? Its rigid body split in two at the middle, joined by a
+midline joint (the spine), the back legs hung on the rear half; prescribed strokes from rest at 80², one
+JSON line each with the heading turned by the evaluation's deadline (4 s) and the mean turn rate.
+
+    .venv/bin/python studies/gait/spine_turn.py --legs-right-amp -1 0 --spine-bias -1 0 1 --spine-amp 0 1 \
+        --spine-phase 0 1.57 3.14 4.71 --threads 1
+
+The legs stroke as ``open_loop_wave.py --pattern stroke`` strokes them (``stroke_prior.stroke_actions``,
+hips and knees in phase, pairs in phase, at ``--hz``; ``--legs-right-amp`` as its ``--right-amp``;
+``--legs-amp 0`` holds them mid-range). The spine's action is 0.5 + 0.5 (bias + amp sin(2 pi hz t +
+phase)), clipped to [0, 1]: a bias bends the body and holds it, an amplitude flaps it at the stroke rate.
+The spine's range, torque and gains (``--spine-limit``, ``--spine-torque``) are set here, since no config
+has one; the changed body passes the config checker as a file would. The heading is the root's, which is
+now the front half: it is what the evaluation reads; ``axis_turned_deg_by_deadline`` is the whole body's
+axis (rear tip to front tip) turned by then.
+
+``--write-config YAML`` writes the spined body as a swimmer config (named ``four_legged_spine``) that
+``train-gait --swimmer YAML`` takes, and stops.
+
+Takes the options above; hands on JSON lines (the stroke, ``turned_deg_by_deadline``, ``turn_rate_deg_s``,
+the cruise speed and cost of transport as ``gait-eval`` measures them).
+"""
+import argparse
+import itertools
+import json
+
+import numpy as np
+from open_loop_wave import turn_measures
+
+from swimkit.gait.assess import AssessSettings, measure, rollouts, window_steps
+from swimkit.gait.stroke_prior import limb_layout, stroke_actions
+from swimkit.simulate.simulation import SimSettings
+from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, config_path, load_swimmer,
+                                             parse_swimmer, read_config_file)
+
+SPINE = "spine"
+
+
+def spined_config(limit: float, torque: float) -> dict:
+    """four_legged with its body split at x = 0 into the root (front half) and ``body_rear``, joined by a
+    midline joint ``spine`` of range +-``limit`` rad and torque ``torque`` N m (kp = torque, kd = torque / 20,
+    the ratio every config here uses); the back hips keep their anchors, now on the rear half, whose frame
+    sits at the spine (the root's origin), so the numbers do not change. The spine comes just before the
+    back legs' joints, so the legs keep their order around it."""
+    path = config_path("four_legged")
+    data = read_config_file(path)
+    body = data["links"][0]
+    (x0, _), (x1, _) = body["capsule"]["from"], body["capsule"]["to"]
+    r = body["capsule"]["radius"]
+    body["capsule"] = {"from": [x0, 0.0], "to": [0.0, 0.0], "radius": r}
+    data["links"].insert(1, {"name": "body_rear", "capsule": {"from": [0.0, 0.0], "to": [x1, 0.0], "radius": r}})
+    for joint in data["joints"]:
+        if joint["parent"] == body["name"] and joint["anchor"][0] < 0:
+            joint["parent"] = "body_rear"
+    # Depth-first (the schema's rule): the spine just before the first joint hung on the rear half.
+    first_rear = next(i for i, j in enumerate(data["joints"]) if j["parent"] == "body_rear")
+    data["joints"].insert(first_rear, {"name": SPINE, "parent": body["name"], "child": "body_rear", "anchor": [0.0, 0.0],
+                              "limits": [-limit, limit], "torque_limit": torque, "kp": torque, "kd": torque / 20})
+    data["name"] = f"{data['name']}_spine"
+    data["description"] = f"{data['description']} Body split by a spine of +-{limit:g} rad, {torque:g} N m."
+    return data
+
+
+def spined(limit: float, torque: float) -> SwimmerSpec:
+    """``spined_config``, checked as a config file is."""
+    return parse_swimmer(spined_config(limit, torque), f"four_legged (body split by a spine, +-{limit:g} rad)")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--hz", type=float, nargs="+", default=[0.5])
+    ap.add_argument("--legs-amp", type=float, nargs="+", default=[1.0], help="share of each leg joint's range swept")
+    ap.add_argument("--legs-right-amp", type=float, nargs="+", default=[-1.0], help="as open_loop_wave's --right-amp")
+    ap.add_argument("--spine-bias", type=float, nargs="+", default=[0.0], help="held bend, share of half the range")
+    ap.add_argument("--spine-amp", type=float, nargs="+", default=[0.0], help="flap, share of half the range")
+    ap.add_argument("--spine-phase", type=float, nargs="+", default=[0.0], help="flap's phase ahead of the legs (rad)")
+    ap.add_argument("--spine-limit", type=float, default=0.8)
+    ap.add_argument("--spine-torque", type=float, default=60.0)
+    ap.add_argument("--grid", type=int, default=80)
+    ap.add_argument("--smoothing", type=float, default=0.2, help="actuator filter b (TaskSettings.action_smoothing)")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--write-config", metavar="YAML", help="write the spined body as a swimmer config and stop")
+    a = ap.parse_args()
+    for name, values, lo, hi in (("--legs-amp", a.legs_amp, 0, 1), ("--legs-right-amp", a.legs_right_amp, -1, 1),
+                                 ("--spine-bias", a.spine_bias, -1, 1), ("--spine-amp", a.spine_amp, 0, 1)):
+        if any(not lo <= v <= hi for v in values):
+            raise SystemExit(f"{name}: every value must be in [{lo}, {hi}], got {values}")
+    if any(not v > 0 for v in a.hz):
+        raise SystemExit(f"--hz: every value must be > 0, got {a.hz}")
+    try:
+        spec = spined(a.spine_limit, a.spine_torque)
+    except SwimmerConfigError as e:
+        raise SystemExit(f"--spine-limit / --spine-torque: {e}")
+    if a.write_config:
+        import yaml
+        with open(a.write_config, "w") as f:
+            yaml.safe_dump(spined_config(a.spine_limit, a.spine_torque), f, sort_keys=False)
+        load_swimmer(a.write_config)
+        print(json.dumps({"wrote": a.write_config, "name": spec.name, "joints": list(spec.joint_names)}))
+        return
+    # A flap's phase means nothing without a flap: one row per stroke, not per phase.
+    combos = [c for c in itertools.product(a.hz, a.legs_amp, a.legs_right_amp, a.spine_bias, a.spine_amp, a.spine_phase)
+              if c[4] > 0 or c[5] == a.spine_phase[0]]
+    hz, legs_amp, right, bias, samp, sphase = (np.array(c, float) for c in zip(*combos))
+    names = list(spec.joint_names)
+    spine = names.index(SPINE)
+    legs = [k for k in range(len(names)) if k != spine]
+    # The legs' places (limb, side, depth) are the unsplit body's: its joints are these, in this order.
+    layout = limb_layout(parse_swimmer(read_config_file(config_path("four_legged")), "four_legged"))
+    zeros = np.zeros(len(combos))
+    st = AssessSettings(grid=a.grid, threads=a.threads, directions=len(combos))
+    clock = {"t": 0.0, "dt": SimSettings().control_dt}
+
+    def act(_obs: np.ndarray) -> np.ndarray:
+        phase = 2.0 * np.pi * hz * clock["t"]
+        out = np.empty((len(combos), len(names)))
+        out[:, legs] = stroke_actions(phase, legs_amp, zeros, zeros, layout, right_amp=right)
+        out[:, spine] = np.clip(0.5 + 0.5 * (bias + samp * np.sin(phase + sphase)), 0.0, 1.0)
+        clock["t"] += clock["dt"]
+        return out
+
+    ro = rollouts(act, {"swimmer": spec, "action_smoothing": a.smoothing}, st, "rest", None, zeros)
+    w = window_steps(ro, st)
+    turned, rate = turn_measures(ro["heading"], ro["dt"], st.heading_deadline_s, w)
+    # The whole body's axis, rear tip to front tip: a bent body points its head further round than itself.
+    front_tip, rear_tip = 0, 2 * spec.link_names.index("body_rear") + 1     # _capsule_ends: 2 per link, a then b
+    axis = ro["ends"][:, :, front_tip] - ro["ends"][:, :, rear_tip]
+    axis_turned, _ = turn_measures(np.arctan2(axis[..., 1], axis[..., 0]), ro["dt"], st.heading_deadline_s, w)
+    for k, row in enumerate(measure(ro, st)):
+        print(json.dumps({"hz": hz[k], "legs_amp": legs_amp[k], "legs_right_amp": right[k], "spine_bias": bias[k],
+                          "spine_amp": samp[k], "spine_phase": sphase[k], "spine_limit": a.spine_limit,
+                          "spine_torque": a.spine_torque, "grid": a.grid,
+                          **{key: row[key] for key in ("cruise_speed_m_s", "cost_of_transport_j_per_m", "diverged")},
+                          "turned_deg_by_deadline": round(float(turned[k]), 1),
+                          "axis_turned_deg_by_deadline": round(float(axis_turned[k]), 1),
+                          "turn_rate_deg_s": round(float(rate[k]), 2)}), flush=True)
+
+
+if __name__ == "__main__":
+    main()

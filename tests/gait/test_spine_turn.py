@@ -1,0 +1,89 @@
+"""studies/gait/spine_turn.py (four_legged with a spine) and the warm start that grafts a policy onto a
+body with an added joint (``gait/warm_start.py``)."""
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+import yaml
+
+from swimkit import layouts as L
+from swimkit.gait.config import RunConfig
+from swimkit.gait.export import FrozenPolicy
+from swimkit.gait.options import ConfigError
+from swimkit.gait.train import build_learner
+from swimkit.gait.warm_start import _action_names
+from swimkit.simulate.swimmer_config import load_swimmer
+
+ROOT = Path(__file__).resolve().parents[2]
+STUDY = ROOT / "studies" / "gait" / "spine_turn.py"
+SOURCE = ROOT / "models" / "four_legged" / "gait_policy.pt"
+
+
+def _study():
+    sys.path.insert(0, str(STUDY.parent))      # the study imports its sibling open_loop_wave
+    try:
+        spec = importlib.util.spec_from_file_location("spine_turn", STUDY)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.remove(str(STUDY.parent))
+    return mod
+
+
+def test_the_spined_body_keeps_the_legs_and_passes_the_checker(tmp_path):
+    out = subprocess.run([sys.executable, str(STUDY), "--spine-limit", "1.5", "--write-config", str(tmp_path / "s.yaml")],
+                         capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    spec, rigid = load_swimmer(tmp_path / "s.yaml"), load_swimmer("four_legged")
+    assert json.loads(out)["name"] == spec.name == "four_legged_spine"
+    assert [n for n in spec.joint_names if n != "spine"] == list(rigid.joint_names)
+    spine = spec.joints[spec.joint_names.index("spine")]
+    assert (spine.lower, spine.upper) == (-1.5, 1.5) and spine.anchor == (0.0, 0.0)
+    assert all(j.parent == "body_rear" for j in spec.joints if j.name.startswith("back_") and j.name.endswith("hip"))
+    assert sum(l.length for l in spec.links[:2]) == pytest.approx(rigid.links[0].length)
+    bad = subprocess.run([sys.executable, str(STUDY), "--spine-bias", "2"], capture_output=True, text=True, cwd=ROOT)
+    assert bad.returncode != 0 and "--spine-bias" in bad.stderr
+
+
+def test_a_spine_turns_the_rowing_body_further(tmp_path):
+    """24² fluid, 4 s: legs rowing against each other, spine held straight, then bent and flapping."""
+    out = subprocess.run([sys.executable, str(STUDY), "--spine-limit", "1.5", "--spine-bias", "0", "-0.5",
+                          "--spine-amp", "0", "1", "--grid", "24", "--threads", "1"],
+                         capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    rows = {(r["spine_bias"], r["spine_amp"]): r for r in map(json.loads, out.strip().splitlines())}
+    assert set(rows) == {(0.0, 0.0), (0.0, 1.0), (-0.5, 0.0), (-0.5, 1.0)}   # phase rows only with a flap
+    straight, bent = rows[(0.0, 0.0)], rows[(-0.5, 1.0)]
+    assert not straight["diverged"] and not bent["diverged"]
+    assert bent["turned_deg_by_deadline"] > straight["turned_deg_by_deadline"] + 20
+    assert bent["turned_deg_by_deadline"] > bent["axis_turned_deg_by_deadline"]  # the head points further round
+
+
+def test_warm_start_grafts_a_policy_onto_a_body_with_an_added_joint(tmp_path):
+    path = tmp_path / "four_legged_spine.yaml"
+    path.write_text(yaml.safe_dump(_study().spined_config(1.5, 60.0), sort_keys=False))
+    src_rc = json.loads(SOURCE.with_name("gait_policy.json").read_text())["run_config"]
+    rc = RunConfig(swimmer=str(path), hydro="simplified", clock_hz=src_rc["clock_hz"],
+                   action_smoothing=src_rc["action_smoothing"], speed_range=tuple(src_rc["speed_range"]),
+                   init_from=str(SOURCE)).resolved()
+    lr = build_learner(rc.replace(ppo=rc.ppo.replace(num_envs=4, num_steps=32), max_episode_steps=32))
+    assert lr.warm_start_info["new_joints"] == ["spine"] and lr.warm_start_info["source_swimmer"] == "four_legged"
+    src = FrozenPolicy.load(SOURCE)
+    names = list(lr.driver.spec.joint_names)
+    spine = names.index("spine")
+    lay = lr.driver.obs_layout
+    obs = lr.driver.reset(seed=0)
+    obs[:, lay[L.JOINT_ANGLES].start + spine] = 0.7         # a bent spine the source never saw: no effect yet
+    keep = [k for k in range(lay.total) if k not in
+            {lay[s].start + spine for s in (L.JOINT_ANGLES, L.JOINT_VELOCITIES, L.LAST_ACTION)}]
+    got, want = FrozenPolicy.from_learner(lr).act(obs), src.act(obs[:, keep])
+    np.testing.assert_allclose(np.delete(got, spine, axis=1), want, atol=1e-5)
+    np.testing.assert_allclose(got[:, spine], 0.5, atol=1e-6)   # the new joint is sent mid-range: straight
+    sigma = lr.model.log_std.detach().numpy()
+    src_sigma = torch.load(SOURCE, map_location="cpu", weights_only=False)["learner"]["model"]["log_std"].numpy()
+    assert sigma[_action_names(lr.driver.spec).index("spine")] == pytest.approx(src_sigma.mean())  # and explores
+    with pytest.raises(ConfigError, match="lacks its joints"):
+        build_learner(rc.replace(swimmer="five_link"))
