@@ -9,16 +9,18 @@ DISTIL_ARGS ?=
 # docs/results/2026-12-14-strouhal-floor-and-a-binding-energy-term.md and 2026-12-15-stages-without-the-exploration-term.md
 # say why); 0 for the others.
 DD_SEED_five_link := 1
-# four_link: from its teacher on the clock base 0.3, seed 0 overshoots the slow request by 14 % and turns 90° in 4.5 s;
-# seed 3 overshoots by 7 % and turns in 2.7 s (docs/results/2026-12-16-turning-round-discount-and-heading-shaping.md).
-DD_SEED_four_link := 3
+# four_link: from its teacher on the clock base 0.3, unweighted, seed 0 overshoots the slow request by 14 % and
+# seed 3 by 7 %; with each frame weighted by 1 / its desired speed, by 5.5 % and 2 %; seed 0 weighted turns 90° in
+# 2.0 s (docs/results/2026-12-16-a-spine-for-four_legged-and-slow-frames-weighted.md).
+DD_SEED_four_link := 0
+DD_SPEED_WEIGHT_four_link := 1
 
 .PHONY: distil-all $(addprefix distil-,$(DISTIL_SWIMMERS))
 
 # publish-dd and publish-mm run the controllers in the runtime library, so it is built first.
 $(addprefix distil-,$(DISTIL_SWIMMERS)): distil-%: dataset-% | runtime-build
 	$(PY) -m swimkit.cli distil-dd --dataset datasets/$* --out runs/dd/$* --resume --restart-stale \
-	  --seed $(or $(DD_SEED_$*),0) $(DISTIL_ARGS)
+	  --seed $(or $(DD_SEED_$*),0) --speed-weight $(or $(DD_SPEED_WEIGHT_$*),0) $(DISTIL_ARGS)
 	$(PY) -m swimkit.cli publish-dd runs/dd/$* --models models
 
 ## distil-all: retrain every shipped swimmer's controller (run it again whenever a gait policy changes)

@@ -212,3 +212,26 @@ def test_the_runtime_loads_it_as_speed_capable_and_eval_dd_runs_three_speeds(cha
     summary = rows[-1]
     assert summary["desired_speed_m_s"] == want[1][1] and set(summary["speed_reached_m_s"]) == {"slow", "cruise", "fast"}
     assert paths["direct_distillation"].shape == (2, 46, 2)
+
+
+def test_speed_weight_weighs_slow_frames_more_and_is_checked(chain):
+    from swimkit.distil.train_dd import Windows, frame_weights, rollout_loss
+
+    tmp, _ = chain
+    model = load_model(tmp / "run")
+    ds = DS.load_dataset(tmp / "ds")
+    s, u = Windows(ds, 12, 0.05, 0).batch(np.random.default_rng(0), 8)
+    assert frame_weights(model, u, 0.0) is None
+    w = frame_weights(model, u, 1.0)
+    v = u[..., model.control_layout[L.DESIRED_SPEED].slice].squeeze(-1)
+    assert w.shape == v.shape and float(w.mean()) == pytest.approx(1.0, abs=1e-5)
+    np.testing.assert_allclose((w * v).numpy(), float((w * v).mean()), rtol=1e-4)   # weight x speed is constant
+    if float(v.max() - v.min()) > 0.05:
+        assert float(w[v == v.min()].mean()) > float(w[v == v.max()].mean())
+    # All frames alike weigh as no weighting; a plain MSE is the uniform case.
+    plain = rollout_loss(model, s, u, warmup=2, prob=0.0, gen=None)
+    same = rollout_loss(model, s, u, warmup=2, prob=0.0, gen=None, frames=torch.ones(v.shape))
+    assert same == pytest.approx(plain, rel=1e-6)
+    assert rollout_loss(model, s, u, warmup=2, prob=0.0, gen=None, frames=w) != pytest.approx(plain, rel=1e-3)
+    with pytest.raises(ValueError, match="--speed-weight"):
+        DDConfig(str(tmp / "ds"), str(tmp / "x"), speed_weight=-1).check()

@@ -31,7 +31,7 @@ def _train(a: argparse.Namespace) -> None:
     cfg = DDConfig(dataset=a.dataset, out=a.out or f"runs/dd/{Path(a.dataset).name}", hidden=a.hidden, layers=a.layers,
                    encoder=a.encoder, window=a.window, warmup=a.warmup, tbptt=a.tbptt, batch=a.batch, steps=a.steps,
                    lr=a.lr, weight_decay=a.weight_decay, rollout_prob=a.rollout_prob, root_weight=a.root_weight,
-                   eval_every=a.eval_every,
+                   speed_weight=a.speed_weight, eval_every=a.eval_every,
                    seed=a.seed)
     try:
         print(json.dumps(train(cfg, resume=a.resume, progress=not a.quiet, command=["swimkit"] + sys.argv[1:],
@@ -202,6 +202,8 @@ def add_subcommands(sub: Any) -> None:
                    help="scheduled sampling: final probability of feeding back the own prediction (0: teacher forcing)")
     t.add_argument("--root-weight", type=float, default=5.0,
                    help="loss weight of the root's velocities relative to the other state entries")
+    t.add_argument("--speed-weight", type=float, default=0.0,
+                   help="weigh each frame by its desired speed ** -W (0: all alike; speed-conditioned datasets)")
     t.add_argument("--eval-every", type=int, default=250)
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--quiet", action="store_true")

@@ -54,6 +54,7 @@ class DDConfig:
     weight_decay: float = 1e-4
     rollout_prob: float = 0.5    # scheduled sampling: final probability of feeding back the own prediction
     root_weight: float = 5.0     # loss weight of the root's velocities (their errors integrate into the path)
+    speed_weight: float = 0.0    # frames weighted by desired speed ** -speed_weight (a slow frame's errors are small)
     validation_frames: float = 0.05   # share of chains held out
     eval_every: int = 250
     seed: int = 0
@@ -66,10 +67,12 @@ class DDConfig:
             raise ValueError(f"--rollout-prob: must be within [0, 1], got {self.rollout_prob}")
         if not self.root_weight > 0:
             raise ValueError(f"--root-weight: must be > 0, got {self.root_weight}")
+        if not 0 <= self.speed_weight <= 4:
+            raise ValueError(f"--speed-weight: must be within [0, 4], got {self.speed_weight}")
 
 
 # Options added after runs were written: the value those runs trained with.
-LEGACY_VALUES = {"root_weight": 1.0}
+LEGACY_VALUES = {"root_weight": 1.0, "speed_weight": 0.0}
 
 
 class Windows:
@@ -108,12 +111,25 @@ def loss_weights(model: DirectDistillation, root_weight: float) -> torch.Tensor:
     return w / w.mean()
 
 
+def frame_weights(model: DirectDistillation, controls: torch.Tensor, speed_weight: float) -> Optional[torch.Tensor]:
+    """(B, W+1) weight of each frame of windows of ``controls``: its desired speed ** -``speed_weight``, scaled to
+    mean 1 over the batch (None for 0: every frame alike). A slow frame's velocity errors are small in m/s, so
+    under a plain MSE the slow requests are fitted least; this weighs errors relative to the request."""
+    if speed_weight == 0:
+        return None
+    if L.DESIRED_SPEED not in model.control_layout:
+        raise ValueError("--speed-weight: the dataset has no desired speed (not speed-conditioned)")
+    v = controls[..., model.control_layout[L.DESIRED_SPEED].slice].squeeze(-1)
+    w = v.clamp_min(1e-3).pow(-speed_weight)
+    return w / w.mean()
+
+
 def rollout_loss(model: DirectDistillation, states: torch.Tensor, controls: torch.Tensor, warmup: int,
                  prob: float, gen: Optional[torch.Generator], tbptt: int = 0, backward: bool = False,
-                 weights: Optional[torch.Tensor] = None) -> float:
+                 weights: Optional[torch.Tensor] = None, frames: Optional[torch.Tensor] = None) -> float:
     """Normalised next-state MSE over windows (B, W+1, S), entries weighted by ``weights`` (default
-    equal); see the module docstring. With ``backward`` the loss is back-propagated chunk by chunk;
-    returns the mean loss."""
+    equal) and frames by ``frames`` (B, W+1; ``frame_weights``); see the module docstring. With ``backward``
+    the loss is back-propagated chunk by chunk; returns the mean loss."""
     B, W = states.shape[0], states.shape[1] - 1
     memory = model.zero_memory(B)
     pred = states[:, 0]
@@ -128,7 +144,8 @@ def rollout_loss(model: DirectDistillation, states: torch.Tensor, controls: torc
             inp = own * pred + (1 - own) * inp
         pred, memory = model.step(inp, controls[:, t], memory)
         if t >= warmup:
-            err = ((pred - states[:, t + 1]) * inv).pow(2).mean()
+            per = ((pred - states[:, t + 1]) * inv).pow(2).mean(-1)
+            err = (per * frames[:, t + 1]).mean() if frames is not None else per.mean()
             chunk = chunk + err
             chunk_n += 1
             if backward and (chunk_n == tbptt or t == W - 1):
@@ -198,7 +215,8 @@ def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: O
             prob = cfg.rollout_prob * min(1.0, step / max(1, cfg.steps // 2))
             s, u = win.batch(rng, cfg.batch)
             opt.zero_grad()
-            loss = rollout_loss(model, s, u, cfg.warmup, prob, gen, cfg.tbptt, backward=True, weights=weights)
+            loss = rollout_loss(model, s, u, cfg.warmup, prob, gen, cfg.tbptt, backward=True, weights=weights,
+                                frames=frame_weights(model, u, cfg.speed_weight))
             torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
             opt.step()
             sched.step()
