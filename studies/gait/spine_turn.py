@@ -39,7 +39,7 @@ SPINE = "spine"
 def spined_config(limit: float, torque: float) -> dict:
     """four_legged with its body split at x = 0 into the root (front half) and ``body_rear``, joined by a
     midline joint ``spine`` of range +-``limit`` rad and torque ``torque`` N m (kp = torque, kd = torque / 20,
-    the ratio every config here uses); the back hips keep their anchors, now on the rear half, whose frame
+    as most shipped joints have it); the back hips keep their anchors, now on the rear half, whose frame
     sits at the spine (the root's origin), so the numbers do not change. The spine comes just before the
     back legs' joints, so the legs keep their order around it."""
     path = config_path("four_legged")
