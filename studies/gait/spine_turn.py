@@ -102,19 +102,15 @@ def main() -> None:
     combos = [c for c in itertools.product(a.hz, a.legs_amp, a.legs_right_amp, a.spine_bias, a.spine_amp, a.spine_phase)
               if c[4] > 0 or c[5] == a.spine_phase[0]]
     hz, legs_amp, right, bias, samp, sphase = (np.array(c, float) for c in zip(*combos))
-    names = list(spec.joint_names)
-    spine = names.index(SPINE)
-    legs = [k for k in range(len(names)) if k != spine]
-    # The legs' places (limb, side, depth) are the unsplit body's: its joints are these, in this order.
-    layout = limb_layout(parse_swimmer(read_config_file(config_path("four_legged")), "four_legged"))
+    spine = list(spec.joint_names).index(SPINE)
+    layout = limb_layout(spec)          # the back legs are limbs of the rear half; the spine is on the midline
     zeros = np.zeros(len(combos))
     st = AssessSettings(grid=a.grid, threads=a.threads, directions=len(combos))
     clock = {"t": 0.0, "dt": SimSettings().control_dt}
 
     def act(_obs: np.ndarray) -> np.ndarray:
         phase = 2.0 * np.pi * hz * clock["t"]
-        out = np.empty((len(combos), len(names)))
-        out[:, legs] = stroke_actions(phase, legs_amp, zeros, zeros, layout, right_amp=right)
+        out = stroke_actions(phase, legs_amp, zeros, zeros, layout, right_amp=right)
         out[:, spine] = np.clip(0.5 + 0.5 * (bias + samp * np.sin(phase + sphase)), 0.0, 1.0)
         clock["t"] += clock["dt"]
         return out

@@ -16,6 +16,7 @@ from swimkit.gait.config import RunConfig
 from swimkit.gait.export import FrozenPolicy
 from swimkit.gait.options import ConfigError
 from swimkit.gait.train import build_learner
+from swimkit.gait.stroke_prior import limb_layout
 from swimkit.gait.warm_start import _action_names
 from swimkit.simulate.swimmer_config import load_swimmer
 
@@ -87,3 +88,16 @@ def test_warm_start_grafts_a_policy_onto_a_body_with_an_added_joint(tmp_path):
     assert sigma[_action_names(lr.driver.spec).index("spine")] == pytest.approx(src_sigma.mean())  # and explores
     with pytest.raises(ConfigError, match="lacks its joints"):
         build_learner(rc.replace(swimmer="five_link"))
+
+
+def test_limbs_hung_on_the_rear_half_are_still_limbs_and_the_spine_is_midline():
+    """``stroke_prior.limb_layout`` on the spined body: every leg keeps the rigid body's place (depth, pair,
+    side); the spine is a midline joint."""
+    spec = _study().spined(1.5, 60.0)
+    depth, pair, side = limb_layout(spec)
+    rigid = limb_layout(load_swimmer("four_legged"))
+    spine = list(spec.joint_names).index("spine")
+    legs = [k for k in range(len(spec.joints)) if k != spine]
+    for got, want in zip((depth, pair, side), rigid):
+        np.testing.assert_array_equal(got[legs], want)
+    assert (pair[spine], side[spine]) == (-1, 0)

@@ -35,23 +35,34 @@ import numpy as np
 import torch
 
 from swimkit import layouts as L
-from swimkit.simulate.swimmer_config import limb_roots
+from swimkit.simulate.swimmer_config import rest_link_poses
 
 
 def limb_layout(spec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per joint of ``spec``: its place along its limb (0 at the body), the limb pair it belongs to
-    (0 the front pair, counted by anchor x; -1 for a midline joint) and its side (+1 left, -1 right,
-    0 midline). A limb's side and pair are its body joint's; joints below inherit them."""
-    roots = limb_roots(spec)
+    (0 the front pair, counted by the anchor's x at rest; -1 for a midline joint) and its side (+1 left,
+    -1 right, 0 midline). A limb starts at a joint anchored off the midline of a body link: the root, or a
+    link hung on the midline from it (a spine's rear half). Joints along the midline (a spine, a tail)
+    are midline joints, numbered along their chain; a limb's joints inherit its first joint's side and pair."""
     n = len(spec.joints)
-    depth, pair, side = np.zeros(n), -np.ones(n, int), np.zeros(n)
-    xs = sorted({round(-spec.joints[k].anchor[0], 6) for k, d in roots if d == 0 and abs(spec.joints[k].anchor[1]) > 1e-9})
-    for i, (k, d) in enumerate(roots):
-        y = spec.joints[k].anchor[1]
-        depth[i] = d
-        if abs(y) > 1e-9:
-            side[i] = np.sign(y)
-            pair[i] = xs.index(round(-spec.joints[k].anchor[0], 6))
+    by_child = {j.child: i for i, j in enumerate(spec.joints)}
+    poses = dict(zip(spec.link_names, rest_link_poses(spec)))
+    depth, pair, side, first = np.zeros(n), -np.ones(n, int), np.zeros(n), -np.ones(n, int)
+    anchor_x = {}
+    for i, j in enumerate(spec.joints):              # depth-first, so a joint's parent link is placed already
+        up = by_child.get(j.parent)                  # the joint that attaches the parent link (None: the root)
+        if up is not None and first[up] >= 0:       # further along a limb
+            first[i], depth[i], side[i] = first[up], depth[up] + 1, side[up]
+        elif abs(j.anchor[1]) > 1e-9:               # a limb's first joint, off a body link's midline
+            x, _, th = poses[j.parent]
+            first[i], side[i] = i, np.sign(j.anchor[1])
+            anchor_x[i] = round(x + math.cos(th) * j.anchor[0] - math.sin(th) * j.anchor[1], 6)
+        else:                                        # on the midline
+            depth[i] = 0 if up is None else depth[up] + 1
+    fronts = sorted(set(anchor_x.values()), reverse=True)
+    for i in range(n):
+        if first[i] >= 0:
+            pair[i] = fronts.index(anchor_x[first[i]])
     return depth, pair, side
 
 
