@@ -6,8 +6,10 @@ JSON line each with the heading turned by the evaluation's deadline (4 s) and th
         --spine-phase 0 1.57 3.14 4.71 --threads 1
 
 The legs stroke as ``open_loop_wave.py --pattern stroke`` strokes them (``stroke_prior.stroke_actions``,
-hips and knees in phase, pairs in phase, at ``--hz``; ``--legs-right-amp`` as its ``--right-amp``;
-``--legs-amp 0`` holds them mid-range). The spine's action is 0.5 + 0.5 (bias + amp sin(2 pi hz t +
+hips and knees in phase, pairs in phase, at ``--hz``; ``--legs-right-amp`` as its ``--right-amp``, and
+``--legs-left-amp`` the same for the left legs; ``--legs-amp 0`` holds them mid-range). ``--start-phase``
+starts the stroke, spine and legs, that far into its cycle (rad): a policy that begins a turn mid-stroke
+begins it there. The spine's action is 0.5 + 0.5 (bias + amp sin(2 pi hz t +
 phase)), clipped to [0, 1]: a bias bends the body and holds it, an amplitude flaps it at the stroke rate.
 The spine's range, torque and gains (``--spine-limit``, ``--spine-torque``) are set here, since no config
 has one; the changed body passes the config checker as a file would. The heading is the root's, which is
@@ -71,9 +73,11 @@ def main() -> None:
     ap.add_argument("--hz", type=float, nargs="+", default=[0.5])
     ap.add_argument("--legs-amp", type=float, nargs="+", default=[1.0], help="share of each leg joint's range swept")
     ap.add_argument("--legs-right-amp", type=float, nargs="+", default=[-1.0], help="as open_loop_wave's --right-amp")
+    ap.add_argument("--legs-left-amp", type=float, nargs="+", default=[1.0], help="the same for the left legs")
     ap.add_argument("--spine-bias", type=float, nargs="+", default=[0.0], help="held bend, share of half the range")
     ap.add_argument("--spine-amp", type=float, nargs="+", default=[0.0], help="flap, share of half the range")
     ap.add_argument("--spine-phase", type=float, nargs="+", default=[0.0], help="flap's phase ahead of the legs (rad)")
+    ap.add_argument("--start-phase", type=float, nargs="+", default=[0.0], help="where in its cycle the stroke starts (rad)")
     ap.add_argument("--spine-limit", type=float, default=0.8)
     ap.add_argument("--spine-torque", type=float, default=60.0)
     ap.add_argument("--grid", type=int, default=80)
@@ -82,6 +86,7 @@ def main() -> None:
     ap.add_argument("--write-config", metavar="YAML", help="write the spined body as a swimmer config and stop")
     a = ap.parse_args()
     for name, values, lo, hi in (("--legs-amp", a.legs_amp, 0, 1), ("--legs-right-amp", a.legs_right_amp, -1, 1),
+                                 ("--legs-left-amp", a.legs_left_amp, -1, 1),
                                  ("--spine-bias", a.spine_bias, -1, 1), ("--spine-amp", a.spine_amp, 0, 1)):
         if any(not lo <= v <= hi for v in values):
             raise SystemExit(f"{name}: every value must be in [{lo}, {hi}], got {values}")
@@ -99,9 +104,9 @@ def main() -> None:
         print(json.dumps({"wrote": a.write_config, "name": spec.name, "joints": list(spec.joint_names)}))
         return
     # A flap's phase means nothing without a flap: one row per stroke, not per phase.
-    combos = [c for c in itertools.product(a.hz, a.legs_amp, a.legs_right_amp, a.spine_bias, a.spine_amp, a.spine_phase)
-              if c[4] > 0 or c[5] == a.spine_phase[0]]
-    hz, legs_amp, right, bias, samp, sphase = (np.array(c, float) for c in zip(*combos))
+    combos = [c for c in itertools.product(a.hz, a.legs_amp, a.legs_right_amp, a.spine_bias, a.spine_amp, a.spine_phase,
+                                           a.legs_left_amp, a.start_phase) if c[4] > 0 or c[5] == a.spine_phase[0]]
+    hz, legs_amp, right, bias, samp, sphase, left, start = (np.array(c, float) for c in zip(*combos))
     spine = list(spec.joint_names).index(SPINE)
     layout = limb_layout(spec)          # the back legs are limbs of the rear half; the spine is on the midline
     zeros = np.zeros(len(combos))
@@ -109,8 +114,8 @@ def main() -> None:
     clock = {"t": 0.0, "dt": SimSettings().control_dt}
 
     def act(_obs: np.ndarray) -> np.ndarray:
-        phase = 2.0 * np.pi * hz * clock["t"]
-        out = stroke_actions(phase, legs_amp, zeros, zeros, layout, right_amp=right)
+        phase = 2.0 * np.pi * hz * clock["t"] + start
+        out = stroke_actions(phase, legs_amp, zeros, zeros, layout, left_amp=left, right_amp=right)
         out[:, spine] = np.clip(0.5 + 0.5 * (bias + samp * np.sin(phase + sphase)), 0.0, 1.0)
         clock["t"] += clock["dt"]
         return out
@@ -123,7 +128,8 @@ def main() -> None:
     axis = ro["ends"][:, :, front_tip] - ro["ends"][:, :, rear_tip]
     axis_turned, _ = turn_measures(np.arctan2(axis[..., 1], axis[..., 0]), ro["dt"], st.heading_deadline_s, w)
     for k, row in enumerate(measure(ro, st)):
-        print(json.dumps({"hz": hz[k], "legs_amp": legs_amp[k], "legs_right_amp": right[k], "spine_bias": bias[k],
+        print(json.dumps({"hz": hz[k], "legs_amp": legs_amp[k], "legs_left_amp": left[k], "legs_right_amp": right[k],
+                          "start_phase": start[k], "spine_bias": bias[k],
                           "spine_amp": samp[k], "spine_phase": sphase[k], "spine_limit": a.spine_limit,
                           "spine_torque": a.spine_torque, "grid": a.grid,
                           **{key: row[key] for key in ("cruise_speed_m_s", "cost_of_transport_j_per_m", "diverged")},

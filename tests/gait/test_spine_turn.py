@@ -63,6 +63,22 @@ def test_a_spine_turns_the_rowing_body_further(tmp_path):
     assert bent["turned_deg_by_deadline"] > bent["axis_turned_deg_by_deadline"]  # the head points further round
 
 
+def _turned(*args: str) -> list[float]:
+    out = subprocess.run([sys.executable, str(STUDY), "--spine-limit", "1.5", "--spine-amp", "1", "--grid", "24",
+                          "--threads", "1", *args], capture_output=True, text=True, check=True, cwd=ROOT).stdout
+    return [json.loads(line)["turned_deg_by_deadline"] for line in out.strip().splitlines()]
+
+
+def test_the_rowing_turn_mirrors_but_its_side_depends_on_where_in_the_cycle_it_starts():
+    """24² fluid, 4 s: the fastest turning stroke, its mirror image, and the same stroke begun half a cycle on."""
+    ahead, half_on = _turned("--legs-left-amp", "1", "--legs-right-amp", "-1", "--spine-bias", "-0.5",
+                             "--spine-phase", "0", "--start-phase", "0", "3.14159")
+    (mirror,) = _turned("--legs-left-amp", "-1", "--legs-right-amp", "1", "--spine-bias", "0.5",
+                        "--spine-phase", "3.14159", "--start-phase", "0")
+    assert ahead > 90 and mirror == pytest.approx(-ahead, abs=15)       # the fluid is isotropic
+    assert half_on < 0                                                  # the same stroke, turned the other way
+
+
 def test_warm_start_grafts_a_policy_onto_a_body_with_an_added_joint(tmp_path):
     path = tmp_path / "four_legged_spine.yaml"
     path.write_text(yaml.safe_dump(_study().spined_config(1.5, 60.0), sort_keys=False))

@@ -8,8 +8,11 @@ log sigma and observation normaliser take the source's values; the observation i
 entry by name (``swimkit.layouts.gait_observation_layout`` of each run's settings, a per-joint slice's
 entries by joint name), so an input the source did not have (``desired_speed``, ``gait_clock``, a new
 joint's angle) enters with zero first-layer weights, and a new joint's action with a zero output row
-(mid-range) and the source's mean sigma: the source's behaviour is unchanged at the start. The
-optimiser, step counters and episode statistics start fresh: this is a new run, recorded as such.
+(mid-range) and the source's mean sigma: the source's behaviour is unchanged at the start. A joint the
+source tied to another by a gait prior and this run leaves free (``--no-gait-priors``) gets its own
+action, started as the affine image of its group's (a mirrored elbow: the group's mean negated), so it
+still moves as the tie moved it. The optimiser, step counters and episode statistics start fresh: this
+is a new run, recorded as such.
 """
 from __future__ import annotations
 
@@ -43,15 +46,43 @@ def _entries(layout: L.Layout, spec: Any) -> dict[tuple[str, str], int]:
     return out
 
 
-def _action_names(spec: Any) -> list[str]:
-    """The policy's action dims by name: each is its gait-prior group's first joint (``gait_prior_map``)."""
+def _action_ties(spec: Any, gait_priors: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """The (expand, offset) of a run's ``ActionMap`` (full01 = offset + expand u): its gait-prior ties
+    when the run had them on (``aids.gait_priors``), else one action per joint."""
     from .drivers import gait_prior_expansion
 
-    expand, _ = gait_prior_expansion(spec)
+    expand, offset = gait_prior_expansion(spec) if gait_priors else (None, None)
+    n = len(spec.joint_names)
+    return (np.eye(n), np.zeros(n)) if expand is None else (expand, offset)
+
+
+def _action_names_of(spec: Any, expand: np.ndarray) -> list[str]:
+    """The action dims of an ``ActionMap``'s ``expand`` by name: each is its gait-prior group's first joint."""
     names = list(spec.joint_names)
-    if expand is None:
-        return names
     return [names[int(np.flatnonzero(expand[:, k])[0])] for k in range(expand.shape[1])]
+
+
+def _action_names(spec: Any, gait_priors: bool = True) -> list[str]:
+    """The policy's action dims by name, for a run with its gait priors on or off."""
+    return _action_names_of(spec, _action_ties(spec, gait_priors)[0])
+
+
+def _action_sources(src: tuple[Any, np.ndarray, np.ndarray], dst: tuple[Any, np.ndarray, np.ndarray]
+                    ) -> list[tuple[int, int, float, float]]:
+    """(dst dim, src dim, scale, shift) for every destination action dim whose first joint the source
+    moved: a_dst = scale a_src + shift sends that joint where the source sent it. Both maps put a joint
+    at full01 = offset_j + expand_jk u_k, u = (a + 1) / 2; equal fulls give the affine map."""
+    (s_spec, s_m, s_c), (d_spec, d_m, d_c) = src, dst
+    s_names = list(s_spec.joint_names)
+    out = []
+    for k, name in enumerate(_action_names_of(d_spec, d_m)):
+        if name not in s_names:
+            continue                                  # a new joint: zero row, mid-range
+        j_s, j_d = s_names.index(name), list(d_spec.joint_names).index(name)
+        g = int(np.flatnonzero(s_m[j_s])[0])
+        m_s, m_d = float(s_m[j_s, g]), float(d_m[j_d, k])
+        out.append((k, g, m_s / m_d, (2.0 * (s_c[j_s] - d_c[j_d]) + m_s) / m_d - 1.0))
+    return out
 
 
 def _new_input_stats(name: str, size: int, speed_range: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -76,6 +107,7 @@ def warm_start(learner: Any, source: str | Path, speed_range: Any = None) -> dic
     if spec is None:
         raise ConfigError(f"--init-from {source}: this run is not a swimmer's")
     src_spec = spec
+    src_ties = bool((rc.get("aids") or {}).get("gait_priors", True))
     if rc.get("swimmer") != drv.info.get("swimmer"):
         from swimkit.simulate.swimmer_config import SwimmerConfigError, load_swimmer
         try:
@@ -83,10 +115,15 @@ def warm_start(learner: Any, source: str | Path, speed_range: Any = None) -> dic
         except (SwimmerConfigError, TypeError) as e:
             raise ConfigError(f"--init-from {source}: its swimmer {rc.get('swimmer')!r} does not load ({e})")
         missing = sorted(set(src_spec.joint_names) - set(spec.joint_names))
-        missing += sorted(set(_action_names(src_spec)) - set(_action_names(spec)))
         if missing:
             raise ConfigError(f"--init-from {source}: a policy of swimmer {rc.get('swimmer')!r}, this run's is "
                               f"{drv.info.get('swimmer')!r}, which lacks its joints or action ties {missing}")
+    s_m, s_c = _action_ties(src_spec, src_ties)
+    d_m, d_c = drv.action_map.expand, drv.action_map.offset
+    tied = sorted(set(_action_names_of(src_spec, s_m)) - set(_action_names_of(spec, d_m)))
+    if tied:   # this run ties a joint the source moved on its own: its action would be lost
+        raise ConfigError(f"--init-from {source}: a policy of swimmer {rc.get('swimmer')!r}, this run's is "
+                          f"{drv.info.get('swimmer')!r}, which lacks its joints or action ties {tied}")
     src_layout, dst_layout = _source_layout(rc, src_spec), drv.obs_layout
     src_model = ls["model"]
     if src_model["actor.0.weight"].shape[1] != src_layout.total:
@@ -103,13 +140,15 @@ def warm_start(learner: Any, source: str | Path, speed_range: Any = None) -> dic
                           "hidden sizes must match")
     src_in, dst_in = _entries(src_layout, src_spec), _entries(dst_layout, spec)
     shared_in = [(dst_in[e], i) for e, i in src_in.items() if e in dst_in]
-    src_act, dst_act = _action_names(src_spec), _action_names(spec)
-    shared_act = [(dst_act.index(n), i) for i, n in enumerate(src_act)]
+    act_from = _action_sources((src_spec, s_m, s_c), (spec, d_m, d_c))
+    src_act, dst_act = _action_names_of(src_spec, s_m), _action_names_of(spec, d_m)
+    untied = [dst_act[k] for k, _, _, _ in act_from if dst_act[k] not in src_act]
     new_inputs = [sl.name for sl in dst_layout if sl.name not in src_layout]
     new_joints = [n for n in spec.joint_names if n not in src_spec.joint_names]
     rms = learner.obs_rms
     d_in, s_in = (torch.tensor(c) for c in zip(*shared_in))
-    d_act, s_act = (torch.tensor(c) for c in zip(*shared_act))
+    d_act, s_act = (torch.tensor(c) for c in zip(*((k, g) for k, g, _, _ in act_from)))
+    scale, shift = (torch.tensor(c, dtype=torch.float32) for c in zip(*((a, b) for _, _, a, b in act_from)))
     for key, value in src_model.items():
         if key.endswith(".0.weight"):
             w = torch.zeros_like(dst_model[key])
@@ -118,7 +157,11 @@ def warm_start(learner: Any, source: str | Path, speed_range: Any = None) -> dic
             w = torch.zeros_like(dst_model[key])
             if key == "log_std":
                 w[:] = value.mean()
-            w[d_act] = value[s_act]
+                w[d_act] = value[s_act] + torch.log(scale.abs())
+            elif key.endswith(".weight"):
+                w[d_act] = scale[:, None] * value[s_act]
+            else:
+                w[d_act] = scale * value[s_act] + shift
         else:
             w = value.clone()
         dst_model[key] = w
@@ -135,5 +178,5 @@ def warm_start(learner: Any, source: str | Path, speed_range: Any = None) -> dic
     # One batch's weight: the statistics of the new water take over within a few batches.
     rms.load_state_dict({"mean": mean, "var": var, "count": float(learner.cfg.batch_size)})
     return {"init_from": str(path), "sha256": hashlib.sha256(path.read_bytes()).hexdigest(), "new_inputs": new_inputs,
-            "new_joints": new_joints, "source_swimmer": rc.get("swimmer"), "source_hydro": rc.get("hydro"),
+            "new_joints": new_joints, "untied_actions": untied, "source_swimmer": rc.get("swimmer"), "source_hydro": rc.get("hydro"),
             "source_env_steps": int(ls.get("global_step", 0))}
