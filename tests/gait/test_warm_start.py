@@ -53,5 +53,5 @@ def test_a_run_that_ties_what_the_source_moved_alone_is_refused(tmp_path):
     rc = _config("alien", source, gait_priors=False)
     path = tmp_path / "untied.pt"
     torch.save({"run_config": rc.to_dict(), "learner": build_learner(rc).state_dict()}, path)
-    with pytest.raises(ConfigError, match="action ties.*elbow_right"):
+    with pytest.raises(ConfigError, match=r"ties joints .*elbow_right.*--no-gait-priors"):
         build_learner(_config("alien", source, gait_priors=True).replace(init_from=str(path)))

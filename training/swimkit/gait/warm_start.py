@@ -122,8 +122,8 @@ def warm_start(learner: Any, source: str | Path, speed_range: Any = None) -> dic
     d_m, d_c = drv.action_map.expand, drv.action_map.offset
     tied = sorted(set(_action_names_of(src_spec, s_m)) - set(_action_names_of(spec, d_m)))
     if tied:   # this run ties a joint the source moved on its own: its action would be lost
-        raise ConfigError(f"--init-from {source}: a policy of swimmer {rc.get('swimmer')!r}, this run's is "
-                          f"{drv.info.get('swimmer')!r}, which lacks its joints or action ties {tied}")
+        raise ConfigError(f"--init-from {source}: this run ties joints by gait priors that the source policy moved "
+                          f"on their own: {tied} (train without the ties, --no-gait-priors, as the source was)")
     src_layout, dst_layout = _source_layout(rc, src_spec), drv.obs_layout
     src_model = ls["model"]
     if src_model["actor.0.weight"].shape[1] != src_layout.total:
