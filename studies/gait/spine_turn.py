@@ -16,6 +16,10 @@ has one; the changed body passes the config checker as a file would. The heading
 now the front half: it is what the evaluation reads; ``axis_turned_deg_by_deadline`` is the whole body's
 axis (rear tip to front tip) turned by then.
 
+Given several ``--start-phase`` values, it ends with a ``by_start`` line per stroke (its turn from each
+start, worst and best) and a ``sweep`` line (the best worst-case turn; how many strokes turn 137.5 deg, what
+15 of 16 goals need, from some start and from every start; the median stroke's best-minus-worst).
+
 ``--write-config YAML`` writes the spined body as a swimmer config (named ``four_legged_spine``) that
 ``train-gait --swimmer YAML`` takes, and stops.
 
@@ -127,15 +131,44 @@ def main() -> None:
     front_tip, rear_tip = 0, 2 * spec.link_names.index("body_rear") + 1     # _capsule_ends: 2 per link, a then b
     axis = ro["ends"][:, :, front_tip] - ro["ends"][:, :, rear_tip]
     axis_turned, _ = turn_measures(np.arctan2(axis[..., 1], axis[..., 0]), ro["dt"], st.heading_deadline_s, w)
+    rows = []
     for k, row in enumerate(measure(ro, st)):
-        print(json.dumps({"hz": hz[k], "legs_amp": legs_amp[k], "legs_left_amp": left[k], "legs_right_amp": right[k],
+        rows.append({"hz": hz[k], "legs_amp": legs_amp[k], "legs_left_amp": left[k], "legs_right_amp": right[k],
                           "start_phase": start[k], "spine_bias": bias[k],
                           "spine_amp": samp[k], "spine_phase": sphase[k], "spine_limit": a.spine_limit,
                           "spine_torque": a.spine_torque, "grid": a.grid,
                           **{key: row[key] for key in ("cruise_speed_m_s", "cost_of_transport_j_per_m", "diverged")},
                           "turned_deg_by_deadline": round(float(turned[k]), 1),
                           "axis_turned_deg_by_deadline": round(float(axis_turned[k]), 1),
-                          "turn_rate_deg_s": round(float(rate[k]), 2)}), flush=True)
+                          "turn_rate_deg_s": round(float(rate[k]), 2)})
+        print(json.dumps(rows[-1]), flush=True)
+    if len(a.start_phase) > 1:
+        print_start_summary(rows, a.start_phase, st.heading_deadline_s)
+
+
+STROKE_KEYS = ("hz", "legs_amp", "legs_left_amp", "legs_right_amp", "spine_bias", "spine_amp", "spine_phase")
+
+
+def print_start_summary(rows: list[dict], starts: list[float], deadline_s: float) -> None:
+    """One ``by_start`` line per stroke (its turn by the deadline from each start phase, worst and best),
+    then a ``sweep`` line: the best worst-case turn, how many strokes turn far enough for 15 of 16 goals
+    (137.5 deg) from some start and from every start, and the median stroke's best-minus-worst."""
+    by = {}
+    for r in rows:
+        by.setdefault(tuple(r[k] for k in STROKE_KEYS), {})[r["start_phase"]] = r["turned_deg_by_deadline"]
+    need = 157.5 - 20.0
+    spreads, worsts, some, every = [], [], 0, 0
+    for key, turned in by.items():
+        t = [turned[p] for p in starts]
+        worsts.append(min(t))
+        spreads.append(max(t) - min(t))
+        some += max(t) >= need
+        every += min(t) >= need
+        print(json.dumps({"by_start": {**dict(zip(STROKE_KEYS, key)), "start_phase": list(starts),
+                                       "turned_deg_by_deadline": t, "worst_deg": min(t), "best_deg": max(t)}}))
+    print(json.dumps({"sweep": {"strokes": len(by), "deadline_s": deadline_s, "best_worst_deg": max(worsts),
+                                "reach_137_5_from_some_start": int(some), "reach_137_5_from_every_start": int(every),
+                                "median_spread_deg": round(float(np.median(spreads)), 1)}}), flush=True)
 
 
 if __name__ == "__main__":

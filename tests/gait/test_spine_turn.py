@@ -63,20 +63,29 @@ def test_a_spine_turns_the_rowing_body_further(tmp_path):
     assert bent["turned_deg_by_deadline"] > bent["axis_turned_deg_by_deadline"]  # the head points further round
 
 
-def _turned(*args: str) -> list[float]:
+def _turned(*args: str) -> tuple[list[float], list[dict]]:
+    """The study's per-rollout turns by the deadline, and its summary lines (several start phases only)."""
     out = subprocess.run([sys.executable, str(STUDY), "--spine-limit", "1.5", "--spine-amp", "1", "--grid", "24",
                           "--threads", "1", *args], capture_output=True, text=True, check=True, cwd=ROOT).stdout
-    return [json.loads(line)["turned_deg_by_deadline"] for line in out.strip().splitlines()]
+    lines = [json.loads(line) for line in out.strip().splitlines()]
+    return [r["turned_deg_by_deadline"] for r in lines if "turned_deg_by_deadline" in r], \
+        [r for r in lines if "turned_deg_by_deadline" not in r]
 
 
 def test_the_rowing_turn_mirrors_but_its_side_depends_on_where_in_the_cycle_it_starts():
     """24² fluid, 4 s: the fastest turning stroke, its mirror image, and the same stroke begun half a cycle on."""
-    ahead, half_on = _turned("--legs-left-amp", "1", "--legs-right-amp", "-1", "--spine-bias", "-0.5",
-                             "--spine-phase", "0", "--start-phase", "0", "3.14159")
-    (mirror,) = _turned("--legs-left-amp", "-1", "--legs-right-amp", "1", "--spine-bias", "0.5",
-                        "--spine-phase", "3.14159", "--start-phase", "0")
+    (ahead, half_on), (by_start, sweep) = _turned("--legs-left-amp", "1", "--legs-right-amp", "-1", "--spine-bias",
+                                                  "-0.5", "--spine-phase", "0", "--start-phase", "0", "3.14159")
+    (mirror,), none = _turned("--legs-left-amp", "-1", "--legs-right-amp", "1", "--spine-bias", "0.5",
+                              "--spine-phase", "3.14159", "--start-phase", "0")
     assert ahead > 90 and mirror == pytest.approx(-ahead, abs=15)       # the fluid is isotropic
     assert half_on < 0                                                  # the same stroke, turned the other way
+    assert none == []                                                   # one start: no summary
+    row = by_start["by_start"]
+    assert row["turned_deg_by_deadline"] == [ahead, half_on] and (row["worst_deg"], row["best_deg"]) == (half_on, ahead)
+    assert sweep["sweep"]["strokes"] == 1 and sweep["sweep"]["best_worst_deg"] == half_on
+    assert sweep["sweep"]["median_spread_deg"] == pytest.approx(ahead - half_on, abs=0.05)
+    assert sweep["sweep"]["reach_137_5_from_every_start"] == 0
 
 
 def test_warm_start_grafts_a_policy_onto_a_body_with_an_added_joint(tmp_path):

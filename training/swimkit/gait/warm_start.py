@@ -117,7 +117,7 @@ def warm_start(learner: Any, source: str | Path, speed_range: Any = None) -> dic
         missing = sorted(set(src_spec.joint_names) - set(spec.joint_names))
         if missing:
             raise ConfigError(f"--init-from {source}: a policy of swimmer {rc.get('swimmer')!r}, this run's is "
-                              f"{drv.info.get('swimmer')!r}, which lacks its joints or action ties {missing}")
+                              f"{drv.info.get('swimmer')!r}, which lacks its joints {missing}")
     s_m, s_c = _action_ties(src_spec, src_ties)
     d_m, d_c = drv.action_map.expand, drv.action_map.offset
     tied = sorted(set(_action_names_of(src_spec, s_m)) - set(_action_names_of(spec, d_m)))
