@@ -258,3 +258,38 @@ def test_heading_shaping_pays_the_alignment_gained_and_nothing_else():
     np.testing.assert_allclose(rewards - totals[0.0][1], terms, atol=1e-9)
     with pytest.raises(ValueError, match="w_heading"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_heading=-1))
+
+
+def test_facing_pays_the_direction_term_on_its_own_at_any_requested_speed():
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.simulate import SwimVecEnv, TaskSettings
+
+    rc = cli_config("--swimmer", "five_link", "--w-facing", "0.2")
+    assert rc.w_facing == 0.2 and task_settings_for(rc).w_facing == 0.2
+    assert task_settings_for({"swimmer": "five_link"}).w_facing == 0.0   # older run folders: no such term
+    runs = {}
+    for w, speed in ((0.0, 0.1), (0.2, 0.1), (0.2, 0.3)):
+        env = SwimVecEnv(2, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                         task_settings=TaskSettings(w_facing=w, init_angular_speed=0.0, speed_range=(0.1, 0.3)))
+        # one goal ahead, one behind
+        env.reset(seed=0, options={"heading": 0.0, "target_direction": (1.0, 0.0), "desired_speed": speed})
+        env.reset_env(1, {"heading": 0.0, "target_direction": (-1.0, 0.0), "desired_speed": speed})
+        n = env.single_action_space.shape[0]
+        rng = np.random.default_rng(1)
+        rows = []
+        for _ in range(60):
+            _, r, _, _, info = env.step(rng.uniform(0, 1, (2, n)).astype(np.float32))
+            rows.append((r.copy(), info["reward_facing"].copy(), info["reward_direction"].copy()))
+        runs[(w, speed)] = [np.array(x) for x in zip(*rows)]
+        env.close()
+    r0, f0, _ = runs[(0.0, 0.1)]
+    r1, f1, d1 = runs[(0.2, 0.1)]
+    _, f3, d3 = runs[(0.2, 0.3)]
+    assert np.all(f0 == 0.0)
+    np.testing.assert_allclose(f1, 0.2 * d1, atol=1e-12)
+    np.testing.assert_allclose(r1 - r0, f1, atol=1e-9)        # the other terms are untouched
+    # the same heading pays the same at a slow and a fast request
+    np.testing.assert_allclose(f3, 0.2 * d3, atol=1e-12)
+    assert f1[:, 0].mean() > 0.15 > 0.05 > f1[:, 1].mean()    # the goal ahead is paid, the one behind is not
+    with pytest.raises(ValueError, match="w_facing"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_facing=-1))

@@ -40,6 +40,12 @@ when it happens, as the change of a potential (Ng, Harada and Russell 1999),
 with both alignments taken against the step's target. Over an episode it sums to w_heading times the
 alignment gained, so a policy that turns round earns the same whichever way it wiggles on the way, and
 the velocity term's product with the direction term no longer has to carry the turn on its own.
+Facing (TaskSettings.w_facing > 0, not in the thesis): the direction term is also paid on its own,
+    r_facing = w_facing * r_direction
+each step, whatever the requested speed. Through the product r_velocity * r_direction a step spent
+facing the goal is worth 2 v_d, so a slow request gains a third of what a fast one gains by facing its
+goal sooner; this term pays every request the same for each step it faces the goal. Unlike heading
+shaping it is not a potential: it pays the steps spent facing, so it pays an earlier turn.
 """
 from __future__ import annotations
 
@@ -77,6 +83,7 @@ class TaskSettings:
     w_beat: float = 0.0                  # > 0 (with a clock): pay the last joint for beating at the clock's phase
     beat_eps: float = 0.05               # rad: below this amplitude the beat term fades (no reward for noise)
     w_heading: float = 0.0               # > 0: pay the turn toward the target as it happens (heading shaping)
+    w_facing: float = 0.0                # > 0: pay each step spent facing the target, at any requested speed
 
 
 class SwimTask:
@@ -106,7 +113,7 @@ class SwimTask:
             if len(sr) != 2 or not (np.all(np.isfinite(sr)) and 0.0 < sr[0] <= sr[1]):
                 raise ValueError(f"speed_range must be (low, high) m/s with 0 < low <= high, got {self.task.speed_range}")
             self.task.speed_range = sr
-        for name in ("w_exploration", "w_energy", "energy_bound_scale", "w_beat", "beat_eps", "w_heading"):
+        for name in ("w_exploration", "w_energy", "energy_bound_scale", "w_beat", "beat_eps", "w_heading", "w_facing"):
             w = getattr(self.task, name)
             if not (w >= 0.0 and np.isfinite(w)):
                 raise ValueError(f"{name} must be finite and >= 0, got {w}")
@@ -320,7 +327,8 @@ class SwimTask:
         r_explore = self.task.w_exploration * np.abs(self.joint_angles() - joints_before).sum(1)
         r_beat = self.task.w_beat * self.beat_locking() if self.task.w_beat > 0 else np.zeros(self.num_envs)
         r_heading = self.task.w_heading * (aligned - aligned_before)
-        reward = r_velocity * r_direction + r_energy + r_explore + r_beat + r_heading
+        r_facing = self.task.w_facing * r_direction
+        reward = r_velocity * r_direction + r_energy + r_explore + r_beat + r_heading + r_facing
         # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
         obs = self.observe()
         bad = diverged | ~np.all(np.isfinite(obs), axis=1) | ~np.isfinite(reward)
@@ -339,7 +347,7 @@ class SwimTask:
             "desired_speed": self.desired_speed.copy(),
             "reward_velocity": r_velocity, "reward_direction": r_direction,
             "reward_energy": r_energy, "reward_exploration": r_explore, "reward_beat": r_beat,
-            "reward_heading": r_heading,
+            "reward_heading": r_heading, "reward_facing": r_facing,
             "power": power,
             "substeps": np.asarray(rep["substeps"]),
             "solver_iters": np.asarray(rep["solver_iters_mean"]),
