@@ -143,20 +143,20 @@ def main() -> None:
                           "turn_rate_deg_s": round(float(rate[k]), 2)})
         print(json.dumps(rows[-1]), flush=True)
     if len(a.start_phase) > 1:
-        print_start_summary(rows, a.start_phase, st.heading_deadline_s)
+        print_start_summary(rows, a.start_phase, st.heading_deadline_s, st.heading_tolerance_deg)
 
 
 STROKE_KEYS = ("hz", "legs_amp", "legs_left_amp", "legs_right_amp", "spine_bias", "spine_amp", "spine_phase")
 
 
-def print_start_summary(rows: list[dict], starts: list[float], deadline_s: float) -> None:
+def print_start_summary(rows: list[dict], starts: list[float], deadline_s: float, tolerance_deg: float) -> None:
     """One ``by_start`` line per stroke (its turn by the deadline from each start phase, worst and best),
     then a ``sweep`` line: the best worst-case turn, how many strokes turn far enough for 15 of 16 goals
     (137.5 deg) from some start and from every start, and the median stroke's best-minus-worst."""
     by = {}
     for r in rows:
         by.setdefault(tuple(r[k] for k in STROKE_KEYS), {})[r["start_phase"]] = r["turned_deg_by_deadline"]
-    need = 157.5 - 20.0
+    need = 180.0 - 360.0 / 16 - tolerance_deg   # 157.5 deg less the tolerance: what 15 of 16 goals need
     spreads, worsts, some, every = [], [], 0, 0
     for key, turned in by.items():
         t = [turned[p] for p in starts]

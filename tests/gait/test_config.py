@@ -288,8 +288,9 @@ def test_facing_pays_the_direction_term_on_its_own_at_any_requested_speed():
     assert np.all(f0 == 0.0)
     np.testing.assert_allclose(f1, 0.2 * d1, atol=1e-12)
     np.testing.assert_allclose(r1 - r0, f1, atol=1e-9)        # the other terms are untouched
-    # the same heading pays the same at a slow and a fast request
-    np.testing.assert_allclose(f3, 0.2 * d3, atol=1e-12)
+    # the request changes what the swimmer observes, not how it moves: the same strokes, the same payment
+    np.testing.assert_allclose(d3, d1, atol=1e-12)
+    np.testing.assert_allclose(f3, f1, atol=1e-12)
     assert f1[:, 0].mean() > 0.15 > 0.05 > f1[:, 1].mean()    # the goal ahead is paid, the one behind is not
     with pytest.raises(ValueError, match="w_facing"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_facing=-1))
