@@ -294,3 +294,28 @@ def test_facing_pays_the_direction_term_on_its_own_at_any_requested_speed():
     assert f1[:, 0].mean() > 0.15 > 0.05 > f1[:, 1].mean()    # the goal ahead is paid, the one behind is not
     with pytest.raises(ValueError, match="w_facing"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_facing=-1))
+
+
+def test_facing_exponent_pays_a_tight_hold_and_not_a_loose_one():
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.simulate import SwimVecEnv, TaskSettings
+
+    rc = cli_config("--swimmer", "five_link", "--w-facing", "0.2", "--facing-exponent", "8")
+    assert rc.facing_exponent == 8.0 and task_settings_for(rc).facing_exponent == 8.0
+    assert task_settings_for({"swimmer": "five_link"}).facing_exponent == 1.0   # older run folders: the plain term
+    paid = {}
+    for k in (1.0, 8.0):
+        env = SwimVecEnv(2, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                         task_settings=TaskSettings(w_facing=0.2, facing_exponent=k, init_angular_speed=0.0))
+        # one goal straight ahead, one 30 deg off
+        env.reset(seed=0, options={"heading": 0.0, "target_direction": (1.0, 0.0)})
+        env.reset_env(1, {"heading": 0.0, "target_direction": (np.cos(np.pi / 6), np.sin(np.pi / 6))})
+        n = env.single_action_space.shape[0]
+        _, _, _, _, info = env.step(np.full((2, n), 0.5, np.float32))
+        np.testing.assert_allclose(info["reward_facing"], 0.2 * info["reward_direction"] ** k, rtol=1e-12)
+        paid[k] = info["reward_facing"].copy()
+        env.close()
+    assert paid[8.0][0] > 0.8 * paid[1.0][0]          # facing the goal: nearly the same payment
+    assert paid[8.0][1] < 0.45 * paid[1.0][1]         # 30 deg off: the sharp term pays under half
+    with pytest.raises(ValueError, match="facing_exponent"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(facing_exponent=0.5))

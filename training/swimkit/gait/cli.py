@@ -35,7 +35,8 @@ from .options import ConfigError  # noqa: E402
 # option dest -> RunConfig field, PPOConfig field; the aids each --no-<aid> switches off
 _RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "clock_base", "action_smoothing",
                "speed_range", "speed_overshoot", "w_exploration", "w_energy",
-               "energy_bound_scale", "energy_per_metre", "w_beat", "w_heading", "w_facing", "init_from", "out", "checkpoint_every")
+               "energy_bound_scale", "energy_per_metre", "w_beat", "w_heading", "w_facing", "facing_exponent",
+               "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
 AID_SWITCHES = ("curriculum", "slerp", "retry", "init_variation", "gait_priors")
 RUN_OPTION_DESTS = frozenset({"config", "set", "aid", *_RUN_FIELDS, *_PPO_FIELDS,
@@ -98,6 +99,9 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--w-facing", type=float, default=S, metavar="W",
                    help=f"pay W x the direction term each step, at any requested speed: facing the goal sooner "
                         f"pays a slow request as much as a fast one (docs/gait_fluid.md, 'Facing'; {d.w_facing})")
+    p.add_argument("--facing-exponent", type=float, default=S, metavar="K",
+                   help=f"the facing term is W x (direction term)^K: K > 1 also pays a tight heading hold "
+                        f"({d.facing_exponent})")
     p.add_argument("--init-from", default=S, metavar="POLICY",
                    help="start from a trained policy (run folder, checkpoint or gait_policy.pt) of the same "
                         "swimmer; inputs it lacks start at zero weight")

@@ -45,7 +45,9 @@ Facing (TaskSettings.w_facing > 0, not in the thesis): the direction term is als
 each step, whatever the requested speed. Through the product r_velocity * r_direction a step spent
 facing the goal is worth 2 v_d, so a slow request gains a third of what a fast one gains by facing its
 goal sooner; this term pays every request the same for each step it faces the goal. Unlike heading
-shaping it is not a potential: it pays the steps spent facing, so it pays an earlier turn.
+shaping it is not a potential: it pays the steps spent facing, so it pays an earlier turn. With
+``facing_exponent`` k > 1 it is W r_direction^k: r_direction is flat near the goal (0.97 at 15 deg off,
+0.87 at 30), so k = 8 (0.76 at 15 deg, 0.33 at 30) also pays holding the heading tightly once there.
 """
 from __future__ import annotations
 
@@ -84,6 +86,7 @@ class TaskSettings:
     beat_eps: float = 0.05               # rad: below this amplitude the beat term fades (no reward for noise)
     w_heading: float = 0.0               # > 0: pay the turn toward the target as it happens (heading shaping)
     w_facing: float = 0.0                # > 0: pay each step spent facing the target, at any requested speed
+    facing_exponent: float = 1.0         # k >= 1: the facing term is w_facing * r_direction^k (sharper: a tighter hold)
 
 
 class SwimTask:
@@ -117,6 +120,8 @@ class SwimTask:
             w = getattr(self.task, name)
             if not (w >= 0.0 and np.isfinite(w)):
                 raise ValueError(f"{name} must be finite and >= 0, got {w}")
+        if not (self.task.facing_exponent >= 1.0 and np.isfinite(self.task.facing_exponent)):
+            raise ValueError(f"facing_exponent must be finite and >= 1, got {self.task.facing_exponent}")
         if not (self.task.speed_overshoot >= 0.0 and np.isfinite(self.task.speed_overshoot)):
             raise ValueError(f"speed_overshoot must be a finite slope >= 0, got {self.task.speed_overshoot}")
         self.speed_control = sr is not None
@@ -327,7 +332,7 @@ class SwimTask:
         r_explore = self.task.w_exploration * np.abs(self.joint_angles() - joints_before).sum(1)
         r_beat = self.task.w_beat * self.beat_locking() if self.task.w_beat > 0 else np.zeros(self.num_envs)
         r_heading = self.task.w_heading * (aligned - aligned_before)
-        r_facing = self.task.w_facing * r_direction
+        r_facing = self.task.w_facing * r_direction ** self.task.facing_exponent
         reward = r_velocity * r_direction + r_energy + r_explore + r_beat + r_heading + r_facing
         # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
         obs = self.observe()
