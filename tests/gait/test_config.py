@@ -319,3 +319,39 @@ def test_facing_exponent_pays_a_tight_hold_and_not_a_loose_one():
     assert paid[8.0][1] < 0.45 * paid[1.0][1]         # 30 deg off: the sharp term pays under half
     with pytest.raises(ValueError, match="facing_exponent"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(facing_exponent=0.5))
+
+
+def test_facing_by_travel_pays_going_toward_the_goal_not_pointing_at_it():
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.simulate import SwimVecEnv, TaskSettings
+
+    rc = cli_config("--swimmer", "five_link", "--w-facing", "0.2", "--facing-measure", "travel")
+    assert task_settings_for(rc).facing_measure == "travel"
+    assert task_settings_for({"swimmer": "five_link"}).facing_measure == "heading"   # older run folders
+    w, k, vd = 0.2, 2.0, 0.1
+    env = SwimVecEnv(3, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                     task_settings=TaskSettings(w_facing=w, facing_exponent=k, facing_measure="travel",
+                                                speed_range=(vd, vd), init_angular_speed=0.0))
+    task = env._task
+    nv = task.v.shape[1]
+    rest = 0.5 * (task.lower + task.upper)
+    env.reset(seed=0)
+    # all point along +x; 0 glides forward toward its goal, 1 glides sideways past the same goal, 2 is at rest
+    for i, vel in enumerate(((0.2, 0.0), (0.0, 0.2), (0.0, 0.0))):
+        v = np.zeros(nv)
+        v[:2] = vel
+        env.reset_env(i, {"heading": 0.0, "target_direction": (1.0, 0.0), "joint_angles": rest, "velocity": v,
+                          "desired_speed": vd})
+    n = env.single_action_space.shape[0]
+    _, _, _, _, info = env.step(np.full((3, n), 0.5, np.float32))
+    v_avg = task.vel_hist.sum(axis=1) / task.vel_count[:, None]
+    pace = np.linalg.norm(v_avg, axis=1)
+    travel = v_avg[:, 0] / np.maximum(pace, 1e-9)
+    expect = w * (((travel + 1) / 2) ** 2) ** k * np.minimum(1.0, pace / vd)
+    np.testing.assert_allclose(info["reward_facing"], expect, rtol=1e-9)
+    f = info["reward_facing"]
+    assert info["reward_direction"][1] > 0.99                 # body 1 points at its goal ...
+    assert f[0] > 0.9 * w and f[1] < 0.1 * w and f[2] < 0.05 * w   # ... but only body 0 is paid
+    env.close()
+    with pytest.raises(ValueError, match="facing_measure"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(facing_measure="body"))

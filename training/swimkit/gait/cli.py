@@ -31,11 +31,12 @@ swimkit.limit_blas_threads()  # before anything imports numpy
 from . import options  # noqa: E402
 from .config import HYDRO_MODELS, RunConfig, read_config  # noqa: E402
 from .options import ConfigError  # noqa: E402
+from swimkit.simulate.task import FACING_MEASURES  # noqa: E402
 
 # option dest -> RunConfig field, PPOConfig field; the aids each --no-<aid> switches off
 _RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "clock_base", "action_smoothing",
                "speed_range", "speed_overshoot", "w_exploration", "w_energy",
-               "energy_bound_scale", "energy_per_metre", "w_beat", "w_heading", "w_facing", "facing_exponent",
+               "energy_bound_scale", "energy_per_metre", "w_beat", "w_heading", "w_facing", "facing_exponent", "facing_measure",
                "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
 AID_SWITCHES = ("curriculum", "slerp", "retry", "init_variation", "gait_priors")
@@ -102,6 +103,9 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--facing-exponent", type=float, default=S, metavar="K",
                    help=f"the facing term is W x (direction term)^K: K > 1 also pays a tight heading hold "
                         f"({d.facing_exponent})")
+    p.add_argument("--facing-measure", choices=FACING_MEASURES, default=S,
+                   help=f"what the facing term aligns with the goal: the body's heading, or its travel (the 1-s "
+                        f"mean velocity, paid at the requested pace) ({d.facing_measure})")
     p.add_argument("--init-from", default=S, metavar="POLICY",
                    help="start from a trained policy (run folder, checkpoint or gait_policy.pt) of the same "
                         "swimmer; inputs it lacks start at zero weight")

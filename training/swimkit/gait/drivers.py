@@ -104,6 +104,7 @@ def task_settings_for(run_config: Any):
                         action_smoothing=float(get("action_smoothing", d.action_smoothing)),
                         speed_range=None if sr is None else (float(sr[0]), float(sr[1])),
                         energy_per_metre=bool(get("energy_per_metre", d.energy_per_metre)),
+                        facing_measure=str(get("facing_measure", d.facing_measure)),
                         **{k: float(get(k, getattr(d, k))) for k in ("speed_overshoot", "w_exploration", "w_energy",
                                                              "energy_bound_scale", "w_beat", "clock_base",
                                                              "w_heading", "w_facing", "facing_exponent")})

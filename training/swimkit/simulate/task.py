@@ -48,6 +48,10 @@ goal sooner; this term pays every request the same for each step it faces the go
 shaping it is not a potential: it pays the steps spent facing, so it pays an earlier turn. With
 ``facing_exponent`` k > 1 it is W r_direction^k: r_direction is flat near the goal (0.97 at 15 deg off,
 0.87 at 30), so k = 8 (0.76 at 15 deg, 0.33 at 30) also pays holding the heading tightly once there.
+With ``facing_measure = "travel"`` the term measures where the swimmer goes, not where it points:
+    r_facing = w_facing * (((v_hat . target + 1) / 2)^2)^k * min(1, |v_avg| / v_d)      (v_hat = v_avg / |v_avg|)
+so a body that faces its goal while crabbing past it is not paid, nor one that turns on the spot; the
+pace factor makes it the same at every request (the velocity term pays in m/s).
 """
 from __future__ import annotations
 
@@ -58,6 +62,9 @@ import numpy as np
 from swimkit import layouts as L
 from swimkit.simulate.simulation import SimSettings, Simulation, SimulationBatch
 from swimkit.simulate.swimmer_config import SwimmerSpec, load_swimmer
+
+
+FACING_MEASURES = ("heading", "travel")   # TaskSettings.facing_measure
 
 
 def gait_clock_hz(clock_hz: float, clock_base: float, desired_speed, reference_speed: float):
@@ -87,6 +94,7 @@ class TaskSettings:
     w_heading: float = 0.0               # > 0: pay the turn toward the target as it happens (heading shaping)
     w_facing: float = 0.0                # > 0: pay each step spent facing the target, at any requested speed
     facing_exponent: float = 1.0         # k >= 1: the facing term is w_facing * r_direction^k (sharper: a tighter hold)
+    facing_measure: str = "heading"      # what the facing term aligns with the target: "heading" or "travel" (v_avg)
 
 
 class SwimTask:
@@ -120,6 +128,8 @@ class SwimTask:
             w = getattr(self.task, name)
             if not (w >= 0.0 and np.isfinite(w)):
                 raise ValueError(f"{name} must be finite and >= 0, got {w}")
+        if self.task.facing_measure not in FACING_MEASURES:
+            raise ValueError(f"facing_measure must be one of {FACING_MEASURES}, got {self.task.facing_measure!r}")
         if not (self.task.facing_exponent >= 1.0 and np.isfinite(self.task.facing_exponent)):
             raise ValueError(f"facing_exponent must be finite and >= 1, got {self.task.facing_exponent}")
         if not (self.task.speed_overshoot >= 0.0 and np.isfinite(self.task.speed_overshoot)):
@@ -332,7 +342,13 @@ class SwimTask:
         r_explore = self.task.w_exploration * np.abs(self.joint_angles() - joints_before).sum(1)
         r_beat = self.task.w_beat * self.beat_locking() if self.task.w_beat > 0 else np.zeros(self.num_envs)
         r_heading = self.task.w_heading * (aligned - aligned_before)
-        r_facing = self.task.w_facing * r_direction ** self.task.facing_exponent
+        if self.task.facing_measure == "travel":
+            pace = np.linalg.norm(v_avg, axis=1)
+            travel = np.sum(v_avg * self.target, 1) / np.maximum(pace, 1e-9)
+            r_facing = (self.task.w_facing * (((travel + 1.0) * 0.5) ** 2) ** self.task.facing_exponent
+                        * np.minimum(1.0, pace / self.desired_speed))
+        else:
+            r_facing = self.task.w_facing * r_direction ** self.task.facing_exponent
         reward = r_velocity * r_direction + r_energy + r_explore + r_beat + r_heading + r_facing
         # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
         obs = self.observe()
