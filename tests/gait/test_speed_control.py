@@ -8,7 +8,7 @@ import pytest
 from swimkit import layouts as L
 from swimkit.export import contract as C
 from swimkit.export.checker import check_controller
-from swimkit.gait.assess import AssessSettings, _amplitude, _stroke_frequency, assess, eval_speeds
+from swimkit.gait.assess import AssessSettings, _amplitude, _stroke_frequency, _travel_error, assess, eval_speeds
 from swimkit.gait.config import RunConfig
 from swimkit.gait.drivers import task_settings_for
 from swimkit.gait.export import FrozenPolicy, export_onnx
@@ -142,6 +142,10 @@ def test_stroke_measures_recover_a_known_beat():
     com = np.stack([0.3 * t, np.zeros_like(t)], 1)
     ends = com[:, None, :] + np.stack([np.zeros_like(t), 0.1 * np.sin(2 * np.pi * t)], 1)[:, None, :]
     assert _amplitude(ends, com, np.array([1.0, 0.0])) == pytest.approx(0.2, rel=0.02)
+    # a body crabbing 20 deg to the left of its goal (whichever way it points), and one going straight back
+    goal = np.array([np.cos(0.5), np.sin(0.5)])
+    assert _travel_error(np.array([np.cos(0.5 + np.radians(20)), np.sin(0.5 + np.radians(20))]), goal) == pytest.approx(20)
+    assert _travel_error(-3 * goal, goal) == pytest.approx(180)
     assert [n for n, _ in eval_speeds((0.1, 0.5))] == ["slow", "cruise", "fast"]
     assert [v for _, v in eval_speeds((0.1, 0.5))] == pytest.approx([0.15, 0.3, 0.45])
 
@@ -157,6 +161,8 @@ def test_fluid_evaluation_of_the_shipped_policy_on_a_small_grid():
     assert ahead["direction_deg"] == 0 and ahead["cruise_speed_m_s"] > 0.1 and ahead["turned_in_time"]
     assert 0.5 < ahead["stroke_hz"] < 2.0 and ahead["amplitude_m"] > 0.05 and ahead["strouhal"] > 0
     assert res["rows"][1]["final_heading_error_deg"] < 60   # 90 degrees: turning toward it
+    assert ahead["travel_error_deg"] < 15 and ahead["on_course"] and res["rows"][2]["travel_error_deg"] > 15  # 180
+    assert res["summary"][0]["on_course"] == sum(r["on_course"] for r in res["rows"][:4])
     assert res["summary"][0]["worst_over_best"] < 1.0 and res["summary"][0]["diverged"] == 0
 
 

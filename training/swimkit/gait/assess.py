@@ -23,7 +23,10 @@ training (``AidConfig.slerp_alpha``), no aid velocity, deterministic policy, in 
 
 The heading is the root's, averaged over the trailing second (the beat rocks the head); an episode
 turned in time when that heading comes within ``heading_tolerance_deg`` of the goal by
-``heading_deadline_s``.
+``heading_deadline_s``. The travel error is the angle between the COM's displacement over the window and
+the goal: a body that points at its goal while crabbing past it has a small heading error and a large
+travel error. The summary counts the goals it travels toward within ``travel_tolerance_deg`` (15°, the
+distilled controllers' heading check).
 """
 from __future__ import annotations
 
@@ -50,6 +53,7 @@ class AssessSettings:
     window_seconds: float = 5.0
     heading_tolerance_deg: float = 20.0
     heading_deadline_s: float = 4.0
+    travel_tolerance_deg: float = 15.0
     threads: int = 2
     seed: int = 321
 
@@ -106,6 +110,11 @@ def _heading_error(heading: np.ndarray, goal_angle: float, window: int) -> np.nd
     cnt = np.minimum(np.arange(1, len(c) + 1), window) / window   # start-up: mean over the steps so far
     mean = np.arctan2(sm / cnt, cm / cnt)
     return np.degrees(np.abs((mean - goal_angle + np.pi) % (2 * np.pi) - np.pi))
+
+
+def _travel_error(displacement: np.ndarray, goal: np.ndarray) -> float:
+    """Degrees between a displacement (2,) and the unit goal (2,)."""
+    return math.degrees(abs(math.atan2(goal[0] * displacement[1] - goal[1] * displacement[0], displacement @ goal)))
 
 
 def rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], st: AssessSettings, start: str,
@@ -193,6 +202,8 @@ def measure(ro: dict[str, np.ndarray], st: AssessSettings) -> list[dict[str, Any
             "turn_time_s": None if t_turn is None else round(t_turn, 3),
             "turned_in_time": bool(within.size and within[0] < deadline),
             "final_heading_error_deg": round(float(err[-1]), 2),
+            "travel_error_deg": round(_travel_error(late, g), 2),
+            "on_course": bool(_travel_error(late, g) <= st.travel_tolerance_deg),
             "stroke_hz": round(f, 3), "amplitude_m": round(amp, 4),
             "strouhal": round(f * amp / cruise, 3) if cruise > 1e-3 else None,
             "cost_of_transport_j_per_m": round(work / dist, 3) if dist > 1e-3 else None,
@@ -213,6 +224,7 @@ def summarise(rows: list[dict[str, Any]], speed: float | None) -> dict[str, Any]
         "worst_direction_speed_m_s": round(float(sp.min()), 4),
         "worst_over_best": round(float(sp.min() / sp.max()), 3) if sp.max() > 0 else None,
         "turned_in_time": int(sum(r["turned_in_time"] for r in rows)),
+        "on_course": int(sum(r["on_course"] for r in rows)),
         "mean_cruise_speed_m_s": round(float(cruise.mean()), 4),
         "body_lengths_per_s": round(float(np.mean([r["body_lengths_per_s"] for r in rows])), 4),
         "stroke_hz": round(float(np.median([r["stroke_hz"] for r in rows])), 3),
@@ -291,6 +303,7 @@ SPEED_TABLE_COLUMNS = (  # (header, summary key, format): the speed table, one r
     ("start", "start", "{}"), ("speed", "speed_name", "{}"), ("asked m/s", "desired_speed_m_s", "{:.3f}"),
     ("cruise m/s", "mean_cruise_speed_m_s", "{:.3f}"), ("error", "speed_error", "{:.0%}"),
     ("worst/best", "worst_over_best", "{:.2f}"), ("turned ≤4 s", "turned_in_time", "{}"),
+    ("on course", "on_course", "{}"),
     ("stroke Hz", "stroke_hz", "{:.2f}"), ("A m", "amplitude_m", "{:.3f}"), ("St", "strouhal", "{:.2f}"),
     ("BL/s", "body_lengths_per_s", "{:.2f}"), ("CoT J/m", "cost_of_transport_j_per_m", "{:.0f}"))
 
