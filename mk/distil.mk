@@ -37,7 +37,7 @@ MM_PUBLISH_ARGS ?=
 # from its teacher with the lighter beat term, seeds 0-2 stay on the designer path but do not reach its
 # end in time; seed 3 does, in 179 of the 300 s allowed
 # (docs/results/2026-12-16-alien-beat01-published-and-a-velocity-term-per-request.md).
-MM_SEED_alien := 3
+MM_SEED_alien := 0
 # four_link: from its teacher trained with goals behind after the mirror loss, seed 0 runs out of time on the path.
 MM_SEED_four_link := 1
 # The dataset (and phase run) a swimmer's MM learns from where it is not datasets/<swimmer> (MM_DATA_<swimmer>).
