@@ -353,5 +353,19 @@ def test_facing_by_travel_pays_going_toward_the_goal_not_pointing_at_it():
     assert info["reward_direction"][1] > 0.99                 # body 1 points at its goal ...
     assert f[0] > 0.9 * w and f[1] < 0.1 * w and f[2] < 0.05 * w   # ... but only body 0 is paid
     env.close()
+    # "both": the mean of the plain heading term and the travel term, the same steps replayed
+    env = SwimVecEnv(3, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                     task_settings=TaskSettings(w_facing=w, facing_exponent=k, facing_measure="both",
+                                                speed_range=(vd, vd), init_angular_speed=0.0))
+    env.reset(seed=0)
+    for i, vel in enumerate(((0.2, 0.0), (0.0, 0.2), (0.0, 0.0))):
+        v = np.zeros(nv)
+        v[:2] = vel
+        env.reset_env(i, {"heading": 0.0, "target_direction": (1.0, 0.0), "joint_angles": rest, "velocity": v,
+                          "desired_speed": vd})
+    _, _, _, _, both = env.step(np.full((3, n), 0.5, np.float32))
+    np.testing.assert_allclose(both["reward_facing"], 0.5 * (w * info["reward_direction"] + f), rtol=1e-9)
+    assert both["reward_facing"][1] > 0.45 * w                # pointing at the goal earns the heading half
+    env.close()
     with pytest.raises(ValueError, match="facing_measure"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(facing_measure="body"))

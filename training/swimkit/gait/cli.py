@@ -104,8 +104,9 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    help=f"the facing term is W x (direction term)^K: K > 1 also pays a tight heading hold "
                         f"({d.facing_exponent})")
     p.add_argument("--facing-measure", choices=FACING_MEASURES, default=S,
-                   help=f"what the facing term aligns with the goal: the body's heading, or its travel (the 1-s "
-                        f"mean velocity, paid at the requested pace) ({d.facing_measure})")
+                   help=f"what the facing term aligns with the goal: the body's heading, its travel (the 1-s "
+                        f"mean velocity, paid at the requested pace), or the mean of the plain heading term and "
+                        f"the travel term ({d.facing_measure})")
     p.add_argument("--init-from", default=S, metavar="POLICY",
                    help="start from a trained policy (run folder, checkpoint or gait_policy.pt) of the same "
                         "swimmer; inputs it lacks start at zero weight")

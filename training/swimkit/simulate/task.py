@@ -51,7 +51,9 @@ shaping it is not a potential: it pays the steps spent facing, so it pays an ear
 With ``facing_measure = "travel"`` the term measures where the swimmer goes, not where it points:
     r_facing = w_facing * (((v_hat . target + 1) / 2)^2)^k * min(1, |v_avg| / v_d)      (v_hat = v_avg / |v_avg|)
 so a body that faces its goal while crabbing past it is not paid, nor one that turns on the spot; the
-pace factor makes it the same at every request (the velocity term pays in m/s).
+pace factor makes it the same at every request (the velocity term pays in m/s). ``"both"`` pays the mean
+of the plain heading term (k = 1: it pays turning toward the goal from the start of the turn) and the
+travel term with k (it pays the course once there): w_facing * (r_direction + travel term) / 2.
 """
 from __future__ import annotations
 
@@ -64,7 +66,7 @@ from swimkit.simulate.simulation import SimSettings, Simulation, SimulationBatch
 from swimkit.simulate.swimmer_config import SwimmerSpec, load_swimmer
 
 
-FACING_MEASURES = ("heading", "travel")   # TaskSettings.facing_measure
+FACING_MEASURES = ("heading", "travel", "both")   # TaskSettings.facing_measure
 
 
 def gait_clock_hz(clock_hz: float, clock_base: float, desired_speed, reference_speed: float):
@@ -342,13 +344,14 @@ class SwimTask:
         r_explore = self.task.w_exploration * np.abs(self.joint_angles() - joints_before).sum(1)
         r_beat = self.task.w_beat * self.beat_locking() if self.task.w_beat > 0 else np.zeros(self.num_envs)
         r_heading = self.task.w_heading * (aligned - aligned_before)
-        if self.task.facing_measure == "travel":
+        measure, k = self.task.facing_measure, self.task.facing_exponent
+        if measure == "heading":
+            r_facing = self.task.w_facing * r_direction ** k
+        else:
             pace = np.linalg.norm(v_avg, axis=1)
             travel = np.sum(v_avg * self.target, 1) / np.maximum(pace, 1e-9)
-            r_facing = (self.task.w_facing * (((travel + 1.0) * 0.5) ** 2) ** self.task.facing_exponent
-                        * np.minimum(1.0, pace / self.desired_speed))
-        else:
-            r_facing = self.task.w_facing * r_direction ** self.task.facing_exponent
+            r_travel = (((travel + 1.0) * 0.5) ** 2) ** k * np.minimum(1.0, pace / self.desired_speed)
+            r_facing = self.task.w_facing * (r_travel if measure == "travel" else 0.5 * (r_direction + r_travel))
         reward = r_velocity * r_direction + r_energy + r_explore + r_beat + r_heading + r_facing
         # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
         obs = self.observe()
