@@ -321,6 +321,28 @@ def test_facing_exponent_pays_a_tight_hold_and_not_a_loose_one():
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(facing_exponent=0.5))
 
 
+def _gliders_facing(measure: str, w: float, k: float, vd: float):
+    """One step of three five_links pointing along +x at a goal along +x: 0 glides toward it, 1 glides
+    sideways past it, 2 is at rest. Returns (the step's info, v_avg after it)."""
+    from swimkit.simulate import SwimVecEnv, TaskSettings
+
+    env = SwimVecEnv(3, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                     task_settings=TaskSettings(w_facing=w, facing_exponent=k, facing_measure=measure,
+                                                speed_range=(vd, vd), init_angular_speed=0.0))
+    task = env._task
+    rest = 0.5 * (task.lower + task.upper)
+    env.reset(seed=0)
+    for i, vel in enumerate(((0.2, 0.0), (0.0, 0.2), (0.0, 0.0))):
+        v = np.zeros(task.v.shape[1])
+        v[:2] = vel
+        env.reset_env(i, {"heading": 0.0, "target_direction": (1.0, 0.0), "joint_angles": rest, "velocity": v,
+                          "desired_speed": vd})
+    _, _, _, _, info = env.step(np.full((3, env.single_action_space.shape[0]), 0.5, np.float32))
+    v_avg = task.vel_hist.sum(axis=1) / task.vel_count[:, None]
+    env.close()
+    return info, v_avg
+
+
 def test_facing_by_travel_pays_going_toward_the_goal_not_pointing_at_it():
     from swimkit.gait.drivers import task_settings_for
     from swimkit.simulate import SwimVecEnv, TaskSettings
@@ -329,22 +351,7 @@ def test_facing_by_travel_pays_going_toward_the_goal_not_pointing_at_it():
     assert task_settings_for(rc).facing_measure == "travel"
     assert task_settings_for({"swimmer": "five_link"}).facing_measure == "heading"   # older run folders
     w, k, vd = 0.2, 2.0, 0.1
-    env = SwimVecEnv(3, swimmer="five_link", hydro="simplified", threads=1, seed=0,
-                     task_settings=TaskSettings(w_facing=w, facing_exponent=k, facing_measure="travel",
-                                                speed_range=(vd, vd), init_angular_speed=0.0))
-    task = env._task
-    nv = task.v.shape[1]
-    rest = 0.5 * (task.lower + task.upper)
-    env.reset(seed=0)
-    # all point along +x; 0 glides forward toward its goal, 1 glides sideways past the same goal, 2 is at rest
-    for i, vel in enumerate(((0.2, 0.0), (0.0, 0.2), (0.0, 0.0))):
-        v = np.zeros(nv)
-        v[:2] = vel
-        env.reset_env(i, {"heading": 0.0, "target_direction": (1.0, 0.0), "joint_angles": rest, "velocity": v,
-                          "desired_speed": vd})
-    n = env.single_action_space.shape[0]
-    _, _, _, _, info = env.step(np.full((3, n), 0.5, np.float32))
-    v_avg = task.vel_hist.sum(axis=1) / task.vel_count[:, None]
+    info, v_avg = _gliders_facing("travel", w, k, vd)
     pace = np.linalg.norm(v_avg, axis=1)
     travel = v_avg[:, 0] / np.maximum(pace, 1e-9)
     expect = w * (((travel + 1) / 2) ** 2) ** k * np.minimum(1.0, pace / vd)
@@ -352,20 +359,9 @@ def test_facing_by_travel_pays_going_toward_the_goal_not_pointing_at_it():
     f = info["reward_facing"]
     assert info["reward_direction"][1] > 0.99                 # body 1 points at its goal ...
     assert f[0] > 0.9 * w and f[1] < 0.1 * w and f[2] < 0.05 * w   # ... but only body 0 is paid
-    env.close()
-    # "both": the mean of the plain heading term and the travel term, the same steps replayed
-    env = SwimVecEnv(3, swimmer="five_link", hydro="simplified", threads=1, seed=0,
-                     task_settings=TaskSettings(w_facing=w, facing_exponent=k, facing_measure="both",
-                                                speed_range=(vd, vd), init_angular_speed=0.0))
-    env.reset(seed=0)
-    for i, vel in enumerate(((0.2, 0.0), (0.0, 0.2), (0.0, 0.0))):
-        v = np.zeros(nv)
-        v[:2] = vel
-        env.reset_env(i, {"heading": 0.0, "target_direction": (1.0, 0.0), "joint_angles": rest, "velocity": v,
-                          "desired_speed": vd})
-    _, _, _, _, both = env.step(np.full((3, n), 0.5, np.float32))
+    # "both": the mean of the plain heading term and the travel term, the same step replayed
+    both, _ = _gliders_facing("both", w, k, vd)
     np.testing.assert_allclose(both["reward_facing"], 0.5 * (w * info["reward_direction"] + f), rtol=1e-9)
     assert both["reward_facing"][1] > 0.45 * w                # pointing at the goal earns the heading half
-    env.close()
     with pytest.raises(ValueError, match="facing_measure"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(facing_measure="body"))
