@@ -210,8 +210,9 @@ def test_bench_train_in_the_fluid_reports_its_ratio_to_the_simulator_batch(tmp_p
     rc = rc.replace(ppo=rc.ppo.replace(num_envs=2, num_steps=16, total_steps=64), max_episode_steps=16)
     res = run_bench(rc, max_wall=0)
     assert len(res["sim_batch_steps_per_s"]) == 2 and all(x > 0 for x in res["sim_batch_steps_per_s"])
+    # the ratio is rounded to 3 decimals: on a loaded host it can be ~0.05, where that is 1 %
     assert res["ratio_to_sim_batch"] == pytest.approx(
-        res["env_steps_per_s"] / np.mean(res["sim_batch_steps_per_s"]), rel=0.01)
+        res["env_steps_per_s"] / np.mean(res["sim_batch_steps_per_s"]), rel=0.01, abs=5.1e-4)
     assert "time_to_speed_s" not in res and res["grid"] == 16
 
 

@@ -190,6 +190,7 @@ def measure(ro: dict[str, np.ndarray], st: AssessSettings) -> list[dict[str, Any
         within = np.flatnonzero(err <= st.heading_tolerance_deg)
         t_turn = float(within[0] * dt + dt) if within.size else None
         direction = late / max(np.linalg.norm(late), 1e-9)
+        travel_err = _travel_error(late, g)
         f = _stroke_frequency(ro["joints"][-w:, i], dt)
         amp = _amplitude(ro["ends"][-w:, i], com[-w:], direction)
         work = float(np.clip(ro["power"][-w:, i], 0.0, None).sum() * dt)
@@ -202,8 +203,8 @@ def measure(ro: dict[str, np.ndarray], st: AssessSettings) -> list[dict[str, Any
             "turn_time_s": None if t_turn is None else round(t_turn, 3),
             "turned_in_time": bool(within.size and within[0] < deadline),
             "final_heading_error_deg": round(float(err[-1]), 2),
-            "travel_error_deg": round(_travel_error(late, g), 2),
-            "on_course": bool(_travel_error(late, g) <= st.travel_tolerance_deg),
+            "travel_error_deg": round(travel_err, 2),
+            "on_course": bool(travel_err <= st.travel_tolerance_deg),
             "stroke_hz": round(f, 3), "amplitude_m": round(amp, 4),
             "strouhal": round(f * amp / cruise, 3) if cruise > 1e-3 else None,
             "cost_of_transport_j_per_m": round(work / dist, 3) if dist > 1e-3 else None,

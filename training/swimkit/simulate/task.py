@@ -96,7 +96,7 @@ class TaskSettings:
     w_heading: float = 0.0               # > 0: pay the turn toward the target as it happens (heading shaping)
     w_facing: float = 0.0                # > 0: pay each step spent facing the target, at any requested speed
     facing_exponent: float = 1.0         # k >= 1: the facing term is w_facing * r_direction^k (sharper: a tighter hold)
-    facing_measure: str = "heading"      # what the facing term aligns with the target: "heading" or "travel" (v_avg)
+    facing_measure: str = "heading"      # what the facing term aligns with the target: FACING_MEASURES
 
 
 class SwimTask:
