@@ -69,6 +69,12 @@ from swimkit.simulate.swimmer_config import SwimmerSpec, load_swimmer
 FACING_MEASURES = ("heading", "travel", "both")   # TaskSettings.facing_measure
 
 
+def direction_term(alignment):
+    """The thesis' direction term ((cos + 1) / 2)^2 of an alignment (cosine) with the target; the facing
+    term's travel measure applies it to the velocity's direction as well."""
+    return ((alignment + 1.0) * 0.5) ** 2
+
+
 def gait_clock_hz(clock_hz: float, clock_base: float, desired_speed, reference_speed: float):
     """The speed-conditioned gait clock's frequency (Hz; array-like ``desired_speed``, m/s): clock_hz at the
     reference speed v_ref, scaled by c + (1 - c) v_d / v_ref (c: clock_base; the contract's rule)."""
@@ -336,7 +342,7 @@ class SwimTask:
             over = np.maximum(0.0, r_velocity - 2.0 * self.desired_speed)
             r_velocity = r_velocity - (1.0 + self.task.speed_overshoot) * over
         aligned = self.alignment()
-        r_direction = ((aligned + 1.0) * 0.5) ** 2
+        r_direction = direction_term(aligned)
         power = np.asarray(rep["power"], float)
         r_energy = np.where(power >= self.energy_bound, -self.task.w_energy * (power - self.energy_bound), 0.0)
         if self.task.energy_per_metre:  # W / (m/s) = J/m: the same price per metre at every requested pace
@@ -350,7 +356,7 @@ class SwimTask:
         else:
             pace = np.linalg.norm(v_avg, axis=1)
             travel = np.sum(v_avg * self.target, 1) / np.maximum(pace, 1e-9)
-            r_travel = (((travel + 1.0) * 0.5) ** 2) ** k * np.minimum(1.0, pace / self.desired_speed)
+            r_travel = direction_term(travel) ** k * np.minimum(1.0, pace / self.desired_speed)
             r_facing = self.task.w_facing * (r_travel if measure == "travel" else 0.5 * (r_direction + r_travel))
         reward = r_velocity * r_direction + r_energy + r_explore + r_beat + r_heading + r_facing
         # A diverged simulation ends its episode; its numbers are replaced so no NaN leaves the env.
