@@ -226,3 +226,17 @@ def test_the_publish_score_counts_held_speeds_only_when_the_speed_follows_the_re
     assert score(met, summary((0.16, 0.31, 0.40))) == (1, 3, 0.6)
     assert score(met, summary((0.16, 0.40, 0.46))) == (1, 2, 0.6)
     assert score(met, summary((0.16, 0.16, 0.16))) == (1, 0, 0.6)  # one speed for every request holds none
+
+
+def test_a_higher_score_that_loses_the_course_at_cruise_does_not_replace_the_shipped_policy():
+    from swimkit.gait.assess import course_lost
+
+    def summary(on_course, start="rest", name="cruise"):
+        return [{"start": "steady", "speed_name": "cruise", "directions": 16, "on_course": 0},
+                {"start": start, "speed_name": name, "directions": 16, "on_course": on_course}]
+    assert "14 of 16" in course_lost(summary(14), summary(16)) and "toward 16" in course_lost(summary(14), summary(16))
+    assert course_lost(summary(15), summary(16)) is None     # still 15 of 16: the heading check holds
+    assert course_lost(summary(9), summary(12)) is None      # the shipped policy did not hold it either
+    assert course_lost(summary(9, name="own"), summary(15, name="own")) is not None   # no speed input: its own pace
+    older = [{k: v for k, v in s.items() if k != "on_course"} for s in summary(16)]
+    assert course_lost(summary(3), older) is None            # a card from before the count never refuses

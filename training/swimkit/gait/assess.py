@@ -287,6 +287,23 @@ def targets_met(summary: list[dict[str, Any]], verdict: dict[str, Any], swimmer:
     }
 
 
+def course_lost(new: list[dict[str, Any]], shipped: list[dict[str, Any]]) -> str | None:
+    """Why a candidate that scores higher must still not replace the shipped policy, or None: the score
+    does not see a body that points at its goal while sliding past it, so a shipped policy that travels
+    toward >= 15 of 16 goals at cruise from rest (the distilled controllers' heading check) holds its
+    place against one that does not. Summaries without ``on_course`` (older cards) never refuse."""
+    def cruise(summary):
+        return next((s for s in summary if s["start"] == "rest" and s["speed_name"] in ("cruise", "own")), None)
+    a, b = cruise(new), cruise(shipped)
+    if a is None or b is None or "on_course" not in a or "on_course" not in b:
+        return None
+    need = max(1, int(math.ceil(b["directions"] * 15 / 16)))
+    if b["on_course"] >= need > a["on_course"]:
+        return (f"at cruise it travels toward {a['on_course']} of {a['directions']} goals within 15 deg, "
+                f"the shipped policy toward {b['on_course']}")
+    return None
+
+
 def score(met: dict[str, bool | None], summary: list[dict[str, Any]]) -> tuple[int, int, float]:
     """What ``gait-publish --if-better`` compares, in this order: targets met; requested speeds held
     within 15 % from rest, counted only when the speed reached rises with the request (a policy that

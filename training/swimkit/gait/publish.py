@@ -13,8 +13,9 @@ finished run folder (``publish``, which reads the folder's recorded config.json)
 
 ``publish_if_better`` (``gait-publish --from-run RUN --if-better``) first judges the run's policy and
 the shipped one with the fluid evaluation (``assess``: targets met, then the cruise worst/best ratio)
-and publishes only a better one (or the run's, whatever the scores, when the shipped policy was trained on
-a body the swimmer's config no longer describes: its ``gait_policy.onnx`` geometry differs), adding::
+and publishes only a better one that keeps the shipped policy's course at cruise (``course_lost``); or
+the run's, whatever the scores, when the shipped policy was trained on a body the swimmer's config no
+longer describes (its ``gait_policy.onnx`` geometry differs). It adds::
 
     gait_eval.json      the evaluation: per start x speed (the speed table) and the targets met
     gait_eval.md        the same as a Markdown speed table
@@ -32,7 +33,7 @@ import torch
 
 from swimkit.simulate import load_swimmer
 
-from .assess import AssessSettings, assess_run, score, speed_table_markdown, targets_met
+from .assess import AssessSettings, assess_run, course_lost, score, speed_table_markdown, targets_met
 from .config import RunConfig, read_config
 from .evaluate import eval_returns, rollout_video, target_rollouts, targets8_figure
 from .export import FrozenPolicy, export_onnx
@@ -153,6 +154,8 @@ def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettin
         log(f"the shipped policy is not compared: {changed}")
     elif old is not None and tuple(new["verdict"]["score"]) <= tuple(old["verdict"]["score"]):
         return {**result, "published": False, "why": "the shipped policy scores as well or better"}
+    elif old is not None and (lost := course_lost(new["summary"], old["summary"])):
+        return {**result, "published": False, "why": f"it loses the course: {lost}"}
     info = publish(run, models, video=False)
     for name in ("targets16.png", "targets4.mp4", "targets4.png"):
         if (run / name).is_file():
