@@ -268,13 +268,18 @@ def assess(policy: Any, rc: dict[str, Any], st: AssessSettings = AssessSettings(
 FISH_LIKE = ("five_link", "four_link", "goldfish")   # the shapes whose Strouhal number is judged
 
 
+def most_of(directions: int) -> int:
+    """The share of the directions a target asks for: 15 of 16 (at least 1)."""
+    return max(1, int(math.ceil(directions * 15 / 16)))
+
+
 def targets_met(summary: list[dict[str, Any]], verdict: dict[str, Any], swimmer: str) -> dict[str, bool | None]:
     """The evaluation's targets, from rest: at every requested speed the worst direction swims at least
     half as fast toward its target as the best and at least 15 of 16 directions are turned to within
     4 s; each speed is held within 15 %; the stroke frequency rises with speed; a fish-like shape cruises
     at 0.15 <= St <= 0.5. ``None``: not applicable (no speed input; not fish-like)."""
     rest = [s for s in summary if s["start"] == "rest"]
-    need_turned = max(1, int(math.ceil(rest[0]["directions"] * 15 / 16))) if rest else 1
+    need_turned = most_of(rest[0]["directions"]) if rest else 1
     speed_in = all(s["desired_speed_m_s"] is not None for s in rest)
     cruise = next((s for s in rest if s["speed_name"] in ("cruise", "own")), None)
     return {
@@ -297,8 +302,7 @@ def course_lost(new: list[dict[str, Any]], shipped: list[dict[str, Any]]) -> str
     a, b = cruise(new), cruise(shipped)
     if a is None or b is None or "on_course" not in a or "on_course" not in b:
         return None
-    need = max(1, int(math.ceil(b["directions"] * 15 / 16)))
-    if b["on_course"] >= need > a["on_course"]:
+    if b["on_course"] >= most_of(b["directions"]) > a["on_course"]:
         return (f"at cruise it travels toward {a['on_course']} of {a['directions']} goals within 15 deg, "
                 f"the shipped policy toward {b['on_course']}")
     return None
