@@ -234,7 +234,7 @@ def test_a_higher_score_that_loses_the_course_at_cruise_does_not_replace_the_shi
     def summary(on_course, start="rest", name="cruise"):
         return [{"start": "steady", "speed_name": "cruise", "directions": 16, "on_course": 0},
                 {"start": start, "speed_name": name, "directions": 16, "on_course": on_course}]
-    assert "14 of 16" in course_lost(summary(14), summary(16)) and "toward 16" in course_lost(summary(14), summary(16))
+    assert "14 of 16" in course_lost(summary(14), summary(16)) and "policy to 16" in course_lost(summary(14), summary(16))
     assert course_lost(summary(15), summary(16)) is None     # still 15 of 16: the heading check holds
     assert course_lost(summary(9), summary(12)) is None      # the shipped policy did not hold it either
     assert course_lost(summary(9, name="own"), summary(15, name="own")) is not None   # no speed input: its own pace

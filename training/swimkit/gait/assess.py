@@ -268,6 +268,12 @@ def assess(policy: Any, rc: dict[str, Any], st: AssessSettings = AssessSettings(
 FISH_LIKE = ("five_link", "four_link", "goldfish")   # the shapes whose Strouhal number is judged
 
 
+def cruise_from_rest(summary: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The summary row the targets judge at cruise: from rest, at the cruise request (or, without a speed
+    input, at the policy's own pace); None if there is none."""
+    return next((s for s in summary if s["start"] == "rest" and s["speed_name"] in ("cruise", "own")), None)
+
+
 def most_of(directions: int) -> int:
     """The share of the directions a target asks for: 15 of 16 (at least 1)."""
     return max(1, int(math.ceil(directions * 15 / 16)))
@@ -281,7 +287,7 @@ def targets_met(summary: list[dict[str, Any]], verdict: dict[str, Any], swimmer:
     rest = [s for s in summary if s["start"] == "rest"]
     need_turned = most_of(rest[0]["directions"]) if rest else 1
     speed_in = all(s["desired_speed_m_s"] is not None for s in rest)
-    cruise = next((s for s in rest if s["speed_name"] in ("cruise", "own")), None)
+    cruise = cruise_from_rest(summary)
     return {
         "worst_over_best_ge_0.5": all((s["worst_over_best"] or 0.0) >= 0.5 for s in rest),
         "turned_in_time_15_of_16": all(s["turned_in_time"] >= need_turned for s in rest),
@@ -297,14 +303,12 @@ def course_lost(new: list[dict[str, Any]], shipped: list[dict[str, Any]]) -> str
     does not see a body that points at its goal while sliding past it, so a shipped policy that travels
     toward >= 15 of 16 goals at cruise from rest (the distilled controllers' heading check) holds its
     place against one that does not. Summaries without ``on_course`` (older cards) never refuse."""
-    def cruise(summary):
-        return next((s for s in summary if s["start"] == "rest" and s["speed_name"] in ("cruise", "own")), None)
-    a, b = cruise(new), cruise(shipped)
+    a, b = cruise_from_rest(new), cruise_from_rest(shipped)
     if a is None or b is None or "on_course" not in a or "on_course" not in b:
         return None
     if b["on_course"] >= most_of(b["directions"]) > a["on_course"]:
-        return (f"at cruise it travels toward {a['on_course']} of {a['directions']} goals within 15 deg, "
-                f"the shipped policy toward {b['on_course']}")
+        return (f"at cruise it is on course to {a['on_course']} of {a['directions']} goals, "
+                f"the shipped policy to {b['on_course']}")
     return None
 
 
@@ -314,7 +318,7 @@ def score(met: dict[str, bool | None], summary: list[dict[str, Any]]) -> tuple[i
     swims at one speed whatever it is asked holds none; 0 without a speed input); the cruise worst/best
     direction ratio."""
     rest = [s for s in summary if s["start"] == "rest"]
-    cruise = next((s for s in rest if s["speed_name"] in ("cruise", "own")), rest[0] if rest else {})
+    cruise = cruise_from_rest(summary) or (rest[0] if rest else {})
     reached = [s["mean_cruise_speed_m_s"] for s in rest]
     follows = len(reached) > 1 and all(np.diff(reached) > 0)
     held = sum(1 for s in rest if s.get("speed_error") is not None and s["speed_error"] <= 0.15) if follows else 0
