@@ -14,6 +14,11 @@ DD_SEED_five_link := 1
 # 2.0 s (docs/results/2026-12-16-a-spine-for-four_legged-and-slow-frames-weighted.md).
 DD_SEED_four_link := 0
 DD_SPEED_WEIGHT_four_link := 1
+# alien: from its teacher on the clock base 0.3, unweighted seed 0 swims 0.069 m/s at the slow request (0.045);
+# weighted by 1 / desired speed, seed 1 holds slow / cruise / fast within 9 / 11 / 2 % and answers a 90° turn
+# in 1.5 s (docs/results/2026-12-17-a-clock-base-for-alien.md).
+DD_SEED_alien := 1
+DD_SPEED_WEIGHT_alien := 1
 
 .PHONY: distil-all $(addprefix distil-,$(DISTIL_SWIMMERS))
 
