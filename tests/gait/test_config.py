@@ -227,6 +227,39 @@ def test_beat_locking_pays_a_tail_that_beats_at_the_clocks_phase():
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_beat=0.1))
 
 
+def test_beat_gate_pays_the_beat_while_facing_the_goal_and_not_while_turning_round():
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.simulate import SwimVecEnv, TaskSettings
+
+    rc = cli_config("--swimmer", "five_link", "--clock-hz", "1", "--speed-range", "0.1", "0.5", "--w-beat", "0.2",
+                    "--beat-gate", "2")
+    assert rc.beat_gate == 2.0 and task_settings_for(rc).beat_gate == 2.0
+    assert task_settings_for({"swimmer": "five_link"}).beat_gate == 0.0   # older run folders: paid everywhere
+    paid = {}
+    for gate in (0.0, 2.0):
+        env = SwimVecEnv(3, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                         task_settings=TaskSettings(clock_hz=1.0, speed_range=(0.1, 0.5), w_beat=0.2, beat_gate=gate,
+                                                    init_angular_speed=0.0))
+        env.reset(seed=0, options={"heading": 0.0, "target_direction": (1.0, 0.0), "desired_speed": 0.3})
+        for i, deg in ((1, 90.0), (2, 180.0)):   # one goal ahead, one abeam, one straight behind
+            a = np.radians(deg)
+            env.reset_env(i, {"heading": 0.0, "target_direction": (np.cos(a), np.sin(a)), "desired_speed": 0.3})
+        n = env.single_action_space.shape[0]
+        a = np.full((3, n), 0.5, np.float32)
+        a[:, -1] = 1.0                            # the same tail stroke in every env: the same ungated beat term
+        _, _, _, _, info = env.step(a)
+        paid[gate] = (info["reward_beat"].copy(), info["reward_direction"].copy())
+        env.close()
+    ungated, _ = paid[0.0]
+    gated, direction = paid[2.0]
+    assert np.all(np.abs(ungated) > 1e-3)
+    np.testing.assert_allclose(gated, ungated * direction ** 2, rtol=1e-9)
+    assert abs(gated[0]) > 0.9 * abs(ungated[0])          # facing the goal: nearly the whole term
+    assert abs(gated[2]) < 1e-3 * abs(ungated[2])         # turning round: none of it
+    with pytest.raises(ValueError, match="beat_gate"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(beat_gate=1.0))
+
+
 def test_heading_shaping_pays_the_alignment_gained_and_nothing_else():
     from swimkit.gait.drivers import task_settings_for
     from swimkit.simulate import SwimVecEnv, TaskSettings

@@ -36,7 +36,7 @@ from swimkit.simulate.task import FACING_MEASURES  # noqa: E402
 # option dest -> RunConfig field, PPOConfig field; the aids each --no-<aid> switches off
 _RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "clock_base", "action_smoothing",
                "speed_range", "speed_overshoot", "w_exploration", "w_energy",
-               "energy_bound_scale", "energy_per_metre", "w_beat", "w_heading", "w_facing", "facing_exponent", "facing_measure",
+               "energy_bound_scale", "energy_per_metre", "w_beat", "beat_gate", "w_heading", "w_facing", "facing_exponent", "facing_measure",
                "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
 AID_SWITCHES = ("curriculum", "slerp", "retry", "init_variation", "gait_priors")
@@ -94,6 +94,9 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--w-beat", type=float, default=S, metavar="W",
                    help=f"with --clock-hz: pay up to W a step for the last joint beating at the clock's phase "
                         f"(docs/gait_fluid.md, 'Beat locking'; {d.w_beat})")
+    p.add_argument("--beat-gate", type=float, default=S, metavar="G",
+                   help=f"with --w-beat: multiply the beat term by (direction term)^G, so it pays while facing the "
+                        f"goal and a turn round may stroke at any rate; 0: everywhere ({d.beat_gate})")
     p.add_argument("--w-heading", type=float, default=S, metavar="W",
                    help=f"pay W x the alignment with the target gained each step: the turn is paid as it happens "
                         f"(docs/gait_fluid.md, 'Heading shaping'; {d.w_heading})")

@@ -43,6 +43,7 @@ class RunConfig:
     energy_bound_scale: float = 0.5  # the power (share of sum torque limit x range) it is free below (TaskSettings)
     energy_per_metre: bool = False   # the energy term / desired speed (TaskSettings.energy_per_metre)
     w_beat: float = 0.0              # pay the last joint for beating at the clock's phase (TaskSettings.w_beat)
+    beat_gate: float = 0.0           # the beat term x direction term^G: paid while facing (TaskSettings.beat_gate)
     w_heading: float = 0.0           # pay the turn toward the target as it happens (TaskSettings.w_heading)
     w_facing: float = 0.0            # pay each step facing the target, at any request (TaskSettings.w_facing)
     facing_exponent: float = 1.0     # the facing term's sharpness k (TaskSettings.facing_exponent)

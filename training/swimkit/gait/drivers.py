@@ -106,7 +106,7 @@ def task_settings_for(run_config: Any):
                         energy_per_metre=bool(get("energy_per_metre", d.energy_per_metre)),
                         facing_measure=str(get("facing_measure", d.facing_measure)),
                         **{k: float(get(k, getattr(d, k))) for k in ("speed_overshoot", "w_exploration", "w_energy",
-                                                             "energy_bound_scale", "w_beat", "clock_base",
+                                                             "energy_bound_scale", "w_beat", "beat_gate", "clock_base",
                                                              "w_heading", "w_facing", "facing_exponent")})
 
 

@@ -33,7 +33,9 @@ and a policy may beat at its own rate whatever the request. This term pays for f
 the cosine between the last joint's oscillator phase and the clock's (q = A sin phi gives (x, y) =
 A (sin phi, cos phi)): at most w_beat for a beat locked to the clock at any amplitude, so it sets the
 rate and leaves the amplitude, and with it the speed, to the velocity term. ``eps`` keeps a joint at
-rest from earning it by noise.
+rest from earning it by noise. With ``beat_gate`` G > 0 the term is multiplied by r_direction^G: the
+beat is paid as the swimmer faces its goal, so a turn round is free to stroke at any rate (a fish turns
+with a burst, then cruises at its beat) and the cruise beat still follows the clock.
 Heading shaping (TaskSettings.w_heading > 0, not in the thesis): the turn toward the target is paid
 when it happens, as the change of a potential (Ng, Harada and Russell 1999),
     r_heading = w_heading * (forward_t+1 . target - forward_t . target)
@@ -99,6 +101,7 @@ class TaskSettings:
     energy_per_metre: bool = False       # speed control: the energy term / v_d, i.e. J per metre at the request
     w_beat: float = 0.0                  # > 0 (with a clock): pay the last joint for beating at the clock's phase
     beat_eps: float = 0.05               # rad: below this amplitude the beat term fades (no reward for noise)
+    beat_gate: float = 0.0               # G >= 0: the beat term x r_direction^G (paid while facing the goal); 0 = everywhere
     w_heading: float = 0.0               # > 0: pay the turn toward the target as it happens (heading shaping)
     w_facing: float = 0.0                # > 0: pay each step spent facing the target, at any requested speed
     facing_exponent: float = 1.0         # k >= 1: the facing term is w_facing * r_direction^k (sharper: a tighter hold)
@@ -132,7 +135,7 @@ class SwimTask:
             if len(sr) != 2 or not (np.all(np.isfinite(sr)) and 0.0 < sr[0] <= sr[1]):
                 raise ValueError(f"speed_range must be (low, high) m/s with 0 < low <= high, got {self.task.speed_range}")
             self.task.speed_range = sr
-        for name in ("w_exploration", "w_energy", "energy_bound_scale", "w_beat", "beat_eps", "w_heading", "w_facing"):
+        for name in ("w_exploration", "w_energy", "energy_bound_scale", "w_beat", "beat_eps", "beat_gate", "w_heading", "w_facing"):
             w = getattr(self.task, name)
             if not (w >= 0.0 and np.isfinite(w)):
                 raise ValueError(f"{name} must be finite and >= 0, got {w}")
@@ -150,6 +153,8 @@ class SwimTask:
                              "it needs clock_hz > 0 and speed_range")
         if self.task.energy_per_metre and not self.speed_control:
             raise ValueError("energy_per_metre divides the energy term by the desired speed: it needs speed_range")
+        if self.task.beat_gate > 0 and not self.task.w_beat > 0:
+            raise ValueError("beat_gate gates the beat term by the direction term: it needs w_beat > 0")
         if self.task.w_beat > 0 and not self.task.clock_hz > 0:
             raise ValueError("w_beat pays for beating at the gait clock's phase: it needs clock_hz > 0")
         self.obs_layout = L.gait_observation_layout(self.spec, clock=self.task.clock_hz > 0,
@@ -349,6 +354,8 @@ class SwimTask:
             r_energy = r_energy / self.desired_speed
         r_explore = self.task.w_exploration * np.abs(self.joint_angles() - joints_before).sum(1)
         r_beat = self.task.w_beat * self.beat_locking() if self.task.w_beat > 0 else np.zeros(self.num_envs)
+        if self.task.beat_gate > 0:
+            r_beat = r_beat * r_direction ** self.task.beat_gate
         r_heading = self.task.w_heading * (aligned - aligned_before)
         measure, k = self.task.facing_measure, self.task.facing_exponent
         if measure == "heading":
