@@ -48,6 +48,7 @@ class RunConfig:
     w_facing: float = 0.0            # pay each step facing the target, at any request (TaskSettings.w_facing)
     facing_exponent: float = 1.0     # the facing term's sharpness k (TaskSettings.facing_exponent)
     facing_measure: str = "heading"  # "heading", "travel" or "both" (TaskSettings.facing_measure)
+    velocity_after_turn: float = 0.0  # the velocity term x (1 + W x worst misalignment) (TaskSettings.velocity_after_turn)
     init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)
     checkpoint_every: int = 5        # PPO updates between checkpoints
     out: str = "runs/gait"           # run folder
