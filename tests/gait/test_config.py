@@ -55,6 +55,9 @@ def test_removed_options_load_only_with_the_value_every_run_now_has():
         RunConfig.from_dict({"beat_while_facing": True})
     with pytest.raises(ConfigError, match="velocity_toward_goal=True was removed"):
         RunConfig.from_dict({"velocity_toward_goal": True})
+    assert RunConfig.from_dict({"swimmer": "alien", "velocity_after_turn": 0.0}) == RunConfig(swimmer="alien")
+    with pytest.raises(ConfigError, match="velocity_after_turn=2.0 was removed"):
+        RunConfig.from_dict({"velocity_after_turn": 2.0})
 
 
 @pytest.mark.parametrize("record, message", [
@@ -258,41 +261,6 @@ def test_beat_gate_pays_the_beat_while_facing_the_goal_and_not_while_turning_rou
     assert abs(gated[2]) < 1e-3 * abs(ungated[2])         # turning round: none of it
     with pytest.raises(ValueError, match="beat_gate"):
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(beat_gate=1.0))
-
-
-def test_velocity_after_turn_pays_speed_more_once_the_swimmer_has_faced_away():
-    from swimkit.gait.drivers import task_settings_for
-    from swimkit.simulate import SwimVecEnv, TaskSettings
-
-    rc = cli_config("--swimmer", "five_link", "--speed-range", "0.1", "0.5", "--velocity-after-turn", "2")
-    assert rc.velocity_after_turn == 2.0 and task_settings_for(rc).velocity_after_turn == 2.0
-    assert task_settings_for({"swimmer": "five_link"}).velocity_after_turn == 0.0   # older run folders: unweighted
-    paid = {}
-    for w in (0.0, 2.0):
-        env = SwimVecEnv(3, swimmer="five_link", hydro="simplified", threads=1, seed=0,
-                         task_settings=TaskSettings(speed_range=(0.1, 0.5), velocity_after_turn=w,
-                                                    init_angular_speed=0.0, init_speed=0.0))
-        env.reset(seed=0)
-        for i, deg in enumerate((0.0, 90.0, 180.0)):   # the same start, the goal ahead, abeam, behind
-            a = np.radians(deg)
-            env.reset_env(i, {"heading": 0.0, "target_direction": (np.cos(a), np.sin(a)), "desired_speed": 0.3,
-                              "joint_angles": np.zeros(4), "velocity": np.array([0.2, 0, 0, 0, 0, 0, 0])})
-        n = env.single_action_space.shape[0]
-        rows = []
-        for t in range(3):
-            if t == 2:   # every env now faces its goal straight ahead: only its history differs
-                env.set_target_direction(np.tile([1.0, 0.0], (3, 1)))
-            _, _, _, _, info = env.step(np.full((3, n), 0.5, np.float32))
-            rows.append(info["reward_velocity"].copy())
-        paid[w] = rows
-        env.close()
-    plain, weighted = np.array(paid[0.0]), np.array(paid[2.0])
-    assert np.all(np.abs(plain[-1]) > 1e-3)
-    np.testing.assert_allclose(weighted[-1], plain[-1] * np.array([1.0, 2.0, 3.0]), rtol=1e-6, atol=1e-12)
-    np.testing.assert_allclose(weighted[0, 0], plain[0, 0], rtol=1e-9)    # never faced away: unchanged
-    with pytest.raises(ValueError, match="velocity_after_turn"):
-        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1,
-                   task_settings=TaskSettings(velocity_after_turn=-1.0))
 
 
 def test_heading_shaping_pays_the_alignment_gained_and_nothing_else():

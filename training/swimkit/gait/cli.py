@@ -37,7 +37,7 @@ from swimkit.simulate.task import FACING_MEASURES  # noqa: E402
 _RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "clock_base", "action_smoothing",
                "speed_range", "speed_overshoot", "w_exploration", "w_energy",
                "energy_bound_scale", "energy_per_metre", "w_beat", "beat_gate", "w_heading", "w_facing", "facing_exponent", "facing_measure",
-               "velocity_after_turn", "init_from", "out", "checkpoint_every")
+               "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
 AID_SWITCHES = ("curriculum", "slerp", "retry", "init_variation", "gait_priors")
 RUN_OPTION_DESTS = frozenset({"config", "set", "aid", *_RUN_FIELDS, *_PPO_FIELDS,
@@ -106,10 +106,6 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--facing-exponent", type=float, default=S, metavar="K",
                    help=f"the facing term is W x (direction term)^K: K > 1 also pays a tight heading hold "
                         f"({d.facing_exponent})")
-    p.add_argument("--velocity-after-turn", type=float, default=S, metavar="W",
-                   help=f"multiply the velocity term by 1 + W x the farthest the swimmer has faced from its target "
-                        f"this episode (0-1): pays getting up to speed after a turn round "
-                        f"(docs/gait_fluid.md, 'Speed after a turn'; {d.velocity_after_turn})")
     p.add_argument("--facing-measure", choices=FACING_MEASURES, default=S,
                    help=f"what the facing term aligns with the goal: the body's heading, its travel (the 1-s "
                         f"mean velocity, paid at the requested pace), or the mean of the plain heading term and "

@@ -48,7 +48,6 @@ class RunConfig:
     w_facing: float = 0.0            # pay each step facing the target, at any request (TaskSettings.w_facing)
     facing_exponent: float = 1.0     # the facing term's sharpness k (TaskSettings.facing_exponent)
     facing_measure: str = "heading"  # "heading", "travel" or "both" (TaskSettings.facing_measure)
-    velocity_after_turn: float = 0.0  # the velocity term x (1 + W x worst misalignment) (TaskSettings.velocity_after_turn)
     init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)
     checkpoint_every: int = 5        # PPO updates between checkpoints
     out: str = "runs/gait"           # run folder
@@ -60,7 +59,7 @@ class RunConfig:
     EXECUTION: ClassVar[tuple[str, ...]] = ("out", "checkpoint_every", "sim_threads")
     # Measured and dropped (docs/results/2026-12-13-dropped-options.md); recorded configs load with these values.
     removed_options: ClassVar[dict[str, Any]] = {"velocity_per_request": False, "beat_while_facing": False,
-                                                  "velocity_toward_goal": False}
+                                                  "velocity_toward_goal": False, "velocity_after_turn": 0.0}
 
     def __post_init__(self) -> None:
         if self.hydro not in HYDRO_MODELS:

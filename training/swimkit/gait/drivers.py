@@ -107,8 +107,7 @@ def task_settings_for(run_config: Any):
                         facing_measure=str(get("facing_measure", d.facing_measure)),
                         **{k: float(get(k, getattr(d, k))) for k in ("speed_overshoot", "w_exploration", "w_energy",
                                                              "energy_bound_scale", "w_beat", "beat_gate", "clock_base",
-                                                             "w_heading", "w_facing", "facing_exponent",
-                                                             "velocity_after_turn")})
+                                                             "w_heading", "w_facing", "facing_exponent")})
 
 
 class SwimDriver:

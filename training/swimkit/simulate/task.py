@@ -56,12 +56,6 @@ so a body that faces its goal while crabbing past it is not paid, nor one that t
 pace factor makes it the same at every request (the velocity term pays in m/s). ``"both"`` pays the mean
 of the plain heading term (k = 1: it pays turning toward the goal from the start of the turn) and the
 travel term with k (it pays the course once there): w_facing * (r_direction + travel term) / 2.
-Speed after a turn (TaskSettings.velocity_after_turn W > 0, not in the thesis): the velocity term is
-multiplied by 1 + W m, m = max over the episode so far of (1 - forward . target) / 2, the farthest the
-swimmer has faced from its target (0 while it has always faced it, 1 once it has faced straight away).
-A turn round makes a swimmer slower once it faces its goal again than one that started facing it
-(measured on alien); this pays getting up to the request after turning more than the same speed
-straight ahead, and, through the tent, no more for overshooting it.
 """
 from __future__ import annotations
 
@@ -112,7 +106,6 @@ class TaskSettings:
     w_facing: float = 0.0                # > 0: pay each step spent facing the target, at any requested speed
     facing_exponent: float = 1.0         # k >= 1: the facing term is w_facing * r_direction^k (sharper: a tighter hold)
     facing_measure: str = "heading"      # what the facing term aligns with the target: FACING_MEASURES
-    velocity_after_turn: float = 0.0     # W >= 0: the velocity term x (1 + W x the episode's worst misalignment so far)
 
 
 class SwimTask:
@@ -142,8 +135,7 @@ class SwimTask:
             if len(sr) != 2 or not (np.all(np.isfinite(sr)) and 0.0 < sr[0] <= sr[1]):
                 raise ValueError(f"speed_range must be (low, high) m/s with 0 < low <= high, got {self.task.speed_range}")
             self.task.speed_range = sr
-        for name in ("w_exploration", "w_energy", "energy_bound_scale", "w_beat", "beat_eps", "beat_gate", "w_heading", "w_facing",
-                     "velocity_after_turn"):
+        for name in ("w_exploration", "w_energy", "energy_bound_scale", "w_beat", "beat_eps", "beat_gate", "w_heading", "w_facing"):
             w = getattr(self.task, name)
             if not (w >= 0.0 and np.isfinite(w)):
                 raise ValueError(f"{name} must be finite and >= 0, got {w}")
@@ -190,7 +182,6 @@ class SwimTask:
         self.vel_hist = np.zeros((N, self.task.velocity_window, 2))
         self.vel_count = np.zeros(N, dtype=int)
         self.steps = np.zeros(N, dtype=int)
-        self.misaligned = np.zeros(N)    # velocity_after_turn: max over the episode of (1 - forward . target) / 2
 
     # -- helpers -----------------------------------------------------------------------------
     def action_to_targets(self, action: np.ndarray) -> np.ndarray:
@@ -310,7 +301,6 @@ class SwimTask:
         self.steps[i] = 0
         self.clock_phase[i] = 0.0
         self.aid[i] = 0.0
-        self.misaligned[i] = 0.5 * (1.0 - self.alignment()[i])
 
     def check_speed(self, v) -> float:
         """A desired speed (m/s) as a float; ValueError when not finite and > 0 or without speed control."""
@@ -358,9 +348,6 @@ class SwimTask:
             r_velocity = r_velocity - (1.0 + self.task.speed_overshoot) * over
         aligned = self.alignment()
         r_direction = direction_term(aligned)
-        self.misaligned = np.maximum(self.misaligned, 0.5 * (1.0 - aligned))
-        if self.task.velocity_after_turn > 0:
-            r_velocity = r_velocity * (1.0 + self.task.velocity_after_turn * self.misaligned)
         power = np.asarray(rep["power"], float)
         r_energy = np.where(power >= self.energy_bound, -self.task.w_energy * (power - self.energy_bound), 0.0)
         if self.task.energy_per_metre:  # W / (m/s) = J/m: the same price per metre at every requested pace
