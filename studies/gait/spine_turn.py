@@ -20,8 +20,12 @@ Given several ``--start-phase`` values, it ends with a ``by_start`` line per str
 start, worst and best) and a ``sweep`` line (the best worst-case turn; how many strokes turn 137.5 deg, what
 15 of 16 goals need, from some start and from every start; the median stroke's best-minus-worst).
 
-``--write-config YAML`` writes the spined body as a swimmer config (named ``four_legged_spine``) that
-``train-gait --swimmer YAML`` takes, and stops.
+``--midline tail`` keeps the body rigid and hangs a tail on its rear tip instead (``--tail-length`` m, a
+capsule as thick as a thigh): the other midline mechanism a body can turn with. The ``--spine-*`` options
+then drive the tail (its range, torque, bias, flap), and the axis is the body capsule's own.
+
+``--write-config YAML`` writes the changed body as a swimmer config (named ``four_legged_spine`` or
+``four_legged_tail``) that ``train-gait --swimmer YAML`` takes, and stops.
 
 Takes the options above; hands on JSON lines (the stroke, ``turned_deg_by_deadline``, ``turn_rate_deg_s``,
 the cruise speed and cost of transport as ``gait-eval`` measures them).
@@ -40,6 +44,7 @@ from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, co
                                              parse_swimmer, read_config_file)
 
 SPINE = "spine"
+TAIL = "tail"
 
 
 def spined_config(limit: float, torque: float) -> dict:
@@ -67,9 +72,32 @@ def spined_config(limit: float, torque: float) -> dict:
     return data
 
 
-def spined(limit: float, torque: float) -> SwimmerSpec:
-    """``spined_config``, checked as a config file is."""
-    return parse_swimmer(spined_config(limit, torque), f"four_legged (body split by a spine, +-{limit:g} rad)")
+def tailed_config(limit: float, torque: float, length: float) -> dict:
+    """four_legged, body rigid, with a link ``tail`` of ``length`` m hung on the body capsule's rear tip by a
+    midline joint ``tail`` of range +-``limit`` rad and torque ``torque`` N m (gains as ``spined_config``'s).
+    The tail is as thick as the upper legs, so it adds little mass; it comes last among the joints, as a
+    branch of the root may (depth-first)."""
+    data = read_config_file(config_path("four_legged"))
+    body = data["links"][0]
+    rear = body["capsule"]["to"]
+    thigh = next(l for l in data["links"] if l["name"].endswith("_upper"))["capsule"]["radius"]
+    data["links"].append({"name": TAIL, "capsule": {"from": [0.0, 0.0], "to": [-length, 0.0], "radius": thigh}})
+    data["joints"].append({"name": TAIL, "parent": body["name"], "child": TAIL, "anchor": list(rear),
+                           "limits": [-limit, limit], "torque_limit": torque, "kp": torque, "kd": torque / 20})
+    data["name"] = f"{data['name']}_tail"
+    data["description"] = f"{data['description']} A {length:g} m tail on the rear tip, +-{limit:g} rad, {torque:g} N m."
+    return data
+
+
+def midline_config(kind: str, limit: float, torque: float, tail_length: float) -> dict:
+    """The changed body ``kind`` (``spine`` or ``tail``) as a config dict."""
+    return spined_config(limit, torque) if kind == SPINE else tailed_config(limit, torque, tail_length)
+
+
+def spined(limit: float, torque: float, kind: str = SPINE, tail_length: float = 0.2) -> SwimmerSpec:
+    """``midline_config``, checked as a config file is."""
+    what = "body split by a spine" if kind == SPINE else f"a {tail_length:g} m tail"
+    return parse_swimmer(midline_config(kind, limit, torque, tail_length), f"four_legged ({what}, +-{limit:g} rad)")
 
 
 def main() -> None:
@@ -82,6 +110,8 @@ def main() -> None:
     ap.add_argument("--spine-amp", type=float, nargs="+", default=[0.0], help="flap, share of half the range")
     ap.add_argument("--spine-phase", type=float, nargs="+", default=[0.0], help="flap's phase ahead of the legs (rad)")
     ap.add_argument("--start-phase", type=float, nargs="+", default=[0.0], help="where in its cycle the stroke starts (rad)")
+    ap.add_argument("--midline", choices=(SPINE, TAIL), default=SPINE, help="split the body by a spine, or add a tail")
+    ap.add_argument("--tail-length", type=float, default=0.2, help="with --midline tail: the tail's length, m")
     ap.add_argument("--spine-limit", type=float, default=0.8)
     ap.add_argument("--spine-torque", type=float, default=60.0)
     ap.add_argument("--grid", type=int, default=80)
@@ -96,14 +126,16 @@ def main() -> None:
             raise SystemExit(f"{name}: every value must be in [{lo}, {hi}], got {values}")
     if any(not v > 0 for v in a.hz):
         raise SystemExit(f"--hz: every value must be > 0, got {a.hz}")
+    if not a.tail_length > 0:
+        raise SystemExit(f"--tail-length: must be > 0, got {a.tail_length}")
     try:
-        spec = spined(a.spine_limit, a.spine_torque)
+        spec = spined(a.spine_limit, a.spine_torque, a.midline, a.tail_length)
     except SwimmerConfigError as e:
-        raise SystemExit(f"--spine-limit / --spine-torque: {e}")
+        raise SystemExit(f"--spine-limit / --spine-torque / --tail-length: {e}")
     if a.write_config:
         import yaml
         with open(a.write_config, "w") as f:
-            yaml.safe_dump(spined_config(a.spine_limit, a.spine_torque), f, sort_keys=False)
+            yaml.safe_dump(midline_config(a.midline, a.spine_limit, a.spine_torque, a.tail_length), f, sort_keys=False)
         load_swimmer(a.write_config)
         print(json.dumps({"wrote": a.write_config, "name": spec.name, "joints": list(spec.joint_names)}))
         return
@@ -111,8 +143,8 @@ def main() -> None:
     combos = [c for c in itertools.product(a.hz, a.legs_amp, a.legs_right_amp, a.spine_bias, a.spine_amp, a.spine_phase,
                                            a.legs_left_amp, a.start_phase) if c[4] > 0 or c[5] == a.spine_phase[0]]
     hz, legs_amp, right, bias, samp, sphase, left, start = (np.array(c, float) for c in zip(*combos))
-    spine = list(spec.joint_names).index(SPINE)
-    layout = limb_layout(spec)          # the back legs are limbs of the rear half; the spine is on the midline
+    spine = list(spec.joint_names).index(a.midline)
+    layout = limb_layout(spec)          # the back legs are limbs of the rear half; a spine or tail is on the midline
     zeros = np.zeros(len(combos))
     st = AssessSettings(grid=a.grid, threads=a.threads, directions=len(combos))
     clock = {"t": 0.0, "dt": SimSettings().control_dt}
@@ -128,14 +160,16 @@ def main() -> None:
     w = window_steps(ro, st)
     turned, rate = turn_measures(ro["heading"], ro["dt"], st.heading_deadline_s, w)
     # The whole body's axis, rear tip to front tip: a bent body points its head further round than itself.
-    front_tip, rear_tip = 0, 2 * spec.link_names.index("body_rear") + 1     # _capsule_ends: 2 per link, a then b
+    rear_link = "body_rear" if a.midline == SPINE else spec.link_names[0]
+    front_tip, rear_tip = 0, 2 * spec.link_names.index(rear_link) + 1     # _capsule_ends: 2 per link, a then b
     axis = ro["ends"][:, :, front_tip] - ro["ends"][:, :, rear_tip]
     axis_turned, _ = turn_measures(np.arctan2(axis[..., 1], axis[..., 0]), ro["dt"], st.heading_deadline_s, w)
     rows = []
     for k, row in enumerate(measure(ro, st)):
         rows.append({"hz": hz[k], "legs_amp": legs_amp[k], "legs_left_amp": left[k], "legs_right_amp": right[k],
                           "start_phase": start[k], "spine_bias": bias[k],
-                          "spine_amp": samp[k], "spine_phase": sphase[k], "spine_limit": a.spine_limit,
+                          "spine_amp": samp[k], "spine_phase": sphase[k], "midline": a.midline,
+                          "tail_length": a.tail_length if a.midline == TAIL else None, "spine_limit": a.spine_limit,
                           "spine_torque": a.spine_torque, "grid": a.grid,
                           **{key: row[key] for key in ("cruise_speed_m_s", "cost_of_transport_j_per_m", "diverged")},
                           "turned_deg_by_deadline": round(float(turned[k]), 1),

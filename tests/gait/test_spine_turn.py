@@ -126,3 +126,33 @@ def test_limbs_hung_on_the_rear_half_are_still_limbs_and_the_spine_is_midline():
     for got, want in zip((depth, pair, side), rigid):
         np.testing.assert_array_equal(got[legs], want)
     assert (pair[spine], side[spine]) == (-1, 0)
+
+
+def test_the_tailed_body_keeps_the_rigid_body_and_hangs_the_tail_on_its_rear_tip(tmp_path):
+    out = subprocess.run([sys.executable, str(STUDY), "--midline", "tail", "--tail-length", "0.3", "--spine-limit", "1.0",
+                          "--write-config", str(tmp_path / "t.yaml")], capture_output=True, text=True, check=True,
+                         cwd=ROOT).stdout
+    spec, rigid = load_swimmer(tmp_path / "t.yaml"), load_swimmer("four_legged")
+    assert json.loads(out)["name"] == spec.name == "four_legged_tail"
+    assert list(spec.joint_names) == [*rigid.joint_names, "tail"]
+    tail = spec.joints[-1]
+    assert tail.parent == "body" and (tail.lower, tail.upper) == (-1.0, 1.0)
+    assert tail.anchor == pytest.approx((-rigid.links[0].length / 2, 0.0))     # the body capsule's rear tip
+    assert spec.links[-1].length == pytest.approx(0.3) and spec.links[0].length == pytest.approx(rigid.links[0].length)
+    (pair, side) = limb_layout(spec)[1:]
+    assert (pair[-1], side[-1]) == (-1, 0)                                     # a midline joint, not a limb
+    bad = subprocess.run([sys.executable, str(STUDY), "--midline", "tail", "--tail-length", "0"],
+                         capture_output=True, text=True, cwd=ROOT)
+    assert bad.returncode != 0 and "--tail-length" in bad.stderr
+
+
+def test_a_tail_bent_toward_the_turn_turns_the_rowing_body_further():
+    """24² fluid, 10 s: legs rowing against each other, the tail straight, then held bent to one side and the other."""
+    out = subprocess.run([sys.executable, str(STUDY), "--midline", "tail", "--spine-limit", "1.0", "--spine-bias", "0",
+                          "-1", "1", "--grid", "24", "--threads", "1"], capture_output=True, text=True, check=True,
+                         cwd=ROOT).stdout
+    rows = {r["spine_bias"]: r for r in map(json.loads, out.strip().splitlines())}
+    assert {r["midline"] for r in rows.values()} == {"tail"} and not any(r["diverged"] for r in rows.values())
+    straight, toward, away = (rows[b]["turned_deg_by_deadline"] for b in (0.0, -1.0, 1.0))
+    assert toward > straight + 15 > away + 15                    # a rudder: it adds to the turn or takes from it
+    assert rows[0.0]["axis_turned_deg_by_deadline"] == rows[0.0]["turned_deg_by_deadline"]   # a rigid body's axis
