@@ -94,7 +94,7 @@ def midline_config(kind: str, limit: float, torque: float, tail_length: float) -
     return spined_config(limit, torque) if kind == SPINE else tailed_config(limit, torque, tail_length)
 
 
-def spined(limit: float, torque: float, kind: str = SPINE, tail_length: float = 0.2) -> SwimmerSpec:
+def midline_body(kind: str, limit: float, torque: float, tail_length: float) -> SwimmerSpec:
     """``midline_config``, checked as a config file is."""
     what = "body split by a spine" if kind == SPINE else f"a {tail_length:g} m tail"
     return parse_swimmer(midline_config(kind, limit, torque, tail_length), f"four_legged ({what}, +-{limit:g} rad)")
@@ -117,7 +117,7 @@ def main() -> None:
     ap.add_argument("--grid", type=int, default=80)
     ap.add_argument("--smoothing", type=float, default=0.2, help="actuator filter b (TaskSettings.action_smoothing)")
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--write-config", metavar="YAML", help="write the spined body as a swimmer config and stop")
+    ap.add_argument("--write-config", metavar="YAML", help="write the changed body (spined or tailed) as a swimmer config and stop")
     a = ap.parse_args()
     for name, values, lo, hi in (("--legs-amp", a.legs_amp, 0, 1), ("--legs-right-amp", a.legs_right_amp, -1, 1),
                                  ("--legs-left-amp", a.legs_left_amp, -1, 1),
@@ -129,7 +129,7 @@ def main() -> None:
     if not a.tail_length > 0:
         raise SystemExit(f"--tail-length: must be > 0, got {a.tail_length}")
     try:
-        spec = spined(a.spine_limit, a.spine_torque, a.midline, a.tail_length)
+        spec = midline_body(a.midline, a.spine_limit, a.spine_torque, a.tail_length)
     except SwimmerConfigError as e:
         raise SystemExit(f"--spine-limit / --spine-torque / --tail-length: {e}")
     if a.write_config:

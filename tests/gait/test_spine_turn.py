@@ -118,7 +118,7 @@ def test_warm_start_grafts_a_policy_onto_a_body_with_an_added_joint(tmp_path):
 def test_limbs_hung_on_the_rear_half_are_still_limbs_and_the_spine_is_midline():
     """``stroke_prior.limb_layout`` on the spined body: every leg keeps the rigid body's place (depth, pair,
     side); the spine is a midline joint."""
-    spec = _study().spined(1.5, 60.0)
+    spec = _study().midline_body("spine", 1.5, 60.0, 0.2)
     depth, pair, side = limb_layout(spec)
     rigid = limb_layout(load_swimmer("four_legged"))
     spine = list(spec.joint_names).index("spine")
