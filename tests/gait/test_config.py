@@ -296,6 +296,41 @@ def test_heading_shaping_pays_the_alignment_gained_and_nothing_else():
         SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(w_heading=-1))
 
 
+def test_heading_shaping_by_angle_pays_each_degree_the_same_from_straight_behind():
+    from swimkit.gait.drivers import task_settings_for
+    from swimkit.simulate import SwimVecEnv, TaskSettings
+
+    rc = cli_config("--swimmer", "five_link", "--w-heading", "2", "--heading-measure", "angle")
+    assert task_settings_for(rc).heading_measure == "angle"
+    assert task_settings_for({"swimmer": "five_link"}).heading_measure == "alignment"   # older run folders
+    w, turned = 2.0, {}
+    for measure in ("alignment", "angle"):
+        env = SwimVecEnv(2, swimmer="five_link", hydro="simplified", threads=1, seed=0,
+                         task_settings=TaskSettings(w_heading=w, heading_measure=measure, init_angular_speed=0.0))
+        env.reset(seed=0)
+        for i, a in enumerate((np.pi - 0.05, np.pi / 2)):   # a goal nearly straight behind, and one at 90° left
+            env.reset_env(i, {"heading": 0.0, "target_direction": (np.cos(a), np.sin(a))})
+        n = env.single_action_space.shape[0]
+        rng = np.random.default_rng(1)
+        terms = []
+        for _ in range(120):
+            _, _, _, _, info = env.step(rng.uniform(0, 1, (2, n)).astype(np.float32))
+            terms.append(info["reward_heading"].copy())
+        heading = info["root_heading"].copy()
+        turned[measure] = (np.array(terms).sum(0), heading)
+        env.close()
+    total, heading = turned["angle"]
+    for i, a in enumerate((np.pi - 0.05, np.pi / 2)):   # it telescopes to w x the error angle lost / 90°
+        err_end = abs(np.angle(np.exp(1j * (a - heading[i]))))
+        assert total[i] == pytest.approx(w * (a - err_end) / (np.pi / 2), abs=1e-6)
+    assert abs(total[0]) > 0.01   # the random strokes turned the body
+    # the same strokes near straight behind: the cosine pays a quarter of what the angle pays (its slope is sin e)
+    cos_total = turned["alignment"][0][0]
+    assert abs(cos_total) < 0.5 * abs(total[0])
+    with pytest.raises(ValueError, match="heading_measure"):
+        SwimVecEnv(1, swimmer="five_link", hydro="simplified", threads=1, task_settings=TaskSettings(heading_measure="cos"))
+
+
 def test_facing_pays_the_direction_term_on_its_own_at_any_requested_speed():
     from swimkit.gait.drivers import task_settings_for
     from swimkit.simulate import SwimVecEnv, TaskSettings

@@ -31,12 +31,12 @@ swimkit.limit_blas_threads()  # before anything imports numpy
 from . import options  # noqa: E402
 from .config import HYDRO_MODELS, RunConfig, read_config  # noqa: E402
 from .options import ConfigError  # noqa: E402
-from swimkit.simulate.task import FACING_MEASURES  # noqa: E402
+from swimkit.simulate.task import FACING_MEASURES, HEADING_MEASURES  # noqa: E402
 
 # option dest -> RunConfig field, PPOConfig field; the aids each --no-<aid> switches off
 _RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "clock_base", "action_smoothing",
                "speed_range", "speed_overshoot", "w_exploration", "w_energy",
-               "energy_bound_scale", "energy_per_metre", "w_beat", "beat_gate", "w_heading", "w_facing", "facing_exponent", "facing_measure",
+               "energy_bound_scale", "energy_per_metre", "w_beat", "beat_gate", "w_heading", "heading_measure", "w_facing", "facing_exponent", "facing_measure",
                "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
 AID_SWITCHES = ("curriculum", "slerp", "retry", "init_variation", "gait_priors")
@@ -100,6 +100,9 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--w-heading", type=float, default=S, metavar="W",
                    help=f"pay W x the alignment with the target gained each step: the turn is paid as it happens "
                         f"(docs/gait_fluid.md, 'Heading shaping'; {d.w_heading})")
+    p.add_argument("--heading-measure", choices=HEADING_MEASURES, default=S,
+                   help=f"the heading shaping's potential: the alignment (cosine, flat where a turn round "
+                        f"starts) or the heading error's angle (the same pay per degree) ({d.heading_measure})")
     p.add_argument("--w-facing", type=float, default=S, metavar="W",
                    help=f"pay W x the direction term each step, at any requested speed: facing the goal sooner "
                         f"pays a slow request as much as a fast one (docs/gait_fluid.md, 'Facing'; {d.w_facing})")

@@ -45,6 +45,7 @@ class RunConfig:
     w_beat: float = 0.0              # pay the last joint for beating at the clock's phase (TaskSettings.w_beat)
     beat_gate: float = 0.0           # the beat term x direction term^G: paid while facing (TaskSettings.beat_gate)
     w_heading: float = 0.0           # pay the turn toward the target as it happens (TaskSettings.w_heading)
+    heading_measure: str = "alignment"  # its potential: "alignment" or "angle" (TaskSettings.heading_measure)
     w_facing: float = 0.0            # pay each step facing the target, at any request (TaskSettings.w_facing)
     facing_exponent: float = 1.0     # the facing term's sharpness k (TaskSettings.facing_exponent)
     facing_measure: str = "heading"  # "heading", "travel" or "both" (TaskSettings.facing_measure)

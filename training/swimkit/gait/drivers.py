@@ -105,6 +105,7 @@ def task_settings_for(run_config: Any):
                         speed_range=None if sr is None else (float(sr[0]), float(sr[1])),
                         energy_per_metre=bool(get("energy_per_metre", d.energy_per_metre)),
                         facing_measure=str(get("facing_measure", d.facing_measure)),
+                        heading_measure=str(get("heading_measure", d.heading_measure)),
                         **{k: float(get(k, getattr(d, k))) for k in ("speed_overshoot", "w_exploration", "w_energy",
                                                              "energy_bound_scale", "w_beat", "beat_gate", "clock_base",
                                                              "w_heading", "w_facing", "facing_exponent")})

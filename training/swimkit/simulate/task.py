@@ -42,6 +42,11 @@ when it happens, as the change of a potential (Ng, Harada and Russell 1999),
 with both alignments taken against the step's target. Over an episode it sums to w_heading times the
 alignment gained, so a policy that turns round earns the same whichever way it wiggles on the way, and
 the velocity term's product with the direction term no longer has to carry the turn on its own.
+The cosine is flat where the turn round starts (its slope is sin e, zero at e = 180 deg), so with
+``heading_measure = "angle"`` the potential is the heading error e itself,
+    r_heading = w_heading * (e_t - e_t+1) / (pi / 2)
+which pays each degree turned the same from straight behind to straight ahead; a whole turn round
+still sums to 2 w_heading, as the cosine's does.
 Facing (TaskSettings.w_facing > 0, not in the thesis): the direction term is also paid on its own,
     r_facing = w_facing * r_direction
 each step, whatever the requested speed. Through the product r_velocity * r_direction a step spent
@@ -69,6 +74,7 @@ from swimkit.simulate.swimmer_config import SwimmerSpec, load_swimmer
 
 
 FACING_MEASURES = ("heading", "travel", "both")   # TaskSettings.facing_measure
+HEADING_MEASURES = ("alignment", "angle")         # TaskSettings.heading_measure
 
 
 def direction_term(alignment):
@@ -103,6 +109,7 @@ class TaskSettings:
     beat_eps: float = 0.05               # rad: below this amplitude the beat term fades (no reward for noise)
     beat_gate: float = 0.0               # G >= 0: the beat term x r_direction^G (paid while facing the goal); 0 = everywhere
     w_heading: float = 0.0               # > 0: pay the turn toward the target as it happens (heading shaping)
+    heading_measure: str = "alignment"   # the shaping potential: HEADING_MEASURES (cosine, or the error angle)
     w_facing: float = 0.0                # > 0: pay each step spent facing the target, at any requested speed
     facing_exponent: float = 1.0         # k >= 1: the facing term is w_facing * r_direction^k (sharper: a tighter hold)
     facing_measure: str = "heading"      # what the facing term aligns with the target: FACING_MEASURES
@@ -139,6 +146,8 @@ class SwimTask:
             w = getattr(self.task, name)
             if not (w >= 0.0 and np.isfinite(w)):
                 raise ValueError(f"{name} must be finite and >= 0, got {w}")
+        if self.task.heading_measure not in HEADING_MEASURES:
+            raise ValueError(f"heading_measure must be one of {HEADING_MEASURES}, got {self.task.heading_measure!r}")
         if self.task.facing_measure not in FACING_MEASURES:
             raise ValueError(f"facing_measure must be one of {FACING_MEASURES}, got {self.task.facing_measure!r}")
         if not (self.task.facing_exponent >= 1.0 and np.isfinite(self.task.facing_exponent)):
@@ -356,7 +365,11 @@ class SwimTask:
         r_beat = self.task.w_beat * self.beat_locking() if self.task.w_beat > 0 else np.zeros(self.num_envs)
         if self.task.beat_gate > 0:
             r_beat = r_beat * r_direction ** self.task.beat_gate
-        r_heading = self.task.w_heading * (aligned - aligned_before)
+        if self.task.heading_measure == "angle":   # error angles in [0, pi]: the same pay per degree turned
+            gained = np.arccos(np.clip(aligned_before, -1.0, 1.0)) - np.arccos(np.clip(aligned, -1.0, 1.0))
+            r_heading = self.task.w_heading * gained / (0.5 * np.pi)
+        else:
+            r_heading = self.task.w_heading * (aligned - aligned_before)
         measure, k = self.task.facing_measure, self.task.facing_exponent
         if measure == "heading":
             r_facing = self.task.w_facing * r_direction ** k
