@@ -324,7 +324,7 @@ def test_heading_shaping_by_angle_pays_each_degree_the_same_from_straight_behind
         err_end = abs(np.angle(np.exp(1j * (a - heading[i]))))
         assert total[i] == pytest.approx(w * (a - err_end) / (np.pi / 2), abs=1e-6)
     assert abs(total[0]) > 0.01   # the random strokes turned the body
-    # the same strokes near straight behind: the cosine pays a quarter of what the angle pays (its slope is sin e)
+    # the same strokes near straight behind: the cosine pays about a quarter of what the angle pays (its slope is sin e)
     cos_total = turned["alignment"][0][0]
     assert abs(cos_total) < 0.5 * abs(total[0])
     with pytest.raises(ValueError, match="heading_measure"):

@@ -98,7 +98,7 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    help=f"with --w-beat: multiply the beat term by (direction term)^G, so it pays while facing the "
                         f"goal and a turn round may stroke at any rate; 0: everywhere ({d.beat_gate})")
     p.add_argument("--w-heading", type=float, default=S, metavar="W",
-                   help=f"pay W x the alignment with the target gained each step: the turn is paid as it happens "
+                   help=f"pay W x the alignment with the target (or, --heading-measure angle, the error angle) gained each step: the turn is paid as it happens "
                         f"(docs/gait_fluid.md, 'Heading shaping'; {d.w_heading})")
     p.add_argument("--heading-measure", choices=HEADING_MEASURES, default=S,
                    help=f"the heading shaping's potential: the alignment (cosine, flat where a turn round "
