@@ -40,8 +40,9 @@ class ToySwimVecEnv:
     """N planar 'swimmers' with n joints: forward thrust from joint motion, turning from the mean
     joint angle. Same-step autoreset; records the calls the driver makes."""
 
-    def __init__(self, num_envs=4, n_joints=3, max_episode_steps=16, priors=None, seed=0):
+    def __init__(self, num_envs=4, n_joints=3, max_episode_steps=16, priors=None, seed=0, speed_range=None):
         self.num_envs, self.n = num_envs, n_joints
+        self.speed_range = speed_range  # recorded only: the toy has no speed input
         self.max_episode_steps = max_episode_steps
         self.observation_layout = L.gait_observation_layout(n_joints)
         self.single_observation_space = gym.spaces.Box(-np.inf, np.inf, (self.observation_layout.total,), np.float32)

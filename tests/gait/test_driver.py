@@ -124,3 +124,21 @@ def test_behind_goals_are_drawn_behind_the_start_heading_at_the_asked_rate():
     assert max(offs) > np.pi / 2 and min(offs) < np.pi / 2  # uniform: ahead and behind
     with pytest.raises(ValueError, match="behind_goal_prob"):
         AidConfig(behind_goal_prob=-0.1)
+
+
+def test_slow_requests_come_from_the_lowest_quarter_at_the_asked_rate():
+    def draws(prob, n=64):
+        env = ToySwimVecEnv(num_envs=n, speed_range=(0.03, 0.15))
+        drv = SwimDriver("toy", n, AidConfig(curriculum=False, retry=False, slow_speed_prob=prob), vec_env=env,
+                         seed=0, max_episode_steps=env.max_episode_steps)
+        drv.reset(seed=5)
+        return [o.get("desired_speed") for (_, o) in env.reset_calls[-n:]]
+    every = draws(1.0)
+    assert all(0.03 <= v <= 0.06 for v in every) and max(every) - min(every) > 0.01  # drawn, not fixed
+    some = [v for v in draws(0.5) if v is not None]
+    assert 16 <= len(some) <= 48 and all(0.03 <= v <= 0.06 for v in some)
+    assert all(v is None for v in draws(0.0))  # the task draws over the whole range itself
+    with pytest.raises(ValueError, match="speed range"):
+        SwimDriver("toy", 4, AidConfig(slow_speed_prob=0.5), vec_env=ToySwimVecEnv(), seed=0, max_episode_steps=16)
+    with pytest.raises(ValueError, match="slow_speed_prob"):
+        AidConfig(slow_speed_prob=2.0)

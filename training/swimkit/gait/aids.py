@@ -58,6 +58,9 @@ class AidConfig:
     behind_goal_prob: float = 0.0   # chance the goal is instead drawn within +-22.5 deg of straight behind
                                     # the start heading: the hardest turn, which a uniform goal gives one
                                     # episode in eight
+    slow_speed_prob: float = 0.0    # chance the desired speed is drawn from the lowest quarter of the speed
+                                    # range instead of all of it: the slow request, whose turns round run
+                                    # late (alien), is then met more often than one episode in four
     # retry
     retry: bool = True
     retry_prob: float = 0.5         # chance to retry an episode whose return is below average
@@ -70,7 +73,7 @@ class AidConfig:
     def __post_init__(self) -> None:
         if not self.goal_spread >= 0.0:
             raise ValueError(f"goal_spread must be >= 0 radians, got {self.goal_spread}")
-        for name in ("rest_start_prob", "behind_goal_prob"):
+        for name in ("rest_start_prob", "behind_goal_prob", "slow_speed_prob"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
 

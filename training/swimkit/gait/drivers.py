@@ -74,6 +74,7 @@ class GymDriver:
         self.env.close()
 
 
+SLOW_SHARE = 0.25             # AidConfig.slow_speed_prob: slow requests come from this lowest share of the range
 BEHIND_SPREAD = math.pi / 8   # AidConfig.behind_goal_prob: goals within +-22.5 deg of straight behind
 
 
@@ -135,6 +136,9 @@ class SwimDriver:
         self.aids = aids
         self.max_episode_steps = max_episode_steps
         self.spec = vec_env.swimmer_spec
+        self.speed_range = vec_env.speed_range
+        if aids.slow_speed_prob > 0.0 and self.speed_range is None:
+            raise ValueError("AidConfig.slow_speed_prob draws slow desired speeds: it needs a speed range (--speed-range)")
         self.length = float(self.spec.total_length)
         self.dt = float(vec_env.dt)
         self.obs_dim = int(np.prod(vec_env.single_observation_space.shape))
@@ -184,6 +188,10 @@ class SwimDriver:
         self._kick[i] = float(self.rng.uniform(-1, 1)) * a.init_speed_frac * self.length if a.init_variation else 0.0
         opts: dict[str, Any] = {"heading": heading, "target_direction": self.easing.current[i].copy(),
                                 "reset_fluid": True}
+        # drawn only when asked for, so that seeded runs without slow requests stay as they were
+        if a.slow_speed_prob > 0.0 and self.rng.uniform() < a.slow_speed_prob:
+            lo, hi = self.speed_range
+            opts["desired_speed"] = float(self.rng.uniform(lo, lo + SLOW_SHARE * (hi - lo)))
         # drawn only when asked for, so that seeded runs without rest starts stay as they were
         if a.rest_start_prob > 0.0 and self.rng.uniform() < a.rest_start_prob:
             opts.update({k: v.copy() for k, v in self._rest.items()})

@@ -108,6 +108,7 @@ class SwimVecEnv(gym.vector.VectorEnv):
         settings.max_episode_steps = int(max_episode_steps)
         self._task = SwimTask(num_envs, swimmer, hydro, grid, threads=threads, seed=seed, task=settings)
         self.swimmer_spec = self._task.spec
+        self.speed_range = settings.speed_range  # desired speeds drawn per episode (m/s), None: no speed input
         self.num_envs = num_envs
         self.single_observation_space, self.single_action_space = _spaces(self._task)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
