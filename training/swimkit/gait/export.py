@@ -28,6 +28,17 @@ from .ppo import ActionMap, ActorCritic, PPOConfig, RunningMeanStd
 OPSET = 9
 
 
+def checkpoint_file(source: str | Path) -> Path:
+    """The policy file a run folder (its checkpoint.pt), a checkpoint or a gait_policy.pt names; a missing one
+    is a FileNotFoundError whose message names ``source``."""
+    path = Path(source)
+    if path.is_dir():
+        path = path / "checkpoint.pt"
+    if not path.is_file():
+        raise FileNotFoundError(f"{source}: no such policy (a run folder, checkpoint.pt or gait_policy.pt)")
+    return path
+
+
 class FrozenPolicy:
     """Policy mean + normaliser + action map, loaded from a checkpoint (no envs needed)."""
 
@@ -46,9 +57,7 @@ class FrozenPolicy:
         if isinstance(path, (bytes, bytearray)):
             source: Any = io.BytesIO(path)
         else:
-            source = Path(path)
-            if source.is_dir():
-                source = source / "checkpoint.pt"
+            source = checkpoint_file(path)
         s = torch.load(source, map_location="cpu", weights_only=False)
         ls = s["learner"] if "learner" in s else s
         cfg = PPOConfig.from_dict(ls["config"])

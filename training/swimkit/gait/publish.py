@@ -5,10 +5,11 @@ finished run folder (``publish``, which reads the folder's recorded config.json)
 
     gait_policy.pt      policy-only checkpoint (weights, normaliser, action map, run config)
     gait_policy.onnx    deterministic policy, opset 9, checked against PyTorch with onnxruntime
-    gait_policy.json    the whole run config, the command that retrains it, budget, wall time,
-                        final reward, mean speed to target
+    gait_policy.json    the whole run config, the command that retrains it (or, for a weight average of
+                        two policies, ``averaged_from`` and the command that averages them), budget,
+                        wall time, final reward, mean speed to target
     targets8.png        trajectories toward 8 target directions
-    learning_curve.png  from the run's progress.csv
+    learning_curve.png  from the run's progress.csv (an average has none)
     rollout.mp4 / .png  one unaided episode over the vorticity field (grid fluid), target drawn
 
 ``publish_if_better`` (``gait-publish --from-run RUN --if-better``) first judges the run's policy and
@@ -64,7 +65,11 @@ def publish(run: Path, models: Path, video: bool = True) -> dict[str, Any]:
     onnx_res = export_onnx(pol, dst / "gait_policy.onnx", rc)
     ro = target_rollouts(pol.act, rc, steps=256)
     targets8_figure(ro, dst / "targets8.png", title=f"{sw} gait policy ({rc['hydro']} hydrodynamics)")
-    learning_curve(run / "progress.csv", dst / "learning_curve.png", title=f"{sw} ({rc['hydro']})")
+    averaged = state.get("averaged_from")  # studies/gait/average_policies.py: no training of its own
+    if (run / "progress.csv").is_file():
+        learning_curve(run / "progress.csv", dst / "learning_curve.png", title=f"{sw} ({rc['hydro']})")
+    else:  # the shipped curve was another policy's
+        (dst / "learning_curve.png").unlink(missing_ok=True)
     ev = eval_returns(pol.act, rc, episodes=16)
     clip: dict[str, Any] = {}
     if video:
@@ -74,7 +79,8 @@ def publish(run: Path, models: Path, video: bool = True) -> dict[str, Any]:
             clip = {"video_error": f"{type(e).__name__}: {e}"}
     summ = json.loads((run / "summary.json").read_text()) if (run / "summary.json").exists() else {}
     info = {
-        "swimmer": sw, "command": f"swimkit train-gait --config {dst / 'gait_policy.json'}",
+        "swimmer": sw, "command": average_command(averaged, run) if averaged else
+        f"swimkit train-gait --config {dst / 'gait_policy.json'}",
         "hydro": rc["hydro"], "grid": rc["grid"],
         "env_steps": int(ls["global_step"]), "wall_s": round(float(ls["wall_s"]), 1),
         "final_training_return_last10": summ.get("mean_episode_return"),
@@ -89,8 +95,16 @@ def publish(run: Path, models: Path, video: bool = True) -> dict[str, Any]:
         "run_config": rc,
         "torch_version": torch.__version__,
     }
+    if averaged:
+        info["averaged_from"] = averaged
     (dst / "gait_policy.json").write_text(json.dumps(info, indent=2, default=str) + "\n")
     return info
+
+
+def average_command(averaged: dict[str, Any], run: Path) -> str:
+    """The command that made an averaged policy (``averaged_from``, recorded by average_policies.py)."""
+    return (f"studies/gait/average_policies.py {averaged['a']} {averaged['b']} --weight {averaged['weight_b']} "
+            f"--out {run}")
 
 
 def _assessment(policy: Path, out: Path, swimmer: str, st: AssessSettings, video: bool,

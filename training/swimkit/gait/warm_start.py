@@ -25,6 +25,7 @@ import torch
 
 from swimkit import layouts as L
 
+from .export import checkpoint_file
 from .options import ConfigError
 
 
@@ -95,11 +96,10 @@ def _new_input_stats(name: str, size: int, speed_range: Any) -> tuple[np.ndarray
 
 
 def warm_start(learner: Any, source: str | Path, speed_range: Any = None) -> dict[str, Any]:
-    path = Path(source)
-    if path.is_dir():
-        path = path / "checkpoint.pt"
-    if not path.is_file():
-        raise ConfigError(f"--init-from {source}: no such policy (a run folder, checkpoint.pt or gait_policy.pt)")
+    try:
+        path = checkpoint_file(source)
+    except FileNotFoundError as e:
+        raise ConfigError(f"--init-from {e}") from None
     s = torch.load(path, map_location="cpu", weights_only=False)
     ls, rc = (s["learner"] if "learner" in s else s), s.get("run_config") or {}
     drv = learner.driver
