@@ -231,8 +231,8 @@ def test_the_publish_score_counts_held_speeds_only_when_the_speed_follows_the_re
 def test_a_higher_score_that_loses_the_course_at_cruise_does_not_replace_the_shipped_policy():
     from swimkit.gait.assess import course_lost
 
-    def summary(on_course, start="rest", name="cruise"):
-        return [{"start": "steady", "speed_name": "cruise", "directions": 16, "on_course": 0},
+    def summary(on_course, start="rest", name="cruise", steady=0):
+        return [{"start": "steady", "speed_name": "cruise", "directions": 16, "on_course": steady},
                 {"start": start, "speed_name": name, "directions": 16, "on_course": on_course}]
     assert "14 of 16" in course_lost(summary(14), summary(16)) and "policy to 16" in course_lost(summary(14), summary(16))
     assert course_lost(summary(15), summary(16)) is None     # still 15 of 16: the heading check holds
@@ -240,3 +240,8 @@ def test_a_higher_score_that_loses_the_course_at_cruise_does_not_replace_the_shi
     assert course_lost(summary(9, name="own"), summary(15, name="own")) is not None   # no speed input: its own pace
     older = [{k: v for k, v in s.items() if k != "on_course"} for s in summary(16)]
     assert course_lost(summary(3), older) is None            # a card from before the count never refuses
+    # From a steady start too (alien's average, 2026-12-18: 15 from rest, 9 from steady; the shipped 15 and 16)
+    lost = course_lost(summary(15, steady=9), summary(15, steady=16))
+    assert lost is not None and "from steady" in lost and "9 of 16" in lost
+    assert course_lost(summary(15, steady=15), summary(15, steady=16)) is None
+    assert "from rest" in course_lost(summary(14, steady=16), summary(16, steady=16))

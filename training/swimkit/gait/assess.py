@@ -268,10 +268,15 @@ def assess(policy: Any, rc: dict[str, Any], st: AssessSettings = AssessSettings(
 FISH_LIKE = ("five_link", "four_link", "goldfish")   # the shapes whose Strouhal number is judged
 
 
-def cruise_from_rest(summary: list[dict[str, Any]]) -> dict[str, Any] | None:
-    """The summary row the targets judge at cruise: from rest, at the cruise request (or, without a speed
+def cruise_row(summary: list[dict[str, Any]], start: str) -> dict[str, Any] | None:
+    """The summary row from ``start`` ("rest" or "steady") at the cruise request (or, without a speed
     input, at the policy's own pace); None if there is none."""
-    return next((s for s in summary if s["start"] == "rest" and s["speed_name"] in ("cruise", "own")), None)
+    return next((s for s in summary if s["start"] == start and s["speed_name"] in ("cruise", "own")), None)
+
+
+def cruise_from_rest(summary: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The summary row the targets judge at cruise: from rest (``cruise_row``)."""
+    return cruise_row(summary, "rest")
 
 
 def most_of(directions: int) -> int:
@@ -301,14 +306,17 @@ def targets_met(summary: list[dict[str, Any]], verdict: dict[str, Any], swimmer:
 def course_lost(new: list[dict[str, Any]], shipped: list[dict[str, Any]]) -> str | None:
     """Why a candidate that scores higher must still not replace the shipped policy, or None: the score
     does not see a body that points at its goal while sliding past it, so a shipped policy that travels
-    toward >= 15 of 16 goals at cruise from rest (the distilled controllers' heading check) holds its
-    place against one that does not. Summaries without ``on_course`` (older cards) never refuse."""
-    a, b = cruise_from_rest(new), cruise_from_rest(shipped)
-    if a is None or b is None or "on_course" not in a or "on_course" not in b:
-        return None
-    if b["on_course"] >= most_of(b["directions"]) > a["on_course"]:
-        return (f"at cruise it is on course to {a['on_course']} of {a['directions']} goals, "
-                f"the shipped policy to {b['on_course']}")
+    toward >= 15 of 16 goals at cruise (the distilled controllers' heading check) holds its place against
+    one that does not, from rest and from a steady start alike: a dataset's episodes steer while swimming,
+    and alien's average that held the course from rest only taught a controller that reached 9 of 16
+    headings where the shipped one reached 13. Summaries without ``on_course`` (older cards) never refuse."""
+    for start in ("rest", "steady"):
+        a, b = cruise_row(new, start), cruise_row(shipped, start)
+        if a is None or b is None or "on_course" not in a or "on_course" not in b:
+            continue
+        if b["on_course"] >= most_of(b["directions"]) > a["on_course"]:
+            return (f"at cruise from {start} it is on course to {a['on_course']} of {a['directions']} goals, "
+                    f"the shipped policy to {b['on_course']}")
     return None
 
 

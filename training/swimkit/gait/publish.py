@@ -14,7 +14,8 @@ finished run folder (``publish``, which reads the folder's recorded config.json)
 
 ``publish_if_better`` (``gait-publish --from-run RUN --if-better``) first judges the run's policy and
 the shipped one with the fluid evaluation (``assess``: targets met, then the cruise worst/best ratio)
-and publishes only a better one that keeps the shipped policy's course at cruise (``course_lost``); or
+and publishes only a better one that keeps the shipped policy's course at cruise, from rest and from a steady
+start (``course_lost``); or
 the run's, whatever the scores, when the shipped policy was trained on a body the swimmer's config no
 longer describes (its ``gait_policy.onnx`` geometry differs). It adds::
 
