@@ -44,6 +44,9 @@ def test_removed_options_load_only_with_the_value_every_run_now_has():
     ppo = {**PPOConfig().__dict__, "squash": "clip", "noise_correlation": 0.0}
     assert PPOConfig.from_dict(ppo) == PPOConfig()
     assert AidConfig.from_dict({"aid_mode": "servo"}) == AidConfig()
+    assert AidConfig.from_dict({"goal_switch_prob": 0.0}) == AidConfig()   # removed 2026-12-18
+    with pytest.raises(ConfigError, match="goal_switch_prob=0.5 was removed"):
+        AidConfig.from_dict({"goal_switch_prob": 0.5})
     with pytest.raises(ConfigError, match=r"noise_correlation=0\.9 was removed .*dropped-options"):
         PPOConfig.from_dict({**ppo, "noise_correlation": 0.9})
     with pytest.raises(ConfigError, match="aids: option aid_mode='push' was removed"):

@@ -143,31 +143,3 @@ def test_slow_requests_come_from_the_lowest_quarter_at_the_asked_rate():
     with pytest.raises(ValueError, match="slow_speed_prob"):
         AidConfig(slow_speed_prob=2.0)
 
-
-def test_switched_goals_turn_once_mid_episode_at_the_asked_rate():
-    n, steps = 64, 16
-    env, drv = make(AidConfig(curriculum=False, retry=False, goal_switch_prob=0.5), num_envs=n, max_episode_steps=steps)
-    drv.reset(seed=6)
-    first = drv.easing.goal.copy()
-    at = drv._switch_at.copy()
-    assert 16 <= (at >= 0).sum() <= 48 and all(steps // 4 <= s < 3 * steps // 4 for s in at[at >= 0])
-    changed_at = np.full(n, -1)
-    for t in range(steps - 1):
-        before = drv.easing.goal.copy()
-        drv.step(np.full((n, 3), 0.5))
-        moved = np.abs(drv.easing.goal - before).max(1) > 1e-9
-        assert not (moved & (changed_at >= 0)).any()          # once only
-        changed_at[moved] = t
-    np.testing.assert_array_equal(changed_at >= 0, at >= 0)     # exactly those drawn, at their step
-    np.testing.assert_array_equal(changed_at[at >= 0], at[at >= 0])
-    assert np.abs(drv.easing.goal[at < 0] - first[at < 0]).max() < 1e-12
-    env2, drv2 = make(AidConfig(curriculum=False, retry=False, goal_switch_prob=1.0, behind_goal_prob=1.0),
-                      num_envs=8, max_episode_steps=steps)
-    drv2.reset(seed=7)
-    old = drv2.easing.goal.copy()
-    for _ in range(3 * steps // 4):
-        drv2.step(np.full((8, 3), 0.5))
-    cos = (old * drv2.easing.goal).sum(1)
-    assert np.all(cos < np.cos(np.pi - np.pi / 8) + 1e-9)     # behind the old goal, within 22.5 deg
-    with pytest.raises(ValueError, match="slerp"):
-        AidConfig(goal_switch_prob=0.5, slerp=False)

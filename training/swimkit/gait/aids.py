@@ -58,10 +58,6 @@ class AidConfig:
     behind_goal_prob: float = 0.0   # chance the goal is instead drawn within +-22.5 deg of straight behind
                                     # the start heading: the hardest turn, which a uniform goal gives one
                                     # episode in eight
-    goal_switch_prob: float = 0.0   # chance an episode's goal turns once more, at a step drawn from its middle
-                                    # half, by an angle drawn as a first goal's is (behind_goal_prob applies):
-                                    # a turn begun while already swimming, as a dataset's goals change, which
-                                    # starts from rest or from a slow kick never give (alien crabbed after one)
     slow_speed_prob: float = 0.0    # chance the desired speed is drawn from the lowest quarter of the speed
                                     # range instead of all of it: the slow request, whose turns round run
                                     # late (alien), is then met more often than one episode in four
@@ -72,16 +68,14 @@ class AidConfig:
     gait_priors: bool = True
 
     # options every measurement rejected, with the value all runs now behave as (see options.REMOVED_DOC)
-    removed_options: ClassVar[dict[str, Any]] = {"aid_mode": "servo"}
+    removed_options: ClassVar[dict[str, Any]] = {"aid_mode": "servo", "goal_switch_prob": 0.0}
 
     def __post_init__(self) -> None:
         if not self.goal_spread >= 0.0:
             raise ValueError(f"goal_spread must be >= 0 radians, got {self.goal_spread}")
-        for name in ("rest_start_prob", "behind_goal_prob", "slow_speed_prob", "goal_switch_prob"):
+        for name in ("rest_start_prob", "behind_goal_prob", "slow_speed_prob"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
-        if self.goal_switch_prob > 0.0 and not self.slerp:
-            raise ValueError("goal_switch_prob turns the eased target to a new goal: it needs the slerp aid")
 
     @staticmethod
     def from_dict(d: dict[str, Any], where: str = "AidConfig") -> "AidConfig":

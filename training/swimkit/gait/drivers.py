@@ -160,7 +160,6 @@ class SwimDriver:
         self._obs = np.zeros((num_envs, self.obs_dim), np.float32)
         self._v_prev = np.zeros(num_envs)
         self._kick = np.zeros(num_envs)
-        self._switch_at = np.full(num_envs, -1, np.int64)  # AidConfig.goal_switch_prob: the step the goal turns at
         self._ep_len = np.zeros(num_envs, np.int64)
         self._ep_ret = np.zeros(num_envs)
         self._rest = rest_start(self.spec)  # AidConfig.rest_start_prob
@@ -174,9 +173,9 @@ class SwimDriver:
         from .symmetry import gait_mirror
         return gait_mirror(self.spec, self.obs_layout, self.action_map)
 
-    def _goal_angle(self, heading: float) -> float:
-        """A goal direction (rad, world) for a swimmer heading ``heading``: the spread, then the goals behind."""
+    def _episode_options(self, i: int) -> dict[str, Any]:
         a = self.aids
+        heading = float(self.rng.uniform(-math.pi, math.pi)) if a.init_variation else 0.0
         if a.goal_spread >= math.pi:  # any direction (drawn on its own: seeded runs stay as they were)
             goal_ang = float(self.rng.uniform(-math.pi, math.pi))
         else:
@@ -184,26 +183,7 @@ class SwimDriver:
         # drawn only when asked for, so that seeded runs without it stay as they were
         if a.behind_goal_prob > 0.0 and self.rng.uniform() < a.behind_goal_prob:
             goal_ang = heading + math.pi + float(self.rng.uniform(-BEHIND_SPREAD, BEHIND_SPREAD))
-        return goal_ang
-
-    def _switch_goals(self) -> None:
-        """AidConfig.goal_switch_prob: episodes at their drawn step get a new goal, drawn about the old one
-        (where a swimmer on course is heading); the eased target turns toward it from where it is."""
-        for i in np.flatnonzero(self._ep_len == self._switch_at):
-            old = math.atan2(self.easing.goal[i, 1], self.easing.goal[i, 0])
-            ang = self._goal_angle(old)
-            self.easing.goal[i] = (math.cos(ang), math.sin(ang))
-            self._switch_at[i] = -1
-
-    def _episode_options(self, i: int) -> dict[str, Any]:
-        a = self.aids
-        heading = float(self.rng.uniform(-math.pi, math.pi)) if a.init_variation else 0.0
-        goal_ang = self._goal_angle(heading)
         goal = np.array([math.cos(goal_ang), math.sin(goal_ang)])
-        self._switch_at[i] = -1
-        if a.goal_switch_prob > 0.0 and self.rng.uniform() < a.goal_switch_prob:
-            n = self.max_episode_steps
-            self._switch_at[i] = int(self.rng.integers(n // 4, 3 * n // 4))
         self.easing.reset(i, goal, heading)
         self._kick[i] = float(self.rng.uniform(-1, 1)) * a.init_speed_frac * self.length if a.init_variation else 0.0
         opts: dict[str, Any] = {"heading": heading, "target_direction": self.easing.current[i].copy(),
@@ -253,8 +233,6 @@ class SwimDriver:
         aid = aid + np.where(self._ep_len == 0, self._kick, 0.0)
         self._v_prev = v_fwd
         self.env.set_aid_velocity(aid.astype(np.float64))
-        if a.goal_switch_prob > 0.0:
-            self._switch_goals()
         if a.slerp:
             self.env.set_target_direction(self.easing.step().astype(np.float64))
         obs, rew, term, trunc, infos = self.env.step(actions)
