@@ -24,7 +24,7 @@ import numpy as np
 import torch
 
 from swimkit.files import atomic_torch_save, atomic_write_bytes
-from swimkit.gait.export import checkpoint_file
+from swimkit.gait.export import FrozenPolicy, checkpoint_file
 
 FIRST_LAYERS = ("actor.0", "critic.0")  # the layers that read the normalised observation (ActorCritic)
 SAME = ("hidden_sizes", "activation", "norm_obs", "obs_clip")  # PPOConfig fields the two must share
@@ -62,15 +62,6 @@ def mismatch(a: dict, b: dict) -> str | None:
     return None
 
 
-def normaliser(learner: dict) -> tuple[np.ndarray, np.ndarray]:
-    """(μ, σ) the policy divides its observation by (ones and zeros without norm_obs), as FrozenPolicy does."""
-    dim = learner["model"]["actor.0.weight"].shape[1]
-    if not learner["config"].get("norm_obs", True):
-        return np.zeros(dim), np.ones(dim)
-    rms = learner["obs_rms"]
-    return np.asarray(rms["mean"], np.float64), np.sqrt(np.asarray(rms["var"], np.float64) + 1e-8)
-
-
 def average(a: dict, b: dict, weight: float) -> dict:
     """B's checkpoint with every weight (1 − weight) A + weight B, first layers averaged on the raw observation."""
     why = mismatch(a, b)
@@ -80,7 +71,8 @@ def average(a: dict, b: dict, weight: float) -> dict:
     ma, mb, mo = a["learner"]["model"], b["learner"]["model"], out["learner"]["model"]
     for k in mb:
         mo[k] = ((1.0 - weight) * ma[k].double() + weight * mb[k].double()).to(mb[k].dtype)
-    (mu_a, sd_a), (mu_b, sd_b) = normaliser(a["learner"]), normaliser(b["learner"])
+    mu_a, sd_a = FrozenPolicy.from_state(a).input_normaliser()
+    mu_b, sd_b = FrozenPolicy.from_state(b).input_normaliser()
     for layer in FIRST_LAYERS:
         w_key, b_key = f"{layer}.weight", f"{layer}.bias"
         wa = ma[w_key].double().numpy() / sd_a[None, :]     # the map of the raw observation: W (x − μ) / σ + b

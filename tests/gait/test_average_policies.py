@@ -27,7 +27,7 @@ def study():
 
 def first_layer(state: dict, raw: np.ndarray) -> np.ndarray:
     """The actor's first pre-activation of raw observations, through the state's own normaliser."""
-    mu, sd = study().normaliser(state["learner"])
+    mu, sd = FrozenPolicy.from_state(state).input_normaliser()
     m = state["learner"]["model"]
     return ((raw - mu) / sd) @ m["actor.0.weight"].double().numpy().T + m["actor.0.bias"].double().numpy()
 
@@ -40,11 +40,12 @@ def test_the_ends_are_the_two_policies_and_the_first_layer_is_averaged_on_the_ra
     mod, a, b = study(), load(A), load(B)
     pa, pb = FrozenPolicy.load(A), FrozenPolicy.load(B)
     rng = np.random.default_rng(0)
-    mu, sd = mod.normaliser(b["learner"])
+    mu, sd = pb.input_normaliser()
     raw = mu + rng.normal(size=(32, mu.size)) * sd   # inside both normalisers' clip
-    assert np.abs((raw - mod.normaliser(a["learner"])[0]) / mod.normaliser(a["learner"])[1]).max() < 10
+    mu_a, sd_a = pa.input_normaliser()
+    assert np.abs((raw - mu_a) / sd_a).max() < 10
     for w, ref in ((0.0, pa), (1.0, pb)):
-        got = FrozenPolicy.load(_bytes(mod.average(a, b, w)))
+        got = FrozenPolicy.from_state(mod.average(a, b, w))
         np.testing.assert_allclose(got.act(raw), ref.act(raw), atol=1e-5)
     assert np.abs(pa.act(raw) - pb.act(raw)).max() > 1e-2   # the two differ, so the ends test something
     half = mod.average(a, b, 0.5)
@@ -79,15 +80,3 @@ def test_the_command_writes_a_run_folder_that_loads_and_records_its_recipe(tmp_p
     assert bad.returncode != 0 and "nowhere: no such policy" in bad.stderr
     assert "--weight must be in [0, 1]" in run(A, B, 1.5, tmp_path / "y").stderr
 
-
-def test_a_published_average_names_the_command_that_made_it():
-    from swimkit.gait.publish import average_command
-    cmd = average_command({"a": "x/a.pt", "b": "y/b.pt", "weight_b": 0.75}, Path("runs/s"))
-    assert cmd == "studies/gait/average_policies.py x/a.pt y/b.pt --weight 0.75 --out runs/s"
-
-
-def _bytes(state: dict) -> bytes:
-    import io
-    buf = io.BytesIO()
-    torch.save(state, buf)
-    return buf.getvalue()

@@ -1,5 +1,8 @@
 """gait-publish trains the RunConfig the command line builds and records it whole next to the model."""
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -29,3 +32,20 @@ def test_publish_records_the_run_config_and_refuses_a_folder_with_other_settings
         main(["gait-publish", "--from-run", str(run), "--seed", "1"])
     assert main(["gait-publish", "--from-run", str(run), "--models", "again", "--no-video"]) == 0
     assert read_config(tmp_path / "again/four_link/gait_policy.json") == rc
+
+
+def test_a_published_average_records_its_recipe_and_drops_the_shipped_learning_curve(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["gait-publish", *TINY]) == 0
+    shipped = tmp_path / "published/four_link"
+    assert (shipped / "learning_curve.png").is_file()
+    run = Path("runs/models/four_link_s0")
+    script = Path(__file__).resolve().parents[2] / "studies" / "gait" / "average_policies.py"
+    subprocess.run([sys.executable, str(script), str(run), str(run), "--weight", "0.5", "--out", "avg"],
+                   check=True, capture_output=True, cwd=tmp_path)
+    assert main(["gait-publish", "--from-run", "avg", "--models", "published", "--no-video"]) == 0
+    card = json.loads((shipped / "gait_policy.json").read_text())
+    ckpt = run / "checkpoint.pt"
+    assert card["command"] == f"studies/gait/average_policies.py {ckpt} {ckpt} --weight 0.5 --out avg"
+    assert card["averaged_from"]["weight_b"] == 0.5 and card["averaged_from"]["a"] == str(ckpt)
+    assert not (shipped / "learning_curve.png").exists()   # the trained policy's curve is not this one's

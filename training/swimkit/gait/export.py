@@ -58,7 +58,11 @@ class FrozenPolicy:
             source: Any = io.BytesIO(path)
         else:
             source = checkpoint_file(path)
-        s = torch.load(source, map_location="cpu", weights_only=False)
+        return FrozenPolicy.from_state(torch.load(source, map_location="cpu", weights_only=False))
+
+    @staticmethod
+    def from_state(s: dict[str, Any]) -> "FrozenPolicy":
+        """From a loaded checkpoint dict (a run's checkpoint or a gait_policy.pt's)."""
         ls = s["learner"] if "learner" in s else s
         cfg = PPOConfig.from_dict(ls["config"])
         am = ls["action_map"]
@@ -75,6 +79,13 @@ class FrozenPolicy:
     def obs_dim(self) -> int:
         return int(self.model.actor[0].weight.shape[1])
 
+    def input_normaliser(self) -> tuple[np.ndarray, np.ndarray]:
+        """(mean, std) the observation is normalised by, (x - mean) / std, before the clip; zeros and
+        ones without norm_obs."""
+        if not self.cfg.norm_obs:
+            return np.zeros(self.obs_dim), np.ones(self.obs_dim)
+        return np.asarray(self.obs_rms.mean, np.float64), np.sqrt(np.asarray(self.obs_rms.var, np.float64) + 1e-8)
+
     def module(self) -> nn.Module:
         return _DeterministicPolicy(self)
 
@@ -87,12 +98,10 @@ class FrozenPolicy:
 class _DeterministicPolicy(nn.Module):
     def __init__(self, p: FrozenPolicy):
         super().__init__()
-        norm = p.cfg.norm_obs
-        mean = p.obs_rms.mean if norm else np.zeros(p.obs_dim)
-        std = np.sqrt(p.obs_rms.var + 1e-8) if norm else np.ones(p.obs_dim)
+        mean, std = p.input_normaliser()
         self.register_buffer("mean", torch.tensor(mean, dtype=torch.float32))
         self.register_buffer("inv_std", torch.tensor(1.0 / std, dtype=torch.float32))
-        self.clip = float(p.cfg.obs_clip) if norm else 1e9
+        self.clip = float(p.cfg.obs_clip) if p.cfg.norm_obs else 1e9
         self.actor = p.model.actor
         self.act_map = p.act_map.torch_module()
 
