@@ -78,7 +78,7 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                         f"({d.action_smoothing})")
     p.add_argument("--speed-range", type=float, nargs=2, default=S, metavar=("LOW", "HIGH"),
                    help="observe a desired speed drawn per episode from [LOW, HIGH] m/s and reward holding it "
-                        "(docs/gait.md, 'Speed control'); default: the thesis task, no speed input")
+                        "(docs/gait_fluid.md, 'Speed control'); default: the thesis task, no speed input")
     p.add_argument("--speed-overshoot", type=float, default=S, metavar="K",
                    help=f"with --speed-range: reward lost per m/s above the desired speed, as a multiple of what it "
                         f"earned below ({d.speed_overshoot})")
@@ -93,19 +93,19 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    help="with --speed-range: divide the energy term by the desired speed (J per metre at the request)")
     p.add_argument("--w-beat", type=float, default=S, metavar="W",
                    help=f"with --clock-hz: pay up to W a step for the last joint beating at the clock's phase "
-                        f"(docs/gait_fluid.md, 'Beat locking'; {d.w_beat})")
+                        f"(docs/gait_fluid.md, 'Reward terms'; {d.w_beat})")
     p.add_argument("--beat-gate", type=float, default=S, metavar="G",
                    help=f"with --w-beat: multiply the beat term by (direction term)^G, so it pays while facing the "
                         f"goal and a turn round may stroke at any rate; 0: everywhere ({d.beat_gate})")
     p.add_argument("--w-heading", type=float, default=S, metavar="W",
                    help=f"pay W x the alignment with the target (or, --heading-measure angle, the error angle) gained each step: the turn is paid as it happens "
-                        f"(docs/gait_fluid.md, 'Heading shaping'; {d.w_heading})")
+                        f"(docs/gait_fluid.md, 'Reward terms'; {d.w_heading})")
     p.add_argument("--heading-measure", choices=HEADING_MEASURES, default=S,
                    help=f"the heading shaping's potential: the alignment (cosine, flat where a turn round "
                         f"starts) or the heading error's angle (the same pay per degree) ({d.heading_measure})")
     p.add_argument("--w-facing", type=float, default=S, metavar="W",
                    help=f"pay W x the direction term each step, at any requested speed: facing the goal sooner "
-                        f"pays a slow request as much as a fast one (docs/gait_fluid.md, 'Facing'; {d.w_facing})")
+                        f"pays a slow request as much as a fast one (docs/gait_fluid.md, 'Reward terms'; {d.w_facing})")
     p.add_argument("--facing-exponent", type=float, default=S, metavar="K",
                    help=f"the facing term is W x (direction term)^K: K > 1 also pays a tight heading hold "
                         f"({d.facing_exponent})")
