@@ -108,11 +108,15 @@ class SwimVecEnv(gym.vector.VectorEnv):
         settings.max_episode_steps = int(max_episode_steps)
         self._task = SwimTask(num_envs, swimmer, hydro, grid, threads=threads, seed=seed, task=settings)
         self.swimmer_spec = self._task.spec
-        self.speed_range = settings.speed_range  # desired speeds drawn per episode (m/s), None: no speed input
         self.num_envs = num_envs
         self.single_observation_space, self.single_action_space = _spaces(self._task)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
+
+    @property
+    def speed_range(self) -> tuple[float, float] | None:
+        """The desired speeds drawn per episode (m/s, TaskSettings.speed_range); None: no speed input."""
+        return self._task.task.speed_range
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
