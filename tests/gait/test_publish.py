@@ -49,3 +49,61 @@ def test_a_published_average_records_its_recipe_and_drops_the_shipped_learning_c
     assert card["command"] == f"studies/gait/average_policies.py {ckpt} {ckpt} --weight 0.5 --out avg"
     assert card["averaged_from"]["weight_b"] == 0.5 and card["averaged_from"]["a"] == str(ckpt)
     assert not (shipped / "learning_curve.png").exists()   # the trained policy's curve is not this one's
+
+
+def _record(policy: Path, st, turned: int, on_course: int = 4) -> dict:
+    """An evaluation record as ``assess_run`` writes it, for ``policy`` under settings ``st``: every
+    request held and every worst/best 0.6, ``turned`` of the directions faced in time."""
+    import hashlib
+    from dataclasses import asdict
+
+    summary = [{"start": start, "speed_name": name, "directions": st.directions, "desired_speed_m_s": v,
+                "mean_cruise_speed_m_s": v, "speed_error": 0.0, "worst_over_best": 0.6, "turned_in_time": turned,
+                "on_course": on_course, "strouhal": 0.3}
+               for start in ("rest", "steady") for name, v in (("slow", 0.05), ("cruise", 0.1), ("fast", 0.15))]
+    return {"policy": str(policy), "policy_sha256": hashlib.sha256(policy.read_bytes()).hexdigest(),
+            "grid_trained": 80, "speed_range": [0.03, 0.17], "summary": summary,
+            "verdict": {"settings": asdict(st), "frequency_rises_with_speed": True}}
+
+
+def test_if_better_refuses_a_candidate_that_loses_on_the_held_out_directions(tmp_path, monkeypatch, capsys):
+    """The 16-direction score favours the candidate, the 15 held-out directions the shipped policy: a
+    candidate picked on the 16 can fit them, so it is refused; scoring as well on both, it is published
+    and its card keeps both held-out scores. (The evaluations are cached records: ``_assessment`` reuses
+    a record made for exactly this file and these settings.)"""
+    from swimkit.gait.assess import AssessSettings
+    from swimkit.gait.publish import held_out_settings, publish_if_better
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["gait-publish", *TINY]) == 0
+    shipped = tmp_path / "published/four_link"
+    script = Path(__file__).resolve().parents[2] / "studies" / "gait" / "average_policies.py"
+    run = Path("runs/models/four_link_s0")
+    subprocess.run([sys.executable, str(script), str(run), str(run), "--weight", "0.5", "--out", "cand"],
+                   check=True, capture_output=True, cwd=tmp_path)
+    st = AssessSettings(directions=16)
+    ho = held_out_settings(st)
+    assert ho.directions == 15 and held_out_settings(AssessSettings(directions=1)).directions == 1
+
+    def cache(folder: str, policy: Path, s, turned: int) -> None:
+        Path(folder).mkdir(exist_ok=True)
+        (Path(folder) / "assess.json").write_text(json.dumps(_record(policy, s, turned)))
+
+    cand, old = Path("cand/checkpoint.pt"), shipped / "gait_policy.pt"
+    cache("cand", cand, st, 15)                                  # all five targets on the 16 directions
+    cache("cand/shipped_eval", old, st, 13)                      # four
+    cache("cand/held_out_eval", cand, ho, 14)                    # four (15 of 15 are needed)
+    cache("cand/shipped_held_out_eval", old, ho, 15)             # five
+    res = publish_if_better(Path("cand"), Path("published"), st, video=False, log=lambda m: None)
+    assert res["score_new"][0] == 5 and res["score_shipped"][0] == 4 and not res["published"]
+    assert res["score_held_out_new"][0] == 4 and res["score_held_out_shipped"][0] == 5
+    assert "on 15 held-out directions" in res["why"]
+    assert json.loads((shipped / "gait_policy.json").read_text())["command"].startswith("swimkit train-gait")
+
+    cache("cand/held_out_eval", cand, ho, 15)                    # as good as the shipped one there
+    res = publish_if_better(Path("cand"), Path("published"), st, video=False, log=lambda m: None)
+    assert res["published"]
+    card = json.loads((shipped / "gait_eval.json").read_text())
+    assert card["held_out"] == {"new": res["score_held_out_new"], "shipped": res["score_held_out_shipped"]}
+    assert card["held_out"]["new"] == card["held_out"]["shipped"] and card["held_out"]["new"][0] == 5
+    assert json.loads((shipped / "gait_policy.json").read_text())["averaged_from"]["weight_b"] == 0.5

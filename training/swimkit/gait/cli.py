@@ -291,7 +291,8 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--from-run", default=None, help="publish this run folder instead of training")
     p.add_argument("--if-better", action="store_true",
                    help="with --from-run: publish only if the fluid evaluation (gait-eval --full) rates the run's "
-                        "policy above the shipped one; adds gait_eval.json, targets16.png, targets4.mp4")
+                        "policy above the shipped one, keeping its course and scoring as well on 15 held-out directions "
+                        "(docs/gait_fluid.md, 'Evaluation'); adds gait_eval.json, targets16.png, targets4.mp4")
     p.add_argument("--eval-grid", type=int, default=80, help="--if-better: the evaluation's fluid grid (80)")
     p.add_argument("--models", default="models", help="folder of the published models")
     p.add_argument("--no-video", action="store_true", help="skip the rollout video")

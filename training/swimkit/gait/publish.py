@@ -15,11 +15,13 @@ finished run folder (``publish``, which reads the folder's recorded config.json)
 ``publish_if_better`` (``gait-publish --from-run RUN --if-better``) first judges the run's policy and
 the shipped one with the fluid evaluation (``assess``: targets met, then the cruise worst/best ratio)
 and publishes only a better one that keeps the shipped policy's course at cruise, from rest and from a steady
-start (``course_lost``); or
+start (``course_lost``), and that scores at least as well as the shipped one on a held-out direction set
+(``held_out_settings``: a candidate picked among many on the 16 directions can fit those 16); or
 the run's, whatever the scores, when the shipped policy was trained on a body the swimmer's config no
 longer describes (its ``gait_policy.onnx`` geometry differs). It adds::
 
-    gait_eval.json      the evaluation: per start x speed (the speed table) and the targets met
+    gait_eval.json      the evaluation: per start x speed (the speed table) and the targets met, and the
+                        held-out directions' scores
     gait_eval.md        the same as a Markdown speed table
     targets16.png       16-direction trajectories and speed per direction at three speeds
     targets4.mp4 / .png toward 4 targets over the vorticity (replaces rollout.mp4)
@@ -27,7 +29,7 @@ longer describes (its ``gait_policy.onnx`` geometry differs). It adds::
 from __future__ import annotations
 
 import json
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -127,6 +129,13 @@ def _assessment(policy: Path, out: Path, swimmer: str, st: AssessSettings, video
     return res
 
 
+def held_out_settings(st: AssessSettings) -> AssessSettings:
+    """The held-out check's settings: ``st`` with one direction fewer. Goals 360°/(n − 1) apart share
+    only 0° with the n directions 360°/n apart (n and n − 1 have no common factor), so 15 directions
+    24° apart test 14 goals that no candidate was picked on."""
+    return replace(st, directions=max(1, st.directions - 1))
+
+
 def shipped_body_change(dst: Path, swimmer: str) -> str | None:
     """Why the policy shipped in ``dst`` was trained on another body than ``swimmer``'s config describes
     (its exported joints or links differ), or None when they match or nothing is exported to tell."""
@@ -171,6 +180,16 @@ def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettin
         return {**result, "published": False, "why": "the shipped policy scores as well or better"}
     elif old is not None and (lost := course_lost(new["summary"], old["summary"])):
         return {**result, "published": False, "why": f"it loses the course: {lost}"}
+    if old is not None and not changed:
+        ho = held_out_settings(st)
+        new_ho = _assessment(run / "checkpoint.pt", run / "held_out_eval", rc.swimmer, ho, False, log)
+        old_ho = _assessment(shipped, run / "shipped_held_out_eval", rc.swimmer, ho, False, log)
+        result["score_held_out_new"] = new_ho["verdict"]["score"]
+        result["score_held_out_shipped"] = old_ho["verdict"]["score"]
+        if tuple(new_ho["verdict"]["score"]) < tuple(old_ho["verdict"]["score"]):
+            return {**result, "published": False,
+                    "why": f"on {ho.directions} held-out directions it scores {new_ho['verdict']['score']}, "
+                           f"the shipped policy {old_ho['verdict']['score']}"}
     info = publish(run, models, video=False)
     for name in ("targets16.png", "targets4.mp4", "targets4.png"):
         if (run / name).is_file():
@@ -181,6 +200,7 @@ def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettin
         info["rollout_video"] = {"video": str(dst / "targets4.mp4"), "targets": [0, 90, 180, 270]}
     card = {k: new[k] for k in ("summary", "verdict", "speed_range", "grid_trained")}
     card["replaced"] = result["score_shipped"]
+    card["held_out"] = {k: result.get(f"score_held_out_{k}") for k in ("new", "shipped")}
     (dst / "gait_eval.json").write_text(json.dumps(card, indent=2) + "\n")
     (dst / "gait_eval.md").write_text(speed_table_markdown(card, f"{rc.swimmer} gait policy in the fluid"))
     info["evaluation"] = {"file": str(dst / "gait_eval.json"), "score": new["verdict"]["score"],
