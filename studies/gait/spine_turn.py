@@ -23,9 +23,11 @@ start, worst and best) and a ``sweep`` line (the best worst-case turn; how many 
 ``--midline tail`` keeps the body rigid and hangs a tail on its rear tip instead (``--tail-length`` m, a
 capsule as thick as a thigh): the other midline mechanism a body can turn with. The ``--spine-*`` options
 then drive the tail (its range, torque, bias, flap), and the axis is the body capsule's own.
+``--midline both`` has the spine and, on the rear half's tip, the tail: both joints get the same range,
+torque and command, so the whole midline bends as one; the axis is the spined body's.
 
 ``--write-config YAML`` writes the changed body as a swimmer config (named ``four_legged_spine`` or
-``four_legged_tail``) that ``train-gait --swimmer YAML`` takes, and stops.
+``four_legged_tail``, ``four_legged_spine_tail``) that ``train-gait --swimmer YAML`` takes, and stops.
 
 Takes the options above; hands on JSON lines (the stroke, ``turned_deg_by_deadline``, ``turn_rate_deg_s``,
 the cruise speed and cost of transport as ``gait-eval`` measures them).
@@ -45,6 +47,7 @@ from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, co
 
 SPINE = "spine"
 TAIL = "tail"
+BOTH = "both"          # the spine and a tail on the rear half, bent and flapped as one
 
 
 def spined_config(limit: float, torque: float) -> dict:
@@ -72,31 +75,48 @@ def spined_config(limit: float, torque: float) -> dict:
     return data
 
 
+def tail_on(data: dict, link: str, limit: float, torque: float, length: float) -> None:
+    """Hang the ``tail`` link and joint (see ``tailed_config``) on the rear tip of ``data``'s link ``link``."""
+    parent = next(l for l in data["links"] if l["name"] == link)
+    thigh = next(l for l in data["links"] if l["name"].endswith("_upper"))["capsule"]["radius"]
+    data["links"].append({"name": TAIL, "capsule": {"from": [0.0, 0.0], "to": [-length, 0.0], "radius": thigh}})
+    data["joints"].append({"name": TAIL, "parent": link, "child": TAIL, "anchor": list(parent["capsule"]["to"]),
+                           "limits": [-limit, limit], "torque_limit": torque, "kp": torque, "kd": torque / 20})
+
+
 def tailed_config(limit: float, torque: float, length: float) -> dict:
     """four_legged, body rigid, with a link ``tail`` of ``length`` m hung on the body capsule's rear tip by a
     midline joint ``tail`` of range +-``limit`` rad and torque ``torque`` N m (gains as ``spined_config``'s).
     The tail is as thick as the upper legs, so it adds little mass; it comes last among the joints, as a
     branch of the root may (depth-first)."""
     data = read_config_file(config_path("four_legged"))
-    body = data["links"][0]
-    rear = body["capsule"]["to"]
-    thigh = next(l for l in data["links"] if l["name"].endswith("_upper"))["capsule"]["radius"]
-    data["links"].append({"name": TAIL, "capsule": {"from": [0.0, 0.0], "to": [-length, 0.0], "radius": thigh}})
-    data["joints"].append({"name": TAIL, "parent": body["name"], "child": TAIL, "anchor": list(rear),
-                           "limits": [-limit, limit], "torque_limit": torque, "kp": torque, "kd": torque / 20})
+    tail_on(data, data["links"][0]["name"], limit, torque, length)
     data["name"] = f"{data['name']}_tail"
     data["description"] = f"{data['description']} A {length:g} m tail on the rear tip, +-{limit:g} rad, {torque:g} N m."
     return data
 
 
+def spined_and_tailed_config(limit: float, torque: float, length: float) -> dict:
+    """``spined_config`` with a tail (``tailed_config``'s, same range and torque) on the rear half's tip:
+    the whole midline bends, as a newt's or a crocodile's does."""
+    data = spined_config(limit, torque)
+    tail_on(data, "body_rear", limit, torque, length)
+    data["name"] = f"{data['name']}_tail"
+    data["description"] = f"{data['description']} A {length:g} m tail on the rear half's tip."
+    return data
+
+
 def midline_config(kind: str, limit: float, torque: float, tail_length: float) -> dict:
-    """The changed body ``kind`` (``spine`` or ``tail``) as a config dict."""
+    """The changed body ``kind`` (``spine``, ``tail`` or ``both``) as a config dict."""
+    if kind == BOTH:
+        return spined_and_tailed_config(limit, torque, tail_length)
     return spined_config(limit, torque) if kind == SPINE else tailed_config(limit, torque, tail_length)
 
 
 def midline_body(kind: str, limit: float, torque: float, tail_length: float) -> SwimmerSpec:
     """``midline_config``, checked as a config file is."""
-    what = "body split by a spine" if kind == SPINE else f"a {tail_length:g} m tail"
+    what = {SPINE: "body split by a spine", TAIL: f"a {tail_length:g} m tail",
+            BOTH: f"a spine and a {tail_length:g} m tail"}[kind]
     return parse_swimmer(midline_config(kind, limit, torque, tail_length), f"four_legged ({what}, +-{limit:g} rad)")
 
 
@@ -110,8 +130,9 @@ def main() -> None:
     ap.add_argument("--spine-amp", type=float, nargs="+", default=[0.0], help="flap, share of half the range")
     ap.add_argument("--spine-phase", type=float, nargs="+", default=[0.0], help="flap's phase ahead of the legs (rad)")
     ap.add_argument("--start-phase", type=float, nargs="+", default=[0.0], help="where in its cycle the stroke starts (rad)")
-    ap.add_argument("--midline", choices=(SPINE, TAIL), default=SPINE, help="split the body by a spine, or add a tail")
-    ap.add_argument("--tail-length", type=float, default=0.2, help="with --midline tail: the tail's length, m")
+    ap.add_argument("--midline", choices=(SPINE, TAIL, BOTH), default=SPINE,
+                    help="split the body by a spine, add a tail, or both (driven alike)")
+    ap.add_argument("--tail-length", type=float, default=0.2, help="with --midline tail or both: the tail's length, m")
     ap.add_argument("--spine-limit", type=float, default=0.8)
     ap.add_argument("--spine-torque", type=float, default=60.0)
     ap.add_argument("--grid", type=int, default=80)
@@ -143,7 +164,7 @@ def main() -> None:
     combos = [c for c in itertools.product(a.hz, a.legs_amp, a.legs_right_amp, a.spine_bias, a.spine_amp, a.spine_phase,
                                            a.legs_left_amp, a.start_phase) if c[4] > 0 or c[5] == a.spine_phase[0]]
     hz, legs_amp, right, bias, samp, sphase, left, start = (np.array(c, float) for c in zip(*combos))
-    spine = list(spec.joint_names).index(a.midline)
+    midline = [list(spec.joint_names).index(j) for j in ((SPINE, TAIL) if a.midline == BOTH else (a.midline,))]
     layout = limb_layout(spec)          # the back legs are limbs of the rear half; a spine or tail is on the midline
     zeros = np.zeros(len(combos))
     st = AssessSettings(grid=a.grid, threads=a.threads, directions=len(combos))
@@ -152,7 +173,7 @@ def main() -> None:
     def act(_obs: np.ndarray) -> np.ndarray:
         phase = 2.0 * np.pi * hz * clock["t"] + start
         out = stroke_actions(phase, legs_amp, zeros, zeros, layout, left_amp=left, right_amp=right)
-        out[:, spine] = np.clip(0.5 + 0.5 * (bias + samp * np.sin(phase + sphase)), 0.0, 1.0)
+        out[:, midline] = np.clip(0.5 + 0.5 * (bias + samp * np.sin(phase + sphase)), 0.0, 1.0)[:, None]
         clock["t"] += clock["dt"]
         return out
 
@@ -160,7 +181,7 @@ def main() -> None:
     w = window_steps(ro, st)
     turned, rate = turn_measures(ro["heading"], ro["dt"], st.heading_deadline_s, w)
     # The whole body's axis, rear tip to front tip: a bent body points its head further round than itself.
-    rear_link = "body_rear" if a.midline == SPINE else spec.link_names[0]
+    rear_link = spec.link_names[0] if a.midline == TAIL else "body_rear"
     front_tip, rear_tip = 0, 2 * spec.link_names.index(rear_link) + 1     # _capsule_ends: 2 per link, a then b
     axis = ro["ends"][:, :, front_tip] - ro["ends"][:, :, rear_tip]
     axis_turned, _ = turn_measures(np.arctan2(axis[..., 1], axis[..., 0]), ro["dt"], st.heading_deadline_s, w)
@@ -169,7 +190,7 @@ def main() -> None:
         rows.append({"hz": hz[k], "legs_amp": legs_amp[k], "legs_left_amp": left[k], "legs_right_amp": right[k],
                           "start_phase": start[k], "spine_bias": bias[k],
                           "spine_amp": samp[k], "spine_phase": sphase[k], "midline": a.midline,
-                          "tail_length": a.tail_length if a.midline == TAIL else None, "spine_limit": a.spine_limit,
+                          "tail_length": a.tail_length if a.midline != SPINE else None, "spine_limit": a.spine_limit,
                           "spine_torque": a.spine_torque, "grid": a.grid,
                           **{key: row[key] for key in ("cruise_speed_m_s", "cost_of_transport_j_per_m", "diverged")},
                           "turned_deg_by_deadline": round(float(turned[k]), 1),

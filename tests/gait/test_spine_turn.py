@@ -156,3 +156,24 @@ def test_a_tail_bent_toward_the_turn_turns_the_rowing_body_further():
     straight, toward, away = (rows[b]["turned_deg_by_deadline"] for b in (0.0, -1.0, 1.0))
     assert toward > straight + 15 > away + 15                    # a rudder: it adds to the turn or takes from it
     assert rows[0.0]["axis_turned_deg_by_deadline"] == rows[0.0]["turned_deg_by_deadline"]   # a rigid body's axis
+
+
+def test_the_spined_and_tailed_body_hangs_the_tail_on_the_rear_half(tmp_path):
+    """``--midline both``: the spined body, and the tail on the rear half's rear tip; both are midline
+    joints with the range given, the legs keep their places."""
+    out = subprocess.run([sys.executable, str(STUDY), "--midline", "both", "--tail-length", "0.25", "--spine-limit", "1.2",
+                          "--write-config", str(tmp_path / "b.yaml")], capture_output=True, text=True, check=True,
+                         cwd=ROOT).stdout
+    spec, spined = load_swimmer(tmp_path / "b.yaml"), _study().midline_body("spine", 1.2, 60.0, 0.25)
+    assert json.loads(out)["name"] == spec.name == "four_legged_spine_tail"
+    assert list(spec.joint_names) == [*spined.joint_names, "tail"]
+    tail, rear = spec.joints[-1], spec.links[list(spec.link_names).index("body_rear")]
+    assert tail.parent == "body_rear" and (tail.lower, tail.upper) == (-1.2, 1.2)
+    assert tail.anchor == pytest.approx((-rear.length, 0.0))               # the rear half's tip (frame at the spine)
+    pair, side = limb_layout(spec)[1:]
+    for j in ("spine", "tail"):
+        k = list(spec.joint_names).index(j)
+        assert (pair[k], side[k]) == (-1, 0)
+    rigid = limb_layout(load_swimmer("four_legged"))
+    legs = [k for k, j in enumerate(spec.joint_names) if j not in ("spine", "tail")]
+    np.testing.assert_array_equal(limb_layout(spec)[1][legs], rigid[1])
