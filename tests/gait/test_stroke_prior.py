@@ -69,6 +69,24 @@ def test_prior_beats_at_the_clock_steers_by_the_near_side_and_follows_the_speed(
     np.testing.assert_allclose(quarter[0], 0.5 + 0.35 * np.cos(1.0))               # it beats at the clock's phase
 
 
+def test_prior_bends_the_midline_to_turn_toward_the_target_and_leaves_the_limbs_alone():
+    """alien's tail (its midline joint): below mid-range for a target on the left (the side a held bend of -1
+    turned the spined, tailed four_legged to), above for one on the right, straight ahead at mid-range; the
+    share grows with the error up to ``turn_full_deg``. The arms stroke exactly as without the bend."""
+    spec = load_swimmer("alien")
+    lay = L.gait_observation_layout(spec, clock=True, speed=True)
+    mid = limb_layout(spec)[2] == 0
+    bent, plain = (StrokePrior(spec, lay, (0.03, 0.15), StrokeSettings(turn_full_deg=60.0, midline_bend=b))
+                   for b in (0.6, 0.0))
+    obs = _obs(lay, 1.0, 0.09, [0.0, 30.0, 90.0, -90.0])
+    a, p = bent.act(obs), plain.act(obs)
+    np.testing.assert_allclose(a[:, mid], np.array([[0.5], [0.35], [0.2], [0.8]]) * np.ones((1, mid.sum())))
+    np.testing.assert_allclose(p[:, mid], 0.5)
+    np.testing.assert_allclose(a[:, ~mid], p[:, ~mid])
+    with pytest.raises(ValueError, match="midline_bend"):
+        StrokeSettings(midline_bend=1.5).check()
+
+
 def test_prior_refuses_an_observation_without_clock_or_speed_and_a_body_without_limbs():
     spec = load_swimmer("four_legged")
     with pytest.raises(ValueError, match="gait_clock"):

@@ -18,7 +18,11 @@ joint, a pure function of the observation:
   the measured speed: the centre of mass surges within each stroke, and an amplitude that followed
   it would reshape the stroke itself;
 * toward a target at heading error e (left +), the limbs on the side to turn toward swing scaled by
-  1 - |e| / ``turn_full_deg``, down to ``turn_hold`` (0: held still; the far side's thrust turns the body).
+  1 - |e| / ``turn_full_deg``, down to ``turn_hold`` (0: held still; the far side's thrust turns the body);
+* midline joints (a spine, a tail) bend by ``midline_bend`` x clip(e / ``turn_full_deg``, -1, 1) of half their
+  range, to the side that turns the body toward the target (action below mid-range for a target on the
+  left: ``studies/gait/spine_turn.py`` measured that a held bend of -1 turns the spined, tailed four_legged
+  left from every start of the stroke, whatever its legs do); 0 holds them straight.
 
 ``clone_prior`` trains a fresh PPO learner's actor to act so (DAgger: the learner's own actions drive
 the rollouts after the first round, every visited observation is labelled by the prior), fits its
@@ -89,12 +93,14 @@ class StrokeSettings:
     amp_fast: float = 1.0         # and at the high end
     turn_full_deg: float = 60.0   # heading error at which the near side swings least
     turn_hold: float = 0.0        # the near side's scale at that error (0: held at mid-range)
+    midline_bend: float = 0.0     # share of half its range a midline joint bends toward the target there
 
     def out_of_range(self) -> list[str]:
         """The fields whose values are out of range (none: usable)."""
         ok = {"lag": math.isfinite(self.lag), "pair_lag": math.isfinite(self.pair_lag), "amp_slow": 0.0 < self.amp_slow <= 1.0,
               "amp_fast": 0.0 < self.amp_fast <= 1.0,
-              "turn_full_deg": 0.0 < self.turn_full_deg <= 180.0, "turn_hold": -1.0 <= self.turn_hold <= 1.0}
+              "turn_full_deg": 0.0 < self.turn_full_deg <= 180.0, "turn_hold": -1.0 <= self.turn_hold <= 1.0,
+              "midline_bend": 0.0 <= self.midline_bend <= 1.0}
         return [k for k, v in ok.items() if not v]
 
     def check(self) -> None:
@@ -133,7 +139,11 @@ class StrokePrior:
         left = np.where(err > 0, near, 1.0)
         right = np.where(err < 0, near, 1.0)
         full = lambda x: np.full(n, x)  # noqa: E731
-        return stroke_actions(np.arctan2(sin, cos), amp, full(st.lag), full(st.pair_lag), self.layout, left, right)
+        out = stroke_actions(np.arctan2(sin, cos), amp, full(st.lag), full(st.pair_lag), self.layout, left, right)
+        midline = self.layout[2] == 0
+        turn = np.clip(err / math.radians(st.turn_full_deg), -1.0, 1.0)
+        out[:, midline] = (0.5 - 0.5 * st.midline_bend * turn)[:, None]
+        return out
 
 
 def _returns(rewards: np.ndarray, done: np.ndarray, gamma: float) -> np.ndarray:
