@@ -66,7 +66,7 @@ def _record(policy: Path, st, turned: int, on_course: int = 4) -> dict:
             "verdict": {"settings": asdict(st), "frequency_rises_with_speed": True}}
 
 
-def test_if_better_refuses_a_candidate_that_loses_on_the_held_out_directions(tmp_path, monkeypatch, capsys):
+def test_if_better_refuses_a_candidate_that_loses_on_the_held_out_directions(tmp_path, monkeypatch):
     """The 16-direction score favours the candidate, the 15 held-out directions the shipped policy: a
     candidate picked on the 16 can fit them, so it is refused; scoring as well on both, it is published
     and its card keeps both held-out scores. (The evaluations are cached records: ``_assessment`` reuses
