@@ -219,12 +219,15 @@ def cmd_prior(a: argparse.Namespace) -> int:
 
     rc = config_from_args(a).replace(out=a.out, init_from="")
     st = StrokeSettings(lag=a.lag, pair_lag=a.pair_lag, amp_slow=a.amp_slow, amp_fast=a.amp_fast,
-                        turn_full_deg=a.turn_full_deg, turn_hold=a.turn_hold, midline_bend=a.midline_bend)
+                        turn_full_deg=a.turn_full_deg, turn_hold=a.turn_hold, midline_bend=a.midline_bend,
+                        turn_side=a.turn_side)
     bad = st.out_of_range()
     if bad:
         raise ConfigError("out of range: " + ", ".join(f"--{k.replace('_', '-')} {getattr(st, k)}" for k in bad))
     if rc.speed_range is None:
         raise ConfigError("the stroke's amplitude follows the desired speed: give --speed-range")
+    if a.assess_only and not a.assess_prior:
+        raise ConfigError("--assess-only needs --assess-prior")
     learner = build_learner(rc)
     try:
         prior = StrokePrior(learner.driver.spec, learner.driver.obs_layout, rc.speed_range, st)
@@ -239,6 +242,8 @@ def cmd_prior(a: argparse.Namespace) -> int:
         print(json.dumps({"prior_verdict": res["verdict"]}), flush=True)
         atomic_write_bytes(out / "prior_assess.json", json.dumps(
             {"stroke": dataclasses.asdict(st), "summary": res["summary"], "verdict": res["verdict"]}, indent=2).encode())
+        if a.assess_only:
+            return 0
     stats = clone_prior(learner, prior, rounds=a.rounds, epochs=a.epochs, steps=rc.ppo.num_steps, seed=rc.ppo.seed,
                         progress=lambda row: print(json.dumps(row), flush=True))
     info = {"stroke": dataclasses.asdict(st), "rounds": stats}
@@ -311,12 +316,16 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--turn-full-deg", type=float, default=d.turn_full_deg,
                    help=f"heading error at which the near side swings least ({d.turn_full_deg})")
     p.add_argument("--turn-hold", type=float, default=d.turn_hold, help=f"the near side's scale there ({d.turn_hold})")
+    p.add_argument("--turn-side", choices=("near", "far"), default=d.turn_side,
+                   help=f"the side --turn-hold scales: the one turned toward, or the other ({d.turn_side})")
     p.add_argument("--midline-bend", type=float, default=d.midline_bend,
                    help=f"share of half its range a spine or tail bends to turn toward the target there ({d.midline_bend})")
     p.add_argument("--rounds", type=int, default=4, help="DAgger rounds, one episode per env each (4)")
     p.add_argument("--epochs", type=int, default=30, help="passes over the samples after each round (30)")
     p.add_argument("--assess-prior", action="store_true",
                    help="first evaluate the prescribed stroke itself as gait-eval --full does (prior_assess.json)")
+    p.add_argument("--assess-only", action="store_true",
+                   help="with --assess-prior: stop after it, cloning nothing (a sweep of stroke settings)")
     p.add_argument("--eval-grid", type=int, default=80, help="--assess-prior: the fluid grid (80)")
     p.set_defaults(func=_reporting(cmd_prior))
 
