@@ -1,6 +1,4 @@
 """swimkit.gait.stroke_prior: the prescribed limb stroke, its steering, and cloning it into a PPO learner."""
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
@@ -69,26 +67,6 @@ def test_prior_beats_at_the_clock_steers_by_the_near_side_and_follows_the_speed(
     np.testing.assert_allclose([slow[0], fast[0], above[0]], 0.5 + 0.5 * np.array([0.4, 1.0, 1.0]) * np.sin(1.0))
     quarter, = prior.act(_obs(lay, 1.0 + np.pi / 2, 0.09, [0.0]))
     np.testing.assert_allclose(quarter[0], 0.5 + 0.35 * np.cos(1.0))               # it beats at the clock's phase
-
-
-def test_prior_scales_the_far_side_when_asked():
-    """turn_side "far": a target on the left scales the right limbs (reversed at turn_hold -1) and leaves the
-    left ones as straight ahead; a target on the right the other way round."""
-    spec = load_swimmer("four_legged")
-    lay = L.gait_observation_layout(spec, clock=True, speed=True)
-    st = StrokeSettings(amp_slow=0.4, amp_fast=1.0, turn_full_deg=60.0, turn_hold=-1.0)
-    near, far = (StrokePrior(spec, lay, (0.03, 0.15), replace(st, turn_side=side)) for side in ("near", "far"))
-    obs = _obs(lay, 1.0, 0.09, [0.0, 180.0, -180.0 + 1e-6])
-    (ahead, left, right), (_, near_left, _) = far.act(obs), near.act(obs)
-    lh, rh = np.array([0, 4]), np.array([2, 6])                                  # left and right hips
-    np.testing.assert_allclose(left[lh], ahead[lh])                               # the near (left) side as ahead
-    np.testing.assert_allclose(left[rh] - 0.5, -(ahead[rh] - 0.5))                # the far side reversed
-    np.testing.assert_allclose(right[rh], ahead[rh])
-    np.testing.assert_allclose(right[lh] - 0.5, -(ahead[lh] - 0.5), atol=1e-6)
-    np.testing.assert_allclose(near_left[lh] - 0.5, -(ahead[lh] - 0.5))           # the near rule: the left side
-    np.testing.assert_allclose(near_left[rh], ahead[rh])
-    with pytest.raises(ValueError, match="turn_side"):
-        StrokeSettings(turn_side="left").check()
 
 
 def test_prior_bends_the_midline_to_turn_toward_the_target_and_leaves_the_limbs_alone():

@@ -219,8 +219,7 @@ def cmd_prior(a: argparse.Namespace) -> int:
 
     rc = config_from_args(a).replace(out=a.out, init_from="")
     st = StrokeSettings(lag=a.lag, pair_lag=a.pair_lag, amp_slow=a.amp_slow, amp_fast=a.amp_fast,
-                        turn_full_deg=a.turn_full_deg, turn_hold=a.turn_hold, midline_bend=a.midline_bend,
-                        turn_side=a.turn_side)
+                        turn_full_deg=a.turn_full_deg, turn_hold=a.turn_hold, midline_bend=a.midline_bend)
     bad = st.out_of_range()
     if bad:
         raise ConfigError("out of range: " + ", ".join(f"--{k.replace('_', '-')} {getattr(st, k)}" for k in bad))
@@ -316,8 +315,6 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--turn-full-deg", type=float, default=d.turn_full_deg,
                    help=f"heading error at which the near side swings least ({d.turn_full_deg})")
     p.add_argument("--turn-hold", type=float, default=d.turn_hold, help=f"the near side's scale there ({d.turn_hold})")
-    p.add_argument("--turn-side", choices=("near", "far"), default=d.turn_side,
-                   help=f"the side --turn-hold scales: the one turned toward, or the other ({d.turn_side})")
     p.add_argument("--midline-bend", type=float, default=d.midline_bend,
                    help=f"share of half its range a spine or tail bends to turn toward the target there ({d.midline_bend})")
     p.add_argument("--rounds", type=int, default=4, help="DAgger rounds, one episode per env each (4)")

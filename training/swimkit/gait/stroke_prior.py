@@ -19,9 +19,8 @@ joint, a pure function of the observation:
   it would reshape the stroke itself;
 * toward a target at heading error e (left +), the limbs on the side to turn toward swing scaled by
   1 - |e| / ``turn_full_deg``, down to ``turn_hold`` (0: held still; the far side's thrust turns the body).
-  ``turn_side = "far"`` scales the other side instead: on the spined, tailed four_legged with its midline
-  bent, reversing the far side's legs turned 161.5 deg by 4 s and reversing the near side's 72.5 deg
-  (``spine_turn.py``);
+  Scaling the far side instead swam the spined, tailed four_legged away from every goal (its speed toward
+  them below 0 at all three requests; docs/results/2026-12-18-a-far-side-stroke-and-longer-turn-stages.md);
 * midline joints (a spine, a tail) bend by ``midline_bend`` x clip(e / ``turn_full_deg``, -1, 1) of half their
   range, to the side that turns the body toward the target (action below mid-range for a target on the
   left: ``studies/gait/spine_turn.py`` measured that a held bend of -1 turns the spined, tailed four_legged
@@ -97,14 +96,13 @@ class StrokeSettings:
     turn_full_deg: float = 60.0   # heading error at which the near side swings least
     turn_hold: float = 0.0        # the near side's scale at that error (0: held at mid-range)
     midline_bend: float = 0.0     # share of half its range a midline joint bends toward the target there
-    turn_side: str = "near"       # the side scaled toward turn_hold: "near" (the side turned toward) or "far"
 
     def out_of_range(self) -> list[str]:
         """The fields whose values are out of range (none: usable)."""
         ok = {"lag": math.isfinite(self.lag), "pair_lag": math.isfinite(self.pair_lag), "amp_slow": 0.0 < self.amp_slow <= 1.0,
               "amp_fast": 0.0 < self.amp_fast <= 1.0,
               "turn_full_deg": 0.0 < self.turn_full_deg <= 180.0, "turn_hold": -1.0 <= self.turn_hold <= 1.0,
-              "midline_bend": 0.0 <= self.midline_bend <= 1.0, "turn_side": self.turn_side in ("near", "far")}
+              "midline_bend": 0.0 <= self.midline_bend <= 1.0}
         return [k for k, v in ok.items() if not v]
 
     def check(self) -> None:
@@ -139,10 +137,9 @@ class StrokePrior:
         amp = st.amp_slow + (st.amp_fast - st.amp_slow) * share
         td = g(o, L.TARGET_DIRECTION)
         err = np.arctan2(td[:, 1], td[:, 0])
-        scale = np.clip(1.0 - np.abs(err) / math.radians(st.turn_full_deg), st.turn_hold, 1.0)
-        scaled_left = err > 0 if st.turn_side == "near" else err < 0   # the other side is scaled (dead ahead: 1)
-        left = np.where(scaled_left, scale, 1.0)
-        right = np.where(scaled_left, 1.0, scale)
+        near = np.clip(1.0 - np.abs(err) / math.radians(st.turn_full_deg), st.turn_hold, 1.0)
+        left = np.where(err > 0, near, 1.0)
+        right = np.where(err < 0, near, 1.0)
         full = lambda x: np.full(n, x)  # noqa: E731
         out = stroke_actions(np.arctan2(sin, cos), amp, full(st.lag), full(st.pair_lag), self.layout, left, right)
         midline = self.layout[2] == 0
