@@ -19,8 +19,9 @@ joint, a pure function of the observation:
   it would reshape the stroke itself;
 * toward a target at heading error e (left +), the limbs on the side to turn toward swing scaled by
   1 - |e| / ``turn_full_deg``, down to ``turn_hold`` (0: held still; the far side's thrust turns the body).
-  Scaling the far side instead swam the spined, tailed four_legged away from every goal (its speed toward
-  them below 0 at all three requests; docs/results/2026-12-18-a-far-side-stroke-and-longer-turn-stages.md);
+  Scaling the far side instead turned the spined, tailed four_legged away from goals off its heading (it
+  faced 5 of 16 in time, and its mean speed toward them was below 0 at every request;
+  docs/results/2026-12-18-a-far-side-stroke-and-longer-turn-stages.md);
 * midline joints (a spine, a tail) bend by ``midline_bend`` x clip(e / ``turn_full_deg``, -1, 1) of half their
   range, to the side that turns the body toward the target (action below mid-range for a target on the
   left: ``studies/gait/spine_turn.py`` measured that a held bend of -1 turns the spined, tailed four_legged
