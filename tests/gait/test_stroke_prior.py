@@ -1,4 +1,6 @@
 """swimkit.gait.stroke_prior: the prescribed limb stroke, its steering, and cloning it into a PPO learner."""
+import json
+
 import numpy as np
 import pytest
 
@@ -134,3 +136,26 @@ def test_gait_prior_command_names_the_bad_option(tmp_path):
     with pytest.raises(SystemExit, match="--assess-only needs --assess-prior"):
         main(base + ["--clock-hz", "0.4", "--speed-range", "0.03", "0.15", "--assess-only"])
     assert not (tmp_path / "p").exists()
+
+
+def test_gait_prior_assess_only_evaluates_the_stroke_and_clones_nothing(tmp_path, monkeypatch):
+    """--assess-only: the prescribed stroke itself is evaluated and written to prior_assess.json, and the
+    command stops there: no checkpoint, config or stroke_prior.json (the evaluation is replaced by a
+    recording stand-in; assess itself is tested in test_speed_control.py)."""
+    import swimkit.gait.assess as assess_module
+    from swimkit.gait.cli import main
+    seen = []
+
+    def fake_assess(policy, rc, st, progress=None):
+        seen.append((policy, st.grid))
+        return {"summary": [{"start": "rest"}], "verdict": {"score": [1, 0, 0.0]}}
+
+    monkeypatch.setattr(assess_module, "assess", fake_assess)
+    out = tmp_path / "p"
+    assert main(["gait-prior", "--swimmer", "four_legged", "--hydro", "simplified", "--clock-hz", "0.4",
+                 "--speed-range", "0.03", "0.15", "--num-envs", "2", "--assess-prior", "--assess-only",
+                 "--eval-grid", "40", "--out", str(out)]) == 0
+    assert len(seen) == 1 and isinstance(seen[0][0], StrokePrior) and seen[0][1] == 40
+    rec = json.loads((out / "prior_assess.json").read_text())
+    assert rec["verdict"]["score"] == [1, 0, 0.0] and rec["stroke"]["turn_hold"] == StrokeSettings().turn_hold
+    assert sorted(p.name for p in out.iterdir()) == ["prior_assess.json"]

@@ -123,7 +123,8 @@ class StrokePrior:
                 raise ValueError(f"stroke prior: the observation has no {name!r} slice "
                                  "(it needs a gait clock and a speed input: --clock-hz > 0 and --speed-range)")
         self.layout = limb_layout(spec)
-        if not np.any(self.layout[2] != 0):
+        self.midline = self.layout[2] == 0           # the spine and tail joints, bent by midline_bend
+        if np.all(self.midline):
             raise ValueError(f"stroke prior: swimmer {spec.name!r} has no limbs off the body's midline")
         self.obs_layout = obs_layout
         self.speed_range = (float(speed_range[0]), float(speed_range[1]))
@@ -143,9 +144,8 @@ class StrokePrior:
         right = np.where(err < 0, near, 1.0)
         full = lambda x: np.full(n, x)  # noqa: E731
         out = stroke_actions(np.arctan2(sin, cos), amp, full(st.lag), full(st.pair_lag), self.layout, left, right)
-        midline = self.layout[2] == 0
         turn = np.clip(err / math.radians(st.turn_full_deg), -1.0, 1.0)
-        out[:, midline] = (0.5 - 0.5 * st.midline_bend * turn)[:, None]
+        out[:, self.midline] = (0.5 - 0.5 * st.midline_bend * turn)[:, None]
         return out
 
 
