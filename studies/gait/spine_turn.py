@@ -1,6 +1,6 @@
-"""Would a spine turn four_legged round in time? Its rigid body split in two at the middle, joined by a
-midline joint (the spine), the back legs hung on the rear half; prescribed strokes from rest at 80², one
-JSON line each with the heading turned by the evaluation's deadline (4 s) and the mean turn rate.
+"""Would a spine turn four_legged round in time? Its rigid body (``four_legged_rigid.yaml`` beside this
+file) split in two at the middle, joined by a midline joint (the spine), the back legs hung on the rear half;
+prescribed strokes from rest at 80², one JSON line each with the heading turned by the evaluation's deadline (4 s) and the mean turn rate.
 
     .venv/bin/python studies/gait/spine_turn.py --legs-right-amp -1 0 --spine-bias -1 0 1 --spine-amp 0 1 \
         --spine-phase 0 1.57 3.14 4.71 --threads 1
@@ -35,6 +35,7 @@ the cruise speed and cost of transport as ``gait-eval`` measures them).
 import argparse
 import itertools
 import json
+from pathlib import Path
 
 import numpy as np
 from open_loop_wave import turn_measures
@@ -42,12 +43,16 @@ from open_loop_wave import turn_measures
 from swimkit.gait.assess import AssessSettings, measure, rollouts, window_steps
 from swimkit.gait.stroke_prior import limb_layout, stroke_actions
 from swimkit.simulate.simulation import SimSettings
-from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, config_path, load_swimmer,
+from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, load_swimmer,
                                              parse_swimmer, read_config_file)
 
 SPINE = "spine"
 TAIL = "tail"
 BOTH = "both"          # the spine and a tail on the rear half, bent and flapped as one
+# The rigid body the study changes: four_legged as shipped until configs/swimmers/four_legged.yaml became
+# this study's spined, tailed body (--midline both --tail-length 0.35 --spine-limit 1.0).
+RIGID = Path(__file__).with_name("four_legged_rigid.yaml")
+BASE = "four_legged"
 
 
 def spined_config(limit: float, torque: float) -> dict:
@@ -56,8 +61,7 @@ def spined_config(limit: float, torque: float) -> dict:
     as most shipped joints have it); the back hips keep their anchors, now on the rear half, whose frame
     sits at the spine (the root's origin), so the numbers do not change. The spine comes just before the
     back legs' joints, so the legs keep their order around it."""
-    path = config_path("four_legged")
-    data = read_config_file(path)
+    data = read_config_file(RIGID)
     body = data["links"][0]
     (x0, _), (x1, _) = body["capsule"]["from"], body["capsule"]["to"]
     r = body["capsule"]["radius"]
@@ -70,7 +74,7 @@ def spined_config(limit: float, torque: float) -> dict:
     first_rear = next(i for i, j in enumerate(data["joints"]) if j["parent"] == "body_rear")
     data["joints"].insert(first_rear, {"name": SPINE, "parent": body["name"], "child": "body_rear", "anchor": [0.0, 0.0],
                               "limits": [-limit, limit], "torque_limit": torque, "kp": torque, "kd": torque / 20})
-    data["name"] = f"{data['name']}_spine"
+    data["name"] = f"{BASE}_spine"
     data["description"] = f"{data['description']} Body split by a spine of +-{limit:g} rad, {torque:g} N m."
     return data
 
@@ -89,9 +93,9 @@ def tailed_config(limit: float, torque: float, length: float) -> dict:
     midline joint ``tail`` of range +-``limit`` rad and torque ``torque`` N m (gains as ``spined_config``'s).
     The tail is as thick as the upper legs, so it adds little mass; it comes last among the joints, as a
     branch of the root may (depth-first)."""
-    data = read_config_file(config_path("four_legged"))
+    data = read_config_file(RIGID)
     tail_on(data, data["links"][0]["name"], limit, torque, length)
-    data["name"] = f"{data['name']}_tail"
+    data["name"] = f"{BASE}_tail"
     data["description"] = f"{data['description']} A {length:g} m tail on the rear tip, +-{limit:g} rad, {torque:g} N m."
     return data
 

@@ -83,17 +83,18 @@ def test_a_skewed_stroke_rises_over_its_share_of_the_period():
 
 def test_scaled_limbs_are_longer_and_stronger_and_still_checked():
     study = _study()
-    base = study.scaled_limbs("four_legged", 1.0, 1.0)
-    big = study.scaled_limbs("four_legged", 1.5, 2.0)
+    rigid = str(STUDY.with_name("four_legged_rigid.yaml"))     # one root link: every other link is a limb's
+    base = study.scaled_limbs(rigid, 1.0, 1.0)
+    big = study.scaled_limbs(rigid, 1.5, 2.0)
     assert [l.length for l in big.links[1:]] == pytest.approx([1.5 * l.length for l in base.links[1:]])
     assert big.links[0].length == pytest.approx(base.links[0].length)       # the root keeps its size
     for jb, j in zip(base.joints, big.joints):
         on_root = j.parent == base.links[0].name
         assert j.torque_limit == pytest.approx((2.0 if on_root else 1.0) * jb.torque_limit)
         assert j.anchor == pytest.approx(jb.anchor if on_root else tuple(1.5 * x for x in jb.anchor))
-    p = subprocess.run([sys.executable, str(STUDY), "four_legged", "--pattern", "stroke", "--limb-length", "3"],
+    p = subprocess.run([sys.executable, str(STUDY), rigid, "--pattern", "stroke", "--limb-length", "3"],
                        capture_output=True, text=True, cwd=ROOT)
-    assert p.returncode != 0 and "--limb-length" in p.stderr and "four_legged.yaml" in p.stderr
+    assert p.returncode != 0 and "--limb-length" in p.stderr and "four_legged_rigid.yaml" in p.stderr
     p = subprocess.run([sys.executable, str(STUDY), "fourlegged", "--pattern", "stroke"], capture_output=True,
                        text=True, cwd=ROOT)
     assert p.returncode != 0 and "unknown swimmer 'fourlegged'" in p.stderr and "--limb" not in p.stderr

@@ -15,14 +15,14 @@ from swimkit import layouts as L
 from swimkit.gait.config import RunConfig
 from swimkit.gait.export import FrozenPolicy
 from swimkit.gait.options import ConfigError
-from swimkit.gait.train import build_learner
+from swimkit.gait.train import build_learner, train
 from swimkit.gait.stroke_prior import limb_layout
 from swimkit.gait.warm_start import _action_names
 from swimkit.simulate.swimmer_config import load_swimmer
 
 ROOT = Path(__file__).resolve().parents[2]
 STUDY = ROOT / "studies" / "gait" / "spine_turn.py"
-SOURCE = ROOT / "models" / "four_legged" / "gait_policy.pt"
+RIGID = STUDY.with_name("four_legged_rigid.yaml")      # the body the study changes
 
 
 def _study():
@@ -39,7 +39,7 @@ def _study():
 def test_the_spined_body_keeps_the_legs_and_passes_the_checker(tmp_path):
     out = subprocess.run([sys.executable, str(STUDY), "--spine-limit", "1.5", "--write-config", str(tmp_path / "s.yaml")],
                          capture_output=True, text=True, check=True, cwd=ROOT).stdout
-    spec, rigid = load_swimmer(tmp_path / "s.yaml"), load_swimmer("four_legged")
+    spec, rigid = load_swimmer(tmp_path / "s.yaml"), load_swimmer(RIGID)
     assert json.loads(out)["name"] == spec.name == "four_legged_spine"
     assert [n for n in spec.joint_names if n != "spine"] == list(rigid.joint_names)
     spine = spec.joints[spec.joint_names.index("spine")]
@@ -88,16 +88,22 @@ def test_the_rowing_turn_mirrors_but_its_side_depends_on_where_in_the_cycle_it_s
     assert sweep["sweep"]["reach_137_5_from_every_start"] == 0
 
 
+def _tiny(rc: RunConfig) -> RunConfig:
+    return rc.replace(ppo=rc.ppo.replace(num_envs=4, num_steps=32, total_steps=256), max_episode_steps=32)
+
+
 def test_warm_start_grafts_a_policy_onto_a_body_with_an_added_joint(tmp_path):
+    # The source: two updates of a policy on the rigid body (their log sigma no longer all equal).
+    src_rc = _tiny(RunConfig(swimmer=str(RIGID), hydro="simplified", clock_hz=0.5, action_smoothing=0.2,
+                             speed_range=(0.03, 0.15), sim_threads=1, out=str(tmp_path / "src")).resolved())
+    train(src_rc, progress=False, export=False, plot=False, log=lambda *_: None)
+    source = tmp_path / "src" / "checkpoint.pt"
     path = tmp_path / "four_legged_spine.yaml"
     path.write_text(yaml.safe_dump(_study().spined_config(1.5, 60.0), sort_keys=False))
-    src_rc = json.loads(SOURCE.with_name("gait_policy.json").read_text())["run_config"]
-    rc = RunConfig(swimmer=str(path), hydro="simplified", clock_hz=src_rc["clock_hz"],
-                   action_smoothing=src_rc["action_smoothing"], speed_range=tuple(src_rc["speed_range"]),
-                   init_from=str(SOURCE)).resolved()
-    lr = build_learner(rc.replace(ppo=rc.ppo.replace(num_envs=4, num_steps=32), max_episode_steps=32))
-    assert lr.warm_start_info["new_joints"] == ["spine"] and lr.warm_start_info["source_swimmer"] == "four_legged"
-    src = FrozenPolicy.load(SOURCE)
+    rc = _tiny(src_rc.replace(swimmer=str(path), init_from=str(source), out=str(tmp_path / "dst")))
+    lr = build_learner(rc)
+    assert lr.warm_start_info["new_joints"] == ["spine"] and lr.warm_start_info["source_swimmer"] == str(RIGID)
+    src = FrozenPolicy.load(source)
     names = list(lr.driver.spec.joint_names)
     spine = names.index("spine")
     lay = lr.driver.obs_layout
@@ -109,7 +115,7 @@ def test_warm_start_grafts_a_policy_onto_a_body_with_an_added_joint(tmp_path):
     np.testing.assert_allclose(np.delete(got, spine, axis=1), want, atol=1e-5)
     np.testing.assert_allclose(got[:, spine], 0.5, atol=1e-6)   # the new joint is sent mid-range: straight
     sigma = lr.model.log_std.detach().numpy()
-    src_sigma = torch.load(SOURCE, map_location="cpu", weights_only=False)["learner"]["model"]["log_std"].numpy()
+    src_sigma = torch.load(source, map_location="cpu", weights_only=False)["learner"]["model"]["log_std"].numpy()
     assert sigma[_action_names(lr.driver.spec).index("spine")] == pytest.approx(src_sigma.mean())  # and explores
     with pytest.raises(ConfigError, match="lacks its joints"):
         build_learner(rc.replace(swimmer="five_link"))
@@ -120,7 +126,7 @@ def test_limbs_hung_on_the_rear_half_are_still_limbs_and_the_spine_is_midline():
     side); the spine is a midline joint."""
     spec = _study().midline_body("spine", 1.5, 60.0, 0.2)
     depth, pair, side = limb_layout(spec)
-    rigid = limb_layout(load_swimmer("four_legged"))
+    rigid = limb_layout(load_swimmer(RIGID))
     spine = list(spec.joint_names).index("spine")
     legs = [k for k in range(len(spec.joints)) if k != spine]
     for got, want in zip((depth, pair, side), rigid):
@@ -132,7 +138,7 @@ def test_the_tailed_body_keeps_the_rigid_body_and_hangs_the_tail_on_its_rear_tip
     out = subprocess.run([sys.executable, str(STUDY), "--midline", "tail", "--tail-length", "0.3", "--spine-limit", "1.0",
                           "--write-config", str(tmp_path / "t.yaml")], capture_output=True, text=True, check=True,
                          cwd=ROOT).stdout
-    spec, rigid = load_swimmer(tmp_path / "t.yaml"), load_swimmer("four_legged")
+    spec, rigid = load_swimmer(tmp_path / "t.yaml"), load_swimmer(RIGID)
     assert json.loads(out)["name"] == spec.name == "four_legged_tail"
     assert list(spec.joint_names) == [*rigid.joint_names, "tail"]
     tail = spec.joints[-1]
@@ -174,6 +180,18 @@ def test_the_spined_and_tailed_body_hangs_the_tail_on_the_rear_half(tmp_path):
     for j in ("spine", "tail"):
         k = list(spec.joint_names).index(j)
         assert (pair[k], side[k]) == (-1, 0)
-    rigid = limb_layout(load_swimmer("four_legged"))
+    rigid = limb_layout(load_swimmer(RIGID))
     legs = [k for k, j in enumerate(spec.joint_names) if j not in ("spine", "tail")]
     np.testing.assert_array_equal(limb_layout(spec)[1][legs], rigid[1])
+
+
+def test_the_shipped_four_legged_is_the_studys_spined_and_tailed_body(tmp_path):
+    """configs/swimmers/four_legged.yaml is the body ``--midline both --tail-length 0.35 --spine-limit 1.0``
+    writes, all but its name and description: the stages that trained its policy ran on that file."""
+    subprocess.run([sys.executable, str(STUDY), "--midline", "both", "--tail-length", "0.35", "--spine-limit", "1.0",
+                    "--write-config", str(tmp_path / "b.yaml")], capture_output=True, text=True, check=True, cwd=ROOT)
+    written = yaml.safe_load((tmp_path / "b.yaml").read_text())
+    shipped = yaml.safe_load(open(load_swimmer("four_legged").source))
+    for key in ("density", "links", "joints", "gait_priors"):
+        assert shipped[key] == written[key], key
+    assert [k for k in shipped if k not in ("name", "description")] == ["density", "links", "joints", "gait_priors"]

@@ -14,16 +14,17 @@ ONE = np.ones(1)
 
 
 def test_limb_strokes_mirror_left_and_right_and_hold_the_tail():
-    legs = limb_layout(load_swimmer("four_legged"))   # hip, knee per leg: FL, FR, BL, BR
-    np.testing.assert_array_equal(legs[0], [0, 1] * 4)
-    np.testing.assert_array_equal(legs[1], [0, 0, 0, 0, 1, 1, 1, 1])
-    np.testing.assert_array_equal(legs[2], [1, 1, -1, -1] * 2)
+    legs = limb_layout(load_swimmer("four_legged"))   # hip, knee: FL, FR; the spine; hip, knee: BL, BR; the tail
+    np.testing.assert_array_equal(legs[0], [0, 1, 0, 1, 0, 0, 1, 0, 1, 1])       # the tail is 1 down the midline
+    np.testing.assert_array_equal(legs[1], [0, 0, 0, 0, -1, 1, 1, 1, 1, -1])
+    np.testing.assert_array_equal(legs[2], [1, 1, -1, -1, 0, 1, 1, -1, -1, 0])
     ph = 2 * np.pi * 0.5 * 0.7
     a = stroke_actions(ph * ONE, ONE, 0.8 * ONE, 3.0 * ONE, legs)[0]
     np.testing.assert_allclose(a[2:4], 1 - a[0:2])                  # the right front leg mirrors the left
     np.testing.assert_allclose(a[0], 0.5 + 0.5 * np.sin(ph))
     np.testing.assert_allclose(a[1], 0.5 + 0.5 * np.sin(ph - 0.8))  # the knee lags its hip
-    np.testing.assert_allclose(a[4], 0.5 + 0.5 * np.sin(ph - 3.0))  # the back pair lags
+    np.testing.assert_allclose(a[5], 0.5 + 0.5 * np.sin(ph - 3.0))  # the back pair lags
+    np.testing.assert_allclose(a[[4, 9]], 0.5)                       # spine and tail held straight
     arms = limb_layout(load_swimmer("alien"))         # shoulders, elbows, then the midline tail
     b = stroke_actions(ONE, ONE, ONE, ONE, arms)[0]
     np.testing.assert_allclose(b[4:], 0.5)
@@ -57,7 +58,7 @@ def test_prior_beats_at_the_clock_steers_by_the_near_side_and_follows_the_speed(
     lay = L.gait_observation_layout(spec, clock=True, speed=True)
     prior = StrokePrior(spec, lay, (0.03, 0.15), StrokeSettings(amp_slow=0.4, amp_fast=1.0, turn_full_deg=60.0))
     ahead, left30, left90, right90 = prior.act(_obs(lay, 1.0, 0.09, [0.0, 30.0, 90.0, -90.0]))
-    hips = np.array([0, 2, 4, 6])
+    hips = np.array([0, 2, 5, 7])
     np.testing.assert_allclose(ahead[0], 0.5 + 0.35 * np.sin(1.0))                 # A = 0.7 mid-range
     np.testing.assert_allclose(ahead[hips[[1, 3]]], 1 - ahead[hips[[0, 2]]])       # straight ahead: symmetric
     np.testing.assert_allclose(left30[0] - 0.5, 0.5 * (ahead[0] - 0.5))            # 30 of 60 deg: left side halved

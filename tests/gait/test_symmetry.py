@@ -17,7 +17,7 @@ def test_joints_pair_with_their_reflection():
     assert joint_mirror(load_swimmer("four_link")) == [0, 1, 2]                 # a chain on the midline
     assert joint_mirror(load_swimmer("goldfish")) == [0, 1, 2, 4, 3]            # the fins swap
     assert joint_mirror(load_swimmer("alien")) == [2, 3, 0, 1, 4, 5]            # arms swap, the tail stays
-    assert joint_mirror(load_swimmer("four_legged")) == [2, 3, 0, 1, 6, 7, 4, 5]
+    assert joint_mirror(load_swimmer("four_legged")) == [2, 3, 0, 1, 4, 7, 8, 5, 6, 9]   # spine, tail stay
 
 
 def test_a_lopsided_body_is_refused_by_name():

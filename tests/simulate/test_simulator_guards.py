@@ -5,6 +5,7 @@ import math
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +14,9 @@ import yaml
 from swimkit.layouts import ROOT_POSITION, body_q_layout
 from swimkit.simulate import Simulation, SwimEnv, load_swimmer
 from swimkit.simulate.swimmer_config import MAX_LENGTH, MIN_LENGTH, parse_swimmer
+
+# four_legged as it was, rigid: its rest pose fits a 0.85 m window that its lowest joint limits leave
+RIGID = Path(__file__).resolve().parents[2] / "studies" / "gait" / "four_legged_rigid.yaml"
 
 
 def _with_link(spec, i, **change):
@@ -51,7 +55,7 @@ def test_a_window_too_small_for_the_body_is_refused():
 
 
 def test_a_pose_that_leaves_the_window_ends_its_step_as_diverged():
-    spec = load_swimmer("four_legged")
+    spec = load_swimmer(RIGID)
     sim = Simulation(spec, hydro="cfd", grid=40, extent=0.85)  # holds the rest pose (legs splayed), not every pose
     lower = np.array(spec.joint_lower)
     sim.reset(joint_angles=lower)

@@ -284,8 +284,9 @@ def test_loading_any_file_up_to_the_cap_takes_under_a_second_and_100_mb(tmp_path
 
 
 def test_limb_roots_name_each_joints_chain_and_depth():
-    legs = load_swimmer("four_legged")      # hip, knee per leg: FL, FR, BL, BR
-    assert sc.limb_roots(legs) == [(0, 0), (0, 1), (2, 0), (2, 1), (4, 0), (4, 1), (6, 0), (6, 1)]
+    legs = load_swimmer("four_legged")      # hip, knee per front leg; the spine; back hip, knee per leg; the tail
+    # the rear half hangs on the spine, so the back legs and the tail are the spine's chain, one deeper
+    assert sc.limb_roots(legs) == [(0, 0), (0, 1), (2, 0), (2, 1), (4, 0), (4, 1), (4, 2), (4, 1), (4, 2), (4, 1)]
     chain = load_swimmer("five_link")       # one chain down the body
     assert sc.limb_roots(chain) == [(0, d) for d in range(len(chain.joints))]
 
