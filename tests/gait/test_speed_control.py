@@ -166,7 +166,7 @@ def test_fluid_evaluation_of_the_shipped_policy_on_a_small_grid():
     assert res["summary"][0]["worst_over_best"] < 1.0 and res["summary"][0]["diverged"] == 0
 
 
-def test_publish_if_better_publishes_a_first_policy_and_refuses_a_tie(tmp_path):
+def test_publish_if_better_publishes_a_first_policy_and_refuses_a_tie(tmp_path, monkeypatch):
     from swimkit.gait.publish import publish_if_better
     from swimkit.gait.train import train
 
@@ -198,6 +198,30 @@ def test_publish_if_better_publishes_a_first_policy_and_refuses_a_tie(tmp_path):
     third = publish_if_better(tmp_path / "run", models, st, video=False, log=lambda m: None)
     assert third["published"] and third["score_new"] == third["score_shipped"]
     assert "swimkit.joints differ" in third["shipped_body_changed"] and "five_link.yaml" in third["shipped_body_changed"]
+    assert "shipped_score_recorded" not in third
+    # A body with other joints (a spine added): the shipped policy cannot run on it, so it is not evaluated
+    # again; its published score stands for the record.
+    import json
+    import swimkit.gait.publish as P
+    model = onnx.load(str(path))
+    prop = next(p for p in model.metadata_props if p.key == C.META_JOINTS)
+    prop.value = prop.value + ";x"
+    onnx.save(model, str(path))
+    card = json.loads((models / "five_link" / "gait_eval.json").read_text())
+    card["verdict"]["score"] = [0, 0, -0.5]
+    (models / "five_link" / "gait_eval.json").write_text(json.dumps(card))
+    monkeypatch.setattr(P, "fits_body", lambda policy, swimmer: False)
+    (tmp_path / "run" / "shipped_eval" / "assess.json").unlink()     # evaluating it again would write this
+    fourth = P.publish_if_better(tmp_path / "run", models, st, video=False, log=lambda m: None)
+    assert fourth["published"] and fourth["score_shipped"] == [0, 0, -0.5] and "shipped_score_recorded" in fourth
+    assert not (tmp_path / "run" / "shipped_eval" / "assess.json").exists()
+    assert json.loads((models / "five_link" / "gait_eval.json").read_text())["replaced"] == [0, 0, -0.5]
+
+
+def test_a_policy_fits_a_body_with_as_many_joints():
+    from swimkit.gait.publish import fits_body
+    policy = "models/five_link/gait_policy.pt"
+    assert fits_body(policy, "five_link") and not fits_body(policy, "four_link")
 
 
 def test_bench_train_in_the_fluid_reports_its_ratio_to_the_simulator_batch(tmp_path):

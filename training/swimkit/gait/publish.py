@@ -18,7 +18,8 @@ and publishes only a better one that keeps the shipped policy's course at cruise
 start (``course_lost``), and that scores at least as well as the shipped one on a held-out direction set
 (``held_out_settings``: a candidate picked among many on the 16 directions can fit those 16); or
 the run's, whatever the scores, when the shipped policy was trained on a body the swimmer's config no
-longer describes (its ``gait_policy.onnx`` geometry differs). It adds::
+longer describes (its ``gait_policy.onnx`` geometry differs; one with other joints cannot be run on the
+new body, and its published score stands in for the record). It adds::
 
     gait_eval.json      the evaluation: per start x speed (the speed table) and the targets met, and the
                         held-out directions' scores
@@ -154,6 +155,14 @@ def shipped_body_change(dst: Path, swimmer: str) -> str | None:
     return None
 
 
+def fits_body(policy: Path, swimmer: str) -> bool:
+    """Whether ``policy`` moves as many joints as ``swimmer``'s config has: one trained on a body with other
+    joints (an added spine) cannot even be run on it, so only its recorded evaluation can be shown."""
+    from .export import FrozenPolicy
+
+    return FrozenPolicy.load(policy).act_map.env_dim == len(load_swimmer(swimmer).joint_names)
+
+
 def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettings(), video: bool = True,
                       log: Callable[[str], None] = print) -> dict[str, Any]:
     """Publish ``run`` only if the fluid evaluation rates it above the shipped policy of its swimmer."""
@@ -164,17 +173,21 @@ def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettin
     new = _assessment(run / "checkpoint.pt", run, rc.swimmer, st, video, log)
     shipped = dst / "gait_policy.pt"
     old = None
-    if shipped.is_file():
+    changed = shipped_body_change(dst, rc.swimmer) if shipped.is_file() else None
+    if shipped.is_file() and (not changed or fits_body(shipped, rc.swimmer)):
         eval_dir = run / "shipped_eval"
         eval_dir.mkdir(exist_ok=True)
         old = _assessment(shipped, eval_dir, rc.swimmer, st, False, log)
+    elif changed and (dst / "gait_eval.json").is_file():    # for the record: as it scored on its own body
+        old = json.loads((dst / "gait_eval.json").read_text())
     result = {"swimmer": rc.swimmer, "run": str(run), "score_new": new["verdict"]["score"],
               "targets_new": new["verdict"]["targets"],
               "score_shipped": old["verdict"]["score"] if old else None,
               "targets_shipped": old["verdict"]["targets"] if old else None}
-    changed = shipped_body_change(dst, rc.swimmer) if old is not None else None
     if changed:
         result["shipped_body_changed"] = changed
+        if not fits_body(shipped, rc.swimmer):
+            result["shipped_score_recorded"] = "its joints are not the config's: its published gait_eval.json"
         log(f"the shipped policy is not compared: {changed}")
     elif old is not None and tuple(new["verdict"]["score"]) <= tuple(old["verdict"]["score"]):
         return {**result, "published": False, "why": "the shipped policy scores as well or better"}
