@@ -61,8 +61,10 @@ $(addprefix mm-,$(DISTIL_SWIMMERS)): mm-%: dataset-$$(mm_data) runs/phase/$$(mm_
 	  $(if $(wildcard models/$*/direct_distillation.json),--policy-rows models/$*/direct_distillation.json) $(MM_PUBLISH_ARGS)
 
 ## mm-all: retrain every shipped swimmer's motion-matching controller
-# four_legged ships none: seeds 0-4 of its redrawn body's dataset do not reach the designer path's end
-# (docs/results/2026-12-15-limbs-across-the-body.md); `make mm-four_legged` still trains and publishes one,
+# four_legged ships none: seeds 0-4 of its rigid body's dataset did not reach the designer path's end
+# (docs/results/2026-12-15-limbs-across-the-body.md), and seeds 0-2 of its spined, tailed body's either fall
+# short or stray from the path (docs/results/2026-12-19-four_legged-spined-and-tailed-shipped.md);
+# `make mm-four_legged` still trains and publishes one,
 # which tests/distil/test_shipped_motion_matching.py then judges.
 MM_SWIMMERS := $(filter-out four_legged,$(DISTIL_SWIMMERS))
 mm-all: $(addprefix mm-,$(MM_SWIMMERS))
