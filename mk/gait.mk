@@ -45,22 +45,19 @@ FLUID_GRID  ?= 80
 FLUID_STEPS ?= 1048576
 FLUID_LR    ?= 1e-4
 FLUID_RUN   ?= $*
-FLUID_INIT  ?= $(or $(FLUID_INIT_$*),models/$*/gait_policy_simplified.pt)
+FLUID_INIT  ?= models/$*/gait_policy_simplified.pt
 FLUID_EXTRA ?= $(FLUID_EXTRA_$*)
 # alien's and four_legged's first stage (their limbs were redrawn on 2026-12-15, and they start again from
 # simplified policies of the new bodies): rest starts, a quarter of the goals behind, no exploration term.
 FLUID_EXTRA_alien       := --w-exploration 0 --aid rest_start_prob=0.25 --aid behind_goal_prob=0.25
 # four_legged's body was redrawn again on 2026-12-19 (a spine and a tail): no simplified policy of it exists,
-# so its route is one more stage from the shipped policy, on the shipped policy's settings.
-FLUID_INIT_four_legged  := models/four_legged/gait_policy.pt
-FLUID_EXTRA_four_legged := --clock-hz 0.5 --clock-base 0.5 --speed-overshoot 3 --w-exploration 0 --energy-bound-scale 0.5 \
-  --w-beat 0.1 --w-facing 0.5 --facing-exponent 1 --facing-measure both --aid rest_start_prob=0.25 \
-  --aid behind_goal_prob=0.5 --aid slow_speed_prob=0.5 --aid stage_steps=98304 --set log_std_init=-1.66
+# so its route is one more stage from the shipped policy, on the settings that policy records (speed range
+# 0.03-0.10 m/s among them): FLUID_CONFIG_<swimmer> replaces the flags below.
+FLUID_CONFIG_four_legged := models/four_legged/gait_policy.pt
 FLUID_SPEEDS_five_link   := --speed-range 0.1 0.5
 FLUID_SPEEDS_four_link   := --speed-range 0.1 0.5
 FLUID_SPEEDS_goldfish    := --speed-range 0.1 0.45
 FLUID_SPEEDS_alien       := --speed-range 0.03 0.15
-FLUID_SPEEDS_four_legged := --speed-range 0.03 0.10
 
 .PHONY: gait-fluid-all bench-train experiment-curriculum compare-sb3 compare-sb3-summary train-gait-all test-gait
 
@@ -102,9 +99,10 @@ test-gait: setup
 ## gait-fluid-<swimmer>: train (or resume) runs/gait_fluid/<swimmer> in the fluid, evaluate it and the shipped
 ## policy (gait-eval --full), and publish it to models/<swimmer>/ only if it scores higher
 gait-fluid-%: setup
-	$(GAIT) train-gait --swimmer $* --hydro cfd --grid $(FLUID_GRID) --steps $(FLUID_STEPS) --seed 0 \
-	  $(GAIT_RECIPE) $(FLUID_SPEEDS_$*) $(if $(FLUID_INIT),--init-from $(FLUID_INIT)) --no-curriculum $(FLUID_EXTRA) \
-	  --set learning_rate=$(FLUID_LR) $(GAIT_PPO) --no-video --resume --out runs/gait_fluid/$(FLUID_RUN)
+	$(GAIT) train-gait $(if $(FLUID_CONFIG_$*),--config $(FLUID_CONFIG_$*) --init-from $(FLUID_CONFIG_$*), \
+	  --swimmer $* --hydro cfd --grid $(FLUID_GRID) --seed 0 $(GAIT_RECIPE) $(FLUID_SPEEDS_$*) \
+	  $(if $(FLUID_INIT),--init-from $(FLUID_INIT)) --no-curriculum $(FLUID_EXTRA) --set learning_rate=$(FLUID_LR) $(GAIT_PPO)) \
+	  --steps $(FLUID_STEPS) --no-video --resume --out runs/gait_fluid/$(FLUID_RUN)
 	$(GAIT) gait-publish --from-run runs/gait_fluid/$(FLUID_RUN) --if-better --eval-grid $(FLUID_GRID)
 
 ## gait-fluid-all: every swimmer in turn

@@ -1,6 +1,7 @@
 """Would a spine turn four_legged round in time? Its rigid body (``four_legged_rigid.yaml`` beside this
-file) split in two at the middle, joined by a midline joint (the spine), the back legs hung on the rear half;
-prescribed strokes from rest at 80², one JSON line each with the heading turned by the evaluation's deadline (4 s) and the mean turn rate.
+file) split in two at the middle, joined by a midline joint (the spine), the back legs hung on the rear
+half; prescribed strokes from rest at 80², one JSON line each with the heading turned by the evaluation's
+deadline (4 s) and the mean turn rate.
 
     .venv/bin/python studies/gait/spine_turn.py --legs-right-amp -1 0 --spine-bias -1 0 1 --spine-amp 0 1 \
         --spine-phase 0 1.57 3.14 4.71 --threads 1

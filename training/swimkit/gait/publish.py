@@ -172,22 +172,22 @@ def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettin
     dst = models / rc.swimmer
     new = _assessment(run / "checkpoint.pt", run, rc.swimmer, st, video, log)
     shipped = dst / "gait_policy.pt"
-    old = None
+    old, recorded = None, False
     changed = shipped_body_change(dst, rc.swimmer) if shipped.is_file() else None
     if shipped.is_file() and (not changed or fits_body(shipped, rc.swimmer)):
         eval_dir = run / "shipped_eval"
         eval_dir.mkdir(exist_ok=True)
         old = _assessment(shipped, eval_dir, rc.swimmer, st, False, log)
     elif changed and (dst / "gait_eval.json").is_file():    # for the record: as it scored on its own body
-        old = json.loads((dst / "gait_eval.json").read_text())
+        old, recorded = json.loads((dst / "gait_eval.json").read_text()), True
     result = {"swimmer": rc.swimmer, "run": str(run), "score_new": new["verdict"]["score"],
               "targets_new": new["verdict"]["targets"],
               "score_shipped": old["verdict"]["score"] if old else None,
               "targets_shipped": old["verdict"]["targets"] if old else None}
+    if recorded:
+        result["shipped_score_recorded"] = "its joints are not the config's: its published gait_eval.json"
     if changed:
         result["shipped_body_changed"] = changed
-        if not fits_body(shipped, rc.swimmer):
-            result["shipped_score_recorded"] = "its joints are not the config's: its published gait_eval.json"
         log(f"the shipped policy is not compared: {changed}")
     elif old is not None and tuple(new["verdict"]["score"]) <= tuple(old["verdict"]["score"]):
         return {**result, "published": False, "why": "the shipped policy scores as well or better"}
