@@ -269,3 +269,34 @@ def test_a_higher_score_that_loses_the_course_at_cruise_does_not_replace_the_shi
     assert lost is not None and "from steady" in lost and "9 of 16" in lost
     assert course_lost(summary(15, steady=15), summary(15, steady=16)) is None
     assert "from rest" in course_lost(summary(14, steady=16), summary(16, steady=16))
+
+
+def test_the_full_evaluation_swims_another_body_only_with_as_many_joints(tmp_path, monkeypatch):
+    """``gait-eval --full --swimmer``: the policy's recorded swimmer is replaced by the given body, and a
+    body with other joints is refused by name before anything swims."""
+    import shutil
+
+    import swimkit.gait.assess as A
+    from swimkit.gait.cli import main
+
+    class Swam(Exception):
+        pass
+
+    seen: dict = {}
+
+    def swim(policy, rc, st, progress=None):
+        seen.update(rc)
+        raise Swam
+
+    monkeypatch.setattr(A, "assess", swim)
+    body = tmp_path / "five_link_copy.yaml"
+    shutil.copy("configs/swimmers/five_link.yaml", body)
+    with pytest.raises(Swam):
+        list(A.assess_run("models/five_link/gait_policy.pt", out_dir=tmp_path, video=False, swimmer=str(body)))
+    assert seen["swimmer"] == str(body)
+    seen.clear()
+    with pytest.raises(ValueError, match="--swimmer four_link: 3 joints, but the policy .* moves 4"):
+        list(A.assess_run("models/five_link/gait_policy.pt", out_dir=tmp_path, video=False, swimmer="four_link"))
+    assert not seen
+    with pytest.raises(SystemExit, match="--swimmer swims another body in the full evaluation: add --full"):
+        main(["gait-eval", "models/five_link/gait_policy.pt", "--swimmer", "five_link"])

@@ -423,9 +423,11 @@ def targets4_video(policy: Any, rc: dict[str, Any], path: str | Path, st: Assess
 
 
 def assess_run(run: str | Path, st: AssessSettings = AssessSettings(), out_dir: str | Path | None = None,
-               video: bool = True, log: Callable[[str], None] | None = None):
+               video: bool = True, log: Callable[[str], None] | None = None, swimmer: str | None = None):
     """``assess`` for a run folder or checkpoint: yields the JSON lines (rows, then summaries, then the
-    verdict) and writes ``assess.json``, ``assess.jsonl``, ``targets16.png`` (and ``targets4.mp4``)."""
+    verdict) and writes ``assess.json``, ``assess.jsonl``, ``targets16.png`` (and ``targets4.mp4``).
+    ``swimmer`` (a name or a swimmer YAML) swims the policy on that body instead of the one it recorded:
+    a body study (a wider spine) without retraining; it must move as many joints."""
     import hashlib
     import json
 
@@ -441,6 +443,13 @@ def assess_run(run: str | Path, st: AssessSettings = AssessSettings(), out_dir: 
     rc = policy.run_config
     if not rc.get("swimmer"):
         raise ValueError(f"{run}: no swimmer run config recorded; cannot evaluate it in the fluid")
+    if swimmer is not None:
+        from swimkit.simulate import load_swimmer
+        joints = len(load_swimmer(swimmer).joint_names)
+        if joints != policy.act_map.env_dim:
+            raise ValueError(f"--swimmer {swimmer}: {joints} joints, but the policy in {run} moves "
+                             f"{policy.act_map.env_dim}; it can only swim a body with as many")
+        rc = {**rc, "swimmer": str(swimmer)}
     res = assess(policy, rc, st, progress=log)
     lines = res["rows"] + [{"summary": s} for s in res["summary"]] + [{"verdict": res["verdict"]}]
     atomic_write_bytes(out / "assess.jsonl", "".join(json.dumps(x) + "\n" for x in lines).encode())

@@ -171,13 +171,15 @@ def cmd_train(a: argparse.Namespace) -> int:
 
 
 def cmd_eval(a: argparse.Namespace) -> int:
+    if a.swimmer is not None and not a.full:
+        raise ConfigError("--swimmer swims another body in the full evaluation: add --full")
     if not a.full:
         from .evaluate import evaluate_run
         print(json.dumps(evaluate_run(a.run, video=not a.no_video, out_dir=a.out), default=str))
         return 0
     from .assess import AssessSettings, assess_run
     st = AssessSettings(grid=a.grid, directions=a.directions, seconds=a.seconds, threads=a.threads)
-    for line in assess_run(a.run, st, out_dir=a.out, video=not a.no_video, log=_log):
+    for line in assess_run(a.run, st, out_dir=a.out, video=not a.no_video, log=_log, swimmer=a.swimmer):
         print(json.dumps(line, default=str), flush=True)
     return 0
 
@@ -279,6 +281,9 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--directions", type=int, default=16, help="--full: target directions (16)")
     p.add_argument("--seconds", type=float, default=10.0, help="--full: seconds per episode (10)")
     p.add_argument("--threads", type=int, default=2, help="--full: simulator threads (2)")
+    p.add_argument("--swimmer", default=None, metavar="NAME|YAML",
+                   help="--full: swim the policy on this body instead of its recorded one (as many joints); "
+                        "write the results elsewhere with --out")
     p.set_defaults(func=_reporting(cmd_eval))
 
     p = subparsers.add_parser("gait-bench", help="training throughput + time to a target speed")
