@@ -422,6 +422,15 @@ def targets4_video(policy: Any, rc: dict[str, Any], path: str | Path, st: Assess
     return {"video": str(path), "frames": frames}
 
 
+def body_mismatch(policy: Any, swimmer: str | Path, where: str | Path = "") -> str | None:
+    """Why a loaded policy (``FrozenPolicy``) cannot swim ``swimmer`` (a name or a swimmer YAML), or None:
+    it moves one action per joint, so a body with other joints (an added spine) cannot even be run."""
+    from swimkit.simulate import load_swimmer
+
+    joints, moves = len(load_swimmer(swimmer).joint_names), policy.act_map.env_dim
+    return None if joints == moves else f"{swimmer}: {joints} joints, but the policy in {where} moves {moves}"
+
+
 def assess_run(run: str | Path, st: AssessSettings = AssessSettings(), out_dir: str | Path | None = None,
                video: bool = True, log: Callable[[str], None] | None = None, swimmer: str | None = None):
     """``assess`` for a run folder or checkpoint: yields the JSON lines (rows, then summaries, then the
@@ -444,11 +453,8 @@ def assess_run(run: str | Path, st: AssessSettings = AssessSettings(), out_dir: 
     if not rc.get("swimmer"):
         raise ValueError(f"{run}: no swimmer run config recorded; cannot evaluate it in the fluid")
     if swimmer is not None:
-        from swimkit.simulate import load_swimmer
-        joints = len(load_swimmer(swimmer).joint_names)
-        if joints != policy.act_map.env_dim:
-            raise ValueError(f"--swimmer {swimmer}: {joints} joints, but the policy in {run} moves "
-                             f"{policy.act_map.env_dim}; it can only swim a body with as many")
+        if (why := body_mismatch(policy, swimmer, run)) is not None:
+            raise ValueError(f"--swimmer {why}; it can only swim a body with as many")
         rc = {**rc, "swimmer": str(swimmer)}
     res = assess(policy, rc, st, progress=log)
     lines = res["rows"] + [{"summary": s} for s in res["summary"]] + [{"verdict": res["verdict"]}]

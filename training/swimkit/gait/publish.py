@@ -38,7 +38,7 @@ import torch
 
 from swimkit.simulate import load_swimmer
 
-from .assess import AssessSettings, assess_run, course_lost, score, speed_table_markdown, targets_met
+from .assess import AssessSettings, assess_run, body_mismatch, course_lost, score, speed_table_markdown, targets_met
 from .config import RunConfig, read_config
 from .evaluate import eval_returns, rollout_video, target_rollouts, targets8_figure
 from .export import FrozenPolicy, export_onnx
@@ -160,7 +160,7 @@ def fits_body(policy: Path, swimmer: str) -> bool:
     joints (an added spine) cannot even be run on it, so only its recorded evaluation can be shown."""
     from .export import FrozenPolicy
 
-    return FrozenPolicy.load(policy).act_map.env_dim == len(load_swimmer(swimmer).joint_names)
+    return body_mismatch(FrozenPolicy.load(policy), swimmer, policy) is None
 
 
 def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettings(), video: bool = True,
