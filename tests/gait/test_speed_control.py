@@ -300,3 +300,22 @@ def test_the_full_evaluation_swims_another_body_only_with_as_many_joints(tmp_pat
     assert not seen
     with pytest.raises(SystemExit, match="--swimmer swims another body in the full evaluation: add --full"):
         main(["gait-eval", "models/five_link/gait_policy.pt", "--swimmer", "five_link"])
+
+
+def test_the_per_direction_tables_put_each_row_under_its_start_speed_and_direction():
+    """``assess.md``'s per-direction tables: a cell per start x speed x direction, in the rows' order,
+    the value formatted by its field, and a goal never faced shown as –."""
+    from swimkit.gait.assess import DIRECTION_COLUMNS, direction_tables_markdown
+
+    rows = [{"start": start, "speed_name": name, "direction_deg": d, "speed_toward_target_m_s": 0.01 * i + k,
+             "stroke_hz": 0.5 + k, "turn_time_s": None if d == 180.0 else 1.25, "travel_error_deg": 7.4}
+            for k, (start, name) in enumerate([("rest", "slow"), ("rest", "fast"), ("steady", "slow")])
+            for i, d in enumerate((180.0, 0.0, 90.0))]
+    md = direction_tables_markdown(rows)
+    assert md.count("| direction ° | rest slow | rest fast | steady slow |") == len(DIRECTION_COLUMNS)
+    speed = md.split("stroke Hz:")[0]
+    lines = [ln for ln in speed.splitlines() if ln.startswith("| ") and "direction" not in ln]
+    assert [ln.split(" | ")[0] for ln in lines] == ["| 0", "| 90", "| 180"]          # sorted by direction
+    assert lines[0] == "| 0 | 0.010 | 1.010 | 2.010 |" and lines[2] == "| 180 | 0.000 | 1.000 | 2.000 |"
+    turn = md.split("time to face the target, s:")[1].split("travel off")[0]
+    assert "| 180 | – | – | – |" in turn and "| 0 | 1.2 | 1.2 | 1.2 |" in turn

@@ -361,6 +361,30 @@ def speed_table_markdown(record: dict[str, Any], title: str = "") -> str:
     return "\n".join(lines)
 
 
+DIRECTION_COLUMNS = (  # (title, row key, format): one table per field, a row per direction, a column per start x speed
+    ("speed toward the target over the episode, m/s", "speed_toward_target_m_s", "{:.3f}"),
+    ("stroke Hz", "stroke_hz", "{:.2f}"), ("time to face the target, s", "turn_time_s", "{:.1f}"),
+    ("travel off the target at the end, degrees", "travel_error_deg", "{:.0f}"))
+
+
+def direction_tables_markdown(rows: list[dict[str, Any]]) -> str:
+    """The rows of an evaluation (one per start x speed x direction) as Markdown tables, one per
+    ``DIRECTION_COLUMNS`` field: where a policy loses its worst direction (a side that keeps another stroke,
+    a turn that comes late, a crab) reads off them without a script. A missing value (never faced) is –."""
+    runs = list(dict.fromkeys((r["start"], r["speed_name"]) for r in rows))
+    degs = sorted({r["direction_deg"] for r in rows})
+    at = {(r["start"], r["speed_name"], r["direction_deg"]): r for r in rows}
+    lines = ["## Per direction", ""]
+    for title, key, fmt in DIRECTION_COLUMNS:
+        lines += [f"{title}:", "", "| direction ° | " + " | ".join(f"{a} {b}" for a, b in runs) + " |",
+                  "|" + "---|" * (len(runs) + 1)]
+        for d in degs:
+            vals = [at.get((a, b, d), {}).get(key) for a, b in runs]
+            lines.append(f"| {d:g} | " + " | ".join("–" if v is None else fmt.format(v) for v in vals) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
 def targets16_figure(result: dict[str, Any], png: str | Path, title: str = "") -> None:
     """Left: COM paths from rest toward every direction at the cruise (or own) speed. Right: speed
     toward the target per direction for each requested speed (polar)."""
@@ -463,7 +487,8 @@ def assess_run(run: str | Path, st: AssessSettings = AssessSettings(), out_dir: 
               "hydro_trained": rc.get("hydro"), "grid_trained": rc.get("grid"),
               "speed_range": rc.get("speed_range"), "summary": res["summary"], "verdict": res["verdict"]}
     atomic_write_bytes(out / "assess.json", json.dumps(record, indent=2).encode())
-    atomic_write_bytes(out / "assess.md", speed_table_markdown(record, f"{rc['swimmer']}: {source.name}").encode())
+    atomic_write_bytes(out / "assess.md", (speed_table_markdown(record, f"{rc['swimmer']}: {source.name}")
+                                           + "\n" + direction_tables_markdown(res["rows"])).encode())
     targets16_figure(res, out / "targets16.png", title=f"{rc['swimmer']} gait policy (trained: {rc.get('hydro')}, "
                                                        f"shown: {st.grid}² fluid)")
     if video:
