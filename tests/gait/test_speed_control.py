@@ -184,6 +184,9 @@ def test_publish_if_better_publishes_a_first_policy_and_refuses_a_tie(tmp_path, 
     assert len(rows) == 6 and f"{card['summary'][1]['mean_cruise_speed_m_s']:.3f}" in rows[1]
     met = card["verdict"]["targets"]["worst_over_best_ge_0.5"]
     assert f"- worst_over_best_ge_0.5: {'met' if met else 'not met'}" in table
+    # the per-direction tables of this evaluation: one line per direction in each of the four
+    per = table[table.index("## Per direction"):]
+    assert sum(1 for r in per if r.startswith("| 0 |") or r.startswith("| 180 |")) == 2 * 4
     again = publish_if_better(tmp_path / "run", models, st, video=False, log=lambda m: None)
     assert not again["published"] and again["score_new"] == again["score_shipped"]
     # A redrawn body (the config's geometry no longer that of the shipped file): the shipped policy is

@@ -385,6 +385,21 @@ def direction_tables_markdown(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def evaluation_rows(out_dir: str | Path, settings: dict[str, Any]) -> list[dict[str, Any]] | None:
+    """The per-episode rows of ``out_dir/assess.jsonl`` when its verdict was reached with ``settings``
+    (``AssessSettings`` as a dict; the same evaluation as the ``assess.json`` beside it), else None."""
+    import json
+
+    path = Path(out_dir) / "assess.jsonl"
+    if not path.is_file():
+        return None
+    lines = [json.loads(x) for x in path.read_text().splitlines() if x.strip()]
+    verdict = next((x["verdict"] for x in lines if "verdict" in x), None)
+    if verdict is None or verdict.get("settings") != settings:
+        return None
+    return [x for x in lines if "direction_deg" in x]
+
+
 def targets16_figure(result: dict[str, Any], png: str | Path, title: str = "") -> None:
     """Left: COM paths from rest toward every direction at the cruise (or own) speed. Right: speed
     toward the target per direction for each requested speed (polar)."""
