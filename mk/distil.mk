@@ -62,8 +62,9 @@ $(addprefix mm-,$(DISTIL_SWIMMERS)): mm-%: dataset-$$(mm_data) runs/phase/$$(mm_
 
 ## mm-all: retrain every shipped swimmer's motion-matching controller
 # four_legged ships none: seeds 0-4 of its rigid body's dataset did not reach the designer path's end
-# (docs/results/2026-12-15-limbs-across-the-body.md), and seeds 0-2 of its spined, tailed body's either fall
-# short or stray from the path (docs/results/2026-12-19-four_legged-spined-and-tailed-shipped.md);
+# (docs/results/2026-12-15-limbs-across-the-body.md), and seeds 0-6 of its spined, tailed body's (0 and 1 also
+# at 9,000 steps) either fall short or stray from the path (docs/results/2026-12-19-four_legged-spined-and-tailed-shipped.md,
+# docs/results/2026-12-20-four_legged-two-strokes-rest-starts-and-mm-seeds.md);
 # `make mm-four_legged` still trains and publishes one,
 # which tests/distil/test_shipped_motion_matching.py then judges.
 MM_SWIMMERS := $(filter-out four_legged,$(DISTIL_SWIMMERS))

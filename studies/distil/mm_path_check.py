@@ -32,7 +32,8 @@ def check_run(run: str, folder: Path) -> Dict[str, Any]:
     row = runtime_path_row(model)
     beats = [joint_beat(model, f * pace) for f in JOINT_BEAT_FACTORS]
     return {"run": run, "pace_m_s": round(pace, 4), "allowed_s": round(row["allowed_s"], 1),
-            "reached_end": row["reached_end"], "time_s": round(row["time_s"], 1),
+            "reached_end": row["reached_end"], "closest_to_end_m": round(row["closest_to_end_m"], 2),
+            "time_s": round(row["time_s"], 1),
             "path_mean_bl": round(row["mean_distance_bl"], 3), "path_max_bl": round(row["max_distance_bl"], 3),
             "joint_beat_rad": [round(b, 3) for b in beats],
             "passes": bool(row["reached_end"] and row["mean_distance_bl"] <= 0.5 and min(beats) >= JOINT_BEAT_MIN_RAD)}

@@ -208,6 +208,7 @@ def test_path_check_study_reports_a_run(chain, tmp_path, distil_study):
     assert {k: v for k, v in rec.items() if k != "run"} == {k: v for k, v in direct.items() if k != "run"}
     row = runtime_path_row(mine)
     assert rec["reached_end"] == row["reached_end"] and rec["path_mean_bl"] == round(row["mean_distance_bl"], 3)
+    assert rec["reached_end"] == (rec["closest_to_end_m"] <= 0.5) and rec["closest_to_end_m"] >= 0.0
     assert rec["allowed_s"] >= 60.0 and len(rec["joint_beat_rad"]) == 3
     assert rec["time_s"] <= rec["allowed_s"] + 0.1 and rec["path_mean_bl"] >= 0.0
     from swimkit.distil.evaluate import JOINT_BEAT_MIN_RAD

@@ -103,14 +103,15 @@ def distance_to_polyline(xy: np.ndarray, poly: np.ndarray) -> np.ndarray:
 
 
 def path_row(xy: np.ndarray, poly: np.ndarray, body_length: float, dt: float) -> Dict[str, Any]:
-    """Path following of one root path: distances while on the path (until the end is reached, or all)."""
+    """Path following of one root path: distances while on the path (until the end is reached, or all), and
+    how near the end it came (how far short a controller that runs out of time falls)."""
     end = np.linalg.norm(xy - poly[-1], axis=1)
     reached = np.nonzero(end <= 0.5)[0]
     stop = int(reached[0]) + 1 if reached.size else xy.shape[0]
     d = distance_to_polyline(xy[:stop], np.concatenate([[[0.0, 0.0]], poly]))
     return {"mean_distance_m": float(d.mean()), "max_distance_m": float(d.max()),
             "mean_distance_bl": float(d.mean() / body_length), "max_distance_bl": float(d.max() / body_length),
-            "reached_end": bool(reached.size), "time_s": stop * dt}
+            "reached_end": bool(reached.size), "closest_to_end_m": float(end.min()), "time_s": stop * dt}
 
 
 def goal_row(xy: np.ndarray, body_length: float) -> Dict[str, Any]:
