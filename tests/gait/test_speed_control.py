@@ -322,3 +322,27 @@ def test_the_per_direction_tables_put_each_row_under_its_start_speed_and_directi
     assert lines[0] == "| 0 | 0.010 | 1.010 | 2.010 |" and lines[2] == "| 180 | 0.000 | 1.000 | 2.000 |"
     turn = md.split("time to face the target, s:")[1].split("travel off")[0]
     assert "| 180 | – | – | – |" in turn and "| 0 | 1.2 | 1.2 | 1.2 |" in turn
+
+
+def test_evaluation_rows_are_given_only_for_the_evaluation_they_belong_to(tmp_path):
+    """A published card's per-direction tables come from the run's assess.jsonl only when its summaries and
+    settings are those of the evaluation being published; another evaluation's rows give no tables."""
+    import json
+
+    from swimkit.gait.assess import evaluation_rows, speed_table_markdown
+
+    row = {"start": "rest", "speed_name": "cruise", "direction_deg": 0.0, "speed_toward_target_m_s": 0.2,
+           "stroke_hz": 1.0, "turn_time_s": 0.1, "travel_error_deg": 2.0}
+    summary = {"start": "rest", "speed_name": "cruise", "desired_speed_m_s": 0.2, "directions": 1,
+               "mean_cruise_speed_m_s": 0.21, "speed_error": 0.05}
+    verdict = {"settings": {"grid": 24, "directions": 1, "seconds": 1.0}, "targets": {}, "score": [0, 0, 0.0]}
+    (tmp_path / "assess.jsonl").write_text("".join(json.dumps(x) + "\n" for x in
+                                                   (row, {"summary": summary}, {"verdict": verdict})))
+    record = {"summary": [summary], "verdict": verdict}
+    assert evaluation_rows(tmp_path, record) == [row]
+    assert "## Per direction" in speed_table_markdown(record, "t", evaluation_rows(tmp_path, record))
+    other = {"summary": [{**summary, "mean_cruise_speed_m_s": 0.3}], "verdict": verdict}
+    assert evaluation_rows(tmp_path, other) is None
+    assert evaluation_rows(tmp_path, {**record, "verdict": {**verdict, "settings": {"grid": 80}}}) is None
+    assert "## Per direction" not in speed_table_markdown(other, "t", evaluation_rows(tmp_path, other))
+    assert evaluation_rows(tmp_path / "missing", record) is None

@@ -342,9 +342,10 @@ SPEED_TABLE_COLUMNS = (  # (header, summary key, format): the speed table, one r
     ("BL/s", "body_lengths_per_s", "{:.2f}"), ("CoT J/m", "cost_of_transport_j_per_m", "{:.0f}"))
 
 
-def speed_table_markdown(record: dict[str, Any], title: str = "") -> str:
+def speed_table_markdown(record: dict[str, Any], title: str = "", rows: list[dict[str, Any]] | None = None) -> str:
     """An evaluation record (``assess.json`` / ``gait_eval.json``: ``summary`` and ``verdict``) as a
-    Markdown page: the speed table (``SPEED_TABLE_COLUMNS``) and the targets met."""
+    Markdown page: the speed table (``SPEED_TABLE_COLUMNS``) and the targets met, then, given the
+    evaluation's per-episode ``rows``, the per-direction tables (``direction_tables_markdown``)."""
     def cell(s: dict[str, Any], key: str, fmt: str) -> str:
         v = s.get(key)
         return "–" if v is None else fmt.format(v)
@@ -358,6 +359,8 @@ def speed_table_markdown(record: dict[str, Any], title: str = "") -> str:
               f"{v['settings']['grid']}² fluid; targets (from rest):", ""]
     lines += [f"- {name}: {'n/a' if ok is None else ('met' if ok else 'not met')}" for name, ok in v["targets"].items()]
     lines += ["", f"score {v['score']}", ""]
+    if rows is not None:
+        lines += [direction_tables_markdown(rows)]
     return "\n".join(lines)
 
 
@@ -385,17 +388,18 @@ def direction_tables_markdown(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def evaluation_rows(out_dir: str | Path, settings: dict[str, Any]) -> list[dict[str, Any]] | None:
-    """The per-episode rows of ``out_dir/assess.jsonl`` when its verdict was reached with ``settings``
-    (``AssessSettings`` as a dict; the same evaluation as the ``assess.json`` beside it), else None."""
+def evaluation_rows(out_dir: str | Path, record: dict[str, Any]) -> list[dict[str, Any]] | None:
+    """The per-episode rows of ``out_dir/assess.jsonl`` when they are those of the evaluation ``record``
+    (``assess.json``: the same summaries, reached with the same settings), else None."""
     import json
 
     path = Path(out_dir) / "assess.jsonl"
     if not path.is_file():
         return None
     lines = [json.loads(x) for x in path.read_text().splitlines() if x.strip()]
-    verdict = next((x["verdict"] for x in lines if "verdict" in x), None)
-    if verdict is None or verdict.get("settings") != settings:
+    verdict = next((x["verdict"] for x in lines if "verdict" in x), {})
+    summary = [x["summary"] for x in lines if "summary" in x]
+    if verdict.get("settings") != record["verdict"]["settings"] or summary != record["summary"]:
         return None
     return [x for x in lines if "direction_deg" in x]
 
@@ -502,8 +506,8 @@ def assess_run(run: str | Path, st: AssessSettings = AssessSettings(), out_dir: 
               "hydro_trained": rc.get("hydro"), "grid_trained": rc.get("grid"),
               "speed_range": rc.get("speed_range"), "summary": res["summary"], "verdict": res["verdict"]}
     atomic_write_bytes(out / "assess.json", json.dumps(record, indent=2).encode())
-    atomic_write_bytes(out / "assess.md", (speed_table_markdown(record, f"{rc['swimmer']}: {source.name}")
-                                           + "\n" + direction_tables_markdown(res["rows"])).encode())
+    atomic_write_bytes(out / "assess.md", speed_table_markdown(record, f"{rc['swimmer']}: {source.name}",
+                                                               res["rows"]).encode())
     targets16_figure(res, out / "targets16.png", title=f"{rc['swimmer']} gait policy (trained: {rc.get('hydro')}, "
                                                        f"shown: {st.grid}² fluid)")
     if video:

@@ -38,8 +38,8 @@ import torch
 
 from swimkit.simulate import load_swimmer
 
-from .assess import (AssessSettings, assess_run, body_mismatch, course_lost, direction_tables_markdown, evaluation_rows,
-                     score, speed_table_markdown, targets_met)
+from .assess import (AssessSettings, assess_run, body_mismatch, course_lost, evaluation_rows, score,
+                     speed_table_markdown, targets_met)
 from .config import RunConfig, read_config
 from .evaluate import eval_returns, rollout_video, target_rollouts, targets8_figure
 from .export import FrozenPolicy, export_onnx
@@ -216,9 +216,8 @@ def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettin
     card["replaced"] = result["score_shipped"]
     card["held_out"] = {k: result.get(f"score_held_out_{k}") for k in ("new", "shipped")}
     (dst / "gait_eval.json").write_text(json.dumps(card, indent=2) + "\n")
-    rows = evaluation_rows(run, new["verdict"]["settings"])   # the per-direction tables, when they are this evaluation's
-    (dst / "gait_eval.md").write_text(speed_table_markdown(card, f"{rc.swimmer} gait policy in the fluid")
-                                      + ("" if rows is None else "\n" + direction_tables_markdown(rows)))
+    (dst / "gait_eval.md").write_text(speed_table_markdown(card, f"{rc.swimmer} gait policy in the fluid",
+                                                           evaluation_rows(run, new)))
     info["evaluation"] = {"file": str(dst / "gait_eval.json"), "score": new["verdict"]["score"],
                           "targets": new["verdict"]["targets"], "replaced_score": result["score_shipped"]}
     info["warm_start"] = json.loads((run / "summary.json").read_text()).get("warm_start") \
