@@ -344,5 +344,42 @@ def test_evaluation_rows_are_given_only_for_the_evaluation_they_belong_to(tmp_pa
     other = {"summary": [{**summary, "mean_cruise_speed_m_s": 0.3}], "verdict": verdict}
     assert evaluation_rows(tmp_path, other) is None
     assert evaluation_rows(tmp_path, {**record, "verdict": {**verdict, "settings": {"grid": 80}}}) is None
+    threads = {**verdict, "settings": {**verdict["settings"], "threads": 2}}   # cores only split the episodes
+    assert evaluation_rows(tmp_path, {**record, "verdict": threads}) == [row]
     assert "## Per direction" not in speed_table_markdown(other, "t", evaluation_rows(tmp_path, other))
     assert evaluation_rows(tmp_path / "missing", record) is None
+
+
+def test_gait_card_adds_the_tables_of_its_own_evaluation_only(tmp_path, capsys):
+    """``swimkit gait-card`` rewrites a published card's gait_eval.md with the per-direction tables of an
+    evaluation whose summaries are the card's, and refuses another evaluation's or a missing card, naming
+    the files."""
+    import json
+
+    from swimkit.gait.cli import main
+
+    row = {"start": "rest", "speed_name": "cruise", "direction_deg": 22.5, "speed_toward_target_m_s": 0.123,
+           "stroke_hz": 1.0, "turn_time_s": 0.1, "travel_error_deg": 2.0}
+    summary = {"start": "rest", "speed_name": "cruise", "desired_speed_m_s": 0.2, "directions": 1,
+               "mean_cruise_speed_m_s": 0.21, "speed_error": 0.05}
+    verdict = {"settings": {"grid": 24, "directions": 1, "seconds": 1.0, "threads": 2}, "targets": {}, "score": [0, 0, 0.0]}
+    (tmp_path / "models" / "fish").mkdir(parents=True)
+    (tmp_path / "models" / "fish" / "gait_eval.json").write_text(json.dumps({"summary": [summary], "verdict": verdict}))
+    ev = tmp_path / "ev"
+    ev.mkdir()
+    lines = (row, {"summary": summary}, {"verdict": {**verdict, "settings": {**verdict["settings"], "threads": 1}}})
+    (ev / "assess.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines))
+    models = ["--models", str(tmp_path / "models")]
+    assert main(["gait-card", "fish", str(ev)] + models) == 0
+    assert json.loads(capsys.readouterr().out)["rows"] == 1
+    md = (tmp_path / "models" / "fish" / "gait_eval.md").read_text()
+    assert "## Per direction" in md and "| 22.5 | 0.123 |" in md
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "assess.jsonl").write_text("".join(json.dumps(x) + "\n" for x in
+                                                (row, {"summary": {**summary, "speed_error": 0.5}}, lines[2])))
+    with pytest.raises(SystemExit, match="other/assess.jsonl is missing or is not the evaluation in"):
+        main(["gait-card", "fish", str(other)] + models)
+    assert (tmp_path / "models" / "fish" / "gait_eval.md").read_text() == md   # a refused card keeps its tables
+    with pytest.raises(SystemExit, match="eel/gait_eval.json: no published evaluation"):
+        main(["gait-card", "eel", str(ev)] + models)

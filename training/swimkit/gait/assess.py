@@ -390,7 +390,8 @@ def direction_tables_markdown(rows: list[dict[str, Any]]) -> str:
 
 def evaluation_rows(out_dir: str | Path, record: dict[str, Any]) -> list[dict[str, Any]] | None:
     """The per-episode rows of ``out_dir/assess.jsonl`` when they are those of the evaluation ``record``
-    (``assess.json``: the same summaries, reached with the same settings), else None."""
+    (``assess.json``: the same summaries, reached with the same settings but ``threads``, which only splits
+    the episodes over cores), else None."""
     import json
 
     path = Path(out_dir) / "assess.jsonl"
@@ -399,7 +400,10 @@ def evaluation_rows(out_dir: str | Path, record: dict[str, Any]) -> list[dict[st
     lines = [json.loads(x) for x in path.read_text().splitlines() if x.strip()]
     verdict = next((x["verdict"] for x in lines if "verdict" in x), {})
     summary = [x["summary"] for x in lines if "summary" in x]
-    if verdict.get("settings") != record["verdict"]["settings"] or summary != record["summary"]:
+    def setting(v: dict[str, Any]) -> dict[str, Any]:
+        return {k: x for k, x in v.get("settings", {}).items() if k != "threads"}
+
+    if setting(verdict) != setting(record["verdict"]) or summary != record["summary"]:
         return None
     return [x for x in lines if "direction_deg" in x]
 

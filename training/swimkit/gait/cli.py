@@ -5,6 +5,7 @@
     swimkit gait-bench       training throughput and time-to-speed (one JSON line)
     swimkit gait-publish     train + publish models/<swimmer>/gait_policy.{pt,onnx,json}, targets8.png
     swimkit gait-prior       clone a prescribed limb stroke into a policy to start a PPO run from
+    swimkit gait-card        add per-direction tables to a published policy's gait_eval.md
 
 Takes the command line; hands on one ``RunConfig`` per command, built once here by
 ``config_from_args`` (the studies in ``studies/gait/`` build theirs with it too). The run options
@@ -212,6 +213,17 @@ def cmd_publish(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_card(a: argparse.Namespace) -> int:
+    from .publish import card_tables_add
+
+    try:
+        info = card_tables_add(Path(a.models), a.swimmer, Path(a.eval_dir))
+    except (FileNotFoundError, ValueError) as e:
+        raise ConfigError(str(e)) from None
+    print(json.dumps(info))
+    return 0
+
+
 def cmd_prior(a: argparse.Namespace) -> int:
     from swimkit.files import atomic_torch_save, atomic_write_bytes
 
@@ -306,6 +318,13 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--models", default="models", help="folder of the published models")
     p.add_argument("--no-video", action="store_true", help="skip the rollout video")
     p.set_defaults(func=_reporting(cmd_publish))
+
+    p = subparsers.add_parser("gait-card", help="rewrite models/<swimmer>/gait_eval.md with the per-direction tables "
+                                                "of an evaluation of its shipped policy")
+    p.add_argument("swimmer", help="swimmer whose published card to rewrite")
+    p.add_argument("eval_dir", help="folder of gait-eval --full's assess.jsonl for that policy, with the card's settings")
+    p.add_argument("--models", default="models", help="folder of the published models")
+    p.set_defaults(func=_reporting(cmd_card))
 
     p = subparsers.add_parser("gait-prior", help="clone a prescribed limb stroke (swimkit.gait.stroke_prior) into a "
                                                  "policy; start train-gait from it with --init-from OUT")

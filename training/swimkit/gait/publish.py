@@ -216,11 +216,39 @@ def publish_if_better(run: Path, models: Path, st: AssessSettings = AssessSettin
     card["replaced"] = result["score_shipped"]
     card["held_out"] = {k: result.get(f"score_held_out_{k}") for k in ("new", "shipped")}
     (dst / "gait_eval.json").write_text(json.dumps(card, indent=2) + "\n")
-    (dst / "gait_eval.md").write_text(speed_table_markdown(card, f"{rc.swimmer} gait policy in the fluid",
-                                                           evaluation_rows(run, new)))
+    card_markdown_write(dst, rc.swimmer, card, evaluation_rows(run, new))
     info["evaluation"] = {"file": str(dst / "gait_eval.json"), "score": new["verdict"]["score"],
                           "targets": new["verdict"]["targets"], "replaced_score": result["score_shipped"]}
     info["warm_start"] = json.loads((run / "summary.json").read_text()).get("warm_start") \
         if (run / "summary.json").is_file() else None
     (dst / "gait_policy.json").write_text(json.dumps(info, indent=2, default=str) + "\n")
     return {**result, "published": True}
+
+
+def card_markdown_write(dst: Path, swimmer: str, card: dict[str, Any], rows: list[dict[str, Any]] | None) -> Path:
+    """``dst/gait_eval.md``: the card's speed table, with per-direction tables when ``rows`` are given."""
+    path = dst / "gait_eval.md"
+    path.write_text(speed_table_markdown(card, f"{swimmer} gait policy in the fluid", rows))
+    return path
+
+
+def card_tables_add(models: Path, swimmer: str, eval_dir: Path) -> dict[str, Any]:
+    """Rewrite ``models/<swimmer>/gait_eval.md`` with the per-direction tables of ``eval_dir``, an evaluation
+    of the shipped policy (``gait-eval --full`` of ``gait_policy.pt``, or the run it was published from) with
+    the card's settings (``swimkit gait-card``). Cards published before the tables existed hold none.
+    ValueError, naming both files, when that evaluation's summaries or settings are not the card's."""
+    card_path = models / swimmer / "gait_eval.json"
+    if not card_path.is_file():
+        raise FileNotFoundError(f"{card_path}: no published evaluation of {swimmer} (gait-publish --if-better)")
+    card = json.loads(card_path.read_text())
+    rows = evaluation_rows(eval_dir, card)
+    if rows is None:
+        st = card["verdict"]["settings"]
+        raise ValueError(f"{Path(eval_dir) / 'assess.jsonl'} is missing or is not the evaluation in {card_path} "
+                         f"(other summaries or settings); evaluate {models / swimmer / 'gait_policy.pt'} with "
+                         f"gait-eval --full --grid {st.get('grid')} --out DIR")
+    if not rows:
+        raise ValueError(f"{Path(eval_dir) / 'assess.jsonl'} holds no per-direction rows")
+    path = card_markdown_write(models / swimmer, swimmer, card, rows)
+    return {"swimmer": swimmer, "card": str(path), "rows": len(rows), "from": str(eval_dir)}
+
