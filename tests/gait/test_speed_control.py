@@ -383,3 +383,8 @@ def test_gait_card_adds_the_tables_of_its_own_evaluation_only(tmp_path, capsys):
     assert (tmp_path / "models" / "fish" / "gait_eval.md").read_text() == md   # a refused card keeps its tables
     with pytest.raises(SystemExit, match="eel/gait_eval.json: no published evaluation"):
         main(["gait-card", "eel", str(ev)] + models)
+    bare = tmp_path / "bare"   # its summaries, but no episode rows to tabulate
+    bare.mkdir()
+    (bare / "assess.jsonl").write_text("".join(json.dumps(x) + "\n" for x in lines[1:]))
+    with pytest.raises(SystemExit, match="bare/assess.jsonl holds no per-direction rows"):
+        main(["gait-card", "fish", str(bare)] + models)

@@ -400,6 +400,7 @@ def evaluation_rows(out_dir: str | Path, record: dict[str, Any]) -> list[dict[st
     lines = [json.loads(x) for x in path.read_text().splitlines() if x.strip()]
     verdict = next((x["verdict"] for x in lines if "verdict" in x), {})
     summary = [x["summary"] for x in lines if "summary" in x]
+
     def setting(v: dict[str, Any]) -> dict[str, Any]:
         return {k: x for k, x in v.get("settings", {}).items() if k != "threads"}
 
