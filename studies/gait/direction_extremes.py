@@ -16,8 +16,9 @@ import json
 import sys
 from pathlib import Path
 
-DIRECTIONS = 16  # the full evaluation's grid of goals (assess.AssessSettings)
-RATIO_TARGET = 0.5  # worst/best target (docs/gait_fluid.md, 'Evaluation')
+from swimkit.gait.assess import WORST_OVER_BEST_TARGET, AssessSettings
+
+DIRECTIONS = AssessSettings().directions  # the full evaluation's grid of goals
 
 
 def episode_rows(folder: Path) -> list[dict] | None:
@@ -53,7 +54,7 @@ def extremes(rows: list[dict], start: str) -> list[dict]:
         out.append({"speed_name": speed_name, "desired_speed_m_s": at[0]["desired_speed_m_s"],
                     "worst_over_best": round(worst["speed_toward_target_m_s"] / best["speed_toward_target_m_s"], 3),
                     "best": direction_brief(best), "worst": direction_brief(worst),
-                    "worst_needed_m_s": round(RATIO_TARGET * best["speed_toward_target_m_s"], 4)})
+                    "worst_needed_m_s": round(WORST_OVER_BEST_TARGET * best["speed_toward_target_m_s"], 4)})
     return out
 
 

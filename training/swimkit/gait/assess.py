@@ -42,6 +42,7 @@ from .aids import AidConfig, TargetEasing
 STARTS = ("rest", "steady")
 SPEED_NAMES = ("slow", "cruise", "fast")
 SPEED_FRACTIONS = (0.125, 0.5, 0.875)   # where in the trained speed range slow, cruise and fast lie
+WORST_OVER_BEST_TARGET = 0.5   # the worst direction's speed toward its goal, as a share of the best's (targets_met)
 
 
 @dataclass(frozen=True)
@@ -294,7 +295,7 @@ def targets_met(summary: list[dict[str, Any]], verdict: dict[str, Any], swimmer:
     speed_in = all(s["desired_speed_m_s"] is not None for s in rest)
     cruise = cruise_from_rest(summary)
     return {
-        "worst_over_best_ge_0.5": all((s["worst_over_best"] or 0.0) >= 0.5 for s in rest),
+        "worst_over_best_ge_0.5": all((s["worst_over_best"] or 0.0) >= WORST_OVER_BEST_TARGET for s in rest),
         "turned_in_time_15_of_16": all(s["turned_in_time"] >= need_turned for s in rest),
         "speed_within_15pct": all(s["speed_error"] <= 0.15 for s in rest) if speed_in else False,
         "frequency_rises_with_speed": bool(verdict.get("frequency_rises_with_speed")) if speed_in else False,

@@ -24,11 +24,11 @@ new body, and its published score stands in for the record). It adds::
     gait_eval.json      the evaluation: per start x speed (the speed table) and the targets met, and the
                         held-out directions' scores
     gait_eval.md        the same as a Markdown speed table, then per-direction tables of its episodes
+    targets16.png       16-direction trajectories and speed per direction at three speeds
+    targets4.mp4 / .png toward 4 targets over the vorticity (replaces rollout.mp4)
 
 ``card_tables_add`` (``swimkit gait-card``) writes an older card's gait_eval.md again with those tables, from
 an evaluation whose summaries are the card's.
-    targets16.png       16-direction trajectories and speed per direction at three speeds
-    targets4.mp4 / .png toward 4 targets over the vorticity (replaces rollout.mp4)
 """
 from __future__ import annotations
 
