@@ -1,0 +1,151 @@
+"""Film strips: body outlines at fixed intervals along the route, the picture motion is judged by.
+
+Takes ``Record`` values (``swimkit.evaluate.rollout``) and the swimmer's ``Body``; hands on PNGs (one
+panel per side: the teacher in the fluid above, the controller in the runtime below, the same scale) and
+the school scene's time-lapse GIF. Capsules are drawn at their real thickness; colour is time (dark:
+early, yellow: late); a thin line is the root's path.
+"""
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+from typing import Optional, Sequence
+
+import imageio.v2 as imageio
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import PolyCollection  # noqa: E402
+
+from .body import Body  # noqa: E402
+from .rollout import Record  # noqa: E402
+
+ARC_POINTS = 8
+
+
+def capsule_polygons(body: Body, links: np.ndarray) -> list[np.ndarray]:
+    """Outlines (a stadium each) of every capsule for link frames (links, 3)."""
+    seg = body.segments(links)
+    out = []
+    for (p0, p1), r in zip(seg, body.capsules[:, 4]):
+        d = p1 - p0
+        a = math.atan2(d[1], d[0]) if np.hypot(*d) > 1e-9 else 0.0
+        arc = np.linspace(-math.pi / 2, math.pi / 2, ARC_POINTS)
+        front = p1 + r * np.stack([np.cos(a + arc), np.sin(a + arc)], 1)
+        back = p0 + r * np.stack([np.cos(a + math.pi + arc), np.sin(a + math.pi + arc)], 1)
+        out.append(np.concatenate([front, back]))
+    return out
+
+
+def draw_outlines(ax, rec: Record, body: Body, every_s: float, members: Optional[Sequence[int]] = None,
+                  cmap: str = "viridis") -> None:
+    """Outlines of ``members`` (all) every ``every_s`` seconds up to each run's end, and the root paths."""
+    members = range(rec.members) if members is None else members
+    colour = plt.get_cmap(cmap)
+    step = max(1, int(round(every_s / rec.dt)))
+    polys, colours = [], []
+    for m in members:
+        end = int(rec.end[m])
+        ax.plot(rec.root[:end + 1, m, 0], rec.root[:end + 1, m, 1], color="0.6", lw=0.6, zorder=1)
+        for t in range(0, end + 1, step):
+            shape = capsule_polygons(body, rec.links[t, m])
+            polys += shape
+            colours += [colour(t / max(rec.steps, 1))] * len(shape)
+    ax.add_collection(PolyCollection(polys, facecolors=colours, edgecolors="k", linewidths=0.25, alpha=0.85, zorder=2))
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+
+
+def scene_strip(png: str | Path, body: Body, panels: Sequence[tuple[str, Record]], every_s: float,
+                title: str = "", path: Optional[np.ndarray] = None) -> str:
+    """One scene's film strip: a panel per (label, record), the same limits; ``path``: the designer path."""
+    boxes = []
+    for _, rec in panels:
+        xy = rec.root[..., :2].reshape(-1, 2)
+        boxes.append((xy.min(0) - body.length, xy.max(0) + body.length))
+    lo = np.min([b[0] for b in boxes], 0)
+    hi = np.max([b[1] for b in boxes], 0)
+    if path is not None:
+        lo, hi = np.minimum(lo, path.min(0) - 0.3), np.maximum(hi, path.max(0) + 0.3)
+    w, h = hi - lo
+    width = 11.0
+    height = min(20.0, max(2.2, width * h / max(w, 1e-6)) * len(panels) + 0.6)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(width, height), squeeze=False)
+    for ax, (label, rec) in zip(axes[:, 0], panels):
+        if path is not None:
+            ax.plot(path[:, 0], path[:, 1], color="tab:blue", lw=2.5, alpha=0.25, zorder=0)
+        draw_outlines(ax, rec, body, every_s)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_title(label, fontsize=9)
+        ax.tick_params(labelsize=7)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    Path(png).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(png, dpi=90)
+    plt.close(fig)
+    return str(png)
+
+
+def school_frames(png: str | Path, body: Body, rec: Record, times_s: Sequence[float], circles, half_planes,
+                  view: tuple[float, float, float, float], title: str = "") -> str:
+    """The school at a few moments, one panel each, with the obstacles."""
+    fig, axes = plt.subplots(len(times_s), 1, figsize=(9.0, 3.6 * len(times_s)), squeeze=False)
+    for ax, ts in zip(axes[:, 0], times_s):
+        t = min(rec.steps, int(round(ts / rec.dt)))
+        _scene_background(ax, circles, half_planes, view)
+        polys = [p for m in range(rec.members) for p in capsule_polygons(body, rec.links[t, m])]
+        ax.add_collection(PolyCollection(polys, facecolors="#f95738", edgecolors="k", linewidths=0.3, zorder=3))
+        ax.set_title(f"t = {t * rec.dt:.0f} s", fontsize=9)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(png, dpi=90)
+    plt.close(fig)
+    return str(png)
+
+
+def _scene_background(ax, circles, half_planes, view) -> None:
+    x0, x1, y0, y1 = view
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_facecolor("#0d3b66")
+    for cx, cy, r in circles:
+        ax.add_patch(plt.Circle((cx, cy), r, color="#c9a66b", zorder=1))
+    for nx, ny, off in half_planes:   # solid where n·p < offset: walls along x or y only
+        if abs(ny) > abs(nx):
+            edge = off / ny
+            ax.axhspan(y0 if ny > 0 else edge, edge if ny > 0 else y1, color="#5c4b3a", zorder=1)
+        else:
+            edge = off / nx
+            ax.axvspan(x0 if nx > 0 else edge, edge if nx > 0 else x1, color="#5c4b3a", zorder=1)
+    ax.tick_params(labelsize=7)
+
+
+def school_animation(out: str | Path, body: Body, rec: Record, circles, half_planes, view, fps: int = 10,
+                     every_s: float = 0.5, title: str = "") -> str:
+    """A time-lapse GIF of the whole school scene: one frame every ``every_s`` seconds."""
+    fig = plt.figure(figsize=(7.0, 3.6), dpi=80)
+    ax = fig.add_axes([0, 0, 1, 0.93])
+    frames = []
+    step = max(1, int(round(every_s / rec.dt)))
+    for t in range(0, rec.steps + 1, step):
+        ax.clear()
+        _scene_background(ax, circles, half_planes, view)
+        ax.axis("off")
+        polys = [p for m in range(rec.members) for p in capsule_polygons(body, rec.links[t, m])]
+        ax.add_collection(PolyCollection(polys, facecolors="#f95738", edgecolors="k", linewidths=0.3, zorder=3))
+        fig.suptitle(f"{title}  t = {t * rec.dt:5.1f} s", fontsize=8)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png")
+        buf.seek(0)
+        frames.append(imageio.imread(buf)[:, :, :3])
+    plt.close(fig)
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    imageio.mimsave(out, frames, duration=1000 / fps, loop=0)
+    return str(out)

@@ -1,0 +1,276 @@
+"""``swimkit evaluate MODEL``: one file judged in every scene a game uses, by its body.
+
+Takes a controller ONNX file (run in the runtime) or a gait-policy checkpoint (the teacher, run in the
+fluid) and, for a controller, the teacher it was distilled from (``models/<swimmer>/gait_policy.pt``
+beside it unless named); hands on JSON lines (one per scene and side, then the targets, then a
+summary), a card (``<out>/evaluation.json``) and film strips (``<out>/<scene>.png``, ``school.gif``).
+
+Every solo scene (``scenes.solo_scenes``) runs on both sides under the same commands; the teacher's runs
+are the reference: its sideslip and bend, and its poses for the novelty (``--dataset`` gives a motion
+dataset's poses instead). The school scene runs in the runtime only. A controller meets a scene's
+targets (``TARGETS``) when
+
+    sideslip_median     its median sideslip <= the teacher's + 5°
+    sideslip_p90        its 90th percentile <= the teacher's + 10°
+    bend                its median persistent bend lies in the teacher's 5-95 % range
+    novelty             its poses' 99th-percentile novelty <= 1.5x the reference's own
+    projection          the projection changed <= 5 % of its steps
+    school: no_obstacle no member's body inside an obstacle in any frame
+    school: crossings   member bodies cross in <= 1 % of frames (the runtime's steering)
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterator, Optional
+
+import numpy as np
+from tqdm import tqdm
+
+from swimkit import layouts as L
+from swimkit.dataset import schema as DS
+from swimkit.export import contract as C
+from swimkit.files import atomic_write_bytes
+from swimkit.gait.teacher import Teacher
+from swimkit.runtime import Controller
+from swimkit.runtime import render as school_render
+from swimkit.simulate import load_swimmer
+
+from . import filmstrip
+from .body import Body, Novelty, pose_features, scene_metrics, school_contacts
+from .rollout import Record, controller_scene, school_scene, teacher_scene
+from .scenes import SCHOOL_MEMBERS, SCHOOL_SECONDS, Scene, designer_path, solo_scenes
+
+SIDESLIP_MEDIAN_MARGIN_DEG = 5.0
+SIDESLIP_P90_MARGIN_DEG = 10.0
+NOVELTY_RATIO_MAX = 1.5
+PROJECTION_SHARE_MAX = 0.05
+CROSSING_FRAMES_MAX = 0.01
+TARGETS = ("sideslip_median", "sideslip_p90", "bend", "novelty", "projection")
+SCHOOL_TARGETS = ("no_obstacle", "crossings")
+STRIP_EVERY_S = {"directions": 2.0, "path": 3.0, "commands": 2.0}   # film-strip interval; 1.5 s otherwise
+STRIP_SCHOOL_TIMES_S = (25.0, 50.0, 75.0, 100.0)
+DEFAULT_PACE = 0.3   # m/s asked of a teacher without a speed input, whose commands carry no speed
+
+
+@dataclass(frozen=True)
+class EvaluateSettings:
+    grid: int = 80                 # the teacher's fluid
+    threads: int = 2
+    school_seconds: float = SCHOOL_SECONDS
+    school_members: int = SCHOOL_MEMBERS
+    scene_seconds: Optional[float] = None   # shorten every solo scene (the test's miniature); None: as defined
+    strips: bool = True
+
+
+def is_controller(model: str | Path) -> bool:
+    return str(model).endswith(".onnx")
+
+
+def teacher_of(model: str | Path, teacher: Optional[str]) -> Path:
+    """The teacher of a controller: ``teacher`` or ``gait_policy.pt`` beside the file."""
+    path = Path(teacher) if teacher else Path(model).parent / "gait_policy.pt"
+    if not path.is_file():
+        raise FileNotFoundError(f"{model}: no teacher at {path} (name one with --teacher)")
+    return path
+
+
+def _shorten(scenes: list[Scene], seconds: Optional[float]) -> list[Scene]:
+    if seconds is None:
+        return scenes
+    return [Scene(s.name, min(s.seconds, seconds), s.commands, s.runs[:4] if s.runs else (), s.meta) for s in scenes]
+
+
+class TeacherRuns:
+    """A teacher's scene records, run once per (pace, speed input) and shared by every controller."""
+
+    def __init__(self, settings: EvaluateSettings):
+        self.settings = settings
+        self.cache: dict[tuple, tuple[Teacher, dict[str, Record]]] = {}
+
+    def get(self, path: Path, scenes: list[Scene], progress: Callable[[str], None]) -> tuple[Teacher, dict[str, Record]]:
+        key = (str(path.resolve()), tuple((s.name, s.seconds, repr(s.run_commands())) for s in scenes))
+        if key not in self.cache:
+            teacher = Teacher.load(path)
+            records = {}
+            for s in scenes:
+                progress(f"teacher {s.name}")
+                records[s.name] = teacher_scene(teacher, s, grid=self.settings.grid, threads=self.settings.threads)
+            self.cache[key] = (teacher, records)
+        return self.cache[key]
+
+
+def reference_novelty(records: dict[str, Record], dataset: Optional[str]) -> Novelty:
+    """The poses novelty is measured against: a dataset's frames (each episode a run), or else the
+    teacher's scene runs (each run of each scene a run)."""
+    if dataset:
+        ds = DS.load_dataset(dataset)
+        state = ds.frames[DS.STATE]
+        S = L.body_state_layout(ds.frames[DS.ACTION].shape[1])
+        feats = np.concatenate([S.get(state, L.JOINT_ANGLES), S.get(state, L.JOINT_VELOCITIES)], 1)
+        return Novelty(feats[::2], ds.frames[DS.EPISODE][::2])
+    feats, runs = [], []
+    for k, rec in enumerate(records.values()):
+        f, r = pose_features(rec, stride=2)
+        feats.append(f)
+        runs.append(r + 1000 * k)
+    return Novelty(np.concatenate(feats), np.concatenate(runs))
+
+
+def scene_targets(ctrl: dict[str, Any], ref: dict[str, Any]) -> dict[str, bool]:
+    """The per-scene targets (module docstring) of a controller's metrics against its teacher's."""
+    def le(a, b):
+        return a is not None and b is not None and a <= b
+    return {
+        "sideslip_median": le(ctrl["sideslip_deg_p50"], None if ref["sideslip_deg_p50"] is None
+                              else ref["sideslip_deg_p50"] + SIDESLIP_MEDIAN_MARGIN_DEG),
+        "sideslip_p90": le(ctrl["sideslip_deg_p90"], None if ref["sideslip_deg_p90"] is None
+                           else ref["sideslip_deg_p90"] + SIDESLIP_P90_MARGIN_DEG),
+        "bend": (ctrl["bend_rad_median"] is not None and ref["bend_rad_p5"] is not None
+                 and ref["bend_rad_p5"] <= ctrl["bend_rad_median"] <= ref["bend_rad_p95"]),
+        "novelty": le(ctrl["novelty_p99_ratio"], NOVELTY_RATIO_MAX),
+        "projection": le(ctrl["projection_share"], PROJECTION_SHARE_MAX),
+    }
+
+
+def _public(m: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in m.items() if not k.startswith("_")}
+
+
+def evaluate_model(model: str | Path, out: str | Path, teacher: Optional[str] = None, dataset: Optional[str] = None,
+                   settings: EvaluateSettings = EvaluateSettings(), teachers: Optional[TeacherRuns] = None,
+                   progress: Optional[Callable[[str], None]] = None) -> Iterator[dict[str, Any]]:
+    """Yields the JSON lines of one file's evaluation and writes its card and film strips to ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    teachers = teachers or TeacherRuns(settings)
+    say = progress or (lambda _msg: None)
+    controller = is_controller(model)
+    if controller:
+        ctrl = Controller.load(str(model))
+        swimmer, kind = ctrl.metadata(C.META_SWIMMER), str(ctrl.info["kind"])
+        pace = float(ctrl.info["nominal_speed"]) or DEFAULT_PACE
+        try:
+            ctrl.metadata(C.META_SPEED_RANGE)
+            takes_speed = True
+        except KeyError:
+            takes_speed = kind == "motion_matching"   # MM is asked its pace through the desired trajectory
+        body = Body.from_arrays(ctrl.links(), ctrl.joints()[:, :4])
+        policy_path = teacher_of(model, teacher)
+    else:
+        ctrl, kind, policy_path = None, "gait_policy", Path(model)
+        t = Teacher.load(policy_path)
+        swimmer = t.swimmer
+        pace = float(np.mean(t.speed_range)) if t.speed_range else DEFAULT_PACE
+        takes_speed = t.speed_range is not None
+        body = Body.from_spec(load_swimmer(swimmer))
+    scenes = _shorten(solo_scenes(pace, takes_speed), settings.scene_seconds)
+    head = {"model": str(model), "swimmer": swimmer, "kind": kind, "pace_m_s": round(pace, 4)}
+    _, ref_records = teachers.get(policy_path, scenes, say)
+    teacher_body = Body.from_spec(load_swimmer(swimmer))
+    novelty = reference_novelty(ref_records, dataset)
+    rows, card = [], {**head, "teacher": str(policy_path), "dataset": dataset, "scenes": {}}
+    for s in scenes:
+        ref = scene_metrics(ref_records[s.name], teacher_body)
+        ref.update(novelty.summary(pose_features(ref_records[s.name])[0]))
+        entry: dict[str, Any] = {"teacher": _public(ref)}
+        rows.append({**head, "scene": s.name, "side": "teacher", **_public(ref)})
+        panels = [(f"teacher ({policy_path.name}) in the {settings.grid}² fluid", ref_records[s.name])]
+        if controller:
+            say(f"{kind} {s.name}")
+            rec = controller_scene(ctrl, s)
+            mine = scene_metrics(rec, body)
+            mine.update(novelty.summary(pose_features(rec)[0]))
+            met = scene_targets(mine, ref)
+            entry.update({"controller": _public(mine), "targets": met})
+            rows.append({**head, "scene": s.name, "side": "controller", **_public(mine), "targets": met})
+            panels.append((f"{kind.replace('_', ' ')} ({Path(model).name}) in the runtime", rec))
+        if settings.strips:
+            entry["film_strip"] = filmstrip.scene_strip(
+                out / f"{s.name}.png", body, panels, STRIP_EVERY_S.get(s.name, 1.5),
+                title=f"{swimmer} {kind.replace('_', ' ')}: {s.name.replace('_', ' ')} (pace {pace:.2f} m/s); "
+                      "colour is time", path=designer_path() if s.name == "path" else None)
+        card["scenes"][s.name] = entry
+        yield rows[-1]
+    if controller:
+        say(f"{kind} school")
+        rec, info = school_scene(str(model), settings.school_seconds, settings.school_members)
+        k = info["scale"]
+        circles = [(x * k, y * k, r * k) for x, y, r in school_render.CIRCLES]
+        planes = [(0.0, 1.0, school_render.FLOOR * k), (0.0, -1.0, -school_render.CEILING * k)]
+        contacts = school_contacts(rec, body, circles, planes)
+        mine = scene_metrics(rec, body)
+        mine.update(novelty.summary(pose_features(rec)[0]))
+        met = {"no_obstacle": contacts["inside_obstacle_frames"] == 0,
+               "crossings": contacts["crossing_frames_share"] <= CROSSING_FRAMES_MAX}
+        entry = {"controller": {**_public(mine), **contacts}, "targets": met}
+        view = tuple(v * k for v in school_render.VIEW)
+        if settings.strips:
+            entry["film_strip"] = filmstrip.school_frames(
+                out / "school.png", body, rec, [t for t in STRIP_SCHOOL_TIMES_S if t <= settings.school_seconds] or
+                [settings.school_seconds], circles, planes, view, title=f"{swimmer} {kind.replace('_', ' ')}: school")
+            entry["animation"] = filmstrip.school_animation(out / "school.gif", body, rec, circles, planes, view,
+                                                            title=f"{swimmer} {kind.replace('_', ' ')} school")
+        card["scenes"]["school"] = entry
+        yield {**head, "scene": "school", "side": "controller", **entry["controller"], "targets": met}
+        ctrl.close()
+    summary = summarise(card)
+    card["summary"] = summary
+    atomic_write_bytes(out / "evaluation.json", json.dumps(card, indent=1).encode())
+    yield {**head, "summary": summary}
+
+
+def summarise(card: dict[str, Any]) -> dict[str, Any]:
+    """Per scene: passed or the targets missed; in all: scenes passed, targets missed."""
+    per, missed = {}, 0
+    for name, e in card["scenes"].items():
+        if "targets" not in e:
+            continue
+        miss = [k for k, ok in e["targets"].items() if not ok]
+        per[name] = "pass" if not miss else "miss: " + ", ".join(miss)
+        missed += len(miss)
+    return {"scenes": per, "scenes_passed": sum(v == "pass" for v in per.values()), "scenes_judged": len(per),
+            "targets_missed": missed, "passes": bool(per) and missed == 0}
+
+
+def run_cli(models: list[str], out: Optional[str], teacher: Optional[str], dataset: Optional[str],
+            settings: EvaluateSettings, quiet: bool = False) -> Iterator[dict[str, Any]]:
+    """Every file in ``models``, one progress bar; ``out`` holds a folder per file (default
+    ``out/evaluate/<swimmer>/<file stem>``)."""
+    teachers = TeacherRuns(settings)
+    with tqdm(total=len(models), desc="evaluate", unit="model", disable=quiet) as bar:
+        for m in models:
+            folder = Path(out) / Path(m).parent.name / Path(m).stem if out else \
+                Path("out/evaluate") / Path(m).parent.name / Path(m).stem
+            yield from evaluate_model(m, folder, teacher=teacher, dataset=dataset, settings=settings,
+                                      teachers=teachers, progress=lambda s, m=m: bar.set_postfix_str(f"{Path(m).parent.name}: {s}"))
+            bar.update(1)
+
+
+def add_arguments(p: Any) -> None:
+    p.add_argument("models", nargs="+", help="controller .onnx files and/or gait-policy .pt files")
+    p.add_argument("--out", default=None, help="folder for the cards and film strips (default out/evaluate), "
+                                               "one subfolder <swimmer>/<file stem> per file")
+    p.add_argument("--teacher", default=None, help="the controllers' gait policy (default gait_policy.pt beside each)")
+    p.add_argument("--dataset", default=None, help="motion dataset the novelty is measured against "
+                                                   "(default: the teacher's own scene runs)")
+    p.add_argument("--grid", type=int, default=80)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--scene-seconds", type=float, default=None, help="shorten every solo scene (a quick look)")
+    p.add_argument("--school-seconds", type=float, default=SCHOOL_SECONDS)
+    p.add_argument("--school-members", type=int, default=SCHOOL_MEMBERS)
+    p.add_argument("--no-strips", action="store_true", help="no film strips or animation")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def main(a: Any) -> int:
+    settings = EvaluateSettings(grid=a.grid, threads=a.threads, school_seconds=a.school_seconds,
+                                school_members=a.school_members, scene_seconds=a.scene_seconds, strips=not a.no_strips)
+    for m in a.models:
+        if not Path(m).is_file():
+            raise SystemExit(f"evaluate: {m}: no such file")
+    for row in run_cli(a.models, a.out, a.teacher, a.dataset, settings, quiet=a.quiet):
+        print(json.dumps(row), flush=True)
+    return 0
