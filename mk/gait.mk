@@ -1,6 +1,6 @@
 # Gait policy learning (thesis §3.1): PPO + curriculum. Owner: gait. See docs/gait.md.
 PY ?= .venv/bin/python
-GAIT := $(PY) -m swimkit.gait.cli
+GAIT := $(PY) -m swimkit.cli
 # The studies (curriculum experiment, SB3 comparison) live in studies/gait/ and import the package.
 STUDY := $(PY) studies/gait
 GAIT_SWIMMERS := five_link four_link goldfish alien four_legged

@@ -17,7 +17,7 @@ import json
 
 import numpy as np
 
-from swimkit.gait.assess import AssessSettings, eval_speeds, measure, rollouts, summarise
+from swimkit.evaluate.assess import AssessSettings, eval_speeds, measure, rollouts, summarise
 from swimkit.gait.export import FrozenPolicy
 from swimkit.simulate.task import gait_clock_hz
 

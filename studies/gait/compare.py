@@ -37,7 +37,7 @@ import torch  # noqa: E402
 from swimkit.gait.cli import add_run_options, config_from_args  # noqa: E402
 from swimkit.gait.config import RunConfig  # noqa: E402
 from swimkit.gait.drivers import SWIM_ENV_ID  # noqa: E402
-from swimkit.gait.evaluate import eval_returns  # noqa: E402
+from swimkit.evaluate.gait_rollouts import eval_returns  # noqa: E402
 from swimkit.gait.export import FrozenPolicy  # noqa: E402
 from swimkit.gait.options import ConfigError  # noqa: E402
 from swimkit.gait.train import build_driver, train  # noqa: E402

@@ -16,7 +16,7 @@ import json
 import sys
 from pathlib import Path
 
-from swimkit.gait.assess import WORST_OVER_BEST_TARGET, AssessSettings
+from swimkit.evaluate.assess import WORST_OVER_BEST_TARGET, AssessSettings
 
 DIRECTIONS = AssessSettings().directions  # the full evaluation's grid of goals
 

@@ -39,7 +39,7 @@ import numpy as np  # noqa: E402
 from swimkit import cluster  # noqa: E402
 from swimkit.gait.cli import add_run_options, config_from_args  # noqa: E402
 from swimkit.gait.config import RunConfig, read_config  # noqa: E402
-from swimkit.gait.evaluate import eval_returns  # noqa: E402
+from swimkit.evaluate.gait_rollouts import eval_returns  # noqa: E402
 from swimkit.gait.export import FrozenPolicy  # noqa: E402
 from swimkit.gait.options import ConfigError  # noqa: E402
 from swimkit.gait.plots import spread_curves  # noqa: E402

@@ -8,7 +8,7 @@ Joint j (head to tail) is sent the action 0.5 + amp/2 * sin(2 pi hz t - j lag), 
 swings over ``amp`` of its range about the middle, through the same actuator filter the shipped policy
 trained with (``--smoothing``, default 0.2; 1 = none). ``lag`` is the phase lag between neighbouring
 joints (rad): a wave travelling tailward. Measured exactly as the fluid evaluation measures a policy
-(``swimkit.gait.assess.rollouts`` / ``measure``: 10 s, the last 5 s), so the St of a policy and of a
+(``swimkit.evaluate.assess.rollouts`` / ``measure``: 10 s, the last 5 s), so the St of a policy and of a
 prescribed wave compare directly; the joint amplitude that came through the filter is reported as the
 tail joint's peak-to-peak angle (rad).
 
@@ -35,7 +35,7 @@ import json
 
 import numpy as np
 
-from swimkit.gait.assess import AssessSettings, measure, rollouts, window_steps
+from swimkit.evaluate.assess import AssessSettings, measure, rollouts, window_steps
 from swimkit.gait.stroke_prior import limb_layout, stroke_actions
 from swimkit.simulate.simulation import SimSettings
 from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, config_path, parse_swimmer,

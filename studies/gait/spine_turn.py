@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 from open_loop_wave import turn_measures
 
-from swimkit.gait.assess import AssessSettings, measure, rollouts, window_steps
+from swimkit.evaluate.assess import AssessSettings, measure, rollouts, window_steps
 from swimkit.gait.stroke_prior import limb_layout, stroke_actions
 from swimkit.simulate.simulation import SimSettings
 from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, load_swimmer,

@@ -3,7 +3,7 @@ speed, stroke and Strouhal number per grid (one JSON line each).
 
     .venv/bin/python studies/gait/strouhal_grids.py models/five_link/gait_policy.pt --speed 0.3 --grids 40 80 160
 
-Takes a gait policy checkpoint; hands on JSON lines. Uses ``swimkit.gait.assess`` (``rollouts``,
+Takes a gait policy checkpoint; hands on JSON lines. Uses ``swimkit.evaluate.assess`` (``rollouts``,
 ``measure``) with its defaults (10 s, the last 5 s measured).
 """
 import argparse
@@ -11,7 +11,7 @@ import json
 
 import numpy as np
 
-from swimkit.gait.assess import AssessSettings, measure, rollouts
+from swimkit.evaluate.assess import AssessSettings, measure, rollouts
 from swimkit.gait.export import FrozenPolicy
 
 

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from swimkit.gait.assess import AssessSettings, eval_speeds, measure, rollouts, window_steps
+from swimkit.evaluate.assess import AssessSettings, eval_speeds, measure, rollouts, window_steps
 from swimkit.gait.export import FrozenPolicy
 
 

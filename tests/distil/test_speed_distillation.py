@@ -183,7 +183,7 @@ def test_dd_takes_the_desired_speed_exports_its_range_and_conforms(chain, tmp_pa
 @pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")
 def test_the_runtime_loads_it_as_speed_capable_and_eval_dd_runs_three_speeds(chain, tmp_path):
     from swimkit.distil.evaluate import evaluate
-    from swimkit.gait.assess import eval_speeds
+    from swimkit.evaluate.assess import eval_speeds
     from swimkit.runtime import Controller, World
     tmp, policy = chain
     ds = DS.load_dataset(tmp / "ds")

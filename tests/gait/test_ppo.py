@@ -104,7 +104,7 @@ def test_cli_trains_a_foreign_env_and_resume_reads_its_recorded_config(tmp_path,
 
 
 def test_evaluation_builds_the_env_the_policy_was_trained_in():
-    from swimkit.gait.evaluate import eval_returns, target_rollouts
+    from swimkit.evaluate.gait_rollouts import eval_returns, target_rollouts
     rc = {"swimmer": "four_link", "hydro": "simplified", "grid": 80, "sim_threads": 1, "max_episode_steps": 8,
           "clock_hz": 1.0, "action_smoothing": 0.5, "aids": {}}
     n_obs = 5 + 3 * 3 + 2 + 2

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from swimkit.gait.cli import main
+from swimkit.evaluate.cli import main
 from swimkit.gait.config import read_config
 
 TINY = ["--swimmer", "four_link", "--steps", "32", "--num-envs", "2", "--num-steps", "16", "--sim-threads", "1",
@@ -71,8 +71,8 @@ def test_if_better_refuses_a_candidate_that_loses_on_the_held_out_directions(tmp
     candidate picked on the 16 can fit them, so it is refused; scoring as well on both, it is published
     and its card keeps both held-out scores. (The evaluations are cached records: ``_assessment`` reuses
     a record made for exactly this file and these settings.)"""
-    from swimkit.gait.assess import AssessSettings
-    from swimkit.gait.publish import held_out_settings, publish_if_better
+    from swimkit.evaluate.assess import AssessSettings
+    from swimkit.evaluate.gait_publish import held_out_settings, publish_if_better
 
     monkeypatch.chdir(tmp_path)
     assert main(["gait-publish", *TINY]) == 0

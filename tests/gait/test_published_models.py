@@ -10,9 +10,9 @@ import pytest
 from swimkit.gait.cli import build_parser, config_from_args
 from swimkit.gait.config import read_config
 from swimkit.gait.drivers import gait_prior_expansion
-from swimkit.gait.evaluate import target_rollouts
+from swimkit.evaluate.gait_rollouts import target_rollouts
 from swimkit.gait.export import FrozenPolicy
-from swimkit.gait.publish import shipped_body_change
+from swimkit.evaluate.gait_publish import shipped_body_change
 from swimkit.simulate.swimmer_config import load_swimmer
 
 MODELS = Path(__file__).resolve().parents[2] / "models"

@@ -8,7 +8,7 @@ import pytest
 from swimkit import layouts as L
 from swimkit.export import contract as C
 from swimkit.export.checker import check_controller
-from swimkit.gait.assess import AssessSettings, _amplitude, _stroke_frequency, _travel_error, assess, eval_speeds
+from swimkit.evaluate.assess import AssessSettings, _amplitude, _stroke_frequency, _travel_error, assess, eval_speeds
 from swimkit.gait.config import RunConfig
 from swimkit.gait.drivers import task_settings_for
 from swimkit.gait.export import FrozenPolicy, export_onnx
@@ -167,7 +167,7 @@ def test_fluid_evaluation_of_the_shipped_policy_on_a_small_grid():
 
 
 def test_publish_if_better_publishes_a_first_policy_and_refuses_a_tie(tmp_path, monkeypatch):
-    from swimkit.gait.publish import publish_if_better
+    from swimkit.evaluate.gait_publish import publish_if_better
     from swimkit.gait.train import train
 
     rc = _config().replace(out=str(tmp_path / "run"), ppo=_config().ppo.replace(total_steps=2 * 4 * 32))
@@ -205,7 +205,7 @@ def test_publish_if_better_publishes_a_first_policy_and_refuses_a_tie(tmp_path, 
     # A body with other joints (a spine added): the shipped policy cannot run on it, so it is not evaluated
     # again; its published score stands for the record.
     import json
-    import swimkit.gait.publish as P
+    import swimkit.evaluate.gait_publish as P
     model = onnx.load(str(path))
     prop = next(p for p in model.metadata_props if p.key == C.META_JOINTS)
     prop.value = prop.value + ";x"
@@ -222,7 +222,7 @@ def test_publish_if_better_publishes_a_first_policy_and_refuses_a_tie(tmp_path, 
 
 
 def test_a_policy_fits_a_body_with_as_many_joints():
-    from swimkit.gait.publish import fits_body
+    from swimkit.evaluate.gait_publish import fits_body
     policy = "models/five_link/gait_policy.pt"
     assert fits_body(policy, "five_link") and not fits_body(policy, "four_link")
 
@@ -244,7 +244,7 @@ def test_bench_train_in_the_fluid_reports_its_ratio_to_the_simulator_batch(tmp_p
 
 
 def test_the_publish_score_counts_held_speeds_only_when_the_speed_follows_the_request():
-    from swimkit.gait.assess import score
+    from swimkit.evaluate.assess import score
 
     def summary(reached, requests=(0.15, 0.3, 0.45)):
         return [{"start": "rest", "speed_name": n, "worst_over_best": 0.6, "mean_cruise_speed_m_s": r,
@@ -256,7 +256,7 @@ def test_the_publish_score_counts_held_speeds_only_when_the_speed_follows_the_re
 
 
 def test_a_higher_score_that_loses_the_course_at_cruise_does_not_replace_the_shipped_policy():
-    from swimkit.gait.assess import course_lost
+    from swimkit.evaluate.assess import course_lost
 
     def summary(on_course, start="rest", name="cruise", steady=0):
         return [{"start": "steady", "speed_name": "cruise", "directions": 16, "on_course": steady},
@@ -279,8 +279,8 @@ def test_the_full_evaluation_swims_another_body_only_with_as_many_joints(tmp_pat
     body with other joints is refused by name before anything swims."""
     import shutil
 
-    import swimkit.gait.assess as A
-    from swimkit.gait.cli import main
+    import swimkit.evaluate.assess as A
+    from swimkit.evaluate.cli import main
 
     class Swam(Exception):
         pass
@@ -308,7 +308,7 @@ def test_the_full_evaluation_swims_another_body_only_with_as_many_joints(tmp_pat
 def test_the_per_direction_tables_put_each_row_under_its_start_speed_and_direction():
     """``assess.md``'s per-direction tables: a cell per start x speed x direction, in the rows' order,
     the value formatted by its field, and a goal never faced shown as –."""
-    from swimkit.gait.assess import DIRECTION_COLUMNS, direction_tables_markdown
+    from swimkit.evaluate.assess import DIRECTION_COLUMNS, direction_tables_markdown
 
     rows = [{"start": start, "speed_name": name, "direction_deg": d, "speed_toward_target_m_s": 0.01 * i + k,
              "stroke_hz": 0.5 + k, "turn_time_s": None if d == 180.0 else 1.25, "travel_error_deg": 7.4}
@@ -329,7 +329,7 @@ def test_evaluation_rows_are_given_only_for_the_evaluation_they_belong_to(tmp_pa
     settings are those of the evaluation being published; another evaluation's rows give no tables."""
     import json
 
-    from swimkit.gait.assess import evaluation_rows, speed_table_markdown
+    from swimkit.evaluate.assess import evaluation_rows, speed_table_markdown
 
     row = {"start": "rest", "speed_name": "cruise", "direction_deg": 0.0, "speed_toward_target_m_s": 0.2,
            "stroke_hz": 1.0, "turn_time_s": 0.1, "travel_error_deg": 2.0}
@@ -356,7 +356,7 @@ def test_gait_card_adds_the_tables_of_its_own_evaluation_only(tmp_path, capsys):
     the files."""
     import json
 
-    from swimkit.gait.cli import main
+    from swimkit.evaluate.cli import main
 
     row = {"start": "rest", "speed_name": "cruise", "direction_deg": 22.5, "speed_toward_target_m_s": 0.123,
            "stroke_hz": 1.0, "turn_time_s": 0.1, "travel_error_deg": 2.0}

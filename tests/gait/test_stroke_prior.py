@@ -142,8 +142,10 @@ def test_gait_prior_command_names_the_bad_option(tmp_path):
 def test_gait_prior_assess_only_evaluates_the_stroke_and_clones_nothing(tmp_path, monkeypatch):
     """--assess-only: the prescribed stroke itself is evaluated and written to prior_assess.json, and the
     command stops there: no checkpoint, config or stroke_prior.json (the evaluation is replaced by a
-    recording stand-in; assess itself is tested in test_speed_control.py)."""
-    import swimkit.gait.assess as assess_module
+    recording stand-in; assess itself is tested in test_speed_control.py). The evaluation is the evaluation
+    stage's, handed in as ``swimkit.evaluate.cli.gait_judges()``; without it the command refuses first."""
+    import swimkit.evaluate.assess as assess_module
+    from swimkit.evaluate.cli import gait_judges
     from swimkit.gait.cli import main
     seen = []
 
@@ -153,9 +155,13 @@ def test_gait_prior_assess_only_evaluates_the_stroke_and_clones_nothing(tmp_path
 
     monkeypatch.setattr(assess_module, "assess", fake_assess)
     out = tmp_path / "p"
-    assert main(["gait-prior", "--swimmer", "four_legged", "--hydro", "simplified", "--clock-hz", "0.4",
-                 "--speed-range", "0.03", "0.15", "--num-envs", "2", "--assess-prior", "--assess-only",
-                 "--eval-grid", "40", "--out", str(out)]) == 0
+    argv = ["gait-prior", "--swimmer", "four_legged", "--hydro", "simplified", "--clock-hz", "0.4",
+            "--speed-range", "0.03", "0.15", "--num-envs", "2", "--assess-prior", "--assess-only",
+            "--eval-grid", "40", "--out", str(out)]
+    with pytest.raises(SystemExit, match="--assess-prior is the evaluation stage's"):
+        main(argv)
+    assert not seen and not out.exists()
+    assert main(argv, judges=gait_judges()) == 0
     assert len(seen) == 1 and isinstance(seen[0][0], StrokePrior) and seen[0][1] == 40
     rec = json.loads((out / "prior_assess.json").read_text())
     assert rec["verdict"]["score"] == [1, 0, 0.0] and rec["stroke"]["turn_hold"] == StrokeSettings().turn_hold

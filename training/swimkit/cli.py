@@ -208,8 +208,12 @@ def build_parser() -> argparse.ArgumentParser:
         from swimkit.gait.cli import add_subcommands as add_gait
     except ImportError:
         add_gait = None
+    try:  # the evaluation stage, which also judges what the gait commands make (swimkit.gait.cli.Judges)
+        from swimkit.evaluate.cli import add_subcommands as add_evaluate, gait_judges
+    except ImportError:
+        add_evaluate = gait_judges = None
     if add_gait:
-        add_gait(sub)
+        add_gait(sub, gait_judges() if gait_judges else None)
     try:
         from swimkit.dataset.cli import add_subcommands as add_dataset
     except ImportError:
@@ -222,6 +226,8 @@ def build_parser() -> argparse.ArgumentParser:
         add_distil = None
     if add_distil:
         add_distil(sub)
+    if add_evaluate:
+        add_evaluate(sub)
     return p
 
 

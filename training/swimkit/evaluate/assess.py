@@ -37,7 +37,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .aids import AidConfig, TargetEasing
+from swimkit.gait.aids import AidConfig, TargetEasing
 
 STARTS = ("rest", "steady")
 SPEED_NAMES = ("slow", "cruise", "fast")
@@ -124,7 +124,7 @@ def rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], st: As
     """Episodes toward ``angles`` (world, rad) from ``start``; per step: COM, heading, joint angles,
     capsule ends, joint power. ``recorder(env, step, goals)`` is called after every measured step."""
     import swimkit.simulate as sim
-    from .drivers import rest_start, task_settings_for
+    from swimkit.gait.drivers import rest_start, task_settings_for
 
     n = len(angles)
     settings = task_settings_for(rc)
@@ -417,7 +417,7 @@ def targets16_figure(result: dict[str, Any], png: str | Path, title: str = "") -
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .evaluate import paths_panel
+    from .gait_rollouts import paths_panel
 
     angles, paths = result["angles"], result["paths"]
     key = "cruise" if "cruise" in paths else next(iter(paths))
@@ -491,7 +491,7 @@ def assess_run(run: str | Path, st: AssessSettings = AssessSettings(), out_dir: 
 
     from swimkit.files import atomic_write_bytes
 
-    from .export import FrozenPolicy
+    from swimkit.gait.export import FrozenPolicy
 
     run = Path(run)
     out = Path(out_dir) if out_dir else (run if run.is_dir() else run.parent)

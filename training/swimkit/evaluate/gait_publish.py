@@ -39,15 +39,15 @@ from typing import Any, Callable
 
 import torch
 
+from swimkit.gait.config import RunConfig, read_config
+from swimkit.gait.export import FrozenPolicy, export_onnx
+from swimkit.gait.plots import learning_curve
+from swimkit.gait.train import atomic_torch_save, load_checkpoint, train
 from swimkit.simulate import load_swimmer
 
 from .assess import (AssessSettings, assess_run, body_mismatch, course_lost, evaluation_rows, score,
                      speed_table_markdown, targets_met)
-from .config import RunConfig, read_config
-from .evaluate import eval_returns, rollout_video, target_rollouts, targets8_figure
-from .export import FrozenPolicy, export_onnx
-from .plots import learning_curve
-from .train import atomic_torch_save, load_checkpoint, train
+from .gait_rollouts import eval_returns, rollout_video, target_rollouts, targets8_figure
 
 
 def train_and_publish(rc: RunConfig, models: Path, video: bool = True,
@@ -162,8 +162,6 @@ def shipped_body_change(dst: Path, swimmer: str) -> str | None:
 def fits_body(policy: Path, swimmer: str) -> bool:
     """Whether ``policy`` moves as many joints as ``swimmer``'s config has: one trained on a body with other
     joints (an added spine) cannot even be run on it, so only its recorded evaluation can be shown."""
-    from .export import FrozenPolicy
-
     return body_mismatch(FrozenPolicy.load(policy), swimmer, policy) is None
 
 

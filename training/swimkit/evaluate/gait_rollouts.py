@@ -2,6 +2,7 @@
 
     target_rollouts  one episode per target direction (8 by default, heading 0), eased targets
     eval_returns     episode returns with random goals/headings, as in training but unaided
+    mean_speed_toward_targets  target_rollouts' mean speed toward the target (gait-bench's time to speed)
     targets8_figure  trajectories toward 8 target directions (models/<swimmer>/targets8.png)
     rollout_video    a rollout over the vorticity field with the target drawn
     evaluate_run     all of the above for a run folder; returns a stats dict
@@ -15,13 +16,13 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .aids import AidConfig, TargetEasing
-from .export import FrozenPolicy
+from swimkit.gait.aids import AidConfig, TargetEasing
+from swimkit.gait.export import FrozenPolicy
 
 
 def _make_vec(rc: dict[str, Any], n: int, seed: int, max_steps: int):
     import swimkit.simulate as sim
-    from .drivers import task_settings_for
+    from swimkit.gait.drivers import task_settings_for
     return sim.SwimVecEnv(n, swimmer=rc["swimmer"], hydro=rc["hydro"], grid=rc["grid"],
                           threads=rc.get("sim_threads", 2), seed=seed, max_episode_steps=max_steps,
                           task_settings=task_settings_for(rc))
@@ -86,7 +87,7 @@ def target_rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any],
 def eval_returns(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], episodes: int = 16,
                  seed: int = 999) -> dict[str, float]:
     """Unaided episode returns with random goals and headings (the training distribution)."""
-    from .drivers import SwimDriver, task_settings_for
+    from swimkit.gait.drivers import SwimDriver, task_settings_for
 
     aids = AidConfig.from_dict(rc.get("aids", {}), "run config: aids")
     aids = AidConfig(**{**aids.__dict__, "curriculum": False, "retry": False})
@@ -109,6 +110,12 @@ def eval_returns(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], ep
     return {"eval_return_mean": float(ret.mean()), "eval_return_median": float(np.median(ret)),
             "eval_return_min": float(ret.min()), "eval_return_max": float(ret.max()),
             "eval_speed_toward_target": float(spd.mean() / steps)}
+
+
+def mean_speed_toward_targets(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], steps: int = 128) -> float:
+    """The mean over 8 target directions of ``target_rollouts``' speed toward the target in ``steps`` steps
+    (``gait-bench``'s time to speed)."""
+    return float(np.mean(target_rollouts(act, rc, steps=steps)["speed_toward_target"]))
 
 
 def paths_panel(ax: Any, com: np.ndarray, angles: np.ndarray) -> None:

@@ -7,7 +7,9 @@ out into motion data.
 Modules: ``ppo`` (the learner), ``aids`` (curriculum, target easing, retry, gait priors),
 ``drivers`` (vectorised envs), ``config`` (``RunConfig``: a run as data), ``options`` (reading
 option dataclasses from JSON and ``NAME=VALUE``), ``train`` (runs, checkpoints, logs), ``export``
-(ONNX), ``evaluate`` (rollouts, 8-target figure, video), ``plots``, ``bench`` (throughput),
-``publish`` (``models/<swimmer>/``), ``cli``. Studies built on them (curriculum vs plain PPO,
-stable-baselines3 side by side) live in ``studies/gait/``.
+(``FrozenPolicy``, ONNX), ``teacher`` (a published policy rolled out in the fluid: the one loop),
+``warm_start``, ``stroke_prior``, ``symmetry``, ``plots``, ``bench`` (throughput), ``cli``. Judging and
+publishing a policy (the 8-target figure, the fluid evaluation, ``models/<swimmer>/``) is the evaluation
+stage's (``swimkit.evaluate``), which imports this one; this one never imports it. Studies built on them
+(curriculum vs plain PPO, stable-baselines3 side by side) live in ``studies/gait/``.
 """

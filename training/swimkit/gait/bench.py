@@ -1,7 +1,8 @@
 """``make bench-train``: training throughput on this machine and five_link's time to a target speed.
 
 Takes a ``RunConfig`` (its ``out`` is the bench folder, emptied first; its budget is the throughput
-part's); hands on one dict of measurements.
+part's) and, for part 2, the evaluation that measures a policy's speed (``speed_of``: the evaluation
+stage's, ``swimkit.evaluate.gait_rollouts.mean_speed_toward_targets``); hands on one dict of measurements.
 
 Part 1 (throughput): a few full PPO batches (32 x 256 steps, collect + update) of that
 configuration; ``env_steps_per_s`` = env steps / wall time of those batches, plus the split into
@@ -21,12 +22,11 @@ from __future__ import annotations
 import shutil
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
 from .config import RunConfig
-from .evaluate import target_rollouts
 from .export import FrozenPolicy
 from .train import build_learner
 
@@ -37,7 +37,13 @@ def _sim_batch_rate(rc: RunConfig) -> float:
     return float(measure("cfd", rc.grid, 3.0, 2 * rc.sim_threads, rc.sim_threads)["control_steps_per_s"])
 
 
-def run_bench(config: RunConfig, speed: float | None = None, max_wall: float = 900.0) -> dict[str, Any]:
+def run_bench(config: RunConfig, speed: float | None = None, max_wall: float = 900.0,
+              speed_of: Callable[[Callable[[np.ndarray], np.ndarray], dict[str, Any]], float] | None = None
+              ) -> dict[str, Any]:
+    """Part 1, then part 2 unless ``max_wall`` <= 0 (or not a swimmer); ``speed_of(act, run config)``: the
+    8-direction evaluation's mean speed toward the target, which part 2 needs."""
+    if config.is_swim and max_wall > 0 and speed_of is None:
+        raise ValueError("run_bench: the time to speed needs speed_of (the 8-direction evaluation)")
     out = Path(config.out)
     shutil.rmtree(out, ignore_errors=True)
     rc = config.replace(out=str(out / "throughput"))
@@ -80,9 +86,8 @@ def run_bench(config: RunConfig, speed: float | None = None, max_wall: float = 9
         st = lr2.train_batch()
         if st.get("speed_toward_target", -np.inf) >= 0.8 * target:
             pol = FrozenPolicy.from_learner(lr2)
-            ro = target_rollouts(pol.act, rc2.to_dict(), steps=128)
+            sp = speed_of(pol.act, rc2.to_dict())
             evals += 1
-            sp = float(np.mean(ro["speed_toward_target"]))
             best = max(best, sp)
             if sp >= target:
                 reached = time.perf_counter() - t0

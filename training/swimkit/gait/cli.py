@@ -1,19 +1,22 @@
-"""Gait subcommands for the ``swimkit`` CLI: ``add_subcommands(subparsers)``.
+"""Gait subcommands for the ``swimkit`` CLI: ``add_subcommands(subparsers, judges)``.
 
     swimkit train-gait       train one gait policy (any continuous gymnasium env with --env)
-    swimkit gait-eval        8-target trajectory figure + rollout video + stats for a run
     swimkit gait-bench       training throughput and time-to-speed (one JSON line)
-    swimkit gait-publish     train + publish models/<swimmer>/gait_policy.{pt,onnx,json}, targets8.png
     swimkit gait-prior       clone a prescribed limb stroke into a policy to start a PPO run from
-    swimkit gait-card        add per-direction tables to a published policy's gait_eval.md
+
+(``gait-eval``, ``gait-publish`` and ``gait-card`` are the evaluation stage's: ``swimkit.evaluate.cli``.)
 
 Takes the command line; hands on one ``RunConfig`` per command, built once here by
-``config_from_args`` (the studies in ``studies/gait/`` build theirs with it too). The run options
-(``add_run_options``) have no parser defaults: an option not given keeps the value of the base
-config — ``RunConfig()``'s defaults, the file of ``--config FILE``, or, with ``--resume``, the run
-folder's recorded config.json.
+``config_from_args`` (the studies in ``studies/gait/`` and ``swimkit.evaluate.cli``'s ``gait-publish``
+build theirs with it too). The run options (``add_run_options``) have no parser defaults: an option
+not given keeps the value of the base config — ``RunConfig()``'s defaults, the file of ``--config FILE``,
+or, with ``--resume``, the run folder's recorded config.json.
 
-Standalone: ``python -m swimkit.gait.cli <subcommand> ...``.
+Three commands judge what they make: train-gait evaluates its run (unless ``--no-eval``), gait-prior
+``--assess-prior`` evaluates the stroke, gait-bench times the training to a speed. The evaluations are
+the evaluation stage's, which imports this one (never the reverse), so they come in as ``Judges``:
+``swimkit.cli`` hands in ``swimkit.evaluate.cli.gait_judges()``. Standalone, ``python -m swimkit.gait.cli
+<subcommand> ...`` has none, and a command that would judge says so before it starts.
 """
 from __future__ import annotations
 
@@ -138,7 +141,7 @@ def config_from_args(a: argparse.Namespace, base: RunConfig | None = None) -> Ru
     return rc.replace(ppo=ppo, aids=aids).resolved()
 
 
-def _reporting(cmd: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
+def reporting(cmd: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
     """A bad config value ends the command with its message (exit status 1), not a traceback."""
     @functools.wraps(cmd)
     def run(a: argparse.Namespace) -> int:
@@ -149,8 +152,26 @@ def _reporting(cmd: Callable[[argparse.Namespace], int]) -> Callable[[argparse.N
     return run
 
 
-def _log(msg: str) -> None:
+def stderr_log(msg: str) -> None:
     print(msg, file=sys.stderr)
+
+
+@dataclasses.dataclass(frozen=True)
+class Judges:
+    """The evaluations the gait commands run on what they make (``swimkit.evaluate.cli.gait_judges``)."""
+    run: Callable[[str, bool], dict[str, Any]]          # train-gait: a run folder's stats, (run, video)
+    prior: Callable[[Any, dict[str, Any], int, Callable[[str], None]], dict[str, Any]]
+    # gait-prior --assess-prior: the fluid evaluation of (policy, run config, grid, progress log)
+    speed: Callable[[Callable[[Any], Any], dict[str, Any]], float]
+    # gait-bench: the mean speed toward 8 targets of (act, run config)
+
+
+def _judges(a: argparse.Namespace, what: str) -> Judges:
+    """The judges a command was registered with; ConfigError naming ``what`` needs them when it has none."""
+    if a.judges is None:
+        raise ConfigError(f"{what} is the evaluation stage's (swimkit.evaluate), which this command line lacks: "
+                          f"run `swimkit {a.command}` (python -m swimkit.cli)")
+    return a.judges
 
 
 def cmd_train(a: argparse.Namespace) -> int:
@@ -163,71 +184,26 @@ def cmd_train(a: argparse.Namespace) -> int:
             raise ConfigError("--resume continues the run folder's own config; drop --config")
         rc = config_from_args(a, base=read_config(out))
     rc = rc.replace(out=out)
-    summary = train(rc, resume=a.resume, progress=not a.no_progress, plot=True, log=_log)
-    if rc.is_swim and not a.no_eval:
-        from .evaluate import evaluate_run
-        summary["eval"] = evaluate_run(out, video=not a.no_video)
+    judges = _judges(a, "the evaluation after training (or --no-eval)") if rc.is_swim and not a.no_eval else None
+    summary = train(rc, resume=a.resume, progress=not a.no_progress, plot=True, log=stderr_log)
+    if judges is not None:
+        summary["eval"] = judges.run(out, not a.no_video)
     print(json.dumps(summary, default=str))
-    return 0
-
-
-def cmd_eval(a: argparse.Namespace) -> int:
-    if a.swimmer is not None and not a.full:
-        raise ConfigError("--swimmer swims another body in the full evaluation: add --full")
-    if not a.full:
-        from .evaluate import evaluate_run
-        print(json.dumps(evaluate_run(a.run, video=not a.no_video, out_dir=a.out), default=str))
-        return 0
-    from .assess import AssessSettings, assess_run
-    st = AssessSettings(grid=a.grid, directions=a.directions, seconds=a.seconds, threads=a.threads)
-    for line in assess_run(a.run, st, out_dir=a.out, video=not a.no_video, log=_log, swimmer=a.swimmer):
-        print(json.dumps(line, default=str), flush=True)
     return 0
 
 
 def cmd_bench(a: argparse.Namespace) -> int:
     from .bench import run_bench
-    print(json.dumps(run_bench(config_from_args(a), speed=a.speed, max_wall=a.max_wall), default=str))
-    return 0
-
-
-def cmd_publish(a: argparse.Namespace) -> int:
-    from .publish import publish, train_and_publish
-
-    if a.from_run:
-        given = sorted(RUN_OPTION_DESTS & set(vars(a)))
-        if given:
-            raise ConfigError(f"--from-run publishes that folder's recorded run; drop {given}")
-        if a.if_better:
-            from .assess import AssessSettings
-            from .publish import publish_if_better
-            info = publish_if_better(Path(a.from_run), Path(a.models), AssessSettings(grid=a.eval_grid),
-                                     video=not a.no_video, log=_log)
-        else:
-            info = publish(Path(a.from_run), Path(a.models), video=not a.no_video)
-    else:
-        rc = config_from_args(a)
-        rc = rc.replace(out=f"runs/models/{rc.swimmer}_s{rc.ppo.seed}")
-        info = train_and_publish(rc, Path(a.models), video=not a.no_video, log=_log)
-    print(json.dumps(info, default=str))
-    return 0
-
-
-def cmd_card(a: argparse.Namespace) -> int:
-    from .publish import card_tables_add
-
-    try:
-        info = card_tables_add(Path(a.models), a.swimmer, Path(a.eval_dir))
-    except (FileNotFoundError, ValueError) as e:
-        raise ConfigError(str(e)) from None
-    print(json.dumps(info))
+    rc = config_from_args(a)
+    timed = rc.is_swim and a.max_wall > 0
+    speed_of = _judges(a, "the time to speed (or --max-wall 0)").speed if timed else None
+    print(json.dumps(run_bench(rc, speed=a.speed, max_wall=a.max_wall, speed_of=speed_of), default=str))
     return 0
 
 
 def cmd_prior(a: argparse.Namespace) -> int:
     from swimkit.files import atomic_torch_save, atomic_write_bytes
 
-    from .assess import AssessSettings, assess
     from .stroke_prior import StrokePrior, StrokeSettings, clone_prior
     from .train import build_learner
 
@@ -241,6 +217,7 @@ def cmd_prior(a: argparse.Namespace) -> int:
         raise ConfigError("the stroke's amplitude follows the desired speed: give --speed-range")
     if a.assess_only and not a.assess_prior:
         raise ConfigError("--assess-only needs --assess-prior")
+    judges = _judges(a, "--assess-prior") if a.assess_prior else None
     learner = build_learner(rc)
     try:
         prior = StrokePrior(learner.driver.spec, learner.driver.obs_layout, rc.speed_range, st)
@@ -248,8 +225,8 @@ def cmd_prior(a: argparse.Namespace) -> int:
         raise ConfigError(str(e)) from None
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    if a.assess_prior:
-        res = assess(prior, rc.to_dict(), AssessSettings(grid=a.eval_grid), progress=_log)
+    if judges is not None:
+        res = judges.prior(prior, rc.to_dict(), a.eval_grid, stderr_log)
         for s in res["summary"]:
             print(json.dumps({"prior_summary": s}), flush=True)
         print(json.dumps({"prior_verdict": res["verdict"]}), flush=True)
@@ -267,7 +244,8 @@ def cmd_prior(a: argparse.Namespace) -> int:
     return 0
 
 
-def add_subcommands(subparsers: Any) -> None:
+def add_subcommands(subparsers: Any, judges: Judges | None = None) -> None:
+    """Register train-gait, gait-bench and gait-prior; ``judges``: their evaluations (module docstring)."""
     p = subparsers.add_parser("train-gait", help="learn a swimmer's gait policy with PPO")
     add_run_options(p)
     p.add_argument("--out", default=None, help="run folder (default runs/gait/<swimmer>_s<seed>)")
@@ -279,24 +257,7 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-eval", action="store_true", help="skip the 8-target evaluation and video")
     p.add_argument("--no-video", action="store_true", help="skip the rollout video")
-    p.set_defaults(func=_reporting(cmd_train))
-
-    p = subparsers.add_parser("gait-eval", help="8-target figure, rollout video and stats of a run; --full: "
-                                                "16 directions x 3 speeds x 2 starts in the fluid (JSON lines)")
-    p.add_argument("run", help="run folder or checkpoint (gait_policy.pt)")
-    p.add_argument("--out", default=None, help="output folder (default: the run folder)")
-    p.add_argument("--no-video", action="store_true")
-    p.add_argument("--full", action="store_true",
-                   help="the full evaluation (swimkit.gait.assess): a JSON line per start x speed x direction, "
-                        "then one per start x speed and a verdict; targets16.png, targets4.mp4, assess.json")
-    p.add_argument("--grid", type=int, default=80, help="--full: fluid grid cells per side (80)")
-    p.add_argument("--directions", type=int, default=16, help="--full: target directions (16)")
-    p.add_argument("--seconds", type=float, default=10.0, help="--full: seconds per episode (10)")
-    p.add_argument("--threads", type=int, default=2, help="--full: simulator threads (2)")
-    p.add_argument("--swimmer", default=None, metavar="NAME|YAML",
-                   help="--full: swim the policy on this body instead of its recorded one (as many joints); "
-                        "write the results elsewhere with --out")
-    p.set_defaults(func=_reporting(cmd_eval))
+    p.set_defaults(func=reporting(cmd_train), judges=judges)
 
     p = subparsers.add_parser("gait-bench", help="training throughput + time to a target speed")
     add_run_options(p)
@@ -305,26 +266,7 @@ def add_subcommands(subparsers: Any) -> None:
                    help="speed toward target (m/s) five_link must reach; default 0.1 * length")
     p.add_argument("--max-wall", type=float, default=900.0, help="give up time-to-speed after this (s)")
     p.add_argument("--out", default="runs/bench", help="bench folder (emptied first)")
-    p.set_defaults(func=_reporting(cmd_bench))
-
-    p = subparsers.add_parser("gait-publish", help="train and publish models/<swimmer>/gait_policy.*")
-    add_run_options(p)
-    p.add_argument("--from-run", default=None, help="publish this run folder instead of training")
-    p.add_argument("--if-better", action="store_true",
-                   help="with --from-run: publish only if the fluid evaluation (gait-eval --full) rates the run's "
-                        "policy above the shipped one, keeping its course and scoring as well on 15 held-out directions "
-                        "(docs/gait_fluid.md, 'Evaluation'); adds gait_eval.json, targets16.png, targets4.mp4")
-    p.add_argument("--eval-grid", type=int, default=80, help="--if-better: the evaluation's fluid grid (80)")
-    p.add_argument("--models", default="models", help="folder of the published models")
-    p.add_argument("--no-video", action="store_true", help="skip the rollout video")
-    p.set_defaults(func=_reporting(cmd_publish))
-
-    p = subparsers.add_parser("gait-card", help="rewrite models/<swimmer>/gait_eval.md with the per-direction tables "
-                                                "of an evaluation of its shipped policy")
-    p.add_argument("swimmer", help="swimmer whose published card to rewrite")
-    p.add_argument("eval_dir", help="folder of gait-eval --full's assess.jsonl for that policy, with the card's settings")
-    p.add_argument("--models", default="models", help="folder of the published models")
-    p.set_defaults(func=_reporting(cmd_card))
+    p.set_defaults(func=reporting(cmd_bench), judges=judges)
 
     p = subparsers.add_parser("gait-prior", help="clone a prescribed limb stroke (swimkit.gait.stroke_prior) into a "
                                                  "policy; start train-gait from it with --init-from OUT")
@@ -348,7 +290,7 @@ def add_subcommands(subparsers: Any) -> None:
     p.add_argument("--assess-only", action="store_true",
                    help="with --assess-prior: stop after it, cloning nothing (a sweep of stroke settings)")
     p.add_argument("--eval-grid", type=int, default=80, help="--assess-prior: the fluid grid (80)")
-    p.set_defaults(func=_reporting(cmd_prior))
+    p.set_defaults(func=reporting(cmd_prior), judges=judges)
 
 
 def _stroke_defaults():
@@ -356,14 +298,14 @@ def _stroke_defaults():
     return StrokeSettings()
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(judges: Judges | None = None) -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="swimkit", description="swimkit gait policy learning")
-    add_subcommands(ap.add_subparsers(dest="command", required=True))
+    add_subcommands(ap.add_subparsers(dest="command", required=True), judges)
     return ap
 
 
-def main(argv: list[str] | None = None) -> int:
-    a = build_parser().parse_args(argv)
+def main(argv: list[str] | None = None, judges: Judges | None = None) -> int:
+    a = build_parser(judges).parse_args(argv)
     return int(a.func(a) or 0)
 
 

@@ -80,7 +80,7 @@ BEHIND_SPREAD = math.pi / 8   # AidConfig.behind_goal_prob: goals within +-22.5 
 
 def rest_start(spec: Any) -> dict[str, np.ndarray]:
     """The "rest" start: reset options with the joints mid-range and the root and joints still, the
-    start the fluid evaluation judges from (``assess.rollouts``) and ``AidConfig.rest_start_prob`` trains on."""
+    start the fluid evaluation judges from (``swimkit.evaluate.assess.rollouts``) and ``AidConfig.rest_start_prob`` trains on."""
     lower, upper = np.asarray(spec.joint_lower, np.float64), np.asarray(spec.joint_upper, np.float64)
     return {"joint_angles": 0.5 * (lower + upper), "velocity": np.zeros(L.body_v_layout(len(lower)).total)}
 
