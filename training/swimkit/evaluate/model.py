@@ -6,8 +6,8 @@ beside it unless named); hands on JSON lines (one per scene and side, then the t
 summary), a card (``<out>/evaluation.json``) and film strips (``<out>/<scene>.png``, ``school.gif``).
 
 Every solo scene (``scenes.solo_scenes``) runs on both sides under the same commands; the teacher's runs
-are the reference: its sideslip and bend, and its poses for the novelty (``--dataset`` gives a motion
-dataset's poses instead). The school scene runs in the runtime only. A controller meets a scene's
+are the reference for sideslip and bend; the novelty is measured against a motion dataset of the teacher
+(``--dataset``, or one of ``REFERENCE_FRAMES`` frames made by the dataset stage under ``out/evaluate/reference``). The school scene runs in the runtime only. A controller meets a scene's
 targets (``TARGETS``) when
 
     sideslip_median     its median sideslip <= the teacher's + 5°
@@ -31,6 +31,7 @@ from tqdm import tqdm
 
 from swimkit import layouts as L
 from swimkit.dataset import schema as DS
+from swimkit.dataset.generate import DatasetSettings, generate
 from swimkit.export import contract as C
 from swimkit.files import atomic_write_bytes
 from swimkit.gait.teacher import Teacher
@@ -52,6 +53,7 @@ TARGETS = ("sideslip_median", "sideslip_p90", "bend", "novelty", "projection")
 SCHOOL_TARGETS = ("no_obstacle", "crossings")
 STRIP_EVERY_S = {"directions": 2.0, "path": 3.0, "commands": 2.0}   # film-strip interval; 1.5 s otherwise
 STRIP_SCHOOL_TIMES_S = (25.0, 50.0, 75.0, 100.0)
+REFERENCE_FRAMES = 20_000
 DEFAULT_PACE = 0.3   # m/s asked of a teacher without a speed input, whose commands carry no speed
 
 
@@ -63,6 +65,8 @@ class EvaluateSettings:
     school_members: int = SCHOOL_MEMBERS
     scene_seconds: Optional[float] = None   # shorten every solo scene (the test's miniature); None: as defined
     strips: bool = True
+    reference_frames: int = REFERENCE_FRAMES   # the reference dataset made when none is named
+    reference_root: str = "out/evaluate/reference"
 
 
 def is_controller(model: str | Path) -> bool:
@@ -102,21 +106,23 @@ class TeacherRuns:
         return self.cache[key]
 
 
-def reference_novelty(records: dict[str, Record], dataset: Optional[str]) -> Novelty:
-    """The poses novelty is measured against: a dataset's frames (each episode a run), or else the
-    teacher's scene runs (each run of each scene a run)."""
-    if dataset:
-        ds = DS.load_dataset(dataset)
-        state = ds.frames[DS.STATE]
-        S = L.body_state_layout(ds.frames[DS.ACTION].shape[1])
-        feats = np.concatenate([S.get(state, L.JOINT_ANGLES), S.get(state, L.JOINT_VELOCITIES)], 1)
-        return Novelty(feats[::2], ds.frames[DS.EPISODE][::2])
-    feats, runs = [], []
-    for k, rec in enumerate(records.values()):
-        f, r = pose_features(rec, stride=2)
-        feats.append(f)
-        runs.append(r + 1000 * k)
-    return Novelty(np.concatenate(feats), np.concatenate(runs))
+def reference_dataset(teacher_path: Path, swimmer: str, folder: Path, frames: int, threads: int) -> Path:
+    """A motion dataset of the teacher (``swimkit.dataset.generate``, the dataset stage's own sampling)
+    in ``folder``, made or finished there (shards resume), for the novelty when none is named."""
+    settings = DatasetSettings(swimmer=swimmer, policy=str(teacher_path), frames=frames,
+                               shard_frames=max(1, frames // 4))
+    generate(settings, folder, threads=threads, progress=False)
+    return folder
+
+
+def reference_novelty(dataset: Path) -> Novelty:
+    """The poses novelty is measured against: a dataset's frames, every other one; each episode a run
+    for the reference's own leave-one-run-out distances."""
+    ds = DS.load_dataset(dataset)
+    state = ds.frames[DS.STATE]
+    S = L.body_state_layout(ds.frames[DS.ACTION].shape[1])
+    feats = np.concatenate([S.get(state, L.JOINT_ANGLES), S.get(state, L.JOINT_VELOCITIES)], 1)
+    return Novelty(feats[::2], ds.frames[DS.EPISODE][::2])
 
 
 def scene_targets(ctrl: dict[str, Any], ref: dict[str, Any]) -> dict[str, bool]:
@@ -170,7 +176,12 @@ def evaluate_model(model: str | Path, out: str | Path, teacher: Optional[str] = 
     head = {"model": str(model), "swimmer": swimmer, "kind": kind, "pace_m_s": round(pace, 4)}
     _, ref_records = teachers.get(policy_path, scenes, say)
     teacher_body = Body.from_spec(load_swimmer(swimmer))
-    novelty = reference_novelty(ref_records, dataset)
+    if dataset is None:
+        say("reference dataset")
+        dataset = str(reference_dataset(policy_path, swimmer, Path(settings.reference_root) /
+                                        f"{swimmer}-{DS.file_sha256(policy_path)[:12]}",
+                                        settings.reference_frames, settings.threads))
+    novelty = reference_novelty(Path(dataset))
     rows, card = [], {**head, "teacher": str(policy_path), "dataset": dataset, "scenes": {}}
     for s in scenes:
         ref = scene_metrics(ref_records[s.name], teacher_body)
@@ -254,8 +265,10 @@ def add_arguments(p: Any) -> None:
     p.add_argument("--out", default=None, help="folder for the cards and film strips (default out/evaluate), "
                                                "one subfolder <swimmer>/<file stem> per file")
     p.add_argument("--teacher", default=None, help="the controllers' gait policy (default gait_policy.pt beside each)")
-    p.add_argument("--dataset", default=None, help="motion dataset the novelty is measured against "
-                                                   "(default: the teacher's own scene runs)")
+    p.add_argument("--dataset", default=None, help="motion dataset the novelty is measured against (default: one "
+                                                   f"of {REFERENCE_FRAMES} frames of the teacher, made once under "
+                                                   "out/evaluate/reference/<swimmer>)")
+    p.add_argument("--reference-frames", type=int, default=REFERENCE_FRAMES)
     p.add_argument("--grid", type=int, default=80)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--scene-seconds", type=float, default=None, help="shorten every solo scene (a quick look)")
@@ -267,7 +280,8 @@ def add_arguments(p: Any) -> None:
 
 def main(a: Any) -> int:
     settings = EvaluateSettings(grid=a.grid, threads=a.threads, school_seconds=a.school_seconds,
-                                school_members=a.school_members, scene_seconds=a.scene_seconds, strips=not a.no_strips)
+                                school_members=a.school_members, scene_seconds=a.scene_seconds, strips=not a.no_strips,
+                                reference_frames=a.reference_frames)
     for m in a.models:
         if not Path(m).is_file():
             raise SystemExit(f"evaluate: {m}: no such file")
