@@ -4,7 +4,7 @@ controller? One JSON line per gain.
     .venv/bin/python studies/distil/heading_feedback.py models/goldfish/motion_matching.onnx --speed 0.275
 
 Takes a controller file (run in the C++ runtime through ``swimkit.runtime``) and hands on, per gain k, the
-16-direction evaluation of ``swimkit.distil.evaluate`` (median time to converge, directions never
+16-direction evaluation of ``swimkit.evaluate.controller`` (median time to converge, directions never
 converged, final heading error per direction, speed spread std/mean) when every tick the commanded
 direction is the goal's turned by k times the error between the goal and the root's travel direction over
 the last second (clamped to ``--limit-deg``, applied only once that error is below ``--active-deg`` and the
@@ -20,7 +20,7 @@ from typing import Any, Dict, List
 
 import numpy as np
 
-from swimkit.distil.evaluate import _median_time, _unit, path_metrics
+from swimkit.evaluate.controller import _median_time, _unit, path_metrics
 from swimkit.runtime import Controller, World
 
 

@@ -17,9 +17,9 @@ import tempfile
 from pathlib import Path
 from typing import Any, Dict
 
-from swimkit.distil.compare import runtime_pace, runtime_path_row
-from swimkit.distil.evaluate import JOINT_BEAT_FACTORS, JOINT_BEAT_MIN_RAD, joint_beat
-from swimkit.distil.publish_mm import export_run
+from swimkit.evaluate.compare import runtime_pace, runtime_path_row
+from swimkit.evaluate.controller import JOINT_BEAT_FACTORS, JOINT_BEAT_MIN_RAD, joint_beat
+from swimkit.evaluate.publish_mm import export_run
 
 
 def check_run(run: str, folder: Path) -> Dict[str, Any]:

@@ -16,8 +16,8 @@ from typing import Any, Dict, List
 import numpy as np
 
 from swimkit import layouts as L
-from swimkit.distil.compare import card_policy_rows
-from swimkit.distil.evaluate import _median_time, controller_paths, convergence_ok, path_metrics
+from swimkit.evaluate.compare import card_policy_rows
+from swimkit.evaluate.controller import _median_time, controller_paths, convergence_ok, path_metrics
 from swimkit.simulate.swimmer_config import load_swimmer
 
 

@@ -20,8 +20,8 @@ from swimkit import layouts as L
 from swimkit.dataset import schema as DS
 from swimkit.dataset.generate import DatasetSettings, generate
 from swimkit.distil.direct import dataset_controls, export_dd
-from swimkit.distil.evaluate import path_metrics
-from swimkit.distil.publish import onnx_vs_torch
+from swimkit.evaluate.controller import path_metrics
+from swimkit.evaluate.publish_dd import onnx_vs_torch
 from swimkit.distil.train_dd import DDConfig, load_model, train
 from swimkit.export.checker import check_controller
 from swimkit.simulate.swimmer_config import load_swimmer
@@ -116,7 +116,7 @@ def test_runtime_loads_and_steers_the_learned_controller(chain, tmp_path):
     world.close()
     ctrl.close()
     # eval-dd of a controller without speed input: one request (its own speed), no speed rows
-    from swimkit.distil.evaluate import evaluate
+    from swimkit.evaluate.controller import evaluate
     rows, _ = evaluate(path, POLICY, directions=2, seconds=1.5, grid=16, long_frames=0, threads=1)
     assert [r["row"] for r in rows] == ["direction"] * 4 + ["turn90"] * 2 + ["summary"]
     assert not any("speed_name" in r or "desired_speed_m_s" in r for r in rows)

@@ -26,7 +26,7 @@ def test_corrected_angle_turns_toward_the_goal_within_its_limits(study):
 
 
 def test_gain_zero_is_the_evaluations_run_and_a_gain_changes_it(study):
-    from swimkit.distil.evaluate import _unit, controller_paths
+    from swimkit.evaluate.controller import _unit, controller_paths
     plain = study.direction_runs(MODEL, 0.275, 0.0, directions=2, seconds=3.0)
     ref = controller_paths(MODEL, [_unit(0.0), _unit(math.pi)], 3.0, speed=0.275)
     assert np.array_equal(np.stack(plain), ref)

@@ -21,7 +21,7 @@ from swimkit.dataset import schema as DS
 from swimkit.dataset.generate import DatasetSettings, generate
 from swimkit.distil import mm as M
 from swimkit.distil.phase import PeriodicAutoencoder, PhaseConfig, label_dataset, load_phase_model, train_phase
-from swimkit.distil.publish_mm import export_run, onnx_vs_torch_mm
+from swimkit.evaluate.publish_mm import export_run, onnx_vs_torch_mm
 from swimkit.distil.search import SearchMatcher, route_trajectory
 from swimkit.distil.train_mm import MMConfig, MMData, load_mm, train
 from swimkit.export.checker import check_controller
@@ -162,7 +162,7 @@ def test_mm_resumes_exactly(chain, tmp_path):
 def test_search_baseline_plays_what_it_is_asked_for(chain):
     """Asked for a brisk frame's future trajectory, the search baseline plays swimming of about that
     speed (not a stuck loop), and a designer direction keeps it finite."""
-    from swimkit.distil.compare import search_course
+    from swimkit.evaluate.compare import search_course
     ds = DS.load_dataset(chain[0] / "ds")
     matcher = SearchMatcher(ds)
     speeds = np.linalg.norm(ds.frames[DS.STATE][matcher.frames, :2], axis=1)
@@ -199,7 +199,7 @@ def test_path_check_study_reports_a_run(chain, tmp_path, distil_study):
     """studies/distil/mm_path_check.py on the miniature run: it exports the run and reports the runtime's
     path row of that export (the same record as for the exported file given directly), and a verdict that
     follows its numbers."""
-    from swimkit.distil.compare import runtime_path_row
+    from swimkit.evaluate.compare import runtime_path_row
     study = distil_study("mm_path_check")
     rec = study.check_run(str(chain[0] / "run"), tmp_path)
     mine = str(tmp_path / "mine.onnx")
@@ -211,7 +211,7 @@ def test_path_check_study_reports_a_run(chain, tmp_path, distil_study):
     assert rec["reached_end"] == (rec["closest_to_end_m"] <= 0.5) and rec["closest_to_end_m"] >= 0.0
     assert rec["allowed_s"] >= 60.0 and len(rec["joint_beat_rad"]) == 3
     assert rec["time_s"] <= rec["allowed_s"] + 0.1 and rec["path_mean_bl"] >= 0.0
-    from swimkit.distil.evaluate import JOINT_BEAT_MIN_RAD
+    from swimkit.evaluate.controller import JOINT_BEAT_MIN_RAD
     assert rec["passes"] == (rec["reached_end"] and rec["path_mean_bl"] <= 0.5
                              and min(rec["joint_beat_rad"]) >= JOINT_BEAT_MIN_RAD)
 
@@ -219,7 +219,7 @@ def test_path_check_study_reports_a_run(chain, tmp_path, distil_study):
 def test_card_policy_rows_pick_the_request_and_name_the_card(tmp_path):
     """The four-column evaluation reuses a DD card's teacher rows: a speed-conditioned card's rows at the
     requested speed only, and a card of another policy or with missing directions is refused by name."""
-    from swimkit.distil.compare import card_policy_rows
+    from swimkit.evaluate.compare import card_policy_rows
     rows = [{"row": "direction", "controller": c, "speed_name": n, "direction_deg": 22.5 * k}
             for c in ("gait_policy", "direct_distillation") for n in ("slow", "cruise", "fast") for k in range(16)]
     card = tmp_path / "direct_distillation.json"
@@ -238,7 +238,7 @@ def test_card_policy_rows_pick_the_request_and_name_the_card(tmp_path):
 
 
 def test_course_time_scales_with_a_slow_controllers_pace():
-    from swimkit.distil.compare import GOAL_FLOOR_S, PATH_FLOOR_S, goal_seconds, path_course, path_seconds
+    from swimkit.evaluate.compare import GOAL_FLOOR_S, PATH_FLOOR_S, goal_seconds, path_course, path_seconds
     course = path_course()
     length = float(np.linalg.norm(np.diff(np.concatenate([[[0.0, 0.0]], course]), axis=0), axis=1).sum())
     assert 12.5 < length < 14.5          # S-curve 4 m along x, U-turn of radius 1.5 m, 4 m back

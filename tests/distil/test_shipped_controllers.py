@@ -75,6 +75,6 @@ def test_shipped_controller_swims_dead_ahead_instead_of_gliding(swimmer):
     """From the runtime's start state (its domain's mean, joints near straight) with the goal straight
     ahead, the controller must beat: a controller distilled earlier sat on a symmetric fixed point there
     and glided with its joints still (docs/distillation.md)."""
-    from swimkit.distil.evaluate import JOINT_BEAT_MIN_RAD, joint_beat
+    from swimkit.evaluate.controller import JOINT_BEAT_MIN_RAD, joint_beat
     beat = joint_beat(str(MODELS / swimmer / "direct_distillation.onnx"))
     assert beat >= JOINT_BEAT_MIN_RAD, f"joints still over seconds 5-10 (largest std {beat:.3f} rad): a glide, not a gait"

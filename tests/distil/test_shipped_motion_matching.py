@@ -8,8 +8,8 @@ from pathlib import Path
 import onnx
 import pytest
 
-from swimkit.distil.compare import runtime_pace, runtime_path_row
-from swimkit.distil.evaluate import JOINT_BEAT_FACTORS, JOINT_BEAT_MIN_RAD, joint_beat
+from swimkit.evaluate.compare import runtime_pace, runtime_path_row
+from swimkit.evaluate.controller import JOINT_BEAT_FACTORS, JOINT_BEAT_MIN_RAD, joint_beat
 from swimkit.export.checker import check_controller
 
 ROOT = Path(__file__).resolve().parents[2]

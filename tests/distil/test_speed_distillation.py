@@ -19,7 +19,7 @@ from swimkit.dataset import schema as DS
 from swimkit.dataset.generate import DatasetSettings, generate, load_policy, make_shard
 from swimkit.dataset.report import write_report
 from swimkit.distil.direct import dataset_controls, export_dd
-from swimkit.distil.publish import onnx_vs_torch
+from swimkit.evaluate.publish_dd import onnx_vs_torch
 from swimkit.distil.train_dd import DDConfig, load_model, train
 from swimkit.export import contract as C
 from swimkit.export.checker import check_controller
@@ -182,7 +182,7 @@ def test_dd_takes_the_desired_speed_exports_its_range_and_conforms(chain, tmp_pa
 
 @pytest.mark.skipif(not LIB.is_file(), reason="the runtime library is built by make runtime-build (make test does)")
 def test_the_runtime_loads_it_as_speed_capable_and_eval_dd_runs_three_speeds(chain, tmp_path):
-    from swimkit.distil.evaluate import evaluate
+    from swimkit.evaluate.controller import evaluate
     from swimkit.evaluate.assess import eval_speeds
     from swimkit.runtime import Controller, World
     tmp, policy = chain

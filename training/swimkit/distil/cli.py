@@ -1,9 +1,10 @@
-"""Subcommands of the distillation stage: ``distil-dd`` (train), ``publish-dd`` (export + evaluate + card),
-``eval-dd`` (the Fig 4.1 evaluation of any controller file beside its gait policy); for motion matching
-``train-phase`` (the periodic autoencoder), ``distil-mm`` (train), ``publish-mm`` (export + evaluate +
-card) and ``eval-controllers`` (the four-column evaluation).
+"""Subcommands of the distillation stage: ``distil-dd`` (train a direct-distillation controller); for
+motion matching ``train-phase`` (the periodic autoencoder) and ``distil-mm`` (train). Publishing and
+evaluating a controller (``publish-dd``, ``eval-dd``, ``publish-mm``, ``eval-controllers``) is the
+evaluation stage's: ``swimkit.evaluate.cli``.
 
-JSON lines on stdout; exit 1 with a message naming the file or option on bad input.
+Takes the command line; hands on JSON lines on stdout; exit 1 with a message naming the file or option
+on bad input.
 """
 from __future__ import annotations
 
@@ -14,16 +15,6 @@ from pathlib import Path
 from typing import Any
 
 from swimkit.dataset.schema import DatasetError
-
-
-def _add_evaluation_options(e) -> None:
-    """The evaluation's size and the figure, shared by eval-controllers and eval-dd."""
-    e.add_argument("--directions", type=int, default=16)
-    e.add_argument("--seconds", type=float, default=10.0)
-    e.add_argument("--grid", type=int, default=80)
-    e.add_argument("--long-frames", type=int, default=10_000)
-    e.add_argument("--threads", type=int, default=2)
-    e.add_argument("--figure", default=None, help="write the Fig 4.1-style PNG here")
 
 
 def _train(a: argparse.Namespace) -> None:
@@ -38,25 +29,6 @@ def _train(a: argparse.Namespace) -> None:
                                for_steps=a.for_steps, restart_stale=a.restart_stale)))
     except (DatasetError, ValueError) as e:
         sys.exit(f"distil-dd: {e}")
-
-
-def _eval(a: argparse.Namespace) -> None:
-    from .evaluate import evaluate, figure
-    rows, paths = evaluate(a.model, a.policy, directions=a.directions, seconds=a.seconds, grid=a.grid,
-                           long_frames=a.long_frames, threads=a.threads)
-    for r in rows:
-        print(json.dumps(r), flush=True)
-    if a.figure:
-        figure(rows, paths, a.figure, title=a.model)
-
-
-def _publish(a: argparse.Namespace) -> None:
-    from .publish import publish
-    try:
-        card = publish(a.run, a.models, evaluate_long=a.long_frames, grid=a.grid, threads=a.threads)
-    except (DatasetError, ValueError, FileNotFoundError) as e:
-        sys.exit(f"publish-dd: {e}")
-    print(json.dumps({k: card[k] for k in ("onnx", "evaluation")}))
 
 
 def _train_phase(a: argparse.Namespace) -> None:
@@ -83,30 +55,6 @@ def _train_mm(a: argparse.Namespace) -> None:
                                for_steps=a.for_steps)))
     except (DatasetError, ValueError, FileNotFoundError) as e:
         sys.exit(f"distil-mm: {e}")
-
-
-def _publish_mm(a: argparse.Namespace) -> None:
-    from .publish_mm import publish_mm
-    try:
-        card = publish_mm(a.run, a.models, policy_rows=a.policy_rows, grid=a.grid, long_frames=a.long_frames,
-                          threads=a.threads)
-    except (DatasetError, ValueError, FileNotFoundError) as e:
-        sys.exit(f"publish-mm: {e}")
-    print(json.dumps({k: card[k] for k in ("onnx", "evaluation")}))
-
-
-def _eval_controllers(a: argparse.Namespace) -> None:
-    from .compare import evaluate_controllers, figure_controllers
-    try:
-        rows, paths = evaluate_controllers(a.mm, dd=a.dd, dataset=a.dataset, policy=a.policy,
-                                           policy_rows=a.policy_rows, directions=a.directions, seconds=a.seconds,
-                                           grid=a.grid, long_frames=a.long_frames, threads=a.threads)
-    except (DatasetError, ValueError, FileNotFoundError) as e:
-        sys.exit(f"eval-controllers: {e}")
-    for r in rows:
-        print(json.dumps(r), flush=True)
-    if a.figure:
-        figure_controllers(rows, paths, a.figure, title=a.mm)
 
 
 def _add_run_args(t: argparse.ArgumentParser) -> None:
@@ -156,27 +104,6 @@ def _add_mm_subcommands(sub: Any) -> None:
     _add_run_args(t)
     t.set_defaults(func=_train_mm)
 
-    p = sub.add_parser("publish-mm", help="export a trained run to models/<swimmer>/motion_matching.onnx, "
-                                          "evaluate it and write its card")
-    p.add_argument("run")
-    p.add_argument("--models", default="models")
-    p.add_argument("--policy-rows", default=None,
-                   help="reuse the gait policy's direction rows of this card (a direct_distillation.json) "
-                        "instead of simulating it again")
-    p.add_argument("--grid", type=int, default=80)
-    p.add_argument("--long-frames", type=int, default=10_000)
-    p.add_argument("--threads", type=int, default=2)
-    p.set_defaults(func=_publish_mm)
-
-    e = sub.add_parser("eval-controllers", help="four columns: gait policy (fluid), DD and MM (runtime), "
-                                                "search-based motion matching (JSON lines)")
-    e.add_argument("--mm", required=True, help="motion_matching.onnx")
-    e.add_argument("--dd", default=None, help="direct_distillation.onnx (column left out if absent)")
-    e.add_argument("--dataset", required=True, help="the dataset the search baseline plays")
-    e.add_argument("--policy", default=None, help="gait_policy.pt to simulate (or --policy-rows)")
-    e.add_argument("--policy-rows", default=None, help="a card whose gait_policy direction rows to reuse")
-    _add_evaluation_options(e)
-    e.set_defaults(func=_eval_controllers)
 
 
 def add_subcommands(sub: Any) -> None:
@@ -208,18 +135,3 @@ def add_subcommands(sub: Any) -> None:
     t.add_argument("--seed", type=int, default=0)
     t.add_argument("--quiet", action="store_true")
     t.set_defaults(func=_train)
-
-    p = sub.add_parser("publish-dd", help="export a trained run to models/<swimmer>/direct_distillation.onnx, "
-                                          "evaluate it and write its card")
-    p.add_argument("run")
-    p.add_argument("--models", default="models")
-    p.add_argument("--grid", type=int, default=80)
-    p.add_argument("--long-frames", type=int, default=10_000)
-    p.add_argument("--threads", type=int, default=2)
-    p.set_defaults(func=_publish)
-
-    e = sub.add_parser("eval-dd", help="a controller in the runtime beside its gait policy in the fluid (JSON lines)")
-    e.add_argument("--model", required=True)
-    e.add_argument("--policy", required=True)
-    _add_evaluation_options(e)
-    e.set_defaults(func=_eval)

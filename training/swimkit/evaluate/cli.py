@@ -5,6 +5,10 @@
     swimkit gait-publish      train and publish models/<swimmer>/gait_policy.{pt,onnx,json}, targets8.png;
                               ``--from-run RUN [--if-better]``: publish a finished run (if it scores higher)
     swimkit gait-card         add per-direction tables to a published policy's gait_eval.md
+    swimkit eval-dd           a controller in the runtime beside its gait policy in the fluid (thesis Fig 4.1)
+    swimkit publish-dd        export a direct-distillation run, evaluate it, write its card (models/<swimmer>/)
+    swimkit eval-controllers  four columns: gait policy (fluid), DD and MM (runtime), search-based MM
+    swimkit publish-mm        export a motion-matching run, evaluate it, write its card
 
 Takes the command line; hands on JSON lines on stdout (exit 1 with a message naming the file or option
 on bad input). The gait commands take the gait stage's run options (``swimkit.gait.cli.add_run_options``,
@@ -27,6 +31,7 @@ swimkit.limit_blas_threads()  # before anything imports numpy
 
 from swimkit.gait.cli import (RUN_OPTION_DESTS, Judges, add_run_options, config_from_args, reporting,  # noqa: E402
                               stderr_log)
+from swimkit.dataset.schema import DatasetError  # noqa: E402
 from swimkit.gait.options import ConfigError  # noqa: E402
 
 from . import assess as A  # noqa: E402
@@ -123,8 +128,102 @@ def _add_gait_subcommands(subparsers: Any) -> None:
     p.set_defaults(func=reporting(cmd_gait_card))
 
 
+# -- controllers -----------------------------------------------------------------------------------------
+def _add_evaluation_options(e) -> None:
+    """The evaluation's size and the figure, shared by eval-controllers and eval-dd."""
+    e.add_argument("--directions", type=int, default=16)
+    e.add_argument("--seconds", type=float, default=10.0)
+    e.add_argument("--grid", type=int, default=80)
+    e.add_argument("--long-frames", type=int, default=10_000)
+    e.add_argument("--threads", type=int, default=2)
+    e.add_argument("--figure", default=None, help="write the Fig 4.1-style PNG here")
+
+
+def _eval_dd(a: argparse.Namespace) -> None:
+    from .controller import evaluate, figure
+    rows, paths = evaluate(a.model, a.policy, directions=a.directions, seconds=a.seconds, grid=a.grid,
+                           long_frames=a.long_frames, threads=a.threads)
+    for r in rows:
+        print(json.dumps(r), flush=True)
+    if a.figure:
+        figure(rows, paths, a.figure, title=a.model)
+
+
+def _publish_dd(a: argparse.Namespace) -> None:
+    from .publish_dd import publish
+    try:
+        card = publish(a.run, a.models, evaluate_long=a.long_frames, grid=a.grid, threads=a.threads)
+    except (DatasetError, ValueError, FileNotFoundError) as e:
+        sys.exit(f"publish-dd: {e}")
+    print(json.dumps({k: card[k] for k in ("onnx", "evaluation")}))
+
+
+def _publish_mm(a: argparse.Namespace) -> None:
+    from .publish_mm import publish_mm
+    try:
+        card = publish_mm(a.run, a.models, policy_rows=a.policy_rows, grid=a.grid, long_frames=a.long_frames,
+                          threads=a.threads)
+    except (DatasetError, ValueError, FileNotFoundError) as e:
+        sys.exit(f"publish-mm: {e}")
+    print(json.dumps({k: card[k] for k in ("onnx", "evaluation")}))
+
+
+def _eval_controllers(a: argparse.Namespace) -> None:
+    from .compare import evaluate_controllers, figure_controllers
+    try:
+        rows, paths = evaluate_controllers(a.mm, dd=a.dd, dataset=a.dataset, policy=a.policy,
+                                           policy_rows=a.policy_rows, directions=a.directions, seconds=a.seconds,
+                                           grid=a.grid, long_frames=a.long_frames, threads=a.threads)
+    except (DatasetError, ValueError, FileNotFoundError) as e:
+        sys.exit(f"eval-controllers: {e}")
+    for r in rows:
+        print(json.dumps(r), flush=True)
+    if a.figure:
+        figure_controllers(rows, paths, a.figure, title=a.mm)
+
+
+def _add_controller_subcommands(sub: Any) -> None:
+    p = sub.add_parser("publish-mm", help="export a trained run to models/<swimmer>/motion_matching.onnx, "
+                                          "evaluate it and write its card")
+    p.add_argument("run")
+    p.add_argument("--models", default="models")
+    p.add_argument("--policy-rows", default=None,
+                   help="reuse the gait policy's direction rows of this card (a direct_distillation.json) "
+                        "instead of simulating it again")
+    p.add_argument("--grid", type=int, default=80)
+    p.add_argument("--long-frames", type=int, default=10_000)
+    p.add_argument("--threads", type=int, default=2)
+    p.set_defaults(func=_publish_mm)
+
+    e = sub.add_parser("eval-controllers", help="four columns: gait policy (fluid), DD and MM (runtime), "
+                                                "search-based motion matching (JSON lines)")
+    e.add_argument("--mm", required=True, help="motion_matching.onnx")
+    e.add_argument("--dd", default=None, help="direct_distillation.onnx (column left out if absent)")
+    e.add_argument("--dataset", required=True, help="the dataset the search baseline plays")
+    e.add_argument("--policy", default=None, help="gait_policy.pt to simulate (or --policy-rows)")
+    e.add_argument("--policy-rows", default=None, help="a card whose gait_policy direction rows to reuse")
+    _add_evaluation_options(e)
+    e.set_defaults(func=_eval_controllers)
+
+    p = sub.add_parser("publish-dd", help="export a trained run to models/<swimmer>/direct_distillation.onnx, "
+                                          "evaluate it and write its card")
+    p.add_argument("run")
+    p.add_argument("--models", default="models")
+    p.add_argument("--grid", type=int, default=80)
+    p.add_argument("--long-frames", type=int, default=10_000)
+    p.add_argument("--threads", type=int, default=2)
+    p.set_defaults(func=_publish_dd)
+
+    e = sub.add_parser("eval-dd", help="a controller in the runtime beside its gait policy in the fluid (JSON lines)")
+    e.add_argument("--model", required=True)
+    e.add_argument("--policy", required=True)
+    _add_evaluation_options(e)
+    e.set_defaults(func=_eval_dd)
+
+
 def add_subcommands(subparsers: Any) -> None:
     _add_gait_subcommands(subparsers)
+    _add_controller_subcommands(subparsers)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -17,8 +17,8 @@ import torch
 from swimkit.dataset import schema as DS
 from swimkit.files import atomic_write_bytes
 
-from . import mm as M
-from .train_mm import load_mm
+from swimkit.distil import mm as M
+from swimkit.distil.train_mm import load_mm
 
 CONTROL_RATE_HZ = 30.0
 

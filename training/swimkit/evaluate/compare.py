@@ -4,17 +4,17 @@ Takes a motion-matching controller, optionally a direct-distillation one, the da
 baseline) and the gait policy (simulated in the fluid, or its direction rows reused from a card), and
 hands on JSON-able rows and root paths, columns:
 
-    gait_policy          the teacher in the fluid (``evaluate.policy_paths``), directions only
-    direct_distillation  in the C++ runtime (``evaluate.controller_paths``)
+    gait_policy          the teacher in the fluid (``controller.policy_paths``), directions only
+    direct_distillation  in the C++ runtime (``controller.controller_paths``)
     motion_matching      in the C++ runtime
     search_mm            classic search-based motion matching over the same dataset (``search``)
 
-Rows: ``direction`` (16 goal directions, ``evaluate.path_metrics``), ``path`` (a designer path of curves
+Rows: ``direction`` (16 goal directions, ``controller.path_metrics``), ``path`` (a designer path of curves
 and a U-turn, ``path_course``: mean / max distance of the root to the path while on it, in metres and
 body lengths, and whether the end was reached), ``goal`` (a goal 4 m away at 120°: the closest approach
 and the final distance); both get the time ``path_seconds`` / ``goal_seconds`` allow at the controller's pace, ``speed`` (speed commands of 0.5–1.25× nominal: speed reached, tail-beat frequency and amplitude,
 ``speed_rows``), ``long`` (10,000-frame runtime rollouts of the MM controller,
-``evaluate.long_rollout``) and a ``summary`` checking the targets of docs/motion_matching.md.
+``controller.long_rollout``) and a ``summary`` checking the targets of docs/motion_matching.md.
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-from .evaluate import (CONVERGED_DEG, _median_time, _unit, controller_paths, controller_speed_range, long_rollout,
+from .controller import (CONVERGED_DEG, _median_time, _unit, controller_paths, controller_speed_range, long_rollout,
                        path_metrics, policy_paths)
 
 RUNTIME_COLUMNS = ("direct_distillation", "motion_matching")
@@ -148,7 +148,7 @@ def search_course(matcher, seconds: float, path: Optional[np.ndarray] = None,
                   goal_dir: Optional[np.ndarray] = None) -> np.ndarray:
     """Root path (T+1, 2) of the search baseline steered like the runtime steers a motion-matching
     network: a goal direction (straight line), the path (its remaining waypoints), or ``GOAL``."""
-    from .search import path_target, route_trajectory
+    from swimkit.distil.search import path_target, route_trajectory
     speed, times = matcher.nominal_speed, matcher.future_times
     state = {"next": 0}
 
@@ -229,8 +229,9 @@ def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy
     """(rows, paths): module docstring. ``paths[column]`` holds the direction runs (directions, T+1, 2),
     ``paths["course"]`` the path-following runs per column."""
     from swimkit.dataset import schema as DS
-    from swimkit.gait.assess import eval_speeds
-    from .search import SearchMatcher
+    from swimkit.distil.search import SearchMatcher
+
+    from .assess import eval_speeds
     ds = DS.load_dataset(dataset)
     dt = float(ds.manifest["control_dt"])
     length = body_length(mm)

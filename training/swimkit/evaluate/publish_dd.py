@@ -18,8 +18,8 @@ import torch
 from swimkit.dataset import schema as DS
 from swimkit.files import atomic_write_bytes
 
-from .direct import DirectDistillation, dataset_controls, export_dd
-from .train_dd import load_model
+from swimkit.distil.direct import DirectDistillation, dataset_controls, export_dd
+from swimkit.distil.train_dd import load_model
 
 CONTROL_RATE_HZ = 30.0
 
@@ -63,7 +63,7 @@ def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, gr
     from swimkit.export.checker import assert_conforms
     import onnx
 
-    from .evaluate import evaluate, figure
+    from .controller import evaluate, figure
     run = Path(run)
     meta = json.loads((run / "config.json").read_text())
     ds = DS.load_dataset(meta["config"]["dataset"])

@@ -12,7 +12,7 @@ the gait policy it was distilled from (run in the fluid simulator), and hands on
     summary          the issue's targets checked (speed within 10 %, convergence within 1.2x, heading)
 
 A speed-conditioned controller (``swimkit.speed_range``) is evaluated with its teacher at the slow,
-cruise and fast requests of ``swimkit.gait.assess.eval_speeds``: its direction rows name the request
+cruise and fast requests of ``swimkit.evaluate.assess.eval_speeds``: its direction rows name the request
 (``speed_name``, ``desired_speed_m_s``), a ``speed`` row per controller and request holds the speed
 reached (means over the directions), and the turn, long and summary rows and the paths are those at the
 cruise request. A controller without a speed input gets the rows above only, at its nominal speed.
@@ -230,7 +230,7 @@ def convergence_ok(student: List[Dict[str, Any]], teacher: List[Dict[str, Any]])
 def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: float = 10.0, grid: int = 80,
              long_frames: int = 10_000, threads: int = 2, dt: float = 1.0 / 30.0):
     """(rows, paths): the JSON-able rows (module docstring) and the root paths of both controllers."""
-    from swimkit.gait.assess import eval_speeds
+    from .assess import eval_speeds
     angles = [2 * math.pi * k / directions for k in range(directions)]
     goals = [_unit(a) for a in angles]
     rows: List[Dict[str, Any]] = []
