@@ -98,3 +98,29 @@ def test_package_has_no_import_cycle():
 def test_package_never_imports_the_studies():
     bad = sorted(m for m, deps in imports_by_module().items() if any(d == "studies" or d.startswith("studies.") for d in deps))
     assert not bad, f"modules importing studies/: {bad}"
+
+
+def _reaches(module_prefix: str, stages: tuple[str, ...]) -> dict[str, list[str]]:
+    """Each module under ``module_prefix`` -> the imports it makes of any of ``stages`` (function-level ones
+    included), for those that make one."""
+    found = {}
+    for m, deps in imports_by_module().items():
+        if m == module_prefix or m.startswith(module_prefix + "."):
+            bad = sorted(d for d in deps if any(d == s or d.startswith(s + ".") for s in stages))
+            if bad:
+                found[m] = bad
+    return found
+
+
+def test_distil_never_imports_the_gait_stage_the_runtime_or_the_evaluation():
+    """The distillation stage trains on datasets: rolling out the teacher and running the controllers in
+    the runtime is the evaluation stage's (which imports distil, not the reverse)."""
+    bad = _reaches("swimkit.distil", ("swimkit.gait", "swimkit.runtime", "swimkit.evaluate"))
+    assert not bad, f"distil imports: {bad}"
+
+
+def test_gait_never_imports_the_evaluation_stage():
+    """The evaluation stage judges gait policies and imports the gait stage; gait's own commands that judge
+    get the evaluations handed in (``swimkit.gait.cli.Judges``)."""
+    bad = _reaches("swimkit.gait", ("swimkit.evaluate",))
+    assert not bad, f"gait imports: {bad}"

@@ -19,7 +19,7 @@ from typing import Any, Dict
 
 from swimkit.evaluate.compare import runtime_pace, runtime_path_row
 from swimkit.evaluate.controller import JOINT_BEAT_FACTORS, JOINT_BEAT_MIN_RAD, joint_beat
-from swimkit.evaluate.publish_mm import export_run
+from swimkit.distil.export import export_run
 
 
 def check_run(run: str, folder: Path) -> Dict[str, Any]:

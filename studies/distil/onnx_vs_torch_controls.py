@@ -18,7 +18,7 @@ import json
 def compare(run: str, onnx_path: str, held: bool, steps: int):
     from swimkit.dataset import schema as DS
     from swimkit.distil.direct import dataset_controls
-    from swimkit.evaluate.publish_dd import onnx_vs_torch_parts
+    from swimkit.distil.export import onnx_vs_torch_parts
     from swimkit.distil.train_dd import load_model
     meta = json.load(open(f"{run}/config.json"))
     ds = DS.load_dataset(meta["config"]["dataset"])

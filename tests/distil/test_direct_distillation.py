@@ -21,7 +21,7 @@ from swimkit.dataset import schema as DS
 from swimkit.dataset.generate import DatasetSettings, generate
 from swimkit.distil.direct import dataset_controls, export_dd
 from swimkit.evaluate.controller import path_metrics
-from swimkit.evaluate.publish_dd import onnx_vs_torch
+from swimkit.distil.export import onnx_vs_torch
 from swimkit.distil.train_dd import DDConfig, load_model, train
 from swimkit.export.checker import check_controller
 from swimkit.simulate.swimmer_config import load_swimmer

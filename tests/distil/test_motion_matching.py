@@ -20,8 +20,8 @@ from swimkit import layouts as L
 from swimkit.dataset import schema as DS
 from swimkit.dataset.generate import DatasetSettings, generate
 from swimkit.distil import mm as M
+from swimkit.distil.export import export_run, onnx_vs_torch_mm
 from swimkit.distil.phase import PeriodicAutoencoder, PhaseConfig, label_dataset, load_phase_model, train_phase
-from swimkit.evaluate.publish_mm import export_run, onnx_vs_torch_mm
 from swimkit.distil.search import SearchMatcher, route_trajectory
 from swimkit.distil.train_mm import MMConfig, MMData, load_mm, train
 from swimkit.export.checker import check_controller

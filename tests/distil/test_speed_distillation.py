@@ -19,7 +19,7 @@ from swimkit.dataset import schema as DS
 from swimkit.dataset.generate import DatasetSettings, generate, load_policy, make_shard
 from swimkit.dataset.report import write_report
 from swimkit.distil.direct import dataset_controls, export_dd
-from swimkit.evaluate.publish_dd import onnx_vs_torch
+from swimkit.distil.export import onnx_vs_torch
 from swimkit.distil.train_dd import DDConfig, load_model, train
 from swimkit.export import contract as C
 from swimkit.export.checker import check_controller

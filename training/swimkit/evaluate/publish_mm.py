@@ -3,7 +3,8 @@
 Takes a ``distil-mm`` run folder and the models folder; hands on ``models/<swimmer>/motion_matching.onnx``
 (+ ``.domain`` sidecar; checked for the barracuda and sentis profiles), ``motion_matching.json`` (the
 card: dataset and phase-run hashes, training command and wall time, ONNX-vs-torch error over 300 steps,
-the four-column evaluation) and ``motion_matching_eval.png`` (``compare.figure_controllers``).
+the four-column evaluation) and ``motion_matching_eval.png`` (``compare.figure_controllers``). The export
+and its check against torch are the distillation stage's (``swimkit.distil.export.export_run``).
 """
 from __future__ import annotations
 
@@ -11,56 +12,11 @@ import json
 from pathlib import Path
 from typing import Any, Dict, Optional
 
-import numpy as np
 import torch
 
 from swimkit.dataset import schema as DS
+from swimkit.distil.export import export_run
 from swimkit.files import atomic_write_bytes
-
-from swimkit.distil import mm as M
-from swimkit.distil.train_mm import load_mm
-
-CONTROL_RATE_HZ = 30.0
-
-
-def onnx_vs_torch_mm(model: M.MotionMatching, path: str, state0: np.ndarray, control: np.ndarray,
-                     steps: int = 300) -> float:
-    """Largest |ONNX Runtime - torch| of every output over a ``steps``-step torch rollout (both run on
-    the rollout's state and phase at every step, as ``publish.onnx_vs_torch`` does for DD)."""
-    import onnxruntime as ort
-    sess = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
-    s = torch.as_tensor(state0[None], dtype=torch.float32)
-    u = torch.as_tensor(control[None], dtype=torch.float32)
-    r = torch.as_tensor(model.start_recurrent[None], dtype=torch.float32)
-    worst = 0.0
-    with torch.no_grad():
-        for _ in range(steps):
-            so, ro, to = sess.run(None, {"state": s.numpy(), "control": u.numpy(), "recurrent_in": r.numpy()})
-            s, r, traj = model(s, u, r)
-            worst = max(worst, float(np.abs(so - s.numpy()).max()), float(np.abs(ro - r.numpy()).max()),
-                        float(np.abs(to - traj.numpy()).max()))
-    return worst
-
-
-def export_run(run: str | Path, path: str) -> Dict[str, Any]:
-    """Export a run's model to ``path`` (contract-checked, sidecar from the dataset); returns what the
-    card states about the file."""
-    from swimkit.export.checker import assert_conforms
-    from swimkit.simulate.swimmer_config import load_swimmer
-    import onnx
-    run = Path(run)
-    meta = json.loads((run / "config.json").read_text())
-    ds = DS.load_dataset(meta["config"]["dataset"])
-    model = load_mm(run)
-    export_mm_args = dict(nominal_speed=model.nominal_speed, control_rate_hz=CONTROL_RATE_HZ)
-    M.export_mm(model, load_swimmer(meta["swimmer"]), ds.frames[DS.STATE], model.start_recurrent, path, **export_mm_args)
-    assert_conforms(onnx.load(path), "sentis")
-    traj = M.trajectory_features(ds, nominal_speed=model.nominal_speed)
-    k = int(np.nonzero(traj["valid"])[0][0])
-    control = model.control_layout.pack({"past_trajectory": traj["past"][k], "desired_trajectory": traj["designer_direction"][k]})
-    err = onnx_vs_torch_mm(model, path, ds.frames[DS.STATE][k], control)
-    return {"file": Path(path).name, "domain": Path(path).with_suffix(".domain").name,
-            "max_abs_diff_vs_torch_300_steps": err, "profiles": ["barracuda", "sentis"]}
 
 
 def publish_mm(run: str | Path, models: str | Path, policy_rows: Optional[str] = None, grid: int = 80,
