@@ -6,7 +6,7 @@ and an output folder; hands on the shards and manifest described in ``swimkit.da
 Per shard, ``DatasetSettings.sims`` simulations run as one C++ batch. Each runs a chain of episodes:
     - an episode draws its length uniformly in [min_episode_s, max_episode_s] and its goal direction
       uniformly within ±target_range_deg of the current heading; the policy sees the goal eased in by
-      the slerp it was trained with (``swimkit.gait.aids.TargetEasing``);
+      the slerp it was trained with (``swimkit.gait.teacher.Teacher``, whose loop steps the shard);
     - a speed-conditioned policy (run config ``speed_range``) is also asked for a desired speed,
       uniform in its trained range, drawn per episode after the episode's other draws;
     - the next episode starts from the body state the last one left, with the fluid reset; the gait
@@ -39,6 +39,7 @@ import numpy as np
 from swimkit import cluster
 from swimkit import layouts as L
 from swimkit.files import atomic_write_bytes
+from swimkit.gait.teacher import Teacher, TeacherError
 
 from . import schema as S
 
@@ -135,22 +136,18 @@ def same_content(stored: Dict[str, Any], key: Dict[str, Any], index: int) -> boo
 
 
 # -- the policy ---------------------------------------------------------------------------------------
-def load_policy(path: str | Path, swimmer: str):
-    """(FrozenPolicy, checkpoint bytes) of a gait-policy checkpoint made for ``swimmer``."""
-    from swimkit.gait.export import FrozenPolicy
+def load_policy(path: str | Path, swimmer: str) -> tuple[Teacher, bytes]:
+    """(Teacher, checkpoint bytes) of a gait-policy checkpoint made for ``swimmer``; DatasetError naming
+    the file when it cannot be read, is no checkpoint or is another swimmer's."""
     path = Path(path)
     try:
         data = path.read_bytes()
     except OSError as e:
         raise S.DatasetError(f"{path}: cannot read the gait policy: {e.strerror}") from None
     try:
-        policy = FrozenPolicy.load(data)
-    except Exception as e:  # noqa: BLE001 - torch raises many kinds for a non-checkpoint
-        raise S.DatasetError(f"{path}: not a gait-policy checkpoint ({type(e).__name__}: {e})") from None
-    trained = (policy.run_config or {}).get("swimmer")
-    if trained != swimmer:
-        raise S.DatasetError(f"{path}: a gait policy of {trained!r}, not of {swimmer!r}")
-    return policy, data
+        return Teacher.load(data, swimmer, name=str(path)), data
+    except TeacherError as e:
+        raise S.DatasetError(str(e)) from None
 
 
 # -- one shard ----------------------------------------------------------------------------------------
@@ -176,27 +173,19 @@ def episode_below(mean: float, rate: float, history: Dict[str, List[float]]) -> 
 def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threads: int = 1) -> bytes:
     """The bytes of shard ``index`` (see the module docstring)."""
     import torch
-    from swimkit.gait.aids import AidConfig, TargetEasing
-    from swimkit.gait.drivers import task_settings_for
-    from swimkit.gait.export import FrozenPolicy
     from swimkit.simulate.swimmer_config import load_swimmer
-    from swimkit.simulate.task import SwimTask
 
     torch.set_num_threads(1)  # reductions in one order: equal bytes on any machine with this build
-    policy = FrozenPolicy.load(policy_bytes)
-    rc = policy.run_config or {}
-    spec = load_swimmer(settings.swimmer)
-    speed_range = S.as_speed_range(rc.get("speed_range"))   # a speed-conditioned policy's trained range
+    try:
+        teacher = Teacher.load(policy_bytes, name=str(settings.policy))
+        spec = load_swimmer(settings.swimmer)
+        B = settings.sims
+        task = teacher.make_task(B, grid=settings.grid, hydro=settings.hydro, threads=threads, seed=0, swimmer=spec)
+    except TeacherError as e:
+        raise S.DatasetError(str(e)) from None
+    speed_range = S.as_speed_range(teacher.run_config.get("speed_range"))   # a speed-conditioned policy's trained range
     speed = speed_range is not None
-    base = task_settings_for(rc)
-    task_settings = dataclasses.replace(base, max_episode_steps=2 ** 31 - 1)
-    B = settings.sims
-    task = SwimTask(B, spec, hydro=settings.hydro, grid=settings.grid, threads=threads, seed=0, task=task_settings)
-    if policy.obs_dim != task.obs_dim:
-        raise S.DatasetError(f"{settings.policy}: the policy observes {policy.obs_dim} numbers, {spec.name}'s "
-                             f"task gives {task.obs_dim} (made for another version of the swimmer?)")
-    aids = rc.get("aids", {})
-    easing = TargetEasing(B, float(aids.get("slerp_alpha", AidConfig.slerp_alpha)), bool(aids.get("slerp", True)))
+    easing = teacher.make_easing(B)
     dt = task.control_dt
     min_steps = max(2, int(round(settings.min_episode_s / dt)))
     max_steps = max(min_steps, int(round(settings.max_episode_s / dt)))
@@ -281,14 +270,9 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
             kept_frames += steps
         return reason == "kept"
 
-    net = policy.module().eval()
-    for i in range(B):
-        start(i, chained=False)
-    while kept_frames < quota:
-        task.target[:] = easing.step()
-        obs = task.observe()
-        with torch.no_grad():
-            action = net(torch.from_numpy(obs)).numpy().astype(np.float64)
+    def log_step(t: int, obs: np.ndarray, action: np.ndarray) -> np.ndarray:
+        """The action noise, and the frame of the state the step starts from."""
+        nonlocal prev_pose
         if settings.action_noise > 0:
             noise = np.stack([noise_rng[i].normal(0, settings.action_noise, action.shape[1]) for i in range(B)])
             action = np.clip(action + noise, 0.0, 1.0)
@@ -314,7 +298,11 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
             log[k].append(v)
         prev_pose = pose
         fresh[:] = False
-        _, reward, terminated, _, info = task.step(action)
+        return action
+
+    def end_step(t: int, result: tuple) -> bool:
+        """The step's rewards and the episodes it ends; True once the shard's quota is kept."""
+        _, reward, terminated, _, _ = result
         log[S.REWARD].append(reward.astype(np.float32))
         for i in range(B):
             episodes[i].rewards.append(float(reward[i]))
@@ -327,6 +315,12 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
                 if kept_frames >= quota:
                     break
                 start(i, chained=kept)
+        return kept_frames >= quota
+
+    for i in range(B):
+        start(i, chained=False)
+    if kept_frames < quota:
+        teacher.drive(task, easing, on_action=log_step, on_step=end_step)
     for i in range(B):  # episodes still running when the quota was reached
         if episodes[i] is not None and episodes[i].rewards:
             finish(i, "shard_full")
@@ -373,9 +367,9 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
 
     settings.check()
     spec = load_swimmer(settings.swimmer)
-    policy, policy_bytes = load_policy(settings.policy, settings.swimmer)
+    teacher, policy_bytes = load_policy(settings.policy, settings.swimmer)
     policy_sha = S.sha256(policy_bytes)
-    speed_range = S.as_speed_range((policy.run_config or {}).get("speed_range"))
+    speed_range = S.as_speed_range(teacher.run_config.get("speed_range"))
     speed = speed_range is not None
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -402,7 +396,7 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
                            "episodes": int(done[k][S.EP_ID].size)})
         return {"schema": S.schema_description(spec, speed_range), "settings": dataclasses.asdict(settings),
                 "policy": {"path": str(settings.policy), "sha256": policy_sha,
-                           "hydro_trained": (policy.run_config or {}).get("hydro")},
+                           "hydro_trained": teacher.run_config.get("hydro")},
                 "command": command or [], "control_dt": dt, "complete": len(done) == settings.num_shards,
                 "shards": shards, "summary": S.summarize([done[k] for k in sorted(done)], dt)}
 

@@ -16,6 +16,13 @@ trained with and the target easing it saw, and steps any batch of simulations wi
 ``on_action`` hook (noise, logging the pre-step state), step, then ``on_step`` (bookkeeping, new
 commands for the next step; it returns True to stop). Dataset generation (``swimkit.dataset``) and every
 evaluation in the fluid (``swimkit.evaluate``) go through it, so they cannot disagree on the settings.
+With ``observe_first`` it observes before the eased target goes in, as training does (``SwimDriver``
+steps the env on the observation the last step returned): the policy then sees the target of the step
+before. The gait evaluations (``swimkit.evaluate.assess``, ``gait_rollouts``) were measured that way and
+keep it; dataset generation and the controller evaluation observe after.
+
+``Teacher.acting(act, run_config)`` is a teacher of any ``act`` (a stroke prior, a learner's policy so
+far, a stand-in) under a run config's settings: the evaluations judge those too.
 """
 from __future__ import annotations
 
@@ -34,6 +41,7 @@ from .export import FrozenPolicy
 
 ENDLESS = 2 ** 31 - 1   # an episode limit no rollout reaches: a teacher's rollouts end when the caller says
 
+Act = Callable[[np.ndarray], np.ndarray]
 OnAction = Callable[[int, np.ndarray, np.ndarray], np.ndarray]
 OnStep = Callable[[int, tuple], Optional[bool]]
 
@@ -44,17 +52,20 @@ class TeacherError(ValueError):
 
 @dataclasses.dataclass
 class Teacher:
-    policy: FrozenPolicy
+    policy: Optional[FrozenPolicy]  # None: a teacher that acts with ``act_fn`` (``Teacher.acting``)
     source: str                     # where it was loaded from (for messages)
-    net: torch.nn.Module = dataclasses.field(init=False, repr=False)
+    config: Optional[dict[str, Any]] = None   # the run config rolled out with; None: the policy's recorded one
+    act_fn: Optional[Act] = None
+    net: Optional[torch.nn.Module] = dataclasses.field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        self.net = self.policy.module().eval()
+        self.net = None if self.policy is None else self.policy.module().eval()
 
     @staticmethod
-    def load(source: str | Path | bytes, swimmer: Optional[str] = None) -> "Teacher":
-        """The teacher of a checkpoint; ``swimmer``: refuse a policy trained for another one."""
-        name = "<bytes>" if isinstance(source, bytes) else str(source)
+    def load(source: str | Path | bytes, swimmer: Optional[str] = None, name: Optional[str] = None) -> "Teacher":
+        """The teacher of a checkpoint; ``swimmer``: refuse a policy trained for another one; ``name``: what
+        the messages call it (default the path, or ``<bytes>``)."""
+        name = name if name is not None else "<bytes>" if isinstance(source, bytes) else str(source)
         if not isinstance(source, bytes) and not Path(source).exists():
             raise TeacherError(f"{name}: no such gait-policy checkpoint")
         try:
@@ -68,9 +79,17 @@ class Teacher:
             raise TeacherError(f"{name}: a gait policy of {teacher.swimmer!r}, not of {swimmer!r}")
         return teacher
 
+    @staticmethod
+    def acting(act: Act, run_config: dict[str, Any], source: str = "<policy>") -> "Teacher":
+        """A teacher that acts with ``act`` (observations (n, obs_dim) -> actions) under ``run_config``'s
+        task settings and easing; its ``swimmer`` may name a swimmer YAML (a body study)."""
+        return Teacher(None, source, dict(run_config), act)
+
     @property
     def run_config(self) -> dict[str, Any]:
-        return self.policy.run_config or {}
+        if self.config is not None:
+            return self.config
+        return (self.policy.run_config if self.policy is not None else None) or {}
 
     @property
     def swimmer(self) -> str:
@@ -90,9 +109,9 @@ class Teacher:
         """``n`` simulations of the policy's swimmer (or ``swimmer``: a spec or YAML of as many joints)."""
         task = SwimTask(n, swimmer if swimmer is not None else self.swimmer, hydro=hydro, grid=grid,
                         threads=threads, seed=seed, task=self.task_settings())
-        if task.obs_dim != self.policy.obs_dim:
+        if self.policy is not None and task.obs_dim != self.policy.obs_dim:
             raise TeacherError(f"{self.source}: the policy observes {self.policy.obs_dim} numbers, "
-                               f"{task.spec.name}'s task gives {task.obs_dim} (made for another version of it?)")
+                               f"{task.spec.name}'s task gives {task.obs_dim} (made for another version of the swimmer?)")
         return task
 
     def make_easing(self, n: int) -> TargetEasing:
@@ -103,18 +122,26 @@ class Teacher:
     @torch.no_grad()
     def act(self, obs: np.ndarray) -> np.ndarray:
         """Deterministic actions (float64) for observations (n, obs_dim)."""
+        if self.act_fn is not None:
+            return np.asarray(self.act_fn(obs), np.float64)
         return self.net(torch.from_numpy(np.asarray(obs, np.float32))).numpy().astype(np.float64)
 
     def drive(self, task: SwimTask, easing: TargetEasing, steps: Optional[int] = None,
-              on_action: Optional[OnAction] = None, on_step: Optional[OnStep] = None) -> int:
+              on_action: Optional[OnAction] = None, on_step: Optional[OnStep] = None,
+              observe_first: bool = False) -> int:
         """Step ``task`` with the policy until ``steps`` steps (None: until ``on_step`` returns True);
         returns the steps taken. Per step t: the eased target goes into the task, the policy acts on the
-        observation, ``on_action(t, obs, action)`` may replace the action, the task steps, and
-        ``on_step(t, result)`` sees the task's ``(obs, reward, terminated, truncated, info)``."""
+        observation (taken before the target goes in with ``observe_first``: module docstring),
+        ``on_action(t, obs, action)`` may replace the action, the task steps, and ``on_step(t, result)``
+        sees the task's ``(obs, reward, terminated, truncated, info)``."""
         t = 0
         while steps is None or t < steps:
-            task.target[:] = easing.step()
-            obs = task.observe()
+            if observe_first:
+                obs = task.observe()
+                task.target[:] = easing.step()
+            else:
+                task.target[:] = easing.step()
+                obs = task.observe()
             action = self.act(obs)
             if on_action is not None:
                 action = on_action(t, obs, action)
