@@ -1,7 +1,8 @@
 """Evaluation of a distilled controller beside its teacher (thesis Fig 4.1): ``swimkit eval-dd``.
 
 Takes a controller ONNX file (run in the C++ runtime through ``swimkit.runtime``, the real library) and
-the gait policy it was distilled from (run in the fluid simulator), and hands on JSON-able rows:
+the gait policy it was distilled from (run in the fluid simulator through ``swimkit.gait.teacher``), and
+hands on JSON-able rows:
 
     direction rows   per controller and goal direction (``directions`` evenly spaced around the
                      initial heading; the teacher from rest, the controller from the runtime's start
@@ -30,6 +31,10 @@ import math
 from typing import Any, Dict, List, Optional
 
 import numpy as np
+
+from swimkit import layouts as L
+from swimkit.gait.drivers import rest_start
+from swimkit.gait.teacher import Teacher
 
 CONVERGED_DEG = 15.0
 
@@ -73,42 +78,33 @@ def policy_paths(policy_path: str, goals: List[np.ndarray], seconds: float, grid
     """Root paths (len(goals), T+1, 2) of the gait policy from rest at heading 0, one simulation per
     goal; with ``switch``, goal k becomes switch[k] at ``switch_at`` seconds; ``speed``: the desired
     speed asked of a speed-conditioned policy (ignored by one without a speed input)."""
-    import dataclasses
-
-    import torch
-    from swimkit.gait.aids import AidConfig, TargetEasing
-    from swimkit.gait.drivers import task_settings_for
-    from swimkit.gait.export import FrozenPolicy
-    from swimkit.simulate.task import SwimTask
-    from swimkit import layouts as L
-
-    policy = FrozenPolicy.load(policy_path)
-    rc = policy.run_config or {}
+    teacher = Teacher.load(policy_path)
     n = len(goals)
-    task = SwimTask(n, rc["swimmer"], hydro=hydro, grid=grid, threads=threads, seed=0,
-                    task=dataclasses.replace(task_settings_for(rc), max_episode_steps=2 ** 31 - 1))
-    aids = rc.get("aids", {})
-    easing = TargetEasing(n, float(aids.get("slerp_alpha", AidConfig.slerp_alpha)), bool(aids.get("slerp", True)))
-    rest = 0.5 * (task.lower + task.upper)
+    task = teacher.make_task(n, grid=grid, hydro=hydro, threads=threads)
+    easing = teacher.make_easing(n)
     for i, g in enumerate(goals):
-        task.reset_one(i, {"heading": 0.0, "joint_angles": rest, "velocity": np.zeros(task.v.shape[1]),
-                           "target_direction": (1.0, 0.0), **({} if speed is None else {"desired_speed": speed})})
+        task.reset_one(i, {"heading": 0.0, **rest_start(task.spec), "target_direction": (1.0, 0.0),
+                           **({} if speed is None else {"desired_speed": speed})})
         easing.reset(i, g, 0.0)
     steps = int(round(seconds / task.control_dt))
+    switch_step = int(round(switch_at / task.control_dt)) if switch is not None else -1
     xy = np.zeros((n, steps + 1, 2))
     xy[:, 0] = task.q_layout.get(task.q, L.ROOT_POSITION)
-    net = policy.module().eval()
-    for t in range(steps):
-        if switch is not None and t == int(round(switch_at / task.control_dt)):
-            for i, g in enumerate(switch):
-                easing.reset(i, g, task.heading()[i])
-        task.target[:] = easing.step()
-        with torch.no_grad():
-            action = net(torch.from_numpy(task.observe())).numpy().astype(np.float64)
-        _, _, term, _, _ = task.step(action)
-        if np.any(term):
+
+    def turn() -> None:
+        for i, g in enumerate(switch):
+            easing.reset(i, g, task.heading()[i])
+
+    def on_step(t: int, result: tuple) -> None:
+        if np.any(result[2]):
             raise RuntimeError(f"{policy_path}: the teacher's simulation diverged in the evaluation")
         xy[:, t + 1] = task.q_layout.get(task.q, L.ROOT_POSITION)
+        if t + 1 == switch_step:
+            turn()
+
+    if switch_step == 0:
+        turn()
+    teacher.drive(task, easing, steps=steps, on_step=on_step)
     return xy
 
 
@@ -201,7 +197,6 @@ JOINT_BEAT_FACTORS = (0.5, 1.0, 1.25)  # of the nominal pace: where a shipped MM
 def joint_beat(model_path: str, speed: Optional[float] = None, seconds: float = 10.0) -> float:
     """Largest standard deviation of one joint angle (rad) over the second half of ``seconds`` straight
     ahead from the runtime's start state: near zero when the controller glides instead of swimming."""
-    from swimkit import layouts as L
     from swimkit.runtime import Controller, World
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
