@@ -1,11 +1,18 @@
 """Evaluation of a trained gait policy on the simulator (no aid velocity, deterministic policy).
 
+Takes a policy (a ``FrozenPolicy``, or its ``act`` with the run config it trained with); hands on
+
     target_rollouts  one episode per target direction (8 by default, heading 0), eased targets
     eval_returns     episode returns with random goals/headings, as in training but unaided
     mean_speed_toward_targets  target_rollouts' mean speed toward the target (gait-bench's time to speed)
     targets8_figure  trajectories toward 8 target directions (models/<swimmer>/targets8.png)
     rollout_video    a rollout over the vorticity field with the target drawn
     evaluate_run     all of the above for a run folder; returns a stats dict
+
+The rollouts go through the teacher's loop (``swimkit.gait.teacher.Teacher.drive``), stepped as training's
+env steps (``as_trained``). They were measured on ``SwimVecEnv``, and keep its numbers: each
+simulation is first started once from a random state as its ``reset(seed=seed)`` does (``seeded_task``),
+and an episode that ends (a diverged simulation) starts again from a random state (``restart_ended``).
 """
 from __future__ import annotations
 
@@ -16,52 +23,52 @@ from typing import Any, Callable
 
 import numpy as np
 
-from swimkit.gait.aids import AidConfig, TargetEasing
+from swimkit.gait.aids import AidConfig
+from swimkit.gait.drivers import SwimDriver, task_settings_for
 from swimkit.gait.export import FrozenPolicy
+from swimkit.gait.teacher import Teacher
+from swimkit.simulate.task import SwimTask
 
 
-def _make_vec(rc: dict[str, Any], n: int, seed: int, max_steps: int):
-    import swimkit.simulate as sim
-    from swimkit.gait.drivers import task_settings_for
-    return sim.SwimVecEnv(n, swimmer=rc["swimmer"], hydro=rc["hydro"], grid=rc["grid"],
-                          threads=rc.get("sim_threads", 2), seed=seed, max_episode_steps=max_steps,
-                          task_settings=task_settings_for(rc))
+def seeded_task(teacher: Teacher, n: int, grid: int, hydro: str, threads: int, seed: int) -> SwimTask:
+    """``teacher.make_task`` with every simulation started once from a random state, as
+    ``SwimVecEnv.reset(seed=seed)`` starts them: the starts and restarts drawn after come from its
+    generator where that left it."""
+    task = teacher.make_task(n, grid=grid, hydro=hydro, threads=threads, seed=seed)
+    for i in range(n):
+        task.reset_one(i)
+    return task
 
 
-def _first(x):
-    return x[0] if isinstance(x, tuple) else x
+def restart_ended(task: SwimTask, result: tuple) -> None:
+    """Start the episodes a step ``result`` ended again from random states, as ``SwimVecEnv`` does after
+    its step (an ended episode is a diverged simulation here: episodes outlast the rollouts)."""
+    for i in np.flatnonzero(np.asarray(result[2], bool) | np.asarray(result[3], bool)):
+        task.reset_one(int(i))
 
 
 def target_rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], n_dirs: int = 8,
                     steps: int = 256, seed: int = 123, slerp: bool | None = None,
-                    heading: float = 0.0, record_frames: int = -1) -> dict[str, Any]:
-    """Roll out ``act`` toward ``n_dirs`` evenly spaced world directions from rest."""
-    aids = rc.get("aids", {})
-    alpha = float(aids.get("slerp_alpha", AidConfig.slerp_alpha))
-    use_slerp = bool(aids.get("slerp", True)) if slerp is None else slerp
-    env = _make_vec(rc, n_dirs, seed, steps + 2)
+                    heading: float = 0.0) -> dict[str, Any]:
+    """Roll out ``act`` toward ``n_dirs`` evenly spaced world directions from random starts at ``heading``,
+    in the fluid the run trained in (``rc``: hydro, grid, sim_threads); ``slerp`` overrides its easing."""
+    if slerp is not None:
+        rc = {**rc, "aids": {**rc.get("aids", {}), "slerp": bool(slerp)}}
+    teacher = Teacher.acting(act, rc)
+    task = seeded_task(teacher, n_dirs, rc["grid"], rc["hydro"], rc.get("sim_threads", 2), seed)
     angles = np.arange(n_dirs) * 2 * math.pi / n_dirs
     goals = np.stack([np.cos(angles), np.sin(angles)], -1)
-    easing = TargetEasing(n_dirs, alpha, use_slerp)
-    env.reset(seed=seed)
-    obs = np.zeros((n_dirs, env.observation_layout.total), np.float32)
+    easing = teacher.make_easing(n_dirs)
     for i in range(n_dirs):
         easing.reset(i, goals[i], heading)
-        obs[i] = np.asarray(_first(env.reset_env(i, {"heading": heading, "target_direction": easing.current[i].copy(),
-                                                     "reset_fluid": True})), np.float32).reshape(-1)
+        task.reset_one(i, {"heading": heading, "target_direction": easing.current[i].copy(), "reset_fluid": True})
     com = np.zeros((steps + 1, n_dirs, 2))
     root = np.zeros((steps + 1, n_dirs, 2))
     rew = np.zeros((steps, n_dirs))
     alive = np.ones(n_dirs, bool)
-    frames = []
-    info0 = None
-    for t in range(steps):
-        env.set_aid_velocity(np.zeros(n_dirs))
-        env.set_target_direction(easing.step())
-        obs, r, term, trunc, info = env.step(act(obs))
-        obs = np.asarray(obs, np.float32)
-        if info0 is None:
-            info0 = info
+
+    def on_step(t: int, result: tuple) -> None:
+        _, r, term, trunc, info = result
         c = np.asarray(info["com_position"], np.float64)
         p = np.asarray(info["root_position"], np.float64)
         if t == 0:
@@ -69,26 +76,24 @@ def target_rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any],
         com[t + 1] = np.where(alive[:, None], c, com[t])
         root[t + 1] = np.where(alive[:, None], p, root[t])
         rew[t] = np.where(alive, r, 0.0)
-        alive &= ~(np.asarray(term, bool) | np.asarray(trunc, bool))
-        if record_frames >= 0 and hasattr(env, "render_frame"):
-            frames.append(env.render_frame(record_frames))
-    dt = float(getattr(env, "dt", 1.0 / 30.0))
+        alive[:] &= ~(np.asarray(term, bool) | np.asarray(trunc, bool))
+        restart_ended(task, result)
+
+    teacher.drive(task, easing, steps=steps, on_step=on_step, as_trained=True)
+    dt = float(task.control_dt)
     disp = com[-1] - com[1]
     speed = (disp * goals).sum(-1) / (dt * (steps - 1))
     half = steps // 2
     speed_late = ((com[-1] - com[half]) * goals).sum(-1) / (dt * (steps - half))
-    if hasattr(env, "close"):
-        env.close()
     return {"angles": angles, "goals": goals, "com": com, "root": root, "reward": rew,
             "returns": rew.sum(0), "speed_toward_target": speed, "speed_late": speed_late,
-            "diverged": (~alive).tolist(), "dt": dt, "frames": frames}
+            "diverged": (~alive).tolist(), "dt": dt}
 
 
 def eval_returns(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], episodes: int = 16,
                  seed: int = 999) -> dict[str, float]:
-    """Unaided episode returns with random goals and headings (the training distribution)."""
-    from swimkit.gait.drivers import SwimDriver, task_settings_for
-
+    """Unaided episode returns with random goals and headings (the training distribution), through the
+    training's own driver (``SwimDriver``, its aids off but the easing)."""
     aids = AidConfig.from_dict(rc.get("aids", {}), "run config: aids")
     aids = AidConfig(**{**aids.__dict__, "curriculum": False, "retry": False})
     steps = int(rc.get("max_episode_steps", 256))
@@ -164,32 +169,28 @@ def rollout_video(policy: FrozenPolicy, rc: dict[str, Any], path: str | Path, st
     when it was trained with the simplified model (then the video shows how the gait transfers)."""
     from swimkit.simulate.render import FrameRecorder
 
-    rc2 = {**rc, "hydro": hydro, "sim_threads": 1}
-    env = _make_vec(rc2, 1, seed, steps + 2)
+    teacher = Teacher.acting(policy.act, rc)
+    task = seeded_task(teacher, 1, rc["grid"], hydro, 1, seed)
     goal = np.array([[math.cos(target_angle), math.sin(target_angle)]])
-    aids = rc.get("aids", {})
-    easing = TargetEasing(1, float(aids.get("slerp_alpha", AidConfig.slerp_alpha)), bool(aids.get("slerp", True)))
+    easing = teacher.make_easing(1)
     easing.reset(0, goal[0], 0.0)
-    env.reset(seed=seed)
-    obs = np.asarray(_first(env.reset_env(0, {"heading": 0.0, "target_direction": easing.current[0].copy(),
-                                              "reset_fluid": True})), np.float32).reshape(1, -1)
-    sim = env._task.sims[0]
+    task.reset_one(0, {"heading": 0.0, "target_direction": easing.current[0].copy(), "reset_fluid": True})
+    sim = task.sims[0]
     rec = FrameRecorder(size_px=480, title=f"{rc['swimmer']} gait policy (trained: {rc['hydro']}, shown: {hydro})")
     trail: list[np.ndarray] = []
-    t = 0
-    for t in range(steps):
-        env.set_aid_velocity(np.zeros(1))
-        env.set_target_direction(easing.step())
-        obs, r, term, trunc, info = env.step(policy.act(obs))
-        obs = np.asarray(obs, np.float32)
+
+    def on_step(t: int, result: tuple) -> bool:
+        _, _, term, trunc, info = result
         trail.append(np.asarray(info["com_position"][0], float))
+        restart_ended(task, result)
         rec.capture(sim, target=goal[0], trail=np.array(trail), caption=f"t={t / 30:.1f}s")
-        if term[0] or trunc[0]:
-            break
+        return bool(term[0] or trunc[0])
+
+    frames = teacher.drive(task, easing, steps=steps, on_step=on_step, as_trained=True)
     rec.save_video(path)
     rec.save_png(Path(path).with_suffix(".png"), index=len(rec.frames) // 2)
     rec.close()
-    return {"video": str(path), "frames": t + 1, "renderer": "swimkit.simulate.render.FrameRecorder",
+    return {"video": str(path), "frames": frames, "renderer": "swimkit.simulate.render.FrameRecorder",
             "video_hydro": hydro}
 
 

@@ -16,10 +16,11 @@ trained with and the target easing it saw, and steps any batch of simulations wi
 ``on_action`` hook (noise, logging the pre-step state), step, then ``on_step`` (bookkeeping, new
 commands for the next step; it returns True to stop). Dataset generation (``swimkit.dataset``) and every
 evaluation in the fluid (``swimkit.evaluate``) go through it, so they cannot disagree on the settings.
-With ``observe_first`` it observes before the eased target goes in, as training does (``SwimDriver``
-steps the env on the observation the last step returned): the policy then sees the target of the step
-before. The gait evaluations (``swimkit.evaluate.assess``, ``gait_rollouts``) were measured that way and
-keep it; dataset generation and the controller evaluation observe after.
+With ``as_trained`` it steps as training's env does (``SwimDriver`` on ``SwimVecEnv``): it observes
+before the eased target goes in, so the policy sees the target of the step before, and the target goes
+in scaled to unit length (``set_target_direction``). The gait evaluations (``swimkit.evaluate.assess``,
+``gait_rollouts``) were measured that way and keep it; dataset generation and the controller evaluation
+observe after, the eased target as it is.
 
 ``Teacher.acting(act, run_config)`` is a teacher of any ``act`` (a stroke prior, a learner's policy so
 far, a stand-in) under a run config's settings: the evaluations judge those too.
@@ -82,7 +83,7 @@ class Teacher:
     @staticmethod
     def acting(act: Act, run_config: dict[str, Any], source: str = "<policy>") -> "Teacher":
         """A teacher that acts with ``act`` (observations (n, obs_dim) -> actions) under ``run_config``'s
-        task settings and easing; its ``swimmer`` may name a swimmer YAML (a body study)."""
+        task settings and easing; its ``swimmer`` may be a swimmer YAML or a ``SwimmerSpec`` (a body study)."""
         return Teacher(None, source, dict(run_config), act)
 
     @property
@@ -107,7 +108,7 @@ class Teacher:
     def make_task(self, n: int, grid: int = 80, hydro: str = "cfd", threads: int = 2, seed: int = 0,
                   swimmer: Any = None) -> SwimTask:
         """``n`` simulations of the policy's swimmer (or ``swimmer``: a spec or YAML of as many joints)."""
-        task = SwimTask(n, swimmer if swimmer is not None else self.swimmer, hydro=hydro, grid=grid,
+        task = SwimTask(n, swimmer if swimmer is not None else self.run_config["swimmer"], hydro=hydro, grid=grid,
                         threads=threads, seed=seed, task=self.task_settings())
         if self.policy is not None and task.obs_dim != self.policy.obs_dim:
             raise TeacherError(f"{self.source}: the policy observes {self.policy.obs_dim} numbers, "
@@ -128,17 +129,18 @@ class Teacher:
 
     def drive(self, task: SwimTask, easing: TargetEasing, steps: Optional[int] = None,
               on_action: Optional[OnAction] = None, on_step: Optional[OnStep] = None,
-              observe_first: bool = False) -> int:
+              as_trained: bool = False) -> int:
         """Step ``task`` with the policy until ``steps`` steps (None: until ``on_step`` returns True);
         returns the steps taken. Per step t: the eased target goes into the task, the policy acts on the
-        observation (taken before the target goes in with ``observe_first``: module docstring),
+        observation (taken before the target goes in with ``as_trained``: module docstring),
         ``on_action(t, obs, action)`` may replace the action, the task steps, and ``on_step(t, result)``
         sees the task's ``(obs, reward, terminated, truncated, info)``."""
         t = 0
         while steps is None or t < steps:
-            if observe_first:
+            if as_trained:
                 obs = task.observe()
-                task.target[:] = easing.step()
+                target = easing.step()
+                task.target[:] = target / np.linalg.norm(target, axis=1, keepdims=True)
             else:
                 task.target[:] = easing.step()
                 obs = task.observe()
