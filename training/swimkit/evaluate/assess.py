@@ -1,7 +1,8 @@
 """A gait policy judged in the fluid as a swimmer: turning toward any direction, holding a requested
 speed, and the numbers biologists compare swimmers by (``swimkit gait-eval --full``).
 
-Takes a ``FrozenPolicy`` with its run config and ``AssessSettings``; hands on
+Takes a policy (a ``FrozenPolicy``, a stroke prior: anything with ``act``), the run config to roll it out
+under and ``AssessSettings``; hands on
 
     rows      one dict per start x desired speed x target direction (the JSON lines)
     summary   per start x speed: worst/best direction speed ratio, directions turned to in time,
@@ -9,8 +10,10 @@ Takes a ``FrozenPolicy`` with its run config and ``AssessSettings``; hands on
     figures   ``targets16.png`` (trajectories toward 16 directions and speed per direction) and a video
               toward 4 targets over the vorticity (``targets4.mp4``)
 
-Each episode starts at heading 0 with the target eased from the heading toward its goal exactly as in
-training (``AidConfig.slerp_alpha``), no aid velocity, deterministic policy, in the grid fluid:
+Each episode starts at heading 0 with the target eased from the heading toward its goal as the policy
+trained with (the run config's slerp, on or off, and its rate: ``Teacher.make_easing``), no aid velocity,
+deterministic policy, in the grid fluid, stepped by the teacher's loop as training's env steps
+(``Teacher.drive(as_trained=True)``, ``gait_rollouts.seeded_task``):
 ``rest`` starts straight and still; ``steady`` first swims straight ahead at the desired speed for
 ``steady_seconds`` and then gets its goal. Over the last ``window_seconds`` of each episode:
 
@@ -37,7 +40,11 @@ from typing import Any, Callable
 
 import numpy as np
 
-from swimkit.gait.aids import AidConfig, TargetEasing
+from swimkit.gait.drivers import rest_start
+from swimkit.gait.teacher import Teacher
+from swimkit.simulate.task import SwimTask
+
+from .gait_rollouts import paths_panel, restart_ended, seeded_task
 
 STARTS = ("rest", "steady")
 SPEED_NAMES = ("slow", "cruise", "fast")
@@ -119,55 +126,48 @@ def _travel_error(displacement: np.ndarray, goal: np.ndarray) -> float:
 
 
 def rollouts(act: Callable[[np.ndarray], np.ndarray], rc: dict[str, Any], st: AssessSettings, start: str,
-             speed: float | None, angles: np.ndarray, recorder: Callable[[Any, int, np.ndarray], None] | None = None
+             speed: float | None, angles: np.ndarray, recorder: Callable[[SwimTask, int, np.ndarray], None] | None = None
              ) -> dict[str, np.ndarray]:
     """Episodes toward ``angles`` (world, rad) from ``start``; per step: COM, heading, joint angles,
-    capsule ends, joint power. ``recorder(env, step, goals)`` is called after every measured step."""
-    import swimkit.simulate as sim
-    from swimkit.gait.drivers import rest_start, task_settings_for
-
+    capsule ends, joint power. ``recorder(task, step, goals)`` is called after every measured step."""
     n = len(angles)
-    settings = task_settings_for(rc)
+    teacher = Teacher.acting(act, rc)
     pre = int(round(st.steady_seconds * 30)) if start == "steady" else 0
     steps = int(round(st.seconds * 30))
-    env = sim.SwimVecEnv(n, swimmer=rc["swimmer"], hydro="cfd", grid=st.grid, threads=st.threads, seed=st.seed,
-                         max_episode_steps=pre + steps + 2, task_settings=settings)
-    spec = env.swimmer_spec
+    task = seeded_task(teacher, n, st.grid, "cfd", st.threads, st.seed)
+    spec = task.spec
     goals = np.stack([np.cos(angles), np.sin(angles)], 1)
-    alpha = float(rc.get("aids", {}).get("slerp_alpha", AidConfig.slerp_alpha))
-    easing = TargetEasing(n, alpha, True)
-    env.reset(seed=st.seed)
-    obs = np.zeros((n, env.observation_layout.total), np.float32)
+    easing = teacher.make_easing(n)
     opts: dict[str, Any] = {"heading": 0.0, **rest_start(spec),
                             "target_direction": (1.0, 0.0), "reset_fluid": True}
     if speed is not None:
         opts["desired_speed"] = speed
     for i in range(n):
-        obs[i] = env.reset_env(i, opts)
+        task.reset_one(i, opts)
         easing.reset(i, np.array([1.0, 0.0]) if pre else goals[i], 0.0)
-    task = env._task
     rec = {k: [] for k in ("com", "heading", "joints", "ends", "power")}
     alive = np.ones(n, bool)
-    for t in range(pre + steps):
-        if t == pre and pre:
+
+    def on_step(t: int, result: tuple) -> None:
+        _, _, term, _, info = result
+        alive[:] &= ~np.asarray(term, bool)
+        restart_ended(task, result)
+        if t + 1 == pre:   # the steady start's swim ahead is over: the goals ease in from the heading
             for i in range(n):
                 easing.reset(i, goals[i], float(task.heading()[i]))
-        env.set_aid_velocity(np.zeros(n))
-        env.set_target_direction(easing.step())
-        obs, _, term, trunc, info = env.step(act(obs))
-        alive &= ~np.asarray(term, bool)
         if t < pre:
-            continue
+            return
         rec["com"].append(np.asarray(info["com_position"], float))
         rec["heading"].append(np.asarray(info["root_heading"], float))
         rec["joints"].append(task.joint_angles().copy())
-        rec["ends"].append(np.stack([_capsule_ends(spec, env.simulation(i).link_poses()) for i in range(n)]))
+        rec["ends"].append(np.stack([_capsule_ends(spec, task.sims[i].link_poses()) for i in range(n)]))
         rec["power"].append(np.asarray(info["power"], float))
         if recorder is not None:
-            recorder(env, t - pre, goals)
-    env.close()
+            recorder(task, t - pre, goals)
+
+    teacher.drive(task, easing, steps=pre + steps, on_step=on_step, as_trained=True)
     out = {k: np.asarray(v) for k, v in rec.items()}
-    out.update({"goals": goals, "angles": angles, "alive": alive, "dt": env.dt, "length": spec.total_length})
+    out.update({"goals": goals, "angles": angles, "alive": alive, "dt": task.control_dt, "length": spec.total_length})
     return out
 
 
@@ -417,8 +417,6 @@ def targets16_figure(result: dict[str, Any], png: str | Path, title: str = "") -
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .gait_rollouts import paths_panel
-
     angles, paths = result["angles"], result["paths"]
     key = "cruise" if "cruise" in paths else next(iter(paths))
     fig = plt.figure(figsize=(10.5, 5.2))
@@ -457,8 +455,8 @@ def targets4_video(policy: Any, rc: dict[str, Any], path: str | Path, st: Assess
     for deg in (0, 90, 180, 270):
         trail: list[np.ndarray] = []
 
-        def draw(env: Any, t: int, goals: np.ndarray, deg: int = deg) -> None:
-            s = env.simulation(0)
+        def draw(task: SwimTask, t: int, goals: np.ndarray, deg: int = deg) -> None:
+            s = task.sims[0]
             trail.append(s.com()[0])
             rec.capture(s, target=goals[0], trail=np.array(trail),
                         caption=f"target {deg}°, {name} {'' if speed is None else f'{speed:.2f} m/s '}t={t / 30:.1f}s")
