@@ -36,9 +36,9 @@ def _gait_policy(swimmer: str, models: str):
     if not path.is_file():
         return None, None
     from swimkit.gait.drivers import task_settings_for
-    from swimkit.gait.export import FrozenPolicy
-    policy = FrozenPolicy.load(path)
-    return policy.act, task_settings_for(policy.run_config or {})
+    from swimkit.gait.teacher import Teacher
+    teacher = Teacher.load(path)
+    return teacher.act, task_settings_for(teacher.run_config)
 
 
 def _stability(args):
