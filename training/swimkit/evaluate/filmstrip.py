@@ -84,7 +84,7 @@ def scene_strip(png: str | Path, body: Body, panels: Sequence[tuple[str, Record]
         ax.tick_params(labelsize=7)
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / height))
     Path(png).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(png, dpi=90)
     plt.close(fig)
@@ -103,7 +103,7 @@ def school_frames(png: str | Path, body: Body, rec: Record, times_s: Sequence[fl
         ax.set_title(f"t = {t * rec.dt:.0f} s", fontsize=9)
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / (3.6 * len(times_s))))
     fig.savefig(png, dpi=90)
     plt.close(fig)
     return str(png)

@@ -35,7 +35,7 @@ from swimkit.dataset.generate import DatasetSettings, generate
 from swimkit.export import contract as C
 from swimkit.files import atomic_write_bytes
 from swimkit.gait.teacher import Teacher
-from swimkit.runtime import Controller
+from swimkit.runtime import Controller, SwimkitError
 from swimkit.runtime import render as school_render
 from swimkit.simulate import load_swimmer
 
@@ -174,8 +174,11 @@ def evaluate_model(model: str | Path, out: str | Path, teacher: Optional[str] = 
         body = Body.from_spec(load_swimmer(swimmer))
     scenes = _shorten(solo_scenes(pace, takes_speed), settings.scene_seconds)
     head = {"model": str(model), "swimmer": swimmer, "kind": kind, "pace_m_s": round(pace, 4)}
-    _, ref_records = teachers.get(policy_path, scenes, say)
-    teacher_body = Body.from_spec(load_swimmer(swimmer))
+    the_teacher, ref_records = teachers.get(policy_path, scenes, say)
+    teacher_body = Body.from_spec(load_swimmer(the_teacher.swimmer))
+    if controller and len(teacher_body.capsules) != len(body.capsules):
+        raise ValueError(f"{model}: {len(body.capsules)} links, but its teacher {policy_path} swims "
+                         f"{the_teacher.swimmer} of {len(teacher_body.capsules)}")
     if dataset is None:
         say("reference dataset")
         dataset = str(reference_dataset(policy_path, swimmer, Path(settings.reference_root) /
@@ -246,18 +249,67 @@ def summarise(card: dict[str, Any]) -> dict[str, Any]:
             "targets_missed": missed, "passes": bool(per) and missed == 0}
 
 
+SCENE_ORDER = ("straight_050", "straight_100", "straight_125", "directions", "commands", "path", "school")
+
+
+def _fmt(v: Any, f: str = "{:.1f}") -> str:
+    return "–" if v is None else f.format(v)
+
+
+def table_markdown(cards: list[dict[str, Any]]) -> str:
+    """The cards of one ``swimkit evaluate`` call as Markdown: pass or the targets missed per file and
+    scene, then per scene each file's numbers beside its teacher's."""
+    lines = ["| swimmer | file | " + " | ".join(SCENE_ORDER) + " |", "|" + "---|" * (len(SCENE_ORDER) + 2)]
+    for c in cards:
+        per = c["summary"]["scenes"]
+        cells = [("pass" if per[s] == "pass" else per[s].replace("miss: ", "✗ ")) if s in per else "–"
+                 for s in SCENE_ORDER]
+        lines.append(f"| {c['swimmer']} | {Path(c['model']).name} | " + " | ".join(cells) + " |")
+    lines += ["", "Per scene: sideslip median / p90 (°), bend median (rad) [teacher's 5–95 %], novelty p99 ratio, "
+              "projection share; the teacher's own numbers on its row.", ""]
+    for s in SCENE_ORDER:
+        rows = [(c, c["scenes"][s]) for c in cards if s in c["scenes"]]
+        if not rows:
+            continue
+        lines += [f"### {s}", "", "| swimmer | file | sideslip p50 / p90 | bend [range] | novelty | projection |"
+                  + (" crossing frames | pairs/frame | in obstacle (frames) | lost |" if s == "school" else ""),
+                  "|" + "---|" * (6 + (4 if s == "school" else 0))]
+        for c, e in rows:
+            side = e.get("controller") or e["teacher"]
+            ref = e.get("teacher", {})
+            rng = f" [{_fmt(ref.get('bend_rad_p5'), '{:.2f}')}, {_fmt(ref.get('bend_rad_p95'), '{:.2f}')}]" if ref else ""
+            row = (f"| {c['swimmer']} | {Path(c['model']).name} | {_fmt(side['sideslip_deg_p50'])} / "
+                   f"{_fmt(side['sideslip_deg_p90'])} | {_fmt(side['bend_rad_median'], '{:.2f}')}{rng} | "
+                   f"{_fmt(side['novelty_p99_ratio'], '{:.2f}')} | {_fmt(side['projection_share'], '{:.1%}')} |")
+            if s == "school":
+                row += (f" {side['crossing_frames_share']:.0%} | {side['crossing_pairs_per_frame']:.2f} | "
+                        f"{side['inside_obstacle_frames']} | {side['lost_members']} |")
+            lines.append(row)
+        lines.append("")
+    return "\n".join(lines)
+
+
 def run_cli(models: list[str], out: Optional[str], teacher: Optional[str], dataset: Optional[str],
-            settings: EvaluateSettings, quiet: bool = False) -> Iterator[dict[str, Any]]:
+            settings: EvaluateSettings, quiet: bool = False, beside: bool = False,
+            table: Optional[str] = None) -> Iterator[dict[str, Any]]:
     """Every file in ``models``, one progress bar; ``out`` holds a folder per file (default
-    ``out/evaluate/<swimmer>/<file stem>``)."""
+    ``out/evaluate/<swimmer>/<file stem>``); ``beside``: each card also as ``<stem>_evaluation.json``
+    beside its file; ``table``: the Markdown table of them all (``table_markdown``) written there."""
     teachers = TeacherRuns(settings)
+    cards: list[dict[str, Any]] = []
     with tqdm(total=len(models), desc="evaluate", unit="model", disable=quiet) as bar:
         for m in models:
             folder = Path(out) / Path(m).parent.name / Path(m).stem if out else \
                 Path("out/evaluate") / Path(m).parent.name / Path(m).stem
             yield from evaluate_model(m, folder, teacher=teacher, dataset=dataset, settings=settings,
                                       teachers=teachers, progress=lambda s, m=m: bar.set_postfix_str(f"{Path(m).parent.name}: {s}"))
+            card = json.loads((folder / "evaluation.json").read_text())
+            cards.append(card)
+            if beside:
+                atomic_write_bytes(Path(m).with_name(f"{Path(m).stem}_evaluation.json"), json.dumps(card, indent=1).encode())
             bar.update(1)
+    if table:
+        atomic_write_bytes(Path(table), table_markdown(cards).encode())
 
 
 def add_arguments(p: Any) -> None:
@@ -275,6 +327,9 @@ def add_arguments(p: Any) -> None:
     p.add_argument("--school-seconds", type=float, default=SCHOOL_SECONDS)
     p.add_argument("--school-members", type=int, default=SCHOOL_MEMBERS)
     p.add_argument("--no-strips", action="store_true", help="no film strips or animation")
+    p.add_argument("--beside", action="store_true", help="also write each card beside its file "
+                                                         "(<stem>_evaluation.json: the shipped cards)")
+    p.add_argument("--table", default=None, help="write the Markdown table of every file evaluated here")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -285,6 +340,10 @@ def main(a: Any) -> int:
     for m in a.models:
         if not Path(m).is_file():
             raise SystemExit(f"evaluate: {m}: no such file")
-    for row in run_cli(a.models, a.out, a.teacher, a.dataset, settings, quiet=a.quiet):
-        print(json.dumps(row), flush=True)
+    try:
+        for row in run_cli(a.models, a.out, a.teacher, a.dataset, settings, quiet=a.quiet, beside=a.beside,
+                           table=a.table):
+            print(json.dumps(row), flush=True)
+    except (FileNotFoundError, ValueError, DS.DatasetError, SwimkitError) as e:   # TeacherError is a ValueError
+        raise SystemExit(f"evaluate: {e}") from None
     return 0

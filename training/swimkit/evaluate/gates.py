@@ -1,0 +1,54 @@
+"""The publishing gate: whether a candidate controller may replace the shipped one.
+
+Takes the candidate's and the shipped file's body evaluations (``swimkit evaluate`` cards:
+``summary.targets_missed``) and their root-path evaluations (the publish card's ``evaluation`` summary:
+Fig 4.1 rows, path and goal); hands on (publish?, why). A candidate is published when it meets every
+body target; or, while the shipped file misses some, when it misses fewer and is no worse on any
+root-path target (``ROOT_PATH``: a count may not drop, a met flag may not be lost, the MM path error
+against the search baseline may not grow). With no shipped file it must meet every body target.
+"""
+from __future__ import annotations
+
+from typing import Any, Optional
+
+ROOT_PATH = {   # kind -> (counts that may not drop, flags that may not be lost, ratios that may not grow)
+    "direct_distillation": (("speed_within_10pct", "converge_within_1p2x", "heading_error_below_15deg"),
+                            ("long_projection_ok",), ()),
+    "motion_matching": ((), ("mm_converges_fastest", "mm_speed_spread_below_policy", "mm_path_within_half_bl",
+                             "mm_goal_within_half_bl", "long_projection_ok"), ("mm_path_error_vs_search",)),
+}
+
+
+def root_path_losses(kind: str, new: dict[str, Any], shipped: dict[str, Any]) -> list[str]:
+    """The root-path targets on which ``new`` (a publish card's ``evaluation`` summary) is worse than
+    ``shipped``; a target the shipped card lacks is not compared."""
+    counts, flags, ratios = ROOT_PATH[kind]
+    out = []
+    for k in counts:
+        if k in shipped and (new.get(k) or 0) < shipped[k]:
+            out.append(f"{k} {new.get(k)} < {shipped[k]}")
+    for k in flags:
+        if shipped.get(k) is True and new.get(k) is not True:
+            out.append(f"{k} lost")
+    for k in ratios:
+        if shipped.get(k) is not None and (new.get(k) is None or new[k] > shipped[k]):
+            out.append(f"{k} {new.get(k)} > {shipped[k]:.3g}")
+    return out
+
+
+def decide(kind: str, new_body: dict[str, Any], new_root: dict[str, Any],
+           shipped_body: Optional[dict[str, Any]], shipped_root: Optional[dict[str, Any]]) -> tuple[bool, str]:
+    """(publish?, why) from the two files' body summaries and root-path summaries (module docstring)."""
+    missed = int(new_body["targets_missed"])
+    if missed == 0:
+        return True, "meets every body target"
+    if shipped_body is None:
+        return False, (f"misses {missed} body targets and there is no shipped file's evaluation to improve on "
+                       "(a first controller must meet them all)")
+    before = int(shipped_body["targets_missed"])
+    if missed >= before:
+        return False, f"misses {missed} body targets, the shipped file {before}"
+    losses = root_path_losses(kind, new_root, shipped_root or {})
+    if losses:
+        return False, f"misses fewer body targets ({missed} < {before}) but is worse on the root path: " + "; ".join(losses)
+    return True, f"misses fewer body targets ({missed} < {before}) and is no worse on the root path"
