@@ -1,4 +1,6 @@
-"""Structure: the Python package ``swimkit`` has no import cycle and never imports ``studies/``.
+"""Structure: the Python package ``swimkit`` has no import cycle and never imports ``studies/``, and the
+stages keep their order where it matters: ``swimkit.distil`` imports neither ``swimkit.gait``,
+``swimkit.runtime`` nor ``swimkit.evaluate``, and ``swimkit.gait`` never imports ``swimkit.evaluate``.
 
 Every ``import`` / ``from ... import`` statement in ``training/swimkit/**/*.py`` (function-level ones
 included) is read with ``ast`` and resolved to the package module it loads; the module graph must be

@@ -84,6 +84,17 @@ def test_foreign_env_runs_write_no_onnx(tmp_path):
     assert cfg["ppo"]["learning_rate"] == 3e-3 and cfg["resolved"]["torch_threads"] == 1
 
 
+def test_the_gait_command_line_alone_refuses_to_judge_before_it_trains(tmp_path):
+    """A swimmer's train-gait evaluates its run after training, and gait-bench times a run to a speed:
+    the evaluation stage's, which ``python -m swimkit.gait.cli`` has not (``swimkit.gait.cli.Judges``)."""
+    from swimkit.gait.cli import main
+    with pytest.raises(SystemExit, match=r"the evaluation after training \(--no-eval skips it\) needs the evaluation stage"):
+        main(["train-gait", "--swimmer", "four_link", "--hydro", "simplified", "--out", str(tmp_path / "run")])
+    with pytest.raises(SystemExit, match=r"the time to speed \(--max-wall 0 skips it\) needs the evaluation stage"):
+        main(["gait-bench", "--swimmer", "five_link", "--hydro", "simplified", "--out", str(tmp_path / "bench")])
+    assert not any(tmp_path.iterdir())
+
+
 def test_cli_trains_a_foreign_env_and_resume_reads_its_recorded_config(tmp_path, capsys):
     from swimkit.gait.cli import main
     rc = main(["train-gait", "--env", REACH, "--steps", "512", "--num-envs", "4", "--num-steps", "64",

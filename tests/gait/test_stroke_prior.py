@@ -158,7 +158,7 @@ def test_gait_prior_assess_only_evaluates_the_stroke_and_clones_nothing(tmp_path
     argv = ["gait-prior", "--swimmer", "four_legged", "--hydro", "simplified", "--clock-hz", "0.4",
             "--speed-range", "0.03", "0.15", "--num-envs", "2", "--assess-prior", "--assess-only",
             "--eval-grid", "40", "--out", str(out)]
-    with pytest.raises(SystemExit, match="--assess-prior is the evaluation stage's"):
+    with pytest.raises(SystemExit, match="--assess-prior needs the evaluation stage"):
         main(argv)
     assert not seen and not out.exists()
     assert main(argv, judges=gait_judges()) == 0

@@ -169,8 +169,8 @@ class Judges:
 def _judges(a: argparse.Namespace, what: str) -> Judges:
     """The judges a command was registered with; ConfigError naming ``what`` needs them when it has none."""
     if a.judges is None:
-        raise ConfigError(f"{what} is the evaluation stage's (swimkit.evaluate), which this command line lacks: "
-                          f"run `swimkit {a.command}` (python -m swimkit.cli)")
+        raise ConfigError(f"{what} needs the evaluation stage (swimkit.evaluate), which this command line lacks: "
+                          f"run it as `swimkit {a.command}` (python -m swimkit.cli)")
     return a.judges
 
 
@@ -184,7 +184,7 @@ def cmd_train(a: argparse.Namespace) -> int:
             raise ConfigError("--resume continues the run folder's own config; drop --config")
         rc = config_from_args(a, base=read_config(out))
     rc = rc.replace(out=out)
-    judges = _judges(a, "the evaluation after training (or --no-eval)") if rc.is_swim and not a.no_eval else None
+    judges = _judges(a, "the evaluation after training (--no-eval skips it)") if rc.is_swim and not a.no_eval else None
     summary = train(rc, resume=a.resume, progress=not a.no_progress, plot=True, log=stderr_log)
     if judges is not None:
         summary["eval"] = judges.run(out, not a.no_video)
@@ -196,7 +196,7 @@ def cmd_bench(a: argparse.Namespace) -> int:
     from .bench import run_bench
     rc = config_from_args(a)
     timed = rc.is_swim and a.max_wall > 0
-    speed_of = _judges(a, "the time to speed (or --max-wall 0)").speed if timed else None
+    speed_of = _judges(a, "the time to speed (--max-wall 0 skips it)").speed if timed else None
     print(json.dumps(run_bench(rc, speed=a.speed, max_wall=a.max_wall, speed_of=speed_of), default=str))
     return 0
 
