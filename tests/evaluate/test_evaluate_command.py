@@ -29,7 +29,7 @@ def tiny(tmp_path_factory):
     train(DDConfig(str(tmp / "ds"), str(tmp / "run"), hidden=16, encoder=16, window=20, warmup=4, tbptt=8,
                    batch=8, steps=30, eval_every=10, seed=1), progress=False)
     ds = DS.load_dataset(tmp / "ds")
-    path = export_dd(load_model(tmp / "run"), load_swimmer("five_link"), ds.frames[DS.STATE], str(tmp / "dd.onnx"),
+    path = export_dd(load_model(tmp / "run"), load_swimmer("five_link"), ds.frames[DS.STATE], str(tmp / "dd.onnx"), nominal_speed=0.2,
                      control_rate_hz=30.0, speed_range=ds.speed_range)
     return tmp, Path(path)
 

@@ -9,6 +9,7 @@
     swimkit publish-dd        export a direct-distillation run, evaluate it, write its card (models/<swimmer>/)
     swimkit eval-controllers  four columns: gait policy (fluid), DD and MM (runtime), search-based MM
     swimkit publish-mm        export a motion-matching run, evaluate it, write its card
+    swimkit evaluate          every scene a game uses, judged by the body (``swimkit.evaluate.model``)
 
 Takes the command line; hands on JSON lines on stdout (exit 1 with a message naming the file or option
 on bad input). The gait commands take the gait stage's run options (``swimkit.gait.cli.add_run_options``,
@@ -28,6 +29,8 @@ from typing import Any
 import swimkit
 
 swimkit.limit_blas_threads()  # before anything imports numpy
+
+from . import model as evaluate_model  # noqa: E402
 
 from swimkit.gait.cli import (RUN_OPTION_DESTS, Judges, add_run_options, config_from_args, reporting,  # noqa: E402
                               stderr_log)
@@ -224,6 +227,10 @@ def _add_controller_subcommands(sub: Any) -> None:
 def add_subcommands(subparsers: Any) -> None:
     _add_gait_subcommands(subparsers)
     _add_controller_subcommands(subparsers)
+    e = subparsers.add_parser("evaluate", help="judge controllers and gait policies by their bodies in every scene a "
+                                                "game uses (JSON lines, cards, film strips; docs/evaluation.md)")
+    evaluate_model.add_arguments(e)
+    e.set_defaults(func=evaluate_model.main)
 
 
 def build_parser() -> argparse.ArgumentParser:
