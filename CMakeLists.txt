@@ -20,3 +20,7 @@ find_package(pybind11 CONFIG REQUIRED)
 find_package(pinocchio REQUIRED)
 
 add_subdirectory(training/simulate_cpp)
+
+# The swimmer configs travel inside the package (swimkit/configs/swimmers), so an installed swimkit finds
+# its swimmers outside a checkout; in a checkout (and the editable install) they are read from configs/.
+install(DIRECTORY configs/swimmers/ DESTINATION swimkit/configs/swimmers FILES_MATCHING PATTERN "*.yaml")

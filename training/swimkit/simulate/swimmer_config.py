@@ -19,7 +19,8 @@ import yaml
 from yaml.events import (AliasEvent, CollectionEndEvent, CollectionStartEvent, DocumentStartEvent,
                          MappingStartEvent, ScalarEvent, SequenceStartEvent)
 
-_REPO_CONFIGS = Path(__file__).resolve().parents[3] / "configs" / "swimmers"
+_PACKAGED_CONFIGS = Path(__file__).resolve().parents[1] / "configs" / "swimmers"   # an installed wheel's copy
+_REPO_CONFIGS = Path(__file__).resolve().parents[3] / "configs" / "swimmers"       # a checkout's
 
 
 class SwimmerConfigError(ValueError):
@@ -548,7 +549,11 @@ def read_config_file(path: Path):
 
 
 def config_dir() -> Path:
-    return Path(os.environ.get("SWIMKIT_SWIMMERS", _REPO_CONFIGS))
+    """Where shipped swimmers are found: $SWIMKIT_SWIMMERS, else the installed package's copy
+    (swimkit/configs/swimmers, installed by the top-level CMakeLists.txt), else the checkout's configs/."""
+    if os.environ.get("SWIMKIT_SWIMMERS"):
+        return Path(os.environ["SWIMKIT_SWIMMERS"])
+    return _PACKAGED_CONFIGS if _PACKAGED_CONFIGS.is_dir() else _REPO_CONFIGS
 
 
 def available_swimmers() -> list[str]:
