@@ -238,8 +238,9 @@ def test_card_policy_rows_pick_the_request_and_name_the_card(tmp_path):
 
 
 def test_course_time_scales_with_a_slow_controllers_pace():
-    from swimkit.evaluate.compare import GOAL_FLOOR_S, PATH_FLOOR_S, goal_seconds, path_course, path_seconds
-    course = path_course()
+    from swimkit.evaluate.compare import GOAL_FLOOR_S, goal_seconds
+    from swimkit.evaluate.scenes import PATH_FLOOR_S, designer_path, path_seconds
+    course = designer_path()
     length = float(np.linalg.norm(np.diff(np.concatenate([[[0.0, 0.0]], course]), axis=0), axis=1).sum())
     assert 12.5 < length < 14.5          # S-curve 4 m along x, U-turn of radius 1.5 m, 4 m back
     assert path_seconds(course, 0.45) == PATH_FLOOR_S and goal_seconds(0.45) == GOAL_FLOOR_S

@@ -8,7 +8,8 @@ import pytest
 from swimkit import layouts as L
 from swimkit.export import contract as C
 from swimkit.export.checker import check_controller
-from swimkit.evaluate.assess import AssessSettings, _amplitude, _stroke_frequency, _travel_error, assess, eval_speeds
+from swimkit.evaluate.assess import AssessSettings, _travel_error, assess, eval_speeds
+from swimkit.evaluate.body import stroke_amplitude, stroke_frequency
 from swimkit.gait.config import RunConfig
 from swimkit.gait.drivers import task_settings_for
 from swimkit.gait.export import FrozenPolicy, export_onnx
@@ -138,10 +139,10 @@ def test_a_speed_conditioned_gait_policy_exports_with_its_range(tmp_path):
 def test_stroke_measures_recover_a_known_beat():
     dt, t = 1 / 30, np.arange(150) / 30
     angles = np.stack([0.05 * np.sin(2 * np.pi * 0.7 * t), 0.4 * np.sin(2 * np.pi * 1.3 * t + 0.3)], 1)
-    assert _stroke_frequency(angles, dt) == pytest.approx(1.3, abs=0.03)
+    assert stroke_frequency(angles, dt) == pytest.approx(1.3, abs=0.03)
     com = np.stack([0.3 * t, np.zeros_like(t)], 1)
     ends = com[:, None, :] + np.stack([np.zeros_like(t), 0.1 * np.sin(2 * np.pi * t)], 1)[:, None, :]
-    assert _amplitude(ends, com, np.array([1.0, 0.0])) == pytest.approx(0.2, rel=0.02)
+    assert stroke_amplitude(ends, com, np.array([1.0, 0.0])) == pytest.approx(0.2, rel=0.02)
     # a body crabbing 20 deg to the left of its goal (whichever way it points), and one going straight back
     goal = np.array([np.cos(0.5), np.sin(0.5)])
     assert _travel_error(np.array([np.cos(0.5 + np.radians(20)), np.sin(0.5 + np.radians(20))]), goal) == pytest.approx(20)

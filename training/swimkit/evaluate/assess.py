@@ -44,6 +44,7 @@ from swimkit.gait.drivers import rest_start
 from swimkit.gait.teacher import Teacher
 from swimkit.simulate.task import SwimTask
 
+from .body import stroke_amplitude, stroke_frequency
 from .gait_rollouts import paths_panel, restart_ended, seeded_task
 
 STARTS = ("rest", "steady")
@@ -83,30 +84,6 @@ def _capsule_ends(spec: Any, link_poses: np.ndarray) -> np.ndarray:
         for px, py in (link.a, link.b):
             out.append((x + c * px - s * py, y + s * px + c * py))
     return np.asarray(out)
-
-
-def _stroke_frequency(angles: np.ndarray, dt: float) -> float:
-    """Spectral peak (Hz) of the joint angle with the largest spread; Hann window, parabolic peak."""
-    if angles.shape[0] < 8:
-        return float("nan")
-    x = angles[:, int(np.argmax(angles.std(0)))]
-    x = (x - x.mean()) * np.hanning(len(x))
-    pad = 8 * len(x)
-    mag = np.abs(np.fft.rfft(x, pad))
-    freqs = np.fft.rfftfreq(pad, dt)
-    band = freqs >= 0.1
-    k = int(np.flatnonzero(band)[np.argmax(mag[band])])
-    if 0 < k < len(mag) - 1:
-        a, b, c = np.log(mag[k - 1:k + 2] + 1e-30)
-        k = k + 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else k
-    return float(k * (freqs[1] - freqs[0]))
-
-
-def _amplitude(ends: np.ndarray, com: np.ndarray, direction: np.ndarray) -> float:
-    """Largest peak-to-peak lateral excursion (m) of a capsule end about the COM, across ``direction``."""
-    n = np.array([-direction[1], direction[0]])
-    lateral = ((ends - com[:, None, :]) @ n)          # (T, points)
-    return float(2.0 * math.sqrt(2.0) * lateral.std(0).max())
 
 
 def _heading_error(heading: np.ndarray, goal_angle: float, window: int) -> np.ndarray:
@@ -192,8 +169,8 @@ def measure(ro: dict[str, np.ndarray], st: AssessSettings) -> list[dict[str, Any
         t_turn = float(within[0] * dt + dt) if within.size else None
         direction = late / max(np.linalg.norm(late), 1e-9)
         travel_err = _travel_error(late, g)
-        f = _stroke_frequency(ro["joints"][-w:, i], dt)
-        amp = _amplitude(ro["ends"][-w:, i], com[-w:], direction)
+        f = stroke_frequency(ro["joints"][-w:, i], dt)
+        amp = stroke_amplitude(ro["ends"][-w:, i], com[-w:], direction)
         work = float(np.clip(ro["power"][-w:, i], 0.0, None).sum() * dt)
         dist = float(np.linalg.norm(late))
         rows.append({

@@ -25,13 +25,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence
+from typing import TYPE_CHECKING, Any, Optional, Sequence
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .rollout import Record
 from .scenes import STARTUP_S
+
+if TYPE_CHECKING:   # the metrics read Records; they need not load the runtime to define the stroke measures
+    from .rollout import Record
 
 STILL_BL = 0.05        # a window in which the centre moves less than this (body lengths) has no travel direction
 LOST_BL, LOST_S = 4.0, 5.0

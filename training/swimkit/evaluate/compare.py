@@ -10,7 +10,7 @@ hands on JSON-able rows and root paths, columns:
     search_mm            classic search-based motion matching over the same dataset (``search``)
 
 Rows: ``direction`` (16 goal directions, ``controller.path_metrics``), ``path`` (a designer path of curves
-and a U-turn, ``path_course``: mean / max distance of the root to the path while on it, in metres and
+and a U-turn, ``scenes.designer_path``: mean / max distance of the root to the path while on it, in metres and
 body lengths, and whether the end was reached), ``goal`` (a goal 4 m away at 120°: the closest approach
 and the final distance); both get the time ``path_seconds`` / ``goal_seconds`` allow at the controller's pace, ``speed`` (speed commands of 0.5–1.25× nominal: speed reached, tail-beat frequency and amplitude,
 ``speed_rows``), ``long`` (10,000-frame runtime rollouts of the MM controller,
@@ -25,42 +25,21 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 
 from .controller import (CONVERGED_DEG, _median_time, _unit, controller_paths, controller_speed_range, long_rollout,
-                       path_metrics, policy_paths)
+                         path_metrics, policy_paths)
+from .scenes import PATH_SLACK, designer_path, path_seconds
 
 RUNTIME_COLUMNS = ("direct_distillation", "motion_matching")
 COLUMNS = ("gait_policy",) + RUNTIME_COLUMNS + ("search_mm",)
 GOAL = (4.0 * math.cos(math.radians(120)), 4.0 * math.sin(math.radians(120)))
-# Time allowed on the path and to the goal: at least these, or COURSE_SLACK x what the distance takes at the
-# controller's pace, whichever is longer (turns and the start from rest cost time). A fixed minute would
-# fail a 0.06 m/s swimmer on the 13 m path however well it follows it.
-PATH_FLOOR_S, GOAL_FLOOR_S, COURSE_SLACK = 60.0, 30.0, 1.5
-
-
-def path_course(scale: float = 1.0) -> np.ndarray:
-    """Waypoints (every ~10 cm) of the designer path from the origin along +x: an S-curve, a U-turn of
-    radius 1.5 m and a straight way back; ``scale`` stretches it."""
-    s = np.linspace(0, 4.0, 41)
-    s_curve = np.stack([s, 0.6 * np.sin(s * math.pi / 2.0)], 1)
-    a = np.linspace(-math.pi / 2, math.pi / 2, 48)
-    u = np.stack([4.0 + 1.5 * np.cos(a), 1.5 + 1.5 * np.sin(a)], 1)
-    back = np.stack([np.linspace(4.0, 0.0, 41), np.full(41, 3.0)], 1)
-    return np.concatenate([s_curve[1:], u[1:], back[1:]]) * scale
-
-
-def course_seconds(distance_m: float, pace_m_s: float, floor_s: float) -> float:
-    """Seconds allowed to cover ``distance_m`` at ``pace_m_s`` (see ``COURSE_SLACK``)."""
-    return max(floor_s, COURSE_SLACK * distance_m / max(pace_m_s, 1e-3))
-
-
-def path_seconds(poly: np.ndarray, pace_m_s: float) -> float:
-    """Seconds allowed on the designer path ``poly`` from the origin."""
-    legs = np.diff(np.concatenate([[[0.0, 0.0]], poly]), axis=0)
-    return course_seconds(float(np.linalg.norm(legs, axis=1).sum()), pace_m_s, PATH_FLOOR_S)
+# Time allowed to the goal: at least GOAL_FLOOR_S, or the scenes' PATH_SLACK x what the distance takes at
+# the controller's pace (the designer path and its time are the scenes': ``scenes.designer_path``,
+# ``scenes.path_seconds``).
+GOAL_FLOOR_S = 30.0
 
 
 def goal_seconds(pace_m_s: float) -> float:
     """Seconds allowed to reach ``GOAL`` from the origin."""
-    return course_seconds(float(np.hypot(*GOAL)), pace_m_s, GOAL_FLOOR_S)
+    return max(GOAL_FLOOR_S, PATH_SLACK * float(np.hypot(*GOAL)) / max(pace_m_s, 1e-3))
 
 
 def runtime_pace(model_path: str) -> float:
@@ -82,13 +61,13 @@ def body_length(model_path: str) -> float:
 
 
 def runtime_path_row(model_path: str) -> Dict[str, Any]:
-    """``path_row`` of the runtime following the designer path (``path_course``) at the controller's
+    """``path_row`` of the runtime following the designer path (``scenes.designer_path``) at the controller's
     pace, for the time the evaluation allows; with ``allowed_s``."""
     from swimkit.runtime import Controller
     ctrl = Controller.load(model_path)
     dt = 1.0 / float(ctrl.info["control_rate_hz"])
     ctrl.close()
-    course = path_course()
+    course = designer_path()
     seconds = path_seconds(course, runtime_pace(model_path))
     row = path_row(runtime_course(model_path, seconds, course), course, body_length(model_path), dt)
     return {"allowed_s": seconds, **row}
@@ -261,7 +240,7 @@ def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy
             m = path_metrics(p, g, dt)
             per[name].append(m)
             rows.append({"row": "direction", "controller": name, "direction_deg": round(math.degrees(a), 2), **m})
-    course = path_course()
+    course = designer_path()
     paths["course"] = {"waypoints": course}
     for name in RUNTIME_COLUMNS + ("search_mm",):
         model = {"direct_distillation": dd, "motion_matching": mm}.get(name)
