@@ -158,7 +158,7 @@ def _publish_dd(a: argparse.Namespace) -> None:
         card = publish(a.run, a.models, evaluate_long=a.long_frames, grid=a.grid, threads=a.threads)
     except (DatasetError, ValueError, FileNotFoundError) as e:
         sys.exit(f"publish-dd: {e}")
-    print(json.dumps({k: card[k] for k in ("onnx", "evaluation")}))
+    print(json.dumps({k: card[k] for k in ("onnx", "evaluation", "publish")}))
 
 
 def _publish_mm(a: argparse.Namespace) -> None:
@@ -168,7 +168,7 @@ def _publish_mm(a: argparse.Namespace) -> None:
                           threads=a.threads)
     except (DatasetError, ValueError, FileNotFoundError) as e:
         sys.exit(f"publish-mm: {e}")
-    print(json.dumps({k: card[k] for k in ("onnx", "evaluation")}))
+    print(json.dumps({k: card[k] for k in ("onnx", "evaluation", "publish")}))
 
 
 def _eval_controllers(a: argparse.Namespace) -> None:

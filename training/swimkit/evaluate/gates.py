@@ -6,10 +6,18 @@ Fig 4.1 rows, path and goal); hands on (publish?, why). A candidate is published
 body target; or, while the shipped file misses some, when it misses fewer and is no worse on any
 root-path target (``ROOT_PATH``: a count may not drop, a met flag may not be lost, the MM path error
 against the search baseline may not grow). With no shipped file it must meet every body target.
+``publish_staged`` applies it to a candidate exported into a staging folder (``publish-dd``, ``publish-mm``).
 """
 from __future__ import annotations
 
-from typing import Any, Optional
+import json
+import os
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+from swimkit.files import atomic_write_bytes
+
+from .model import EvaluateSettings, evaluate_model
 
 ROOT_PATH = {   # kind -> (counts that may not drop, flags that may not be lost, ratios that may not grow)
     "direct_distillation": (("speed_within_10pct", "converge_within_1p2x", "heading_error_below_15deg"),
@@ -52,3 +60,28 @@ def decide(kind: str, new_body: dict[str, Any], new_root: dict[str, Any],
     if losses:
         return False, f"misses fewer body targets ({missed} < {before}) but is worse on the root path: " + "; ".join(losses)
     return True, f"misses fewer body targets ({missed} < {before}) and is no worse on the root path"
+
+
+def publish_staged(kind: str, stage: Path, dst: Path, card: dict[str, Any], teacher: str, dataset: str,
+                   files: Sequence[str], settings: EvaluateSettings = EvaluateSettings()) -> dict[str, Any]:
+    """Judge a candidate exported into ``stage`` (its ``files``: ONNX, sidecar, card, figure) by its body
+    (``swimkit evaluate`` beside ``teacher``, novelty against ``dataset``) and by ``decide`` against the
+    shipped file in ``dst``; publish means moving the files into ``dst`` with the body card beside them
+    (``<kind>_evaluation.json``). The card records the decision (``publish``) either way; a refused
+    candidate stays in ``stage``."""
+    rows = list(evaluate_model(stage / f"{kind}.onnx", stage / "evaluation", teacher=teacher, dataset=dataset,
+                               settings=settings))
+    body = rows[-1]["summary"]
+    shipped_body = dst / f"{kind}_evaluation.json"
+    shipped_card = dst / f"{kind}.json"
+    ok, why = decide(kind, body, card.get("evaluation", {}),
+                     json.loads(shipped_body.read_text())["summary"] if shipped_body.is_file() else None,
+                     json.loads(shipped_card.read_text()).get("evaluation") if shipped_card.is_file() else None)
+    card["publish"] = {"published": ok, "why": why, "body_summary": body, "staged_in": str(stage)}
+    atomic_write_bytes(stage / f"{kind}.json", json.dumps(card, indent=1).encode())
+    if ok:
+        dst.mkdir(parents=True, exist_ok=True)
+        for name in files:
+            os.replace(stage / name, dst / name)
+        atomic_write_bytes(shipped_body, (stage / "evaluation" / "evaluation.json").read_bytes())
+    return card

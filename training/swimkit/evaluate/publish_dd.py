@@ -4,7 +4,10 @@ Takes a ``distil-dd`` run folder and the models folder; hands on
 ``models/<swimmer>/direct_distillation.onnx`` (+ ``.domain`` sidecar, checked against the contract for
 the barracuda and sentis profiles), ``direct_distillation.json`` (the card: dataset manifest hash,
 training command, wall time, ONNX-vs-torch error, evaluation summary) and ``direct_distillation_eval.png``
-(the Fig 4.1-style evaluation beside the gait policy: ``controller.evaluate``). The export and its check
+(the Fig 4.1-style evaluation beside the gait policy: ``controller.evaluate``), and
+``direct_distillation_evaluation.json`` (the body's, ``swimkit evaluate``). The candidate is exported into
+``<run>/publish/`` and moved into ``models/<swimmer>/`` only when ``gates.decide`` lets it replace the
+shipped file; its card records why (``publish``). The export and its check
 against torch are the distillation stage's (``swimkit.distil.direct.export_dd``, ``swimkit.distil.export``).
 """
 from __future__ import annotations
@@ -19,7 +22,12 @@ from swimkit.dataset import schema as DS
 from swimkit.distil.direct import dataset_controls, export_dd
 from swimkit.distil.export import CONTROL_RATE_HZ, onnx_vs_torch
 from swimkit.distil.train_dd import load_model
-from swimkit.files import atomic_write_bytes
+
+from .gates import publish_staged
+from .model import EvaluateSettings
+
+FILES = ("direct_distillation.onnx", "direct_distillation.domain", "direct_distillation.json",
+         "direct_distillation_eval.png")
 
 
 def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, grid: int = 80,
@@ -35,8 +43,9 @@ def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, gr
     spec = load_swimmer(meta["swimmer"])
     model = load_model(run)
     dst = Path(models) / spec.name
-    dst.mkdir(parents=True, exist_ok=True)
-    onnx_path = str(dst / "direct_distillation.onnx")
+    stage = run / "publish"          # the candidate, judged here before it may replace the shipped file
+    stage.mkdir(parents=True, exist_ok=True)
+    onnx_path = str(stage / "direct_distillation.onnx")
     speed = float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0)
     export_dd(model, spec, ds.frames[DS.STATE], onnx_path, nominal_speed=max(speed, 0.05),
               control_rate_hz=CONTROL_RATE_HZ, speed_range=ds.speed_range)
@@ -44,7 +53,7 @@ def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, gr
     err = onnx_vs_torch(model, onnx_path, ds.frames[DS.STATE][0], dataset_controls(ds)[:300])
     policy = ds.manifest["settings"]["policy"]
     rows, paths = evaluate(onnx_path, policy, grid=grid, long_frames=evaluate_long, threads=threads)
-    figure(rows, paths, str(dst / "direct_distillation_eval.png"), title=f"{spec.name}: gait policy (fluid) vs "
+    figure(rows, paths, str(stage / "direct_distillation_eval.png"), title=f"{spec.name}: gait policy (fluid) vs "
                                                                           f"direct distillation (runtime)")
     trained = torch.load(run / "model.pt", map_location="cpu", weights_only=False)
     card = {"swimmer": spec.name, "kind": "direct_distillation",
@@ -56,5 +65,5 @@ def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, gr
                          "wall_s": round(float(trained["wall_s"]), 1),
                          "val_one_step_rms": trained["val_one_step_rms"], "val_rollout_rms": trained["val_rollout_rms"]},
             "evaluation": rows[-1], "evaluation_rows": rows[:-1]}
-    atomic_write_bytes(dst / "direct_distillation.json", json.dumps(card, indent=1).encode())
-    return card
+    return publish_staged("direct_distillation", stage, dst, card, policy, meta["config"]["dataset"],
+                          FILES, EvaluateSettings(grid=grid, threads=threads))

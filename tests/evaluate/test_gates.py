@@ -1,0 +1,71 @@
+"""The publishing gate: a candidate replaces the shipped file only when it meets every body target, or
+misses fewer while no worse on the root path; a refused one stays staged with the reason on its card."""
+import json
+import shutil
+
+from swimkit.evaluate.gates import decide, publish_staged, root_path_losses
+from swimkit.evaluate.model import EvaluateSettings
+
+from evaluate_helpers import REFERENCE_DD, TEACHER
+
+DD_ROOT = {"speed_within_10pct": 12, "converge_within_1p2x": 10, "heading_error_below_15deg": 14,
+           "long_projection_ok": True}
+
+
+def body(missed):
+    return {"targets_missed": missed}
+
+
+def test_decide():
+    assert decide("direct_distillation", body(0), {}, None, None)[0]            # meets all: always
+    ok, why = decide("direct_distillation", body(3), DD_ROOT, None, None)        # a first file must meet all
+    assert not ok and "first" in why
+    assert decide("direct_distillation", body(3), DD_ROOT, body(5), DD_ROOT)[0]
+    ok, why = decide("direct_distillation", body(5), DD_ROOT, body(5), DD_ROOT)
+    assert not ok and "5" in why
+    worse = {**DD_ROOT, "converge_within_1p2x": 9}
+    ok, why = decide("direct_distillation", body(3), worse, body(5), DD_ROOT)
+    assert not ok and "converge_within_1p2x 9 < 10" in why
+
+
+def test_root_path_losses_per_kind():
+    mm = {"mm_path_within_half_bl": True, "mm_path_error_vs_search": 1.5, "long_projection_ok": True}
+    assert root_path_losses("motion_matching", mm, mm) == []
+    assert root_path_losses("motion_matching", {**mm, "mm_path_within_half_bl": False}, mm) == ["mm_path_within_half_bl lost"]
+    assert root_path_losses("motion_matching", {**mm, "mm_path_error_vs_search": 2.0}, mm)[0].startswith("mm_path_error")
+    assert root_path_losses("motion_matching", {}, {"mm_converges_fastest": False}) == []   # nothing met to lose
+
+
+def stage_candidate(tmp_path):
+    stage, dst = tmp_path / "run" / "publish", tmp_path / "models" / "five_link"
+    stage.mkdir(parents=True)
+    dst.mkdir(parents=True)
+    shutil.copy(REFERENCE_DD, stage / "direct_distillation.onnx")
+    shutil.copy(REFERENCE_DD.with_suffix(".domain"), stage / "dd.domain")   # the name its metadata gives
+    (stage / "direct_distillation_eval.png").write_bytes(b"png")
+    return stage, dst
+
+
+FILES = ("direct_distillation.onnx", "dd.domain", "direct_distillation.json",
+         "direct_distillation_eval.png")
+MINI = EvaluateSettings(grid=24, scene_seconds=3.0, school_seconds=3.0, school_members=2, strips=False)
+
+
+def test_publish_staged_moves_a_better_candidate_and_keeps_a_worse_one_staged(tmp_path, tiny):
+    ds = str(tiny[0] / "ds")
+    stage, dst = stage_candidate(tmp_path)
+    (dst / "direct_distillation_evaluation.json").write_text(json.dumps({"summary": body(999)}))
+    (dst / "direct_distillation.json").write_text(json.dumps({"evaluation": {}}))
+    card = publish_staged("direct_distillation", stage, dst, {"evaluation": DD_ROOT}, str(TEACHER), ds, FILES, MINI)
+    assert card["publish"]["published"], card["publish"]["why"]
+    assert all((dst / f).is_file() and not (stage / f).exists() for f in FILES)
+    shipped = json.loads((dst / "direct_distillation_evaluation.json").read_text())
+    assert shipped["summary"] == card["publish"]["body_summary"]
+    assert json.loads((dst / "direct_distillation.json").read_text())["publish"]["published"]
+    # the same candidate again, now that the shipped file is itself: it misses as many, so it is refused
+    stage, _ = stage_candidate(tmp_path / "again")
+    before = (dst / "direct_distillation.onnx").read_bytes()
+    card = publish_staged("direct_distillation", stage, dst, {"evaluation": DD_ROOT}, str(TEACHER), ds, FILES, MINI)
+    assert not card["publish"]["published"] and "the shipped file" in card["publish"]["why"]
+    assert (stage / "direct_distillation.onnx").is_file() and (dst / "direct_distillation.onnx").read_bytes() == before
+    assert json.loads((stage / "direct_distillation.json").read_text())["publish"]["published"] is False
