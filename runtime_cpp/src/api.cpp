@@ -1,10 +1,9 @@
 // The C ABI: argument checks, then the internals, all inside swk::guard so nothing escapes.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
 #include "error.h"
 #include "kinematics.h"
@@ -42,16 +41,52 @@ void need_position(float v, const char* name) {
 
 void need_speed(float v) {
   need_finite(v, "speed");
-  if (v < 0.f || v > 100.f) fail(SWK_INVALID_ARGUMENT, "speed must be in [0, 100] m/s");
+  if (v < 0.f || v > SWK_MAX_SPEED) fail(SWK_INVALID_ARGUMENT, "speed must be in [0, SWK_MAX_SPEED = 100] m/s");
 }
 
+// A direction (or normal) of at least SWK_MIN_DIRECTION_LENGTH; returns its length.
+float need_direction(float x, float y, const char* name) {
+  need_finite(x, name);
+  need_finite(y, name);
+  const float m = std::sqrt(x * x + y * y);
+  if (!(m >= SWK_MIN_DIRECTION_LENGTH) || !std::isfinite(m))
+    fail(SWK_INVALID_ARGUMENT, std::string(name) + " must be at least SWK_MIN_DIRECTION_LENGTH (1e-6) long and finite");
+  return m;
+}
+
+struct File {
+  FILE* f = nullptr;
+  ~File() {
+    if (f) std::fclose(f);
+  }
+};
+
+// A whole file, read in bounded chunks: a special file that does not end (/dev/zero) or reports no size
+// stops at SWK_MAX_MODEL_BYTES, one that cannot be read (/proc/self/mem) fails; both name the path.
 std::vector<char> file_read(const char* path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) fail(SWK_IO_ERROR, std::string("'") + path + "' is a directory, not a file");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) fail(SWK_IO_ERROR, std::string("cannot open '") + path + "'");
-  std::vector<char> data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  if (f.bad()) fail(SWK_IO_ERROR, std::string("cannot read '") + path + "'");
+  File file;
+  file.f = std::fopen(path, "rb");
+  if (!file.f) fail(SWK_IO_ERROR, std::string("cannot open '") + path + "'");
+  std::vector<char> data;
+  const size_t chunk = 1 << 16;
+  while (true) {
+    if (data.size() >= (size_t)SWK_MAX_MODEL_BYTES) {
+      // One byte more tells a file of exactly the limit from a longer one.
+      char extra;
+      if (std::fread(&extra, 1, 1, file.f) == 1)
+        fail(SWK_IO_ERROR, std::string("'") + path + "' is larger than SWK_MAX_MODEL_BYTES (" +
+                               std::to_string(SWK_MAX_MODEL_BYTES) + " bytes)");
+      break;
+    }
+    const size_t at = data.size(), want = std::min(chunk, (size_t)SWK_MAX_MODEL_BYTES - at);
+    data.resize(at + want);
+    const size_t got = std::fread(data.data() + at, 1, want, file.f);
+    data.resize(at + got);
+    if (got < want) break;
+  }
+  if (std::ferror(file.f)) fail(SWK_IO_ERROR, std::string("cannot read '") + path + "'");
   return data;
 }
 
@@ -63,14 +98,15 @@ void check_params(const swk_school_params* p) {
     need_finite(x, "school parameter");
     if (x < 0.f) fail(SWK_INVALID_ARGUMENT, "school parameters must not be negative");
   }
-  if (!(p->neighbor_radius > 1e-3f && p->avoid_distance > 1e-3f))
-    fail(SWK_INVALID_ARGUMENT, "neighbor_radius and avoid_distance must be positive");
+  if (!(p->neighbor_radius > SWK_MIN_DISTANCE && p->avoid_distance > SWK_MIN_DISTANCE))
+    fail(SWK_INVALID_ARGUMENT, "neighbor_radius and avoid_distance must exceed SWK_MIN_DISTANCE (0.001 m)");
   need_speed(p->speed);
 }
 
 void check_path(const float* xy, size_t n) {
   need(xy, "xy");
-  if (n == 0 || n > 65536) fail(SWK_INVALID_ARGUMENT, "a path has 1 to 65536 points");
+  if (n == 0 || n > SWK_MAX_PATH_POINTS)
+    fail(SWK_INVALID_ARGUMENT, "a path has 1 to SWK_MAX_PATH_POINTS (" + std::to_string(SWK_MAX_PATH_POINTS) + ") points");
   for (size_t i = 0; i < 2 * n; i++) need_position(xy[i], "path point");
 }
 
@@ -408,7 +444,7 @@ swk_status swk_world_step(swk_world* w, float dt) {
   return guard([&] {
     need_world(w);
     need_finite(dt, "dt");
-    if (!(dt > 0.f && dt <= 1.f)) fail(SWK_INVALID_ARGUMENT, "dt must be in (0, 1] s");
+    if (!(dt > 0.f && dt <= SWK_MAX_STEP_DT)) fail(SWK_INVALID_ARGUMENT, "dt must be in (0, SWK_MAX_STEP_DT = 1] s");
     world_step(w, dt);
   });
 }
@@ -432,16 +468,15 @@ static SwimmerControl& control_of(swk_world* w, swk_id id) {
 
 static void need_radius(float r) {
   need_finite(r, "arrival_radius");
-  if (!(r > 0.f && r <= 100.f)) fail(SWK_INVALID_ARGUMENT, "arrival_radius must be in (0, 100] m");
+  if (!(r > 0.f && r <= SWK_MAX_ARRIVAL_RADIUS))
+    fail(SWK_INVALID_ARGUMENT, "arrival_radius must be in (0, SWK_MAX_ARRIVAL_RADIUS = 100] m");
 }
 
 swk_status swk_swimmer_set_direction(swk_world* w, swk_id id, float dx, float dy, float speed) {
   return guard([&] {
     need_world(w);
-    need_finite(dx, "dir_x");
-    need_finite(dy, "dir_y");
+    need_direction(dx, dy, "direction");
     need_speed(speed);
-    if (dx * dx + dy * dy < 1e-12f) fail(SWK_INVALID_ARGUMENT, "direction must not be zero");
     SwimmerControl& c = control_of(w, id);
     c.mode = CONTROL_DIRECTION;
     c.dir_x = dx;
@@ -490,8 +525,10 @@ swk_status swk_swimmer_set_avoidance(swk_world* w, swk_id id, float weight, floa
     need_world(w);
     need_finite(weight, "weight");
     need_finite(distance, "distance");
-    if (!(weight >= 0.f && weight <= 1000.f)) fail(SWK_INVALID_ARGUMENT, "weight must be in [0, 1000]");
-    if (!(distance > 1e-3f && distance <= 1000.f)) fail(SWK_INVALID_ARGUMENT, "distance must be in (0.001, 1000] m");
+    if (!(weight >= 0.f && weight <= SWK_MAX_AVOID_WEIGHT))
+      fail(SWK_INVALID_ARGUMENT, "weight must be in [0, SWK_MAX_AVOID_WEIGHT = 1000]");
+    if (!(distance > SWK_MIN_DISTANCE && distance <= SWK_MAX_AVOID_DISTANCE))
+      fail(SWK_INVALID_ARGUMENT, "distance must be in (SWK_MIN_DISTANCE = 0.001, SWK_MAX_AVOID_DISTANCE = 1000] m");
     Slot& s = world_slot(w, id);
     SwimmerControl& c = w->groups[s.group].controls[s.index];
     c.avoid_weight = weight;
@@ -564,7 +601,7 @@ swk_status swk_school_create(swk_world* w, const swk_school_params* p, swk_id* o
     check_params(p);
     size_t slot = 0;
     while (slot < w->schools.size() && w->schools[slot].alive) slot++;
-    if (slot >= (1u << ID_SLOT_BITS) - 1) fail(SWK_CAPACITY, "too many schools");
+    if (slot >= SWK_MAX_SWIMMERS) fail(SWK_CAPACITY, "a world holds at most SWK_MAX_SWIMMERS schools");
     if (slot == w->schools.size()) w->schools.push_back(School());
     School& sc = w->schools[slot];
     sc.alive = true;
@@ -616,8 +653,8 @@ swk_status swk_school_remove_member(swk_world* w, swk_id school, swk_id swimmer)
 swk_status swk_school_set_goal(swk_world* w, swk_id id, float x, float y) {
   return guard([&] {
     need_world(w);
-    need_finite(x, "x");
-    need_finite(y, "y");
+    need_position(x, "x");
+    need_position(y, "y");
     School& sc = world_school(w, id);
     sc.path.clear();
     sc.target.active = true;
@@ -640,7 +677,8 @@ swk_status swk_school_set_path(swk_world* w, swk_id id, const float* xy, size_t 
 static swk_id obstacle_add(swk_world* w, bool circle, float a, float b, float c) {
   size_t slot = 0;
   while (slot < w->obstacles.size() && w->obstacles[slot].alive) slot++;
-  if (slot >= 4096) fail(SWK_CAPACITY, "a world holds at most 4096 obstacles");
+  if (slot >= SWK_MAX_OBSTACLES)
+    fail(SWK_CAPACITY, "a world holds at most SWK_MAX_OBSTACLES (" + std::to_string(SWK_MAX_OBSTACLES) + ") obstacles");
   if (slot == w->obstacles.size()) w->obstacles.push_back(Obstacle());
   Obstacle& o = w->obstacles[slot];
   o.alive = true;
@@ -668,11 +706,8 @@ swk_status swk_world_add_half_plane(swk_world* w, float nx, float ny, float offs
   return guard([&] {
     need_world(w);
     need(out_id, "out_id");
-    need_finite(nx, "nx");
-    need_finite(ny, "ny");
     need_finite(offset, "offset");
-    const float m = std::sqrt(nx * nx + ny * ny);
-    if (!(m > 1e-6f) || !std::isfinite(m)) fail(SWK_INVALID_ARGUMENT, "normal must not be zero");
+    const float m = need_direction(nx, ny, "normal");
     *out_id = obstacle_add(w, false, nx / m, ny / m, offset / m);
   });
 }

@@ -200,9 +200,11 @@ struct EnvRef {
 
 void controller_create(const void* data, size_t size, const swk_controller_options* options, swk_controller** out) {
   if (size < 16) fail(SWK_MODEL_ERROR, "model data is truncated");
-  if (size > (size_t)1 << 30) fail(SWK_MODEL_ERROR, "model data larger than 1 GiB");
+  if (size > (size_t)SWK_MAX_MODEL_BYTES)
+    fail(SWK_MODEL_ERROR, "model data larger than SWK_MAX_MODEL_BYTES (" + std::to_string(SWK_MAX_MODEL_BYTES) + " bytes)");
   int threads = options ? options->intra_op_threads : 0;
-  if (threads < 0 || threads > 256) fail(SWK_INVALID_ARGUMENT, "intra_op_threads must be in [0, 256]");
+  if (threads < 0 || threads > SWK_MAX_INTRA_OP_THREADS)
+    fail(SWK_INVALID_ARGUMENT, "intra_op_threads must be in [0, SWK_MAX_INTRA_OP_THREADS = 256]");
   EnvRef env;
   OrtSessionOptions* so = nullptr;
   ort_check(g_ort->CreateSessionOptions(&so), SWK_RUNTIME_ERROR, "session options");

@@ -87,8 +87,9 @@ static void state_reset(const swk_controller* c, float* row, int S) {
 }
 
 swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc& d) {
-  if (w->free_slots.empty() && w->slots.size() >= (1u << ID_SLOT_BITS) - 1)
-    fail(SWK_CAPACITY, "a world holds at most 2^20 - 1 swimmers");
+  static_assert(SWK_MAX_SWIMMERS == (1u << ID_SLOT_BITS) - 1, "ids hold a slot of ID_SLOT_BITS");
+  if (w->free_slots.empty() && w->slots.size() >= SWK_MAX_SWIMMERS)
+    fail(SWK_CAPACITY, "a world holds at most SWK_MAX_SWIMMERS (2^20 - 1) swimmers");
   Group& g = group_for(w, c);
   const ControllerSpec& sp = c->spec;
   uint32_t slot;

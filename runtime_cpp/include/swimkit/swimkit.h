@@ -45,7 +45,8 @@ extern "C" {
 #  define SWK_EXPORT __attribute__((visibility("default")))
 #endif
 
-/* Bumped on any change to a signature or struct below. */
+/* Bumped on any change to a signature or struct below. Additions (a new function, struct or constant)
+   keep it: a struct's size never changes, so a caller built against an older header keeps working. */
 #define SWK_API_VERSION 2
 /* The controller contract versions this runtime reads: SWK_CONTRACT_VERSION_MIN..SWK_CONTRACT_VERSION
    (docs/controller_contract.md; version 2 defined the gait_policy kind, which stays unsupported). */
@@ -57,6 +58,23 @@ extern "C" {
 #define SWK_STATE_LIMIT 1.0e4f      /* |value| of any state or trajectory entry */
 /* A step runs at most this many control ticks of a controller; time beyond them (a hitch) is dropped. */
 #define SWK_MAX_TICKS_PER_STEP 8
+
+/* Limits every call checks (beyond them: SWK_INVALID_ARGUMENT, or SWK_CAPACITY for counts of things a
+   world holds, or SWK_IO_ERROR for files). Each is stated here once; the functions below name them. */
+#define SWK_MAX_MODEL_BYTES 268435456u    /* bytes of a model (file or memory: SWK_MODEL_ERROR beyond) and
+                                             of a domain file (256 MiB); files are read in bounded chunks,
+                                             so an endless one stops there with SWK_IO_ERROR */
+#define SWK_MAX_INTRA_OP_THREADS 256      /* swk_controller_options.intra_op_threads in [0, this] */
+#define SWK_MAX_SWIMMERS 1048575u         /* swimmers in a world (2^20 - 1); schools likewise */
+#define SWK_MAX_OBSTACLES 4096u           /* circles and half-planes in a world, together */
+#define SWK_MAX_PATH_POINTS 65536u        /* points of a swimmer's or a school's path (at least 1) */
+#define SWK_MAX_SPEED 100.0f              /* m/s, any requested speed (in [0, this]) */
+#define SWK_MAX_ARRIVAL_RADIUS 100.0f     /* m, arrival radius in (0, this] */
+#define SWK_MAX_STEP_DT 1.0f              /* s, swk_world_step's dt in (0, this] */
+#define SWK_MAX_AVOID_WEIGHT 1000.0f      /* swk_swimmer_set_avoidance weight in [0, this] */
+#define SWK_MAX_AVOID_DISTANCE 1000.0f    /* m, swk_swimmer_set_avoidance distance in (SWK_MIN_DISTANCE, this] */
+#define SWK_MIN_DISTANCE 1.0e-3f          /* m, avoidance distances and neighbor_radius are greater */
+#define SWK_MIN_DIRECTION_LENGTH 1.0e-6f  /* direction vectors and half-plane normals at least this long */
 
 typedef uint64_t swk_id;            /* 0 is never a valid id */
 
@@ -116,7 +134,7 @@ typedef struct swk_joint_desc {
 } swk_joint_desc;
 
 typedef struct swk_controller_options {
-  int32_t intra_op_threads;              /* ONNX Runtime intra-op threads; 0 -> 1 */
+  int32_t intra_op_threads;              /* ONNX Runtime intra-op threads, 0..SWK_MAX_INTRA_OP_THREADS; 0 -> 1 */
   int32_t allow_missing_domain;          /* 0: a model naming a domain file fails to load without it;
                                             1: it loads without projection (has_domain = 0) */
   const void* domain_data;               /* swk_controller_load_memory: the domain bytes, or NULL */
@@ -131,11 +149,11 @@ typedef struct swk_swimmer_desc {
   size_t initial_recurrent_count;
 } swk_swimmer_desc;
 
-typedef struct swk_school_params {
-  float neighbor_radius;                 /* m: alignment and cohesion look this far */
+typedef struct swk_school_params {      /* every field finite and >= 0 */
+  float neighbor_radius;                 /* m, > SWK_MIN_DISTANCE: alignment and cohesion look this far */
   float separation_radius;               /* m: closer neighbours push apart */
-  float avoid_distance;                  /* m: obstacles closer than this push away */
-  float speed;                           /* m/s, the members' desired speed */
+  float avoid_distance;                  /* m, > SWK_MIN_DISTANCE: obstacles closer than this push away */
+  float speed;                           /* m/s, <= SWK_MAX_SPEED: the members' desired speed */
   float w_separation, w_alignment, w_cohesion, w_goal, w_avoid;
 } swk_school_params;
 
@@ -195,7 +213,9 @@ SWK_EXPORT swk_school_params swk_school_params_default(void);
 /* Loads an ONNX controller; options may be NULL (defaults: one thread, domain required). When the model
  * names a domain file (swimkit.domain_file), load_file reads it from the model's folder and load_memory
  * takes it from options->domain_data; without it the load fails (SWK_IO_ERROR naming the path, or
- * SWK_INVALID_ARGUMENT from memory) unless options->allow_missing_domain is set. */
+ * SWK_INVALID_ARGUMENT from memory) unless options->allow_missing_domain is set. A file (model or domain)
+ * that cannot be read, or reads past SWK_MAX_MODEL_BYTES (an endless /dev/zero included), is
+ * SWK_IO_ERROR naming its path. */
 SWK_EXPORT swk_status swk_controller_load_file(const char* path, const swk_controller_options* options,
                                                swk_controller** out);
 SWK_EXPORT swk_status swk_controller_load_memory(const void* data, size_t size,
@@ -222,6 +242,7 @@ SWK_EXPORT swk_status swk_controller_get_joints(const swk_controller* controller
 /* ---- worlds and swimmers ---- */
 SWK_EXPORT swk_status swk_world_create(swk_world** out);
 SWK_EXPORT void swk_world_release(swk_world* world);   /* twice, or NULL: nothing */
+/* At most SWK_MAX_SWIMMERS in a world (SWK_CAPACITY beyond). */
 SWK_EXPORT swk_status swk_world_add_swimmer(swk_world* world, swk_controller* controller,
                                             const swk_swimmer_desc* desc, swk_id* out_id);
 SWK_EXPORT swk_status swk_world_remove_swimmer(swk_world* world, swk_id swimmer);
@@ -232,7 +253,7 @@ SWK_EXPORT swk_status swk_world_set_projection(swk_world* world, int32_t enabled
 /* enabled (the default): root and link read-backs lie between each swimmer's last two control ticks,
  * at the time the steps have reached; 0: they give the last tick. */
 SWK_EXPORT swk_status swk_world_set_interpolation(swk_world* world, int32_t enabled);
-/* Advances the world by dt in (0, 1] s of game time. Each controller runs at its own control rate,
+/* Advances the world by dt in (0, SWK_MAX_STEP_DT] s of game time. Each controller runs at its own control rate,
  * whatever dt is: an accumulator runs as many ticks of 1 / control_rate_hz as the time reached needs
  * (none, one or several; at most SWK_MAX_TICKS_PER_STEP, the rest of a hitch is dropped and counted).
  * A tick: steering, one batched inference per controller, projection, bounds, integration. */
@@ -242,20 +263,22 @@ SWK_EXPORT swk_status swk_world_get_stats(const swk_world* world, swk_world_stat
 SWK_EXPORT swk_status swk_world_get_events(const swk_world* world, swk_event* out, size_t capacity, size_t* count);
 
 /* Controls (the latest call wins; a swimmer in a school is steered by the school instead). speed in
- * [0, 100] m/s; a controller without SWK_CAP_SPEED ignores it (SWK_STATUS_SPEED_IGNORED). */
+ * [0, SWK_MAX_SPEED] m/s; a controller without SWK_CAP_SPEED ignores it (SWK_STATUS_SPEED_IGNORED).
+ * A direction is at least SWK_MIN_DIRECTION_LENGTH long. */
 SWK_EXPORT swk_status swk_swimmer_set_direction(swk_world* world, swk_id swimmer, float dir_x, float dir_y,
                                                 float speed);
-/* Goal and path points within SWK_POSITION_LIMIT. arrival_radius in (0, 100] m: inside it the swimmer has arrived (SWK_EVENT_ARRIVED) and idles without
+/* Goal and path points within SWK_POSITION_LIMIT. arrival_radius in (0, SWK_MAX_ARRIVAL_RADIUS] m: inside
+ * it the swimmer has arrived (SWK_EVENT_ARRIVED) and idles without
  * turning: with SWK_CAP_SPEED it holds with a slow gait, otherwise it glides to rest. It swims again
  * once it drifts beyond twice the radius. */
 SWK_EXPORT swk_status swk_swimmer_set_goal(swk_world* world, swk_id swimmer, float x, float y, float speed,
                                            float arrival_radius);
-/* xy: point_count (x, y) pairs, copied. loop != 0 restarts at the first point after the last; otherwise
+/* xy: point_count (1..SWK_MAX_PATH_POINTS) (x, y) pairs, copied. loop != 0 restarts at the first point after the last; otherwise
  * the last point is a goal with arrival_radius (SWK_EVENT_PATH_FINISHED, then idle). */
 SWK_EXPORT swk_status swk_swimmer_set_path(swk_world* world, swk_id swimmer, const float* xy,
                                            size_t point_count, float speed, int32_t loop, float arrival_radius);
-/* Obstacle avoidance of a swimmer that is not in a school (schools use their own params): weight >= 0
- * (0 turns it off), distance > 0 m. Every swimmer starts with the school defaults' w_avoid and
+/* Obstacle avoidance of a swimmer that is not in a school (schools use their own params): weight in
+ * [0, SWK_MAX_AVOID_WEIGHT] (0 turns it off), distance in (SWK_MIN_DISTANCE, SWK_MAX_AVOID_DISTANCE] m. Every swimmer starts with the school defaults' w_avoid and
  * avoid_distance. */
 SWK_EXPORT swk_status swk_swimmer_set_avoidance(swk_world* world, swk_id swimmer, float weight, float distance);
 SWK_EXPORT swk_status swk_swimmer_get_status(const swk_world* world, swk_id swimmer, swk_swimmer_status* out);
@@ -283,11 +306,14 @@ SWK_EXPORT swk_status swk_school_remove(swk_world* world, swk_id school);
 SWK_EXPORT swk_status swk_school_set_params(swk_world* world, swk_id school, const swk_school_params* params);
 SWK_EXPORT swk_status swk_school_add_member(swk_world* world, swk_id school, swk_id swimmer);
 SWK_EXPORT swk_status swk_school_remove_member(swk_world* world, swk_id school, swk_id swimmer);
+/* Goal and path points within SWK_POSITION_LIMIT, as for single swimmers; a path has 1..SWK_MAX_PATH_POINTS. */
 SWK_EXPORT swk_status swk_school_set_goal(swk_world* world, swk_id school, float x, float y);
 SWK_EXPORT swk_status swk_school_set_path(swk_world* world, swk_id school, const float* xy, size_t point_count,
                                           int32_t loop);
 /* Obstacles steer every swimmer away (school members by their school's params, others by
- * swk_swimmer_set_avoidance): circles, and half-planes {p : dot(n, p) < offset} of solid. */
+ * swk_swimmer_set_avoidance): circles (radius > 0), and half-planes {p : dot(n, p) < offset} of solid
+ * (n at least SWK_MIN_DIRECTION_LENGTH long, normalised). A world holds at most SWK_MAX_OBSTACLES
+ * (SWK_CAPACITY beyond). */
 SWK_EXPORT swk_status swk_world_add_circle(swk_world* world, float cx, float cy, float radius, swk_id* out_id);
 SWK_EXPORT swk_status swk_world_add_half_plane(swk_world* world, float nx, float ny, float offset,
                                                swk_id* out_id);
