@@ -2,7 +2,7 @@
 # scenes a game uses (docs/evaluation.md). Cards go beside each file (models/<swimmer>/<stem>_evaluation.json),
 # film strips and school animations to $(EVALUATE_OUT)/<swimmer>/<stem>/, the table to docs/results/.
 EVALUATE_OUT    ?= $(OUT)/evaluate
-EVALUATE_TABLE  ?= docs/results/evaluate-all.md
+EVALUATE_TABLE  ?= docs/results/$(shell date -u +%Y-%m-%d)-evaluate-all.md
 EVALUATE_MODELS ?= $(sort $(wildcard models/*/gait_policy.pt)) $(sort $(wildcard models/*/direct_distillation.onnx)) \
                    $(sort $(wildcard models/*/motion_matching.onnx))
 

@@ -1,8 +1,8 @@
 # Unity package (unity_package/): the Linux plugin copied into the package, its C# compiled with Mono
 # and tested against the real native library, the benchmark, and the Windows cross-build.
 #   unity-plugin          libswimkit for Linux x64 into Plugins/, the shipped controllers into Resources/
-#                         (default: five_link's motion-matching controller, the package's lead;
-#                         five_link_dd: its direct-distillation controller)
+#                         (five_link_mm, five_link_dd; default.txt names the one whose body evaluation,
+#                         models/five_link/*_evaluation.json, misses fewer targets: swimkit evaluate-best)
 #   unity-test            (part of make test) Mono from Debian if missing; Native + Core + the package's
 #                         tests + the harness compiled with mcs and run with mono; the Components, Editor
 #                         and Samples code compiled against tests/unity/standin (a compile check only)
@@ -41,10 +41,12 @@ unity-plugin: runtime-build runtime-models
 	cmake --install $(RUNTIME_BUILD) --prefix $(UNITY_BUILD)/install > /dev/null
 	mkdir -p $(dir $(UNITY_PLUGIN)) $(UNITY_CTRL_DIR)
 	cp $(UNITY_BUILD)/install/lib/libswimkit.so.0.1.0 $(UNITY_PLUGIN)
-	cp $(UNITY_MM_MODEL) $(UNITY_CTRL_DIR)/default.onnx.bytes
-	cp $(basename $(UNITY_MM_MODEL)).domain $(UNITY_CTRL_DIR)/default.domain.bytes
+	cp $(UNITY_MM_MODEL) $(UNITY_CTRL_DIR)/five_link_mm.onnx.bytes
+	cp $(basename $(UNITY_MM_MODEL)).domain $(UNITY_CTRL_DIR)/five_link_mm.domain.bytes
 	cp $(UNITY_MODEL) $(UNITY_CTRL_DIR)/five_link_dd.onnx.bytes
 	cp $(basename $(UNITY_MODEL)).domain $(UNITY_CTRL_DIR)/five_link_dd.domain.bytes
+	best=$$($(PY) -m swimkit.cli evaluate-best $(UNITY_MM_MODEL) $(UNITY_MODEL)) && \
+	  if [ "$$best" = "$(UNITY_MM_MODEL)" ]; then echo five_link_mm; else echo five_link_dd; fi > $(UNITY_CTRL_DIR)/default.txt
 
 # The npm tarball is cached in third_party/ by runtime-ort.
 $(UNITY_ORT): | runtime-ort

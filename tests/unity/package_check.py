@@ -62,7 +62,7 @@ def plugin_meta(guid: str, folder: str) -> str:
 
 
 IMPORTERS = {".cs": "MonoImporter", ".asmdef": "AssemblyDefinitionImporter", ".md": "TextScriptImporter",
-             ".bytes": "TextScriptImporter", ".json": "PackageManifestImporter"}
+             ".bytes": "TextScriptImporter", ".txt": "TextScriptImporter", ".json": "PackageManifestImporter"}
 
 
 def importer_for(path: Path) -> str:

@@ -103,3 +103,13 @@ def test_plugin_meta_for_the_wrong_platform_fails(copy):
     problems = " | ".join(package_check.validate(copy))
     assert "editor is not enabled for Linux" in problems
     assert "Standalone: Win64 is enabled" in problems
+
+
+def test_the_default_controller_is_the_best_scoring_shipped_one():
+    """default.txt names the five_link controller whose body evaluation (the card beside it, written by
+    make evaluate-all) misses fewer targets, as make unity-plugin's `swimkit evaluate-best` picks it."""
+    from swimkit.evaluate.model import best_scoring
+    models = [PACKAGE.parent / "models" / "five_link" / f"{k}.onnx" for k in ("motion_matching", "direct_distillation")]
+    names = {str(models[0]): "five_link_mm", str(models[1]): "five_link_dd"}
+    default = (PACKAGE / "Runtime" / "Resources" / "Swimkit" / "Controllers" / "default.txt").read_text().strip()
+    assert default == names[best_scoring([str(m) for m in models])]

@@ -65,7 +65,7 @@ namespace UnityEngine
         public Vector3 InverseTransformPoint(Vector3 p) { return default(Vector3); }
     }
 
-    public sealed class TextAsset : Object { public byte[] bytes { get { return null; } } }
+    public sealed class TextAsset : Object { public byte[] bytes { get { return null; } } public string text { get { return null; } } }
     public sealed class Shader : Object { public static Shader Find(string name) { return null; } }
     public class Material : Object
     {

@@ -231,6 +231,10 @@ def add_subcommands(subparsers: Any) -> None:
                                                 "game uses (JSON lines, cards, film strips; docs/evaluation.md)")
     evaluate_model.add_arguments(e)
     e.set_defaults(func=evaluate_model.main)
+    b = subparsers.add_parser("evaluate-best", help="print which of the files scores best by the body cards "
+                                                    "beside them (<stem>_evaluation.json; make unity-plugin's default)")
+    b.add_argument("models", nargs="+")
+    b.set_defaults(func=evaluate_model.best_main)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -53,6 +53,7 @@ TARGETS = ("sideslip_median", "sideslip_p90", "bend", "novelty", "projection")
 SCHOOL_TARGETS = ("no_obstacle", "crossings")
 STRIP_EVERY_S = {"directions": 2.0, "path": 3.0, "commands": 2.0}   # film-strip interval; 1.5 s otherwise
 STRIP_SCHOOL_TIMES_S = (25.0, 50.0, 75.0, 100.0)
+STRIP_SPACING_BL = 0.6   # ... or longer, so that outlines lie about this many body lengths apart at the pace
 REFERENCE_FRAMES = 20_000
 DEFAULT_PACE = 0.3   # m/s asked of a teacher without a speed input, whose commands carry no speed
 
@@ -67,6 +68,12 @@ class EvaluateSettings:
     strips: bool = True
     reference_frames: int = REFERENCE_FRAMES   # the reference dataset made when none is named
     reference_root: str = "out/evaluate/reference"
+
+
+def strip_interval(scene: str, length_m: float, pace: float) -> float:
+    """Seconds between a film strip's outlines: the scene's (``STRIP_EVERY_S``, else 1.5 s), or for a slow
+    swimmer the time it takes to travel ``STRIP_SPACING_BL`` body lengths, so that outlines do not pile up."""
+    return max(STRIP_EVERY_S.get(scene, 1.5), STRIP_SPACING_BL * length_m / max(pace, 1e-3))
 
 
 def is_controller(model: str | Path) -> bool:
@@ -203,7 +210,7 @@ def evaluate_model(model: str | Path, out: str | Path, teacher: Optional[str] = 
             panels.append((f"{kind.replace('_', ' ')} ({Path(model).name}) in the runtime", rec))
         if settings.strips:
             entry["film_strip"] = filmstrip.scene_strip(
-                out / f"{s.name}.png", body, panels, STRIP_EVERY_S.get(s.name, 1.5),
+                out / f"{s.name}.png", body, panels, strip_interval(s.name, body.length, pace),
                 title=f"{swimmer} {kind.replace('_', ' ')}: {s.name.replace('_', ' ')} (pace {pace:.2f} m/s); "
                       "colour is time", path=designer_path() if s.name == "path" else None)
         card["scenes"][s.name] = entry
@@ -259,7 +266,10 @@ def _fmt(v: Any, f: str = "{:.1f}") -> str:
 def table_markdown(cards: list[dict[str, Any]]) -> str:
     """The cards of one ``swimkit evaluate`` call as Markdown: pass or the targets missed per file and
     scene, then per scene each file's numbers beside its teacher's."""
-    lines = ["| swimmer | file | " + " | ".join(SCENE_ORDER) + " |", "|" + "---|" * (len(SCENE_ORDER) + 2)]
+    lines = ["# The body evaluation of every file evaluated together", "",
+             "`swimkit evaluate` (docs/evaluation.md); for the shipped files: `make evaluate-all`. A scene reads "
+             "`pass` or ✗ and the targets missed; a teacher (gait_policy.pt) is the reference and has none.", "",
+             "| swimmer | file | " + " | ".join(SCENE_ORDER) + " |", "|" + "---|" * (len(SCENE_ORDER) + 2)]
     for c in cards:
         per = c["summary"]["scenes"]
         cells = [("pass" if per[s] == "pass" else per[s].replace("miss: ", "✗ ")) if s in per else "–"
@@ -310,6 +320,26 @@ def run_cli(models: list[str], out: Optional[str], teacher: Optional[str], datas
             bar.update(1)
     if table:
         atomic_write_bytes(Path(table), table_markdown(cards).encode())
+
+
+def card_beside(model: str | Path) -> Optional[dict[str, Any]]:
+    """The body card ``--beside`` wrote next to a file (``<stem>_evaluation.json``), or None."""
+    path = Path(model).with_name(f"{Path(model).stem}_evaluation.json")
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def best_scoring(models: list[str]) -> str:
+    """Of ``models``, the one whose card beside it misses the fewest targets (the first on a tie; a file
+    without a card counts as missing every target)."""
+    def missed(m: str) -> float:
+        card = card_beside(m)
+        return math.inf if card is None else card["summary"]["targets_missed"]
+    return min(models, key=missed)
+
+
+def best_main(a: Any) -> int:
+    print(best_scoring(a.models))
+    return 0
 
 
 def add_arguments(p: Any) -> None:

@@ -15,11 +15,14 @@ namespace Swimkit.Components
         [Tooltip("Load a model whose domain is missing without projection instead of failing")]
         [SerializeField] bool allowMissingDomain;
 
-        /// <summary>The shipped lead controller: five_link's motion-matching network, steered by the
-        /// designer's desired trajectory (goal, path or direction at a pace).</summary>
-        public const string ShippedMotionMatching = "default";
+        /// <summary>five_link's motion-matching network, steered by the designer's desired trajectory (goal,
+        /// path or direction at a pace).</summary>
+        public const string ShippedMotionMatching = "five_link_mm";
         /// <summary>five_link's direct-distillation controller (an LSTM that knows only a target direction).</summary>
         public const string ShippedDirectDistillation = "five_link_dd";
+        /// <summary>Resources/Swimkit/Controllers/default.txt: the name of the default shipped controller,
+        /// the one of the two that scores best in swimkit's body evaluation (written by make unity-plugin).</summary>
+        public const string DefaultNameResource = "Swimkit/Controllers/default";
 
         Controller loaded;
 
@@ -42,11 +45,19 @@ namespace Swimkit.Components
             return asset;
         }
 
-        /// <summary>A shipped controller in Resources/Swimkit/Controllers: ShippedMotionMatching (the default
-        /// when name is null) or ShippedDirectDistillation.</summary>
+        /// <summary>The name of the default shipped controller (ShippedMotionMatching or ShippedDirectDistillation).</summary>
+        public static string ShippedDefault()
+        {
+            var t = Resources.Load<TextAsset>(DefaultNameResource);
+            if (t == null) throw new System.IO.FileNotFoundException("no Resources/" + DefaultNameResource + ".txt");
+            return t.text.Trim();
+        }
+
+        /// <summary>A shipped controller in Resources/Swimkit/Controllers: ShippedMotionMatching or
+        /// ShippedDirectDistillation; the default (ShippedDefault) when name is null.</summary>
         public static ControllerAsset Shipped(string name = null)
         {
-            string path = "Swimkit/Controllers/" + (string.IsNullOrEmpty(name) ? ShippedMotionMatching : name);
+            string path = "Swimkit/Controllers/" + (string.IsNullOrEmpty(name) ? ShippedDefault() : name);
             var m = Resources.Load<TextAsset>(path + ".onnx");
             if (m == null) throw new System.IO.FileNotFoundException("no shipped controller at Resources/" + path + ".onnx.bytes");
             var d = Resources.Load<TextAsset>(path + ".domain");

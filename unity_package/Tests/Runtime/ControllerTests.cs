@@ -56,7 +56,8 @@ namespace Swimkit.Tests
         }
 
         // The package's Resources/Swimkit/Controllers, loaded from bytes as ControllerAsset.Shipped loads
-        // them: "default" is the lead (motion matching), "five_link_dd" its direct-distillation sibling.
+        // them: "five_link_mm" (motion matching), "five_link_dd" (direct distillation); default.txt names the
+        // default of the two.
         static void AssertShipped(string name, SwkControllerKind kind)
         {
             string dir = TestModels.ResourcesFolder;
@@ -71,10 +72,12 @@ namespace Swimkit.Tests
         }
 
         [Test]
-        public void ShippedResourcesLeadWithMotionMatching()
+        public void ShippedResourcesHoldBothKindsAndNameTheDefault()
         {
-            AssertShipped("default", SwkControllerKind.MotionMatching);
+            AssertShipped("five_link_mm", SwkControllerKind.MotionMatching);
             AssertShipped("five_link_dd", SwkControllerKind.DirectDistillation);
+            string name = File.ReadAllText(Path.Combine(TestModels.ResourcesFolder, "default.txt")).Trim();
+            Assert.IsTrue(name == "five_link_mm" || name == "five_link_dd", "default.txt names a shipped controller: " + name);
         }
 
         [Test]
