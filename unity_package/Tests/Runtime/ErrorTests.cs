@@ -38,7 +38,7 @@ namespace Swimkit.Tests
         }
 
         [Test] public void NaNDt() { Refused(SwkStatus.InvalidArgument, () => world.Step(float.NaN), "dt"); }
-        [Test] public void DtOutOfRange() { Refused(SwkStatus.InvalidArgument, () => world.Step(0f), "dt must be in (0, 1]"); }
+        [Test] public void DtOutOfRange() { Refused(SwkStatus.InvalidArgument, () => world.Step(0f), "dt must be in (0, SWK_MAX_STEP_DT = 1] s"); }
         [Test] public void NaNGoal() { Refused(SwkStatus.InvalidArgument, () => swimmer.SetGoal(float.NaN, 0f, 0.5f, 0.2f), ""); }
         [Test] public void InfiniteDirection() { Refused(SwkStatus.InvalidArgument, () => swimmer.SetDirection(float.PositiveInfinity, 0f, 0.5f), ""); }
         [Test] public void NegativeArrivalRadius() { Refused(SwkStatus.InvalidArgument, () => swimmer.SetGoal(1f, 0f, 0.5f, -1f), ""); }
