@@ -24,8 +24,11 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
+from swimkit.runtime import Controller
+
 from .controller import (CONVERGED_DEG, _median_time, _unit, controller_paths, controller_speed_range, long_rollout,
                          path_metrics, policy_paths)
+from .rollout import solo_run
 from .scenes import PATH_SLACK, designer_path, path_seconds
 
 RUNTIME_COLUMNS = ("direct_distillation", "motion_matching")
@@ -44,7 +47,6 @@ def goal_seconds(pace_m_s: float) -> float:
 
 def runtime_pace(model_path: str) -> float:
     """The speed the runtime asks of a controller on a course: its nominal speed (0.3 m/s if none)."""
-    from swimkit.runtime import Controller
     ctrl = Controller.load(model_path)
     pace = float(ctrl.info["nominal_speed"]) or 0.3
     ctrl.close()
@@ -53,7 +55,6 @@ def runtime_pace(model_path: str) -> float:
 
 def body_length(model_path: str) -> float:
     """The evaluation's body length of a controller (m): the sum of its links' lengths."""
-    from swimkit.runtime import Controller
     ctrl = Controller.load(model_path)
     links = ctrl.links()
     ctrl.close()
@@ -63,7 +64,6 @@ def body_length(model_path: str) -> float:
 def runtime_path_row(model_path: str) -> Dict[str, Any]:
     """``path_row`` of the runtime following the designer path (``scenes.designer_path``) at the controller's
     pace, for the time the evaluation allows; with ``allowed_s``."""
-    from swimkit.runtime import Controller
     ctrl = Controller.load(model_path)
     dt = 1.0 / float(ctrl.info["control_rate_hz"])
     ctrl.close()
@@ -102,25 +102,19 @@ def goal_row(xy: np.ndarray, body_length: float) -> Dict[str, Any]:
 def runtime_course(model_path: str, seconds: float, path: Optional[np.ndarray] = None) -> np.ndarray:
     """Root path (T+1, 2) of a runtime controller from the origin at heading 0, following ``path`` (or
     swimming to ``GOAL`` when None) at its nominal speed."""
-    from swimkit.runtime import Controller, World
     speed = runtime_pace(model_path)
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
-    world = World()
-    sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
-    if path is None:
-        world.set_goal(sw, GOAL[0], GOAL[1], speed)
-    else:
-        world.set_path(sw, path, speed)
-    steps = int(round(seconds * rate))
-    xy = np.zeros((steps + 1, 2))
-    xy[0] = world.root(sw)[:2]
-    for t in range(steps):
-        world.step(1.0 / rate)
-        xy[t + 1] = world.root(sw)[:2]
-    world.close()
+
+    def command(world: Any, sw: int, t: int) -> None:
+        if t == 0 and path is None:
+            world.set_goal(sw, GOAL[0], GOAL[1], speed)
+        elif t == 0:
+            world.set_path(sw, path, speed)
+
+    rec, _ = solo_run(ctrl, int(round(seconds * rate)), command)
     ctrl.close()
-    return xy
+    return rec.root[:, 0, :2].astype(np.float64)
 
 
 def search_course(matcher, seconds: float, path: Optional[np.ndarray] = None,
@@ -153,26 +147,15 @@ def speed_rows(model_path: str, factors=(0.5, 0.75, 1.0, 1.25), seconds: float =
     """The response to a speed command (``factors`` × the nominal speed, straight ahead): speed over the
     last half, and the tail beat (last joint): frequency from its zero crossings, amplitude √2 × its
     standard deviation. A gait that changes shows in frequency or amplitude; one that slides does not."""
-    from swimkit import layouts as L
-    from swimkit.runtime import Controller, World
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
     nominal = float(ctrl.info["nominal_speed"]) or 0.3
-    joints = len(ctrl.links()) - 1
-    S = L.body_state_layout(joints)
+    steps = int(round(seconds * rate))
     rows = []
     for f in factors:
-        world = World()
-        sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
-        world.set_direction(sw, 1.0, 0.0, f * nominal)
-        steps = int(round(seconds * rate))
-        xy, tail = np.zeros((steps + 1, 2)), np.zeros(steps)
-        xy[0] = world.root(sw)[:2]
-        for t in range(steps):
-            world.step(1.0 / rate)
-            xy[t + 1] = world.root(sw)[:2]
-            tail[t] = S.get(world.state(sw), L.JOINT_ANGLES)[-1]
-        world.close()
+        rec, _ = solo_run(ctrl, steps, lambda world, sw, t, f=f: world.set_direction(sw, 1.0, 0.0, f * nominal)
+                          if t == 0 else None)
+        xy, tail = rec.root[:, 0, :2].astype(np.float64), rec.joints[1:, 0, -1].astype(np.float64)
         h = steps // 2
         a = tail[h:] - tail[h:].mean()
         crossings = int(np.sum(np.signbit(a[1:]) != np.signbit(a[:-1])))

@@ -35,6 +35,9 @@ import numpy as np
 from swimkit import layouts as L
 from swimkit.gait.drivers import rest_start
 from swimkit.gait.teacher import Teacher
+from swimkit.runtime import Controller
+
+from .rollout import solo_run
 
 CONVERGED_DEG = 15.0
 
@@ -117,7 +120,6 @@ def _request(ctrl: Any, speed: Optional[float]) -> float:
 def controller_speed_range(model_path: str) -> Optional[tuple]:
     """(low, high) m/s of a controller file's ``swimkit.speed_range``; None without a speed input."""
     from swimkit.export.contract import META_SPEED_RANGE
-    from swimkit.runtime import Controller
     ctrl = Controller.load(model_path)
     try:
         lo, hi = (float(v) for v in ctrl.metadata(META_SPEED_RANGE).split(","))
@@ -135,23 +137,19 @@ def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, p
     runtime gives a new swimmer (its feasible domain's mean state, zero memory): what a game gets; or
     from ``state`` (the contract's body state). ``speed``: the requested speed (default the controller's
     nominal speed)."""
-    from swimkit.runtime import Controller, World
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
     speed = _request(ctrl, speed)
     steps = int(round(seconds * rate))
     out = np.zeros((len(goals), steps + 1, 2))
     for k, g in enumerate(goals):
-        world = World(projection=projection)
-        sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0, state=state)
-        world.set_direction(sw, float(g[0]), float(g[1]), speed)
-        out[k, 0] = world.root(sw)[:2]
-        for t in range(steps):
+        def command(world: Any, sw: int, t: int, k: int = k, g: np.ndarray = g) -> None:
+            if t == 0:
+                world.set_direction(sw, float(g[0]), float(g[1]), speed)
             if switch is not None and t == int(round(switch_at * rate)):
                 world.set_direction(sw, float(switch[k][0]), float(switch[k][1]), speed)
-            world.step(1.0 / rate)
-            out[k, t + 1] = world.root(sw)[:2]
-        world.close()
+        rec, _ = solo_run(ctrl, steps, command, projection=projection, state=state)
+        out[k] = rec.root[:, 0, :2]
     ctrl.close()
     return out
 
@@ -159,30 +157,24 @@ def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, p
 def long_rollout(model_path: str, frames: int, projection: bool, seed: int = 0,
                  speed: Optional[float] = None) -> Dict[str, Any]:
     """``frames`` runtime frames with a new random goal direction every 3-8 s: bounded, finite, swimming?"""
-    from swimkit.runtime import Controller, World
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
     speed = _request(ctrl, speed)
-    world = World(projection=projection)
-    sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
     rng = np.random.default_rng(seed)
-    next_change, max_abs, nonfinite = 0, 0.0, 0
-    xy = np.zeros((frames + 1, 2))
-    xy[0] = world.root(sw)[:2]
-    for t in range(frames):
-        if t == next_change:
+    change = {"next": 0}
+
+    def command(world: Any, sw: int, t: int) -> None:
+        if t == change["next"]:
             world.set_direction(sw, *_unit(rng.uniform(-math.pi, math.pi)), speed)
-            next_change = t + int(rng.uniform(3, 8) * rate)
-        world.step(1.0 / rate)
-        st = world.state(sw)
-        nonfinite += int(not np.all(np.isfinite(st)))
-        max_abs = max(max_abs, float(np.abs(st).max()))
-        xy[t + 1] = world.root(sw)[:2]
-    stats = world.stats()
-    world.close()
+            change["next"] = t + int(rng.uniform(3, 8) * rate)
+
+    rec, stats = solo_run(ctrl, frames, command, projection=projection)
     ctrl.close()
+    after = rec.states[1:, 0]
+    xy = rec.root[:, 0, :2].astype(np.float64)
     step = np.linalg.norm(np.diff(xy, axis=0), axis=1) * rate
-    return {"frames": frames, "projection": projection, "nonfinite_frames": nonfinite, "max_abs_state": max_abs,
+    return {"frames": frames, "projection": projection,
+            "nonfinite_frames": int((~np.isfinite(after)).any(1).sum()), "max_abs_state": float(np.nanmax(np.abs(after), initial=0.0)),
             "mean_speed": float(step.mean()), "bound_resets": int(stats["bound_resets"]),
             "nonfinite_resets": int(stats["nonfinite_resets"]),
             "projected_fraction": float(stats["projected_states"]) / frames}
@@ -197,21 +189,13 @@ JOINT_BEAT_FACTORS = (0.5, 1.0, 1.25)  # of the nominal pace: where a shipped MM
 def joint_beat(model_path: str, speed: Optional[float] = None, seconds: float = 10.0) -> float:
     """Largest standard deviation of one joint angle (rad) over the second half of ``seconds`` straight
     ahead from the runtime's start state: near zero when the controller glides instead of swimming."""
-    from swimkit.runtime import Controller, World
     ctrl = Controller.load(model_path)
     rate = float(ctrl.info["control_rate_hz"])
-    world = World()
-    sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0)
-    world.set_direction(sw, 1.0, 0.0, _request(ctrl, speed))
+    pace = _request(ctrl, speed)
     steps = int(round(seconds * rate))
-    states = []
-    for _ in range(steps):
-        world.step(1.0 / rate)
-        states.append(np.array(world.state(sw)))
-    layout = L.body_state_layout(int(ctrl.info["joint_count"]))
-    world.close()
+    rec, _ = solo_run(ctrl, steps, lambda world, sw, t: world.set_direction(sw, 1.0, 0.0, pace) if t == 0 else None)
     ctrl.close()
-    return float(layout.get(np.array(states[steps // 2:]), L.JOINT_ANGLES).std(axis=0).max())
+    return float(rec.joints[1:, 0][steps // 2:].std(axis=0).max())
 
 
 def convergence_ok(student: List[Dict[str, Any]], teacher: List[Dict[str, Any]]) -> List[bool]:

@@ -7,6 +7,7 @@ velocities, and whether the runtime's feasible-domain projection changed the sta
 the same arrays, so every metric (``swimkit.evaluate.body``) reads them the same way.
 
     runtime_rollout   the runtime's loop: a World, its swimmers, commands at their times
+    solo_run          one swimmer alone in a world through that loop (the root-path evaluations use it)
     controller_scene  a solo scene in the runtime, every run side by side in one world (solo swimmers
                       without avoidance do not interact)
     teacher_scene     the same scene in the fluid through ``Teacher.drive`` (runs as one C++ batch)
@@ -39,6 +40,7 @@ class Record:
     joint_velocities: np.ndarray  # (T+1, M, n)
     projected: np.ndarray         # (T+1, M) the feasible-domain projection changed the state (runtime)
     end: np.ndarray               # (M,) the last step measured: a finished path ends its run there
+    states: Optional[np.ndarray] = None   # (T+1, M, state) the runtime's whole body state (contract layout)
 
     @property
     def steps(self) -> int:
@@ -53,11 +55,11 @@ class _Log:
     """Rows of a Record being filled, one per step."""
 
     def __init__(self) -> None:
-        self.rows: dict[str, list] = {k: [] for k in ("root", "links", "joints", "joint_velocities", "projected")}
+        self.rows: dict[str, list] = {}
 
     def add(self, **arrays: np.ndarray) -> None:
         for k, v in arrays.items():
-            self.rows[k].append(np.asarray(v))
+            self.rows.setdefault(k, []).append(np.asarray(v))
 
     def record(self, dt: float, end: Optional[np.ndarray] = None) -> Record:
         a = {k: np.stack(v) for k, v in self.rows.items()}
@@ -82,7 +84,7 @@ def runtime_rollout(world: World, ids: Sequence[int], joints: int, rate_hz: floa
                 finished[k] = t
         log.add(root=np.stack([world.root(i) for i in ids]), links=np.stack([world.links(i) for i in ids]),
                 joints=S.get(states, L.JOINT_ANGLES), joint_velocities=S.get(states, L.JOINT_VELOCITIES),
-                projected=np.array([t > 0 and "projected" in f for f in flags]))
+                projected=np.array([t > 0 and "projected" in f for f in flags]), states=states)
 
     read(0)
     for t in range(steps):
@@ -91,6 +93,21 @@ def runtime_rollout(world: World, ids: Sequence[int], joints: int, rate_hz: floa
         world.step(1.0 / rate_hz)
         read(t + 1)
     return log.record(1.0 / rate_hz, finished)
+
+
+def solo_run(ctrl: Controller, steps: int, command: Callable[[World, int, int], None], projection: bool = True,
+             state: Optional[Sequence[float]] = None) -> tuple[Record, dict]:
+    """One swimmer alone in a world, from the origin at heading 0 (from ``state``, else the state the
+    runtime gives a new swimmer): ``runtime_rollout`` with ``command(world, swimmer, t)`` before step t;
+    returns the record and the world's stats at the end."""
+    world = World(projection=projection)
+    try:
+        sw = world.add_swimmer(ctrl, 0.0, 0.0, 0.0, state=state)
+        rec = runtime_rollout(world, [sw], int(ctrl.info["joint_count"]), float(ctrl.info["control_rate_hz"]), steps,
+                              lambda t: command(world, sw, t))
+        return rec, world.stats()
+    finally:
+        world.close()
 
 
 def _runtime_command(world: World, swimmer: int, c: Command) -> None:
