@@ -271,6 +271,18 @@ def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.nd
     return np.linalg.norm(p - (a + ab * t[..., None]), axis=-1)
 
 
+def crossing_members(body: Body, links: np.ndarray) -> set[int]:
+    """The members (of link frames (M, links, 3) at one moment) whose capsules intersect another's."""
+    seg = body.segments(links)
+    r = body.capsules[:, 4]
+    out: set[int] = set()
+    for i, j in zip(*np.triu_indices(len(seg), 1)):
+        d = segment_distance(seg[i][:, None, 0], seg[i][:, None, 1], seg[j][None, :, 0], seg[j][None, :, 1])
+        if np.any(d < r[:, None] + r[None, :]):
+            out |= {int(i), int(j)}
+    return out
+
+
 def school_contacts(rec: Record, body: Body, circles: Sequence[tuple[float, float, float]],
                     half_planes: Sequence[tuple[float, float, float]]) -> dict[str, Any]:
     """Per frame (after the start-up): intersecting member pairs, members inside an obstacle (circles

@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
 
-from .body import Body  # noqa: E402
+from .body import Body, crossing_members  # noqa: E402
 from .rollout import Record  # noqa: E402
 
 ARC_POINTS = 8
@@ -46,7 +46,7 @@ def draw_outlines(ax, rec: Record, body: Body, every_s: float, members: Optional
     members = range(rec.members) if members is None else members
     colour = plt.get_cmap(cmap)
     step = max(1, int(round(every_s / rec.dt)))
-    polys, colours = [], []
+    polys, colours, heads = [], [], []
     for m in members:
         end = int(rec.end[m])
         ax.plot(rec.root[:end + 1, m, 0], rec.root[:end + 1, m, 1], color="0.6", lw=0.6, zorder=1)
@@ -54,7 +54,11 @@ def draw_outlines(ax, rec: Record, body: Body, every_s: float, members: Optional
             shape = capsule_polygons(body, rec.links[t, m])
             polys += shape
             colours += [colour(t / max(rec.steps, 1))] * len(shape)
+            heads.append(body.axis_points(body.segments(rec.links[t, m]))[0])
     ax.add_collection(PolyCollection(polys, facecolors=colours, edgecolors="k", linewidths=0.25, alpha=0.85, zorder=2))
+    if heads:   # the head of every outline: which way the body points
+        h = np.array(heads)
+        ax.plot(h[:, 0], h[:, 1], "o", color="k", ms=2.0, zorder=3)
     ax.set_aspect("equal")
     ax.autoscale_view()
 
@@ -93,17 +97,27 @@ def scene_strip(png: str | Path, body: Body, panels: Sequence[tuple[str, Record]
 
 def school_frames(png: str | Path, body: Body, rec: Record, times_s: Sequence[float], circles, half_planes,
                   view: tuple[float, float, float, float], title: str = "") -> str:
-    """The school at a few moments, one panel each, with the obstacles."""
-    fig, axes = plt.subplots(len(times_s), 1, figsize=(9.0, 3.6 * len(times_s)), squeeze=False)
+    """The school at a few moments, one panel each, zoomed on the members with the obstacles around;
+    members whose bodies intersect another's at that moment in red, the others orange; heads as dots."""
+    fig, axes = plt.subplots(len(times_s), 1, figsize=(8.0, 4.2 * len(times_s)), squeeze=False)
     for ax, ts in zip(axes[:, 0], times_s):
         t = min(rec.steps, int(round(ts / rec.dt)))
-        _scene_background(ax, circles, half_planes, view)
-        polys = [p for m in range(rec.members) for p in capsule_polygons(body, rec.links[t, m])]
-        ax.add_collection(PolyCollection(polys, facecolors="#f95738", edgecolors="k", linewidths=0.3, zorder=3))
-        ax.set_title(f"t = {t * rec.dt:.0f} s", fontsize=9)
+        xy = rec.links[t, :, :, :2].reshape(-1, 2)
+        lo, hi = xy.min(0) - body.length, xy.max(0) + body.length
+        _scene_background(ax, circles, half_planes, (max(view[0], lo[0]), min(view[1], hi[0]),
+                                                     max(view[2], lo[1]), min(view[3], hi[1])))
+        crossing = crossing_members(body, rec.links[t])
+        for m in range(rec.members):
+            shape = capsule_polygons(body, rec.links[t, m])
+            ax.add_collection(PolyCollection(shape, facecolors="#e00000" if m in crossing else "#f9a03f",
+                                             edgecolors="k", linewidths=0.3, zorder=3))
+            head = body.axis_points(body.segments(rec.links[t, m]))[0]
+            ax.plot(*head, "o", color="k", ms=2.0, zorder=4)
+        ax.set_title(f"t = {t * rec.dt:.0f} s: {len(crossing)} of {rec.members} bodies intersect another (red)",
+                     fontsize=9)
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / (3.6 * len(times_s))))
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / (4.2 * len(times_s))))
     fig.savefig(png, dpi=90)
     plt.close(fig)
     return str(png)
@@ -114,7 +128,7 @@ def _scene_background(ax, circles, half_planes, view) -> None:
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
-    ax.set_facecolor("#0d3b66")
+    ax.set_facecolor("#0d3b66")   # water
     for cx, cy, r in circles:
         ax.add_patch(plt.Circle((cx, cy), r, color="#c9a66b", zorder=1))
     for nx, ny, off in half_planes:   # solid where n·p < offset: walls along x or y only

@@ -76,6 +76,15 @@ def strip_interval(scene: str, length_m: float, pace: float) -> float:
     return max(STRIP_EVERY_S.get(scene, 1.5), STRIP_SPACING_BL * length_m / max(pace, 1e-3))
 
 
+def scene_caption(scene: Scene, pace: float) -> str:
+    """A film strip's words for its scene: what was asked."""
+    if "factor" in scene.meta:
+        return f"straight ahead at {scene.meta['factor']:g} x the pace ({scene.meta['factor'] * pace:.2f} m/s)"
+    return {"directions": f"16 directions from rest at {pace:.2f} m/s",
+            "commands": "a new direction (and speed) every 0.5-3 s",
+            "path": f"the designer path at {pace:.2f} m/s"}.get(scene.name, scene.name)
+
+
 def is_controller(model: str | Path) -> bool:
     return str(model).endswith(".onnx")
 
@@ -211,8 +220,8 @@ def evaluate_model(model: str | Path, out: str | Path, teacher: Optional[str] = 
         if settings.strips:
             entry["film_strip"] = filmstrip.scene_strip(
                 out / f"{s.name}.png", body, panels, strip_interval(s.name, body.length, pace),
-                title=f"{swimmer} {kind.replace('_', ' ')}: {s.name.replace('_', ' ')} (pace {pace:.2f} m/s); "
-                      "colour is time", path=designer_path() if s.name == "path" else None)
+                title=f"{swimmer} {kind.replace('_', ' ')}: {scene_caption(s, pace)}; colour is time, dots are heads",
+                path=designer_path() if s.name == "path" else None)
         card["scenes"][s.name] = entry
         yield rows[-1]
     if controller:
