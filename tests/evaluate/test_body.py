@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from swimkit.evaluate.body import (Body, Novelty, point_segment_distance, scene_metrics, school_contacts,
+from swimkit.evaluate.body import (Body, Novelty, crossing_members, point_segment_distance, scene_metrics, school_contacts,
                                    segment_distance)
 from swimkit.evaluate.rollout import Record
 from swimkit.evaluate.scenes import COMMAND_GAP_S, COMMAND_SPEED, command_sequence, path_direction, solo_scenes
@@ -101,6 +101,7 @@ def test_school_contacts_count_crossings_obstacles_and_lost_members():
     assert 0 < c["inside_obstacle_frames"] < c["frames"]
     c = school_contacts(apart, body, [], [(0.0, 1.0, 0.5)])     # solid below y = 0.5: member 0 is in it
     assert c["inside_obstacle_member_frames_share"] == pytest.approx(0.5)
+    assert crossing_members(body, overlapping.links[0]) == {0, 1} and crossing_members(body, apart.links[0]) == set()
     far = chain_record(body, (0.2, 0.0), 0.0, members=2, offsets=[(0, 0), (0, 10.0)])
     assert school_contacts(far, body, [], [])["lost_members"] == 2
 
