@@ -19,9 +19,10 @@ def compare(run: str, onnx_path: str, held: bool, steps: int):
     from swimkit.dataset import schema as DS
     from swimkit.distil.direct import dataset_controls
     from swimkit.distil.export import onnx_vs_torch_parts
+    from swimkit.distil.run_folder import run_dataset
     from swimkit.distil.train_dd import load_model
     meta = json.load(open(f"{run}/config.json"))
-    ds = DS.load_dataset(meta["config"]["dataset"])
+    ds = run_dataset(meta)
     controls = dataset_controls(ds)
     parts = onnx_vs_torch_parts(load_model(run), onnx_path, ds.frames[DS.STATE][0],
                                 controls[0] if held else controls[:steps], steps)

@@ -1,4 +1,5 @@
-"""Motion datasets (swimkit.dataset): content, reproducibility, resuming, Ray, and bad input.
+"""Motion datasets (swimkit.dataset): content, reproducibility, resuming, Ray, and bad input (an
+incomplete dataset, the leftovers of a killed run, a cluster that cannot be joined).
 
 Tiny datasets at a coarse grid of the shipped five_link gait policy in the fluid; the full-size
 runs are `swimkit make-dataset` / `make datasets` (docs/dataset.md).
@@ -6,6 +7,8 @@ runs are `swimkit make-dataset` / `make datasets` (docs/dataset.md).
 from __future__ import annotations
 
 import json
+import os
+import re
 import shutil
 from pathlib import Path
 
@@ -21,6 +24,7 @@ ROOT = Path(__file__).resolve().parents[2]
 # The teacher these mechanics tests were written around: the simplified-hydrodynamics policy (fixed; the
 # shipped gait_policy.pt is replaced whenever a better one is published).
 POLICY = str(ROOT / "models" / "five_link" / "gait_policy_simplified.pt")
+DEAD_PID = 2 ** 22 + 1   # above Linux's largest process id: the writer of a temporary file that is gone
 
 
 def tiny(**kw) -> DatasetSettings:
@@ -248,3 +252,95 @@ def test_resuming_without_sims_keeps_the_folders_own(made, tmp_path):
     s = _settings(args("--out", str(out), "--policy", POLICY, "--grid", "24", "--frames", "360",
                        "--shard-frames", "180", "--min-episode-s", "1", "--max-episode-s", "2", "--seed", "5"))
     assert generate(s, out, threads=2, progress=False)["new_frames"] == 0
+
+
+def _killed_after_one_shard(made, folder: Path) -> Path:
+    """The fixture's dataset as a run killed after its first shard leaves it: shard 0, and a manifest
+    listing it and saying the dataset is not complete."""
+    out, _ = made
+    folder.mkdir()
+    shutil.copy(out / S.shard_name(0), folder / S.shard_name(0))
+    m = json.loads((out / S.MANIFEST).read_text())
+    m["shards"], m["complete"] = m["shards"][:1], False
+    (folder / S.MANIFEST).write_text(json.dumps(m))
+    return folder
+
+
+def test_an_incomplete_dataset_is_refused_unless_asked(made, tmp_path, capsys):
+    """load_dataset and dataset-report refuse a dataset whose manifest is not complete, naming the folder
+    and how many shards are missing; allow_incomplete / --allow-incomplete read the shards there."""
+    from swimkit.cli import main
+    part = _killed_after_one_shard(made, tmp_path / "part")
+    missing = rf"{re.escape(str(part))}: an incomplete dataset \(1 of its 2 shards are missing"
+    with pytest.raises(S.DatasetError, match=missing):
+        S.load_dataset(part)
+    ds = S.load_dataset(part, allow_incomplete=True)
+    assert ds.num_frames == made[1]["shards"][0]["frames"] < made[1]["summary"]["frames_kept"]
+    with pytest.raises(SystemExit, match="dataset-report: " + missing + r".*--allow-incomplete"):
+        main(["dataset-report", str(part)])
+    assert not (part / "report").exists()
+    capsys.readouterr()
+    main(["dataset-report", str(part), "--allow-incomplete"])
+    row = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert row["complete"] is False and row["shards"] == 1 and (part / "report" / "discards.png").is_file()
+    # a manifest written before the flag existed (no "complete") reads as before
+    m = json.loads((made[0] / S.MANIFEST).read_text())
+    del m["complete"]
+    old = tmp_path / "old"
+    shutil.copytree(made[0], old)
+    (old / S.MANIFEST).write_text(json.dumps(m))
+    assert S.load_dataset(old).num_frames == made[1]["summary"]["frames_kept"]
+
+
+def test_a_resume_removes_the_temporaries_of_killed_writes_and_nothing_else(made, tmp_path):
+    """A killed shard or manifest write leaves ``.<name>.tmp<pid>`` (swimkit.files.atomic_write_bytes); the
+    next run in the folder removes those, and keeps every file that only looks like one: another name,
+    a pid that is no number, no leading dot, a writer still running, a sub-folder's."""
+    folder = tmp_path / "ds"
+    shutil.copytree(made[0], folder)
+    stale = [f".{S.shard_name(1)}.tmp{DEAD_PID}", f".{S.MANIFEST}.tmp{DEAD_PID}", f".{S.shard_name(7)}.tmp{DEAD_PID}"]
+    look_alikes = [f".{S.shard_name(1)}.tmp{os.getppid()}", f".{S.shard_name(1)}.tmpx", f"{S.shard_name(1)}.tmp{DEAD_PID}",
+                   f".{S.shard_name(1)}.tmp{DEAD_PID}.bak", f".notes.txt.tmp{DEAD_PID}", f".shard-1.npz.tmp{DEAD_PID}",
+                   f"report/.{S.MANIFEST}.tmp{DEAD_PID}"]
+    (folder / "report").mkdir()
+    for name in stale + look_alikes:
+        (folder / name).write_bytes(b"half")
+    m = generate(tiny(), folder, threads=1, progress=False)
+    assert m["complete"] and m["new_frames"] == 0
+    assert [n for n in stale if (folder / n).exists()] == []
+    assert [n for n in look_alikes if (folder / n).read_bytes() != b"half"] == []
+    assert all((folder / sh["file"]).read_bytes() == (made[0] / sh["file"]).read_bytes() for sh in m["shards"])
+
+
+def test_a_cluster_that_cannot_be_joined_leaves_no_folder_and_is_named(tmp_path, monkeypatch):
+    """--ray ADDRESS: a cluster that cannot be joined stops the run before its folder exists; one that
+    refuses this process's authentication (Ray 2.60's token default) is named as such, with the fix.
+    Ray retries an address nothing answers at for minutes, so those failures are Ray's own errors, raised
+    by a stand-in for ray.init (no network); a malformed address goes through Ray itself."""
+    ray = pytest.importorskip("ray")
+    from swimkit.cluster import ClusterError
+    assert not ray.is_initialized()
+    with pytest.raises(ClusterError, match="not a Ray address"):
+        generate(tiny(), tmp_path / "bad", ray_address="127.0.0.1:notaport", progress=False)
+    assert not (tmp_path / "bad").exists()
+
+    def ray_fails(cause: str):
+        def init(*args, address=None, **kw):   # what ray.init(address=...) raises (Ray 2.60)
+            raise ConnectionError(f"Failed to connect to Ray cluster at {address}") from RuntimeError(cause)
+        return init
+    monkeypatch.setattr(ray, "init", ray_fails("Failed to connect to GCS. Last connection error: TimedOut: Timed "
+                                               "out while waiting for GCS to become available."))
+    with pytest.raises(ClusterError, match=r"--ray unreachable\.invalid:6379: no Ray cluster reachable there"):
+        generate(tiny(), tmp_path / "new", ray_address="unreachable.invalid:6379", progress=False)
+    assert not (tmp_path / "new").exists()
+    monkeypatch.setattr(ray, "init", ray_fails(
+        "Failed to connect to GCS. Last connection error: Traceback (most recent call last):\n"
+        "ray.exceptions.AuthenticationError: RPC error: InvalidAuthToken: Authentication token is missing or "
+        "incorrect. Note: RAY_AUTH_MODE is currently 'disabled' (not 'token')."))
+    mine = tmp_path / "mine"
+    mine.mkdir()   # a folder that was there before the run stays
+    with pytest.raises(ClusterError, match=r"did not authenticate this process.*token authentication on by default"
+                                           r".*RAY_AUTH_MODE=disabled on every node.*RAY_AUTH_TOKEN") as e:
+        generate(tiny(), mine, ray_address="head.invalid:6379", progress=False)
+    assert "no Ray cluster reachable" not in str(e.value)
+    assert mine.is_dir() and list(mine.iterdir()) == []

@@ -7,8 +7,12 @@ next what it needs, and that training, resuming and the evaluation maths behave.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
+import os
+import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +35,7 @@ ROOT = Path(__file__).resolve().parents[2]
 # shipped gait_policy.pt is replaced whenever a better one is published).
 POLICY = str(ROOT / "models" / "five_link" / "gait_policy_simplified.pt")
 LIB = ROOT / "build" / "runtime" / "libswimkit.so"
+DEAD_PID = 2 ** 22 + 1   # above Linux's largest process id: the writer of a temporary file that is gone
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +57,6 @@ def test_training_logs_and_resumes_exactly(chain, tmp_path):
     assert float(rows[0]["rollout_prob"]) < float(rows[-1]["rollout_prob"]) == pytest.approx(0.5)
     assert any(p.name.startswith("events") for p in (tmp / "run" / "tb").iterdir())
     # stop at 20 steps, resume to 30: same weights as the uninterrupted run
-    import dataclasses
     part = dataclasses.replace(cfg, out=str(tmp_path / "part"))
     assert train(part, progress=False, for_steps=13)["partial"]  # stopped mid-way, between evaluations
     train(part, resume=True, progress=False)
@@ -66,6 +70,52 @@ def test_training_logs_and_resumes_exactly(chain, tmp_path):
     stale = dataclasses.replace(part, batch=9, steps=10, eval_every=10)
     assert train(stale, resume=True, progress=False, restart_stale=True)["steps"] == 10
     assert (tmp_path / "part.stale-1" / "checkpoint.pt").is_file()
+
+
+def test_distil_dd_refuses_an_incomplete_dataset_unless_asked(chain, tmp_path):
+    """A dataset whose make-dataset run has not finished (manifest ``complete: false``): distil-dd stops
+    naming it and its missing shards, before making a run folder; --allow-incomplete trains on it and the
+    run records that it was allowed."""
+    from swimkit.cli import main
+    tmp = chain[0]
+    part = tmp_path / "ds"
+    shutil.copytree(tmp / "ds", part)
+    m = json.loads((part / DS.MANIFEST).read_text())
+    m["settings"]["frames"], m["complete"] = 2 * m["settings"]["frames"], False   # a second shard never came
+    (part / DS.MANIFEST).write_text(json.dumps(m))
+    args = ["distil-dd", "--dataset", str(part), "--out", str(tmp_path / "run"), "--hidden", "8", "--encoder", "8",
+            "--window", "12", "--warmup", "2", "--tbptt", "4", "--batch", "2", "--steps", "2", "--eval-every", "2",
+            "--quiet"]
+    with pytest.raises(SystemExit, match=rf"distil-dd: {re.escape(str(part))}: an incomplete dataset \(1 of its 2 shards are "
+                                         rf"missing.*--allow-incomplete"):
+        main(args)
+    assert not (tmp_path / "run").exists()
+    main(args + ["--allow-incomplete"])
+    meta = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert meta["allow_incomplete"] is True and (tmp_path / "run" / "model.pt").is_file()
+    # what is made from the run (export) reads the dataset as its training did; a run that was not asked refuses
+    from swimkit.distil.run_folder import run_dataset
+    assert run_dataset(meta).num_frames == DS.load_dataset(tmp / "ds").num_frames
+    with pytest.raises(DS.DatasetError, match="1 of its 2 shards are missing"):
+        run_dataset({**meta, "allow_incomplete": False})
+
+
+def test_a_resume_removes_the_temporaries_of_killed_checkpoint_writes(chain, tmp_path):
+    """A write killed before its rename leaves ``.<name>.tmp<pid>`` in the run folder; --resume removes
+    those of the run's own files and keeps whatever only looks like one."""
+    tmp, cfg, _ = chain
+    run = tmp_path / "run"
+    shutil.copytree(tmp / "run", run)
+    stale = [f".checkpoint.pt.tmp{DEAD_PID}", f".model.pt.tmp{DEAD_PID}", f".train.csv.tmp{DEAD_PID}"]
+    look_alikes = [f".checkpoint.pt.tmp{os.getppid()}", f"checkpoint.pt.tmp{DEAD_PID}", ".checkpoint.pt.tmpx",
+                   f".checkpoint.pt.tmp{DEAD_PID}.keep", f".notes.txt.tmp{DEAD_PID}", f"tb/.checkpoint.pt.tmp{DEAD_PID}"]
+    for name in stale + look_alikes:
+        (run / name).write_bytes(b"half")
+    train(dataclasses.replace(cfg, out=str(run)), resume=True, progress=False)
+    assert [n for n in stale if (run / n).exists()] == []
+    assert [n for n in look_alikes if (run / n).read_bytes() != b"half"] == []
+    assert all(torch.equal(a, b) for a, b in zip(load_model(run).state_dict().values(),
+                                                 load_model(tmp / "run").state_dict().values()))
 
 
 def test_export_conforms_and_onnx_runtime_matches_torch(chain, tmp_path, distil_study):

@@ -7,8 +7,11 @@ The full-size runs are `make mm-all` (docs/motion_matching.md).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
+import os
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +34,7 @@ ROOT = Path(__file__).resolve().parents[2]
 # shipped gait_policy.pt is replaced whenever a better one is published).
 POLICY = str(ROOT / "models" / "five_link" / "gait_policy_simplified.pt")
 LIB = ROOT / "build" / "runtime" / "libswimkit.so"
+DEAD_PID = 2 ** 22 + 1   # above Linux's largest process id: the writer of a temporary file that is gone
 
 
 @pytest.fixture(scope="module")
@@ -98,6 +102,40 @@ def test_trajectory_features_are_the_root_path_in_the_root_frame(chain):
     assert len(np.unique(np.round(speeds, 6))) > 1 and np.ptp(speeds[same]) < 1e-6
     with pytest.raises(ValueError, match="direction_speed"):
         M.trajectory_features(ds, direction_speed="fast")
+
+
+def test_mm_resume_and_train_phase_remove_killed_writes_and_refuse_an_incomplete_dataset(chain, tmp_path):
+    """distil-mm --resume and train-phase (which starts over) remove the temporary files killed writes of
+    their own files left (``.checkpoint.pt.tmp<pid>``, ``.model.pt.tmp<pid>``), nothing else; both refuse
+    an incomplete dataset unless asked."""
+    tmp, _, cfg, _ = chain
+    look_alikes = [f".model.pt.tmp{os.getppid()}", f"model.pt.tmp{DEAD_PID}", ".model.pt.tmpx", f".notes.tmp{DEAD_PID}"]
+    run = tmp_path / "run"
+    shutil.copytree(tmp / "run", run)
+    for name in [f".checkpoint.pt.tmp{DEAD_PID}", f".config.json.tmp{DEAD_PID}"] + look_alikes:
+        (run / name).write_bytes(b"half")
+    train(dataclasses.replace(cfg, out=str(run)), resume=True, progress=False)
+    assert sorted(p.name for p in run.iterdir() if ".tmp" in p.name) == sorted(look_alikes)
+    phase = tmp_path / "phase"
+    phase.mkdir()
+    for name in [f".model.pt.tmp{DEAD_PID}"] + look_alikes:
+        (phase / name).write_bytes(b"half")
+    pcfg = PhaseConfig(str(tmp / "ds"), str(phase), channels=2, window=11, hidden=4, kernel=3, batch=4, steps=2,
+                       eval_every=2)
+    train_phase(pcfg, progress=False)
+    assert sorted(p.name for p in phase.iterdir() if ".tmp" in p.name) == sorted(look_alikes)
+    part = tmp_path / "ds"
+    shutil.copytree(tmp / "ds", part)
+    m = json.loads((part / DS.MANIFEST).read_text())
+    m["settings"]["frames"], m["complete"] = 3 * m["settings"]["frames"], False
+    (part / DS.MANIFEST).write_text(json.dumps(m))
+    with pytest.raises(DS.DatasetError, match=r"2 of its 3 shards are missing"):
+        train_phase(dataclasses.replace(pcfg, dataset=str(part)), progress=False)
+    with pytest.raises(DS.DatasetError, match=r"2 of its 3 shards are missing"):
+        train(dataclasses.replace(cfg, dataset=str(part), out=str(tmp_path / "mm")), progress=False)
+    assert not (tmp_path / "mm").exists()
+    assert train_phase(dataclasses.replace(pcfg, dataset=str(part)), progress=False,
+                       allow_incomplete=True)["steps"] == 2
 
 
 def test_path_share_picks_the_designer_kind_per_window(chain):

@@ -62,6 +62,22 @@ def test_resume_drops_log_rows_past_the_checkpoint(tmp_path):
     assert len(rows) == 1 + 3 and all(r.count(",") == rows[0].count(",") for r in rows)
 
 
+def test_resume_removes_the_temporaries_of_killed_checkpoint_writes(tmp_path):
+    """A checkpoint write killed before its rename leaves ``.checkpoint.pt.tmp<pid>``: the resumed run
+    removes it (and those of its other files), and keeps every file that only looks like one."""
+    dead = 2 ** 22 + 1   # above Linux's largest process id: a writer that is gone
+    train(reach_cfg(tmp_path, 256), progress=False, export=False, plot=False, log=lambda m: None)
+    stale = [f".checkpoint.pt.tmp{dead}", f".progress.csv.tmp{dead}"]
+    look_alikes = [f".checkpoint.pt.tmp{os.getppid()}", f"checkpoint.pt.tmp{dead}", ".checkpoint.pt.tmpx",
+                   f".policy_notes.txt.tmp{dead}"]
+    for name in stale + look_alikes:
+        (tmp_path / name).write_bytes(b"half")
+    train(reach_cfg(tmp_path, 256 * 2), resume=True, progress=False, export=False, plot=False, log=lambda m: None)
+    assert [n for n in stale if (tmp_path / n).exists()] == []
+    assert [n for n in look_alikes if (tmp_path / n).read_bytes() != b"half"] == []
+    assert load_checkpoint(tmp_path / "checkpoint.pt")["learner"]["global_step"] == 256 * 2
+
+
 def test_atomic_write_keeps_old_file_when_interrupted(tmp_path, monkeypatch):
     p = tmp_path / "f.bin"
     atomic_write_bytes(p, b"old")

@@ -25,13 +25,41 @@ def available_cores() -> int:
 
 
 class ClusterError(RuntimeError):
-    """No Ray to run on: the package is missing, or the address is empty or unreachable."""
+    """No Ray to run on: the package is missing, or the address is empty, unreachable or refuses us."""
+
+
+# What Ray says, somewhere in the chain of a failed connection, when the cluster wants a token this
+# process did not send (Ray 2.60: the driver's ConnectionError comes from a RuntimeError whose text
+# holds the GCS client's ray.exceptions.AuthenticationError, "InvalidAuthToken").
+_AUTH_SIGNS = ("AuthenticationError", "InvalidAuthToken", "Unauthenticated", "UNAUTHENTICATED",
+               "authentication token")
+
+AUTH_HELP = ("Ray 2.60 turns token authentication on by default (a head started by `ray start --head` "
+             "where ~/.ray/auth_token exists, or by ray.init), and a process that joins by address sends "
+             "no token unless told. On a trusted local network set RAY_AUTH_MODE=disabled on every node "
+             "before `ray start` and for this command; or keep the tokens: RAY_AUTH_MODE=token and the head's "
+             "token (`ray get-auth-token` there) as RAY_AUTH_TOKEN or in ~/.ray/auth_token, on every node and "
+             "here (docs/dataset.md, Ray)")
+
+
+def _refused_authentication(error: BaseException) -> bool:
+    """Whether a failed connection's error, or one it came from, is Ray's authentication error."""
+    seen = set()
+    e: Optional[BaseException] = error
+    while e is not None and id(e) not in seen:
+        seen.add(id(e))
+        if type(e).__name__ == "AuthenticationError" or any(s in str(e) for s in _AUTH_SIGNS):
+            return True
+        e = e.__cause__ or e.__context__
+    return False
 
 
 def connect(address: str, num_cpus: Optional[int] = None) -> Any:
     """The ``ray`` module, connected: ``address`` ``"local"`` starts a local instance of ``num_cpus``
     CPUs (default: every available core), another address joins that cluster. A Ray already
-    initialised in this process (e.g. by a test or a notebook) is used as it is."""
+    initialised in this process (e.g. by a test or a notebook) is used as it is. ClusterError when it
+    cannot join: a cluster that refused this process's authentication token says so and how to fix it
+    (``AUTH_HELP``); note that Ray retries an address nothing answers at for minutes before giving up."""
     if not address:
         raise ClusterError("--ray: give 'local' or the HOST:PORT of a Ray cluster's head")
     try:
@@ -44,8 +72,13 @@ def connect(address: str, num_cpus: Optional[int] = None) -> Any:
         else:
             try:
                 ray.init(address=address, log_to_driver=False)
-            except ConnectionError as e:
+            except (ConnectionError, RuntimeError, ray.exceptions.RayError) as e:
+                if _refused_authentication(e):
+                    raise ClusterError(f"--ray {address}: the Ray cluster there did not authenticate this "
+                                       f"process (no or another token). {AUTH_HELP}") from None
                 raise ClusterError(f"--ray {address}: no Ray cluster reachable there ({e})") from None
+            except ValueError as e:
+                raise ClusterError(f"--ray {address}: not a Ray address, give HOST:PORT ({e})") from None
     return ray
 
 

@@ -41,7 +41,7 @@ def _make(a: argparse.Namespace) -> None:
 def _report(a: argparse.Namespace) -> None:
     from .report import write_report
     try:
-        print(json.dumps(write_report(a.dataset, a.out)))
+        print(json.dumps(write_report(a.dataset, a.out, allow_incomplete=a.allow_incomplete)))
     except DatasetError as e:
         sys.exit(f"dataset-report: {e}")
 
@@ -80,6 +80,8 @@ def add_subcommands(sub: Any) -> None:
     r = sub.add_parser("dataset-report", help="plots of a dataset's distributions (speed per angle, joints, discards)")
     r.add_argument("dataset")
     r.add_argument("--out", default=None, help="folder for the PNGs (default <dataset>/report)")
+    r.add_argument("--allow-incomplete", action="store_true",
+                   help="report a dataset whose make-dataset run has not finished (refused without)")
     r.set_defaults(func=_report)
 
     b = sub.add_parser("bench-dataset", help="dataset generation against bench-sim's 2-thread batch (JSON lines)")

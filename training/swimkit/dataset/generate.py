@@ -21,7 +21,10 @@ and its index (seeds derive from both; torch runs one thread), not on threads, o
 in, or on Ray: ``--ray`` hands shards to Ray tasks and writes what they return.
 
 Resuming is by shard: a shard file is complete by construction (written under a temporary name, then
-renamed), so a restart keeps every shard whose content matches the settings and makes the rest.
+renamed), so a restart keeps every shard whose content matches the settings and makes the rest, and
+removes the temporary files a killed write left (``swimkit.files.remove_stale_temporaries``: a shard's or
+the manifest's only). With ``--ray ADDRESS`` the cluster is joined before the folder is made, and a
+folder this run made is removed again when the run fails before writing anything into it.
 """
 from __future__ import annotations
 
@@ -38,7 +41,7 @@ import numpy as np
 
 from swimkit import cluster
 from swimkit import layouts as L
-from swimkit.files import atomic_write_bytes
+from swimkit.files import atomic_write_bytes, remove_stale_temporaries
 from swimkit.gait.teacher import Teacher, TeacherError
 
 from . import schema as S
@@ -362,7 +365,6 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
              command: Optional[List[str]] = None, progress: bool = True,
              on_shard: Optional[Callable[[int], None]] = None) -> Dict[str, Any]:
     """Make (or finish) the dataset in ``out``; returns the manifest."""
-    from tqdm import tqdm
     from swimkit.simulate.swimmer_config import load_swimmer
 
     settings.check()
@@ -372,19 +374,43 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
     speed_range = S.as_speed_range(teacher.run_config.get("speed_range"))
     speed = speed_range is not None
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     if (out / S.MANIFEST).is_file():
         old = S.read_manifest(out)
         if old["schema"]["swimmer"] != settings.swimmer:
             raise S.DatasetError(f"{out / S.MANIFEST}: a dataset of {old['schema']['swimmer']!r}, this run makes "
                                  f"{settings.swimmer!r}; use another --out")
-    from swimkit.simulate.simulation import SimSettings
-    dt = SimSettings().control_dt
     done: Dict[int, Dict[str, np.ndarray]] = {}
     for k in range(settings.num_shards):
         arrays = _shard_ok(out / S.shard_name(k), spec, settings.content_key(policy_sha, k), k, speed)
         if arrays is not None:
             done[k] = arrays
+    remove_stale_temporaries(out, S.written_here)
+    todo = [k for k in range(settings.num_shards) if k not in done]
+    # Join the cluster before the folder exists: an unreachable one leaves no empty folder behind.
+    ray = cluster.connect(ray_address, num_cpus=threads) if ray_address is not None and todo else None
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        return _write(settings, out, spec, teacher, policy_bytes, policy_sha, speed_range, done, todo, ray, threads,
+                      command, progress, on_shard)
+    except BaseException:
+        if created:
+            try:
+                out.rmdir()  # only while empty: this run made it and wrote nothing
+            except OSError:
+                pass
+        raise
+
+
+def _write(settings: DatasetSettings, out: Path, spec: Any, teacher: Teacher, policy_bytes: bytes, policy_sha: str,
+           speed_range: Any, done: Dict[int, Dict[str, np.ndarray]], todo: List[int], ray: Any, threads: int,
+           command: Optional[List[str]], progress: bool, on_shard: Optional[Callable[[int], None]]) -> Dict[str, Any]:
+    """``generate``'s writing part: make the shards ``todo`` (through ``ray`` when connected) into ``out``
+    beside the ``done`` ones, and the manifest after each."""
+    from tqdm import tqdm
+    from swimkit.simulate.simulation import SimSettings
+    speed = speed_range is not None
+    dt = SimSettings().control_dt
     t_start = time.perf_counter()
     new_frames = 0
 
@@ -413,15 +439,13 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
         if on_shard:
             on_shard(k)
 
-    todo = [k for k in range(settings.num_shards) if k not in done]
     already = sum(int(a[S.STATE].shape[0]) for a in done.values())
     with tqdm(total=settings.frames, initial=already, unit="frame", desc=f"dataset {settings.swimmer}",
               disable=not progress, file=sys.stderr) as bar:
-        if ray_address is None:
+        if ray is None:
             for k in todo:
                 finished(k, make_shard(settings, k, policy_bytes, threads), bar)
         else:
-            ray = cluster.connect(ray_address, num_cpus=threads)
             ref = ray.put(policy_bytes)
             for k, data, error in cluster.results(make_shard, {k: (settings, k, ref, 1) for k in todo}):
                 if error is not None:

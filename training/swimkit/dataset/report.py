@@ -6,7 +6,8 @@
     speed_tracking.png    speed-conditioned policies only: speed toward the goal of every kept episode
                           against the desired speed it was asked for, with the mean per desired-speed bin
 
-and returns a dict of the numbers drawn, for the command's JSON line.
+and returns a dict of the numbers drawn, for the command's JSON line (with ``complete``: whether every
+shard was there; an incomplete dataset is reported only when asked, ``--allow-incomplete``).
 """
 from __future__ import annotations
 
@@ -35,13 +36,15 @@ def _save(fig: Any, ax: Any, path: Path, title: str, ylabel: str, legend: bool =
     plt.close(fig)
 
 
-def write_report(folder: str | Path, out: str | Path | None = None) -> Dict[str, Any]:
+def write_report(folder: str | Path, out: str | Path | None = None, allow_incomplete: bool = False) -> Dict[str, Any]:
+    """The pictures of the dataset in ``folder`` (in ``out``, default ``<folder>/report``); an incomplete
+    dataset is refused unless ``allow_incomplete`` (``S.load_dataset``)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from swimkit.simulate.swimmer_config import load_swimmer
 
-    ds = S.load_dataset(folder)
+    ds = S.load_dataset(folder, allow_incomplete=allow_incomplete)
     out = Path(out) if out else ds.folder / "report"
     out.mkdir(parents=True, exist_ok=True)
     spec = load_swimmer(ds.manifest["schema"]["swimmer"])
@@ -79,7 +82,8 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Dict[str,
         ax.text(x, v, str(v), ha="center", va="bottom", fontsize=8)
     _save(fig, ax, out / "discards.png", f"{spec.name}: episode outcomes", "episodes", legend=False)
     pictures = ["speed_per_angle.png", "joint_ranges.png", "discards.png"]
-    result = {"dataset": str(ds.folder), "swimmer": spec.name, "frames_kept": ds.num_frames,
+    result = {"dataset": str(ds.folder), "swimmer": spec.name, "complete": bool(ds.manifest.get("complete", True)),
+              "shards": S.shard_count(ds.manifest)[0], "frames_kept": ds.num_frames,
               "episodes": int(kept.size), "episodes_by_reason": counts,
               "mean_speed_per_30deg": [None if np.isnan(b) else round(b, 4) for b in binned],
               "joint_angle_min": angles.min(0).round(3).tolist(), "joint_angle_max": angles.max(0).round(3).tolist()}

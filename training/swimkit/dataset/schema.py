@@ -7,6 +7,9 @@ A dataset is a folder:
     shard-00000.npz ...  one ``.npz`` per shard, written under a temporary name and renamed into place,
                          so a file with a shard's name is always complete
 
+The manifest says whether every shard the settings ask for is there (``complete``); ``load_dataset``
+refuses a dataset that is not, unless asked (``allow_incomplete``, the commands' ``--allow-incomplete``).
+
 Per-frame columns (``FRAME_COLUMNS``) are named after ``swimkit.layouts``: frame ``t`` holds the body's
 contract state ``s_t`` (``layouts.body_state_layout``), the command and the action taken from it, and the
 reward of the step ``t -> t+1``. Frames of one ``chain`` are consecutive control steps; a new chain starts
@@ -31,6 +34,7 @@ import hashlib
 import io
 import json
 import os
+import re
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -158,6 +162,15 @@ def shard_name(index: int) -> str:
     return f"{SHARD_PREFIX}{index:05d}{SHARD_SUFFIX}"
 
 
+_SHARD_NAME = re.compile(re.escape(SHARD_PREFIX) + r"[0-9]{5,}" + re.escape(SHARD_SUFFIX))
+
+
+def written_here(name: str) -> bool:
+    """Whether a dataset folder's stage writes a file of this name (a shard or the manifest): the
+    temporary files of those writes are the ones a resumed run removes."""
+    return name == MANIFEST or _SHARD_NAME.fullmatch(name) is not None
+
+
 def shard_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
     """An ``.npz`` (readable by ``numpy.load``) whose bytes depend only on the arrays: entries sorted,
     timestamps fixed. numpy's own ``savez`` stamps the current time into every entry."""
@@ -256,14 +269,41 @@ def read_manifest(folder: Path) -> Dict[str, Any]:
     return m
 
 
-def load_dataset(folder: str | Path, swimmer: str | None = None) -> Dataset:
-    """Read a dataset folder; ``swimmer`` (if given) must be the one it was made for."""
+def shard_count(manifest: Mapping[str, Any]) -> Tuple[int, int | None]:
+    """(shards present, shards its settings ask for; None where the manifest states no settings)."""
+    present = len(manifest.get("shards", []))
+    st = manifest.get("settings", {})
+    try:
+        wanted = -(-int(st["frames"]) // int(st["shard_frames"]))
+    except (KeyError, TypeError, ValueError, ZeroDivisionError):
+        wanted = None
+    return present, wanted
+
+
+def check_complete(folder: Path, manifest: Mapping[str, Any]) -> None:
+    """DatasetError naming the folder, and how many shards are missing, unless the manifest says the
+    dataset is complete (a manifest without the key predates it: complete)."""
+    if manifest.get("complete", True):
+        return
+    present, wanted = shard_count(manifest)
+    missing = (f"{wanted - present} of its {wanted} shards are missing" if wanted is not None
+               else f"it holds {present} shards, not all its settings ask for")
+    raise DatasetError(f"{folder}: an incomplete dataset ({missing}: a make-dataset run stopped early); run "
+                       f"the same make-dataset command again to finish it, or pass --allow-incomplete to use "
+                       f"the {present} shards there")
+
+
+def load_dataset(folder: str | Path, swimmer: str | None = None, allow_incomplete: bool = False) -> Dataset:
+    """Read a dataset folder; ``swimmer`` (if given) must be the one it was made for. A dataset whose
+    manifest is not ``complete`` is refused (``check_complete``) unless ``allow_incomplete``."""
     from swimkit.simulate.swimmer_config import load_swimmer
     folder = Path(folder)
     m = read_manifest(folder)
     name = m["schema"]["swimmer"]
     if swimmer is not None and swimmer != name:
         raise DatasetError(f"{folder / MANIFEST}: a dataset of {name!r}, not of {swimmer!r}")
+    if not allow_incomplete:
+        check_complete(folder, m)
     spec = load_swimmer(name)
     speed_range = speed_range_of(m)
     if m["schema"] != schema_description(spec, speed_range, m["schema"]["version"]):

@@ -26,7 +26,8 @@ def _train(a: argparse.Namespace) -> None:
                    seed=a.seed)
     try:
         print(json.dumps(train(cfg, resume=a.resume, progress=not a.quiet, command=["swimkit"] + sys.argv[1:],
-                               for_steps=a.for_steps, restart_stale=a.restart_stale)))
+                               for_steps=a.for_steps, restart_stale=a.restart_stale,
+                               allow_incomplete=a.allow_incomplete)))
     except (DatasetError, ValueError) as e:
         sys.exit(f"distil-dd: {e}")
 
@@ -37,7 +38,8 @@ def _train_phase(a: argparse.Namespace) -> None:
                       window=a.window, hidden=a.hidden, kernel=a.kernel, batch=a.batch, steps=a.steps, lr=a.lr,
                       seed=a.seed)
     try:
-        print(json.dumps(train_phase(cfg, progress=not a.quiet, command=["swimkit"] + sys.argv[1:])))
+        print(json.dumps(train_phase(cfg, progress=not a.quiet, command=["swimkit"] + sys.argv[1:],
+                                     allow_incomplete=a.allow_incomplete)))
     except (DatasetError, ValueError) as e:
         sys.exit(f"train-phase: {e}")
 
@@ -52,14 +54,20 @@ def _train_mm(a: argparse.Namespace) -> None:
                    eval_every=a.eval_every, seed=a.seed)
     try:
         print(json.dumps(train(cfg, resume=a.resume, progress=not a.quiet, command=["swimkit"] + sys.argv[1:],
-                               for_steps=a.for_steps)))
+                               for_steps=a.for_steps, allow_incomplete=a.allow_incomplete)))
     except (DatasetError, ValueError, FileNotFoundError) as e:
         sys.exit(f"distil-mm: {e}")
+
+
+def _add_allow_incomplete(t: argparse.ArgumentParser) -> None:
+    t.add_argument("--allow-incomplete", action="store_true",
+                   help="train on a dataset whose make-dataset run has not finished (refused without)")
 
 
 def _add_run_args(t: argparse.ArgumentParser) -> None:
     """distil-mm's run and schedule options (named and defaulted as distil-dd's)."""
     t.add_argument("--resume", action="store_true")
+    _add_allow_incomplete(t)
     t.add_argument("--for-steps", type=int, default=None, help="stop after this many steps (checkpointed; --resume later)")
     t.add_argument("--batch", type=int, default=32)
     t.add_argument("--steps", type=int, default=3000)
@@ -85,6 +93,7 @@ def _add_mm_subcommands(sub: Any) -> None:
     f.add_argument("--lr", type=float, default=1e-3)
     f.add_argument("--seed", type=int, default=0)
     f.add_argument("--quiet", action="store_true")
+    _add_allow_incomplete(f)
     f.set_defaults(func=_train_phase)
 
     t = sub.add_parser("distil-mm", help="train a motion-matching controller on a dataset and its phases (resumable)")
@@ -115,6 +124,7 @@ def add_subcommands(sub: Any) -> None:
     t.add_argument("--for-steps", type=int, default=None, help="stop after this many steps (checkpointed; --resume later)")
     t.add_argument("--restart-stale", action="store_true",
                    help="with --resume: a run made with other settings or dataset is moved aside and started over")
+    _add_allow_incomplete(t)
     t.add_argument("--hidden", type=int, default=64)
     t.add_argument("--layers", type=int, default=2)
     t.add_argument("--encoder", type=int, default=64)

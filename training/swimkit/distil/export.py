@@ -18,6 +18,7 @@ from swimkit.dataset import schema as DS
 
 from . import mm as M
 from .direct import DirectDistillation
+from .run_folder import run_dataset
 from .train_mm import load_mm
 
 CONTROL_RATE_HZ = 30.0   # the exported controllers' control rate (Hz)
@@ -83,7 +84,7 @@ def export_run(run: str | Path, path: str) -> Dict[str, Any]:
     import onnx
     run = Path(run)
     meta = json.loads((run / "config.json").read_text())
-    ds = DS.load_dataset(meta["config"]["dataset"])
+    ds = run_dataset(meta)
     model = load_mm(run)
     export_mm_args = dict(nominal_speed=model.nominal_speed, control_rate_hz=CONTROL_RATE_HZ)
     M.export_mm(model, load_swimmer(meta["swimmer"]), ds.frames[DS.STATE], model.start_recurrent, path, **export_mm_args)

@@ -35,7 +35,7 @@ from torch import nn
 
 from swimkit import layouts as L
 from swimkit.dataset import schema as DS
-from swimkit.files import atomic_torch_save, atomic_write_bytes
+from swimkit.files import atomic_torch_save, atomic_write_bytes, remove_stale_temporaries
 
 from .run_folder import require_positive
 
@@ -189,14 +189,18 @@ class PhaseConfig:
         require_positive(self, ("channels", "hidden", "kernel", "batch", "steps", "eval_every"))
 
 
-def train_phase(cfg: PhaseConfig, progress: bool = True, command: Optional[List[str]] = None) -> Dict[str, Any]:
-    """Train the periodic autoencoder on ``cfg.dataset``; writes the run folder (module docstring)."""
+def train_phase(cfg: PhaseConfig, progress: bool = True, command: Optional[List[str]] = None,
+                allow_incomplete: bool = False) -> Dict[str, Any]:
+    """Train the periodic autoencoder on ``cfg.dataset``; writes the run folder (module docstring),
+    starting over, and removes the temporary files killed writes of its model.pt and config.json left
+    there. An incomplete dataset is refused unless ``allow_incomplete`` (recorded in config.json)."""
     from tqdm import tqdm
     cfg.check()
     torch.set_num_threads(1)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
-    ds = DS.load_dataset(cfg.dataset)
+    remove_stale_temporaries(out, ("model.pt", "config.json").__contains__)
+    ds = DS.load_dataset(cfg.dataset, allow_incomplete=allow_incomplete)
     x = phase_inputs(ds)
     starts = centred_starts(ds, cfg.window)
     if starts.size < 2:
@@ -217,7 +221,8 @@ def train_phase(cfg: PhaseConfig, progress: bool = True, command: Optional[List[
     offsets = torch.arange(-half, half + 1)
     val_idx = torch.as_tensor(val[np.linspace(0, val.size - 1, min(val.size, 512)).astype(int)])
     meta = {"config": dataclasses.asdict(cfg), "command": command or [], "swimmer": ds.manifest["schema"]["swimmer"],
-            "dataset_manifest_sha256": DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST)}
+            "dataset_manifest_sha256": DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST),
+            "allow_incomplete": allow_incomplete}
     atomic_write_bytes(out / "config.json", json.dumps(meta, indent=1).encode())
     fields = ["step", "loss", "val_loss", "wall_s"]
     (out / "train.csv").write_text(",".join(fields) + "\n")

@@ -10,9 +10,11 @@ hands on ``RunFolder``, which
     restores model, optimiser, scheduler and both RNG states from ``checkpoint.pt`` (exact resume),
     keeps ``train.csv`` consistent with the checkpoint (rows logged after it are dropped, since the
     resumed run logs them again) and mirrors every row to TensorBoard (``tb/``),
-    writes the checkpoint atomically (``swimkit.files.atomic_torch_save``);
+    writes the checkpoint atomically (``swimkit.files.atomic_torch_save``), and removes the temporary
+    files killed writes of its own files (``WRITTEN``) left there (``swimkit.files.remove_stale_temporaries``);
 
-and ``require_positive``, the configurations' check of their sizes.
+and ``require_positive``, the configurations' check of their sizes, and ``run_dataset``, the dataset
+a finished run was trained on, read as its training read it.
 """
 from __future__ import annotations
 
@@ -24,7 +26,17 @@ from typing import Any, Dict, Sequence, Tuple
 import numpy as np
 import torch
 
-from swimkit.files import atomic_torch_save, atomic_write_bytes
+from swimkit.files import atomic_torch_save, atomic_write_bytes, remove_stale_temporaries
+
+# The files a distillation run writes atomically into its folder: a killed write leaves ``.<name>.tmp<pid>``.
+WRITTEN = ("checkpoint.pt", "model.pt", "config.json", "train.csv")
+
+
+def run_dataset(meta: Dict[str, Any]) -> Any:
+    """The dataset of a run's config.json (``meta``), for what is made from the run (export, checks):
+    an incomplete one only where the run's training was asked to use one (its ``allow_incomplete``)."""
+    from swimkit.dataset.schema import load_dataset
+    return load_dataset(meta["config"]["dataset"], allow_incomplete=bool(meta.get("allow_incomplete", False)))
 
 
 def require_positive(cfg: Any, names: Sequence[str]) -> None:
@@ -45,6 +57,7 @@ class RunFolder:
         self.config, self.fields, self.resume = config, list(fields), resume
         if self.ckpt.exists() and not resume:
             raise ValueError(f"{self.ckpt}: a run is already there; pass --resume to continue it or another --out")
+        remove_stale_temporaries(self.out, WRITTEN.__contains__)
         self.tb = None
 
     def restore(self, model: torch.nn.Module, opt: Any, sched: Any, rng: np.random.Generator,

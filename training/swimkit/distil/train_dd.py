@@ -175,18 +175,18 @@ def validation_errors(model: DirectDistillation, win: Windows, frames: int = 240
 
 
 def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: Optional[List[str]] = None,
-          for_steps: Optional[int] = None, restart_stale: bool = False) -> Dict[str, Any]:
+          for_steps: Optional[int] = None, restart_stale: bool = False, allow_incomplete: bool = False) -> Dict[str, Any]:
     """Train (or, with ``resume``, continue) the run ``cfg.out``. ``for_steps`` stops after that many
     steps of this call, with a checkpoint, as a time-boxed slice of a longer run (resume it later).
     A run made with other settings or another dataset is an error, or with ``restart_stale`` moved
     aside to ``<out>.stale-N`` and started over (what ``make distil-<swimmer>`` does after a new
-    dataset)."""
+    dataset). An incomplete dataset is refused unless ``allow_incomplete`` (recorded in config.json)."""
     from tqdm import tqdm
 
     cfg.check()
     torch.set_num_threads(1)
     out = Path(cfg.out)
-    ds = DS.load_dataset(cfg.dataset)
+    ds = DS.load_dataset(cfg.dataset, allow_incomplete=allow_incomplete)
     spec_joints = int(ds.manifest["schema"]["joints"])
     win = Windows(ds, cfg.window, cfg.validation_frames, cfg.seed)
     torch.manual_seed(cfg.seed)
@@ -202,7 +202,7 @@ def train(cfg: DDConfig, resume: bool = False, progress: bool = True, command: O
                     restart_stale=restart_stale, legacy=LEGACY_VALUES)
     step, wall = run.restore(model, opt, sched, rng, gen)
     meta = {"config": dataclasses.asdict(cfg), "command": command or [], "dataset_manifest_sha256":
-            manifest_sha, "dataset_frames": ds.num_frames,
+            manifest_sha, "dataset_frames": ds.num_frames, "allow_incomplete": allow_incomplete,
             "swimmer": ds.manifest["schema"]["swimmer"]}
     atomic_write_bytes(out / "config.json", json.dumps(meta, indent=1).encode())
     run.open_logs(step)

@@ -185,14 +185,15 @@ FIELDS = ["step", "loss", "rollout_prob", "lr", "val_one_step_rms", "val_rollout
 
 
 def train(cfg: MMConfig, resume: bool = False, progress: bool = True, command: Optional[List[str]] = None,
-          for_steps: Optional[int] = None) -> Dict[str, Any]:
-    """Train (or continue, with ``resume``) the run ``cfg.out``; ``for_steps`` stops early with a checkpoint."""
+          for_steps: Optional[int] = None, allow_incomplete: bool = False) -> Dict[str, Any]:
+    """Train (or continue, with ``resume``) the run ``cfg.out``; ``for_steps`` stops early with a checkpoint.
+    An incomplete dataset is refused unless ``allow_incomplete`` (recorded in config.json)."""
     from tqdm import tqdm
     cfg.check()
     torch.set_num_threads(1)
     manifest_sha = DS.file_sha256(Path(cfg.dataset) / DS.MANIFEST)
+    ds = DS.load_dataset(cfg.dataset, allow_incomplete=allow_incomplete)   # refused: no run folder made
     run = RunFolder(cfg.out, dataclasses.asdict(cfg), FIELDS, resume, manifest_sha)
-    ds = DS.load_dataset(cfg.dataset)
     data = MMData(ds, load_phase_model(cfg.phase), cfg.window, cfg.validation_frames, cfg.seed, cfg.direction_speed,
                   cfg.path_share)
     torch.manual_seed(cfg.seed)
@@ -203,7 +204,8 @@ def train(cfg: MMConfig, resume: bool = False, progress: bool = True, command: O
     gen = torch.Generator().manual_seed(cfg.seed)
     step, wall = run.restore(model, opt, sched, rng, gen)
     meta = {"config": dataclasses.asdict(cfg), "command": command or [], "swimmer": ds.manifest["schema"]["swimmer"],
-            "dataset_manifest_sha256": manifest_sha, "dataset_frames": ds.num_frames}
+            "dataset_manifest_sha256": manifest_sha, "dataset_frames": ds.num_frames,
+            "allow_incomplete": allow_incomplete}
     atomic_write_bytes(run.out / "config.json", json.dumps(meta, indent=1).encode())
     run.open_logs(step)
     t0 = time.perf_counter() - wall

@@ -9,6 +9,9 @@ Takes a ``config.RunConfig``; hands on the run folder (``rc.out``) and a summary
     summary.json       final numbers (the JSON line printed at the end)
     policy.onnx        deterministic policy, normalisation and action mapping folded in
     learning_curve.png drawn from progress.csv after training
+
+A killed write leaves a temporary file (``.checkpoint.pt.tmp<pid>``, ...); a run started in the folder
+removes those of the files it writes (``WRITTEN``; ``swimkit.files.remove_stale_temporaries``).
 """
 from __future__ import annotations
 
@@ -22,7 +25,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from swimkit.files import atomic_torch_save, atomic_write_bytes
+from swimkit.files import atomic_torch_save, atomic_write_bytes, remove_stale_temporaries
 
 from .config import RunConfig, read_config
 from .drivers import GymDriver, SwimDriver, task_settings_for
@@ -92,6 +95,10 @@ def _trim_csv(path: Path, max_step: int) -> None:
 
 
 # ------------------------------------------------------------------------------------------ train
+# The files a run writes atomically into its folder (train-gait's stroke prior writes the last two).
+WRITTEN = ("checkpoint.pt", "config.json", "progress.csv", "summary.json", "prior_assess.json", "stroke_prior.json")
+
+
 def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bool = True,
           plot: bool = True, log=print, folder: str | Path | None = None) -> dict[str, Any]:
     """Train ``rc`` into ``rc.out``. With ``resume`` a run already there continues from its checkpoint;
@@ -102,6 +109,7 @@ def train(rc: RunConfig, resume: bool = False, progress: bool = True, export: bo
     run = Path(rc.out)
     out = run if folder is None else Path(folder)
     out.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(out, WRITTEN.__contains__)
     ckpt_path = out / "checkpoint.pt"
     if resume and (out / "config.json").exists():
         recorded = read_config(out)
