@@ -70,10 +70,15 @@ class EvaluateSettings:
     reference_root: str = "out/evaluate/reference"
 
 
-def strip_interval(scene: str, length_m: float, pace: float) -> float:
+def strip_interval(scene: str, length_m: float, pace: float, stroke_hz: Optional[float] = None) -> float:
     """Seconds between a film strip's outlines: the scene's (``STRIP_EVERY_S``, else 1.5 s), or for a slow
-    swimmer the time it takes to travel ``STRIP_SPACING_BL`` body lengths, so that outlines do not pile up."""
-    return max(STRIP_EVERY_S.get(scene, 1.5), STRIP_SPACING_BL * length_m / max(pace, 1e-3))
+    swimmer the time it takes to travel ``STRIP_SPACING_BL`` body lengths, so that outlines do not pile up;
+    then, given the teacher's stroke frequency, moved to a whole number of strokes and a half, so that
+    consecutive outlines show opposite phases of the stroke instead of one pose (no aliasing)."""
+    t = max(STRIP_EVERY_S.get(scene, 1.5), STRIP_SPACING_BL * length_m / max(pace, 1e-3))
+    if not stroke_hz:
+        return t
+    return (max(0, round(t * stroke_hz - 0.5)) + 0.5) / stroke_hz
 
 
 def scene_caption(scene: Scene, pace: float) -> str:
@@ -219,7 +224,7 @@ def evaluate_model(model: str | Path, out: str | Path, teacher: Optional[str] = 
             panels.append((f"{kind.replace('_', ' ')} ({Path(model).name}) in the runtime", rec))
         if settings.strips:
             entry["film_strip"] = filmstrip.scene_strip(
-                out / f"{s.name}.png", body, panels, strip_interval(s.name, body.length, pace),
+                out / f"{s.name}.png", body, panels, strip_interval(s.name, body.length, pace, ref["stroke_hz"]),
                 title=f"{swimmer} {kind.replace('_', ' ')}: {scene_caption(s, pace)}; colour is time, dots are heads",
                 path=designer_path() if s.name == "path" else None)
         card["scenes"][s.name] = entry
