@@ -68,6 +68,7 @@ class EvaluateSettings:
     strips: bool = True
     reference_frames: int = REFERENCE_FRAMES   # the reference dataset made when none is named
     reference_root: str = "out/evaluate/reference"
+    allow_incomplete: bool = False             # read a named --dataset whose shards are not all there
 
 
 def strip_interval(scene: str, length_m: float, pace: float, stroke_hz: Optional[float] = None) -> float:
@@ -136,10 +137,10 @@ def reference_dataset(teacher_path: Path, swimmer: str, folder: Path, frames: in
     return folder
 
 
-def reference_novelty(dataset: Path) -> Novelty:
+def reference_novelty(dataset: Path, allow_incomplete: bool = False) -> Novelty:
     """The poses novelty is measured against: a dataset's frames, every other one; each episode a run
     for the reference's own leave-one-run-out distances."""
-    ds = DS.load_dataset(dataset)
+    ds = DS.load_dataset(dataset, allow_incomplete=allow_incomplete)
     state = ds.frames[DS.STATE]
     S = L.body_state_layout(ds.frames[DS.ACTION].shape[1])
     feats = np.concatenate([S.get(state, L.JOINT_ANGLES), S.get(state, L.JOINT_VELOCITIES)], 1)
@@ -205,7 +206,7 @@ def evaluate_model(model: str | Path, out: str | Path, teacher: Optional[str] = 
         dataset = str(reference_dataset(policy_path, swimmer, Path(settings.reference_root) /
                                         f"{swimmer}-{DS.file_sha256(policy_path)[:12]}",
                                         settings.reference_frames, settings.threads))
-    novelty = reference_novelty(Path(dataset))
+    novelty = reference_novelty(Path(dataset), settings.allow_incomplete)
     rows, card = [], {**head, "teacher": str(policy_path), "dataset": dataset, "scenes": {}}
     for s in scenes:
         ref = scene_metrics(ref_records[s.name], teacher_body)
@@ -365,6 +366,7 @@ def add_arguments(p: Any) -> None:
                                                    f"of {REFERENCE_FRAMES} frames of the teacher, made once under "
                                                    "out/evaluate/reference/<swimmer>)")
     p.add_argument("--reference-frames", type=int, default=REFERENCE_FRAMES)
+    p.add_argument("--allow-incomplete", action="store_true", help="read a --dataset whose shards are not all made")
     p.add_argument("--grid", type=int, default=80)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--scene-seconds", type=float, default=None, help="shorten every solo scene (a quick look)")
@@ -380,7 +382,7 @@ def add_arguments(p: Any) -> None:
 def main(a: Any) -> int:
     settings = EvaluateSettings(grid=a.grid, threads=a.threads, school_seconds=a.school_seconds,
                                 school_members=a.school_members, scene_seconds=a.scene_seconds, strips=not a.no_strips,
-                                reference_frames=a.reference_frames)
+                                reference_frames=a.reference_frames, allow_incomplete=a.allow_incomplete)
     for m in a.models:
         if not Path(m).is_file():
             raise SystemExit(f"evaluate: {m}: no such file")

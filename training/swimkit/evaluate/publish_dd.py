@@ -21,6 +21,7 @@ import torch
 from swimkit.dataset import schema as DS
 from swimkit.distil.direct import dataset_controls, export_dd
 from swimkit.distil.export import CONTROL_RATE_HZ, onnx_vs_torch
+from swimkit.distil.run_folder import run_dataset
 from swimkit.distil.train_dd import load_model
 
 from .gates import publish_staged
@@ -39,7 +40,7 @@ def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, gr
     from .controller import evaluate, figure
     run = Path(run)
     meta = json.loads((run / "config.json").read_text())
-    ds = DS.load_dataset(meta["config"]["dataset"])
+    ds = run_dataset(meta)
     spec = load_swimmer(meta["swimmer"])
     model = load_model(run)
     dst = Path(models) / spec.name
@@ -66,4 +67,5 @@ def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, gr
                          "val_one_step_rms": trained["val_one_step_rms"], "val_rollout_rms": trained["val_rollout_rms"]},
             "evaluation": rows[-1], "evaluation_rows": rows[:-1]}
     return publish_staged("direct_distillation", stage, dst, card, policy, meta["config"]["dataset"],
-                          FILES, EvaluateSettings(grid=grid, threads=threads))
+                          FILES, EvaluateSettings(grid=grid, threads=threads,
+                                                  allow_incomplete=bool(meta.get("allow_incomplete", False))))

@@ -57,4 +57,5 @@ def publish_mm(run: str | Path, models: str | Path, policy_rows: Optional[str] =
             "evaluation": rows[-1], "evaluation_rows": rows[:-1]}
     teacher = DS.read_manifest(Path(ds_path))["settings"]["policy"]
     return publish_staged("motion_matching", stage, dst, card, teacher, ds_path, FILES,
-                          EvaluateSettings(grid=grid, threads=threads))
+                          EvaluateSettings(grid=grid, threads=threads,
+                                           allow_incomplete=bool(meta.get("allow_incomplete", False))))
