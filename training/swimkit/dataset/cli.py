@@ -20,7 +20,11 @@ def _settings(a: argparse.Namespace):
     return DatasetSettings(swimmer=a.swimmer, policy=policy, hydro=a.hydro, grid=a.grid, frames=a.frames,
                            shard_frames=a.shard_frames, sims=sims, seed=a.seed, min_episode_s=a.min_episode_s,
                            max_episode_s=a.max_episode_s, target_range_deg=a.target_range_deg,
-                           action_noise=a.action_noise, judge_per_requested_speed=resumed["judge_per_requested_speed"])
+                           action_noise=a.action_noise, judge_per_requested_speed=resumed["judge_per_requested_speed"],
+                           **{k: getattr(a, k) for k in KIND_OPTIONS if getattr(a, k) is not None})
+
+
+KIND_OPTIONS = ("episode_mix", "min_command_s", "max_command_s", "school_turn_deg_s", "school_tau_s")
 
 
 def _make(a: argparse.Namespace) -> None:
@@ -35,7 +39,8 @@ def _make(a: argparse.Namespace) -> None:
         sys.exit(f"make-dataset: {e}")
     print(json.dumps({"dataset": a.out or f"datasets/{a.swimmer}", "complete": m["complete"], "wall_s": m["wall_s"],
                       "new_frames": m["new_frames"], **{k: m["summary"][k] for k in
-                      ("frames_kept", "frames_discarded", "episodes", "episodes_kept", "episodes_by_reason")}}))
+                      ("frames_kept", "frames_discarded", "episodes", "episodes_kept", "episodes_by_reason",
+                       "episodes_by_kind") if k in m["summary"]}}))
 
 
 def _report(a: argparse.Namespace) -> None:
@@ -70,6 +75,17 @@ def add_subcommands(sub: Any) -> None:
     m.add_argument("--target-range-deg", type=float, default=180.0,
                    help="goal direction uniform within ± this of the heading at episode start")
     m.add_argument("--action-noise", type=float, default=0.0, help="std of Gaussian action noise (0: deterministic)")
+    # Defaults None: DatasetSettings' own (importing it here would import torch for every --help).
+    m.add_argument("--episode-mix", default=None, metavar="KIND=SHARE,...",
+                   help="shares of the episode kinds classic (thesis), game (a new command every "
+                        "--min/--max-command-s) and school (a smoothly wandering command), summing to 1, "
+                        "e.g. classic=0.5,game=0.3,school=0.2 (default classic=1: the shards as before)")
+    m.add_argument("--min-command-s", type=float, default=None, help="game episodes: shortest command (default 0.5)")
+    m.add_argument("--max-command-s", type=float, default=None, help="game episodes: longest command (default 3)")
+    m.add_argument("--school-turn-deg-s", type=float, default=None,
+                   help="school episodes: std of the wandering turn rate (deg/s, clipped at twice; default 30)")
+    m.add_argument("--school-tau-s", type=float, default=None,
+                   help="school episodes: correlation time of the turn rate and of the speed's rate (s; default 2)")
     m.add_argument("--threads", type=int, default=2, help="simulator threads (with --ray local: Ray workers)")
     m.add_argument("--ray", default=None, metavar="ADDRESS|local",
                    help="make shards as Ray tasks: 'local' starts Ray here, else the address of a running cluster")

@@ -16,6 +16,19 @@ Per shard, ``DatasetSettings.sims`` simulations run as one C++ batch. Each runs 
       simulation restarts from a random initial state (a new chain). With a speed input both are taken
       per m/s requested (``judge_per_requested_speed``): the velocity term peaks at 2 v_d, so raw rewards
       would discard a slow request for being slow.
+Episode kinds (``episode_mix``, default classic only: the episodes above, whose shards stay byte for byte
+what they were). Each episode's kind is drawn from its seed (``kind_of``); a non-classic episode draws
+what a classic one does (length, first goal, desired speed) and then, without resetting the fluid,
+    - game: every U(min_command_s, max_command_s) s takes a new goal within ±target_range_deg of the
+      heading then (and a new desired speed in the trained range), eased in from that heading as an
+      episode's first goal is (``TargetEasing.reset``), as the evaluation's command scenes do;
+    - school: starts at the heading and steers along a direction whose turn rate wanders (an
+      Ornstein-Uhlenbeck rate of std school_turn_deg_s, clipped at twice that, correlation time
+      school_tau_s), the easing following it as it follows a path (``TargetEasing.goal``); a desired
+      speed wanders the same way within the trained range;
+  both drawn from the episode's own generator after its classic draws. Each kind is judged against the
+  running averages of its own kind (docs/dataset.md): per step per m/s requested, a game episode's rate
+  as the mean over its commands of their slopes.
 The policy is deterministic unless ``action_noise`` > 0. A shard's bytes depend only on the settings
 and its index (seeds derive from both; torch runs one thread), not on threads, on the order shards run
 in, or on Ray: ``--ray`` hands shards to Ray tasks and writes what they return.
@@ -69,6 +82,21 @@ class DatasetSettings:
     # dataset kept 42 % of the episodes asked for 0.10-0.18 m/s against 99 % of those asked for 0.42-0.50
     # (docs/dataset.md): the slow requests the controllers must learn were mostly thrown away.
     judge_per_requested_speed: bool = True
+    # Shares of the episode kinds (module docstring), "kind=share,..." summing to 1 (``parse_mix``). With
+    # classic only, the options of the other kinds do not count (``content_key``).
+    episode_mix: str = "classic=1"
+    min_command_s: float = 0.5        # game: a new command every U(min, max) s
+    max_command_s: float = 3.0
+    school_turn_deg_s: float = 30.0   # school: std of the wandering turn rate (deg/s, clipped at twice)
+    school_tau_s: float = 2.0         # school: correlation time of the turn rate and the speed's rate
+
+    def mix(self) -> Dict[str, float]:
+        return parse_mix(self.episode_mix)
+
+    @property
+    def records_kinds(self) -> bool:
+        """Whether episodes of other kinds than classic can occur (the shards then hold ``ep_kind``)."""
+        return set(self.mix()) != {"classic"}
 
     def check(self) -> None:
         def bad(name: str, why: str) -> None:
@@ -86,6 +114,13 @@ class DatasetSettings:
             bad("target_range_deg", f"must be within [0, 180], got {self.target_range_deg}")
         if not (self.action_noise >= 0 and math.isfinite(self.action_noise)):
             bad("action_noise", f"must be a finite number >= 0, got {self.action_noise}")
+        self.mix()
+        if not 0 < self.min_command_s <= self.max_command_s < math.inf:
+            bad("min_command_s", f"need 0 < min <= max command interval, got {self.min_command_s}, {self.max_command_s}")
+        if not 0 <= self.school_turn_deg_s < math.inf:
+            bad("school_turn_deg_s", f"must be a finite number >= 0, got {self.school_turn_deg_s}")
+        if not 0 < self.school_tau_s < math.inf:
+            bad("school_tau_s", f"must be a finite number > 0, got {self.school_tau_s}")
 
     @property
     def num_shards(self) -> int:
@@ -102,7 +137,61 @@ class DatasetSettings:
         d["policy"] = policy_sha
         del d["frames"]
         d["shard_quota"] = self.shard_quota(index)
+        for k in ("episode_mix", *(f for fs in KIND_FIELDS.values() for f in fs)):
+            del d[k]   # classic only: keyed as before these options existed
+        mix = self.mix()
+        if set(mix) != {"classic"}:
+            d["episode_mix"] = mix
+            d.update({f: getattr(self, f) for kind in mix for f in KIND_FIELDS.get(kind, ())})
         return d
+
+
+# The options each episode kind's content depends on (keyed only when the mix has the kind).
+KIND_FIELDS = {"game": ("min_command_s", "max_command_s"), "school": ("school_turn_deg_s", "school_tau_s")}
+SCHOOL_SPEED_RATE = 0.25   # school: std of the desired speed's rate, in trained ranges per second (clipped at twice)
+
+
+def parse_mix(text: str) -> Dict[str, float]:
+    """``--episode-mix`` ("classic=0.5,game=0.3,school=0.2") as {kind: share} of the kinds with a share
+    above 0, in ``EPISODE_KINDS`` order; ValueError naming the flag unless every part is a known kind
+    with a share in [0, 1], no kind twice, and the shares sum to 1."""
+    def bad(why: str) -> None:
+        raise ValueError(f"--episode-mix {text!r}: {why} (e.g. --episode-mix classic=0.5,game=0.3,school=0.2; "
+                         f"kinds {', '.join(S.EPISODE_KINDS)})")
+    shares: Dict[str, float] = {}
+    for part in str(text).split(","):
+        name, eq, value = part.strip().partition("=")
+        if not eq:
+            bad(f"{part.strip()!r} is not kind=share")
+        if name not in S.EPISODE_KINDS:
+            bad(f"unknown episode kind {name!r}")
+        if name in shares:
+            bad(f"{name} given twice")
+        try:
+            share = float(value)
+        except ValueError:
+            share = math.nan
+        if not 0 <= share <= 1:
+            bad(f"the share of {name} must be a number in [0, 1], got {value!r}")
+        shares[name] = share
+    if abs(sum(shares.values()) - 1) > 1e-6:
+        bad(f"the shares sum to {sum(shares.values()):g}, not 1")
+    return {k: shares[k] for k in S.EPISODE_KINDS if shares.get(k, 0) > 0}
+
+
+def kind_of(ep_seed: int, mix: Dict[str, float]) -> str:
+    """The kind of the episode of seed ``ep_seed`` under ``mix`` (``parse_mix``): one uniform draw from a
+    stream of its own, so an episode's other draws are those it would have in any mix."""
+    kinds = list(mix)
+    if len(kinds) == 1:
+        return kinds[0]
+    u = float(np.random.default_rng([ep_seed, 1]).uniform())
+    edge = 0.0
+    for k in kinds[:-1]:
+        edge += mix[k]
+        if u < edge:
+            return k
+    return kinds[-1]
 
 
 # Settings whose default changed after datasets were made: the value a manifest or shard key without
@@ -159,12 +248,75 @@ class _Episode:
     the shard's step log."""
 
     def __init__(self, ep_id: int, chain: int, seed: int, length: int, goal_angle: float, rel_angle: float,
-                 first_step: int, start_xy: np.ndarray, desired_speed: Optional[float]):
+                 first_step: int, start_xy: np.ndarray, desired_speed: Optional[float], kind: str = "classic",
+                 plan: Any = None):
         self.id, self.chain, self.seed, self.length = ep_id, chain, seed, length
-        self.goal_angle, self.rel_angle = goal_angle, rel_angle
+        self.goal_angle, self.rel_angle = goal_angle, rel_angle   # the goal in force (world), the first's relative
+        self.first_goal = goal_angle
         self.first_step, self.start_xy = first_step, start_xy
-        self.desired_speed = desired_speed
+        self.desired_speed = desired_speed                         # the first command's
         self.rewards: List[float] = []
+        self.kind, self.plan = kind, plan   # game: [(step, relative goal, speed)]; school: (goals, speeds) per step
+        self.changes: List[int] = []        # game: the steps a new command took effect
+        self.goals: List[float] = []        # non-classic: the goal (world) and desired speed of every step
+        self.speeds: List[float] = []
+
+
+def game_plan(rng: np.random.Generator, length: int, gap_steps: tuple, angle_range: float,
+              speed_range: Optional[tuple]) -> List[tuple]:
+    """A game episode's later commands: (step, goal relative to the heading then, desired speed or None),
+    one every U{gap_steps} steps (integers) before ``length``."""
+    plan, step = [], 0
+    while True:
+        step += int(rng.integers(gap_steps[0], gap_steps[1] + 1))
+        if step >= length:
+            return plan
+        rel = float(rng.uniform(-angle_range, angle_range))
+        plan.append((step, rel, float(rng.uniform(*speed_range)) if speed_range is not None else None))
+
+
+def school_plan(rng: np.random.Generator, length: int, dt: float, turn_sd: float, tau: float,
+                start: float, speed_range: Optional[tuple], speed: Optional[float]) -> tuple:
+    """A school episode's goal (world angle, from ``start``) and desired speed (from ``speed``; None
+    without) at each of its ``length`` steps: each integrates a rate that is an Ornstein-Uhlenbeck process
+    (std ``turn_sd`` rad/s, resp. SCHOOL_SPEED_RATE ranges/s; correlation time ``tau``) clipped at twice
+    its std; the speed reflects at the ends of the range. The goal turns at most 2 turn_sd dt per step."""
+    a = math.exp(-dt / tau)
+    b = math.sqrt(1.0 - a * a)
+    noise = rng.normal(size=(length, 2))
+    goals, speeds = np.empty(length), np.empty(length)
+    w = float(np.clip(turn_sd * noise[0, 0], -2 * turn_sd, 2 * turn_sd))
+    lo, hi = speed_range if speed_range is not None else (0.0, 1.0)
+    u = (speed - lo) / (hi - lo) if speed is not None and hi > lo else 0.5
+    r = float(np.clip(SCHOOL_SPEED_RATE * noise[0, 1], -2 * SCHOOL_SPEED_RATE, 2 * SCHOOL_SPEED_RATE))
+    goals[0], speeds[0] = start, u
+    for n in range(1, length):
+        goals[n] = goals[n - 1] + w * dt
+        w = float(np.clip(a * w + b * turn_sd * noise[n, 0], -2 * turn_sd, 2 * turn_sd))
+        u += r * dt
+        if u < 0 or u > 1:
+            u, r = (-u if u < 0 else 2.0 - u), -r
+        speeds[n] = u
+        r = float(np.clip(a * r + b * SCHOOL_SPEED_RATE * noise[n, 1], -2 * SCHOOL_SPEED_RATE, 2 * SCHOOL_SPEED_RATE))
+    return goals, (lo + speeds * (hi - lo) if speed is not None else None)
+
+
+def judge_numbers(rewards: np.ndarray, per: np.ndarray, dt: float, changes: List[int]) -> tuple:
+    """(mean, rate) of a non-classic episode's rewards divided step by step by ``per`` (the desired speed
+    of each step, or ones): the rate is the slope of a line fitted to them, for a game episode (command
+    ``changes``: the steps a new one took effect) the mean of the slopes of its commands weighted by
+    their steps (a new command drops the reward, whichever way the swimmer did)."""
+    x = rewards / per
+    if x.size == 0:
+        return 0.0, 0.0
+    bounds = [0, *changes, x.size]
+    slopes, weights = [], []
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        if b - a >= 2:
+            slopes.append(float(np.polyfit(np.arange(b - a) * dt, x[a:b], 1)[0]))
+            weights.append(b - a)
+    rate = float(np.average(slopes, weights=weights)) if slopes else 0.0
+    return float(x.mean()), rate
 
 
 def episode_below(mean: float, rate: float, history: Dict[str, List[float]]) -> bool:
@@ -196,6 +348,9 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
     rng_range = math.radians(settings.target_range_deg)
     O, BS = task.obs_layout, L.body_state_layout(spec)
     id_base = index * 1_000_000
+    mix, kinds = settings.mix(), settings.records_kinds
+    gap = max(1, int(round(settings.min_command_s / dt)))
+    gap_steps = (gap, max(gap, int(round(settings.max_command_s / dt))))
 
     counters = {"episode": 0, "chain": 0}
     episodes: List[Optional[_Episode]] = [None] * B
@@ -203,10 +358,10 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
     prev_pose = np.zeros((B, 3))
     chain_of = np.zeros(B, np.int64)   # the chain each simulation is on
     fresh = np.ones(B, bool)  # first frame of a chain: no previous pose to difference against
-    done_eps: Dict[str, list] = {k: [] for k in S.episode_columns(speed)}
+    done_eps: Dict[str, list] = {k: [] for k in S.episode_columns(speed, kinds)}
     kept_parts: List[Dict[str, np.ndarray]] = []
     kept_frames = 0
-    history = {"mean": [], "rate": []}
+    history = {k: {"mean": [], "rate": []} for k in S.EPISODE_KINDS}   # each kind judged against its own
 
     log: Dict[str, list] = {k: [] for k in S.frame_columns(spec, speed)}   # per control step, (B, ...) each
 
@@ -232,14 +387,24 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
             chain_of[i] = id_base + counters["chain"]
             fresh[i] = True
         heading = float(task.heading()[i])
+        kind = kind_of(ep_seed, mix) if kinds else "classic"
+        if kind == "school":
+            rel = 0.0   # a school episode steers from the heading on
         goal = heading + rel
         easing.reset(i, np.array([math.cos(goal), math.sin(goal)]), heading)
         v_d = None
         if speed:  # after every other draw of the episode: lengths, goals and initial states stay as they were
             v_d = float(rng.uniform(*speed_range))
             task.desired_speed[i] = v_d
+        plan = None   # after the classic draws: a classic episode draws the same in any mix
+        if kind == "game":
+            plan = game_plan(rng, length, gap_steps, rng_range, speed_range)
+        elif kind == "school":
+            plan = school_plan(rng, length, dt, math.radians(settings.school_turn_deg_s), settings.school_tau_s,
+                               goal, speed_range, v_d)
         episodes[i] = _Episode(id_base + counters["episode"], int(chain_of[i]), ep_seed, length, goal, rel,
-                               len(log[S.STATE]), task.q_layout.get(task.q[i], L.ROOT_POSITION).copy(), v_d)
+                               len(log[S.STATE]), task.q_layout.get(task.q[i], L.ROOT_POSITION).copy(), v_d,
+                               kind, plan)
         noise_rng[i] = rng
         counters["episode"] += 1
 
@@ -250,22 +415,33 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
         episodes[i] = None
         r = np.asarray(ep.rewards, float)
         steps = len(r)
-        mean = float(r.mean()) if steps else 0.0
-        rate = float(np.polyfit(np.arange(steps) * dt, r, 1)[0]) if steps >= 2 else 0.0
-        if reason is None:
-            per = ep.desired_speed if (ep.desired_speed is not None and settings.judge_per_requested_speed) else 1.0
-            below = episode_below(mean / per, rate / per, history)
-            reason = "below_running_average" if below else "kept"
-            history["mean"].append(mean / per)
-            history["rate"].append(rate / per)
         end_xy = task.q_layout.get(task.q[i], L.ROOT_POSITION)
-        goal = np.array([math.cos(ep.goal_angle), math.sin(ep.goal_angle)])
-        toward = float((end_xy - ep.start_xy) @ goal / max(steps * dt, dt))
+        per_speed = speed and settings.judge_per_requested_speed
+        if ep.kind == "classic":
+            mean = float(r.mean()) if steps else 0.0
+            rate = float(np.polyfit(np.arange(steps) * dt, r, 1)[0]) if steps >= 2 else 0.0
+            per = ep.desired_speed if per_speed else 1.0
+            judged = mean / per, rate / per
+            goal = np.array([math.cos(ep.goal_angle), math.sin(ep.goal_angle)])
+            toward = float((end_xy - ep.start_xy) @ goal / max(steps * dt, dt))
+        else:   # the commands change: per step
+            mean, rate = judge_numbers(r, np.ones(steps), dt, ep.changes)
+            judged = judge_numbers(r, np.asarray(ep.speeds[:steps]), dt, ep.changes) if per_speed else (mean, rate)
+            xy = np.array([log[S.ROOT_POSE][ep.first_step + k][i][:2] for k in range(steps)] + [end_xy])
+            g = np.asarray(ep.goals[:steps])
+            toward = float(np.sum(np.diff(xy, axis=0) * np.stack([np.cos(g), np.sin(g)], 1)) / max(steps * dt, dt))
+        if reason is None:
+            h = history[ep.kind]
+            below = episode_below(*judged, h)
+            reason = "below_running_average" if below else "kept"
+            h["mean"].append(judged[0])
+            h["rate"].append(judged[1])
         for k, v in ((S.EP_ID, ep.id), (S.EP_CHAIN, ep.chain), (S.EP_SEED, ep.seed),
-                     (S.EP_TARGET_ANGLE, ep.goal_angle), (S.EP_RELATIVE_ANGLE, ep.rel_angle),
+                     (S.EP_TARGET_ANGLE, ep.first_goal), (S.EP_RELATIVE_ANGLE, ep.rel_angle),
                      (S.EP_LENGTH, steps), (S.EP_KEPT, reason == "kept"), (S.EP_REASON, S.REASONS.index(reason)),
                      (S.EP_MEAN_REWARD, mean), (S.EP_REWARD_RATE, rate), (S.EP_SPEED, toward),
-                     *([(S.EP_DESIRED_SPEED, ep.desired_speed)] if speed else [])):
+                     *([(S.EP_DESIRED_SPEED, ep.desired_speed)] if speed else []),
+                     *([(S.EP_KIND, S.EPISODE_KINDS.index(ep.kind))] if kinds else [])):
             done_eps[k].append(v)
         if reason == "kept":
             span = slice(ep.first_step, ep.first_step + steps)
@@ -301,7 +477,32 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
             log[k].append(v)
         prev_pose = pose
         fresh[:] = False
+        if kinds:
+            for i, ep in enumerate(episodes):
+                if ep.kind != "classic":
+                    ep.goals.append(ep.goal_angle)
+                    ep.speeds.append(float(task.desired_speed[i]))
         return action
+
+    def command(i: int) -> None:
+        """The command of simulation i's episode for its next step (game: a new one when due; school: the
+        step's)."""
+        ep = episodes[i]
+        n = len(ep.rewards)
+        if ep.kind == "game" and ep.plan and ep.plan[0][0] == n:
+            _, rel, v = ep.plan.pop(0)
+            heading = float(task.heading()[i])
+            ep.goal_angle = heading + rel
+            easing.reset(i, np.array([math.cos(ep.goal_angle), math.sin(ep.goal_angle)]), heading)
+            if v is not None:
+                task.desired_speed[i] = v
+            ep.changes.append(n)
+        elif ep.kind == "school" and n < ep.length:
+            goals, speeds = ep.plan
+            ep.goal_angle = float(goals[n])
+            easing.goal[i] = (math.cos(ep.goal_angle), math.sin(ep.goal_angle))
+            if speeds is not None:
+                task.desired_speed[i] = float(speeds[n])
 
     def end_step(t: int, result: tuple) -> bool:
         """The step's rewards and the episodes it ends; True once the shard's quota is kept."""
@@ -318,6 +519,8 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
                 if kept_frames >= quota:
                     break
                 start(i, chained=kept)
+            elif episodes[i].kind != "classic":
+                command(i)
         return kept_frames >= quota
 
     for i in range(B):
@@ -333,7 +536,7 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
     cols = S.frame_columns(spec, speed)
     for k, (shape, dtype) in cols.items():
         arrays[k] = (np.concatenate([p[k] for p in kept_parts]) if kept_parts else np.zeros((0, *shape))).astype(dtype)
-    for k, dtype in S.episode_columns(speed).items():
+    for k, dtype in S.episode_columns(speed, kinds).items():
         arrays[k] = np.asarray(done_eps[k], dtype=dtype)
     arrays["settings"] = np.frombuffer(json.dumps(settings.content_key(S.sha256(policy_bytes), index),
                                                   sort_keys=True).encode(), np.uint8)
@@ -342,7 +545,7 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
 
 # -- the whole dataset --------------------------------------------------------------------------------
 def _shard_ok(path: Path, spec: Any, key: Dict[str, Any], index: int,
-              speed: bool) -> Optional[Dict[str, np.ndarray]]:
+              speed: bool, kinds: bool = False) -> Optional[Dict[str, np.ndarray]]:
     """A finished shard's arrays when it was made with these settings, else None."""
     if not path.is_file():
         return None
@@ -355,7 +558,7 @@ def _shard_ok(path: Path, spec: Any, key: Dict[str, Any], index: int,
         raise S.DatasetError(f"{path}: made with other settings than this run's (another swimmer, policy or "
                              f"option); use another --out or the same options")
     try:
-        S.check_columns(arrays, path, spec, speed)
+        S.check_columns(arrays, path, spec, speed, kinds)
     except S.DatasetError:
         return None  # made before shards held the desired speed: made again
     return arrays
@@ -381,7 +584,8 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
                                  f"{settings.swimmer!r}; use another --out")
     done: Dict[int, Dict[str, np.ndarray]] = {}
     for k in range(settings.num_shards):
-        arrays = _shard_ok(out / S.shard_name(k), spec, settings.content_key(policy_sha, k), k, speed)
+        arrays = _shard_ok(out / S.shard_name(k), spec, settings.content_key(policy_sha, k), k, speed,
+                           settings.records_kinds)
         if arrays is not None:
             done[k] = arrays
     remove_stale_temporaries(out, S.written_here)
@@ -420,7 +624,8 @@ def _write(settings: DatasetSettings, out: Path, spec: Any, teacher: Teacher, po
             p = out / S.shard_name(k)
             shards.append({"file": p.name, "sha256": S.file_sha256(p), "frames": int(done[k][S.STATE].shape[0]),
                            "episodes": int(done[k][S.EP_ID].size)})
-        return {"schema": S.schema_description(spec, speed_range), "settings": dataclasses.asdict(settings),
+        return {"schema": S.schema_description(spec, speed_range, kinds=settings.records_kinds),
+                "settings": dataclasses.asdict(settings),
                 "policy": {"path": str(settings.policy), "sha256": policy_sha,
                            "hydro_trained": teacher.run_config.get("hydro")},
                 "command": command or [], "control_dt": dt, "complete": len(done) == settings.num_shards,
@@ -430,7 +635,7 @@ def _write(settings: DatasetSettings, out: Path, spec: Any, teacher: Teacher, po
         nonlocal new_frames
         path = out / S.shard_name(k)
         atomic_write_bytes(path, data)
-        done[k] = S.read_shard(path, spec, speed)
+        done[k] = S.read_shard(path, spec, speed, settings.records_kinds)
         new_frames += int(done[k][S.STATE].shape[0])
         atomic_write_bytes(out / S.MANIFEST, json.dumps(manifest(), indent=1).encode())
         bar.update(int(done[k][S.STATE].shape[0]))

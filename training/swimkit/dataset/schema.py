@@ -21,6 +21,17 @@ speed the policy observed: per frame (``desired_speed``, constant within an epis
 (``ep_desired_speed``); the manifest's schema states the range (``speed_range``, null without). Schema
 version 1 (before the speed input) reads as a dataset without desired speed.
 
+Episode kinds (``EPISODE_KINDS``, ``DatasetSettings.episode_mix``): a *classic* episode (the thesis')
+holds one command; a *game* episode a new goal direction (and desired speed) every 0.5-3 s, a *school*
+episode a smoothly wandering one, changing every step; neither resets the fluid within the episode. The
+per-frame ``target_direction`` and ``desired_speed`` carry the command in force at each frame. Per
+episode, ``ep_target_angle``, ``ep_relative_angle`` and ``ep_desired_speed`` are the episode's *first*
+command (a school episode starts at the heading: relative angle 0); ``ep_speed_toward_target`` is the
+mean over its steps of the velocity along the goal in force; ``ep_reward_rate`` of a game episode is
+the mean of the slopes over its commands, weighted by their lengths. A dataset with kinds other than
+classic has the column ``ep_kind`` (index into ``EPISODE_KINDS``) and its manifest's schema lists the
+kinds (``episode_kinds``); without, every episode is classic and the shards are what they always were.
+
 Root velocities in ``state`` are step-consistent (``root_step_velocity``): the root-frame velocity that
 ``root_integrate`` (the runtime's integrator, runtime_cpp/src/kinematics.h) turns from pose ``t-1`` into
 pose ``t``; the simulator's instantaneous value is kept in ``sim_root_velocity``. A controller trained on
@@ -72,6 +83,9 @@ EP_ID, EP_CHAIN, EP_SEED, EP_TARGET_ANGLE, EP_RELATIVE_ANGLE = (
 EP_LENGTH, EP_KEPT, EP_REASON, EP_MEAN_REWARD, EP_REWARD_RATE, EP_SPEED = (
     "ep_length", "ep_kept", "ep_reason", "ep_mean_reward", "ep_reward_rate", "ep_speed_toward_target")
 EP_DESIRED_SPEED = "ep_desired_speed"
+EP_KIND = "ep_kind"                      # index into EPISODE_KINDS (datasets with kinds other than classic)
+# What an episode asks of the policy (module docstring); ep_kind holds the index into this tuple.
+EPISODE_KINDS = ("classic", "game", "school")
 # Why an episode was (not) kept; ep_reason holds the index into this tuple.
 REASONS = ("kept", "below_running_average", "diverged", "shard_full")
 # The outcomes the discard rule decided (divergences and a shard's cut-off were not judged).
@@ -102,9 +116,17 @@ EPISODE_COLUMNS = {EP_ID: "int64", EP_CHAIN: "int64", EP_SEED: "int64", EP_TARGE
                    EP_MEAN_REWARD: "float64", EP_REWARD_RATE: "float64", EP_SPEED: "float64"}
 
 
-def episode_columns(speed: bool = False) -> Dict[str, str]:
-    """Column name -> dtype of every per-episode array (``speed`` as for ``frame_columns``)."""
-    return {**EPISODE_COLUMNS, **({EP_DESIRED_SPEED: "float64"} if speed else {})}
+def episode_columns(speed: bool = False, kinds: bool = False) -> Dict[str, str]:
+    """Column name -> dtype of every per-episode array (``speed`` as for ``frame_columns``; ``kinds``: a
+    dataset with episode kinds other than classic, with ``ep_kind``)."""
+    return {**EPISODE_COLUMNS, **({EP_DESIRED_SPEED: "float64"} if speed else {}),
+            **({EP_KIND: "int8"} if kinds else {})}
+
+
+def episode_kind(episodes: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Each episode's index into ``EPISODE_KINDS`` (all classic without an ``ep_kind`` column)."""
+    k = episodes.get(EP_KIND)
+    return np.zeros(episodes[EP_ID].size, np.int8) if k is None else k
 
 
 class DatasetError(ValueError):
@@ -112,10 +134,11 @@ class DatasetError(ValueError):
 
 
 def schema_description(spec: Any, speed_range: Sequence[float] | None = None,
-                       version: int = SCHEMA_VERSION) -> Dict[str, Any]:
+                       version: int = SCHEMA_VERSION, kinds: bool = False) -> Dict[str, Any]:
     """What the manifest states about the layout; two datasets with equal descriptions can be mixed.
     ``speed_range``: the (low, high) m/s of a speed-conditioned policy, None without; ``version``: the
-    description an older swimkit wrote (version 1 knows no speed range)."""
+    description an older swimkit wrote (version 1 knows no speed range); ``kinds``: episodes of kinds
+    other than classic (``episode_kinds`` listed, absent without)."""
     n = spec.num_joints
     speed = speed_range is not None
     if speed and version < 2:
@@ -125,9 +148,11 @@ def schema_description(spec: Any, speed_range: Sequence[float] | None = None,
             "action_layout": L.action_layout(n).to_metadata(),
             "root_pose_layout": ROOT_POSE_LAYOUT.to_metadata(),
             "frame_columns": {k: {"shape": list(s), "dtype": d} for k, (s, d) in frame_columns(spec, speed).items()},
-            "episode_columns": episode_columns(speed), "reasons": list(REASONS)}
+            "episode_columns": episode_columns(speed, kinds), "reasons": list(REASONS)}
     if version >= 2:
         desc["speed_range"] = [float(v) for v in speed_range] if speed else None
+    if kinds:
+        desc["episode_kinds"] = list(EPISODE_KINDS)
     return desc
 
 
@@ -193,9 +218,9 @@ def file_sha256(path: Path) -> str:
     return sha256(Path(path).read_bytes())
 
 
-def read_shard(path: Path, spec: Any, speed: bool = False) -> Dict[str, np.ndarray]:
+def read_shard(path: Path, spec: Any, speed: bool = False, kinds: bool = False) -> Dict[str, np.ndarray]:
     """Every column of one shard, checked against the swimmer's schema (with the desired-speed columns
-    when ``speed``); DatasetError naming the file."""
+    when ``speed``, ``ep_kind`` when ``kinds``); DatasetError naming the file."""
     try:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
@@ -203,11 +228,12 @@ def read_shard(path: Path, spec: Any, speed: bool = False) -> Dict[str, np.ndarr
         raise DatasetError(f"{path}: shard missing") from None
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
         raise DatasetError(f"{path}: not a readable shard (truncated or corrupt?): {e}") from None
-    check_columns(arrays, path, spec, speed)
+    check_columns(arrays, path, spec, speed, kinds)
     return arrays
 
 
-def check_columns(arrays: Mapping[str, np.ndarray], path: Path, spec: Any, speed: bool = False) -> None:
+def check_columns(arrays: Mapping[str, np.ndarray], path: Path, spec: Any, speed: bool = False,
+                  kinds: bool = False) -> None:
     """DatasetError (naming ``path``) unless a shard's arrays hold every column of the schema."""
     frames = None
     for name, (shape, dtype) in frame_columns(spec, speed).items():
@@ -221,7 +247,7 @@ def check_columns(arrays: Mapping[str, np.ndarray], path: Path, spec: Any, speed
             frames = a.shape[0]
         elif a.shape[0] != frames:
             raise DatasetError(f"{path}: column {name!r} has {a.shape[0]} rows, others {frames}")
-    for name, dtype in episode_columns(speed).items():
+    for name, dtype in episode_columns(speed, kinds).items():
         a = arrays.get(name)
         if a is None or a.ndim != 1 or a.dtype != np.dtype(dtype):
             raise DatasetError(f"{path}: episode column {name!r} missing or not {dtype}")
@@ -306,7 +332,8 @@ def load_dataset(folder: str | Path, swimmer: str | None = None, allow_incomplet
         check_complete(folder, m)
     spec = load_swimmer(name)
     speed_range = speed_range_of(m)
-    if m["schema"] != schema_description(spec, speed_range, m["schema"]["version"]):
+    kinds = "episode_kinds" in m["schema"]
+    if m["schema"] != schema_description(spec, speed_range, m["schema"]["version"], kinds):
         raise DatasetError(f"{folder / MANIFEST}: its schema differs from {name}'s current one (swimmer config "
                            f"or swimkit changed since); regenerate the dataset")
     shards = m.get("shards", [])
@@ -320,9 +347,9 @@ def load_dataset(folder: str | Path, swimmer: str | None = None, allow_incomplet
             raise DatasetError(f"{p}: shard listed in the manifest is missing")
         if sha256(data) != sh["sha256"]:
             raise DatasetError(f"{p}: content differs from the manifest's hash (changed or truncated)")
-        parts.append(read_shard(p, spec, speed_range is not None))
+        parts.append(read_shard(p, spec, speed_range is not None, kinds))
     frames = {k: np.concatenate([p[k] for p in parts]) for k in frame_columns(spec, speed_range is not None)}
-    episodes = {k: np.concatenate([p[k] for p in parts]) for k in episode_columns(speed_range is not None)}
+    episodes = {k: np.concatenate([p[k] for p in parts]) for k in episode_columns(speed_range is not None, kinds)}
     if frames[STATE].shape[0] == 0:
         raise DatasetError(f"{folder}: the dataset has no kept frame")
     return Dataset(folder, m, frames, episodes)
@@ -330,7 +357,8 @@ def load_dataset(folder: str | Path, swimmer: str | None = None, allow_incomplet
 
 def summarize(parts: Iterable[Mapping[str, np.ndarray]], dt: float) -> Dict[str, Any]:
     """Summary statistics of shards for the manifest: frame and episode counts, discards per reason,
-    and the distributions of speed toward the target and of relative target angle."""
+    and the distributions of speed toward the target and of relative target angle; with episode kinds
+    (``ep_kind``), the counts per kind too (``by_kind``)."""
     parts = list(parts)
     ep = {k: np.concatenate([p[k] for p in parts]) if parts else np.zeros(0, EPISODE_COLUMNS[k])
           for k in EPISODE_COLUMNS}
@@ -342,7 +370,7 @@ def summarize(parts: Iterable[Mapping[str, np.ndarray]], dt: float) -> Dict[str,
     angle_edges = np.linspace(-180, 180, 17)
     sp = ep[EP_SPEED][kept]
     ang = np.degrees(ep[EP_RELATIVE_ANGLE][kept])
-    return {"frames_kept": frames_kept, "frames_discarded": frames_discarded,
+    out = {"frames_kept": frames_kept, "frames_discarded": frames_discarded,
             "episodes": int(kept.size), "episodes_kept": int(kept.sum()), "episodes_by_reason": reasons,
             "seconds_kept": round(frames_kept * dt, 2),
             "speed_toward_target_m_s": {"mean": float(sp.mean()) if sp.size else None,
@@ -350,3 +378,19 @@ def summarize(parts: Iterable[Mapping[str, np.ndarray]], dt: float) -> Dict[str,
                                         "histogram": np.histogram(sp, speed_edges)[0].tolist()},
             "relative_target_angle_deg": {"histogram_edges": angle_edges.tolist(),
                                           "histogram": np.histogram(ang, angle_edges)[0].tolist()}}
+    if parts and all(EP_KIND in p for p in parts):
+        ep[EP_KIND] = np.concatenate([p[EP_KIND] for p in parts])
+        out["episodes_by_kind"] = by_kind(ep)
+    return out
+
+
+def by_kind(episodes: Mapping[str, np.ndarray]) -> Dict[str, Dict[str, int]]:
+    """Per episode kind: episodes, those kept, and their frames kept and discarded (a discarded
+    episode's frames: every frame it ran, whatever the reason)."""
+    kind, kept, length = episode_kind(episodes), episodes[EP_KEPT], episodes[EP_LENGTH]
+    out = {}
+    for i, name in enumerate(EPISODE_KINDS):
+        sel = kind == i
+        out[name] = {"episodes": int(sel.sum()), "episodes_kept": int((sel & kept).sum()),
+                     "frames_kept": int(length[sel & kept].sum()), "frames_discarded": int(length[sel & ~kept].sum())}
+    return out
