@@ -1,7 +1,8 @@
 // make bench-runtime: swimmer-steps per second versus school size on one core (intra-op threads = 1),
 // projection and steering included, for one school and for as many swimmers each steering on its own
 // with obstacle avoidance; p50/p99 step latency; memory per swimmer; bare ABI call cost; tail-beat
-// frequency and speed at several frame rates (frame_rate.h). Prints one JSON object per line.
+// frequency and speed at several frame rates (frame_rate.h); the step time of body-aware steering beside
+// root-point steering (body_steering_cost). Prints one JSON object per line.
 #include <algorithm>
 #include <chrono>
 #include <vector>
@@ -81,6 +82,34 @@ int main(int argc, char** argv) {
            n > 0 ? (double)(rss1 - rss0) * 1024.0 / n : 0.0, info.state_dim, info.control_dim);
     fflush(stdout);
     swk_world_release(w);
+  }
+  // Body-aware steering beside root-point steering, in one run: two worlds of each size stepped in turn
+  // (so a change in the machine's load hits both alike); the cost is the step time's extra share.
+  for (int job = 0; job < 2 * (int)sizes.size(); job++) {
+    const int n = sizes[job / 2], solo = job % 2;
+    swk_world* w[2] = {bench_world(c, n, solo, 1), bench_world(c, n, solo, 0)};
+    const float dt = 1.f / 30.f;
+    for (int i = 0; i < 10; i++)
+      for (int k = 0; k < 2; k++) bench_check(swk_world_step(w[k], dt), "warm-up");
+    const int steps = std::max(30, std::min(2000, 200000 / n));
+    double step_ms[2] = {0, 0}, steer_ms[2] = {0, 0};
+    for (int i = 0; i < steps; i++)
+      for (int k0 = 0; k0 < 2; k0++) {
+        const int k = (k0 + i) % 2;  // alternate which goes first
+        auto s0 = Clock::now();
+        bench_check(swk_world_step(w[k], dt), "step");
+        step_ms[k] += std::chrono::duration<double, std::milli>(Clock::now() - s0).count();
+        swk_world_stats st;
+        swk_world_get_stats(w[k], &st);
+        steer_ms[k] += st.last_steering_ms;
+      }
+    printf("{\"bench\": \"body_steering_cost\", \"model\": \"%s\", \"kind\": \"%s\", \"school_size\": %d, "
+           "\"steps\": %d, \"step_ms_body\": %.4f, \"step_ms_root\": %.4f, \"steering_ms_body\": %.4f, "
+           "\"steering_ms_root\": %.4f, \"extra_share\": %.4f}\n",
+           model_name, solo ? "solo" : "school", n, steps, step_ms[0] / steps, step_ms[1] / steps, steer_ms[0] / steps,
+           steer_ms[1] / steps, step_ms[0] / step_ms[1] - 1.0);
+    fflush(stdout);
+    for (swk_world* x : w) swk_world_release(x);
   }
   swk_controller_release(c);
   return 0;

@@ -103,6 +103,20 @@ void check_params(const swk_school_params* p) {
   need_speed(p->speed);
 }
 
+void check_body(const swk_body_steering* b) {
+  need(b, "body");
+  need_finite(b->clearance, "clearance");
+  need_finite(b->lookahead, "lookahead");
+  need_finite(b->turn_limit, "turn_limit");
+  if (b->enabled != 0 && b->enabled != 1) fail(SWK_INVALID_ARGUMENT, "body.enabled must be 0 or 1");
+  if (b->resolve != 0 && b->resolve != 1) fail(SWK_INVALID_ARGUMENT, "body.resolve must be 0 or 1");
+  if (!(b->clearance >= 0.f && b->clearance <= SWK_MAX_AVOID_DISTANCE))
+    fail(SWK_INVALID_ARGUMENT, "clearance must be in [0, SWK_MAX_AVOID_DISTANCE = 1000] m");
+  if (!(b->lookahead >= 0.f && b->lookahead <= SWK_MAX_LOOKAHEAD))
+    fail(SWK_INVALID_ARGUMENT, "lookahead must be in [0, SWK_MAX_LOOKAHEAD = 10] s");
+  if (!(b->turn_limit >= 0.f && b->turn_limit <= 3.14159265f)) fail(SWK_INVALID_ARGUMENT, "turn_limit must be in [0, pi]");
+}
+
 void check_path(const float* xy, size_t n) {
   need(xy, "xy");
   if (n == 0 || n > SWK_MAX_PATH_POINTS)
@@ -260,6 +274,16 @@ swk_school_params swk_school_params_default(void) {
   p.w_goal = 0.8f;
   p.w_avoid = 3.0f;
   return p;
+}
+
+swk_body_steering swk_body_steering_default(void) {
+  swk_body_steering b;
+  b.enabled = 1;
+  b.clearance = 0.15f;
+  b.lookahead = 1.5f;
+  b.turn_limit = 1.2f;
+  b.resolve = 1;
+  return b;
 }
 
 swk_status swk_controller_load_memory(const void* data, size_t size, const swk_controller_options* options,
@@ -457,6 +481,14 @@ swk_status swk_world_get_stats(const swk_world* w, swk_world_stats* out) {
   });
 }
 
+swk_status swk_world_get_contact_stats(const swk_world* w, swk_contact_stats* out) {
+  return guard([&] {
+    need_world(w);
+    need(out, "out");
+    *out = w->contacts;
+  });
+}
+
 // A single swimmer's controls, with its arrival state cleared for a new order.
 static SwimmerControl& control_of(swk_world* w, swk_id id) {
   Slot& s = world_slot(w, id);
@@ -536,6 +568,15 @@ swk_status swk_swimmer_set_avoidance(swk_world* w, swk_id id, float weight, floa
   });
 }
 
+swk_status swk_swimmer_set_body_steering(swk_world* w, swk_id id, const swk_body_steering* body) {
+  return guard([&] {
+    need_world(w);
+    check_body(body);
+    Slot& s = world_slot(w, id);
+    w->groups[s.group].controls[s.index].body = *body;
+  });
+}
+
 swk_status swk_swimmer_get_status(const swk_world* w, swk_id id, swk_swimmer_status* out) {
   return guard([&] {
     need_world(w);
@@ -606,6 +647,7 @@ swk_status swk_school_create(swk_world* w, const swk_school_params* p, swk_id* o
     School& sc = w->schools[slot];
     sc.alive = true;
     sc.params = *p;
+    sc.body = swk_body_steering_default();
     sc.members.clear();
     sc.path.clear();
     sc.target = SteerTarget();
@@ -628,6 +670,14 @@ swk_status swk_school_set_params(swk_world* w, swk_id id, const swk_school_param
     need_world(w);
     check_params(p);
     world_school(w, id).params = *p;
+  });
+}
+
+swk_status swk_school_set_body_steering(swk_world* w, swk_id id, const swk_body_steering* body) {
+  return guard([&] {
+    need_world(w);
+    check_body(body);
+    world_school(w, id).body = *body;
   });
 }
 

@@ -1,6 +1,9 @@
 #include "steering.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "kinematics.h"
 
 namespace swk {
 
@@ -67,6 +70,332 @@ void avoid_obstacles(float px, float py, float vx, float vy, float dist, const C
   }
 }
 
+float body_rest_length(const ControllerSpec& sp) {
+  Bodies b;
+  b.clear();
+  std::vector<float> zeros(sp.joints.size(), 0.f);
+  bodies_add(&b, sp, swk_pose2{0.f, 0.f, 0.f}, zeros.data(), 0.f);
+  float lo = 0.f, hi = 0.f;
+  for (uint32_t k = 0; k < b.start[1]; k++) {
+    const float* c = &b.caps[5 * k];
+    lo = std::min({lo, c[0] - c[4], c[2] - c[4]});
+    hi = std::max({hi, c[0] + c[4], c[2] + c[4]});
+  }
+  return hi - lo;
+}
+
+void bodies_add(Bodies* b, const ControllerSpec& sp, const swk_pose2& root, const float* joint_angles, float length) {
+  swk_transform2 tf[MAX_LINKS];
+  links_compute(sp, root, joint_angles, tf);
+  const size_t L = sp.links.size();
+  float lox = INFINITY, loy = INFINITY, hix = -INFINITY, hiy = -INFINITY;
+  for (size_t k = 0; k < L; k++) {
+    const swk_link_shape& sh = sp.links[k];
+    const float c = std::cos(tf[k].angle), s = std::sin(tf[k].angle);
+    const float cap[5] = {tf[k].x + c * sh.p0x - s * sh.p0y, tf[k].y + s * sh.p0x + c * sh.p0y,
+                          tf[k].x + c * sh.p1x - s * sh.p1y, tf[k].y + s * sh.p1x + c * sh.p1y, sh.radius};
+    b->caps.insert(b->caps.end(), cap, cap + 5);
+    lox = std::min({lox, cap[0], cap[2]});
+    hix = std::max({hix, cap[0], cap[2]});
+    loy = std::min({loy, cap[1], cap[3]});
+    hiy = std::max({hiy, cap[1], cap[3]});
+  }
+  // The disc: centred on the box of the capsule ends, reaching the farthest capsule surface.
+  const float cx = 0.5f * (lox + hix), cy = 0.5f * (loy + hiy);
+  float r = 0.f;
+  for (size_t k = b->start[b->n]; k < b->start[b->n] + L; k++) {
+    const float* cap = &b->caps[5 * k];
+    r = std::max(r, std::sqrt((cap[0] - cx) * (cap[0] - cx) + (cap[1] - cy) * (cap[1] - cy)) + cap[4]);
+    r = std::max(r, std::sqrt((cap[2] - cx) * (cap[2] - cx) + (cap[3] - cy) * (cap[3] - cy)) + cap[4]);
+  }
+  if (!std::isfinite(r)) r = 0.f;  // only a degenerate model; such a body then reads as its root point
+  b->disc.insert(b->disc.end(), {std::isfinite(cx) ? cx : root.x, std::isfinite(cy) ? cy : root.y, r});
+  b->frame.insert(b->frame.end(), {root.x, root.y, std::cos(root.heading), std::sin(root.heading)});
+  b->length.push_back(length);
+  b->n++;
+  b->start.push_back((uint32_t)(b->caps.size() / 5));
+}
+
+float segment_closest(float p0x, float p0y, float p1x, float p1y, float q0x, float q0y, float q1x, float q1y, float* s,
+                      float* t) {
+  // Ericson, Real-Time Collision Detection 5.1.9, in the plane.
+  const float d1x = p1x - p0x, d1y = p1y - p0y, d2x = q1x - q0x, d2y = q1y - q0y, rx = p0x - q0x, ry = p0y - q0y;
+  const float a = d1x * d1x + d1y * d1y, e = d2x * d2x + d2y * d2y, f = d2x * rx + d2y * ry;
+  const float eps = 1e-12f;
+  float u = 0.f, v = 0.f;
+  auto clamp01 = [](float x) { return x < 0.f ? 0.f : (x > 1.f ? 1.f : x); };
+  if (a > eps || e > eps) {
+    if (a <= eps) {
+      v = clamp01(f / e);
+    } else {
+      const float c = d1x * rx + d1y * ry;
+      if (e <= eps) {
+        u = clamp01(-c / a);
+      } else {
+        const float bb = d1x * d2x + d1y * d2y, denom = a * e - bb * bb;
+        u = denom > eps * a * e ? clamp01((bb * f - c * e) / denom) : 0.f;
+        v = (bb * u + f) / e;
+        if (v < 0.f) v = 0.f, u = clamp01(-c / a);
+        else if (v > 1.f) v = 1.f, u = clamp01((bb - c) / a);
+      }
+    }
+  }
+  *s = u;
+  *t = v;
+  const float dx = p0x + d1x * u - (q0x + d2x * v), dy = p0y + d1y * u - (q0y + d2y * v);
+  return dx * dx + dy * dy;
+}
+
+float body_gap(const Bodies& b, int i, int j, float* pix, float* piy, float* pjx, float* pjy) {
+  float best = INFINITY;
+  *pix = b.frame[4 * i], *piy = b.frame[4 * i + 1], *pjx = b.frame[4 * j], *pjy = b.frame[4 * j + 1];
+  for (uint32_t ka = b.start[i]; ka < b.start[i + 1]; ka++) {
+    const float* A = &b.caps[5 * ka];
+    for (uint32_t kb = b.start[j]; kb < b.start[j + 1]; kb++) {
+      const float* B = &b.caps[5 * kb];
+      float u, v;
+      const float d2 = segment_closest(A[0], A[1], A[2], A[3], B[0], B[1], B[2], B[3], &u, &v);
+      const float gap = std::sqrt(d2) - A[4] - B[4];
+      if (gap < best) {  // NaN never wins
+        best = gap;
+        *pix = A[0] + u * (A[2] - A[0]);
+        *piy = A[1] + u * (A[3] - A[1]);
+        *pjx = B[0] + v * (B[2] - B[0]);
+        *pjy = B[1] + v * (B[3] - B[1]);
+      }
+    }
+  }
+  return best;
+}
+
+// How much a push on the body point (px, py) of member i counts: fully on its front, less toward the
+// tail (which follows the head's track: turning the head away swings the tail toward what pushed it).
+static inline float front_weight(const Bodies& b, int i, float px, float py) {
+  const float* f = &b.frame[4 * i];
+  const float L = std::max(b.length[i], 1e-3f);
+  const float along = (px - f[0]) * f[2] + (py - f[1]) * f[3];  // <= 0 behind the root
+  const float u = (-along / L - 0.35f) / 0.5f;                    // 0 at 0.35 L behind the root, 1 at 0.85 L
+  return 1.f - 0.7f * std::min(1.f, std::max(0.f, u));
+}
+
+// A push (px, py) for a swimmer heading (hx, hy) that cannot sidestep or swim backward: its backward part
+// becomes a turn toward the side the push leans to (the swimmer's right when it points straight back).
+static inline void turn_not_back(float hx, float hy, float* px, float* py) {
+  const float back = -(*px * hx + *py * hy);
+  if (!(back > 0.f)) return;
+  float lx = *px + back * hx, ly = *py + back * hy;  // the lateral part
+  const float lm = std::sqrt(lx * lx + ly * ly);
+  const float scale = lm > 1e-3f * back ? (lm + back) / lm : 0.f;
+  if (scale > 0.f) {
+    *px = lx * scale;
+    *py = ly * scale;
+  } else {
+    *px = hy * back;
+    *py = -hx * back;
+  }
+}
+
+// An obstacle's push at gap g: rising from 0 at dist to 1 at contact, and within clearance growing like
+// 1 / gap, so that no neighbour's push (separation_radius / gap) presses a body into a solid.
+static inline float obstacle_weight(float g, float dist, float clearance) {
+  float w = 1.f - std::max(g, 0.f) / dist;
+  w *= w;
+  if (clearance > 0.f && g < clearance) w += 2.f * (clearance / std::max(g, 0.05f * clearance) - 1.f);
+  return w;
+}
+
+float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx, float vy, float dist, float clearance,
+                           const Circle* circles, int nc, const HalfPlane* planes, int np, float* ax, float* ay) {
+  const float* disc = &b.disc[3 * i];
+  const float* fr = &b.frame[4 * i];
+  const float dcx = disc[0] + ox, dcy = disc[1] + oy;
+  float crowd = 0.f, px = 0.f, py = 0.f;
+  // A gap ahead closing on the swimmer (its heading against the obstacle's normal) slows it.
+  auto slow = [&](float gap, float nx, float ny, float fw) {
+    if (clearance > 0.f && gap < clearance && fw >= 1.f && nx * fr[2] + ny * fr[3] < -0.2f)
+      crowd = std::max(crowd, 1.f - std::max(gap, 0.f) / clearance);
+  };
+  for (int k = 0; k < nc; k++) {
+    const Circle& c = circles[k];
+    const float ddx = dcx - c.cx, ddy = dcy - c.cy;
+    if (!(std::sqrt(ddx * ddx + ddy * ddy) - disc[2] - c.r < dist)) continue;  // the disc is far (or NaN)
+    float best = INFINITY, qx = 0.f, qy = 0.f;
+    for (uint32_t kc = b.start[i]; kc < b.start[i + 1]; kc++) {
+      const float* A = &b.caps[5 * kc];
+      float u, v;
+      const float d2 = segment_closest(A[0] + ox, A[1] + oy, A[2] + ox, A[3] + oy, c.cx, c.cy, c.cx, c.cy, &u, &v);
+      const float gap = std::sqrt(d2) - c.r - A[4];
+      if (gap < best) {
+        best = gap;
+        qx = A[0] + u * (A[2] - A[0]);  // on the body where it is, not where it is predicted
+        qy = A[1] + u * (A[3] - A[1]);
+      }
+    }
+    if (!(best < dist)) continue;
+    float nx = qx + ox - c.cx, ny = qy + oy - c.cy;
+    float d = std::sqrt(nx * nx + ny * ny);
+    if (d < 1e-6f) nx = dcx - c.cx, ny = dcy - c.cy, d = std::sqrt(nx * nx + ny * ny);
+    if (d < 1e-6f) continue;
+    nx /= d, ny /= d;
+    const float w = obstacle_weight(best, dist, clearance);
+    const float fw = front_weight(b, i, qx, qy);
+    // Out along the normal and along the tangent on the side it already heads to, so it goes around.
+    float tx = -ny, ty = nx;
+    if (tx * (vx + fr[2]) + ty * (vy + fr[3]) < 0.f) tx = -tx, ty = -ty;
+    px += fw * w * (nx + tx);
+    py += fw * w * (ny + ty);
+    slow(best, nx, ny, fw);
+  }
+  for (int k = 0; k < np; k++) {
+    const HalfPlane& h = planes[k];
+    if (!(h.nx * dcx + h.ny * dcy - h.offset - disc[2] < dist)) continue;
+    float best = INFINITY, qx = 0.f, qy = 0.f;
+    for (uint32_t kc = b.start[i]; kc < b.start[i + 1]; kc++) {
+      const float* A = &b.caps[5 * kc];
+      for (int e = 0; e < 2; e++) {
+        const float gap = h.nx * (A[2 * e] + ox) + h.ny * (A[2 * e + 1] + oy) - h.offset - A[4];
+        if (gap < best) best = gap, qx = A[2 * e], qy = A[2 * e + 1];
+      }
+    }
+    if (!(best < dist)) continue;
+    const float w = obstacle_weight(best, dist, clearance);
+    const float fw = front_weight(b, i, qx, qy);
+    px += fw * w * h.nx * 2.f;
+    py += fw * w * h.ny * 2.f;
+    slow(best, h.nx, h.ny, fw);
+  }
+  turn_not_back(fr[2], fr[3], &px, &py);
+  *ax += px;
+  *ay += py;
+  return crowd;
+}
+
+// Moves member i of `b` by (dx, dy): its capsules, disc and frame.
+static void body_translate(Bodies& b, int i, float dx, float dy) {
+  for (uint32_t k = b.start[i]; k < b.start[i + 1]; k++) {
+    float* c = &b.caps[5 * k];
+    c[0] += dx, c[1] += dy, c[2] += dx, c[3] += dy;
+  }
+  b.disc[3 * i] += dx, b.disc[3 * i + 1] += dy;
+  b.frame[4 * i] += dx, b.frame[4 * i + 1] += dy;
+}
+
+// Gap from member i's body to circle c (nearest point on its capsule axes in *qx, *qy).
+static float circle_gap(const Bodies& b, int i, const Circle& c, float* qx, float* qy) {
+  float best = INFINITY;
+  for (uint32_t k = b.start[i]; k < b.start[i + 1]; k++) {
+    const float* A = &b.caps[5 * k];
+    float u, v;
+    const float g = std::sqrt(segment_closest(A[0], A[1], A[2], A[3], c.cx, c.cy, c.cx, c.cy, &u, &v)) - c.r - A[4];
+    if (g < best) best = g, *qx = A[0] + u * (A[2] - A[0]), *qy = A[1] + u * (A[3] - A[1]);
+  }
+  return best;
+}
+
+static float plane_gap(const Bodies& b, int i, const HalfPlane& h) {
+  float best = INFINITY;
+  for (uint32_t k = b.start[i]; k < b.start[i + 1]; k++) {
+    const float* A = &b.caps[5 * k];
+    best = std::min(best, std::min(h.nx * A[0] + h.ny * A[1], h.nx * A[2] + h.ny * A[3]) - h.offset - A[4]);
+  }
+  return best;
+}
+
+ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const HalfPlane* planes, int np,
+                              bool members, SteerScratch* s, float* disp) {
+  ContactStats st;
+  const int n = b.n;
+  std::fill(disp, disp + 2 * (size_t)n, 0.f);
+  if (n <= 0) return st;
+  auto move = [&](int i, float dx, float dy) {
+    if (!(std::isfinite(dx) && std::isfinite(dy))) return;
+    body_translate(b, i, dx, dy);
+    disp[2 * i] += dx, disp[2 * i + 1] += dy;
+  };
+  float disc_max = 0.f;
+  for (int i = 0; i < n; i++) disc_max = std::max(disc_max, b.disc[3 * i + 2]);
+  const float cell = std::min(std::max(2.f * disc_max + CONTACT_MARGIN, 1e-3f), 1e6f), inv = 1.f / cell;
+  for (int it = 0; it < CONTACT_ITERATIONS; it++) {
+    bool any = false;
+    if (members && n > 1) {
+      s->centre.resize(2 * (size_t)n);
+      for (int i = 0; i < n; i++) s->centre[2 * i] = b.disc[3 * i], s->centre[2 * i + 1] = b.disc[3 * i + 1];
+      const uint32_t mask = grid_build(s->centre.data(), n, inv, s);
+      for (int i = 0; i < n; i++) {
+        const int32_t cx = cell_of(s->centre[2 * i], inv), cy = cell_of(s->centre[2 * i + 1], inv);
+        uint32_t seen[9];
+        int nseen = 0;
+        for (int oy = -1; oy <= 1; oy++)
+          for (int ox = -1; ox <= 1; ox++) {
+            const uint32_t bk = bucket_hash(cx + ox, cy + oy, mask);
+            bool dup = false;
+            for (int k = 0; k < nseen; k++) dup |= seen[k] == bk;
+            if (dup) continue;
+            seen[nseen++] = bk;
+            for (uint32_t q = s->bucket_start[bk]; q < s->bucket_start[bk + 1]; q++) {
+              const int j = (int)s->order[q];
+              if (j <= i) continue;  // each pair once
+              const float ddx = b.disc[3 * j] - b.disc[3 * i], ddy = b.disc[3 * j + 1] - b.disc[3 * i + 1];
+              const float reach = b.disc[3 * i + 2] + b.disc[3 * j + 2] + CONTACT_MARGIN;
+              if (!(ddx * ddx + ddy * ddy < reach * reach)) continue;
+              float pix, piy, pjx, pjy;
+              const float gap = body_gap(b, i, j, &pix, &piy, &pjx, &pjy);
+              if (!(gap < 0.5f * CONTACT_MARGIN)) continue;  // touching: within half the margin
+              float nx = pix - pjx, ny = piy - pjy, nm = std::sqrt(nx * nx + ny * ny);
+              if (nm < 1e-6f) nx = -ddx, ny = -ddy, nm = std::sqrt(ddx * ddx + ddy * ddy);
+              if (nm < 1e-6f) nx = 1.f, ny = 0.f, nm = 1.f;
+              const float push = 0.5f * (CONTACT_MARGIN - gap);
+              nx /= nm, ny /= nm;
+              move(i, push * nx, push * ny);
+              move((int)j, -push * nx, -push * ny);
+              st.member_pairs++;
+              st.max_move = std::max(st.max_move, (double)push);
+              any = true;
+            }
+          }
+      }
+    }
+    // Obstacles last: a solid always wins over a neighbour (a few passes, for a body between two solids).
+    for (int pass = 0; pass < 3; pass++)
+    for (int i = 0; i < n; i++) {
+      for (int k = 0; k < nc; k++) {
+        const Circle& c = circles[k];
+        const float ddx = b.disc[3 * i] - c.cx, ddy = b.disc[3 * i + 1] - c.cy;
+        const float reach = b.disc[3 * i + 2] + c.r + CONTACT_MARGIN;
+        if (!(ddx * ddx + ddy * ddy < reach * reach)) continue;
+        float qx = 0.f, qy = 0.f;
+        const float gap = circle_gap(b, i, c, &qx, &qy);
+        if (!(gap < 0.5f * CONTACT_MARGIN)) continue;  // touching: within half the margin
+        float nx = qx - c.cx, ny = qy - c.cy, nm = std::sqrt(nx * nx + ny * ny);
+        if (nm < 1e-6f) nx = ddx, ny = ddy, nm = std::sqrt(ddx * ddx + ddy * ddy);
+        if (nm < 1e-6f) continue;
+        const float push = CONTACT_MARGIN - gap;
+        move(i, push * nx / nm, push * ny / nm);
+        st.obstacle_contacts++;
+        st.max_move = std::max(st.max_move, (double)push);
+        any = true;
+      }
+      for (int k = 0; k < np; k++) {
+        const HalfPlane& h = planes[k];
+        if (!(h.nx * b.disc[3 * i] + h.ny * b.disc[3 * i + 1] - h.offset < b.disc[3 * i + 2] + CONTACT_MARGIN)) continue;
+        const float gap = plane_gap(b, i, h);
+        if (!(gap < 0.5f * CONTACT_MARGIN)) continue;  // touching: within half the margin
+        const float push = CONTACT_MARGIN - gap;
+        move(i, push * h.nx, push * h.ny);
+        st.obstacle_contacts++;
+        st.max_move = std::max(st.max_move, (double)push);
+        any = true;
+      }
+    }
+    if (!any) break;
+  }
+  for (int i = 0; i < n; i++) {
+    const float m = std::sqrt(disp[2 * i] * disp[2 * i] + disp[2 * i + 1] * disp[2 * i + 1]);
+    if (m > 0.f) st.moved++, st.total_move += m;
+  }
+  return st;
+}
+
 void route_trajectory(float px, float py, float heading, const float* route, int npts, float speed,
                       const float* times, int ntimes, float* out) {
   const float c = std::cos(heading), s = std::sin(heading);
@@ -105,10 +434,201 @@ void route_trajectory(float px, float py, float heading, const float* route, int
   }
 }
 
+// Body-aware steering (steering_compute with bodies): neighbours are found and counted by the centres of
+// their bounding discs, separation reads the gaps between bodies.
+static void steering_bodies(const swk_school_params& prm, const float* vel, int n, const SteerTarget& target,
+                            const Circle* circles, int ncircles, const HalfPlane* planes, int nplanes, SteerScratch* s,
+                            float* out, const Bodies& b, const swk_body_steering& bp) {
+  const float R = prm.neighbor_radius, R2 = R * R, S = prm.separation_radius, tau = bp.lookahead;
+  // Cells wide enough that any two bodies within S of each other (now or predicted) are in
+  // neighbouring cells: the widest disc twice, S, and what both may close in the look-ahead.
+  float disc_max = 0.f, v_max = 0.f;
+  s->centre.resize(2 * (size_t)n);
+  for (int i = 0; i < n; i++) {
+    s->centre[2 * i] = b.disc[3 * i];
+    s->centre[2 * i + 1] = b.disc[3 * i + 1];
+    disc_max = std::max(disc_max, b.disc[3 * i + 2]);
+    v_max = std::max(v_max, std::sqrt(vel[2 * i] * vel[2 * i] + vel[2 * i + 1] * vel[2 * i + 1]));
+  }
+  const float cell = std::max(R, std::min(2.f * disc_max + S + 2.f * tau * v_max, 1e6f));
+  const float inv = 1.f / cell;
+  const float* pos = s->centre.data();
+  float ccx = 0.f, ccy = 0.f, spread = 0.f, disc_mean = 0.f;  // the school's centre and size
+  for (int i = 0; i < n; i++) ccx += pos[2 * i] / (float)n, ccy += pos[2 * i + 1] / (float)n;
+  for (int i = 0; i < n; i++) {
+    spread += ((pos[2 * i] - ccx) * (pos[2 * i] - ccx) + (pos[2 * i + 1] - ccy) * (pos[2 * i + 1] - ccy)) / (float)n;
+    disc_mean += b.disc[3 * i + 2] / (float)n;
+  }
+  // The school's heading for its goal, as one body: from its centre, and sliding past obstacles by a
+  // disc of its size (the part of it into an obstacle near the disc is taken away, never reversed), so
+  // that all members turn together early instead of the front ones into those behind.
+  float sgx = 0.f, sgy = 0.f;
+  if (target.active) {
+    const float sx = target.x - ccx, sy = target.y - ccy, sm = std::sqrt(sx * sx + sy * sy);
+    if (sm > 1e-6f) {
+      sgx = sx / sm, sgy = sy / sm;
+      const float rho = std::sqrt(spread) + disc_mean;
+      auto slide = [&](float nx, float ny, float gap) {
+        if (!(gap < prm.avoid_distance)) return;
+        const float into = sgx * nx + sgy * ny;
+        if (into >= 0.f) return;
+        const float w = std::min(1.f, 1.f - gap / prm.avoid_distance);
+        sgx -= w * into * nx, sgy -= w * into * ny;
+      };
+      for (int k = 0; k < ncircles; k++) {
+        const Circle& c = circles[k];
+        const float dx = ccx - c.cx, dy = ccy - c.cy, d = std::sqrt(dx * dx + dy * dy);
+        if (d > 1e-6f) slide(dx / d, dy / d, d - c.r - rho);
+      }
+      for (int k = 0; k < nplanes; k++)
+        slide(planes[k].nx, planes[k].ny, planes[k].nx * ccx + planes[k].ny * ccy - planes[k].offset - rho);
+      // Boxed in (the slides took most of it away, or turned it back): straight for the goal instead.
+      const float m = std::sqrt(sgx * sgx + sgy * sgy);
+      if (m > 0.3f && std::isfinite(m) && sgx * sx + sgy * sy > 0.f) sgx /= m, sgy /= m;
+      else sgx = sx / sm, sgy = sy / sm;
+    }
+  }
+  const uint32_t mask = grid_build(pos, n, inv, s);
+  for (int i = 0; i < n; i++) {
+    const float px = pos[2 * i], py = pos[2 * i + 1], vx = vel[2 * i], vy = vel[2 * i + 1];
+    const float* fr = &b.frame[4 * i];
+    const float ri = b.disc[3 * i + 2];
+    const int32_t cx = cell_of(px, inv), cy = cell_of(py, inv);
+    float sepx = 0, sepy = 0, alx = 0, aly = 0, cox = 0, coy = 0, crowd = 0, hurry = 0;
+    int count = 0;
+    uint32_t seen[9];
+    int nseen = 0;
+    for (int oy = -1; oy <= 1; oy++)
+      for (int ox = -1; ox <= 1; ox++) {
+        uint32_t bk = bucket_hash(cx + ox, cy + oy, mask);
+        bool dup = false;
+        for (int k = 0; k < nseen; k++) dup |= seen[k] == bk;
+        if (dup) continue;
+        seen[nseen++] = bk;
+        for (uint32_t q = s->bucket_start[bk]; q < s->bucket_start[bk + 1]; q++) {
+          const uint32_t j = s->order[q];
+          if ((int)j == i) continue;
+          const float dx = pos[2 * j] - px, dy = pos[2 * j + 1] - py;
+          const float d2 = dx * dx + dy * dy;
+          if (d2 <= R2) {  // a NaN neighbour is never counted
+            count++;
+            alx += b.frame[4 * j + 2];  // headings: an undulating root's velocity swings side to side
+            aly += b.frame[4 * j + 3];
+            cox += dx;
+            coy += dy;
+          }
+          // Separation: only discs that may come within S in the look-ahead are measured closely.
+          const float rvx = vx - vel[2 * j], rvy = vy - vel[2 * j + 1];
+          const float reach = ri + b.disc[3 * j + 2] + S + tau * std::sqrt(rvx * rvx + rvy * rvy);
+          if (!(d2 < reach * reach) || S <= 0.f) continue;
+          float pix, piy, pjx, pjy;
+          const float gap = body_gap(b, i, (int)j, &pix, &piy, &pjx, &pjy);
+          float nx = pix - pjx, ny = piy - pjy, nm = std::sqrt(nx * nx + ny * ny);
+          if (nm < 1e-6f) nx = -dx, ny = -dy, nm = std::sqrt(d2);  // axes cross: apart by the centres
+          if (!(nm > 1e-6f) || !std::isfinite(gap)) continue;
+          nx /= nm, ny /= nm;
+          // The gap predicted tau ahead when it closes (members move at their velocities meanwhile).
+          const float g = std::min(gap, gap + tau * (nx * rvx + ny * rvy));
+          if (!(g < S)) continue;
+          const float mag = S / std::max(g, 0.05f * S) - 1.f;  // 0 at S, 19 at contact
+          const float fw = front_weight(b, i, pix, piy);
+          const float along = nx * fr[2] + ny * fr[3];  // < 0: the other body is ahead
+          const float near = std::min(1.f, std::max(0.f, (S - g) / std::max(S - bp.clearance, 1e-6f)));
+          const float* fj = &b.frame[4 * j];
+          const float rel = fr[2] * fj[2] + fr[3] * fj[3];  // cosine between the two headings
+          const bool closing = nx * rvx + ny * rvy < 0.f;
+          if (fw >= 1.f && closing && rel < 0.7f) {
+            // Crossing or meeting courses, as ships keep them: one with the other on its right, or meeting
+            // it head on, gives way (turns right and slows, passing behind it); one with the other on
+            // its left stands on (and hurries on).
+            const float side = fr[2] * (pjy - fr[1]) - fr[3] * (pjx - fr[0]);  // > 0: the other on its left
+            if (side < 0.f || rel < -0.85f) {
+              sepx += mag * fr[3];
+              sepy -= mag * fr[2];
+              crowd = std::max(crowd, near);
+            } else {
+              hurry = std::max(hurry, near);
+            }
+          } else if (fw >= 1.f) {
+            // On its front: it turns away, and a body ahead that it closes on slows it, fully at clearance.
+            sepx += mag * nx;
+            sepy += mag * ny;
+            if (along < -0.2f) crowd = std::max(crowd, near);
+          } else if (along > 0.2f) {
+            // Another's front closing on its rear: turning would swing its tail into it; it hurries on.
+            hurry = std::max(hurry, near);
+          } else {
+            sepx += fw * mag * nx;
+            sepy += fw * mag * ny;
+          }
+        }
+      }
+    turn_not_back(fr[2], fr[3], &sepx, &sepy);
+    float ax = 0, ay = 0;
+    // From where the body is and from where it will be `lookahead` on: it turns slowly, so it starts early.
+    crowd = std::max(crowd, avoid_obstacles_body(b, i, 0.f, 0.f, vx, vy, prm.avoid_distance, bp.clearance, circles,
+                                                 ncircles, planes, nplanes, &ax, &ay));
+    crowd = std::max(crowd, avoid_obstacles_body(b, i, tau * vx, tau * vy, vx, vy, prm.avoid_distance, bp.clearance,
+                                                 circles, ncircles, planes, nplanes, &ax, &ay));
+    // Obstacles come first: a neighbour's push toward one is dropped (the neighbour avoids it too).
+    const float am2 = ax * ax + ay * ay;
+    if (am2 > 1e-12f) {
+      const float toward = (sepx * ax + sepy * ay) / am2;
+      if (toward < 0.f) sepx -= toward * ax, sepy -= toward * ay;
+    }
+    float dx = 0, dy = 0;
+    if (count > 0) {
+      const float ic = 1.f / (float)count;
+      float am = std::sqrt(alx * alx + aly * aly);
+      if (am > 1e-6f) { dx += prm.w_alignment * alx / am; dy += prm.w_alignment * aly / am; }
+      dx += prm.w_cohesion * cox * ic / R;
+      dy += prm.w_cohesion * coy * ic / R;
+    }
+    dx += prm.w_separation * sepx;
+    dy += prm.w_separation * sepy;
+    if (target.active) {
+      // The school heads for its goal together: from its centre while the goal is farther than
+      // 2 neighbor_radius (members steering each at one point would funnel into it), from each member's
+      // own root when close.
+      float gx = target.x - fr[0], gy = target.y - fr[1], gm = std::sqrt(gx * gx + gy * gy);
+      const float sx = target.x - ccx, sy = target.y - ccy, sm = std::sqrt(sx * sx + sy * sy);
+      const float u = std::min(1.f, std::max(0.f, (sm - 2.f * R) / R));  // 0 near, 1 far
+      if (gm > 1e-6f && sm > 1e-6f) {
+        gx = (1.f - u) * gx / gm + u * sgx;
+        gy = (1.f - u) * gy / gm + u * sgy;
+        gm = std::sqrt(gx * gx + gy * gy);
+      }
+      if (gm > 1e-6f) { dx += prm.w_goal * gx / gm; dy += prm.w_goal * gy / gm; }
+    }
+    dx += prm.w_avoid * ax;
+    dy += prm.w_avoid * ay;
+    float m = std::sqrt(dx * dx + dy * dy);
+    if (!(m >= 1e-6f) || !std::isfinite(m)) {  // nothing pulls: keep the current heading
+      dx = fr[2], dy = fr[3], m = 1.f;
+      if (!(std::fabs(dx) <= 1.f && std::fabs(dy) <= 1.f)) dx = 1.f, dy = 0.f;
+    }
+    // A learned swimmer asked to turn far curls up: it is asked at most turn_limit off its heading.
+    dx /= m, dy /= m, m = 1.f;
+    const float cross = fr[2] * dy - fr[3] * dx, dot = fr[2] * dx + fr[3] * dy;
+    if (std::atan2(std::fabs(cross), dot) > bp.turn_limit) {
+      const float side = cross < 0.f ? -1.f : 1.f, c = std::cos(bp.turn_limit), sn = side * std::sin(bp.turn_limit);
+      dx = c * fr[2] - sn * fr[3];
+      dy = sn * fr[2] + c * fr[3];
+    }
+    const float speed = prm.speed * (1.f - 0.75f * crowd) * (1.f + 0.3f * hurry * (1.f - crowd));
+    out[2 * i] = dx / m * speed;
+    out[2 * i + 1] = dy / m * speed;
+  }
+}
+
 void steering_compute(const swk_school_params& prm, const float* pos, const float* vel, int n,
                       const SteerTarget& target, const Circle* circles, int ncircles, const HalfPlane* planes,
-                      int nplanes, SteerScratch* s, float* out) {
+                      int nplanes, SteerScratch* s, float* out, const Bodies* bodies, const swk_body_steering* body) {
   if (n <= 0) return;
+  if (bodies && body && body->enabled && bodies->n == n) {
+    steering_bodies(prm, vel, n, target, circles, ncircles, planes, nplanes, s, out, *bodies, *body);
+    return;
+  }
   const float R = prm.neighbor_radius, R2 = R * R, inv = 1.f / R;
   const float S2 = prm.separation_radius * prm.separation_radius;
   const uint32_t mask = grid_build(pos, n, inv, s);

@@ -21,12 +21,53 @@ struct SteerScratch {
   std::vector<uint32_t> order;         // member indices sorted by bucket
   std::vector<uint32_t> bucket_of;     // [members]
   std::vector<uint32_t> cursor;        // [buckets], fill position while sorting
+  std::vector<float> centre;           // [members][2] body centres (body-aware steering)
 };
 
 struct SteerTarget {
   bool active = false;
   float x = 0.f, y = 0.f;
 };
+
+struct ControllerSpec;
+
+// The members' bodies at their last tick, for body-aware steering: each member's capsules in world
+// coordinates, the disc bounding them, its root frame and its length. Preallocated; grows with the school.
+struct Bodies {
+  int n = 0;
+  std::vector<uint32_t> start;  // [n + 1]: member i's capsules are caps[start[i] .. start[i + 1])
+  std::vector<float> caps;      // [capsules][5]: x0, y0, x1, y1, radius
+  std::vector<float> disc;      // [n][3]: bounding disc centre x, y and radius
+  std::vector<float> frame;     // [n][4]: root x, y and heading as a unit vector hx, hy
+  std::vector<float> length;    // [n]: the body's length at rest, m
+  void clear() {
+    n = 0;
+    start.assign(1, 0);
+    caps.clear();
+    disc.clear();
+    frame.clear();
+    length.clear();
+  }
+};
+
+// The length at rest (joint angles 0) of a controller's body along its root's x axis, capsule ends included.
+float body_rest_length(const ControllerSpec& sp);
+// Appends one member: its capsules placed by links_compute from the root pose and joint angles.
+void bodies_add(Bodies* b, const ControllerSpec& sp, const swk_pose2& root, const float* joint_angles, float length);
+
+// Body-aware obstacle avoidance of member i of `b`, its body moved by (ox, oy) (a prediction): adds the
+// push away from (and along) every circle and half-plane closer than dist to the body, a push on the rear
+// of the body counting for less; returns how close an obstacle ahead is to touching (0: farther than
+// clearance, 1: touching), for slowing down.
+float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx, float vy, float dist, float clearance,
+                           const Circle* circles, int nc, const HalfPlane* planes, int np, float* ax, float* ay);
+
+// Closest points of segments p0-p1 and q0-q1: returns the squared distance, (*s, *t) the parameters.
+float segment_closest(float p0x, float p0y, float p1x, float p1y, float q0x, float q0y, float q1x, float q1y, float* s,
+                      float* t);
+// Gap between members i and j's bodies (capsule surfaces; negative when they overlap) and the closest
+// points on each (pi on i's capsule axes, pj on j's).
+float body_gap(const Bodies& b, int i, int j, float* pix, float* piy, float* pjx, float* pjy);
 
 // Adds to (ax, ay) the push away from (and along) every circle and half-plane closer than dist to the
 // point (px, py) moving at (vx, vy).
@@ -40,9 +81,26 @@ void avoid_obstacles(float px, float py, float vx, float vy, float dist, const C
 void route_trajectory(float px, float py, float heading, const float* route, int npts, float speed,
                       const float* times, int ntimes, float* out);
 
+// Contact resolution after a tick (swk_body_steering.resolve): what it did.
+struct ContactStats {
+  uint64_t member_pairs = 0, obstacle_contacts = 0, moved = 0;  // pair and obstacle corrections, members moved
+  double total_move = 0.0, max_move = 0.0;                     // m
+};
+enum { CONTACT_ITERATIONS = 16 };
+constexpr float CONTACT_MARGIN = 3e-3f;  // m: resolved bodies are left this far apart
+
+// Moves the members of `b` out of each other (members: each of a pair half the overlap, along the
+// line between their nearest points) and out of every obstacle (the whole overlap), in a few rounds,
+// obstacles last; disp: [n][2] how far each member's body (and so its root) moved.
+ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const HalfPlane* planes, int np,
+                              bool members, SteerScratch* s, float* disp);
+
 // pos, vel: [n][2] world positions and velocities of the members; out: [n][2] desired velocities.
+// bodies (with body steering on, swk_body_steering): the members' bodies, in the same order; null steers
+// by the root points.
 void steering_compute(const swk_school_params& prm, const float* pos, const float* vel, int n,
                       const SteerTarget& target, const Circle* circles, int ncircles, const HalfPlane* planes,
-                      int nplanes, SteerScratch* scratch, float* out);
+                      int nplanes, SteerScratch* scratch, float* out, const Bodies* bodies = nullptr,
+                      const swk_body_steering* body = nullptr);
 
 }  // namespace swk

@@ -62,6 +62,7 @@ static Group& group_for(swk_world* w, swk_controller* c) {
   float oldest = 0.f;
   for (float t : sp.past_times) oldest = std::min(oldest, t);
   g.H = sp.past_times.empty() ? 0 : (int)std::ceil(-oldest * sp.control_rate_hz) + 1;
+  g.body_length = body_rest_length(sp);
   controller_retain(c);
   w->groups.push_back(std::move(g));
   return w->groups.back();
@@ -141,6 +142,7 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   const swk_school_params def = swk_school_params_default();
   ctl.avoid_weight = def.w_avoid;
   ctl.avoid_distance = def.avoid_distance;
+  ctl.body = swk_body_steering_default();
   g.controls.push_back(ctl);
   g.desired.push_back(ctl.dir_x * ctl.speed);
   g.desired.push_back(ctl.dir_y * ctl.speed);
@@ -252,14 +254,18 @@ static void steer_schools(swk_world* w) {
     sc.vel.resize(2 * n);
     sc.out.resize(2 * n);
     float cx = 0, cy = 0;
+    const bool bodies = sc.body.enabled != 0;
+    if (bodies) sc.bodies.clear();
     for (int i = 0; i < n; i++) {
       const Slot& s = w->slots[id_slot(sc.members[i])];
       const Group& g = w->groups[s.group];
       const swk_pose2& p = g.pose[s.index];
-      const float* st = &g.state[(size_t)s.index * g.S + g.ctrl->spec.s_root_velocity];
+      const ControllerSpec& sp = g.ctrl->spec;
+      const float* st = &g.state[(size_t)s.index * g.S];
       sc.pos[2 * i] = p.x;
       sc.pos[2 * i + 1] = p.y;
-      root_world_velocity(p, st[0], st[1], &sc.vel[2 * i], &sc.vel[2 * i + 1]);
+      root_world_velocity(p, st[sp.s_root_velocity], st[sp.s_root_velocity + 1], &sc.vel[2 * i], &sc.vel[2 * i + 1]);
+      if (bodies) bodies_add(&sc.bodies, sp, p, st + sp.s_joint_angles, g.body_length);
       cx += p.x;
       cy += p.y;
     }
@@ -271,12 +277,65 @@ static void steer_schools(swk_world* w) {
                   &target.y);
     }
     steering_compute(sc.params, sc.pos.data(), sc.vel.data(), n, target, w->circles.data(), (int)w->circles.size(),
-                     w->planes.data(), (int)w->planes.size(), &sc.scratch, sc.out.data());
+                     w->planes.data(), (int)w->planes.size(), &sc.scratch, sc.out.data(), bodies ? &sc.bodies : nullptr,
+                     &sc.body);
     for (int i = 0; i < n; i++) {
       const Slot& s = w->slots[id_slot(sc.members[i])];
       Group& g = w->groups[s.group];
-      g.desired[2 * s.index] = sc.out[2 * i];
-      g.desired[2 * s.index + 1] = sc.out[2 * i + 1];
+      float* d = &g.desired[2 * s.index];
+      d[0] = sc.out[2 * i];
+      d[1] = sc.out[2 * i + 1];
+    }
+  }
+}
+
+static void contacts_add(swk_world* w, const ContactStats& st, size_t looked) {
+  w->contacts.member_pairs += st.member_pairs;
+  w->contacts.obstacle_contacts += st.obstacle_contacts;
+  w->contacts.moved += st.moved;
+  w->contacts.swimmer_ticks += looked;
+  w->contacts.total_move_m += st.total_move;
+  w->contacts.max_move_m = std::max(w->contacts.max_move_m, st.max_move);
+}
+
+// Contact resolution after a tick (swk_body_steering.resolve): school members out of each other and of
+// obstacles, single swimmers with avoidance out of obstacles. Moves roots only; states are untouched.
+static void resolve_contacts(swk_world* w) {
+  const Circle* ci = w->circles.data();
+  const HalfPlane* pl = w->planes.data();
+  const int nc = (int)w->circles.size(), np = (int)w->planes.size();
+  for (School& sc : w->schools) {
+    if (!sc.alive || sc.members.empty() || !sc.body.enabled || !sc.body.resolve) continue;
+    const int n = (int)sc.members.size();
+    sc.bodies.clear();
+    for (int i = 0; i < n; i++) {
+      const Slot& s = w->slots[id_slot(sc.members[i])];
+      const Group& g = w->groups[s.group];
+      const ControllerSpec& sp = g.ctrl->spec;
+      bodies_add(&sc.bodies, sp, g.pose[s.index], &g.state[(size_t)s.index * g.S + sp.s_joint_angles], g.body_length);
+    }
+    w->contact_disp.resize(2 * (size_t)n);
+    contacts_add(w, contacts_resolve(sc.bodies, ci, nc, pl, np, true, &sc.scratch, w->contact_disp.data()), n);
+    for (int i = 0; i < n; i++) {
+      const Slot& s = w->slots[id_slot(sc.members[i])];
+      swk_pose2& p = w->groups[s.group].pose[s.index];
+      p.x += w->contact_disp[2 * i];
+      p.y += w->contact_disp[2 * i + 1];
+    }
+  }
+  if (nc + np == 0) return;
+  w->contact_disp.resize(2);
+  for (Group& g : w->groups) {
+    const ControllerSpec& sp = g.ctrl->spec;
+    for (size_t i = 0; i < g.ids.size(); i++) {
+      const SwimmerControl& c = g.controls[i];
+      if (c.mode == CONTROL_SCHOOL || !c.body.enabled || !c.body.resolve || !(c.avoid_weight > 0.f)) continue;
+      g.solo.clear();
+      bodies_add(&g.solo, sp, g.pose[i], &g.state[i * g.S + sp.s_joint_angles], g.body_length);
+      SteerScratch none;
+      contacts_add(w, contacts_resolve(g.solo, ci, nc, pl, np, false, &none, w->contact_disp.data()), 1);
+      g.pose[i].x += w->contact_disp[0];
+      g.pose[i].y += w->contact_disp[1];
     }
   }
 }
@@ -333,14 +392,29 @@ static void desired_velocity(swk_world* w, Group& g, size_t i) {
     dy /= m;
   }
   if (c.avoid_weight > 0.f && !c.arrived && (!w->circles.empty() || !w->planes.empty())) {
-    const float* st = &g.state[i * g.S + g.ctrl->spec.s_root_velocity];
+    const ControllerSpec& sp = g.ctrl->spec;
+    const float* st = &g.state[i * g.S];
     float vx, vy, ax = 0.f, ay = 0.f;
-    root_world_velocity(p, st[0], st[1], &vx, &vy);
-    // As for schools: avoid from where it is and from where it will be in half a second.
-    avoid_obstacles(p.x, p.y, vx, vy, c.avoid_distance, w->circles.data(), (int)w->circles.size(), w->planes.data(),
-                    (int)w->planes.size(), &ax, &ay);
-    avoid_obstacles(p.x + 0.5f * vx, p.y + 0.5f * vy, vx, vy, c.avoid_distance, w->circles.data(),
-                    (int)w->circles.size(), w->planes.data(), (int)w->planes.size(), &ax, &ay);
+    root_world_velocity(p, st[sp.s_root_velocity], st[sp.s_root_velocity + 1], &vx, &vy);
+    const Circle* ci = w->circles.data();
+    const HalfPlane* pl = w->planes.data();
+    const int nc = (int)w->circles.size(), np = (int)w->planes.size();
+    if (c.body.enabled) {
+      // By its body, as a school member: from where it is and from where it will be `lookahead` on;
+      // an obstacle about to touch its front slows it.
+      g.solo.clear();
+      bodies_add(&g.solo, sp, p, st + sp.s_joint_angles, g.body_length);
+      const float tau = c.body.lookahead;
+      float crowd = avoid_obstacles_body(g.solo, 0, 0.f, 0.f, vx, vy, c.avoid_distance, c.body.clearance, ci, nc, pl,
+                                         np, &ax, &ay);
+      crowd = std::max(crowd, avoid_obstacles_body(g.solo, 0, tau * vx, tau * vy, vx, vy, c.avoid_distance,
+                                                   c.body.clearance, ci, nc, pl, np, &ax, &ay));
+      speed *= 1.f - 0.75f * crowd;
+    } else {
+      // As for schools: avoid from where it is and from where it will be in half a second.
+      avoid_obstacles(p.x, p.y, vx, vy, c.avoid_distance, ci, nc, pl, np, &ax, &ay);
+      avoid_obstacles(p.x + 0.5f * vx, p.y + 0.5f * vy, vx, vy, c.avoid_distance, ci, nc, pl, np, &ax, &ay);
+    }
     const float nx = dx + c.avoid_weight * ax, ny = dy + c.avoid_weight * ay;
     const float nm = std::sqrt(nx * nx + ny * ny);
     if (nm > 1e-6f && std::isfinite(nm)) {
@@ -559,6 +633,9 @@ void world_step(swk_world* w, float dt) {
     steer_ms += ms_since(s0);
     for (Group& g : w->groups)
       if (g.ticks_due > r) group_tick(w, g, &steer_ms, &infer_ms, &proj_ms);
+    s0 = std::chrono::steady_clock::now();
+    resolve_contacts(w);
+    steer_ms += ms_since(s0);
   }
   w->stats.steps++;
   w->stats.ticks += (uint64_t)rounds;

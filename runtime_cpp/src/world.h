@@ -23,6 +23,7 @@ struct SwimmerControl {
   float avoid_weight = 3.f, avoid_distance = 1.f;
   float goal_distance = 0.f;
   bool avoiding = false;                        // obstacle avoidance bent the last desired velocity
+  swk_body_steering body{};                     // swk_body_steering_default once added
 };
 
 // Struct-of-arrays for every swimmer running one controller; rows are swap-removed so the batch stays
@@ -41,6 +42,8 @@ struct Group {
   std::vector<swk_pose2> prev_pose;   // the tick before the last, for interpolated read-backs
   std::vector<float> prev_joints;     // [count][joints] joint angles of that tick
   int J = 0;                          // joints
+  float body_length = 0.f;            // the controller's body at rest, m (body-aware steering)
+  Bodies solo;                        // scratch: one single swimmer's body for its obstacle avoidance
   int history_head = 0;          // ring index of the newest history entry, shared by the group
   double tick_s = 0.0;           // 1 / control_rate_hz
   double ahead_s = 0.0;          // simulated time beyond the time the steps reached, in [0, tick_s)
@@ -58,6 +61,7 @@ struct School {
   bool alive = false;
   uint32_t generation = 1;
   swk_school_params params{};
+  swk_body_steering body{};  // swk_body_steering_default once created
   std::vector<swk_id> members;
   SteerTarget target;
   std::vector<float> path;
@@ -65,6 +69,7 @@ struct School {
   bool loop = false;
   // Gather buffers for steering (positions, velocities, desired velocities): sized with the school.
   std::vector<float> pos, vel, out;
+  Bodies bodies;
   SteerScratch scratch;
 };
 
@@ -92,6 +97,8 @@ struct swk_world {
   std::vector<swk_event> events;   // raised by the last step
   uint32_t tick_in_step = 0;
   swk_world_stats stats{};
+  swk_contact_stats contacts{};
+  std::vector<float> contact_disp;   // scratch: contact resolution's displacements
   double projection_distance_sum = 0.0;
 };
 

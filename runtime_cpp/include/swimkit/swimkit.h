@@ -75,6 +75,7 @@ extern "C" {
 #define SWK_MAX_AVOID_DISTANCE 1000.0f    /* m, swk_swimmer_set_avoidance distance in (SWK_MIN_DISTANCE, this] */
 #define SWK_MIN_DISTANCE 1.0e-3f          /* m, avoidance distances and neighbor_radius are greater */
 #define SWK_MIN_DIRECTION_LENGTH 1.0e-6f  /* direction vectors and half-plane normals at least this long */
+#define SWK_MAX_LOOKAHEAD 10.0f           /* s, swk_body_steering.lookahead in [0, this] */
 
 typedef uint64_t swk_id;            /* 0 is never a valid id */
 
@@ -149,13 +150,61 @@ typedef struct swk_swimmer_desc {
   size_t initial_recurrent_count;
 } swk_swimmer_desc;
 
+/* A school's steering (swk_school_params_default gives the defaults in brackets). With body steering on
+ * (swk_body_steering, the default) distances are gaps between bodies and from bodies to obstacles;
+ * with it off, between root points. */
 typedef struct swk_school_params {      /* every field finite and >= 0 */
-  float neighbor_radius;                 /* m, > SWK_MIN_DISTANCE: alignment and cohesion look this far */
-  float separation_radius;               /* m: closer neighbours push apart */
-  float avoid_distance;                  /* m, > SWK_MIN_DISTANCE: obstacles closer than this push away */
-  float speed;                           /* m/s, <= SWK_MAX_SPEED: the members' desired speed */
-  float w_separation, w_alignment, w_cohesion, w_goal, w_avoid;
+  float neighbor_radius;                 /* m, > SWK_MIN_DISTANCE [1.0]: alignment and cohesion look this far */
+  float separation_radius;               /* m [0.4]: neighbours closer than this push apart */
+  float avoid_distance;                  /* m, > SWK_MIN_DISTANCE [1.0]: obstacles closer than this push away */
+  float speed;                           /* m/s, <= SWK_MAX_SPEED [0.5]: the members' desired speed */
+  float w_separation, w_alignment, w_cohesion, w_goal, w_avoid;   /* [1.5, 1.0, 0.6, 0.8, 3.0] */
 } swk_school_params;
+
+/* Body-aware steering of a school (swk_school_set_body_steering) or of a single swimmer's obstacle
+ * avoidance (swk_swimmer_set_body_steering); every school and swimmer starts with
+ * swk_body_steering_default (values in brackets). Kept apart from swk_school_params so that struct keeps
+ * its size. A member's body is its capsules (swk_link_shape) placed by its last tick's link frames.
+ *   - Neighbours: a member is pushed from the nearest point of each neighbour's body closer than
+ *     separation_radius (the gap `lookahead` seconds on, both moving at their velocities, when it
+ *     closes). Swimmers cannot sidestep: a push on the front of its body turns it (never backward: a
+ *     push from behind its heading becomes a turn), a body ahead closer than `clearance` also slows it
+ *     (to a quarter of its speed at contact); a push on its rear counts for less (turning would swing
+ *     the tail into what pushes it) and one from a body closing on its tail makes it hurry (up to 1.3x).
+ *     On crossing courses the one with the other on its right, or both when meeting head on, turns
+ *     right and slows; the other holds its course.
+ *   - Obstacles: the nearest point of the body within avoid_distance is pushed away, now and `lookahead`
+ *     on, harder than any neighbour within `clearance`; an obstacle about to touch the front slows it.
+ *   - The school: its goal or path point is steered for from the school's centre (one direction for
+ *     all while it is farther than 2 neighbor_radius, so members do not funnel into one point), and that
+ *     direction slides past obstacles by a disc the size of the school; alignment follows headings.
+ *   - turn_limit: a school member is asked to swim at most this far off its heading.
+ * The neighbour search stays one spatial hash, O(members). */
+typedef struct swk_body_steering {
+  int32_t enabled;                       /* [1]; 0: between root points, as before body steering */
+  float clearance;                       /* m, in [0, SWK_MAX_AVOID_DISTANCE] [0.15]: about to touch */
+  float lookahead;                       /* s, in [0, SWK_MAX_LOOKAHEAD] [1.5] */
+  float turn_limit;                      /* rad, in [0, pi] [1.2]: a learned swimmer asked for a U-turn
+                                            curls up; pi: no limit. Single swimmers are not limited */
+  int32_t resolve;                       /* [1]: a contact the steering did not prevent is resolved after
+                                            each tick: members whose bodies overlap are moved apart (each
+                                            half the overlap, along the line between their nearest points)
+                                            and a body inside an obstacle is moved out, obstacles last, in up
+                                            to 16 rounds, so read-backs do not show bodies through each other
+                                            (a dense pack may keep overlaps of a few mm) or through a solid
+                                            (a single swimmer: obstacles only, with avoidance on). It slides a body sideways, which a swimmer cannot
+                                            do: swk_world_get_contact_stats says how often and how far.
+                                            0: steering only. Needs enabled */
+} swk_body_steering;
+
+typedef struct swk_contact_stats {       /* contact resolution (swk_body_steering.resolve) since the world began */
+  uint64_t member_pairs;                 /* overlapping member pairs moved apart (each round counts) */
+  uint64_t obstacle_contacts;            /* bodies moved out of an obstacle */
+  uint64_t moved;                        /* swimmer-ticks with any correction */
+  uint64_t swimmer_ticks;                /* swimmer-ticks resolution looked at */
+  double total_move_m;                   /* sum of the corrections' lengths, m */
+  double max_move_m;                     /* the largest single correction, m */
+} swk_contact_stats;
 
 typedef struct swk_world_stats {
   uint64_t steps;                        /* swk_world_step calls */
@@ -208,6 +257,7 @@ SWK_EXPORT const char* swk_last_error_message(void);   /* "" when the last call 
 SWK_EXPORT const char* swk_status_string(swk_status status);
 SWK_EXPORT swk_status swk_noop(int32_t value);          /* the bare cost of one checked ABI call */
 SWK_EXPORT swk_school_params swk_school_params_default(void);
+SWK_EXPORT swk_body_steering swk_body_steering_default(void);
 
 /* ---- controllers ---- */
 /* Loads an ONNX controller; options may be NULL (defaults: one thread, domain required). When the model
@@ -259,6 +309,7 @@ SWK_EXPORT swk_status swk_world_set_interpolation(swk_world* world, int32_t enab
  * A tick: steering, one batched inference per controller, projection, bounds, integration. */
 SWK_EXPORT swk_status swk_world_step(swk_world* world, float dt);
 SWK_EXPORT swk_status swk_world_get_stats(const swk_world* world, swk_world_stats* out);
+SWK_EXPORT swk_status swk_world_get_contact_stats(const swk_world* world, swk_contact_stats* out);
 /* Events raised by the last swk_world_step, in order (size query as above). */
 SWK_EXPORT swk_status swk_world_get_events(const swk_world* world, swk_event* out, size_t capacity, size_t* count);
 
@@ -281,6 +332,9 @@ SWK_EXPORT swk_status swk_swimmer_set_path(swk_world* world, swk_id swimmer, con
  * [0, SWK_MAX_AVOID_WEIGHT] (0 turns it off), distance in (SWK_MIN_DISTANCE, SWK_MAX_AVOID_DISTANCE] m. Every swimmer starts with the school defaults' w_avoid and
  * avoid_distance. */
 SWK_EXPORT swk_status swk_swimmer_set_avoidance(swk_world* world, swk_id swimmer, float weight, float distance);
+/* Its obstacle avoidance by its body (or its root point): see swk_body_steering. A school member keeps
+ * its school's setting while it belongs to one. */
+SWK_EXPORT swk_status swk_swimmer_set_body_steering(swk_world* world, swk_id swimmer, const swk_body_steering* body);
 SWK_EXPORT swk_status swk_swimmer_get_status(const swk_world* world, swk_id swimmer, swk_swimmer_status* out);
 
 /* Read back into caller-owned buffers. Roots and links are interpolated (swk_world_set_interpolation);
@@ -304,6 +358,7 @@ SWK_EXPORT swk_status swk_swimmer_get_trajectory(const swk_world* world, swk_id 
 SWK_EXPORT swk_status swk_school_create(swk_world* world, const swk_school_params* params, swk_id* out_id);
 SWK_EXPORT swk_status swk_school_remove(swk_world* world, swk_id school);
 SWK_EXPORT swk_status swk_school_set_params(swk_world* world, swk_id school, const swk_school_params* params);
+SWK_EXPORT swk_status swk_school_set_body_steering(swk_world* world, swk_id school, const swk_body_steering* body);
 SWK_EXPORT swk_status swk_school_add_member(swk_world* world, swk_id school, swk_id swimmer);
 SWK_EXPORT swk_status swk_school_remove_member(swk_world* world, swk_id school, swk_id swimmer);
 /* Goal and path points within SWK_POSITION_LIMIT, as for single swimmers; a path has 1..SWK_MAX_PATH_POINTS. */

@@ -240,6 +240,12 @@ class World:
         _check(self._lib.swk_world_get_stats(self._h, ct.byref(s)))
         return {name: getattr(s, name) for name, _ in N.WorldStats._fields_}
 
+    def contact_stats(self) -> Dict[str, float]:
+        """What contact resolution (swk_body_steering.resolve) moved since the world began."""
+        s = N.ContactStats()
+        _check(self._lib.swk_world_get_contact_stats(self._h, ct.byref(s)))
+        return {name: getattr(s, name) for name, _ in N.ContactStats._fields_}
+
     # controls
     def set_direction(self, swimmer: int, dx: float, dy: float, speed: float) -> None:
         _check(self._lib.swk_swimmer_set_direction(self._h, _id(swimmer), dx, dy, speed))
@@ -254,6 +260,20 @@ class World:
 
     def set_avoidance(self, swimmer: int, weight: float, distance: float = 1.0) -> None:
         _check(self._lib.swk_swimmer_set_avoidance(self._h, _id(swimmer), weight, distance))
+
+    def _body_steering(self, params) -> N.BodySteering:
+        """The library's defaults (swk_body_steering_default) with the named fields replaced."""
+        b = self._lib.swk_body_steering_default()
+        for k, v in params.items():
+            if k not in dict(N.BodySteering._fields_):
+                raise TypeError(f"unknown body steering parameter {k!r}")
+            setattr(b, k, int(v) if k in ("enabled", "resolve") else v)
+        return b
+
+    def set_body_steering(self, swimmer: int, **params) -> None:
+        """A single swimmer's obstacle avoidance by its body: enabled, clearance (m), lookahead (s)."""
+        b = self._body_steering(params)
+        _check(self._lib.swk_swimmer_set_body_steering(self._h, _id(swimmer), ct.byref(b)))
 
     # read back
     def root(self, swimmer: int) -> np.ndarray:
@@ -312,6 +332,11 @@ class World:
     def set_school_params(self, school: int, **params) -> None:
         p = self._school_params(params)
         _check(self._lib.swk_school_set_params(self._h, _id(school), ct.byref(p)))
+
+    def set_school_body_steering(self, school: int, **params) -> None:
+        """Body-aware separation and avoidance of a school (swk_body_steering): enabled, clearance, lookahead."""
+        b = self._body_steering(params)
+        _check(self._lib.swk_school_set_body_steering(self._h, _id(school), ct.byref(b)))
 
     def add_member(self, school: int, swimmer: int) -> None:
         _check(self._lib.swk_school_add_member(self._h, _id(school), _id(swimmer)))

@@ -28,6 +28,7 @@ MAX_AVOID_WEIGHT = 1000.0
 MAX_AVOID_DISTANCE = 1000.0
 MIN_DISTANCE = 1.0e-3
 MIN_DIRECTION_LENGTH = 1.0e-6
+MAX_LOOKAHEAD = 10.0
 MAX_EVENTS = 65536
 
 OK, INVALID_ARGUMENT, NOT_FOUND, IO_ERROR, MODEL_ERROR, UNSUPPORTED, RUNTIME_ERROR, CAPACITY, INTERNAL = range(9)
@@ -78,6 +79,16 @@ class SchoolParams(ct.Structure):
                                           "w_separation", "w_alignment", "w_cohesion", "w_goal", "w_avoid")]
 
 
+class BodySteering(ct.Structure):
+    _fields_ = [("enabled", ct.c_int32), ("clearance", ct.c_float), ("lookahead", ct.c_float),
+                ("turn_limit", ct.c_float), ("resolve", ct.c_int32)]
+
+
+class ContactStats(ct.Structure):
+    _fields_ = [("member_pairs", ct.c_uint64), ("obstacle_contacts", ct.c_uint64), ("moved", ct.c_uint64),
+                ("swimmer_ticks", ct.c_uint64), ("total_move_m", ct.c_double), ("max_move_m", ct.c_double)]
+
+
 class WorldStats(ct.Structure):
     _fields_ = [("steps", ct.c_uint64), ("ticks", ct.c_uint64), ("dropped_ticks", ct.c_uint64),
                 ("bound_resets", ct.c_uint64), ("projected_states", ct.c_uint64), ("nonfinite_resets", ct.c_uint64),
@@ -124,9 +135,11 @@ _SIGNATURES = {
     "swk_world_get_events": [_P, ct.POINTER(Event), _S, _SP],
     "swk_world_get_links": [_P, ct.POINTER(Transform2), _S, _SP],
     "swk_swimmer_set_avoidance": [_P, _U, _F, _F],
+    "swk_swimmer_set_body_steering": [_P, _U, ct.POINTER(BodySteering)],
     "swk_swimmer_get_status": [_P, _U, ct.POINTER(SwimmerStatus)],
     "swk_world_step": [_P, _F],
     "swk_world_get_stats": [_P, ct.POINTER(WorldStats)],
+    "swk_world_get_contact_stats": [_P, ct.POINTER(ContactStats)],
     "swk_swimmer_set_direction": [_P, _U, _F, _F, _F],
     "swk_swimmer_set_goal": [_P, _U, _F, _F, _F, _F],
     "swk_swimmer_set_path": [_P, _U, _FP, _S, _F, ct.c_int32, _F],
@@ -138,6 +151,7 @@ _SIGNATURES = {
     "swk_school_create": [_P, ct.POINTER(SchoolParams), _UP],
     "swk_school_remove": [_P, _U],
     "swk_school_set_params": [_P, _U, ct.POINTER(SchoolParams)],
+    "swk_school_set_body_steering": [_P, _U, ct.POINTER(BodySteering)],
     "swk_school_add_member": [_P, _U, _U],
     "swk_school_remove_member": [_P, _U, _U],
     "swk_school_set_goal": [_P, _U, _F, _F],
@@ -176,6 +190,8 @@ def load_library(path=None) -> ct.CDLL:
     lib.swk_last_error_message.argtypes = []
     lib.swk_school_params_default.restype = SchoolParams
     lib.swk_school_params_default.argtypes = []
+    lib.swk_body_steering_default.restype = BodySteering
+    lib.swk_body_steering_default.argtypes = []
     lib.swk_controller_release.argtypes = [_P]
     lib.swk_controller_release.restype = None
     lib.swk_world_release.argtypes = [_P]

@@ -33,6 +33,9 @@ CIRCLES = [(3.6, 0.3, 0.9), (7.2, -1.0, 0.8), (5.0, 2.6, 0.6)]
 FLOOR, CEILING = -3.0, 3.6                      # walls: solid below y = FLOOR and above y = CEILING
 PATH = [(10.5, -0.5), (10.5, 2.0), (-1.0, 2.0), (-1.0, -1.5)]
 VIEW = (-3.0, 12.5, -3.6, 4.2)
+# The runtime's body-aware steering (swk_body_steering); False steers by root points, for comparisons.
+BODY_STEERING = True
+SEPARATION_BL = 0.6                             # school separation_radius: a gap between bodies, body lengths
 
 
 def body_length(ctrl: Controller) -> float:
@@ -58,20 +61,25 @@ def build(model: str, members: int, seed: int, speed: float = 0.0):
     ctrl = Controller.load(model)
     world = World(projection=True)
     speed = speed or float(ctrl.info["nominal_speed"]) or 0.4
-    k = max(1.0, body_length(ctrl) / REFERENCE_LENGTH)
-    spacing = 0.6 * k
+    length = body_length(ctrl)
+    k = max(1.0, length / REFERENCE_LENGTH)
     # A learned swimmer turns in seconds, not instantly: strong alignment and a firm pull toward the path
-    # keep the school from chasing its members' every sideways push.
-    school = world.create_school(speed=speed, neighbor_radius=1.6 * k, separation_radius=spacing,
-                                 w_separation=0.8, w_alignment=1.6, w_cohesion=0.6, w_goal=1.6,
+    # keep the school from chasing its members' every sideways push. Separation and avoidance measure
+    # gaps between bodies (the runtime's body steering).
+    school = world.create_school(speed=speed, neighbor_radius=1.6 * k, separation_radius=SEPARATION_BL * length,
+                                 w_separation=0.8, w_alignment=1.6, w_cohesion=0.3, w_goal=1.6,
                                  w_avoid=4.0, avoid_distance=1.3 * k)
+    world.set_school_body_steering(school, enabled=BODY_STEERING)
     rng = np.random.default_rng(seed)
     states = domain_states(model, members, seed)
     ids = []
+    # Rows of bodies nose to tail with room between them, staggered, all facing the path's first leg.
+    columns = 4
     for m in range(members):
-        x = -2.5 * k + spacing * (m % 6) + rng.uniform(-0.1, 0.1)
-        y = -2.5 * k + spacing * (m // 6) + rng.uniform(-0.1, 0.1)
-        ids.append(world.add_swimmer(ctrl, x=x, y=y, heading=rng.uniform(-0.3, 0.3),
+        row, col = divmod(m, columns)
+        x = -3.0 * k + 0.2 * length + (col + 0.5 * (row % 2)) * 1.45 * length + rng.uniform(-0.05, 0.05) * length
+        y = -2.45 * k + row * 0.7 * length + rng.uniform(-0.05, 0.05) * length
+        ids.append(world.add_swimmer(ctrl, x=x, y=y, heading=rng.uniform(-0.2, 0.2),
                                      state=None if states is None else states[m]))
         world.add_member(school, ids[-1])
     for cx, cy, r in CIRCLES:
