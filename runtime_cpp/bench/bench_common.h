@@ -14,10 +14,31 @@ static inline void bench_check(swk_status s, const char* what) {
   }
 }
 
+// The controller's body length at rest along x (capsule ends and radii; the chain as it lies).
+static inline float bench_body_length(swk_controller* c) {
+  swk_link_shape sh[64];
+  swk_joint_desc jd[64];
+  size_t nl = 0, nj = 0;
+  if (swk_controller_get_links(c, sh, 64, &nl) != SWK_OK || swk_controller_get_joints(c, jd, 64, &nj) != SWK_OK) return 1.f;
+  float ox[64] = {0};
+  for (size_t j = 0; j < nj; j++) ox[jd[j].child] = ox[jd[j].parent] + jd[j].anchor_x;
+  float lo = 0.f, hi = 0.f;
+  for (size_t k = 0; k < nl; k++) {
+    const float a = ox[k] + sh[k].p0x, b = ox[k] + sh[k].p1x, r = sh[k].radius;
+    lo = a - r < lo ? a - r : lo;
+    lo = b - r < lo ? b - r : lo;
+    hi = a + r > hi ? a + r : hi;
+    hi = b + r > hi ? b + r : hi;
+  }
+  return hi - lo;
+}
+
 // Swimmers on a grid heading for a far goal along a looping path past two circles and between two
 // walls: as one school, or (solo) each on its own with its own obstacle avoidance. body: body-aware
-// steering (swk_body_steering, the default) or 0 for root points.
-static inline swk_world* bench_world(swk_controller* c, int n, int solo, int body = 1) {
+// steering (swk_body_steering, the default) or 0 for root points. spaced: rows 1.5 body lengths apart
+// along the heading and 0.7 across, so no two bodies start through each other; otherwise the packed
+// 0.45 m grid of the root-point benchmarks (bodies 0.8-1.1 m long start overlapping).
+static inline swk_world* bench_world(swk_controller* c, int n, int solo, int body = 1, int spaced = 0) {
   swk_world* w = NULL;
   bench_check(swk_world_create(&w), "world");
   swk_school_params p = swk_school_params_default();
@@ -28,11 +49,12 @@ static inline swk_world* bench_world(swk_controller* c, int n, int solo, int bod
   bench_check(swk_school_set_body_steering(w, school, &bs), "body steering");
   int side = 1;
   while (side * side < n) side++;
-  const float spacing = 0.45f;
-  const float extent = side * spacing;
+  const float L = bench_body_length(c);
+  const float sx = spaced ? 1.5f * L : 0.45f, sy = spaced ? 0.7f * L : 0.45f;
+  const float extent = side * (sx > sy ? sx : sy);
   const float path[] = {extent + 12.f, extent * 0.5f, -8.f, extent * 0.5f};
   for (int i = 0; i < n; i++) {
-    swk_swimmer_desc d = {{(float)(i % side) * spacing, (float)(i / side) * spacing, 0.f}, NULL, 0, NULL, 0};
+    swk_swimmer_desc d = {{(float)(i % side) * sx, (float)(i / side) * sy, 0.f}, NULL, 0, NULL, 0};
     swk_id id = 0;
     bench_check(swk_world_add_swimmer(w, c, &d, &id), "add");
     if (!solo) bench_check(swk_school_add_member(w, school, id), "member");

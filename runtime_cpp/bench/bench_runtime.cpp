@@ -85,9 +85,10 @@ int main(int argc, char** argv) {
   }
   // Body-aware steering beside root-point steering, in one run: two worlds of each size stepped in turn
   // (so a change in the machine's load hits both alike); the cost is the step time's extra share.
-  for (int job = 0; job < 2 * (int)sizes.size(); job++) {
-    const int n = sizes[job / 2], solo = job % 2;
-    swk_world* w[2] = {bench_world(c, n, solo, 1), bench_world(c, n, solo, 0)};
+  // Each size as a school on the packed grid and spaced by body length, and solo (spaced).
+  for (int job = 0; job < 3 * (int)sizes.size(); job++) {
+    const int n = sizes[job / 3], solo = job % 3 == 2, spaced = job % 3 != 0;
+    swk_world* w[2] = {bench_world(c, n, solo, 1, spaced), bench_world(c, n, solo, 0, spaced)};
     const float dt = 1.f / 30.f;
     for (int i = 0; i < 10; i++)
       for (int k = 0; k < 2; k++) bench_check(swk_world_step(w[k], dt), "warm-up");
@@ -103,10 +104,14 @@ int main(int argc, char** argv) {
         swk_world_get_stats(w[k], &st);
         steer_ms[k] += st.last_steering_ms;
       }
-    printf("{\"bench\": \"body_steering_cost\", \"model\": \"%s\", \"kind\": \"%s\", \"school_size\": %d, "
+    swk_contact_stats cs;
+    swk_world_get_contact_stats(w[0], &cs);
+    printf("{\"bench\": \"body_steering_cost\", \"model\": \"%s\", \"kind\": \"%s\", \"layout\": \"%s\", "
+           "\"resolved_share\": %.4f, \"school_size\": %d, "
            "\"steps\": %d, \"step_ms_body\": %.4f, \"step_ms_root\": %.4f, \"steering_ms_body\": %.4f, "
            "\"steering_ms_root\": %.4f, \"extra_share\": %.4f}\n",
-           model_name, solo ? "solo" : "school", n, steps, step_ms[0] / steps, step_ms[1] / steps, steer_ms[0] / steps,
+           model_name, solo ? "solo" : "school", spaced ? "spaced" : "packed",
+           cs.swimmer_ticks ? (double)cs.moved / (double)cs.swimmer_ticks : 0.0, n, steps, step_ms[0] / steps, step_ms[1] / steps, steer_ms[0] / steps,
            steer_ms[1] / steps, step_ms[0] / step_ms[1] - 1.0);
     fflush(stdout);
     for (swk_world* x : w) swk_world_release(x);

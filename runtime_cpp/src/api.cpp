@@ -688,6 +688,7 @@ swk_status swk_school_add_member(swk_world* w, swk_id school, swk_id swimmer) {
     Slot& s = world_slot(w, swimmer);
     if (s.school >= 0) fail(SWK_INVALID_ARGUMENT, "swimmer already belongs to a school");
     sc.members.push_back(swimmer);
+    sc.bodies_fresh = false;
     s.school = (int)id_slot(school);
     w->groups[s.group].controls[s.index].mode = CONTROL_SCHOOL;
   });

@@ -85,35 +85,58 @@ float body_rest_length(const ControllerSpec& sp) {
 }
 
 void bodies_add(Bodies* b, const ControllerSpec& sp, const swk_pose2& root, const float* joint_angles, float length) {
-  swk_transform2 tf[MAX_LINKS];
-  links_compute(sp, root, joint_angles, tf);
+  // links_compute's frames, each link's cosine and sine taken once (joints are ordered parent-first).
   const size_t L = sp.links.size();
+  float fx[MAX_LINKS], fy[MAX_LINKS], fa[MAX_LINKS], fc[MAX_LINKS], fs[MAX_LINKS];
+  fx[0] = root.x, fy[0] = root.y, fa[0] = root.heading, fc[0] = std::cos(root.heading), fs[0] = std::sin(root.heading);
+  for (size_t j = 0; j < sp.joints.size(); j++) {
+    const swk_joint_desc& jd = sp.joints[j];
+    const int p = jd.parent, c = jd.child;
+    fx[c] = fx[p] + fc[p] * jd.anchor_x - fs[p] * jd.anchor_y;
+    fy[c] = fy[p] + fs[p] * jd.anchor_x + fc[p] * jd.anchor_y;
+    fa[c] = fa[p] + joint_angles[j];
+    fc[c] = std::cos(fa[c]), fs[c] = std::sin(fa[c]);
+  }
+  const size_t k0 = b->caps.size() / 5;
+  b->caps.resize(5 * (k0 + L));
+  b->mid.resize(3 * (k0 + L));
   float lox = INFINITY, loy = INFINITY, hix = -INFINITY, hiy = -INFINITY;
   for (size_t k = 0; k < L; k++) {
     const swk_link_shape& sh = sp.links[k];
-    const float c = std::cos(tf[k].angle), s = std::sin(tf[k].angle);
-    const float cap[5] = {tf[k].x + c * sh.p0x - s * sh.p0y, tf[k].y + s * sh.p0x + c * sh.p0y,
-                          tf[k].x + c * sh.p1x - s * sh.p1y, tf[k].y + s * sh.p1x + c * sh.p1y, sh.radius};
-    b->caps.insert(b->caps.end(), cap, cap + 5);
-    lox = std::min({lox, cap[0], cap[2]});
-    hix = std::max({hix, cap[0], cap[2]});
-    loy = std::min({loy, cap[1], cap[3]});
-    hiy = std::max({hiy, cap[1], cap[3]});
+    const float c = fc[k], s = fs[k];
+    float* cap = &b->caps[5 * (k0 + k)];
+    cap[0] = fx[k] + c * sh.p0x - s * sh.p0y, cap[1] = fy[k] + s * sh.p0x + c * sh.p0y;
+    cap[2] = fx[k] + c * sh.p1x - s * sh.p1y, cap[3] = fy[k] + s * sh.p1x + c * sh.p1y, cap[4] = sh.radius;
+    const float hx = 0.5f * (cap[2] - cap[0]), hy = 0.5f * (cap[3] - cap[1]);
+    float* m = &b->mid[3 * (k0 + k)];
+    m[0] = cap[0] + hx, m[1] = cap[1] + hy, m[2] = std::sqrt(hx * hx + hy * hy) + cap[4];
+    lox = std::min(lox, std::min(cap[0], cap[2]));
+    hix = std::max(hix, std::max(cap[0], cap[2]));
+    loy = std::min(loy, std::min(cap[1], cap[3]));
+    hiy = std::max(hiy, std::max(cap[1], cap[3]));
   }
   // The disc: centred on the box of the capsule ends, reaching the farthest capsule surface.
   const float cx = 0.5f * (lox + hix), cy = 0.5f * (loy + hiy);
-  float r = 0.f;
-  for (size_t k = b->start[b->n]; k < b->start[b->n] + L; k++) {
+  float r2 = 0.f, rad = 0.f;
+  for (size_t k = k0; k < k0 + L; k++) {
     const float* cap = &b->caps[5 * k];
-    r = std::max(r, std::sqrt((cap[0] - cx) * (cap[0] - cx) + (cap[1] - cy) * (cap[1] - cy)) + cap[4]);
-    r = std::max(r, std::sqrt((cap[2] - cx) * (cap[2] - cx) + (cap[3] - cy) * (cap[3] - cy)) + cap[4]);
+    const float e0 = (cap[0] - cx) * (cap[0] - cx) + (cap[1] - cy) * (cap[1] - cy);
+    const float e1 = (cap[2] - cx) * (cap[2] - cx) + (cap[3] - cy) * (cap[3] - cy);
+    r2 = std::max(r2, std::max(e0, e1));
+    rad = std::max(rad, cap[4]);
   }
+  float r = std::sqrt(r2) + rad;
   if (!std::isfinite(r)) r = 0.f;  // only a degenerate model; such a body then reads as its root point
-  b->disc.insert(b->disc.end(), {std::isfinite(cx) ? cx : root.x, std::isfinite(cy) ? cy : root.y, r});
-  b->frame.insert(b->frame.end(), {root.x, root.y, std::cos(root.heading), std::sin(root.heading)});
+  b->disc.push_back(std::isfinite(cx) ? cx : root.x);
+  b->disc.push_back(std::isfinite(cy) ? cy : root.y);
+  b->disc.push_back(r);
+  b->frame.push_back(root.x);
+  b->frame.push_back(root.y);
+  b->frame.push_back(fc[0]);
+  b->frame.push_back(fs[0]);
   b->length.push_back(length);
   b->n++;
-  b->start.push_back((uint32_t)(b->caps.size() / 5));
+  b->start.push_back((uint32_t)(k0 + L));
 }
 
 float segment_closest(float p0x, float p0y, float p1x, float p1y, float q0x, float q0y, float q1x, float q1y, float* s,
@@ -146,26 +169,49 @@ float segment_closest(float p0x, float p0y, float p1x, float p1y, float q0x, flo
   return dx * dx + dy * dy;
 }
 
-float body_gap(const Bodies& b, int i, int j, float* pix, float* piy, float* pjx, float* pjy) {
-  float best = INFINITY;
+float body_gap(const Bodies& b, int i, int j, float* pix, float* piy, float* pjx, float* pjy, float cutoff) {
+  // Each capsule pair is bounded below by the discs around its capsules (centre, half length + radius):
+  // only pairs whose bound is below the best gap so far (at first the cutoff) are measured exactly,
+  // starting with the pair of nearest centres.
   *pix = b.frame[4 * i], *piy = b.frame[4 * i + 1], *pjx = b.frame[4 * j], *pjy = b.frame[4 * j + 1];
-  for (uint32_t ka = b.start[i]; ka < b.start[i + 1]; ka++) {
+  const uint32_t a0 = b.start[i], a1 = b.start[i + 1], b0 = b.start[j], b1 = b.start[j + 1];
+  float best = cutoff;
+  bool found = false;
+  auto exact = [&](uint32_t ka, uint32_t kb) {
     const float* A = &b.caps[5 * ka];
-    for (uint32_t kb = b.start[j]; kb < b.start[j + 1]; kb++) {
-      const float* B = &b.caps[5 * kb];
-      float u, v;
-      const float d2 = segment_closest(A[0], A[1], A[2], A[3], B[0], B[1], B[2], B[3], &u, &v);
-      const float gap = std::sqrt(d2) - A[4] - B[4];
-      if (gap < best) {  // NaN never wins
-        best = gap;
-        *pix = A[0] + u * (A[2] - A[0]);
-        *piy = A[1] + u * (A[3] - A[1]);
-        *pjx = B[0] + v * (B[2] - B[0]);
-        *pjy = B[1] + v * (B[3] - B[1]);
-      }
+    const float* B = &b.caps[5 * kb];
+    float u, v;
+    const float gap = std::sqrt(segment_closest(A[0], A[1], A[2], A[3], B[0], B[1], B[2], B[3], &u, &v)) - A[4] - B[4];
+    if (gap < best || (!found && gap <= best)) {  // NaN never wins
+      best = gap;
+      found = true;
+      *pix = A[0] + u * (A[2] - A[0]);
+      *piy = A[1] + u * (A[3] - A[1]);
+      *pjx = B[0] + v * (B[2] - B[0]);
+      *pjy = B[1] + v * (B[3] - B[1]);
     }
+  };
+  uint32_t sa = a0, sb = b0;
+  float near2 = INFINITY;
+  for (uint32_t ka = a0; ka < a1; ka++)
+    for (uint32_t kb = b0; kb < b1; kb++) {
+      const float dx = b.mid[3 * ka] - b.mid[3 * kb], dy = b.mid[3 * ka + 1] - b.mid[3 * kb + 1];
+      const float d2 = dx * dx + dy * dy;
+      if (d2 < near2) near2 = d2, sa = ka, sb = kb;
+    }
+  if (a1 > a0 && b1 > b0) {
+    const float reach = best + b.mid[3 * sa + 2] + b.mid[3 * sb + 2];
+    if (!(reach > 0.f && near2 >= reach * reach)) exact(sa, sb);
   }
-  return best;
+  for (uint32_t ka = a0; ka < a1; ka++)
+    for (uint32_t kb = b0; kb < b1; kb++) {
+      if (ka == sa && kb == sb) continue;
+      const float dx = b.mid[3 * ka] - b.mid[3 * kb], dy = b.mid[3 * ka + 1] - b.mid[3 * kb + 1];
+      const float reach = best + b.mid[3 * ka + 2] + b.mid[3 * kb + 2];
+      if (reach > 0.f && dx * dx + dy * dy >= reach * reach) continue;  // cannot beat the best
+      exact(ka, kb);
+    }
+  return found ? best : INFINITY;
 }
 
 // How much a push on the body point (px, py) of member i counts: fully on its front, less toward the
@@ -275,6 +321,7 @@ static void body_translate(Bodies& b, int i, float dx, float dy) {
   for (uint32_t k = b.start[i]; k < b.start[i + 1]; k++) {
     float* c = &b.caps[5 * k];
     c[0] += dx, c[1] += dy, c[2] += dx, c[3] += dy;
+    b.mid[3 * k] += dx, b.mid[3 * k + 1] += dy;
   }
   b.disc[3 * i] += dx, b.disc[3 * i + 1] += dy;
   b.frame[4 * i] += dx, b.frame[4 * i + 1] += dy;
@@ -302,7 +349,7 @@ static float plane_gap(const Bodies& b, int i, const HalfPlane& h) {
 }
 
 ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const HalfPlane* planes, int np,
-                              bool members, SteerScratch* s, float* disp) {
+                              bool members, bool near_valid, SteerScratch* s, float* disp) {
   ContactStats st;
   const int n = b.n;
   std::fill(disp, disp + 2 * (size_t)n, 0.f);
@@ -312,80 +359,94 @@ ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const Ha
     body_translate(b, i, dx, dy);
     disp[2 * i] += dx, disp[2 * i + 1] += dy;
   };
-  float disc_max = 0.f;
-  for (int i = 0; i < n; i++) disc_max = std::max(disc_max, b.disc[3 * i + 2]);
-  const float cell = std::min(std::max(2.f * disc_max + CONTACT_MARGIN, 1e-3f), 1e6f), inv = 1.f / cell;
+  // Candidate pairs: those the steering found within CONTACT_GUARD before this tick (`near`), or else
+  // those in reach by one pass through the spatial hash; each round below measures them all again (a
+  // push may bring a pair together).
+  std::vector<uint64_t>& cand = s->touching;
+  cand.clear();
+  if (members && n > 1 && near_valid && s->near_n == n) {
+    cand.assign(s->near.begin(), s->near.end());
+  } else if (members && n > 1) {
+    float disc_max = 0.f;
+    for (int i = 0; i < n; i++) disc_max = std::max(disc_max, b.disc[3 * i + 2]);
+    const float cell = std::min(std::max(2.f * disc_max + CONTACT_GUARD, 1e-3f), 1e6f), inv = 1.f / cell;
+    s->centre.resize(2 * (size_t)n);
+    for (int i = 0; i < n; i++) s->centre[2 * i] = b.disc[3 * i], s->centre[2 * i + 1] = b.disc[3 * i + 1];
+    const uint32_t mask = grid_build(s->centre.data(), n, inv, s);
+    for (int i = 0; i < n; i++) {
+      const int32_t cx = cell_of(s->centre[2 * i], inv), cy = cell_of(s->centre[2 * i + 1], inv);
+      uint32_t seen[9];
+      int nseen = 0;
+      for (int oy = -1; oy <= 1; oy++)
+        for (int ox = -1; ox <= 1; ox++) {
+          const uint32_t bk = bucket_hash(cx + ox, cy + oy, mask);
+          bool dup = false;
+          for (int k = 0; k < nseen; k++) dup |= seen[k] == bk;
+          if (dup) continue;
+          seen[nseen++] = bk;
+          for (uint32_t q = s->bucket_start[bk]; q < s->bucket_start[bk + 1]; q++) {
+            const int j = (int)s->order[q];
+            if (j <= i) continue;  // each pair once
+            const float ddx = b.disc[3 * j] - b.disc[3 * i], ddy = b.disc[3 * j + 1] - b.disc[3 * i + 1];
+            const float reach = b.disc[3 * i + 2] + b.disc[3 * j + 2] + CONTACT_GUARD;
+            if (ddx * ddx + ddy * ddy < reach * reach) cand.push_back(((uint64_t)(uint32_t)i << 32) | (uint32_t)j);
+          }
+        }
+    }
+  }
   for (int it = 0; it < CONTACT_ITERATIONS; it++) {
     bool any = false;
-    if (members && n > 1) {
-      s->centre.resize(2 * (size_t)n);
-      for (int i = 0; i < n; i++) s->centre[2 * i] = b.disc[3 * i], s->centre[2 * i + 1] = b.disc[3 * i + 1];
-      const uint32_t mask = grid_build(s->centre.data(), n, inv, s);
-      for (int i = 0; i < n; i++) {
-        const int32_t cx = cell_of(s->centre[2 * i], inv), cy = cell_of(s->centre[2 * i + 1], inv);
-        uint32_t seen[9];
-        int nseen = 0;
-        for (int oy = -1; oy <= 1; oy++)
-          for (int ox = -1; ox <= 1; ox++) {
-            const uint32_t bk = bucket_hash(cx + ox, cy + oy, mask);
-            bool dup = false;
-            for (int k = 0; k < nseen; k++) dup |= seen[k] == bk;
-            if (dup) continue;
-            seen[nseen++] = bk;
-            for (uint32_t q = s->bucket_start[bk]; q < s->bucket_start[bk + 1]; q++) {
-              const int j = (int)s->order[q];
-              if (j <= i) continue;  // each pair once
-              const float ddx = b.disc[3 * j] - b.disc[3 * i], ddy = b.disc[3 * j + 1] - b.disc[3 * i + 1];
-              const float reach = b.disc[3 * i + 2] + b.disc[3 * j + 2] + CONTACT_MARGIN;
-              if (!(ddx * ddx + ddy * ddy < reach * reach)) continue;
-              float pix, piy, pjx, pjy;
-              const float gap = body_gap(b, i, j, &pix, &piy, &pjx, &pjy);
-              if (!(gap < 0.5f * CONTACT_MARGIN)) continue;  // touching: within half the margin
-              float nx = pix - pjx, ny = piy - pjy, nm = std::sqrt(nx * nx + ny * ny);
-              if (nm < 1e-6f) nx = -ddx, ny = -ddy, nm = std::sqrt(ddx * ddx + ddy * ddy);
-              if (nm < 1e-6f) nx = 1.f, ny = 0.f, nm = 1.f;
-              const float push = 0.5f * (CONTACT_MARGIN - gap);
-              nx /= nm, ny /= nm;
-              move(i, push * nx, push * ny);
-              move((int)j, -push * nx, -push * ny);
-              st.member_pairs++;
-              st.max_move = std::max(st.max_move, (double)push);
-              any = true;
-            }
-          }
-      }
+    for (uint64_t pr : cand) {
+      const int i = (int)(pr >> 32), j = (int)(pr & 0xFFFFFFFFu);
+      float pix, piy, pjx, pjy;
+      const float gap = body_gap(b, i, j, &pix, &piy, &pjx, &pjy, CONTACT_MARGIN);
+      if (!(gap < 0.5f * CONTACT_MARGIN)) continue;  // touching: within half the margin
+      float nx = pix - pjx, ny = piy - pjy, nm = std::sqrt(nx * nx + ny * ny);
+      if (nm < 1e-6f) nx = b.disc[3 * i] - b.disc[3 * j], ny = b.disc[3 * i + 1] - b.disc[3 * j + 1], nm = std::sqrt(nx * nx + ny * ny);
+      if (nm < 1e-6f) nx = 1.f, ny = 0.f, nm = 1.f;
+      const float push = 0.5f * (CONTACT_MARGIN - gap);
+      nx /= nm, ny /= nm;
+      move(i, push * nx, push * ny);
+      move(j, -push * nx, -push * ny);
+      st.member_pairs++;
+      st.max_move = std::max(st.max_move, (double)push);
+      any = true;
     }
     // Obstacles last: a solid always wins over a neighbour (a few passes, for a body between two solids).
-    for (int pass = 0; pass < 3; pass++)
-    for (int i = 0; i < n; i++) {
-      for (int k = 0; k < nc; k++) {
-        const Circle& c = circles[k];
-        const float ddx = b.disc[3 * i] - c.cx, ddy = b.disc[3 * i + 1] - c.cy;
-        const float reach = b.disc[3 * i + 2] + c.r + CONTACT_MARGIN;
-        if (!(ddx * ddx + ddy * ddy < reach * reach)) continue;
-        float qx = 0.f, qy = 0.f;
-        const float gap = circle_gap(b, i, c, &qx, &qy);
-        if (!(gap < 0.5f * CONTACT_MARGIN)) continue;  // touching: within half the margin
-        float nx = qx - c.cx, ny = qy - c.cy, nm = std::sqrt(nx * nx + ny * ny);
-        if (nm < 1e-6f) nx = ddx, ny = ddy, nm = std::sqrt(ddx * ddx + ddy * ddy);
-        if (nm < 1e-6f) continue;
-        const float push = CONTACT_MARGIN - gap;
-        move(i, push * nx / nm, push * ny / nm);
-        st.obstacle_contacts++;
-        st.max_move = std::max(st.max_move, (double)push);
-        any = true;
+    for (int pass = 0; pass < 3 && nc + np > 0; pass++) {
+      bool moved = false;
+      for (int i = 0; i < n; i++) {
+        for (int k = 0; k < nc; k++) {
+          const Circle& c = circles[k];
+          const float ddx = b.disc[3 * i] - c.cx, ddy = b.disc[3 * i + 1] - c.cy;
+          const float reach = b.disc[3 * i + 2] + c.r + CONTACT_MARGIN;
+          if (!(ddx * ddx + ddy * ddy < reach * reach)) continue;
+          float qx = 0.f, qy = 0.f;
+          const float gap = circle_gap(b, i, c, &qx, &qy);
+          if (!(gap < 0.5f * CONTACT_MARGIN)) continue;
+          float nx = qx - c.cx, ny = qy - c.cy, nm = std::sqrt(nx * nx + ny * ny);
+          if (nm < 1e-6f) nx = ddx, ny = ddy, nm = std::sqrt(ddx * ddx + ddy * ddy);
+          if (nm < 1e-6f) continue;
+          const float push = CONTACT_MARGIN - gap;
+          move(i, push * nx / nm, push * ny / nm);
+          st.obstacle_contacts++;
+          st.max_move = std::max(st.max_move, (double)push);
+          moved = true;
+        }
+        for (int k = 0; k < np; k++) {
+          const HalfPlane& h = planes[k];
+          if (!(h.nx * b.disc[3 * i] + h.ny * b.disc[3 * i + 1] - h.offset < b.disc[3 * i + 2] + CONTACT_MARGIN)) continue;
+          const float gap = plane_gap(b, i, h);
+          if (!(gap < 0.5f * CONTACT_MARGIN)) continue;
+          const float push = CONTACT_MARGIN - gap;
+          move(i, push * h.nx, push * h.ny);
+          st.obstacle_contacts++;
+          st.max_move = std::max(st.max_move, (double)push);
+          moved = true;
+        }
       }
-      for (int k = 0; k < np; k++) {
-        const HalfPlane& h = planes[k];
-        if (!(h.nx * b.disc[3 * i] + h.ny * b.disc[3 * i + 1] - h.offset < b.disc[3 * i + 2] + CONTACT_MARGIN)) continue;
-        const float gap = plane_gap(b, i, h);
-        if (!(gap < 0.5f * CONTACT_MARGIN)) continue;  // touching: within half the margin
-        const float push = CONTACT_MARGIN - gap;
-        move(i, push * h.nx, push * h.ny);
-        st.obstacle_contacts++;
-        st.max_move = std::max(st.max_move, (double)push);
-        any = true;
-      }
+      if (!moved) break;
+      any = true;
     }
     if (!any) break;
   }
@@ -442,15 +503,25 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
   const float R = prm.neighbor_radius, R2 = R * R, S = prm.separation_radius, tau = bp.lookahead;
   // Cells wide enough that any two bodies within S of each other (now or predicted) are in
   // neighbouring cells: the widest disc twice, S, and what both may close in the look-ahead.
+  // Predictions move bodies along their headings at their forward speed: the head of an undulating
+  // swimmer swings side to side, and that swing averages out over a look-ahead.
   float disc_max = 0.f, v_max = 0.f;
   s->centre.resize(2 * (size_t)n);
+  s->fvel.resize(2 * (size_t)n);
+  s->speed.resize(n);
   for (int i = 0; i < n; i++) {
     s->centre[2 * i] = b.disc[3 * i];
     s->centre[2 * i + 1] = b.disc[3 * i + 1];
     disc_max = std::max(disc_max, b.disc[3 * i + 2]);
-    v_max = std::max(v_max, std::sqrt(vel[2 * i] * vel[2 * i] + vel[2 * i + 1] * vel[2 * i + 1]));
+    const float hx = b.frame[4 * i + 2], hy = b.frame[4 * i + 3];
+    const float f = std::max(0.f, vel[2 * i] * hx + vel[2 * i + 1] * hy);
+    s->fvel[2 * i] = std::isfinite(f) ? f * hx : 0.f;
+    s->fvel[2 * i + 1] = std::isfinite(f) ? f * hy : 0.f;
+    s->speed[i] = std::isfinite(f) ? f : 0.f;
+    v_max = std::max(v_max, s->speed[i]);
   }
-  const float cell = std::max(R, std::min(2.f * disc_max + S + 2.f * tau * v_max, 1e6f));
+  vel = s->fvel.data();
+  const float cell = std::max(R, std::min(2.f * disc_max + std::max(S + 2.f * tau * v_max, CONTACT_GUARD), 1e6f));
   const float inv = 1.f / cell;
   const float* pos = s->centre.data();
   float ccx = 0.f, ccy = 0.f, spread = 0.f, disc_mean = 0.f;  // the school's centre and size
@@ -488,14 +559,57 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
       else sgx = sx / sm, sgy = sy / sm;
     }
   }
+  // Neighbours pair by pair, each pair once (its bodies' gap measured once, read by both): per member
+  // the sums of separation, alignment and cohesion, and how much it must slow or hurry.
+  enum { SEPX, SEPY, ALX, ALY, COX, COY, CROWD, HURRY, ACC };
+  s->acc.assign(ACC * (size_t)n, 0.f);
+  s->count.assign(n, 0);
+  float* acc = s->acc.data();
+  // i's response to j's body: pi, pj the nearest points, (nx, ny) from pj to pi, g the predicted gap,
+  // (rvx, rvy) i's velocity relative to j's.
+  auto react = [&](int i, int j, float pix, float piy, float pjx, float pjy, float nx, float ny, float g, float rvx,
+                   float rvy) {
+    float* a = acc + ACC * (size_t)i;
+    const float* fr = &b.frame[4 * i];
+    const float mag = S / std::max(g, 0.05f * S) - 1.f;  // 0 at S, 19 at contact
+    const float fw = front_weight(b, i, pix, piy);
+    const float along = nx * fr[2] + ny * fr[3];  // < 0: the other body is ahead
+    const float near = std::min(1.f, std::max(0.f, (S - g) / std::max(S - bp.clearance, 1e-6f)));
+    const float* fj = &b.frame[4 * j];
+    const float rel = fr[2] * fj[2] + fr[3] * fj[3];  // cosine between the two headings
+    const bool closing = nx * rvx + ny * rvy < 0.f;
+    if (fw >= 1.f && closing && rel < 0.7f) {
+      // Crossing or meeting courses, as ships keep them: one with the other on its right, or meeting it
+      // head on, gives way (turns right and slows, passing behind it); one with the other on its left
+      // stands on (and hurries on).
+      const float side = fr[2] * (pjy - fr[1]) - fr[3] * (pjx - fr[0]);  // > 0: the other on its left
+      if (side < 0.f || rel < -0.85f) {
+        a[SEPX] += mag * fr[3];
+        a[SEPY] -= mag * fr[2];
+        a[CROWD] = std::max(a[CROWD], near);
+      } else {
+        a[HURRY] = std::max(a[HURRY], near);
+      }
+    } else if (fw >= 1.f) {
+      // On its front: it turns away, and a body ahead that it closes on slows it, fully at clearance.
+      a[SEPX] += mag * nx;
+      a[SEPY] += mag * ny;
+      if (along < -0.2f) a[CROWD] = std::max(a[CROWD], near);
+    } else if (along > 0.2f) {
+      // Another's front closing on its rear: turning would swing its tail into it; it hurries on.
+      a[HURRY] = std::max(a[HURRY], near);
+    } else {
+      a[SEPX] += fw * mag * nx;
+      a[SEPY] += fw * mag * ny;
+    }
+  };
+  s->near.clear();
+  s->near_n = n;
   const uint32_t mask = grid_build(pos, n, inv, s);
   for (int i = 0; i < n; i++) {
     const float px = pos[2 * i], py = pos[2 * i + 1], vx = vel[2 * i], vy = vel[2 * i + 1];
-    const float* fr = &b.frame[4 * i];
-    const float ri = b.disc[3 * i + 2];
+    const float ri = b.disc[3 * i + 2], si = s->speed[i];
     const int32_t cx = cell_of(px, inv), cy = cell_of(py, inv);
-    float sepx = 0, sepy = 0, alx = 0, aly = 0, cox = 0, coy = 0, crowd = 0, hurry = 0;
-    int count = 0;
     uint32_t seen[9];
     int nseen = 0;
     for (int oy = -1; oy <= 1; oy++)
@@ -506,63 +620,51 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
         if (dup) continue;
         seen[nseen++] = bk;
         for (uint32_t q = s->bucket_start[bk]; q < s->bucket_start[bk + 1]; q++) {
-          const uint32_t j = s->order[q];
-          if ((int)j == i) continue;
+          const int j = (int)s->order[q];
+          if (j <= i) continue;  // each pair once
           const float dx = pos[2 * j] - px, dy = pos[2 * j + 1] - py;
           const float d2 = dx * dx + dy * dy;
           if (d2 <= R2) {  // a NaN neighbour is never counted
-            count++;
-            alx += b.frame[4 * j + 2];  // headings: an undulating root's velocity swings side to side
-            aly += b.frame[4 * j + 3];
-            cox += dx;
-            coy += dy;
+            float* ai = acc + ACC * (size_t)i;
+            float* aj = acc + ACC * (size_t)j;
+            s->count[i]++, s->count[j]++;
+            // Headings: an undulating root's velocity swings side to side.
+            ai[ALX] += b.frame[4 * j + 2], ai[ALY] += b.frame[4 * j + 3];
+            aj[ALX] += b.frame[4 * i + 2], aj[ALY] += b.frame[4 * i + 3];
+            ai[COX] += dx, ai[COY] += dy;
+            aj[COX] -= dx, aj[COY] -= dy;
           }
           // Separation: only discs that may come within S in the look-ahead are measured closely.
+          const float far = ri + b.disc[3 * j + 2] + std::max(S + tau * (si + s->speed[j]), CONTACT_GUARD);  // >= reach
+          if (!(d2 < far * far)) continue;
           const float rvx = vx - vel[2 * j], rvy = vy - vel[2 * j + 1];
-          const float reach = ri + b.disc[3 * j + 2] + S + tau * std::sqrt(rvx * rvx + rvy * rvy);
-          if (!(d2 < reach * reach) || S <= 0.f) continue;
+          const float closing = tau * std::sqrt(rvx * rvx + rvy * rvy);
+          const float reach = ri + b.disc[3 * j + 2] + std::max(S + closing, CONTACT_GUARD);
+          if (!(d2 < reach * reach)) continue;
           float pix, piy, pjx, pjy;
-          const float gap = body_gap(b, i, (int)j, &pix, &piy, &pjx, &pjy);
+          const float gap = body_gap(b, i, j, &pix, &piy, &pjx, &pjy, std::max(S + closing, CONTACT_GUARD));
+          if (!std::isfinite(gap)) continue;
+          if (gap < CONTACT_GUARD) s->near.push_back(((uint64_t)(uint32_t)i << 32) | (uint32_t)j);
           float nx = pix - pjx, ny = piy - pjy, nm = std::sqrt(nx * nx + ny * ny);
           if (nm < 1e-6f) nx = -dx, ny = -dy, nm = std::sqrt(d2);  // axes cross: apart by the centres
-          if (!(nm > 1e-6f) || !std::isfinite(gap)) continue;
+          if (!(nm > 1e-6f)) continue;
           nx /= nm, ny /= nm;
           // The gap predicted tau ahead when it closes (members move at their velocities meanwhile).
           const float g = std::min(gap, gap + tau * (nx * rvx + ny * rvy));
-          if (!(g < S)) continue;
-          const float mag = S / std::max(g, 0.05f * S) - 1.f;  // 0 at S, 19 at contact
-          const float fw = front_weight(b, i, pix, piy);
-          const float along = nx * fr[2] + ny * fr[3];  // < 0: the other body is ahead
-          const float near = std::min(1.f, std::max(0.f, (S - g) / std::max(S - bp.clearance, 1e-6f)));
-          const float* fj = &b.frame[4 * j];
-          const float rel = fr[2] * fj[2] + fr[3] * fj[3];  // cosine between the two headings
-          const bool closing = nx * rvx + ny * rvy < 0.f;
-          if (fw >= 1.f && closing && rel < 0.7f) {
-            // Crossing or meeting courses, as ships keep them: one with the other on its right, or meeting
-            // it head on, gives way (turns right and slows, passing behind it); one with the other on
-            // its left stands on (and hurries on).
-            const float side = fr[2] * (pjy - fr[1]) - fr[3] * (pjx - fr[0]);  // > 0: the other on its left
-            if (side < 0.f || rel < -0.85f) {
-              sepx += mag * fr[3];
-              sepy -= mag * fr[2];
-              crowd = std::max(crowd, near);
-            } else {
-              hurry = std::max(hurry, near);
-            }
-          } else if (fw >= 1.f) {
-            // On its front: it turns away, and a body ahead that it closes on slows it, fully at clearance.
-            sepx += mag * nx;
-            sepy += mag * ny;
-            if (along < -0.2f) crowd = std::max(crowd, near);
-          } else if (along > 0.2f) {
-            // Another's front closing on its rear: turning would swing its tail into it; it hurries on.
-            hurry = std::max(hurry, near);
-          } else {
-            sepx += fw * mag * nx;
-            sepy += fw * mag * ny;
-          }
+          if (!(g < S) || S <= 0.f) continue;
+          react(i, j, pix, piy, pjx, pjy, nx, ny, g, rvx, rvy);
+          react(j, i, pjx, pjy, pix, piy, -nx, -ny, g, -rvx, -rvy);
         }
       }
+  }
+  for (int i = 0; i < n; i++) {
+    const float vx = vel[2 * i], vy = vel[2 * i + 1];
+    const float* fr = &b.frame[4 * i];
+    const float* a = acc + ACC * (size_t)i;
+    float sepx = a[SEPX], sepy = a[SEPY], alx = a[ALX], aly = a[ALY], cox = a[COX], coy = a[COY];
+    float crowd = a[CROWD];
+    const float hurry = a[HURRY];
+    const int count = s->count[i];
     turn_not_back(fr[2], fr[3], &sepx, &sepy);
     float ax = 0, ay = 0;
     // From where the body is and from where it will be `lookahead` on: it turns slowly, so it starts early.

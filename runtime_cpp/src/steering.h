@@ -1,6 +1,7 @@
 // Boids-style school steering: separation, alignment, cohesion, goal or path following, and avoidance
 // of circles and half-planes, producing each member's desired velocity.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -22,6 +23,13 @@ struct SteerScratch {
   std::vector<uint32_t> bucket_of;     // [members]
   std::vector<uint32_t> cursor;        // [buckets], fill position while sorting
   std::vector<float> centre;           // [members][2] body centres (body-aware steering)
+  std::vector<float> fvel;             // [members][2] forward velocities (body-aware steering)
+  std::vector<float> speed;            // [members] forward speeds (body-aware steering)
+  std::vector<uint64_t> touching;      // member pairs (i << 32 | j) in contact (contact resolution)
+  std::vector<uint64_t> near;          // member pairs within CONTACT_GUARD at the last steering
+  int near_n = -1;                     // the members `near` is for
+  std::vector<float> acc;              // [members][8] per-member sums of the pairwise pass (body-aware)
+  std::vector<int> count;              // [members] neighbours counted (body-aware)
 };
 
 struct SteerTarget {
@@ -37,6 +45,7 @@ struct Bodies {
   int n = 0;
   std::vector<uint32_t> start;  // [n + 1]: member i's capsules are caps[start[i] .. start[i + 1])
   std::vector<float> caps;      // [capsules][5]: x0, y0, x1, y1, radius
+  std::vector<float> mid;       // [capsules][3]: the disc around each capsule: centre x, y, radius
   std::vector<float> disc;      // [n][3]: bounding disc centre x, y and radius
   std::vector<float> frame;     // [n][4]: root x, y and heading as a unit vector hx, hy
   std::vector<float> length;    // [n]: the body's length at rest, m
@@ -44,6 +53,7 @@ struct Bodies {
     n = 0;
     start.assign(1, 0);
     caps.clear();
+    mid.clear();
     disc.clear();
     frame.clear();
     length.clear();
@@ -66,8 +76,10 @@ float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx,
 float segment_closest(float p0x, float p0y, float p1x, float p1y, float q0x, float q0y, float q1x, float q1y, float* s,
                       float* t);
 // Gap between members i and j's bodies (capsule surfaces; negative when they overlap) and the closest
-// points on each (pi on i's capsule axes, pj on j's).
-float body_gap(const Bodies& b, int i, int j, float* pix, float* piy, float* pjx, float* pjy);
+// points on each (pi on i's capsule axes, pj on j's); INFINITY when it is not below `cutoff` (then the
+// points are the roots).
+float body_gap(const Bodies& b, int i, int j, float* pix, float* piy, float* pjx, float* pjy,
+               float cutoff = INFINITY);
 
 // Adds to (ax, ay) the push away from (and along) every circle and half-plane closer than dist to the
 // point (px, py) moving at (vx, vy).
@@ -88,12 +100,17 @@ struct ContactStats {
 };
 enum { CONTACT_ITERATIONS = 16 };
 constexpr float CONTACT_MARGIN = 3e-3f;  // m: resolved bodies are left this far apart
+// m: two bodies farther apart than this when a tick's steering runs are taken not to touch after it (a
+// tick moves a body's points a few cm); a pair that does is resolved a tick later.
+constexpr float CONTACT_GUARD = 0.25f;
 
 // Moves the members of `b` out of each other (members: each of a pair half the overlap, along the
-// line between their nearest points) and out of every obstacle (the whole overlap), in a few rounds,
-// obstacles last; disp: [n][2] how far each member's body (and so its root) moved.
+// line between their nearest points; the pairs touching when it starts, among s->near when near_valid
+// and it is for these n members, else found by the spatial hash) and out of every obstacle (the
+// whole overlap), in up to CONTACT_ITERATIONS rounds, obstacles last; disp: [n][2] how far each
+// member's body (and so its root) moved.
 ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const HalfPlane* planes, int np,
-                              bool members, SteerScratch* s, float* disp);
+                              bool members, bool near_valid, SteerScratch* s, float* disp);
 
 // pos, vel: [n][2] world positions and velocities of the members; out: [n][2] desired velocities.
 // bodies (with body steering on, swk_body_steering): the members' bodies, in the same order; null steers

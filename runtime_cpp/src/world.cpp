@@ -216,6 +216,7 @@ void school_remove_member(swk_world* w, swk_id school, swk_id swimmer) {
   auto it = std::find(sc.members.begin(), sc.members.end(), swimmer);
   if (it == sc.members.end()) fail(SWK_NOT_FOUND, "swimmer is not a member of this school");
   sc.members.erase(it);
+  sc.bodies_fresh = false;
   s.school = -1;
   w->groups[s.group].controls[s.index].mode = CONTROL_DIRECTION;
 }
@@ -255,7 +256,11 @@ static void steer_schools(swk_world* w) {
     sc.out.resize(2 * n);
     float cx = 0, cy = 0;
     const bool bodies = sc.body.enabled != 0;
-    if (bodies) sc.bodies.clear();
+    // The bodies contact resolution left after the last tick are where the members stand; otherwise
+    // they are placed anew.
+    const bool fresh = bodies && sc.bodies_fresh && sc.bodies.n == n;
+    if (bodies && !fresh) sc.bodies.clear();
+    sc.bodies_fresh = false;
     for (int i = 0; i < n; i++) {
       const Slot& s = w->slots[id_slot(sc.members[i])];
       const Group& g = w->groups[s.group];
@@ -265,7 +270,7 @@ static void steer_schools(swk_world* w) {
       sc.pos[2 * i] = p.x;
       sc.pos[2 * i + 1] = p.y;
       root_world_velocity(p, st[sp.s_root_velocity], st[sp.s_root_velocity + 1], &sc.vel[2 * i], &sc.vel[2 * i + 1]);
-      if (bodies) bodies_add(&sc.bodies, sp, p, st + sp.s_joint_angles, g.body_length);
+      if (bodies && !fresh) bodies_add(&sc.bodies, sp, p, st + sp.s_joint_angles, g.body_length);
       cx += p.x;
       cy += p.y;
     }
@@ -276,6 +281,7 @@ static void steer_schools(swk_world* w) {
       path_target(sc.path, &sc.path_next, sc.loop, cx / n, cy / n, 2.0f * sc.params.neighbor_radius, &target.x,
                   &target.y);
     }
+    sc.near_valid = bodies;  // the steering lists the pairs close enough to touch after this tick
     steering_compute(sc.params, sc.pos.data(), sc.vel.data(), n, target, w->circles.data(), (int)w->circles.size(),
                      w->planes.data(), (int)w->planes.size(), &sc.scratch, sc.out.data(), bodies ? &sc.bodies : nullptr,
                      &sc.body);
@@ -315,13 +321,16 @@ static void resolve_contacts(swk_world* w) {
       bodies_add(&sc.bodies, sp, g.pose[s.index], &g.state[(size_t)s.index * g.S + sp.s_joint_angles], g.body_length);
     }
     w->contact_disp.resize(2 * (size_t)n);
-    contacts_add(w, contacts_resolve(sc.bodies, ci, nc, pl, np, true, &sc.scratch, w->contact_disp.data()), n);
+    contacts_add(w, contacts_resolve(sc.bodies, ci, nc, pl, np, true, sc.near_valid, &sc.scratch,
+                                     w->contact_disp.data()), n);
+    sc.near_valid = false;
     for (int i = 0; i < n; i++) {
       const Slot& s = w->slots[id_slot(sc.members[i])];
       swk_pose2& p = w->groups[s.group].pose[s.index];
       p.x += w->contact_disp[2 * i];
       p.y += w->contact_disp[2 * i + 1];
     }
+    sc.bodies_fresh = true;
   }
   if (nc + np == 0) return;
   w->contact_disp.resize(2);
@@ -333,7 +342,7 @@ static void resolve_contacts(swk_world* w) {
       g.solo.clear();
       bodies_add(&g.solo, sp, g.pose[i], &g.state[i * g.S + sp.s_joint_angles], g.body_length);
       SteerScratch none;
-      contacts_add(w, contacts_resolve(g.solo, ci, nc, pl, np, false, &none, w->contact_disp.data()), 1);
+      contacts_add(w, contacts_resolve(g.solo, ci, nc, pl, np, false, false, &none, w->contact_disp.data()), 1);
       g.pose[i].x += w->contact_disp[0];
       g.pose[i].y += w->contact_disp[1];
     }

@@ -70,6 +70,8 @@ struct School {
   // Gather buffers for steering (positions, velocities, desired velocities): sized with the school.
   std::vector<float> pos, vel, out;
   Bodies bodies;
+  bool bodies_fresh = false;  // `bodies` are the members' as they stand (contact resolution left them so)
+  bool near_valid = false;    // scratch.near lists this tick's close pairs (the steering ran with bodies)
   SteerScratch scratch;
 };
 
