@@ -24,6 +24,7 @@ namespace Swimkit.Harness
             { "swk_controller_info", typeof(SwkControllerInfo) }, { "swk_link_shape", typeof(SwkLinkShape) },
             { "swk_joint_desc", typeof(SwkJointDesc) }, { "swk_controller_options", typeof(SwkControllerOptions) },
             { "swk_swimmer_desc", typeof(SwkSwimmerDesc) }, { "swk_school_params", typeof(SwkSchoolParams) },
+            { "swk_body_steering", typeof(SwkBodySteering) }, { "swk_contact_stats", typeof(SwkContactStats) },
             { "swk_world_stats", typeof(SwkWorldStats) }, { "swk_swimmer_status", typeof(SwkSwimmerStatus) },
             { "swk_event", typeof(SwkEvent) },
         };
@@ -37,6 +38,12 @@ namespace Swimkit.Harness
             { "SWK_API_VERSION", "ApiVersion" }, { "SWK_CONTRACT_VERSION", "ContractVersion" },
             { "SWK_CONTRACT_VERSION_MIN", "ContractVersionMin" }, { "SWK_POSITION_LIMIT", "PositionLimit" },
             { "SWK_STATE_LIMIT", "StateLimit" }, { "SWK_MAX_TICKS_PER_STEP", "MaxTicksPerStep" }, { "SWK_MAX_EVENTS", "MaxEvents" },
+            { "SWK_MAX_MODEL_BYTES", "MaxModelBytes" }, { "SWK_MAX_INTRA_OP_THREADS", "MaxIntraOpThreads" },
+            { "SWK_MAX_SWIMMERS", "MaxSwimmers" }, { "SWK_MAX_OBSTACLES", "MaxObstacles" }, { "SWK_MAX_PATH_POINTS", "MaxPathPoints" },
+            { "SWK_MAX_SPEED", "MaxSpeed" }, { "SWK_MAX_ARRIVAL_RADIUS", "MaxArrivalRadius" }, { "SWK_MAX_STEP_DT", "MaxStepDt" },
+            { "SWK_MAX_AVOID_WEIGHT", "MaxAvoidWeight" }, { "SWK_MAX_AVOID_DISTANCE", "MaxAvoidDistance" },
+            { "SWK_MIN_DISTANCE", "MinDistance" }, { "SWK_MIN_DIRECTION_LENGTH", "MinDirectionLength" },
+            { "SWK_MAX_LOOKAHEAD", "MaxLookahead" },
         };
 
         static string StripComments(string s)
@@ -180,15 +187,21 @@ namespace Swimkit.Harness
                     if (!seen.Contains(e.Name + "." + n) && !(n == "None" && e.IsDefined(typeof(FlagsAttribute), false)))
                         errors.Add(e.Name + "." + n + " is not in the header");
 
-            // #define constants.
+            // #define constants: each one the header defines has a SwkConstants mirror of the same value (a
+            // float literal compared as float, an integer one exactly; a u suffix is unsigned).
             foreach (var d in Defines)
             {
-                Match m = Regex.Match(h, @"#define\s+" + d.Key + @"\s+([0-9.eE+-]+)f?\b");
+                Match m = Regex.Match(h, @"#define\s+" + d.Key + @"\s+([0-9.eE+-]+)([fFuU]?)(?![\w.])");
                 object cs = typeof(SwkConstants).GetField(d.Value).GetValue(null);
-                if (!m.Success) errors.Add(d.Key + " is not defined in the header");
-                else if (Math.Abs(double.Parse(m.Groups[1].Value.TrimEnd('f'), System.Globalization.CultureInfo.InvariantCulture) - Convert.ToDouble(cs)) > 0)
-                    errors.Add(d.Key + " = " + m.Groups[1].Value + ", SwkConstants." + d.Value + " = " + cs);
+                if (!m.Success) { errors.Add(d.Key + " is not defined in the header"); continue; }
+                double value = double.Parse(m.Groups[1].Value, System.Globalization.CultureInfo.InvariantCulture);
+                bool isFloat = m.Groups[2].Value.ToLowerInvariant() == "f" || m.Groups[1].Value.IndexOfAny(new[] { '.', 'e', 'E' }) >= 0;
+                bool same = isFloat ? cs is float && (float)value == (float)cs
+                                    : !(cs is float) && !(cs is double) && value == Convert.ToDouble(cs);
+                if (!same) errors.Add(d.Key + " = " + m.Groups[1].Value + m.Groups[2].Value + ", SwkConstants." + d.Value + " = " + cs);
             }
+            foreach (Match m in Regex.Matches(h, @"#define\s+(SWK_\w+)\s+[0-9]"))
+                if (!Defines.ContainsKey(m.Groups[1].Value)) errors.Add(m.Groups[1].Value + " has no SwkConstants mirror");
 
             // Functions.
             var methods = typeof(NativeMethods).GetMethods(BindingFlags.Public | BindingFlags.Static)
@@ -263,5 +276,9 @@ namespace Swimkit.Harness
         [Test] public void CatchesAWiderField() { Catches("uint32_t tick;", "uint64_t tick;", "swk_event"); }
         [Test] public void CatchesAChangedEnumValue() { Catches("SWK_CAPACITY = 7", "SWK_CAPACITY = 9", "SWK_CAPACITY"); }
         [Test] public void CatchesAChangedConstant() { Catches("#define SWK_API_VERSION 2", "#define SWK_API_VERSION 3", "SWK_API_VERSION"); }
+        [Test] public void CatchesAChangedFloatLimit() { Catches("#define SWK_MAX_LOOKAHEAD 10.0f", "#define SWK_MAX_LOOKAHEAD 12.0f", "SWK_MAX_LOOKAHEAD"); }
+        [Test] public void CatchesAChangedUnsignedLimit() { Catches("#define SWK_MAX_OBSTACLES 4096u", "#define SWK_MAX_OBSTACLES 4097u", "SWK_MAX_OBSTACLES"); }
+        [Test] public void CatchesANewConstant() { Catches("#define SWK_MAX_LOOKAHEAD 10.0f", "#define SWK_MAX_LOOKAHEAD 10.0f\n#define SWK_MAX_THINGS 3", "SWK_MAX_THINGS"); }
+        [Test] public void CatchesAChangedBodySteeringField() { Catches("float turn_limit;", "double turn_limit;", "swk_body_steering"); }
     }
 }

@@ -1,5 +1,5 @@
-// A school of a World: boids-style steering parameters (radii, speed, weights) and a shared goal or
-// path; members are swimmers of the same world. Positions are runtime plane metres.
+// A school of a World: boids-style steering parameters (radii, speed, weights), body-aware steering
+// (swk_body_steering) and a shared goal or path; members are swimmers of the same world. Positions are runtime plane metres.
 using System;
 using System.Runtime.CompilerServices;
 using Swimkit.Native;
@@ -9,6 +9,8 @@ namespace Swimkit
     public sealed class School
     {
         readonly World world;
+        SwkBodySteering body;
+        bool bodySet;
         public ulong Id { get; private set; }
 
         internal School(World world, ulong id)
@@ -24,13 +26,35 @@ namespace Swimkit
             return DefaultParamsLoaded();
         }
 
+        /// <summary>The body steering every school and swimmer starts with (swk_body_steering_default).</summary>
+        public static SwkBodySteering DefaultBodySteering()
+        {
+            SwimkitLibrary.Initialize();
+            return DefaultBodySteeringLoaded();
+        }
+
         // Compiled after SwimkitLibrary.Initialize (see there).
         [MethodImpl(MethodImplOptions.NoInlining)]
         static SwkSchoolParams DefaultParamsLoaded() { return NativeMethods.swk_school_params_default(); }
+        [MethodImpl(MethodImplOptions.NoInlining)]
+        static SwkBodySteering DefaultBodySteeringLoaded() { return NativeMethods.swk_body_steering_default(); }
 
         public SwkSchoolParams Params
         {
             set { SwimkitLibrary.Check(NativeMethods.swk_school_set_params(world.Handle, Id, ref value), "swk_school_set_params"); }
+        }
+
+        /// <summary>Separation and obstacle avoidance by the members' bodies (swk_school_set_body_steering);
+        /// reads back the value last set here (DefaultBodySteering before).</summary>
+        public SwkBodySteering BodySteering
+        {
+            get { return bodySet ? body : DefaultBodySteering(); }
+            set
+            {
+                SwimkitLibrary.Check(NativeMethods.swk_school_set_body_steering(world.Handle, Id, ref value), "swk_school_set_body_steering");
+                body = value;
+                bodySet = true;
+            }
         }
 
         public void Add(Swimmer swimmer)

@@ -11,6 +11,8 @@ namespace Swimkit
         readonly World world;
         public ulong Id { get; private set; }
         public Controller Controller { get; private set; }
+        SwkBodySteering body;
+        bool bodySet;
 
         internal Swimmer(World world, ulong id, Controller controller)
         {
@@ -43,6 +45,20 @@ namespace Swimkit
         public void SetAvoidance(float weight, float distance)
         {
             SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_avoidance(H, Id, weight, distance), "swk_swimmer_set_avoidance");
+        }
+
+        /// <summary>Its obstacle avoidance by its body or its root point (swk_swimmer_set_body_steering;
+        /// every swimmer starts with School.DefaultBodySteering()). A school member keeps its school's setting
+        /// while it belongs to one. Reads back the value last set here (the default before).</summary>
+        public SwkBodySteering BodySteering
+        {
+            get { return bodySet ? body : School.DefaultBodySteering(); }
+            set
+            {
+                SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_body_steering(H, Id, ref value), "swk_swimmer_set_body_steering");
+                body = value;
+                bodySet = true;
+            }
         }
 
         public SwkSwimmerStatus Status

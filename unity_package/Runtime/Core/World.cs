@@ -78,6 +78,17 @@ namespace Swimkit
             }
         }
 
+        /// <summary>Contact resolution since the world began (swk_body_steering.resolve).</summary>
+        public SwkContactStats ContactStats
+        {
+            get
+            {
+                SwkContactStats s;
+                SwimkitLibrary.Check(NativeMethods.swk_world_get_contact_stats(handle, out s), "swk_world_get_contact_stats");
+                return s;
+            }
+        }
+
         /// <summary>Adds a swimmer at pose (plane metres, heading in rad); optional initial state and recurrent
         /// values must have the controller's state_dim and recurrent_dim.</summary>
         public Swimmer AddSwimmer(Controller controller, SwkPose2 pose, float[] initialState = null, float[] initialRecurrent = null)

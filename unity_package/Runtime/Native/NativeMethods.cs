@@ -23,6 +23,7 @@ namespace Swimkit.Native
         [DllImport(Library, CallingConvention = Cc)] public static extern IntPtr swk_status_string(SwkStatus status);
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkStatus swk_noop(int value);
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkSchoolParams swk_school_params_default();
+        [DllImport(Library, CallingConvention = Cc)] public static extern SwkBodySteering swk_body_steering_default();
 
         // ---- controllers ----
         [DllImport(Library, CallingConvention = Cc)]
@@ -63,6 +64,8 @@ namespace Swimkit.Native
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkStatus swk_world_step(WorldHandle world, float dt);
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkStatus swk_world_get_stats(WorldHandle world, out SwkWorldStats stats);
         [DllImport(Library, CallingConvention = Cc)]
+        public static extern SwkStatus swk_world_get_contact_stats(WorldHandle world, out SwkContactStats stats);
+        [DllImport(Library, CallingConvention = Cc)]
         public static extern SwkStatus swk_world_get_events(WorldHandle world, [Out] SwkEvent[] events, UIntPtr capacity, out UIntPtr count);
 
         [DllImport(Library, CallingConvention = Cc)]
@@ -75,6 +78,8 @@ namespace Swimkit.Native
                                                             float speed, int loop, float arrivalRadius);
         [DllImport(Library, CallingConvention = Cc)]
         public static extern SwkStatus swk_swimmer_set_avoidance(WorldHandle world, ulong swimmer, float weight, float distance);
+        [DllImport(Library, CallingConvention = Cc)]
+        public static extern SwkStatus swk_swimmer_set_body_steering(WorldHandle world, ulong swimmer, ref SwkBodySteering body);
         [DllImport(Library, CallingConvention = Cc)]
         public static extern SwkStatus swk_swimmer_get_status(WorldHandle world, ulong swimmer, out SwkSwimmerStatus status);
 
@@ -101,6 +106,8 @@ namespace Swimkit.Native
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkStatus swk_school_remove(WorldHandle world, ulong school);
         [DllImport(Library, CallingConvention = Cc)]
         public static extern SwkStatus swk_school_set_params(WorldHandle world, ulong school, ref SwkSchoolParams parameters);
+        [DllImport(Library, CallingConvention = Cc)]
+        public static extern SwkStatus swk_school_set_body_steering(WorldHandle world, ulong school, ref SwkBodySteering body);
         [DllImport(Library, CallingConvention = Cc)]
         public static extern SwkStatus swk_school_add_member(WorldHandle world, ulong school, ulong swimmer);
         [DllImport(Library, CallingConvention = Cc)]

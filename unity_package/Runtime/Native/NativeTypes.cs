@@ -71,6 +71,20 @@ namespace Swimkit.Native
         public const float StateLimit = 1.0e4f;       // SWK_STATE_LIMIT
         public const int MaxTicksPerStep = 8;         // SWK_MAX_TICKS_PER_STEP
         public const int MaxEvents = 65536;           // SWK_MAX_EVENTS
+        // Limits every call checks (beyond them: InvalidArgument, Capacity for counts, IoError for files).
+        public const uint MaxModelBytes = 268435456u;     // SWK_MAX_MODEL_BYTES
+        public const int MaxIntraOpThreads = 256;         // SWK_MAX_INTRA_OP_THREADS
+        public const uint MaxSwimmers = 1048575u;         // SWK_MAX_SWIMMERS (schools likewise)
+        public const uint MaxObstacles = 4096u;           // SWK_MAX_OBSTACLES
+        public const uint MaxPathPoints = 65536u;         // SWK_MAX_PATH_POINTS
+        public const float MaxSpeed = 100.0f;             // SWK_MAX_SPEED, m/s
+        public const float MaxArrivalRadius = 100.0f;     // SWK_MAX_ARRIVAL_RADIUS, m
+        public const float MaxStepDt = 1.0f;              // SWK_MAX_STEP_DT, s
+        public const float MaxAvoidWeight = 1000.0f;      // SWK_MAX_AVOID_WEIGHT
+        public const float MaxAvoidDistance = 1000.0f;    // SWK_MAX_AVOID_DISTANCE, m
+        public const float MinDistance = 1.0e-3f;         // SWK_MIN_DISTANCE, m
+        public const float MinDirectionLength = 1.0e-6f;  // SWK_MIN_DIRECTION_LENGTH
+        public const float MaxLookahead = 10.0f;          // SWK_MAX_LOOKAHEAD, s
     }
 
     [StructLayout(LayoutKind.Sequential)]
@@ -141,6 +155,30 @@ namespace Swimkit.Native
         public float avoid_distance;
         public float speed;
         public float w_separation, w_alignment, w_cohesion, w_goal, w_avoid;
+    }
+
+    /// <summary>swk_body_steering: body-aware steering of a school, or of a single swimmer's obstacle
+    /// avoidance (defaults: swk_body_steering_default).</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct SwkBodySteering
+    {
+        public int enabled;
+        public float clearance;
+        public float lookahead;
+        public float turn_limit;
+        public int resolve;
+    }
+
+    /// <summary>swk_contact_stats: contact resolution since the world began.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct SwkContactStats
+    {
+        public ulong member_pairs;
+        public ulong obstacle_contacts;
+        public ulong moved;
+        public ulong swimmer_ticks;
+        public double total_move_m;
+        public double max_move_m;
     }
 
     [StructLayout(LayoutKind.Sequential)]
