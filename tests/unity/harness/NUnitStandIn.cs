@@ -33,6 +33,11 @@ namespace NUnit.Framework
             if (!Equals(expected, actual)) Fail(With(message, "expected <" + expected + "> but was <" + actual + ">"));
         }
 
+        public static void AreSame(object expected, object actual, string message = null)
+        {
+            if (!ReferenceEquals(expected, actual)) Fail(With(message, "expected the same object as <" + expected + "> but was <" + actual + ">"));
+        }
+
         public static void AreNotEqual(object expected, object actual, string message = null)
         {
             if (Equals(expected, actual)) Fail(With(message, "expected anything but <" + expected + ">"));

@@ -6,6 +6,7 @@
 //   mono harness.exe --filter Name   only tests whose Fixture.Method contains Name
 //   mono harness.exe --bench         the benchmark (JSON lines), no tests
 //   mono harness.exe --child-no-ort  the loading-order test's child process (see LoadingOrderTests)
+//   mono harness.exe --child-unsupported  a process without the plugin (see UnsupportedPlatformTests)
 using System;
 using System.Collections.Generic;
 using System.Linq;
@@ -20,6 +21,7 @@ namespace Swimkit.Harness
         {
             if (args.Length > 0 && args[0] == "--bench") return Bench.Run(args.Skip(1).ToArray());
             if (args.Length > 0 && args[0] == "--child-no-ort") return LoadingOrderTests.Child();
+            if (args.Length > 0 && args[0] == "--child-unsupported") return UnsupportedPlatformTests.Child();
             string filter = args.Length > 1 && args[0] == "--filter" ? args[1] : null;
             int passed = 0, failed = 0, skipped = 0;
             var fixtures = AppDomain.CurrentDomain.GetAssemblies()

@@ -22,6 +22,12 @@ namespace UnityEditor
         public static void SetDirty(UnityEngine.Object o) { }
     }
 
+    public static class SessionState
+    {
+        public static bool GetBool(string key, bool defaultValue) { return defaultValue; }
+        public static void SetBool(string key, bool value) { }
+    }
+
     public static class Undo { public static void RecordObject(UnityEngine.Object o, string name) { } }
 
     public static class AssetDatabase

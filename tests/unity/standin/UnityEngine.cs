@@ -13,6 +13,7 @@ namespace UnityEngine
         public static T Instantiate<T>(T original, Vector3 position, Quaternion rotation) where T : Object { return null; }
         public static void Destroy(Object o) { }
         public static T FindObjectOfType<T>() where T : Object { return null; }
+        public static T FindAnyObjectByType<T>() where T : Object { return null; }
         public static bool operator ==(Object a, Object b) { return ReferenceEquals(a, b); }
         public static bool operator !=(Object a, Object b) { return !ReferenceEquals(a, b); }
         public static implicit operator bool(Object o) { return !ReferenceEquals(o, null); }
@@ -52,6 +53,7 @@ namespace UnityEngine
         public Vector3 position { get; set; }
         public Quaternion rotation { get; set; }
         public Vector3 localPosition { get; set; }
+        public Vector3 lossyScale { get { return default(Vector3); } }
         public Quaternion localRotation { get; set; }
         public Vector3 forward { get { return default(Vector3); } }
         public Vector3 up { get { return default(Vector3); } }
@@ -185,6 +187,13 @@ namespace UnityEngine
     {
         public static bool GetMouseButtonDown(int button) { return false; }
         public static Vector3 mousePosition { get { return default(Vector3); } }
+    }
+
+    public static class Debug
+    {
+        public static void Log(object message) { }
+        public static void LogWarning(object message) { }
+        public static void LogError(object message) { }
     }
 
     public static class Resources { public static T Load<T>(string path) where T : Object { return null; } }

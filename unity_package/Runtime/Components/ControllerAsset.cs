@@ -64,6 +64,34 @@ namespace Swimkit.Components
             return FromBytes(m.bytes, d != null ? d.bytes : null);
         }
 
+        static ShippedControllers shipped;
+
+        /// <summary>The package's shipped controllers, read from Resources and loaded once (Core's
+        /// ShippedControllers).</summary>
+        public static ShippedControllers ShippedSet
+        {
+            get
+            {
+                if (shipped == null)
+                    shipped = new ShippedControllers(resource =>
+                    {
+                        var t = Resources.Load<TextAsset>("Swimkit/Controllers/" + resource);
+                        return t != null ? t.bytes : null;
+                    });
+                return shipped;
+            }
+        }
+
+        /// <summary>What a component with this asset field runs: the asset's controller, or (no asset, or
+        /// one holding no model) the shipped default, with a warning once per owner; a clear
+        /// InvalidOperationException when the package's controllers are missing.</summary>
+        public static Controller ControllerFor(ControllerAsset asset, Object owner)
+        {
+            Controller assigned = asset != null && asset.HasModel ? asset.Controller : null;
+            string who = owner == null ? "a swimkit component" : owner.name + " (" + owner.GetType().Name + ")";
+            return ShippedSet.Resolve(assigned, who, Debug.LogWarning);
+        }
+
         /// <summary>The runtime controller, loaded once and shared by every world.</summary>
         public Controller Controller
         {

@@ -1,6 +1,9 @@
 // Obstacle components: a solid circle (radius around this transform) and a wall (a half-plane through
 // this transform whose water side faces its +Z in TopDown view, +Y in Side view). Each registers with a
-// SwimWorld while enabled; every swimmer steers away from it. Drawn as gizmos.
+// SwimWorld while enabled and follows its transform: Core's ObstacleSlot re-registers it when it moved
+// or changed (checked every frame before the world steps; nothing is sent while it stays put) and
+// removes it safely whatever Unity destroys first. The circle's radius, in world units, passes through
+// the world's scale as positions do. Every swimmer steers away from them. Drawn as gizmos.
 using UnityEngine;
 
 namespace Swimkit.Components
@@ -8,33 +11,44 @@ namespace Swimkit.Components
     public abstract class SwimObstacle : MonoBehaviour
     {
         [SerializeField] protected SwimWorld world;
-        ulong id;
+        readonly ObstacleSlot slot = new ObstacleSlot();
 
-        protected abstract ulong Register(World w);
+        /// <summary>The runtime id while registered, else 0.</summary>
+        public ulong Id { get { return slot.Id; } }
+
+        protected abstract void Sync(World w, ObstacleSlot s);
 
         void OnEnable()
         {
             if (world == null) world = SwimWorld.FindOrCreate();
-            id = Register(world.World);
+            Resync();
         }
 
-        void OnDisable()
+        void Update() { Resync(); }
+
+        void Resync()
         {
-            if (id != 0 && world != null && world.World != null) world.World.RemoveObstacle(id);
-            id = 0;
+            World w = world != null ? world.World : null;
+            if (w == null) { slot.Release(); return; }
+            Sync(w, slot);
         }
+
+        void OnDisable() { slot.Release(); }
     }
 
+    [DefaultExecutionOrder(-200)]   // registered before SwimWorld (-100) steps
     [AddComponentMenu("swimkit/Circle Obstacle")]
     public sealed class CircleObstacle : SwimObstacle
     {
-        [Tooltip("Radius in Unity units")]
+        [Tooltip("Radius in Unity units (world space)")]
         [SerializeField] float radius = 1f;
 
-        protected override ulong Register(World w)
+        public float Radius { get { return radius; } set { radius = value; } }
+
+        protected override void Sync(World w, ObstacleSlot s)
         {
             Vector2 c = world.ToPlane(transform.position);
-            return w.AddCircle(c.x, c.y, radius / world.MetresToUnits);
+            s.SyncCircle(w, c.x, c.y, world.ToPlaneLength(radius));
         }
 
         void OnDrawGizmos()
@@ -44,6 +58,7 @@ namespace Swimkit.Components
         }
     }
 
+    [DefaultExecutionOrder(-200)]
     [AddComponentMenu("swimkit/Wall Obstacle")]
     public sealed class WallObstacle : SwimObstacle
     {
@@ -52,11 +67,11 @@ namespace Swimkit.Components
             get { return world != null && world.View == PlaneView.Side ? transform.up : transform.forward; }
         }
 
-        protected override ulong Register(World w)
+        protected override void Sync(World w, ObstacleSlot s)
         {
             Vector2 p = world.ToPlane(transform.position);
             Vector2 n = world.ToPlaneDirection(WaterSide).normalized;
-            return w.AddWall(p.x, p.y, n.x, n.y);
+            s.SyncWall(w, p.x, p.y, n.x, n.y);
         }
 
         void OnDrawGizmos()

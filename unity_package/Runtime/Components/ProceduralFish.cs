@@ -2,7 +2,7 @@
 // rest frame (bones parented along the joints), a skinned tube around each link's capsule (wider than
 // tall), each ring weighted to its link and the first ring of a child link shared with its parent.
 // Hands on a GameObject with a SkinnedMeshRenderer and a SwimmerBody whose bindings map link k to
-// bone k along +X (the plane's forward), for a SwimWorld in TopDown view.
+// bone k along +X (the plane's forward; its Model Forward is +X), for a SwimWorld in TopDown view.
 using System.Collections.Generic;
 using UnityEngine;
 using Swimkit.Native;
@@ -83,6 +83,7 @@ namespace Swimkit.Components
 
             SwimmerBody body = root.AddComponent<SwimmerBody>();
             body.ControllerAsset = asset;
+            body.ModelForward = BoneAxis.PositiveX;   // built along +X
             var bindings = new BoneBinding[bones.Length];
             for (int k = 0; k < bones.Length; k++) bindings[k] = new BoneBinding { bone = bones[k], axis = BoneAxis.PositiveX };
             body.Bones = bindings;

@@ -1,7 +1,10 @@
 // A school spawned from a prefab: count instances around this transform, each a runtime swimmer in one
 // school whose steering radii and weights are edited in the inspector (pushed to the runtime when they
 // change in play mode). The school follows a goal transform or a SwimPath. Each instance's SwimmerBody
-// (added if the prefab has none, driving its root only) is attached to its member.
+// (added if the prefab has none, driving its root only) is attached to its member. Core holds the logic:
+// School.Spawn makes members the school owns, a destroyed member's body releases its swimmer
+// (School.Release), destroying this component dissolves the school and its members (School.Dissolve),
+// FollowGoal sends the first goal wherever it is, and no controller asset means the shipped default.
 using UnityEngine;
 using Swimkit.Native;
 
@@ -42,8 +45,11 @@ namespace Swimkit.Components
     public sealed class SwimSchool : MonoBehaviour
     {
         [SerializeField] SwimWorld world;
+        [Tooltip("None: the package's shipped default controller")]
         [SerializeField] ControllerAsset controller;
         [SerializeField] GameObject prefab;
+        [Tooltip("The members' forward axis when the prefab has no Swimmer Body (one that has uses its own Model Forward)")]
+        [SerializeField] BoneAxis modelForward = BoneAxis.PositiveZ;
         [SerializeField, Range(1, 5000)] int count = 50;
         [Tooltip("Unity units: members spawn on a grid this far apart")]
         [SerializeField] float spacing = 0.5f;
@@ -53,7 +59,7 @@ namespace Swimkit.Components
         [SerializeField] SwimPath path;
 
         School school;
-        Vector3 lastGoal;
+        Controller running;
 
         public School School { get { return school; } }
         /// <summary>Sets up a school made from code (before its Start runs).</summary>
@@ -80,38 +86,49 @@ namespace Swimkit.Components
             if (!settingsInitialized) InitSettings();
             if (world == null) world = SwimWorld.FindOrCreate();
             World w = world.World;
-            school = w.CreateSchool(settings.ToNative(controller.Controller.Pace(0f)));
+            if (w == null) return;   // no native plugin here: said once by NativeSupport
+            running = ControllerAsset.ControllerFor(controller, this);
+            school = w.CreateSchool(settings.ToNative(running.Pace(0f)));
             int side = Mathf.CeilToInt(Mathf.Sqrt(count));
             for (int i = 0; i < count; i++)
             {
                 Vector3 at = transform.TransformPoint(new Vector3((i % side - 0.5f * side) * spacing, 0f, (i / side - 0.5f * side) * spacing));
                 GameObject go = prefab != null ? Instantiate(prefab, at, transform.rotation) : new GameObject("member " + i);
                 go.transform.position = at;
-                Swimmer member = w.AddSwimmer(controller.Controller, world.ToPlanePose(go.transform));
-                school.Add(member);
                 SwimmerBody body = go.GetComponent<SwimmerBody>();
                 if (body == null)
                 {
                     body = go.AddComponent<SwimmerBody>();
-                    body.Bones = new[] { new BoneBinding { bone = go.transform } };
+                    body.ModelForward = modelForward;
+                    body.Bones = new[] { new BoneBinding { bone = go.transform, axis = modelForward } };
                 }
+                Swimmer member = school.Spawn(running, world.ToPlanePose(go.transform, body.ModelForward));
                 body.Attach(world, member);
                 go.SetActive(true);
             }
             if (path != null) school.SetPath(path.PlanePoints(world), path.Loop);
         }
 
+        bool Live { get { return school != null && !school.IsRemoved && world != null && world.Existing == school.World; } }
+
         void Update()
         {
-            if (school == null || goal == null || goal.position == lastGoal) return;
+            if (!Live || goal == null) return;
             Vector2 g = world.ToPlane(goal.position);
-            school.SetGoal(g.x, g.y);
-            lastGoal = goal.position;
+            school.FollowGoal(g.x, g.y);
         }
 
         void OnValidate()
         {
-            if (school != null) school.Params = settings.ToNative(controller.Controller.Pace(0f));
+            if (Live) school.Params = settings.ToNative(running.Pace(0f));
+        }
+
+        // The members it spawned leave the world with it (their GameObjects stay, undriven); nothing once the
+        // world is gone.
+        void OnDestroy()
+        {
+            if (school != null) school.Dissolve();
+            school = null;
         }
     }
 }

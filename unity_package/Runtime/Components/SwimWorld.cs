@@ -1,7 +1,9 @@
 // The runtime world of a scene: created on Awake, stepped once per frame with the frame's game time
 // (the runtime runs each controller at its own fixed control rate and interpolates between ticks), and
 // every swimmer's links read in one batched call. Its transform is the swimming plane's origin: runtime
-// metres times metresToUnits, laid on its XZ plane (TopDown) or its XY plane (Side).
+// metres times metresToUnits, laid on its XZ plane (TopDown) or its XY plane (Side). The world's
+// lifetime is Core's WorldHost: World creates it, Existing (for cleanup) never does. Where the native
+// plugin cannot load, World is null and the package says so once (NativeSupport).
 using System;
 using UnityEngine;
 using Swimkit.Native;
@@ -19,7 +21,7 @@ namespace Swimkit.Components
         [SerializeField] bool interpolation = true;
         [SerializeField] bool projection = true;
 
-        World world;
+        WorldHost host;
 
         /// <summary>Raised once per event of the last step (arrived, path finished, ...).</summary>
         public event Action<SwkEvent> EventRaised;
@@ -27,29 +29,35 @@ namespace Swimkit.Components
         public PlaneView View { get { return view; } }
         public float MetresToUnits { get { return metresToUnits; } }
 
-        public World World
+        WorldHost Host
         {
             get
             {
-                if (world == null)
-                {
-                    world = new World();
-                    world.Interpolation = interpolation;
-                    world.Projection = projection;
-                }
-                return world;
+                if (host == null)
+                    host = new WorldHost(w => { w.Interpolation = interpolation; w.Projection = projection; }, NativeSupport.Report);
+                return host;
             }
         }
 
-        // Loads ONNX Runtime, then libswimkit, before any scene script can call the runtime.
-        [RuntimeInitializeOnLoadMethod(RuntimeInitializeLoadType.SubsystemRegistration)]
-        static void LoadNativeLibraries() { SwimkitLibrary.Initialize(); }
+        /// <summary>The runtime world, created on first use; null where the native plugin cannot load (said
+        /// once) and after this component is destroyed. Cleanup code uses Existing instead.</summary>
+        public World World { get { return Host.GetOrCreate(); } }
 
-        void Awake() { if (World == null) throw new InvalidOperationException("no runtime world"); }
+        /// <summary>The world if it exists; never creates one (safe in OnDisable / OnDestroy, whatever order
+        /// Unity destroys objects in).</summary>
+        public World Existing { get { return host == null ? null : host.Existing; } }
+
+        // Loads ONNX Runtime, then libswimkit, before any scene script can call the runtime; where no plugin
+        // loads it says so once and returns.
+        [RuntimeInitializeOnLoadMethod(RuntimeInitializeLoadType.SubsystemRegistration)]
+        static void LoadNativeLibraries() { NativeSupport.Available(); }
+
+        void Awake() { if (World == null) enabled = false; }
 
         void Update()
         {
-            float dt = Mathf.Min(Time.deltaTime, 1f);
+            World world = Existing;
+            float dt = Mathf.Min(Time.deltaTime, SwkConstants.MaxStepDt);
             if (dt <= 0f || world == null) return;
             world.Step(dt);
             world.ReadLinks();
@@ -57,25 +65,32 @@ namespace Swimkit.Components
                 for (int i = 0; i < world.EventCount; i++) EventRaised(world.Events[i]);
         }
 
-        void OnDestroy()
-        {
-            if (world != null) world.Dispose();
-            world = null;
-        }
+        void OnDestroy() { Host.Dispose(); }
 
-        /// <summary>World-space frame of link k of a swimmer, from the last batched read.</summary>
+        /// <summary>World-space frame of link k of a swimmer, from the last batched read (read again in the
+        /// new layout after an add or remove: World.Link).</summary>
         public void LinkPose(ulong swimmer, int k, out Vector3 position, out Quaternion rotation)
         {
-            SwkTransform2 t = world.Links[world.LinkOffset(swimmer) + k];
+            SwkTransform2 t = Existing.Link(swimmer, k);
             UnityPlane.ToWorld(transform, t, view, metresToUnits, out position, out rotation);
         }
 
         public Vector2 ToPlane(Vector3 worldPosition) { return UnityPlane.ToPlane(transform, worldPosition, view, metresToUnits); }
 
-        public SwkPose2 ToPlanePose(Transform t)
+        /// <summary>The plane pose of a transform whose model faces its forward axis (Unity models usually
+        /// +Z: BoneAxis.PositiveZ).</summary>
+        public SwkPose2 ToPlanePose(Transform t, BoneAxis forward = BoneAxis.PositiveZ)
         {
             Vector2 p = ToPlane(t.position);
-            return new SwkPose2(p.x, p.y, UnityPlane.Heading(transform, t.rotation, view));
+            return new SwkPose2(p.x, p.y, UnityPlane.Heading(transform, t.rotation, view, forward));
+        }
+
+        /// <summary>A length in world units (an obstacle's radius) in plane metres: divided by this
+        /// transform's scale along the plane, as positions are, and by metresToUnits.</summary>
+        public float ToPlaneLength(float units)
+        {
+            Vector3 s = transform.lossyScale;
+            return PlaneMapping.LengthToPlane(units, s.x, s.y, s.z, view, metresToUnits);
         }
 
         /// <summary>The plane direction of a world-space direction (not normalised).</summary>
@@ -96,7 +111,11 @@ namespace Swimkit.Components
 
         public static SwimWorld FindOrCreate()
         {
+#if UNITY_2023_1_OR_NEWER
+            var w = FindAnyObjectByType<SwimWorld>();
+#else
             var w = FindObjectOfType<SwimWorld>();
+#endif
             return w != null ? w : new GameObject("Swim World").AddComponent<SwimWorld>();
         }
     }

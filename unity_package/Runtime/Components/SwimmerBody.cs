@@ -2,7 +2,10 @@
 // (direction, goal transform or SwimPath) and each LateUpdate lays the mapped bones onto the per-link
 // transforms of the world's batched read. Link k -> bone, with the bone axis that the link's forward
 // lies along and an extra rotation / position offset per bone. A SwimSchool attaches swimmers it spawns
-// instead of this component adding its own.
+// instead of this component adding its own. The logic lives in Core: the spawn heading from the model's
+// forward axis (PlaneMapping.Heading), goal changes (Swimmer.FollowGoal, which sends the first goal
+// wherever it is), the batched link read (World.Link) and teardown in any order (World.RemoveIfPresent,
+// School.Release); this component forwards Unity's messages and reads and writes Transforms.
 using System;
 using UnityEngine;
 using Swimkit.Native;
@@ -24,7 +27,10 @@ namespace Swimkit.Components
     public sealed class SwimmerBody : MonoBehaviour
     {
         [SerializeField] SwimWorld world;
+        [Tooltip("None: the package's shipped default controller")]
         [SerializeField] ControllerAsset controller;
+        [Tooltip("The model's own forward axis, which the swimmer's heading at spawn is read from (Unity models usually face +Z)")]
+        [SerializeField] BoneAxis modelForward = BoneAxis.PositiveZ;
         [Tooltip("One entry per controller link, link 0 (the root) first")]
         [SerializeField] BoneBinding[] bones = new BoneBinding[0];
         [Tooltip("Set every bone's position too (off: only the root moves, the others only rotate)")]
@@ -41,21 +47,21 @@ namespace Swimkit.Components
         [SerializeField] float arrivalRadius = 0.3f;
 
         Swimmer swimmer;
-        bool ownsSwimmer;
-        Vector3 lastGoal;
         Quaternion[] offsets = new Quaternion[0];
 
         public Swimmer Swimmer { get { return swimmer; } }
         public BoneBinding[] Bones { get { return bones; } set { bones = value; CacheOffsets(); } }
         public Transform ChainRoot { get { return chainRoot; } }
         public ControllerAsset ControllerAsset { get { return controller; } set { controller = value; } }
+        /// <summary>The model's forward axis (default +Z), which the spawn heading is read from.</summary>
+        public BoneAxis ModelForward { get { return modelForward; } set { modelForward = value; } }
 
-        /// <summary>Drives this body from a swimmer someone else added (a school's member).</summary>
+        /// <summary>Drives this body from a school's member: when this body is destroyed the member leaves its
+        /// school, and a member the school spawned leaves the world (School.Release).</summary>
         public void Attach(SwimWorld owner, Swimmer member)
         {
             world = owner;
             swimmer = member;
-            ownsSwimmer = false;
             steering = SteeringMode.None;
         }
 
@@ -63,10 +69,10 @@ namespace Swimkit.Components
         {
             CacheOffsets();
             if (swimmer != null) return;
-            if (controller == null) throw new InvalidOperationException(name + ": SwimmerBody has no controller asset");
             if (world == null) world = SwimWorld.FindOrCreate();
-            swimmer = world.World.AddSwimmer(controller.Controller, world.ToPlanePose(transform));
-            ownsSwimmer = true;
+            World w = world.World;
+            if (w == null) return;   // no native plugin here: said once by NativeSupport
+            swimmer = w.AddSwimmer(ControllerAsset.ControllerFor(controller, this), world.ToPlanePose(transform, modelForward));
             if (steering == SteeringMode.Path && path != null)
                 swimmer.SetPath(path.PlanePoints(world), CurrentPace, path.Loop, arrivalRadius);
             if (steering == SteeringMode.Direction)
@@ -88,15 +94,21 @@ namespace Swimkit.Components
         /// <summary>Swims toward a world-space point from now on.</summary>
         public void SetGoal(Vector3 worldPoint)
         {
+            if (!Live) return;
             Vector2 g = world.ToPlane(worldPoint);
             swimmer.SetGoal(g.x, g.y, CurrentPace, arrivalRadius);
-            lastGoal = worldPoint;
         }
+
+        bool Live { get { return swimmer != null && !swimmer.IsRemoved && world != null && world.Existing == swimmer.World; } }
 
         void LateUpdate()
         {
-            if (swimmer == null) return;
-            if (steering == SteeringMode.Goal && goal != null && goal.position != lastGoal) SetGoal(goal.position);
+            if (!Live) return;
+            if (steering == SteeringMode.Goal && goal != null)
+            {
+                Vector2 g = world.ToPlane(goal.position);
+                swimmer.FollowGoal(g.x, g.y, CurrentPace, arrivalRadius);
+            }
             int n = Mathf.Min(bones.Length, swimmer.Controller.LinkCount);
             for (int k = 0; k < n; k++)
             {
@@ -111,9 +123,14 @@ namespace Swimkit.Components
             }
         }
 
+        // Whatever Unity destroyed first: nothing once the world or the swimmer is gone.
         void OnDestroy()
         {
-            if (ownsSwimmer && swimmer != null && world != null && world.World != null) world.World.RemoveSwimmer(swimmer);
+            if (swimmer != null)
+            {
+                if (swimmer.School != null) swimmer.School.Release(swimmer);
+                else swimmer.World.RemoveIfPresent(swimmer);
+            }
             swimmer = null;
         }
     }

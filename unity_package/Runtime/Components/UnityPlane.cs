@@ -28,11 +28,11 @@ namespace Swimkit.Components
             return new Vector2(x, y);
         }
 
-        /// <summary>The plane heading of a world-space rotation (its +X, the swimmer's forward).</summary>
-        public static float Heading(Transform origin, Quaternion world, PlaneView view)
+        /// <summary>The plane heading of a world-space rotation whose model faces its forward axis.</summary>
+        public static float Heading(Transform origin, Quaternion world, PlaneView view, BoneAxis forward)
         {
-            Vector3 f = Quaternion.Inverse(origin.rotation) * (world * Vector3.right);
-            return view == PlaneView.TopDown ? Mathf.Atan2(f.z, f.x) : Mathf.Atan2(f.y, f.x);
+            Quaternion q = Quaternion.Inverse(origin.rotation) * world;
+            return PlaneMapping.Heading(q.x, q.y, q.z, q.w, forward, view);
         }
     }
 }

@@ -1,6 +1,8 @@
 // One swimmer of a World: its controls (direction, goal, path, avoidance) and its read-backs (root,
 // links, status, state). Positions are runtime plane metres (PlaneMapping turns them into engine
 // space). A swimmer in a school is steered by the school; its own controls wait until it leaves.
+// It remembers the goal it was last sent, so FollowGoal (a goal that may move every frame) sends only a
+// change, and the first goal always, wherever it lies (the world origin included).
 using System;
 using Swimkit.Native;
 
@@ -11,6 +13,15 @@ namespace Swimkit
         readonly World world;
         public ulong Id { get; private set; }
         public Controller Controller { get; private set; }
+        public World World { get { return world; } }
+        /// <summary>The school it belongs to (School.Add), or null.</summary>
+        public School School { get; internal set; }
+        /// <summary>True once it was removed from its world (World.RemoveSwimmer or RemoveIfPresent).</summary>
+        public bool IsRemoved { get { return Removed; } }
+        internal bool Removed;
+
+        bool hasGoal;
+        float goalX, goalY, goalSpeed, goalRadius;
         SwkBodySteering body;
         bool bodySet;
 
@@ -26,30 +37,31 @@ namespace Swimkit
         public void SetDirection(float dirX, float dirY, float speed)
         {
             SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_direction(H, Id, dirX, dirY, speed), "swk_swimmer_set_direction");
+            hasGoal = false;
         }
 
         public void SetGoal(float x, float y, float speed, float arrivalRadius)
         {
             SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_goal(H, Id, x, y, speed, arrivalRadius), "swk_swimmer_set_goal");
+            hasGoal = true;
+            goalX = x;
+            goalY = y;
+            goalSpeed = speed;
+            goalRadius = arrivalRadius;
         }
 
-        /// <summary>xy: interleaved (x, y) points (PathMath.Interleave builds it).</summary>
-        public void SetPath(float[] xy, float speed, bool loop, float arrivalRadius)
+        /// <summary>Sends the goal unless it is the one last sent (same point, speed and radius): for a goal
+        /// read every frame. The first call always sends, at any point. True when it sent.</summary>
+        public bool FollowGoal(float x, float y, float speed, float arrivalRadius)
         {
-            if (xy == null) throw new ArgumentNullException("xy");
-            if (xy.Length % 2 != 0) throw new ArgumentException("xy holds " + xy.Length + " floats, not (x, y) pairs", "xy");
-            SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_path(H, Id, xy, (UIntPtr)(xy.Length / 2), speed, loop ? 1 : 0, arrivalRadius),
-                                 "swk_swimmer_set_path");
-        }
-
-        public void SetAvoidance(float weight, float distance)
-        {
-            SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_avoidance(H, Id, weight, distance), "swk_swimmer_set_avoidance");
+            if (hasGoal && x == goalX && y == goalY && speed == goalSpeed && arrivalRadius == goalRadius) return false;
+            SetGoal(x, y, speed, arrivalRadius);
+            return true;
         }
 
         /// <summary>Its obstacle avoidance by its body or its root point (swk_swimmer_set_body_steering;
-        /// every swimmer starts with School.DefaultBodySteering()). A school member keeps its school's setting
-        /// while it belongs to one. Reads back the value last set here (the default before).</summary>
+        /// every swimmer starts with School.DefaultBodySteering()). A school member keeps its school's setting while it
+        /// belongs to one. Reads back the value last set here (the default before).</summary>
         public SwkBodySteering BodySteering
         {
             get { return bodySet ? body : School.DefaultBodySteering(); }
@@ -59,6 +71,21 @@ namespace Swimkit
                 body = value;
                 bodySet = true;
             }
+        }
+
+        /// <summary>xy: interleaved (x, y) points (PathMath.Interleave builds it).</summary>
+        public void SetPath(float[] xy, float speed, bool loop, float arrivalRadius)
+        {
+            if (xy == null) throw new ArgumentNullException("xy");
+            if (xy.Length % 2 != 0) throw new ArgumentException("xy holds " + xy.Length + " floats, not (x, y) pairs", "xy");
+            SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_path(H, Id, xy, (UIntPtr)(xy.Length / 2), speed, loop ? 1 : 0, arrivalRadius),
+                                 "swk_swimmer_set_path");
+            hasGoal = false;
+        }
+
+        public void SetAvoidance(float weight, float distance)
+        {
+            SwimkitLibrary.Check(NativeMethods.swk_swimmer_set_avoidance(H, Id, weight, distance), "swk_swimmer_set_avoidance");
         }
 
         public SwkSwimmerStatus Status

@@ -3,6 +3,10 @@
 // Step, the step's events and (ReadLinks) every swimmer's link transforms in one batched buffer with
 // each swimmer's offset into it. Step and ReadLinks allocate nothing once their buffers have grown to
 // the world's size; buffers grow only when swimmers are added.
+// It keeps the registry of what it holds (its swimmers, with their school, and its obstacles), so that
+// teardown in any order is safe: RemoveIfPresent / RemoveObstacleIfPresent do nothing for what is
+// already gone or once the world is disposed. LinkOffset and the Links buffer always describe the same
+// read: after an add or a remove the next LinkOffset reads the links again in the new layout.
 using System;
 using System.Collections.Generic;
 using System.Runtime.CompilerServices;
@@ -13,7 +17,8 @@ namespace Swimkit
     public sealed class World : IDisposable
     {
         readonly WorldHandle handle;
-        readonly Dictionary<ulong, int> linkCountOf = new Dictionary<ulong, int>();
+        readonly Dictionary<ulong, Swimmer> swimmers = new Dictionary<ulong, Swimmer>();
+        readonly HashSet<ulong> obstacles = new HashSet<ulong>();
         readonly Dictionary<ulong, int> linkOffsetOf = new Dictionary<ulong, int>();
         readonly List<Controller> controllers = new List<Controller>();
         ulong[] ids = new ulong[0];
@@ -45,6 +50,23 @@ namespace Swimkit
         }
 
         public void Dispose() { handle.Dispose(); }
+
+        /// <summary>True once Dispose has run: every call but the *IfPresent removals then throws
+        /// ObjectDisposedException.</summary>
+        public bool IsDisposed { get { return handle.IsClosed; } }
+
+        /// <summary>True while swimmer was added to this world and not removed.</summary>
+        public bool Contains(Swimmer swimmer)
+        {
+            Swimmer s;
+            return swimmer != null && swimmers.TryGetValue(swimmer.Id, out s) && ReferenceEquals(s, swimmer);
+        }
+
+        /// <summary>True while obstacle (an AddCircle / AddWall id of this world) is registered.</summary>
+        public bool ContainsObstacle(ulong obstacle) { return obstacles.Contains(obstacle); }
+
+        /// <summary>Obstacles registered now.</summary>
+        public int ObstacleCount { get { return obstacles.Count; } }
 
         /// <summary>Read-backs between the last two ticks (default true) or at the last tick.</summary>
         public bool Interpolation
@@ -107,17 +129,38 @@ namespace Swimkit
                 SwimkitLibrary.Check(NativeMethods.swk_world_add_swimmer(handle, controller.Handle, ref d, out id), "swk_world_add_swimmer");
             }
             if (!controllers.Contains(controller)) controllers.Add(controller);
-            linkCountOf[id] = controller.LinkCount;
+            var swimmer = new Swimmer(this, id, controller);
+            swimmers[id] = swimmer;
             indexStale = true;
-            if (events.Length < EventsPerSwimmerTick * linkCountOf.Count)
-                events = new SwkEvent[Math.Max(EventsPerSwimmerTick * linkCountOf.Count, 2 * events.Length)];
-            return new Swimmer(this, id, controller);
+            if (events.Length < EventsPerSwimmerTick * swimmers.Count)
+                events = new SwkEvent[Math.Max(EventsPerSwimmerTick * swimmers.Count, 2 * events.Length)];
+            return swimmer;
         }
 
+        /// <summary>Removes a swimmer (and so its school membership); one that is not in this world is
+        /// SwkStatus.NotFound.</summary>
         public void RemoveSwimmer(Swimmer swimmer)
         {
+            if (swimmer == null) throw new ArgumentNullException("swimmer");
             SwimkitLibrary.Check(NativeMethods.swk_world_remove_swimmer(handle, swimmer.Id), "swk_world_remove_swimmer");
-            linkCountOf.Remove(swimmer.Id);
+            Forget(swimmer);
+        }
+
+        /// <summary>Teardown-safe removal: removes swimmer if it is still in this world and the world is not
+        /// disposed; otherwise (removed before, or the world went first) does nothing. True if it removed it.</summary>
+        public bool RemoveIfPresent(Swimmer swimmer)
+        {
+            if (IsDisposed || !Contains(swimmer)) return false;
+            RemoveSwimmer(swimmer);
+            return true;
+        }
+
+        void Forget(Swimmer swimmer)
+        {
+            Swimmer known;
+            if (swimmers.TryGetValue(swimmer.Id, out known) && ReferenceEquals(known, swimmer)) swimmers.Remove(swimmer.Id);
+            if (swimmer.School != null) swimmer.School.Forget(swimmer);
+            swimmer.Removed = true;
             indexStale = true;
         }
 
@@ -135,6 +178,7 @@ namespace Swimkit
         {
             ulong id;
             SwimkitLibrary.Check(NativeMethods.swk_world_add_circle(handle, cx, cy, radius, out id), "swk_world_add_circle");
+            obstacles.Add(id);
             return id;
         }
 
@@ -143,12 +187,23 @@ namespace Swimkit
         {
             ulong id;
             SwimkitLibrary.Check(NativeMethods.swk_world_add_half_plane(handle, nx, ny, nx * px + ny * py, out id), "swk_world_add_half_plane");
+            obstacles.Add(id);
             return id;
         }
 
         public void RemoveObstacle(ulong obstacle)
         {
             SwimkitLibrary.Check(NativeMethods.swk_world_remove_obstacle(handle, obstacle), "swk_world_remove_obstacle");
+            obstacles.Remove(obstacle);
+        }
+
+        /// <summary>Teardown-safe removal of an obstacle: nothing for an id that is not registered or once
+        /// the world is disposed. True if it removed it.</summary>
+        public bool RemoveObstacleIfPresent(ulong obstacle)
+        {
+            if (IsDisposed || !obstacles.Contains(obstacle)) return false;
+            RemoveObstacle(obstacle);
+            return true;
         }
 
         /// <summary>Advances by dt in (0, 1] s of game time and reads the step's events.</summary>
@@ -178,14 +233,27 @@ namespace Swimkit
         public SwkTransform2[] Links { get { return links; } }
         public int LinkTotal { get { return linkTotal; } }
 
-        /// <summary>Where a swimmer's LinkCount transforms start in Links (valid after ReadLinks).</summary>
+        /// <summary>Where a swimmer's LinkCount transforms start in Links. Offsets and the buffer always
+        /// describe one read: after a swimmer was added or removed since the last ReadLinks, this reads the
+        /// links again in the new layout first (so neither a new buffer of zeros nor the old layout under the
+        /// new offsets is ever seen). Read Links after calling it.</summary>
         public int LinkOffset(ulong swimmer)
         {
-            if (indexStale) RebuildIndex();
+            if (indexStale) ReadLinks();
             int offset;
             if (!linkOffsetOf.TryGetValue(swimmer, out offset))
                 throw new ArgumentException("swimmer " + swimmer + " is not in this world", "swimmer");
             return offset;
+        }
+
+        /// <summary>Link k of a swimmer from the batched read (LinkOffset, then Links).</summary>
+        public SwkTransform2 Link(ulong swimmer, int k)
+        {
+            int offset = LinkOffset(swimmer);
+            Swimmer s = swimmers[swimmer];
+            if (k < 0 || k >= s.Controller.LinkCount)
+                throw new ArgumentOutOfRangeException("k", "link " + k + " of a swimmer with " + s.Controller.LinkCount + " links");
+            return links[offset + k];
         }
 
         void RebuildIndex()
@@ -199,7 +267,7 @@ namespace Swimkit
             for (int i = 0; i < (int)n; i++)
             {
                 linkOffsetOf[ids[i]] = offset;
-                offset += linkCountOf[ids[i]];
+                offset += swimmers[ids[i]].Controller.LinkCount;
             }
             linkTotal = offset;
             if (linkTotal > links.Length) links = new SwkTransform2[linkTotal];

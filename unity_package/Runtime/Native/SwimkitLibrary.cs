@@ -12,6 +12,9 @@
 // throwing DllNotFoundException. So Initialize holds no libswimkit call itself (CheckVersion does,
 // compiled only after the preload), and every Core entry point that can come first calls Initialize
 // and then a separate, non-inlined method that makes the calls.
+// Where no plugin loads (an editor or player platform the package ships none for, or a stale plugin),
+// TryInitialize answers false with a message saying so, never throws, and ReportOnce tells it once per
+// process: hooks that run on every script reload and every Play use it.
 using System;
 using System.Runtime.CompilerServices;
 using System.Runtime.InteropServices;
@@ -30,6 +33,11 @@ namespace Swimkit.Native
 
         static readonly object gate = new object();
         static bool initialized;
+        static string failure;
+        static bool reported;
+
+        /// <summary>The platforms the package ships a plugin for.</summary>
+        public const string ShippedPlatforms = "Linux x86_64 and Windows x86_64";
 
         /// <summary>True when step 1 found ONNX Runtime through its own name (set by Initialize).</summary>
         public static bool OnnxRuntimePreloaded { get; private set; }
@@ -45,6 +53,59 @@ namespace Swimkit.Native
                 CheckVersion();
                 initialized = true;
             }
+        }
+
+        /// <summary>Initialize, without throwing: false, and why, where the native library cannot load or has
+        /// another API version. The first failure is kept (a binding that failed stays failed).</summary>
+        public static bool TryInitialize(out string problem)
+        {
+            problem = null;
+            if (initialized) return true;
+            lock (gate)
+            {
+                if (initialized) return true;
+                if (failure != null)
+                {
+                    problem = failure;
+                    return false;
+                }
+                try
+                {
+                    Initialize();
+                    return true;
+                }
+                catch (DllNotFoundException e) { failure = Unavailable(e); }
+                catch (EntryPointNotFoundException e) { failure = Unavailable(e); }
+                catch (BadImageFormatException e) { failure = Unavailable(e); }
+                catch (TypeLoadException e) { failure = Unavailable(e); }
+                catch (InvalidOperationException e) { failure = "swimkit: " + e.Message; }
+                problem = failure;
+                return false;
+            }
+        }
+
+        /// <summary>True once the native library is loaded and checked; never throws (TryInitialize).</summary>
+        public static bool IsAvailable { get { string p; return TryInitialize(out p); } }
+
+        static string Unavailable(Exception e)
+        {
+            return "swimkit: the native runtime cannot load here (" + Environment.OSVersion.Platform + ", " + 8 * IntPtr.Size +
+                   "-bit; " + e.GetType().Name + ": " + e.Message + "). The package ships plugins for " + ShippedPlatforms +
+                   " only (Documentation~/platforms.md): swimmers stay still on this platform.";
+        }
+
+        /// <summary>Passes problem to report the first time it is called in this process with a problem;
+        /// afterwards does nothing. True when it reported.</summary>
+        public static bool ReportOnce(string problem, Action<string> report)
+        {
+            if (problem == null || report == null) return false;
+            lock (gate)
+            {
+                if (reported) return false;
+                reported = true;
+            }
+            report(problem);
+            return true;
         }
 
         [MethodImpl(MethodImplOptions.NoInlining)]

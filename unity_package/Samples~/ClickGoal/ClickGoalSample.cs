@@ -12,6 +12,7 @@ namespace Swimkit.Samples
 
         void Start()
         {
+            if (!NativeSupport.Available()) return;   // no plugin for this platform: said once
             SwimWorld.FindOrCreate();
             fish = ProceduralFish.Build(ControllerAsset.Shipped(), ProceduralFish.DefaultMaterial(new Color(0.9f, 0.3f, 0.4f))).GetComponent<SwimmerBody>();
             cam = SwimWorld.TopDownCamera(8f);
@@ -19,7 +20,7 @@ namespace Swimkit.Samples
 
         void Update()
         {
-            if (!Input.GetMouseButtonDown(0) || fish.Swimmer == null) return;
+            if (fish == null || fish.Swimmer == null || !Input.GetMouseButtonDown(0)) return;
             Ray ray = cam.ScreenPointToRay(Input.mousePosition);
             float enter;
             if (new Plane(Vector3.up, Vector3.zero).Raycast(ray, out enter)) fish.SetGoal(ray.GetPoint(enter));

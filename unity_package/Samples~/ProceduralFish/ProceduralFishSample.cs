@@ -16,6 +16,7 @@ namespace Swimkit.Samples
 
         void Start()
         {
+            if (!NativeSupport.Available()) return;   // no plugin for this platform: said once
             SwimWorld.FindOrCreate();
             fish = ProceduralFish.Build(ControllerAsset.Shipped(), ProceduralFish.DefaultMaterial(new Color(1f, 0.55f, 0.1f))).GetComponent<SwimmerBody>();
             SwimWorld.TopDownCamera(goalRadius * 3f);
@@ -23,7 +24,7 @@ namespace Swimkit.Samples
 
         void Update()
         {
-            if (fish.Swimmer == null || Time.time < nextGoal) return;
+            if (fish == null || fish.Swimmer == null || Time.time < nextGoal) return;
             float a = goalIndex++ * 2.4f;
             fish.SetGoal(new Vector3(goalRadius * Mathf.Cos(a), 0f, goalRadius * Mathf.Sin(a)));
             nextGoal = Time.time + secondsPerGoal;

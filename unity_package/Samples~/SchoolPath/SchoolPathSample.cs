@@ -14,6 +14,7 @@ namespace Swimkit.Samples
 
         void Start()
         {
+            if (!NativeSupport.Available()) return;   // no plugin for this platform: said once
             SwimWorld world = SwimWorld.FindOrCreate();
             ControllerAsset controller = ControllerAsset.Shipped(
                 directDistillation ? ControllerAsset.ShippedDirectDistillation : ControllerAsset.ShippedMotionMatching);
