@@ -41,6 +41,23 @@ static uint32_t grid_build(const float* pos, int n, float inv, SteerScratch* s) 
   return mask;
 }
 
+// Calls f(j) once for every member in the 3x3 cells around cell (cx, cy) of the grid grid_build made
+// (two neighbour cells may hash to one bucket: it is read once).
+template <class F>
+static inline void grid_visit(const SteerScratch* s, uint32_t mask, int32_t cx, int32_t cy, F&& f) {
+  uint32_t seen[9];
+  int nseen = 0;
+  for (int oy = -1; oy <= 1; oy++)
+    for (int ox = -1; ox <= 1; ox++) {
+      const uint32_t bk = bucket_hash(cx + ox, cy + oy, mask);
+      bool dup = false;
+      for (int k = 0; k < nseen; k++) dup |= seen[k] == bk;
+      if (dup) continue;
+      seen[nseen++] = bk;
+      for (uint32_t q = s->bucket_start[bk]; q < s->bucket_start[bk + 1]; q++) f(s->order[q]);
+    }
+}
+
 void avoid_obstacles(float px, float py, float vx, float vy, float dist, const Circle* circles, int nc,
                      const HalfPlane* planes, int np, float* ax, float* ay) {
   for (int k = 0; k < nc; k++) {
@@ -374,24 +391,13 @@ ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const Ha
     for (int i = 0; i < n; i++) s->centre[2 * i] = b.disc[3 * i], s->centre[2 * i + 1] = b.disc[3 * i + 1];
     const uint32_t mask = grid_build(s->centre.data(), n, inv, s);
     for (int i = 0; i < n; i++) {
-      const int32_t cx = cell_of(s->centre[2 * i], inv), cy = cell_of(s->centre[2 * i + 1], inv);
-      uint32_t seen[9];
-      int nseen = 0;
-      for (int oy = -1; oy <= 1; oy++)
-        for (int ox = -1; ox <= 1; ox++) {
-          const uint32_t bk = bucket_hash(cx + ox, cy + oy, mask);
-          bool dup = false;
-          for (int k = 0; k < nseen; k++) dup |= seen[k] == bk;
-          if (dup) continue;
-          seen[nseen++] = bk;
-          for (uint32_t q = s->bucket_start[bk]; q < s->bucket_start[bk + 1]; q++) {
-            const int j = (int)s->order[q];
-            if (j <= i) continue;  // each pair once
-            const float ddx = b.disc[3 * j] - b.disc[3 * i], ddy = b.disc[3 * j + 1] - b.disc[3 * i + 1];
-            const float reach = b.disc[3 * i + 2] + b.disc[3 * j + 2] + CONTACT_GUARD;
-            if (ddx * ddx + ddy * ddy < reach * reach) cand.push_back(((uint64_t)(uint32_t)i << 32) | (uint32_t)j);
-          }
-        }
+      grid_visit(s, mask, cell_of(s->centre[2 * i], inv), cell_of(s->centre[2 * i + 1], inv), [&](uint32_t q) {
+        const int j = (int)q;
+        if (j <= i) return;  // each pair once
+        const float ddx = b.disc[3 * j] - b.disc[3 * i], ddy = b.disc[3 * j + 1] - b.disc[3 * i + 1];
+        const float reach = b.disc[3 * i + 2] + b.disc[3 * j + 2] + CONTACT_GUARD;
+        if (ddx * ddx + ddy * ddy < reach * reach) cand.push_back(((uint64_t)(uint32_t)i << 32) | (uint32_t)j);
+      });
     }
   }
   for (int it = 0; it < CONTACT_ITERATIONS; it++) {
@@ -609,53 +615,42 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
   for (int i = 0; i < n; i++) {
     const float px = pos[2 * i], py = pos[2 * i + 1], vx = vel[2 * i], vy = vel[2 * i + 1];
     const float ri = b.disc[3 * i + 2], si = s->speed[i];
-    const int32_t cx = cell_of(px, inv), cy = cell_of(py, inv);
-    uint32_t seen[9];
-    int nseen = 0;
-    for (int oy = -1; oy <= 1; oy++)
-      for (int ox = -1; ox <= 1; ox++) {
-        uint32_t bk = bucket_hash(cx + ox, cy + oy, mask);
-        bool dup = false;
-        for (int k = 0; k < nseen; k++) dup |= seen[k] == bk;
-        if (dup) continue;
-        seen[nseen++] = bk;
-        for (uint32_t q = s->bucket_start[bk]; q < s->bucket_start[bk + 1]; q++) {
-          const int j = (int)s->order[q];
-          if (j <= i) continue;  // each pair once
-          const float dx = pos[2 * j] - px, dy = pos[2 * j + 1] - py;
-          const float d2 = dx * dx + dy * dy;
-          if (d2 <= R2) {  // a NaN neighbour is never counted
-            float* ai = acc + ACC * (size_t)i;
-            float* aj = acc + ACC * (size_t)j;
-            s->count[i]++, s->count[j]++;
-            // Headings: an undulating root's velocity swings side to side.
-            ai[ALX] += b.frame[4 * j + 2], ai[ALY] += b.frame[4 * j + 3];
-            aj[ALX] += b.frame[4 * i + 2], aj[ALY] += b.frame[4 * i + 3];
-            ai[COX] += dx, ai[COY] += dy;
-            aj[COX] -= dx, aj[COY] -= dy;
-          }
-          // Separation: only discs that may come within S in the look-ahead are measured closely.
-          const float far = ri + b.disc[3 * j + 2] + std::max(S + tau * (si + s->speed[j]), CONTACT_GUARD);  // >= reach
-          if (!(d2 < far * far)) continue;
-          const float rvx = vx - vel[2 * j], rvy = vy - vel[2 * j + 1];
-          const float closing = tau * std::sqrt(rvx * rvx + rvy * rvy);
-          const float reach = ri + b.disc[3 * j + 2] + std::max(S + closing, CONTACT_GUARD);
-          if (!(d2 < reach * reach)) continue;
-          float pix, piy, pjx, pjy;
-          const float gap = body_gap(b, i, j, &pix, &piy, &pjx, &pjy, std::max(S + closing, CONTACT_GUARD));
-          if (!std::isfinite(gap)) continue;
-          if (gap < CONTACT_GUARD) s->near.push_back(((uint64_t)(uint32_t)i << 32) | (uint32_t)j);
-          float nx = pix - pjx, ny = piy - pjy, nm = std::sqrt(nx * nx + ny * ny);
-          if (nm < 1e-6f) nx = -dx, ny = -dy, nm = std::sqrt(d2);  // axes cross: apart by the centres
-          if (!(nm > 1e-6f)) continue;
-          nx /= nm, ny /= nm;
-          // The gap predicted tau ahead when it closes (members move at their velocities meanwhile).
-          const float g = std::min(gap, gap + tau * (nx * rvx + ny * rvy));
-          if (!(g < S) || S <= 0.f) continue;
-          react(i, j, pix, piy, pjx, pjy, nx, ny, g, rvx, rvy);
-          react(j, i, pjx, pjy, pix, piy, -nx, -ny, g, -rvx, -rvy);
-        }
+    grid_visit(s, mask, cell_of(px, inv), cell_of(py, inv), [&](uint32_t q) {
+      const int j = (int)q;
+      if (j <= i) return;  // each pair once
+      const float dx = pos[2 * j] - px, dy = pos[2 * j + 1] - py;
+      const float d2 = dx * dx + dy * dy;
+      if (d2 <= R2) {  // a NaN neighbour is never counted
+        float* ai = acc + ACC * (size_t)i;
+        float* aj = acc + ACC * (size_t)j;
+        s->count[i]++, s->count[j]++;
+        // Headings: an undulating root's velocity swings side to side.
+        ai[ALX] += b.frame[4 * j + 2], ai[ALY] += b.frame[4 * j + 3];
+        aj[ALX] += b.frame[4 * i + 2], aj[ALY] += b.frame[4 * i + 3];
+        ai[COX] += dx, ai[COY] += dy;
+        aj[COX] -= dx, aj[COY] -= dy;
       }
+      // Separation: only discs that may come within S in the look-ahead are measured closely.
+      const float far = ri + b.disc[3 * j + 2] + std::max(S + tau * (si + s->speed[j]), CONTACT_GUARD);  // >= reach
+      if (!(d2 < far * far)) return;
+      const float rvx = vx - vel[2 * j], rvy = vy - vel[2 * j + 1];
+      const float closing = tau * std::sqrt(rvx * rvx + rvy * rvy);
+      const float reach = ri + b.disc[3 * j + 2] + std::max(S + closing, CONTACT_GUARD);
+      if (!(d2 < reach * reach)) return;
+      float pix, piy, pjx, pjy;
+      const float gap = body_gap(b, i, j, &pix, &piy, &pjx, &pjy, std::max(S + closing, CONTACT_GUARD));
+      if (!std::isfinite(gap)) return;
+      if (gap < CONTACT_GUARD) s->near.push_back(((uint64_t)(uint32_t)i << 32) | (uint32_t)j);
+      float nx = pix - pjx, ny = piy - pjy, nm = std::sqrt(nx * nx + ny * ny);
+      if (nm < 1e-6f) nx = -dx, ny = -dy, nm = std::sqrt(d2);  // axes cross: apart by the centres
+      if (!(nm > 1e-6f)) return;
+      nx /= nm, ny /= nm;
+      // The gap predicted tau ahead when it closes (members move at their velocities meanwhile).
+      const float g = std::min(gap, gap + tau * (nx * rvx + ny * rvy));
+      if (!(g < S) || S <= 0.f) return;
+      react(i, j, pix, piy, pjx, pjy, nx, ny, g, rvx, rvy);
+      react(j, i, pjx, pjy, pix, piy, -nx, -ny, g, -rvx, -rvy);
+    });
   }
   for (int i = 0; i < n; i++) {
     const float vx = vel[2 * i], vy = vel[2 * i + 1];
@@ -739,34 +734,23 @@ void steering_compute(const swk_school_params& prm, const float* pos, const floa
     const int32_t cx = cell_of(px, inv), cy = cell_of(py, inv);
     float sepx = 0, sepy = 0, alx = 0, aly = 0, cox = 0, coy = 0, crowd = 0;
     int count = 0;
-    uint32_t seen[9];
-    int nseen = 0;
-    for (int oy = -1; oy <= 1; oy++)
-      for (int ox = -1; ox <= 1; ox++) {
-        uint32_t b = bucket_hash(cx + ox, cy + oy, mask);
-        bool dup = false;  // two neighbour cells may hash to one bucket: read it once
-        for (int k = 0; k < nseen; k++) dup |= seen[k] == b;
-        if (dup) continue;
-        seen[nseen++] = b;
-        for (uint32_t q = s->bucket_start[b]; q < s->bucket_start[b + 1]; q++) {
-          const uint32_t j = s->order[q];
-          if ((int)j == i) continue;
-          float dx = pos[2 * j] - px, dy = pos[2 * j + 1] - py;
-          float d2 = dx * dx + dy * dy;
-          if (!(d2 <= R2)) continue;  // a NaN neighbour is never counted
-          count++;
-          alx += vel[2 * j];
-          aly += vel[2 * j + 1];
-          cox += dx;
-          coy += dy;
-          if (d2 < S2 && d2 > 1e-10f) {
-            sepx -= dx / d2 * prm.separation_radius;
-            sepy -= dy / d2 * prm.separation_radius;
-            // A swimmer cannot sidestep, only turn: one close ahead also makes it slow down.
-            if (dx * vx + dy * vy > 0.f) crowd = std::fmax(crowd, 1.f - std::sqrt(d2) / prm.separation_radius);
-          }
-        }
+    grid_visit(s, mask, cx, cy, [&](uint32_t j) {
+      if ((int)j == i) return;
+      float dx = pos[2 * j] - px, dy = pos[2 * j + 1] - py;
+      float d2 = dx * dx + dy * dy;
+      if (!(d2 <= R2)) return;  // a NaN neighbour is never counted
+      count++;
+      alx += vel[2 * j];
+      aly += vel[2 * j + 1];
+      cox += dx;
+      coy += dy;
+      if (d2 < S2 && d2 > 1e-10f) {
+        sepx -= dx / d2 * prm.separation_radius;
+        sepy -= dy / d2 * prm.separation_radius;
+        // A swimmer cannot sidestep, only turn: one close ahead also makes it slow down.
+        if (dx * vx + dy * vy > 0.f) crowd = std::fmax(crowd, 1.f - std::sqrt(d2) / prm.separation_radius);
       }
+    });
     float dx = 0, dy = 0;
     if (count > 0) {
       const float ic = 1.f / (float)count;

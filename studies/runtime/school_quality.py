@@ -5,13 +5,15 @@ Takes controller files; prints one JSON line per file: the contacts of ``swimkit
 school_contacts`` (crossing frames and pairs, bodies inside obstacles, lost members, exactly as
 ``swimkit/evaluate/model.py`` computes them) and
 
+    resolved_*   what contact resolution moved (swk_world_get_contact_stats): the share of member-ticks
+                 corrected, the mean and largest correction
     pace_share   the members' mean progress along the looped path (arc length walked by each body's
                  centre, from ``scenes.STARTUP_S`` to the end: ``path_progress``) per second, over the
                  school's commanded speed
 
     .venv/bin/python studies/runtime/school_quality.py models/five_link/direct_distillation.onnx ...
-    options: --seconds 120 --members 16 --root-steering (the runtime's root-point steering, for a
-             before/after in one build)
+    options: --seconds 120 --members 16; --root-steering (the runtime's root-point steering) or
+             --no-resolve (body steering alone, no contact resolution), for comparisons in one build
 """
 from __future__ import annotations
 
@@ -106,12 +108,13 @@ def main() -> None:
     p.add_argument("--members", type=int, default=16)
     p.add_argument("--root-steering", action="store_true",
                    help="steer by root points only (the runtime before body-aware steering)")
+    p.add_argument("--no-resolve", action="store_true", help="body steering without contact resolution")
     a = p.parse_args()
-    if a.root_steering:
-        school_render.BODY_STEERING = False
+    school_render.BODY_STEERING = not a.root_steering
+    school_render.CONTACT_RESOLUTION = not a.no_resolve
+    steering = "root" if a.root_steering else ("body" if a.no_resolve else "body+resolve")
     for m in a.models:
-        print(json.dumps({**measure(m, a.seconds, a.members), "steering": "root" if a.root_steering else "body"}),
-              flush=True)
+        print(json.dumps({**measure(m, a.seconds, a.members), "steering": steering}), flush=True)
 
 
 if __name__ == "__main__":

@@ -33,8 +33,10 @@ CIRCLES = [(3.6, 0.3, 0.9), (7.2, -1.0, 0.8), (5.0, 2.6, 0.6)]
 FLOOR, CEILING = -3.0, 3.6                      # walls: solid below y = FLOOR and above y = CEILING
 PATH = [(10.5, -0.5), (10.5, 2.0), (-1.0, 2.0), (-1.0, -1.5)]
 VIEW = (-3.0, 12.5, -3.6, 4.2)
-# The runtime's body-aware steering (swk_body_steering); False steers by root points, for comparisons.
+# The runtime's body-aware steering and contact resolution (swk_body_steering); False steers by root
+# points, or by the steering alone, for comparisons.
 BODY_STEERING = True
+CONTACT_RESOLUTION = True
 SEPARATION_BL = 0.6                             # school separation_radius: a gap between bodies, body lengths
 
 
@@ -69,7 +71,7 @@ def build(model: str, members: int, seed: int, speed: float = 0.0):
     school = world.create_school(speed=speed, neighbor_radius=1.6 * k, separation_radius=SEPARATION_BL * length,
                                  w_separation=0.8, w_alignment=1.6, w_cohesion=0.3, w_goal=1.6,
                                  w_avoid=4.0, avoid_distance=1.3 * k)
-    world.set_school_body_steering(school, enabled=BODY_STEERING)
+    world.set_school_body_steering(school, enabled=BODY_STEERING, resolve=BODY_STEERING and CONTACT_RESOLUTION)
     rng = np.random.default_rng(seed)
     states = domain_states(model, members, seed)
     ids = []
