@@ -5,7 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from swimkit.evaluate.model import SCENE_ORDER, TARGETS
+from swimkit.evaluate.model import SCENE_ORDER, SCHOOL_TARGETS, TARGETS
 
 from evaluate_helpers import REFERENCE_DD, TEACHER
 
@@ -23,8 +23,8 @@ def check_card(rows: list[dict], folder: Path) -> dict:
     scenes = [r["scene"] for r in rows if "scene" in r and r["side"] == "controller"]
     assert scenes == list(SCENE_ORDER)
     for r in rows:
-        if r.get("side") == "controller" and r["scene"] != "school":
-            assert set(r["targets"]) == set(TARGETS)
+        if r.get("side") == "controller":
+            assert set(r["targets"]) == set(SCHOOL_TARGETS if r["scene"] == "school" else TARGETS)
             assert 0.0 <= r["projection_share"] <= 1.0 and r["novelty_p99"] >= r["novelty_p50"] >= 0.0
     card = json.loads((folder / "evaluation.json").read_text())
     assert card["summary"] == rows[-1]["summary"]

@@ -15,6 +15,8 @@ targets (``TARGETS``) when
     bend                its median persistent bend lies in the teacher's 5-95 % range
     novelty             its poses' 99th-percentile novelty <= 1.5x the reference's own
     projection          the projection changed <= 5 % of its steps
+    school: the five above against the teacher's ``commands`` scene (the fluid holds no school: steering
+            is a sequence of changing commands), and
     school: no_obstacle no member's body inside an obstacle in any frame
     school: crossings   member bodies cross in <= 1 % of frames (the runtime's steering)
 """
@@ -50,7 +52,8 @@ NOVELTY_RATIO_MAX = 1.5
 PROJECTION_SHARE_MAX = 0.05
 CROSSING_FRAMES_MAX = 0.01
 TARGETS = ("sideslip_median", "sideslip_p90", "bend", "novelty", "projection")
-SCHOOL_TARGETS = ("no_obstacle", "crossings")
+SCHOOL_TARGETS = TARGETS + ("no_obstacle", "crossings")
+SCHOOL_REFERENCE = "commands"   # the teacher's scene a school member's body is held to: steering is changing commands
 STRIP_EVERY_S = {"directions": 2.0, "path": 3.0, "commands": 2.0}   # film-strip interval; 1.5 s otherwise
 STRIP_SCHOOL_TIMES_S = (25.0, 50.0, 75.0, 100.0)
 STRIP_SPACING_BL = 0.6   # ... or longer, so that outlines lie about this many body lengths apart at the pace
@@ -239,9 +242,10 @@ def evaluate_model(model: str | Path, out: str | Path, teacher: Optional[str] = 
         contacts = school_contacts(rec, body, circles, planes)
         mine = scene_metrics(rec, body)
         mine.update(novelty.summary(pose_features(rec)[0]))
-        met = {"no_obstacle": contacts["inside_obstacle_frames"] == 0,
+        met = {**scene_targets(mine, card["scenes"][SCHOOL_REFERENCE]["teacher"]),
+               "no_obstacle": contacts["inside_obstacle_frames"] == 0,
                "crossings": contacts["crossing_frames_share"] <= CROSSING_FRAMES_MAX}
-        entry = {"controller": {**_public(mine), **contacts}, "targets": met}
+        entry = {"controller": {**_public(mine), **contacts}, "targets": met, "reference_scene": SCHOOL_REFERENCE}
         view = tuple(v * k for v in school_render.VIEW)
         if settings.strips:
             entry["film_strip"] = filmstrip.school_frames(
