@@ -206,8 +206,8 @@ def evaluate_model(model: str | Path, out: str | Path, teacher: Optional[str] = 
                          f"{the_teacher.swimmer} of {len(teacher_body.capsules)}")
     if dataset is None:
         say("reference dataset")
-        dataset = str(reference_dataset(policy_path, swimmer, Path(settings.reference_root) /
-                                        f"{swimmer}-{DS.file_sha256(policy_path)[:12]}",
+        dataset = str(reference_dataset(policy_path, the_teacher.swimmer, Path(settings.reference_root) /
+                                        f"{the_teacher.swimmer}-{DS.file_sha256(policy_path)[:12]}",
                                         settings.reference_frames, settings.threads))
     novelty = reference_novelty(Path(dataset), settings.allow_incomplete)
     rows, card = [], {**head, "teacher": str(policy_path), "dataset": dataset, "scenes": {}}
