@@ -21,7 +21,6 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 
 from swimkit import layouts as L
-from swimkit.export import contract as C
 from swimkit.gait.drivers import rest_start
 from swimkit.gait.teacher import Teacher
 from swimkit.runtime import Controller, World
@@ -223,7 +222,3 @@ def teacher_scene(teacher: Teacher, scene: Scene, grid: int = 80, threads: int =
     teacher.drive(task, easing, steps=steps, on_step=on_step)
     return log.record(dt, finished)
 
-
-def controller_swimmer(ctrl: Controller) -> str:
-    """The swimmer a controller file was made for (its ``swimkit.swimmer`` metadata)."""
-    return ctrl.metadata(C.META_SWIMMER)
