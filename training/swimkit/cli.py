@@ -228,6 +228,12 @@ def build_parser() -> argparse.ArgumentParser:
         add_distil(sub)
     if add_evaluate:
         add_evaluate(sub)
+    try:
+        from swimkit.closed_loop.cli import add_subcommands as add_closed_loop
+    except ImportError:
+        add_closed_loop = None
+    if add_closed_loop:
+        add_closed_loop(sub)
     return p
 
 

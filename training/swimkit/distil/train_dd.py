@@ -126,11 +126,15 @@ def frame_weights(model: DirectDistillation, controls: torch.Tensor, speed_weigh
 
 def rollout_loss(model: DirectDistillation, states: torch.Tensor, controls: torch.Tensor, warmup: int,
                  prob: float, gen: Optional[torch.Generator], tbptt: int = 0, backward: bool = False,
-                 weights: Optional[torch.Tensor] = None, frames: Optional[torch.Tensor] = None) -> float:
+                 weights: Optional[torch.Tensor] = None, frames: Optional[torch.Tensor] = None,
+                 targets: Optional[torch.Tensor] = None) -> float:
     """Normalised next-state MSE over windows (B, W+1, S), entries weighted by ``weights`` (default
-    equal) and frames by ``frames`` (B, W+1; ``frame_weights``); see the module docstring. With ``backward``
+    equal) and frames by ``frames`` (B, W+1; ``frame_weights``); see the module docstring. The state
+    after frame t is ``targets[:, t + 1]`` where given (closed-loop windows: the visited states are the
+    inputs, an expert's labels the targets), else the recorded ``states[:, t + 1]``. With ``backward``
     the loss is back-propagated chunk by chunk; returns the mean loss."""
     B, W = states.shape[0], states.shape[1] - 1
+    targets = states if targets is None else targets
     memory = model.zero_memory(B)
     pred = states[:, 0]
     total, count, chunk, chunk_n = 0.0, 0, 0.0, 0
@@ -144,7 +148,7 @@ def rollout_loss(model: DirectDistillation, states: torch.Tensor, controls: torc
             inp = own * pred + (1 - own) * inp
         pred, memory = model.step(inp, controls[:, t], memory)
         if t >= warmup:
-            per = ((pred - states[:, t + 1]) * inv).pow(2).mean(-1)
+            per = ((pred - targets[:, t + 1]) * inv).pow(2).mean(-1)
             err = (per * frames[:, t + 1]).mean() if frames is not None else per.mean()
             chunk = chunk + err
             chunk_n += 1

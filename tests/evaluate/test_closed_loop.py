@@ -1,0 +1,98 @@
+"""The closed-loop stage (swimkit.closed_loop) in miniature: nearest-frame labels, the controls the
+runtime built, and two DAgger iterations on the tiny dataset's DD run ending in a controller the runtime
+loads and steps. The stage's quality is measured by ``swimkit closed-loop-dd`` and ``swimkit evaluate``
+(docs/distillation.md), not here."""
+import json
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from swimkit import layouts as L
+from swimkit.closed_loop.dagger import ClosedLoopConfig, train, visited_controls
+from swimkit.closed_loop.labels import DatasetExpert
+from swimkit.dataset import schema as DS
+from swimkit.distil.direct import dataset_controls, export_dd
+from swimkit.distil.train_dd import load_model
+from swimkit.evaluate.rollout import Record, solo_run
+from swimkit.evaluate.scenes import Command, Scene
+from swimkit.runtime import Controller
+from swimkit.simulate.swimmer_config import load_swimmer
+
+
+def test_a_recorded_frame_is_labelled_with_its_successor(tiny):
+    tmp, _ = tiny
+    ds = DS.load_dataset(tmp / "ds")
+    expert = DatasetExpert(ds)
+    x, u = ds.frames[DS.STATE].astype(np.float64), dataset_controls(ds).astype(np.float64)
+    chain = ds.chains()[0]
+    i = chain[:5]
+    labels, dist = expert.label(x[i], u[i], keep=0.0)
+    np.testing.assert_allclose(dist, 0.0, atol=1e-9)
+    np.testing.assert_allclose(labels, x[i + 1], atol=1e-6)
+    # keep = 1: the data's step from where the controller is (a small drift is never corrected)
+    off = x[i] + 1e-3
+    labels, _ = expert.label(off, u[i], keep=1.0)
+    np.testing.assert_allclose(labels - off, x[i + 1] - x[i], atol=1e-6)
+    # the last frame of a chain has no successor: it is never the match
+    last = chain[-1]
+    _, k = expert.tree.query(expert.features(x[last:last + 1], u[last:last + 1]))
+    assert expert.index[k[0]] != last
+    with pytest.raises(ValueError, match="--keep"):
+        expert.label(x[i], u[i], keep=1.5)
+
+
+def test_visited_controls_are_the_command_in_the_root_frame():
+    steps = 4
+    root = np.zeros((steps + 1, 1, 3))
+    root[:, 0, 2] = math.pi / 2                     # facing +y
+    rec = Record(dt=1 / 30, root=root, links=np.zeros((steps + 1, 1, 2, 3)), joints=np.zeros((steps + 1, 1, 1)),
+                 joint_velocities=np.zeros((steps + 1, 1, 1)), projected=np.zeros((steps + 1, 1), bool),
+                 end=np.array([steps]))
+    scene = Scene("s", steps / 30, runs=((Command(0.0, "direction", (2.0, 0.0, 0.9)),
+                                          Command(2 / 30, "direction", (0.0, 1.0, 0.1))),))
+    u = visited_controls(scene, rec, speed_range=(0.2, 0.5))
+    lay = L.controller_control_layout(L.KIND_DIRECT_DISTILLATION, speed=True)
+    np.testing.assert_allclose(lay.get(u[:2, 0], L.TARGET_DIRECTION), [[0.0, -1.0]] * 2, atol=1e-6)  # +x is to the right
+    np.testing.assert_allclose(lay.get(u[2:, 0], L.TARGET_DIRECTION), [[1.0, 0.0]] * 3, atol=1e-6)   # +y straight ahead
+    np.testing.assert_allclose(lay.get(u[:, 0], L.DESIRED_SPEED)[:, 0], [0.5, 0.5, 0.2, 0.2, 0.2])   # clamped
+    with pytest.raises(ValueError, match="direction commands"):
+        visited_controls(Scene("p", 0.1, (Command(0.0, "path", (np.zeros((2, 2)), 0.2)),)), rec, None)
+
+
+def test_two_iterations_fine_tune_a_controller_the_runtime_runs(tiny):
+    tmp, _ = tiny
+    cfg = ClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "cl"), iterations=2, steps=4, runs=1, seconds=6.0)
+    result = train(cfg, progress=False)
+    rows = [json.loads(x) for x in (tmp / "cl" / "iterations.jsonl").read_text().splitlines()]
+    assert [r["iteration"] for r in rows] == [0, 1, 2] and rows[-1]["final"] and result["iterations"] == 2
+    assert rows[1]["visited_frames"] > rows[0]["visited_frames"] > 0     # DAgger aggregates the iterations
+    for r in rows:
+        assert r["label_distance_p90"] >= r["label_distance_p50"] >= 0
+    base, tuned = load_model(tmp / "run"), load_model(tmp / "cl")
+    assert any(not torch.equal(a, b) for a, b in zip(base.state_dict().values(), tuned.state_dict().values()))
+    meta = json.loads((tmp / "cl" / "config.json").read_text())
+    assert meta["closed_loop"]["iterations"] == 2 and meta["config"]["dataset"] == str(tmp / "ds")   # publish-dd reads these
+    with pytest.raises(ValueError, match="--resume"):
+        train(cfg, progress=False)
+    again = train(cfg, resume=True, progress=False)       # a finished run resumes to the same model
+    assert all(torch.equal(a, b) for a, b in zip(tuned.state_dict().values(), load_model(tmp / "cl").state_dict().values()))
+    assert again["iterations"] == 2
+    ds = DS.load_dataset(tmp / "ds")
+    path = export_dd(tuned, load_swimmer("five_link"), ds.frames[DS.STATE], str(tmp / "cl.onnx"), nominal_speed=0.2,
+                     control_rate_hz=30.0, speed_range=ds.speed_range)
+    ctrl = Controller.load(path)
+    try:
+        rec, _ = solo_run(ctrl, 30, lambda w, sw, t: w.set_direction(sw, 1.0, 0.0, 0.2))
+    finally:
+        ctrl.close()
+    assert np.all(np.isfinite(rec.root)) and np.ptp(rec.joints[:, 0], axis=0).max() > 0
+
+
+def test_bad_settings_name_their_option(tiny):
+    tmp, _ = tiny
+    with pytest.raises(ValueError, match="--keep"):
+        train(ClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "bad"), keep=2.0), progress=False)
+    with pytest.raises(FileNotFoundError, match="not a finished distil-dd run"):
+        train(ClosedLoopConfig(base=str(tmp / "nothing"), out=str(tmp / "bad")), progress=False)

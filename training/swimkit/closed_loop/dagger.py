@@ -1,0 +1,274 @@
+"""Closed-loop training of a direct-distillation controller: DAgger with the motion dataset as the expert.
+
+Takes a finished ``distil-dd`` run (its ``model.pt``, ``config.json`` and dataset) and ``ClosedLoopConfig``;
+hands on a run folder laid out as ``distil-dd``'s, so ``swimkit publish-dd`` publishes it:
+
+    config.json       the base run's, with this stage's configuration under ``closed_loop``
+    checkpoint.pt     after every iteration (atomic): model, optimiser, RNG states, the visited windows
+                      gathered so far and the log rows; ``--resume`` continues from the last one
+    iterations.jsonl  one line per iteration: what the rollouts measured, the labels' distance, losses
+    model.pt          the final model, as ``distil-dd`` writes it (``load_model``, ``publish-dd`` read it)
+
+Iteration k: export the current model (``export_dd``) and run it in the runtime
+(``swimkit.evaluate.rollout.controller_scene``, projection on, as in a game) for ``seconds`` under
+game commands: straight runs at the evaluation's speeds (``STRAIGHT_FACTORS`` of the pace) and ``runs``
+seeded command sequences (``scenes.command_sequence``: a new direction, and speed, every 0.5-3 s; seeds
+``TRAIN_SEED + 1000 k + j``, never the evaluation's ``COMMAND_SEED``). Every step's state as the runtime
+fed it to the network, and the control the runtime built from the command (``visited_controls``), is
+labelled by ``labels.DatasetExpert`` and added to the windows of every earlier iteration (DAgger's
+aggregation). Then ``steps`` optimiser steps: each a batch of recorded windows (scheduled sampling at
+the base run's final probability, as ``distil-dd`` ends) and a batch of visited windows (the visited
+states in, the labels as targets, loss weighted by ``visited_weight``), through the same
+``rollout_loss``. After the last iteration the final model is rolled out once more and measured.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from swimkit import layouts as L
+from swimkit.dataset import schema as DS
+from swimkit.distil.direct import control_layout, export_dd
+from swimkit.distil.export import CONTROL_RATE_HZ
+from swimkit.distil.run_folder import run_dataset
+from swimkit.distil.train_dd import (DDConfig, LEGACY_VALUES, Windows, frame_weights, load_model, loss_weights,
+                                     rollout_loss, validation_errors)
+from swimkit.evaluate.body import Body, scene_metrics
+from swimkit.evaluate.rollout import Record, controller_scene
+from swimkit.evaluate.scenes import STRAIGHT_FACTORS, Command, Scene, command_sequence
+from swimkit.files import atomic_torch_save, atomic_write_bytes, remove_stale_temporaries
+from swimkit.runtime import Controller
+from swimkit.simulate.swimmer_config import load_swimmer
+
+from .labels import DatasetExpert
+
+TRAIN_SEED = 500          # command sequences of training; the evaluation's scene uses scenes.COMMAND_SEED
+WRITTEN = ("checkpoint.pt", "model.pt", "config.json", "iterations.jsonl")
+
+
+@dataclass
+class ClosedLoopConfig:
+    base: str                     # a finished distil-dd run folder
+    out: str                      # this stage's run folder
+    iterations: int = 3           # rollout -> label -> fine-tune rounds
+    steps: int = 1500             # optimiser steps per iteration
+    runs: int = 12                # command-sequence runs per iteration (besides the straight runs)
+    seconds: float = 40.0         # length of every run
+    keep: float = 0.5             # label = next data frame + keep * (visited - matched frame): labels.py
+    control_weight: float = 2.0   # weight of the control in the nearest-frame search
+    visited_weight: float = 1.0   # loss weight of the visited windows against the recorded ones
+    lr: float = 3e-4              # AdamW, constant (the base run ended its cosine at 5 % of 1e-3)
+    seed: int = 0
+
+    def check(self) -> None:
+        for name in ("iterations", "steps", "runs"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"--{name}: must be at least 1, got {getattr(self, name)}")
+        if not self.seconds >= 5:
+            raise ValueError(f"--seconds: must be at least 5 (a command lasts up to 3 s), got {self.seconds}")
+        if not 0 <= self.keep <= 1:
+            raise ValueError(f"--keep: must be within [0, 1], got {self.keep}")
+        for name in ("control_weight", "visited_weight", "lr"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"--{name.replace('_', '-')}: must be > 0, got {getattr(self, name)}")
+
+
+def training_scene(iteration: int, cfg: ClosedLoopConfig, pace: float, takes_speed: bool) -> tuple[Scene, int]:
+    """The runs of ``iteration`` (straight ones first) and how many of them are straight."""
+    factors = STRAIGHT_FACTORS if takes_speed else (1.0,)
+    runs = [(Command(0.0, "direction", (1.0, 0.0, f * pace)),) for f in factors]
+    runs += [command_sequence(pace, takes_speed, cfg.seconds, seed=TRAIN_SEED + 1000 * iteration + j)
+             for j in range(cfg.runs)]
+    return Scene("closed_loop", cfg.seconds, runs=tuple(runs)), len(factors)
+
+
+def visited_controls(scene: Scene, rec: Record, speed_range: Optional[tuple[float, float]]) -> np.ndarray:
+    """(T+1, M, control) the control the runtime built at every step of every run from its direction
+    commands (runtime_cpp's ``control_build``: the desired velocity into the root frame, normalised; the
+    speed clamped into the controller's range)."""
+    lay = control_layout(speed_range is not None)
+    dt, T = rec.dt, rec.steps
+    out = np.zeros((T + 1, rec.members, lay.total), np.float32)
+    for m, commands in enumerate(scene.run_commands()):
+        desired = np.zeros((T + 1, 2))
+        for c in sorted(commands, key=lambda c: c.time_s):
+            if c.kind != "direction":
+                raise ValueError(f"closed-loop runs take direction commands, not {c.kind!r}")
+            d = np.asarray(c.args[:2], float)
+            desired[int(round(c.time_s / dt)):] = d / max(float(np.linalg.norm(d)), 1e-12) * c.args[2]
+        h = rec.root[:, m, 2]
+        cos, sin = np.cos(h), np.sin(h)
+        local = np.stack([cos * desired[:, 0] + sin * desired[:, 1], -sin * desired[:, 0] + cos * desired[:, 1]], 1)
+        norm = np.linalg.norm(local, axis=1)
+        unit = np.where(norm[:, None] > 1e-6, local / np.maximum(norm, 1e-12)[:, None], [1.0, 0.0])
+        parts = {L.TARGET_DIRECTION: unit}
+        if speed_range is not None:
+            parts[L.DESIRED_SPEED] = np.clip(norm, *speed_range)[:, None]
+        out[:, m] = lay.pack(parts)
+    return out
+
+
+class Visited:
+    """The visited windows of every iteration so far: per run, states, controls and labels (T+1 rows)."""
+
+    def __init__(self, window: int):
+        self.window = window
+        self.states: List[np.ndarray] = []
+        self.controls: List[np.ndarray] = []
+        self.labels: List[np.ndarray] = []
+
+    def add(self, states: np.ndarray, controls: np.ndarray, labels: np.ndarray) -> None:
+        if len(states) > self.window + 1:
+            self.states.append(states.astype(np.float32))
+            self.controls.append(controls.astype(np.float32))
+            self.labels.append(labels.astype(np.float32))
+
+    def tensors(self) -> None:
+        """Stack the runs for sampling (call after adding)."""
+        self._s = torch.as_tensor(np.concatenate(self.states))
+        self._u = torch.as_tensor(np.concatenate(self.controls))
+        self._y = torch.as_tensor(np.concatenate(self.labels))
+        offsets = np.cumsum([0] + [len(s) for s in self.states])
+        self._starts = np.concatenate([np.arange(o, o + len(s) - self.window) for o, s in zip(offsets, self.states)])
+
+    def batch(self, rng: np.random.Generator, size: int):
+        idx = torch.as_tensor(rng.choice(self._starts, size)[:, None] + np.arange(self.window + 1)[None])
+        return self._s[idx], self._u[idx], self._y[idx]
+
+    def to_dict(self) -> Dict[str, list]:
+        return {"states": self.states, "controls": self.controls, "labels": self.labels}
+
+    @staticmethod
+    def from_dict(d: Dict[str, list], window: int) -> "Visited":
+        v = Visited(window)
+        v.states, v.controls, v.labels = list(d["states"]), list(d["controls"]), list(d["labels"])
+        return v
+
+
+def rollout(model: torch.nn.Module, spec: Any, ds: DS.Dataset, scene: Scene, folder: Path, pace: float) -> Record:
+    """``model`` exported into ``folder`` and run through ``scene`` in the runtime."""
+    path = str(folder / "candidate.onnx")
+    export_dd(model, spec, ds.frames[DS.STATE], path, nominal_speed=pace, control_rate_hz=CONTROL_RATE_HZ,
+              speed_range=ds.speed_range)
+    ctrl = Controller.load(path)
+    try:
+        return controller_scene(ctrl, scene)
+    finally:
+        ctrl.close()
+
+
+def measure(rec: Record, body: Body, straight: int, distances: np.ndarray) -> Dict[str, Any]:
+    """What one iteration's rollouts show: sideslip and projection of the straight and the command
+    runs, and how far the visited states were from the data."""
+    row: Dict[str, Any] = {}
+    for name, members in (("straight", range(straight)), ("commands", range(straight, rec.members))):
+        m = scene_metrics(rec, body, list(members))
+        row.update({f"{name}_{k}": m[k] for k in ("sideslip_deg_p50", "sideslip_deg_p90", "projection_share")})
+    row.update({"label_distance_p50": round(float(np.median(distances)), 3),
+                "label_distance_p90": round(float(np.percentile(distances, 90)), 3)})
+    return row
+
+
+def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
+          command: Optional[List[str]] = None) -> Dict[str, Any]:
+    """Run (or with ``resume`` continue) the closed-loop stage ``cfg.out`` from ``cfg.base``."""
+    cfg.check()
+    torch.set_num_threads(1)
+    base, out = Path(cfg.base), Path(cfg.out)
+    if not (base / "model.pt").is_file() or not (base / "config.json").is_file():
+        raise FileNotFoundError(f"{base}: not a finished distil-dd run (model.pt and config.json)")
+    meta = json.loads((base / "config.json").read_text())
+    dd = DDConfig(**{**LEGACY_VALUES, **meta["config"]})
+    ds = run_dataset(meta)
+    spec = load_swimmer(meta["swimmer"])
+    body = Body.from_spec(spec)
+    trained = torch.load(base / "model.pt", map_location="cpu", weights_only=False)
+    model = load_model(base).train()
+    win = Windows(ds, dd.window, dd.validation_frames, dd.seed)
+    expert = DatasetExpert(ds, cfg.control_weight)
+    pace = max(float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0), 0.05)
+    opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=dd.weight_decay)
+    rng = np.random.default_rng(cfg.seed)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    weights = loss_weights(model, dd.root_weight)
+    visited, rows, first, wall = Visited(dd.window), [], 0, 0.0
+    out.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(out, WRITTEN.__contains__)
+    ckpt = out / "checkpoint.pt"
+    config = dataclasses.asdict(cfg)
+    if ckpt.exists():
+        if not resume:
+            raise ValueError(f"{ckpt}: a run is already there; pass --resume to continue it or another --out")
+        ck = torch.load(ckpt, map_location="cpu", weights_only=False)
+        diff = [k for k in config if k != "out" and ck["config"].get(k) != config[k]]
+        if diff:
+            raise ValueError(f"{ckpt}: --resume with other settings ({', '.join(diff)} differ)")
+        model.load_state_dict(ck["model"])
+        opt.load_state_dict(ck["optimizer"])
+        rng.bit_generator.state = ck["numpy_rng"]
+        gen.set_state(ck["torch_gen"])
+        visited = Visited.from_dict(ck["visited"], dd.window)
+        rows, first, wall = ck["rows"], ck["iteration"], ck["wall_s"]
+    run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
+    atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())
+    t0 = time.perf_counter() - wall
+    n_vis = dd.batch
+    with tqdm(total=cfg.iterations * cfg.steps, initial=first * cfg.steps, unit="step", file=sys.stderr,
+              desc=f"closed loop {meta['swimmer']}", disable=not progress) as bar:
+        for k in range(first, cfg.iterations + 1):
+            scene, straight = training_scene(k, cfg, pace, ds.speed_range is not None)
+            model.eval()
+            rec = rollout(model, spec, ds, scene, out, pace)
+            controls = visited_controls(scene, rec, ds.speed_range)
+            dist_all = []
+            for m in range(rec.members):
+                labels, dist = expert.label(rec.states[:-1, m], controls[:-1, m], cfg.keep)
+                visited.add(rec.states[:, m], controls[:, m], np.concatenate([rec.states[:1, m], labels]))
+                dist_all.append(dist)
+            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, straight, np.concatenate(dist_all))}
+            if k == cfg.iterations:      # the final model's rollout: measured, not trained on
+                rows.append({**row, "final": True, "wall_s": round(time.perf_counter() - t0, 1)})
+                break
+            visited.tensors()
+            model.train()
+            rec_loss = vis_loss = 0.0
+            for _ in range(cfg.steps):
+                s, u = win.batch(rng, dd.batch)
+                vs, vu, vy = visited.batch(rng, n_vis)
+                opt.zero_grad()
+                rec_loss += rollout_loss(model, s, u, dd.warmup, dd.rollout_prob, gen, dd.tbptt, backward=True,
+                                         weights=weights, frames=frame_weights(model, u, dd.speed_weight))
+                vis_loss += rollout_loss(model, vs, vu, dd.warmup, 0.0, gen, dd.tbptt, backward=True, weights=weights,
+                                         frames=torch.full(vs.shape[:2], cfg.visited_weight), targets=vy)
+                torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+                opt.step()
+                bar.update(1)
+            rows.append({**row, "recorded_loss": round(rec_loss / cfg.steps, 5),
+                         "visited_loss": round(vis_loss / cfg.steps, 5), "visited_frames": int(len(visited._s)),
+                         **validation_errors(model, win), "wall_s": round(time.perf_counter() - t0, 1)})
+            bar.set_postfix_str(f"sideslip straight {row['straight_sideslip_deg_p50']} commands "
+                                f"{row['commands_sideslip_deg_p50']}")
+            atomic_torch_save({"config": config, "iteration": k + 1, "model": model.state_dict(),
+                               "optimizer": opt.state_dict(), "numpy_rng": rng.bit_generator.state,
+                               "torch_gen": gen.get_state(), "visited": visited.to_dict(), "rows": rows,
+                               "wall_s": time.perf_counter() - t0}, ckpt)
+            atomic_write_bytes(out / "iterations.jsonl", "".join(json.dumps(r) + "\n" for r in rows).encode())
+    atomic_write_bytes(out / "iterations.jsonl", "".join(json.dumps(r) + "\n" for r in rows).encode())
+    model.eval()
+    final = {"joints": trained["joints"], "model_config": trained["model_config"], "stats": trained["stats"],
+             "state_dict": model.state_dict(), "swimmer": meta["swimmer"], "closed_loop": config,
+             "wall_s": float(trained["wall_s"]) + time.perf_counter() - t0, **validation_errors(model, win)}
+    atomic_torch_save(final, out / "model.pt")
+    for name in ("candidate.onnx", "candidate.domain"):
+        (out / name).unlink(missing_ok=True)
+    return {"run": str(out), "iterations": cfg.iterations, "swimmer": meta["swimmer"], "rows": rows,
+            "val_rollout_rms": final["val_rollout_rms"]}

@@ -1,0 +1,55 @@
+"""The motion dataset as the expert of closed-loop training: the nearest recorded frame gives the label.
+
+Takes a motion dataset (``swimkit.dataset.schema.Dataset``) and the states a controller visited with the
+controls it was given; hands on each visited state's label, the next state the data supports:
+
+    label = x[i + 1] + keep * (s - x[i])
+
+where ``x[i]`` is the recorded frame nearest to (s, u) in state and control, each entry divided by its
+standard deviation over the dataset and the control's entries weighted by ``control_weight`` (the
+command decides which frames are candidates, as the desired trajectory leads the search baseline,
+``swimkit.distil.search``). ``keep = 0`` sends the controller onto the data's next frame in one step;
+``keep = 1`` only gives it the data's step from where it is, so a drift is never corrected; between,
+the distance to the data shrinks by ``keep`` every step. Frames without a successor in their chain are
+never matched.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from swimkit.dataset import schema as DS
+from swimkit.distil.direct import dataset_controls
+
+STD_FLOOR = 1e-6
+
+
+class DatasetExpert:
+    """Nearest-frame labels from ``ds`` (see the module docstring)."""
+
+    def __init__(self, ds: DS.Dataset, control_weight: float = 2.0):
+        if not control_weight > 0:
+            raise ValueError(f"--control-weight: must be > 0, got {control_weight}")
+        self.states = np.asarray(ds.frames[DS.STATE], np.float64)
+        controls = np.asarray(dataset_controls(ds), np.float64)
+        self.index = np.concatenate([c[:-1] for c in ds.chains() if c.size > 1])
+        if self.index.size == 0:
+            raise DS.DatasetError(f"{ds.folder}: no chain of two frames or more to label from")
+        x = np.concatenate([self.states, controls], axis=1)
+        self.mean = x.mean(0)
+        self.scale = np.ones(x.shape[1])
+        self.scale[self.states.shape[1]:] = control_weight
+        self.scale /= np.maximum(x.std(0), STD_FLOOR)
+        self.tree = cKDTree((x[self.index] - self.mean) * self.scale)
+
+    def features(self, states: np.ndarray, controls: np.ndarray) -> np.ndarray:
+        return (np.concatenate([states, controls], axis=1) - self.mean) * self.scale
+
+    def label(self, states: np.ndarray, controls: np.ndarray, keep: float) -> tuple[np.ndarray, np.ndarray]:
+        """(labels (N, S), distances (N,) in feature units) of visited ``states`` (N, S) under ``controls``
+        (N, C, the dataset's control layout)."""
+        if not 0 <= keep <= 1:
+            raise ValueError(f"--keep: must be within [0, 1], got {keep}")
+        dist, k = self.tree.query(self.features(states, controls))
+        i = self.index[k]
+        return self.states[i + 1] + keep * (states - self.states[i]), dist
