@@ -28,12 +28,13 @@ def test_a_recorded_frame_is_labelled_with_its_successor(tiny):
     x, u = ds.frames[DS.STATE].astype(np.float64), dataset_controls(ds).astype(np.float64)
     chain = ds.chains()[0]
     i = chain[:5]
-    labels, dist = expert.label(x[i], u[i], keep=0.0)
+    labels, dist, matched = expert.label(x[i], u[i], keep=0.0)
+    np.testing.assert_array_equal(matched, i)
     np.testing.assert_allclose(dist, 0.0, atol=1e-9)
     np.testing.assert_allclose(labels, x[i + 1], atol=1e-6)
     # keep = 1: the data's step from where the controller is (a small drift is never corrected)
     off = x[i] + 1e-3
-    labels, _ = expert.label(off, u[i], keep=1.0)
+    labels, _, _ = expert.label(off, u[i], keep=1.0)
     np.testing.assert_allclose(labels - off, x[i + 1] - x[i], atol=1e-6)
     # the last frame of a chain has no successor: it is never the match
     last = chain[-1]
@@ -70,6 +71,7 @@ def test_two_iterations_fine_tune_a_controller_the_runtime_runs(tiny):
     assert rows[1]["visited_frames"] > rows[0]["visited_frames"] > 0     # DAgger aggregates the iterations
     for r in rows:
         assert r["label_distance_p90"] >= r["label_distance_p50"] >= 0
+        assert r["root_gap_m_s_p90"] >= r["root_gap_m_s_p50"] >= 0
     base, tuned = load_model(tmp / "run"), load_model(tmp / "cl")
     assert any(not torch.equal(a, b) for a, b in zip(base.state_dict().values(), tuned.state_dict().values()))
     meta = json.loads((tmp / "cl" / "config.json").read_text())

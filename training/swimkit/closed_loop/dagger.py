@@ -166,15 +166,19 @@ def rollout(model: torch.nn.Module, spec: Any, ds: DS.Dataset, scene: Scene, fol
         ctrl.close()
 
 
-def measure(rec: Record, body: Body, straight: int, distances: np.ndarray) -> Dict[str, Any]:
+def measure(rec: Record, body: Body, straight: int, distances: np.ndarray, root_gap: np.ndarray) -> Dict[str, Any]:
     """What one iteration's rollouts show: sideslip and projection of the straight and the command
-    runs, and how far the visited states were from the data."""
+    runs, how far the visited states were from the data, and how far the root's velocity was from the
+    one the data has with the nearest pose and command (``root_gap``, m/s: how loosely the root's motion
+    is tied to what the body does)."""
     row: Dict[str, Any] = {}
     for name, members in (("straight", range(straight)), ("commands", range(straight, rec.members))):
         m = scene_metrics(rec, body, list(members))
         row.update({f"{name}_{k}": m[k] for k in ("sideslip_deg_p50", "sideslip_deg_p90", "projection_share")})
     row.update({"label_distance_p50": round(float(np.median(distances)), 3),
-                "label_distance_p90": round(float(np.percentile(distances, 90)), 3)})
+                "label_distance_p90": round(float(np.percentile(distances, 90)), 3),
+                "root_gap_m_s_p50": round(float(np.median(root_gap)), 4),
+                "root_gap_m_s_p90": round(float(np.percentile(root_gap, 90)), 4)})
     return row
 
 
@@ -229,12 +233,16 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
             model.eval()
             rec = rollout(model, spec, ds, scene, out, pace)
             controls = visited_controls(scene, rec, ds.speed_range)
-            dist_all = []
+            dist_all, gap_all = [], []
+            lay = L.body_state_layout(spec)
             for m in range(rec.members):
-                labels, dist = expert.label(rec.states[:-1, m], controls[:-1, m], cfg.keep)
+                labels, dist, i = expert.label(rec.states[:-1, m], controls[:-1, m], cfg.keep)
                 visited.add(rec.states[:, m], controls[:, m], np.concatenate([rec.states[:1, m], labels]))
                 dist_all.append(dist)
-            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, straight, np.concatenate(dist_all))}
+                gap_all.append(np.linalg.norm(lay.get(rec.states[:-1, m], L.ROOT_LINEAR_VELOCITY)
+                                              - lay.get(expert.states[i], L.ROOT_LINEAR_VELOCITY), axis=1))
+            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, straight, np.concatenate(dist_all),
+                                                             np.concatenate(gap_all))}
             if k == cfg.iterations:      # the final model's rollout: measured, not trained on
                 rows.append({**row, "final": True, "wall_s": round(time.perf_counter() - t0, 1)})
                 break

@@ -45,11 +45,12 @@ class DatasetExpert:
     def features(self, states: np.ndarray, controls: np.ndarray) -> np.ndarray:
         return (np.concatenate([states, controls], axis=1) - self.mean) * self.scale
 
-    def label(self, states: np.ndarray, controls: np.ndarray, keep: float) -> tuple[np.ndarray, np.ndarray]:
-        """(labels (N, S), distances (N,) in feature units) of visited ``states`` (N, S) under ``controls``
-        (N, C, the dataset's control layout)."""
+    def label(self, states: np.ndarray, controls: np.ndarray, keep: float
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(labels (N, S), distances (N,) in feature units, matched frames (N,)) of visited ``states``
+        (N, S) under ``controls`` (N, C, the dataset's control layout)."""
         if not 0 <= keep <= 1:
             raise ValueError(f"--keep: must be within [0, 1], got {keep}")
         dist, k = self.tree.query(self.features(states, controls))
         i = self.index[k]
-        return self.states[i + 1] + keep * (states - self.states[i]), dist
+        return self.states[i + 1] + keep * (states - self.states[i]), dist, i
