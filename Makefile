@@ -20,10 +20,12 @@ $(VENV)/.setup-done: pyproject.toml
 	touch $@
 
 # Main job on shipped defaults: simulate a shipped swimmer with a built-in gait (picture and video), then
-# a school of the shipped learned controller run by the runtime library along a path around obstacles.
+# a school of the shipped learned controller the Unity package leads with, run by the runtime library for
+# one loop of its path around obstacles beside a 1,000-member school (a time-lapse GIF), printing the
+# schools' quality as JSON lines (crossing bodies, bodies in obstacles, pace, lost members).
 demo: setup runtime-build
 	$(PY) -m swimkit.cli demo --swimmer five_link --out $(OUT)/demo
-	$(PY) -m swimkit.cli render-school --model models/five_link/direct_distillation.onnx --out $(OUT)/demo/school.gif
+	$(PY) -m swimkit.cli render-school --out $(OUT)/demo/school.gif
 
 TEST_PREREQS :=
 include $(sort $(wildcard mk/*.mk))

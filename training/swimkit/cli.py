@@ -128,8 +128,10 @@ def _fuzz_configs(args):
 
 
 def _render_school(args):
-    from swimkit.runtime.render import render_school
-    print(json.dumps(render_school(args.model, args.out, members=args.members, seconds=args.seconds, fps=args.fps)))
+    from swimkit.evaluate.school import default_model, render_demo
+    for line in render_demo(args.model or default_model(), args.out, members=args.members, seconds=args.seconds,
+                            crowd=args.crowd, crowd_seconds=args.crowd_seconds, frames=args.frames, fps=args.fps):
+        print(json.dumps(line), flush=True)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -196,12 +198,17 @@ def build_parser() -> argparse.ArgumentParser:
     fz.add_argument("--out", default=None, help="also write the lines to this file")
     fz.set_defaults(func=_fuzz_configs)
 
-    rs = sub.add_parser("render-school", help="a school run by the runtime library along a path around obstacles (GIF/MP4)")
-    rs.add_argument("--model", required=True, help="controller ONNX file (with its .domain sidecar)")
+    rs = sub.add_parser("render-school", help="the demo's school (one loop of its path around obstacles) beside a "
+                                              "1,000-member one, run by the runtime library: a GIF and quality JSON lines")
+    rs.add_argument("--model", default=None, help="controller ONNX file with its .domain sidecar (default: the one "
+                                                  "the Unity package leads with)")
     rs.add_argument("--out", default="out/demo/school.gif")
     rs.add_argument("--members", type=int, default=16)
-    rs.add_argument("--seconds", type=float, default=32.0)
-    rs.add_argument("--fps", type=int, default=8)
+    rs.add_argument("--seconds", type=float, default=0.0, help="seconds of the school (0: one whole loop)")
+    rs.add_argument("--crowd", type=int, default=1000, help="members of the second panel's dense school (0: none)")
+    rs.add_argument("--crowd-seconds", type=float, default=90.0)
+    rs.add_argument("--frames", type=int, default=90, help="frames of the time-lapse")
+    rs.add_argument("--fps", type=int, default=10)
     rs.set_defaults(func=_render_school)
 
     try:  # later stages register their own subcommands

@@ -19,7 +19,7 @@ JSON-able numbers. Definitions (docs/evaluation.md):
     projection      the share of steps the runtime's feasible-domain projection changed
     school          per frame, member pairs whose capsules intersect; members with a capsule inside an
                     obstacle; members farther than ``LOST_BL`` body lengths from every other for longer
-                    than ``LOST_S``
+                    than ``LOST_S``; the pace: the members' mean progress along the school's looped path
 """
 from __future__ import annotations
 
@@ -271,34 +271,52 @@ def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.nd
     return np.linalg.norm(p - (a + ab * t[..., None]), axis=-1)
 
 
+def body_reach(body: Body, seg: np.ndarray) -> float:
+    """The farthest any capsule's surface gets from its body's centre in ``seg`` (..., M, links, 2, 2):
+    two bodies whose centres are farther apart than twice this cannot touch."""
+    centre = body.centre(seg)
+    return float(np.linalg.norm(seg - centre[..., None, None, :], axis=-1).max() + body.capsules[:, 4].max())
+
+
+def crossing_pairs(body: Body, seg: np.ndarray, centre: Optional[np.ndarray] = None,
+                   reach: Optional[float] = None) -> np.ndarray:
+    """(P, 2) member pairs i < j whose capsules intersect (segment distance below the sum of the radii)
+    in one frame's world segments ``seg`` (M, links, 2, 2). Only pairs whose centres lie within twice
+    the bodies' reach (``body_reach``) are measured, so a frame costs O(M) and the answer is every pair's."""
+    centre = body.centre(seg) if centre is None else centre
+    reach = body_reach(body, seg) if reach is None else reach
+    near = cKDTree(centre).query_pairs(2.0 * reach, output_type="ndarray")
+    if not len(near):
+        return np.zeros((0, 2), int)
+    r = body.capsules[:, 4]
+    a, b = seg[near[:, 0]], seg[near[:, 1]]            # (P, links, 2, 2)
+    d = segment_distance(a[:, :, None, 0], a[:, :, None, 1], b[:, None, :, 0], b[:, None, :, 1])
+    return near[np.any(d < r[:, None] + r[None, :], axis=(-1, -2))]
+
+
 def crossing_members(body: Body, links: np.ndarray) -> set[int]:
     """The members (of link frames (M, links, 3) at one moment) whose capsules intersect another's."""
-    seg = body.segments(links)
-    r = body.capsules[:, 4]
-    out: set[int] = set()
-    for i, j in zip(*np.triu_indices(len(seg), 1)):
-        d = segment_distance(seg[i][:, None, 0], seg[i][:, None, 1], seg[j][None, :, 0], seg[j][None, :, 1])
-        if np.any(d < r[:, None] + r[None, :]):
-            out |= {int(i), int(j)}
-    return out
+    return {int(m) for m in crossing_pairs(body, body.segments(links)).ravel()}
 
 
 def school_contacts(rec: Record, body: Body, circles: Sequence[tuple[float, float, float]],
                     half_planes: Sequence[tuple[float, float, float]]) -> dict[str, Any]:
     """Per frame (after the start-up): intersecting member pairs, members inside an obstacle (circles
     (cx, cy, r); half-planes (nx, ny, offset) of solid where n·p < offset), lost members."""
-    first = int(round(STARTUP_S / rec.dt))
-    seg = body.segments(rec.links[first:])            # (T, M, links, 2, 2)
+    return frame_contacts(rec.links, rec.dt, body, circles, half_planes)
+
+
+def frame_contacts(links: np.ndarray, dt: float, body: Body, circles: Sequence[tuple[float, float, float]],
+                   half_planes: Sequence[tuple[float, float, float]]) -> dict[str, Any]:
+    """``school_contacts`` of link frames (T+1, M, links, 3) ``dt`` seconds apart (every step of a
+    Record, or frames sampled from a run)."""
+    first = int(round(STARTUP_S / dt))
+    seg = body.segments(links[first:])                # (T, M, links, 2, 2)
     r = body.capsules[:, 4]
     T, M = seg.shape[:2]
     centre = body.centre(seg)                         # (T, M, 2)
-    pairs = np.zeros(T, int)
-    iu, ju = np.triu_indices(M, 1)
-    rr = r[:, None] + r[None, :]
-    for t0 in range(0, T, FRAMES_PER_CHUNK):   # every member pair at once, a chunk of frames at a time
-        a, b = seg[t0:t0 + FRAMES_PER_CHUNK, iu], seg[t0:t0 + FRAMES_PER_CHUNK, ju]   # (t, pairs, links, 2, 2)
-        d = segment_distance(a[:, :, :, None, 0], a[:, :, :, None, 1], b[:, :, None, :, 0], b[:, :, None, :, 1])
-        pairs[t0:t0 + FRAMES_PER_CHUNK] = np.any(d < rr, axis=(-1, -2)).sum(1)
+    reach = body_reach(body, seg)
+    pairs = np.array([len(crossing_pairs(body, seg[t], centre[t], reach)) for t in range(T)], int)
     inside = np.zeros((T, M), bool)
     for cx, cy, rad in circles:
         d = point_segment_distance(np.array([cx, cy]), seg[..., 0, :], seg[..., 1, :])
@@ -306,10 +324,13 @@ def school_contacts(rec: Record, body: Body, circles: Sequence[tuple[float, floa
     for nx, ny, off in half_planes:
         depth = (seg @ np.array([nx, ny])) - r[:, None]      # (T, M, links, 2)
         inside |= np.any(depth < off, axis=(-1, -2))
-    gap = np.linalg.norm(centre[:, :, None] - centre[:, None], axis=-1) + np.eye(M)[None] * 1e9
-    alone = gap.min(-1) > LOST_BL * body.length       # (T, M)
+    if M > 1:   # each member's nearest neighbour, centre to centre
+        nearest = np.stack([cKDTree(c).query(c, k=2)[0][:, 1] for c in centre])
+    else:
+        nearest = np.full((T, M), np.inf)
+    alone = nearest > LOST_BL * body.length           # (T, M)
     lost = 0
-    need = int(round(LOST_S / rec.dt))
+    need = int(round(LOST_S / dt))
     for m in range(M):
         run = 0
         for a in alone[:, m]:
@@ -321,3 +342,43 @@ def school_contacts(rec: Record, body: Body, circles: Sequence[tuple[float, floa
             "crossing_pairs_per_frame": round(float(pairs.mean()), 3),
             "inside_obstacle_member_frames_share": round(float(inside.mean()), 4),
             "inside_obstacle_frames": int(inside.any(1).sum()), "lost_members": lost}
+
+
+def path_progress(points: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Arc length (m) walked along the closed polyline ``points`` by a swimmer at ``xy`` (T, 2): a cursor
+    on one segment at a time that moves on to the next segment once the swimmer is nearer to it (so a
+    cut corner counts, and a swimmer beside the path is not mapped onto a segment it has not reached)."""
+    a = points
+    b = np.roll(points, -1, axis=0)
+    seg = b - a
+    seg_len = np.linalg.norm(seg, axis=1)
+    start = np.concatenate([[0.0], np.cumsum(seg_len)[:-1]])
+    total, n = float(seg_len.sum()), len(points)
+
+    def on(k: int, p: np.ndarray) -> tuple[float, float]:
+        u = float(np.clip((p - a[k]) @ seg[k] / seg_len[k] ** 2, 0.0, 1.0))
+        return u, float(np.linalg.norm(p - (a[k] + u * seg[k])))
+
+    # The start: the segment nearest the first position.
+    k = int(np.argmin([on(j, xy[0])[1] for j in range(n)]))
+    laps, out = 0, []
+    for p in xy:
+        while True:
+            u, d = on(k, p)
+            un, dn = on((k + 1) % n, p)
+            if dn < d or (u >= 1.0 and dn <= d + 1e-9):
+                k = (k + 1) % n
+                laps += k == 0
+                continue
+            break
+        out.append(laps * total + start[k] + u * seg_len[k])
+    return np.array(out)
+
+
+def school_pace(links: np.ndarray, dt: float, body: Body, path: np.ndarray) -> float:
+    """The members' mean progress (m/s) along the looped ``path``: the arc length each body's centre
+    walked (``path_progress``) from ``STARTUP_S`` to the last of the link frames (T+1, M, links, 3)."""
+    first = int(round(STARTUP_S / dt))
+    centre = body.centre(body.segments(links[first:]))   # (T, M, 2)
+    walked = [path_progress(path, centre[:, m]) for m in range(centre.shape[1])]
+    return float(np.mean([w[-1] - w[0] for w in walked])) / max((centre.shape[0] - 1) * dt, dt)

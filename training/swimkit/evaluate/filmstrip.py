@@ -2,13 +2,15 @@
 
 Takes ``Record`` values (``swimkit.evaluate.rollout``) and the swimmer's ``Body``; hands on PNGs (one
 panel per side: the teacher in the fluid above, the controller in the runtime below, the same scale) and
-the school scene's time-lapse GIF. Capsules are drawn at their real thickness; colour is time (dark:
-early, yellow: late); a thin line is the root's path.
+the school scenes' time-lapse GIFs (one panel, or several side by side: ``make demo``'s). Capsules are
+drawn at their real thickness; in the strips colour is time (dark: early, yellow: late) and a thin line
+is the root's path.
 """
 from __future__ import annotations
 
 import io
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional, Sequence
 
@@ -128,7 +130,8 @@ def _scene_background(ax, circles, half_planes, view) -> None:
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
-    ax.set_facecolor("#0d3b66")   # water
+    ax.set_facecolor("#0d3b66")   # water (and a patch of it, for axes drawn without their frame)
+    ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, color="#0d3b66", zorder=0))
     for cx, cy, r in circles:
         ax.add_patch(plt.Circle((cx, cy), r, color="#c9a66b", zorder=1))
     for nx, ny, off in half_planes:   # solid where n·p < offset: walls along x or y only
@@ -141,20 +144,63 @@ def _scene_background(ax, circles, half_planes, view) -> None:
     ax.tick_params(labelsize=7)
 
 
+@dataclass(frozen=True)
+class SchoolPanel:
+    """One panel of a school time-lapse: link frames (F, M, links, 3) at ``times_s`` (F,), the scene's
+    obstacles (circles, half-planes) and view in metres, and the looped path drawn dotted (optional)."""
+    title: str
+    body: Body
+    links: np.ndarray
+    times_s: np.ndarray
+    circles: Sequence
+    half_planes: Sequence
+    view: tuple
+    path: Optional[np.ndarray] = None
+
+
 def school_animation(out: str | Path, body: Body, rec: Record, circles, half_planes, view, fps: int = 10,
                      every_s: float = 0.5, title: str = "") -> str:
     """A time-lapse GIF of the whole school scene: one frame every ``every_s`` seconds."""
-    fig = plt.figure(figsize=(7.0, 3.6), dpi=80)
-    ax = fig.add_axes([0, 0, 1, 0.93])
-    frames = []
     step = max(1, int(round(every_s / rec.dt)))
-    for t in range(0, rec.steps + 1, step):
-        ax.clear()
-        _scene_background(ax, circles, half_planes, view)
-        ax.axis("off")
-        polys = [p for m in range(rec.members) for p in capsule_polygons(body, rec.links[t, m])]
-        ax.add_collection(PolyCollection(polys, facecolors="#f95738", edgecolors="k", linewidths=0.3, zorder=3))
-        fig.suptitle(f"{title}  t = {t * rec.dt:5.1f} s", fontsize=8)
+    frames = np.arange(0, rec.steps + 1, step)
+    return school_panels_animation(out, [SchoolPanel(title, body, rec.links[frames], frames * rec.dt, circles,
+                                                     half_planes, view)], fps=fps)
+
+
+def school_panels_animation(out: str | Path, panels: Sequence[SchoolPanel], fps: int = 10, height_in: float = 3.0,
+                            dpi: int = 80) -> str:
+    """A GIF of school panels side by side, each as wide as its view (``height_in`` tall), one frame per
+    entry of the panels' ``times_s`` (as many in each): bodies at their real thickness, those whose body
+    intersects another's at that moment (``crossing_members``) red, the others orange (as in
+    ``school_frames``); the time in each panel's title."""
+    count = {len(p.times_s) for p in panels}
+    if len(count) != 1:
+        raise ValueError(f"panels of unequal frame counts {sorted(count)}")
+    widths = [height_in * (p.view[1] - p.view[0]) / (p.view[3] - p.view[2]) for p in panels]
+    title_in = 0.25
+    fig = plt.figure(figsize=(sum(widths), height_in + title_in), dpi=dpi)
+    axes, left = [], 0.0
+    for w in widths:
+        axes.append(fig.add_axes([left / sum(widths), 0, w / sum(widths), height_in / (height_in + title_in)]))
+        left += w
+    frames = []
+    for f in range(count.pop()):
+        for ax, p in zip(axes, panels):
+            ax.clear()
+            _scene_background(ax, p.circles, p.half_planes, p.view)
+            ax.axis("off")
+            if p.path is not None:
+                ax.plot(*np.concatenate([p.path, p.path[:1]]).T, ls=":", color="#9fd3ff", lw=0.8, zorder=2)
+            crossing = crossing_members(p.body, p.links[f])
+            polys, colours = [], []
+            for m in range(p.links.shape[1]):
+                shape = capsule_polygons(p.body, p.links[f, m])
+                polys += shape
+                colours += ["#e00000" if m in crossing else "#f9a03f"] * len(shape)
+            few = p.links.shape[1] <= 200   # outlines only where a body is more than a few pixels long
+            ax.add_collection(PolyCollection(polys, facecolors=colours, edgecolors="k" if few else "none",
+                                             linewidths=0.3, zorder=3))
+            ax.set_title(f"{p.title}  t = {p.times_s[f]:5.1f} s", fontsize=7, pad=2)
         buf = io.BytesIO()
         fig.savefig(buf, format="png")
         buf.seek(0)

@@ -11,7 +11,7 @@ the same arrays, so every metric (``swimkit.evaluate.body``) reads them the same
     controller_scene  a solo scene in the runtime, every run side by side in one world (solo swimmers
                       without avoidance do not interact)
     teacher_scene     the same scene in the fluid through ``Teacher.drive`` (runs as one C++ batch)
-    school_scene      the demo's school scene (``swimkit.runtime.render.build``) in the runtime
+    school_scene      a school scene (``swimkit.runtime.render.build``: the demo's, or another layout)
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ from swimkit import layouts as L
 from swimkit.gait.drivers import rest_start
 from swimkit.gait.teacher import Teacher
 from swimkit.runtime import Controller, World
-from swimkit.runtime.render import build as build_school
+from swimkit.runtime.render import SchoolLayout, build as build_school
 
 from .scenes import Command, Scene, path_direction
 
@@ -68,9 +68,11 @@ class _Log:
 
 # -- the runtime ----------------------------------------------------------------------------------------
 def runtime_rollout(world: World, ids: Sequence[int], joints: int, rate_hz: float, steps: int,
-                    on_tick: Optional[Callable[[int], None]] = None) -> Record:
+                    on_tick: Optional[Callable[[int], None]] = None,
+                    stop: Optional[Callable[[int], bool]] = None) -> Record:
     """The runtime's one rollout loop: ``steps`` control steps of ``world`` at ``rate_hz``, recording the
-    swimmers ``ids`` (each a controller of ``joints`` joints); ``on_tick(t)`` gives commands before step t."""
+    swimmers ``ids`` (each a controller of ``joints`` joints); ``on_tick(t)`` gives commands before step t;
+    ``stop(t)`` true after step t ends the run there (the record holds steps 0..t)."""
     S = L.body_state_layout(joints)
     log = _Log()
     finished = np.full(len(ids), steps)
@@ -91,6 +93,9 @@ def runtime_rollout(world: World, ids: Sequence[int], joints: int, rate_hz: floa
             on_tick(t)
         world.step(1.0 / rate_hz)
         read(t + 1)
+        if stop is not None and stop(t + 1):
+            finished = np.minimum(finished, t + 1)
+            break
     return log.record(1.0 / rate_hz, finished)
 
 
@@ -142,16 +147,21 @@ def controller_scene(ctrl: Controller, scene: Scene, projection: bool = True) ->
         world.close()
 
 
-def school_scene(model: str, seconds: float, members: int, seed: int = 3) -> tuple[Record, dict]:
-    """The demo's school scene in the runtime; with the scene's obstacles and scale (``build``)."""
-    ctrl, world, ids, k = build_school(model, members, seed=seed)
+def school_scene(model: str, seconds: float, members: int, seed: int = 3, layout: Optional[SchoolLayout] = None,
+                 stop: Optional[Callable[[World, int], bool]] = None) -> tuple[Record, dict]:
+    """A school scene in the runtime (``layout``; the demo's by default), with its scale (``build``) and
+    what contact resolution moved (``World.contact_stats``); ``stop(world, t)`` true after step t ends
+    the run early."""
+    ctrl, world, ids, k = build_school(model, members, seed=seed, **({} if layout is None else {"layout": layout}))
     rate = float(ctrl.info["control_rate_hz"])
     try:
-        rec = runtime_rollout(world, ids, int(ctrl.info["joint_count"]), rate, int(round(seconds * rate)))
+        rec = runtime_rollout(world, ids, int(ctrl.info["joint_count"]), rate, int(round(seconds * rate)),
+                              stop=None if stop is None else (lambda t: stop(world, t)))
+        resolution = world.contact_stats()
     finally:
         world.close()
         ctrl.close()
-    return rec, {"scale": k}
+    return rec, {"scale": k, "resolution": resolution}
 
 
 # -- the fluid ------------------------------------------------------------------------------------------

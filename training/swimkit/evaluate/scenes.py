@@ -12,6 +12,9 @@ hands on ``Scene`` values: a name, a length in seconds, and the commands that st
     school                                       the demo's school scene (``swimkit.runtime.render``):
                                                  16 members along the looped path around the obstacles,
                                                  120 s; runtime only
+    dense_school                                 100 members in a 10 x 10 body-length box (four walls)
+                                                 around two rocks, on a looped path around them, 120 s;
+                                                 runtime only (``school_scenes``)
 
 A command is ``Command(time_s, kind, args)``: ``direction`` (dx, dy, speed) or ``path`` (points (k, 2),
 speed). The runtime takes them through its API (``set_direction``, ``set_path``); the teacher in the
@@ -39,6 +42,8 @@ PATH_SLACK = 1.5                # time on the path: this times what its length t
 PATH_FLOOR_S = 60.0             # ... and at least this
 SCHOOL_SECONDS = 120.0
 SCHOOL_MEMBERS = 16
+DENSE_MEMBERS = 100
+DENSE_BOX_BL = 10.0             # the dense school's box side, body lengths, for DENSE_MEMBERS members
 STARTUP_S = 2.0                 # the first seconds of every scene, not measured: the start from rest
 
 
@@ -64,6 +69,44 @@ class Scene:
     def run_commands(self) -> tuple[tuple[Command, ...], ...]:
         """The command list of every run of the scene."""
         return self.runs or (self.commands,)
+
+
+@dataclass(frozen=True)
+class SchoolScene:
+    """A school scene: ``members`` of one controller for ``seconds`` in ``layout`` (a
+    ``swimkit.runtime.render.SchoolLayout``: obstacles, looped path, start rows, in scene units)."""
+    name: str
+    members: int
+    seconds: float
+    layout: Any
+
+
+def dense_layout(members: int = DENSE_MEMBERS) -> Any:
+    """The dense school's box, in body lengths: four walls around a square of ``DENSE_BOX_BL`` body lengths
+    for ``DENSE_MEMBERS`` members (its side grows as the square root of ``members``, so the density stays),
+    two rocks side by side in the middle and a looped path around them 2/10 of the side in from the walls;
+    members start in staggered rows filling the box, 1.2 body lengths nose to tail and 0.56 across, all
+    heading +x, each body (bent as its start state has it) kept 0.05 body lengths clear of the rocks, the walls
+    and the others."""
+    from swimkit.runtime.render import SchoolLayout   # the evaluation imports the runtime, not the reverse
+
+    b = DENSE_BOX_BL * math.sqrt(members / DENSE_MEMBERS)
+    u = b / DENSE_BOX_BL                 # the 10-body-length box's unit: rocks and path scale with the box
+    walls = ((1.0, 0.0, 0.0), (-1.0, 0.0, -b), (0.0, 1.0, 0.0), (0.0, -1.0, -b))
+    path = ((0.8 * b, 0.2 * b), (0.8 * b, 0.8 * b), (0.2 * b, 0.8 * b), (0.2 * b, 0.2 * b))
+    return SchoolLayout(circles=((0.38 * b, 0.5 * b, 0.8 * u), (0.62 * b, 0.5 * b, 0.8 * u)), half_planes=walls,
+                        path=path, view=(-0.3 * u, b + 0.3 * u, -0.3 * u, b + 0.3 * u), origin=(0.0, 0.0), unit="body",
+                        columns=max(1, int((b - 1.3) / 1.2)), offset_bl=(1.15, 0.35), along_bl=1.2, across_bl=0.56,
+                        jitter_bl=0.03, heading_jitter=0.1, clearance_bl=0.05)
+
+
+def school_scenes() -> dict[str, SchoolScene]:
+    """The school scenes by name: ``school`` (the demo's, ``swimkit.runtime.render.DEMO``) and
+    ``dense_school``; both run in the runtime only, for ``SCHOOL_SECONDS``."""
+    from swimkit.runtime.render import DEMO
+
+    return {"school": SchoolScene("school", SCHOOL_MEMBERS, SCHOOL_SECONDS, DEMO),
+            "dense_school": SchoolScene("dense_school", DENSE_MEMBERS, SCHOOL_SECONDS, dense_layout())}
 
 
 def unit(angle: float) -> tuple[float, float]:
