@@ -38,6 +38,14 @@ SAMPLE_VELOCITY = "velocity"                     # 2: its root velocity
 PHASE_SIN = "phase_sin"                          # C: A sin 2πψ per periodic-autoencoder channel
 PHASE_COS = "phase_cos"                          # C: A cos 2πψ
 PHASE_FREQUENCY = "phase_frequency"              # C: Hz, the rate ψ advances at
+STROKE_GENERATOR = "stroke_generator"            # 2G: the stroke generator's state, stroke_generator_layout
+STROKE_SIN = "stroke_sin"                        # G: sin of each joint group's oscillator phase
+STROKE_COS = "stroke_cos"                        # G: cos of it
+STROKE_MODULATION = "stroke_modulation"          # 4G: a stroke-generator policy's action, stroke_modulation_layout
+STROKE_AMPLITUDE = "stroke_amplitude"            # G: in [0, 1], share of the group's half range
+STROKE_FREQUENCY = "stroke_frequency"            # G: in [0, 1], share of the generator's top frequency
+STROKE_PHASE_OFFSET = "stroke_phase_offset"      # G: in [0, 1], -pi .. pi added to the oscillator's phase
+STROKE_BIAS = "stroke_bias"                      # G: in [0, 1], -1 .. 1 of the half range, the swing's centre
 
 KIND_DIRECT_DISTILLATION = "direct_distillation"
 KIND_MOTION_MATCHING = "motion_matching"
@@ -201,10 +209,24 @@ def gait_control_layout(clock: bool = False, speed: bool = False) -> Layout:
 
 
 def gait_observation_layout(swimmer: Any, clock: bool = False, last_action: bool = True,
-                            speed: bool = False) -> Layout:
+                            speed: bool = False, generator: int = 0) -> Layout:
     """What the gait policy observes (swimkit.simulate.task): its state followed by its control, so the
-    exported graph's input is ``concat(state, control)``."""
-    return gait_state_layout(swimmer, last_action) + gait_control_layout(clock, speed)
+    exported graph's input is ``concat(state, control)``; a stroke-generator policy (``generator``
+    joint groups, 0: none) also observes the generator's state, last, its graph's ``recurrent_in``."""
+    extra = Layout.of((STROKE_GENERATOR, stroke_generator_layout(generator).total)) if generator else Layout()
+    return gait_state_layout(swimmer, last_action) + gait_control_layout(clock, speed) + extra
+
+
+def stroke_generator_layout(groups: int) -> Layout:
+    """The stroke generator's state (``swimkit.simulate.stroke_generator``): per joint group the sine and
+    cosine of its oscillator's phase."""
+    return Layout.of((STROKE_SIN, groups), (STROKE_COS, groups))
+
+
+def stroke_modulation_layout(groups: int) -> Layout:
+    """A stroke-generator policy's action: per joint group, four numbers in [0, 1]."""
+    return Layout.of((STROKE_AMPLITUDE, groups), (STROKE_FREQUENCY, groups), (STROKE_PHASE_OFFSET, groups),
+                     (STROKE_BIAS, groups))
 
 
 TRAJECTORY_SAMPLE = Layout.of((SAMPLE_POSITION, 2), (SAMPLE_VELOCITY, 2))

@@ -10,7 +10,8 @@ Per shard, ``DatasetSettings.sims`` simulations run as one C++ batch. Each runs 
     - a speed-conditioned policy (run config ``speed_range``) is also asked for a desired speed,
       uniform in its trained range, drawn per episode after the episode's other draws;
     - the next episode starts from the body state the last one left, with the fluid reset; the gait
-      clock keeps running across the chain (its step count, and with a speed input its summed phase);
+      clock keeps running across the chain (its step count, and with a speed input its summed phase), as
+      does a stroke-generator policy's generator (its phase travels in the body state);
     - an episode whose mean reward and reward increase rate (slope of a line fitted to its rewards) are
       both below the running averages of the shard's earlier episodes is discarded, and its
       simulation restarts from a random initial state (a new chain). With a speed input both are taken
@@ -347,6 +348,7 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
     quota = settings.shard_quota(index)
     rng_range = math.radians(settings.target_range_deg)
     O, BS = task.obs_layout, L.body_state_layout(spec)
+    groups = 0 if task.generator is None else task.generator.groups   # a stroke-generator policy's
     id_base = index * 1_000_000
     mix, kinds = settings.mix(), settings.records_kinds
     gap = max(1, int(round(settings.min_command_s / dt)))
@@ -363,7 +365,7 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
     kept_frames = 0
     history = {k: {"mean": [], "rate": []} for k in S.EPISODE_KINDS}   # each kind judged against its own
 
-    log: Dict[str, list] = {k: [] for k in S.frame_columns(spec, speed)}   # per control step, (B, ...) each
+    log: Dict[str, list] = {k: [] for k in S.frame_columns(spec, speed, groups)}   # per control step, (B, ...) each
 
     def poses() -> np.ndarray:
         return np.concatenate([task.q_layout.get(task.q, L.ROOT_POSITION), task.heading()[:, None]], axis=1)
@@ -468,12 +470,16 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
         gx, gy = np.cos(g), np.sin(g)
         goal_local = np.stack([c * gx + s * gy, -s * gx + c * gy], axis=1)
         step_index = len(log[S.STATE])
+        # A stroke-generator policy's action is the modulation; the joints' action is what it gives now.
+        joints = action if not groups else task.joint_command(action)
         for k, v in ((S.STATE, state), (S.TARGET, goal_local), (S.POLICY_TARGET, O.get(obs, L.TARGET_DIRECTION)),
-                     (S.ACTION, action), (S.ROOT_POSE, pose), (S.SIM_ROOT_VELOCITY, sim_v),
+                     (S.ACTION, joints), (S.ROOT_POSE, pose), (S.SIM_ROOT_VELOCITY, sim_v),
                      (S.LINKS, np.stack([sim.link_poses() for sim in task.sims])),
                      (S.EPISODE, np.array([ep.id for ep in episodes])), (S.CHAIN, np.array([ep.chain for ep in episodes])),
                      (S.STEP, np.array([step_index - ep.first_step for ep in episodes])),
-                     *([(S.DESIRED_SPEED, O.get(obs, L.DESIRED_SPEED)[:, 0])] if speed else [])):
+                     *([(S.DESIRED_SPEED, O.get(obs, L.DESIRED_SPEED)[:, 0])] if speed else []),
+                     *([(S.STROKE_GENERATOR, O.get(obs, L.STROKE_GENERATOR)), (S.STROKE_MODULATION, action)]
+                       if groups else [])):
             log[k].append(v)
         prev_pose = pose
         fresh[:] = False
@@ -533,7 +539,7 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
     # Frames chain by chain (episodes of one chain are consecutive in time), so a chain is one run of rows.
     kept_parts.sort(key=lambda p: (int(p[S.CHAIN][0]), int(p[S.EPISODE][0])))
     arrays: Dict[str, np.ndarray] = {}
-    cols = S.frame_columns(spec, speed)
+    cols = S.frame_columns(spec, speed, groups)
     for k, (shape, dtype) in cols.items():
         arrays[k] = (np.concatenate([p[k] for p in kept_parts]) if kept_parts else np.zeros((0, *shape))).astype(dtype)
     for k, dtype in S.episode_columns(speed, kinds).items():
@@ -544,8 +550,15 @@ def make_shard(settings: DatasetSettings, index: int, policy_bytes: bytes, threa
 
 
 # -- the whole dataset --------------------------------------------------------------------------------
+def generator_groups(teacher: Teacher, spec: Any) -> int:
+    """The joint groups of the stroke generator the teacher acts through (0: it sets joint targets)."""
+    from swimkit.gait.export import run_generator
+    gen = run_generator(teacher.run_config, spec)
+    return 0 if gen is None else gen.groups
+
+
 def _shard_ok(path: Path, spec: Any, key: Dict[str, Any], index: int,
-              speed: bool, kinds: bool = False) -> Optional[Dict[str, np.ndarray]]:
+              speed: bool, kinds: bool = False, generator: int = 0) -> Optional[Dict[str, np.ndarray]]:
     """A finished shard's arrays when it was made with these settings, else None."""
     if not path.is_file():
         return None
@@ -558,7 +571,7 @@ def _shard_ok(path: Path, spec: Any, key: Dict[str, Any], index: int,
         raise S.DatasetError(f"{path}: made with other settings than this run's (another swimmer, policy or "
                              f"option); use another --out or the same options")
     try:
-        S.check_columns(arrays, path, spec, speed, kinds)
+        S.check_columns(arrays, path, spec, speed, kinds, generator)
     except S.DatasetError:
         return None  # made before shards held the desired speed: made again
     return arrays
@@ -576,6 +589,7 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
     policy_sha = S.sha256(policy_bytes)
     speed_range = S.as_speed_range(teacher.run_config.get("speed_range"))
     speed = speed_range is not None
+    groups = generator_groups(teacher, spec)
     out = Path(out)
     if (out / S.MANIFEST).is_file():
         old = S.read_manifest(out)
@@ -585,7 +599,7 @@ def generate(settings: DatasetSettings, out: str | Path, threads: int = 2, ray_a
     done: Dict[int, Dict[str, np.ndarray]] = {}
     for k in range(settings.num_shards):
         arrays = _shard_ok(out / S.shard_name(k), spec, settings.content_key(policy_sha, k), k, speed,
-                           settings.records_kinds)
+                           settings.records_kinds, groups)
         if arrays is not None:
             done[k] = arrays
     remove_stale_temporaries(out, S.written_here)
@@ -614,6 +628,7 @@ def _write(settings: DatasetSettings, out: Path, spec: Any, teacher: Teacher, po
     from tqdm import tqdm
     from swimkit.simulate.simulation import SimSettings
     speed = speed_range is not None
+    groups = generator_groups(teacher, spec)
     dt = SimSettings().control_dt
     t_start = time.perf_counter()
     new_frames = 0
@@ -624,7 +639,7 @@ def _write(settings: DatasetSettings, out: Path, spec: Any, teacher: Teacher, po
             p = out / S.shard_name(k)
             shards.append({"file": p.name, "sha256": S.file_sha256(p), "frames": int(done[k][S.STATE].shape[0]),
                            "episodes": int(done[k][S.EP_ID].size)})
-        return {"schema": S.schema_description(spec, speed_range, kinds=settings.records_kinds),
+        return {"schema": S.schema_description(spec, speed_range, kinds=settings.records_kinds, generator=groups),
                 "settings": dataclasses.asdict(settings),
                 "policy": {"path": str(settings.policy), "sha256": policy_sha,
                            "hydro_trained": teacher.run_config.get("hydro")},
@@ -635,7 +650,7 @@ def _write(settings: DatasetSettings, out: Path, spec: Any, teacher: Teacher, po
         nonlocal new_frames
         path = out / S.shard_name(k)
         atomic_write_bytes(path, data)
-        done[k] = S.read_shard(path, spec, speed, settings.records_kinds)
+        done[k] = S.read_shard(path, spec, speed, settings.records_kinds, groups)
         new_frames += int(done[k][S.STATE].shape[0])
         atomic_write_bytes(out / S.MANIFEST, json.dumps(manifest(), indent=1).encode())
         bar.update(int(done[k][S.STATE].shape[0]))

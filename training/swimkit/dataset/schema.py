@@ -32,6 +32,12 @@ the mean of the slopes over its commands, weighted by their lengths. A dataset w
 classic has the column ``ep_kind`` (index into ``EPISODE_KINDS``) and its manifest's schema lists the
 kinds (``episode_kinds``); without, every episode is classic and the shards are what they always were.
 
+A dataset of a stroke-generator gait policy (run config ``action_space = "stroke_generator"``) also holds,
+per frame, the generator's state the policy observed (``stroke_generator``, ``layouts.stroke_generator_layout``)
+and the policy's action, the modulation (``stroke_modulation``); ``joint_targets`` holds the joints' actions
+the generator made of it. The manifest's schema states the generator's joint groups
+(``stroke_generator_groups``, absent without).
+
 Root velocities in ``state`` are step-consistent (``root_step_velocity``): the root-frame velocity that
 ``root_integrate`` (the runtime's integrator, runtime_cpp/src/kinematics.h) turns from pose ``t-1`` into
 pose ``t``; the simulator's instantaneous value is kept in ``sim_root_velocity``. A controller trained on
@@ -74,6 +80,8 @@ EPISODE = "episode"                      # episode id, unique within the dataset
 CHAIN = "chain"                          # chain id, unique within the dataset
 STEP = "step"                            # control step within the episode
 DESIRED_SPEED = L.DESIRED_SPEED          # m/s the policy was asked to swim at (speed-conditioned policies)
+STROKE_GENERATOR = L.STROKE_GENERATOR    # a stroke-generator policy's generator state (stroke_generator_layout)
+STROKE_MODULATION = L.STROKE_MODULATION  # and its action, the modulation (stroke_modulation_layout)
 
 ROOT_POSE_LAYOUT = L.Layout.of(("x", 1), ("y", 1), ("heading", 1))
 
@@ -97,9 +105,10 @@ def judged(episodes: Mapping[str, np.ndarray]) -> np.ndarray:
     return np.isin(episodes[EP_REASON], [REASONS.index(r) for r in JUDGED_REASONS])
 
 
-def frame_columns(spec: Any, speed: bool = False) -> Dict[str, tuple]:
+def frame_columns(spec: Any, speed: bool = False, generator: int = 0) -> Dict[str, tuple]:
     """Column name -> (trailing shape, dtype) of every per-frame array for swimmer ``spec``; ``speed``:
-    a speed-conditioned policy's dataset (with the desired-speed column)."""
+    a speed-conditioned policy's dataset (with the desired-speed column); ``generator``: the joint groups
+    of a stroke-generator policy's generator (its state and modulation columns; 0: none)."""
     n = spec.num_joints
     cols = {STATE: ((L.body_state_layout(n).total,), "float32"), TARGET: ((2,), "float32"),
             POLICY_TARGET: ((2,), "float32"), ACTION: ((L.action_layout(n).total,), "float32"),
@@ -108,6 +117,9 @@ def frame_columns(spec: Any, speed: bool = False) -> Dict[str, tuple]:
             CHAIN: ((), "int64"), STEP: ((), "int32")}
     if speed:
         cols[DESIRED_SPEED] = ((), "float32")
+    if generator:
+        cols[STROKE_GENERATOR] = ((L.stroke_generator_layout(generator).total,), "float32")
+        cols[STROKE_MODULATION] = ((L.stroke_modulation_layout(generator).total,), "float32")
     return cols
 
 
@@ -134,11 +146,12 @@ class DatasetError(ValueError):
 
 
 def schema_description(spec: Any, speed_range: Sequence[float] | None = None,
-                       version: int = SCHEMA_VERSION, kinds: bool = False) -> Dict[str, Any]:
+                       version: int = SCHEMA_VERSION, kinds: bool = False, generator: int = 0) -> Dict[str, Any]:
     """What the manifest states about the layout; two datasets with equal descriptions can be mixed.
     ``speed_range``: the (low, high) m/s of a speed-conditioned policy, None without; ``version``: the
     description an older swimkit wrote (version 1 knows no speed range); ``kinds``: episodes of kinds
-    other than classic (``episode_kinds`` listed, absent without)."""
+    other than classic (``episode_kinds`` listed, absent without); ``generator``: a stroke-generator
+    policy's joint groups (``stroke_generator_groups``, absent without)."""
     n = spec.num_joints
     speed = speed_range is not None
     if speed and version < 2:
@@ -147,13 +160,21 @@ def schema_description(spec: Any, speed_range: Sequence[float] | None = None,
             "state_layout": L.body_state_layout(n).to_metadata(),
             "action_layout": L.action_layout(n).to_metadata(),
             "root_pose_layout": ROOT_POSE_LAYOUT.to_metadata(),
-            "frame_columns": {k: {"shape": list(s), "dtype": d} for k, (s, d) in frame_columns(spec, speed).items()},
+            "frame_columns": {k: {"shape": list(s), "dtype": d}
+                              for k, (s, d) in frame_columns(spec, speed, generator).items()},
             "episode_columns": episode_columns(speed, kinds), "reasons": list(REASONS)}
     if version >= 2:
         desc["speed_range"] = [float(v) for v in speed_range] if speed else None
     if kinds:
         desc["episode_kinds"] = list(EPISODE_KINDS)
+    if generator:
+        desc["stroke_generator_groups"] = int(generator)
     return desc
+
+
+def generator_groups_of(manifest: Mapping[str, Any]) -> int:
+    """The joint groups of the stroke generator a dataset's policy acted through (0: none)."""
+    return int(manifest["schema"].get("stroke_generator_groups", 0))
 
 
 def as_speed_range(value: Sequence[float] | None) -> Tuple[float, float] | None:
@@ -218,7 +239,8 @@ def file_sha256(path: Path) -> str:
     return sha256(Path(path).read_bytes())
 
 
-def read_shard(path: Path, spec: Any, speed: bool = False, kinds: bool = False) -> Dict[str, np.ndarray]:
+def read_shard(path: Path, spec: Any, speed: bool = False, kinds: bool = False,
+               generator: int = 0) -> Dict[str, np.ndarray]:
     """Every column of one shard, checked against the swimmer's schema (with the desired-speed columns
     when ``speed``, ``ep_kind`` when ``kinds``); DatasetError naming the file."""
     try:
@@ -228,15 +250,15 @@ def read_shard(path: Path, spec: Any, speed: bool = False, kinds: bool = False) 
         raise DatasetError(f"{path}: shard missing") from None
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
         raise DatasetError(f"{path}: not a readable shard (truncated or corrupt?): {e}") from None
-    check_columns(arrays, path, spec, speed, kinds)
+    check_columns(arrays, path, spec, speed, kinds, generator)
     return arrays
 
 
 def check_columns(arrays: Mapping[str, np.ndarray], path: Path, spec: Any, speed: bool = False,
-                  kinds: bool = False) -> None:
+                  kinds: bool = False, generator: int = 0) -> None:
     """DatasetError (naming ``path``) unless a shard's arrays hold every column of the schema."""
     frames = None
-    for name, (shape, dtype) in frame_columns(spec, speed).items():
+    for name, (shape, dtype) in frame_columns(spec, speed, generator).items():
         a = arrays.get(name)
         if a is None:
             raise DatasetError(f"{path}: no column {name!r} (another schema?)")
@@ -333,7 +355,8 @@ def load_dataset(folder: str | Path, swimmer: str | None = None, allow_incomplet
     spec = load_swimmer(name)
     speed_range = speed_range_of(m)
     kinds = "episode_kinds" in m["schema"]
-    if m["schema"] != schema_description(spec, speed_range, m["schema"]["version"], kinds):
+    generator = generator_groups_of(m)
+    if m["schema"] != schema_description(spec, speed_range, m["schema"]["version"], kinds, generator):
         raise DatasetError(f"{folder / MANIFEST}: its schema differs from {name}'s current one (swimmer config "
                            f"or swimkit changed since); regenerate the dataset")
     shards = m.get("shards", [])
@@ -347,8 +370,8 @@ def load_dataset(folder: str | Path, swimmer: str | None = None, allow_incomplet
             raise DatasetError(f"{p}: shard listed in the manifest is missing")
         if sha256(data) != sh["sha256"]:
             raise DatasetError(f"{p}: content differs from the manifest's hash (changed or truncated)")
-        parts.append(read_shard(p, spec, speed_range is not None, kinds))
-    frames = {k: np.concatenate([p[k] for p in parts]) for k in frame_columns(spec, speed_range is not None)}
+        parts.append(read_shard(p, spec, speed_range is not None, kinds, generator))
+    frames = {k: np.concatenate([p[k] for p in parts]) for k in frame_columns(spec, speed_range is not None, generator)}
     episodes = {k: np.concatenate([p[k] for p in parts]) for k in episode_columns(speed_range is not None, kinds)}
     if frames[STATE].shape[0] == 0:
         raise DatasetError(f"{folder}: the dataset has no kept frame")

@@ -35,13 +35,13 @@ swimkit.limit_blas_threads()  # before anything imports numpy
 from . import options  # noqa: E402
 from .config import HYDRO_MODELS, RunConfig, read_config  # noqa: E402
 from .options import ConfigError  # noqa: E402
-from swimkit.simulate.task import FACING_MEASURES, HEADING_MEASURES  # noqa: E402
+from swimkit.simulate.task import ACTION_SPACES, FACING_MEASURES, HEADING_MEASURES  # noqa: E402
 
 # option dest -> RunConfig field, PPOConfig field; the aids each --no-<aid> switches off
 _RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "clock_base", "action_smoothing",
                "speed_range", "speed_overshoot", "w_exploration", "w_energy",
                "energy_bound_scale", "energy_per_metre", "w_beat", "beat_gate", "w_heading", "heading_measure", "w_facing", "facing_exponent", "facing_measure",
-               "init_from", "out", "checkpoint_every")
+               "action_space", "generator_max_hz", "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
 AID_SWITCHES = ("curriculum", "slerp", "retry", "init_variation", "gait_priors")
 RUN_OPTION_DESTS = frozenset({"config", "set", "aid", *_RUN_FIELDS, *_PPO_FIELDS,
@@ -117,6 +117,11 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
                    help=f"what the facing term aligns with the goal: the body's heading, its travel (the 1-s "
                         f"mean velocity, paid at the requested pace), or the mean of the plain heading term and "
                         f"the travel term ({d.facing_measure})")
+    p.add_argument("--action-space", choices=ACTION_SPACES, default=S,
+                   help=f"what the policy acts on: joint targets, or a stroke generator's amplitude, frequency, "
+                        f"phase offset and bias per joint group (docs/gait.md, 'Stroke generator'; {d.action_space})")
+    p.add_argument("--generator-max-hz", type=float, default=S, metavar="HZ",
+                   help=f"with --action-space stroke_generator: its top frequency ({d.generator_max_hz})")
     p.add_argument("--init-from", default=S, metavar="POLICY",
                    help="start from a trained policy (run folder, checkpoint or gait_policy.pt) of the same "
                         "swimmer; inputs it lacks start at zero weight")

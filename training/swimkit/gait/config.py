@@ -49,6 +49,8 @@ class RunConfig:
     w_facing: float = 0.0            # pay each step facing the target, at any request (TaskSettings.w_facing)
     facing_exponent: float = 1.0     # the facing term's sharpness k (TaskSettings.facing_exponent)
     facing_measure: str = "heading"  # "heading", "travel" or "both" (TaskSettings.facing_measure)
+    action_space: str = "joints"     # "joints" or "stroke_generator": what the policy acts on (TaskSettings.action_space)
+    generator_max_hz: float = 2.0    # the stroke generator's top frequency, Hz (TaskSettings.generator_max_hz)
     init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)
     checkpoint_every: int = 5        # PPO updates between checkpoints
     out: str = "runs/gait"           # run folder
@@ -70,6 +72,11 @@ class RunConfig:
             if len(sr) != 2 or not 0.0 < sr[0] <= sr[1] < float("inf"):
                 raise ValueError(f"speed_range must be two speeds 0 < low <= high (m/s), got {self.speed_range}")
             self.speed_range = sr
+        from swimkit.simulate.task import ACTION_SPACES
+        if self.action_space not in ACTION_SPACES:
+            raise ValueError(f"action_space must be one of {ACTION_SPACES}, got {self.action_space!r}")
+        if not (0.0 < float(self.generator_max_hz) < float("inf")):
+            raise ValueError(f"generator_max_hz must be a frequency > 0 Hz, got {self.generator_max_hz}")
 
     @property
     def is_swim(self) -> bool:

@@ -106,10 +106,12 @@ def task_settings_for(run_config: Any):
                         speed_range=None if sr is None else (float(sr[0]), float(sr[1])),
                         energy_per_metre=bool(get("energy_per_metre", d.energy_per_metre)),
                         facing_measure=str(get("facing_measure", d.facing_measure)),
+                        action_space=str(get("action_space", d.action_space)),
                         heading_measure=str(get("heading_measure", d.heading_measure)),
                         **{k: float(get(k, getattr(d, k))) for k in ("speed_overshoot", "w_exploration", "w_energy",
                                                              "energy_bound_scale", "w_beat", "beat_gate", "clock_base",
-                                                             "w_heading", "w_facing", "facing_exponent")})
+                                                             "w_heading", "w_facing", "facing_exponent",
+                                                             "generator_max_hz")})
 
 
 class SwimDriver:
@@ -146,7 +148,9 @@ class SwimDriver:
         self.n_joints = lo.shape[0]
         self.obs_layout: L.Layout = vec_env.observation_layout
         self.q_layout = L.body_q_layout(self.n_joints)
-        M, c = gait_prior_expansion(self.spec) if aids.gait_priors else (None, None)
+        # A stroke generator's modulation is per joint group already (the gait priors tie its groups).
+        self.generator = getattr(vec_env, "stroke_generator", None)
+        M, c = gait_prior_expansion(self.spec) if aids.gait_priors and self.generator is None else (None, None)
         self.action_map = ActionMap(lo, hi, M, c)
         if aids.stage_steps <= 0:  # direct use without the CLI: a fixed default
             from dataclasses import replace
@@ -171,6 +175,8 @@ class SwimDriver:
     def mirror(self):
         """The left-right reflection of this task (``symmetry.Mirror``) for PPO's mirror loss."""
         from .symmetry import gait_mirror
+        if self.generator is not None:
+            raise ValueError("mirror_coef > 0: the mirror of a stroke generator's modulation is not defined")
         return gait_mirror(self.spec, self.obs_layout, self.action_map)
 
     def _episode_options(self, i: int) -> dict[str, Any]:

@@ -21,7 +21,7 @@ import numpy as np
 import torch
 import torch.nn as nn
 
-from swimkit.layouts import Layout
+from swimkit.layouts import STROKE_GENERATOR, Layout
 
 from .ppo import ActionMap, ActorCritic, PPOConfig, RunningMeanStd
 
@@ -121,6 +121,21 @@ class _GaitPolicyGraph(nn.Module):
         return self.policy(torch.cat([state, control], 1))
 
 
+class _StrokeGeneratorPolicyGraph(nn.Module):
+    """A stroke-generator policy: the observation is ``concat(state, control, recurrent_in)``, the last the
+    generator's state; the policy's modulation drives the generator, whose joint actions are the
+    contract's ``action`` and whose next state is ``recurrent_out``."""
+
+    def __init__(self, p: FrozenPolicy, generator: Any):
+        super().__init__()
+        self.policy = _DeterministicPolicy(p)
+        self.generator = generator.torch_module()
+
+    def forward(self, state: torch.Tensor, control: torch.Tensor, recurrent: torch.Tensor):
+        modulation = self.policy(torch.cat([state, control, recurrent], 1))
+        return self.generator(recurrent, modulation)
+
+
 def _run_config_dict(run_config: Any) -> dict[str, Any]:
     if run_config is None:
         return {}
@@ -147,7 +162,9 @@ def export_onnx(policy_or_learner: Any, path: str | Path, run_config: Any = None
     spec = load_swimmer(rc["swimmer"])
     clock_hz = float(rc.get("clock_hz", 0.0) or 0.0)
     speed_range = rc.get("speed_range")
-    obs = gait_observation_layout(spec, clock=clock_hz > 0, speed=speed_range is not None)
+    gen = run_generator(rc, spec)
+    obs = gait_observation_layout(spec, clock=clock_hz > 0, speed=speed_range is not None,
+                                  generator=0 if gen is None else gen.groups)
     if obs.total != p.obs_dim:
         raise ValueError(f"the policy observes {p.obs_dim} numbers, but {rc['swimmer']}'s gait observation "
                          f"(clock_hz={clock_hz}, speed_range={speed_range}) has {obs.total}: "
@@ -158,16 +175,38 @@ def export_onnx(policy_or_learner: Any, path: str | Path, run_config: Any = None
                                   hydro=str(rc.get("hydro") or ""), speed_range=speed_range,
                                   clock_base=float(rc.get("clock_base", 0.0) or 0.0))
     path = Path(path)
-    export_controller(_GaitPolicyGraph(p), str(path), meta, opset=OPSET)
+    graph: nn.Module = _GaitPolicyGraph(p)
+    if gen is not None:   # its state is the graph's recurrent state, from phase 0 (sin 0, cos 1)
+        meta[C.META_RECURRENT_LAYOUT] = gen.state_layout.to_metadata()
+        meta[C.META_RECURRENT_INIT] = C.times_format([0.0] * gen.groups + [1.0] * gen.groups)
+        meta[META_GENERATOR_MAX_HZ] = f"{gen.max_hz:.9g}"
+        graph = _StrokeGeneratorPolicyGraph(p, gen)
+    export_controller(graph, str(path), meta, opset=OPSET)
     res: dict[str, Any] = {"path": str(path), "opset": OPSET, "contract_version": C.CONTRACT_VERSION}
     if check:
-        res["max_abs_diff"] = check_onnx(p, path)
+        res["max_abs_diff"] = check_onnx(p, path, generator=gen)
     return res
 
 
-def check_onnx(p: FrozenPolicy, path: str | Path, n: int = 256, seed: int = 0) -> float:
+META_GENERATOR_MAX_HZ = "swimkit.stroke_generator_max_hz"   # informative: the graph holds the generator
+
+
+def run_generator(run_config: dict[str, Any], spec: Any) -> Any:
+    """The ``StrokeGenerator`` a run's policy acts through (None: it sets joint targets itself)."""
+    from swimkit.simulate.simulation import SimSettings
+    from swimkit.simulate.stroke_generator import StrokeGenerator
+
+    if str(run_config.get("action_space", "joints")) != "stroke_generator":
+        return None
+    return StrokeGenerator(spec, float(run_config.get("generator_max_hz", 2.0)), SimSettings().control_dt)
+
+
+def check_onnx(p: FrozenPolicy, path: str | Path, n: int = 256, seed: int = 0, generator: Any = None) -> float:
     """Max |onnxruntime - PyTorch| over ``n`` random observations around the normaliser's mean, split
-    into the file's state and control by the layouts it declares."""
+    into the file's state and control by the layouts it declares. With a stroke ``generator`` the
+    observations hold generator states of random phases (the file's ``recurrent_in``), and both outputs,
+    the joint actions and the next state, are compared with the torch policy's modulation put through the
+    numpy generator (``StrokeGenerator``: the task's own)."""
     import onnx
     import onnxruntime as ort
 
@@ -175,7 +214,8 @@ def check_onnx(p: FrozenPolicy, path: str | Path, n: int = 256, seed: int = 0) -
 
     meta = {m.key: m.value for m in onnx.load(str(path)).metadata_props}
     state, control = Layout.parse(meta[C.META_STATE_LAYOUT]), Layout.parse(meta[C.META_CONTROL_LAYOUT])
-    obs = state + control
+    recurrent = Layout.parse(meta.get(C.META_RECURRENT_LAYOUT, ""))
+    obs = state + control + (Layout.of((STROKE_GENERATOR, recurrent.total)) if generator is not None else Layout())
     if obs.total != p.obs_dim:
         raise ValueError(f"{path}: state + control hold {obs.total} numbers, the policy observes {p.obs_dim}")
     rng = np.random.default_rng(seed)
@@ -184,8 +224,17 @@ def check_onnx(p: FrozenPolicy, path: str | Path, n: int = 256, seed: int = 0) -
     feeds = {C.INPUT_STATE: state.pack({k: obs.get(x, k) for k in state.names}),
              C.INPUT_CONTROL: control.pack({k: obs.get(x, k) for k in control.names})}
     sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
-    y_ort = sess.run([C.OUTPUT_ACTION], feeds)[0]
-    y_pt = p.act(x)
+    if generator is None:
+        y_ort = sess.run([C.OUTPUT_ACTION], feeds)[0]
+        y_pt = p.act(x)
+    else:
+        phase = rng.uniform(-np.pi, np.pi, (n, generator.groups))
+        obs.set(x, STROKE_GENERATOR, generator.state(phase))
+        feeds[C.INPUT_RECURRENT] = obs.get(x, STROKE_GENERATOR).astype(np.float32)
+        y_ort = np.concatenate(sess.run([C.OUTPUT_ACTION, C.OUTPUT_RECURRENT], feeds), 1)
+        modulation = p.act(x)
+        y_pt = np.concatenate([generator.joint_actions(phase, modulation),
+                               generator.state(generator.advance(phase, modulation))], 1)
     diff = float(np.max(np.abs(y_ort - y_pt)))
     if diff > 1e-4:
         raise AssertionError(f"ONNX and PyTorch disagree: max |diff| = {diff}")

@@ -42,35 +42,7 @@ import numpy as np
 import torch
 
 from swimkit import layouts as L
-from swimkit.simulate.swimmer_config import rest_link_poses
-
-
-def limb_layout(spec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per joint of ``spec``: its place along its limb (0 at the body), the limb pair it belongs to
-    (0 the front pair, counted by the anchor's x at rest; -1 for a midline joint) and its side (+1 left,
-    -1 right, 0 midline). A limb starts at a joint anchored off the midline of a body link: the root, or a
-    link hung on the midline from it (a spine's rear half). Joints along the midline (a spine, a tail)
-    are midline joints, numbered along their chain; a limb's joints inherit its first joint's side and pair."""
-    n = len(spec.joints)
-    by_child = {j.child: i for i, j in enumerate(spec.joints)}
-    poses = dict(zip(spec.link_names, rest_link_poses(spec)))
-    depth, pair, side, first = np.zeros(n), -np.ones(n, int), np.zeros(n), -np.ones(n, int)
-    anchor_x = {}
-    for i, j in enumerate(spec.joints):              # depth-first, so a joint's parent link is placed already
-        up = by_child.get(j.parent)                  # the joint that attaches the parent link (None: the root)
-        if up is not None and first[up] >= 0:       # further along a limb
-            first[i], depth[i], side[i] = first[up], depth[up] + 1, side[up]
-        elif abs(j.anchor[1]) > 1e-9:               # a limb's first joint, off a body link's midline
-            x, _, th = poses[j.parent]
-            first[i], side[i] = i, np.sign(j.anchor[1])
-            anchor_x[i] = round(x + math.cos(th) * j.anchor[0] - math.sin(th) * j.anchor[1], 6)
-        else:                                        # on the midline
-            depth[i] = 0 if up is None else depth[up] + 1
-    fronts = sorted(set(anchor_x.values()), reverse=True)
-    for i in range(n):
-        if first[i] >= 0:
-            pair[i] = fronts.index(anchor_x[first[i]])
-    return depth, pair, side
+from swimkit.simulate.stroke_generator import limb_layout  # noqa: F401  (where the studies take it from)
 
 
 def stroke_actions(phase: np.ndarray, amp: np.ndarray, lag: np.ndarray, pair_lag: np.ndarray,
@@ -118,6 +90,9 @@ class StrokePrior:
     def __init__(self, spec: Any, obs_layout: L.Layout, speed_range: tuple[float, float],
                  settings: StrokeSettings = StrokeSettings()):
         settings.check()
+        if L.STROKE_GENERATOR in obs_layout:
+            raise ValueError("stroke prior: it prescribes joint targets; a stroke-generator run (--action-space "
+                             "stroke_generator) already strokes through its generator")
         for name in (L.GAIT_CLOCK, L.DESIRED_SPEED, L.TARGET_DIRECTION):
             if name not in obs_layout:
                 raise ValueError(f"stroke prior: the observation has no {name!r} slice "

@@ -107,6 +107,11 @@ def warm_start(learner: Any, source: str | Path, speed_range: Any = None) -> dic
     if spec is None:
         raise ConfigError(f"--init-from {source}: this run is not a swimmer's")
     src_spec = spec
+    src_space, dst_space = str(rc.get("action_space", "joints")), ("joints" if getattr(drv, "generator", None) is None
+                                                                   else "stroke_generator")
+    if src_space != dst_space:
+        raise ConfigError(f"--init-from {source}: a policy acting on {src_space!r}, this run's acts on {dst_space!r} "
+                          "(--action-space): their actions mean different things")
     src_ties = bool((rc.get("aids") or {}).get("gait_priors", True))
     if rc.get("swimmer") != drv.info.get("swimmer"):
         from swimkit.simulate.swimmer_config import SwimmerConfigError, load_swimmer

@@ -20,7 +20,7 @@ from swimkit.simulate.task import SwimTask, TaskSettings
 
 def _spaces(task: SwimTask):
     obs = spaces.Box(-np.inf, np.inf, shape=(task.obs_dim,), dtype=np.float32)
-    act = spaces.Box(0.0, 1.0, shape=(task.n_joints,), dtype=np.float32)
+    act = spaces.Box(0.0, 1.0, shape=(task.action_dim,), dtype=np.float32)   # joints, or a generator's modulation
     return obs, act
 
 
@@ -112,6 +112,11 @@ class SwimVecEnv(gym.vector.VectorEnv):
         self.single_observation_space, self.single_action_space = _spaces(self._task)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
+
+    @property
+    def stroke_generator(self):
+        """The task's ``StrokeGenerator`` (None: the policy sets joint targets)."""
+        return self._task.generator
 
     @property
     def speed_range(self) -> tuple[float, float] | None:

@@ -61,6 +61,12 @@ so a body that faces its goal while crabbing past it is not paid, nor one that t
 pace factor makes it the same at every request (the velocity term pays in m/s). ``"both"`` pays the mean
 of the plain heading term (k = 1: it pays turning toward the goal from the start of the turn) and the
 travel term with k (it pays the course once there): w_facing * (r_direction + travel term) / 2.
+Stroke generator (TaskSettings.action_space = "stroke_generator", not in the thesis): the action is a
+stroke generator's modulation, per joint group an amplitude, frequency, phase offset and bias in [0, 1]
+(``layouts.stroke_modulation_layout``); the generator (``stroke_generator.py``) turns it into the joints'
+actions above, which go on to the actuators as a direct action would. Its state, each group's phase as
+(sin, cos), is observed last (``stroke_generator``), restarts at 0 with every episode and travels with a
+body state (``body_state``'s ``generator_phase``), so a chained or retried episode keeps its beat.
 """
 from __future__ import annotations
 
@@ -70,11 +76,13 @@ import numpy as np
 
 from swimkit import layouts as L
 from swimkit.simulate.simulation import SimSettings, Simulation, SimulationBatch
+from swimkit.simulate.stroke_generator import DEFAULT_MAX_HZ, StrokeGenerator
 from swimkit.simulate.swimmer_config import SwimmerSpec, load_swimmer
 
 
 FACING_MEASURES = ("heading", "travel", "both")   # TaskSettings.facing_measure
 HEADING_MEASURES = ("alignment", "angle")         # TaskSettings.heading_measure
+ACTION_SPACES = ("joints", "stroke_generator")    # TaskSettings.action_space
 
 
 def direction_term(alignment):
@@ -113,6 +121,8 @@ class TaskSettings:
     w_facing: float = 0.0                # > 0: pay each step spent facing the target, at any requested speed
     facing_exponent: float = 1.0         # k >= 1: the facing term is w_facing * r_direction^k (sharper: a tighter hold)
     facing_measure: str = "heading"      # what the facing term aligns with the target: FACING_MEASURES
+    action_space: str = "joints"         # ACTION_SPACES: joint targets (the thesis) or a stroke generator's modulation
+    generator_max_hz: float = DEFAULT_MAX_HZ  # the stroke generator's top frequency (Hz)
 
 
 class SwimTask:
@@ -166,11 +176,18 @@ class SwimTask:
             raise ValueError("beat_gate gates the beat term by the direction term: it needs w_beat > 0")
         if self.task.w_beat > 0 and not self.task.clock_hz > 0:
             raise ValueError("w_beat pays for beating at the gait clock's phase: it needs clock_hz > 0")
+        if self.task.action_space not in ACTION_SPACES:
+            raise ValueError(f"action_space must be one of {ACTION_SPACES}, got {self.task.action_space!r}")
+        self.control_dt = self.sims[0].settings.control_dt
+        self.generator = (StrokeGenerator(self.spec, self.task.generator_max_hz, self.control_dt)
+                          if self.task.action_space == "stroke_generator" else None)
+        self.action_dim = n if self.generator is None else self.generator.action_dim
+        self.generator_phase = np.zeros((num_envs, 0 if self.generator is None else self.generator.groups))
         self.obs_layout = L.gait_observation_layout(self.spec, clock=self.task.clock_hz > 0,
-                                                    speed=self.speed_control)
+                                                    speed=self.speed_control,
+                                                    generator=0 if self.generator is None else self.generator.groups)
         self.obs_dim = self.obs_layout.total
         self.q_layout, self.v_layout = self.sims[0].q_layout, self.sims[0].v_layout
-        self.control_dt = self.sims[0].settings.control_dt
         self.lower = np.array(self.spec.joint_lower)
         self.upper = np.array(self.spec.joint_upper)
         torque = np.array([j.torque_limit for j in self.spec.joints])
@@ -234,7 +251,15 @@ class SwimTask:
         if self.task.clock_hz > 0:
             phase = self.gait_phase()
             parts[L.GAIT_CLOCK] = np.stack([np.sin(phase), np.cos(phase)], axis=1)
+        if self.generator is not None:
+            parts[L.STROKE_GENERATOR] = self.generator.state(self.generator_phase)
         return self.obs_layout.pack(parts).astype(np.float32)
+
+    def joint_command(self, action: np.ndarray) -> np.ndarray:
+        """The joints' actions in [0, 1] (N, n) that ``action`` asks for now: the action itself, or with the
+        stroke generator the joint actions its modulation gives at the current phases (nothing advances)."""
+        a = np.clip(np.asarray(action, dtype=float).reshape(self.num_envs, self.action_dim), 0.0, 1.0)
+        return a if self.generator is None else self.generator.joint_actions(self.generator_phase, a)
 
     def gait_phase(self) -> np.ndarray:
         """The gait clock's phase (rad, N) that the observation shows now."""
@@ -281,6 +306,8 @@ class SwimTask:
             if options.get("reset_fluid", True):
                 sim.clear_fluid()
             self.last_action[i] = state.get("last_action", np.full(n, 0.5))
+            if self.generator is not None:
+                self.generator_phase[i] = state.get("generator_phase", 0.0)
         else:
             heading = options.get("heading")
             heading = rng.uniform(-np.pi, np.pi) if heading is None else float(heading)
@@ -310,6 +337,8 @@ class SwimTask:
         self.steps[i] = 0
         self.clock_phase[i] = 0.0
         self.aid[i] = 0.0
+        if self.generator is not None and state is None:
+            self.generator_phase[i] = 0.0
 
     def check_speed(self, v) -> float:
         """A desired speed (m/s) as a float; ValueError when not finite and > 0 or without speed control."""
@@ -321,13 +350,19 @@ class SwimTask:
         return v
 
     def body_state(self, i: int) -> dict:
-        return {"q": self.q[i].copy(), "v": self.v[i].copy(), "last_action": self.last_action[i].copy()}
+        state = {"q": self.q[i].copy(), "v": self.v[i].copy(), "last_action": self.last_action[i].copy()}
+        if self.generator is not None:
+            state["generator_phase"] = self.generator_phase[i].copy()
+        return state
 
     def step(self, action: np.ndarray):
-        action = np.asarray(action, dtype=float).reshape(self.num_envs, self.n_joints)
+        action = np.asarray(action, dtype=float).reshape(self.num_envs, self.action_dim)
         if not np.all(np.isfinite(action)):
             raise ValueError("action contains NaN or Inf")
         action = np.clip(action, 0.0, 1.0)  # documented: out-of-range actions are clipped
+        if self.generator is not None:   # the modulation's joint actions now; the phases move on
+            action, self.generator_phase = (self.generator.joint_actions(self.generator_phase, action),
+                                            self.generator.advance(self.generator_phase, action))
         b = self.task.action_smoothing
         if b < 1.0:  # the control actually sent to the PD servos, and observed as "last action"
             action = self.last_action + b * (action - self.last_action)
