@@ -34,7 +34,7 @@ if(SWK_SANITIZE)
 endif()
 
 add_library(swimkit_runtime SHARED
-  src/api.cpp src/controller.cpp src/domain.cpp src/error.cpp src/metadata.cpp src/steering.cpp src/world.cpp)
+  src/api.cpp src/controller.cpp src/domain.cpp src/error.cpp src/metadata.cpp src/steering.cpp src/world.cpp src/lod.cpp)
 add_library(swimkit::runtime ALIAS swimkit_runtime)
 set_target_properties(swimkit_runtime PROPERTIES OUTPUT_NAME swimkit EXPORT_NAME runtime
                       VERSION ${PROJECT_VERSION} SOVERSION 0)

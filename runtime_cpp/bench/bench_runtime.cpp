@@ -3,14 +3,92 @@
 // with obstacle avoidance; p50/p99 step latency; memory per swimmer; bare ABI call cost; tail-beat
 // frequency and speed at several frame rates (frame_rate.h); the step time of body-aware steering beside
 // root-point steering (body_steering_cost). Prints one JSON object per line.
+// `swk_bench model --lod N` instead: level of detail (lod_step): N swimmers with LOD beside N and 1,000
+// without, body steering and projection on, stepped in turn in one run.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <vector>
 
 #include "bench_common.h"
 #include "frame_rate.h"
 
 using Clock = std::chrono::steady_clock;
+
+static double cpu_ms() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+// Worlds stepped in turn (so a change in the machine's load hits all alike): mean step ms of each, then
+// its mean CPU ms (the process's: what another process's load on the core does not add), and of the
+// first world its mean inference, steering and projection-integration ms.
+static std::vector<double> steps_interleaved(const std::vector<swk_world*>& w, int steps, float dt, double* parts) {
+  std::vector<double> ms(2 * w.size(), 0.0);
+  for (int i = 0; i < steps; i++)
+    for (size_t k0 = 0; k0 < w.size(); k0++) {
+      const size_t k = (k0 + i) % w.size();
+      auto s0 = Clock::now();
+      const double c0 = cpu_ms();
+      bench_check(swk_world_step(w[k], dt), "step");
+      ms[w.size() + k] += (cpu_ms() - c0) / steps;
+      ms[k] += std::chrono::duration<double, std::milli>(Clock::now() - s0).count() / steps;
+      if (k > 0) continue;
+      swk_world_stats st;
+      swk_world_get_stats(w[0], &st);
+      parts[0] += st.last_inference_ms / steps;
+      parts[1] += st.last_steering_ms / steps;
+      parts[2] += st.last_projection_ms / steps;
+    }
+  return ms;
+}
+
+// A spaced school of n (bench_world) seen from a camera at its first member's corner, with the default
+// bands: LOD's step time beside the same school at full rate and a 1,000-swimmer one at full rate.
+static void bench_lod(swk_controller* c, const char* model_name, int n) {
+  std::vector<swk_world*> w = {bench_world(c, n, 0, 1, 1), bench_world(c, n, 0, 1, 1), bench_world(c, 1000, 0, 1, 1)};
+  bench_check(swk_world_set_camera(w[0], 0.f, 0.f), "camera");
+  const float dt = 1.f / 30.f;
+  double parts[3] = {0, 0, 0};
+  steps_interleaved(w, 10, dt, parts);  // warm-up: every band's members have run
+  const int steps = 30;
+  parts[0] = parts[1] = parts[2] = 0.0;
+  std::vector<double> ms = steps_interleaved(w, steps, dt, parts);
+  swk_lod_band bands[SWK_MAX_LOD_BANDS];
+  size_t nb = 0;
+  bench_check(swk_world_get_lod_bands(w[0], bands, SWK_MAX_LOD_BANDS, &nb), "bands");
+  std::vector<swk_id> ids(n);
+  size_t got = 0;
+  bench_check(swk_world_get_ids(w[0], ids.data(), ids.size(), &got), "ids");
+  int by_div[SWK_MAX_LOD_DIVISOR + 1] = {0};
+  double runs = 0.0;  // controller runs per tick, as a share of the swimmers
+  for (swk_id id : ids) {
+    uint32_t d = 1;
+    bench_check(swk_swimmer_get_lod(w[0], id, &d), "lod");
+    by_div[d]++;
+    runs += 1.0 / d / n;
+  }
+  swk_world_stats st;
+  swk_world_get_stats(w[0], &st);
+  printf("{\"bench\": \"lod_step\", \"model\": \"%s\", \"school_size\": %d, \"steps\": %d, \"layout\": \"spaced\", "
+         "\"camera\": \"corner\", \"steps_per_s_lod\": %.1f, \"steps_per_s_full\": %.1f, \"steps_per_s_1000_full\": %.1f, "
+         "\"step_ms_lod\": %.3f, \"step_ms_full\": %.3f, \"step_ms_1000_full\": %.3f, \"speedup\": %.3f, "
+         "\"cpu_ms_lod\": %.3f, \"cpu_ms_full\": %.3f, \"cpu_ms_1000_full\": %.3f, "
+         "\"lod_inference_ms\": %.3f, \"lod_steering_ms\": %.3f, \"lod_projection_integration_ms\": %.3f, "
+         "\"controller_runs_share\": %.4f, \"swimmers_by_divisor\": {",
+         model_name, n, steps, 1000.0 / ms[0], 1000.0 / ms[1], 1000.0 / ms[2], ms[0], ms[1], ms[2], ms[1] / ms[0], ms[3], ms[4],
+         ms[5], parts[0],
+         parts[1], parts[2], runs);
+  const char* sep = "";
+  for (int d = 1; d <= SWK_MAX_LOD_DIVISOR; d++)
+    if (by_div[d]) printf("%s\"%d\": %d", sep, d, by_div[d]), sep = ", ";
+  printf("}, \"bands\": [");
+  for (size_t b = 0; b < nb; b++) printf("%s[%g, %u]", b ? ", " : "", bands[b].distance, bands[b].divisor);
+  printf("], \"projected_states\": %llu, \"intra_op_threads\": 1}\n", (unsigned long long)st.projected_states);
+  fflush(stdout);
+  for (swk_world* x : w) swk_world_release(x);
+}
 
 int main(int argc, char** argv) {
   if (argc < 2) {
@@ -24,6 +102,11 @@ int main(int argc, char** argv) {
   swk_controller_get_info(c, &info);
   const char* slash = strrchr(argv[1], '/');
   const char* model_name = slash ? slash + 1 : argv[1];
+  if (argc == 4 && strcmp(argv[2], "--lod") == 0) {
+    bench_lod(c, model_name, atoi(argv[3]));
+    swk_controller_release(c);
+    return 0;
+  }
   std::vector<int> sizes = {1, 10, 100, 1000, 5000};
   if (argc > 2) {
     sizes.clear();

@@ -473,6 +473,53 @@ swk_status swk_world_step(swk_world* w, float dt) {
   });
 }
 
+swk_status swk_world_set_camera(swk_world* w, float x, float y) {
+  return guard([&] {
+    need_world(w);
+    need_position(x, "x");
+    need_position(y, "y");
+    w->camera = true;
+    w->camera_x = x;
+    w->camera_y = y;
+  });
+}
+
+swk_status swk_world_set_lod_bands(swk_world* w, const swk_lod_band* bands, size_t count) {
+  return guard([&] {
+    need_world(w);
+    if (count > SWK_MAX_LOD_BANDS) fail(SWK_INVALID_ARGUMENT, "at most SWK_MAX_LOD_BANDS (4) bands");
+    if (count > 0) need(bands, "bands");
+    for (size_t k = 0; k < count; k++) {
+      const std::string name = "bands[" + std::to_string(k) + "]";
+      need_finite(bands[k].distance, (name + ".distance").c_str());
+      if (!(bands[k].distance > 0.f && bands[k].distance <= SWK_MAX_LOD_DISTANCE))
+        fail(SWK_INVALID_ARGUMENT, name + ".distance must be in (0, SWK_MAX_LOD_DISTANCE = 1e7] m");
+      if (bands[k].divisor < 2 || bands[k].divisor > SWK_MAX_LOD_DIVISOR)
+        fail(SWK_INVALID_ARGUMENT, name + ".divisor must be in [2, SWK_MAX_LOD_DIVISOR = 8]");
+      if (k > 0 && !(bands[k].distance > bands[k - 1].distance && bands[k].divisor > bands[k - 1].divisor))
+        fail(SWK_INVALID_ARGUMENT, name + ": distances and divisors must each increase from band to band");
+    }
+    std::copy(bands, bands + count, w->lod_bands);
+    w->lod_band_count = (int)count;
+  });
+}
+
+swk_status swk_world_get_lod_bands(const swk_world* w, swk_lod_band* out, size_t capacity, size_t* count) {
+  return guard([&] {
+    need_world(w);
+    write_out(out, capacity, count, w->lod_bands, (size_t)w->lod_band_count);
+  });
+}
+
+swk_status swk_swimmer_get_lod(const swk_world* w, swk_id id, uint32_t* divisor) {
+  return guard([&] {
+    need_world(w);
+    need(divisor, "divisor");
+    const Slot& s = world_slot(w, id);
+    *divisor = w->groups[s.group].lod_div[s.index];
+  });
+}
+
 swk_status swk_world_get_stats(const swk_world* w, swk_world_stats* out) {
   return guard([&] {
     need_world(w);

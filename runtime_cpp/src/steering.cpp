@@ -505,7 +505,7 @@ void route_trajectory(float px, float py, float heading, const float* route, int
 // their bounding discs, separation reads the gaps between bodies.
 static void steering_bodies(const swk_school_params& prm, const float* vel, int n, const SteerTarget& target,
                             const Circle* circles, int ncircles, const HalfPlane* planes, int nplanes, SteerScratch* s,
-                            float* out, const Bodies& b, const swk_body_steering& bp) {
+                            float* out, const Bodies& b, const swk_body_steering& bp, const uint8_t* active) {
   const float R = prm.neighbor_radius, R2 = R * R, S = prm.separation_radius, tau = bp.lookahead;
   // Cells wide enough that any two bodies within S of each other (now or predicted) are in
   // neighbouring cells: the widest disc twice, S, and what both may close in the look-ahead.
@@ -613,11 +613,12 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
   s->near_n = n;
   const uint32_t mask = grid_build(pos, n, inv, s);
   for (int i = 0; i < n; i++) {
+    if (active && !active[i]) continue;  // its pairs with steered members are visited from them
     const float px = pos[2 * i], py = pos[2 * i + 1], vx = vel[2 * i], vy = vel[2 * i + 1];
     const float ri = b.disc[3 * i + 2], si = s->speed[i];
     grid_visit(s, mask, cell_of(px, inv), cell_of(py, inv), [&](uint32_t q) {
       const int j = (int)q;
-      if (j <= i) return;  // each pair once
+      if (j == i || (j < i && (!active || active[j]))) return;  // each pair once
       const float dx = pos[2 * j] - px, dy = pos[2 * j + 1] - py;
       const float d2 = dx * dx + dy * dy;
       if (d2 <= R2) {  // a NaN neighbour is never counted
@@ -653,6 +654,7 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     });
   }
   for (int i = 0; i < n; i++) {
+    if (active && !active[i]) continue;
     const float vx = vel[2 * i], vy = vel[2 * i + 1];
     const float* fr = &b.frame[4 * i];
     const float* a = acc + ACC * (size_t)i;
@@ -720,16 +722,18 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
 
 void steering_compute(const swk_school_params& prm, const float* pos, const float* vel, int n,
                       const SteerTarget& target, const Circle* circles, int ncircles, const HalfPlane* planes,
-                      int nplanes, SteerScratch* s, float* out, const Bodies* bodies, const swk_body_steering* body) {
+                      int nplanes, SteerScratch* s, float* out, const Bodies* bodies, const swk_body_steering* body,
+                      const uint8_t* active) {
   if (n <= 0) return;
   if (bodies && body && body->enabled && bodies->n == n) {
-    steering_bodies(prm, vel, n, target, circles, ncircles, planes, nplanes, s, out, *bodies, *body);
+    steering_bodies(prm, vel, n, target, circles, ncircles, planes, nplanes, s, out, *bodies, *body, active);
     return;
   }
   const float R = prm.neighbor_radius, R2 = R * R, inv = 1.f / R;
   const float S2 = prm.separation_radius * prm.separation_radius;
   const uint32_t mask = grid_build(pos, n, inv, s);
   for (int i = 0; i < n; i++) {
+    if (active && !active[i]) continue;
     const float px = pos[2 * i], py = pos[2 * i + 1], vx = vel[2 * i], vy = vel[2 * i + 1];
     const int32_t cx = cell_of(px, inv), cy = cell_of(py, inv);
     float sepx = 0, sepy = 0, alx = 0, aly = 0, cox = 0, coy = 0, crowd = 0;

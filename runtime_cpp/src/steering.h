@@ -114,10 +114,11 @@ ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const Ha
 
 // pos, vel: [n][2] world positions and velocities of the members; out: [n][2] desired velocities.
 // bodies (with body steering on, swk_body_steering): the members' bodies, in the same order; null steers
-// by the root points.
+// by the root points. active (level of detail): [n] the members steered this tick, null for all; the
+// others' desired velocities are left as they were, and pairs of two of them are not measured.
 void steering_compute(const swk_school_params& prm, const float* pos, const float* vel, int n,
                       const SteerTarget& target, const Circle* circles, int ncircles, const HalfPlane* planes,
                       int nplanes, SteerScratch* scratch, float* out, const Bodies* bodies = nullptr,
-                      const swk_body_steering* body = nullptr);
+                      const swk_body_steering* body = nullptr, const uint8_t* active = nullptr);
 
 }  // namespace swk

@@ -63,9 +63,17 @@ static Group& group_for(swk_world* w, swk_controller* c) {
   for (float t : sp.past_times) oldest = std::min(oldest, t);
   g.H = sp.past_times.empty() ? 0 : (int)std::ceil(-oldest * sp.control_rate_hz) + 1;
   g.body_length = body_rest_length(sp);
+  g.ring = gait_ring_ticks(g.tick_s);
   controller_retain(c);
   w->groups.push_back(std::move(g));
   return w->groups.back();
+}
+
+// Room for `rows` rows of `width`, growing by doubling (an exact reserve per add would copy every
+// array on every add).
+template <class T>
+static void row_reserve(std::vector<T>& v, size_t rows, size_t width) {
+  if (v.capacity() < rows * width) v.reserve(std::max(rows * width, 2 * v.capacity()));
 }
 
 template <class T>
@@ -103,18 +111,20 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   }
   // Reserve first: after this no push can throw halfway and leave the rows of different widths.
   const size_t n = g.ids.size();
-  g.ids.reserve(n + 1);
-  g.pose.reserve(n + 1);
-  g.prev_pose.reserve(n + 1);
-  g.controls.reserve(n + 1);
-  g.domain_hint.reserve(n + 1);
-  for (auto* v : {&g.state, &g.next_state}) v->reserve((n + 1) * g.S);
-  for (auto* v : {&g.recurrent, &g.recurrent_out}) v->reserve((n + 1) * g.R);
-  g.control.reserve((n + 1) * g.C);
-  g.trajectory.reserve((n + 1) * g.T);
-  g.desired.reserve((n + 1) * 2);
-  g.history.reserve((n + 1) * g.H * 4);
-  g.prev_joints.reserve((n + 1) * g.J);
+  row_reserve(g.ids, n + 1, 1);
+  row_reserve(g.pose, n + 1, 1);
+  row_reserve(g.prev_pose, n + 1, 1);
+  row_reserve(g.controls, n + 1, 1);
+  row_reserve(g.domain_hint, n + 1, 1);
+  for (auto* v : {&g.state, &g.next_state}) row_reserve(*v, n + 1, g.S);
+  for (auto* v : {&g.recurrent, &g.recurrent_out}) row_reserve(*v, n + 1, g.R);
+  row_reserve(g.control, n + 1, g.C);
+  row_reserve(g.trajectory, n + 1, g.T);
+  row_reserve(g.desired, n + 1, 2);
+  row_reserve(g.history, n + 1, g.H * 4);
+  row_reserve(g.prev_joints, n + 1, g.J);
+  for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched}) row_reserve(*v, n + 1, 1);
+  row_reserve(g.gait_ring, n + 1, g.ring * g.S);
 
   Slot& s = w->slots[slot];
   s.group = (int)(&g - w->groups.data());
@@ -151,6 +161,12 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
     row_push(g.history, h, 4);
   }
   g.domain_hint.push_back(0);
+  g.lod_div.push_back(1);
+  g.lod_active.push_back(1);
+  g.gait_lag.push_back(0);
+  g.gait_matched.push_back(0);
+  g.gait_ring.insert(g.gait_ring.end(), (size_t)g.ring * g.S, 0.f);
+  gait_init(g, n, init.data());
   return id;
 }
 
@@ -173,6 +189,8 @@ void world_remove_swimmer(swk_world* w, swk_id id) {
   row_swap_remove(g.desired, i, last, 2);
   row_swap_remove(g.history, i, last, g.H * 4);
   row_swap_remove(g.prev_joints, i, last, g.J);
+  row_swap_remove(g.gait_ring, i, last, g.ring * g.S);
+  for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched}) row_swap_remove(*v, i, last, 1);
   if (i != last) {
     g.ids[i] = g.ids[last];
     g.pose[i] = g.pose[last];
@@ -247,13 +265,23 @@ static bool path_target(const std::vector<float>& path, int* next, bool loop, fl
   return wrapped;
 }
 
-static void steer_schools(swk_world* w) {
+// Steers the schools' members whose controllers tick in round r (all of them without level of detail).
+static void steer_schools(swk_world* w, int r) {
   for (School& sc : w->schools) {
     if (!sc.alive || sc.members.empty()) continue;
     const int n = (int)sc.members.size();
     sc.pos.resize(2 * n);
     sc.vel.resize(2 * n);
     sc.out.resize(2 * n);
+    sc.active.resize(n);
+    int steered = 0;
+    for (int i = 0; i < n; i++) {
+      const Slot& s = w->slots[id_slot(sc.members[i])];
+      const Group& g = w->groups[s.group];
+      sc.active[i] = g.ticks_due > r && g.lod_active[s.index];
+      steered += sc.active[i];
+    }
+    if (steered == 0) continue;
     float cx = 0, cy = 0;
     const bool bodies = sc.body.enabled != 0;
     // The bodies contact resolution left after the last tick are where the members stand; otherwise
@@ -284,8 +312,9 @@ static void steer_schools(swk_world* w) {
     sc.near_valid = bodies;  // the steering lists the pairs close enough to touch after this tick
     steering_compute(sc.params, sc.pos.data(), sc.vel.data(), n, target, w->circles.data(), (int)w->circles.size(),
                      w->planes.data(), (int)w->planes.size(), &sc.scratch, sc.out.data(), bodies ? &sc.bodies : nullptr,
-                     &sc.body);
+                     &sc.body, steered < n ? sc.active.data() : nullptr);
     for (int i = 0; i < n; i++) {
+      if (!sc.active[i]) continue;
       const Slot& s = w->slots[id_slot(sc.members[i])];
       Group& g = w->groups[s.group];
       float* d = &g.desired[2 * s.index];
@@ -351,7 +380,9 @@ static void resolve_contacts(swk_world* w) {
 
 // A single swimmer's desired world velocity: its direction, goal or path waypoint, with arrival at the
 // final point (idle: no turning, zero speed) and obstacle avoidance.
-static void desired_velocity(swk_world* w, Group& g, size_t i) {
+// steer false (a row between its controller ticks): only the goal's distance and arrival, and the path's
+// waypoints, with their events.
+static void desired_velocity(swk_world* w, Group& g, size_t i, bool steer = true) {
   const swk_pose2& p = g.pose[i];
   SwimmerControl& c = g.controls[i];
   float* out = &g.desired[2 * i];
@@ -392,6 +423,7 @@ static void desired_velocity(swk_world* w, Group& g, size_t i) {
       speed *= std::min(1.f, d / 0.5f);
     }
   }
+  if (!steer) return;
   const float m = std::sqrt(dx * dx + dy * dy);
   if (m < 1e-6f) {
     dx = std::cos(p.heading);
@@ -521,8 +553,49 @@ static void settle(const ControllerSpec& sp, const float* old_state, float* ns, 
   }
 }
 
+// The rows running their controller this tick, gathered into dense arrays (all rows: in place), one
+// batched inference, and the outputs scattered back.
+static void group_infer(Group& g) {
+  const int n = (int)g.ids.size(), m = g.active;
+  if (m == n) {
+    controller_run(g.ctrl, &g.binding, n, g.state.data(), g.control.data(), g.R ? g.recurrent.data() : nullptr,
+                   g.next_state.data(), g.R ? g.recurrent_out.data() : nullptr, g.T ? g.trajectory.data() : nullptr);
+    return;
+  }
+  g.lod_rows.clear();
+  for (int i = 0; i < n; i++)
+    if (g.lod_active[i]) g.lod_rows.push_back(i);
+  g.c_state.resize((size_t)m * g.S);
+  g.c_next.resize((size_t)m * g.S);
+  g.c_control.resize((size_t)m * g.C);
+  g.c_recurrent.resize((size_t)m * g.R);
+  g.c_recurrent_out.resize((size_t)m * g.R);
+  g.c_trajectory.resize((size_t)m * g.T);
+  auto move = [](std::vector<float>& from, std::vector<float>& to, int width, int row, int dense, bool gather) {
+    float* a = &from[(size_t)row * width];
+    float* b = &to[(size_t)dense * width];
+    if (gather) std::memcpy(b, a, width * sizeof(float));
+    else std::memcpy(a, b, width * sizeof(float));
+  };
+  for (int k = 0; k < m; k++) {
+    const int i = g.lod_rows[k];
+    move(g.state, g.c_state, g.S, i, k, true);
+    move(g.control, g.c_control, g.C, i, k, true);
+    if (g.R) move(g.recurrent, g.c_recurrent, g.R, i, k, true);
+  }
+  controller_run(g.ctrl, &g.lod_binding, m, g.c_state.data(), g.c_control.data(), g.R ? g.c_recurrent.data() : nullptr,
+                 g.c_next.data(), g.R ? g.c_recurrent_out.data() : nullptr, g.T ? g.c_trajectory.data() : nullptr);
+  for (int k = 0; k < m; k++) {
+    const int i = g.lod_rows[k];
+    move(g.next_state, g.c_next, g.S, i, k, false);
+    if (g.R) move(g.recurrent_out, g.c_recurrent_out, g.R, i, k, false);
+    if (g.T) move(g.trajectory, g.c_trajectory, g.T, i, k, false);
+  }
+}
+
 // One control tick of one group: controls, one batched inference, then per swimmer reset / projection
-// / glide / joint limits / bounds / integration.
+// / glide / joint limits / bounds / integration. Rows between their controller ticks (level of
+// detail) play on from their own recent past instead (gait_continue) and keep their recurrent state.
 static void group_tick(swk_world* w, Group& g, double* steer_ms, double* infer_ms, double* proj_ms) {
   const int n = (int)g.ids.size();
   if (n == 0) return;
@@ -532,13 +605,13 @@ static void group_tick(swk_world* w, Group& g, double* steer_ms, double* infer_m
     std::memcpy(&g.prev_joints[(size_t)i * g.J], &g.state[(size_t)i * g.S + sp.s_joint_angles], g.J * sizeof(float));
   auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < n; i++) {
-    if (g.controls[i].mode != CONTROL_SCHOOL) desired_velocity(w, g, i);
-    control_build(g, i, &g.control[(size_t)i * g.C]);
+    const bool run = g.lod_active[i] != 0;
+    if (g.controls[i].mode != CONTROL_SCHOOL) desired_velocity(w, g, i, run);
+    if (run) control_build(g, i, &g.control[(size_t)i * g.C]);
   }
   *steer_ms += ms_since(t0);
   t0 = std::chrono::steady_clock::now();
-  controller_run(g.ctrl, &g.binding, n, g.state.data(), g.control.data(), g.R ? g.recurrent.data() : nullptr,
-                 g.next_state.data(), g.R ? g.recurrent_out.data() : nullptr, g.T ? g.trajectory.data() : nullptr);
+  if (g.active > 0) group_infer(g);
   *infer_ms += ms_since(t0);
   t0 = std::chrono::steady_clock::now();
   const bool project = w->projection && g.ctrl->has_domain;
@@ -549,11 +622,24 @@ static void group_tick(swk_world* w, Group& g, double* steer_ms, double* infer_m
     float* nr = g.R ? &g.recurrent_out[(size_t)i * g.R] : nullptr;
     float* tr = g.T ? &g.trajectory[(size_t)i * g.T] : nullptr;
     const bool idle = ctl.arrived && ctl.mode != CONTROL_SCHOOL;
-    ctl.projected = false;
+    const bool run = g.lod_active[i] != 0;
+    bool reset = false;
+    if (!run) {
+      // Between its controller ticks: an idle row settles as on them, another plays on from its past.
+      if (idle) {
+        std::memcpy(ns, &g.state[(size_t)i * g.S], g.S * sizeof(float));
+        settle(sp, &g.state[(size_t)i * g.S], ns, g.J, g.tick_s, !speed_input);
+      } else {
+        gait_continue(g, i);
+      }
+      if (nr) std::memcpy(nr, &g.recurrent[(size_t)i * g.R], g.R * sizeof(float));
+    } else {
+      ctl.projected = false;
+    }
     // A NaN or a runaway value never reaches the pose: reset this swimmer's state, keep everyone else's.
-    const bool nonfinite = !row_ok(ns, g.S, INFINITY) || (nr && !row_ok(nr, g.R, INFINITY)) ||
-                           (tr && !row_ok(tr, g.T, INFINITY));
-    const bool beyond = !nonfinite && (!row_ok(ns, g.S, SWK_STATE_LIMIT) || (tr && !row_ok(tr, g.T, SWK_STATE_LIMIT)));
+    const bool nonfinite = run && (!row_ok(ns, g.S, INFINITY) || (nr && !row_ok(nr, g.R, INFINITY)) ||
+                                   (tr && !row_ok(tr, g.T, INFINITY)));
+    const bool beyond = run && !nonfinite && (!row_ok(ns, g.S, SWK_STATE_LIMIT) || (tr && !row_ok(tr, g.T, SWK_STATE_LIMIT)));
     if (nonfinite || beyond) {
       state_reset(g.ctrl, ns, g.S);
       if (nr) std::memcpy(nr, sp.recurrent_init.data(), g.R * sizeof(float));
@@ -561,7 +647,8 @@ static void group_tick(swk_world* w, Group& g, double* steer_ms, double* infer_m
       if (nonfinite) w->stats.nonfinite_resets++;
       else w->stats.bound_resets++;
       event_push(w, g.ids[i], SWK_EVENT_RESET);
-    } else {
+      reset = true;
+    } else if (run) {
       if (project && !(idle && !speed_input)) {
         float moved = domain_project(g.ctrl->domain, ns, &g.domain_hint[i], w->project_scratch.data());
         if (moved > 0.f) {
@@ -589,10 +676,14 @@ static void group_tick(swk_world* w, Group& g, double* steer_ms, double* infer_m
       state_reset(g.ctrl, ns, g.S);
       w->stats.bound_resets++;
       event_push(w, g.ids[i], SWK_EVENT_RESET);
+      reset = true;
     }
+    if (reset) gait_init(g, i, ns);
   }
   std::memcpy(g.state.data(), g.next_state.data(), (size_t)n * g.S * sizeof(float));
   if (g.R) std::memcpy(g.recurrent.data(), g.recurrent_out.data(), (size_t)n * g.R * sizeof(float));
+  g.gait_head = (g.gait_head + 1) % g.ring;
+  for (int i = 0; i < n; i++) gait_observe(g, i, g.lod_active[i] != 0);
   if (g.H) {
     g.history_head = (g.history_head + 1) % g.H;
     for (int i = 0; i < n; i++) {
@@ -638,7 +729,9 @@ void world_step(swk_world* w, float dt) {
   for (int r = 0; r < rounds; r++) {
     w->tick_in_step = (uint32_t)r;
     auto s0 = std::chrono::steady_clock::now();
-    steer_schools(w);
+    for (Group& g : w->groups)
+      if (g.ticks_due > r) lod_assign(w, g);
+    steer_schools(w, r);
     steer_ms += ms_since(s0);
     for (Group& g : w->groups)
       if (g.ticks_due > r) group_tick(w, g, &steer_ms, &infer_ms, &proj_ms);

@@ -44,6 +44,19 @@ struct Group {
   int J = 0;                          // joints
   float body_length = 0.f;            // the controller's body at rest, m (body-aware steering)
   Bodies solo;                        // scratch: one single swimmer's body for its obstacle avoidance
+  // Level of detail (lod.cpp): per row its tick divisor, whether it runs its controller this tick, the
+  // lag it plays back from between controller ticks (and whether it is matched since its controller
+  // last ran), and its last `ring` states ([count][ring][S],
+  // newest at gait_head).
+  std::vector<uint8_t> lod_div, lod_active, gait_lag, gait_matched;
+  std::vector<float> gait_ring;
+  int ring = 0, gait_head = 0;
+  uint32_t lod_tick = 0;              // the group's ticks, for the bands' schedules
+  int active = 0;                     // rows running their controller this tick
+  // Scratch: the running rows gathered for one dense inference when not all run.
+  std::vector<int> lod_rows;
+  std::vector<float> c_state, c_control, c_recurrent, c_next, c_recurrent_out, c_trajectory;
+  InferenceBinding lod_binding;
   int history_head = 0;          // ring index of the newest history entry, shared by the group
   double tick_s = 0.0;           // 1 / control_rate_hz
   double ahead_s = 0.0;          // simulated time beyond the time the steps reached, in [0, tick_s)
@@ -69,6 +82,7 @@ struct School {
   bool loop = false;
   // Gather buffers for steering (positions, velocities, desired velocities): sized with the school.
   std::vector<float> pos, vel, out;
+  std::vector<uint8_t> active;  // [members] steered this tick (level of detail), when not all are
   Bodies bodies;
   bool bodies_fresh = false;  // `bodies` are the members' as they stand (contact resolution left them so)
   bool near_valid = false;    // scratch.near lists this tick's close pairs (the steering ran with bodies)
@@ -96,6 +110,10 @@ struct swk_world {
   std::vector<swk::HalfPlane> planes;
   std::vector<float> project_scratch;
   bool projection = true, interpolation = true;
+  bool camera = false;             // level of detail: on once a camera is set (and bands exist)
+  float camera_x = 0.f, camera_y = 0.f;
+  swk_lod_band lod_bands[SWK_MAX_LOD_BANDS] = {{20.f, 2u}, {40.f, 4u}, {80.f, 8u}};
+  int lod_band_count = 3;
   std::vector<swk_event> events;   // raised by the last step
   uint32_t tick_in_step = 0;
   swk_world_stats stats{};
@@ -139,6 +157,20 @@ void world_release(swk_world* w);
 void world_step(swk_world* w, float dt);
 void world_obstacles_changed(swk_world* w);
 void school_remove_member(swk_world* w, swk_id school, swk_id swimmer);
+
+// Level of detail (lod.cpp). Marks the rows of g that run their controller this tick (lod_active,
+// g.active of them; every row without LOD) and their divisors, advancing the group's schedule.
+void lod_assign(const swk_world* w, Group& g);
+// Row i's state one tick on without its controller (into next_state): on the first such tick, the state
+// of its own last GAIT_RING_S most like its present one is found (its gait_lag); it then plays on from
+// there, one ring entry a tick, until its controller runs again.
+void gait_continue(Group& g, size_t i);
+// After a tick: row i's state into its ring (at gait_head); `ran`: its controller ran (matches anew).
+void gait_observe(Group& g, size_t i, bool ran);
+// Row i's gait from a state (a new swimmer's, or a reset one's): the ring filled with it.
+void gait_init(Group& g, size_t i, const float* state);
+// The ring's length for a controller's tick.
+int gait_ring_ticks(double tick_s);
 
 // Interpolated read-backs of swimmer `i` of group g (the last tick when interpolation is off).
 float group_alpha(const swk_world* w, const Group& g);

@@ -76,6 +76,9 @@ extern "C" {
 #define SWK_MIN_DISTANCE 1.0e-3f          /* m, avoidance distances and neighbor_radius are greater */
 #define SWK_MIN_DIRECTION_LENGTH 1.0e-6f  /* direction vectors and half-plane normals at least this long */
 #define SWK_MAX_LOOKAHEAD 10.0f           /* s, swk_body_steering.lookahead in [0, this] */
+#define SWK_MAX_LOD_BANDS 4               /* bands in swk_world_set_lod_bands (0..this) */
+#define SWK_MAX_LOD_DIVISOR 8             /* a band's tick divisor in [2, this] */
+#define SWK_MAX_LOD_DISTANCE 1.0e7f       /* m, a band's distance in (0, this] */
 
 typedef uint64_t swk_id;            /* 0 is never a valid id */
 
@@ -219,6 +222,26 @@ typedef struct swk_world_stats {
   uint64_t events_dropped;               /* events beyond SWK_MAX_EVENTS in one step */
 } swk_world_stats;
 
+/* Level of detail (swk_world_set_camera, swk_world_set_lod_bands): a swimmer at least `distance` m
+ * from the camera runs its controller (steering, inference, projection) on every `divisor`-th control
+ * tick only, the band's members spread evenly over the ticks; the farthest band it reaches applies.
+ * Between its controller ticks it plays on from its own recent past: the state of its last 1.5 s most
+ * like its present one is found, and the states that followed it are taken one a tick (root, joints,
+ * velocities), so read-backs change every tick and are interpolated as without LOD. Events keep their
+ * ticks: arrival, path and loop events are checked on every tick; projection and reset events come on
+ * controller ticks. A school member is steered on its own controller ticks, by its neighbours as they
+ * stand then; contact resolution looks at every pair with a member on its controller tick. A swimmer
+ * that comes nearer than its band runs at its new rate from that tick; one that goes farther changes
+ * at its next controller tick. Nearer than the first band (and everywhere while no camera is set or
+ * with no bands): every tick. Each swimmer keeps 1.5 s of its states for this. Pose error against full
+ * rate: docs/runtime.md. */
+typedef struct swk_lod_band {
+  float distance;                        /* m, in (0, SWK_MAX_LOD_DISTANCE], increasing from band to band */
+  uint32_t divisor;                      /* in [2, SWK_MAX_LOD_DIVISOR], increasing from band to band */
+} swk_lod_band;
+/* A world starts without a camera, and with the bands {20 m, 2}, {40 m, 4}, {80 m, 8}
+   (swk_world_get_lod_bands reads them). */
+
 /* Per-swimmer flags (swk_swimmer_status.flags). */
 enum {
   SWK_STATUS_ARRIVED = 1,                /* within the arrival radius of its goal (or its path's last point) */
@@ -308,6 +331,16 @@ SWK_EXPORT swk_status swk_world_set_interpolation(swk_world* world, int32_t enab
  * (none, one or several; at most SWK_MAX_TICKS_PER_STEP, the rest of a hitch is dropped and counted).
  * A tick: steering, one batched inference per controller, projection, bounds, integration. */
 SWK_EXPORT swk_status swk_world_step(swk_world* world, float dt);
+/* Level of detail (swk_lod_band). The camera's (x, y) within SWK_POSITION_LIMIT; setting it turns LOD
+ * on, from the next step. */
+SWK_EXPORT swk_status swk_world_set_camera(swk_world* world, float x, float y);
+/* count in [0, SWK_MAX_LOD_BANDS] bands (copied; bands may be NULL when count is 0): distances and
+ * divisors each strictly increasing. 0 bands: every swimmer runs every tick. */
+SWK_EXPORT swk_status swk_world_set_lod_bands(swk_world* world, const swk_lod_band* bands, size_t count);
+SWK_EXPORT swk_status swk_world_get_lod_bands(const swk_world* world, swk_lod_band* out, size_t capacity,
+                                              size_t* count);
+/* The tick divisor a swimmer runs at now: 1 is every tick. */
+SWK_EXPORT swk_status swk_swimmer_get_lod(const swk_world* world, swk_id swimmer, uint32_t* divisor);
 SWK_EXPORT swk_status swk_world_get_stats(const swk_world* world, swk_world_stats* out);
 SWK_EXPORT swk_status swk_world_get_contact_stats(const swk_world* world, swk_contact_stats* out);
 /* Events raised by the last swk_world_step, in order (size query as above). */

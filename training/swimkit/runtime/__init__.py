@@ -224,6 +224,24 @@ class World:
     def set_interpolation(self, enabled: bool) -> None:
         _check(self._lib.swk_world_set_interpolation(self._h, 1 if enabled else 0))
 
+    def set_camera(self, x: float, y: float) -> None:
+        """Turns level of detail on: swimmers far from (x, y) run their controller every few ticks."""
+        _check(self._lib.swk_world_set_camera(self._h, x, y))
+
+    def set_lod_bands(self, bands) -> None:
+        """bands: (distance m, tick divisor) pairs, each increasing; [] runs every swimmer every tick."""
+        arr = (N.LodBand * max(1, len(bands)))(*[N.LodBand(float(d), int(k)) for d, k in bands])
+        _check(self._lib.swk_world_set_lod_bands(self._h, arr if bands else None, len(bands)))
+
+    def lod_bands(self) -> List[Tuple[float, int]]:
+        return [(b.distance, b.divisor) for b in _read(self._lib.swk_world_get_lod_bands, N.LodBand, self._h)]
+
+    def lod(self, swimmer: int) -> int:
+        """The tick divisor the swimmer runs its controller at now (1: every tick)."""
+        out = ct.c_uint32()
+        _check(self._lib.swk_swimmer_get_lod(self._h, _id(swimmer), ct.byref(out)))
+        return out.value
+
     def events(self) -> List[Tuple[int, str, int]]:
         """(swimmer, kind, tick within the step) raised by the last step; kinds in _native.EVENTS."""
         return [(e.swimmer, N.EVENTS[e.type], e.tick) for e in _read(self._lib.swk_world_get_events, N.Event, self._h)]

@@ -29,6 +29,9 @@ MAX_AVOID_DISTANCE = 1000.0
 MIN_DISTANCE = 1.0e-3
 MIN_DIRECTION_LENGTH = 1.0e-6
 MAX_LOOKAHEAD = 10.0
+MAX_LOD_BANDS = 4
+MAX_LOD_DIVISOR = 8
+MAX_LOD_DISTANCE = 1.0e7
 MAX_EVENTS = 65536
 
 OK, INVALID_ARGUMENT, NOT_FOUND, IO_ERROR, MODEL_ERROR, UNSUPPORTED, RUNTIME_ERROR, CAPACITY, INTERNAL = range(9)
@@ -89,6 +92,10 @@ class ContactStats(ct.Structure):
                 ("swimmer_ticks", ct.c_uint64), ("total_move_m", ct.c_double), ("max_move_m", ct.c_double)]
 
 
+class LodBand(ct.Structure):
+    _fields_ = [("distance", ct.c_float), ("divisor", ct.c_uint32)]
+
+
 class WorldStats(ct.Structure):
     _fields_ = [("steps", ct.c_uint64), ("ticks", ct.c_uint64), ("dropped_ticks", ct.c_uint64),
                 ("bound_resets", ct.c_uint64), ("projected_states", ct.c_uint64), ("nonfinite_resets", ct.c_uint64),
@@ -138,6 +145,10 @@ _SIGNATURES = {
     "swk_swimmer_set_body_steering": [_P, _U, ct.POINTER(BodySteering)],
     "swk_swimmer_get_status": [_P, _U, ct.POINTER(SwimmerStatus)],
     "swk_world_step": [_P, _F],
+    "swk_world_set_camera": [_P, _F, _F],
+    "swk_world_set_lod_bands": [_P, ct.POINTER(LodBand), _S],
+    "swk_world_get_lod_bands": [_P, ct.POINTER(LodBand), _S, _SP],
+    "swk_swimmer_get_lod": [_P, _U, ct.POINTER(ct.c_uint32)],
     "swk_world_get_stats": [_P, ct.POINTER(WorldStats)],
     "swk_world_get_contact_stats": [_P, ct.POINTER(ContactStats)],
     "swk_swimmer_set_direction": [_P, _U, _F, _F, _F],

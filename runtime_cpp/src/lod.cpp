@@ -1,0 +1,91 @@
+// Level of detail for big worlds: which rows run their controller on a tick (bands by distance from the
+// camera, staggered so each tick runs an even share of a band), and how a row moves on between its
+// controller ticks (it plays on from the state of its own recent past most like its present one).
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "world.h"
+
+namespace swk {
+
+constexpr double GAIT_RING_S = 1.5;     // s of its own past states a row keeps (a beat of 0.67 Hz or faster)
+constexpr double GAIT_MIN_LAG_S = 0.3;  // s: a match at least this far back (more than SWK_MAX_LOD_DIVISOR ticks)
+constexpr int GAIT_LAG_WINDOW = 3;      // ticks either side of the last match searched again
+constexpr int GAIT_RING_MAX = 96;       // ticks a row's ring keeps at most
+
+void lod_assign(const swk_world* w, Group& g) {
+  const size_t n = g.ids.size();
+  g.lod_tick++;
+  g.active = 0;
+  if (!w->camera || w->lod_band_count == 0) {
+    std::fill(g.lod_div.begin(), g.lod_div.end(), (uint8_t)1);
+    std::fill(g.lod_active.begin(), g.lod_active.end(), (uint8_t)1);
+    g.active = (int)n;
+    return;
+  }
+  float d2[SWK_MAX_LOD_BANDS];
+  for (int b = 0; b < w->lod_band_count; b++) d2[b] = w->lod_bands[b].distance * w->lod_bands[b].distance;
+  for (size_t i = 0; i < n; i++) {
+    const float dx = g.pose[i].x - w->camera_x, dy = g.pose[i].y - w->camera_y, r2 = dx * dx + dy * dy;
+    uint32_t div = 1;
+    for (int b = 0; b < w->lod_band_count && r2 >= d2[b]; b++) div = w->lod_bands[b].divisor;
+    // The band's members spread over its ticks by a hash of their slot (stable under swap-remove).
+    const uint32_t cur = g.lod_div[i], stagger = (uint32_t)((id_slot(g.ids[i]) * 2654435761u) >> 8);
+    const bool run = div < cur || (g.lod_tick + stagger) % cur == 0;
+    g.lod_active[i] = run;
+    if (run) g.lod_div[i] = (uint8_t)div;
+    g.active += run;
+  }
+}
+
+int gait_ring_ticks(double tick_s) { return std::min(GAIT_RING_MAX, (int)std::ceil(GAIT_RING_S / tick_s) + 2); }
+
+static inline const float* ring_at(const Group& g, size_t i, int back) {
+  return &g.gait_ring[(i * g.ring + ((g.gait_head - back) % g.ring + g.ring) % g.ring) * g.S];
+}
+
+void gait_init(Group& g, size_t i, const float* st) {
+  g.gait_lag[i] = g.gait_matched[i] = 0;
+  for (int k = 0; k < g.ring; k++) std::memcpy(&g.gait_ring[(i * g.ring + k) * g.S], st, g.S * sizeof(float));
+}
+
+void gait_observe(Group& g, size_t i, bool ran) {
+  std::memcpy(&g.gait_ring[(i * g.ring + g.gait_head) * g.S], &g.state[i * g.S], g.S * sizeof(float));
+  if (ran) g.gait_matched[i] = 0;  // the next tick without its controller matches again
+}
+
+void gait_continue(Group& g, size_t i) {
+  const ControllerSpec& sp = g.ctrl->spec;
+  const float* st = &g.state[i * g.S];
+  float* ns = &g.next_state[i * g.S];
+  if (!g.gait_matched[i]) {
+    // The past state most like this one (joint angles now and a tick ago against those then), at least
+    // GAIT_MIN_LAG_S back so a play-back of a few ticks never reaches the present: near the last match
+    // when there is one (the controller went on from where the play-back had brought it), else anywhere
+    // in the ring.
+    const int lo = std::max(2, (int)std::ceil(GAIT_MIN_LAG_S / g.tick_s)), hi = g.ring - 2;
+    const int last = g.gait_lag[i];
+    const int from = last ? std::max(lo, last - GAIT_LAG_WINDOW) : lo, to = last ? std::min(hi, last + GAIT_LAG_WINDOW) : hi;
+    const float* ring = &g.gait_ring[i * g.ring * g.S];
+    const int aq = sp.s_joint_angles;
+    const float* prev = ring_at(g, i, 1);
+    float best = INFINITY;
+    int lag = 0;
+    int k = ((g.gait_head - from) % g.ring + g.ring) % g.ring;  // the entry `back` ticks ago
+    for (int back = from; back <= to; back++) {
+      const int k1 = k == 0 ? g.ring - 1 : k - 1;  // and the one before it
+      const float *then = ring + (size_t)k * g.S + aq, *before = ring + (size_t)k1 * g.S + aq;
+      float d = 0.f;
+      for (int j = 0; j < g.J; j++) d += std::fabs(st[aq + j] - then[j]) + std::fabs(prev[aq + j] - before[j]);
+      if (d < best) best = d, lag = back;
+      k = k1;
+    }
+    g.gait_lag[i] = (uint8_t)(lag > 0 ? lag : lo);
+    g.gait_matched[i] = 1;
+  }
+  // What followed it: the lag stays while the ring moves on, so the next ticks play on from there.
+  std::memcpy(ns, ring_at(g, i, g.gait_lag[i] - 1), g.S * sizeof(float));
+}
+
+}  // namespace swk
