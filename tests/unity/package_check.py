@@ -9,6 +9,9 @@ Takes the package root (default unity_package/); hands on a list of problems, on
     folder) has one; every .meta has fileFormatVersion 2 and a 32-hex-digit guid, unique; no .meta is
     left without its asset, except those of the build outputs the package's .gitignore lists;
   - each .meta names the importer Unity gives its asset (MonoImporter for .cs, ...);
+  - references (.asset files, scripts' defaultReferences) name GUIDs of the package; each shipped
+    controller asset holds its model and a domain; SwimmerBody and SwimSchool default to the asset
+    default.txt names;
   - native plugin .meta files (Plugins/): a PluginImporter that enables exactly the platform its folder
     names (Linux x86_64 or Windows x86_64), for the editor and the player.
 `python package_check.py [root]` prints the problems (exit 1 if any); `--write-metas` first creates
@@ -62,7 +65,8 @@ def plugin_meta(guid: str, folder: str) -> str:
 
 
 IMPORTERS = {".cs": "MonoImporter", ".asmdef": "AssemblyDefinitionImporter", ".md": "TextScriptImporter",
-             ".bytes": "TextScriptImporter", ".txt": "TextScriptImporter", ".json": "PackageManifestImporter"}
+             ".bytes": "TextScriptImporter", ".txt": "TextScriptImporter", ".json": "PackageManifestImporter",
+             ".asset": "NativeFormatImporter"}
 
 
 def importer_for(path: Path) -> str:
@@ -222,6 +226,50 @@ def check_plugin_meta(meta: Path, text: str, folder: str, problems: List[str], r
         problems.append(f"{rel}: no {player} player entry")
 
 
+REF_RE = re.compile(r"\{fileID: (\d+), guid: ([0-9a-f]{32}), type: (\d)\}")
+CONTROLLERS = "Runtime/Resources/Swimkit/Controllers"
+# Components whose `controller` field defaults (MonoImporter defaultReferences) to the shipped default asset.
+DEFAULTED_COMPONENTS = ("Runtime/Components/SwimmerBody.cs", "Runtime/Components/SwimSchool.cs")
+
+
+def check_references(root: Path, problems: List[str]) -> None:
+    """Every reference in a .asset file or in a script's defaultReferences names a GUID of this package;
+    each shipped controller asset holds its own model and a domain; the components default to the asset
+    default.txt names."""
+    guids = {}
+    for meta in root.rglob("*.meta"):
+        m = GUID_RE.search(meta.read_text())
+        if m and imported(meta.with_suffix(""), root):
+            guids[m.group(1)] = meta.with_suffix("").relative_to(root).as_posix()
+    sources = [p for p in root.rglob("*.asset") if imported(p, root)]
+    sources += [p for p in root.rglob("*.cs.meta") if imported(p.with_suffix(""), root)]
+    for src in sorted(sources):
+        for file_id, guid, _ in REF_RE.findall(src.read_text()):
+            if guid not in guids:
+                problems.append(f"{src.relative_to(root)}: references guid {guid}, which is no asset of the package")
+    folder = root / CONTROLLERS
+    for asset in sorted(folder.glob("*.asset")):
+        refs = dict(re.findall(r"^  (m_Script|modelFile|domainFile): \{fileID: \d+, guid: ([0-9a-f]{32})", asset.read_text(), re.M))
+        rel = asset.relative_to(root)
+        if guids.get(refs.get("m_Script", "")) != "Runtime/Components/ControllerAsset.cs":
+            problems.append(f"{rel}: m_Script is not ControllerAsset.cs")
+        if guids.get(refs.get("modelFile", "")) != f"{CONTROLLERS}/{asset.stem}.onnx.bytes":
+            problems.append(f"{rel}: modelFile is not {asset.stem}.onnx.bytes")
+        if not guids.get(refs.get("domainFile", ""), "").endswith(".domain.bytes"):
+            problems.append(f"{rel}: domainFile is not a .domain.bytes file")
+    default_txt = folder / "default.txt"
+    if default_txt.exists():
+        want = f"{CONTROLLERS}/{default_txt.read_text().strip()}.asset"
+        for comp in DEFAULTED_COMPONENTS:
+            meta = root / (comp + ".meta")
+            if not meta.exists():
+                continue
+            m = re.search(r"^  - controller: \{fileID: 11400000, guid: ([0-9a-f]{32}), type: 2\}", meta.read_text(), re.M)
+            got = guids.get(m.group(1)) if m else None
+            if got != want:
+                problems.append(f"{comp}.meta: the controller field defaults to {got}, not {want} (default.txt)")
+
+
 def validate(root: Path) -> List[str]:
     problems: List[str] = []
     if not (root / "package.json").exists():
@@ -229,6 +277,7 @@ def validate(root: Path) -> List[str]:
     check_package_json(root, problems)
     check_asmdefs(root, problems)
     check_metas(root, problems)
+    check_references(root, problems)
     return problems
 
 

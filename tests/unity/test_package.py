@@ -1,6 +1,7 @@
 """unity_package/ validates (package.json, asmdefs, .meta files, plugin import settings), and the
 validator catches each kind of breakage in a copy of it."""
 import json
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -113,3 +114,34 @@ def test_the_default_controller_is_the_best_scoring_shipped_one():
     names = {str(models[0]): "five_link_mm", str(models[1]): "five_link_dd"}
     default = (PACKAGE / "Runtime" / "Resources" / "Swimkit" / "Controllers" / "default.txt").read_text().strip()
     assert default == names[best_scoring([str(m) for m in models])]
+
+
+def test_shipped_controller_assets_and_the_components_defaults():
+    """A ControllerAsset per shipped controller, and SwimmerBody / SwimSchool default to default.txt's."""
+    folder = PACKAGE / package_check.CONTROLLERS
+    names = sorted(p.stem for p in folder.glob("*.asset"))
+    assert names == sorted(p.name[: -len(".onnx.bytes")] for p in folder.glob("*.onnx.bytes"))
+    assert (folder / "default.txt").read_text().strip() in names
+
+
+def test_one_domain_file_per_swimmer():
+    """five_link's two controllers share one domain file, shipped once (ShippedControllers.DomainBytes)."""
+    folder = PACKAGE / package_check.CONTROLLERS
+    assert sorted(p.name for p in folder.glob("*.domain.bytes")) == ["five_link.domain.bytes"]
+
+
+def test_a_dangling_reference_fails(copy):
+    asset = copy / package_check.CONTROLLERS / "five_link_mm.asset"
+    asset.write_text(re.sub(r"(modelFile: \{fileID: 4900000, guid: )[0-9a-f]{32}", r"\g<1>" + "0" * 32, asset.read_text()))
+    problems = " | ".join(package_check.validate(copy))
+    assert "five_link_mm.asset: references guid " + "0" * 32 in problems
+    assert "five_link_mm.asset: modelFile is not five_link_mm.onnx.bytes" in problems
+
+
+def test_components_defaulting_to_another_controller_fail(copy):
+    folder = copy / package_check.CONTROLLERS
+    default = (folder / "default.txt").read_text().strip()
+    other = "five_link_mm" if default == "five_link_dd" else "five_link_dd"
+    (folder / "default.txt").write_text(other + "\n")
+    problems = package_check.validate(copy)
+    assert any("SwimmerBody.cs.meta: the controller field defaults to" in p and f"{other}.asset" in p for p in problems)

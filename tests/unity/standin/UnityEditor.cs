@@ -35,7 +35,11 @@ namespace UnityEditor
         public static string GenerateUniqueAssetPath(string path) { return path; }
         public static void CreateAsset(UnityEngine.Object asset, string path) { }
         public static void SaveAssets() { }
+        public static string GetAssetPath(UnityEngine.Object asset) { return null; }
+        public static bool IsValidFolder(string path) { return false; }
     }
+
+    public static class Selection { public static UnityEngine.Object activeObject { get; set; } }
 }
 
 namespace UnityEngine

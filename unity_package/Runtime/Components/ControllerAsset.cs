@@ -1,13 +1,20 @@
-// A controller as a project asset: the ONNX model's bytes and its feasible-domain bytes, loaded into
-// one shared runtime Controller the first time a swimmer asks for it. Created in the editor from an
-// .onnx file (Assets > Create > swimkit > Controller from ONNX file) or at run time with FromBytes.
+// A controller as a project asset: the ONNX model and its feasible domain, loaded into one shared
+// runtime Controller the first time a swimmer asks for it. Either two TextAssets (an .onnx renamed
+// .bytes and its domain as .bytes: what the package's shipped assets, five_link_mm.asset and
+// five_link_dd.asset in Resources/Swimkit/Controllers, hold), or bytes stored in the asset itself
+// (Assets > Create > swimkit > Controller from ONNX file, which reads any conforming .onnx and the domain
+// it names; or FromBytes at run time). The TextAssets win when set.
 using UnityEngine;
 
 namespace Swimkit.Components
 {
-    [CreateAssetMenu(menuName = "swimkit/Controller asset (empty)", fileName = "Controller")]
+    [CreateAssetMenu(menuName = "swimkit/Controller asset (from .bytes files)", fileName = "Controller")]
     public sealed class ControllerAsset : ScriptableObject
     {
+        [Tooltip("The ONNX model, imported as a TextAsset (rename model.onnx to model.onnx.bytes), or none when the bytes are stored in this asset")]
+        [SerializeField] TextAsset modelFile;
+        [Tooltip("Its feasible-domain file as a TextAsset (.domain renamed .domain.bytes)")]
+        [SerializeField] TextAsset domainFile;
         [SerializeField, HideInInspector] byte[] model;
         [SerializeField, HideInInspector] byte[] domain;
         [Tooltip("ONNX Runtime intra-op threads (0: one)")]
@@ -26,13 +33,18 @@ namespace Swimkit.Components
 
         Controller loaded;
 
-        public bool HasModel { get { return model != null && model.Length > 0; } }
-        public int ModelSize { get { return model == null ? 0 : model.Length; } }
-        public int DomainSize { get { return domain == null ? 0 : domain.Length; } }
+        byte[] ModelBytes { get { return modelFile != null ? modelFile.bytes : model; } }
+        byte[] DomainBytes { get { return domainFile != null ? domainFile.bytes : domain; } }
+
+        public bool HasModel { get { byte[] m = ModelBytes; return m != null && m.Length > 0; } }
+        public int ModelSize { get { byte[] m = ModelBytes; return m == null ? 0 : m.Length; } }
+        public int DomainSize { get { byte[] d = DomainBytes; return d == null ? 0 : d.Length; } }
 
         /// <summary>Sets the bytes (editor import or run-time creation); a loaded controller is dropped.</summary>
         public void SetBytes(byte[] modelBytes, byte[] domainBytes)
         {
+            modelFile = null;
+            domainFile = null;
             model = modelBytes;
             domain = domainBytes != null && domainBytes.Length > 0 ? domainBytes : null;
             Release();
@@ -53,15 +65,19 @@ namespace Swimkit.Components
             return t.text.Trim();
         }
 
-        /// <summary>A shipped controller in Resources/Swimkit/Controllers: ShippedMotionMatching or
-        /// ShippedDirectDistillation; the default (ShippedDefault) when name is null.</summary>
+        /// <summary>A shipped controller asset in Resources/Swimkit/Controllers (five_link_mm.asset,
+        /// five_link_dd.asset): ShippedMotionMatching or ShippedDirectDistillation; the default
+        /// (ShippedDefault) when name is null. The same asset the components' fields default to.</summary>
         public static ControllerAsset Shipped(string name = null)
         {
-            string path = "Swimkit/Controllers/" + (string.IsNullOrEmpty(name) ? ShippedDefault() : name);
+            if (string.IsNullOrEmpty(name)) name = ShippedDefault();
+            var asset = Resources.Load<ControllerAsset>("Swimkit/Controllers/" + name);
+            if (asset != null && asset.HasModel) return asset;
+            // no .asset (a project that deleted it): the same bytes through Core's reader
+            string path = "Swimkit/Controllers/" + name;
             var m = Resources.Load<TextAsset>(path + ".onnx");
             if (m == null) throw new System.IO.FileNotFoundException("no shipped controller at Resources/" + path + ".onnx.bytes");
-            var d = Resources.Load<TextAsset>(path + ".domain");
-            return FromBytes(m.bytes, d != null ? d.bytes : null);
+            return FromBytes(m.bytes, ShippedSet.DomainBytes(name));
         }
 
         static ShippedControllers shipped;
@@ -101,7 +117,7 @@ namespace Swimkit.Components
                 {
                     if (!HasModel) throw new System.InvalidOperationException("controller asset '" + name + "' holds no model");
                     var o = new ControllerLoadOptions { IntraOpThreads = intraOpThreads, AllowMissingDomain = allowMissingDomain };
-                    loaded = Controller.LoadMemory(model, domain, o);
+                    loaded = Controller.LoadMemory(ModelBytes, DomainBytes, o);
                 }
                 return loaded;
             }

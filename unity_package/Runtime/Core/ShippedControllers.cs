@@ -1,6 +1,7 @@
 // The controllers the package ships (Runtime/Resources/Swimkit/Controllers): five_link_mm and
-// five_link_dd as model + domain bytes, and default.txt naming the default. Reads them through a
-// function from a resource name ("default", "five_link_dd.onnx", "five_link_dd.domain") to its bytes
+// five_link_dd as model bytes, the domain they share (five_link.domain: one per swimmer), and default.txt
+// naming the default. Reads them through a function from a resource name ("default", "five_link_dd.onnx",
+// "five_link.domain") to its bytes
 // (Unity: Resources.Load<TextAsset>; tests: the folder's files), loads each once, and resolves what a
 // component with no controller asset runs: the shipped default, said once per component, or a clear
 // error when the package's controllers are missing.
@@ -55,9 +56,23 @@ namespace Swimkit
             byte[] model = read(name + ".onnx");
             if (model == null)
                 throw new InvalidOperationException("no shipped controller '" + name + "': " + Folder + "/" + name + ".onnx.bytes is missing");
-            c = Controller.LoadMemory(model, read(name + ".domain"));
+            c = Controller.LoadMemory(model, DomainBytes(name));
             loaded[name] = c;
             return c;
+        }
+
+        /// <summary>The swimmer a shipped controller drives: its name up to the last '_' (five_link_dd: five_link).</summary>
+        public static string SwimmerOf(string name)
+        {
+            int cut = name.LastIndexOf('_');
+            return cut > 0 ? name.Substring(0, cut) : name;
+        }
+
+        /// <summary>A shipped controller's domain: its own (name.domain) when it has one, else the one its
+        /// swimmer's controllers share (SwimmerOf(name).domain: one file per swimmer, not per controller).</summary>
+        public byte[] DomainBytes(string name)
+        {
+            return read(name + ".domain") ?? read(SwimmerOf(name) + ".domain");
         }
 
         /// <summary>What a component runs: assigned when it has one; otherwise the shipped default, with

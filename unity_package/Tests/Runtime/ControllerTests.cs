@@ -62,7 +62,8 @@ namespace Swimkit.Tests
         {
             string dir = TestModels.ResourcesFolder;
             byte[] model = File.ReadAllBytes(Path.Combine(dir, name + ".onnx.bytes"));
-            byte[] domain = File.ReadAllBytes(Path.Combine(dir, name + ".domain.bytes"));
+            byte[] domain = new ShippedControllers(TestModels.ReadResource).DomainBytes(name);
+            Assert.IsNotNull(domain, name + "'s domain is shipped");
             using (Controller c = Controller.LoadMemory(model, domain))
             {
                 Assert.AreEqual(kind, c.Kind, name);
