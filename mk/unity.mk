@@ -96,9 +96,13 @@ $(UNITY_BUILD)/compile-check.stamp: $(UNITY_CS_UNITY) $(wildcard tests/unity/sta
 	$(MCS) -target:library -out:$(UNITY_BUILD)/UnityStandIn.dll $(wildcard tests/unity/standin/*.cs)
 	$(MCS) -target:library -out:$(UNITY_BUILD)/Swimkit.UnityLayers.CompileCheck.dll -r:$(UNITY_BUILD)/UnityStandIn.dll \
 	  -r:$(UNITY_BUILD)/Swimkit.Native.dll -r:$(UNITY_BUILD)/Swimkit.Core.dll $(UNITY_CS_UNITY)
-	# again as the editor and a 2023.1+ Unity compile it (the #if UNITY_EDITOR / UNITY_2023_1_OR_NEWER branches)
-	$(MCS) -target:library -out:$(UNITY_BUILD)/Swimkit.UnityLayers.CompileCheck.Editor.dll -r:$(UNITY_BUILD)/UnityStandIn.dll \
-	  -define:UNITY_EDITOR -define:UNITY_2023_1_OR_NEWER \
+	# again as the editor of a 2023.1+ Unity with the Input System package compiles it (the #if UNITY_EDITOR /
+	# UNITY_2023_1_OR_NEWER / ENABLE_INPUT_SYSTEM branches); that stand-in marks FindObjectOfType and the
+	# legacy Input class obsolete, which -warnaserror turns into errors
+	$(MCS) -target:library -out:$(UNITY_BUILD)/UnityStandIn2023.dll -define:UNITY_2023_1_OR_NEWER -define:ENABLE_INPUT_SYSTEM \
+	  $(wildcard tests/unity/standin/*.cs)
+	$(MCS) -target:library -out:$(UNITY_BUILD)/Swimkit.UnityLayers.CompileCheck.Editor.dll -r:$(UNITY_BUILD)/UnityStandIn2023.dll \
+	  -define:UNITY_EDITOR -define:UNITY_2023_1_OR_NEWER -define:ENABLE_INPUT_SYSTEM \
 	  -r:$(UNITY_BUILD)/Swimkit.Native.dll -r:$(UNITY_BUILD)/Swimkit.Core.dll $(UNITY_CS_UNITY)
 	touch $@
 

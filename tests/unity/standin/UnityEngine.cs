@@ -12,8 +12,12 @@ namespace UnityEngine
         public string name { get; set; }
         public static T Instantiate<T>(T original, Vector3 position, Quaternion rotation) where T : Object { return null; }
         public static void Destroy(Object o) { }
+#if UNITY_2023_1_OR_NEWER
+        [System.Obsolete("deprecated from Unity 2023.1: FindFirstObjectByType")]
+#endif
         public static T FindObjectOfType<T>() where T : Object { return null; }
         public static T FindAnyObjectByType<T>() where T : Object { return null; }
+        public static T FindFirstObjectByType<T>() where T : Object { return null; }
         public static bool operator ==(Object a, Object b) { return ReferenceEquals(a, b); }
         public static bool operator !=(Object a, Object b) { return !ReferenceEquals(a, b); }
         public static implicit operator bool(Object o) { return !ReferenceEquals(o, null); }
@@ -115,6 +119,7 @@ namespace UnityEngine
     {
         public float x, y;
         public Vector2(float x, float y) { this.x = x; this.y = y; }
+        public static implicit operator Vector3(Vector2 v) { return default(Vector3); }
         public Vector2 normalized { get { return default(Vector2); } }
         public static Vector2 operator -(Vector2 a, Vector2 b) { return default(Vector2); }
     }
@@ -183,6 +188,10 @@ namespace UnityEngine
         public static float time { get { return 0f; } }
     }
 
+#if ENABLE_INPUT_SYSTEM
+    // With the Input System package active the legacy Input class throws InvalidOperationException.
+    [System.Obsolete("the legacy Input class throws under the Input System package: UnityEngine.InputSystem")]
+#endif
     public static class Input
     {
         public static bool GetMouseButtonDown(int button) { return false; }
@@ -216,3 +225,17 @@ namespace UnityEngine
     [AttributeUsage(AttributeTargets.Class)] public sealed class DefaultExecutionOrder : Attribute { public DefaultExecutionOrder(int o) { } }
     [AttributeUsage(AttributeTargets.Class)] public sealed class CreateAssetMenuAttribute : Attribute { public string menuName { get; set; } public string fileName { get; set; } }
 }
+
+#if ENABLE_INPUT_SYSTEM
+namespace UnityEngine.InputSystem
+{
+    public sealed class ButtonControl { public bool wasPressedThisFrame { get { return false; } } }
+    public sealed class Vector2Control { public UnityEngine.Vector2 ReadValue() { return default(UnityEngine.Vector2); } }
+    public sealed class Mouse
+    {
+        public static Mouse current { get { return null; } }
+        public ButtonControl leftButton { get { return null; } }
+        public Vector2Control position { get { return null; } }
+    }
+}
+#endif

@@ -112,7 +112,7 @@ namespace Swimkit.Components
         public static SwimWorld FindOrCreate()
         {
 #if UNITY_2023_1_OR_NEWER
-            var w = FindAnyObjectByType<SwimWorld>();
+            var w = FindFirstObjectByType<SwimWorld>();
 #else
             var w = FindObjectOfType<SwimWorld>();
 #endif
