@@ -4,7 +4,8 @@
 // (added if the prefab has none, driving its root only) is attached to its member. Core holds the logic:
 // School.Spawn makes members the school owns, a destroyed member's body releases its swimmer
 // (School.Release), destroying this component dissolves the school and its members (School.Dissolve),
-// FollowGoal sends the first goal wherever it is, and no controller asset means the shipped default.
+// FollowGoal sends the first goal wherever it is, no controller asset means the shipped default, and the
+// spawn grid is centred on this transform (School.GridOffset).
 using UnityEngine;
 using Swimkit.Native;
 
@@ -89,10 +90,11 @@ namespace Swimkit.Components
             if (w == null) return;   // no native plugin here: said once by NativeSupport
             running = ControllerAsset.ControllerFor(controller, this);
             school = w.CreateSchool(settings.ToNative(running.Pace(0f)));
-            int side = Mathf.CeilToInt(Mathf.Sqrt(count));
             for (int i = 0; i < count; i++)
             {
-                Vector3 at = transform.TransformPoint(new Vector3((i % side - 0.5f * side) * spacing, 0f, (i / side - 0.5f * side) * spacing));
+                float dx, dz;
+                School.GridOffset(i, count, spacing, out dx, out dz);
+                Vector3 at = transform.TransformPoint(new Vector3(dx, 0f, dz));
                 GameObject go = prefab != null ? Instantiate(prefab, at, transform.rotation) : new GameObject("member " + i);
                 go.transform.position = at;
                 SwimmerBody body = go.GetComponent<SwimmerBody>();
@@ -109,7 +111,7 @@ namespace Swimkit.Components
             if (path != null) school.SetPath(path.PlanePoints(world), path.Loop);
         }
 
-        bool Live { get { return school != null && !school.IsRemoved && world != null && world.Existing == school.World; } }
+        bool Live { get { return school != null && world != null && school.IsLiveIn(world.Existing); } }
 
         void Update()
         {

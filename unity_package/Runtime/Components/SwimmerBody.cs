@@ -57,7 +57,7 @@ namespace Swimkit.Components
         public BoneAxis ModelForward { get { return modelForward; } set { modelForward = value; } }
 
         /// <summary>Drives this body from a school's member: when this body is destroyed the member leaves its
-        /// school, and a member the school spawned leaves the world (School.Release).</summary>
+        /// school and the world (Swimmer.Leave).</summary>
         public void Attach(SwimWorld owner, Swimmer member)
         {
             world = owner;
@@ -99,7 +99,7 @@ namespace Swimkit.Components
             swimmer.SetGoal(g.x, g.y, CurrentPace, arrivalRadius);
         }
 
-        bool Live { get { return swimmer != null && !swimmer.IsRemoved && world != null && world.Existing == swimmer.World; } }
+        bool Live { get { return swimmer != null && world != null && swimmer.IsLiveIn(world.Existing); } }
 
         void LateUpdate()
         {
@@ -126,11 +126,7 @@ namespace Swimkit.Components
         // Whatever Unity destroyed first: nothing once the world or the swimmer is gone.
         void OnDestroy()
         {
-            if (swimmer != null)
-            {
-                if (swimmer.School != null) swimmer.School.Release(swimmer);
-                else swimmer.World.RemoveIfPresent(swimmer);
-            }
+            if (swimmer != null) swimmer.Leave();
             swimmer = null;
         }
     }

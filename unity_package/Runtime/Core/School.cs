@@ -74,6 +74,24 @@ namespace Swimkit
         /// <summary>True once Disband or Dissolve removed the school.</summary>
         public bool IsRemoved { get { return removed; } }
 
+        /// <summary>True while a component may drive it: not removed, and existing (the world its component
+        /// sees now) is the live world it belongs to.</summary>
+        public bool IsLiveIn(World existing)
+        {
+            return !removed && existing != null && existing == world && !world.IsDisposed;
+        }
+
+        /// <summary>Where member i of count spawns relative to the school's centre, in units of spacing: a
+        /// square grid of ceil(sqrt(count)) columns whose bounding box is centred on the centre.</summary>
+        public static void GridOffset(int i, int count, float spacing, out float x, out float y)
+        {
+            if (count < 1 || i < 0 || i >= count) throw new ArgumentOutOfRangeException("i", "member " + i + " of " + count);
+            int side = (int)Math.Ceiling(Math.Sqrt(count));
+            int rows = (count + side - 1) / side;
+            x = (i % side - 0.5f * (side - 1)) * spacing;
+            y = (i / side - 0.5f * (rows - 1)) * spacing;
+        }
+
         public void Add(Swimmer swimmer)
         {
             if (swimmer == null) throw new ArgumentNullException("swimmer");

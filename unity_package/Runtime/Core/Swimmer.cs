@@ -125,5 +125,21 @@ namespace Swimkit
             SwimkitLibrary.Check(NativeMethods.swk_swimmer_get_state(H, Id, into, (UIntPtr)into.Length, out n), "swk_swimmer_get_state");
             return (int)n;
         }
+
+        /// <summary>True while a component may drive it: not removed, and existing (the world its component
+        /// sees now, SwimWorld.Existing) is the live world it was added to.</summary>
+        public bool IsLiveIn(World existing)
+        {
+            return !Removed && existing != null && existing == world && !world.IsDisposed;
+        }
+
+        /// <summary>Teardown-safe end of the body that drives it (its GameObject went): it leaves its school
+        /// (School.Release) and the world, so no swimmer is left steering a school or swimming unseen,
+        /// whoever added it. Nothing once it or the world is gone. True when it did something.</summary>
+        public bool Leave()
+        {
+            bool did = School != null && School.Release(this);
+            return world.RemoveIfPresent(this) || did;
+        }
     }
 }

@@ -317,5 +317,77 @@ namespace Swimkit.Tests
             Assert.IsTrue(SwimkitLibrary.IsAvailable);
             Assert.IsFalse(SwimkitLibrary.ReportOnce(null, m => Assert.Fail("nothing to report")));
         }
+
+        // A body's end (SwimmerBody.OnDestroy, now Swimmer.Leave): the component used to release only a
+        // school member, so a swimmer its body had added and then put in a school (School.Add) left the
+        // school but swam on unseen in the world.
+        [Test]
+        public void ABodysEndTakesItsSwimmerOutOfTheSchoolAndTheWorld()
+        {
+            using (var w = new World())
+            {
+                School school = w.CreateSchool();
+                Swimmer spawned = school.Spawn(controller, new SwkPose2(0f, 0f, 0f));
+                Swimmer own = w.AddSwimmer(controller, new SwkPose2(0f, 1f, 0f));   // a Swimmer Body's own
+                school.Add(own);
+                Swimmer single = w.AddSwimmer(controller, new SwkPose2(1f, 1f, 0f));
+                Assert.AreEqual(3, w.SwimmerCount);
+
+                Assert.IsTrue(own.Leave());
+                Assert.IsFalse(w.Contains(own), "not left swimming unseen");
+                Assert.IsNull(own.School);
+                Assert.AreEqual(1, school.MemberCount);
+                Assert.IsTrue(spawned.Leave());
+                Assert.IsTrue(single.Leave());
+                Assert.AreEqual(0, w.SwimmerCount);
+                Assert.AreEqual(0, school.MemberCount);
+                Assert.IsFalse(single.Leave(), "twice: nothing");
+                w.Step(1f / 30f);
+            }
+        }
+
+        [Test]
+        public void LiveOnlyInTheWorldItWasAddedTo()
+        {
+            World first = new World();
+            Swimmer s = first.AddSwimmer(controller, new SwkPose2(0f, 0f, 0f));
+            School school = first.CreateSchool();
+            Assert.IsTrue(s.IsLiveIn(first) && school.IsLiveIn(first));
+            Assert.IsFalse(s.IsLiveIn(null) || school.IsLiveIn(null), "no world (no plugin, or torn down)");
+            using (var second = new World())
+                Assert.IsFalse(s.IsLiveIn(second) || school.IsLiveIn(second), "a world made after a reload");
+            first.RemoveSwimmer(s);
+            Assert.IsFalse(s.IsLiveIn(first));
+            first.Dispose();
+            Assert.IsFalse(school.IsLiveIn(first), "the world was disposed");
+        }
+
+        // The spawn grid (SwimSchool.Start): the component's grid, (i % side - side / 2) * spacing, put the
+        // school's centre half a spacing off its transform; School.GridOffset centres the grid's bounds.
+        [Test]
+        public void TheSpawnGridIsCentredOnTheSchool()
+        {
+            foreach (int count in new[] { 1, 2, 9, 10, 50 })
+            {
+                float minX = float.MaxValue, maxX = float.MinValue, minY = float.MaxValue, maxY = float.MinValue;
+                var seen = new HashSet<string>();
+                for (int i = 0; i < count; i++)
+                {
+                    float x, y;
+                    School.GridOffset(i, count, 0.5f, out x, out y);
+                    minX = Math.Min(minX, x); maxX = Math.Max(maxX, x);
+                    minY = Math.Min(minY, y); maxY = Math.Max(maxY, y);
+                    Assert.IsTrue(seen.Add(x + "," + y), "member " + i + " of " + count + " has a cell of its own");
+                }
+                Assert.AreEqual(0f, minX + maxX, 1e-5, count + " members: centred in x");
+                Assert.AreEqual(0f, minY + maxY, 1e-5, count + " members: centred in y");
+            }
+            float ax, ay, bx, by;
+            School.GridOffset(0, 9, 0.5f, out ax, out ay);
+            School.GridOffset(1, 9, 0.5f, out bx, out by);
+            Assert.AreEqual(0.5f, bx - ax, 1e-6, "neighbours are spacing apart");
+            Assert.AreEqual(-0.5f, ax, 1e-6);
+            Assert.Throws<ArgumentOutOfRangeException>(() => { float x, y; School.GridOffset(9, 9, 0.5f, out x, out y); });
+        }
     }
 }
