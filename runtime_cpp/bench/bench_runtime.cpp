@@ -51,7 +51,7 @@ static void bench_lod(swk_controller* c, const char* model_name, int n) {
   bench_check(swk_world_set_camera(w[0], 0.f, 0.f), "camera");
   const float dt = 1.f / 30.f;
   double parts[3] = {0, 0, 0};
-  steps_interleaved(w, 10, dt, parts);  // warm-up: every band's members have run
+  steps_interleaved(w, 60, dt, parts);  // warm-up: 2 s, past a new swimmer's 1.5 s at full rate
   const int steps = 30;
   parts[0] = parts[1] = parts[2] = 0.0;
   std::vector<double> ms = steps_interleaved(w, steps, dt, parts);

@@ -24,12 +24,20 @@ void lod_assign(const swk_world* w, Group& g) {
     g.active = (int)n;
     return;
   }
+  const uint16_t hold = (uint16_t)std::min(65535.0, std::ceil(LOD_ENGAGED_HOLD_S / g.tick_s));
   float d2[SWK_MAX_LOD_BANDS];
   for (int b = 0; b < w->lod_band_count; b++) d2[b] = w->lod_bands[b].distance * w->lod_bands[b].distance;
   for (size_t i = 0; i < n; i++) {
     const float dx = g.pose[i].x - w->camera_x, dy = g.pose[i].y - w->camera_y, r2 = dx * dx + dy * dy;
     uint32_t div = 1;
-    for (int b = 0; b < w->lod_band_count && r2 >= d2[b]; b++) div = w->lod_bands[b].divisor;
+    // A row whose ring does not hold its own motion yet (new or reset), or whose steering was engaged
+    // (a neighbour about to touch or closing, an obstacle near, its goal or path point near) within the
+    // last LOD_ENGAGED_HOLD_S, runs every tick.
+    SwimmerControl& c = g.controls[i];
+    if (c.engaged) c.engaged_ticks = hold, c.engaged = false;
+    else if (c.engaged_ticks > 0) c.engaged_ticks--;
+    const bool free = g.gait_age[i] >= g.ring && c.engaged_ticks == 0;
+    for (int b = 0; b < w->lod_band_count && r2 >= d2[b] && free; b++) div = w->lod_bands[b].divisor;
     // The band's members spread over its ticks by a hash of their slot (stable under swap-remove).
     const uint32_t cur = g.lod_div[i], stagger = (uint32_t)((id_slot(g.ids[i]) * 2654435761u) >> 8);
     const bool run = div < cur || (g.lod_tick + stagger) % cur == 0;
@@ -46,12 +54,13 @@ static inline const float* ring_at(const Group& g, size_t i, int back) {
 }
 
 void gait_init(Group& g, size_t i, const float* st) {
-  g.gait_lag[i] = g.gait_matched[i] = 0;
+  g.gait_lag[i] = g.gait_matched[i] = g.gait_age[i] = 0;
   for (int k = 0; k < g.ring; k++) std::memcpy(&g.gait_ring[(i * g.ring + k) * g.S], st, g.S * sizeof(float));
 }
 
 void gait_observe(Group& g, size_t i, bool ran) {
   std::memcpy(&g.gait_ring[(i * g.ring + g.gait_head) * g.S], &g.state[i * g.S], g.S * sizeof(float));
+  if (g.gait_age[i] < g.ring) g.gait_age[i]++;
   if (ran) g.gait_matched[i] = 0;  // the next tick without its controller matches again
 }
 

@@ -505,7 +505,8 @@ void route_trajectory(float px, float py, float heading, const float* route, int
 // their bounding discs, separation reads the gaps between bodies.
 static void steering_bodies(const swk_school_params& prm, const float* vel, int n, const SteerTarget& target,
                             const Circle* circles, int ncircles, const HalfPlane* planes, int nplanes, SteerScratch* s,
-                            float* out, const Bodies& b, const swk_body_steering& bp, const uint8_t* active) {
+                            float* out, const Bodies& b, const swk_body_steering& bp, const uint8_t* active,
+                            uint8_t* engaged) {
   const float R = prm.neighbor_radius, R2 = R * R, S = prm.separation_radius, tau = bp.lookahead;
   // Cells wide enough that any two bodies within S of each other (now or predicted) are in
   // neighbouring cells: the widest disc twice, S, and what both may close in the look-ahead.
@@ -567,7 +568,7 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
   }
   // Neighbours pair by pair, each pair once (its bodies' gap measured once, read by both): per member
   // the sums of separation, alignment and cohesion, and how much it must slow or hurry.
-  enum { SEPX, SEPY, ALX, ALY, COX, COY, CROWD, HURRY, ACC };
+  enum { SEPX, SEPY, ALX, ALY, COX, COY, CROWD, HURRY, CLOSE, ACC };
   s->acc.assign(ACC * (size_t)n, 0.f);
   s->count.assign(n, 0);
   float* acc = s->acc.data();
@@ -584,6 +585,7 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     const float* fj = &b.frame[4 * j];
     const float rel = fr[2] * fj[2] + fr[3] * fj[3];  // cosine between the two headings
     const bool closing = nx * rvx + ny * rvy < 0.f;
+    if (g < 2.f * bp.clearance || (closing && g < S)) a[CLOSE] = 1.f;  // level of detail: steered every tick
     if (fw >= 1.f && closing && rel < 0.7f) {
       // Crossing or meeting courses, as ships keep them: one with the other on its right, or meeting it
       // head on, gives way (turns right and slows, passing behind it); one with the other on its left
@@ -671,6 +673,7 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
                                                  circles, ncircles, planes, nplanes, &ax, &ay));
     // Obstacles come first: a neighbour's push toward one is dropped (the neighbour avoids it too).
     const float am2 = ax * ax + ay * ay;
+    if (engaged) engaged[i] = a[CLOSE] > 0.f || am2 > 0.f;
     if (am2 > 1e-12f) {
       const float toward = (sepx * ax + sepy * ay) / am2;
       if (toward < 0.f) sepx -= toward * ax, sepy -= toward * ay;
@@ -723,10 +726,10 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
 void steering_compute(const swk_school_params& prm, const float* pos, const float* vel, int n,
                       const SteerTarget& target, const Circle* circles, int ncircles, const HalfPlane* planes,
                       int nplanes, SteerScratch* s, float* out, const Bodies* bodies, const swk_body_steering* body,
-                      const uint8_t* active) {
+                      const uint8_t* active, uint8_t* engaged) {
   if (n <= 0) return;
   if (bodies && body && body->enabled && bodies->n == n) {
-    steering_bodies(prm, vel, n, target, circles, ncircles, planes, nplanes, s, out, *bodies, *body, active);
+    steering_bodies(prm, vel, n, target, circles, ncircles, planes, nplanes, s, out, *bodies, *body, active, engaged);
     return;
   }
   const float R = prm.neighbor_radius, R2 = R * R, inv = 1.f / R;
@@ -775,6 +778,7 @@ void steering_compute(const swk_school_params& prm, const float* pos, const floa
     avoid_obstacles(px + 0.5f * vx, py + 0.5f * vy, vx, vy, prm.avoid_distance, circles, ncircles, planes, nplanes, &ax, &ay);
     dx += prm.w_avoid * ax;
     dy += prm.w_avoid * ay;
+    if (engaged) engaged[i] = ax != 0.f || ay != 0.f || crowd > 0.f;
     float m = std::sqrt(dx * dx + dy * dy);
     if (m < 1e-6f) {  // nothing pulls: keep the current heading
       float vm = std::sqrt(vx * vx + vy * vy);

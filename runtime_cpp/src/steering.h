@@ -116,9 +116,14 @@ ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const Ha
 // bodies (with body steering on, swk_body_steering): the members' bodies, in the same order; null steers
 // by the root points. active (level of detail): [n] the members steered this tick, null for all; the
 // others' desired velocities are left as they were, and pairs of two of them are not measured.
+// engaged (may be null): [n] set for each steered member with an obstacle within avoid_distance or (by
+// bodies) a neighbour's body predicted within twice `clearance`, or closing within separation_radius,
+// (by root points) one close ahead;
+// cleared for the others steered.
 void steering_compute(const swk_school_params& prm, const float* pos, const float* vel, int n,
                       const SteerTarget& target, const Circle* circles, int ncircles, const HalfPlane* planes,
                       int nplanes, SteerScratch* scratch, float* out, const Bodies* bodies = nullptr,
-                      const swk_body_steering* body = nullptr, const uint8_t* active = nullptr);
+                      const swk_body_steering* body = nullptr, const uint8_t* active = nullptr,
+                      uint8_t* engaged = nullptr);
 
 }  // namespace swk

@@ -123,7 +123,7 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   row_reserve(g.desired, n + 1, 2);
   row_reserve(g.history, n + 1, g.H * 4);
   row_reserve(g.prev_joints, n + 1, g.J);
-  for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched}) row_reserve(*v, n + 1, 1);
+  for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age}) row_reserve(*v, n + 1, 1);
   row_reserve(g.gait_ring, n + 1, g.ring * g.S);
 
   Slot& s = w->slots[slot];
@@ -165,6 +165,7 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   g.lod_active.push_back(1);
   g.gait_lag.push_back(0);
   g.gait_matched.push_back(0);
+  g.gait_age.push_back(0);
   g.gait_ring.insert(g.gait_ring.end(), (size_t)g.ring * g.S, 0.f);
   gait_init(g, n, init.data());
   return id;
@@ -190,7 +191,7 @@ void world_remove_swimmer(swk_world* w, swk_id id) {
   row_swap_remove(g.history, i, last, g.H * 4);
   row_swap_remove(g.prev_joints, i, last, g.J);
   row_swap_remove(g.gait_ring, i, last, g.ring * g.S);
-  for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched}) row_swap_remove(*v, i, last, 1);
+  for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age}) row_swap_remove(*v, i, last, 1);
   if (i != last) {
     g.ids[i] = g.ids[last];
     g.pose[i] = g.pose[last];
@@ -274,6 +275,7 @@ static void steer_schools(swk_world* w, int r) {
     sc.vel.resize(2 * n);
     sc.out.resize(2 * n);
     sc.active.resize(n);
+    sc.engaged.resize(n);
     int steered = 0;
     for (int i = 0; i < n; i++) {
       const Slot& s = w->slots[id_slot(sc.members[i])];
@@ -312,11 +314,12 @@ static void steer_schools(swk_world* w, int r) {
     sc.near_valid = bodies;  // the steering lists the pairs close enough to touch after this tick
     steering_compute(sc.params, sc.pos.data(), sc.vel.data(), n, target, w->circles.data(), (int)w->circles.size(),
                      w->planes.data(), (int)w->planes.size(), &sc.scratch, sc.out.data(), bodies ? &sc.bodies : nullptr,
-                     &sc.body, steered < n ? sc.active.data() : nullptr);
+                     &sc.body, steered < n ? sc.active.data() : nullptr, sc.engaged.data());
     for (int i = 0; i < n; i++) {
       if (!sc.active[i]) continue;
       const Slot& s = w->slots[id_slot(sc.members[i])];
       Group& g = w->groups[s.group];
+      g.controls[s.index].engaged = sc.engaged[i] != 0;
       float* d = &g.desired[2 * s.index];
       d[0] = sc.out[2 * i];
       d[1] = sc.out[2 * i + 1];
@@ -424,6 +427,9 @@ static void desired_velocity(swk_world* w, Group& g, size_t i, bool steer = true
     }
   }
   if (!steer) return;
+  // Level of detail: within LOD_GOAL_NEAR_S of its goal or path point it runs every tick (arrives).
+  c.engaged = (c.mode == CONTROL_GOAL || c.mode == CONTROL_PATH) && !c.arrived &&
+              c.goal_distance < c.arrival_radius + LOD_GOAL_NEAR_S * c.speed;
   const float m = std::sqrt(dx * dx + dy * dy);
   if (m < 1e-6f) {
     dx = std::cos(p.heading);
@@ -460,6 +466,7 @@ static void desired_velocity(swk_world* w, Group& g, size_t i, bool steer = true
     const float nm = std::sqrt(nx * nx + ny * ny);
     if (nm > 1e-6f && std::isfinite(nm)) {
       c.avoiding = ax != 0.f || ay != 0.f;
+      c.engaged = c.engaged || c.avoiding;
       dx = nx / nm;
       dy = ny / nm;
     }

@@ -23,6 +23,10 @@ struct SwimmerControl {
   float avoid_weight = 3.f, avoid_distance = 1.f;
   float goal_distance = 0.f;
   bool avoiding = false;                        // obstacle avoidance bent the last desired velocity
+  // Level of detail: its steering dealt with a neighbour, an obstacle or a near goal (engaged), and the
+  // ticks it still runs every tick since it last did (LOD_ENGAGED_HOLD_S).
+  bool engaged = false;
+  uint16_t engaged_ticks = 0;
   swk_body_steering body{};                     // swk_body_steering_default once added
 };
 
@@ -49,6 +53,7 @@ struct Group {
   // last ran), and its last `ring` states ([count][ring][S],
   // newest at gait_head).
   std::vector<uint8_t> lod_div, lod_active, gait_lag, gait_matched;
+  std::vector<uint8_t> gait_age;      // ticks its ring holds of its own motion (up to `ring`)
   std::vector<float> gait_ring;
   int ring = 0, gait_head = 0;
   uint32_t lod_tick = 0;              // the group's ticks, for the bands' schedules
@@ -82,7 +87,8 @@ struct School {
   bool loop = false;
   // Gather buffers for steering (positions, velocities, desired velocities): sized with the school.
   std::vector<float> pos, vel, out;
-  std::vector<uint8_t> active;  // [members] steered this tick (level of detail), when not all are
+  std::vector<uint8_t> active;   // [members] steered this tick (level of detail), when not all are
+  std::vector<uint8_t> engaged;  // [members] their steering dealt with a neighbour or an obstacle
   Bodies bodies;
   bool bodies_fresh = false;  // `bodies` are the members' as they stand (contact resolution left them so)
   bool near_valid = false;    // scratch.near lists this tick's close pairs (the steering ran with bodies)
@@ -157,6 +163,9 @@ void world_release(swk_world* w);
 void world_step(swk_world* w, float dt);
 void world_obstacles_changed(swk_world* w);
 void school_remove_member(swk_world* w, swk_id school, swk_id swimmer);
+
+constexpr float LOD_GOAL_NEAR_S = 2.f;     // s of swimming from its goal or path point: a row runs every tick
+constexpr double LOD_ENGAGED_HOLD_S = 1.0; // s a row runs every tick after its steering was last engaged
 
 // Level of detail (lod.cpp). Marks the rows of g that run their controller this tick (lod_active,
 // g.active of them; every row without LOD) and their divisors, advancing the group's schedule.

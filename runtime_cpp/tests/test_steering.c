@@ -1,7 +1,8 @@
 /* C tests of body-aware steering (swk_body_steering): two school members on a collision course never
  * touch (the gap between their capsules stays > 0 in every frame), head on and crossing, by the steering
  * alone and with contact resolution; a body does not enter an obstacle, in a school or alone; the
- * settings are checked and can be turned off; contact statistics count what resolution did. */
+ * settings are checked and can be turned off; contact statistics count what resolution did. The same
+ * courses and obstacles with every swimmer far from the camera (level of detail, tick divisor 8). */
 #include "test_common.h"
 
 #define MAX_CAPS 16
@@ -89,12 +90,20 @@ static float floor_gap(swk_world* w, swk_controller* c, swk_id id, float floor_y
   return n ? g : -1e9f;
 }
 
+/* Every swimmer of w far from the camera: its controller runs every 8th tick. */
+static void lod_far(swk_world* w) {
+  const swk_lod_band band = {1.f, 8u};
+  CHECK(swk_world_set_camera(w, -900.f, 0.f) == SWK_OK);
+  CHECK(swk_world_set_lod_bands(w, &band, 1) == SWK_OK);
+}
+
 /* Two members of one school that nothing but each other steers (no goal, alignment or cohesion: each
    keeps its heading) set on a collision course; returns the smallest body gap over 20 s. body: body
-   steering; resolve: contact resolution on top. */
-static float collision_course(swk_controller* c, int body, int resolve, float bx, float by, float bheading) {
+   steering; resolve: contact resolution on top; lod: both far from the camera (lod_far). */
+static float collision_course(swk_controller* c, int body, int resolve, float bx, float by, float bheading, int lod) {
   swk_world* w = NULL;
   CHECK(swk_world_create(&w) == SWK_OK);
+  if (lod) lod_far(w);
   swk_school_params p = swk_school_params_default();
   p.w_alignment = p.w_cohesion = p.w_goal = 0.f;
   swk_body_steering bs = swk_body_steering_default();
@@ -116,16 +125,16 @@ static float collision_course(swk_controller* c, int body, int resolve, float bx
   return least;
 }
 
-static void test_collision_courses(const char* name) {
+static void test_collision_courses(const char* name, int lod) {
   swk_controller* c = load(name);
   /* Head on (slightly offset, as a game's would be), and crossing at right angles to meet mid-way. */
   const float courses[2][3] = {{5.f, 0.05f, 3.14159265f}, {2.5f, -2.5f, 1.5707963f}};
   for (int k = 0; k < 2; k++) {
-    const float steer = collision_course(c, 1, 0, courses[k][0], courses[k][1], courses[k][2]);
-    const float both = collision_course(c, 1, 1, courses[k][0], courses[k][1], courses[k][2]);
-    const float root = collision_course(c, 0, 0, courses[k][0], courses[k][1], courses[k][2]);
-    printf("%s %s: smallest body gap %.3f m by body steering alone, %.3f m with contact resolution, %.3f m by "
-           "root points\n", name, k ? "crossing" : "head on", steer, both, root);
+    const float steer = collision_course(c, 1, 0, courses[k][0], courses[k][1], courses[k][2], lod);
+    const float both = collision_course(c, 1, 1, courses[k][0], courses[k][1], courses[k][2], lod);
+    const float root = collision_course(c, 0, 0, courses[k][0], courses[k][1], courses[k][2], lod);
+    printf("%s %s%s: smallest body gap %.3f m by body steering alone, %.3f m with contact resolution, %.3f m by "
+           "root points\n", name, k ? "crossing" : "head on", lod ? " (LOD, every 8th tick)" : "", steer, both, root);
     CHECK(steer > 0.f); /* the steering keeps them apart on its own */
     CHECK(both > 0.f);
   }
@@ -134,10 +143,11 @@ static void test_collision_courses(const char* name) {
 
 /* A member of a school, and a single swimmer with avoidance, sent at a circle and along a wall: no
    capsule enters either in any frame. */
-static void test_obstacle_contact(const char* name, int school_member, int resolve) {
+static void test_obstacle_contact(const char* name, int school_member, int resolve, int lod) {
   swk_controller* c = load(name);
   swk_world* w = NULL;
   CHECK(swk_world_create(&w) == SWK_OK);
+  if (lod) lod_far(w);
   swk_id id = 0, ob = 0, school = 0;
   swk_swimmer_desc d = {{0.f, 0.1f, 0.f}, NULL, 0, NULL, 0};
   swk_body_steering bs = swk_body_steering_default();
@@ -158,17 +168,24 @@ static void test_obstacle_contact(const char* name, int school_member, int resol
   }
   float least_circle = 1e9f, least_wall = 1e9f;
   swk_pose2 p;
+  int far_ticks = 0; /* steps it ran at divisor 8 (far, nothing near) */
   for (int t = 0; t < 900; t++) {
     CHECK(swk_world_step(w, 1.f / 30.f) == SWK_OK);
+    uint32_t div = 0;
+    CHECK(swk_swimmer_get_lod(w, id, &div) == SWK_OK && (div == 1 || (lod && div == 8)));
+    far_ticks += div == 8;
     const float gc = circle_gap(w, c, id, 3.f, 0.f, 0.8f), gw = floor_gap(w, c, id, -2.0f);
     least_circle = gc < least_circle ? gc : least_circle;
     least_wall = gw < least_wall ? gw : least_wall;
   }
   CHECK(swk_swimmer_get_root(w, id, &p) == SWK_OK);
-  printf("%s %s%s: smallest gap to the circle %.3f m, to the wall %.3f m; ends %.2f m from its goal\n", name,
-         school_member ? "school member" : "single swimmer", resolve ? " (contact resolution on)" : "", least_circle, least_wall,
-         hypotf(p.x - goal[0], p.y - goal[1]));
+  printf("%s %s%s%s: smallest gap to the circle %.3f m, to the wall %.3f m; ends %.2f m from its goal; %d of 900 "
+         "steps every 8th tick\n", name, school_member ? "school member" : "single swimmer",
+         resolve ? " (contact resolution on)" : "", lod ? " (LOD, every 8th tick)" : "", least_circle, least_wall,
+         hypotf(p.x - goal[0], p.y - goal[1]), far_ticks);
   CHECK(least_circle > 0.f && least_wall > 0.f);
+  /* Far, it ran at the band's rate while clear of both (the school member here is always near one). */
+  CHECK(lod && !school_member ? far_ticks > 0 : lod || far_ticks == 0);
   CHECK(hypotf(p.x - goal[0], p.y - goal[1]) < 1.5f); /* it got round, not stuck in front */
   swk_world_release(w);
   swk_controller_release(c);
@@ -213,11 +230,13 @@ static void test_settings(void) {
 int main(int argc, char** argv) {
   test_init(argc, argv);
   test_settings();
-  test_collision_courses("dd.onnx");
-  test_collision_courses("mm.onnx");
-  for (int resolve = 0; resolve < 2; resolve++) {
-    test_obstacle_contact("dd.onnx", 1, resolve);
-    test_obstacle_contact("mm.onnx", 0, resolve);
+  for (int lod = 0; lod < 2; lod++) {
+    test_collision_courses("dd.onnx", lod);
+    test_collision_courses("mm.onnx", lod);
+    for (int resolve = 0; resolve < 2; resolve++) {
+      test_obstacle_contact("dd.onnx", 1, resolve, lod);
+      test_obstacle_contact("mm.onnx", 0, resolve, lod);
+    }
   }
   return test_finish();
 }

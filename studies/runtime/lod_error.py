@@ -14,6 +14,9 @@ controller, scene and divisor:
     angle_at_band   link_err_m's max at 1 s over the default band's distance for that divisor (rad seen
                     from the camera at the band's near edge)
     step_ms_ratio   the LOD world's step time over the full-rate world's, same run
+    share_at_divisor
+                    the share of swimmer-steps run at divisor k (the others ran every tick: steering
+                    engaged by a neighbour, an obstacle or a near path point)
 Divisor 1 is the control: no LOD, the second world's swimmers started 1 mrad off in heading.
 
 Scenes: `solo` (swimmers each on its own looped square path of --solo-side m, apart, different phases)
@@ -106,12 +109,14 @@ def run_pair(ctrl, scene: str, n: int, k: int, warmup: float, seconds: float, jo
     speed = [[], []]
     tail = [[], []]
     step_s = [0.0, 0.0]
+    at_k = 0
     for t in range(1, steps + 1):
         for j, w in enumerate(worlds):
             t0 = time.perf_counter()
             w.step(DT)
             step_s[j] += time.perf_counter() - t0
         reads = [pose_read(w, i) for w, i in zip(worlds, ids)]
+        at_k += sum(worlds[1].lod(int(i)) == k for i in ids[1])
         for j in range(2):
             speed[j].append(np.hypot(reads[j][1][:, 0], reads[j][1][:, 1]))
             tail[j].append(reads[j][1][:, joint_index])
@@ -124,7 +129,6 @@ def run_pair(ctrl, scene: str, n: int, k: int, warmup: float, seconds: float, jo
             link_err[h] = [round(float(d.mean()), 4), round(float(d.max()), 4)]
             shape_err[h] = [round(float(ds.mean()), 4), round(float(ds.max()), 4)]
             heading_err[h] = [round(float(dh.mean()), 4), round(float(dh.max()), 4)]
-    assert all(worlds[1].lod(int(i)) == k for i in ids[1])
     beat = [beat_stats(np.array(tail[j]), seconds) for j in range(2)]
     out = {
         "divisor": k,
@@ -136,6 +140,7 @@ def run_pair(ctrl, scene: str, n: int, k: int, warmup: float, seconds: float, jo
         "amplitude_ratio": round(float(beat[1][1].mean() / max(beat[0][1].mean(), 1e-9)), 4),
         "beat_hz_full": round(float(beat[0][0].mean()), 3),
         "step_ms_ratio": round(step_s[1] / step_s[0], 3),
+        "share_at_divisor": round(at_k / (steps * len(ids[1])), 4),
     }
     if 1.0 in link_err and k in DEFAULT_BANDS:
         out["angle_at_band"] = round(link_err[1.0][1] / DEFAULT_BANDS[k], 5)

@@ -233,8 +233,9 @@ typedef struct swk_world_stats {
  * stand then; contact resolution looks at every pair with a member on its controller tick. A swimmer
  * that comes nearer than its band runs at its new rate from that tick; one that goes farther changes
  * at its next controller tick. Nearer than the first band (and everywhere while no camera is set or
- * with no bands): every tick. Each swimmer keeps 1.5 s of its states for this. Pose error against full
- * rate: docs/runtime.md. */
+ * with no bands): every tick, as is a swimmer for its first 1.5 s (and 1.5 s after a reset), which fills
+ * the past it plays on from (each swimmer keeps 1.5 s of its states). Pose error against full rate:
+ * docs/runtime.md. */
 typedef struct swk_lod_band {
   float distance;                        /* m, in (0, SWK_MAX_LOD_DISTANCE], increasing from band to band */
   uint32_t divisor;                      /* in [2, SWK_MAX_LOD_DIVISOR], increasing from band to band */
