@@ -17,7 +17,8 @@ joints (a spine, a tail) held straight; through the actuator filter the policies
 body's midline) by K, in a changed body built at run time (``thickened``; the shipped files are left
 alone). The limbs keep their density, so they are heavier too. The fluid window is 3 shipped body lengths
 at every thickness, so each grid has one cell size per body (``cell_m``; ``limb_radius_cells``: the
-thickest limb's radius in cells).
+thickest limb's radius in cells). With ``--strength-follows-thickness`` the limb joints' torque limit, kp
+and kd grow by K as well, so that the heavier limbs keep the swing the servos gave the thin ones.
 
 Two episodes per setting, each ``--strokes`` strokes long, heading 0, at rest, mid-range joints:
 
@@ -33,7 +34,9 @@ every stroke but the first (the start-up), and ``thrust_per_stroke_n_per_m`` its
 the period (the wake is unsteady: single strokes scatter). ``held_speed_m_s`` says how far from still the
 held body got (it must be small beside the free speed).
 
-Every line also has the thrust per stroke (``thrust_per_stroke_n_per_m``), the free speed per stroke, the
+``limb_swing_*_rad``: the limbs' first joints' peak-to-peak angle over the second half (mean over limbs), what
+the servos achieved of the prescribed swing (thicker limbs are heavier and push more water: a torque limit
+may cut the swing). Every line also has the thrust per stroke (``thrust_per_stroke_n_per_m``), the free speed per stroke, the
 CFL sub-steps per control step and the wall time. Takes the options above; hands on JSON lines.
 """
 from __future__ import annotations
@@ -70,9 +73,10 @@ def limb_links(spec: SwimmerSpec) -> set[str]:
     return {j.child for j, s in zip(spec.joints, side) if s != 0}
 
 
-def thickened(body: str, thickness: float, held: bool) -> SwimmerSpec:
-    """``body``'s config with every limb link's radius x ``thickness`` and, if ``held``, every other link at
-    ``HELD_DENSITY``; built at run time from the shipped file, which is left alone."""
+def thickened(body: str, thickness: float, held: bool, strength: float = 1.0) -> SwimmerSpec:
+    """``body``'s config with every limb link's radius x ``thickness``, every limb joint's torque limit, kp and
+    kd x ``strength`` and, if ``held``, every other link at ``HELD_DENSITY``; built at run time from the
+    shipped file, which is left alone."""
     path = body_path(body)
     spec = parse_swimmer(read_config_file(path), str(path))
     limbs = limb_links(spec)
@@ -83,7 +87,10 @@ def thickened(body: str, thickness: float, held: bool) -> SwimmerSpec:
     # the checker's bound on link density.
     links = tuple(dataclasses.replace(l, radius=thickness * l.radius) if l.name in limbs
                   else dataclasses.replace(l, density=HELD_DENSITY) if held else l for l in spec.links)
-    return dataclasses.replace(spec, links=links, description=f"{spec.description} ({what})")
+    joints = tuple(dataclasses.replace(j, torque_limit=strength * j.torque_limit, kp=strength * j.kp, kd=strength * j.kd)
+                   if j.child in limbs else j for j in spec.joints)
+    what += f", limb joints x{strength:g} strong" if strength != 1 else ""
+    return dataclasses.replace(spec, links=links, joints=joints, description=f"{spec.description} ({what})")
 
 
 def window(body: str) -> float:
@@ -109,7 +116,7 @@ def run_episode(spec: SwimmerSpec, grid: int, extent: float, hz: float, amp: flo
     steps = int(round(strokes / hz / dt))
     com = [task.sims[0].com()[0]]
     vel = [task.sims[0].com()[1]]
-    substeps = []
+    substeps, angles = [], []
     one = np.ones(1)
     for t in range(steps):
         a = stroke_actions(np.array([2 * np.pi * hz * t * dt]), amp * one, lag * one, 0 * one, layout)
@@ -119,7 +126,11 @@ def run_episode(spec: SwimmerSpec, grid: int, extent: float, hz: float, amp: flo
         com.append(task.com[0].copy())
         vel.append(task.com_velocity[0].copy())
         substeps.append(float(info["substeps"][0]))
-    return {"com": np.asarray(com), "vel": np.asarray(vel), "dt": dt, "substeps": float(np.mean(substeps))}
+        angles.append(task.joint_angles()[0].copy())
+    first = np.flatnonzero((layout[2] != 0) & (layout[0] == 0))      # every limb's first joint
+    late = np.asarray(angles)[len(angles) // 2:, first]
+    return {"com": np.asarray(com), "vel": np.asarray(vel), "dt": dt, "substeps": float(np.mean(substeps)),
+            "swing": float(np.mean(np.ptp(late, axis=0)))}
 
 
 def per_stroke(ep: dict, hz: float, strokes: int) -> tuple[np.ndarray, np.ndarray]:
@@ -134,9 +145,9 @@ def per_stroke(ep: dict, hz: float, strokes: int) -> tuple[np.ndarray, np.ndarra
 
 
 def measure(body: str, grid: int, thickness: float, hz: float, amp: float, lag: float, strokes: int,
-            threads: int) -> dict:
+            threads: int, strength: float = 1.0) -> dict:
     t0 = time.perf_counter()
-    free_spec, held_spec = thickened(body, thickness, False), thickened(body, thickness, True)
+    free_spec, held_spec = thickened(body, thickness, False, strength), thickened(body, thickness, True, strength)
     length = load_swimmer(body_path(body)).total_length
     extent = window(body)
     free = run_episode(free_spec, grid, extent, hz, amp, lag, strokes, threads)
@@ -147,7 +158,7 @@ def measure(body: str, grid: int, thickness: float, hz: float, amp: float, lag: 
     thrust = mass * held_accel
     first = int(round((held["vel"].shape[0] - 1) / strokes))      # the end of the first stroke
     late = slice(strokes // 2, strokes)
-    return {"body": body, "grid": grid, "thickness": thickness, "hz": hz, "amp": amp, "lag": lag,
+    return {"body": body, "grid": grid, "thickness": thickness, "strength": strength, "hz": hz, "amp": amp, "lag": lag,
             "strokes": strokes, "body_length_m": round(length, 4),
             "cell_m": round(extent / grid, 5), "limb_radius_cells": round(max(l.radius for l in free_spec.links
                                                                             if l.name in limb_links(free_spec)) * grid / extent, 2),
@@ -160,6 +171,7 @@ def measure(body: str, grid: int, thickness: float, hz: float, amp: float, lag: 
             "speed_per_stroke_m_s": [round(float(x), 4) for x in speed],
             "held_speed_m_s": round(float(np.abs(held_speed).max()), 4),
             "held_mass_kg_per_m": round(mass, 2), "free_mass_kg_per_m": round(total_mass(free_spec), 2),
+            "limb_swing_free_rad": round(free["swing"], 3), "limb_swing_held_rad": round(held["swing"], 3),
             "substeps_free": round(free["substeps"], 2), "substeps_held": round(held["substeps"], 2),
             "wall_s": round(time.perf_counter() - t0, 1)}
 
@@ -174,6 +186,9 @@ def main() -> None:
     ap.add_argument("--lag", type=float, default=None, help="rad, each joint further out (default: per body)")
     ap.add_argument("--strokes", type=int, default=6)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--strength-follows-thickness", action="store_true",
+                    help="scale the limb joints' torque limit, kp and kd by the thickness too (the heavier limbs "
+                         "keep their swing)")
     a = ap.parse_args()
     if not (a.hz > 0 and 0 < a.amp <= 1 and a.strokes >= 2):
         raise SystemExit(f"--hz must be > 0, --amp in (0, 1], --strokes >= 2; got {a.hz}, {a.amp}, {a.strokes}")
@@ -190,7 +205,8 @@ def main() -> None:
         lag = a.lag if a.lag is not None else LAGS.get(body, 0.0)
         for grid in a.grids:
             for k in a.thickness:
-                print(json.dumps(measure(body, grid, k, a.hz, a.amp, lag, a.strokes, a.threads)), flush=True)
+                strength = k if a.strength_follows_thickness else 1.0
+                print(json.dumps(measure(body, grid, k, a.hz, a.amp, lag, a.strokes, a.threads, strength)), flush=True)
 
 
 if __name__ == "__main__":
