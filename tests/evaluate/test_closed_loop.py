@@ -11,7 +11,7 @@ import torch
 
 from swimkit import layouts as L
 from swimkit.closed_loop.dagger import ClosedLoopConfig, train, visited_controls
-from swimkit.closed_loop.labels import DatasetExpert
+from swimkit.closed_loop.labels import DatasetExpert, keep_for
 from swimkit.dataset import schema as DS
 from swimkit.distil.direct import dataset_controls, export_dd
 from swimkit.distil.train_dd import load_model
@@ -24,12 +24,12 @@ from swimkit.simulate.swimmer_config import load_swimmer
 def test_a_recorded_frame_is_labelled_with_its_successor(tiny):
     tmp, _ = tiny
     ds = DS.load_dataset(tmp / "ds")
-    expert = DatasetExpert(ds)
+    expert = DatasetExpert(ds, neighbours=1)
     x, u = ds.frames[DS.STATE].astype(np.float64), dataset_controls(ds).astype(np.float64)
     chain = ds.chains()[0]
     i = chain[:5]
     labels, dist, matched = expert.label(x[i], u[i], keep=0.0)
-    np.testing.assert_array_equal(matched, i)
+    np.testing.assert_array_equal(matched[:, 0], i)
     np.testing.assert_allclose(dist, 0.0, atol=1e-9)
     np.testing.assert_allclose(labels, x[i + 1], atol=1e-6)
     # keep = 1: the data's step from where the controller is (a small drift is never corrected)
@@ -40,8 +40,14 @@ def test_a_recorded_frame_is_labelled_with_its_successor(tiny):
     last = chain[-1]
     _, k = expert.tree.query(expert.features(x[last:last + 1], u[last:last + 1]))
     assert expert.index[k[0]] != last
-    with pytest.raises(ValueError, match="--keep"):
+    with pytest.raises(ValueError, match="keep"):
         expert.label(x[i], u[i], keep=1.5)
+    # k matches: the mean of their labels
+    four = DatasetExpert(ds, neighbours=4)
+    labels, _, matched = four.label(off, u[i], keep=0.5)
+    assert matched.shape == (5, 4)
+    np.testing.assert_allclose(labels, (x[matched + 1] + 0.5 * (off[:, None] - x[matched])).mean(1), atol=1e-6)
+    assert keep_for(0.0, 1 / 30) == 0.0 and keep_for(1 / 30, 1 / 30) == pytest.approx(0.5)
 
 
 def test_visited_controls_are_the_command_in_the_root_frame():
@@ -94,7 +100,9 @@ def test_two_iterations_fine_tune_a_controller_the_runtime_runs(tiny):
 
 def test_bad_settings_name_their_option(tiny):
     tmp, _ = tiny
-    with pytest.raises(ValueError, match="--keep"):
-        train(ClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "bad"), keep=2.0), progress=False)
+    with pytest.raises(ValueError, match="--half-life-s"):
+        train(ClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "bad"), half_life_s=-1.0), progress=False)
+    with pytest.raises(ValueError, match="--neighbours"):
+        train(ClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "bad"), neighbours=0), progress=False)
     with pytest.raises(FileNotFoundError, match="not a finished distil-dd run"):
         train(ClosedLoopConfig(base=str(tmp / "nothing"), out=str(tmp / "bad")), progress=False)

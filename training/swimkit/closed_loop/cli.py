@@ -40,7 +40,8 @@ def add_subcommands(sub: Any) -> None:
                         ("steps", "optimiser steps per iteration"),
                         ("runs", "command-sequence runs per iteration (besides the straight runs)"),
                         ("seconds", "length of each run"),
-                        ("keep", "label = next data frame + KEEP x (visited - matched frame); 0 snaps onto the data"),
+                        ("half_life_s", "the label's offset from the data halves in this time (0: snap onto the data)"),
+                        ("neighbours", "recorded frames averaged per label"),
                         ("control_weight", "weight of the control in the nearest-frame search"),
                         ("visited_weight", "loss weight of the visited windows against the recorded ones"),
                         ("lr", "AdamW learning rate (constant)"), ("seed", "")):

@@ -49,7 +49,7 @@ from swimkit.files import atomic_torch_save, atomic_write_bytes, remove_stale_te
 from swimkit.runtime import Controller
 from swimkit.simulate.swimmer_config import load_swimmer
 
-from .labels import DatasetExpert
+from .labels import DatasetExpert, keep_for
 
 TRAIN_SEED = 500          # command sequences of training; the evaluation's scene uses scenes.COMMAND_SEED
 WRITTEN = ("checkpoint.pt", "model.pt", "config.json", "iterations.jsonl")
@@ -63,20 +63,20 @@ class ClosedLoopConfig:
     steps: int = 1500             # optimiser steps per iteration
     runs: int = 12                # command-sequence runs per iteration (besides the straight runs)
     seconds: float = 40.0         # length of every run
-    keep: float = 0.5             # label = next data frame + keep * (visited - matched frame): labels.py
+    half_life_s: float = 0.3      # the label's offset from the data halves in this time (labels.keep_for; 0: snap)
+    neighbours: int = 4           # recorded frames averaged per label (labels.py)
     control_weight: float = 2.0   # weight of the control in the nearest-frame search
     visited_weight: float = 1.0   # loss weight of the visited windows against the recorded ones
-    lr: float = 3e-4              # AdamW, constant (the base run ended its cosine at 5 % of 1e-3)
+    lr: float = 1e-4              # AdamW, constant (the base run ended its cosine at 5e-5; 3e-4 undid it)
     seed: int = 0
 
     def check(self) -> None:
-        for name in ("iterations", "steps", "runs"):
+        for name in ("iterations", "steps", "runs", "neighbours"):
             if getattr(self, name) < 1:
                 raise ValueError(f"--{name}: must be at least 1, got {getattr(self, name)}")
         if not self.seconds >= 5:
             raise ValueError(f"--seconds: must be at least 5 (a command lasts up to 3 s), got {self.seconds}")
-        if not 0 <= self.keep <= 1:
-            raise ValueError(f"--keep: must be within [0, 1], got {self.keep}")
+        keep_for(self.half_life_s, 1.0 / CONTROL_RATE_HZ)
         for name in ("control_weight", "visited_weight", "lr"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"--{name.replace('_', '-')}: must be > 0, got {getattr(self, name)}")
@@ -198,7 +198,8 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     trained = torch.load(base / "model.pt", map_location="cpu", weights_only=False)
     model = load_model(base).train()
     win = Windows(ds, dd.window, dd.validation_frames, dd.seed)
-    expert = DatasetExpert(ds, cfg.control_weight)
+    expert = DatasetExpert(ds, cfg.control_weight, cfg.neighbours)
+    keep = keep_for(cfg.half_life_s, 1.0 / CONTROL_RATE_HZ)
     pace = max(float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0), 0.05)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=dd.weight_decay)
     rng = np.random.default_rng(cfg.seed)
@@ -236,11 +237,11 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
             dist_all, gap_all = [], []
             lay = L.body_state_layout(spec)
             for m in range(rec.members):
-                labels, dist, i = expert.label(rec.states[:-1, m], controls[:-1, m], cfg.keep)
+                labels, dist, i = expert.label(rec.states[:-1, m], controls[:-1, m], keep)
                 visited.add(rec.states[:, m], controls[:, m], np.concatenate([rec.states[:1, m], labels]))
                 dist_all.append(dist)
                 gap_all.append(np.linalg.norm(lay.get(rec.states[:-1, m], L.ROOT_LINEAR_VELOCITY)
-                                              - lay.get(expert.states[i], L.ROOT_LINEAR_VELOCITY), axis=1))
+                                              - lay.get(expert.states[i[:, 0]], L.ROOT_LINEAR_VELOCITY), axis=1))
             row: Dict[str, Any] = {"iteration": k, **measure(rec, body, straight, np.concatenate(dist_all),
                                                              np.concatenate(gap_all))}
             if k == cfg.iterations:      # the final model's rollout: measured, not trained on

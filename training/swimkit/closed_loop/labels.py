@@ -3,15 +3,16 @@
 Takes a motion dataset (``swimkit.dataset.schema.Dataset``) and the states a controller visited with the
 controls it was given; hands on each visited state's label, the next state the data supports:
 
-    label = x[i + 1] + keep * (s - x[i])
+    label = mean over the k nearest frames i of  x[i + 1] + keep * (s - x[i])
 
-where ``x[i]`` is the recorded frame nearest to (s, u) in state and control, each entry divided by its
-standard deviation over the dataset and the control's entries weighted by ``control_weight`` (the
-command decides which frames are candidates, as the desired trajectory leads the search baseline,
-``swimkit.distil.search``). ``keep = 0`` sends the controller onto the data's next frame in one step;
-``keep = 1`` only gives it the data's step from where it is, so a drift is never corrected; between,
-the distance to the data shrinks by ``keep`` every step. Frames without a successor in their chain are
-never matched.
+where the ``x[i]`` are the ``neighbours`` recorded frames nearest to (s, u) in state and control, each
+entry divided by its standard deviation over the dataset and the control's entries weighted by
+``control_weight`` (the command decides which frames are candidates, as the desired trajectory leads
+the search baseline, ``swimkit.distil.search``). ``keep = 0`` sends the controller onto the data's next
+frame in one step; ``keep = 1`` only gives it the data's step from where it is, so a drift is never
+corrected; between, the offset from the data decays by ``keep`` every step, as an inertialized jump to
+the matched clip would (``keep_for``: from a half-life). Averaging k matches keeps consecutive labels
+from jumping between clips of other phases. Frames without a successor in their chain are never matched.
 """
 from __future__ import annotations
 
@@ -27,9 +28,12 @@ STD_FLOOR = 1e-6
 class DatasetExpert:
     """Nearest-frame labels from ``ds`` (see the module docstring)."""
 
-    def __init__(self, ds: DS.Dataset, control_weight: float = 2.0):
+    def __init__(self, ds: DS.Dataset, control_weight: float = 2.0, neighbours: int = 4):
         if not control_weight > 0:
             raise ValueError(f"--control-weight: must be > 0, got {control_weight}")
+        if neighbours < 1:
+            raise ValueError(f"--neighbours: must be at least 1, got {neighbours}")
+        self.neighbours = neighbours
         self.states = np.asarray(ds.frames[DS.STATE], np.float64)
         controls = np.asarray(dataset_controls(ds), np.float64)
         self.index = np.concatenate([c[:-1] for c in ds.chains() if c.size > 1])
@@ -47,10 +51,19 @@ class DatasetExpert:
 
     def label(self, states: np.ndarray, controls: np.ndarray, keep: float
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(labels (N, S), distances (N,) in feature units, matched frames (N,)) of visited ``states``
-        (N, S) under ``controls`` (N, C, the dataset's control layout)."""
+        """(labels (N, S), distances to the nearest match (N,) in feature units, matched frames (N, k)) of
+        visited ``states`` (N, S) under ``controls`` (N, C, the dataset's control layout)."""
         if not 0 <= keep <= 1:
-            raise ValueError(f"--keep: must be within [0, 1], got {keep}")
-        dist, k = self.tree.query(self.features(states, controls))
-        i = self.index[k]
-        return self.states[i + 1] + keep * (states - self.states[i]), dist, i
+            raise ValueError(f"keep: must be within [0, 1], got {keep}")
+        dist, k = self.tree.query(self.features(states, controls), k=self.neighbours)
+        i = self.index[k.reshape(len(states), -1)]
+        dist = dist.reshape(len(states), -1)
+        labels = (self.states[i + 1] + keep * (states[:, None] - self.states[i])).mean(1)
+        return labels, dist[:, 0], i
+
+
+def keep_for(half_life_s: float, dt: float) -> float:
+    """The per-step share of the offset from the data kept when it halves every ``half_life_s`` (0: none)."""
+    if half_life_s < 0:
+        raise ValueError(f"--half-life-s: must be >= 0, got {half_life_s}")
+    return 0.0 if half_life_s == 0 else 0.5 ** (dt / half_life_s)
