@@ -50,16 +50,23 @@ void lod_assign(const swk_world* w, Group& g) {
 int gait_ring_ticks(double tick_s) { return std::min(GAIT_RING_MAX, (int)std::ceil(GAIT_RING_S / tick_s) + 2); }
 
 static inline const float* ring_at(const Group& g, size_t i, int back) {
-  return &g.gait_ring[(i * g.ring + ((g.gait_head - back) % g.ring + g.ring) % g.ring) * g.S];
+  return &g.gait_ring[(i * g.ring + ((g.gait_head - back) % g.ring + g.ring) % g.ring) * ring_width(g)];
 }
 
-void gait_init(Group& g, size_t i, const float* st) {
+void gait_init(Group& g, size_t i, const float* st, const float* rec) {
   g.gait_lag[i] = g.gait_matched[i] = g.gait_age[i] = 0;
-  for (int k = 0; k < g.ring; k++) std::memcpy(&g.gait_ring[(i * g.ring + k) * g.S], st, g.S * sizeof(float));
+  const int W = ring_width(g);
+  for (int k = 0; k < g.ring; k++) {
+    float* e = &g.gait_ring[(i * g.ring + k) * W];
+    std::memcpy(e, st, g.S * sizeof(float));
+    if (g.R) std::memcpy(e + g.S, rec, g.R * sizeof(float));
+  }
 }
 
 void gait_observe(Group& g, size_t i, bool ran) {
-  std::memcpy(&g.gait_ring[(i * g.ring + g.gait_head) * g.S], &g.state[i * g.S], g.S * sizeof(float));
+  float* e = &g.gait_ring[(i * g.ring + g.gait_head) * ring_width(g)];
+  std::memcpy(e, &g.state[i * g.S], g.S * sizeof(float));
+  if (g.R) std::memcpy(e + g.S, &g.recurrent[i * g.R], g.R * sizeof(float));
   if (g.gait_age[i] < g.ring) g.gait_age[i]++;
   if (ran) g.gait_matched[i] = 0;  // the next tick without its controller matches again
 }
@@ -76,7 +83,8 @@ void gait_continue(Group& g, size_t i) {
     const int lo = std::max(2, (int)std::ceil(GAIT_MIN_LAG_S / g.tick_s)), hi = g.ring - 2;
     const int last = g.gait_lag[i];
     const int from = last ? std::max(lo, last - GAIT_LAG_WINDOW) : lo, to = last ? std::min(hi, last + GAIT_LAG_WINDOW) : hi;
-    const float* ring = &g.gait_ring[i * g.ring * g.S];
+    const int W = ring_width(g);
+    const float* ring = &g.gait_ring[i * g.ring * W];
     const int aq = sp.s_joint_angles;
     const float* prev = ring_at(g, i, 1);
     float best = INFINITY;
@@ -84,7 +92,7 @@ void gait_continue(Group& g, size_t i) {
     int k = ((g.gait_head - from) % g.ring + g.ring) % g.ring;  // the entry `back` ticks ago
     for (int back = from; back <= to; back++) {
       const int k1 = k == 0 ? g.ring - 1 : k - 1;  // and the one before it
-      const float *then = ring + (size_t)k * g.S + aq, *before = ring + (size_t)k1 * g.S + aq;
+      const float *then = ring + (size_t)k * W + aq, *before = ring + (size_t)k1 * W + aq;
       float d = 0.f;
       for (int j = 0; j < g.J; j++) d += std::fabs(st[aq + j] - then[j]) + std::fabs(prev[aq + j] - before[j]);
       if (d < best) best = d, lag = back;
@@ -94,7 +102,9 @@ void gait_continue(Group& g, size_t i) {
     g.gait_matched[i] = 1;
   }
   // What followed it: the lag stays while the ring moves on, so the next ticks play on from there.
-  std::memcpy(ns, ring_at(g, i, g.gait_lag[i] - 1), g.S * sizeof(float));
+  const float* e = ring_at(g, i, g.gait_lag[i] - 1);
+  std::memcpy(ns, e, g.S * sizeof(float));
+  if (g.R) std::memcpy(&g.recurrent_out[i * g.R], e + g.S, g.R * sizeof(float));
 }
 
 }  // namespace swk

@@ -508,6 +508,7 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
                             float* out, const Bodies& b, const swk_body_steering& bp, const uint8_t* active,
                             uint8_t* engaged) {
   const float R = prm.neighbor_radius, R2 = R * R, S = prm.separation_radius, tau = bp.lookahead;
+  const float te = engaged ? 2.f * tau : tau;  // level of detail: a pair predicted this far ahead engages
   // Cells wide enough that any two bodies within S of each other (now or predicted) are in
   // neighbouring cells: the widest disc twice, S, and what both may close in the look-ahead.
   // Predictions move bodies along their headings at their forward speed: the head of an undulating
@@ -528,7 +529,7 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     v_max = std::max(v_max, s->speed[i]);
   }
   vel = s->fvel.data();
-  const float cell = std::max(R, std::min(2.f * disc_max + std::max(S + 2.f * tau * v_max, CONTACT_GUARD), 1e6f));
+  const float cell = std::max(R, std::min(2.f * disc_max + std::max(S + 2.f * te * v_max, CONTACT_GUARD), 1e6f));
   const float inv = 1.f / cell;
   const float* pos = s->centre.data();
   float ccx = 0.f, ccy = 0.f, spread = 0.f, disc_mean = 0.f;  // the school's centre and size
@@ -585,7 +586,6 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     const float* fj = &b.frame[4 * j];
     const float rel = fr[2] * fj[2] + fr[3] * fj[3];  // cosine between the two headings
     const bool closing = nx * rvx + ny * rvy < 0.f;
-    if (g < 2.f * bp.clearance || (closing && g < S)) a[CLOSE] = 1.f;  // level of detail: steered every tick
     if (fw >= 1.f && closing && rel < 0.7f) {
       // Crossing or meeting courses, as ships keep them: one with the other on its right, or meeting it
       // head on, gives way (turns right and slows, passing behind it); one with the other on its left
@@ -633,11 +633,12 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
         ai[COX] += dx, ai[COY] += dy;
         aj[COX] -= dx, aj[COY] -= dy;
       }
-      // Separation: only discs that may come within S in the look-ahead are measured closely.
-      const float far = ri + b.disc[3 * j + 2] + std::max(S + tau * (si + s->speed[j]), CONTACT_GUARD);  // >= reach
+      // Separation: only discs that may come within S in the look-ahead (te, for level of detail) are
+      // measured closely.
+      const float far = ri + b.disc[3 * j + 2] + std::max(S + te * (si + s->speed[j]), CONTACT_GUARD);  // >= reach
       if (!(d2 < far * far)) return;
       const float rvx = vx - vel[2 * j], rvy = vy - vel[2 * j + 1];
-      const float closing = tau * std::sqrt(rvx * rvx + rvy * rvy);
+      const float closing = te * std::sqrt(rvx * rvx + rvy * rvy);
       const float reach = ri + b.disc[3 * j + 2] + std::max(S + closing, CONTACT_GUARD);
       if (!(d2 < reach * reach)) return;
       float pix, piy, pjx, pjy;
@@ -650,6 +651,8 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
       nx /= nm, ny /= nm;
       // The gap predicted tau ahead when it closes (members move at their velocities meanwhile).
       const float g = std::min(gap, gap + tau * (nx * rvx + ny * rvy));
+      if (engaged && (g < 2.f * bp.clearance || gap + te * (nx * rvx + ny * rvy) < S))
+        acc[ACC * (size_t)i + CLOSE] = acc[ACC * (size_t)j + CLOSE] = 1.f;  // both steered every tick
       if (!(g < S) || S <= 0.f) return;
       react(i, j, pix, piy, pjx, pjy, nx, ny, g, rvx, rvy);
       react(j, i, pjx, pjy, pix, piy, -nx, -ny, g, -rvx, -rvy);

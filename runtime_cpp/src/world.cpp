@@ -124,7 +124,7 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   row_reserve(g.history, n + 1, g.H * 4);
   row_reserve(g.prev_joints, n + 1, g.J);
   for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age}) row_reserve(*v, n + 1, 1);
-  row_reserve(g.gait_ring, n + 1, g.ring * g.S);
+  row_reserve(g.gait_ring, n + 1, (size_t)g.ring * ring_width(g));
 
   Slot& s = w->slots[slot];
   s.group = (int)(&g - w->groups.data());
@@ -166,8 +166,8 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   g.gait_lag.push_back(0);
   g.gait_matched.push_back(0);
   g.gait_age.push_back(0);
-  g.gait_ring.insert(g.gait_ring.end(), (size_t)g.ring * g.S, 0.f);
-  gait_init(g, n, init.data());
+  g.gait_ring.insert(g.gait_ring.end(), (size_t)g.ring * ring_width(g), 0.f);
+  gait_init(g, n, init.data(), rec);
   return id;
 }
 
@@ -190,7 +190,7 @@ void world_remove_swimmer(swk_world* w, swk_id id) {
   row_swap_remove(g.desired, i, last, 2);
   row_swap_remove(g.history, i, last, g.H * 4);
   row_swap_remove(g.prev_joints, i, last, g.J);
-  row_swap_remove(g.gait_ring, i, last, g.ring * g.S);
+  row_swap_remove(g.gait_ring, i, last, g.ring * ring_width(g));
   for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age}) row_swap_remove(*v, i, last, 1);
   if (i != last) {
     g.ids[i] = g.ids[last];
@@ -267,7 +267,15 @@ static bool path_target(const std::vector<float>& path, int* next, bool loop, fl
 }
 
 // Steers the schools' members whose controllers tick in round r (all of them without level of detail).
+// Level of detail: asked to turn (its desired velocity farther than LOD_TURN_RAD off its heading).
+static bool turn_asked(const swk_pose2& p, const float* desired) {
+  const float c = std::cos(p.heading), s = std::sin(p.heading);
+  const float along = c * desired[0] + s * desired[1], across = c * desired[1] - s * desired[0];
+  return (along != 0.f || across != 0.f) && std::fabs(std::atan2(across, along)) > LOD_TURN_RAD;
+}
+
 static void steer_schools(swk_world* w, int r) {
+  const bool lod_on = w->camera && w->lod_band_count > 0;
   for (School& sc : w->schools) {
     if (!sc.alive || sc.members.empty()) continue;
     const int n = (int)sc.members.size();
@@ -314,12 +322,12 @@ static void steer_schools(swk_world* w, int r) {
     sc.near_valid = bodies;  // the steering lists the pairs close enough to touch after this tick
     steering_compute(sc.params, sc.pos.data(), sc.vel.data(), n, target, w->circles.data(), (int)w->circles.size(),
                      w->planes.data(), (int)w->planes.size(), &sc.scratch, sc.out.data(), bodies ? &sc.bodies : nullptr,
-                     &sc.body, steered < n ? sc.active.data() : nullptr, sc.engaged.data());
+                     &sc.body, steered < n ? sc.active.data() : nullptr, lod_on ? sc.engaged.data() : nullptr);
     for (int i = 0; i < n; i++) {
       if (!sc.active[i]) continue;
       const Slot& s = w->slots[id_slot(sc.members[i])];
       Group& g = w->groups[s.group];
-      g.controls[s.index].engaged = sc.engaged[i] != 0;
+      g.controls[s.index].engaged = lod_on && (sc.engaged[i] != 0 || turn_asked(g.pose[s.index], &sc.out[2 * i]));
       float* d = &g.desired[2 * s.index];
       d[0] = sc.out[2 * i];
       d[1] = sc.out[2 * i + 1];
@@ -473,6 +481,7 @@ static void desired_velocity(swk_world* w, Group& g, size_t i, bool steer = true
   }
   out[0] = dx * speed;
   out[1] = dy * speed;
+  c.engaged = c.engaged || (!c.arrived && turn_asked(p, out));
 }
 
 // The waypoints still ahead of swimmer i on its way to a goal or along a path (none in the other modes,
@@ -636,10 +645,10 @@ static void group_tick(swk_world* w, Group& g, double* steer_ms, double* infer_m
       if (idle) {
         std::memcpy(ns, &g.state[(size_t)i * g.S], g.S * sizeof(float));
         settle(sp, &g.state[(size_t)i * g.S], ns, g.J, g.tick_s, !speed_input);
+        if (nr) std::memcpy(nr, &g.recurrent[(size_t)i * g.R], g.R * sizeof(float));
       } else {
         gait_continue(g, i);
       }
-      if (nr) std::memcpy(nr, &g.recurrent[(size_t)i * g.R], g.R * sizeof(float));
     } else {
       ctl.projected = false;
     }
@@ -685,7 +694,7 @@ static void group_tick(swk_world* w, Group& g, double* steer_ms, double* infer_m
       event_push(w, g.ids[i], SWK_EVENT_RESET);
       reset = true;
     }
-    if (reset) gait_init(g, i, ns);
+    if (reset) gait_init(g, i, ns, nr);
   }
   std::memcpy(g.state.data(), g.next_state.data(), (size_t)n * g.S * sizeof(float));
   if (g.R) std::memcpy(g.recurrent.data(), g.recurrent_out.data(), (size_t)n * g.R * sizeof(float));

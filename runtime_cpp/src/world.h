@@ -51,7 +51,7 @@ struct Group {
   // Level of detail (lod.cpp): per row its tick divisor, whether it runs its controller this tick, the
   // lag it plays back from between controller ticks (and whether it is matched since its controller
   // last ran), and its last `ring` states ([count][ring][S],
-  // newest at gait_head).
+  // newest at gait_head: each its state and recurrent state).
   std::vector<uint8_t> lod_div, lod_active, gait_lag, gait_matched;
   std::vector<uint8_t> gait_age;      // ticks its ring holds of its own motion (up to `ring`)
   std::vector<float> gait_ring;
@@ -166,18 +166,22 @@ void school_remove_member(swk_world* w, swk_id school, swk_id swimmer);
 
 constexpr float LOD_GOAL_NEAR_S = 2.f;     // s of swimming from its goal or path point: a row runs every tick
 constexpr double LOD_ENGAGED_HOLD_S = 1.0; // s a row runs every tick after its steering was last engaged
+constexpr float LOD_TURN_RAD = 0.35f;      // rad: asked to swim farther than this off its heading, a row runs every tick
 
 // Level of detail (lod.cpp). Marks the rows of g that run their controller this tick (lod_active,
 // g.active of them; every row without LOD) and their divisors, advancing the group's schedule.
 void lod_assign(const swk_world* w, Group& g);
-// Row i's state one tick on without its controller (into next_state): on the first such tick, the state
+// Row i's state (and recurrent state) one tick on without its controller (into next_state and
+// recurrent_out): on the first such tick, the state
 // of its own last GAIT_RING_S most like its present one is found (its gait_lag); it then plays on from
 // there, one ring entry a tick, until its controller runs again.
 void gait_continue(Group& g, size_t i);
-// After a tick: row i's state into its ring (at gait_head); `ran`: its controller ran (matches anew).
+// After a tick: row i's state and recurrent state into its ring (at gait_head); `ran`: its controller ran
+// (matches anew).
 void gait_observe(Group& g, size_t i, bool ran);
-// Row i's gait from a state (a new swimmer's, or a reset one's): the ring filled with it.
-void gait_init(Group& g, size_t i, const float* state);
+// Row i's gait from a state and recurrent state (a new swimmer's, or a reset one's): the ring filled with them.
+void gait_init(Group& g, size_t i, const float* state, const float* recurrent);
+inline int ring_width(const Group& g) { return g.S + g.R; }  // floats of a ring entry
 // The ring's length for a controller's tick.
 int gait_ring_ticks(double tick_s);
 

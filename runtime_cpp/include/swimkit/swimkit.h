@@ -227,15 +227,17 @@ typedef struct swk_world_stats {
  * tick only, the band's members spread evenly over the ticks; the farthest band it reaches applies.
  * Between its controller ticks it plays on from its own recent past: the state of its last 1.5 s most
  * like its present one is found, and the states that followed it are taken one a tick (root, joints,
- * velocities), so read-backs change every tick and are interpolated as without LOD. Events keep their
- * ticks: arrival, path and loop events are checked on every tick; projection and reset events come on
- * controller ticks. A school member is steered on its own controller ticks, by its neighbours as they
- * stand then; contact resolution looks at every pair with a member on its controller tick. A swimmer
- * that comes nearer than its band runs at its new rate from that tick; one that goes farther changes
- * at its next controller tick. Nearer than the first band (and everywhere while no camera is set or
- * with no bands): every tick, as is a swimmer for its first 1.5 s (and 1.5 s after a reset), which fills
- * the past it plays on from (each swimmer keeps 1.5 s of its states). Pose error against full rate:
- * docs/runtime.md. */
+ * velocities), so read-backs change every tick and are interpolated as without LOD.
+ * Every tick, whatever its band: nearer than the first band (everywhere while no camera is set, or with
+ * no bands); its first 1.5 s (and 1.5 s after a reset: the past it plays on from fills); while its
+ * steering is engaged and 1 s after: a neighbour's body predicted within twice `clearance`
+ * (swk_body_steering), or within separation_radius twice `lookahead` on, an obstacle within its avoid distance, its
+ * goal or path point within 2 s of swimming at its speed (plus the arrival radius), or asked to swim
+ * more than 0.35 rad off its heading (the play-back cannot turn it). So avoidance, turns and arrival
+ * keep full-rate precision. Events keep their ticks: arrival, path and loop events are checked
+ * on every tick; projection and reset events come on controller ticks. A swimmer that comes nearer than
+ * its band runs at its new rate from that tick; one that goes farther changes at its next controller
+ * tick. Pose error against full rate: docs/runtime.md. */
 typedef struct swk_lod_band {
   float distance;                        /* m, in (0, SWK_MAX_LOD_DISTANCE], increasing from band to band */
   uint32_t divisor;                      /* in [2, SWK_MAX_LOD_DIVISOR], increasing from band to band */
