@@ -26,7 +26,7 @@ namespace Swimkit.Harness
             { "swk_swimmer_desc", typeof(SwkSwimmerDesc) }, { "swk_school_params", typeof(SwkSchoolParams) },
             { "swk_body_steering", typeof(SwkBodySteering) }, { "swk_contact_stats", typeof(SwkContactStats) },
             { "swk_world_stats", typeof(SwkWorldStats) }, { "swk_swimmer_status", typeof(SwkSwimmerStatus) },
-            { "swk_event", typeof(SwkEvent) },
+            { "swk_event", typeof(SwkEvent) }, { "swk_lod_band", typeof(SwkLodBand) },
         };
         static readonly Dictionary<string, Type> Enums = new Dictionary<string, Type>
         {
@@ -43,7 +43,8 @@ namespace Swimkit.Harness
             { "SWK_MAX_SPEED", "MaxSpeed" }, { "SWK_MAX_ARRIVAL_RADIUS", "MaxArrivalRadius" }, { "SWK_MAX_STEP_DT", "MaxStepDt" },
             { "SWK_MAX_AVOID_WEIGHT", "MaxAvoidWeight" }, { "SWK_MAX_AVOID_DISTANCE", "MaxAvoidDistance" },
             { "SWK_MIN_DISTANCE", "MinDistance" }, { "SWK_MIN_DIRECTION_LENGTH", "MinDirectionLength" },
-            { "SWK_MAX_LOOKAHEAD", "MaxLookahead" },
+            { "SWK_MAX_LOOKAHEAD", "MaxLookahead" }, { "SWK_MAX_LOD_BANDS", "MaxLodBands" },
+            { "SWK_MAX_LOD_DIVISOR", "MaxLodDivisor" }, { "SWK_MAX_LOD_DISTANCE", "MaxLodDistance" },
         };
 
         static string StripComments(string s)
@@ -74,6 +75,7 @@ namespace Swimkit.Harness
                 case "swk_controller**": return new[] { typeof(ControllerHandle).MakeByRefType() };
                 case "swk_id*": return new[] { typeof(ulong).MakeByRefType(), typeof(ulong[]) };
                 case "size_t*": return new[] { typeof(UIntPtr).MakeByRefType() };
+                case "uint32_t*": return new[] { typeof(uint).MakeByRefType() };
                 case "float*": return new[] { typeof(float[]) };
                 case "char*": return isReturn ? new[] { typeof(IntPtr) } : new[] { typeof(byte[]) };
                 case "void*": return new[] { typeof(byte[]) };

@@ -62,6 +62,13 @@ namespace Swimkit.Native
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkStatus swk_world_set_projection(WorldHandle world, int enabled);
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkStatus swk_world_set_interpolation(WorldHandle world, int enabled);
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkStatus swk_world_step(WorldHandle world, float dt);
+        [DllImport(Library, CallingConvention = Cc)] public static extern SwkStatus swk_world_set_camera(WorldHandle world, float x, float y);
+        [DllImport(Library, CallingConvention = Cc)]
+        public static extern SwkStatus swk_world_set_lod_bands(WorldHandle world, [In] SwkLodBand[] bands, UIntPtr count);
+        [DllImport(Library, CallingConvention = Cc)]
+        public static extern SwkStatus swk_world_get_lod_bands(WorldHandle world, [Out] SwkLodBand[] bands, UIntPtr capacity, out UIntPtr count);
+        [DllImport(Library, CallingConvention = Cc)]
+        public static extern SwkStatus swk_swimmer_get_lod(WorldHandle world, ulong swimmer, out uint divisor);
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkStatus swk_world_get_stats(WorldHandle world, out SwkWorldStats stats);
         [DllImport(Library, CallingConvention = Cc)]
         public static extern SwkStatus swk_world_get_contact_stats(WorldHandle world, out SwkContactStats stats);

@@ -85,6 +85,19 @@ namespace Swimkit.Native
         public const float MinDistance = 1.0e-3f;         // SWK_MIN_DISTANCE, m
         public const float MinDirectionLength = 1.0e-6f;  // SWK_MIN_DIRECTION_LENGTH
         public const float MaxLookahead = 10.0f;          // SWK_MAX_LOOKAHEAD, s
+        public const int MaxLodBands = 4;                 // SWK_MAX_LOD_BANDS
+        public const int MaxLodDivisor = 8;               // SWK_MAX_LOD_DIVISOR
+        public const float MaxLodDistance = 1.0e7f;       // SWK_MAX_LOD_DISTANCE, m
+    }
+
+    /// <summary>A level-of-detail band (swk_lod_band): swimmers at least `distance` m from the camera run
+    /// their controller every `divisor`-th tick.</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct SwkLodBand
+    {
+        public float distance;
+        public uint divisor;
+        public SwkLodBand(float distance, uint divisor) { this.distance = distance; this.divisor = divisor; }
     }
 
     [StructLayout(LayoutKind.Sequential)]
