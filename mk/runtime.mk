@@ -50,6 +50,7 @@ bench-runtime: runtime-build runtime-models
 	$(RUNTIME_BUILD)/swk_bench $(RUNTIME_MODELS)/mm_4x256.onnx 1000
 	$(RUNTIME_BUILD)/swk_bench $(RUNTIME_MODELS)/mm_large.onnx 1 100 1000
 	$(foreach m,$(wildcard models/*/direct_distillation.onnx models/*/motion_matching.onnx),$(RUNTIME_BUILD)/swk_bench $(m) 1000 &&) true
+	$(RUNTIME_BUILD)/swk_bench models/five_link/motion_matching.onnx --lod 10000
 	PYTHONPATH=$(CURDIR)/training $(PY) studies/runtime/projection_study.py $(RUNTIME_MODELS)
 
 soak-runtime: runtime-build runtime-models
