@@ -10,7 +10,7 @@ import pytest
 import torch
 
 from swimkit import layouts as L
-from swimkit.closed_loop.dagger import ClosedLoopConfig, train, visited_controls
+from swimkit.closed_loop.dagger import ClosedLoopConfig, label_keep, train, visited_controls
 from swimkit.closed_loop.labels import DatasetExpert, keep_for
 from swimkit.dataset import schema as DS
 from swimkit.distil.direct import dataset_controls, export_dd
@@ -47,7 +47,19 @@ def test_a_recorded_frame_is_labelled_with_its_successor(tiny):
     labels, _, matched = four.label(off, u[i], keep=0.5)
     assert matched.shape == (5, 4)
     np.testing.assert_allclose(labels, (x[matched + 1] + 0.5 * (off[:, None] - x[matched])).mean(1), atol=1e-6)
+    per_entry = np.ones(x.shape[1])                                  # the root's velocity snaps, the rest keep
+    per_entry[L.body_state_layout(int(ds.manifest["schema"]["joints"]))[L.ROOT_LINEAR_VELOCITY].slice] = 0.0
+    labels, _, matched = four.label(off, u[i], keep=per_entry)
+    np.testing.assert_allclose(labels, (x[matched + 1] + per_entry * (off[:, None] - x[matched])).mean(1), atol=1e-6)
     assert keep_for(0.0, 1 / 30) == 0.0 and keep_for(1 / 30, 1 / 30) == pytest.approx(0.5)
+
+
+def test_the_root_velocities_snap_to_the_data_the_joints_decay():
+    lay = L.body_state_layout(4)
+    keep = label_keep(ClosedLoopConfig(base="", out="", half_life_s=0.3, root_half_life_s=0.0), lay)
+    for name in (L.ROOT_LINEAR_VELOCITY, L.ROOT_ANGULAR_VELOCITY, L.COM_VELOCITY):
+        assert np.all(keep[lay[name].slice] == 0.0)
+    assert np.allclose(keep[lay[L.JOINT_ANGLES].slice], 0.5 ** (1 / 9))
 
 
 def test_visited_controls_are_the_command_in_the_root_frame():

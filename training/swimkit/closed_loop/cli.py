@@ -41,6 +41,8 @@ def add_subcommands(sub: Any) -> None:
                         ("runs", "command-sequence runs per iteration (besides the straight runs)"),
                         ("seconds", "length of each run"),
                         ("half_life_s", "the label's offset from the data halves in this time (0: snap onto the data)"),
+                        ("root_half_life_s", "the same for the root's and the centre of mass's velocities "
+                                             "(0: the data's for the matched pose and command)"),
                         ("neighbours", "recorded frames averaged per label"),
                         ("control_weight", "weight of the control in the nearest-frame search"),
                         ("visited_weight", "loss weight of the visited windows against the recorded ones"),

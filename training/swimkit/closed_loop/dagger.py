@@ -64,6 +64,8 @@ class ClosedLoopConfig:
     runs: int = 12                # command-sequence runs per iteration (besides the straight runs)
     seconds: float = 40.0         # length of every run
     half_life_s: float = 0.3      # the label's offset from the data halves in this time (labels.keep_for; 0: snap)
+    root_half_life_s: float = 0.0  # the same for the root's and the centre of mass's velocities (0: the data's
+                                   # velocity for the matched pose and command: the root moves as the body swims)
     neighbours: int = 4           # recorded frames averaged per label (labels.py)
     control_weight: float = 2.0   # weight of the control in the nearest-frame search
     visited_weight: float = 1.0   # loss weight of the visited windows against the recorded ones
@@ -77,9 +79,22 @@ class ClosedLoopConfig:
         if not self.seconds >= 5:
             raise ValueError(f"--seconds: must be at least 5 (a command lasts up to 3 s), got {self.seconds}")
         keep_for(self.half_life_s, 1.0 / CONTROL_RATE_HZ)
+        keep_for(self.root_half_life_s, 1.0 / CONTROL_RATE_HZ)
         for name in ("control_weight", "visited_weight", "lr"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"--{name.replace('_', '-')}: must be > 0, got {getattr(self, name)}")
+
+
+ROOT_ENTRIES = (L.ROOT_LINEAR_VELOCITY, L.ROOT_ANGULAR_VELOCITY, L.COM_VELOCITY)
+
+
+def label_keep(cfg: ClosedLoopConfig, layout: L.Layout) -> np.ndarray:
+    """Per state entry, the share of the offset from the data a label keeps (``labels.DatasetExpert``)."""
+    dt = 1.0 / CONTROL_RATE_HZ
+    keep = np.full(layout.total, keep_for(cfg.half_life_s, dt))
+    for name in ROOT_ENTRIES:
+        keep[layout[name].slice] = keep_for(cfg.root_half_life_s, dt)
+    return keep
 
 
 def training_scene(iteration: int, cfg: ClosedLoopConfig, pace: float, takes_speed: bool) -> tuple[Scene, int]:
@@ -199,7 +214,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     model = load_model(base).train()
     win = Windows(ds, dd.window, dd.validation_frames, dd.seed)
     expert = DatasetExpert(ds, cfg.control_weight, cfg.neighbours)
-    keep = keep_for(cfg.half_life_s, 1.0 / CONTROL_RATE_HZ)
+    keep = label_keep(cfg, L.body_state_layout(spec))
     pace = max(float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0), 0.05)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=dd.weight_decay)
     rng = np.random.default_rng(cfg.seed)

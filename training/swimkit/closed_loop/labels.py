@@ -49,11 +49,13 @@ class DatasetExpert:
     def features(self, states: np.ndarray, controls: np.ndarray) -> np.ndarray:
         return (np.concatenate([states, controls], axis=1) - self.mean) * self.scale
 
-    def label(self, states: np.ndarray, controls: np.ndarray, keep: float
+    def label(self, states: np.ndarray, controls: np.ndarray, keep: float | np.ndarray
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(labels (N, S), distances to the nearest match (N,) in feature units, matched frames (N, k)) of
-        visited ``states`` (N, S) under ``controls`` (N, C, the dataset's control layout)."""
-        if not 0 <= keep <= 1:
+        visited ``states`` (N, S) under ``controls`` (N, C, the dataset's control layout); ``keep`` is one
+        share for every entry or one per state entry."""
+        keep = np.asarray(keep, np.float64)
+        if not np.all((keep >= 0) & (keep <= 1)):
             raise ValueError(f"keep: must be within [0, 1], got {keep}")
         dist, k = self.tree.query(self.features(states, controls), k=self.neighbours)
         i = self.index[k.reshape(len(states), -1)]
