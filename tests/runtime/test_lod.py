@@ -126,3 +126,31 @@ def test_far_members_arrive(models, runtime, model):
     assert arrived[0] is not None and arrived[1] is not None
     assert abs(arrived[1] - arrived[0]) <= 30
     assert far_steps > 0  # it did run at the far band's rate on its way
+
+
+@pytest.mark.parametrize("model", ["dd.onnx", "mm.onnx"])
+def test_pose_error_within_the_stated_bound(models, runtime, model):
+    """docs/runtime.md's bound: 1 s after a swimmer goes far (divisor 8), its links lie within 0.25 m of
+    where full rate puts them, and over 4 s its mean speed is within 10 % of full rate's."""
+    c = runtime.Controller.load(models / model)
+    worlds = [runtime.World(), runtime.World()]
+    fish = []
+    for w in worlds:
+        fish.append([w.add_swimmer(c, 20.0 * i, 0.0, heading=0.4 * i) for i in range(4)])
+        for f in fish[-1]:
+            w.set_direction(f, 1.0, 0.0, 0.5)
+    for _ in range(60):
+        for w in worlds:
+            w.step(DT)
+    _far(worlds[1])
+    speeds = [[], []]
+    for t in range(1, 121):
+        for k, w in enumerate(worlds):
+            w.step(DT)
+            speeds[k].append([np.hypot(*w.state(f)[:2]) for f in fish[k]])
+        if t == 30:
+            err = max(np.hypot(*(worlds[0].links(a)[:, :2] - worlds[1].links(b)[:, :2]).T).max()
+                      for a, b in zip(fish[0], fish[1]))
+            assert 0.0 < err <= 0.25
+    assert all(worlds[1].lod(f) == 8 for f in fish[1])
+    assert abs(np.mean(speeds[1]) / np.mean(speeds[0]) - 1.0) <= 0.10
