@@ -133,7 +133,8 @@ unity_implib = ( echo "LIBRARY $(2)"; echo "EXPORTS"; $(MINGW)-objdump -p $(1) |
 	  awk '/\[Ordinal\/Name Pointer\] Table/{t=1;next} t&&/^[ \t]*\[/{print $$NF} t&&/^$$/{t=0}' ) > $(3).def && \
 	  $(MINGW)-dlltool -d $(3).def -D $(2) -l $(3)
 UNITY_WIN_GAME  := $(UNITY_WIN)/player
-UNITY_WINE      = $(or $(shell command -v wine 2> /dev/null),$(shell command -v wine64 2> /dev/null),$(wildcard /usr/lib/wine/wine64))
+# Wine as the shell finds it when the line runs (make expands a recipe before its first line installs it)
+UNITY_WINE      = $$(command -v wine || command -v wine64 || echo /usr/lib/wine/wine64)
 unity-plugin-windows: runtime-ort runtime-models
 	command -v $(MINGW)-g++-posix > /dev/null && { command -v wine || command -v wine64 || test -x /usr/lib/wine/wine64; } > /dev/null || \
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
