@@ -226,14 +226,14 @@ typedef struct swk_world_stats {
  * from the camera runs its controller (steering, inference, projection) on every `divisor`-th control
  * tick only, the band's members spread evenly over the ticks; the farthest band it reaches applies.
  * Between its controller ticks it plays on from its own recent past: the state of its last 1.5 s most
- * like its present one is found, and the states that followed it are taken one a tick (root, joints,
- * velocities), so read-backs change every tick and are interpolated as without LOD.
+ * like its present one is found, and the states that followed it are taken one a tick (velocities,
+ * joints, recurrent state), so read-backs change every tick and are interpolated as without LOD.
  * Every tick, whatever its band: nearer than the first band (everywhere while no camera is set, or with
  * no bands); its first 1.5 s (and 1.5 s after a reset: the past it plays on from fills); while its
  * steering is engaged and 1 s after: a neighbour's body predicted within twice `clearance`
- * (swk_body_steering), or within separation_radius twice `lookahead` on, an obstacle within its avoid distance, its
- * goal or path point within 2 s of swimming at its speed (plus the arrival radius), or asked to swim
- * more than 0.35 rad off its heading (the play-back cannot turn it). So avoidance, turns and arrival
+ * (swk_body_steering), or within separation_radius twice `lookahead` on; an obstacle within its avoid
+ * distance; its goal or path point within 2 s of swimming at its speed (plus the arrival radius); or
+ * asked to swim more than 0.35 rad off its heading (the play-back cannot turn it). So avoidance, turns and arrival
  * keep full-rate precision. Events keep their ticks: arrival, path and loop events are checked
  * on every tick; projection and reset events come on controller ticks. A swimmer that comes nearer than
  * its band runs at its new rate from that tick; one that goes farther changes at its next controller
