@@ -2,6 +2,7 @@
 runtime built, and two DAgger iterations on the tiny dataset's DD run ending in a controller the runtime
 loads and steps. The stage's quality is measured by ``swimkit closed-loop-dd`` and ``swimkit evaluate``
 (docs/distillation.md), not here."""
+import dataclasses
 import json
 import math
 
@@ -99,6 +100,15 @@ def test_two_iterations_fine_tune_a_controller_the_runtime_runs(tiny):
     again = train(cfg, resume=True, progress=False)       # a finished run resumes to the same model
     assert all(torch.equal(a, b) for a, b in zip(tuned.state_dict().values(), load_model(tmp / "cl").state_dict().values()))
     assert again["iterations"] == 2
+    more = train(dataclasses.replace(cfg, iterations=3), resume=True, progress=False)   # a run given more rounds
+    rows = [json.loads(x) for x in (tmp / "cl" / "iterations.jsonl").read_text().splitlines()]
+    assert more["iterations"] == 3 and [r["iteration"] for r in rows] == [0, 1, 2, 3] and rows[-1]["final"]
+    assert not rows[2].get("final") and rows[2]["visited_frames"] > rows[1]["visited_frames"]
+    with pytest.raises(ValueError, match="it has done 3"):
+        train(dataclasses.replace(cfg, iterations=2), resume=True, progress=False)
+    with pytest.raises(ValueError, match="half_life_s"):
+        train(dataclasses.replace(cfg, iterations=3, half_life_s=0.1), resume=True, progress=False)
+    tuned = load_model(tmp / "cl")
     ds = DS.load_dataset(tmp / "ds")
     path = export_dd(tuned, load_swimmer("five_link"), ds.frames[DS.STATE], str(tmp / "cl.onnx"), nominal_speed=0.2,
                      control_rate_hz=30.0, speed_range=ds.speed_range)

@@ -5,7 +5,8 @@ hands on a run folder laid out as ``distil-dd``'s, so ``swimkit publish-dd`` pub
 
     config.json       the base run's, with this stage's configuration under ``closed_loop``
     checkpoint.pt     after every iteration (atomic): model, optimiser, RNG states, the visited windows
-                      gathered so far and the log rows; ``--resume`` continues from the last one
+                      gathered so far and the log rows; ``--resume`` continues from the last one, also
+                      with more ``--iterations`` than the run started with
     iterations.jsonl  one line per iteration: what the rollouts measured, the labels' distance, losses
     model.pt          the final model, as ``distil-dd`` writes it (``load_model``, ``publish-dd`` read it)
 
@@ -229,7 +230,11 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
         if not resume:
             raise ValueError(f"{ckpt}: a run is already there; pass --resume to continue it or another --out")
         ck = torch.load(ckpt, map_location="cpu", weights_only=False)
-        diff = [k for k in config if k != "out" and ck["config"].get(k) != config[k]]
+        # a run may move, and may be given more iterations than it was started with
+        stored = {"root_half_life_s": ck["config"]["half_life_s"], **ck["config"]}  # before it had its own
+        diff = [k for k in config if k not in ("out", "iterations") and stored.get(k) != config[k]]
+        if cfg.iterations < ck["iteration"]:
+            diff.append(f"iterations (it has done {ck['iteration']})")
         if diff:
             raise ValueError(f"{ckpt}: --resume with other settings ({', '.join(diff)} differ)")
         model.load_state_dict(ck["model"])
@@ -237,7 +242,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
         rng.bit_generator.state = ck["numpy_rng"]
         gen.set_state(ck["torch_gen"])
         visited = Visited.from_dict(ck["visited"], dd.window)
-        rows, first, wall = ck["rows"], ck["iteration"], ck["wall_s"]
+        rows, first, wall = [r for r in ck["rows"] if not r.get("final")], ck["iteration"], ck["wall_s"]
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
     atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())
     t0 = time.perf_counter() - wall
