@@ -11,7 +11,7 @@ import pytest
 import torch
 
 from swimkit import layouts as L
-from swimkit.closed_loop.dagger import ClosedLoopConfig, label_keep, train, visited_controls
+from swimkit.closed_loop.dagger import ClosedLoopConfig, WindowMirror, label_keep, train, visited_controls
 from swimkit.closed_loop.labels import DatasetExpert, keep_for
 from swimkit.dataset import schema as DS
 from swimkit.distil.direct import dataset_controls, export_dd
@@ -61,6 +61,25 @@ def test_the_root_velocities_snap_to_the_data_the_joints_decay():
     for name in (L.ROOT_LINEAR_VELOCITY, L.ROOT_ANGULAR_VELOCITY, L.COM_VELOCITY):
         assert np.all(keep[lay[name].slice] == 0.0)
     assert np.allclose(keep[lay[L.JOINT_ANGLES].slice], 0.5 ** (1 / 9))
+
+
+def test_the_window_mirror_reflects_half_a_batch_and_is_its_own_inverse():
+    spec = load_swimmer("five_link")
+    state = L.body_state_layout(spec)
+    control = L.controller_control_layout(L.KIND_DIRECT_DISTILLATION, speed=True)
+    m = WindowMirror(spec, state, control)
+    gen = torch.Generator().manual_seed(0)
+    s, u = torch.randn(64, 5, state.total, generator=gen), torch.randn(64, 5, control.total, generator=gen)
+    ms, mu, my = m.apply(np.random.default_rng(1), s, u, s.clone())
+    flipped = ~torch.isclose(ms, s).all(-1).all(-1)
+    assert 16 < int(flipped.sum()) < 48 and torch.equal(ms, my)
+    f = flipped.nonzero()[0, 0]
+    assert torch.allclose(state.get(ms[f], L.JOINT_ANGLES), -state.get(s[f], L.JOINT_ANGLES))   # joints on the midline
+    assert torch.allclose(state.get(ms[f], L.ROOT_ANGULAR_VELOCITY), -state.get(s[f], L.ROOT_ANGULAR_VELOCITY))
+    assert torch.allclose(control.get(mu[f], L.TARGET_DIRECTION), control.get(u[f], L.TARGET_DIRECTION) * torch.tensor([1.0, -1.0]))
+    assert torch.allclose(control.get(mu[f], L.DESIRED_SPEED), control.get(u[f], L.DESIRED_SPEED))
+    index, scale = m.parts[0]
+    assert torch.allclose(ms[f][..., index] * scale, s[f])           # reflected twice: the window again
 
 
 def test_visited_controls_are_the_command_in_the_root_frame():

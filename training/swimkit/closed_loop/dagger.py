@@ -17,7 +17,7 @@ seeded command sequences (``scenes.command_sequence``: a new direction, and spee
 ``TRAIN_SEED + 1000 k + j``, never the evaluation's ``COMMAND_SEED``). Every step's state as the runtime
 fed it to the network, and the control the runtime built from the command (``visited_controls``), is
 labelled by ``labels.DatasetExpert`` and added to the windows of every earlier iteration (DAgger's
-aggregation). Then ``steps`` optimiser steps: each a batch of recorded windows (scheduled sampling at
+aggregation). Then ``steps`` optimiser steps (with ``mirror``, half of every batch reflected): each a batch of recorded windows (scheduled sampling at
 the base run's final probability, as ``distil-dd`` ends) and a batch of visited windows (the visited
 states in, the labels as targets, loss weighted by ``visited_weight``), through the same
 ``rollout_loss``. After the last iteration the final model is rolled out once more and measured.
@@ -47,6 +47,7 @@ from swimkit.evaluate.body import Body, scene_metrics
 from swimkit.evaluate.rollout import Record, controller_scene
 from swimkit.evaluate.scenes import STRAIGHT_FACTORS, Command, Scene, command_sequence
 from swimkit.files import atomic_torch_save, atomic_write_bytes, remove_stale_temporaries
+from swimkit.gait.symmetry import observation_mirror
 from swimkit.runtime import Controller
 from swimkit.simulate.swimmer_config import load_swimmer
 
@@ -71,6 +72,7 @@ class ClosedLoopConfig:
     control_weight: float = 2.0   # weight of the control in the nearest-frame search
     visited_weight: float = 1.0   # loss weight of the visited windows against the recorded ones
     lr: float = 1e-4              # AdamW, constant (the base run ended its cosine at 5e-5; 3e-4 undid it)
+    mirror: bool = False          # half of every batch's windows reflected left-right (``WindowMirror``)
     seed: int = 0
 
     def check(self) -> None:
@@ -131,6 +133,30 @@ def visited_controls(scene: Scene, rec: Record, speed_range: Optional[tuple[floa
             parts[L.DESIRED_SPEED] = np.clip(norm, *speed_range)[:, None]
         out[:, m] = lay.pack(parts)
     return out
+
+
+class WindowMirror:
+    """The left-right reflection of windows of the controller's state and control (``gait.symmetry``: the
+    body is drawn symmetric and the fluid is isotropic, so the reflected window is as valid a sample as
+    the recorded one), applied to a random half of a batch: a controller that learns both cannot keep a
+    bend to one side."""
+
+    def __init__(self, spec: Any, state: L.Layout, control: L.Layout):
+        self.parts = []
+        for lay in (state, control):
+            index, scale, shift = observation_mirror(spec, lay)
+            if np.any(shift != 0):
+                raise ValueError(f"{spec.name}: the controller's vectors reflect without a shift")
+            self.parts.append((torch.as_tensor(index), torch.as_tensor(scale, dtype=torch.float32)))
+
+    def apply(self, rng: np.random.Generator, states: torch.Tensor, controls: torch.Tensor,
+              labels: Optional[torch.Tensor] = None) -> tuple:
+        """The batch with a random half of its windows reflected (states and labels alike)."""
+        flip = torch.as_tensor(rng.random(len(states)) < 0.5)
+        (si, ss), (ci, cs) = self.parts
+        out = [torch.where(flip[:, None, None], x[..., i] * sc, x) for x, i, sc in
+               ((states, si, ss), (controls, ci, cs), *(((labels, si, ss),) if labels is not None else ()))]
+        return tuple(out)
 
 
 class Visited:
@@ -221,6 +247,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     rng = np.random.default_rng(cfg.seed)
     gen = torch.Generator().manual_seed(cfg.seed)
     weights = loss_weights(model, dd.root_weight)
+    mirror = WindowMirror(spec, model.state_layout, model.control_layout) if cfg.mirror else None
     visited, rows, first, wall = Visited(dd.window), [], 0, 0.0
     out.mkdir(parents=True, exist_ok=True)
     remove_stale_temporaries(out, WRITTEN.__contains__)
@@ -231,7 +258,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
             raise ValueError(f"{ckpt}: a run is already there; pass --resume to continue it or another --out")
         ck = torch.load(ckpt, map_location="cpu", weights_only=False)
         # a run may move, and may be given more iterations than it was started with
-        stored = {"root_half_life_s": ck["config"]["half_life_s"], **ck["config"]}  # before it had its own
+        stored = {"root_half_life_s": ck["config"]["half_life_s"], "mirror": False, **ck["config"]}  # older runs
         diff = [k for k in config if k not in ("out", "iterations") and stored.get(k) != config[k]]
         if cfg.iterations < ck["iteration"]:
             diff.append(f"iterations (it has done {ck['iteration']})")
@@ -273,6 +300,9 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
             for _ in range(cfg.steps):
                 s, u = win.batch(rng, dd.batch)
                 vs, vu, vy = visited.batch(rng, n_vis)
+                if mirror is not None:
+                    s, u = mirror.apply(rng, s, u)
+                    vs, vu, vy = mirror.apply(rng, vs, vu, vy)
                 opt.zero_grad()
                 rec_loss += rollout_loss(model, s, u, dd.warmup, dd.rollout_prob, gen, dd.tbptt, backward=True,
                                          weights=weights, frames=frame_weights(model, u, dd.speed_weight))

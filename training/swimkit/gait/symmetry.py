@@ -90,16 +90,17 @@ def joint_mirror(spec: Any) -> list[int]:
     return out
 
 
-def gait_mirror(spec: Any, obs_layout: L.Layout, action_map: Any) -> Mirror:
-    """The reflection of the gait task's observation (``obs_layout``, by slice name) and of the policy
-    action behind ``action_map`` (gait priors' tied joints included; the environment's actions must be
-    the [0, 1] joint targets)."""
+def observation_mirror(spec: Any, obs_layout: L.Layout) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(index, scale, shift): the reflection of a vector of ``obs_layout``'s named slices (the gait
+    observation, or a controller's state and control): mirrored[i] = shift[i] + scale[i] * x[index[i]]."""
     perm = np.asarray(joint_mirror(spec))
     n = len(perm)
     D = obs_layout.total
     index, scale, shift = np.arange(D), np.ones(D), np.zeros(D)
 
     def put(name: str, src: np.ndarray, sc: np.ndarray, sh: np.ndarray | None = None) -> None:
+        if name not in obs_layout:      # a controller's state has no target, its control no joints
+            return
         s = obs_layout[name]
         if s.size != len(src):
             raise ValueError(f"observation slice {name} has {s.size} entries, the mirror expects {len(src)}")
@@ -121,9 +122,17 @@ def gait_mirror(spec: Any, obs_layout: L.Layout, action_map: Any) -> Mirror:
     for name in (L.JOINT_ANGLES, L.JOINT_VELOCITIES):
         put(name, inv, -np.ones(n))
     put(L.LAST_ACTION, inv, -np.ones(n), np.ones(n))
-    if L.GAIT_CLOCK in obs_layout:
-        put(L.GAIT_CLOCK, xy, -np.ones(2))
+    put(L.GAIT_CLOCK, xy, -np.ones(2))
+    return index, scale, shift
 
+
+def gait_mirror(spec: Any, obs_layout: L.Layout, action_map: Any) -> Mirror:
+    """The reflection of the gait task's observation (``obs_layout``, by slice name) and of the policy
+    action behind ``action_map`` (gait priors' tied joints included; the environment's actions must be
+    the [0, 1] joint targets)."""
+    index, scale, shift = observation_mirror(spec, obs_layout)
+    perm = np.asarray(joint_mirror(spec))
+    n = len(perm)
     if not (np.allclose(action_map.low, 0.0) and np.allclose(action_map.high, 1.0)):
         raise ValueError("the mirror needs the environment's actions to be the [0, 1] joint targets")
     # full = c + M u (u = (a + 1) / 2); the mirror of full is 1 - P full (P moves joint j to perm[j]).
