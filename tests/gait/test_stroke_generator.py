@@ -152,3 +152,18 @@ def test_a_warm_start_across_action_spaces_and_the_stroke_prior_are_refused(tmp_
                     task=TaskSettings(action_space="stroke_generator", clock_hz=1.0, speed_range=(0.03, 0.15)))
     with pytest.raises(ValueError, match="stroke-generator run"):
         StrokePrior(task.spec, task.obs_layout, (0.03, 0.15))
+
+
+def test_coupling_pulls_the_groups_phases_together_and_exports(tmp_path):
+    spec = load_swimmer("five_link")
+    m = np.tile(modulation(StrokeGenerator(spec), 0.5, 0.5, 0.5, 0.5), (1, 1))
+    start = np.array([[0.0, 1.0, -1.0, 2.0]])
+    spread = lambda p: 1.0 - abs(np.mean(np.exp(1j * p)))  # noqa: E731   0 when in phase
+    free, coupled = start.copy(), start.copy()
+    gen_free, gen_coupled = StrokeGenerator(spec), StrokeGenerator(spec, coupling=4.0)
+    for _ in range(90):
+        free, coupled = gen_free.advance(free, m), gen_coupled.advance(coupled, m)
+    assert spread(free) == pytest.approx(spread(start)) and spread(coupled) < 0.01 * spread(start)
+    rc = mini(tmp_path).replace(generator_coupling=4.0)
+    s = train(rc, progress=False, plot=False, log=lambda m: None)
+    assert s["onnx"]["max_abs_diff"] < 1e-4      # the graph's coupling is the numpy generator's

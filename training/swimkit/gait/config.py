@@ -51,6 +51,7 @@ class RunConfig:
     facing_measure: str = "heading"  # "heading", "travel" or "both" (TaskSettings.facing_measure)
     action_space: str = "joints"     # "joints" or "stroke_generator": what the policy acts on (TaskSettings.action_space)
     generator_max_hz: float = 2.0    # the stroke generator's top frequency, Hz (TaskSettings.generator_max_hz)
+    generator_coupling: float = 0.0  # rad/s pulling its groups' phases together (TaskSettings.generator_coupling)
     init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)
     checkpoint_every: int = 5        # PPO updates between checkpoints
     out: str = "runs/gait"           # run folder
@@ -77,6 +78,8 @@ class RunConfig:
             raise ValueError(f"action_space must be one of {ACTION_SPACES}, got {self.action_space!r}")
         if not (0.0 < float(self.generator_max_hz) < float("inf")):
             raise ValueError(f"generator_max_hz must be a frequency > 0 Hz, got {self.generator_max_hz}")
+        if not (0.0 <= float(self.generator_coupling) < float("inf")):
+            raise ValueError(f"generator_coupling must be a rate >= 0 rad/s, got {self.generator_coupling}")
 
     @property
     def is_swim(self) -> bool:

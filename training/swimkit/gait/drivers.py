@@ -111,7 +111,7 @@ def task_settings_for(run_config: Any):
                         **{k: float(get(k, getattr(d, k))) for k in ("speed_overshoot", "w_exploration", "w_energy",
                                                              "energy_bound_scale", "w_beat", "beat_gate", "clock_base",
                                                              "w_heading", "w_facing", "facing_exponent",
-                                                             "generator_max_hz")})
+                                                             "generator_max_hz", "generator_coupling")})
 
 
 class SwimDriver:

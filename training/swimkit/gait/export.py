@@ -198,7 +198,8 @@ def run_generator(run_config: dict[str, Any], spec: Any) -> Any:
 
     if str(run_config.get("action_space", "joints")) != "stroke_generator":
         return None
-    return StrokeGenerator(spec, float(run_config.get("generator_max_hz", 2.0)), SimSettings().control_dt)
+    return StrokeGenerator(spec, float(run_config.get("generator_max_hz", 2.0)), SimSettings().control_dt,
+                           float(run_config.get("generator_coupling", 0.0)))
 
 
 def check_onnx(p: FrozenPolicy, path: str | Path, n: int = 256, seed: int = 0, generator: Any = None) -> float:

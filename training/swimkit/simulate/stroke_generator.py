@@ -11,7 +11,11 @@ an oscillator phase phi_g (rad), 0 at every episode start. From the policy's act
     y_g = clip(b + A sin(phi_g + D), -1, 1)          the group's swing, a share of its half range
     u_g = (1 + s_g y_g) / 2                          the group's action in [0, 1]
     a = c + M u                                      the joints' actions (the gait priors' expansion M, c)
-    phi_g <- phi_g + 2 pi f dt                       after the step, wrapped to [-pi, pi)
+    phi_g <- phi_g + (2 pi f + k mean_j sin(phi_j - phi_g)) dt     after the step, wrapped to [-pi, pi)
+
+k (``coupling``, rad/s; 0 by default: independent oscillators) pulls the groups' phases together (Kuramoto
+coupling, as Ijspeert et al.'s oscillators are coupled), so that noise on the frequencies does not let their
+relative phases drift; the offsets D then set the lags between groups.
 
 s_g is -1 for a group whose first joint is on a right-hand limb (``limb_layout``), +1 otherwise: equal
 modulations of a left and a right limb give mirror-image strokes (a left-right symmetric body swims
@@ -80,9 +84,12 @@ def joint_groups(spec: Any) -> tuple[np.ndarray, np.ndarray]:
 class StrokeGenerator:
     """The generator of one swimmer (numpy; batched over a leading axis)."""
 
-    def __init__(self, spec: Any, max_hz: float = DEFAULT_MAX_HZ, dt: float = 1.0 / 30.0):
+    def __init__(self, spec: Any, max_hz: float = DEFAULT_MAX_HZ, dt: float = 1.0 / 30.0, coupling: float = 0.0):
         if not (math.isfinite(max_hz) and max_hz > 0):
             raise ValueError(f"stroke generator: max_hz must be a frequency > 0, got {max_hz}")
+        if not (math.isfinite(coupling) and coupling >= 0):
+            raise ValueError(f"stroke generator: coupling must be a rate >= 0 (rad/s), got {coupling}")
+        self.coupling = float(coupling)
         self.expand, self.offset = joint_groups(spec)
         self.groups = int(self.expand.shape[1])
         self.joints = int(self.expand.shape[0])
@@ -110,7 +117,12 @@ class StrokeGenerator:
     def advance(self, phase: np.ndarray, modulation: np.ndarray) -> np.ndarray:
         """The phases one control step on."""
         _, hz, _, _ = self.parameters(modulation)
-        return np.mod(phase + 2.0 * np.pi * hz * self.dt + np.pi, 2.0 * np.pi) - np.pi
+        rate = 2.0 * np.pi * hz
+        if self.coupling > 0:   # mean_j sin(phi_j - phi_g) = (S cos phi_g - C sin phi_g) / G
+            s, c = np.sin(phase), np.cos(phase)
+            S, C = s.sum(-1, keepdims=True), c.sum(-1, keepdims=True)
+            rate = rate + self.coupling * (S * c - C * s) / self.groups
+        return np.mod(phase + rate * self.dt + np.pi, 2.0 * np.pi) - np.pi
 
     def state(self, phase: np.ndarray) -> np.ndarray:
         """What the policy observes of the phases (..., 2G)."""
@@ -134,6 +146,7 @@ def _torch_generator_class():
             self.register_buffer("sign", torch.tensor(gen.sign, dtype=torch.float32))
             self.state_layout, self.mod_layout = gen.state_layout, gen.modulation_layout
             self.omega_dt = 2.0 * math.pi * gen.max_hz * gen.dt
+            self.coupling_dt = gen.coupling * gen.dt / gen.groups
 
         def forward(self, state, modulation):
             m = torch.clamp(modulation, 0.0, 1.0)
@@ -145,6 +158,9 @@ def _torch_generator_class():
             u = 0.5 * (1.0 + self.sign * torch.clamp(bias + amp * swing, -1.0, 1.0))
             joints = torch.clamp(self.offset + torch.matmul(u, self.expand_t), 0.0, 1.0)
             w = self.omega_dt * g(m, L.STROKE_FREQUENCY)
+            if self.coupling_dt > 0:
+                S, C = torch.sum(s, -1, keepdim=True), torch.sum(c, -1, keepdim=True)
+                w = w + self.coupling_dt * (S * c - C * s)
             s2, c2 = s * torch.cos(w) + c * torch.sin(w), c * torch.cos(w) - s * torch.sin(w)
             norm = torch.sqrt(s2 * s2 + c2 * c2)
             return joints, torch.cat([s2 / norm, c2 / norm], -1)

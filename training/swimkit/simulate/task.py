@@ -123,6 +123,7 @@ class TaskSettings:
     facing_measure: str = "heading"      # what the facing term aligns with the target: FACING_MEASURES
     action_space: str = "joints"         # ACTION_SPACES: joint targets (the thesis) or a stroke generator's modulation
     generator_max_hz: float = DEFAULT_MAX_HZ  # the stroke generator's top frequency (Hz)
+    generator_coupling: float = 0.0      # rad/s pulling its groups' phases together (0: independent)
 
 
 class SwimTask:
@@ -179,7 +180,8 @@ class SwimTask:
         if self.task.action_space not in ACTION_SPACES:
             raise ValueError(f"action_space must be one of {ACTION_SPACES}, got {self.task.action_space!r}")
         self.control_dt = self.sims[0].settings.control_dt
-        self.generator = (StrokeGenerator(self.spec, self.task.generator_max_hz, self.control_dt)
+        self.generator = (StrokeGenerator(self.spec, self.task.generator_max_hz, self.control_dt,
+                                          self.task.generator_coupling)
                           if self.task.action_space == "stroke_generator" else None)
         self.action_dim = n if self.generator is None else self.generator.action_dim
         self.generator_phase = np.zeros((num_envs, 0 if self.generator is None else self.generator.groups))
