@@ -50,7 +50,7 @@ def add_subcommands(sub: Any) -> None:
         default = getattr(DEFAULTS, name)
         t.add_argument(f"--{name.replace('_', '-')}", type=type(default), default=default,
                        help=f"{help_} (default {default})".strip())
-    t.add_argument("--mirror", action="store_true",
-                   help="reflect half of every batch's windows left-right (the body is symmetric)")
+    t.add_argument("--no-mirror", dest="mirror", action="store_false",
+                   help="do not reflect half of every batch's windows left-right (the body is symmetric)")
     t.add_argument("--quiet", action="store_true")
     t.set_defaults(func=_closed_loop_dd)

@@ -66,13 +66,14 @@ class ClosedLoopConfig:
     runs: int = 12                # command-sequence runs per iteration (besides the straight runs)
     seconds: float = 40.0         # length of every run
     half_life_s: float = 0.3      # the label's offset from the data halves in this time (labels.keep_for; 0: snap)
-    root_half_life_s: float = 0.0  # the same for the root's and the centre of mass's velocities (0: the data's
-                                   # velocity for the matched pose and command: the root moves as the body swims)
+    root_half_life_s: float = 0.3  # the same for the root's and the centre of mass's velocities (0, the data's
+                                   # velocity for the matched pose and command, made every measurement worse)
     neighbours: int = 4           # recorded frames averaged per label (labels.py)
-    control_weight: float = 2.0   # weight of the control in the nearest-frame search
+    control_weight: float = 3.0   # weight of the control in the nearest-frame search (2 let the slow request drift
+                                  # fast; 3 missed the fewest body targets: docs/results/2026-12-21-closed-loop-dd.md)
     visited_weight: float = 1.0   # loss weight of the visited windows against the recorded ones
     lr: float = 1e-4              # AdamW, constant (the base run ended its cosine at 5e-5; 3e-4 undid it)
-    mirror: bool = False          # half of every batch's windows reflected left-right (``WindowMirror``)
+    mirror: bool = True           # half of every batch's windows reflected left-right (``WindowMirror``)
     seed: int = 0
 
     def check(self) -> None:
