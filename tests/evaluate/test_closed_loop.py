@@ -11,13 +11,14 @@ import pytest
 import torch
 
 from swimkit import layouts as L
-from swimkit.closed_loop.dagger import ClosedLoopConfig, WindowMirror, label_keep, train, visited_controls
+from swimkit.closed_loop.dagger import (ClosedLoopConfig, WindowMirror, label_keep, train, training_scene,
+                                       visited_controls)
 from swimkit.closed_loop.labels import DatasetExpert, keep_for
 from swimkit.dataset import schema as DS
 from swimkit.distil.direct import dataset_controls, export_dd
 from swimkit.distil.train_dd import load_model
 from swimkit.evaluate.rollout import Record, solo_run
-from swimkit.evaluate.scenes import Command, Scene
+from swimkit.evaluate.scenes import DIRECTION_SECONDS, DIRECTIONS, STRAIGHT_FACTORS, Command, Scene
 from swimkit.runtime import Controller
 from swimkit.simulate.swimmer_config import load_swimmer
 
@@ -100,9 +101,30 @@ def test_visited_controls_are_the_command_in_the_root_frame():
         visited_controls(Scene("p", 0.1, (Command(0.0, "path", (np.zeros((2, 2)), 0.2)),)), rec, None)
 
 
+def test_start_ups_head_between_the_evaluations_directions_then_take_commands():
+    cfg = ClosedLoopConfig(base="", out="", runs=2, startups=DIRECTIONS, seconds=30.0)
+    scene, groups = training_scene(1, cfg, pace=0.3, takes_speed=True)
+    runs = scene.run_commands()
+    assert [len(groups[k]) for k in ("straight", "startups", "commands")] == [3, DIRECTIONS, 2]
+    assert sorted(i for g in groups.values() for i in g) == list(range(len(runs)))
+    step = 2 * math.pi / DIRECTIONS
+    for j, i in enumerate(groups["startups"]):
+        first, *later = runs[i]
+        angle = math.atan2(first.args[1], first.args[0]) % (2 * math.pi)
+        assert first.time_s == 0.0 and abs((angle % step) - step / 2) < 1e-9      # never an evaluated direction
+        assert first.args[2] == pytest.approx(0.3 * STRAIGHT_FACTORS[j % len(STRAIGHT_FACTORS)])
+        assert later and all(DIRECTION_SECONDS <= c.time_s < 30.0 for c in later)
+    # another iteration draws other command sequences, the same start-ups
+    scene2, _ = training_scene(2, cfg, pace=0.3, takes_speed=True)
+    assert scene2.run_commands()[groups["startups"][0]][0] == runs[groups["startups"][0]][0]
+    assert scene2.run_commands()[groups["commands"][0]] != runs[groups["commands"][0]]
+    assert not training_scene(1, dataclasses.replace(cfg, startups=0), 0.3, True)[1]["startups"]
+
+
 def test_two_iterations_fine_tune_a_controller_the_runtime_runs(tiny):
     tmp, _ = tiny
-    cfg = ClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "cl"), iterations=2, steps=4, runs=1, seconds=6.0)
+    cfg = ClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "cl"), iterations=2, steps=4, runs=1, seconds=6.0,
+                           startups=2)
     result = train(cfg, progress=False)
     rows = [json.loads(x) for x in (tmp / "cl" / "iterations.jsonl").read_text().splitlines()]
     assert [r["iteration"] for r in rows] == [0, 1, 2] and rows[-1]["final"] and result["iterations"] == 2

@@ -39,6 +39,8 @@ def add_subcommands(sub: Any) -> None:
     for name, help_ in (("iterations", "rollout, label and fine-tune rounds"),
                         ("steps", "optimiser steps per iteration"),
                         ("runs", "command-sequence runs per iteration (besides the straight runs)"),
+                        ("startups", "runs from the start state toward directions between the evaluation's, "
+                                     "then under commands"),
                         ("seconds", "length of each run"),
                         ("half_life_s", "the label's offset from the data halves in this time (0: snap onto the data)"),
                         ("root_half_life_s", "the same for the root's and the centre of mass's velocities "

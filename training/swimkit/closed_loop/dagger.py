@@ -12,7 +12,8 @@ hands on a run folder laid out as ``distil-dd``'s, so ``swimkit publish-dd`` pub
 
 Iteration k: export the current model (``export_dd``) and run it in the runtime
 (``swimkit.evaluate.rollout.controller_scene``, projection on, as in a game) for ``seconds`` under
-game commands: straight runs at the evaluation's speeds (``STRAIGHT_FACTORS`` of the pace) and ``runs``
+game commands: straight runs at the evaluation's speeds (``STRAIGHT_FACTORS`` of the pace), ``startups``
+runs from the start state toward directions between the evaluation's (``startup_runs``) and ``runs``
 seeded command sequences (``scenes.command_sequence``: a new direction, and speed, every 0.5-3 s; seeds
 ``TRAIN_SEED + 1000 k + j``, never the evaluation's ``COMMAND_SEED``). Every step's state as the runtime
 fed it to the network, and the control the runtime built from the command (``visited_controls``), is
@@ -26,6 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import sys
 import time
 from dataclasses import dataclass
@@ -45,7 +47,8 @@ from swimkit.distil.train_dd import (DDConfig, LEGACY_VALUES, Windows, frame_wei
                                      rollout_loss, validation_errors)
 from swimkit.evaluate.body import Body, scene_metrics
 from swimkit.evaluate.rollout import Record, controller_scene
-from swimkit.evaluate.scenes import STRAIGHT_FACTORS, Command, Scene, command_sequence
+from swimkit.evaluate.scenes import (DIRECTION_SECONDS, STRAIGHT_FACTORS, Command, Scene, command_sequence,
+                                     unit)
 from swimkit.files import atomic_torch_save, atomic_write_bytes, remove_stale_temporaries
 from swimkit.gait.symmetry import observation_mirror
 from swimkit.runtime import Controller
@@ -64,6 +67,8 @@ class ClosedLoopConfig:
     iterations: int = 3           # rollout -> label -> fine-tune rounds
     steps: int = 1500             # optimiser steps per iteration
     runs: int = 12                # command-sequence runs per iteration (besides the straight runs)
+    startups: int = 16            # runs from the runtime's start state toward directions between the evaluation's
+                                  # (``startup_runs``); 0: none, as the first runs were trained
     seconds: float = 40.0         # length of every run
     half_life_s: float = 0.3      # the label's offset from the data halves in this time (labels.keep_for; 0: snap)
     root_half_life_s: float = 0.3  # the same for the root's and the centre of mass's velocities (0, the data's
@@ -77,6 +82,8 @@ class ClosedLoopConfig:
     seed: int = 0
 
     def check(self) -> None:
+        if self.startups < 0:
+            raise ValueError(f"--startups: must be at least 0, got {self.startups}")
         for name in ("iterations", "steps", "runs", "neighbours"):
             if getattr(self, name) < 1:
                 raise ValueError(f"--{name}: must be at least 1, got {getattr(self, name)}")
@@ -101,13 +108,33 @@ def label_keep(cfg: ClosedLoopConfig, layout: L.Layout) -> np.ndarray:
     return keep
 
 
-def training_scene(iteration: int, cfg: ClosedLoopConfig, pace: float, takes_speed: bool) -> tuple[Scene, int]:
-    """The runs of ``iteration`` (straight ones first) and how many of them are straight."""
+def startup_runs(count: int, seconds: float, pace: float, takes_speed: bool, seed: int) -> list[tuple[Command, ...]]:
+    """``count`` runs that start toward directions half a step between the evaluation's ``DIRECTIONS``
+    (run j: the angle 2π (j + ½) / count), at its speed factors in turn (``STRAIGHT_FACTORS``), as the
+    Fig 4.1 rows start from rest; after ``DIRECTION_SECONDS`` each goes on under a seeded command sequence."""
     factors = STRAIGHT_FACTORS if takes_speed else (1.0,)
-    runs = [(Command(0.0, "direction", (1.0, 0.0, f * pace)),) for f in factors]
-    runs += [command_sequence(pace, takes_speed, cfg.seconds, seed=TRAIN_SEED + 1000 * iteration + j)
-             for j in range(cfg.runs)]
-    return Scene("closed_loop", cfg.seconds, runs=tuple(runs)), len(factors)
+    runs = []
+    for j in range(count):
+        first = Command(0.0, "direction", (*unit(2 * math.pi * (j + 0.5) / count), factors[j % len(factors)] * pace))
+        later = command_sequence(pace, takes_speed, seconds - DIRECTION_SECONDS, seed=seed + j)
+        runs.append((first,) + tuple(dataclasses.replace(c, time_s=c.time_s + DIRECTION_SECONDS) for c in later))
+    return runs
+
+
+def training_scene(iteration: int, cfg: ClosedLoopConfig, pace: float,
+                   takes_speed: bool) -> tuple[Scene, Dict[str, range]]:
+    """The runs of ``iteration`` and which of them are which: straight, start-ups, command sequences."""
+    factors = STRAIGHT_FACTORS if takes_speed else (1.0,)
+    seed = TRAIN_SEED + 1000 * iteration
+    groups = {"straight": [(Command(0.0, "direction", (1.0, 0.0, f * pace)),) for f in factors],
+              "startups": startup_runs(cfg.startups, cfg.seconds, pace, takes_speed, seed + 500),
+              "commands": [command_sequence(pace, takes_speed, cfg.seconds, seed=seed + j) for j in range(cfg.runs)]}
+    runs, members, first = [], {}, 0
+    for name, group in groups.items():
+        runs += group
+        members[name] = range(first, first + len(group))
+        first += len(group)
+    return Scene("closed_loop", cfg.seconds, runs=tuple(runs)), members
 
 
 def visited_controls(scene: Scene, rec: Record, speed_range: Optional[tuple[float, float]]) -> np.ndarray:
@@ -209,13 +236,16 @@ def rollout(model: torch.nn.Module, spec: Any, ds: DS.Dataset, scene: Scene, fol
         ctrl.close()
 
 
-def measure(rec: Record, body: Body, straight: int, distances: np.ndarray, root_gap: np.ndarray) -> Dict[str, Any]:
-    """What one iteration's rollouts show: sideslip and projection of the straight and the command
-    runs, how far the visited states were from the data, and how far the root's velocity was from the
+def measure(rec: Record, body: Body, groups: Dict[str, range], distances: np.ndarray,
+            root_gap: np.ndarray) -> Dict[str, Any]:
+    """What one iteration's rollouts show: sideslip and projection of each group of runs
+    (``training_scene``), how far the visited states were from the data, and how far the root's velocity was from the
     one the data has with the nearest pose and command (``root_gap``, m/s: how loosely the root's motion
     is tied to what the body does)."""
     row: Dict[str, Any] = {}
-    for name, members in (("straight", range(straight)), ("commands", range(straight, rec.members))):
+    for name, members in groups.items():
+        if not members:
+            continue
         m = scene_metrics(rec, body, list(members))
         row.update({f"{name}_{k}": m[k] for k in ("sideslip_deg_p50", "sideslip_deg_p90", "projection_share")})
     row.update({"label_distance_p50": round(float(np.median(distances)), 3),
@@ -259,7 +289,8 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
             raise ValueError(f"{ckpt}: a run is already there; pass --resume to continue it or another --out")
         ck = torch.load(ckpt, map_location="cpu", weights_only=False)
         # a run may move, and may be given more iterations than it was started with
-        stored = {"root_half_life_s": ck["config"]["half_life_s"], "mirror": False, **ck["config"]}  # older runs
+        stored = {"root_half_life_s": ck["config"]["half_life_s"], "mirror": False, "startups": 0,  # older runs
+                      **ck["config"]}
         diff = [k for k in config if k not in ("out", "iterations") and stored.get(k) != config[k]]
         if cfg.iterations < ck["iteration"]:
             diff.append(f"iterations (it has done {ck['iteration']})")
@@ -278,7 +309,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     with tqdm(total=cfg.iterations * cfg.steps, initial=first * cfg.steps, unit="step", file=sys.stderr,
               desc=f"closed loop {meta['swimmer']}", disable=not progress) as bar:
         for k in range(first, cfg.iterations + 1):
-            scene, straight = training_scene(k, cfg, pace, ds.speed_range is not None)
+            scene, groups = training_scene(k, cfg, pace, ds.speed_range is not None)
             model.eval()
             rec = rollout(model, spec, ds, scene, out, pace)
             controls = visited_controls(scene, rec, ds.speed_range)
@@ -290,7 +321,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                 dist_all.append(dist)
                 gap_all.append(np.linalg.norm(lay.get(rec.states[:-1, m], L.ROOT_LINEAR_VELOCITY)
                                               - lay.get(expert.states[i[:, 0]], L.ROOT_LINEAR_VELOCITY), axis=1))
-            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, straight, np.concatenate(dist_all),
+            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, np.concatenate(dist_all),
                                                              np.concatenate(gap_all))}
             if k == cfg.iterations:      # the final model's rollout: measured, not trained on
                 rows.append({**row, "final": True, "wall_s": round(time.perf_counter() - t0, 1)})
