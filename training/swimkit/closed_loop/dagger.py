@@ -28,15 +28,12 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, List, Optional
 
 import numpy as np
 import torch
-from tqdm import tqdm
 
 from swimkit import layouts as L
 from swimkit.dataset import schema as DS
@@ -46,18 +43,17 @@ from swimkit.distil.run_folder import run_dataset
 from swimkit.distil.train_dd import (DDConfig, LEGACY_VALUES, Windows, frame_weights, load_model, loss_weights,
                                      rollout_loss, validation_errors)
 from swimkit.evaluate.body import Body, scene_metrics
-from swimkit.evaluate.rollout import Record, controller_scene
+from swimkit.evaluate.rollout import Record
 from swimkit.evaluate.scenes import (DIRECTION_SECONDS, STRAIGHT_FACTORS, Command, Scene, command_sequence,
                                      unit)
-from swimkit.files import atomic_torch_save, atomic_write_bytes, remove_stale_temporaries
+from swimkit.files import atomic_write_bytes
 from swimkit.gait.symmetry import observation_mirror
-from swimkit.runtime import Controller
 from swimkit.simulate.swimmer_config import load_swimmer
 
 from .labels import DatasetExpert, keep_for
+from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
 
 TRAIN_SEED = 500          # command sequences of training; the evaluation's scene uses scenes.COMMAND_SEED
-WRITTEN = ("checkpoint.pt", "model.pt", "config.json", "iterations.jsonl")
 
 
 @dataclass
@@ -226,14 +222,10 @@ class Visited:
 
 def rollout(model: torch.nn.Module, spec: Any, ds: DS.Dataset, scene: Scene, folder: Path, pace: float) -> Record:
     """``model`` exported into ``folder`` and run through ``scene`` in the runtime."""
-    path = str(folder / "candidate.onnx")
+    path = str(folder / CANDIDATE)
     export_dd(model, spec, ds.frames[DS.STATE], path, nominal_speed=pace, control_rate_hz=CONTROL_RATE_HZ,
               speed_range=ds.speed_range)
-    ctrl = Controller.load(path)
-    try:
-        return controller_scene(ctrl, scene)
-    finally:
-        ctrl.close()
+    return run_exported(path, scene)
 
 
 def measure(rec: Record, body: Body, groups: Dict[str, range], distances: np.ndarray,
@@ -258,12 +250,8 @@ def measure(rec: Record, body: Body, groups: Dict[str, range], distances: np.nda
 def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
           command: Optional[List[str]] = None) -> Dict[str, Any]:
     """Run (or with ``resume`` continue) the closed-loop stage ``cfg.out`` from ``cfg.base``."""
-    cfg.check()
-    torch.set_num_threads(1)
+    meta = read_base(cfg, "distil-dd")
     base, out = Path(cfg.base), Path(cfg.out)
-    if not (base / "model.pt").is_file() or not (base / "config.json").is_file():
-        raise FileNotFoundError(f"{base}: not a finished distil-dd run (model.pt and config.json)")
-    meta = json.loads((base / "config.json").read_text())
     dd = DDConfig(**{**LEGACY_VALUES, **meta["config"]})
     ds = run_dataset(meta)
     spec = load_swimmer(meta["swimmer"])
@@ -279,54 +267,28 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     gen = torch.Generator().manual_seed(cfg.seed)
     weights = loss_weights(model, dd.root_weight)
     mirror = WindowMirror(spec, model.state_layout, model.control_layout) if cfg.mirror else None
-    visited, rows, first, wall = Visited(dd.window), [], 0, 0.0
-    out.mkdir(parents=True, exist_ok=True)
-    remove_stale_temporaries(out, WRITTEN.__contains__)
-    ckpt = out / "checkpoint.pt"
     config = dataclasses.asdict(cfg)
-    if ckpt.exists():
-        if not resume:
-            raise ValueError(f"{ckpt}: a run is already there; pass --resume to continue it or another --out")
-        ck = torch.load(ckpt, map_location="cpu", weights_only=False)
-        # a run may move, and may be given more iterations than it was started with
-        stored = {"root_half_life_s": ck["config"]["half_life_s"], "mirror": False, "startups": 0,  # older runs
-                      **ck["config"]}
-        diff = [k for k in config if k not in ("out", "iterations") and stored.get(k) != config[k]]
-        if cfg.iterations < ck["iteration"]:
-            diff.append(f"iterations (it has done {ck['iteration']})")
-        if diff:
-            raise ValueError(f"{ckpt}: --resume with other settings ({', '.join(diff)} differ)")
-        model.load_state_dict(ck["model"])
-        opt.load_state_dict(ck["optimizer"])
-        rng.bit_generator.state = ck["numpy_rng"]
-        gen.set_state(ck["torch_gen"])
-        visited = Visited.from_dict(ck["visited"], dd.window)
-        rows, first, wall = [r for r in ck["rows"] if not r.get("final")], ck["iteration"], ck["wall_s"]
+    run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(dd.window),
+                        lambda d: Visited.from_dict(d, dd.window),
+                        lambda c: {"root_half_life_s": c["half_life_s"], "mirror": False, "startups": 0, **c})  # older runs
+    visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
     atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())
-    t0 = time.perf_counter() - wall
     n_vis = dd.batch
-    with tqdm(total=cfg.iterations * cfg.steps, initial=first * cfg.steps, unit="step", file=sys.stderr,
-              desc=f"closed loop {meta['swimmer']}", disable=not progress) as bar:
+    with run.bar(cfg, f"closed loop {meta['swimmer']}", progress) as bar:
         for k in range(first, cfg.iterations + 1):
             scene, groups = training_scene(k, cfg, pace, ds.speed_range is not None)
             model.eval()
             rec = rollout(model, spec, ds, scene, out, pace)
             controls = visited_controls(scene, rec, ds.speed_range)
-            dist_all, gap_all = [], []
-            lay = L.body_state_layout(spec)
+            log = LabelLog(L.body_state_layout(spec), expert.states)
             for m in range(rec.members):
                 labels, dist, i = expert.label(rec.states[:-1, m], controls[:-1, m], keep)
                 visited.add(rec.states[:, m], controls[:, m], np.concatenate([rec.states[:1, m], labels]))
-                dist_all.append(dist)
-                gap_all.append(np.linalg.norm(lay.get(rec.states[:-1, m], L.ROOT_LINEAR_VELOCITY)
-                                              - lay.get(expert.states[i[:, 0]], L.ROOT_LINEAR_VELOCITY), axis=1))
-            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, np.concatenate(dist_all),
-                                                             np.concatenate(gap_all))}
-            if k == cfg.iterations:      # the final model's rollout: measured, not trained on
-                rows.append({**row, "final": True, "wall_s": round(time.perf_counter() - t0, 1)})
+                log.add(rec.states[:-1, m], dist, i)
+            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, *log.arrays())}
+            if run.final(k, cfg.iterations, row):
                 break
-            visited.tensors()
             model.train()
             rec_loss = vis_loss = 0.0
             for _ in range(cfg.steps):
@@ -343,23 +305,12 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                 torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
                 opt.step()
                 bar.update(1)
-            rows.append({**row, "recorded_loss": round(rec_loss / cfg.steps, 5),
-                         "visited_loss": round(vis_loss / cfg.steps, 5), "visited_frames": int(len(visited._s)),
-                         **validation_errors(model, win), "wall_s": round(time.perf_counter() - t0, 1)})
-            bar.set_postfix_str(f"sideslip straight {row['straight_sideslip_deg_p50']} commands "
-                                f"{row['commands_sideslip_deg_p50']}")
-            atomic_torch_save({"config": config, "iteration": k + 1, "model": model.state_dict(),
-                               "optimizer": opt.state_dict(), "numpy_rng": rng.bit_generator.state,
-                               "torch_gen": gen.get_state(), "visited": visited.to_dict(), "rows": rows,
-                               "wall_s": time.perf_counter() - t0}, ckpt)
-            atomic_write_bytes(out / "iterations.jsonl", "".join(json.dumps(r) + "\n" for r in rows).encode())
-    atomic_write_bytes(out / "iterations.jsonl", "".join(json.dumps(r) + "\n" for r in rows).encode())
+            run.end_iteration(k, row, (rec_loss, vis_loss), cfg.steps, validation_errors(model, win), bar, model, opt,
+                              rng, gen)
     model.eval()
     final = {"joints": trained["joints"], "model_config": trained["model_config"], "stats": trained["stats"],
              "state_dict": model.state_dict(), "swimmer": meta["swimmer"], "closed_loop": config,
-             "wall_s": float(trained["wall_s"]) + time.perf_counter() - t0, **validation_errors(model, win)}
-    atomic_torch_save(final, out / "model.pt")
-    for name in ("candidate.onnx", "candidate.domain"):
-        (out / name).unlink(missing_ok=True)
+             "wall_s": float(trained["wall_s"]) + run.wall_s, **validation_errors(model, win)}
+    run.finish(final)
     return {"run": str(out), "iterations": cfg.iterations, "swimmer": meta["swimmer"], "rows": rows,
             "val_rollout_rms": final["val_rollout_rms"]}
