@@ -1,4 +1,5 @@
-"""Subcommand of the closed-loop stage: ``closed-loop-dd`` (DAgger on a finished ``distil-dd`` run).
+"""Subcommands of the closed-loop stage: ``closed-loop-dd`` and ``closed-loop-mm`` (DAgger on a finished
+``distil-dd`` or ``distil-mm`` run; both take the settings ``OPTIONS`` names).
 
 Takes the command line; hands on one JSON line per iteration and a summary line on stdout; exit 1 with a
 message naming the file or option on bad input.
@@ -9,50 +10,70 @@ import argparse
 import dataclasses
 import json
 import sys
-from typing import Any
+from typing import Any, Callable, Dict
 
 from swimkit.dataset.schema import DatasetError
 
+from . import mm_dagger
 from .dagger import ClosedLoopConfig, train
 
 DEFAULTS = ClosedLoopConfig(base="", out="")
+# the settings both commands take, with their help (defaults: ``ClosedLoopConfig``'s)
+OPTIONS = (
+    ("iterations", "rollout, label and fine-tune rounds"),
+    ("steps", "optimiser steps per iteration"),
+    ("runs", "command-sequence runs per iteration (besides the straight runs)"),
+    ("startups", "runs from the start state toward directions between the evaluation's, "
+                 "then under commands"),
+    ("seconds", "length of each run"),
+    ("half_life_s", "the label's offset from the data halves in this time (0: snap onto the data)"),
+    ("root_half_life_s", "the same for the root's and the centre of mass's velocities "
+                         "(0: the data's for the matched pose and command)"),
+    ("neighbours", "recorded frames averaged per label"),
+    ("control_weight", "weight of the control in the nearest-frame search"),
+    ("visited_weight", "loss weight of the visited windows against the recorded ones"),
+    ("lr", "AdamW learning rate (constant)"), ("seed", ""))
 
 
-def _closed_loop_dd(a: argparse.Namespace) -> None:
-    fields = {f.name for f in dataclasses.fields(ClosedLoopConfig)}
-    cfg = ClosedLoopConfig(**{k: v for k, v in vars(a).items() if k in fields})
+def _run(a: argparse.Namespace, name: str, config: Callable[..., Any], train_fn: Callable[..., Dict[str, Any]]) -> None:
+    fields = {f.name for f in dataclasses.fields(config)}
+    cfg = config(**{k: v for k, v in vars(a).items() if k in fields})
     try:
-        result = train(cfg, resume=a.resume, progress=not a.quiet, command=["swimkit"] + sys.argv[1:])
+        result = train_fn(cfg, resume=a.resume, progress=not a.quiet, command=["swimkit"] + sys.argv[1:])
     except (DatasetError, ValueError, FileNotFoundError) as e:
-        sys.exit(f"closed-loop-dd: {e}")
+        sys.exit(f"{name}: {e}")
     for row in result.pop("rows"):
         print(json.dumps(row))
     print(json.dumps(result))
 
 
-def add_subcommands(sub: Any) -> None:
-    t = sub.add_parser("closed-loop-dd", help="closed-loop training (DAgger, the dataset as the expert) of a finished "
-                                              "distil-dd run; publish the result with publish-dd (resumable)")
-    t.add_argument("base", help="a finished distil-dd run folder")
+def _closed_loop_dd(a: argparse.Namespace) -> None:
+    _run(a, "closed-loop-dd", ClosedLoopConfig, train)
+
+
+def _closed_loop_mm(a: argparse.Namespace) -> None:
+    _run(a, "closed-loop-mm", mm_dagger.MMClosedLoopConfig, mm_dagger.train)
+
+
+def _parser(sub: Any, name: str, kind: str, publish: str) -> Any:
+    """The subcommand ``name`` on a finished ``kind`` run, with the settings ``OPTIONS`` names."""
+    t = sub.add_parser(name, help=f"closed-loop training (DAgger, the dataset as the expert) of a finished "
+                                  f"{kind} run; publish the result with {publish} (resumable)")
+    t.add_argument("base", help=f"a finished {kind} run folder")
     t.add_argument("--out", required=True, help="this stage's run folder")
     t.add_argument("--resume", action="store_true")
-    for name, help_ in (("iterations", "rollout, label and fine-tune rounds"),
-                        ("steps", "optimiser steps per iteration"),
-                        ("runs", "command-sequence runs per iteration (besides the straight runs)"),
-                        ("startups", "runs from the start state toward directions between the evaluation's, "
-                                     "then under commands"),
-                        ("seconds", "length of each run"),
-                        ("half_life_s", "the label's offset from the data halves in this time (0: snap onto the data)"),
-                        ("root_half_life_s", "the same for the root's and the centre of mass's velocities "
-                                             "(0: the data's for the matched pose and command)"),
-                        ("neighbours", "recorded frames averaged per label"),
-                        ("control_weight", "weight of the control in the nearest-frame search"),
-                        ("visited_weight", "loss weight of the visited windows against the recorded ones"),
-                        ("lr", "AdamW learning rate (constant)"), ("seed", "")):
-        default = getattr(DEFAULTS, name)
-        t.add_argument(f"--{name.replace('_', '-')}", type=type(default), default=default,
+    for option, help_ in OPTIONS:
+        default = getattr(DEFAULTS, option)
+        t.add_argument(f"--{option.replace('_', '-')}", type=type(default), default=default,
                        help=f"{help_} (default {default})".strip())
+    t.add_argument("--quiet", action="store_true")
+    return t
+
+
+def add_subcommands(sub: Any) -> None:
+    t = _parser(sub, "closed-loop-dd", "distil-dd", "publish-dd")
     t.add_argument("--no-mirror", dest="mirror", action="store_false",
                    help="do not reflect half of every batch's windows left-right (the body is symmetric)")
-    t.add_argument("--quiet", action="store_true")
     t.set_defaults(func=_closed_loop_dd)
+    _parser(sub, "closed-loop-mm", "distil-mm", "publish-mm").set_defaults(func=_closed_loop_mm)
+

@@ -12,9 +12,13 @@ the search baseline, ``swimkit.distil.search``). ``keep = 0`` sends the controll
 frame in one step; ``keep = 1`` only gives it the data's step from where it is, so a drift is never
 corrected; between, the offset from the data decays by ``keep`` every step, as an inertialized jump to
 the matched clip would (``keep_for``: from a half-life). Averaging k matches keeps consecutive labels
-from jumping between clips of other phases. Frames without a successor in their chain are never matched.
+from jumping between clips of other phases. Frames without a successor in their chain are never matched,
+nor, where ``eligible`` is given, frames it marks False (a controller that needs more of a frame than its
+state: the motion-matching one its trajectories and phases, ``closed_loop.mm_dagger``).
 """
 from __future__ import annotations
+
+from typing import Optional
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -28,7 +32,8 @@ STD_FLOOR = 1e-6
 class DatasetExpert:
     """Nearest-frame labels from ``ds`` (see the module docstring)."""
 
-    def __init__(self, ds: DS.Dataset, control_weight: float = 2.0, neighbours: int = 4):
+    def __init__(self, ds: DS.Dataset, control_weight: float = 2.0, neighbours: int = 4,
+                 eligible: Optional[np.ndarray] = None):
         if not control_weight > 0:
             raise ValueError(f"--control-weight: must be > 0, got {control_weight}")
         if neighbours < 1:
@@ -37,8 +42,10 @@ class DatasetExpert:
         self.states = np.asarray(ds.frames[DS.STATE], np.float64)
         controls = np.asarray(dataset_controls(ds), np.float64)
         self.index = np.concatenate([c[:-1] for c in ds.chains() if c.size > 1])
+        if eligible is not None:
+            self.index = self.index[np.asarray(eligible, bool)[self.index]]
         if self.index.size == 0:
-            raise DS.DatasetError(f"{ds.folder}: no chain of two frames or more to label from")
+            raise DS.DatasetError(f"{ds.folder}: no chain of two frames or more (eligible ones) to label from")
         x = np.concatenate([self.states, controls], axis=1)
         self.mean = x.mean(0)
         self.scale = np.ones(x.shape[1])

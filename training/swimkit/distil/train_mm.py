@@ -129,10 +129,14 @@ class MMData:
 
 
 def window_loss(model: M.MotionMatching, b: Dict[str, torch.Tensor], prob: float,
-                gen: Optional[torch.Generator]) -> Dict[str, torch.Tensor]:
-    """Mean normalised MSE of every output over the windows' rollouts (module docstring)."""
+                gen: Optional[torch.Generator], targets: Optional[Dict[str, torch.Tensor]] = None
+                ) -> Dict[str, torch.Tensor]:
+    """Mean normalised MSE of every output over the windows' rollouts (module docstring). ``targets``
+    (``state``, ``features``, ``frequency`` at rows 1..W, ``future`` at rows 0..W-1) replaces the
+    window's own next rows as what each step is trained toward (closed-loop labels, ``closed_loop.mm_dagger``)."""
     B, W = b["state"].shape[0], b["state"].shape[1] - 1
     fstd = model.p_std
+    tg = b if targets is None else targets
     s, ph, fr = b["state"][:, 0], b["features"][:, 0], b["frequency"][:, 0]
     terms = {"state": 0.0, "trajectory": 0.0, "phase": 0.0, "transform": 0.0}
     for t in range(W):
@@ -145,12 +149,12 @@ def window_loss(model: M.MotionMatching, b: Dict[str, torch.Tensor], prob: float
             else:
                 s, ph, fr = b["state"][:, t], b["features"][:, t], b["frequency"][:, t]
         out = model.step(s, b["past"][:, t], b["designer"][:, t], ph, fr)
-        terms["state"] = terms["state"] + ((out["next_state"] - b["state"][:, t + 1]) / model.d_std).pow(2).mean()
-        terms["trajectory"] = terms["trajectory"] + ((out["trajectory"] - b["future"][:, t]) / model.t_std).pow(2).mean()
-        terms["phase"] = terms["phase"] + ((out["phase"] - b["features"][:, t + 1]) / fstd).pow(2).mean() + \
-            ((out["frequency"] - b["frequency"][:, t + 1]) / model.f_std).pow(2).mean()
+        terms["state"] = terms["state"] + ((out["next_state"] - tg["state"][:, t + 1]) / model.d_std).pow(2).mean()
+        terms["trajectory"] = terms["trajectory"] + ((out["trajectory"] - tg["future"][:, t]) / model.t_std).pow(2).mean()
+        terms["phase"] = terms["phase"] + ((out["phase"] - tg["features"][:, t + 1]) / fstd).pow(2).mean() + \
+            ((out["frequency"] - tg["frequency"][:, t + 1]) / model.f_std).pow(2).mean()
         if model.trajectory_transform is not None:
-            terms["transform"] = terms["transform"] + ((out["desired"] - b["future"][:, t]) / model.t_std).pow(2).mean()
+            terms["transform"] = terms["transform"] + ((out["desired"] - tg["future"][:, t]) / model.t_std).pow(2).mean()
         s, ph, fr = out["next_state"], out["phase"], out["frequency"]
     terms = {k: v / W for k, v in terms.items()}
     terms["total"] = sum(terms.values())

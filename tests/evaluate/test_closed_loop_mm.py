@@ -1,0 +1,143 @@
+"""closed-loop-mm (swimkit.closed_loop.mm_dagger) in miniature, on the tiny dataset: the control and phase the
+runtime fed a motion-matching network rebuilt from its record, the dataset's labels of recorded frames,
+and two DAgger iterations ending in a run folder publish-mm's export takes and a controller the runtime
+steps. The stage's quality is measured by ``swimkit closed-loop-mm`` and ``swimkit evaluate``
+(docs/motion_matching.md), not here."""
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from swimkit import layouts as L
+from swimkit.closed_loop.labels import DatasetExpert
+from swimkit.closed_loop.mm_dagger import (MMClosedLoopConfig, PhaseExpert, replay_phase, rollout_mm, train,
+                                           visited_mm_controls)
+from swimkit.dataset import schema as DS
+from swimkit.distil import mm as M
+from swimkit.distil.direct import dataset_controls
+from swimkit.distil.export import export_run
+from swimkit.distil.phase import PhaseConfig, load_phase_model, train_phase
+from swimkit.distil.train_mm import MMConfig, MMData, load_mm, train as train_mm
+from swimkit.evaluate.rollout import solo_run
+from swimkit.evaluate.scenes import Command, Scene
+from swimkit.runtime import Controller
+from swimkit.simulate.swimmer_config import load_swimmer
+
+
+@pytest.fixture(scope="module")
+def mm_run(tiny):
+    """A periodic autoencoder and a motion-matching controller trained a few steps on the tiny dataset."""
+    tmp, _ = tiny
+    train_phase(PhaseConfig(str(tmp / "ds"), str(tmp / "phase"), channels=2, window=11, hidden=8, kernel=3,
+                            batch=16, steps=20, eval_every=10, seed=1), progress=False)
+    cfg = MMConfig(str(tmp / "ds"), str(tmp / "phase"), str(tmp / "mm"), experts=2, hidden=16, gate_hidden=8,
+                   transform=16, window=6, batch=8, steps=20, eval_every=10, seed=1)
+    train_mm(cfg, progress=False)
+    return tmp, cfg
+
+
+def test_the_rebuilt_control_and_phase_are_what_the_runtime_fed_the_network(mm_run):
+    tmp, cfg = mm_run
+    ds = DS.load_dataset(tmp / "ds")
+    model = load_mm(tmp / "mm")
+    scene = Scene("turns", 3.0, runs=((Command(0.0, "direction", (1.0, 0.0, 0.2)),
+                                       Command(1.0, "direction", (-0.3, 1.0, 0.35))),
+                                      (Command(0.0, "direction", (0.0, -1.0, 0.1)),)))
+    rec = rollout_mm(model, load_swimmer("five_link"), ds, scene, tmp, projection=False)
+    controls = visited_mm_controls(scene, rec, model.control_layout)
+    replay = replay_phase(model, rec.states, controls)
+    S = model.state_layout
+    # without the projection the runtime's next state is the network's prediction on the rebuilt inputs
+    # (the joint limits aside), so a wrong past or desired trajectory or a wrong phase would show here
+    free = ~rec.projected[1:]
+    assert free.all()
+    for name in (L.ROOT_LINEAR_VELOCITY, L.ROOT_ANGULAR_VELOCITY, L.JOINT_VELOCITIES):
+        gap = np.abs(S.get(replay["next_state"], name) - S.get(rec.states[1:], name))[free]
+        assert np.percentile(gap, 95) < 1e-3, name
+    # the desired trajectory is the command's velocity in the root frame; the first past sample a new
+    # swimmer has is its start, at rest
+    D = L.TRAJECTORY_SAMPLE
+    desired = model.control_layout.get(controls, L.DESIRED_TRAJECTORY).reshape(*controls.shape[:2], -1, D.total)
+    speed = np.linalg.norm(D.get(desired, L.SAMPLE_VELOCITY), axis=-1)
+    np.testing.assert_allclose(speed[:30, 0], 0.2, atol=1e-5)
+    np.testing.assert_allclose(speed[30:, 0], 0.35, atol=1e-5)
+    past = model.control_layout.get(controls, L.PAST_TRAJECTORY).reshape(*controls.shape[:2], -1, D.total)
+    np.testing.assert_allclose(D.get(past[0], L.SAMPLE_VELOCITY), 0.0)
+    assert np.abs(D.get(past[-1], L.SAMPLE_VELOCITY)).max() > 0.01
+
+
+def test_a_recorded_frame_is_labelled_with_its_successors_phase_and_its_future(mm_run):
+    tmp, cfg = mm_run
+    ds = DS.load_dataset(tmp / "ds")
+    model = load_mm(tmp / "mm")
+    data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
+    expert = PhaseExpert(DatasetExpert(ds, neighbours=1, eligible=data.ok), data, model, keep=np.zeros(13),
+                         keep_phase=0.0)
+    i = np.nonzero(data.ok)[0][:5]
+    x, u = ds.frames[DS.STATE][i].astype(np.float64), dataset_controls(ds)[i].astype(np.float64)
+    recurrent = M.recurrent_value(model.recurrent, data.features[i].numpy(), data.frequency[i].numpy())
+    labels, dist, matched = expert.label(x, u, recurrent)
+    np.testing.assert_array_equal(matched[:, 0], i)
+    O = model.output
+    np.testing.assert_allclose(O.get(labels, "state"), ds.frames[DS.STATE][i + 1], atol=1e-5)
+    np.testing.assert_allclose(O.get(labels, "trajectory"), data.future[i].numpy(), atol=1e-5)
+    np.testing.assert_allclose(O.get(labels, L.PHASE_FREQUENCY), data.frequency[i + 1].numpy(), atol=1e-5)
+    # frames without a full trajectory or phase window are never matched
+    assert not np.isin(np.nonzero(~data.ok)[0], expert.expert.index).any()
+    # keep = 1: the phase keeps its own offset and only takes the data's step
+    keep1 = PhaseExpert(expert.expert, data, model, keep=np.zeros(13), keep_phase=1.0)
+    shifted = recurrent.copy()
+    model.recurrent.set(shifted, L.PHASE_FREQUENCY, model.recurrent.get(recurrent, L.PHASE_FREQUENCY) + 0.25)
+    labels, _, _ = keep1.label(x, u, shifted)
+    np.testing.assert_allclose(O.get(labels, L.PHASE_FREQUENCY), data.frequency[i + 1].numpy() + 0.25, atol=1e-5)
+
+
+def test_two_iterations_fine_tune_an_mm_controller_publish_mm_exports_and_the_runtime_runs(mm_run):
+    tmp, _ = mm_run
+    cfg = MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "clmm"), iterations=2, steps=3, runs=1,
+                             startups=1, seconds=6.0)
+    result = train(cfg, progress=False)
+    rows = [json.loads(x) for x in (tmp / "clmm" / "iterations.jsonl").read_text().splitlines()]
+    assert [r["iteration"] for r in rows] == [0, 1, 2] and rows[-1]["final"] and result["iterations"] == 2
+    assert rows[1]["visited_frames"] > rows[0]["visited_frames"] > 0     # DAgger aggregates the iterations
+    for r in rows:
+        assert r["label_distance_p90"] >= r["label_distance_p50"] >= 0
+        assert 0 <= r["commands_projection_share"] <= 1
+    base, tuned = load_mm(tmp / "mm"), load_mm(tmp / "clmm")
+    assert any(not torch.equal(a, b) for a, b in zip(base.state_dict().values(), tuned.state_dict().values()))
+    np.testing.assert_array_equal(tuned.start_recurrent, base.start_recurrent)
+    meta = json.loads((tmp / "clmm" / "config.json").read_text())
+    assert meta["closed_loop"]["iterations"] == 2 and meta["config"]["phase"] == str(tmp / "phase")  # publish-mm reads these
+    with pytest.raises(ValueError, match="--resume"):
+        train(cfg, progress=False)
+    again = train(cfg, resume=True, progress=False)       # a finished run resumes to the same model
+    assert again["iterations"] == 2
+    assert all(torch.equal(a, b) for a, b in zip(tuned.state_dict().values(), load_mm(tmp / "clmm").state_dict().values()))
+    train(dataclasses.replace(cfg, iterations=3), resume=True, progress=False)    # a run given one more round
+    rows = [json.loads(x) for x in (tmp / "clmm" / "iterations.jsonl").read_text().splitlines()]
+    assert [r["iteration"] for r in rows] == [0, 1, 2, 3] and rows[2]["visited_frames"] > rows[1]["visited_frames"]
+    with pytest.raises(ValueError, match="control_weight"):
+        train(dataclasses.replace(cfg, iterations=3, control_weight=1.0), resume=True, progress=False)
+    card = export_run(tmp / "clmm", str(tmp / "clmm.onnx"))           # what publish-mm exports and checks
+    assert card["max_abs_diff_vs_torch_300_steps"] < 1e-3
+    ctrl = Controller.load(str(tmp / "clmm.onnx"))
+    try:
+        rec, _ = solo_run(ctrl, 30, lambda w, sw, t: w.set_direction(sw, 1.0, 0.0, 0.2))
+    finally:
+        ctrl.close()
+    assert np.all(np.isfinite(rec.root)) and np.ptp(rec.joints[:, 0], axis=0).max() > 0
+
+
+def test_bad_settings_and_runs_name_their_option_or_file(mm_run, tiny):
+    tmp, _ = mm_run
+    with pytest.raises(ValueError, match="--mirror"):
+        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), mirror=True), progress=False)
+    with pytest.raises(ValueError, match="--half-life-s"):
+        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), half_life_s=-1.0), progress=False)
+    with pytest.raises(ValueError, match="not a distil-mm run"):
+        train(MMClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "bad")), progress=False)   # a DD run
+    with pytest.raises(FileNotFoundError, match="not a finished distil-mm run"):
+        train(MMClosedLoopConfig(base=str(tmp / "nothing"), out=str(tmp / "bad")), progress=False)
+    assert not (tmp / "bad").exists()

@@ -1,0 +1,252 @@
+"""Closed-loop training of a motion-matching controller: DAgger with the motion dataset as the expert.
+
+Takes a finished ``distil-mm`` run (its ``model.pt``, ``config.json``, dataset and ``train-phase`` run) and
+``MMClosedLoopConfig``; hands on a run folder laid out as ``distil-mm``'s, so ``swimkit publish-mm``
+publishes it:
+
+    config.json       the base run's, with this stage's configuration under ``closed_loop``
+    checkpoint.pt     after every iteration (atomic): model, optimiser, RNG states, the visited windows
+                      gathered so far and the log rows; ``--resume`` continues from the last one, also
+                      with more ``--iterations`` than the run started with
+    iterations.jsonl  one line per iteration: what the rollouts measured, the labels' distance, losses
+    model.pt          the final model, as ``distil-mm`` writes it (``train_mm.load_mm`` reads it)
+
+Iteration k is closed-loop-dd's (``dagger``): the current model is exported (``mm.export_mm``) and run in
+the runtime (``evaluate.rollout.controller_scene``, projection on) through ``dagger.training_scene``'s
+runs (straight, start-ups, seeded command sequences; MM is asked its pace through the desired trajectory,
+so it gets every speed factor). The runtime does not hand out what it fed the network besides the state,
+so both are rebuilt: ``visited_mm_controls`` is runtime_cpp's ``control_build`` (the desired trajectory
+the straight line of the desired velocity, the past trajectory the recorded root history), and
+``replay_phase`` runs the torch twin on the runtime's states and those controls, which gives the phase
+(``recurrent_in``) of every step. Every visited step is labelled by ``labels.DatasetExpert`` (state and
+the command as closed-loop-dd matches them, among frames with a full trajectory and phase window):
+
+    next state             the expert's label (``dagger.label_keep``: the offset halves in the half-lives)
+    next phase, frequency  mean over the matches i of  p[i + 1] + keep (p_visited - p[i])  (``half_life_s``):
+                           the runtime's phase is drawn toward the one the data has with this pose
+    future trajectory      mean of the matches' true future trajectories (also the transform's target)
+
+and joins the windows of every earlier iteration. Then ``steps`` optimiser steps, each a batch of
+recorded windows through ``train_mm.window_loss`` (scheduled sampling at the base run's final
+probability, as ``distil-mm`` ends) plus a batch of visited windows (the visited states and phases in,
+the labels as targets, weighted by ``visited_weight``). The left-right mirror of closed-loop-dd is off:
+the periodic autoencoder's channels have no known reflection. After the last iteration the final model
+is rolled out once more and measured.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+import torch
+
+from swimkit import layouts as L
+from swimkit.dataset import schema as DS
+from swimkit.distil import mm as M
+from swimkit.distil.direct import control_layout
+from swimkit.distil.export import CONTROL_RATE_HZ
+from swimkit.distil.phase import load_phase_model
+from swimkit.distil.run_folder import run_dataset
+from swimkit.distil.train_mm import MMConfig, MMData, load_mm, validation_errors, window_loss
+from swimkit.evaluate.body import Body
+from swimkit.evaluate.rollout import Record
+from swimkit.evaluate.scenes import Scene
+from swimkit.files import atomic_write_bytes
+from swimkit.simulate.swimmer_config import load_swimmer
+
+from .dagger import ClosedLoopConfig, Visited, label_keep, measure, training_scene, visited_controls
+from .labels import DatasetExpert, keep_for
+from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
+
+POSE = DS.ROOT_POSE_LAYOUT
+STATE = "state"            # the body state's slice of a visited row and of the network's output
+
+
+@dataclass
+class MMClosedLoopConfig(ClosedLoopConfig):
+    """closed-loop-dd's settings (their defaults too); ``base`` is a finished distil-mm run folder."""
+    mirror: bool = False          # no reflection of the phase features is known (module docstring)
+
+    def check(self) -> None:
+        super().check()
+        if self.mirror:
+            raise ValueError("--mirror: a motion-matching controller's phase features have no reflection")
+
+
+def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:
+    """World vectors ``v`` (..., 2) into the root frame of ``heading`` (...), or back with ``into`` False."""
+    c, s = np.cos(heading), np.sin(heading) * (1.0 if into else -1.0)
+    x, y = v[..., 0], v[..., 1]
+    return np.stack([c * x + s * y, -s * x + c * y], -1)
+
+
+def visited_mm_controls(scene: Scene, rec: Record, layout: L.Layout, past_times=M.PAST_TIMES,
+                        future_times=M.FUTURE_TIMES, rate_hz: float = CONTROL_RATE_HZ) -> np.ndarray:
+    """(T+1, M, control) the motion-matching control the runtime built at every step of every run from
+    its direction commands (runtime_cpp's ``control_build``): the desired trajectory is the straight line
+    the desired velocity traces from the root, the past trajectory the root's position and world
+    velocity ``back`` ticks ago (its history ring: a new swimmer's is its start, at rest), both in the
+    current root frame."""
+    dd = control_layout(True)
+    u = visited_controls(scene, rec, (0.0, math.inf))          # the command in the root frame, speed unclamped
+    local = dd.get(u, L.TARGET_DIRECTION) * dd.get(u, L.DESIRED_SPEED)            # (T+1, M, 2)
+    tau = np.asarray(future_times)[None, None, :, None]
+    desired = L.TRAJECTORY_SAMPLE.pack({L.SAMPLE_POSITION: tau * local[:, :, None],
+                                        L.SAMPLE_VELOCITY: np.repeat(local[:, :, None], len(future_times), 2)})
+    S = L.body_state_layout(rec.joints.shape[2])
+    heading = POSE.get(rec.root, "heading")[..., 0]
+    xy = np.concatenate([POSE.get(rec.root, "x"), POSE.get(rec.root, "y")], -1)
+    world_v = _rotate(heading, S.get(rec.states, L.ROOT_LINEAR_VELOCITY), into=False)
+    history = int(math.ceil(-min(past_times) * rate_hz)) + 1
+    t = np.arange(rec.steps + 1)
+    past = []
+    for p in past_times:
+        j = t - min(history - 1, int(round(-p * rate_hz)))
+        started = (j >= 1)[:, None, None]
+        pos = np.where(started, xy[np.maximum(j, 0)], xy[:1])
+        vel = np.where(started, world_v[np.maximum(j, 0)], 0.0)
+        past.append(L.TRAJECTORY_SAMPLE.pack({L.SAMPLE_POSITION: _rotate(heading, pos - xy, into=True),
+                                              L.SAMPLE_VELOCITY: _rotate(heading, vel, into=True)}))
+    flat = lambda a: a.reshape(rec.steps + 1, rec.members, -1)  # noqa: E731
+    return layout.pack({L.PAST_TRAJECTORY: flat(np.stack(past, 2)), L.DESIRED_TRAJECTORY: flat(desired)}).astype(np.float32)
+
+
+@torch.no_grad()
+def replay_phase(model: M.MotionMatching, states: np.ndarray, controls: np.ndarray) -> Dict[str, np.ndarray]:
+    """The torch twin on the runtime's states (T+1, M, S) and controls (T+1, M, C), from the start phase:
+    ``recurrent`` (T+1, M, R), the phase the runtime fed the network at every step, and ``next_state``
+    (T, M, S), what the network predicted before the runtime's projection."""
+    model.eval()
+    T, Mb = states.shape[0] - 1, states.shape[1]
+    r = torch.as_tensor(np.repeat(np.asarray(model.start_recurrent, np.float32)[None], Mb, 0))
+    recurrent, nxt = [r.numpy()], []
+    for t in range(T):
+        s, r, _ = model(torch.as_tensor(states[t], dtype=torch.float32), torch.as_tensor(controls[t]), r)
+        recurrent.append(r.numpy())
+        nxt.append(s.numpy())
+    return {"recurrent": np.stack(recurrent), "next_state": np.stack(nxt)}
+
+
+class PhaseExpert:
+    """``DatasetExpert``'s matches turned into motion-matching labels (module docstring), one row of the
+    network's output layout (``MotionMatching.output``) per visited step."""
+
+    def __init__(self, expert: DatasetExpert, data: MMData, model: M.MotionMatching, keep: np.ndarray,
+                 keep_phase: float):
+        self.expert, self.model, self.keep, self.keep_phase = expert, model, keep, keep_phase
+        self.features, self.frequency = data.features.numpy(), data.frequency.numpy()
+        self.future = data.future.numpy()
+
+    def label(self, states: np.ndarray, controls: np.ndarray, recurrent: np.ndarray):
+        """(labels (N, output), distances (N,), matches (N, k)) of N visited steps: ``states``, the dataset
+        ``controls`` of their command (``dagger.visited_controls``) and the phase ``recurrent`` they had."""
+        R, F = self.model.recurrent, features_layout(self.model)
+        state, dist, i = self.expert.label(states, controls, self.keep)
+        parts = {STATE: state, "trajectory": self.future[i].mean(1)}
+        for name, data in ((L.PHASE_SIN, F.get(self.features, L.PHASE_SIN)), (L.PHASE_COS, F.get(self.features, L.PHASE_COS)),
+                           (L.PHASE_FREQUENCY, self.frequency)):
+            parts[name] = (data[i + 1] + self.keep_phase * (R.get(recurrent, name)[:, None] - data[i])).mean(1)
+        return self.model.output.pack(parts).astype(np.float32), dist, i
+
+
+def features_layout(model: M.MotionMatching) -> L.Layout:
+    """The phase features (``A sin 2πψ`` per channel, then ``A cos 2πψ``), as ``MotionMatching.step`` takes them."""
+    return L.Layout.of((L.PHASE_SIN, model.channels), (L.PHASE_COS, model.channels))
+
+
+def visited_layout(model: M.MotionMatching) -> L.Layout:
+    """One visited row as the network took it in besides its control: the state, then the phase."""
+    return L.Layout.of((STATE, model.state_layout.total)) + model.recurrent
+
+
+def visited_batch(model: M.MotionMatching, visited: Visited, rng: np.random.Generator, size: int):
+    """(inputs, targets) of ``size`` visited windows for ``train_mm.window_loss``."""
+    x, u, y = visited.batch(rng, size)
+    V, O, Cl = visited_layout(model), model.output, model.control_layout
+    phase = lambda lay, a: torch.cat([lay.get(a, L.PHASE_SIN), lay.get(a, L.PHASE_COS)], -1)  # noqa: E731
+    inputs = {"state": V.get(x, STATE), "features": phase(V, x), "frequency": V.get(x, L.PHASE_FREQUENCY),
+              "past": Cl.get(u, L.PAST_TRAJECTORY), "designer": Cl.get(u, L.DESIRED_TRAJECTORY)}
+    targets = {"state": O.get(y, STATE), "features": phase(O, y), "frequency": O.get(y, L.PHASE_FREQUENCY),
+               "future": O.get(y, "trajectory")[:, 1:]}
+    return inputs, targets
+
+
+def rollout_mm(model: M.MotionMatching, spec: Any, ds: DS.Dataset, scene: Scene, folder: Path,
+               projection: bool = True) -> Record:
+    """``model`` exported into ``folder`` and run through ``scene`` in the runtime."""
+    path = str(folder / CANDIDATE)
+    M.export_mm(model, spec, ds.frames[DS.STATE], model.start_recurrent, path, nominal_speed=model.nominal_speed,
+                control_rate_hz=CONTROL_RATE_HZ)
+    return run_exported(path, scene, projection)
+
+
+def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
+          command: Optional[List[str]] = None) -> Dict[str, Any]:
+    """Run (or with ``resume`` continue) the closed-loop stage ``cfg.out`` from the distil-mm run ``cfg.base``."""
+    meta = read_base(cfg, "distil-mm")
+    base, out = Path(cfg.base), Path(cfg.out)
+    if "phase" not in meta.get("config", {}):
+        raise ValueError(f"{base / 'config.json'}: not a distil-mm run (no train-phase run in its config; "
+                         f"a distil-dd run takes closed-loop-dd)")
+    mmc = MMConfig(**meta["config"])
+    ds = run_dataset(meta)
+    spec = load_swimmer(meta["swimmer"])
+    body = Body.from_spec(spec)
+    trained = torch.load(base / "model.pt", map_location="cpu", weights_only=False)
+    model = load_mm(base).train()
+    data = MMData(ds, load_phase_model(mmc.phase), mmc.window, mmc.validation_frames, mmc.seed, mmc.direction_speed,
+                  mmc.path_share)
+    state_layout = L.body_state_layout(spec)
+    expert = PhaseExpert(DatasetExpert(ds, cfg.control_weight, cfg.neighbours, eligible=data.ok), data, model,
+                         label_keep(cfg, state_layout), keep_for(cfg.half_life_s, 1.0 / CONTROL_RATE_HZ))
+    opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=mmc.weight_decay)
+    rng = np.random.default_rng(cfg.seed)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    config = dataclasses.asdict(cfg)
+    run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(mmc.window),
+                        lambda d: Visited.from_dict(d, mmc.window))
+    visited, rows, first = run.visited, run.rows, run.first
+    run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
+    atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())
+    with run.bar(cfg, f"closed loop mm {meta['swimmer']}", progress) as bar:
+        for k in range(first, cfg.iterations + 1):
+            scene, groups = training_scene(k, cfg, model.nominal_speed, True)
+            rec = rollout_mm(model, spec, ds, scene, out)
+            controls = visited_mm_controls(scene, rec, model.control_layout)
+            commands = visited_controls(scene, rec, ds.speed_range)
+            recurrent = replay_phase(model, rec.states, controls)["recurrent"]
+            log = LabelLog(state_layout, expert.expert.states)
+            for m in range(rec.members):
+                labels, dist, i = expert.label(rec.states[:-1, m], commands[:-1, m], recurrent[:-1, m])
+                inputs = visited_layout(model).pack({STATE: rec.states[:, m], **{
+                    name: model.recurrent.get(recurrent[:, m], name) for name in model.recurrent.names}})
+                visited.add(inputs, controls[:, m], np.concatenate([labels[:1], labels]))
+                log.add(rec.states[:-1, m], dist, i)
+            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, *log.arrays())}
+            if run.final(k, cfg.iterations, row):
+                break
+            model.train()
+            losses = np.zeros(2)      # recorded, visited: summed over the steps
+            for _ in range(cfg.steps):
+                recorded = window_loss(model, data.batch(rng, mmc.batch), mmc.rollout_prob, gen)["total"]
+                inputs, targets = visited_batch(model, visited, rng, mmc.batch)
+                own = window_loss(model, inputs, 0.0, None, targets=targets)["total"]
+                opt.zero_grad()
+                (recorded + cfg.visited_weight * own).backward()
+                torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+                opt.step()
+                losses += (float(recorded.detach()), float(own.detach()))
+                bar.update(1)
+            run.end_iteration(k, row, tuple(losses), cfg.steps, validation_errors(model, data), bar, model, opt,
+                              rng, gen)
+    model.eval()
+    final = {**trained, "state_dict": model.state_dict(), "closed_loop": config,
+             "wall_s": float(trained["wall_s"]) + run.wall_s, **validation_errors(model, data)}
+    run.finish(final)
+    return {"run": str(out), "iterations": cfg.iterations, "swimmer": meta["swimmer"], "rows": rows,
+            "val_rollout_rms": final["val_rollout_rms"]}
