@@ -1,0 +1,72 @@
+"""Why closed-loop DD controllers overshoot the slow request: the teacher coasts.
+
+Takes a motion dataset and DD controller ONNX files. Prints JSON lines:
+
+    teacher    in the dataset, the teacher's travel speed (root displacement over 1 s) 0-4 s after its
+               desired speed dropped from above 0.3 m/s to below 0.17 m/s and stayed there (median over
+               such drops): how fast the gait policy slows down in the fluid
+    controller per ONNX file, the mean speed over 16 directions at the slow request (½ the controller's
+               nominal speed) for 10 s, from the runtime's start state (the domain's mean, moving) and
+               from the teacher's evaluation start (straight and still, ``rest_start.rest_state``)
+
+    .venv/bin/python studies/distil/slow_request.py datasets/five_link_mix models/five_link/direct_distillation.onnx ...
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import numpy as np
+
+from swimkit.dataset import schema as DS
+from swimkit.distil.export import CONTROL_RATE_HZ
+from swimkit.evaluate.controller import controller_paths, path_metrics
+from swimkit.runtime import Controller
+
+from rest_start import rest_state
+
+DROP_FROM, DROP_TO = 0.3, 0.17       # m/s: a drop of the desired speed from above the first to below the second
+AFTER_S = (0, 1, 2, 3, 4)
+DIRECTIONS = 16
+SECONDS = 10.0
+
+
+def teacher_after_drops(ds: DS.Dataset, rate: float) -> dict:
+    rp, desired = ds.frames["root_pose"], ds.frames["desired_speed"].ravel()
+    w, horizon = int(round(rate)), int(round(AFTER_S[-1] * rate))
+    rows = []
+    for chain in ds.chains():
+        xy, d = rp[chain][:, :2], desired[chain]
+        for k in np.nonzero((d[1:] < DROP_TO) & (d[:-1] > DROP_FROM))[0] + 1:
+            if k >= w and k + horizon < len(chain) and np.all(d[k:k + horizon] == d[k]):
+                rows.append([np.linalg.norm(xy[k + int(s * rate)] - xy[k + int(s * rate) - w]) * rate / w
+                             for s in AFTER_S])
+    med = np.median(np.asarray(rows), 0) if rows else [None] * len(AFTER_S)
+    return {"row": "teacher", "drops": len(rows),
+            "travel_speed_m_s_after_s": {str(s): (None if v is None else round(float(v), 3)) for s, v in zip(AFTER_S, med)}}
+
+
+def controller_slow(path: str, swimmer: str) -> dict:
+    ctrl = Controller.load(path)
+    rate, nominal = float(ctrl.info["control_rate_hz"]), float(ctrl.info["nominal_speed"])
+    ctrl.close()
+    goals = [np.array([math.cos(a), math.sin(a)]) for a in np.arange(DIRECTIONS) * 2 * math.pi / DIRECTIONS]
+    out = {"row": "controller", "model": path, "slow_request_m_s": round(0.5 * nominal, 3)}
+    for name, state in (("from_domain_mean", None), ("from_rest", rest_state(swimmer))):
+        paths = controller_paths(path, goals, SECONDS, speed=0.5 * nominal, state=state)
+        out[name] = round(float(np.mean([path_metrics(p, g, 1.0 / rate)["speed_mean"] for p, g in zip(paths, goals)])), 3)
+    return out
+
+
+def main(argv: list[str]) -> None:
+    if len(argv) < 2:
+        sys.exit(__doc__)
+    ds = DS.load_dataset(argv[0])
+    print(json.dumps(teacher_after_drops(ds, CONTROL_RATE_HZ)))
+    for path in argv[1:]:
+        print(json.dumps(controller_slow(path, ds.manifest["settings"]["swimmer"])))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
