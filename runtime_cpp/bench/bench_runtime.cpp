@@ -4,7 +4,8 @@
 // frequency and speed at several frame rates (frame_rate.h); the step time of body-aware steering beside
 // root-point steering (body_steering_cost). Prints one JSON object per line.
 // `swk_bench model --lod N` instead: level of detail (lod_step): N swimmers with LOD beside N and 1,000
-// without, body steering and projection on, stepped in turn in one run.
+// without, body steering and projection on, stepped in turn in one run. `swk_bench model --steering N
+// [packed|spaced|solo]`: only the body_steering_cost lines for N swimmers (of one layout).
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -90,6 +91,44 @@ static void bench_lod(swk_controller* c, const char* model_name, int n) {
   for (swk_world* x : w) swk_world_release(x);
 }
 
+// Body-aware steering beside root-point steering, in one run: two worlds of each size stepped in turn
+// (so a change in the machine's load hits both alike); the cost is the step time's extra share.
+// Each size as a school on the packed grid and spaced by body length, and solo (spaced).
+// only: -1 every layout, else 0 packed, 1 spaced, 2 solo.
+static void bench_body_cost(swk_controller* c, const char* model_name, const std::vector<int>& sizes, int only = -1) {
+  for (int job = 0; job < 3 * (int)sizes.size(); job++) {
+    if (only >= 0 && job % 3 != only) continue;
+    const int n = sizes[job / 3], solo = job % 3 == 2, spaced = job % 3 != 0;
+    swk_world* w[2] = {bench_world(c, n, solo, 1, spaced), bench_world(c, n, solo, 0, spaced)};
+    const float dt = 1.f / 30.f;
+    for (int i = 0; i < 10; i++)
+      for (int k = 0; k < 2; k++) bench_check(swk_world_step(w[k], dt), "warm-up");
+    const int steps = std::max(30, std::min(2000, 200000 / n));
+    double step_ms[2] = {0, 0}, steer_ms[2] = {0, 0};
+    for (int i = 0; i < steps; i++)
+      for (int k0 = 0; k0 < 2; k0++) {
+        const int k = (k0 + i) % 2;  // alternate which goes first
+        auto s0 = Clock::now();
+        bench_check(swk_world_step(w[k], dt), "step");
+        step_ms[k] += std::chrono::duration<double, std::milli>(Clock::now() - s0).count();
+        swk_world_stats st;
+        swk_world_get_stats(w[k], &st);
+        steer_ms[k] += st.last_steering_ms;
+      }
+    swk_contact_stats cs;
+    swk_world_get_contact_stats(w[0], &cs);
+    printf("{\"bench\": \"body_steering_cost\", \"model\": \"%s\", \"kind\": \"%s\", \"layout\": \"%s\", "
+           "\"resolved_share\": %.4f, \"school_size\": %d, "
+           "\"steps\": %d, \"step_ms_body\": %.4f, \"step_ms_root\": %.4f, \"steering_ms_body\": %.4f, "
+           "\"steering_ms_root\": %.4f, \"extra_share\": %.4f}\n",
+           model_name, solo ? "solo" : "school", spaced ? "spaced" : "packed",
+           cs.swimmer_ticks ? (double)cs.moved / (double)cs.swimmer_ticks : 0.0, n, steps, step_ms[0] / steps, step_ms[1] / steps, steer_ms[0] / steps,
+           steer_ms[1] / steps, step_ms[0] / step_ms[1] - 1.0);
+    fflush(stdout);
+    for (swk_world* x : w) swk_world_release(x);
+  }
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) {
     fprintf(stderr, "usage: swk_bench model.onnx [sizes...]\n");
@@ -104,6 +143,15 @@ int main(int argc, char** argv) {
   const char* model_name = slash ? slash + 1 : argv[1];
   if (argc == 4 && strcmp(argv[2], "--lod") == 0) {
     bench_lod(c, model_name, atoi(argv[3]));
+    swk_controller_release(c);
+    return 0;
+  }
+  if ((argc == 4 || argc == 5) && strcmp(argv[2], "--steering") == 0) {
+    const char* layouts[3] = {"packed", "spaced", "solo"};
+    int only = -1;
+    for (int k = 0; k < 3 && argc == 5; k++)
+      if (strcmp(argv[4], layouts[k]) == 0) only = k;
+    bench_body_cost(c, model_name, {atoi(argv[3])}, only);
     swk_controller_release(c);
     return 0;
   }
@@ -166,39 +214,7 @@ int main(int argc, char** argv) {
     fflush(stdout);
     swk_world_release(w);
   }
-  // Body-aware steering beside root-point steering, in one run: two worlds of each size stepped in turn
-  // (so a change in the machine's load hits both alike); the cost is the step time's extra share.
-  // Each size as a school on the packed grid and spaced by body length, and solo (spaced).
-  for (int job = 0; job < 3 * (int)sizes.size(); job++) {
-    const int n = sizes[job / 3], solo = job % 3 == 2, spaced = job % 3 != 0;
-    swk_world* w[2] = {bench_world(c, n, solo, 1, spaced), bench_world(c, n, solo, 0, spaced)};
-    const float dt = 1.f / 30.f;
-    for (int i = 0; i < 10; i++)
-      for (int k = 0; k < 2; k++) bench_check(swk_world_step(w[k], dt), "warm-up");
-    const int steps = std::max(30, std::min(2000, 200000 / n));
-    double step_ms[2] = {0, 0}, steer_ms[2] = {0, 0};
-    for (int i = 0; i < steps; i++)
-      for (int k0 = 0; k0 < 2; k0++) {
-        const int k = (k0 + i) % 2;  // alternate which goes first
-        auto s0 = Clock::now();
-        bench_check(swk_world_step(w[k], dt), "step");
-        step_ms[k] += std::chrono::duration<double, std::milli>(Clock::now() - s0).count();
-        swk_world_stats st;
-        swk_world_get_stats(w[k], &st);
-        steer_ms[k] += st.last_steering_ms;
-      }
-    swk_contact_stats cs;
-    swk_world_get_contact_stats(w[0], &cs);
-    printf("{\"bench\": \"body_steering_cost\", \"model\": \"%s\", \"kind\": \"%s\", \"layout\": \"%s\", "
-           "\"resolved_share\": %.4f, \"school_size\": %d, "
-           "\"steps\": %d, \"step_ms_body\": %.4f, \"step_ms_root\": %.4f, \"steering_ms_body\": %.4f, "
-           "\"steering_ms_root\": %.4f, \"extra_share\": %.4f}\n",
-           model_name, solo ? "solo" : "school", spaced ? "spaced" : "packed",
-           cs.swimmer_ticks ? (double)cs.moved / (double)cs.swimmer_ticks : 0.0, n, steps, step_ms[0] / steps, step_ms[1] / steps, steer_ms[0] / steps,
-           steer_ms[1] / steps, step_ms[0] / step_ms[1] - 1.0);
-    fflush(stdout);
-    for (swk_world* x : w) swk_world_release(x);
-  }
+  bench_body_cost(c, model_name, sizes);
   swk_controller_release(c);
   return 0;
 }

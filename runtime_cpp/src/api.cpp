@@ -103,18 +103,30 @@ void check_params(const swk_school_params* p) {
   need_speed(p->speed);
 }
 
+// A 0/1 switch, and a finite value in [lo, hi] (`range` names the interval in the message).
+void need_flag(int32_t v, const char* name) {
+  if (v != 0 && v != 1) fail(SWK_INVALID_ARGUMENT, std::string(name) + " must be 0 or 1");
+}
+void need_in(float v, float lo, float hi, const char* name, const char* range) {
+  need_finite(v, name);
+  if (!(v >= lo && v <= hi)) fail(SWK_INVALID_ARGUMENT, std::string(name) + " must be in " + range);
+}
+
 void check_body(const swk_body_steering* b) {
   need(b, "body");
-  need_finite(b->clearance, "clearance");
-  need_finite(b->lookahead, "lookahead");
-  need_finite(b->turn_limit, "turn_limit");
-  if (b->enabled != 0 && b->enabled != 1) fail(SWK_INVALID_ARGUMENT, "body.enabled must be 0 or 1");
-  if (b->resolve != 0 && b->resolve != 1) fail(SWK_INVALID_ARGUMENT, "body.resolve must be 0 or 1");
-  if (!(b->clearance >= 0.f && b->clearance <= SWK_MAX_AVOID_DISTANCE))
-    fail(SWK_INVALID_ARGUMENT, "clearance must be in [0, SWK_MAX_AVOID_DISTANCE = 1000] m");
-  if (!(b->lookahead >= 0.f && b->lookahead <= SWK_MAX_LOOKAHEAD))
-    fail(SWK_INVALID_ARGUMENT, "lookahead must be in [0, SWK_MAX_LOOKAHEAD = 10] s");
-  if (!(b->turn_limit >= 0.f && b->turn_limit <= 3.14159265f)) fail(SWK_INVALID_ARGUMENT, "turn_limit must be in [0, pi]");
+  need_flag(b->enabled, "body.enabled");
+  need_flag(b->resolve, "body.resolve");
+  need_in(b->clearance, 0.f, SWK_MAX_AVOID_DISTANCE, "clearance", "[0, SWK_MAX_AVOID_DISTANCE = 1000] m");
+  need_in(b->lookahead, 0.f, SWK_MAX_LOOKAHEAD, "lookahead", "[0, SWK_MAX_LOOKAHEAD = 10] s");
+  need_in(b->turn_limit, 0.f, 3.14159265f, "turn_limit", "[0, pi]");
+}
+
+void check_follow(const swk_path_following* f) {
+  need(f, "follow");
+  need_flag(f->enabled, "follow.enabled");
+  need_in(f->lookahead, 0.f, SWK_MAX_LOOKAHEAD, "lookahead", "[0, SWK_MAX_LOOKAHEAD = 10] s");
+  need_in(f->lane, 0.f, SWK_MAX_AVOID_DISTANCE, "lane", "[0, SWK_MAX_AVOID_DISTANCE = 1000] m");
+  need_in(f->catch_up, 1.f, SWK_MAX_CATCH_UP, "catch_up", "[1, SWK_MAX_CATCH_UP = 2]");
 }
 
 void check_path(const float* xy, size_t n) {
@@ -284,6 +296,15 @@ swk_body_steering swk_body_steering_default(void) {
   b.turn_limit = 1.2f;
   b.resolve = 1;
   return b;
+}
+
+swk_path_following swk_path_following_default(void) {
+  swk_path_following f;
+  f.enabled = 1;
+  f.lookahead = 4.0f;
+  f.lane = 0.0f;
+  f.catch_up = 1.3f;
+  return f;
 }
 
 swk_status swk_controller_load_memory(const void* data, size_t size, const swk_controller_options* options,
@@ -695,6 +716,7 @@ swk_status swk_school_create(swk_world* w, const swk_school_params* p, swk_id* o
     sc.alive = true;
     sc.params = *p;
     sc.body = swk_body_steering_default();
+    sc.follow = swk_path_following_default();
     sc.members.clear();
     sc.path.clear();
     sc.target = SteerTarget();
@@ -728,6 +750,14 @@ swk_status swk_school_set_body_steering(swk_world* w, swk_id id, const swk_body_
   });
 }
 
+swk_status swk_school_set_path_following(swk_world* w, swk_id id, const swk_path_following* follow) {
+  return guard([&] {
+    need_world(w);
+    check_follow(follow);
+    world_school(w, id).follow = *follow;
+  });
+}
+
 swk_status swk_school_add_member(swk_world* w, swk_id school, swk_id swimmer) {
   return guard([&] {
     need_world(w);
@@ -738,6 +768,7 @@ swk_status swk_school_add_member(swk_world* w, swk_id school, swk_id swimmer) {
     sc.bodies_fresh = false;
     s.school = (int)id_slot(school);
     w->groups[s.group].controls[s.index].mode = CONTROL_SCHOOL;
+    w->groups[s.group].controls[s.index].cursor = PathCursor{-1, 0, sc.path_version};
   });
 }
 
@@ -768,6 +799,7 @@ swk_status swk_school_set_path(swk_world* w, swk_id id, const float* xy, size_t 
     School& sc = world_school(w, id);
     sc.path.assign(xy, xy + 2 * n);
     sc.path_next = 0;
+    sc.path_version++;
     sc.loop = loop != 0;
   });
 }

@@ -463,6 +463,126 @@ ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const Ha
   return st;
 }
 
+// Segment k of a path (its points k and k + 1, the last one closing a loop): the projection of (x, y)
+// onto it (u in [0, 1]) and the squared distance.
+static inline float path_on(const float* path, int npts, int k, float x, float y, float* u) {
+  const int k1 = (k + 1) % npts;
+  const float ax = path[2 * k], ay = path[2 * k + 1], sx = path[2 * k1] - ax, sy = path[2 * k1 + 1] - ay;
+  const float l2 = sx * sx + sy * sy;
+  float t = l2 > 1e-12f ? ((x - ax) * sx + (y - ay) * sy) / l2 : 0.f;
+  t = t < 0.f ? 0.f : (t > 1.f ? 1.f : t);
+  const float dx = x - (ax + t * sx), dy = y - (ay + t * sy);
+  *u = t;
+  return dx * dx + dy * dy;
+}
+
+// The circle among `circles` (inflated by margin) the straight way from (px, py) to (*gx, *gy) runs into
+// first: the goal becomes the point beside it on the tangent from the member, on the side of the line
+// its centre is not (a member already inside the inflated circle heads along it, slightly outward).
+static void path_detour(float px, float py, float* gx, float* gy, float margin, const Circle* circles, int nc) {
+  const float wx = *gx - px, wy = *gy - py, w2 = wx * wx + wy * wy;
+  if (!(w2 > 1e-12f)) return;
+  int hit = -1;
+  float first = INFINITY;
+  for (int k = 0; k < nc; k++) {
+    const Circle& c = circles[k];
+    const float rho = c.r + margin, cx = c.cx - px, cy = c.cy - py;
+    const float t = (cx * wx + cy * wy) / w2;  // the centre's place along the way
+    if (!(t > 0.f)) continue;                    // behind the member (or NaN)
+    const float tt = std::min(t, 1.f), ex = cx - tt * wx, ey = cy - tt * wy;
+    if (ex * ex + ey * ey < rho * rho && t < first) first = t, hit = k;
+  }
+  if (hit < 0) return;
+  const Circle& c = circles[hit];
+  const float rho = c.r + margin, cx = c.cx - px, cy = c.cy - py, d = std::sqrt(cx * cx + cy * cy);
+  if (!(d > 1e-6f)) return;
+  const float side = wx * cy - wy * cx >= 0.f ? -1.f : 1.f;  // centre left of the way: pass it on the right
+  const float base = std::atan2(cy, cx);
+  const float off = d > rho ? std::asin(rho / d) : 1.5707964f + 0.3f;
+  const float a = base + side * off;
+  const float reach = std::max(std::sqrt(w2), d > rho ? std::sqrt(d * d - rho * rho) : rho);
+  *gx = px + reach * std::cos(a);
+  *gy = py + reach * std::sin(a);
+}
+
+float path_follow(const float* path, int npts, bool loop, float x, float y, float ahead, float lane, float margin,
+                  const Circle* circles, int nc, PathCursor* cur, float* gx, float* gy) {
+  if (npts <= 1 || !std::isfinite(x) || !std::isfinite(y)) {
+    *gx = path[0], *gy = path[1];
+    return 0.f;
+  }
+  const int nseg = loop ? npts : npts - 1;
+  auto seg_len = [&](int k) {
+    const int k1 = (k + 1) % npts;
+    return std::hypot(path[2 * k1] - path[2 * k], path[2 * k1 + 1] - path[2 * k + 1]);
+  };
+  float u = 0.f;
+  if (cur->seg < 0 || cur->seg >= nseg) {  // placed anew: the nearest segment, on a tie the one to point 0
+    float best = INFINITY;
+    cur->seg = 0, cur->laps = 0;
+    for (int k0 = 0; k0 < nseg; k0++) {
+      const int k = loop ? (k0 + nseg - 1) % nseg : k0;  // a loop's closing segment first
+      float t;
+      const float d2 = path_on(path, npts, k, x, y, &t);
+      if (d2 < best) best = d2, cur->seg = k;
+    }
+  }
+  float d2 = path_on(path, npts, cur->seg, x, y, &u);
+  for (int guard = 0; guard < nseg; guard++) {
+    const int nk = cur->seg + 1;
+    if (nk >= nseg && !loop) break;
+    float un;
+    const float dn = path_on(path, npts, nk % nseg, x, y, &un);
+    if (!(dn < d2 || (u >= 1.f && dn <= d2 + 1e-9f))) break;
+    cur->seg = nk % nseg;
+    cur->laps += nk >= nseg;
+    d2 = dn, u = un;
+  }
+  const int k = cur->seg, k1 = (k + 1) % npts;
+  float progress = 0.f, total = 0.f;
+  for (int j = 0; j < nseg; j++) {
+    const float l = seg_len(j);
+    if (j < k) progress += l;
+    total += l;
+  }
+  const float lk = seg_len(k);
+  progress += u * lk + (float)cur->laps * total;
+  // The member's signed offset from the path (> 0: on its left).
+  const float sx = path[2 * k1] - path[2 * k], sy = path[2 * k1 + 1] - path[2 * k + 1];
+  const float px = path[2 * k] + u * sx, py = path[2 * k + 1] + u * sy;
+  const float offset = lk > 1e-6f ? (sx * (y - py) - sy * (x - px)) / lk : 0.f;
+  // Walk `ahead` on from the nearest point.
+  int j = k;
+  float at = u * lk, left = std::max(ahead, 0.f);
+  float tx = sx, ty = sy, ex = px, ey = py;
+  for (int guard = 0; guard <= nseg; guard++) {
+    const int j1 = (j + 1) % npts;
+    const float l = seg_len(j);
+    const float jx = path[2 * j1] - path[2 * j], jy = path[2 * j1 + 1] - path[2 * j + 1];
+    if (l > 1e-6f) tx = jx, ty = jy;
+    if (at + left <= l || (!loop && j + 1 >= nseg)) {
+      const float v = l > 1e-6f ? std::min(1.f, (at + left) / l) : 1.f;
+      ex = path[2 * j] + v * jx, ey = path[2 * j + 1] + v * jy;
+      break;
+    }
+    left -= l - at;
+    at = 0.f;
+    j = (j + 1) % nseg;
+  }
+  const float tm = std::sqrt(tx * tx + ty * ty);
+  const float keep = std::min(std::max(offset, -lane), lane);
+  if (tm > 1e-6f) ex += -ty / tm * keep, ey += tx / tm * keep;
+  // A lane point inside a circle: moved out to the inflated circle's edge.
+  for (int c = 0; c < nc; c++) {
+    const float dx = ex - circles[c].cx, dy = ey - circles[c].cy, d = std::sqrt(dx * dx + dy * dy);
+    const float rho = circles[c].r + margin;
+    if (d < rho && d > 1e-6f) ex = circles[c].cx + dx / d * rho, ey = circles[c].cy + dy / d * rho;
+  }
+  path_detour(x, y, &ex, &ey, margin, circles, nc);
+  *gx = ex, *gy = ey;
+  return progress;
+}
+
 void route_trajectory(float px, float py, float heading, const float* route, int npts, float speed,
                       const float* times, int ntimes, float* out) {
   const float c = std::cos(heading), s = std::sin(heading);
@@ -542,7 +662,7 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
   // disc of its size (the part of it into an obstacle near the disc is taken away, never reversed), so
   // that all members turn together early instead of the front ones into those behind.
   float sgx = 0.f, sgy = 0.f;
-  if (target.active) {
+  if (target.active && !target.points) {
     const float sx = target.x - ccx, sy = target.y - ccy, sm = std::sqrt(sx * sx + sy * sy);
     if (sm > 1e-6f) {
       sgx = sx / sm, sgy = sy / sm;
@@ -691,7 +811,12 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     }
     dx += prm.w_separation * sepx;
     dy += prm.w_separation * sepy;
-    if (target.active) {
+    if (target.points) {
+      // Path following: each member heads for its own point on the path.
+      const float gx = target.points[2 * i] - fr[0], gy = target.points[2 * i + 1] - fr[1];
+      const float gm = std::sqrt(gx * gx + gy * gy);
+      if (gm > 1e-6f) { dx += prm.w_goal * gx / gm; dy += prm.w_goal * gy / gm; }
+    } else if (target.active) {
       // The school heads for its goal together: from its centre while the goal is farther than
       // 2 neighbor_radius (members steering each at one point would funnel into it), from each member's
       // own root when close.
@@ -720,7 +845,9 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
       dx = c * fr[2] - sn * fr[3];
       dy = sn * fr[2] + c * fr[3];
     }
-    const float speed = prm.speed * (1.f - 0.75f * crowd) * (1.f + 0.3f * hurry * (1.f - crowd));
+    // Hurrying (a body closing on its tail) and catching up (path following) do not add up.
+    const float pace = target.pace ? target.pace[i] : 1.f;
+    const float speed = prm.speed * (1.f - 0.75f * crowd) * std::max(pace, 1.f + 0.3f * hurry * (1.f - crowd));
     out[2 * i] = dx / m * speed;
     out[2 * i + 1] = dy / m * speed;
   }
@@ -771,8 +898,10 @@ void steering_compute(const swk_school_params& prm, const float* pos, const floa
       dx += prm.w_separation * sepx;
       dy += prm.w_separation * sepy;
     }
-    if (target.active) {
-      float gx = target.x - px, gy = target.y - py, gm = std::sqrt(gx * gx + gy * gy);
+    if (target.active || target.points) {
+      const float tx = target.points ? target.points[2 * i] : target.x;
+      const float ty = target.points ? target.points[2 * i + 1] : target.y;
+      float gx = tx - px, gy = ty - py, gm = std::sqrt(gx * gx + gy * gy);
       if (gm > 1e-6f) { dx += prm.w_goal * gx / gm; dy += prm.w_goal * gy / gm; }
     }
     float ax = 0, ay = 0;
@@ -788,7 +917,7 @@ void steering_compute(const swk_school_params& prm, const float* pos, const floa
       if (vm > 1e-6f) { dx = vx / vm; dy = vy / vm; } else { dx = 1.f; dy = 0.f; }
       m = 1.f;
     }
-    const float speed = prm.speed * (1.f - 0.7f * crowd);
+    const float speed = prm.speed * (1.f - 0.7f * crowd) * (target.pace ? target.pace[i] : 1.f);
     out[2 * i] = dx / m * speed;
     out[2 * i + 1] = dy / m * speed;
   }

@@ -35,7 +35,28 @@ struct SteerScratch {
 struct SteerTarget {
   bool active = false;
   float x = 0.f, y = 0.f;
+  // Path following (swk_path_following): [n][2] each member's own goal point and [n] the factor on the
+  // school's speed it is asked (catching up); when set they replace (x, y) and the school's centre.
+  const float* points = nullptr;
+  const float* pace = nullptr;
 };
+
+// A school member's place on its school's path (swk_path_following): the segment it is on (-1: not
+// placed yet, for path `version`) and the laps it has swum.
+struct PathCursor {
+  int32_t seg = -1, laps = 0;
+  uint32_t version = 0;
+};
+
+// Path following of one member at (x, y): advances its cursor (to the next segment once the member is
+// nearer to it than to its own, or past its end), then writes the point to head for: the path point
+// `ahead` metres on from the member's nearest point, moved off the path by the member's own offset
+// from it clamped to `lane` (members swim abreast), and, when a circle inflated by `margin` stands
+// between the member and that point, the point beside it on the tangent (on the side of the line the
+// member is already on). Returns the member's progress: the arc length from the first point, laps
+// included. A looped path's last segment closes it; a path of one point is that point.
+float path_follow(const float* path, int npts, bool loop, float x, float y, float ahead, float lane, float margin,
+                  const Circle* circles, int nc, PathCursor* cur, float* gx, float* gy);
 
 struct ControllerSpec;
 

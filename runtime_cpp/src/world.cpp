@@ -274,6 +274,47 @@ static bool turn_asked(const swk_pose2& p, const float* desired) {
   return (along != 0.f || across != 0.f) && std::fabs(std::atan2(across, along)) > LOD_TURN_RAD;
 }
 
+// Path following (swk_path_following): every member's own point on the school's path, and the factor
+// on the school's speed that makes one behind the school's mean progress catch up.
+static void follow_path(swk_world* w, School& sc, SteerTarget* target) {
+  const int n = (int)sc.members.size(), npts = (int)sc.path.size() / 2;
+  const swk_path_following& f = sc.follow;
+  const float ahead = f.lookahead * sc.params.speed;
+  const float lane = f.lane > 0.f ? f.lane : sc.params.neighbor_radius;
+  sc.goals.resize(2 * (size_t)n);
+  sc.pace.resize(n);
+  sc.progress.resize(n);
+  // Progress is compared round a loop, not across its seam: each member's offset from the first one's,
+  // wrapped into half a lap either way.
+  double lap = 0.0;
+  for (int k = 0; sc.loop && npts > 1 && k < npts; k++) {
+    const int k1 = (k + 1) % npts;
+    lap += std::hypot(sc.path[2 * k1] - sc.path[2 * k], sc.path[2 * k1 + 1] - sc.path[2 * k + 1]);
+  }
+  double mean = 0.0, ref = 0.0;
+  for (int i = 0; i < n; i++) {
+    const Slot& s = w->slots[id_slot(sc.members[i])];
+    Group& g = w->groups[s.group];
+    PathCursor& cur = g.controls[s.index].cursor;
+    if (cur.version != sc.path_version) cur = PathCursor{-1, 0, sc.path_version};
+    sc.progress[i] = path_follow(sc.path.data(), npts, sc.loop, sc.pos[2 * i], sc.pos[2 * i + 1], ahead, lane,
+                                 PATH_DETOUR_BL * g.body_length, w->circles.data(), (int)w->circles.size(), &cur,
+                                 &sc.goals[2 * i], &sc.goals[2 * i + 1]);
+    if (i == 0) ref = sc.progress[0];
+    if (lap > 1e-6) sc.progress[i] = (float)std::remainder((double)sc.progress[i] - ref, lap);
+    mean += sc.progress[i] / n;
+  }
+  for (int i = 0; i < n; i++) {
+    const Slot& s = w->slots[id_slot(sc.members[i])];
+    const float L = std::max(w->groups[s.group].body_length, 1e-3f);
+    const float lag = (float)mean - sc.progress[i];
+    const float u = std::min(1.f, std::max(0.f, (lag - CATCH_UP_FROM_BL * L) / (CATCH_UP_FULL_BL * L)));
+    sc.pace[i] = std::isfinite(u) ? 1.f + (f.catch_up - 1.f) * u : 1.f;
+  }
+  target->points = sc.goals.data();
+  target->pace = sc.pace.data();
+}
+
 static void steer_schools(swk_world* w, int r) {
   const bool lod_on = w->camera && w->lod_band_count > 0;
   for (School& sc : w->schools) {
@@ -318,6 +359,7 @@ static void steer_schools(swk_world* w, int r) {
       target.active = true;
       path_target(sc.path, &sc.path_next, sc.loop, cx / n, cy / n, 2.0f * sc.params.neighbor_radius, &target.x,
                   &target.y);
+      if (sc.follow.enabled) follow_path(w, sc, &target);
     }
     sc.near_valid = bodies;  // the steering lists the pairs close enough to touch after this tick
     steering_compute(sc.params, sc.pos.data(), sc.vel.data(), n, target, w->circles.data(), (int)w->circles.size(),

@@ -28,6 +28,7 @@ struct SwimmerControl {
   bool engaged = false;
   uint16_t engaged_ticks = 0;
   swk_body_steering body{};                     // swk_body_steering_default once added
+  PathCursor cursor;                            // its place on its school's path (path following)
 };
 
 // Struct-of-arrays for every swimmer running one controller; rows are swap-removed so the batch stays
@@ -85,6 +86,9 @@ struct School {
   std::vector<float> path;
   int path_next = 0;
   bool loop = false;
+  swk_path_following follow{};  // swk_path_following_default once created
+  uint32_t path_version = 0;    // bumped by every swk_school_set_path: members' cursors are placed anew
+  std::vector<float> goals, pace, progress;  // [members][2], [members], [members]: path following's
   // Gather buffers for steering (positions, velocities, desired velocities): sized with the school.
   std::vector<float> pos, vel, out;
   std::vector<uint8_t> active;   // [members] steered this tick (level of detail), when not all are
@@ -167,6 +171,11 @@ void school_remove_member(swk_world* w, swk_id school, swk_id swimmer);
 constexpr float LOD_GOAL_NEAR_S = 2.f;     // s of swimming from its goal or path point: a row runs every tick
 constexpr double LOD_ENGAGED_HOLD_S = 1.0; // s a row runs every tick after its steering was last engaged
 constexpr float LOD_TURN_RAD = 0.35f;      // rad: asked to swim farther than this off its heading, a row runs every tick
+// Path following (swk_path_following): rocks are passed this many body lengths clear of the root; a
+// member this many body lengths behind the school's mean progress starts to catch up, fully that many more on.
+constexpr float PATH_DETOUR_BL = 0.35f;
+constexpr float CATCH_UP_FROM_BL = 1.f;
+constexpr float CATCH_UP_FULL_BL = 2.f;
 
 // Level of detail (lod.cpp). Marks the rows of g that run their controller this tick (lod_active,
 // g.active of them; every row without LOD) and their divisors, advancing the group's schedule.

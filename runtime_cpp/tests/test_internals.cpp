@@ -257,11 +257,68 @@ static void test_metadata() {
   }
 }
 
+// Path following: the cursor moves on segment by segment and counts laps, the point ahead turns the
+// corner before the member reaches it, a member's offset is kept up to the lane, and a rock on the way
+// is passed by its tangent on the member's side.
+static void test_path_follow() {
+  const float sq[] = {0.f, 0.f, 10.f, 0.f, 10.f, 10.f, 0.f, 10.f};  // a square, counter-clockwise
+  swk::PathCursor cur;
+  float gx = 0.f, gy = 0.f;
+  float p = swk::path_follow(sq, 4, true, 2.f, 0.f, 1.f, 0.f, 0.f, nullptr, 0, &cur, &gx, &gy);
+  CHECK(cur.seg == 0 && cur.laps == 0 && std::fabs(p - 2.f) < 1e-5f);
+  CHECK(std::fabs(gx - 3.f) < 1e-5f && std::fabs(gy) < 1e-5f);                 // 1 m on along the path
+  p = swk::path_follow(sq, 4, true, 9.5f, 0.f, 1.f, 0.f, 0.f, nullptr, 0, &cur, &gx, &gy);
+  CHECK(cur.seg == 0 && std::fabs(gx - 10.f) < 1e-5f && std::fabs(gy - 0.5f) < 1e-5f);  // round the corner early
+  // Offsets: 0.5 m left of the path is kept with a lane of 1 m, 3 m is held to the lane.
+  swk::PathCursor c2;
+  swk::path_follow(sq, 4, true, 5.f, 0.5f, 1.f, 1.f, 0.f, nullptr, 0, &c2, &gx, &gy);
+  CHECK(std::fabs(gx - 6.f) < 1e-5f && std::fabs(gy - 0.5f) < 1e-5f);
+  swk::PathCursor c3;
+  swk::path_follow(sq, 4, true, 5.f, -3.f, 1.f, 1.f, 0.f, nullptr, 0, &c3, &gx, &gy);
+  CHECK(std::fabs(gx - 6.f) < 1e-5f && std::fabs(gy + 1.f) < 1e-5f);
+  // Round the square: the segment moves on, and a lap is counted back at the start.
+  const float walk[][2] = {{10.5f, 5.f}, {5.f, 10.5f}, {-0.5f, 5.f}, {2.f, -0.2f}};
+  const int seg[] = {1, 2, 3, 0};
+  for (int k = 0; k < 4; k++) {
+    p = swk::path_follow(sq, 4, true, walk[k][0], walk[k][1], 1.f, 0.f, 0.f, nullptr, 0, &cur, &gx, &gy);
+    CHECK(cur.seg == seg[k]);
+  }
+  CHECK(cur.laps == 1 && std::fabs(p - 42.f) < 1e-4f);
+  // An open path ends on its last point; a path of one point is that point.
+  swk::PathCursor c4;
+  swk::path_follow(sq, 3, false, 10.f, 9.8f, 5.f, 0.f, 0.f, nullptr, 0, &c4, &gx, &gy);
+  CHECK(c4.seg == 1 && std::fabs(gx - 10.f) < 1e-5f && std::fabs(gy - 10.f) < 1e-5f);
+  swk::PathCursor c5;
+  swk::path_follow(sq, 1, false, 3.f, 3.f, 5.f, 0.f, 0.f, nullptr, 0, &c5, &gx, &gy);
+  CHECK(gx == 0.f && gy == 0.f);
+  // A rock on the path at (5, 0): a member just left of the path passes it on the left, one right of it
+  // on the right, each heading for a point clear of the rock inflated by the margin.
+  const swk::Circle rock{5.f, 0.f, 1.f};
+  for (float side : {0.2f, -0.2f}) {
+    swk::PathCursor c6;
+    swk::path_follow(sq, 4, true, 3.f, side, 4.f, 1.f, 0.3f, &rock, 1, &c6, &gx, &gy);
+    CHECK(gy * side > 0.f);
+    // The straight way to the new point clears the inflated rock.
+    float u, v;
+    const float d2 = swk::segment_closest(3.f, side, gx, gy, rock.cx, rock.cy, rock.cx, rock.cy, &u, &v);
+    CHECK(std::sqrt(d2) >= rock.r + 0.3f - 1e-3f);
+  }
+  // Nothing on the way: the point is left where it was.
+  swk::PathCursor c7;
+  swk::path_follow(sq, 4, true, 3.f, 2.5f, 1.f, 5.f, 0.3f, &rock, 1, &c7, &gx, &gy);
+  CHECK(c7.seg == 0 && std::fabs(gx - 4.f) < 1e-5f && std::fabs(gy - 2.5f) < 1e-5f);
+  // Equally near two segments: the one leading to the path's first point (a loop's closing one).
+  swk::PathCursor c8;
+  swk::path_follow(sq, 4, true, 3.f, 3.f, 1.f, 5.f, 0.f, nullptr, 0, &c8, &gx, &gy);
+  CHECK(c8.seg == 3);
+}
+
 int main() {
   test_domain();
   test_domain_search();
   test_steering();
   test_route_trajectory();
+  test_path_follow();
   test_metadata();
   std::printf("%d passed, %d failed\n", g_passed, g_failed);
   return g_failed ? 1 : 0;

@@ -227,9 +227,52 @@ static void test_settings(void) {
   swk_controller_release(c);
 }
 
+/* swk_path_following: its defaults, each limit accepted at its value and refused just past it. */
+static void test_path_following_settings(void) {
+  const swk_path_following d = swk_path_following_default();
+  CHECK(d.enabled == 1 && fabsf(d.lookahead - 4.f) < 1e-6f && d.lane == 0.f && fabsf(d.catch_up - 1.3f) < 1e-6f);
+  swk_world* w = NULL;
+  CHECK(swk_world_create(&w) == SWK_OK);
+  swk_school_params p = swk_school_params_default();
+  swk_id school = 0;
+  CHECK(swk_school_create(w, &p, &school) == SWK_OK);
+  swk_path_following f = d;
+  CHECK(swk_school_set_path_following(w, school, &f) == SWK_OK);
+  CHECK(swk_school_set_path_following(w, school, NULL) == SWK_INVALID_ARGUMENT);
+  CHECK(swk_school_set_path_following(NULL, school, &f) == SWK_INVALID_ARGUMENT);
+  f.enabled = 2;
+  CHECK(swk_school_set_path_following(w, school, &f) == SWK_INVALID_ARGUMENT);
+  f = d;
+  f.lookahead = SWK_MAX_LOOKAHEAD;
+  CHECK(swk_school_set_path_following(w, school, &f) == SWK_OK);
+  f.lookahead = nextafterf(SWK_MAX_LOOKAHEAD, INFINITY);
+  CHECK(swk_school_set_path_following(w, school, &f) == SWK_INVALID_ARGUMENT);
+  CHECK(strstr(swk_last_error_message(), "SWK_MAX_LOOKAHEAD") != NULL);
+  f = d;
+  f.lane = SWK_MAX_AVOID_DISTANCE;
+  CHECK(swk_school_set_path_following(w, school, &f) == SWK_OK);
+  f.lane = -1e-3f;
+  CHECK(swk_school_set_path_following(w, school, &f) == SWK_INVALID_ARGUMENT);
+  f = d;
+  f.catch_up = 1.f;
+  CHECK(swk_school_set_path_following(w, school, &f) == SWK_OK);
+  f.catch_up = SWK_MAX_CATCH_UP;
+  CHECK(swk_school_set_path_following(w, school, &f) == SWK_OK);
+  f.catch_up = nextafterf(SWK_MAX_CATCH_UP, INFINITY);
+  CHECK(swk_school_set_path_following(w, school, &f) == SWK_INVALID_ARGUMENT);
+  CHECK(strstr(swk_last_error_message(), "SWK_MAX_CATCH_UP") != NULL);
+  f.catch_up = 0.99f;
+  CHECK(swk_school_set_path_following(w, school, &f) == SWK_INVALID_ARGUMENT);
+  f.catch_up = NAN;
+  CHECK(swk_school_set_path_following(w, school, &f) == SWK_INVALID_ARGUMENT);
+  CHECK(swk_school_set_path_following(w, school + 1, &d) == SWK_NOT_FOUND);
+  swk_world_release(w);
+}
+
 int main(int argc, char** argv) {
   test_init(argc, argv);
   test_settings();
+  test_path_following_settings();
   for (int lod = 0; lod < 2; lod++) {
     test_collision_courses("dd.onnx", lod);
     test_collision_courses("mm.onnx", lod);

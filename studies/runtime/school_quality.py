@@ -15,7 +15,8 @@ met, and
     .venv/bin/python studies/runtime/school_quality.py models/five_link/direct_distillation.onnx ...
     options: --scene school dense_school (both by default: scenes.school_scenes); --seconds 120,
              --members (the scene's: 16, 100); --root-steering (the runtime's root-point steering) or
-             --no-resolve (body steering alone, no contact resolution), for comparisons in one build
+             --no-resolve (body steering alone, no contact resolution), --no-path-following (the
+             school's centre walks the waypoints), for comparisons in one build
 """
 from __future__ import annotations
 
@@ -41,10 +42,14 @@ def main() -> None:
     p.add_argument("--root-steering", action="store_true",
                    help="steer by root points only (the runtime before body-aware steering)")
     p.add_argument("--no-resolve", action="store_true", help="body steering without contact resolution")
+    p.add_argument("--no-path-following", action="store_true",
+                   help="the school's centre walks the waypoints (the runtime before path following)")
     a = p.parse_args()
     school_render.BODY_STEERING = not a.root_steering
     school_render.CONTACT_RESOLUTION = not a.no_resolve
+    school_render.PATH_FOLLOWING = not a.no_path_following
     steering = "root" if a.root_steering else ("body" if a.no_resolve else "body+resolve")
+    steering += "" if school_render.PATH_FOLLOWING else ", centre waypoints"
     for m in a.models:
         for name in a.scene:
             line = run_scene(m, scenes[name], seconds=a.seconds, members=a.members or None)[2]

@@ -185,7 +185,7 @@ def test_school_links_follow_path(models, runtime):
         w.add_member(school, m)
     path = [(6.0, 0.0), (6.0, 6.0)]
     w.set_school_path(school, path)
-    for _ in range(700):
+    for _ in range(900):  # 30 s: members follow the path from their own places (round its corner, not across)
         w.step(1 / 30)
     roots = w.roots()
     assert roots.shape == (20, 3)

@@ -76,6 +76,7 @@ extern "C" {
 #define SWK_MIN_DISTANCE 1.0e-3f          /* m, avoidance distances and neighbor_radius are greater */
 #define SWK_MIN_DIRECTION_LENGTH 1.0e-6f  /* direction vectors and half-plane normals at least this long */
 #define SWK_MAX_LOOKAHEAD 10.0f           /* s, swk_body_steering.lookahead in [0, this] */
+#define SWK_MAX_CATCH_UP 2.0f             /* swk_path_following.catch_up in [1, this] */
 #define SWK_MAX_LOD_BANDS 4               /* bands in swk_world_set_lod_bands (0..this) */
 #define SWK_MAX_LOD_DIVISOR 8             /* a band's tick divisor in [2, this] */
 #define SWK_MAX_LOD_DISTANCE 1.0e7f       /* m, a band's distance in (0, this] */
@@ -200,6 +201,27 @@ typedef struct swk_body_steering {
                                             0: steering only. Needs enabled */
 } swk_body_steering;
 
+/* How a school follows its path (swk_school_set_path_following); every school starts with
+ * swk_path_following_default (values in brackets). Kept apart from swk_school_params so that struct
+ * keeps its size.
+ *   - Each member keeps its own place on the path (the segment it is on, moving on once it is nearer the
+ *     next one) and heads for the path point `lookahead` seconds of swimming (at the school's speed) on
+ *     from its nearest point, so it starts a corner's turn before reaching it instead of overshooting;
+ *     off the path by its own offset from it, at most `lane` (the school swims abreast, not in a file).
+ *     When a circle obstacle stands between it and that point, it heads along the tangent past it
+ *     (about a third of a body length clear), on the side it is already on.
+ *   - catch_up: a member more than one body length behind the school's mean progress along the path is
+ *     asked a higher speed, up to catch_up times the school's (reached three body lengths behind); a
+ *     controller with a speed range (swimkit.speed_range) is held to it.
+ *   - enabled = 0: the school's centre walks the waypoints (it moves on within 2 neighbor_radius) and all
+ *     members head the one way from the centre to it (the steering before path following). */
+typedef struct swk_path_following {
+  int32_t enabled;                       /* [1] */
+  float lookahead;                       /* s, in [0, SWK_MAX_LOOKAHEAD] [4.0] */
+  float lane;                            /* m, in [0, SWK_MAX_AVOID_DISTANCE] [0: the school's neighbor_radius] */
+  float catch_up;                        /* in [1, SWK_MAX_CATCH_UP] [1.3]; 1: no member hurries */
+} swk_path_following;
+
 typedef struct swk_contact_stats {       /* contact resolution (swk_body_steering.resolve) since the world began */
   uint64_t member_pairs;                 /* overlapping member pairs moved apart (each round counts) */
   uint64_t obstacle_contacts;            /* bodies moved out of an obstacle */
@@ -284,6 +306,7 @@ SWK_EXPORT const char* swk_status_string(swk_status status);
 SWK_EXPORT swk_status swk_noop(int32_t value);          /* the bare cost of one checked ABI call */
 SWK_EXPORT swk_school_params swk_school_params_default(void);
 SWK_EXPORT swk_body_steering swk_body_steering_default(void);
+SWK_EXPORT swk_path_following swk_path_following_default(void);
 
 /* ---- controllers ---- */
 /* Loads an ONNX controller; options may be NULL (defaults: one thread, domain required). When the model
@@ -395,6 +418,8 @@ SWK_EXPORT swk_status swk_school_create(swk_world* world, const swk_school_param
 SWK_EXPORT swk_status swk_school_remove(swk_world* world, swk_id school);
 SWK_EXPORT swk_status swk_school_set_params(swk_world* world, swk_id school, const swk_school_params* params);
 SWK_EXPORT swk_status swk_school_set_body_steering(swk_world* world, swk_id school, const swk_body_steering* body);
+SWK_EXPORT swk_status swk_school_set_path_following(swk_world* world, swk_id school,
+                                                   const swk_path_following* follow);
 SWK_EXPORT swk_status swk_school_add_member(swk_world* world, swk_id school, swk_id swimmer);
 SWK_EXPORT swk_status swk_school_remove_member(swk_world* world, swk_id school, swk_id swimmer);
 /* Goal and path points within SWK_POSITION_LIMIT, as for single swimmers; a path has 1..SWK_MAX_PATH_POINTS. */

@@ -24,7 +24,7 @@ namespace Swimkit.Harness
             { "swk_controller_info", typeof(SwkControllerInfo) }, { "swk_link_shape", typeof(SwkLinkShape) },
             { "swk_joint_desc", typeof(SwkJointDesc) }, { "swk_controller_options", typeof(SwkControllerOptions) },
             { "swk_swimmer_desc", typeof(SwkSwimmerDesc) }, { "swk_school_params", typeof(SwkSchoolParams) },
-            { "swk_body_steering", typeof(SwkBodySteering) }, { "swk_contact_stats", typeof(SwkContactStats) },
+            { "swk_body_steering", typeof(SwkBodySteering) }, { "swk_path_following", typeof(SwkPathFollowing) }, { "swk_contact_stats", typeof(SwkContactStats) },
             { "swk_world_stats", typeof(SwkWorldStats) }, { "swk_swimmer_status", typeof(SwkSwimmerStatus) },
             { "swk_event", typeof(SwkEvent) }, { "swk_lod_band", typeof(SwkLodBand) },
         };
@@ -43,7 +43,7 @@ namespace Swimkit.Harness
             { "SWK_MAX_SPEED", "MaxSpeed" }, { "SWK_MAX_ARRIVAL_RADIUS", "MaxArrivalRadius" }, { "SWK_MAX_STEP_DT", "MaxStepDt" },
             { "SWK_MAX_AVOID_WEIGHT", "MaxAvoidWeight" }, { "SWK_MAX_AVOID_DISTANCE", "MaxAvoidDistance" },
             { "SWK_MIN_DISTANCE", "MinDistance" }, { "SWK_MIN_DIRECTION_LENGTH", "MinDirectionLength" },
-            { "SWK_MAX_LOOKAHEAD", "MaxLookahead" }, { "SWK_MAX_LOD_BANDS", "MaxLodBands" },
+            { "SWK_MAX_LOOKAHEAD", "MaxLookahead" }, { "SWK_MAX_CATCH_UP", "MaxCatchUp" }, { "SWK_MAX_LOD_BANDS", "MaxLodBands" },
             { "SWK_MAX_LOD_DIVISOR", "MaxLodDivisor" }, { "SWK_MAX_LOD_DISTANCE", "MaxLodDistance" },
         };
 

@@ -356,6 +356,16 @@ class World:
         b = self._body_steering(params)
         _check(self._lib.swk_school_set_body_steering(self._h, _id(school), ct.byref(b)))
 
+    def set_school_path_following(self, school: int, **params) -> None:
+        """How a school follows its path (swk_path_following): enabled, lookahead (s), lane (m), catch_up;
+        the library's defaults for the fields not named."""
+        f = self._lib.swk_path_following_default()
+        for k, v in params.items():
+            if k not in dict(N.PathFollowing._fields_):
+                raise TypeError(f"unknown path following parameter {k!r}")
+            setattr(f, k, int(v) if k == "enabled" else v)
+        _check(self._lib.swk_school_set_path_following(self._h, _id(school), ct.byref(f)))
+
     def add_member(self, school: int, swimmer: int) -> None:
         _check(self._lib.swk_school_add_member(self._h, _id(school), _id(swimmer)))
 

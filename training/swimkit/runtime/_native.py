@@ -29,6 +29,7 @@ MAX_AVOID_DISTANCE = 1000.0
 MIN_DISTANCE = 1.0e-3
 MIN_DIRECTION_LENGTH = 1.0e-6
 MAX_LOOKAHEAD = 10.0
+MAX_CATCH_UP = 2.0
 MAX_LOD_BANDS = 4
 MAX_LOD_DIVISOR = 8
 MAX_LOD_DISTANCE = 1.0e7
@@ -85,6 +86,10 @@ class SchoolParams(ct.Structure):
 class BodySteering(ct.Structure):
     _fields_ = [("enabled", ct.c_int32), ("clearance", ct.c_float), ("lookahead", ct.c_float),
                 ("turn_limit", ct.c_float), ("resolve", ct.c_int32)]
+
+
+class PathFollowing(ct.Structure):
+    _fields_ = [("enabled", ct.c_int32), ("lookahead", ct.c_float), ("lane", ct.c_float), ("catch_up", ct.c_float)]
 
 
 class ContactStats(ct.Structure):
@@ -163,6 +168,7 @@ _SIGNATURES = {
     "swk_school_remove": [_P, _U],
     "swk_school_set_params": [_P, _U, ct.POINTER(SchoolParams)],
     "swk_school_set_body_steering": [_P, _U, ct.POINTER(BodySteering)],
+    "swk_school_set_path_following": [_P, _U, ct.POINTER(PathFollowing)],
     "swk_school_add_member": [_P, _U, _U],
     "swk_school_remove_member": [_P, _U, _U],
     "swk_school_set_goal": [_P, _U, _F, _F],
@@ -203,6 +209,8 @@ def load_library(path=None) -> ct.CDLL:
     lib.swk_school_params_default.argtypes = []
     lib.swk_body_steering_default.restype = BodySteering
     lib.swk_body_steering_default.argtypes = []
+    lib.swk_path_following_default.restype = PathFollowing
+    lib.swk_path_following_default.argtypes = []
     lib.swk_controller_release.argtypes = [_P]
     lib.swk_controller_release.restype = None
     lib.swk_world_release.argtypes = [_P]

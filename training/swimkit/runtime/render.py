@@ -33,6 +33,8 @@ VIEW = (-3.0, 12.5, -3.6, 4.2)
 # points, or by the steering alone, for comparisons.
 BODY_STEERING = True
 CONTACT_RESOLUTION = True
+# The runtime's path following (swk_path_following); False: the school's centre walks the waypoints.
+PATH_FOLLOWING = True
 SEPARATION_BL = 0.6                             # school separation_radius: a gap between bodies, body lengths
 STATE_TRIES = 4                                 # start states tried at a place of a layout with a clearance
 
@@ -165,6 +167,8 @@ def build(model: str, members: int, seed: int, speed: float = 0.0, layout: Schoo
                                  w_separation=0.8, w_alignment=1.6, w_cohesion=0.3, w_goal=1.6,
                                  w_avoid=4.0, avoid_distance=1.3 * k)
     world.set_school_body_steering(school, enabled=BODY_STEERING, resolve=BODY_STEERING and CONTACT_RESOLUTION)
+    if not PATH_FOLLOWING:
+        world.set_school_path_following(school, enabled=0)
     rng = np.random.default_rng(seed)
     tries = STATE_TRIES if layout.clearance_bl > 0 else 1
     states = domain_states(model, members * tries, seed)

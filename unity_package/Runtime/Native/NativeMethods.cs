@@ -24,6 +24,7 @@ namespace Swimkit.Native
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkStatus swk_noop(int value);
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkSchoolParams swk_school_params_default();
         [DllImport(Library, CallingConvention = Cc)] public static extern SwkBodySteering swk_body_steering_default();
+        [DllImport(Library, CallingConvention = Cc)] public static extern SwkPathFollowing swk_path_following_default();
 
         // ---- controllers ----
         [DllImport(Library, CallingConvention = Cc)]
@@ -115,6 +116,8 @@ namespace Swimkit.Native
         public static extern SwkStatus swk_school_set_params(WorldHandle world, ulong school, ref SwkSchoolParams parameters);
         [DllImport(Library, CallingConvention = Cc)]
         public static extern SwkStatus swk_school_set_body_steering(WorldHandle world, ulong school, ref SwkBodySteering body);
+        [DllImport(Library, CallingConvention = Cc)]
+        public static extern SwkStatus swk_school_set_path_following(WorldHandle world, ulong school, ref SwkPathFollowing follow);
         [DllImport(Library, CallingConvention = Cc)]
         public static extern SwkStatus swk_school_add_member(WorldHandle world, ulong school, ulong swimmer);
         [DllImport(Library, CallingConvention = Cc)]

@@ -85,6 +85,7 @@ namespace Swimkit.Native
         public const float MinDistance = 1.0e-3f;         // SWK_MIN_DISTANCE, m
         public const float MinDirectionLength = 1.0e-6f;  // SWK_MIN_DIRECTION_LENGTH
         public const float MaxLookahead = 10.0f;          // SWK_MAX_LOOKAHEAD, s
+        public const float MaxCatchUp = 2.0f;             // SWK_MAX_CATCH_UP
         public const int MaxLodBands = 4;                 // SWK_MAX_LOD_BANDS
         public const int MaxLodDivisor = 8;               // SWK_MAX_LOD_DIVISOR
         public const float MaxLodDistance = 1.0e7f;       // SWK_MAX_LOD_DISTANCE, m
@@ -180,6 +181,16 @@ namespace Swimkit.Native
         public float lookahead;
         public float turn_limit;
         public int resolve;
+    }
+
+    /// <summary>swk_path_following: how a school follows its path (defaults: swk_path_following_default).</summary>
+    [StructLayout(LayoutKind.Sequential)]
+    public struct SwkPathFollowing
+    {
+        public int enabled;
+        public float lookahead;
+        public float lane;
+        public float catch_up;
     }
 
     /// <summary>swk_contact_stats: contact resolution since the world began.</summary>

@@ -35,6 +35,17 @@ namespace Swimkit.Tests
         }
 
         [Test]
+        public void PathFollowingDefaultsAreTheHeaders()
+        {
+            SwkPathFollowing f = NativeMethods.swk_path_following_default();
+            Assert.AreEqual(1, f.enabled);
+            Assert.AreEqual(4.0f, f.lookahead, 1e-6);
+            Assert.AreEqual(0.0f, f.lane, 1e-6);
+            Assert.AreEqual(1.3f, f.catch_up, 1e-6);
+            Assert.LessOrEqual(f.catch_up, SwkConstants.MaxCatchUp);
+        }
+
+        [Test]
         public void SchoolAndSwimmerTakeItAndReadItBack()
         {
             using (var w = new World())

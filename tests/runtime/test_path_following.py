@@ -1,0 +1,56 @@
+"""School path following through the binding (swk_path_following): the settings come with their
+defaults and checks, and on an L-shaped path a school that follows it from every member's own place
+turns the corner within its lane and stays by the second leg; a narrower lane keeps it closer."""
+import numpy as np
+import pytest
+
+PATH = np.array([[0.0, 0.0], [12.0, 0.0], [12.0, 12.0]], np.float32)
+
+
+def _farthest_past_corner(runtime, models, **follow) -> tuple[float, float]:
+    """Six dd.onnx members along PATH (open) for 40 s: how far any root swam past the second leg (x beyond
+    the corner's), and the members' mean x at the end."""
+    ctrl = runtime.Controller.load(str(models / "dd.onnx"))
+    world = runtime.World()
+    try:
+        school = world.create_school(speed=0.5)
+        world.set_school_path_following(school, **follow)
+        ids = [world.add_swimmer(ctrl, x=-1.0 - 1.2 * (k % 3), y=-0.8 + 0.8 * (k // 3), heading=0.0) for k in range(6)]
+        for i in ids:
+            world.add_member(school, i)
+        world.set_school_path(school, PATH, loop=False)
+        far = 0.0
+        for _ in range(40 * 30):
+            world.step(1.0 / 30.0)
+            far = max(far, float(world.roots()[:, 0].max()) - float(PATH[1, 0]))
+        return far, float(world.roots()[:, 0].mean())
+    finally:
+        world.close()
+        ctrl.close()
+
+
+def test_defaults_and_checks(runtime):
+    lib = runtime.library()
+    d = lib.swk_path_following_default()
+    assert (d.enabled, d.lookahead, d.lane, round(d.catch_up, 6)) == (1, 4.0, 0.0, 1.3)
+    world = runtime.World()
+    try:
+        school = world.create_school()
+        world.set_school_path_following(school, lookahead=runtime._native.MAX_LOOKAHEAD, catch_up=1.0, lane=2.0)
+        with pytest.raises(runtime.SwimkitError):
+            world.set_school_path_following(school, catch_up=runtime._native.MAX_CATCH_UP + 0.01)
+        with pytest.raises(runtime.SwimkitError):
+            world.set_school_path_following(school, lookahead=-1.0)
+        with pytest.raises(TypeError):
+            world.set_school_path_following(school, speed=1.0)
+    finally:
+        world.close()
+
+
+def test_members_turn_the_corner(runtime, models):
+    wide, wide_x = _farthest_past_corner(runtime, models)              # lane: neighbor_radius, 1 m
+    narrow, narrow_x = _farthest_past_corner(runtime, models, lane=0.2)
+    assert wide < 1.0 + 0.5, f"a member {wide:.2f} m past the corner, its lane 1 m"
+    assert narrow < wide and narrow < 0.2 + 0.6, (narrow, wide)
+    for x in (wide_x, narrow_x):      # the school went round the corner and stays by the second leg
+        assert 11.0 < x < 13.5, x
