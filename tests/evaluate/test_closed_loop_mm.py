@@ -81,8 +81,8 @@ def test_a_recorded_frame_is_labelled_with_its_successors_phase_and_its_future(m
     labels, dist, matched = expert.label(x, u, recurrent)
     np.testing.assert_array_equal(matched[:, 0], i)
     O = model.output
-    np.testing.assert_allclose(O.get(labels, "state"), ds.frames[DS.STATE][i + 1], atol=1e-5)
-    np.testing.assert_allclose(O.get(labels, "trajectory"), data.future[i].numpy(), atol=1e-5)
+    np.testing.assert_allclose(O.get(labels, M.OUT_STATE), ds.frames[DS.STATE][i + 1], atol=1e-5)
+    np.testing.assert_allclose(O.get(labels, M.OUT_TRAJECTORY), data.future[i].numpy(), atol=1e-5)
     np.testing.assert_allclose(O.get(labels, L.PHASE_FREQUENCY), data.frequency[i + 1].numpy(), atol=1e-5)
     # frames without a full trajectory or phase window are never matched
     assert not np.isin(np.nonzero(~data.ok)[0], expert.expert.index).any()

@@ -64,7 +64,7 @@ from .labels import DatasetExpert, keep_for
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
 
 POSE = DS.ROOT_POSE_LAYOUT
-STATE = "state"            # the body state's slice of a visited row and of the network's output
+STATE = M.OUT_STATE        # the body state's slice of a visited row, as of the network's output
 
 
 @dataclass
@@ -147,7 +147,7 @@ class PhaseExpert:
         ``controls`` of their command (``dagger.visited_controls``) and the phase ``recurrent`` they had."""
         R, F = self.model.recurrent, features_layout(self.model)
         state, dist, i = self.expert.label(states, controls, self.keep)
-        parts = {STATE: state, "trajectory": self.future[i].mean(1)}
+        parts = {STATE: state, M.OUT_TRAJECTORY: self.future[i].mean(1)}
         for name, data in ((L.PHASE_SIN, F.get(self.features, L.PHASE_SIN)), (L.PHASE_COS, F.get(self.features, L.PHASE_COS)),
                            (L.PHASE_FREQUENCY, self.frequency)):
             parts[name] = (data[i + 1] + self.keep_phase * (R.get(recurrent, name)[:, None] - data[i])).mean(1)
@@ -172,7 +172,7 @@ def visited_batch(model: M.MotionMatching, visited: Visited, rng: np.random.Gene
     inputs = {"state": V.get(x, STATE), "features": phase(V, x), "frequency": V.get(x, L.PHASE_FREQUENCY),
               "past": Cl.get(u, L.PAST_TRAJECTORY), "designer": Cl.get(u, L.DESIRED_TRAJECTORY)}
     targets = {"state": O.get(y, STATE), "features": phase(O, y), "frequency": O.get(y, L.PHASE_FREQUENCY),
-               "future": O.get(y, "trajectory")[:, 1:]}
+               "future": O.get(y, M.OUT_TRAJECTORY)[:, 1:]}
     return inputs, targets
 
 

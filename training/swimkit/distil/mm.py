@@ -39,6 +39,7 @@ from swimkit.layouts import Layout
 PAST_TIMES = tuple(-k / 6.0 for k in range(6, 0, -1))   # s, oldest first
 FUTURE_TIMES = tuple(k / 6.0 for k in range(1, 7))       # s
 PHASE_BLEND = 0.5   # weight of the integrated (rotated) phase against the predicted one
+OUT_STATE, OUT_TRAJECTORY = "state", "trajectory"   # the output layout's slices before the phase
 
 
 def _frames(times: Sequence[float], dt: float) -> np.ndarray:
@@ -160,7 +161,7 @@ class MotionMatching(nn.Module):
         self.control_layout = L.controller_control_layout(L.KIND_MOTION_MATCHING, past_samples=past,
                                                           future_samples=future)
         self.recurrent = L.phase_recurrent_layout(channels)
-        self.output = Layout.of(("state", self.state_layout.total), ("trajectory", L.TRAJECTORY_SAMPLE.total * future),
+        self.output = Layout.of((OUT_STATE, self.state_layout.total), (OUT_TRAJECTORY, L.TRAJECTORY_SAMPLE.total * future),
                                 (L.PHASE_SIN, channels), (L.PHASE_COS, channels), (L.PHASE_FREQUENCY, channels))
         self.joints, self.channels, self.past, self.future = joints, channels, past, future
         self.experts, self.hidden, self.gate_hidden, self.transform_width, self.dt = experts, hidden, gate_hidden, transform, dt
@@ -211,8 +212,8 @@ class MotionMatching(nn.Module):
         h = nn.functional.elu(self._blend(self.l2(h), alpha, self.hidden))
         y = self._blend(self.l3(h), alpha, O.total)
         C = self.channels
-        nxt = state + self.d_mean + self.d_std * O.get(y, "state")
-        traj = self.t_mean + self.t_std * O.get(y, "trajectory")
+        nxt = state + self.d_mean + self.d_std * O.get(y, OUT_STATE)
+        traj = self.t_mean + self.t_std * O.get(y, OUT_TRAJECTORY)
         f = self.f_mean + self.f_std * O.get(y, L.PHASE_FREQUENCY)
         sin, cos = phase[:, :C], phase[:, C:]
         a = 2 * math.pi * self.dt * f
