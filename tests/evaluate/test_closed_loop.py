@@ -11,8 +11,8 @@ import pytest
 import torch
 
 from swimkit import layouts as L
-from swimkit.closed_loop.dagger import (ClosedLoopConfig, WindowMirror, label_keep, train, training_scene,
-                                       visited_controls)
+from swimkit.closed_loop.dagger import (ClosedLoopConfig, WindowMirror, label_keep, match_weights, train,
+                                       training_scene, visited_controls)
 from swimkit.closed_loop.labels import DatasetExpert, keep_for
 from swimkit.dataset import schema as DS
 from swimkit.distil.direct import dataset_controls, export_dd
@@ -54,6 +54,29 @@ def test_a_recorded_frame_is_labelled_with_its_successor(tiny):
     labels, _, matched = four.label(off, u[i], keep=per_entry)
     np.testing.assert_allclose(labels, (x[matched + 1] + per_entry * (off[:, None] - x[matched])).mean(1), atol=1e-6)
     assert keep_for(0.0, 1 / 30) == 0.0 and keep_for(1 / 30, 1 / 30) == pytest.approx(0.5)
+
+
+def test_without_the_root_in_the_search_a_drifted_speed_matches_the_recorded_pose(tiny):
+    tmp, _ = tiny
+    ds = DS.load_dataset(tmp / "ds")
+    lay = L.body_state_layout(load_swimmer("five_link"))
+    x, u = ds.frames[DS.STATE].astype(np.float64), dataset_controls(ds).astype(np.float64)
+    i = ds.chains()[0][10:15]
+    drifted = x[i].copy()
+    lay.set(drifted, L.ROOT_LINEAR_VELOCITY, lay.get(drifted, L.ROOT_LINEAR_VELOCITY) * 1.6)   # swims 60 % fast
+    cfg = ClosedLoopConfig(base="", out="", root_match_weight=0.0)
+    w = match_weights(cfg, lay)
+    assert w[lay[L.ROOT_LINEAR_VELOCITY].slice].max() == 0 and w[lay[L.JOINT_ANGLES].slice].min() == 1
+    blind = DatasetExpert(ds, neighbours=1, state_weights=w)
+    _, dist, matched = blind.label(drifted, u[i], keep=0.0)
+    np.testing.assert_array_equal(matched[:, 0], i)          # the pose and the command find the recorded frame
+    np.testing.assert_allclose(dist, 0.0, atol=1e-9)
+    _, dist, _ = DatasetExpert(ds, neighbours=1).label(drifted, u[i], keep=0.0)
+    assert np.all(dist > 0)                                   # with the root in the search, the speed counts
+    with pytest.raises(ValueError, match="state_weights"):
+        DatasetExpert(ds, state_weights=-w)
+    with pytest.raises(ValueError, match="--root-match-weight"):
+        ClosedLoopConfig(base="", out="", root_match_weight=-1.0).check()
 
 
 def test_the_root_velocities_snap_to_the_data_the_joints_decay():

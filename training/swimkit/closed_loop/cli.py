@@ -30,6 +30,8 @@ OPTIONS = (
     ("root_half_life_s", "the same for the root's and the centre of mass's velocities "
                          "(0: the data's for the matched pose and command)"),
     ("neighbours", "recorded frames averaged per label"),
+    ("root_match_weight", "weight of the root's and centre of mass's velocities in the nearest-frame search "
+                          "(0: pose and command alone)"),
     ("control_weight", "weight of the control in the nearest-frame search"),
     ("visited_weight", "loss weight of the visited windows against the recorded ones"),
     ("lr", "AdamW learning rate (constant)"), ("seed", ""))

@@ -70,6 +70,9 @@ class ClosedLoopConfig:
     root_half_life_s: float = 0.3  # the same for the root's and the centre of mass's velocities (0, the data's
                                    # velocity for the matched pose and command, made every measurement worse)
     neighbours: int = 4           # recorded frames averaged per label (labels.py)
+    root_match_weight: float = 1.0  # weight of the root's and the centre of mass's velocities in the nearest-frame
+                                    # search (0: matched by pose and command alone, so a drifting speed is not
+                                    # matched by frames that drift alike)
     control_weight: float = 3.0   # weight of the control in the nearest-frame search (2 let the slow request drift
                                   # fast; 3 missed the fewest body targets: docs/results/2026-12-21-closed-loop-dd.md)
     visited_weight: float = 1.0   # loss weight of the visited windows against the recorded ones
@@ -87,12 +90,22 @@ class ClosedLoopConfig:
             raise ValueError(f"--seconds: must be at least 5 (a command lasts up to 3 s), got {self.seconds}")
         keep_for(self.half_life_s, 1.0 / CONTROL_RATE_HZ)
         keep_for(self.root_half_life_s, 1.0 / CONTROL_RATE_HZ)
+        if not self.root_match_weight >= 0:
+            raise ValueError(f"--root-match-weight: must be >= 0, got {self.root_match_weight}")
         for name in ("control_weight", "visited_weight", "lr"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"--{name.replace('_', '-')}: must be > 0, got {getattr(self, name)}")
 
 
 ROOT_ENTRIES = (L.ROOT_LINEAR_VELOCITY, L.ROOT_ANGULAR_VELOCITY, L.COM_VELOCITY)
+
+
+def match_weights(cfg: ClosedLoopConfig, layout: L.Layout) -> np.ndarray:
+    """Per state entry, its weight in the expert's nearest-frame search (``labels.DatasetExpert``)."""
+    w = np.ones(layout.total)
+    for name in ROOT_ENTRIES:
+        w[layout[name].slice] = cfg.root_match_weight
+    return w
 
 
 def label_keep(cfg: ClosedLoopConfig, layout: L.Layout) -> np.ndarray:
@@ -259,7 +272,8 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     trained = torch.load(base / "model.pt", map_location="cpu", weights_only=False)
     model = load_model(base).train()
     win = Windows(ds, dd.window, dd.validation_frames, dd.seed)
-    expert = DatasetExpert(ds, cfg.control_weight, cfg.neighbours)
+    expert = DatasetExpert(ds, cfg.control_weight, cfg.neighbours,
+                           state_weights=match_weights(cfg, L.body_state_layout(spec)))
     keep = label_keep(cfg, L.body_state_layout(spec))
     pace = max(float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0), 0.05)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=dd.weight_decay)
@@ -270,7 +284,8 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     config = dataclasses.asdict(cfg)
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(dd.window),
                         lambda d: Visited.from_dict(d, dd.window),
-                        lambda c: {"root_half_life_s": c["half_life_s"], "mirror": False, "startups": 0, **c})  # older runs
+                        lambda c: {"root_half_life_s": c["half_life_s"], "mirror": False, "startups": 0,  # older runs
+                                   "root_match_weight": 1.0, **c})
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
     atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())

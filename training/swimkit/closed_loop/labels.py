@@ -6,8 +6,8 @@ controls it was given; hands on each visited state's label, the next state the d
     label = mean over the k nearest frames i of  x[i + 1] + keep * (s - x[i])
 
 where the ``x[i]`` are the ``neighbours`` recorded frames nearest to (s, u) in state and control, each
-entry divided by its standard deviation over the dataset and the control's entries weighted by
-``control_weight`` (the command decides which frames are candidates, as the desired trajectory leads
+entry divided by its standard deviation over the dataset, the state's entries weighted by
+``state_weights`` (default 1; 0 leaves an entry out of the search) and the control's by ``control_weight`` (the command decides which frames are candidates, as the desired trajectory leads
 the search baseline, ``swimkit.distil.search``). ``keep = 0`` sends the controller onto the data's next
 frame in one step; ``keep = 1`` only gives it the data's step from where it is, so a drift is never
 corrected; between, the offset from the data decays by ``keep`` every step, as an inertialized jump to
@@ -33,7 +33,7 @@ class DatasetExpert:
     """Nearest-frame labels from ``ds`` (see the module docstring)."""
 
     def __init__(self, ds: DS.Dataset, control_weight: float = 2.0, neighbours: int = 4,
-                 eligible: Optional[np.ndarray] = None):
+                 eligible: Optional[np.ndarray] = None, state_weights: Optional[np.ndarray] = None):
         if not control_weight > 0:
             raise ValueError(f"--control-weight: must be > 0, got {control_weight}")
         if neighbours < 1:
@@ -49,6 +49,11 @@ class DatasetExpert:
         x = np.concatenate([self.states, controls], axis=1)
         self.mean = x.mean(0)
         self.scale = np.ones(x.shape[1])
+        if state_weights is not None:
+            w = np.asarray(state_weights, np.float64)
+            if w.shape != (self.states.shape[1],) or not np.all(w >= 0):
+                raise ValueError(f"state_weights: one weight >= 0 per state entry ({self.states.shape[1]}), got {w}")
+            self.scale[:self.states.shape[1]] = w
         self.scale[self.states.shape[1]:] = control_weight
         self.scale /= np.maximum(x.std(0), STD_FLOOR)
         self.tree = cKDTree((x[self.index] - self.mean) * self.scale)

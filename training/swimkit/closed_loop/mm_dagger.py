@@ -59,7 +59,8 @@ from swimkit.evaluate.scenes import Scene
 from swimkit.files import atomic_write_bytes
 from swimkit.simulate.swimmer_config import load_swimmer
 
-from .dagger import ClosedLoopConfig, Visited, label_keep, measure, training_scene, visited_controls
+from .dagger import (ClosedLoopConfig, Visited, label_keep, match_weights, measure, training_scene,
+                     visited_controls)
 from .labels import DatasetExpert, keep_for
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
 
@@ -206,7 +207,8 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
     data = MMData(ds, load_phase_model(mmc.phase), mmc.window, mmc.validation_frames, mmc.seed, mmc.direction_speed,
                   mmc.path_share)
     state_layout = L.body_state_layout(spec)
-    expert = PhaseExpert(DatasetExpert(ds, cfg.control_weight, cfg.neighbours, eligible=data.ok), data, model,
+    expert = PhaseExpert(DatasetExpert(ds, cfg.control_weight, cfg.neighbours, eligible=data.ok,
+                                       state_weights=match_weights(cfg, state_layout)), data, model,
                          label_keep(cfg, state_layout), keep_for(cfg.phase_half_life_s, 1.0 / CONTROL_RATE_HZ))
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=mmc.weight_decay)
     rng = np.random.default_rng(cfg.seed)
@@ -214,7 +216,7 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
     config = dataclasses.asdict(cfg)
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(mmc.window),
                         lambda d: Visited.from_dict(d, mmc.window),
-                        lambda c: {"phase_half_life_s": c["half_life_s"], **c})    # runs before the option
+                        lambda c: {"phase_half_life_s": c["half_life_s"], "root_match_weight": 1.0, **c})  # older runs
 
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
