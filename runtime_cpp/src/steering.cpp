@@ -371,14 +371,17 @@ ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const Ha
   const int n = b.n;
   std::fill(disp, disp + 2 * (size_t)n, 0.f);
   if (n <= 0) return st;
+  std::vector<float>& moved = s->moved;  // how far each body moved (see the bounds below)
+  moved.assign(n, 0.f);
   auto move = [&](int i, float dx, float dy) {
     if (!(std::isfinite(dx) && std::isfinite(dy))) return;
     body_translate(b, i, dx, dy);
     disp[2 * i] += dx, disp[2 * i + 1] += dy;
+    moved[i] += std::sqrt(dx * dx + dy * dy);
   };
   // Candidate pairs: those the steering found within CONTACT_GUARD before this tick (`near`), or else
-  // those in reach by one pass through the spatial hash; each round below measures them all again (a
-  // push may bring a pair together).
+  // those in reach by one pass through the spatial hash; each round below measures again every one a
+  // push may have brought together.
   std::vector<uint64_t>& cand = s->touching;
   cand.clear();
   if (members && n > 1 && near_valid && s->near_n == n) {
@@ -400,12 +403,43 @@ ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const Ha
       });
     }
   }
+  // Lower bounds of the candidates' gaps: a body's surface points move no farther than its capsule
+  // ends, so a gap shrinks by at most both bodies' largest end motion (since the steering measured it,
+  // then in each push here). A pair whose bound keeps it apart cannot be touching: it is not measured.
+  std::vector<float>& bound = s->cand_bound;
+  std::vector<float>& base = s->cand_moved;
+  bound.assign(cand.size(), -INFINITY);
+  base.assign(cand.size(), 0.f);
+  const bool reuse = !cand.empty() && near_valid && s->near_n == n && s->near_gap.size() == cand.size() &&
+                     s->steer_caps.size() == b.caps.size();
+  if (reuse) {
+    for (int i = 0; i < n; i++) {  // moved[i]: the farthest any capsule end of i moved since the steering
+      float m2 = 0.f;
+      for (uint32_t k = 5 * b.start[i]; k < 5 * b.start[i + 1]; k += 5)
+        for (int e = 0; e < 4; e += 2) {
+          const float dx = b.caps[k + e] - s->steer_caps[k + e], dy = b.caps[k + e + 1] - s->steer_caps[k + e + 1];
+          m2 = std::max(m2, dx * dx + dy * dy);
+        }
+      moved[i] = std::isfinite(m2) ? std::sqrt(m2) : INFINITY;
+    }
+    for (size_t k = 0; k < cand.size(); k++) {
+      const int i = (int)(cand[k] >> 32);
+      // Rounding: both gaps are float sums of coordinates this large.
+      const float eps = 1e-4f + 1e-6f * (std::fabs(b.frame[4 * i]) + std::fabs(b.frame[4 * i + 1]));
+      const float g = s->near_gap[k] - eps;
+      bound[k] = g == g ? g : -INFINITY;
+    }
+  }
   for (int it = 0; it < CONTACT_ITERATIONS; it++) {
     bool any = false;
-    for (uint64_t pr : cand) {
-      const int i = (int)(pr >> 32), j = (int)(pr & 0xFFFFFFFFu);
+    for (size_t k = 0; k < cand.size(); k++) {
+      const int i = (int)(cand[k] >> 32), j = (int)(cand[k] & 0xFFFFFFFFu);
+      const float since = moved[i] + moved[j] - base[k];
+      if (bound[k] - since >= 0.5f * CONTACT_MARGIN) continue;  // provably apart (NaN or Inf motion: measured)
       float pix, piy, pjx, pjy;
       const float gap = body_gap(b, i, j, &pix, &piy, &pjx, &pjy, CONTACT_MARGIN);
+      base[k] = moved[i] + moved[j];
+      bound[k] = std::isfinite(gap) ? gap - 1e-4f : (std::isinf(gap) ? CONTACT_MARGIN - 1e-4f : -INFINITY);
       if (!(gap < 0.5f * CONTACT_MARGIN)) continue;  // touching: within half the margin
       float nx = pix - pjx, ny = piy - pjy, nm = std::sqrt(nx * nx + ny * ny);
       if (nm < 1e-6f) nx = b.disc[3 * i] - b.disc[3 * j], ny = b.disc[3 * i + 1] - b.disc[3 * j + 1], nm = std::sqrt(nx * nx + ny * ny);
@@ -650,7 +684,6 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
   }
   vel = s->fvel.data();
   const float cell = std::max(R, std::min(2.f * disc_max + std::max(S + 2.f * te * v_max, CONTACT_GUARD), 1e6f));
-  const float inv = 1.f / cell;
   const float* pos = s->centre.data();
   float ccx = 0.f, ccy = 0.f, spread = 0.f, disc_mean = 0.f;  // the school's centre and size
   for (int i = 0; i < n; i++) ccx += pos[2 * i] / (float)n, ccy += pos[2 * i + 1] / (float)n;
@@ -732,51 +765,82 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     }
   };
   s->near.clear();
+  s->near_gap.clear();
   s->near_n = n;
-  const uint32_t mask = grid_build(pos, n, inv, s);
-  for (int i = 0; i < n; i++) {
-    if (active && !active[i]) continue;  // its pairs with steered members are visited from them
+  // One pair (i, j), whichever of the two is steered: counted by both, its bodies' gap measured once.
+  auto pair = [&](int i, int j) {
     const float px = pos[2 * i], py = pos[2 * i + 1], vx = vel[2 * i], vy = vel[2 * i + 1];
     const float ri = b.disc[3 * i + 2], si = s->speed[i];
-    grid_visit(s, mask, cell_of(px, inv), cell_of(py, inv), [&](uint32_t q) {
-      const int j = (int)q;
-      if (j == i || (j < i && (!active || active[j]))) return;  // each pair once
-      const float dx = pos[2 * j] - px, dy = pos[2 * j + 1] - py;
-      const float d2 = dx * dx + dy * dy;
-      if (d2 <= R2) {  // a NaN neighbour is never counted
-        float* ai = acc + ACC * (size_t)i;
-        float* aj = acc + ACC * (size_t)j;
-        s->count[i]++, s->count[j]++;
-        // Headings: an undulating root's velocity swings side to side.
-        ai[ALX] += b.frame[4 * j + 2], ai[ALY] += b.frame[4 * j + 3];
-        aj[ALX] += b.frame[4 * i + 2], aj[ALY] += b.frame[4 * i + 3];
-        ai[COX] += dx, ai[COY] += dy;
-        aj[COX] -= dx, aj[COY] -= dy;
-      }
-      // Separation: only discs that may come within S in the look-ahead (te, for level of detail) are
-      // measured closely.
-      const float far = ri + b.disc[3 * j + 2] + std::max(S + te * (si + s->speed[j]), CONTACT_GUARD);  // >= reach
-      if (!(d2 < far * far)) return;
-      const float rvx = vx - vel[2 * j], rvy = vy - vel[2 * j + 1];
-      const float closing = te * std::sqrt(rvx * rvx + rvy * rvy);
-      const float reach = ri + b.disc[3 * j + 2] + std::max(S + closing, CONTACT_GUARD);
-      if (!(d2 < reach * reach)) return;
-      float pix, piy, pjx, pjy;
-      const float gap = body_gap(b, i, j, &pix, &piy, &pjx, &pjy, std::max(S + closing, CONTACT_GUARD));
-      if (!std::isfinite(gap)) return;
-      if (gap < CONTACT_GUARD) s->near.push_back(((uint64_t)(uint32_t)i << 32) | (uint32_t)j);
-      float nx = pix - pjx, ny = piy - pjy, nm = std::sqrt(nx * nx + ny * ny);
-      if (nm < 1e-6f) nx = -dx, ny = -dy, nm = std::sqrt(d2);  // axes cross: apart by the centres
-      if (!(nm > 1e-6f)) return;
-      nx /= nm, ny /= nm;
-      // The gap predicted tau ahead when it closes (members move at their velocities meanwhile).
-      const float g = std::min(gap, gap + tau * (nx * rvx + ny * rvy));
-      if (engaged && (g < 2.f * bp.clearance || gap + te * (nx * rvx + ny * rvy) < S))
-        acc[ACC * (size_t)i + CLOSE] = acc[ACC * (size_t)j + CLOSE] = 1.f;  // both steered every tick
-      if (!(g < S) || S <= 0.f) return;
-      react(i, j, pix, piy, pjx, pjy, nx, ny, g, rvx, rvy);
-      react(j, i, pjx, pjy, pix, piy, -nx, -ny, g, -rvx, -rvy);
-    });
+    const float dx = pos[2 * j] - px, dy = pos[2 * j + 1] - py;
+    const float d2 = dx * dx + dy * dy;
+    if (d2 <= R2) {  // a NaN neighbour is never counted
+      float* ai = acc + ACC * (size_t)i;
+      float* aj = acc + ACC * (size_t)j;
+      s->count[i]++, s->count[j]++;
+      // Headings: an undulating root's velocity swings side to side.
+      ai[ALX] += b.frame[4 * j + 2], ai[ALY] += b.frame[4 * j + 3];
+      aj[ALX] += b.frame[4 * i + 2], aj[ALY] += b.frame[4 * i + 3];
+      ai[COX] += dx, ai[COY] += dy;
+      aj[COX] -= dx, aj[COY] -= dy;
+    }
+    // Separation: only discs that may come within S in the look-ahead (te, for level of detail) are
+    // measured closely.
+    const float far = ri + b.disc[3 * j + 2] + std::max(S + te * (si + s->speed[j]), CONTACT_GUARD);  // >= reach
+    if (!(d2 < far * far)) return;
+    const float rvx = vx - vel[2 * j], rvy = vy - vel[2 * j + 1];
+    const float closing = te * std::sqrt(rvx * rvx + rvy * rvy);
+    const float reach = ri + b.disc[3 * j + 2] + std::max(S + closing, CONTACT_GUARD);
+    if (!(d2 < reach * reach)) return;
+    float pix, piy, pjx, pjy;
+    const float gap = body_gap(b, i, j, &pix, &piy, &pjx, &pjy, std::max(S + closing, CONTACT_GUARD));
+    if (!std::isfinite(gap)) return;
+    if (gap < CONTACT_GUARD) {
+      s->near.push_back(((uint64_t)(uint32_t)i << 32) | (uint32_t)j);
+      s->near_gap.push_back(gap);
+    }
+    float nx = pix - pjx, ny = piy - pjy, nm = std::sqrt(nx * nx + ny * ny);
+    if (nm < 1e-6f) nx = -dx, ny = -dy, nm = std::sqrt(d2);  // axes cross: apart by the centres
+    if (!(nm > 1e-6f)) return;
+    nx /= nm, ny /= nm;
+    // The gap predicted tau ahead when it closes (members move at their velocities meanwhile).
+    const float g = std::min(gap, gap + tau * (nx * rvx + ny * rvy));
+    if (engaged && (g < 2.f * bp.clearance || gap + te * (nx * rvx + ny * rvy) < S))
+      acc[ACC * (size_t)i + CLOSE] = acc[ACC * (size_t)j + CLOSE] = 1.f;  // both steered every tick
+    if (!(g < S) || S <= 0.f) return;
+    react(i, j, pix, piy, pjx, pjy, nx, ny, g, rvx, rvy);
+    react(j, i, pjx, pjy, pix, piy, -nx, -ny, g, -rvx, -rvy);
+  };
+  // The pairs are read from a list (a Verlet list) of every pair whose centres were within `list_reach`
+  // when it was built: a pair not on it is now farther apart than that less both centres' moves since,
+  // so while twice the largest move plus this tick's cell (no pair farther apart than a cell matters)
+  // stays within list_reach, the list holds every pair that can matter; else it is built again.
+  bool rebuild = s->list_n != n;
+  float move2 = 0.f;
+  for (int i = 0; i < n && !rebuild; i++) {
+    const float mx = pos[2 * i] - s->list_pos[2 * i], my = pos[2 * i + 1] - s->list_pos[2 * i + 1];
+    const float m2 = mx * mx + my * my;
+    if (!(m2 <= move2)) move2 = m2;
+    rebuild = !(move2 <= move2);  // NaN: a centre not finite now or then
+  }
+  rebuild = rebuild || !(2.f * std::sqrt(move2) + cell <= s->list_reach);
+  if (rebuild) {
+    s->list_reach = cell + PAIR_LIST_SKIN;
+    s->list_pos.assign(pos, pos + 2 * (size_t)n);
+    s->list_n = n;
+    s->pairs.clear();
+    const float linv = 1.f / s->list_reach, reach2 = s->list_reach * s->list_reach;
+    const uint32_t mask = grid_build(pos, n, linv, s);
+    for (int i = 0; i < n; i++)
+      grid_visit(s, mask, cell_of(pos[2 * i], linv), cell_of(pos[2 * i + 1], linv), [&](uint32_t q) {
+        const int j = (int)q;
+        if (j <= i) return;  // each pair once
+        const float dx = pos[2 * j] - pos[2 * i], dy = pos[2 * j + 1] - pos[2 * i + 1];
+        if (dx * dx + dy * dy < reach2) s->pairs.push_back(((uint64_t)(uint32_t)i << 32) | (uint32_t)j);
+      });
+  }
+  for (const uint64_t pr : s->pairs) {
+    const int i = (int)(pr >> 32), j = (int)(pr & 0xFFFFFFFFu);
+    if (!active || active[i] || active[j]) pair(i, j);  // a pair of two not steered is not measured
   }
   for (int i = 0; i < n; i++) {
     if (active && !active[i]) continue;

@@ -27,10 +27,22 @@ struct SteerScratch {
   std::vector<float> speed;            // [members] forward speeds (body-aware steering)
   std::vector<uint64_t> touching;      // member pairs (i << 32 | j) in contact (contact resolution)
   std::vector<uint64_t> near;          // member pairs within CONTACT_GUARD at the last steering
+  std::vector<float> near_gap;         // [near] each pair's gap as the steering measured it
+  std::vector<float> steer_caps;       // the Bodies::caps the steering measured `near_gap` on (or empty)
+  std::vector<float> cand_bound;       // [candidates] a lower bound of each pair's gap (contact resolution)
+  std::vector<float> cand_moved;       // [candidates] the pair's summed motion when its bound was taken
+  std::vector<float> moved;            // [members] how far each body has moved in contact resolution
   int near_n = -1;                     // the members `near` is for
   std::vector<float> acc;              // [members][8] per-member sums of the pairwise pass (body-aware)
   std::vector<int> count;              // [members] neighbours counted (body-aware)
+  std::vector<uint64_t> pairs;         // member pairs (i << 32 | j, i < j) whose centres were within
+  std::vector<float> list_pos;         // list_reach at list_pos ([members][2]): body-aware steering's
+  float list_reach = 0.f;              // list of the pairs it reads (rebuilt once members moved far)
+  int list_n = -1;                     // the members `pairs` is for
 };
+// m: how much farther apart than the steering's cell the pairs on its list may be, so that the list
+// serves the ticks until members have moved half this (body-aware steering).
+constexpr float PAIR_LIST_SKIN = 0.6f;
 
 struct SteerTarget {
   bool active = false;
@@ -129,7 +141,9 @@ constexpr float CONTACT_GUARD = 0.25f;
 // line between their nearest points; the pairs touching when it starts, among s->near when near_valid
 // and it is for these n members, else found by the spatial hash) and out of every obstacle (the
 // whole overlap), in up to CONTACT_ITERATIONS rounds, obstacles last; disp: [n][2] how far each
-// member's body (and so its root) moved.
+// member's body (and so its root) moved. When s->steer_caps holds the capsules the steering measured
+// s->near_gap on (same layout as b.caps), a pair is measured again only once its bound (that gap less
+// how far each body's capsule ends have moved since, and in resolution) could put it in contact.
 ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const HalfPlane* planes, int np,
                               bool members, bool near_valid, SteerScratch* s, float* disp);
 

@@ -395,6 +395,9 @@ static void resolve_contacts(swk_world* w) {
   for (School& sc : w->schools) {
     if (!sc.alive || sc.members.empty() || !sc.body.enabled || !sc.body.resolve) continue;
     const int n = (int)sc.members.size();
+    // The capsules the steering measured its close pairs on: resolution bounds their gaps from them.
+    if (sc.near_valid) sc.scratch.steer_caps.swap(sc.bodies.caps);
+    else sc.scratch.steer_caps.clear();
     sc.bodies.clear();
     for (int i = 0; i < n; i++) {
       const Slot& s = w->slots[id_slot(sc.members[i])];

@@ -1,4 +1,5 @@
 // Unit tests of the pieces behind the ABI: domain projection, steering, metadata parsing.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -149,6 +150,83 @@ static void test_steering() {
   float ax = 0.f, ay = 0.f;
   swk::avoid_obstacles(1.5f, 0.f, 0.f, 1.f, 1.f, &circle, 1, nullptr, 0, &ax, &ay);
   CHECK(ax > 0.f && ay > 0.f);  // pushed out, and along the side it already heads to
+}
+
+// Body-aware steering reads its pairs from a list kept over ticks while members move little: over ticks
+// of a moving school it gives what a steering built afresh each tick gives (the same close pairs, the
+// same desired velocities but for summation order); contact resolution, which skips the pairs whose
+// steering gap (less how far both bodies moved since) keeps them apart, moves every body exactly as
+// measuring every candidate pair does.
+static void test_pair_list() {
+  swk::MetadataMap m = {{"swimkit.contract_version", "1"},
+                        {"swimkit.controller_kind", "direct_distillation"},
+                        {"swimkit.control_rate_hz", "30"},
+                        {"swimkit.state_layout",
+                         "root_linear_velocity:0:2;root_angular_velocity:2:1;com_velocity:3:2;joint_angles:5:2;"
+                         "joint_velocities:7:2"},
+                        {"swimkit.control_layout", "target_direction:0:2"},
+                        {"swimkit.links", "a,0,0,-0.4,0,0.08;b,0,0,-0.4,0,0.06;c,0,0,-0.3,0,0.04"},
+                        {"swimkit.joints", "j1,0,1,-0.4,0,-1,1;j2,1,2,-0.4,0,-1,1"}};
+  swk::ControllerSpec sp;
+  swk::spec_parse(m, &sp);
+  const float L = swk::body_rest_length(sp);
+  const int n = 300;
+  std::vector<float> x(n), y(n), h(n), vx(n), vy(n), pos(2 * n), vel(2 * n), outA(2 * n), outB(2 * n);
+  for (int i = 0; i < n; i++) {  // rows 1.2 L apart along, 0.5 L across, jittered; speeds vary
+    x[i] = (i % 20) * 1.2f * L + 0.1f * std::sin(i * 3.1f);
+    y[i] = (i / 20) * 0.5f * L + 0.05f * std::cos(i * 1.7f);
+    h[i] = 0.3f * std::sin(i * 0.9f);
+    const float v = 0.3f + 0.2f * (0.5f + 0.5f * std::sin(i * 2.3f));
+    vx[i] = v * std::cos(h[i]), vy[i] = v * std::sin(h[i]);
+  }
+  swk_school_params prm{1.f, 0.6f * L, 1.f, 1.f, 0.3f, 1.f, 0.4f, 1.f, 1.f};
+  prm.neighbor_radius = 1.6f * L;
+  const swk_body_steering bp{1, 0.15f, 1.5f, 1.2f, 1};  // the defaults
+  swk::SteerScratch A, C;
+  swk::Bodies b, b2;
+  int reused = 0, same_near = 0, close = 0, resolved_same = 0, moved_any = 0;
+  const int ticks = 60;
+  for (int t = 0; t < ticks; t++) {
+    b.clear();
+    for (int i = 0; i < n; i++) {
+      const float ja[2] = {0.4f * std::sin(0.3f * t + i), 0.4f * std::cos(0.3f * t + 2 * i)};
+      swk::bodies_add(&b, sp, swk_pose2{x[i], y[i], h[i]}, ja, L);
+      pos[2 * i] = x[i], pos[2 * i + 1] = y[i], vel[2 * i] = vx[i], vel[2 * i + 1] = vy[i];
+    }
+    swk::steering_compute(prm, pos.data(), vel.data(), n, swk::SteerTarget(), nullptr, 0, nullptr, 0, &A,
+                          outA.data(), &b, &bp);
+    swk::SteerScratch B;  // built afresh: the list is this tick's
+    swk::steering_compute(prm, pos.data(), vel.data(), n, swk::SteerTarget(), nullptr, 0, nullptr, 0, &B,
+                          outB.data(), &b, &bp);
+    reused += A.list_pos != B.list_pos;
+    std::vector<uint64_t> na(A.near), nb(B.near);
+    std::sort(na.begin(), na.end()), std::sort(nb.begin(), nb.end());
+    same_near += na == nb && !na.empty();
+    bool ok = true;
+    for (int k = 0; k < 2 * n; k++) ok &= std::fabs(outA[k] - outB[k]) < 1e-4f;
+    close += ok;
+    // The members move on (one jumps every 20 ticks: the list is built again), bent differently.
+    for (int i = 0; i < n; i++) x[i] += vx[i] / 30.f, y[i] += vy[i] / 30.f;
+    if (t % 20 == 19) x[7] += 5.f * L;
+    b2.clear();
+    for (int i = 0; i < n; i++) {
+      const float ja[2] = {0.4f * std::sin(0.3f * (t + 1) + i), 0.4f * std::cos(0.3f * (t + 1) + 2 * i)};
+      swk::bodies_add(&b2, sp, swk_pose2{x[i], y[i], h[i]}, ja, L);
+    }
+    swk::Bodies b3 = b2;
+    std::vector<float> d1(2 * n), d2(2 * n);
+    A.steer_caps = b.caps;  // the capsules the steering measured on
+    C = A;
+    C.steer_caps.clear();   // no bound: every candidate measured
+    swk::contacts_resolve(b2, nullptr, 0, nullptr, 0, true, true, &A, d1.data());
+    swk::contacts_resolve(b3, nullptr, 0, nullptr, 0, true, true, &C, d2.data());
+    resolved_same += d1 == d2 && b2.caps == b3.caps;
+    for (float d : d1) moved_any += d != 0.f;
+  }
+  CHECK(reused > ticks / 2 && reused < ticks);  // the list served most ticks, and was built again
+  CHECK(same_near == ticks);
+  CHECK(close == ticks);
+  CHECK(resolved_same == ticks && moved_any > 0);
 }
 
 // Designer trajectories: a route walked at a speed, in the root frame, resting on its last point.
@@ -317,6 +395,7 @@ int main() {
   test_domain();
   test_domain_search();
   test_steering();
+  test_pair_list();
   test_route_trajectory();
   test_path_follow();
   test_metadata();
