@@ -112,6 +112,7 @@ def test_the_demo_prints_its_schools_quality_and_draws_both_panels(tmp_path):
     assert school["frames"] == 6 * 30 - 2 * 30 + 1 and not school["whole_loop"]
     assert 0.1 < school["pace_share"] < 1.5 and school["speed_m_s"] == pytest.approx(0.2706, abs=1e-3)
     assert crowd["scene"] == "dense_school_100" and crowd["members"] == 100 and crowd["sampled_every_s"] == pytest.approx(1.0)
+    assert crowd["lod"] and crowd["timed_steps"] == 2 * 30 and crowd["lod_speedup"] > 0
     for q in (school, crowd):
         assert 0.0 <= q["crossing_frames_share"] <= 1.0 and 0 <= q["lost_members"] <= q["members"]
         assert set(q["targets"]) == {"crossings", "no_obstacle", "pace", "none_lost"}
@@ -126,3 +127,26 @@ def test_a_school_steered_by_root_points_in_the_dense_box_is_seen_crossing(monke
     _, _, line = S.run_scene(MODEL, scene, seconds=5.0, members=40)
     assert line["crossing_frames_share"] > 0.2 and line["crossing_pairs_per_frame"] > 0.2
     assert not line["targets"]["crossings"] and line["resolved_share"] == 0.0
+
+
+def test_the_demo_crowd_runs_with_level_of_detail_from_its_view_centre_and_is_timed_against_full_rate(five_link):
+    """The crowd panel's world has the camera at the view's centre and bands from the view's size; members
+    are counted by band and by divisor every frame; the full-rate twin it is timed against leaves the
+    drawn frames as they are."""
+    _, length, _ = five_link
+    big = dense_layout(100)
+    links, every, info = S.crowd_frames(MODEL, big, 100, frames=4, every_s=1.0, timing_s=1.0)
+    x0, x1, y0, y1 = big.view_m(length)
+    assert info["lod"] and info["camera_m"] == pytest.approx([(x0 + x1) / 2, (y0 + y1) / 2], abs=0.01)
+    assert [k for _, k in info["bands_m"]] == [2, 4, 8]
+    assert [d for d, _ in info["bands_m"]] == pytest.approx([f * (x1 - x0) / 2 for f, _ in S.CROWD_LOD_BANDS], abs=0.01)
+    bands, divisors = info["members_by_band"], info["members_by_divisor"]
+    assert set(bands) == {"near", "band_2", "band_4", "band_8"} and sum(bands.values()) == pytest.approx(100, abs=0.2)
+    assert bands["band_2"] > 0 and bands["band_4"] > 0        # members far from the camera
+    assert sum(divisors.values()) == pytest.approx(100, abs=0.2) and set(divisors) <= {"1", "2", "4", "8"}
+    assert info["timed_steps"] == 30 and info["steps_per_s_lod"] > 0 and info["steps_per_s_full_rate"] > 0
+    assert info["lod_speedup"] == pytest.approx(info["steps_per_s_lod"] / info["steps_per_s_full_rate"], rel=0.02)
+    untimed, _, plain = S.crowd_frames(MODEL, big, 100, frames=4, every_s=1.0, timing_s=0.0)
+    assert np.array_equal(links, untimed) and "timed_steps" not in plain and plain["lod"]
+    full, _, off = S.crowd_frames(MODEL, big, 100, frames=2, every_s=1.0, lod=False)
+    assert off == {"lod": False} and full.shape == (2, 100, links.shape[2], 3)

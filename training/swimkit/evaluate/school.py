@@ -10,7 +10,9 @@ Takes a controller file and a ``SchoolScene`` (``scenes.school_scenes``: the dem
     run_scene    a school scene in the runtime (``rollout.school_scene``): its record, body and quality,
                  with what contact resolution moved
     one_loop     a stop rule: the school's centre has gone once round its looped path
-    crowd_frames a big school's link frames at a few moments (one read of every swimmer's links a frame)
+    crowd_lod    level of detail for a big school: the camera at its view's centre, bands from the view's size
+    crowd_frames a big school's link frames at a few moments (one read of every swimmer's links a frame),
+                 with level of detail: members by band and divisor, step rate with LOD and at full rate
     default_model the controller the Unity package leads with (its Resources' ``default.txt``)
     render_demo  ``swimkit render-school``: the demo's scene for one whole loop beside a 1,000-member dense
                  school, bodies at their real thickness (``filmstrip.school_panels_animation``), and their
@@ -38,6 +40,9 @@ PACE_SHARE_MIN = 0.7      # the school's pace along its path, at least this shar
 LOOP_CHECK_S = 10.0       # how often one_loop measures the progress
 LOOP_MAX_S = 900.0        # the longest a loop is run for
 CROWD_MEMBERS = 1000
+CROWD_LOD_BANDS = ((0.4, 2), (0.7, 4), (1.0, 8))   # the crowd's LOD bands: share of half the view's width, divisor
+CROWD_TIMING_FROM_S = 2.0  # the crowd's step rate is timed from here (past a new swimmer's 1.5 s at full rate)
+CROWD_TIMING_S = 10.0      # for this long, with LOD and at full rate in turn
 ROOT = Path(__file__).resolve().parents[3]
 UNITY_DEFAULT = Path("unity_package/Runtime/Resources/Swimkit/Controllers/default.txt")
 UNITY_KINDS = {"dd": "direct_distillation", "mm": "motion_matching"}
@@ -116,26 +121,84 @@ def run_scene(model: str, scene: SchoolScene, seconds: Optional[float] = None, m
     return rec, body, line
 
 
-def crowd_frames(model: str, layout: SchoolLayout, members: int, frames: int, every_s: float,
-                 seed: int = 3) -> tuple[np.ndarray, float]:
+def crowd_lod(world: World, layout: SchoolLayout, length: float) -> tuple[float, float, list]:
+    """Level of detail for a big school as one camera sees it: the camera at the centre of ``layout``'s
+    view, bands at ``CROWD_LOD_BANDS`` (fractions of half the view's width: divisor) set on ``world``;
+    returns the camera's x, y and the bands in metres."""
+    x0, x1, y0, y1 = layout.view_m(length)
+    half = 0.5 * (x1 - x0)
+    bands = [(f * half, k) for f, k in CROWD_LOD_BANDS]
+    world.set_lod_bands(bands)
+    world.set_camera(0.5 * (x0 + x1), 0.5 * (y0 + y1))
+    return 0.5 * (x0 + x1), 0.5 * (y0 + y1), bands
+
+
+def crowd_frames(model: str, layout: SchoolLayout, members: int, frames: int, every_s: float, seed: int = 3,
+                 lod: bool = True, timing_s: float = CROWD_TIMING_S) -> tuple[np.ndarray, float, dict[str, Any]]:
     """Link frames (frames, members, links, 3) of a school of ``members`` in ``layout``, about ``every_s``
-    seconds apart from the start (``World.all_links``: one read a frame; nothing else is recorded), and
-    the seconds between them (a whole number of control ticks)."""
+    seconds apart from the start (``World.all_links``: one read a frame; nothing else is recorded), the
+    seconds between them (a whole number of control ticks), and what level of detail did (``lod``: the
+    camera at the view's centre, ``crowd_lod``): members by band (by their distance from the camera) and
+    by the tick divisor they ran at, averaged over the frames after the first, and the step rate with LOD
+    and of the same school at full rate (a second world built alike, stepped in turn with the first for
+    ``timing_s`` seconds after the first ``CROWD_TIMING_FROM_S``; 0: not timed)."""
     ctrl, world, ids, _ = build(model, members, seed=seed, layout=layout)
     rate = float(ctrl.info["control_rate_hz"])
+    length = body_length(ctrl)
     per = max(1, int(round(every_s * rate)))
     links = len(ctrl.links())
+    info: dict[str, Any] = {"lod": lod}
+    twin = None
+    if lod:
+        cx, cy, bands = crowd_lod(world, layout, length)
+        info.update(camera_m=[round(cx, 2), round(cy, 2)], bands_m=[[round(d, 2), k] for d, k in bands])
+        if timing_s > 0:
+            twin = build(model, members, seed=seed, layout=layout)
+    lo, hi = int(round(CROWD_TIMING_FROM_S * rate)), int(round((CROWD_TIMING_FROM_S + timing_s) * rate))
+    spent = {"lod": 0.0, "full": 0.0}
+    by_band = np.zeros(len(CROWD_LOD_BANDS) + 1)
+    by_div: dict[int, float] = {}
     out = []
     try:
+        step = 0
         for f in range(frames):
             if f:
                 for _ in range(per):
-                    world.step(1.0 / rate)
+                    timed = twin is not None and lo <= step < hi
+                    pair = [("lod", world), ("full", twin[1])] if twin is not None else [("lod", world)]
+                    for name, w in (pair if step % 2 else pair[::-1]):   # each goes first every other step
+                        t0 = time.perf_counter()
+                        w.step(1.0 / rate)
+                        spent[name] += time.perf_counter() - t0 if timed else 0.0
+                    step += 1
+                    if twin is not None and step >= hi:
+                        twin[1].close()
+                        twin[0].close()
+                        twin = None
+                if lod:
+                    d = np.hypot(*(world.roots()[:, :2] - info["camera_m"]).T)
+                    by_band += np.bincount(np.searchsorted([b[0] for b in bands], d, side="right"),
+                                           minlength=len(by_band))
+                    for sid in ids:
+                        k = world.lod(sid)
+                        by_div[k] = by_div.get(k, 0) + 1
             out.append(world.all_links().reshape(members, links, 3))
     finally:
+        if twin is not None:
+            twin[1].close()
+            twin[0].close()
         world.close()
         ctrl.close()
-    return np.stack(out), per / rate
+    if lod and frames > 1:
+        info["members_by_band"] = {("near" if b == 0 else f"band_{bands[b - 1][1]}"): round(float(c) / (frames - 1), 1)
+                                   for b, c in enumerate(by_band)}
+        info["members_by_divisor"] = {str(k): round(c / (frames - 1), 1) for k, c in sorted(by_div.items())}
+    if spent["full"] > 0:
+        n = hi - lo
+        info.update(timed_steps=n, steps_per_s_lod=round(n / spent["lod"], 1),
+                    steps_per_s_full_rate=round(n / spent["full"], 1),
+                    lod_speedup=round(spent["full"] / spent["lod"], 3))
+    return np.stack(out), per / rate, info
 
 
 def view_around(view: tuple, links: np.ndarray, margin: float) -> tuple:
@@ -166,10 +229,11 @@ def render_demo(model: str, out: str, members: int = 0, seconds: float = 0.0, cr
                                     view_around(lay.view_m(length), rec.links[shown], length), lay.path_m(length))]
     if crowd:
         big = dense_layout(crowd)
-        links, every = crowd_frames(model, big, crowd, len(shown), crowd_seconds / (len(shown) - 1), seed=seed)
+        links, every, lod = crowd_frames(model, big, crowd, len(shown), crowd_seconds / (len(shown) - 1), seed=seed,
+                                         timing_s=min(CROWD_TIMING_S, crowd_seconds / 2))
         lines.append({"model": model, "scene": f"dense_school_{crowd}", "members": crowd,
                       "seconds": round((len(links) - 1) * every, 2),
-                      "sampled_every_s": round(every, 3), **quality(links, every, body, big, length, speed)})
+                      "sampled_every_s": round(every, 3), **quality(links, every, body, big, length, speed), **lod})
         panels.append(filmstrip.SchoolPanel(f"{crowd} in the dense box", body, links, np.arange(len(links)) * every,
                                             big.circles_m(length), big.half_planes_m(length), big.view_m(length),
                                             big.path_m(length)))
