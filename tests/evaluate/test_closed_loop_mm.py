@@ -136,8 +136,6 @@ def test_bad_settings_and_runs_name_their_option_or_file(mm_run, tiny):
         train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), mirror=True), progress=False)
     with pytest.raises(ValueError, match="--half-life-s"):
         train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), half_life_s=-1.0), progress=False)
-    with pytest.raises(ValueError, match="--phase-half-life-s"):
-        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), phase_half_life_s=-0.1), progress=False)
     with pytest.raises(ValueError, match="not a distil-mm run"):
         train(MMClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "bad")), progress=False)   # a DD run
     with pytest.raises(FileNotFoundError, match="not a finished distil-mm run"):

@@ -77,10 +77,5 @@ def add_subcommands(sub: Any) -> None:
     t.add_argument("--no-mirror", dest="mirror", action="store_false",
                    help="do not reflect half of every batch's windows left-right (the body is symmetric)")
     t.set_defaults(func=_closed_loop_dd)
-    t = _parser(sub, "closed-loop-mm", "distil-mm", "publish-mm")
-    default = mm_dagger.MMClosedLoopConfig.phase_half_life_s
-    t.add_argument("--phase-half-life-s", type=float, default=default,
-                   help=f"the phase label's offset from the data halves in this time (0: the data's phase for the "
-                        f"matched pose and command; default {default})")
-    t.set_defaults(func=_closed_loop_mm)
+    _parser(sub, "closed-loop-mm", "distil-mm", "publish-mm").set_defaults(func=_closed_loop_mm)
 

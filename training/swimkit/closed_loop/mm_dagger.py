@@ -22,7 +22,7 @@ the straight line of the desired velocity, the past trajectory the recorded root
 the command as closed-loop-dd matches them, among frames with a full trajectory and phase window):
 
     next state             the expert's label (``dagger.label_keep``: the offset halves in the half-lives)
-    next phase, frequency  mean over the matches i of  p[i + 1] + keep (p_visited - p[i])  (``phase_half_life_s``):
+    next phase, frequency  mean over the matches i of  p[i + 1] + keep (p_visited - p[i])  (``half_life_s``):
                            the runtime's phase is drawn toward the one the data has with this pose
     future trajectory      mean of the matches' true future trajectories (also the transform's target)
 
@@ -72,13 +72,9 @@ STATE = M.OUT_STATE        # the body state's slice of a visited row, as of the 
 class MMClosedLoopConfig(ClosedLoopConfig):
     """closed-loop-dd's settings (their defaults too); ``base`` is a finished distil-mm run folder."""
     mirror: bool = False          # no reflection of the phase features is known (module docstring)
-    phase_half_life_s: float = 0.3  # the phase label's offset from the data halves in this time (0: the data's phase
-                                    # for the matched pose and command)
 
     def check(self) -> None:
         super().check()
-        if self.phase_half_life_s < 0:
-            raise ValueError(f"--phase-half-life-s: must be >= 0, got {self.phase_half_life_s}")
         if self.mirror:
             raise ValueError("--mirror: a motion-matching controller's phase features have no reflection")
 
@@ -209,14 +205,14 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
     state_layout = L.body_state_layout(spec)
     expert = PhaseExpert(DatasetExpert(ds, cfg.control_weight, cfg.neighbours, eligible=data.ok,
                                        state_weights=match_weights(cfg, state_layout)), data, model,
-                         label_keep(cfg, state_layout), keep_for(cfg.phase_half_life_s, 1.0 / CONTROL_RATE_HZ))
+                         label_keep(cfg, state_layout), keep_for(cfg.half_life_s, 1.0 / CONTROL_RATE_HZ))
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=mmc.weight_decay)
     rng = np.random.default_rng(cfg.seed)
     gen = torch.Generator().manual_seed(cfg.seed)
     config = dataclasses.asdict(cfg)
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(mmc.window),
                         lambda d: Visited.from_dict(d, mmc.window),
-                        lambda c: {"phase_half_life_s": c["half_life_s"], "root_match_weight": 1.0, **c})  # older runs
+                        lambda c: {"root_match_weight": 1.0, **c})  # older runs
 
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
