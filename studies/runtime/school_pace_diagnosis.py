@@ -21,7 +21,6 @@ Takes controller files; prints one JSON line per file and scene (``scenes.school
 """
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -32,10 +31,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "training"))
 
 from swimkit.evaluate.body import path_progress, point_segment_distance  # noqa: E402
 from swimkit.evaluate.rollout import runtime_rollout, school_scene  # noqa: E402
-from swimkit.evaluate.scenes import SCHOOL_SECONDS, STARTUP_S, school_scenes  # noqa: E402
+from swimkit.evaluate.scenes import STARTUP_S, school_scenes  # noqa: E402
 from swimkit.evaluate.school import controller_body  # noqa: E402
 from swimkit.runtime import Controller, World  # noqa: E402
 from swimkit.runtime import render as school_render  # noqa: E402
+from school_quality import scene_parser  # noqa: E402  (the studies' shared arguments)
 
 STALL_SHARE = 0.3     # a centre slower than this share of the commanded speed (over 1 s) is stalled
 NEAR_BL = 0.5         # an obstacle surface within this many body lengths of the centre counts as next to it
@@ -126,10 +126,7 @@ def solo(model: str, scene, seconds: float, path: bool) -> float:
 
 def main() -> None:
     scenes = school_scenes()
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("models", nargs="+")
-    p.add_argument("--scene", nargs="+", choices=sorted(scenes), default=list(scenes))
-    p.add_argument("--seconds", type=float, default=SCHOOL_SECONDS)
+    p = scene_parser(__doc__, scenes)
     p.add_argument("--no-solo", action="store_true")
     p.add_argument("--no-path-following", action="store_true")
     a = p.parse_args()

@@ -32,12 +32,18 @@ from swimkit.evaluate.school import run_scene  # noqa: E402
 from swimkit.runtime import render as school_render  # noqa: E402
 
 
-def main() -> None:
-    scenes = school_scenes()
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def scene_parser(doc: str, scenes: dict) -> argparse.ArgumentParser:
+    """The arguments the school studies share: models, the scenes to run and their length."""
+    p = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("models", nargs="+")
     p.add_argument("--scene", nargs="+", choices=sorted(scenes), default=list(scenes))
     p.add_argument("--seconds", type=float, default=SCHOOL_SECONDS)
+    return p
+
+
+def main() -> None:
+    scenes = school_scenes()
+    p = scene_parser(__doc__, scenes)
     p.add_argument("--members", type=int, default=0, help="members (0: the scene's)")
     p.add_argument("--root-steering", action="store_true",
                    help="steer by root points only (the runtime before body-aware steering)")
