@@ -144,22 +144,6 @@ def test_start_ups_head_between_the_evaluations_directions_then_take_commands():
     assert not training_scene(1, dataclasses.replace(cfg, startups=0), 0.3, True)[1]["startups"]
 
 
-def test_slow_runs_hold_the_slowest_request_toward_the_start_ups_directions():
-    cfg = ClosedLoopConfig(base="", out="", runs=1, startups=0, slow_runs=4, seconds=20.0)
-    scene, groups = training_scene(1, cfg, pace=0.3, takes_speed=True)
-    runs = scene.run_commands()
-    assert len(groups["slow"]) == 4 and sorted(i for g in groups.values() for i in g) == list(range(len(runs)))
-    for j, i in enumerate(groups["slow"]):
-        (only,) = runs[i]                                              # held for the whole run
-        assert only.time_s == 0.0 and only.args[2] == pytest.approx(0.3 * min(STRAIGHT_FACTORS))
-        assert math.atan2(only.args[1], only.args[0]) % (2 * math.pi) == pytest.approx(2 * math.pi * (j + 0.5) / 4)
-    # without a speed input there is no slower request to hold
-    (only,) = training_scene(1, cfg, 0.3, False)[0].run_commands()[groups["slow"][0]]
-    assert only.args[2] == pytest.approx(0.3)
-    with pytest.raises(ValueError, match="--slow-runs"):
-        dataclasses.replace(cfg, slow_runs=-1).check()
-
-
 def test_two_iterations_fine_tune_a_controller_the_runtime_runs(tiny):
     tmp, _ = tiny
     cfg = ClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "cl"), iterations=2, steps=4, runs=1, seconds=6.0,

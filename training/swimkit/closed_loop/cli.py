@@ -25,7 +25,6 @@ OPTIONS = (
     ("runs", "command-sequence runs per iteration (besides the straight runs)"),
     ("startups", "runs from the start state toward directions between the evaluation's, "
                  "then under commands"),
-    ("slow_runs", "runs toward the start-ups' directions at the slowest straight factor of the pace, held"),
     ("seconds", "length of each run"),
     ("half_life_s", "the label's offset from the data halves in this time (0: snap onto the data)"),
     ("root_half_life_s", "the same for the root's and the centre of mass's velocities "

@@ -65,8 +65,6 @@ class ClosedLoopConfig:
     runs: int = 12                # command-sequence runs per iteration (besides the straight runs)
     startups: int = 16            # runs from the runtime's start state toward directions between the evaluation's
                                   # (``startup_runs``); 0: none, as the first runs were trained
-    slow_runs: int = 0            # runs from the start state toward the start-ups' directions at the slowest of
-                                  # ``STRAIGHT_FACTORS`` of the pace, held for the whole run (``slow_runs``)
     seconds: float = 40.0         # length of every run
     half_life_s: float = 0.3      # the label's offset from the data halves in this time (labels.keep_for; 0: snap)
     root_half_life_s: float = 0.3  # the same for the root's and the centre of mass's velocities (0, the data's
@@ -83,9 +81,8 @@ class ClosedLoopConfig:
     seed: int = 0
 
     def check(self) -> None:
-        for name in ("startups", "slow_runs"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"--{name.replace('_', '-')}: must be at least 0, got {getattr(self, name)}")
+        if self.startups < 0:
+            raise ValueError(f"--startups: must be at least 0, got {self.startups}")
         for name in ("iterations", "steps", "runs", "neighbours"):
             if getattr(self, name) < 1:
                 raise ValueError(f"--{name}: must be at least 1, got {getattr(self, name)}")
@@ -133,23 +130,13 @@ def startup_runs(count: int, seconds: float, pace: float, takes_speed: bool, see
     return runs
 
 
-def slow_runs(count: int, pace: float, takes_speed: bool) -> list[tuple[Command, ...]]:
-    """``count`` runs toward the start-ups' directions (run j: the angle 2π (j + ½) / count) at the slowest of
-    ``STRAIGHT_FACTORS`` of the pace, held to the end: the slow request, where a straight run alone spends
-    little of an iteration (none for a controller without a speed input, whose one factor is 1)."""
-    factor = min(STRAIGHT_FACTORS) if takes_speed else 1.0
-    return [(Command(0.0, "direction", (*unit(2 * math.pi * (j + 0.5) / count), factor * pace)),)
-            for j in range(count)]
-
-
 def training_scene(iteration: int, cfg: ClosedLoopConfig, pace: float,
                    takes_speed: bool) -> tuple[Scene, Dict[str, range]]:
-    """The runs of ``iteration`` and which of them are which: straight, start-ups, slow, command sequences."""
+    """The runs of ``iteration`` and which of them are which: straight, start-ups, command sequences."""
     factors = STRAIGHT_FACTORS if takes_speed else (1.0,)
     seed = TRAIN_SEED + 1000 * iteration
     groups = {"straight": [(Command(0.0, "direction", (1.0, 0.0, f * pace)),) for f in factors],
               "startups": startup_runs(cfg.startups, cfg.seconds, pace, takes_speed, seed + 500),
-              "slow": slow_runs(cfg.slow_runs, pace, takes_speed),
               "commands": [command_sequence(pace, takes_speed, cfg.seconds, seed=seed + j) for j in range(cfg.runs)]}
     runs, members, first = [], {}, 0
     for name, group in groups.items():
@@ -298,7 +285,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(dd.window),
                         lambda d: Visited.from_dict(d, dd.window),
                         lambda c: {"root_half_life_s": c["half_life_s"], "mirror": False, "startups": 0,  # older runs
-                                   "root_match_weight": 1.0, "slow_runs": 0, **c})
+                                   "root_match_weight": 1.0, **c})
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
     atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())

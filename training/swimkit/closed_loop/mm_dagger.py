@@ -212,7 +212,7 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
     config = dataclasses.asdict(cfg)
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(mmc.window),
                         lambda d: Visited.from_dict(d, mmc.window),
-                        lambda c: {"root_match_weight": 1.0, "slow_runs": 0, **c})  # older runs
+                        lambda c: {"root_match_weight": 1.0, **c})  # older runs
 
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
