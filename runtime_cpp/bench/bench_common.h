@@ -34,7 +34,8 @@ static inline float bench_body_length(swk_controller* c) {
 }
 
 // Swimmers on a grid heading for a far goal along a looping path past two circles and between two
-// walls: as one school, or (solo) each on its own with its own obstacle avoidance. body: body-aware
+// walls: as one school (members keeping their offset from the path, up to half the grid's extent), or
+// (solo) each on its own with its own obstacle avoidance. body: body-aware
 // steering (swk_body_steering, the default) or 0 for root points. spaced: rows 1.5 body lengths apart
 // along the heading and 0.7 across, so no two bodies start through each other; otherwise the packed
 // 0.45 m grid of the root-point benchmarks (bodies 0.8-1.1 m long start overlapping).
@@ -66,6 +67,11 @@ static inline swk_world* bench_world(swk_controller* c, int n, int solo, int bod
   bench_check(swk_world_add_half_plane(w, 0.f, 1.f, -3.f, &ob), "plane");
   bench_check(swk_world_add_half_plane(w, 0.f, -1.f, -(extent + 3.f), &ob), "plane");
   bench_check(swk_school_set_path(w, school, path, 2, 1), "path");
+  // The school swims abreast as wide as it starts (the default lane, neighbor_radius, would fold a school
+  // tens of metres wide into a file along the path, every member turning and closing all the way).
+  swk_path_following f = swk_path_following_default();
+  f.lane = 0.5f * extent;
+  bench_check(swk_school_set_path_following(w, school, &f), "path following");
   return w;
 }
 

@@ -208,6 +208,8 @@ typedef struct swk_body_steering {
  *     next one) and heads for the path point `lookahead` seconds of swimming (at the school's speed) on
  *     from its nearest point, so it starts a corner's turn before reaching it instead of overshooting;
  *     off the path by its own offset from it, at most `lane` (the school swims abreast, not in a file).
+ *     A school wider than twice neighbor_radius wants `lane` near its half-width: the default folds it
+ *     toward the path, every member turning and closing on others, so none plays on under LOD.
  *     When a circle obstacle stands between it and that point, it heads along the tangent past it
  *     (about a third of a body length clear), on the side it is already on.
  *   - catch_up: a member more than one body length behind the school's mean progress along the path is
