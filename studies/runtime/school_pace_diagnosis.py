@@ -34,7 +34,7 @@ from swimkit.evaluate.rollout import runtime_rollout, school_scene  # noqa: E402
 from swimkit.evaluate.scenes import STARTUP_S, school_scenes  # noqa: E402
 from swimkit.evaluate.school import controller_body  # noqa: E402
 from swimkit.runtime import Controller, World  # noqa: E402
-from swimkit.runtime import render as school_render  # noqa: E402
+from swimkit.runtime.render import SchoolSteering  # noqa: E402
 from school_quality import scene_parser  # noqa: E402  (the studies' shared arguments)
 
 STALL_SHARE = 0.3     # a centre slower than this share of the commanded speed (over 1 s) is stalled
@@ -130,15 +130,15 @@ def main() -> None:
     p.add_argument("--no-solo", action="store_true")
     p.add_argument("--no-path-following", action="store_true")
     a = p.parse_args()
-    school_render.PATH_FOLLOWING = not a.no_path_following
+    steering = SchoolSteering(path_following=not a.no_path_following)
     for m in a.models:
         body, length, speed, _ = controller_body(m)
         for name in a.scene:
             sc = scenes[name]
-            rec, _ = school_scene(m, a.seconds, sc.members, layout=sc.layout)
+            rec, _ = school_scene(m, a.seconds, sc.members, layout=sc.layout, steering=steering)
             first = int(round(STARTUP_S / rec.dt))
             centre = body.centre(body.segments(rec.links[first:]))
-            line = {"model": m, "scene": name, "path_following": school_render.PATH_FOLLOWING, **centre_stats(centre, rec.dt, speed, sc.layout.path_m(length),
+            line = {"model": m, "scene": name, "path_following": steering.path_following, **centre_stats(centre, rec.dt, speed, sc.layout.path_m(length),
                                                               sc.layout, length)}
             if not a.no_solo:
                 line["solo_straight"] = solo(m, sc, 30.0, path=False)

@@ -29,7 +29,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "training"))
 
 from swimkit.evaluate.scenes import SCHOOL_SECONDS, school_scenes  # noqa: E402
 from swimkit.evaluate.school import run_scene  # noqa: E402
-from swimkit.runtime import render as school_render  # noqa: E402
+from swimkit.runtime.render import SchoolSteering  # noqa: E402
 
 
 def scene_parser(doc: str, scenes: dict) -> argparse.ArgumentParser:
@@ -51,15 +51,12 @@ def main() -> None:
     p.add_argument("--no-path-following", action="store_true",
                    help="the school's centre walks the waypoints (the runtime before path following)")
     a = p.parse_args()
-    school_render.BODY_STEERING = not a.root_steering
-    school_render.CONTACT_RESOLUTION = not a.no_resolve
-    school_render.PATH_FOLLOWING = not a.no_path_following
-    steering = "root" if a.root_steering else ("body" if a.no_resolve else "body+resolve")
-    steering += "" if school_render.PATH_FOLLOWING else ", centre waypoints"
+    steering = SchoolSteering(body=not a.root_steering, resolve=not a.no_resolve,
+                              path_following=not a.no_path_following)
     for m in a.models:
         for name in a.scene:
-            line = run_scene(m, scenes[name], seconds=a.seconds, members=a.members or None)[2]
-            print(json.dumps({**line, "steering": steering}), flush=True)
+            line = run_scene(m, scenes[name], seconds=a.seconds, members=a.members or None, steering=steering)[2]
+            print(json.dumps({**line, "steering": steering.label()}), flush=True)
 
 
 if __name__ == "__main__":

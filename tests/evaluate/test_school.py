@@ -120,11 +120,10 @@ def test_the_demo_prints_its_schools_quality_and_draws_both_panels(tmp_path):
     assert made["frames"] == len(frames) == 5 and frames[0].shape[1] > 2 * frames[0].shape[0]
 
 
-def test_a_school_steered_by_root_points_in_the_dense_box_is_seen_crossing(monkeypatch):
+def test_a_school_steered_by_root_points_in_the_dense_box_is_seen_crossing():
     """The same quality line counts the crossings a school without body steering makes."""
-    monkeypatch.setattr(render, "BODY_STEERING", False)
     scene = school_scenes()["dense_school"]
-    _, _, line = S.run_scene(MODEL, scene, seconds=5.0, members=40)
+    _, _, line = S.run_scene(MODEL, scene, seconds=5.0, members=40, steering=render.SchoolSteering(body=False))
     assert line["crossing_frames_share"] > 0.2 and line["crossing_pairs_per_frame"] > 0.2
     assert not line["targets"]["crossings"] and line["resolved_share"] == 0.0
 

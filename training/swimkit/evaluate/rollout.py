@@ -24,7 +24,7 @@ from swimkit import layouts as L
 from swimkit.gait.drivers import rest_start
 from swimkit.gait.teacher import Teacher
 from swimkit.runtime import Controller, World
-from swimkit.runtime.render import SchoolLayout, build as build_school
+from swimkit.runtime.render import SchoolLayout, SchoolSteering, build as build_school
 
 from .scenes import Command, Scene, path_direction
 
@@ -148,11 +148,13 @@ def controller_scene(ctrl: Controller, scene: Scene, projection: bool = True) ->
 
 
 def school_scene(model: str, seconds: float, members: int, seed: int = 3, layout: Optional[SchoolLayout] = None,
-                 stop: Optional[Callable[[World, int], bool]] = None) -> tuple[Record, dict]:
-    """A school scene in the runtime (``layout``; the demo's by default), with its scale (``build``) and
-    what contact resolution moved (``World.contact_stats``); ``stop(world, t)`` true after step t ends
-    the run early."""
-    ctrl, world, ids, k = build_school(model, members, seed=seed, **({} if layout is None else {"layout": layout}))
+                 stop: Optional[Callable[[World, int], bool]] = None,
+                 steering: SchoolSteering = SchoolSteering()) -> tuple[Record, dict]:
+    """A school scene in the runtime (``layout``; the demo's by default), steered as ``steering`` says, with
+    its scale (``build``) and what contact resolution moved (``World.contact_stats``); ``stop(world, t)``
+    true after step t ends the run early."""
+    ctrl, world, ids, k = build_school(model, members, seed=seed, steering=steering,
+                                       **({} if layout is None else {"layout": layout}))
     rate = float(ctrl.info["control_rate_hz"])
     try:
         rec = runtime_rollout(world, ids, int(ctrl.info["joint_count"]), rate, int(round(seconds * rate)),

@@ -28,7 +28,7 @@ import numpy as np
 
 from swimkit.export import contract as C
 from swimkit.runtime import Controller, World
-from swimkit.runtime.render import SchoolLayout, body_length, build, school_speed
+from swimkit.runtime.render import SchoolLayout, SchoolSteering, body_length, build, school_speed
 
 from . import filmstrip
 from .body import Body, frame_contacts, path_progress, school_pace
@@ -104,13 +104,15 @@ def one_loop(layout: SchoolLayout, length: float, every_steps: int = 30) -> Call
 
 
 def run_scene(model: str, scene: SchoolScene, seconds: Optional[float] = None, members: Optional[int] = None,
-              seed: int = 3, stop: Optional[Callable[[World, int], bool]] = None) -> tuple[Record, Body, dict[str, Any]]:
-    """``scene`` in the runtime (its members and seconds unless given): the record, the body, and one
-    JSON-able line of its quality and of what contact resolution moved (``resolved_*``: the share of
-    member-ticks corrected, the mean and largest correction)."""
+              seed: int = 3, stop: Optional[Callable[[World, int], bool]] = None,
+              steering: SchoolSteering = SchoolSteering()) -> tuple[Record, Body, dict[str, Any]]:
+    """``scene`` in the runtime (its members and seconds unless given; steered as ``steering`` says): the
+    record, the body, and one JSON-able line of its quality and of what contact resolution moved
+    (``resolved_*``: the share of member-ticks corrected, the mean and largest correction)."""
     t0 = time.time()
     members = members or scene.members
-    rec, info = school_scene(model, seconds or scene.seconds, members, seed=seed, layout=scene.layout, stop=stop)
+    rec, info = school_scene(model, seconds or scene.seconds, members, seed=seed, layout=scene.layout, stop=stop,
+                             steering=steering)
     body, length, speed, _ = controller_body(model)
     r = info["resolution"]
     line = {"model": model, "scene": scene.name, "members": members, "seconds": round(rec.steps * rec.dt, 2),

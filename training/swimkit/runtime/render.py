@@ -29,14 +29,22 @@ CIRCLES = [(3.6, 0.3, 0.9), (7.2, -1.0, 0.8), (5.0, 2.6, 0.6)]
 FLOOR, CEILING = -3.0, 3.6                      # walls: solid below y = FLOOR and above y = CEILING
 PATH = [(10.5, -0.5), (10.5, 2.0), (-1.0, 2.0), (-1.0, -1.5)]
 VIEW = (-3.0, 12.5, -3.6, 4.2)
-# The runtime's body-aware steering and contact resolution (swk_body_steering); False steers by root
-# points, or by the steering alone, for comparisons.
-BODY_STEERING = True
-CONTACT_RESOLUTION = True
-# The runtime's path following (swk_path_following); False: the school's centre walks the waypoints.
-PATH_FOLLOWING = True
 SEPARATION_BL = 0.6                             # school separation_radius: a gap between bodies, body lengths
 STATE_TRIES = 4                                 # start states tried at a place of a layout with a clearance
+
+
+@dataclass(frozen=True)
+class SchoolSteering:
+    """Which of the runtime's school steering a scene's school uses (``build``); the defaults are the
+    runtime's, the others are there for comparisons."""
+    body: bool = True              # body-aware separation and avoidance (swk_body_steering); False: root points
+    resolve: bool = True           # contact resolution after each tick (needs ``body``)
+    path_following: bool = True    # swk_path_following; False: the school's centre walks the waypoints
+
+    def label(self) -> str:
+        """How the quality lines name it: root / body / body+resolve, ", centre waypoints" without following."""
+        name = "root" if not self.body else ("body+resolve" if self.resolve else "body")
+        return name + ("" if self.path_following else ", centre waypoints")
 
 
 def body_length(ctrl: Controller) -> float:
@@ -152,9 +160,11 @@ def school_speed(ctrl: Controller, speed: float = 0.0) -> float:
     return speed or float(ctrl.info["nominal_speed"]) or 0.4
 
 
-def build(model: str, members: int, seed: int, speed: float = 0.0, layout: SchoolLayout = DEMO):
+def build(model: str, members: int, seed: int, speed: float = 0.0, layout: SchoolLayout = DEMO,
+          steering: SchoolSteering = SchoolSteering()):
     """A world with a school of ``members`` swimmers of ``model`` in ``layout`` (the demo's by default),
-    on its looped path; returns (controller, world, member ids, metres per scene unit)."""
+    on its looped path, steered as ``steering`` says; returns (controller, world, member ids, metres per
+    scene unit)."""
     ctrl = Controller.load(model)
     world = World(projection=True)
     speed = school_speed(ctrl, speed)
@@ -166,8 +176,8 @@ def build(model: str, members: int, seed: int, speed: float = 0.0, layout: Schoo
     school = world.create_school(speed=speed, neighbor_radius=1.6 * k, separation_radius=SEPARATION_BL * length,
                                  w_separation=0.8, w_alignment=1.6, w_cohesion=0.3, w_goal=1.6,
                                  w_avoid=4.0, avoid_distance=1.3 * k)
-    world.set_school_body_steering(school, enabled=BODY_STEERING, resolve=BODY_STEERING and CONTACT_RESOLUTION)
-    if not PATH_FOLLOWING:
+    world.set_school_body_steering(school, enabled=steering.body, resolve=steering.body and steering.resolve)
+    if not steering.path_following:
         world.set_school_path_following(school, enabled=0)
     rng = np.random.default_rng(seed)
     tries = STATE_TRIES if layout.clearance_bl > 0 else 1
