@@ -7,7 +7,15 @@ Takes a closed-loop-mm run folder and its exported ONNX; prints one JSON line pe
 the labels; the dataset's own at that request (10th / 50th / 90th percentile, frames within 0.02 m/s of
 it); how many distinct frames were matched and where they lie in their chains.
 
+Two changes to the search, tried on these labels (not trained): ``--min-stroke-quantile Q`` leaves out the
+frames whose stroke strength (the largest mean |joint velocity| within ``--stroke-window-s`` either side in
+the chain) lies below the Q-quantile of their request's (10 bins over the speed range); ``--history-lags``
+adds the joint angles that many frames back to the search, weighted by ``--history-weight`` over their
+standard deviation.
+
     .venv/bin/python studies/distil/mm_glide_labels.py runs/clmm/five_link_mix_i5 out/clmm/b/motion_matching.onnx
+    .venv/bin/python studies/distil/mm_glide_labels.py ... --min-stroke-quantile 0.3 --stroke-window-s 1.2
+    .venv/bin/python studies/distil/mm_glide_labels.py ... --history-lags 8 16 24 --history-weight 2
 """
 from __future__ import annotations
 
@@ -16,8 +24,11 @@ import json
 from pathlib import Path
 
 import numpy as np
+from scipy.ndimage import maximum_filter1d
+from scipy.spatial import cKDTree
 
 from swimkit import layouts as L
+from swimkit.dataset import schema as DS
 from swimkit.closed_loop.dagger import ClosedLoopConfig, label_keep, match_weights, visited_controls
 from swimkit.closed_loop.labels import DatasetExpert
 from swimkit.closed_loop.run import run_exported
@@ -28,6 +39,35 @@ from swimkit.evaluate.scenes import STRAIGHT_FACTORS, Command, Scene
 from swimkit.simulate.swimmer_config import load_swimmer
 
 FROM_S = 5.0
+SPEED_BINS = 10
+
+
+def stroking(ds, joint_speed: np.ndarray, requested, quantile: float, window: int) -> np.ndarray:
+    """(frames,) False where a frame's stroke strength lies below ``quantile`` of its request bin's."""
+    keep = np.ones(ds.num_frames, bool)
+    if quantile <= 0:
+        return keep
+    strength = np.empty_like(joint_speed)
+    for chain in ds.chains():
+        strength[chain] = maximum_filter1d(joint_speed[chain], size=2 * window + 1, mode="nearest")
+    lo, hi = ds.speed_range if requested is not None else (0.0, 1.0)
+    bins = (np.zeros(ds.num_frames, int) if requested is None else
+            np.clip(((requested - lo) / max(hi - lo, 1e-9) * SPEED_BINS).astype(int), 0, SPEED_BINS - 1))
+    for b in np.unique(bins):
+        members = bins == b
+        keep[members] = strength[members] >= np.quantile(strength[members], quantile)
+    return keep
+
+
+def lagged(angles: np.ndarray, chains, lags) -> np.ndarray:
+    """(frames, joints x lags) the joint angles ``lags`` frames back in each chain (its first frame before it)."""
+    out = []
+    for lag in lags:
+        back = np.empty_like(angles)
+        for chain in chains:
+            back[chain] = angles[chain[np.maximum(np.arange(chain.size) - lag, 0)]]
+        out.append(back)
+    return np.concatenate(out, 1)
 
 
 def main() -> None:
@@ -35,13 +75,22 @@ def main() -> None:
     p.add_argument("run", type=Path, help="a closed-loop-mm run folder")
     p.add_argument("onnx", help="its exported controller")
     p.add_argument("--seconds", type=float, default=20.0)
+    p.add_argument("--min-stroke-quantile", type=float, default=0.0)
+    p.add_argument("--stroke-window-s", type=float, default=0.6)
+    p.add_argument("--history-lags", type=int, nargs="*", default=[])
+    p.add_argument("--history-weight", type=float, default=1.0)
     a = p.parse_args()
     meta = json.loads((a.run / "config.json").read_text())
     ds = run_dataset(meta)
     S = L.body_state_layout(load_swimmer(meta["swimmer"]))
     known = {k: v for k, v in meta["closed_loop"].items() if k in ClosedLoopConfig.__dataclass_fields__}
     cfg = ClosedLoopConfig(**{**known, "base": "", "out": ""})
-    expert = DatasetExpert(ds, cfg.control_weight, cfg.neighbours, state_weights=match_weights(cfg, S))
+    joint_speed = np.abs(S.get(np.asarray(ds.frames[DS.STATE], np.float64), L.JOINT_VELOCITIES)).mean(1)
+    requested = control_layout(True).get(dataset_controls(ds), L.DESIRED_SPEED)[:, 0] if ds.speed_range else None
+    eligible = stroking(ds, joint_speed, requested, a.min_stroke_quantile,
+                        int(round(a.stroke_window_s * CONTROL_RATE_HZ)))
+    expert = DatasetExpert(ds, cfg.control_weight, cfg.neighbours, eligible=eligible,
+                           state_weights=match_weights(cfg, S))
     pace = float(meta["closed_loop"].get("pace", 0.0)) or float(
         ds.manifest["summary"]["speed_toward_target_m_s"]["mean"])
     scene = Scene("straight", a.seconds, runs=tuple((Command(0.0, "direction", (1.0, 0.0, f * pace)),)
@@ -50,14 +99,28 @@ def main() -> None:
     commands = visited_controls(scene, rec, ds.speed_range)
     X = expert.states
     speed = lambda x: np.abs(S.get(x, L.JOINT_VELOCITIES)).mean(-1)  # noqa: E731
-    requested = control_layout(True).get(dataset_controls(ds), L.DESIRED_SPEED)[:, 0] if ds.speed_range else None
+    keep = label_keep(cfg, S)
+    if a.history_lags:   # the expert's tree again, with the lagged joint angles beside its features
+        H = lagged(S.get(X, L.JOINT_ANGLES), ds.chains(), a.history_lags)
+        scale = a.history_weight / (H.std(0) + 1e-6)
+        feats = expert.features(X[expert.index], np.asarray(dataset_controls(ds), np.float64)[expert.index])
+        tree = cKDTree(np.concatenate([feats, H[expert.index] * scale], 1))
     start = np.empty(ds.num_frames, int)
     for chain in ds.chains():
         start[chain] = chain[0]
     t0 = int(round(FROM_S * CONTROL_RATE_HZ))
     for m, f in enumerate(STRAIGHT_FACTORS):
         st = rec.states[t0:-1, m]
-        labels, dist, i = expert.label(st, commands[t0:-1, m], label_keep(cfg, S))
+        if a.history_lags:
+            ang = S.get(rec.states[:, m], L.JOINT_ANGLES)
+            hist = np.concatenate([ang[np.maximum(np.arange(t0, len(ang) - 1) - lag, 0)] for lag in a.history_lags], 1)
+            dist, k = tree.query(np.concatenate([expert.features(st, commands[t0:-1, m]), hist * scale], 1),
+                                 k=cfg.neighbours)
+            i = expert.index[k.reshape(len(st), -1)]
+            dist = dist.reshape(len(st), -1)[:, 0]
+            labels = (X[i + 1] + keep * (st[:, None] - X[i])).mean(1)
+        else:
+            labels, dist, i = expert.label(st, commands[t0:-1, m], keep)
         row = {"factor": f, "request_m_s": round(f * pace, 3), "visited": round(float(speed(st).mean()), 3),
                "matched": round(float(speed(X[i.ravel()]).mean()), 3),
                "matched_next": round(float(speed(X[i.ravel() + 1]).mean()), 3),
