@@ -135,6 +135,12 @@ def crowd_lod(world: World, layout: SchoolLayout, length: float) -> tuple[float,
     return 0.5 * (x0 + x1), 0.5 * (y0 + y1), bands
 
 
+def _close(built: tuple) -> None:
+    """Closes what ``render.build`` returned: its world, then its controller."""
+    built[1].close()
+    built[0].close()
+
+
 def crowd_frames(model: str, layout: SchoolLayout, members: int, frames: int, every_s: float, seed: int = 3,
                  lod: bool = True, timing_s: float = CROWD_TIMING_S) -> tuple[np.ndarray, float, dict[str, Any]]:
     """Link frames (frames, members, links, 3) of a school of ``members`` in ``layout``, about ``every_s``
@@ -174,9 +180,7 @@ def crowd_frames(model: str, layout: SchoolLayout, members: int, frames: int, ev
                         spent[name] += time.perf_counter() - t0 if timed else 0.0
                     step += 1
                     if twin is not None and step >= hi:
-                        twin[1].close()
-                        twin[0].close()
-                        twin = None
+                        twin = _close(twin)
                 if lod:
                     d = np.hypot(*(world.roots()[:, :2] - info["camera_m"]).T)
                     by_band += np.bincount(np.searchsorted([b[0] for b in bands], d, side="right"),
@@ -187,8 +191,7 @@ def crowd_frames(model: str, layout: SchoolLayout, members: int, frames: int, ev
             out.append(world.all_links().reshape(members, links, 3))
     finally:
         if twin is not None:
-            twin[1].close()
-            twin[0].close()
+            _close(twin)
         world.close()
         ctrl.close()
     if lod and frames > 1:
