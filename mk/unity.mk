@@ -67,8 +67,10 @@ unity-plugin: runtime-ort runtime-models $(UNITY_ZIG)
 	cp $(UNITY_MODEL) $(UNITY_CTRL_DIR)/five_link_dd.onnx.bytes
 	# one domain per swimmer when its controllers share it (ShippedControllers.DomainBytes), else one each
 	if cmp -s $(basename $(UNITY_MM_MODEL)).domain $(basename $(UNITY_MODEL)).domain; then \
+	  rm -f $(UNITY_CTRL_DIR)/five_link_mm.domain.bytes* $(UNITY_CTRL_DIR)/five_link_dd.domain.bytes*; \
 	  cp $(basename $(UNITY_MODEL)).domain $(UNITY_CTRL_DIR)/five_link.domain.bytes; \
-	else cp $(basename $(UNITY_MM_MODEL)).domain $(UNITY_CTRL_DIR)/five_link_mm.domain.bytes; \
+	else rm -f $(UNITY_CTRL_DIR)/five_link.domain.bytes*; \
+	  cp $(basename $(UNITY_MM_MODEL)).domain $(UNITY_CTRL_DIR)/five_link_mm.domain.bytes; \
 	  cp $(basename $(UNITY_MODEL)).domain $(UNITY_CTRL_DIR)/five_link_dd.domain.bytes; \
 	  echo "the two controllers' domains differ: each ships its own (python tests/unity/package_check.py --write-metas)"; fi
 	best=$$($(PY) -m swimkit.cli evaluate-best $(UNITY_MM_MODEL) $(UNITY_MODEL)) && \

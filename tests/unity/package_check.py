@@ -15,7 +15,8 @@ Takes the package root (default unity_package/); hands on a list of problems, on
   - native plugin .meta files (Plugins/): a PluginImporter that enables exactly the platform its folder
     names (Linux x86_64 or Windows x86_64), for the editor and the player.
 `python package_check.py [root]` prints the problems (exit 1 if any); `--write-metas` first creates
-missing .meta files with fresh GUIDs (plugin metas with their platform settings).
+missing .meta files with fresh GUIDs (plugin metas with their platform settings) and points each shipped
+controller asset at the domain file it reads.
 """
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ import re
 import sys
 import uuid
 from pathlib import Path
-from typing import List
+from typing import List, Optional
 
 PLUGIN_PLATFORMS = {  # folder under Plugins/ -> (editor OS, player platform key)
     "Linux/x86_64": ("Linux", "Linux64"),
@@ -232,6 +233,33 @@ CONTROLLERS = "Runtime/Resources/Swimkit/Controllers"
 DEFAULTED_COMPONENTS = ("Runtime/Components/SwimmerBody.cs", "Runtime/Components/SwimSchool.cs")
 
 
+def shipped_domain(folder: Path, controller: str) -> Optional[Path]:
+    """The domain file a shipped controller reads, as ShippedControllers.DomainBytes resolves it: its own
+    (<controller>.domain.bytes) when shipped, else its swimmer's (the name up to the last '_')."""
+    own = folder / f"{controller}.domain.bytes"
+    swimmer = folder / f"{controller.rsplit('_', 1)[0]}.domain.bytes"
+    return own if own.exists() else swimmer if swimmer.exists() else None
+
+
+def wire_controller_domains(root: Path) -> List[Path]:
+    """Point each shipped controller asset's domainFile at the domain it reads (shipped_domain); returns
+    the assets it changed."""
+    changed = []
+    folder = root / CONTROLLERS
+    for asset in sorted(folder.glob("*.asset")):
+        domain = shipped_domain(folder, asset.stem)
+        meta = domain.with_name(domain.name + ".meta") if domain else None
+        m = GUID_RE.search(meta.read_text()) if meta and meta.exists() else None
+        if not m:
+            continue
+        text = asset.read_text()
+        wired = re.sub(r"^(  domainFile: \{fileID: 4900000, guid: )[0-9a-f]{32}", r"\g<1>" + m.group(1), text, flags=re.M)
+        if wired != text:
+            asset.write_text(wired)
+            changed.append(asset)
+    return changed
+
+
 def check_references(root: Path, problems: List[str]) -> None:
     """Every reference in a .asset file or in a script's defaultReferences names a GUID of this package;
     each shipped controller asset holds its own model and a domain; the components default to the asset
@@ -255,8 +283,12 @@ def check_references(root: Path, problems: List[str]) -> None:
             problems.append(f"{rel}: m_Script is not ControllerAsset.cs")
         if guids.get(refs.get("modelFile", "")) != f"{CONTROLLERS}/{asset.stem}.onnx.bytes":
             problems.append(f"{rel}: modelFile is not {asset.stem}.onnx.bytes")
-        if not guids.get(refs.get("domainFile", ""), "").endswith(".domain.bytes"):
-            problems.append(f"{rel}: domainFile is not a .domain.bytes file")
+        want_domain = shipped_domain(folder, asset.stem)
+        if want_domain is None:
+            problems.append(f"{rel}: neither {asset.stem}.domain.bytes nor its swimmer's domain is shipped")
+        elif guids.get(refs.get("domainFile", "")) != f"{CONTROLLERS}/{want_domain.name}":
+            problems.append(f"{rel}: domainFile is not {want_domain.name}, the domain ShippedControllers reads"
+                            " (python tests/unity/package_check.py --write-metas)")
     default_txt = folder / "default.txt"
     if default_txt.exists():
         want = f"{CONTROLLERS}/{default_txt.read_text().strip()}.asset"
@@ -285,7 +317,7 @@ def main(argv: List[str]) -> int:
     args = [a for a in argv if not a.startswith("--")]
     root = Path(args[0] if args else Path(__file__).resolve().parents[2] / "unity_package")
     if "--write-metas" in argv:
-        for m in write_metas(root):
+        for m in write_metas(root) + wire_controller_domains(root):
             print(f"wrote {m}")
     problems = validate(root)
     for p in problems:

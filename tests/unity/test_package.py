@@ -11,7 +11,8 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 import package_check  # noqa: E402
 
-PACKAGE = Path(__file__).resolve().parents[2] / "unity_package"
+REPO = Path(__file__).resolve().parents[2]
+PACKAGE = REPO / "unity_package"
 
 
 def test_package_validates():
@@ -124,10 +125,28 @@ def test_shipped_controller_assets_and_the_components_defaults():
     assert (folder / "default.txt").read_text().strip() in names
 
 
-def test_one_domain_file_per_swimmer():
-    """five_link's two controllers share one domain file, shipped once (ShippedControllers.DomainBytes)."""
+def test_each_shipped_controller_reads_its_models_domain():
+    """The domain a shipped controller reads (its own file, else its swimmer's) is the one published
+    beside its model in models/five_link; the swimmer's one file is shipped only when both controllers
+    share it."""
     folder = PACKAGE / package_check.CONTROLLERS
-    assert sorted(p.name for p in folder.glob("*.domain.bytes")) == ["five_link.domain.bytes"]
+    published = {"five_link_dd": REPO / "models" / "five_link" / "direct_distillation.domain",
+                 "five_link_mm": REPO / "models" / "five_link" / "motion_matching.domain"}
+    for name, domain in published.items():
+        assert package_check.shipped_domain(folder, name).read_bytes() == domain.read_bytes(), name
+    shared = (folder / "five_link.domain.bytes").exists()
+    assert shared == (published["five_link_dd"].read_bytes() == published["five_link_mm"].read_bytes())
+
+
+def test_a_controller_wired_to_another_file_fails_and_write_metas_rewires_it(copy):
+    dd = copy / package_check.CONTROLLERS / "five_link_dd.asset"
+    right = dd.read_text()
+    model = re.search(r"modelFile: \{fileID: 4900000, guid: ([0-9a-f]{32})", right).group(1)
+    dd.write_text(re.sub(r"(domainFile: \{fileID: 4900000, guid: )[0-9a-f]{32}", r"\g<1>" + model, right))
+    assert "five_link_dd.asset: domainFile is not" in " | ".join(package_check.validate(copy))
+    assert package_check.wire_controller_domains(copy) == [dd]
+    assert dd.read_text() == right
+    assert package_check.validate(copy) == []
 
 
 def test_a_dangling_reference_fails(copy):

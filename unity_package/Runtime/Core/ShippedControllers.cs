@@ -1,7 +1,7 @@
 // The controllers the package ships (Runtime/Resources/Swimkit/Controllers): five_link_mm and
-// five_link_dd as model bytes, the domain they share (five_link.domain: one per swimmer), and default.txt
-// naming the default. Reads them through a function from a resource name ("default", "five_link_dd.onnx",
-// "five_link.domain") to its bytes
+// five_link_dd as model bytes, their domains (each its own, five_link_dd.domain, or the swimmer's one
+// five_link.domain when both share it), and default.txt naming the default. Reads them through a
+// function from a resource name ("default", "five_link_dd.onnx", "five_link_dd.domain") to its bytes
 // (Unity: Resources.Load<TextAsset>; tests: the folder's files), loads each once, and resolves what a
 // component with no controller asset runs: the shipped default, said once per component, or a clear
 // error when the package's controllers are missing.

@@ -31,23 +31,25 @@ namespace Swimkit.Tests
                     Assert.IsTrue(c.HasDomain, path + " loads by path with the domain it names beside it");
         }
 
-        // One domain file per swimmer: both five_link controllers read five_link.domain.
+        // A shipped controller reads its own domain (name.domain) when the package ships one, else its
+        // swimmer's (five_link.domain, one file when both controllers share it).
         [Test]
-        public void BothShippedControllersShareTheSwimmersDomain()
+        public void EachShippedControllerReadsItsOwnDomainElseTheSwimmers()
         {
-            Assert.IsNull(TestModels.ReadResource("five_link_dd.domain"), "no per-controller copy");
-            Assert.IsNotNull(TestModels.ReadResource("five_link.domain"));
             Assert.AreEqual("five_link", ShippedControllers.SwimmerOf("five_link_mm"));
             using (var shipped = new ShippedControllers(TestModels.ReadResource))
             {
                 Assert.IsTrue(shipped.Load(ShippedControllers.MotionMatching).HasDomain);
                 Assert.IsTrue(shipped.Load(ShippedControllers.DirectDistillation).HasDomain);
+                foreach (string name in new[] { ShippedControllers.MotionMatching, ShippedControllers.DirectDistillation })
+                    Assert.IsTrue((TestModels.ReadResource(name + ".domain") ?? TestModels.ReadResource("five_link.domain"))
+                        .SequenceEqual(shipped.DomainBytes(name)), name);
             }
-            // a controller's own domain, when it has one, wins over the swimmer's
-            byte[] own = { 1, 2, 3 };
-            var reader = new ShippedControllers(n => n == "five_link_dd.domain" ? own : TestModels.ReadResource(n));
+            byte[] own = { 1, 2, 3 }, swimmers = { 4, 5 };
+            var reader = new ShippedControllers(n => n == "five_link_dd.domain" ? own : n == "five_link.domain" ? swimmers : null);
             Assert.AreSame(own, reader.DomainBytes("five_link_dd"));
-            Assert.IsTrue(TestModels.ReadResource("five_link.domain").SequenceEqual(reader.DomainBytes("five_link_mm")));
+            Assert.AreSame(swimmers, reader.DomainBytes("five_link_mm"));
+            Assert.IsNull(new ShippedControllers(n => null).DomainBytes("five_link_mm"));
         }
 
         // The editor path: an ONNX file under any name finds the domain its metadata names beside it (the
