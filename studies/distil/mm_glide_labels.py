@@ -11,15 +11,18 @@ Two changes to the search, tried on these labels (not trained): ``--min-stroke-q
 frames whose stroke strength (the largest mean |joint velocity| within ``--stroke-window-s`` either side in
 the chain) lies below the Q-quantile of their request's (10 bins over the speed range); ``--history-lags``
 adds the joint angles that many frames back to the search, weighted by ``--history-weight`` over their
-standard deviation.
+standard deviation. ``--replay-s S`` labels as closed-loop-mm's option does: a search every S seconds,
+the matches played on between, as the search baseline plays recorded frames.
 
     .venv/bin/python studies/distil/mm_glide_labels.py runs/clmm/five_link_mix_i5 out/clmm/b/motion_matching.onnx
     .venv/bin/python studies/distil/mm_glide_labels.py ... --min-stroke-quantile 0.3 --stroke-window-s 1.2
     .venv/bin/python studies/distil/mm_glide_labels.py ... --history-lags 8 16 24 --history-weight 2
+    .venv/bin/python studies/distil/mm_glide_labels.py ... --replay-s 1
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from pathlib import Path
 
@@ -29,7 +32,7 @@ from scipy.spatial import cKDTree
 
 from swimkit import layouts as L
 from swimkit.dataset import schema as DS
-from swimkit.closed_loop.dagger import ClosedLoopConfig, label_keep, match_weights, visited_controls
+from swimkit.closed_loop.dagger import ClosedLoopConfig, label_keep, match_weights, replay_steps, visited_controls
 from swimkit.closed_loop.labels import DatasetExpert
 from swimkit.closed_loop.run import run_exported
 from swimkit.distil.direct import control_layout, dataset_controls
@@ -79,12 +82,15 @@ def main() -> None:
     p.add_argument("--stroke-window-s", type=float, default=0.6)
     p.add_argument("--history-lags", type=int, nargs="*", default=[])
     p.add_argument("--history-weight", type=float, default=1.0)
+    p.add_argument("--replay-s", type=float, help="closed-loop-mm's --replay-s (default: the run's)")
     a = p.parse_args()
     meta = json.loads((a.run / "config.json").read_text())
     ds = run_dataset(meta)
     S = L.body_state_layout(load_swimmer(meta["swimmer"]))
     known = {k: v for k, v in meta["closed_loop"].items() if k in ClosedLoopConfig.__dataclass_fields__}
     cfg = ClosedLoopConfig(**{**known, "base": "", "out": ""})
+    if a.replay_s is not None:
+        cfg = dataclasses.replace(cfg, replay_s=a.replay_s)
     joint_speed = np.abs(S.get(np.asarray(ds.frames[DS.STATE], np.float64), L.JOINT_VELOCITIES)).mean(1)
     requested = control_layout(True).get(dataset_controls(ds), L.DESIRED_SPEED)[:, 0] if ds.speed_range else None
     eligible = stroking(ds, joint_speed, requested, a.min_stroke_quantile,
@@ -120,7 +126,7 @@ def main() -> None:
             dist = dist.reshape(len(st), -1)[:, 0]
             labels = (X[i + 1] + keep * (st[:, None] - X[i])).mean(1)
         else:
-            labels, dist, i = expert.label(st, commands[t0:-1, m], keep)
+            labels, dist, i = expert.label(st, commands[t0:-1, m], keep, replay_steps(cfg))
         row = {"factor": f, "request_m_s": round(f * pace, 3), "visited": round(float(speed(st).mean()), 3),
                "matched": round(float(speed(X[i.ravel()]).mean()), 3),
                "matched_next": round(float(speed(X[i.ravel() + 1]).mean()), 3),

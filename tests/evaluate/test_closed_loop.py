@@ -56,6 +56,34 @@ def test_a_recorded_frame_is_labelled_with_its_successor(tiny):
     assert keep_for(0.0, 1 / 30) == 0.0 and keep_for(1 / 30, 1 / 30) == pytest.approx(0.5)
 
 
+def test_a_replaying_expert_plays_its_matches_on_between_searches(tiny):
+    """replay = R: a search at every R-th step, the matched frames advanced between; a match that would
+    leave its chain is searched again."""
+    tmp, _ = tiny
+    ds = DS.load_dataset(tmp / "ds")
+    expert = DatasetExpert(ds, neighbours=2)
+    x, u = ds.frames[DS.STATE].astype(np.float64), dataset_controls(ds).astype(np.float64)
+    chain = ds.chains()[0]
+    held = np.repeat(x[chain[3:4]], 12, 0)            # a body that stays in one recorded pose
+    held_u = np.repeat(u[chain[3:4]], 12, 0)
+    _, _, every = expert.label(held, held_u, keep=0.0)
+    assert (every == every[0]).all()                  # a search every step finds the same frames
+    labels, dist, played = expert.label(held, held_u, keep=0.0, replay=5)
+    for t in range(12):
+        np.testing.assert_array_equal(played[t], every[0] + t % 5)
+    np.testing.assert_allclose(labels, x[played + 1].mean(1), atol=1e-6)
+    np.testing.assert_allclose(dist[::5], 0.0, atol=1e-9)
+    assert np.all(dist[1:5] > 0)                      # the played frames move away from the held pose
+    end = chain[-2]                                   # the last frame with a successor
+    near_end = np.repeat(x[end - 1:end], 4, 0)
+    _, _, m = DatasetExpert(ds, neighbours=1).label(near_end, np.repeat(u[end - 1:end], 4, 0), keep=0.0, replay=4)
+    assert m[0, 0] == end - 1 and m[1, 0] == end and m[2, 0] == end - 1   # the chain ends: a fresh search
+    with pytest.raises(ValueError, match="replay"):
+        expert.label(held, held_u, keep=0.0, replay=0)
+    with pytest.raises(ValueError, match="--replay-s"):
+        ClosedLoopConfig(base="", out="", replay_s=-1.0).check()
+
+
 def test_without_the_root_in_the_search_a_drifted_speed_matches_the_recorded_pose(tiny):
     tmp, _ = tiny
     ds = DS.load_dataset(tmp / "ds")

@@ -33,6 +33,7 @@ OPTIONS = (
     ("root_match_weight", "weight of the root's and centre of mass's velocities in the nearest-frame search "
                           "(0: pose and command alone)"),
     ("control_weight", "weight of the control in the nearest-frame search"),
+    ("replay_s", "the expert searches this often and plays its matches on between (0: every step)"),
     ("visited_weight", "loss weight of the visited windows against the recorded ones"),
     ("lr", "AdamW learning rate (constant)"), ("seed", ""))
 

@@ -75,6 +75,8 @@ class ClosedLoopConfig:
                                     # matched by frames that drift alike)
     control_weight: float = 3.0   # weight of the control in the nearest-frame search (2 let the slow request drift
                                   # fast; 3 missed the fewest body targets: docs/results/2026-12-21-closed-loop-dd.md)
+    replay_s: float = 0.0         # the expert searches this often and plays its matches on between, as the
+                                  # search baseline does (labels.py; 0: a search every step)
     visited_weight: float = 1.0   # loss weight of the visited windows against the recorded ones
     lr: float = 1e-4              # AdamW, constant (the base run ended its cosine at 5e-5; 3e-4 undid it)
     mirror: bool = True           # half of every batch's windows reflected left-right (``WindowMirror``)
@@ -90,6 +92,8 @@ class ClosedLoopConfig:
             raise ValueError(f"--seconds: must be at least 5 (a command lasts up to 3 s), got {self.seconds}")
         keep_for(self.half_life_s, 1.0 / CONTROL_RATE_HZ)
         keep_for(self.root_half_life_s, 1.0 / CONTROL_RATE_HZ)
+        if not self.replay_s >= 0:
+            raise ValueError(f"--replay-s: must be >= 0, got {self.replay_s}")
         if not self.root_match_weight >= 0:
             raise ValueError(f"--root-match-weight: must be >= 0, got {self.root_match_weight}")
         for name in ("control_weight", "visited_weight", "lr"):
@@ -106,6 +110,11 @@ def match_weights(cfg: ClosedLoopConfig, layout: L.Layout) -> np.ndarray:
     for name in ROOT_ENTRIES:
         w[layout[name].slice] = cfg.root_match_weight
     return w
+
+
+def replay_steps(cfg: ClosedLoopConfig) -> int:
+    """The steps between the expert's searches (``labels.DatasetExpert.label``'s ``replay``)."""
+    return max(1, int(round(cfg.replay_s * CONTROL_RATE_HZ)))
 
 
 def label_keep(cfg: ClosedLoopConfig, layout: L.Layout) -> np.ndarray:
@@ -285,7 +294,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(dd.window),
                         lambda d: Visited.from_dict(d, dd.window),
                         lambda c: {"root_half_life_s": c["half_life_s"], "mirror": False, "startups": 0,  # older runs
-                                   "root_match_weight": 1.0, **c})
+                                   "root_match_weight": 1.0, "replay_s": 0.0, **c})
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
     atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())
@@ -298,7 +307,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
             controls = visited_controls(scene, rec, ds.speed_range)
             log = LabelLog(L.body_state_layout(spec), expert.states)
             for m in range(rec.members):
-                labels, dist, i = expert.label(rec.states[:-1, m], controls[:-1, m], keep)
+                labels, dist, i = expert.label(rec.states[:-1, m], controls[:-1, m], keep, replay_steps(cfg))
                 visited.add(rec.states[:, m], controls[:, m], np.concatenate([rec.states[:1, m], labels]))
                 log.add(rec.states[:-1, m], dist, i)
             row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, *log.arrays())}

@@ -15,6 +15,12 @@ the matched clip would (``keep_for``: from a half-life). Averaging k matches kee
 from jumping between clips of other phases. Frames without a successor in their chain are never matched,
 nor, where ``eligible`` is given, frames it marks False (a controller that needs more of a frame than its
 state: the motion-matching one its trajectories and phases, ``closed_loop.mm_dagger``).
+
+With ``replay`` > 1 the states are one run's, in order, and the expert is the search baseline: it
+searches at every ``replay``-th step and plays its matches on between, so step t's frames are the last
+search's advanced by the steps since it (a fresh search where one would leave the matchable frames).
+A body that lingers in the data's slowest stretch is then labelled with how that stretch goes on, not
+with the stretch again.
 """
 from __future__ import annotations
 
@@ -44,6 +50,8 @@ class DatasetExpert:
         self.index = np.concatenate([c[:-1] for c in ds.chains() if c.size > 1])
         if eligible is not None:
             self.index = self.index[np.asarray(eligible, bool)[self.index]]
+        self.matchable = np.zeros(len(self.states) + 1, bool)   # one past the end: never matchable
+        self.matchable[self.index] = True
         if self.index.size == 0:
             raise DS.DatasetError(f"{ds.folder}: no chain of two frames or more (eligible ones) to label from")
         x = np.concatenate([self.states, controls], axis=1)
@@ -56,24 +64,38 @@ class DatasetExpert:
             self.scale[:self.states.shape[1]] = w
         self.scale[self.states.shape[1]:] = control_weight
         self.scale /= np.maximum(x.std(0), STD_FLOOR)
-        self.tree = cKDTree((x[self.index] - self.mean) * self.scale)
+        self.frame_features = (x - self.mean) * self.scale
+        self.tree = cKDTree(self.frame_features[self.index])
 
     def features(self, states: np.ndarray, controls: np.ndarray) -> np.ndarray:
         return (np.concatenate([states, controls], axis=1) - self.mean) * self.scale
 
-    def label(self, states: np.ndarray, controls: np.ndarray, keep: float | np.ndarray
+    def match(self, features: np.ndarray) -> np.ndarray:
+        """The nearest matchable frames (N, k) to visited ``features`` (N, F)."""
+        return self.index[self.tree.query(features, k=self.neighbours)[1].reshape(len(features), -1)]
+
+    def label(self, states: np.ndarray, controls: np.ndarray, keep: float | np.ndarray, replay: int = 1
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(labels (N, S), distances to the nearest match (N,) in feature units, matched frames (N, k)) of
-        visited ``states`` (N, S) under ``controls`` (N, C, the dataset's control layout); ``keep`` is one
-        share for every entry or one per state entry."""
+        """(labels (N, S), distances to the first match (N,) in feature units, matched frames (N, k)) of visited ``states`` (N, S) under ``controls`` (N, C, the dataset's
+        control layout); ``keep`` is one share for every entry or one per state entry; ``replay``: a
+        search every that many steps of one run (module docstring)."""
         keep = np.asarray(keep, np.float64)
         if not np.all((keep >= 0) & (keep <= 1)):
             raise ValueError(f"keep: must be within [0, 1], got {keep}")
-        dist, k = self.tree.query(self.features(states, controls), k=self.neighbours)
-        i = self.index[k.reshape(len(states), -1)]
-        dist = dist.reshape(len(states), -1)
+        if replay < 1:
+            raise ValueError(f"replay: must be at least 1 step, got {replay}")
+        f = self.features(states, controls)
+        if replay == 1:
+            i = self.match(f)
+        else:
+            i = np.empty((len(states), self.neighbours), int)
+            for t in range(len(states)):
+                if t % replay and self.matchable[i[t - 1] + 1].all():
+                    i[t] = i[t - 1] + 1
+                else:
+                    i[t:t + 1] = self.match(f[t:t + 1])
         labels = (self.states[i + 1] + keep * (states[:, None] - self.states[i])).mean(1)
-        return labels, dist[:, 0], i
+        return labels, np.linalg.norm(f - self.frame_features[i[:, 0]], axis=1), i
 
 
 def keep_for(half_life_s: float, dt: float) -> float:

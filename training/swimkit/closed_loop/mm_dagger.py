@@ -138,8 +138,8 @@ class PhaseExpert:
     network's output layout (``MotionMatching.output``) per visited step."""
 
     def __init__(self, expert: DatasetExpert, data: MMData, model: M.MotionMatching, keep: np.ndarray,
-                 keep_phase: float):
-        self.expert, self.model, self.keep, self.keep_phase = expert, model, keep, keep_phase
+                 keep_phase: float, replay: int = 1):
+        self.expert, self.model, self.keep, self.keep_phase, self.replay = expert, model, keep, keep_phase, replay
         self.features, self.frequency = data.features.numpy(), data.frequency.numpy()
         self.future = data.future.numpy()
 
@@ -147,7 +147,7 @@ class PhaseExpert:
         """(labels (N, output), distances (N,), matches (N, k)) of N visited steps: ``states``, the dataset
         ``controls`` of their command (``dagger.visited_controls``) and the phase ``recurrent`` they had."""
         R, F = self.model.recurrent, features_layout(self.model)
-        state, dist, i = self.expert.label(states, controls, self.keep)
+        state, dist, i = self.expert.label(states, controls, self.keep, self.replay)
         parts = {STATE: state, M.OUT_TRAJECTORY: self.future[i].mean(1)}
         for name, data in ((L.PHASE_SIN, F.get(self.features, L.PHASE_SIN)), (L.PHASE_COS, F.get(self.features, L.PHASE_COS)),
                            (L.PHASE_FREQUENCY, self.frequency)):
@@ -212,7 +212,7 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
     config = dataclasses.asdict(cfg)
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(mmc.window),
                         lambda d: Visited.from_dict(d, mmc.window),
-                        lambda c: {"root_match_weight": 1.0, **c})  # older runs
+                        lambda c: {"root_match_weight": 1.0, "replay_s": 0.0, **c})  # older runs
 
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
