@@ -74,7 +74,7 @@ def test_a_recorded_frame_is_labelled_with_its_successors_phase_and_its_future(m
     model = load_mm(tmp / "mm")
     data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
     expert = PhaseExpert(DatasetExpert(ds, neighbours=1, eligible=data.ok), data, model, keep=np.zeros(13),
-                         keep_phase=0.0)
+                         keep_phase=0.0, replay=1)
     i = np.nonzero(data.ok)[0][:5]
     x, u = ds.frames[DS.STATE][i].astype(np.float64), dataset_controls(ds)[i].astype(np.float64)
     recurrent = M.recurrent_value(model.recurrent, data.features[i].numpy(), data.frequency[i].numpy())
@@ -87,7 +87,13 @@ def test_a_recorded_frame_is_labelled_with_its_successors_phase_and_its_future(m
     # frames without a full trajectory or phase window are never matched
     assert not np.isin(np.nonzero(~data.ok)[0], expert.expert.index).any()
     # keep = 1: the phase keeps its own offset and only takes the data's step
-    keep1 = PhaseExpert(expert.expert, data, model, keep=np.zeros(13), keep_phase=1.0)
+    # replay 3: a held pose is labelled with how its match goes on, then searched again
+    played = PhaseExpert(expert.expert, data, model, keep=np.zeros(13), keep_phase=0.0, replay=3)
+    held = np.repeat(x[:1], 4, 0)
+    labels, _, matched = played.label(held, np.repeat(u[:1], 4, 0), np.repeat(recurrent[:1], 4, 0))
+    np.testing.assert_array_equal(matched[:, 0], i[0] + np.array([0, 1, 2, 0]))
+    np.testing.assert_allclose(O.get(labels, M.OUT_TRAJECTORY), data.future[matched[:, 0]].numpy(), atol=1e-5)
+    keep1 = PhaseExpert(expert.expert, data, model, keep=np.zeros(13), keep_phase=1.0, replay=1)
     shifted = recurrent.copy()
     model.recurrent.set(shifted, L.PHASE_FREQUENCY, model.recurrent.get(recurrent, L.PHASE_FREQUENCY) + 0.25)
     labels, _, _ = keep1.label(x, u, shifted)

@@ -59,8 +59,8 @@ from swimkit.evaluate.scenes import Scene
 from swimkit.files import atomic_write_bytes
 from swimkit.simulate.swimmer_config import load_swimmer
 
-from .dagger import (ClosedLoopConfig, Visited, label_keep, match_weights, measure, training_scene,
-                     visited_controls)
+from .dagger import (ClosedLoopConfig, Visited, label_keep, match_weights, measure, replay_steps,
+                     training_scene, visited_controls)
 from .labels import DatasetExpert, keep_for
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
 
@@ -138,7 +138,7 @@ class PhaseExpert:
     network's output layout (``MotionMatching.output``) per visited step."""
 
     def __init__(self, expert: DatasetExpert, data: MMData, model: M.MotionMatching, keep: np.ndarray,
-                 keep_phase: float, replay: int = 1):
+                 keep_phase: float, replay: int):
         self.expert, self.model, self.keep, self.keep_phase, self.replay = expert, model, keep, keep_phase, replay
         self.features, self.frequency = data.features.numpy(), data.frequency.numpy()
         self.future = data.future.numpy()
@@ -205,7 +205,8 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
     state_layout = L.body_state_layout(spec)
     expert = PhaseExpert(DatasetExpert(ds, cfg.control_weight, cfg.neighbours, eligible=data.ok,
                                        state_weights=match_weights(cfg, state_layout)), data, model,
-                         label_keep(cfg, state_layout), keep_for(cfg.half_life_s, 1.0 / CONTROL_RATE_HZ))
+                         label_keep(cfg, state_layout), keep_for(cfg.half_life_s, 1.0 / CONTROL_RATE_HZ),
+                         replay_steps(cfg))
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=mmc.weight_decay)
     rng = np.random.default_rng(cfg.seed)
     gen = torch.Generator().manual_seed(cfg.seed)
