@@ -256,6 +256,19 @@ def test_the_publish_score_counts_held_speeds_only_when_the_speed_follows_the_re
     assert score(met, summary((0.16, 0.16, 0.16))) == (1, 0, 0.6)  # one speed for every request holds none
 
 
+def test_the_cruise_target_asks_a_quarter_body_length_a_second_from_rest():
+    from swimkit.evaluate.assess import targets_met
+
+    def summary(bl_per_s):
+        return [{"start": start, "speed_name": "cruise", "directions": 16, "worst_over_best": 0.6,
+                 "turned_in_time": 16, "desired_speed_m_s": 0.2, "speed_error": 0.05, "strouhal": 0.3,
+                 "body_lengths_per_s": bl} for start, bl in (("rest", bl_per_s), ("steady", 0.5))]
+    key = "cruise_0.25_body_lengths_per_s"
+    assert targets_met(summary(0.26), {}, "alien")[key] is True
+    assert targets_met(summary(0.249), {}, "alien")[key] is False      # the steady start's 0.5 does not count
+    assert targets_met(summary(None), {}, "alien")[key] is False
+
+
 def test_a_higher_score_that_loses_the_course_at_cruise_does_not_replace_the_shipped_policy():
     from swimkit.evaluate.assess import course_lost
 

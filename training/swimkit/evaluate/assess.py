@@ -51,6 +51,7 @@ STARTS = ("rest", "steady")
 SPEED_NAMES = ("slow", "cruise", "fast")
 SPEED_FRACTIONS = (0.125, 0.5, 0.875)   # where in the trained speed range slow, cruise and fast lie
 WORST_OVER_BEST_TARGET = 0.5   # the worst direction's speed toward its goal, as a share of the best's (targets_met)
+CRUISE_BODY_LENGTHS_TARGET = 0.25   # body lengths per second at cruise from rest: the fish-like shapes' 0.26-0.29
 
 
 @dataclass(frozen=True)
@@ -265,8 +266,9 @@ def most_of(directions: int) -> int:
 def targets_met(summary: list[dict[str, Any]], verdict: dict[str, Any], swimmer: str) -> dict[str, bool | None]:
     """The evaluation's targets, from rest: at every requested speed the worst direction swims at least
     half as fast toward its target as the best and at least 15 of 16 directions are turned to within
-    4 s; each speed is held within 15 %; the stroke frequency rises with speed; a fish-like shape cruises
-    at 0.15 <= St <= 0.5. ``None``: not applicable (no speed input; not fish-like)."""
+    4 s; each speed is held within 15 %; the stroke frequency rises with speed; the cruise covers at
+    least ``CRUISE_BODY_LENGTHS_TARGET`` body lengths a second; a fish-like shape cruises at
+    0.15 <= St <= 0.5. ``None``: not applicable (no speed input; not fish-like)."""
     rest = [s for s in summary if s["start"] == "rest"]
     need_turned = most_of(rest[0]["directions"]) if rest else 1
     speed_in = all(s["desired_speed_m_s"] is not None for s in rest)
@@ -276,6 +278,8 @@ def targets_met(summary: list[dict[str, Any]], verdict: dict[str, Any], swimmer:
         "turned_in_time_15_of_16": all(s["turned_in_time"] >= need_turned for s in rest),
         "speed_within_15pct": all(s["speed_error"] <= 0.15 for s in rest) if speed_in else False,
         "frequency_rises_with_speed": bool(verdict.get("frequency_rises_with_speed")) if speed_in else False,
+        "cruise_0.25_body_lengths_per_s": (cruise is not None and cruise.get("body_lengths_per_s") is not None
+                                           and cruise["body_lengths_per_s"] >= CRUISE_BODY_LENGTHS_TARGET),
         "strouhal_0.15_to_0.5_at_cruise": (None if swimmer not in FISH_LIKE or cruise is None or cruise["strouhal"] is None
                                            else bool(0.15 <= cruise["strouhal"] <= 0.5)),
     }
