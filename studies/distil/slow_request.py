@@ -8,8 +8,11 @@ Takes a motion dataset and DD controller ONNX files. Prints JSON lines:
     controller per ONNX file, the mean speed over 16 directions at the slow request (½ the controller's
                nominal speed) for 10 s, from the runtime's start state (the domain's mean, moving) and
                from the teacher's evaluation start (straight and still, ``rest_start.rest_state``)
+    requests   in the dataset, the root's speed (mean, median) of the frames whose desired speed lies within
+               0.01 m/s of each of ``REQUESTS`` (the labels a closed-loop expert draws at that request)
 
     .venv/bin/python studies/distil/slow_request.py datasets/five_link_mix models/five_link/direct_distillation.onnx ...
+    .venv/bin/python studies/distil/slow_request.py datasets/goldfish_mix      # the dataset's rows only
 """
 from __future__ import annotations
 
@@ -19,10 +22,12 @@ import sys
 
 import numpy as np
 
+from swimkit import layouts as L
 from swimkit.dataset import schema as DS
 from swimkit.distil.export import CONTROL_RATE_HZ
 from swimkit.evaluate.controller import controller_paths, path_metrics
 from swimkit.runtime import Controller
+from swimkit.simulate.swimmer_config import load_swimmer
 
 from rest_start import rest_state
 
@@ -30,6 +35,7 @@ DROP_FROM, DROP_TO = 0.3, 0.17       # m/s: a drop of the desired speed from abo
 AFTER_S = (0, 1, 2, 3, 4)
 DIRECTIONS = 16
 SECONDS = 10.0
+REQUESTS, REQUEST_BAND = (0.14, 0.275, 0.35), 0.01   # m/s: the requests the dataset's speeds are read at
 
 
 def teacher_after_drops(ds: DS.Dataset, rate: float) -> dict:
@@ -47,6 +53,18 @@ def teacher_after_drops(ds: DS.Dataset, rate: float) -> dict:
             "travel_speed_m_s_after_s": {str(s): (None if v is None else round(float(v), 3)) for s, v in zip(AFTER_S, med)}}
 
 
+def speed_at_requests(ds: DS.Dataset, swimmer: str) -> dict:
+    S = L.body_state_layout(load_swimmer(swimmer))
+    speed = np.linalg.norm(S.get(np.asarray(ds.frames[DS.STATE], np.float64), L.ROOT_LINEAR_VELOCITY), axis=1)
+    desired = ds.frames["desired_speed"].ravel()
+    out = {"row": "requests"}
+    for r in REQUESTS:
+        near = np.abs(desired - r) < REQUEST_BAND
+        out[str(r)] = {"frames": int(near.sum()), "speed_mean": round(float(speed[near].mean()), 3) if near.any() else None,
+                       "speed_median": round(float(np.median(speed[near])), 3) if near.any() else None}
+    return out
+
+
 def controller_slow(path: str, swimmer: str) -> dict:
     ctrl = Controller.load(path)
     rate, nominal = float(ctrl.info["control_rate_hz"]), float(ctrl.info["nominal_speed"])
@@ -60,10 +78,11 @@ def controller_slow(path: str, swimmer: str) -> dict:
 
 
 def main(argv: list[str]) -> None:
-    if len(argv) < 2:
+    if len(argv) < 1:
         sys.exit(__doc__)
     ds = DS.load_dataset(argv[0])
     print(json.dumps(teacher_after_drops(ds, CONTROL_RATE_HZ)))
+    print(json.dumps(speed_at_requests(ds, ds.manifest["settings"]["swimmer"])))
     for path in argv[1:]:
         print(json.dumps(controller_slow(path, ds.manifest["settings"]["swimmer"])))
 
