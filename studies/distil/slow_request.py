@@ -9,7 +9,8 @@ Takes a motion dataset and DD controller ONNX files. Prints JSON lines:
                nominal speed) for 10 s, from the runtime's start state (the domain's mean, moving) and
                from the teacher's evaluation start (straight and still, ``rest_start.rest_state``)
     requests   in the dataset, the root's speed (mean, median) of the frames whose desired speed lies within
-               0.01 m/s of each of ``REQUESTS`` (the labels a closed-loop expert draws at that request)
+               0.01 m/s of each of ``REQUESTS`` (the labels a closed-loop expert draws at that request),
+               all of them and those whose request has held ``SETTLED_S`` or longer
 
     .venv/bin/python studies/distil/slow_request.py datasets/five_link_mix models/five_link/direct_distillation.onnx ...
     .venv/bin/python studies/distil/slow_request.py datasets/goldfish_mix      # the dataset's rows only
@@ -36,6 +37,7 @@ AFTER_S = (0, 1, 2, 3, 4)
 DIRECTIONS = 16
 SECONDS = 10.0
 REQUESTS, REQUEST_BAND = (0.14, 0.275, 0.35), 0.01   # m/s: the requests the dataset's speeds are read at
+SETTLED_S = 2.0                                      # s: a "settled" frame's request has held this long
 
 
 def teacher_after_drops(ds: DS.Dataset, rate: float) -> dict:
@@ -57,11 +59,19 @@ def speed_at_requests(ds: DS.Dataset, swimmer: str) -> dict:
     S = L.body_state_layout(load_swimmer(swimmer))
     speed = np.linalg.norm(S.get(np.asarray(ds.frames[DS.STATE], np.float64), L.ROOT_LINEAR_VELOCITY), axis=1)
     desired = ds.frames["desired_speed"].ravel()
-    out = {"row": "requests"}
+    held = np.zeros(len(desired))              # seconds since the request last changed, per frame
+    for chain in ds.chains():
+        d = desired[chain]
+        start = np.maximum.accumulate(np.where(np.r_[True, d[1:] != d[:-1]], np.arange(len(chain)), 0))
+        held[chain] = (np.arange(len(chain)) - start) / CONTROL_RATE_HZ
+    out = {"row": "requests", "settled_s": SETTLED_S}
     for r in REQUESTS:
         near = np.abs(desired - r) < REQUEST_BAND
-        out[str(r)] = {"frames": int(near.sum()), "speed_mean": round(float(speed[near].mean()), 3) if near.any() else None,
-                       "speed_median": round(float(np.median(speed[near])), 3) if near.any() else None}
+        row = {}
+        for name, m in (("all", near), ("settled", near & (held >= SETTLED_S))):
+            row[name] = {"frames": int(m.sum()), "speed_mean": round(float(speed[m].mean()), 3) if m.any() else None,
+                         "speed_median": round(float(np.median(speed[m])), 3) if m.any() else None}
+        out[str(r)] = row
     return out
 
 
