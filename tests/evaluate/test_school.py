@@ -9,7 +9,7 @@ from swimkit.evaluate import school as S
 from swimkit.evaluate.body import (Body, crossing_members, crossing_pairs, frame_contacts, path_progress,
                                    segment_distance)
 from swimkit.evaluate.scenes import DENSE_BOX_BL, DENSE_MEMBERS, dense_layout, school_scenes
-from swimkit.runtime import render
+from swimkit.runtime import Controller, render
 
 MODEL = str(S.ROOT / "models" / "five_link" / "direct_distillation.onnx")
 
@@ -110,7 +110,11 @@ def test_the_demo_prints_its_schools_quality_and_draws_both_panels(tmp_path):
     assert keys <= set(school) and keys <= set(crowd)
     assert school["scene"] == "school" and school["members"] == 16 and school["seconds"] == pytest.approx(6.0)
     assert school["frames"] == 6 * 30 - 2 * 30 + 1 and not school["whole_loop"]
-    assert 0.1 < school["pace_share"] < 1.5 and school["speed_m_s"] == pytest.approx(0.2706, abs=1e-3)
+    ctrl = Controller.load(MODEL)
+    speed = render.school_speed(ctrl)          # the commanded speed the pace is a share of: the model's own
+    ctrl.close()
+    assert 0.1 < school["pace_share"] < 1.5 and school["speed_m_s"] == pytest.approx(speed, abs=1e-4)
+    assert crowd["speed_m_s"] == school["speed_m_s"] and 0.2 < speed < 0.35
     assert crowd["scene"] == "dense_school_100" and crowd["members"] == 100 and crowd["sampled_every_s"] == pytest.approx(1.0)
     assert crowd["lod"] and crowd["timed_steps"] == 2 * 30 and crowd["lod_speedup"] > 0
     for q in (school, crowd):
