@@ -76,9 +76,10 @@ class DatasetExpert:
 
     def label(self, states: np.ndarray, controls: np.ndarray, keep: float | np.ndarray, replay: int = 1
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(labels (N, S), distances to the first match (N,) in feature units, matched frames (N, k)) of visited ``states`` (N, S) under ``controls`` (N, C, the dataset's
-        control layout); ``keep`` is one share for every entry or one per state entry; ``replay``: a
-        search every that many steps of one run (module docstring)."""
+        """(labels (N, S), distances to the first match (N,) in feature units, matched frames (N, k)) of
+        visited ``states`` (N, S) under ``controls`` (N, C, the dataset's control layout); ``keep`` is one
+        share for every entry or one per state entry; ``replay``: a search every that many steps of one
+        run (module docstring)."""
         keep = np.asarray(keep, np.float64)
         if not np.all((keep >= 0) & (keep <= 1)):
             raise ValueError(f"keep: must be within [0, 1], got {keep}")
