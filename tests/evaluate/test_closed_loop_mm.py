@@ -140,6 +140,8 @@ def test_bad_settings_and_runs_name_their_option_or_file(mm_run, tiny):
     tmp, _ = mm_run
     with pytest.raises(ValueError, match="--mirror"):
         train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), mirror=True), progress=False)
+    with pytest.raises(ValueError, match="--teacher-every-s"):
+        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), teacher_every_s=1.0), progress=False)
     with pytest.raises(ValueError, match="--half-life-s"):
         train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), half_life_s=-1.0), progress=False)
     with pytest.raises(ValueError, match="not a distil-mm run"):

@@ -35,6 +35,9 @@ OPTIONS = (
     ("control_weight", "weight of the control in the nearest-frame search"),
     ("replay_s", "the expert searches this often and plays its matches on between (0: every step)"),
     ("visited_weight", "loss weight of the visited windows against the recorded ones"),
+    ("teacher_every_s", "a window of the teacher in the fluid starts from the visited state this often in "
+                        "every run (0: none)"),
+    ("teacher_weight", "loss weight of the teacher's windows against the recorded ones"),
     ("lr", "AdamW learning rate (constant)"), ("seed", ""))
 
 

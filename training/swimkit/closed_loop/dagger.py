@@ -28,6 +28,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, List, Optional
@@ -48,9 +49,11 @@ from swimkit.evaluate.scenes import (DIRECTION_SECONDS, STRAIGHT_FACTORS, Comman
                                      unit)
 from swimkit.files import atomic_write_bytes
 from swimkit.gait.symmetry import observation_mirror
+from swimkit.gait.teacher import Teacher
 from swimkit.simulate.swimmer_config import load_swimmer
 
 from .labels import DatasetExpert, keep_for
+from .teacher_labels import teacher_windows
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
 
 TRAIN_SEED = 500          # command sequences of training; the evaluation's scene uses scenes.COMMAND_SEED
@@ -78,6 +81,9 @@ class ClosedLoopConfig:
     replay_s: float = 0.0         # the expert searches this often and plays its matches on between, as the
                                   # search baseline does (labels.py; 0: a search every step)
     visited_weight: float = 1.0   # loss weight of the visited windows against the recorded ones
+    teacher_every_s: float = 0.0  # a window of the teacher in the fluid starts from the visited state this often
+                                  # in every run (labels from the teacher, teacher_labels.py; 0: none)
+    teacher_weight: float = 1.0   # loss weight of the teacher's windows against the recorded ones
     lr: float = 1e-4              # AdamW, constant (the base run ended its cosine at 5e-5; 3e-4 undid it)
     mirror: bool = True           # half of every batch's windows reflected left-right (``WindowMirror``)
     seed: int = 0
@@ -96,7 +102,9 @@ class ClosedLoopConfig:
             raise ValueError(f"--replay-s: must be >= 0, got {self.replay_s}")
         if not self.root_match_weight >= 0:
             raise ValueError(f"--root-match-weight: must be >= 0, got {self.root_match_weight}")
-        for name in ("control_weight", "visited_weight", "lr"):
+        if not self.teacher_every_s >= 0:
+            raise ValueError(f"--teacher-every-s: must be >= 0, got {self.teacher_every_s}")
+        for name in ("control_weight", "visited_weight", "teacher_weight", "lr"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"--{name.replace('_', '-')}: must be > 0, got {getattr(self, name)}")
 
@@ -206,13 +214,27 @@ class WindowMirror:
 
 
 class Visited:
-    """The visited windows of every iteration so far: per run, states, controls and labels (T+1 rows)."""
+    """The visited windows of every iteration so far: per run, states, controls and labels (T+1 rows);
+    and the teacher's windows (``add_teacher``: whole windows of W+1 rows, their own targets)."""
 
     def __init__(self, window: int):
         self.window = window
         self.states: List[np.ndarray] = []
         self.controls: List[np.ndarray] = []
         self.labels: List[np.ndarray] = []
+        self.teacher_states: List[np.ndarray] = []
+        self.teacher_controls: List[np.ndarray] = []
+
+    def add_teacher(self, states: np.ndarray, controls: np.ndarray) -> None:
+        """Windows (N, W+1, S) and their controls (N, W+1, C) that start on the controller's own states."""
+        if states.shape[1] != self.window + 1:
+            raise ValueError(f"teacher windows of {self.window + 1} frames, got {states.shape[1]}")
+        self.teacher_states.append(states.astype(np.float32))
+        self.teacher_controls.append(controls.astype(np.float32))
+
+    @property
+    def teacher_count(self) -> int:
+        return sum(len(s) for s in self.teacher_states)
 
     def add(self, states: np.ndarray, controls: np.ndarray, labels: np.ndarray) -> None:
         if len(states) > self.window + 1:
@@ -227,19 +249,51 @@ class Visited:
         self._y = torch.as_tensor(np.concatenate(self.labels))
         offsets = np.cumsum([0] + [len(s) for s in self.states])
         self._starts = np.concatenate([np.arange(o, o + len(s) - self.window) for o, s in zip(offsets, self.states)])
+        if self.teacher_states:
+            self._ts = torch.as_tensor(np.concatenate(self.teacher_states))
+            self._tu = torch.as_tensor(np.concatenate(self.teacher_controls))
 
     def batch(self, rng: np.random.Generator, size: int):
         idx = torch.as_tensor(rng.choice(self._starts, size)[:, None] + np.arange(self.window + 1)[None])
         return self._s[idx], self._u[idx], self._y[idx]
 
+    def teacher_batch(self, rng: np.random.Generator, size: int):
+        idx = torch.as_tensor(rng.integers(0, len(self._ts), size))
+        return self._ts[idx], self._tu[idx]
+
     def to_dict(self) -> Dict[str, list]:
-        return {"states": self.states, "controls": self.controls, "labels": self.labels}
+        return {"states": self.states, "controls": self.controls, "labels": self.labels,
+                "teacher_states": self.teacher_states, "teacher_controls": self.teacher_controls}
 
     @staticmethod
     def from_dict(d: Dict[str, list], window: int) -> "Visited":
         v = Visited(window)
         v.states, v.controls, v.labels = list(d["states"]), list(d["controls"]), list(d["labels"])
+        v.teacher_states = list(d.get("teacher_states", []))
+        v.teacher_controls = list(d.get("teacher_controls", []))
         return v
+
+
+def teacher_starts(steps: int, warmup: int, every: int) -> np.ndarray:
+    """The steps of one run (``steps`` + 1 states) a teacher window starts from: every ``every`` steps
+    from ``warmup`` on (the window's first ``warmup`` states are the controller's own before it)."""
+    return np.arange(warmup, steps + 1, every)
+
+
+def teacher_set(teacher: Teacher, rec: Record, controls: np.ndarray, dd: DDConfig, every: int, grid: int,
+                hydro: str) -> tuple[np.ndarray, np.ndarray]:
+    """The teacher's windows (N, W+1, S) and controls of one iteration's rollouts: from every
+    ``teacher_starts`` step of every run, the controller's last ``dd.warmup`` states and controls, then
+    the teacher's next ``dd.window - dd.warmup`` states in the fluid under the run's control at the start
+    (``teacher_labels.teacher_windows``)."""
+    starts = teacher_starts(rec.steps, dd.warmup, every)
+    runs = [(m, t) for m in range(rec.members) for t in starts]
+    s0 = np.stack([rec.states[t, m] for m, t in runs])
+    u0 = np.stack([controls[t, m] for m, t in runs])
+    ts, tu = teacher_windows(teacher, s0, u0, dd.window - dd.warmup, grid=grid, hydro=hydro)
+    lead_s = np.stack([rec.states[t - dd.warmup:t, m] for m, t in runs])
+    lead_u = np.stack([controls[t - dd.warmup:t, m] for m, t in runs])
+    return np.concatenate([lead_s, ts], axis=1), np.concatenate([lead_u, tu], axis=1)
 
 
 def rollout(model: torch.nn.Module, spec: Any, ds: DS.Dataset, scene: Scene, folder: Path, pace: float) -> Record:
@@ -294,11 +348,14 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(dd.window),
                         lambda d: Visited.from_dict(d, dd.window),
                         lambda c: {"root_half_life_s": c["half_life_s"], "mirror": False, "startups": 0,  # older runs
-                                   "root_match_weight": 1.0, "replay_s": 0.0, **c})
+                                   "root_match_weight": 1.0, "replay_s": 0.0, "teacher_every_s": 0.0,
+                                   "teacher_weight": 1.0, **c})
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
     atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())
     n_vis = dd.batch
+    teacher = Teacher.load(ds.manifest["settings"]["policy"]) if cfg.teacher_every_s > 0 else None
+    every = max(1, int(round(cfg.teacher_every_s * CONTROL_RATE_HZ)))
     with run.bar(cfg, f"closed loop {meta['swimmer']}", progress) as bar:
         for k in range(first, cfg.iterations + 1):
             scene, groups = training_scene(k, cfg, pace, ds.speed_range is not None)
@@ -311,24 +368,38 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                 visited.add(rec.states[:, m], controls[:, m], np.concatenate([rec.states[:1, m], labels]))
                 log.add(rec.states[:-1, m], dist, i)
             row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, *log.arrays())}
+            if teacher is not None and k < cfg.iterations:
+                t0 = time.perf_counter()
+                visited.add_teacher(*teacher_set(teacher, rec, controls, dd, every, int(ds.manifest["settings"]["grid"]),
+                                                 str(ds.manifest["settings"]["hydro"])))
+                row.update({"teacher_windows": visited.teacher_count, "teacher_s": round(time.perf_counter() - t0, 1)})
             if run.final(k, cfg.iterations, row):
                 break
             model.train()
-            rec_loss = vis_loss = 0.0
+            rec_loss = vis_loss = teach_loss = 0.0
             for _ in range(cfg.steps):
                 s, u = win.batch(rng, dd.batch)
                 vs, vu, vy = visited.batch(rng, n_vis)
                 if mirror is not None:
                     s, u = mirror.apply(rng, s, u)
                     vs, vu, vy = mirror.apply(rng, vs, vu, vy)
+                if teacher is not None:
+                    ts, tu = visited.teacher_batch(rng, n_vis)
+                    if mirror is not None:
+                        ts, tu = mirror.apply(rng, ts, tu)
                 opt.zero_grad()
                 rec_loss += rollout_loss(model, s, u, dd.warmup, dd.rollout_prob, gen, dd.tbptt, backward=True,
                                          weights=weights, frames=frame_weights(model, u, dd.speed_weight))
                 vis_loss += rollout_loss(model, vs, vu, dd.warmup, 0.0, gen, dd.tbptt, backward=True, weights=weights,
                                          frames=torch.full(vs.shape[:2], cfg.visited_weight), targets=vy)
+                if teacher is not None:
+                    teach_loss += rollout_loss(model, ts, tu, dd.warmup, 0.0, gen, dd.tbptt, backward=True,
+                                               weights=weights, frames=torch.full(ts.shape[:2], cfg.teacher_weight))
                 torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
                 opt.step()
                 bar.update(1)
+            if teacher is not None:
+                row["teacher_loss"] = round(teach_loss / cfg.steps, 5)
             run.end_iteration(k, row, (rec_loss, vis_loss), cfg.steps, validation_errors(model, win), bar, model, opt,
                               rng, gen)
     model.eval()

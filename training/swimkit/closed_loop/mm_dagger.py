@@ -77,6 +77,9 @@ class MMClosedLoopConfig(ClosedLoopConfig):
         super().check()
         if self.mirror:
             raise ValueError("--mirror: a motion-matching controller's phase features have no reflection")
+        if self.teacher_every_s > 0:
+            raise ValueError("--teacher-every-s: the teacher's windows are direct distillation's (a motion-matching "
+                             "window needs phases and trajectories the teacher's short windows do not have)")
 
 
 def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:

@@ -1,0 +1,123 @@
+"""The teacher in the fluid as the expert of closed-loop training: how the gait policy goes on from a
+state a controller visited.
+
+Takes the gait policy a dataset was made with (``swimkit.gait.teacher.Teacher``), states a controller
+visited in the runtime (the contract's body state, ``layouts.body_state_layout``: all in the root frame)
+and the control it was given there (the direct-distillation control layout: goal direction in the root
+frame, desired speed); hands on, per start state, the teacher's next ``steps`` states in the fluid under
+that command, recorded as the dataset records frames (``swimkit.dataset.generate``: the body state from
+the observation, the root's velocity the step's pose difference, ``schema.root_step_velocity``).
+
+A start is set up as the dataset's chained episodes start, from a body state and the fluid at rest:
+- the body at the origin, heading 0 (the state is in the root frame and the fluid is isotropic), its
+  joint angles and rates and the root's velocity as the state has them;
+- the last action the joints' current angles (``SwimTask.reset_one``'s rule: the controller does not
+  carry the teacher's actions);
+- the gait clock (a policy that observes one) at the phase where the last joint's oscillation is, the
+  phase ``SwimTask.beat_locking`` pays most for, so the policy is not asked to restart its beat;
+- the goal the control's direction (world = root frame at the start), eased in as the policy trained;
+  the desired speed the control's, clipped to the teacher's range.
+A stroke-generator policy's generator phases are not in the body state: such teachers are refused.
+"""
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+from swimkit import layouts as L
+from swimkit.dataset import schema as DS
+from swimkit.distil.direct import control_layout
+from swimkit.evaluate.rollout import teacher_speed
+from swimkit.gait.teacher import Teacher, TeacherError
+
+
+def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, steps: int, grid: int = 80,
+                    threads: int = 2, hydro: str = "cfd", last_actions: Optional[np.ndarray] = None,
+                    clock: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """(states (N, steps + 1, S), controls (N, steps + 1, C)): the teacher's states from each start state
+    ``starts`` (N, S) under the control ``controls`` (N, C), its goal held fixed in the world (module
+    docstring), and that control as each state's root frame sees it; row 0 is the start as given.
+    ``last_actions`` (N, joints) replaces the joints' angles as the last action; ``clock=False`` leaves the
+    gait clock at 0 (both for measurements of the set-up)."""
+    starts = np.asarray(starts, np.float64)
+    n = len(starts)
+    if n == 0:
+        raise ValueError("teacher_windows: no start states")
+    if steps < 1:
+        raise ValueError(f"teacher_windows: steps must be at least 1, got {steps}")
+    task = teacher.make_task(n, grid=grid, hydro=hydro, threads=threads)
+    if task.generator is not None:
+        raise TeacherError(f"{teacher.source}: a stroke-generator teacher's generator phases are not in the "
+                           "body state; it cannot be restarted from a visited state")
+    spec = task.spec
+    BS, O, V = L.body_state_layout(spec), task.obs_layout, task.v_layout
+    if starts.shape[1] != BS.total:
+        raise ValueError(f"teacher_windows: start states of {BS.total} numbers for {spec.name}, got {starts.shape[1]}")
+    cl = control_layout(teacher.speed_range is not None)
+    goals = cl.get(np.asarray(controls, np.float64), L.TARGET_DIRECTION)
+    goals = goals / np.maximum(np.linalg.norm(goals, axis=1, keepdims=True), 1e-12)
+    easing = teacher.make_easing(n)
+    for i, s in enumerate(starts):
+        vel = np.zeros(V.total)
+        V.set(vel, L.ROOT_LINEAR_VELOCITY, BS.get(s, L.ROOT_LINEAR_VELOCITY))
+        V.set(vel, L.ROOT_ANGULAR_VELOCITY, BS.get(s, L.ROOT_ANGULAR_VELOCITY))
+        V.set(vel, L.JOINT_VELOCITIES, BS.get(s, L.JOINT_VELOCITIES))
+        angles = np.clip(BS.get(s, L.JOINT_ANGLES), task.lower, task.upper)
+        speed = {}
+        if teacher.speed_range is not None:
+            speed = {"desired_speed": teacher_speed(teacher, float(cl.get(controls[i], L.DESIRED_SPEED)[0]))}
+        task.reset_one(i, {"heading": 0.0, "joint_angles": angles, "velocity": vel,
+                           "target_direction": tuple(goals[i]), "reset_fluid": True, **speed})
+        if last_actions is not None:
+            task.last_action[i] = last_actions[i]
+        easing.reset(i, goals[i], 0.0)
+    if clock:
+        set_clock_to_beat(task)
+    dt = task.control_dt
+    out = np.zeros((n, steps + 1, BS.total))
+    out[:, 0] = starts
+    ctrl = np.repeat(np.asarray(controls, np.float64)[:, None], steps + 1, axis=1)
+    prev = np.zeros((n, 3))
+
+    def pose() -> np.ndarray:
+        return np.concatenate([task.q_layout.get(task.q, L.ROOT_POSITION), task.heading()[:, None]], axis=1)
+
+    def on_action(t: int, obs: np.ndarray, action: np.ndarray) -> np.ndarray:
+        nonlocal prev
+        prev = pose()
+        return action
+
+    def on_step(t: int, result: tuple) -> bool:
+        if np.any(result[2]):
+            raise RuntimeError(f"{teacher.source}: the simulation diverged {t + 1} steps from a visited state")
+        now = pose()
+        state = BS.pack({name: O.get(task.observe(), name) for name in BS.names})
+        v = DS.root_step_velocity(prev, now, dt)
+        BS.set(state, L.ROOT_LINEAR_VELOCITY, v[:, :2])
+        BS.set(state, L.ROOT_ANGULAR_VELOCITY, v[:, 2:])
+        out[:, t + 1] = state
+        c, s = np.cos(now[:, 2]), np.sin(now[:, 2])
+        cl.set(ctrl[:, t + 1], L.TARGET_DIRECTION, np.stack([c * goals[:, 0] + s * goals[:, 1],
+                                                             -s * goals[:, 0] + c * goals[:, 1]], axis=1))
+        return False
+
+    teacher.drive(task, easing, steps=steps, on_action=on_action, on_step=on_step)
+    return out, ctrl
+
+
+def set_clock_to_beat(task, rate: Optional[np.ndarray] = None) -> None:
+    """Put every simulation's gait clock (``task.task.clock_hz`` > 0) at the phase of its last joint's
+    oscillation (``SwimTask.beat_locking``'s: the angle from mid-range and the rate over the clock's rate
+    as the oscillator's two coordinates); a policy without a clock is left as it is."""
+    if not task.task.clock_hz > 0:
+        return
+    w = task.clock_rate() if rate is None else rate
+    x = task.joint_angles()[:, -1] - 0.5 * (task.lower[-1] + task.upper[-1])
+    y = task.v_layout.get(task.v, L.JOINT_VELOCITIES)[:, -1] / w
+    phase = np.mod(np.arctan2(x, y), 2.0 * np.pi)
+    if task.speed_control:
+        task.clock_phase[:] = phase
+    else:   # the phase is clock_hz's, counted in whole steps
+        per_step = 2.0 * np.pi * task.task.clock_hz * task.control_dt
+        task.steps[:] = np.round(phase / per_step).astype(task.steps.dtype)
