@@ -12,12 +12,15 @@ frames whose stroke strength (the largest mean |joint velocity| within ``--strok
 the chain) lies below the Q-quantile of their request's (10 bins over the speed range); ``--history-lags``
 adds the joint angles that many frames back to the search, weighted by ``--history-weight`` over their
 standard deviation. ``--replay-s S`` labels as closed-loop-mm's option does: a search every S seconds,
-the matches played on between, as the search baseline plays recorded frames.
+the matches played on between, as the search baseline plays recorded frames. ``--teacher-s S`` also
+restarts the dataset's teacher in the fluid from a visited state every second (``closed_loop.teacher_labels``,
+as ``closed-loop-dd --teacher-every-s`` labels) and prints its mean |joint velocity| over its first S seconds.
 
     .venv/bin/python studies/distil/mm_glide_labels.py runs/clmm/five_link_mix_i5 out/clmm/b/motion_matching.onnx
     .venv/bin/python studies/distil/mm_glide_labels.py ... --min-stroke-quantile 0.3 --stroke-window-s 1.2
     .venv/bin/python studies/distil/mm_glide_labels.py ... --history-lags 8 16 24 --history-weight 2
     .venv/bin/python studies/distil/mm_glide_labels.py ... --replay-s 1
+    .venv/bin/python studies/distil/mm_glide_labels.py ... --teacher-s 1.3
 """
 from __future__ import annotations
 
@@ -35,6 +38,8 @@ from swimkit.dataset import schema as DS
 from swimkit.closed_loop.dagger import ClosedLoopConfig, label_keep, match_weights, replay_steps, visited_controls
 from swimkit.closed_loop.labels import DatasetExpert
 from swimkit.closed_loop.run import run_exported
+from swimkit.closed_loop.teacher_labels import teacher_windows
+from swimkit.gait.teacher import Teacher
 from swimkit.distil.direct import control_layout, dataset_controls
 from swimkit.distil.export import CONTROL_RATE_HZ
 from swimkit.distil.run_folder import run_dataset
@@ -83,6 +88,8 @@ def main() -> None:
     p.add_argument("--history-lags", type=int, nargs="*", default=[])
     p.add_argument("--history-weight", type=float, default=1.0)
     p.add_argument("--replay-s", type=float, help="closed-loop-mm's --replay-s (default: the run's)")
+    p.add_argument("--teacher-s", type=float, default=0.0,
+                   help="restart the teacher from a visited state every second for this long (0: not)")
     a = p.parse_args()
     meta = json.loads((a.run / "config.json").read_text())
     ds = run_dataset(meta)
@@ -134,6 +141,13 @@ def main() -> None:
                "distinct_frames": int(np.unique(i).size), "distinct_chains": int(np.unique(start[i.ravel()]).size),
                "lookups": int(i.size),
                "offset_in_chain_p50": float(np.median(i.ravel() - start[i.ravel()]))}
+        if a.teacher_s > 0:
+            every = int(CONTROL_RATE_HZ)
+            ts, _ = teacher_windows(Teacher.load(ds.manifest["settings"]["policy"]), st[::every], commands[t0:-1:every, m],
+                                    int(round(a.teacher_s * CONTROL_RATE_HZ)), grid=int(ds.manifest["settings"]["grid"]),
+                                    hydro=str(ds.manifest["settings"]["hydro"]))
+            row["teacher"] = round(float(speed(ts[:, 1:]).mean()), 3)
+            row["teacher_last_half_s"] = round(float(speed(ts[:, -int(CONTROL_RATE_HZ // 2):]).mean()), 3)
         if requested is not None:
             near = np.abs(requested - f * pace) < 0.02
             row["dataset_p10_p50_p90"] = [round(float(v), 3) for v in np.percentile(speed(X[near]), [10, 50, 90])]
