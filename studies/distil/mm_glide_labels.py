@@ -143,7 +143,7 @@ def main() -> None:
                "offset_in_chain_p50": float(np.median(i.ravel() - start[i.ravel()]))}
         if a.teacher_s > 0:
             every = int(CONTROL_RATE_HZ)
-            ts, _ = teacher_windows(Teacher.load(ds.manifest["settings"]["policy"]), st[::every], commands[t0:-1:every, m],
+            ts, _, _ = teacher_windows(Teacher.load(ds.manifest["settings"]["policy"]), st[::every], commands[t0:-1:every, m],
                                     int(round(a.teacher_s * CONTROL_RATE_HZ)), grid=int(ds.manifest["settings"]["grid"]),
                                     hydro=str(ds.manifest["settings"]["hydro"]))
             row["teacher"] = round(float(speed(ts[:, 1:]).mean()), 3)

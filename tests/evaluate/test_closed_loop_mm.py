@@ -12,8 +12,8 @@ import torch
 
 from swimkit import layouts as L
 from swimkit.closed_loop.labels import DatasetExpert
-from swimkit.closed_loop.mm_dagger import (MMClosedLoopConfig, PhaseExpert, replay_phase, rollout_mm, train,
-                                           visited_mm_controls)
+from swimkit.closed_loop.mm_dagger import (MMClosedLoopConfig, PhaseExpert, future_samples, replay_phase, rollout_mm,
+                                           teacher_mm_windows, train, visited_layout, visited_mm_controls)
 from swimkit.dataset import schema as DS
 from swimkit.distil import mm as M
 from swimkit.distil.direct import dataset_controls
@@ -22,8 +22,11 @@ from swimkit.distil.phase import PhaseConfig, load_phase_model, train_phase
 from swimkit.distil.train_mm import MMConfig, MMData, load_mm, train as train_mm
 from swimkit.evaluate.rollout import solo_run
 from swimkit.evaluate.scenes import Command, Scene
+from swimkit.gait.teacher import Teacher
 from swimkit.runtime import Controller
 from swimkit.simulate.swimmer_config import load_swimmer
+
+from evaluate_helpers import TEACHER
 
 
 @pytest.fixture(scope="module")
@@ -100,13 +103,50 @@ def test_a_recorded_frame_is_labelled_with_its_successors_phase_and_its_future(m
     np.testing.assert_allclose(O.get(labels, L.PHASE_FREQUENCY), data.frequency[i + 1].numpy() + 0.25, atol=1e-5)
 
 
+def test_the_teachers_windows_join_the_controllers_run_and_are_labelled_by_the_teacher(mm_run):
+    tmp, cfg = mm_run
+    ds = DS.load_dataset(tmp / "ds")
+    model = load_mm(tmp / "mm")
+    data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
+    expert = PhaseExpert(DatasetExpert(ds, neighbours=1, eligible=data.ok), data, model, keep=np.zeros(13),
+                         keep_phase=0.0, replay=1)
+    scene = Scene("turns", 2.5, runs=((Command(0.0, "direction", (1.0, 0.0, 0.2)),
+                                       Command(1.2, "direction", (-0.3, 1.0, 0.35))),))
+    rec = rollout_mm(model, load_swimmer("five_link"), ds, scene, tmp, projection=False)
+    controls = visited_mm_controls(scene, rec, model.control_layout)
+    recurrent = replay_phase(model, rec.states, controls)["recurrent"]
+    x, u, y = teacher_mm_windows(Teacher.load(TEACHER), model, expert, scene, rec, recurrent, ds.speed_range,
+                                 cfg.window, 30, grid=24, hydro="cfd")
+    starts = [31, 61]                                                     # a second of history, then every 30 steps
+    V, O, C = visited_layout(model), model.output, model.control_layout
+    assert x.shape == (2, cfg.window + 1, V.total) and u.shape[:2] == y.shape[:2] == (2, cfg.window + 1)
+    # row 0 is the controller's own step: its state, its phase, its past trajectory and the command in force
+    np.testing.assert_allclose(V.get(x[:, 0], "state"), rec.states[starts, 0], atol=1e-6)
+    np.testing.assert_allclose(V.get(x[:, 0], L.PHASE_SIN), model.recurrent.get(recurrent[starts, 0], L.PHASE_SIN), atol=1e-6)
+    np.testing.assert_allclose(u[:, 0], controls[starts, 0], atol=1e-5)
+    # later rows are the teacher's: each label's state is the next row's input, its future the teacher's path
+    np.testing.assert_allclose(O.get(y[:, 2:], "state"), V.get(x[:, 2:], "state"), atol=1e-6)
+    assert not np.allclose(V.get(x[:, 1:], "state"), rec.states[[s + 1 for s in starts], 0][:, None], atol=1e-3)
+    # row 1's future 1/6 s on: the teacher's next 5 steps, their root-frame step velocities integrated
+    fut = O.get(y[:, 2], M.OUT_TRAJECTORY).reshape(2, len(M.FUTURE_TIMES), 4)
+    S = model.state_layout
+    v, w = S.get(V.get(x[:, 2:7], "state"), L.ROOT_LINEAR_VELOCITY), S.get(V.get(x[:, 2:7], "state"), L.ROOT_ANGULAR_VELOCITY)[..., 0]
+    h = np.cumsum(w, 1) / 30.0 - 0.5 * w / 30.0                          # each step's mid-heading from row 1's
+    ahead = np.stack([np.cos(h) * v[..., 0] - np.sin(h) * v[..., 1], np.sin(h) * v[..., 0] + np.cos(h) * v[..., 1]], -1).sum(1) / 30.0
+    np.testing.assert_allclose(fut[:, 0, :2], ahead, atol=2e-3)
+    assert np.all(np.isfinite(y)) and np.all(np.isfinite(u))
+    with pytest.raises(ValueError):
+        future_samples(rec, future_times=(10.0,))                        # longer than the record
+
+
 def test_two_iterations_fine_tune_an_mm_controller_publish_mm_exports_and_the_runtime_runs(mm_run):
     tmp, _ = mm_run
     cfg = MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "clmm"), iterations=2, steps=3, runs=1,
-                             startups=1, seconds=6.0)
+                             startups=1, seconds=6.0, teacher_every_s=2.0)
     result = train(cfg, progress=False)
     rows = [json.loads(x) for x in (tmp / "clmm" / "iterations.jsonl").read_text().splitlines()]
     assert [r["iteration"] for r in rows] == [0, 1, 2] and rows[-1]["final"] and result["iterations"] == 2
+    assert rows[1]["teacher_windows"] > rows[0]["teacher_windows"] > 0 and rows[0]["teacher_loss"] > 0
     assert rows[1]["visited_frames"] > rows[0]["visited_frames"] > 0     # DAgger aggregates the iterations
     for r in rows:
         assert r["label_distance_p90"] >= r["label_distance_p50"] >= 0
@@ -141,7 +181,7 @@ def test_bad_settings_and_runs_name_their_option_or_file(mm_run, tiny):
     with pytest.raises(ValueError, match="--mirror"):
         train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), mirror=True), progress=False)
     with pytest.raises(ValueError, match="--teacher-every-s"):
-        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), teacher_every_s=1.0), progress=False)
+        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), teacher_every_s=-1.0), progress=False)
     with pytest.raises(ValueError, match="--half-life-s"):
         train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), half_life_s=-1.0), progress=False)
     with pytest.raises(ValueError, match="not a distil-mm run"):

@@ -26,7 +26,7 @@ def test_the_teacher_goes_on_from_recorded_states_and_its_goal_stays_put_in_the_
     x, u = ds.frames[DS.STATE], dataset_controls(ds)
     chain = ds.chains()[0]
     starts = chain[[10, 30]]
-    states, controls = teacher_windows(teacher, x[starts], u[starts], 12, grid=24, threads=1)
+    states, controls, poses = teacher_windows(teacher, x[starts], u[starts], 12, grid=24, threads=1)
     assert states.shape == (2, 13, x.shape[1]) and controls.shape == (2, 13, u.shape[1])
     np.testing.assert_allclose(states[:, 0], x[starts], atol=1e-6)
     assert np.all(np.isfinite(states))
@@ -37,6 +37,8 @@ def test_the_teacher_goes_on_from_recorded_states_and_its_goal_stays_put_in_the_
     # velocities integrate to is the start's goal
     w = BS.get(states, L.ROOT_ANGULAR_VELOCITY)[:, 1:, 0]
     heading = np.cumsum(w, axis=1) * ds.manifest["control_dt"]
+    np.testing.assert_allclose(poses[:, 1:, 2], heading, atol=1e-4)   # the poses are the start frame's
+    np.testing.assert_allclose(poses[:, 0], 0.0)
     local = CL.get(controls[:, 1:], L.TARGET_DIRECTION)
     c, s = np.cos(heading), np.sin(heading)
     world = np.stack([c * local[..., 0] - s * local[..., 1], s * local[..., 0] + c * local[..., 1]], -1)

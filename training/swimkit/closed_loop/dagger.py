@@ -224,13 +224,16 @@ class Visited:
         self.labels: List[np.ndarray] = []
         self.teacher_states: List[np.ndarray] = []
         self.teacher_controls: List[np.ndarray] = []
+        self.teacher_labels: List[np.ndarray] = []
 
-    def add_teacher(self, states: np.ndarray, controls: np.ndarray) -> None:
-        """Windows (N, W+1, S) and their controls (N, W+1, C) that start on the controller's own states."""
+    def add_teacher(self, states: np.ndarray, controls: np.ndarray, labels: Optional[np.ndarray] = None) -> None:
+        """Windows (N, W+1, S) and their controls (N, W+1, C) that start on the controller's own states;
+        ``labels`` (N, W+1, ...) as ``add``'s, or None: the windows are their own targets."""
         if states.shape[1] != self.window + 1:
             raise ValueError(f"teacher windows of {self.window + 1} frames, got {states.shape[1]}")
         self.teacher_states.append(states.astype(np.float32))
         self.teacher_controls.append(controls.astype(np.float32))
+        self.teacher_labels.append((states if labels is None else labels).astype(np.float32))
 
     @property
     def teacher_count(self) -> int:
@@ -252,6 +255,7 @@ class Visited:
         if self.teacher_states:
             self._ts = torch.as_tensor(np.concatenate(self.teacher_states))
             self._tu = torch.as_tensor(np.concatenate(self.teacher_controls))
+            self._ty = torch.as_tensor(np.concatenate(self.teacher_labels))
 
     def batch(self, rng: np.random.Generator, size: int):
         idx = torch.as_tensor(rng.choice(self._starts, size)[:, None] + np.arange(self.window + 1)[None])
@@ -259,11 +263,12 @@ class Visited:
 
     def teacher_batch(self, rng: np.random.Generator, size: int):
         idx = torch.as_tensor(rng.integers(0, len(self._ts), size))
-        return self._ts[idx], self._tu[idx]
+        return self._ts[idx], self._tu[idx], self._ty[idx]
 
     def to_dict(self) -> Dict[str, list]:
         return {"states": self.states, "controls": self.controls, "labels": self.labels,
-                "teacher_states": self.teacher_states, "teacher_controls": self.teacher_controls}
+                "teacher_states": self.teacher_states, "teacher_controls": self.teacher_controls,
+                "teacher_labels": self.teacher_labels}
 
     @staticmethod
     def from_dict(d: Dict[str, list], window: int) -> "Visited":
@@ -271,6 +276,7 @@ class Visited:
         v.states, v.controls, v.labels = list(d["states"]), list(d["controls"]), list(d["labels"])
         v.teacher_states = list(d.get("teacher_states", []))
         v.teacher_controls = list(d.get("teacher_controls", []))
+        v.teacher_labels = list(d.get("teacher_labels", v.teacher_states))
         return v
 
 
@@ -290,7 +296,7 @@ def teacher_set(teacher: Teacher, rec: Record, controls: np.ndarray, dd: DDConfi
     runs = [(m, t) for m in range(rec.members) for t in starts]
     s0 = np.stack([rec.states[t, m] for m, t in runs])
     u0 = np.stack([controls[t, m] for m, t in runs])
-    ts, tu = teacher_windows(teacher, s0, u0, dd.window - dd.warmup, grid=grid, hydro=hydro)
+    ts, tu, _ = teacher_windows(teacher, s0, u0, dd.window - dd.warmup, grid=grid, hydro=hydro)
     lead_s = np.stack([rec.states[t - dd.warmup:t, m] for m, t in runs])
     lead_u = np.stack([controls[t - dd.warmup:t, m] for m, t in runs])
     return np.concatenate([lead_s, ts], axis=1), np.concatenate([lead_u, tu], axis=1)
@@ -384,7 +390,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                     s, u = mirror.apply(rng, s, u)
                     vs, vu, vy = mirror.apply(rng, vs, vu, vy)
                 if teacher is not None:
-                    ts, tu = visited.teacher_batch(rng, n_vis)
+                    ts, tu, _ = visited.teacher_batch(rng, n_vis)
                     if mirror is not None:
                         ts, tu = mirror.apply(rng, ts, tu)
                 opt.zero_grad()

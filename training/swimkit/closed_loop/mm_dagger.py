@@ -38,6 +38,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, List, Optional
@@ -55,13 +56,15 @@ from swimkit.distil.run_folder import run_dataset
 from swimkit.distil.train_mm import MMConfig, MMData, load_mm, validation_errors, window_loss
 from swimkit.evaluate.body import Body
 from swimkit.evaluate.rollout import Record
-from swimkit.evaluate.scenes import Scene
+from swimkit.evaluate.scenes import Command, Scene
+from swimkit.gait.teacher import Teacher
 from swimkit.files import atomic_write_bytes
 from swimkit.simulate.swimmer_config import load_swimmer
 
 from .dagger import (ClosedLoopConfig, Visited, label_keep, match_weights, measure, replay_steps,
                      training_scene, visited_controls)
 from .labels import DatasetExpert, keep_for
+from .teacher_labels import teacher_windows
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
 
 POSE = DS.ROOT_POSE_LAYOUT
@@ -77,9 +80,6 @@ class MMClosedLoopConfig(ClosedLoopConfig):
         super().check()
         if self.mirror:
             raise ValueError("--mirror: a motion-matching controller's phase features have no reflection")
-        if self.teacher_every_s > 0:
-            raise ValueError("--teacher-every-s: the teacher's windows are direct distillation's (a motion-matching "
-                             "window needs phases and trajectories the teacher's short windows do not have)")
 
 
 def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:
@@ -121,19 +121,42 @@ def visited_mm_controls(scene: Scene, rec: Record, layout: L.Layout, past_times=
 
 
 @torch.no_grad()
-def replay_phase(model: M.MotionMatching, states: np.ndarray, controls: np.ndarray) -> Dict[str, np.ndarray]:
-    """The torch twin on the runtime's states (T+1, M, S) and controls (T+1, M, C), from the start phase:
-    ``recurrent`` (T+1, M, R), the phase the runtime fed the network at every step, and ``next_state``
-    (T, M, S), what the network predicted before the runtime's projection."""
+def replay_phase(model: M.MotionMatching, states: np.ndarray, controls: np.ndarray,
+                 start: Optional[np.ndarray] = None) -> Dict[str, np.ndarray]:
+    """The torch twin on the runtime's states (T+1, M, S) and controls (T+1, M, C), from the start phase
+    (or ``start``, (M, R)): ``recurrent`` (T+1, M, R), the phase the runtime fed the network at every
+    step, and ``next_state`` (T, M, S), what the network predicted before the runtime's projection."""
     model.eval()
     T, Mb = states.shape[0] - 1, states.shape[1]
-    r = torch.as_tensor(np.repeat(np.asarray(model.start_recurrent, np.float32)[None], Mb, 0))
+    r = torch.as_tensor(np.repeat(np.asarray(model.start_recurrent, np.float32)[None], Mb, 0) if start is None
+                        else np.asarray(start, np.float32))
     recurrent, nxt = [r.numpy()], []
     for t in range(T):
         s, r, _ = model(torch.as_tensor(states[t], dtype=torch.float32), torch.as_tensor(controls[t]), r)
         recurrent.append(r.numpy())
         nxt.append(s.numpy())
     return {"recurrent": np.stack(recurrent), "next_state": np.stack(nxt)}
+
+
+def future_samples(rec: Record, future_times=M.FUTURE_TIMES, rate_hz: float = CONTROL_RATE_HZ) -> np.ndarray:
+    """(T+1-reach, M, samples x 4) each step's true future trajectory (the root's position and world
+    velocity ``future_times`` on, in the step's root frame: ``mm.trajectory_features``' ``future``), for the
+    steps whose whole future lies in ``rec``."""
+    S = L.body_state_layout(rec.joints.shape[2])
+    heading = POSE.get(rec.root, "heading")[..., 0]
+    xy = np.concatenate([POSE.get(rec.root, "x"), POSE.get(rec.root, "y")], -1)
+    world_v = _rotate(heading, S.get(rec.states, L.ROOT_LINEAR_VELOCITY), into=False)
+    ahead = [int(round(f * rate_hz)) for f in future_times]
+    t = np.arange(rec.steps + 1 - max(ahead))
+    out = [L.TRAJECTORY_SAMPLE.pack({L.SAMPLE_POSITION: _rotate(heading[t], xy[t + k] - xy[t], into=True),
+                                     L.SAMPLE_VELOCITY: _rotate(heading[t], world_v[t + k], into=True)}) for k in ahead]
+    return np.stack(out, 2).reshape(len(t), rec.members, -1)
+
+
+def active_command(commands: tuple[Command, ...], time_s: float) -> Command:
+    """The direction command in force at ``time_s`` of a run."""
+    due = [c for c in commands if c.time_s <= time_s + 1e-9]
+    return max(due, key=lambda c: c.time_s)
 
 
 class PhaseExpert:
@@ -146,11 +169,12 @@ class PhaseExpert:
         self.features, self.frequency = data.features.numpy(), data.frequency.numpy()
         self.future = data.future.numpy()
 
-    def label(self, states: np.ndarray, controls: np.ndarray, recurrent: np.ndarray):
+    def label(self, states: np.ndarray, controls: np.ndarray, recurrent: np.ndarray, one_run: bool = True):
         """(labels (N, output), distances (N,), matches (N, k)) of N visited steps: ``states``, the dataset
-        ``controls`` of their command (``dagger.visited_controls``) and the phase ``recurrent`` they had."""
+        ``controls`` of their command (``dagger.visited_controls``) and the phase ``recurrent`` they had;
+        ``one_run``: the steps are one run's, in order (the expert may replay its matches on)."""
         R, F = self.model.recurrent, features_layout(self.model)
-        state, dist, i = self.expert.label(states, controls, self.keep, self.replay)
+        state, dist, i = self.expert.label(states, controls, self.keep, self.replay if one_run else 1)
         parts = {STATE: state, M.OUT_TRAJECTORY: self.future[i].mean(1)}
         for name, data in ((L.PHASE_SIN, F.get(self.features, L.PHASE_SIN)), (L.PHASE_COS, F.get(self.features, L.PHASE_COS)),
                            (L.PHASE_FREQUENCY, self.frequency)):
@@ -168,9 +192,9 @@ def visited_layout(model: M.MotionMatching) -> L.Layout:
     return L.Layout.of((STATE, model.state_layout.total)) + model.recurrent
 
 
-def visited_batch(model: M.MotionMatching, visited: Visited, rng: np.random.Generator, size: int):
-    """(inputs, targets) of ``size`` visited windows for ``train_mm.window_loss``."""
-    x, u, y = visited.batch(rng, size)
+def mm_batch(model: M.MotionMatching, x: torch.Tensor, u: torch.Tensor, y: torch.Tensor):
+    """(inputs, targets) for ``train_mm.window_loss`` of visited windows: rows ``x`` (``visited_layout``),
+    controls ``u`` and labels ``y`` (``Visited.batch``, ``Visited.teacher_batch``)."""
     V, O, Cl = visited_layout(model), model.output, model.control_layout
     phase = lambda lay, a: torch.cat([lay.get(a, L.PHASE_SIN), lay.get(a, L.PHASE_COS)], -1)  # noqa: E731
     inputs = {"state": V.get(x, STATE), "features": phase(V, x), "frequency": V.get(x, L.PHASE_FREQUENCY),
@@ -178,6 +202,55 @@ def visited_batch(model: M.MotionMatching, visited: Visited, rng: np.random.Gene
     targets = {"state": O.get(y, STATE), "features": phase(O, y), "frequency": O.get(y, L.PHASE_FREQUENCY),
                "future": O.get(y, M.OUT_TRAJECTORY)[:, 1:]}
     return inputs, targets
+
+
+def teacher_mm_windows(teacher: Teacher, model: M.MotionMatching, expert: "PhaseExpert", scene: Scene, rec: Record,
+                       recurrent: np.ndarray, speed_range, window: int, every: int, grid: int,
+                       hydro: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The teacher's windows of one iteration's rollouts as visited rows (inputs (N, W+1, ·), controls,
+    labels: ``Visited.add_teacher``'s): from every ``every``-th step of every run that has a second of
+    history, the teacher in the fluid (``teacher_labels.teacher_windows``) under the run's command at
+    that step, for the window and the second after it. The rows are those of a run that was the
+    controller's until the start and the teacher's after: the past trajectory reads the controller's
+    root before the start, the phase is the network's own run on from the phase it had at the start
+    (``replay_phase``), the labels are the teacher's next states and true future trajectories with the
+    phase ``PhaseExpert`` gives the teacher's states."""
+    lead = int(math.ceil(-min(M.PAST_TIMES) * CONTROL_RATE_HZ)) + 1
+    reach = int(round(max(M.FUTURE_TIMES) * CONTROL_RATE_HZ))
+    commands = visited_controls(scene, rec, speed_range)
+    pairs = [(m, t) for m in range(rec.members) for t in range(lead, rec.steps + 1, every)]
+    m_, t_ = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+    steps = window + reach
+    ts, _, poses = teacher_windows(teacher, rec.states[t_, m_], commands[t_, m_], steps, grid=grid, hydro=hydro)
+    start = rec.root[t_, m_]                                                         # (N, 3) world pose at the start
+    xy = start[:, None, :2] + _rotate(start[:, 2:3], poses[..., :2], into=False)
+    world = np.concatenate([xy, (start[:, 2:3] + poses[..., 2])[..., None]], -1)
+    back = t_[:, None] + np.arange(-lead, 0)[None]
+    root = np.concatenate([rec.root[back, m_[:, None]], world], 1).transpose(1, 0, 2)    # (lead+steps+1, N, 3)
+    states = np.concatenate([rec.states[back, m_[:, None]], ts], 1).transpose(1, 0, 2)
+    S = L.body_state_layout(rec.joints.shape[2])
+    T = root.shape[0]
+    joined = Record(rec.dt, root, np.zeros((T, len(pairs), 1, 3)), S.get(states, L.JOINT_ANGLES),
+                    S.get(states, L.JOINT_VELOCITIES), np.zeros((T, len(pairs)), bool), np.full(len(pairs), T - 1), states)
+    runs = tuple((active_command(scene.run_commands()[m], t * rec.dt),) for m, t in pairs)
+    joined_scene = Scene("teacher", (T - 1) * rec.dt, runs=tuple((Command(0.0, c[0].kind, c[0].args),) for c in runs))
+    controls = visited_mm_controls(joined_scene, joined, model.control_layout)
+    dd_controls = visited_controls(joined_scene, joined, speed_range)
+    rows = slice(lead, lead + window + 1)
+    phase = replay_phase(model, states[rows], controls[rows], start=recurrent[t_, m_])["recurrent"]
+    future = future_samples(joined)
+    V = visited_layout(model)
+    inputs, labels = [], []
+    for w in range(window):
+        r = lead + w
+        lab, _, _ = expert.label(states[r], dd_controls[r], phase[w], one_run=False)
+        lab = model.output.pack({**{n: model.output.get(lab, n) for n in model.output.names},
+                                 STATE: states[r + 1], M.OUT_TRAJECTORY: future[r]})
+        labels.append(lab)
+    labels = np.stack(labels, 1)                                                  # (N, W, out)
+    inputs = V.pack({STATE: states[rows].transpose(1, 0, 2),
+                     **{n: model.recurrent.get(phase, n).transpose(1, 0, 2) for n in model.recurrent.names}})
+    return inputs, controls[rows].transpose(1, 0, 2), np.concatenate([labels[:, :1], labels], 1)
 
 
 def rollout_mm(model: M.MotionMatching, spec: Any, ds: DS.Dataset, scene: Scene, folder: Path,
@@ -216,7 +289,10 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
     config = dataclasses.asdict(cfg)
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(mmc.window),
                         lambda d: Visited.from_dict(d, mmc.window),
-                        lambda c: {"root_match_weight": 1.0, "replay_s": 0.0, **c})  # older runs
+                        lambda c: {"root_match_weight": 1.0, "replay_s": 0.0, "teacher_every_s": 0.0,
+                                   "teacher_weight": 1.0, **c})  # older runs
+    teacher = Teacher.load(ds.manifest["settings"]["policy"]) if cfg.teacher_every_s > 0 else None
+    every = max(1, int(round(cfg.teacher_every_s * CONTROL_RATE_HZ)))
 
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
@@ -236,20 +312,35 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                 visited.add(inputs, controls[:, m], np.concatenate([labels[:1], labels]))
                 log.add(rec.states[:-1, m], dist, i)
             row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, *log.arrays())}
+            if teacher is not None and k < cfg.iterations:
+                t0 = time.perf_counter()
+                visited.add_teacher(*teacher_mm_windows(teacher, model, expert, scene, rec, recurrent, ds.speed_range,
+                                                        mmc.window, every, int(ds.manifest["settings"]["grid"]),
+                                                        str(ds.manifest["settings"]["hydro"])))
+                row.update({"teacher_windows": visited.teacher_count, "teacher_s": round(time.perf_counter() - t0, 1)})
             if run.final(k, cfg.iterations, row):
                 break
             model.train()
             losses = np.zeros(2)      # recorded, visited: summed over the steps
+            teach_loss = 0.0
             for _ in range(cfg.steps):
                 recorded = window_loss(model, data.batch(rng, mmc.batch), mmc.rollout_prob, gen)["total"]
-                inputs, targets = visited_batch(model, visited, rng, mmc.batch)
+                inputs, targets = mm_batch(model, *visited.batch(rng, mmc.batch))
                 own = window_loss(model, inputs, 0.0, None, targets=targets)["total"]
+                loss = recorded + cfg.visited_weight * own
+                if teacher is not None:
+                    inputs, targets = mm_batch(model, *visited.teacher_batch(rng, mmc.batch))
+                    theirs = window_loss(model, inputs, 0.0, None, targets=targets)["total"]
+                    loss = loss + cfg.teacher_weight * theirs
+                    teach_loss += float(theirs.detach())
                 opt.zero_grad()
-                (recorded + cfg.visited_weight * own).backward()
+                loss.backward()
                 torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
                 opt.step()
                 losses += (float(recorded.detach()), float(own.detach()))
                 bar.update(1)
+            if teacher is not None:
+                row["teacher_loss"] = round(teach_loss / cfg.steps, 5)
             run.end_iteration(k, row, tuple(losses), cfg.steps, validation_errors(model, data), bar, model, opt,
                               rng, gen)
     model.eval()

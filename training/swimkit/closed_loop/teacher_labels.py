@@ -34,10 +34,11 @@ from swimkit.gait.teacher import Teacher, TeacherError
 
 def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, steps: int, grid: int = 80,
                     threads: int = 2, hydro: str = "cfd", last_actions: Optional[np.ndarray] = None,
-                    clock: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """(states (N, steps + 1, S), controls (N, steps + 1, C)): the teacher's states from each start state
-    ``starts`` (N, S) under the control ``controls`` (N, C), its goal held fixed in the world (module
-    docstring), and that control as each state's root frame sees it; row 0 is the start as given.
+                    clock: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(states (N, steps + 1, S), controls (N, steps + 1, C), poses (N, steps + 1, 3)): the teacher's
+    states from each start state ``starts`` (N, S) under the control ``controls`` (N, C), its goal held
+    fixed in the world (module docstring), that control as each state's root frame sees it, and the
+    root's x, y, heading in the start's frame; row 0 is the start as given.
     ``last_actions`` (N, joints) replaces the joints' angles as the last action; ``clock=False`` leaves the
     gait clock at 0 (both for measurements of the set-up)."""
     starts = np.asarray(starts, np.float64)
@@ -78,6 +79,7 @@ def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, 
     out = np.zeros((n, steps + 1, BS.total))
     out[:, 0] = starts
     ctrl = np.repeat(np.asarray(controls, np.float64)[:, None], steps + 1, axis=1)
+    poses = np.zeros((n, steps + 1, 3))
     prev = np.zeros((n, 3))
 
     def pose() -> np.ndarray:
@@ -97,13 +99,14 @@ def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, 
         BS.set(state, L.ROOT_LINEAR_VELOCITY, v[:, :2])
         BS.set(state, L.ROOT_ANGULAR_VELOCITY, v[:, 2:])
         out[:, t + 1] = state
+        poses[:, t + 1] = now
         c, s = np.cos(now[:, 2]), np.sin(now[:, 2])
         cl.set(ctrl[:, t + 1], L.TARGET_DIRECTION, np.stack([c * goals[:, 0] + s * goals[:, 1],
                                                              -s * goals[:, 0] + c * goals[:, 1]], axis=1))
         return False
 
     teacher.drive(task, easing, steps=steps, on_action=on_action, on_step=on_step)
-    return out, ctrl
+    return out, ctrl, poses
 
 
 def set_clock_to_beat(task, rate: Optional[np.ndarray] = None) -> None:
