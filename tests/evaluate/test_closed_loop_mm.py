@@ -41,6 +41,15 @@ def mm_run(tiny):
     return tmp, cfg
 
 
+def snapping_expert(tmp, cfg):
+    """The tiny dataset, the MM run's model, its training data and an expert of one match that snaps."""
+    ds = DS.load_dataset(tmp / "ds")
+    model = load_mm(tmp / "mm")
+    data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
+    return ds, model, data, PhaseExpert(DatasetExpert(ds, neighbours=1, eligible=data.ok), data, model,
+                                        keep=np.zeros(13), keep_phase=0.0, replay=1)
+
+
 def test_the_rebuilt_control_and_phase_are_what_the_runtime_fed_the_network(mm_run):
     tmp, cfg = mm_run
     ds = DS.load_dataset(tmp / "ds")
@@ -73,11 +82,7 @@ def test_the_rebuilt_control_and_phase_are_what_the_runtime_fed_the_network(mm_r
 
 def test_a_recorded_frame_is_labelled_with_its_successors_phase_and_its_future(mm_run):
     tmp, cfg = mm_run
-    ds = DS.load_dataset(tmp / "ds")
-    model = load_mm(tmp / "mm")
-    data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
-    expert = PhaseExpert(DatasetExpert(ds, neighbours=1, eligible=data.ok), data, model, keep=np.zeros(13),
-                         keep_phase=0.0, replay=1)
+    ds, model, data, expert = snapping_expert(tmp, cfg)
     i = np.nonzero(data.ok)[0][:5]
     x, u = ds.frames[DS.STATE][i].astype(np.float64), dataset_controls(ds)[i].astype(np.float64)
     recurrent = M.recurrent_value(model.recurrent, data.features[i].numpy(), data.frequency[i].numpy())
@@ -105,11 +110,7 @@ def test_a_recorded_frame_is_labelled_with_its_successors_phase_and_its_future(m
 
 def test_the_teachers_windows_join_the_controllers_run_and_are_labelled_by_the_teacher(mm_run):
     tmp, cfg = mm_run
-    ds = DS.load_dataset(tmp / "ds")
-    model = load_mm(tmp / "mm")
-    data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
-    expert = PhaseExpert(DatasetExpert(ds, neighbours=1, eligible=data.ok), data, model, keep=np.zeros(13),
-                         keep_phase=0.0, replay=1)
+    ds, model, data, expert = snapping_expert(tmp, cfg)
     scene = Scene("turns", 2.5, runs=((Command(0.0, "direction", (1.0, 0.0, 0.2)),
                                        Command(1.2, "direction", (-0.3, 1.0, 0.35))),))
     rec = rollout_mm(model, load_swimmer("five_link"), ds, scene, tmp, projection=False)
