@@ -21,7 +21,12 @@ labelled by ``labels.DatasetExpert`` and added to the windows of every earlier i
 aggregation). Then ``steps`` optimiser steps (with ``mirror``, half of every batch reflected): each a batch of recorded windows (scheduled sampling at
 the base run's final probability, as ``distil-dd`` ends) and a batch of visited windows (the visited
 states in, the labels as targets, loss weighted by ``visited_weight``), through the same
-``rollout_loss``. After the last iteration the final model is rolled out once more and measured.
+``rollout_loss``. With ``teacher_every_s`` > 0 the teacher in the fluid labels too (item 1b,
+``teacher_labels``): every that many seconds of every run, a window of the controller's last ``warmup``
+states followed by the teacher's next ``window - warmup`` states from the visited state under the run's
+command (``teacher_set``); those windows aggregate as the visited ones do, and every optimiser step adds a
+batch of them (their own targets, weighted by ``teacher_weight``). After the last iteration the final
+model is rolled out once more and measured.
 """
 from __future__ import annotations
 

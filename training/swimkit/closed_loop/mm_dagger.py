@@ -30,8 +30,10 @@ and joins the windows of every earlier iteration. Then ``steps`` optimiser steps
 recorded windows through ``train_mm.window_loss`` (scheduled sampling at the base run's final
 probability, as ``distil-mm`` ends) plus a batch of visited windows (the visited states and phases in,
 the labels as targets, weighted by ``visited_weight``). The left-right mirror of closed-loop-dd is off:
-the periodic autoencoder's channels have no known reflection. After the last iteration the final model
-is rolled out once more and measured.
+the periodic autoencoder's channels have no known reflection. With ``teacher_every_s`` > 0 every
+optimiser step also takes a batch of the teacher's windows (``teacher_mm_windows``: a second of the
+controller's run, then the teacher in the fluid from its state; weighted by ``teacher_weight``). After the
+last iteration the final model is rolled out once more and measured.
 """
 from __future__ import annotations
 
