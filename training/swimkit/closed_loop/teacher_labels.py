@@ -34,13 +34,17 @@ from swimkit.gait.teacher import Teacher, TeacherError
 
 def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, steps: int, grid: int = 80,
                     threads: int = 2, hydro: str = "cfd", last_actions: Optional[np.ndarray] = None,
-                    clock: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                    clock: bool = True, warm: Optional[tuple[np.ndarray, np.ndarray, int]] = None
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(states (N, steps + 1, S), controls (N, steps + 1, C), poses (N, steps + 1, 3)): the teacher's
     states from each start state ``starts`` (N, S) under the control ``controls`` (N, C), its goal held
     fixed in the world (module docstring), that control as each state's root frame sees it, and the
     root's x, y, heading in the start's frame; row 0 is the start as given.
-    ``last_actions`` (N, joints) replaces the joints' angles as the last action; ``clock=False`` leaves the
-    gait clock at 0 (both for measurements of the set-up)."""
+    ``warm`` = (states (N, S), controls (N, C), k): the fluid is warmed up first by the teacher swimming
+    k steps from those states (the run's k steps before the start); the body is then put in the start
+    state where it is, in the wake it made, with its own last action. ``last_actions`` (N, joints)
+    replaces the joints' angles as the last action, ``clock=False`` leaves the gait clock at 0 (both for
+    measurements of the set-up)."""
     starts = np.asarray(starts, np.float64)
     n = len(starts)
     if n == 0:
@@ -51,28 +55,22 @@ def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, 
     if task.generator is not None:
         raise TeacherError(f"{teacher.source}: a stroke-generator teacher's generator phases are not in the "
                            "body state; it cannot be restarted from a visited state")
-    spec = task.spec
-    BS, O, V = L.body_state_layout(spec), task.obs_layout, task.v_layout
+    BS, O = L.body_state_layout(task.spec), task.obs_layout
     if starts.shape[1] != BS.total:
-        raise ValueError(f"teacher_windows: start states of {BS.total} numbers for {spec.name}, got {starts.shape[1]}")
+        raise ValueError(f"teacher_windows: start states of {BS.total} numbers for {task.spec.name}, got {starts.shape[1]}")
     cl = control_layout(teacher.speed_range is not None)
-    goals = cl.get(np.asarray(controls, np.float64), L.TARGET_DIRECTION)
-    goals = goals / np.maximum(np.linalg.norm(goals, axis=1, keepdims=True), 1e-12)
     easing = teacher.make_easing(n)
-    for i, s in enumerate(starts):
-        vel = np.zeros(V.total)
-        V.set(vel, L.ROOT_LINEAR_VELOCITY, BS.get(s, L.ROOT_LINEAR_VELOCITY))
-        V.set(vel, L.ROOT_ANGULAR_VELOCITY, BS.get(s, L.ROOT_ANGULAR_VELOCITY))
-        V.set(vel, L.JOINT_VELOCITIES, BS.get(s, L.JOINT_VELOCITIES))
-        angles = np.clip(BS.get(s, L.JOINT_ANGLES), task.lower, task.upper)
-        speed = {}
-        if teacher.speed_range is not None:
-            speed = {"desired_speed": teacher_speed(teacher, float(cl.get(controls[i], L.DESIRED_SPEED)[0]))}
-        task.reset_one(i, {"heading": 0.0, "joint_angles": angles, "velocity": vel,
-                           "target_direction": tuple(goals[i]), "reset_fluid": True, **speed})
-        if last_actions is not None:
-            task.last_action[i] = last_actions[i]
-        easing.reset(i, goals[i], 0.0)
+    zero = np.zeros((n, 3))
+    if warm is not None:
+        w_states, w_controls, k = warm
+        place(task, easing, teacher, np.asarray(w_states, np.float64), np.asarray(w_controls, np.float64), zero, cl,
+              clear_fluid=True)
+        if clock:
+            set_clock_to_beat(task)
+        teacher.drive(task, easing, steps=int(k))
+    origin = pose_of(task) if warm is not None else zero
+    goals = place(task, easing, teacher, starts, np.asarray(controls, np.float64), origin, cl, clear_fluid=warm is None,
+                  last_actions=last_actions if last_actions is not None else (task.last_action.copy() if warm is not None else None))
     if clock:
         set_clock_to_beat(task)
     dt = task.control_dt
@@ -80,33 +78,72 @@ def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, 
     out[:, 0] = starts
     ctrl = np.repeat(np.asarray(controls, np.float64)[:, None], steps + 1, axis=1)
     poses = np.zeros((n, steps + 1, 3))
-    prev = np.zeros((n, 3))
-
-    def pose() -> np.ndarray:
-        return np.concatenate([task.q_layout.get(task.q, L.ROOT_POSITION), task.heading()[:, None]], axis=1)
+    prev = origin
 
     def on_action(t: int, obs: np.ndarray, action: np.ndarray) -> np.ndarray:
         nonlocal prev
-        prev = pose()
+        prev = pose_of(task)
         return action
 
     def on_step(t: int, result: tuple) -> bool:
         if np.any(result[2]):
             raise RuntimeError(f"{teacher.source}: the simulation diverged {t + 1} steps from a visited state")
-        now = pose()
+        now = pose_of(task)
         state = BS.pack({name: O.get(task.observe(), name) for name in BS.names})
         v = DS.root_step_velocity(prev, now, dt)
         BS.set(state, L.ROOT_LINEAR_VELOCITY, v[:, :2])
         BS.set(state, L.ROOT_ANGULAR_VELOCITY, v[:, 2:])
         out[:, t + 1] = state
-        poses[:, t + 1] = now
-        c, s = np.cos(now[:, 2]), np.sin(now[:, 2])
-        cl.set(ctrl[:, t + 1], L.TARGET_DIRECTION, np.stack([c * goals[:, 0] + s * goals[:, 1],
-                                                             -s * goals[:, 0] + c * goals[:, 1]], axis=1))
+        poses[:, t + 1] = in_frame(origin, now)
+        cl.set(ctrl[:, t + 1], L.TARGET_DIRECTION, rotate(-now[:, 2], goals))
         return False
 
     teacher.drive(task, easing, steps=steps, on_action=on_action, on_step=on_step)
     return out, ctrl, poses
+
+
+def rotate(angle: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """2-vectors ``v`` (N, 2) turned by ``angle`` (N,)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack([c * v[:, 0] - s * v[:, 1], s * v[:, 0] + c * v[:, 1]], axis=1)
+
+
+def pose_of(task) -> np.ndarray:
+    """(N, 3) every simulation's root x, y, heading."""
+    return np.concatenate([task.q_layout.get(task.q, L.ROOT_POSITION), task.heading()[:, None]], axis=1)
+
+
+def in_frame(origin: np.ndarray, pose: np.ndarray) -> np.ndarray:
+    """Poses (N, 3) in the frames of the poses ``origin`` (N, 3)."""
+    return np.concatenate([rotate(-origin[:, 2], pose[:, :2] - origin[:, :2]),
+                           np.angle(np.exp(1j * (pose[:, 2] - origin[:, 2])))[:, None]], axis=1)
+
+
+def place(task, easing, teacher: Teacher, states: np.ndarray, controls: np.ndarray, poses: np.ndarray, cl: L.Layout,
+          clear_fluid: bool, last_actions: Optional[np.ndarray] = None) -> np.ndarray:
+    """Put every simulation's body in the body state ``states`` (N, S) at ``poses`` (N, 3) and ask it the
+    control ``controls`` (N, C, root frame) with its goal eased in; the fluid cleared or kept; the last
+    action ``last_actions`` or the joints' angles. Returns the goals in the world (N, 2)."""
+    BS, Q, V = L.body_state_layout(task.spec), task.q_layout, task.v_layout
+    local = cl.get(controls, L.TARGET_DIRECTION)
+    goals = rotate(poses[:, 2], local / np.maximum(np.linalg.norm(local, axis=1, keepdims=True), 1e-12))
+    span = np.maximum(task.upper - task.lower, 1e-12)
+    for i, s in enumerate(states):
+        q, v = np.zeros(Q.total), np.zeros(V.total)
+        angles = np.clip(BS.get(s, L.JOINT_ANGLES), task.lower, task.upper)
+        Q.set(q, L.ROOT_POSITION, poses[i, :2])
+        Q.set(q, L.ROOT_ROTATION, (np.cos(poses[i, 2]), np.sin(poses[i, 2])))
+        Q.set(q, L.JOINT_ANGLES, angles)
+        for name in (L.ROOT_LINEAR_VELOCITY, L.ROOT_ANGULAR_VELOCITY, L.JOINT_VELOCITIES):
+            V.set(v, name, BS.get(s, name))
+        last = (angles - task.lower) / span if last_actions is None else last_actions[i]
+        speed = {}
+        if teacher.speed_range is not None:
+            speed = {"desired_speed": teacher_speed(teacher, float(cl.get(controls[i], L.DESIRED_SPEED)[0]))}
+        task.reset_one(i, {"body_state": {"q": q, "v": v, "last_action": np.asarray(last, float)},
+                           "target_direction": tuple(goals[i]), "reset_fluid": clear_fluid, **speed})
+        easing.reset(i, goals[i], float(poses[i, 2]))
+    return goals
 
 
 def set_clock_to_beat(task, rate: Optional[np.ndarray] = None) -> None:
