@@ -1,7 +1,8 @@
 """How closely the teacher restarted from a recorded state (``closed_loop.teacher_labels``: the fluid at
 rest, the last action the joints' angles, the clock at the last joint's beat) follows what it recorded
-from there, the fidelity of closed-loop training's teacher labels; and with the fluid warmed up first by
-the teacher swimming from the frame 1 or 2 s before (``teacher_windows``' ``warm``).
+from there, the fidelity of closed-loop training's teacher labels. (A fluid warmed up first by the
+teacher swimming from the frame 1 or 2 s before, the body then put in the frame's state, followed it less
+closely: commit b0e0340, docs/results/2026-12-21-teacher-labels.md.)
 
 Takes a dataset; starts the teacher from 16 recorded frames (seeded, each with ``--steps`` more frames of
 its episode, at least 2 s in) and prints one JSON line per set-up: per state entry, the RMS difference
@@ -47,9 +48,7 @@ def main() -> None:
     at = [k for k in (1, 5, 10, 20, a.steps) if k <= a.steps]
     for name, kw in (("as closed-loop training starts it", {}),
                      ("the recorded last action", {"last_actions": ds.frames[DS.ACTION][starts - 1]}),
-                     ("the clock at 0", {"clock": False}),
-                     ("the fluid warmed 1 s", {"warm": (S[starts - 30], u[starts - 30], 30)}),
-                     ("the fluid warmed 2 s", {"warm": (S[starts - 60], u[starts - 60], 60)})):
+                     ("the clock at 0", {"clock": False})):
         w, _, _ = teacher_windows(teacher, S[starts], u[starts], a.steps, grid=grid, hydro=hydro, **kw)
         row = {"setup": name, "after_steps": at}
         for entry in ENTRIES:

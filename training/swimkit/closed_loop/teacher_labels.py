@@ -34,17 +34,13 @@ from swimkit.gait.teacher import Teacher, TeacherError
 
 def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, steps: int, grid: int = 80,
                     threads: int = 2, hydro: str = "cfd", last_actions: Optional[np.ndarray] = None,
-                    clock: bool = True, warm: Optional[tuple[np.ndarray, np.ndarray, int]] = None
-                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                    clock: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(states (N, steps + 1, S), controls (N, steps + 1, C), poses (N, steps + 1, 3)): the teacher's
     states from each start state ``starts`` (N, S) under the control ``controls`` (N, C), its goal held
     fixed in the world (module docstring), that control as each state's root frame sees it, and the
     root's x, y, heading in the start's frame; row 0 is the start as given.
-    ``warm`` = (states (N, S), controls (N, C), k): the fluid is warmed up first by the teacher swimming
-    k steps from those states (the run's k steps before the start); the body is then put in the start
-    state where it is, in the wake it made, with its own last action. ``last_actions`` (N, joints)
-    replaces the joints' angles as the last action, ``clock=False`` leaves the gait clock at 0 (both for
-    measurements of the set-up)."""
+    ``last_actions`` (N, joints) replaces the joints' angles as the last action, ``clock=False`` leaves
+    the gait clock at 0 (both for measurements of the set-up: ``studies/distil/teacher_restart.py``)."""
     starts = np.asarray(starts, np.float64)
     n = len(starts)
     if n == 0:
@@ -60,17 +56,8 @@ def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, 
         raise ValueError(f"teacher_windows: start states of {BS.total} numbers for {task.spec.name}, got {starts.shape[1]}")
     cl = control_layout(teacher.speed_range is not None)
     easing = teacher.make_easing(n)
-    zero = np.zeros((n, 3))
-    if warm is not None:
-        w_states, w_controls, k = warm
-        place(task, easing, teacher, np.asarray(w_states, np.float64), np.asarray(w_controls, np.float64), zero, cl,
-              clear_fluid=True)
-        if clock:
-            set_clock_to_beat(task)
-        teacher.drive(task, easing, steps=int(k))
-    origin = pose_of(task) if warm is not None else zero
-    goals = place(task, easing, teacher, starts, np.asarray(controls, np.float64), origin, cl, clear_fluid=warm is None,
-                  last_actions=last_actions if last_actions is not None else (task.last_action.copy() if warm is not None else None))
+    origin = np.zeros((n, 3))
+    goals = place(task, easing, teacher, starts, np.asarray(controls, np.float64), origin, cl, last_actions)
     if clock:
         set_clock_to_beat(task)
     dt = task.control_dt
@@ -120,10 +107,10 @@ def in_frame(origin: np.ndarray, pose: np.ndarray) -> np.ndarray:
 
 
 def place(task, easing, teacher: Teacher, states: np.ndarray, controls: np.ndarray, poses: np.ndarray, cl: L.Layout,
-          clear_fluid: bool, last_actions: Optional[np.ndarray] = None) -> np.ndarray:
-    """Put every simulation's body in the body state ``states`` (N, S) at ``poses`` (N, 3) and ask it the
-    control ``controls`` (N, C, root frame) with its goal eased in; the fluid cleared or kept; the last
-    action ``last_actions`` or the joints' angles. Returns the goals in the world (N, 2)."""
+          last_actions: Optional[np.ndarray] = None) -> np.ndarray:
+    """Put every simulation's body in the body state ``states`` (N, S) at ``poses`` (N, 3), the fluid at
+    rest, and ask it the control ``controls`` (N, C, root frame) with its goal eased in; the last action
+    ``last_actions`` or the joints' angles. Returns the goals in the world (N, 2)."""
     BS, Q, V = L.body_state_layout(task.spec), task.q_layout, task.v_layout
     local = cl.get(controls, L.TARGET_DIRECTION)
     goals = rotate(poses[:, 2], local / np.maximum(np.linalg.norm(local, axis=1, keepdims=True), 1e-12))
@@ -141,7 +128,7 @@ def place(task, easing, teacher: Teacher, states: np.ndarray, controls: np.ndarr
         if teacher.speed_range is not None:
             speed = {"desired_speed": teacher_speed(teacher, float(cl.get(controls[i], L.DESIRED_SPEED)[0]))}
         task.reset_one(i, {"body_state": {"q": q, "v": v, "last_action": np.asarray(last, float)},
-                           "target_direction": tuple(goals[i]), "reset_fluid": clear_fluid, **speed})
+                           "target_direction": tuple(goals[i]), "reset_fluid": True, **speed})
         easing.reset(i, goals[i], float(poses[i, 2]))
     return goals
 
