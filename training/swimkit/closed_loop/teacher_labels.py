@@ -56,8 +56,7 @@ def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, 
         raise ValueError(f"teacher_windows: start states of {BS.total} numbers for {task.spec.name}, got {starts.shape[1]}")
     cl = control_layout(teacher.speed_range is not None)
     easing = teacher.make_easing(n)
-    origin = np.zeros((n, 3))
-    goals = place(task, easing, teacher, starts, np.asarray(controls, np.float64), origin, cl, last_actions)
+    goals = place(task, easing, teacher, starts, np.asarray(controls, np.float64), cl, last_actions)
     if clock:
         set_clock_to_beat(task)
     dt = task.control_dt
@@ -65,7 +64,7 @@ def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, 
     out[:, 0] = starts
     ctrl = np.repeat(np.asarray(controls, np.float64)[:, None], steps + 1, axis=1)
     poses = np.zeros((n, steps + 1, 3))
-    prev = origin
+    prev = np.zeros((n, 3))
 
     def on_action(t: int, obs: np.ndarray, action: np.ndarray) -> np.ndarray:
         nonlocal prev
@@ -81,7 +80,7 @@ def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, 
         BS.set(state, L.ROOT_LINEAR_VELOCITY, v[:, :2])
         BS.set(state, L.ROOT_ANGULAR_VELOCITY, v[:, 2:])
         out[:, t + 1] = state
-        poses[:, t + 1] = in_frame(origin, now)
+        poses[:, t + 1] = now
         cl.set(ctrl[:, t + 1], L.TARGET_DIRECTION, rotate(-now[:, 2], goals))
         return False
 
@@ -100,26 +99,19 @@ def pose_of(task) -> np.ndarray:
     return np.concatenate([task.q_layout.get(task.q, L.ROOT_POSITION), task.heading()[:, None]], axis=1)
 
 
-def in_frame(origin: np.ndarray, pose: np.ndarray) -> np.ndarray:
-    """Poses (N, 3) in the frames of the poses ``origin`` (N, 3)."""
-    return np.concatenate([rotate(-origin[:, 2], pose[:, :2] - origin[:, :2]),
-                           np.angle(np.exp(1j * (pose[:, 2] - origin[:, 2])))[:, None]], axis=1)
-
-
-def place(task, easing, teacher: Teacher, states: np.ndarray, controls: np.ndarray, poses: np.ndarray, cl: L.Layout,
+def place(task, easing, teacher: Teacher, states: np.ndarray, controls: np.ndarray, cl: L.Layout,
           last_actions: Optional[np.ndarray] = None) -> np.ndarray:
-    """Put every simulation's body in the body state ``states`` (N, S) at ``poses`` (N, 3), the fluid at
-    rest, and ask it the control ``controls`` (N, C, root frame) with its goal eased in; the last action
-    ``last_actions`` or the joints' angles. Returns the goals in the world (N, 2)."""
+    """Put every simulation's body in the body state ``states`` (N, S) at the origin, heading 0, the fluid
+    at rest, and ask it the control ``controls`` (N, C, root frame = world now) with its goal eased in;
+    the last action ``last_actions`` or the joints' angles. Returns the goals (N, 2)."""
     BS, Q, V = L.body_state_layout(task.spec), task.q_layout, task.v_layout
     local = cl.get(controls, L.TARGET_DIRECTION)
-    goals = rotate(poses[:, 2], local / np.maximum(np.linalg.norm(local, axis=1, keepdims=True), 1e-12))
+    goals = local / np.maximum(np.linalg.norm(local, axis=1, keepdims=True), 1e-12)
     span = np.maximum(task.upper - task.lower, 1e-12)
     for i, s in enumerate(states):
         q, v = np.zeros(Q.total), np.zeros(V.total)
         angles = np.clip(BS.get(s, L.JOINT_ANGLES), task.lower, task.upper)
-        Q.set(q, L.ROOT_POSITION, poses[i, :2])
-        Q.set(q, L.ROOT_ROTATION, (np.cos(poses[i, 2]), np.sin(poses[i, 2])))
+        Q.set(q, L.ROOT_ROTATION, (1.0, 0.0))
         Q.set(q, L.JOINT_ANGLES, angles)
         for name in (L.ROOT_LINEAR_VELOCITY, L.ROOT_ANGULAR_VELOCITY, L.JOINT_VELOCITIES):
             V.set(v, name, BS.get(s, name))
@@ -129,19 +121,18 @@ def place(task, easing, teacher: Teacher, states: np.ndarray, controls: np.ndarr
             speed = {"desired_speed": teacher_speed(teacher, float(cl.get(controls[i], L.DESIRED_SPEED)[0]))}
         task.reset_one(i, {"body_state": {"q": q, "v": v, "last_action": np.asarray(last, float)},
                            "target_direction": tuple(goals[i]), "reset_fluid": True, **speed})
-        easing.reset(i, goals[i], float(poses[i, 2]))
+        easing.reset(i, goals[i], 0.0)
     return goals
 
 
-def set_clock_to_beat(task, rate: Optional[np.ndarray] = None) -> None:
+def set_clock_to_beat(task) -> None:
     """Put every simulation's gait clock (``task.task.clock_hz`` > 0) at the phase of its last joint's
     oscillation (``SwimTask.beat_locking``'s: the angle from mid-range and the rate over the clock's rate
     as the oscillator's two coordinates); a policy without a clock is left as it is."""
     if not task.task.clock_hz > 0:
         return
-    w = task.clock_rate() if rate is None else rate
     x = task.joint_angles()[:, -1] - 0.5 * (task.lower[-1] + task.upper[-1])
-    y = task.v_layout.get(task.v, L.JOINT_VELOCITIES)[:, -1] / w
+    y = task.v_layout.get(task.v, L.JOINT_VELOCITIES)[:, -1] / task.clock_rate()
     phase = np.mod(np.arctan2(x, y), 2.0 * np.pi)
     if task.speed_control:
         task.clock_phase[:] = phase
