@@ -242,7 +242,7 @@ def teacher_mm_windows(teacher: Teacher, model: M.MotionMatching, expert: "Phase
     phase = replay_phase(model, states[rows], controls[rows], start=recurrent[t_, m_])["recurrent"]
     future = future_samples(joined)
     V = visited_layout(model)
-    inputs, labels = [], []
+    labels = []
     for w in range(window):
         r = lead + w
         lab, _, _ = expert.label(states[r], dd_controls[r], phase[w], one_run=False)
