@@ -34,7 +34,7 @@ static inline float bench_body_length(swk_controller* c) {
 }
 
 // Swimmers on a grid heading for a far goal along a looping path past two circles and between two
-// walls: as one school (members keeping their offset from the path, up to half the grid's extent), or
+// walls: as one school (members keeping their offset from the path, up to half the grid's width and 1 m), or
 // (solo) each on its own with its own obstacle avoidance. body: body-aware
 // steering (swk_body_steering, the default) or 0 for root points. spaced: rows 1.5 body lengths apart
 // along the heading and 0.7 across, so no two bodies start through each other; otherwise the packed
@@ -42,7 +42,11 @@ static inline float bench_body_length(swk_controller* c) {
 static inline swk_world* bench_world(swk_controller* c, int n, int solo, int body = 1, int spaced = 0) {
   swk_world* w = NULL;
   bench_check(swk_world_create(&w), "world");
+  // At the controller's own pace, as a game's school swims (the Unity package's default): near the top of
+  // its speed range (the params' default 0.5 m/s for five_link) a learned body curls up.
   swk_school_params p = swk_school_params_default();
+  swk_controller_info info;
+  if (swk_controller_get_info(c, &info) == SWK_OK && info.nominal_speed > 0.f) p.speed = info.nominal_speed;
   swk_body_steering bs = swk_body_steering_default();
   bs.enabled = body;
   swk_id school = 0, ob = 0;
@@ -52,8 +56,10 @@ static inline swk_world* bench_world(swk_controller* c, int n, int solo, int bod
   while (side * side < n) side++;
   const float L = bench_body_length(c);
   const float sx = spaced ? 1.5f * L : 0.45f, sy = spaced ? 0.7f * L : 0.45f;
-  const float extent = side * (sx > sy ? sx : sy);
-  const float path[] = {extent + 12.f, extent * 0.5f, -8.f, extent * 0.5f};
+  // The grid's extent along the heading and across it: the path runs through its middle, the circles
+  // stand before its front and the walls run along its sides, 3 m clear.
+  const float ex = side * sx, ey = side * sy;
+  const float path[] = {ex + 12.f, ey * 0.5f, -8.f, ey * 0.5f};
   for (int i = 0; i < n; i++) {
     swk_swimmer_desc d = {{(float)(i % side) * sx, (float)(i / side) * sy, 0.f}, NULL, 0, NULL, 0};
     swk_id id = 0;
@@ -62,15 +68,16 @@ static inline swk_world* bench_world(swk_controller* c, int n, int solo, int bod
     else bench_check(swk_swimmer_set_path(w, id, path, 2, 0.5f, 1, 0.3f), "path");
     bench_check(swk_swimmer_set_body_steering(w, id, &bs), "body steering");
   }
-  bench_check(swk_world_add_circle(w, extent + 3.f, extent * 0.3f, 1.5f, &ob), "circle");
-  bench_check(swk_world_add_circle(w, extent + 6.f, extent * 0.7f, 1.5f, &ob), "circle");
+  bench_check(swk_world_add_circle(w, ex + 3.f, ey * 0.3f, 1.5f, &ob), "circle");
+  bench_check(swk_world_add_circle(w, ex + 6.f, ey * 0.7f, 1.5f, &ob), "circle");
   bench_check(swk_world_add_half_plane(w, 0.f, 1.f, -3.f, &ob), "plane");
-  bench_check(swk_world_add_half_plane(w, 0.f, -1.f, -(extent + 3.f), &ob), "plane");
+  bench_check(swk_world_add_half_plane(w, 0.f, -1.f, -(ey + 3.f), &ob), "plane");
   bench_check(swk_school_set_path(w, school, path, 2, 1), "path");
   // The school swims abreast as wide as it starts (the default lane, neighbor_radius, would fold a school
-  // tens of metres wide into a file along the path, every member turning and closing all the way).
+  // tens of metres wide into a file along the path, every member turning and closing all the way); its
+  // outer rows 1 m inside the lane's edge, which would otherwise hold them to their start.
   swk_path_following f = swk_path_following_default();
-  f.lane = 0.5f * extent;
+  f.lane = 0.5f * ey + 1.f;
   bench_check(swk_school_set_path_following(w, school, &f), "path following");
   return w;
 }

@@ -46,16 +46,27 @@ static std::vector<double> steps_interleaved(const std::vector<swk_world*>& w, i
 }
 
 // A spaced school of n (bench_world) seen from a camera at its first member's corner, with the default
-// bands: LOD's step time beside the same school at full rate and a 1,000-swimmer one at full rate.
+// bands: LOD's step time beside the same school at full rate and a 1,000-swimmer one at full rate, over
+// LOD_TIMED_S after a 2 s warm-up (past a new swimmer's 1.5 s at full rate), and LOD's over the first and
+// the last second of it: a school's order, and so how many members play on, changes as it swims.
+constexpr int LOD_TIMED_S = 10;
 static void bench_lod(swk_controller* c, const char* model_name, int n) {
   std::vector<swk_world*> w = {bench_world(c, n, 0, 1, 1), bench_world(c, n, 0, 1, 1), bench_world(c, 1000, 0, 1, 1)};
   bench_check(swk_world_set_camera(w[0], 0.f, 0.f), "camera");
   const float dt = 1.f / 30.f;
   double parts[3] = {0, 0, 0};
-  steps_interleaved(w, 60, dt, parts);  // warm-up: 2 s, past a new swimmer's 1.5 s at full rate
-  const int steps = 30;
+  steps_interleaved(w, 60, dt, parts);  // warm-up
+  const int per_s = 30, steps = LOD_TIMED_S * per_s;
   parts[0] = parts[1] = parts[2] = 0.0;
-  std::vector<double> ms = steps_interleaved(w, steps, dt, parts);
+  std::vector<double> ms(2 * w.size(), 0.0), first, last;
+  for (int k = 0; k < LOD_TIMED_S; k++) {
+    double sec_parts[3] = {0, 0, 0};
+    std::vector<double> sec = steps_interleaved(w, per_s, dt, sec_parts);
+    for (size_t q = 0; q < ms.size(); q++) ms[q] += sec[q] / LOD_TIMED_S;
+    for (int q = 0; q < 3; q++) parts[q] += sec_parts[q] / LOD_TIMED_S;
+    if (k == 0) first = sec;
+    last = sec;
+  }
   swk_lod_band bands[SWK_MAX_LOD_BANDS];
   size_t nb = 0;
   bench_check(swk_world_get_lod_bands(w[0], bands, SWK_MAX_LOD_BANDS, &nb), "bands");
@@ -75,10 +86,12 @@ static void bench_lod(swk_controller* c, const char* model_name, int n) {
   printf("{\"bench\": \"lod_step\", \"model\": \"%s\", \"school_size\": %d, \"steps\": %d, \"layout\": \"spaced\", "
          "\"camera\": \"corner\", \"steps_per_s_lod\": %.1f, \"steps_per_s_full\": %.1f, \"steps_per_s_1000_full\": %.1f, "
          "\"step_ms_lod\": %.3f, \"step_ms_full\": %.3f, \"step_ms_1000_full\": %.3f, \"speedup\": %.3f, "
+         "\"step_ms_lod_first_s\": %.3f, \"step_ms_lod_last_s\": %.3f, \"speedup_last_s\": %.3f, "
          "\"cpu_ms_lod\": %.3f, \"cpu_ms_full\": %.3f, \"cpu_ms_1000_full\": %.3f, "
          "\"lod_inference_ms\": %.3f, \"lod_steering_ms\": %.3f, \"lod_projection_integration_ms\": %.3f, "
          "\"controller_runs_share\": %.4f, \"swimmers_by_divisor\": {",
-         model_name, n, steps, 1000.0 / ms[0], 1000.0 / ms[1], 1000.0 / ms[2], ms[0], ms[1], ms[2], ms[1] / ms[0], ms[3], ms[4],
+         model_name, n, steps, 1000.0 / ms[0], 1000.0 / ms[1], 1000.0 / ms[2], ms[0], ms[1], ms[2], ms[1] / ms[0],
+         first[0], last[0], last[1] / last[0], ms[3], ms[4],
          ms[5], parts[0],
          parts[1], parts[2], runs);
   const char* sep = "";

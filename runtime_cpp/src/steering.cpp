@@ -444,7 +444,7 @@ ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const Ha
       float nx = pix - pjx, ny = piy - pjy, nm = std::sqrt(nx * nx + ny * ny);
       if (nm < 1e-6f) nx = b.disc[3 * i] - b.disc[3 * j], ny = b.disc[3 * i + 1] - b.disc[3 * j + 1], nm = std::sqrt(nx * nx + ny * ny);
       if (nm < 1e-6f) nx = 1.f, ny = 0.f, nm = 1.f;
-      const float push = 0.5f * (CONTACT_MARGIN - gap);
+      const float push = 0.5f * CONTACT_RELAX * (CONTACT_MARGIN - gap);
       nx /= nm, ny /= nm;
       move(i, push * nx, push * ny);
       move(j, -push * nx, -push * ny);

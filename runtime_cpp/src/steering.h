@@ -131,7 +131,12 @@ struct ContactStats {
   uint64_t member_pairs = 0, obstacle_contacts = 0, moved = 0;  // pair and obstacle corrections, members moved
   double total_move = 0.0, max_move = 0.0;                     // m
 };
-enum { CONTACT_ITERATIONS = 16 };
+// Contact resolution: rounds at most (it stops once a round moves no pair), and how far a round moves a
+// touching pair apart, in units of what would just part it (over-relaxation: 1.5 parts it and half as far
+// again, so a pack jammed against a solid comes apart in fewer rounds; with 16 plain rounds, dense
+// schools kept overlaps in a third of their frames).
+enum { CONTACT_ITERATIONS = 64 };
+constexpr float CONTACT_RELAX = 1.5f;
 constexpr float CONTACT_MARGIN = 3e-3f;  // m: resolved bodies are left this far apart
 // m: two bodies farther apart than this when a tick's steering runs are taken not to touch after it (a
 // tick moves a body's points a few cm); a pair that does is resolved a tick later.

@@ -275,7 +275,7 @@ static bool turn_asked(const swk_pose2& p, const float* desired) {
 }
 
 // Path following (swk_path_following): every member's own point on the school's path, and the factor
-// on the school's speed that makes one behind the school's mean progress catch up.
+// on the school's speed that makes one behind the school catch up.
 static void follow_path(swk_world* w, School& sc, SteerTarget* target) {
   const int n = (int)sc.members.size(), npts = (int)sc.path.size() / 2;
   const swk_path_following& f = sc.follow;
@@ -291,7 +291,7 @@ static void follow_path(swk_world* w, School& sc, SteerTarget* target) {
     const int k1 = (k + 1) % npts;
     lap += std::hypot(sc.path[2 * k1] - sc.path[2 * k], sc.path[2 * k1 + 1] - sc.path[2 * k + 1]);
   }
-  double mean = 0.0, ref = 0.0;
+  double ref = 0.0;
   for (int i = 0; i < n; i++) {
     const Slot& s = w->slots[id_slot(sc.members[i])];
     Group& g = w->groups[s.group];
@@ -302,12 +302,25 @@ static void follow_path(swk_world* w, School& sc, SteerTarget* target) {
                                  &sc.goals[2 * i], &sc.goals[2 * i + 1]);
     if (i == 0) ref = sc.progress[0];
     if (lap > 1e-6) sc.progress[i] = (float)std::remainder((double)sc.progress[i] - ref, lap);
-    mean += sc.progress[i] / n;
   }
+  // Behind whom a member catches up: the school's mean progress, but never more than CATCH_UP_REAR_BL
+  // ahead of the school's rear (its members' lower quartile of progress less half the interquartile
+  // range: the rear end of a school spread evenly along the path, whatever a few stragglers do). Measured
+  // from the mean alone, the rear half of a school many body lengths long would hurry into the front.
+  double mean = 0.0;
+  for (int i = 0; i < n; i++) mean += sc.progress[i] / n;
+  sc.ranked.assign(sc.progress.begin(), sc.progress.end());
+  auto quantile = [&](float q) {
+    auto at = sc.ranked.begin() + (ptrdiff_t)std::lround(q * (float)(n - 1));
+    std::nth_element(sc.ranked.begin(), at, sc.ranked.end());
+    return *at;
+  };
+  const float q1 = quantile(0.25f), q3 = quantile(0.75f), rear = q1 - 0.5f * (q3 - q1);
   for (int i = 0; i < n; i++) {
     const Slot& s = w->slots[id_slot(sc.members[i])];
     const float L = std::max(w->groups[s.group].body_length, 1e-3f);
-    const float lag = (float)mean - sc.progress[i];
+    const float from = std::min((float)mean, rear + CATCH_UP_REAR_BL * L);
+    const float lag = from - sc.progress[i];
     const float u = std::min(1.f, std::max(0.f, (lag - CATCH_UP_FROM_BL * L) / (CATCH_UP_FULL_BL * L)));
     sc.pace[i] = std::isfinite(u) ? 1.f + (f.catch_up - 1.f) * u : 1.f;
   }
@@ -741,8 +754,11 @@ static void group_tick(swk_world* w, Group& g, double* steer_ms, double* infer_m
     }
     if (reset) gait_init(g, i, ns, nr);
   }
-  std::memcpy(g.state.data(), g.next_state.data(), (size_t)n * g.S * sizeof(float));
-  if (g.R) std::memcpy(g.recurrent.data(), g.recurrent_out.data(), (size_t)n * g.R * sizeof(float));
+  // Every row of next_state and recurrent_out was written this tick (by its controller, its play-back,
+  // its settling or its reset), so they become the state by a swap, not a copy (the recurrent state is
+  // most of a row: 256 floats for an LSTM controller).
+  std::swap(g.state, g.next_state);
+  if (g.R) std::swap(g.recurrent, g.recurrent_out);
   g.gait_head = (g.gait_head + 1) % g.ring;
   for (int i = 0; i < n; i++) gait_observe(g, i, g.lod_active[i] != 0);
   if (g.H) {

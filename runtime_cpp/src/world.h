@@ -89,6 +89,7 @@ struct School {
   swk_path_following follow{};  // swk_path_following_default once created
   uint32_t path_version = 0;    // bumped by every swk_school_set_path: members' cursors are placed anew
   std::vector<float> goals, pace, progress;  // [members][2], [members], [members]: path following's
+  std::vector<float> ranked;                 // [members] scratch: progress, partly sorted for its quartiles
   // Gather buffers for steering (positions, velocities, desired velocities): sized with the school.
   std::vector<float> pos, vel, out;
   std::vector<uint8_t> active;   // [members] steered this tick (level of detail), when not all are
@@ -172,10 +173,12 @@ constexpr float LOD_GOAL_NEAR_S = 2.f;     // s of swimming from its goal or pat
 constexpr double LOD_ENGAGED_HOLD_S = 1.0; // s a row runs every tick after its steering was last engaged
 constexpr float LOD_TURN_RAD = 0.35f;      // rad: asked to swim farther than this off its heading, a row runs every tick
 // Path following (swk_path_following): rocks are passed this many body lengths clear of the root; a
-// member this many body lengths behind the school's mean progress starts to catch up, fully that many more on.
+// member this many body lengths behind the school's mean progress (or behind a point CATCH_UP_REAR_BL
+// ahead of its rear, when nearer the rear) starts to catch up, fully that many more on.
 constexpr float PATH_DETOUR_BL = 0.35f;
 constexpr float CATCH_UP_FROM_BL = 1.f;
 constexpr float CATCH_UP_FULL_BL = 2.f;
+constexpr float CATCH_UP_REAR_BL = 2.f;
 
 // Level of detail (lod.cpp). Marks the rows of g that run their controller this tick (lod_active,
 // g.active of them; every row without LOD) and their divisors, advancing the group's schedule.

@@ -157,7 +157,8 @@ static void test_steering() {
 // same desired velocities but for summation order); contact resolution, which skips the pairs whose
 // steering gap (less how far both bodies moved since) keeps them apart, moves every body exactly as
 // measuring every candidate pair does.
-static void test_pair_list() {
+// A three-link chain (1.1 m of capsules, two joints) of the given link shapes ("name,x0,y0,x1,y1,r;...").
+static swk::ControllerSpec chain_spec(const char* links) {
   swk::MetadataMap m = {{"swimkit.contract_version", "1"},
                         {"swimkit.controller_kind", "direct_distillation"},
                         {"swimkit.control_rate_hz", "30"},
@@ -165,10 +166,15 @@ static void test_pair_list() {
                          "root_linear_velocity:0:2;root_angular_velocity:2:1;com_velocity:3:2;joint_angles:5:2;"
                          "joint_velocities:7:2"},
                         {"swimkit.control_layout", "target_direction:0:2"},
-                        {"swimkit.links", "a,0,0,-0.4,0,0.08;b,0,0,-0.4,0,0.06;c,0,0,-0.3,0,0.04"},
+                        {"swimkit.links", links},
                         {"swimkit.joints", "j1,0,1,-0.4,0,-1,1;j2,1,2,-0.4,0,-1,1"}};
   swk::ControllerSpec sp;
   swk::spec_parse(m, &sp);
+  return sp;
+}
+
+static void test_pair_list() {
+  const swk::ControllerSpec sp = chain_spec("a,0,0,-0.4,0,0.08;b,0,0,-0.4,0,0.06;c,0,0,-0.3,0,0.04");
   const float L = swk::body_rest_length(sp);
   const int n = 300;
   std::vector<float> x(n), y(n), h(n), vx(n), vy(n), pos(2 * n), vel(2 * n), outA(2 * n), outB(2 * n);
@@ -227,6 +233,33 @@ static void test_pair_list() {
   CHECK(same_near == ticks);
   CHECK(close == ticks);
   CHECK(resolved_same == ticks && moved_any > 0);
+}
+
+// Contact resolution comes apart in a jam: six rows of bodies lying along a wall, each row pressed 2 cm
+// into the next and the first 1 cm into the wall (a school pushed against it by the ones behind), leave
+// no pair overlapping by more than 1 mm and no body in the wall.
+static void test_resolve_jam() {
+  const swk::ControllerSpec sp = chain_spec("a,0,0,-0.4,0,0.08;b,0,0,-0.4,0,0.08;c,0,0,-0.3,0,0.08");
+  const float L = swk::body_rest_length(sp), r = 0.08f;
+  const int rows = 6, per_row = 8, n = rows * per_row;
+  swk::Bodies b;
+  b.clear();
+  for (int i = 0; i < n; i++) {  // straight bodies heading +y, rows at x = r - 1 cm + k (2r - 2 cm)
+    const float ja[2] = {0.f, 0.f};
+    const int k = i / per_row;
+    swk::bodies_add(&b, sp, swk_pose2{r - 0.01f + k * (2.f * r - 0.02f), (i % per_row) * 1.05f * L, 1.5707963f}, ja, L);
+  }
+  const swk::HalfPlane wall{1.f, 0.f, 0.f};  // solid where x < 0
+  swk::SteerScratch s;
+  std::vector<float> disp(2 * n);
+  swk::contacts_resolve(b, nullptr, 0, &wall, 1, true, false, &s, disp.data());
+  float worst = INFINITY, wall_worst = INFINITY;
+  float px, py, qx, qy;
+  for (int i = 0; i < n; i++)
+    for (int j = i + 1; j < n; j++) worst = std::min(worst, swk::body_gap(b, i, j, &px, &py, &qx, &qy, 1.f));
+  for (size_t k = 0; k < b.caps.size(); k += 5) wall_worst = std::min(wall_worst, std::min(b.caps[k], b.caps[k + 2]) - b.caps[k + 4]);
+  CHECK(worst > -1e-3f);
+  CHECK(wall_worst > -1e-3f);
 }
 
 // Designer trajectories: a route walked at a speed, in the root frame, resting on its last point.
@@ -396,6 +429,7 @@ int main() {
   test_domain_search();
   test_steering();
   test_pair_list();
+  test_resolve_jam();
   test_route_trajectory();
   test_path_follow();
   test_metadata();

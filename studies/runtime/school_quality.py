@@ -16,7 +16,9 @@ met, and
     options: --scene school dense_school (both by default: scenes.school_scenes); --seconds 120,
              --members (the scene's: 16, 100); --root-steering (the runtime's root-point steering) or
              --no-resolve (body steering alone, no contact resolution), --no-path-following (the
-             school's centre walks the waypoints), for comparisons in one build
+             school's centre walks the waypoints), for comparisons in one build; --seeds 3 4 5 (the
+             start jitter's seeds, one line each; default 3, the evaluation's): a school's course is
+             chaotic, so one start tells little about a change in the steering
 """
 from __future__ import annotations
 
@@ -50,13 +52,16 @@ def main() -> None:
     p.add_argument("--no-resolve", action="store_true", help="body steering without contact resolution")
     p.add_argument("--no-path-following", action="store_true",
                    help="the school's centre walks the waypoints (the runtime before path following)")
+    p.add_argument("--seeds", type=int, nargs="+", default=[3], help="start jitter seeds, one run each")
     a = p.parse_args()
     steering = SchoolSteering(body=not a.root_steering, resolve=not a.no_resolve,
                               path_following=not a.no_path_following)
     for m in a.models:
         for name in a.scene:
-            line = run_scene(m, scenes[name], seconds=a.seconds, members=a.members or None, steering=steering)[2]
-            print(json.dumps({**line, "steering": steering.label()}), flush=True)
+            for seed in a.seeds:
+                line = run_scene(m, scenes[name], seconds=a.seconds, members=a.members or None, seed=seed,
+                                 steering=steering)[2]
+                print(json.dumps({**line, "seed": seed, "steering": steering.label()}), flush=True)
 
 
 if __name__ == "__main__":

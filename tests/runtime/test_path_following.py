@@ -1,6 +1,8 @@
 """School path following through the binding (swk_path_following): the settings come with their
 defaults and checks, and on an L-shaped path a school that follows it from every member's own place
-turns the corner within its lane and stays by the second leg; a narrower lane keeps it closer."""
+turns the corner within its lane and stays by the second leg; a narrower lane keeps it closer. Catching
+up: a straggler behind a school closes on it, while a school strung out many body lengths along the path
+keeps its length (its rear half does not hurry into the front)."""
 import numpy as np
 import pytest
 
@@ -54,3 +56,37 @@ def test_members_turn_the_corner(runtime, models):
     assert narrow < wide and narrow < 0.2 + 0.6, (narrow, wide)
     for x in (wide_x, narrow_x):      # the school went round the corner and stays by the second leg
         assert 11.0 < x < 13.5, x
+
+
+def _along_path(runtime, models, starts, catch_up: float, seconds: float) -> np.ndarray:
+    """dd_speed.onnx members (a speed input, 0.2-0.8 m/s: catching up asks more of it) from `starts` ((x, y)
+    each, heading +x) following a straight open path along +x at 0.5 m/s for `seconds`: their roots' x at
+    the end."""
+    ctrl = runtime.Controller.load(str(models / "dd_speed.onnx"))
+    world = runtime.World()
+    try:
+        school = world.create_school(speed=0.5)
+        world.set_school_path_following(school, catch_up=catch_up, lane=2.0)
+        for x, y in starts:
+            world.add_member(school, world.add_swimmer(ctrl, x=x, y=y, heading=0.0))
+        world.set_school_path(school, np.array([[-40.0, 0.0], [80.0, 0.0]], np.float32), loop=False)
+        for _ in range(int(seconds * 30)):
+            world.step(1.0 / 30.0)
+        return world.roots()[:, 0].copy()
+    finally:
+        world.close()
+        ctrl.close()
+
+
+def test_a_straggler_catches_up(runtime, models):
+    school = [(-1.2 * (k % 3), 0.6 * (k // 3)) for k in range(6)]
+    starts = school + [(-7.0, 0.3)]                     # one member about 6 body lengths behind
+    gaps = [float(np.min(x[:-1]) - x[-1]) for x in (_along_path(runtime, models, starts, c, 10.0) for c in (1.3, 1.0))]
+    assert gaps[0] < gaps[1] - 0.5, gaps                # it closed at least 0.5 m more when catching up
+
+
+def test_a_long_file_keeps_its_length(runtime, models):
+    starts = [(-1.2 * k, 0.0) for k in range(12)]       # one file, about 18 body lengths nose to tail
+    lengths = [float(np.ptp(_along_path(runtime, models, starts, c, 8.0))) for c in (1.3, 1.0)]
+    # Only its last member, behind the point CATCH_UP_REAR_BL ahead of the rear, may hurry a little.
+    assert lengths[1] - lengths[0] < 0.5, lengths

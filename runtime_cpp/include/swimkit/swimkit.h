@@ -193,11 +193,13 @@ typedef struct swk_body_steering {
   int32_t resolve;                       /* [1]: a contact the steering did not prevent is resolved after
                                             each tick: members whose bodies overlap are moved apart (each
                                             half the overlap, along the line between their nearest points)
-                                            and a body inside an obstacle is moved out, obstacles last, in up
-                                            to 16 rounds, so read-backs do not show bodies through each other
-                                            (a dense pack may keep overlaps of a few mm) or through a solid
-                                            (a single swimmer: obstacles only, with avoidance on). It slides a body sideways, which a swimmer cannot
-                                            do: swk_world_get_contact_stats says how often and how far.
+                                            and a body inside an obstacle is moved out, obstacles last, round
+                                            after round while any pair still touches (at most 64), so
+                                            read-backs do not show bodies through each other (a pack jammed
+                                            against a solid may keep overlaps of a few mm) or through a solid
+                                            (a single swimmer: obstacles only, with avoidance on). It slides a
+                                            body sideways, which a swimmer cannot do:
+                                            swk_world_get_contact_stats says how often and how far.
                                             0: steering only. Needs enabled */
 } swk_body_steering;
 
