@@ -213,7 +213,7 @@ void world_remove_swimmer(swk_world* w, swk_id id) {
 
 void world_release(swk_world* w) {
   for (Group& g : w->groups) {
-    binding_release(&g.binding);
+    for (InferenceBinding* b : {&g.binding[0], &g.binding[1], &g.lod_binding}) binding_release(b);
     controller_release(g.ctrl);
   }
   tombstone(w, WORLD_DEAD);
@@ -632,7 +632,7 @@ static void settle(const ControllerSpec& sp, const float* old_state, float* ns, 
 static void group_infer(Group& g) {
   const int n = (int)g.ids.size(), m = g.active;
   if (m == n) {
-    controller_run(g.ctrl, &g.binding, n, g.state.data(), g.control.data(), g.R ? g.recurrent.data() : nullptr,
+    controller_run(g.ctrl, &g.binding[g.flip], n, g.state.data(), g.control.data(), g.R ? g.recurrent.data() : nullptr,
                    g.next_state.data(), g.R ? g.recurrent_out.data() : nullptr, g.T ? g.trajectory.data() : nullptr);
     return;
   }
@@ -759,6 +759,7 @@ static void group_tick(swk_world* w, Group& g, double* steer_ms, double* infer_m
   // most of a row: 256 floats for an LSTM controller).
   std::swap(g.state, g.next_state);
   if (g.R) std::swap(g.recurrent, g.recurrent_out);
+  g.flip ^= 1;
   g.gait_head = (g.gait_head + 1) % g.ring;
   for (int i = 0; i < n; i++) gait_observe(g, i, g.lod_active[i] != 0);
   if (g.H) {

@@ -67,7 +67,10 @@ struct Group {
   double tick_s = 0.0;           // 1 / control_rate_hz
   double ahead_s = 0.0;          // simulated time beyond the time the steps reached, in [0, tick_s)
   int ticks_due = 0;             // ticks this step still has to run
-  InferenceBinding binding;
+  // One binding per pair of state buffers: each tick swaps state with next_state (and recurrent with
+  // recurrent_out), so each binding stays bound to its own buffers and a steady step allocates nothing.
+  InferenceBinding binding[2];
+  int flip = 0;                  // which binding the buffers now in `state` belong to (toggled by the swap)
 };
 
 struct Slot {
