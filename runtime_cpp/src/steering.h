@@ -133,8 +133,8 @@ struct ContactStats {
 };
 // Contact resolution: rounds at most (it stops once a round moves no pair), and how far a round moves a
 // touching pair apart, in units of what would just part it (over-relaxation: 1.5 parts it and half as far
-// again, so a pack jammed against a solid comes apart in fewer rounds; with 16 plain rounds, dense
-// schools kept overlaps in a third of their frames).
+// again, so a pack jammed against a solid comes apart in fewer rounds; with 16 plain rounds, five_link
+// DD's dense school kept overlaps in a third of its frames).
 enum { CONTACT_ITERATIONS = 64 };
 constexpr float CONTACT_RELAX = 1.5f;
 constexpr float CONTACT_MARGIN = 3e-3f;  // m: resolved bodies are left this far apart
