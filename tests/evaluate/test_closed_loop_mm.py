@@ -149,6 +149,9 @@ def test_two_iterations_fine_tune_an_mm_controller_publish_mm_exports_and_the_ru
     assert [r["iteration"] for r in rows] == [0, 1, 2] and rows[-1]["final"] and result["iterations"] == 2
     assert rows[1]["teacher_windows"] > rows[0]["teacher_windows"] > 0 and rows[0]["teacher_loss"] > 0
     assert rows[1]["visited_frames"] > rows[0]["visited_frames"] > 0     # DAgger aggregates the iterations
+    denser = train(dataclasses.replace(cfg, out=str(tmp / "clmm_slow"), iterations=1, steps=1, teacher_slow_every_s=0.5),
+                   progress=False)                         # the straight run at half the pace asks less than it
+    assert denser["rows"][0]["teacher_windows"] > rows[0]["teacher_windows"]
     for r in rows:
         assert r["label_distance_p90"] >= r["label_distance_p50"] >= 0
         assert 0 <= r["commands_projection_share"] <= 1

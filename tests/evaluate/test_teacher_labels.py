@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 
 from swimkit import layouts as L
-from swimkit.closed_loop.dagger import ClosedLoopConfig, teacher_starts, train
+from swimkit.closed_loop.dagger import ClosedLoopConfig, slow_steps, teacher_starts, train
 from swimkit.closed_loop.teacher_labels import set_clock_to_beat, teacher_windows
 from swimkit.dataset import schema as DS
 from swimkit.distil.direct import control_layout, dataset_controls
-from swimkit.evaluate.scenes import STRAIGHT_FACTORS
+from swimkit.evaluate.rollout import Record
+from swimkit.evaluate.scenes import STRAIGHT_FACTORS, Command, Scene
 from swimkit.gait.teacher import Teacher
 
 from evaluate_helpers import TEACHER
@@ -85,3 +86,19 @@ def test_an_iteration_with_the_teacher_trains_on_its_windows_and_resumes_them(ti
     assert more["iterations"] == 2 and rows[1]["teacher_windows"] == 2 * rows[0]["teacher_windows"]   # aggregated
     with pytest.raises(ValueError, match="--teacher-every-s"):
         train(dataclasses.replace(cfg, out=str(tmp / "bad"), teacher_every_s=-1.0), progress=False)
+    with pytest.raises(ValueError, match="--teacher-slow-every-s: needs --teacher-every-s"):
+        train(dataclasses.replace(cfg, out=str(tmp / "bad"), teacher_every_s=0.0, teacher_slow_every_s=0.5),
+              progress=False)
+
+
+def test_slow_requests_get_denser_teacher_starts():
+    slow = np.zeros(31, bool)
+    slow[12:22] = True                                        # the run asks less than the pace at steps 12-21
+    assert list(teacher_starts(30, 4, 10)) == [4, 14, 24]
+    assert list(teacher_starts(30, 4, 10, slow, 3)) == [4, 13, 14, 16, 19, 24]
+    assert list(teacher_starts(30, 4, 10, slow, 0)) == [4, 14, 24]      # 0: no denser starts
+    scene = Scene("speeds", 0.1, runs=((Command(0.0, "direction", (1.0, 0.0, 0.1)), Command(0.05, "direction", (0.0, 1.0, 0.3))),
+                                       (Command(0.0, "direction", (0.0, -2.0, 0.2)),)))
+    rec = Record(1.0 / 30.0, np.zeros((4, 2, 3)), np.zeros((4, 2, 1, 3)), np.zeros((4, 2, 4)), np.zeros((4, 2, 4)),
+                 np.zeros((4, 2), bool), np.full(2, 3), np.zeros((4, 2, 13)))
+    np.testing.assert_array_equal(slow_steps(scene, rec, 0.2), [[True, False]] * 2 + [[False, False]] * 2)

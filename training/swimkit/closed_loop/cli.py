@@ -38,6 +38,8 @@ OPTIONS = (
     ("teacher_every_s", "a window of the teacher in the fluid starts from the visited state this often in "
                         "every run (0: none)"),
     ("teacher_weight", "loss weight of the teacher's windows against the recorded ones"),
+    ("teacher_slow_every_s", "where a run asks less than the pace, the teacher's windows start this often "
+                             "instead (0: --teacher-every-s everywhere)"),
     ("lr", "AdamW learning rate (constant)"), ("seed", ""))
 
 

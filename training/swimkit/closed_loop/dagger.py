@@ -25,8 +25,9 @@ states in, the labels as targets, loss weighted by ``visited_weight``), through 
 ``teacher_labels``): every that many seconds of every run, a window of the controller's last ``warmup``
 states followed by the teacher's next ``window - warmup`` states from the visited state under the run's
 command (``teacher_set``); those windows aggregate as the visited ones do, and every optimiser step adds a
-batch of them (their own targets, weighted by ``teacher_weight``). After the last iteration the final
-model is rolled out once more and measured.
+batch of them (their own targets, weighted by ``teacher_weight``); ``teacher_slow_every_s`` starts them
+more often where a run asks less than the pace. After the last iteration the final model is rolled out
+once more and measured.
 """
 from __future__ import annotations
 
@@ -89,6 +90,9 @@ class ClosedLoopConfig:
     teacher_every_s: float = 0.0  # a window of the teacher in the fluid starts from the visited state this often
                                   # in every run (labels from the teacher, teacher_labels.py; 0: none)
     teacher_weight: float = 1.0   # loss weight of the teacher's windows against the recorded ones
+    teacher_slow_every_s: float = 0.0  # where a run asks less than the pace, the teacher's windows start this
+                                       # often instead (0: teacher_every_s everywhere): the slow requests are
+                                       # where the dataset's expert labels a glide with more glide
     lr: float = 1e-4              # AdamW, constant (the base run ended its cosine at 5e-5; 3e-4 undid it)
     mirror: bool = True           # half of every batch's windows reflected left-right (``WindowMirror``)
     seed: int = 0
@@ -109,6 +113,10 @@ class ClosedLoopConfig:
             raise ValueError(f"--root-match-weight: must be >= 0, got {self.root_match_weight}")
         if not self.teacher_every_s >= 0:
             raise ValueError(f"--teacher-every-s: must be >= 0, got {self.teacher_every_s}")
+        if not self.teacher_slow_every_s >= 0:
+            raise ValueError(f"--teacher-slow-every-s: must be >= 0, got {self.teacher_slow_every_s}")
+        if self.teacher_slow_every_s > 0 and not self.teacher_every_s > 0:
+            raise ValueError("--teacher-slow-every-s: needs --teacher-every-s > 0 (the teacher's windows)")
         for name in ("control_weight", "visited_weight", "teacher_weight", "lr"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"--{name.replace('_', '-')}: must be > 0, got {getattr(self, name)}")
@@ -123,6 +131,14 @@ def match_weights(cfg: ClosedLoopConfig, layout: L.Layout) -> np.ndarray:
     for name in ROOT_ENTRIES:
         w[layout[name].slice] = cfg.root_match_weight
     return w
+
+
+def teacher_steps(cfg: ClosedLoopConfig) -> tuple[int, int]:
+    """The control steps between the teacher's window starts: everywhere, and where a run asks less than
+    the pace (0: no denser starts there)."""
+    every = max(1, int(round(cfg.teacher_every_s * CONTROL_RATE_HZ)))
+    slow = max(1, int(round(cfg.teacher_slow_every_s * CONTROL_RATE_HZ))) if cfg.teacher_slow_every_s > 0 else 0
+    return every, slow
 
 
 def replay_steps(cfg: ClosedLoopConfig) -> int:
@@ -285,20 +301,34 @@ class Visited:
         return v
 
 
-def teacher_starts(steps: int, warmup: int, every: int) -> np.ndarray:
+def teacher_starts(steps: int, warmup: int, every: int, slow: Optional[np.ndarray] = None,
+                   slow_every: int = 0) -> np.ndarray:
     """The steps of one run (``steps`` + 1 states) a teacher window starts from: every ``every`` steps
-    from ``warmup`` on (the window's first ``warmup`` states are the controller's own before it)."""
-    return np.arange(warmup, steps + 1, every)
+    from ``warmup`` on (the window's first ``warmup`` states are the controller's own before it); with
+    ``slow`` (``steps`` + 1 bools: the run asks less than the pace there) and ``slow_every`` > 0, also
+    every ``slow_every`` steps where ``slow`` holds."""
+    t = np.arange(warmup, steps + 1)
+    on = (t - warmup) % every == 0
+    if slow is not None and slow_every > 0:
+        on |= ((t - warmup) % slow_every == 0) & np.asarray(slow, bool)[t]
+    return t[on]
+
+
+def slow_steps(scene: Scene, rec: Record, pace: float) -> np.ndarray:
+    """(T+1, M) where a run's command asks less than ``pace`` (the speed asked, before any clamping into
+    a controller's speed range; a run at the pace throughout never is)."""
+    lay = control_layout(True)
+    return lay.get(visited_controls(scene, rec, (0.0, math.inf)), L.DESIRED_SPEED)[..., 0] < pace - 1e-9
 
 
 def teacher_set(teacher: Teacher, rec: Record, controls: np.ndarray, dd: DDConfig, every: int, grid: int,
-                hydro: str) -> tuple[np.ndarray, np.ndarray]:
+                hydro: str, slow: Optional[np.ndarray] = None, slow_every: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """The teacher's windows (N, W+1, S) and controls of one iteration's rollouts: from every
-    ``teacher_starts`` step of every run, the controller's last ``dd.warmup`` states and controls, then
-    the teacher's next ``dd.window - dd.warmup`` states in the fluid under the run's control at the start
-    (``teacher_labels.teacher_windows``)."""
-    starts = teacher_starts(rec.steps, dd.warmup, every)
-    runs = [(m, t) for m in range(rec.members) for t in starts]
+    ``teacher_starts`` step of every run (``slow``, (T+1, M), and ``slow_every`` as it takes them), the
+    controller's last ``dd.warmup`` states and controls, then the teacher's next ``dd.window - dd.warmup``
+    states in the fluid under the run's control at the start (``teacher_labels.teacher_windows``)."""
+    runs = [(m, t) for m in range(rec.members)
+            for t in teacher_starts(rec.steps, dd.warmup, every, None if slow is None else slow[:, m], slow_every)]
     s0 = np.stack([rec.states[t, m] for m, t in runs])
     u0 = np.stack([controls[t, m] for m, t in runs])
     ts, tu, _ = teacher_windows(teacher, s0, u0, dd.window - dd.warmup, grid=grid, hydro=hydro)
@@ -360,13 +390,13 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                         lambda d: Visited.from_dict(d, dd.window),
                         lambda c: {"root_half_life_s": c["half_life_s"], "mirror": False, "startups": 0,  # older runs
                                    "root_match_weight": 1.0, "replay_s": 0.0, "teacher_every_s": 0.0,
-                                   "teacher_weight": 1.0, **c})
+                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, **c})
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
     atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())
     n_vis = dd.batch
     teacher = Teacher.load(ds.manifest["settings"]["policy"]) if cfg.teacher_every_s > 0 else None
-    every = max(1, int(round(cfg.teacher_every_s * CONTROL_RATE_HZ)))
+    every, slow_every = teacher_steps(cfg)
     with run.bar(cfg, f"closed loop {meta['swimmer']}", progress) as bar:
         for k in range(first, cfg.iterations + 1):
             scene, groups = training_scene(k, cfg, pace, ds.speed_range is not None)
@@ -382,7 +412,8 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
             if teacher is not None and k < cfg.iterations:
                 t0 = time.perf_counter()
                 visited.add_teacher(*teacher_set(teacher, rec, controls, dd, every, int(ds.manifest["settings"]["grid"]),
-                                                 str(ds.manifest["settings"]["hydro"])))
+                                                 str(ds.manifest["settings"]["hydro"]),
+                                                 slow_steps(scene, rec, pace), slow_every))
                 row.update({"teacher_windows": visited.teacher_count, "teacher_s": round(time.perf_counter() - t0, 1)})
             if run.final(k, cfg.iterations, row):
                 break

@@ -32,7 +32,8 @@ probability, as ``distil-mm`` ends) plus a batch of visited windows (the visited
 the labels as targets, weighted by ``visited_weight``). The left-right mirror of closed-loop-dd is off:
 the periodic autoencoder's channels have no known reflection. With ``teacher_every_s`` > 0 every
 optimiser step also takes a batch of the teacher's windows (``teacher_mm_windows``: a second of the
-controller's run, then the teacher in the fluid from its state; weighted by ``teacher_weight``). After the
+controller's run, then the teacher in the fluid from its state; weighted by ``teacher_weight``; started more
+often where a run asks less than the pace with ``teacher_slow_every_s``). After the
 last iteration the final model is rolled out once more and measured.
 """
 from __future__ import annotations
@@ -63,8 +64,8 @@ from swimkit.gait.teacher import Teacher
 from swimkit.files import atomic_write_bytes
 from swimkit.simulate.swimmer_config import load_swimmer
 
-from .dagger import (ClosedLoopConfig, Visited, label_keep, match_weights, measure, replay_steps,
-                     training_scene, visited_controls)
+from .dagger import (ClosedLoopConfig, Visited, label_keep, match_weights, measure, replay_steps, slow_steps,
+                     teacher_starts, teacher_steps, training_scene, visited_controls)
 from .labels import DatasetExpert, keep_for
 from .teacher_labels import teacher_windows
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
@@ -208,10 +209,10 @@ def mm_batch(model: M.MotionMatching, x: torch.Tensor, u: torch.Tensor, y: torch
 
 def teacher_mm_windows(teacher: Teacher, model: M.MotionMatching, expert: "PhaseExpert", scene: Scene, rec: Record,
                        recurrent: np.ndarray, speed_range, window: int, every: int, grid: int,
-                       hydro: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                       hydro: str, slow_every: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The teacher's windows of one iteration's rollouts as visited rows (inputs (N, W+1, ·), controls,
     labels: ``Visited.add_teacher``'s): from every ``every``-th step of every run that has a second of
-    history, the teacher in the fluid (``teacher_labels.teacher_windows``) under the run's command at
+    history (and every ``slow_every``-th where the run asks less than the pace: ``dagger.teacher_starts``), the teacher in the fluid (``teacher_labels.teacher_windows``) under the run's command at
     that step, for the window and the second after it. The rows are those of a run that was the
     controller's until the start and the teacher's after: the past trajectory reads the controller's
     root before the start, the phase is the network's own run on from the phase it had at the start
@@ -220,7 +221,8 @@ def teacher_mm_windows(teacher: Teacher, model: M.MotionMatching, expert: "Phase
     lead = int(math.ceil(-min(M.PAST_TIMES) * CONTROL_RATE_HZ)) + 1
     reach = int(round(max(M.FUTURE_TIMES) * CONTROL_RATE_HZ))
     commands = visited_controls(scene, rec, speed_range)
-    pairs = [(m, t) for m in range(rec.members) for t in range(lead, rec.steps + 1, every)]
+    slow = slow_steps(scene, rec, model.nominal_speed)
+    pairs = [(m, t) for m in range(rec.members) for t in teacher_starts(rec.steps, lead, every, slow[:, m], slow_every)]
     m_, t_ = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
     steps = window + reach
     ts, _, poses = teacher_windows(teacher, rec.states[t_, m_], commands[t_, m_], steps, grid=grid, hydro=hydro)
@@ -292,9 +294,9 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(mmc.window),
                         lambda d: Visited.from_dict(d, mmc.window),
                         lambda c: {"root_match_weight": 1.0, "replay_s": 0.0, "teacher_every_s": 0.0,
-                                   "teacher_weight": 1.0, **c})  # older runs
+                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, **c})  # older runs
     teacher = Teacher.load(ds.manifest["settings"]["policy"]) if cfg.teacher_every_s > 0 else None
-    every = max(1, int(round(cfg.teacher_every_s * CONTROL_RATE_HZ)))
+    every, slow_every = teacher_steps(cfg)
 
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
@@ -318,7 +320,7 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                 t0 = time.perf_counter()
                 visited.add_teacher(*teacher_mm_windows(teacher, model, expert, scene, rec, recurrent, ds.speed_range,
                                                         mmc.window, every, int(ds.manifest["settings"]["grid"]),
-                                                        str(ds.manifest["settings"]["hydro"])))
+                                                        str(ds.manifest["settings"]["hydro"]), slow_every))
                 row.update({"teacher_windows": visited.teacher_count, "teacher_s": round(time.perf_counter() - t0, 1)})
             if run.final(k, cfg.iterations, row):
                 break
