@@ -1,6 +1,6 @@
 // make bench-runtime: swimmer-steps per second versus school size on one core (intra-op threads = 1),
 // projection and steering included, for one school and for as many swimmers each steering on its own
-// with obstacle avoidance; p50/p99 step latency; memory per swimmer; bare ABI call cost; tail-beat
+// with obstacle avoidance, each on the packed grid and spaced as a game spawns them (bench_world); p50/p99 step latency; memory per swimmer; bare ABI call cost; tail-beat
 // frequency and speed at several frame rates (frame_rate.h); the step time of body-aware steering beside
 // root-point steering (body_steering_cost). Prints one JSON object per line.
 // `swk_bench model --lod N` instead: level of detail (lod_step): N swimmers with LOD beside N and 1,000
@@ -191,10 +191,12 @@ int main(int argc, char** argv) {
              model_name, rates[k], jitter[k], m.tail_hz, m.speed, m.frames);
     }
   }
-  for (int job = 0; job < 2 * (int)sizes.size(); job++) {
-    const int n = sizes[job / 2], solo = job % 2;
+  // Each size as one school and solo, on the packed grid (a stress test of contact resolution: its bodies
+  // start through each other) and spaced (bodies apart, as a game spawns a school).
+  for (int job = 0; job < 4 * (int)sizes.size(); job++) {
+    const int n = sizes[job / 4], solo = job % 2, spaced = job % 4 >= 2;
     long rss0 = rss_kib();
-    swk_world* w = bench_world(c, n, solo);
+    swk_world* w = bench_world(c, n, solo, 1, spaced);
     const float dt = 1.f / 30.f;
     for (int i = 0; i < 10; i++) bench_check(swk_world_step(w, dt), "warm-up");
     long rss1 = rss_kib();
@@ -217,11 +219,11 @@ int main(int argc, char** argv) {
     std::sort(ms.begin(), ms.end());
     swk_world_stats st;
     swk_world_get_stats(w, &st);
-    printf("{\"bench\": \"%s\", \"model\": \"%s\", \"school_size\": %d, \"steps\": %d, \"swimmer_steps_per_s\": %.0f, "
+    printf("{\"bench\": \"%s\", \"model\": \"%s\", \"layout\": \"%s\", \"school_size\": %d, \"steps\": %d, \"swimmer_steps_per_s\": %.0f, "
            "\"steps_per_s\": %.1f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"inference_ms\": %.3f, "
            "\"projection_integration_ms\": %.3f, \"steering_ms\": %.3f, \"projected_per_step\": %.2f, "
            "\"memory_per_swimmer_bytes\": %.0f, \"intra_op_threads\": 1, \"state_dim\": %u, \"control_dim\": %u}\n",
-           solo ? "solo_step" : "school_step", model_name, n, steps, (double)n * steps / total, steps / total, ms[steps / 2], ms[std::min(steps - 1, steps * 99 / 100)],
+           solo ? "solo_step" : "school_step", model_name, spaced ? "spaced" : "packed", n, steps, (double)n * steps / total, steps / total, ms[steps / 2], ms[std::min(steps - 1, steps * 99 / 100)],
            infer / steps, proj / steps, steer / steps, (double)st.projected_states / (steps + 10),
            n > 0 ? (double)(rss1 - rss0) * 1024.0 / n : 0.0, info.state_dim, info.control_dim);
     fflush(stdout);

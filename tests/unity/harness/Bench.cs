@@ -5,7 +5,7 @@
 //   school_step_csharp: the C benchmark's 1,000-swimmer school world (bench_common.h's bench_world: grid,
 //     looping path, two circles, two walls) stepped from C# at dt = 1/30 s, each step followed by one
 //     batched read of every link transform (World.ReadLinks), plus managed bytes allocated per step;
-//   school_step_c: swk_bench's school_step line for the same model and size;
+//   school_step_c: swk_bench's school_step line (packed layout) for the same model and size;
 //   ratio: C# time per step over C time per step, rounds alternating C and C#.
 //   mono harness.exe --bench MODEL SWK_BENCH [SCHOOL_SIZE] [ROUNDS]
 using System;
@@ -99,7 +99,7 @@ namespace Swimkit.Harness
                 string output = p.StandardOutput.ReadToEnd();
                 p.WaitForExit();
                 if (p.ExitCode != 0) throw new InvalidOperationException(swkBench + " exited with " + p.ExitCode);
-                line = output.Split('\n').First(l => l.Contains("\"bench\": \"school_step\""));
+                line = output.Split('\n').First(l => l.Contains("\"bench\": \"school_step\"") && l.Contains("\"layout\": \"packed\""));
                 return double.Parse(Regex.Match(line, "\"steps_per_s\": ([0-9.]+)").Groups[1].Value, CultureInfo.InvariantCulture);
             }
         }
