@@ -29,6 +29,13 @@ def test_the_teacher_goes_on_from_recorded_states_and_its_goal_stays_put_in_the_
     starts = chain[[10, 30]]
     states, controls, poses = teacher_windows(teacher, x[starts], u[starts], 12, grid=24, threads=1)
     assert states.shape == (2, 13, x.shape[1]) and controls.shape == (2, 13, u.shape[1])
+    # memory-bounded: in chunks of one, each start's window is the one it gets alone (a batch of two differs
+    # from it by float rounding in the policy, which the servos amplify to ~1e-2 within a few steps)
+    chunked = teacher_windows(teacher, x[starts], u[starts], 12, grid=24, threads=1, chunk=1)
+    for k in range(2):
+        alone = teacher_windows(teacher, x[starts[k:k + 1]], u[starts[k:k + 1]], 12, grid=24, threads=1)
+        for a, b in zip(chunked, alone):
+            np.testing.assert_array_equal(a[k:k + 1], b)
     np.testing.assert_allclose(states[:, 0], x[starts], atol=1e-6)
     assert np.all(np.isfinite(states))
     BS, CL = L.body_state_layout(5), control_layout(ds.speed_range is not None)

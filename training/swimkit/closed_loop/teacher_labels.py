@@ -31,14 +31,19 @@ from swimkit.distil.direct import control_layout
 from swimkit.evaluate.rollout import teacher_speed
 from swimkit.gait.teacher import Teacher, TeacherError
 
+# Fluids simulated at once: a closed-loop iteration with denser starts at slow requests asked for 3,685
+# at once, and its process held 13 GB (two such runs did not fit the 24 GB machine).
+CHUNK = 1024
+
 
 def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, steps: int, grid: int = 80,
                     threads: int = 2, hydro: str = "cfd", last_actions: Optional[np.ndarray] = None,
-                    clock: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                    clock: bool = True, chunk: int = CHUNK) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(states (N, steps + 1, S), controls (N, steps + 1, C), poses (N, steps + 1, 3)): the teacher's
     states from each start state ``starts`` (N, S) under the control ``controls`` (N, C), its goal held
     fixed in the world (module docstring), that control as each state's root frame sees it, and the
-    root's x, y, heading in the start's frame; row 0 is the start as given.
+    root's x, y, heading in the start's frame; row 0 is the start as given. At most ``chunk`` fluids
+    are simulated at once.
     ``last_actions`` (N, joints) replaces the joints' angles as the last action, ``clock=False`` leaves
     the gait clock at 0 (both for measurements of the set-up: ``studies/distil/teacher_restart.py``)."""
     starts = np.asarray(starts, np.float64)
@@ -47,6 +52,13 @@ def teacher_windows(teacher: Teacher, starts: np.ndarray, controls: np.ndarray, 
         raise ValueError("teacher_windows: no start states")
     if steps < 1:
         raise ValueError(f"teacher_windows: steps must be at least 1, got {steps}")
+    if chunk < 1:
+        raise ValueError(f"teacher_windows: chunk must be at least 1, got {chunk}")
+    if n > chunk:
+        parts = [teacher_windows(teacher, starts[a:a + chunk], np.asarray(controls)[a:a + chunk], steps, grid, threads,
+                                 hydro, None if last_actions is None else last_actions[a:a + chunk], clock, chunk)
+                 for a in range(0, n, chunk)]
+        return tuple(np.concatenate([p[k] for p in parts]) for k in range(3))  # type: ignore[return-value]
     task = teacher.make_task(n, grid=grid, hydro=hydro, threads=threads)
     if task.generator is not None:
         raise TeacherError(f"{teacher.source}: a stroke-generator teacher's generator phases are not in the "
