@@ -12,7 +12,7 @@ import torch
 
 from swimkit import layouts as L
 from swimkit.closed_loop.labels import DatasetExpert
-from swimkit.closed_loop.mm_dagger import (MMClosedLoopConfig, PhaseExpert, future_samples, replay_phase, rollout_mm,
+from swimkit.closed_loop.mm_dagger import (MMClosedLoopConfig, PhaseExpert, future_samples, mirror_rollout, replay_phase, rollout_mm,
                                            teacher_mm_windows, train, visited_layout, visited_mm_controls)
 from swimkit.dataset import schema as DS
 from swimkit.distil import mm as M
@@ -180,10 +180,37 @@ def test_two_iterations_fine_tune_an_mm_controller_publish_mm_exports_and_the_ru
     assert np.all(np.isfinite(rec.root)) and np.ptp(rec.joints[:, 0], axis=0).max() > 0
 
 
+def test_a_mirrored_rollout_is_the_reflected_run_and_doubles_the_visited_windows(mm_run):
+    tmp, _ = mm_run
+    spec = load_swimmer("five_link")
+    scene = Scene("turns", 1.0, runs=((Command(0.0, "direction", (1.0, 0.5, 0.2)),
+                                       Command(0.5, "direction", (0.0, -1.0, 0.3))),))
+    model = load_mm(tmp / "mm")
+    rec = rollout_mm(model, spec, DS.load_dataset(tmp / "ds"), scene, tmp)
+    msc, mrec = mirror_rollout(scene, rec, spec)
+    assert [c.args for c in msc.runs[0]] == [(1.0, -0.5, 0.2), (0.0, 1.0, 0.3)]
+    np.testing.assert_array_equal(mrec.root[..., 1], -rec.root[..., 1])
+    np.testing.assert_array_equal(mrec.root[..., 2], -rec.root[..., 2])
+    S = L.body_state_layout(spec)
+    for name, part in ((L.JOINT_ANGLES, slice(None)), (L.ROOT_LINEAR_VELOCITY, 1), (L.ROOT_ANGULAR_VELOCITY, slice(None))):
+        np.testing.assert_array_equal(S.get(mrec.states, name)[..., part], -S.get(rec.states, name)[..., part])
+    np.testing.assert_array_equal(S.get(mrec.states, L.ROOT_LINEAR_VELOCITY)[..., 0], S.get(rec.states, L.ROOT_LINEAR_VELOCITY)[..., 0])
+    back_scene, back = mirror_rollout(msc, mrec, spec)   # twice is the run itself (a chain: no joints swap)
+    np.testing.assert_array_equal(back.states, rec.states)
+    assert back_scene.runs == scene.runs
+    # the reflected run's controls are the real run's reflected: the desired trajectory's y and vy negated
+    u, mu = visited_mm_controls(scene, rec, model.control_layout), visited_mm_controls(msc, mrec, model.control_layout)
+    des, mdes = (model.control_layout.get(x, L.DESIRED_TRAJECTORY).reshape(*x.shape[:2], -1, 4) for x in (u, mu))
+    np.testing.assert_allclose(mdes, des * np.array([1.0, -1.0, 1.0, -1.0]), atol=1e-6)
+    plain = MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "clmm_plain"), iterations=1, steps=1, runs=1,
+                               startups=0, seconds=6.0)
+    one = train(plain, progress=False)["rows"][0]["visited_frames"]
+    two = train(dataclasses.replace(plain, out=str(tmp / "clmm_mirror"), mirror=True), progress=False)
+    assert two["rows"][0]["visited_frames"] == 2 * one
+
+
 def test_bad_settings_and_runs_name_their_option_or_file(mm_run, tiny):
     tmp, _ = mm_run
-    with pytest.raises(ValueError, match="--mirror"):
-        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), mirror=True), progress=False)
     with pytest.raises(ValueError, match="--teacher-every-s"):
         train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), teacher_every_s=-1.0), progress=False)
     with pytest.raises(ValueError, match="--half-life-s"):

@@ -83,5 +83,8 @@ def add_subcommands(sub: Any) -> None:
     t.add_argument("--no-mirror", dest="mirror", action="store_false",
                    help="do not reflect half of every batch's windows left-right (the body is symmetric)")
     t.set_defaults(func=_closed_loop_dd)
-    _parser(sub, "closed-loop-mm", "distil-mm", "publish-mm").set_defaults(func=_closed_loop_mm)
+    t = _parser(sub, "closed-loop-mm", "distil-mm", "publish-mm")
+    t.add_argument("--mirror", action="store_true",
+                   help="also label each rollout reflected left-right (its phase replayed by the network)")
+    t.set_defaults(func=_closed_loop_mm)
 

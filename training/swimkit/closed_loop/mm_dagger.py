@@ -29,8 +29,11 @@ the command as closed-loop-dd matches them, among frames with a full trajectory 
 and joins the windows of every earlier iteration. Then ``steps`` optimiser steps, each a batch of
 recorded windows through ``train_mm.window_loss`` (scheduled sampling at the base run's final
 probability, as ``distil-mm`` ends) plus a batch of visited windows (the visited states and phases in,
-the labels as targets, weighted by ``visited_weight``). The left-right mirror of closed-loop-dd is off:
-the periodic autoencoder's channels have no known reflection. With ``teacher_every_s`` > 0 every
+the labels as targets, weighted by ``visited_weight``). closed-loop-dd's left-right mirror of windows
+cannot be had: the periodic autoencoder's channels have no known reflection. ``mirror`` instead reflects
+each iteration's rollout (``mirror_rollout``: the run a reflected controller would have swum) and labels
+it as a second rollout: its phase is the network's own on the reflected states and controls
+(``replay_phase``), its labels and teacher windows as the real run's. With ``teacher_every_s`` > 0 every
 optimiser step also takes a batch of the teacher's windows (``teacher_mm_windows``: a second of the
 controller's run, then the teacher in the fluid from its state; weighted by ``teacher_weight``; started more
 often where a run asks less than the pace with ``teacher_slow_every_s``). After the
@@ -60,6 +63,7 @@ from swimkit.distil.train_mm import MMConfig, MMData, load_mm, validation_errors
 from swimkit.evaluate.body import Body
 from swimkit.evaluate.rollout import Record
 from swimkit.evaluate.scenes import Command, Scene
+from swimkit.gait.symmetry import joint_mirror, observation_mirror
 from swimkit.gait.teacher import Teacher
 from swimkit.files import atomic_write_bytes
 from swimkit.simulate.swimmer_config import load_swimmer
@@ -77,12 +81,8 @@ STATE = M.OUT_STATE        # the body state's slice of a visited row, as of the 
 @dataclass
 class MMClosedLoopConfig(ClosedLoopConfig):
     """closed-loop-dd's settings (their defaults too); ``base`` is a finished distil-mm run folder."""
-    mirror: bool = False          # no reflection of the phase features is known (module docstring)
-
-    def check(self) -> None:
-        super().check()
-        if self.mirror:
-            raise ValueError("--mirror: a motion-matching controller's phase features have no reflection")
+    mirror: bool = False          # each rollout also labelled reflected left-right (``mirror_rollout``); the
+                                  # recorded windows are not (no reflection of the phase features is known)
 
 
 def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:
@@ -90,6 +90,27 @@ def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:
     c, s = np.cos(heading), np.sin(heading) * (1.0 if into else -1.0)
     x, y = v[..., 0], v[..., 1]
     return np.stack([c * x + s * y, -s * x + c * y], -1)
+
+
+def mirror_rollout(scene: Scene, rec: Record, spec: Any) -> tuple[Scene, Record]:
+    """``scene`` and its rollout ``rec`` reflected in the world's x axis: every direction command's y
+    negated, the roots' y and heading negated, the body states reflected (``gait.symmetry``: joints
+    swapped with their mirror images and negated, lateral velocities and turn rates negated). A body
+    drawn symmetric in a fluid that is isotropic would swim the reflected run under the reflected
+    commands; the link frames are not kept (zeros)."""
+    runs = tuple(tuple(dataclasses.replace(c, args=(c.args[0], -c.args[1], *c.args[2:])) if c.kind == "direction" else c
+                       for c in commands) for commands in scene.run_commands())
+    for commands in runs:
+        if any(c.kind != "direction" for c in commands):
+            raise ValueError("mirror_rollout: closed-loop runs take direction commands only")
+    S = L.body_state_layout(spec)
+    index, scale, shift = observation_mirror(spec, S)
+    perm = np.argsort(np.asarray(joint_mirror(spec)))
+    root = rec.root * np.array([1.0, -1.0, -1.0])
+    states = None if rec.states is None else shift + scale * rec.states[..., index]
+    return (dataclasses.replace(scene, name=scene.name + "_mirrored", commands=(), runs=runs),
+            dataclasses.replace(rec, root=root, links=np.zeros_like(rec.links), joints=-rec.joints[..., perm],
+                                joint_velocities=-rec.joint_velocities[..., perm], states=states))
 
 
 def visited_mm_controls(scene: Scene, rec: Record, layout: L.Layout, past_times=M.PAST_TIMES,
@@ -305,23 +326,29 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
         for k in range(first, cfg.iterations + 1):
             scene, groups = training_scene(k, cfg, model.nominal_speed, True)
             rec = rollout_mm(model, spec, ds, scene, out)
-            controls = visited_mm_controls(scene, rec, model.control_layout)
-            commands = visited_controls(scene, rec, ds.speed_range)
-            recurrent = replay_phase(model, rec.states, controls)["recurrent"]
-            log = LabelLog(state_layout, expert.expert.states)
-            for m in range(rec.members):
-                labels, dist, i = expert.label(rec.states[:-1, m], commands[:-1, m], recurrent[:-1, m])
-                inputs = visited_layout(model).pack({STATE: rec.states[:, m], **{
-                    name: model.recurrent.get(recurrent[:, m], name) for name in model.recurrent.names}})
-                visited.add(inputs, controls[:, m], np.concatenate([labels[:1], labels]))
-                log.add(rec.states[:-1, m], dist, i)
+            log = LabelLog(state_layout, expert.expert.states)     # the real rollout's labels
+            learn = k < cfg.iterations
+            t_teacher = 0.0
+            for sc, r in [(scene, rec)] + ([mirror_rollout(scene, rec, spec)] if cfg.mirror and learn else []):
+                controls = visited_mm_controls(sc, r, model.control_layout)
+                commands = visited_controls(sc, r, ds.speed_range)
+                recurrent = replay_phase(model, r.states, controls)["recurrent"]
+                for m in range(r.members):
+                    labels, dist, i = expert.label(r.states[:-1, m], commands[:-1, m], recurrent[:-1, m])
+                    inputs = visited_layout(model).pack({STATE: r.states[:, m], **{
+                        name: model.recurrent.get(recurrent[:, m], name) for name in model.recurrent.names}})
+                    visited.add(inputs, controls[:, m], np.concatenate([labels[:1], labels]))
+                    if r is rec:
+                        log.add(r.states[:-1, m], dist, i)
+                if teacher is not None and learn:
+                    t0 = time.perf_counter()
+                    visited.add_teacher(*teacher_mm_windows(teacher, model, expert, sc, r, recurrent, ds.speed_range,
+                                                            mmc.window, every, int(ds.manifest["settings"]["grid"]),
+                                                            str(ds.manifest["settings"]["hydro"]), slow_every))
+                    t_teacher += time.perf_counter() - t0
             row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, *log.arrays())}
-            if teacher is not None and k < cfg.iterations:
-                t0 = time.perf_counter()
-                visited.add_teacher(*teacher_mm_windows(teacher, model, expert, scene, rec, recurrent, ds.speed_range,
-                                                        mmc.window, every, int(ds.manifest["settings"]["grid"]),
-                                                        str(ds.manifest["settings"]["hydro"]), slow_every))
-                row.update({"teacher_windows": visited.teacher_count, "teacher_s": round(time.perf_counter() - t0, 1)})
+            if teacher is not None and learn:
+                row.update({"teacher_windows": visited.teacher_count, "teacher_s": round(t_teacher, 1)})
             if run.final(k, cfg.iterations, row):
                 break
             model.train()
