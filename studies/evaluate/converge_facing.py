@@ -1,0 +1,108 @@
+"""Time to converge with and without the body facing its goal: does a controller "converge" by sliding?
+
+The card's time to converge (``evaluate.controller.path_metrics``, thesis Fig 4.1) reads the root's path
+only: from the first step on which the root's travel over the last second stays within ``CONVERGED_DEG``
+of the goal at half its final speed or more. A body sliding sideways toward the goal counts as converged.
+This study runs the evaluation's ``directions`` scene (16 goals from rest at the controller's pace) for
+each controller file in the runtime and for the dataset's teacher in the fluid, and reports per file the
+median over the goals of
+
+    root        the card's definition (the root's path)
+    centre      the same on the body's centre (``evaluate.body.Body.centre``)
+    facing      ``centre``, and the body's axis (head minus tail, averaged over that second) within
+                ``CONVERGED_DEG`` of the goal as well: a stable swimming state
+
+Prints one JSON line per file (the teacher first).
+
+    .venv/bin/python studies/evaluate/converge_facing.py models/five_link/motion_matching.onnx \
+        runs/clmm/five_link_mix_t1w3_slow_s2/publish/motion_matching.onnx --teacher models/five_link/gait_policy.pt
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+from swimkit.evaluate.body import Body
+from swimkit.evaluate.compare import runtime_pace
+from swimkit.evaluate.controller import CONVERGED_DEG, _median_time
+from swimkit.evaluate.rollout import Record, controller_scene, teacher_scene
+from swimkit.evaluate.scenes import solo_scenes
+from swimkit.gait.teacher import Teacher
+from swimkit.runtime import Controller
+from swimkit.simulate.swimmer_config import load_swimmer
+
+
+def _angle_deg(a: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """Unsigned angle (deg) between vectors ``a`` (T, 2) and the unit ``goal``."""
+    return np.degrees(np.abs(np.arctan2(goal[0] * a[:, 1] - goal[1] * a[:, 0], a @ goal)))
+
+
+def converge_s(xy: np.ndarray, goal: np.ndarray, dt: float, axis: Optional[np.ndarray] = None) -> Optional[float]:
+    """``path_metrics``' time to converge of the path ``xy`` (T+1, 2); with ``axis`` (T+1, 2) the body
+    axis's mean over each second must point within ``CONVERGED_DEG`` of the goal too."""
+    w = max(1, int(round(1.0 / dt)))
+    disp = xy[w:] - xy[:-w]
+    speed = np.linalg.norm(disp, axis=1) / (w * dt)
+    final = float(speed[-max(1, int(round(2.0 / dt))):].mean())
+    ok = (_angle_deg(disp, goal) < CONVERGED_DEG) & (speed >= 0.5 * final)
+    if axis is not None:
+        c = np.cumsum(np.vstack([np.zeros((1, 2)), axis]), axis=0)
+        ok &= _angle_deg((c[w + 1:] - c[1:-w]) / w, goal) < CONVERGED_DEG
+    bad = np.nonzero(~ok)[0]
+    k = 0 if bad.size == 0 else int(bad[-1]) + 1
+    return (k + w) * dt if k < speed.size else None
+
+
+def medians(rec: Record, body: Body, goals: List[np.ndarray]) -> Dict[str, Any]:
+    out: Dict[str, List[Optional[float]]] = {"root": [], "centre": [], "facing": []}
+    for m, g in enumerate(goals):
+        seg = body.segments(rec.links[:, m])
+        centre = body.centre(seg)
+        head, tail = body.axis_points(seg)
+        axis = (head - tail) / np.maximum(np.linalg.norm(head - tail, axis=-1, keepdims=True), 1e-12)
+        out["root"].append(converge_s(rec.root[:, m, :2], g, rec.dt))
+        out["centre"].append(converge_s(centre, g, rec.dt))
+        out["facing"].append(converge_s(centre, g, rec.dt, axis))
+    row: Dict[str, Any] = {f"{k}_converge_s_median": (None if _median_time(v) is None else round(_median_time(v), 3))
+                           for k, v in out.items()}
+    row["facing_converge_s"] = [None if t is None else round(t, 3) for t in out["facing"]]
+    return row
+
+
+def directions(pace: float):
+    """The evaluation's 16-directions scene at ``pace`` and its unit goals."""
+    scene = next(s for s in solo_scenes(pace, True) if s.name == "directions")
+    return scene, [np.array([math.cos(math.radians(d)), math.sin(math.radians(d))]) for d in scene.meta["angles_deg"]]
+
+
+def main(argv: Optional[List[str]] = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("models", nargs="+", help="controller files (.onnx), each run at its own pace")
+    ap.add_argument("--teacher", help="the gait policy (.pt) to run in the fluid, at the first file's pace")
+    ap.add_argument("--grid", type=int, default=80)
+    a = ap.parse_args(argv)
+    if a.teacher:
+        pace = runtime_pace(a.models[0])
+        scene, goals = directions(pace)
+        teacher = Teacher.load(a.teacher)
+        rec = teacher_scene(teacher, scene, grid=a.grid)
+        print(json.dumps({"file": a.teacher, "pace_m_s": round(pace, 4),
+                          **medians(rec, Body.from_spec(load_swimmer(teacher.swimmer)), goals)}), flush=True)
+    for path in a.models:
+        pace = runtime_pace(path)
+        scene, goals = directions(pace)
+        ctrl = Controller.load(path)
+        try:
+            rec = controller_scene(ctrl, scene)
+            body = Body.from_arrays(ctrl.links(), ctrl.joints()[:, :4])
+        finally:
+            ctrl.close()
+        print(json.dumps({"file": path, "pace_m_s": round(pace, 4), **medians(rec, body, goals)}), flush=True)
+
+
+if __name__ == "__main__":
+    main()
