@@ -98,11 +98,10 @@ def mirror_rollout(scene: Scene, rec: Record, spec: Any) -> tuple[Scene, Record]
     swapped with their mirror images and negated, lateral velocities and turn rates negated). A body
     drawn symmetric in a fluid that is isotropic would swim the reflected run under the reflected
     commands; the link frames are not kept (zeros)."""
-    runs = tuple(tuple(dataclasses.replace(c, args=(c.args[0], -c.args[1], *c.args[2:])) if c.kind == "direction" else c
-                       for c in commands) for commands in scene.run_commands())
-    for commands in runs:
-        if any(c.kind != "direction" for c in commands):
-            raise ValueError("mirror_rollout: closed-loop runs take direction commands only")
+    if any(c.kind != "direction" for commands in scene.run_commands() for c in commands):
+        raise ValueError("mirror_rollout: closed-loop runs take direction commands only")
+    runs = tuple(tuple(dataclasses.replace(c, args=(c.args[0], -c.args[1], *c.args[2:])) for c in commands)
+                 for commands in scene.run_commands())
     S = L.body_state_layout(spec)
     index, scale, shift = observation_mirror(spec, S)
     perm = np.argsort(np.asarray(joint_mirror(spec)))
@@ -233,9 +232,10 @@ def teacher_mm_windows(teacher: Teacher, model: M.MotionMatching, expert: "Phase
                        hydro: str, slow_every: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The teacher's windows of one iteration's rollouts as visited rows (inputs (N, W+1, ·), controls,
     labels: ``Visited.add_teacher``'s): from every ``every``-th step of every run that has a second of
-    history (and every ``slow_every``-th where the run asks less than the pace: ``dagger.teacher_starts``), the teacher in the fluid (``teacher_labels.teacher_windows``) under the run's command at
-    that step, for the window and the second after it. The rows are those of a run that was the
-    controller's until the start and the teacher's after: the past trajectory reads the controller's
+    history (and every ``slow_every``-th where the run asks less than the pace: ``dagger.teacher_starts``),
+    the teacher in the fluid (``teacher_labels.teacher_windows``) under the run's command at that step,
+    for the window and the second after it. The rows are those of a run that was the controller's until
+    the start and the teacher's after: the past trajectory reads the controller's
     root before the start, the phase is the network's own run on from the phase it had at the start
     (``replay_phase``), the labels are the teacher's next states and true future trajectories with the
     phase ``PhaseExpert`` gives the teacher's states."""
