@@ -12,6 +12,8 @@ median over the goals of
     facing      ``centre``, and the body's axis (head minus tail, averaged over that second) within
                 ``CONVERGED_DEG`` of the goal as well: a stable swimming state
 
+and the card's steady speed toward the goals 45–135° to the left and 225–315° to the right.
+
 Prints one JSON line per file (the teacher first).
 
     .venv/bin/python studies/evaluate/converge_facing.py models/five_link/motion_matching.onnx \
@@ -22,13 +24,16 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import tempfile
+from pathlib import Path
 from typing import Any, Dict, List, Optional
 
 import numpy as np
 
+from swimkit.distil.export import export_run
 from swimkit.evaluate.body import Body
 from swimkit.evaluate.compare import runtime_pace
-from swimkit.evaluate.controller import CONVERGED_DEG, _median_time
+from swimkit.evaluate.controller import CONVERGED_DEG, _median_time, path_metrics
 from swimkit.evaluate.rollout import Record, controller_scene, teacher_scene
 from swimkit.evaluate.scenes import solo_scenes
 from swimkit.gait.teacher import Teacher
@@ -70,6 +75,12 @@ def medians(rec: Record, body: Body, goals: List[np.ndarray]) -> Dict[str, Any]:
     row: Dict[str, Any] = {f"{k}_converge_s_median": (None if _median_time(v) is None else round(_median_time(v), 3))
                            for k, v in out.items()}
     row["facing_converge_s"] = [None if t is None else round(t, 3) for t in out["facing"]]
+    # the card's steady speed per goal (``path_metrics``), averaged over the goals 45-135° to the left and
+    # 225-315° to the right: a controller that turns one way more easily swims faster that way
+    speed = {round(math.degrees(math.atan2(g[1], g[0])) % 360.0, 2): path_metrics(rec.root[:, m, :2], g, rec.dt)["speed_mean"]
+             for m, g in enumerate(goals)}
+    for side, lo, hi in (("left", 45.0, 135.0), ("right", 225.0, 315.0)):
+        row[f"speed_{side}_m_s"] = round(float(np.mean([v for a, v in speed.items() if lo <= a <= hi])), 3)
     return row
 
 
@@ -81,7 +92,8 @@ def directions(pace: float):
 
 def main(argv: Optional[List[str]] = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("models", nargs="+", help="controller files (.onnx), each run at its own pace")
+    ap.add_argument("models", nargs="+", help="controller files (.onnx) or distil/closed-loop run folders, each "
+                                              "run at its own pace")
     ap.add_argument("--teacher", help="the gait policy (.pt) to run in the fluid, at the first file's pace")
     ap.add_argument("--grid", type=int, default=80)
     a = ap.parse_args(argv)
@@ -92,7 +104,12 @@ def main(argv: Optional[List[str]] = None) -> None:
         rec = teacher_scene(teacher, scene, grid=a.grid)
         print(json.dumps({"file": a.teacher, "pace_m_s": round(pace, 4),
                           **medians(rec, Body.from_spec(load_swimmer(teacher.swimmer)), goals)}), flush=True)
-    for path in a.models:
+    tmp = tempfile.TemporaryDirectory()
+    for given in a.models:
+        path = given
+        if not given.endswith(".onnx"):          # a distil-mm or closed-loop run folder: exported first
+            path = str(Path(tmp.name) / (Path(given).name + ".onnx"))
+            export_run(given, path)
         pace = runtime_pace(path)
         scene, goals = directions(pace)
         ctrl = Controller.load(path)
@@ -101,7 +118,7 @@ def main(argv: Optional[List[str]] = None) -> None:
             body = Body.from_arrays(ctrl.links(), ctrl.joints()[:, :4])
         finally:
             ctrl.close()
-        print(json.dumps({"file": path, "pace_m_s": round(pace, 4), **medians(rec, body, goals)}), flush=True)
+        print(json.dumps({"file": given, "pace_m_s": round(pace, 4), **medians(rec, body, goals)}), flush=True)
 
 
 if __name__ == "__main__":
