@@ -12,7 +12,7 @@ the second run back, and prints one JSON line:
     heading_bias_rad        per start, the run's heading change less the mirrored run's reflected one, after
                             ``--steps`` steps (0 for a symmetric teacher; its mean and the count above 0 beside)
 
-    .venv/bin/python studies/distil/teacher_mirror.py datasets/five_link_mix --starts 16
+    .venv/bin/python studies/distil/teacher_mirror.py datasets/five_link_mix --starts 16 [--hydro simplified]
 """
 from __future__ import annotations
 
@@ -32,12 +32,13 @@ from swimkit.simulate.swimmer_config import load_swimmer
 
 
 def mirror_gap(ds: DS.Dataset, starts: int, steps: int, seed: int = 0, grid: Optional[int] = None,
-               threads: int = 2) -> Dict[str, Any]:
-    """The module docstring's numbers for ``starts`` frames of ``ds`` drawn with ``seed``."""
+               threads: int = 2, hydro: Optional[str] = None) -> Dict[str, Any]:
+    """The module docstring's numbers for ``starts`` frames of ``ds`` drawn with ``seed``, in the
+    dataset's fluid or ``grid`` and ``hydro`` ("simplified": the same policy without the grid fluid)."""
     teacher = Teacher.load(ds.manifest["settings"]["policy"])
     spec = load_swimmer(teacher.swimmer)
     grid = int(ds.manifest["settings"]["grid"]) if grid is None else grid
-    hydro = str(ds.manifest["settings"]["hydro"])
+    hydro = str(ds.manifest["settings"]["hydro"]) if hydro is None else hydro
     x, u = ds.frames[DS.STATE], dataset_controls(ds)
     idx = np.random.default_rng(seed).choice(len(x), starts, replace=False)
     S, C = L.body_state_layout(spec), control_layout(ds.speed_range is not None)
@@ -49,7 +50,7 @@ def mirror_gap(ds: DS.Dataset, starts: int, steps: int, seed: int = 0, grid: Opt
     spread = float(S.get(x, L.JOINT_ANGLES).std())
     at = sorted({k for k in (1, 5, 10, 20, steps) if k <= steps})
     bias = pa[:, -1, 2] + pb[:, -1, 2]          # the run's heading change less the mirrored run's, reflected
-    return {"starts": starts, "steps": steps, "grid": grid, "seed": seed,
+    return {"starts": starts, "steps": steps, "grid": grid, "hydro": hydro, "seed": seed,
             "joint_gap_per_spread": {str(k): round(float(np.sqrt(((ja[:, k] - jb[:, k]) ** 2).mean())) / spread, 3)
                                      for k in at},
             "heading_bias_rad": [round(float(v), 4) for v in bias],
@@ -63,8 +64,10 @@ def main(argv: Optional[List[str]] = None) -> None:
     ap.add_argument("--steps", type=int, default=30, help="control steps of each window (30: 1 s)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--grid", type=int, help="the fluid's grid (default the dataset's)")
+    ap.add_argument("--hydro", choices=("cfd", "simplified"), help="the fluid model (default the dataset's)")
     a = ap.parse_args(argv)
-    print(json.dumps({"dataset": a.dataset, **mirror_gap(DS.load_dataset(a.dataset), a.starts, a.steps, a.seed, a.grid)}))
+    print(json.dumps({"dataset": a.dataset, **mirror_gap(DS.load_dataset(a.dataset), a.starts, a.steps, a.seed, a.grid,
+                                                         hydro=a.hydro)}))
 
 
 if __name__ == "__main__":
