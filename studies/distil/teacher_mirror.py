@@ -11,6 +11,10 @@ the second run back, and prints one JSON line:
                             the data's joint-angle spread
     heading_bias_rad        per start, the run's heading change less the mirrored run's reflected one, after
                             ``--steps`` steps (0 for a symmetric teacher; its mean and the count above 0 beside)
+    restart_obs_gap         the observation of a mirrored start against the reflected observation of its
+                            start (max abs; 0: the restart is symmetric)
+    policy_action_gap_per_spread  the policy's action on reflected observations against its reflected action
+                            (RMS over the actions' spread; 0: the policy is symmetric)
 
     .venv/bin/python studies/distil/teacher_mirror.py datasets/five_link_mix --starts 16 [--hydro simplified]
 """
@@ -23,7 +27,7 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 
 from swimkit import layouts as L
-from swimkit.closed_loop.teacher_labels import teacher_windows
+from swimkit.closed_loop.teacher_labels import place, set_clock_to_beat, teacher_windows
 from swimkit.dataset import schema as DS
 from swimkit.distil.direct import control_layout, dataset_controls
 from swimkit.gait.symmetry import observation_mirror
@@ -46,6 +50,7 @@ def mirror_gap(ds: DS.Dataset, starts: int, steps: int, seed: int = 0, grid: Opt
     a, _, pa = teacher_windows(teacher, x[idx], u[idx], steps, grid=grid, hydro=hydro, threads=threads)
     b, _, pb = teacher_windows(teacher, sh + ss * x[idx][:, si], ch + cs * u[idx][:, ci], steps, grid=grid,
                                hydro=hydro, threads=threads)
+    policy = policy_gap(teacher, x[idx], u[idx], sh + ss * x[idx][:, si], ch + cs * u[idx][:, ci], C, grid, hydro)
     ja, jb = S.get(a, L.JOINT_ANGLES), S.get(sh + ss * b[..., si], L.JOINT_ANGLES)
     spread = float(S.get(x, L.JOINT_ANGLES).std())
     at = sorted({k for k in (1, 5, 10, 20, steps) if k <= steps})
@@ -54,7 +59,33 @@ def mirror_gap(ds: DS.Dataset, starts: int, steps: int, seed: int = 0, grid: Opt
             "joint_gap_per_spread": {str(k): round(float(np.sqrt(((ja[:, k] - jb[:, k]) ** 2).mean())) / spread, 3)
                                      for k in at},
             "heading_bias_rad": [round(float(v), 4) for v in bias],
-            "heading_bias_mean_rad": round(float(bias.mean()), 4), "heading_bias_above_0": int((bias > 0).sum())}
+            "heading_bias_mean_rad": round(float(bias.mean()), 4), "heading_bias_above_0": int((bias > 0).sum()),
+            **policy}
+
+
+def policy_gap(teacher: Teacher, states: np.ndarray, controls: np.ndarray, mirrored: np.ndarray,
+               mirrored_controls: np.ndarray, cl: L.Layout, grid: int, hydro: str) -> Dict[str, float]:
+    """At the first step of the windows: how far the observation of each mirrored start is from the
+    reflection of its start's (``restart_obs_gap``, max abs: the restart's symmetry), and how far the
+    policy's action on the reflected observation is from the reflection of its action
+    (``policy_action_gap_per_spread``, RMS over the actions' spread: the policy's symmetry)."""
+    obs = []
+    for st, uc in ((states, controls), (mirrored, mirrored_controls)):
+        task = teacher.make_task(len(st), grid=grid, hydro=hydro, threads=1)
+        easing = teacher.make_easing(len(st))
+        place(task, easing, teacher, st, uc, cl)
+        set_clock_to_beat(task)
+        task.target[:] = easing.step()                     # as ``Teacher.drive`` observes
+        obs.append(task.observe())
+    oi, osc, osh = observation_mirror(task.spec, task.obs_layout)
+    reflect_obs = lambda o: osh + osc * o[..., oi]  # noqa: E731
+    # the policy's action is the joints' targets in [0, 1], reflected as the last action is
+    ai, asc, ash = observation_mirror(task.spec, L.Layout.of((L.LAST_ACTION, task.spec.num_joints)))
+    act, act_m = teacher.act(obs[0]), teacher.act(reflect_obs(obs[0]))
+    spread = float(np.sqrt(((act - act.mean(0)) ** 2).mean()))
+    return {"restart_obs_gap": round(float(np.abs(obs[1] - reflect_obs(obs[0])).max()), 4),
+            "policy_action_gap_per_spread": round(float(np.sqrt(((ash + asc * act[..., ai] - act_m) ** 2).mean()))
+                                                  / max(spread, 1e-12), 3)}
 
 
 def main(argv: Optional[List[str]] = None) -> None:

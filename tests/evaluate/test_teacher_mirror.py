@@ -18,4 +18,5 @@ def test_the_mirrored_restart_starts_as_the_mirror_image_and_the_bias_is_counted
     # one step on, a reflected start's joints are still the reflection of the original's (a servo step)
     assert row["joint_gap_per_spread"]["1"] < 0.1
     assert row["heading_bias_above_0"] == sum(v > 0 for v in row["heading_bias_rad"])
+    assert row["restart_obs_gap"] < 1e-5          # a mirrored start is observed as the reflected observation
     assert abs(row["heading_bias_mean_rad"] - sum(row["heading_bias_rad"]) / 3) < 1e-3
