@@ -20,7 +20,7 @@ from typing import Any, Dict, List
 
 import numpy as np
 
-from swimkit.evaluate.controller import _median_time, _unit, path_metrics
+from swimkit.evaluate.controller import median_time, _unit, path_metrics
 from swimkit.runtime import Controller, World
 
 
@@ -64,7 +64,7 @@ def summary(paths: List[np.ndarray], dt: float) -> Dict[str, Any]:
     n = len(paths)
     ms = [path_metrics(p, _unit(2 * math.pi * k / n), dt) for k, p in enumerate(paths)]
     speeds = np.array([m["speed_mean"] for m in ms])
-    return {"converge_s_median": _median_time([m["converge_s"] for m in ms]),
+    return {"converge_s_median": median_time([m["converge_s"] for m in ms]),
             "never_converged": sum(m["converge_s"] is None for m in ms),
             "heading_error_deg": [round(m["final_heading_error_deg"], 1) for m in ms],
             "heading_error_max_deg": round(max(m["final_heading_error_deg"] for m in ms), 1),

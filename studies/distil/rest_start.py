@@ -17,7 +17,7 @@ import numpy as np
 
 from swimkit import layouts as L
 from swimkit.evaluate.compare import card_policy_rows
-from swimkit.evaluate.controller import _median_time, controller_paths, convergence_ok, path_metrics
+from swimkit.evaluate.controller import median_time, controller_paths, convergence_ok, path_metrics
 from swimkit.simulate.swimmer_config import load_swimmer
 
 
@@ -45,8 +45,8 @@ def main(model: str) -> List[Dict[str, Any]]:
         student = [path_metrics(xy[k], goals[k], dt) for k in range(len(goals))]
         lines.append({"start": name, "swimmer": card["swimmer"], "directions": len(goals),
                       "converge_within_1p2x": int(sum(convergence_ok(student, teacher))),
-                      "dd_converge_s_median": _median_time([s["converge_s"] for s in student]),
-                      "policy_converge_s_median": _median_time([t["converge_s"] for t in teacher])})
+                      "dd_converge_s_median": median_time([s["converge_s"] for s in student]),
+                      "policy_converge_s_median": median_time([t["converge_s"] for t in teacher])})
         print(json.dumps(lines[-1]))
     return lines
 

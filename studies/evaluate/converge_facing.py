@@ -33,33 +33,12 @@ import numpy as np
 from swimkit.distil.export import export_run
 from swimkit.evaluate.body import Body
 from swimkit.evaluate.compare import runtime_pace
-from swimkit.evaluate.controller import CONVERGED_DEG, _median_time, path_metrics
+from swimkit.evaluate.controller import median_time, path_metrics
 from swimkit.evaluate.rollout import Record, controller_scene, teacher_scene
 from swimkit.evaluate.scenes import solo_scenes
 from swimkit.gait.teacher import Teacher
 from swimkit.runtime import Controller
 from swimkit.simulate.swimmer_config import load_swimmer
-
-
-def _angle_deg(a: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """Unsigned angle (deg) between vectors ``a`` (T, 2) and the unit ``goal``."""
-    return np.degrees(np.abs(np.arctan2(goal[0] * a[:, 1] - goal[1] * a[:, 0], a @ goal)))
-
-
-def converge_s(xy: np.ndarray, goal: np.ndarray, dt: float, axis: Optional[np.ndarray] = None) -> Optional[float]:
-    """``path_metrics``' time to converge of the path ``xy`` (T+1, 2); with ``axis`` (T+1, 2) the body
-    axis's mean over each second must point within ``CONVERGED_DEG`` of the goal too."""
-    w = max(1, int(round(1.0 / dt)))
-    disp = xy[w:] - xy[:-w]
-    speed = np.linalg.norm(disp, axis=1) / (w * dt)
-    final = float(speed[-max(1, int(round(2.0 / dt))):].mean())
-    ok = (_angle_deg(disp, goal) < CONVERGED_DEG) & (speed >= 0.5 * final)
-    if axis is not None:
-        c = np.cumsum(np.vstack([np.zeros((1, 2)), axis]), axis=0)
-        ok &= _angle_deg((c[w + 1:] - c[1:-w]) / w, goal) < CONVERGED_DEG
-    bad = np.nonzero(~ok)[0]
-    k = 0 if bad.size == 0 else int(bad[-1]) + 1
-    return (k + w) * dt if k < speed.size else None
 
 
 def medians(rec: Record, body: Body, goals: List[np.ndarray]) -> Dict[str, Any]:
@@ -69,10 +48,10 @@ def medians(rec: Record, body: Body, goals: List[np.ndarray]) -> Dict[str, Any]:
         centre = body.centre(seg)
         head, tail = body.axis_points(seg)
         axis = (head - tail) / np.maximum(np.linalg.norm(head - tail, axis=-1, keepdims=True), 1e-12)
-        out["root"].append(converge_s(rec.root[:, m, :2], g, rec.dt))
-        out["centre"].append(converge_s(centre, g, rec.dt))
-        out["facing"].append(converge_s(centre, g, rec.dt, axis))
-    row: Dict[str, Any] = {f"{k}_converge_s_median": (None if _median_time(v) is None else round(_median_time(v), 3))
+        out["root"].append(path_metrics(rec.root[:, m, :2], g, rec.dt)["converge_s"])
+        out["centre"].append(path_metrics(centre, g, rec.dt)["converge_s"])
+        out["facing"].append(path_metrics(centre, g, rec.dt, axis)["converge_s"])
+    row: Dict[str, Any] = {f"{k}_converge_s_median": (None if median_time(v) is None else round(median_time(v), 3))
                            for k, v in out.items()}
     row["facing_converge_s"] = [None if t is None else round(t, 3) for t in out["facing"]]
     # the card's steady speed per goal (``path_metrics``), averaged over the goals 45-135° to the left and

@@ -1,5 +1,5 @@
-"""studies/evaluate/converge_facing.py: times to converge on the root, the body's centre, and facing."""
-import importlib.util
+"""Times to converge with the body facing its goal (``evaluate.controller.path_metrics``' ``axis``) and
+studies/evaluate/converge_facing.py, which reports them beside the root's and the body centre's."""
 import json
 import subprocess
 import sys
@@ -7,11 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
+from swimkit.evaluate.controller import path_metrics
+
 ROOT = Path(__file__).resolve().parents[2]
 STUDY = ROOT / "studies" / "evaluate" / "converge_facing.py"
-spec = importlib.util.spec_from_file_location("converge_facing", STUDY)
-study = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(study)
 
 
 def test_a_body_sliding_sideways_toward_the_goal_converges_on_its_path_but_never_faces_it():
@@ -20,12 +19,13 @@ def test_a_body_sliding_sideways_toward_the_goal_converges_on_its_path_but_never
     xy = np.stack([np.zeros_like(t), 0.3 * t], 1)                       # straight toward the goal
     along = np.repeat(goal[None], len(t), 0)
     across = np.repeat(np.array([[1.0, 0.0]]), len(t), 0)               # the body lies across its travel
-    assert study.converge_s(xy, goal, dt) == study.converge_s(xy, goal, dt, along) == 1.0
-    assert study.converge_s(xy, goal, dt, across) is None
+    converge = lambda axis=None: path_metrics(xy, goal, dt, axis)["converge_s"]  # noqa: E731
+    assert converge() == converge(along) == 1.0
+    assert converge(across) is None
     turning = along.copy()
     turning[:90] = [1.0, 0.0]                                           # faces the goal from 3 s on
     # converged once its last second's mean axis is within 15° of the goal: 24 of the 30 frames facing it
-    assert abs(study.converge_s(xy, goal, dt, turning) - 113 * dt) < 1e-9
+    assert abs(converge(turning) - 113 * dt) < 1e-9
 
 
 def test_the_study_reports_each_file_and_facing_is_never_sooner_than_the_centre():

@@ -26,7 +26,7 @@ import numpy as np
 
 from swimkit.runtime import Controller
 
-from .controller import (CONVERGED_DEG, _median_time, _unit, controller_paths, controller_speed_range, long_rollout,
+from .controller import (CONVERGED_DEG, median_time, _unit, controller_paths, controller_speed_range, long_rollout,
                          path_metrics, policy_paths)
 from .rollout import solo_run
 from .scenes import PATH_SLACK, designer_path, path_seconds
@@ -253,7 +253,7 @@ def summary(rows: List[Dict[str, Any]], per: Dict[str, List[Dict[str, Any]]], bo
         sp = np.array([r["speed_mean"] for r in d])
         out[f"{name}_speed_mean"] = float(sp.mean())
         out[f"{name}_speed_spread"] = float(sp.std() / max(sp.mean(), 1e-9))
-        out[f"{name}_converge_s_median"] = _median_time([r["converge_s"] for r in d])
+        out[f"{name}_converge_s_median"] = median_time([r["converge_s"] for r in d])
         out[f"{name}_heading_error_below_15deg"] = int(sum(r["final_heading_error_deg"] < CONVERGED_DEG for r in d))
     mm_t = out.get("motion_matching_converge_s_median")
     others = [out.get(f"{n}_converge_s_median", None) for n in ("gait_policy", "direct_distillation") if n in per]

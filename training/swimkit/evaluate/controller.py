@@ -46,22 +46,27 @@ def _unit(a: float) -> np.ndarray:
     return np.array([math.cos(a), math.sin(a)])
 
 
-def _median_time(times: List[Optional[float]]) -> Optional[float]:
+def median_time(times: List[Optional[float]]) -> Optional[float]:
     """Median of convergence times, a never-converged one counting as the longest (None if most never did)."""
     t = sorted(times, key=lambda v: (v is None, v))
     return t[len(t) // 2]
 
 
-def path_metrics(xy: np.ndarray, goal: np.ndarray, dt: float) -> Dict[str, float]:
-    """Metrics of one root path (T+1, 2) toward the unit goal (see the module docstring)."""
+def path_metrics(xy: np.ndarray, goal: np.ndarray, dt: float, axis: Optional[np.ndarray] = None) -> Dict[str, float]:
+    """Metrics of one root path (T+1, 2) toward the unit goal (see the module docstring); with ``axis``
+    (T+1, 2: a body's head-to-tail unit vectors) a step counts as converged only once that axis, averaged
+    over the last second, points within ``CONVERGED_DEG`` of the goal too (the body faces it)."""
     w = max(1, int(round(1.0 / dt)))
     T = xy.shape[0] - 1
     disp = xy[w:] - xy[:-w]                       # displacement over the last second, at times w..T
     speed = np.linalg.norm(disp, axis=1) / (w * dt)
-    ang = np.degrees(np.abs(np.angle((disp[:, 0] + 1j * disp[:, 1]) * complex(goal[0], -goal[1]))))
+    angle = lambda v: np.degrees(np.abs(np.angle((v[:, 0] + 1j * v[:, 1]) * complex(goal[0], -goal[1]))))  # noqa: E731
     tail = max(1, int(round(2.0 / dt)))
     final_speed = float(speed[-tail:].mean())
-    ok = (ang < CONVERGED_DEG) & (speed >= 0.5 * final_speed)
+    ok = (angle(disp) < CONVERGED_DEG) & (speed >= 0.5 * final_speed)
+    if axis is not None:
+        c = np.cumsum(np.vstack([np.zeros((1, 2)), axis]), axis=0)
+        ok &= angle(c[w + 1:] - c[1:-w]) < CONVERGED_DEG   # the axis summed over steps t-w+1..t
     bad = np.nonzero(~ok)[0]
     k = 0 if bad.size == 0 else int(bad[-1]) + 1   # first index from which on every frame is ok
     converged = k < speed.size
@@ -259,8 +264,8 @@ def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: f
                "heading_error_below_15deg": int(sum(head_ok)),
                "policy_speed_mean": policy_speed,
                "dd_speed_mean": float(np.mean([s["speed_mean"] for s in student])),
-               "policy_converge_s_median": _median_time([t["converge_s"] for t in teacher]),
-               "dd_converge_s_median": _median_time([s["converge_s"] for s in student]),
+               "policy_converge_s_median": median_time([t["converge_s"] for t in teacher]),
+               "dd_converge_s_median": median_time([s["converge_s"] for s in student]),
                "turn90_response_s": {k: v["converge_s"] for k, v in turn.items()}}
     if cruise is not None:
         summary["desired_speed_m_s"] = cruise
