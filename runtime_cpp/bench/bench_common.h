@@ -34,10 +34,10 @@ static inline float bench_body_length(swk_controller* c) {
   return hi - lo;
 }
 
-// The box a swimming body sweeps in its root frame: one swimmer swims straight at the controller's pace
-// for 3 s from the start state, and every link capsule (ends and radius) is read back each tick.
-// *length along the heading, *width across it (a fish's tail sweep; a limbed body's limb reach).
-static inline void bench_swept_box(swk_controller* c, float* length, float* width) {
+// The width a swimming body sweeps across its heading (a fish's tail sweep; a limbed body's limb reach):
+// one swimmer swims straight at the controller's pace for 3 s from the start state, and every link
+// capsule (ends and radius) is read back each tick in its root frame.
+static inline float bench_swept_width(swk_controller* c) {
   swk_link_shape sh[64];
   size_t nl = 0;
   bench_check(swk_controller_get_links(c, sh, 64, &nl), "links");
@@ -49,7 +49,7 @@ static inline void bench_swept_box(swk_controller* c, float* length, float* widt
   swk_id id = 0;
   bench_check(swk_world_add_swimmer(w, c, &d, &id), "add");
   bench_check(swk_swimmer_set_direction(w, id, 1.f, 0.f, info.nominal_speed > 0.f ? info.nominal_speed : 0.3f), "direction");
-  float lo[2] = {0.f, 0.f}, hi[2] = {0.f, 0.f};
+  float lo = 0.f, hi = 0.f;
   swk_transform2 tf[64];
   for (int t = 0; t < 90; t++) {
     bench_check(swk_world_step(w, 1.f / 30.f), "step");
@@ -62,17 +62,14 @@ static inline void bench_swept_box(swk_controller* c, float* length, float* widt
       for (int e = 0; e < 2; e++) {
         const float px = e ? sh[k].p1x : sh[k].p0x, py = e ? sh[k].p1y : sh[k].p0y;
         const float wx = tf[k].x + lc * px - ls * py - root.x, wy = tf[k].y + ls * px + lc * py - root.y;
-        const float q[2] = {rc * wx + rs * wy, -rs * wx + rc * wy};
-        for (int a = 0; a < 2; a++) {
-          lo[a] = fminf(lo[a], q[a] - sh[k].radius);
-          hi[a] = fmaxf(hi[a], q[a] + sh[k].radius);
-        }
+        const float across = -rs * wx + rc * wy;
+        lo = fminf(lo, across - sh[k].radius);
+        hi = fmaxf(hi, across + sh[k].radius);
       }
     }
   }
   swk_world_release(w);
-  *length = hi[0] - lo[0];
-  *width = hi[1] - lo[1];
+  return hi - lo;
 }
 
 // Swimmers on a grid heading for a far goal along a looping path past two circles and between two
@@ -80,7 +77,7 @@ static inline void bench_swept_box(swk_controller* c, float* length, float* widt
 // (solo) each on its own with its own obstacle avoidance. body: body-aware
 // steering (swk_body_steering, the default) or 0 for root points. spaced: rows 1.5 body lengths apart
 // along the heading and, across it, 0.7 body lengths or 1.5 times the width the body sweeps while it swims
-// (bench_swept_box: a limbed body's reach), whichever is more, so no two bodies start through each other,
+// (bench_swept_width: a limbed body's reach), whichever is more, so no two bodies start through each other,
 // as a game spawns a school; otherwise the packed 0.45 m grid of the root-point benchmarks (bodies
 // 0.8-1.1 m long start overlapping and are resolved nearly every tick: a stress test of resolution).
 static inline swk_world* bench_world(swk_controller* c, int n, int solo, int body = 1, int spaced = 0) {
@@ -99,9 +96,7 @@ static inline swk_world* bench_world(swk_controller* c, int n, int solo, int bod
   int side = 1;
   while (side * side < n) side++;
   const float L = bench_body_length(c);
-  float swept_length = L, swept_width = 0.f;  // only the width sets the spacing
-  if (spaced) bench_swept_box(c, &swept_length, &swept_width);
-  const float sx = spaced ? 1.5f * L : 0.45f, sy = spaced ? fmaxf(0.7f * L, 1.5f * swept_width) : 0.45f;
+  const float sx = spaced ? 1.5f * L : 0.45f, sy = spaced ? fmaxf(0.7f * L, 1.5f * bench_swept_width(c)) : 0.45f;
   // The grid's extent along the heading and across it: the path runs through its middle, the circles
   // stand before its front and the walls run along its sides, 3 m clear.
   const float ex = side * sx, ey = side * sy;

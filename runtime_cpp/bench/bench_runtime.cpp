@@ -5,7 +5,8 @@
 // root-point steering (body_steering_cost). Prints one JSON object per line.
 // `swk_bench model --lod N` instead: level of detail (lod_step): N swimmers with LOD beside N and 1,000
 // without, body steering and projection on, stepped in turn in one run. `swk_bench model --steering N
-// [packed|spaced|solo]`: only the body_steering_cost lines for N swimmers (of one layout).
+// [packed|spaced|solo]`: only the body_steering_cost lines for N swimmers (of one layout). `swk_bench model
+// --swept`: the body's length and the width it sweeps swimming (what sets the spaced layout's rows).
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -156,6 +157,12 @@ int main(int argc, char** argv) {
   const char* model_name = slash ? slash + 1 : argv[1];
   if (argc == 4 && strcmp(argv[2], "--lod") == 0) {
     bench_lod(c, model_name, atoi(argv[3]));
+    swk_controller_release(c);
+    return 0;
+  }
+  if (argc == 3 && strcmp(argv[2], "--swept") == 0) {
+    printf("{\"bench\": \"swept_width\", \"model\": \"%s\", \"body_length_m\": %.3f, \"swept_width_m\": %.3f}\n",
+           model_name, bench_body_length(c), bench_swept_width(c));
     swk_controller_release(c);
     return 0;
   }
