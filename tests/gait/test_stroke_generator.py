@@ -167,3 +167,30 @@ def test_coupling_pulls_the_groups_phases_together_and_exports(tmp_path):
     rc = mini(tmp_path).replace(generator_coupling=4.0)
     s = train(rc, progress=False, plot=False, log=lambda m: None)
     assert s["onnx"]["max_abs_diff"] < 1e-4      # the graph's coupling is the numpy generator's
+
+
+def test_a_start_stroke_is_the_prescribed_limb_stroke_and_a_fresh_policy_strokes_it(tmp_path):
+    from swimkit.gait.stroke_prior import limb_layout, stroke_actions
+    from swimkit.gait.train import build_learner
+
+    spec = load_swimmer("alien")
+    gen = StrokeGenerator(spec)
+    m = gen.stroke_modulation(0.5, lag=-1.6, amplitude=0.9)
+    phase = np.linspace(-np.pi, np.pi, 13)
+    want = stroke_actions(phase, np.full(13, 0.9), np.full(13, -1.6), np.zeros(13), limb_layout(spec))
+    got = gen.joint_actions(np.repeat(phase[:, None], gen.groups, 1), np.tile(m, (13, 1)))
+    np.testing.assert_allclose(got, want, atol=1e-12)       # limbs swing as prescribed, the tail is held
+    assert np.ptp(want, 0).max() > 0.85 and np.ptp(want[:, limb_layout(spec)[2] == 0], 0).max() == 0.0
+    _, hz, _, _ = gen.parameters(m)
+    np.testing.assert_allclose(hz, 0.5)
+    with pytest.raises(ValueError, match="beat"):
+        gen.stroke_modulation(3.0)
+    # a fresh learner's mean is that modulation at any observation, and the recorded option says so
+    rc = mini(tmp_path).replace(generator_start_hz=0.5, generator_start_lag=-1.6)
+    learner = build_learner(rc)
+    obs = np.random.default_rng(0).normal(size=(64, learner.obs_dim))
+    np.testing.assert_allclose(learner.act(obs), np.tile(gen.stroke_modulation(0.5, -1.6), (64, 1)), atol=0.02)
+    plain = build_learner(mini(tmp_path / "plain")).act(obs)
+    np.testing.assert_allclose(plain, 0.5, atol=0.02)
+    with pytest.raises(ValueError, match="action_space"):
+        mini(tmp_path, "joints").replace(generator_start_hz=0.5)

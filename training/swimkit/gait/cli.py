@@ -41,7 +41,8 @@ from swimkit.simulate.task import ACTION_SPACES, FACING_MEASURES, HEADING_MEASUR
 _RUN_FIELDS = ("swimmer", "hydro", "grid", "env_id", "sim_threads", "clock_hz", "clock_base", "action_smoothing",
                "speed_range", "speed_overshoot", "w_exploration", "w_energy",
                "energy_bound_scale", "energy_per_metre", "w_beat", "beat_gate", "w_heading", "heading_measure", "w_facing", "facing_exponent", "facing_measure",
-               "action_space", "generator_max_hz", "generator_coupling", "init_from", "out", "checkpoint_every")
+               "action_space", "generator_max_hz", "generator_coupling", "generator_start_hz",
+               "generator_start_lag", "init_from", "out", "checkpoint_every")
 _PPO_FIELDS = {"num_envs": "num_envs", "num_steps": "num_steps", "steps": "total_steps", "seed": "seed"}
 AID_SWITCHES = ("curriculum", "slerp", "retry", "init_variation", "gait_priors")
 RUN_OPTION_DESTS = frozenset({"config", "set", "aid", *_RUN_FIELDS, *_PPO_FIELDS,
@@ -125,6 +126,13 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--generator-coupling", type=float, default=S, metavar="K",
                    help=f"with --action-space stroke_generator: rad/s pulling its groups' phases together "
                         f"({d.generator_coupling}: independent oscillators)")
+    p.add_argument("--generator-start-hz", type=float, default=S, metavar="HZ",
+                   help=f"with --action-space stroke_generator: the fresh policy's mean strokes the prescribed "
+                        f"mirrored limb stroke at this beat, midline joints held ({d.generator_start_hz}: "
+                        f"half range at half the top frequency)")
+    p.add_argument("--generator-start-lag", type=float, default=S, metavar="RAD",
+                   help=f"in that start stroke, each joint further out along a limb lags by RAD "
+                        f"({d.generator_start_lag}; alien's fastest stroke: -1.6)")
     p.add_argument("--init-from", default=S, metavar="POLICY",
                    help="start from a trained policy (run folder, checkpoint or gait_policy.pt) of the same "
                         "swimmer; inputs it lacks start at zero weight")

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -52,6 +53,9 @@ class RunConfig:
     action_space: str = "joints"     # "joints" or "stroke_generator": what the policy acts on (TaskSettings.action_space)
     generator_max_hz: float = 2.0    # the stroke generator's top frequency, Hz (TaskSettings.generator_max_hz)
     generator_coupling: float = 0.0  # rad/s pulling its groups' phases together (TaskSettings.generator_coupling)
+    generator_start_hz: float = 0.0  # > 0: a fresh policy's mean strokes the prescribed limb stroke at this beat
+                                     # (StrokeGenerator.stroke_modulation); 0: the generator's mid modulation
+    generator_start_lag: float = 0.0  # rad, each joint further out along a limb, in that start stroke
     init_from: str = ""              # start the networks and normaliser from this policy (gait/warm_start.py)
     checkpoint_every: int = 5        # PPO updates between checkpoints
     out: str = "runs/gait"           # run folder
@@ -80,6 +84,17 @@ class RunConfig:
             raise ValueError(f"generator_max_hz must be a frequency > 0 Hz, got {self.generator_max_hz}")
         if not (0.0 <= float(self.generator_coupling) < float("inf")):
             raise ValueError(f"generator_coupling must be a rate >= 0 rad/s, got {self.generator_coupling}")
+        if float(self.generator_start_hz) != 0.0:
+            if self.action_space != "stroke_generator":
+                raise ValueError("generator_start_hz starts a stroke generator's policy: it needs action_space "
+                                 f"'stroke_generator', this run's is {self.action_space!r}")
+            if not 0.0 < float(self.generator_start_hz) <= float(self.generator_max_hz):
+                raise ValueError(f"generator_start_hz must be a beat in (0, generator_max_hz = {self.generator_max_hz}] "
+                                 f"Hz, got {self.generator_start_hz}")
+            if self.init_from:
+                raise ValueError("generator_start_hz and init_from both set where a fresh policy starts: give one")
+        if not math.isfinite(float(self.generator_start_lag)):
+            raise ValueError(f"generator_start_lag must be a finite angle (rad), got {self.generator_start_lag}")
 
     @property
     def is_swim(self) -> bool:

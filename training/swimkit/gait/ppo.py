@@ -257,6 +257,17 @@ class PPO:
         self._disc_ret = np.zeros(cfg.num_envs)
 
     # -- helpers
+    def start_mean(self, action: np.ndarray) -> None:
+        """Start the policy's mean at ``action`` (policy units) wherever it is: the actor's output bias. Its
+        last layer's weights start near 0 (``ortho_init``'s gain 0.01), so the mean barely depends on the
+        observation until learning moves them."""
+        last = self.model.actor[-1]
+        a = np.asarray(action, np.float32)
+        if a.shape != (self.act_dim,):
+            raise ValueError(f"start_mean: expected {self.act_dim} policy actions, got shape {a.shape}")
+        with torch.no_grad():
+            last.bias.copy_(torch.from_numpy(a))
+
     def normalise(self, obs: np.ndarray) -> np.ndarray:
         if not self.cfg.norm_obs:
             return obs.astype(np.float32)

@@ -57,6 +57,9 @@ def build_learner(rc: RunConfig, fresh: bool = True) -> PPO:
     if fresh and rc.init_from and rc.is_swim:
         from .warm_start import warm_start
         learner.warm_start_info = warm_start(learner, rc.init_from, rc.speed_range)
+    if fresh and rc.generator_start_hz > 0:
+        m = learner.driver.generator.stroke_modulation(rc.generator_start_hz, rc.generator_start_lag)
+        learner.start_mean(2.0 * m - 1.0)      # the action map's u = (a + 1) / 2 is the modulation
     return learner
 
 

@@ -23,6 +23,8 @@ straight), and a turn is a difference between the sides. The joints' actions the
 targets). The state the policy observes is (sin phi_g, cos phi_g) (``layouts.stroke_generator_layout``).
 A policy at its initial mean (m = 1/2 everywhere) strokes every group at half its range, max_hz / 2, in
 phase, the right limbs mirroring the left: exploration starts from a stroke, never from 30 Hz jitter.
+``stroke_modulation`` gives the modulation of a prescribed limb stroke (a beat, a lag along the limbs), where
+a run with ``RunConfig.generator_start_hz`` starts its policy's mean instead.
 
 ``StrokeGenerator`` is the numpy generator the task steps; ``torch_module()`` the same map as a graph,
 ``(state, modulation) -> (joint actions, next state)``, with the phase carried as its sine and cosine
@@ -39,6 +41,7 @@ from swimkit import layouts as L
 from swimkit.simulate.swimmer_config import rest_link_poses
 
 DEFAULT_MAX_HZ = 2.0    # the top of the frequency range: the shipped gaits beat at 0.4-1.5 Hz
+START_AMPLITUDE = 0.9   # a start stroke's swing (stroke_modulation): 1 sits on the clip edge, where half the noise is lost
 
 
 def limb_layout(spec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -90,6 +93,7 @@ class StrokeGenerator:
         if not (math.isfinite(coupling) and coupling >= 0):
             raise ValueError(f"stroke generator: coupling must be a rate >= 0 (rad/s), got {coupling}")
         self.coupling = float(coupling)
+        self.spec = spec
         self.expand, self.offset = joint_groups(spec)
         self.groups = int(self.expand.shape[1])
         self.joints = int(self.expand.shape[0])
@@ -123,6 +127,26 @@ class StrokeGenerator:
             S, C = s.sum(-1, keepdims=True), c.sum(-1, keepdims=True)
             rate = rate + self.coupling * (S * c - C * s) / self.groups
         return np.mod(phase + rate * self.dt + np.pi, 2.0 * np.pi) - np.pi
+
+    def stroke_modulation(self, hz: float, lag: float = 0.0, amplitude: float = START_AMPLITUDE) -> np.ndarray:
+        """The modulation (4G,) that strokes the prescribed mirrored limb stroke (``gait.stroke_prior``'s
+        ``stroke_actions`` with the limb pairs in phase): every limb group swings ``amplitude`` of its range at
+        ``hz``, a joint d steps out along its limb ``lag`` rad behind its limb's first one; midline groups (a
+        spine, a tail) are held at mid-range (amplitude 0); no bias. A run started there
+        (``RunConfig.generator_start_hz``) explores from a stroke that swims."""
+        if not 0.0 < hz <= self.max_hz:
+            raise ValueError(f"stroke generator: a start stroke's beat must be in (0, {self.max_hz}] Hz, got {hz}")
+        if not 0.0 <= amplitude <= 1.0:
+            raise ValueError(f"stroke generator: a start stroke's amplitude must be in [0, 1], got {amplitude}")
+        depth, pair, side = limb_layout(self.spec)
+        leaders = [int(np.flatnonzero(self.expand[:, g])[0]) for g in range(self.groups)]
+        limb = side[leaders] != 0
+        shift = np.mod(-depth[leaders] * lag + np.pi, 2.0 * np.pi) - np.pi        # D: sin(phi + D) lags by depth x lag
+        return self.modulation_layout.pack({
+            L.STROKE_AMPLITUDE: np.where(limb, amplitude, 0.0),
+            L.STROKE_FREQUENCY: np.full(self.groups, hz / self.max_hz),
+            L.STROKE_PHASE_OFFSET: 0.5 + shift / (2.0 * np.pi),
+            L.STROKE_BIAS: np.full(self.groups, 0.5)})
 
     def state(self, phase: np.ndarray) -> np.ndarray:
         """What the policy observes of the phases (..., 2G)."""
