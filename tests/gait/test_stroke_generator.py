@@ -194,3 +194,12 @@ def test_a_start_stroke_is_the_prescribed_limb_stroke_and_a_fresh_policy_strokes
     np.testing.assert_allclose(plain, 0.5, atol=0.02)
     with pytest.raises(ValueError, match="action_space"):
         mini(tmp_path, "joints").replace(generator_start_hz=0.5)
+
+
+def test_a_generator_policy_swims_a_body_of_as_many_joint_groups(tmp_path):
+    from swimkit.evaluate.assess import body_mismatch
+
+    train(mini(tmp_path), progress=False, export=False, plot=False, log=lambda m: None)
+    pol = FrozenPolicy.load(tmp_path)
+    assert body_mismatch(pol, "alien", tmp_path) is None          # 5 groups, 20 numbers, 6 joints
+    assert "joint groups" in body_mismatch(pol, "five_link", tmp_path)

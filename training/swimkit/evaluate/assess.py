@@ -41,7 +41,9 @@ from typing import Any, Callable
 import numpy as np
 
 from swimkit.gait.drivers import rest_start
+from swimkit.gait.export import run_generator
 from swimkit.gait.teacher import Teacher
+from swimkit.simulate.swimmer_config import load_swimmer
 from swimkit.simulate.task import SwimTask
 
 from .body import stroke_amplitude, stroke_frequency
@@ -452,10 +454,15 @@ def targets4_video(policy: Any, rc: dict[str, Any], path: str | Path, st: Assess
 
 def body_mismatch(policy: Any, swimmer: str | Path, where: str | Path = "") -> str | None:
     """Why a loaded policy (``FrozenPolicy``) cannot swim ``swimmer`` (a name or a swimmer YAML), or None:
-    it moves one action per joint, so a body with other joints (an added spine) cannot even be run."""
-    from swimkit.simulate import load_swimmer
-
-    joints, moves = len(load_swimmer(swimmer).joint_names), policy.act_map.env_dim
+    it moves one action per joint (a stroke generator's policy: four per joint group), so a body with other
+    joints (an added spine) cannot even be run."""
+    spec = load_swimmer(swimmer)
+    gen, moves = run_generator(policy.run_config, spec), policy.act_map.env_dim
+    if gen is not None:
+        return None if gen.action_dim == moves else (
+            f"{swimmer}: {gen.groups} joint groups ({gen.action_dim} stroke-generator numbers), but the policy in "
+            f"{where} sets {moves}")
+    joints = len(spec.joint_names)
     return None if joints == moves else f"{swimmer}: {joints} joints, but the policy in {where} moves {moves}"
 
 
