@@ -98,8 +98,8 @@ class StrokeGenerator:
         self.groups = int(self.expand.shape[1])
         self.joints = int(self.expand.shape[0])
         side = limb_layout(spec)[2]
-        leaders = [int(np.flatnonzero(self.expand[:, g])[0]) for g in range(self.groups)]
-        self.sign = np.where(side[leaders] < 0, -1.0, 1.0)   # s_g: right-hand limbs mirror the left
+        self.leaders = [int(np.flatnonzero(self.expand[:, g])[0]) for g in range(self.groups)]   # each group's first joint
+        self.sign = np.where(side[self.leaders] < 0, -1.0, 1.0)   # s_g: right-hand limbs mirror the left
         self.max_hz, self.dt = float(max_hz), float(dt)
         self.state_layout = L.stroke_generator_layout(self.groups)
         self.modulation_layout = L.stroke_modulation_layout(self.groups)
@@ -138,10 +138,9 @@ class StrokeGenerator:
             raise ValueError(f"stroke generator: a start stroke's beat must be in (0, {self.max_hz}] Hz, got {hz}")
         if not 0.0 <= amplitude <= 1.0:
             raise ValueError(f"stroke generator: a start stroke's amplitude must be in [0, 1], got {amplitude}")
-        depth, pair, side = limb_layout(self.spec)
-        leaders = [int(np.flatnonzero(self.expand[:, g])[0]) for g in range(self.groups)]
-        limb = side[leaders] != 0
-        shift = np.mod(-depth[leaders] * lag + np.pi, 2.0 * np.pi) - np.pi        # D: sin(phi + D) lags by depth x lag
+        depth, _, side = limb_layout(self.spec)
+        limb = side[self.leaders] != 0
+        shift = np.mod(-depth[self.leaders] * lag + np.pi, 2.0 * np.pi) - np.pi        # D: sin(phi + D) lags by depth x lag
         return self.modulation_layout.pack({
             L.STROKE_AMPLITUDE: np.where(limb, amplitude, 0.0),
             L.STROKE_FREQUENCY: np.full(self.groups, hz / self.max_hz),
