@@ -40,3 +40,8 @@ def test_reward_parts_asks_one_speed_and_the_tent_caps_the_velocity_term():
 def test_reward_parts_refuses_a_speed_for_a_policy_without_the_input():
     p = _run("models/five_link/gait_policy_simplified.pt", "--grid", "16", "--envs", "2", "--steps", "2", "--speed", "0.1")
     assert p.returncode != 0 and "--speed" in p.stderr and "gait_policy_simplified.pt" in p.stderr
+
+
+def test_reward_parts_refuses_a_start_stroke_for_a_run_not_started_at_one():
+    p = _run("models/five_link/gait_policy.pt", "--grid", "16", "--envs", "2", "--steps", "6", "--start-stroke")
+    assert p.returncode != 0 and "generator_start_hz" in p.stderr
