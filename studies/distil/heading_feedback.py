@@ -4,7 +4,8 @@ controller? One JSON line per gain.
     .venv/bin/python studies/distil/heading_feedback.py models/goldfish/motion_matching.onnx --speed 0.275
 
 Takes a controller file (run in the C++ runtime through ``swimkit.runtime``) and hands on, per gain k, the
-16-direction evaluation of ``swimkit.evaluate.controller`` (median time to converge, directions never
+16-direction evaluation of ``swimkit.evaluate.controller`` measured on the root's path, as the cards
+were when this study was made (median time to converge, directions never
 converged, final heading error per direction, speed spread std/mean) when every tick the commanded
 direction is the goal's turned by k times the error between the goal and the root's travel direction over
 the last second (clamped to ``--limit-deg``, applied only once that error is below ``--active-deg`` and the

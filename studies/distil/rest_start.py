@@ -17,7 +17,7 @@ import numpy as np
 
 from swimkit import layouts as L
 from swimkit.evaluate.compare import card_policy_rows
-from swimkit.evaluate.controller import median_time, controller_paths, convergence_ok, path_metrics
+from swimkit.evaluate.controller import median_time, controller_paths, convergence_ok
 from swimkit.simulate.swimmer_config import load_swimmer
 
 
@@ -40,9 +40,8 @@ def main(model: str) -> List[Dict[str, Any]]:
              for r in teacher]
     lines = []
     for name, state in (("domain_mean", None), ("rest", rest_state(card["swimmer"]))):
-        xy = controller_paths(model, goals, 10.0, speed=request, state=state)
-        dt = 10.0 / (xy.shape[1] - 1)
-        student = [path_metrics(xy[k], goals[k], dt) for k in range(len(goals))]
+        tracks = controller_paths(model, goals, 10.0, speed=request, state=state)
+        student = tracks.metrics(goals, 10.0 / (tracks.root.shape[1] - 1))
         lines.append({"start": name, "swimmer": card["swimmer"], "directions": len(goals),
                       "converge_within_1p2x": int(sum(convergence_ok(student, teacher))),
                       "dd_converge_s_median": median_time([s["converge_s"] for s in student]),

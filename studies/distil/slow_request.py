@@ -26,7 +26,7 @@ import numpy as np
 from swimkit import layouts as L
 from swimkit.dataset import schema as DS
 from swimkit.distil.export import CONTROL_RATE_HZ
-from swimkit.evaluate.controller import controller_paths, path_metrics
+from swimkit.evaluate.controller import controller_paths
 from swimkit.runtime import Controller
 from swimkit.simulate.swimmer_config import load_swimmer
 
@@ -82,8 +82,8 @@ def controller_slow(path: str, swimmer: str) -> dict:
     goals = [np.array([math.cos(a), math.sin(a)]) for a in np.arange(DIRECTIONS) * 2 * math.pi / DIRECTIONS]
     out = {"row": "controller", "model": path, "slow_request_m_s": round(0.5 * nominal, 3)}
     for name, state in (("from_domain_mean", None), ("from_rest", rest_state(swimmer))):
-        paths = controller_paths(path, goals, SECONDS, speed=0.5 * nominal, state=state)
-        out[name] = round(float(np.mean([path_metrics(p, g, 1.0 / rate)["speed_mean"] for p, g in zip(paths, goals)])), 3)
+        tracks = controller_paths(path, goals, SECONDS, speed=0.5 * nominal, state=state)
+        out[name] = round(float(np.mean([m["speed_mean"] for m in tracks.metrics(goals, 1.0 / rate)])), 3)
     return out
 
 

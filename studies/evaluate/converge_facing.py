@@ -1,8 +1,9 @@
 """Time to converge with and without the body facing its goal: does a controller "converge" by sliding?
 
-The card's time to converge (``evaluate.controller.path_metrics``, thesis Fig 4.1) reads the root's path
-only: from the first step on which the root's travel over the last second stays within ``CONVERGED_DEG``
-of the goal at half its final speed or more. A body sliding sideways toward the goal counts as converged.
+The cards' time to converge (``evaluate.controller.path_metrics``, thesis Fig 4.1) read the root's path
+only until this study showed what that hides: from the first step on which the root's travel over the
+last second stays within ``CONVERGED_DEG`` of the goal at half its final speed or more, so a body sliding
+sideways toward the goal counted as converged. The cards now measure ``facing`` (``CONVERGE_ON``).
 This study runs the evaluation's ``directions`` scene (16 goals from rest at the controller's pace) for
 each controller file in the runtime and for the dataset's teacher in the fluid, and reports per file the
 median over the goals of
@@ -44,10 +45,7 @@ from swimkit.simulate.swimmer_config import load_swimmer
 def medians(rec: Record, body: Body, goals: List[np.ndarray]) -> Dict[str, Any]:
     out: Dict[str, List[Optional[float]]] = {"root": [], "centre": [], "facing": []}
     for m, g in enumerate(goals):
-        seg = body.segments(rec.links[:, m])
-        centre = body.centre(seg)
-        head, tail = body.axis_points(seg)
-        axis = (head - tail) / np.maximum(np.linalg.norm(head - tail, axis=-1, keepdims=True), 1e-12)
+        centre, axis = body.track(rec.links[:, m])
         out["root"].append(path_metrics(rec.root[:, m, :2], g, rec.dt)["converge_s"])
         out["centre"].append(path_metrics(centre, g, rec.dt)["converge_s"])
         out["facing"].append(path_metrics(centre, g, rec.dt, axis)["converge_s"])

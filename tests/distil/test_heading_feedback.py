@@ -29,8 +29,8 @@ def test_gain_zero_is_the_evaluations_run_and_a_gain_changes_it(study):
     from swimkit.evaluate.controller import _unit, controller_paths
     plain = study.direction_runs(MODEL, 0.275, 0.0, directions=2, seconds=3.0)
     ref = controller_paths(MODEL, [_unit(0.0), _unit(math.pi)], 3.0, speed=0.275)
-    assert np.array_equal(np.stack(plain), ref)
+    assert np.array_equal(np.stack(plain), ref.root)
     fed = study.direction_runs(MODEL, 0.275, 1.0, directions=2, seconds=3.0)
-    assert not np.array_equal(np.stack(fed), ref)
+    assert not np.array_equal(np.stack(fed), ref.root)
     s = study.summary(fed, 1.0 / 30.0)
     assert len(s["heading_error_deg"]) == 2 and s["speed_spread"] >= 0.0

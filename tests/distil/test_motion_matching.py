@@ -258,21 +258,26 @@ def test_card_policy_rows_pick_the_request_and_name_the_card(tmp_path):
     """The four-column evaluation reuses a DD card's teacher rows: a speed-conditioned card's rows at the
     requested speed only, and a card of another policy or with missing directions is refused by name."""
     from swimkit.evaluate.compare import card_policy_rows
+    from swimkit.evaluate.controller import CONVERGE_ON
     rows = [{"row": "direction", "controller": c, "speed_name": n, "direction_deg": 22.5 * k}
             for c in ("gait_policy", "direct_distillation") for n in ("slow", "cruise", "fast") for k in range(16)]
     card = tmp_path / "direct_distillation.json"
-    card.write_text(json.dumps({"dataset": {"policy_sha256": "abc"}, "evaluation_rows": rows}))
+    body = {"converge_measured_on": CONVERGE_ON}
+    card.write_text(json.dumps({"dataset": {"policy_sha256": "abc"}, "evaluation": body, "evaluation_rows": rows}))
     got = card_policy_rows(str(card), "abc", 16, "cruise")
     assert len(got) == 16 and {r["speed_name"] for r in got} == {"cruise"}
     assert {r["controller"] for r in got} == {"gait_policy"}
     with pytest.raises(ValueError, match="direct_distillation.json: has 16 gait_policy direction rows at the cruise"):
         card_policy_rows(str(card), "abc", 48, "cruise")
     plain = tmp_path / "plain.json"   # a card of a controller without a speed input: its rows carry no name
-    plain.write_text(json.dumps({"dataset": {"policy_sha256": "abc"},
+    plain.write_text(json.dumps({"dataset": {"policy_sha256": "abc"}, "evaluation": body,
                                  "evaluation_rows": [{k: v for k, v in r.items() if k != "speed_name"} for r in rows[:16]]}))
     assert len(card_policy_rows(str(plain), "abc", 16, "cruise")) == 16
     with pytest.raises(ValueError, match="is not the dataset's"):
         card_policy_rows(str(card), "other", 16, "cruise")
+    plain.write_text(json.dumps({"dataset": {"policy_sha256": "abc"}, "evaluation_rows": rows}))  # from before
+    with pytest.raises(ValueError, match="plain.json: its rows were measured on the root"):
+        card_policy_rows(str(plain), "abc", 16, "cruise")
 
 
 def test_course_time_scales_with_a_slow_controllers_pace():

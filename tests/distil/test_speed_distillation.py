@@ -211,7 +211,7 @@ def test_the_runtime_loads_it_as_speed_capable_and_eval_dd_runs_three_speeds(cha
         assert all(np.isfinite(reached)) and reached[0] != reached[-1]
     summary = rows[-1]
     assert summary["desired_speed_m_s"] == want[1][1] and set(summary["speed_reached_m_s"]) == {"slow", "cruise", "fast"}
-    assert paths["direct_distillation"].shape == (2, 46, 2)
+    assert paths["direct_distillation"].root.shape == paths["direct_distillation"].centre.shape == (2, 46, 2)
 
 
 def test_speed_weight_weighs_slow_frames_more_and_is_checked(chain):

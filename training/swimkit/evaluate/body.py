@@ -105,6 +105,13 @@ class Body:
     def axis_points(self, seg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return seg[..., self.head[0], self.head[1], :], seg[..., self.tail[0], self.tail[1], :]
 
+    def track(self, links: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The centre (..., 2) and the unit axis, head minus tail (..., 2), for link frames (..., links, 3)."""
+        seg = self.segments(links)
+        head, tail = self.axis_points(seg)
+        axis = head - tail
+        return self.centre(seg), axis / np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-12)
+
 
 # -- strokes ------------------------------------------------------------------------------------------
 def stroke_frequency(angles: np.ndarray, dt: float) -> float:

@@ -31,6 +31,7 @@ import swimkit
 swimkit.limit_blas_threads()  # before anything imports numpy
 
 from . import model as evaluate_model  # noqa: E402
+from . import refresh  # noqa: E402
 
 from swimkit.gait.cli import (RUN_OPTION_DESTS, Judges, add_run_options, config_from_args, reporting,  # noqa: E402
                               stderr_log)
@@ -231,6 +232,10 @@ def add_subcommands(subparsers: Any) -> None:
                                                 "game uses (JSON lines, cards, film strips; docs/evaluation.md)")
     evaluate_model.add_arguments(e)
     e.set_defaults(func=evaluate_model.main)
+    r = subparsers.add_parser("refresh-cards", help="measure the shipped controller cards of models/<swimmer> folders "
+                                                     "again under today's definitions (the body's convergence)")
+    refresh.add_arguments(r)
+    r.set_defaults(func=refresh.main)
     b = subparsers.add_parser("evaluate-best", help="print which of the files scores best by the body cards "
                                                     "beside them (<stem>_evaluation.json; make unity-plugin's default)")
     b.add_argument("models", nargs="+")

@@ -20,14 +20,15 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 from typing import Any, Dict, List, Optional
 
 import numpy as np
 
 from swimkit.runtime import Controller
 
-from .controller import (CONVERGED_DEG, median_time, _unit, controller_paths, controller_speed_range, long_rollout,
-                         path_metrics, policy_paths)
+from .controller import (CONVERGE_ON, CONVERGED_DEG, median_time, _unit, controller_paths, controller_speed_range,
+                         long_rollout, path_metrics, policy_paths)
 from .rollout import solo_run
 from .scenes import PATH_SLACK, designer_path, path_seconds
 
@@ -53,6 +54,14 @@ def runtime_pace(model_path: str) -> float:
     return pace
 
 
+def control_dt(model_path: str) -> float:
+    """A controller file's control step (s)."""
+    ctrl = Controller.load(model_path)
+    rate = float(ctrl.info["control_rate_hz"])
+    ctrl.close()
+    return 1.0 / rate
+
+
 def body_length(model_path: str) -> float:
     """The evaluation's body length of a controller (m): the sum of its links' lengths."""
     ctrl = Controller.load(model_path)
@@ -64,9 +73,7 @@ def body_length(model_path: str) -> float:
 def runtime_path_row(model_path: str) -> Dict[str, Any]:
     """``path_row`` of the runtime following the designer path (``scenes.designer_path``) at the controller's
     pace, for the time the evaluation allows; with ``allowed_s``."""
-    ctrl = Controller.load(model_path)
-    dt = 1.0 / float(ctrl.info["control_rate_hz"])
-    ctrl.close()
+    dt = control_dt(model_path)
     course = designer_path()
     seconds = path_seconds(course, runtime_pace(model_path))
     row = path_row(runtime_course(model_path, seconds, course), course, body_length(model_path), dt)
@@ -171,11 +178,16 @@ def card_policy_rows(card_path: str, policy_sha256: str, directions: int,
                      speed_name: Optional[str] = None) -> List[Dict[str, Any]]:
     """The gait policy's direction rows of a DD card (``models/<swimmer>/direct_distillation.json``), at
     the request ``speed_name`` when the card evaluated several speeds. Errors name the card when it
-    evaluated another policy (sha256 of the dataset's policy) or holds another number of directions."""
+    evaluated another policy (sha256 of the dataset's policy), holds another number of directions, or
+    measured its rows on another track than ``CONVERGE_ON`` (an older card: ``swimkit refresh-cards``)."""
     card = json.loads(open(card_path).read())
     theirs = card.get("dataset", {}).get("policy_sha256")
     if theirs != policy_sha256:
         raise ValueError(f"{card_path}: its gait policy (sha256 {theirs}) is not the dataset's ({policy_sha256})")
+    measured = card.get("evaluation", {}).get("converge_measured_on", "root")
+    if measured != CONVERGE_ON:
+        raise ValueError(f"{card_path}: its rows were measured on the {measured}, not on the {CONVERGE_ON}; "
+                         f"refresh it first (swimkit refresh-cards {Path(card_path).parent})")
     rows = [r for r in card.get("evaluation_rows", [])
             if r.get("row") == "direction" and r.get("controller") == "gait_policy"
             and r.get("speed_name") in (None, speed_name)]
@@ -185,17 +197,24 @@ def card_policy_rows(card_path: str, policy_sha256: str, directions: int,
     return rows
 
 
-def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy: Optional[str] = None,
+def evaluate_controllers(mm: str, dataset: Optional[str] = None, dd: Optional[str] = None, policy: Optional[str] = None,
                          policy_rows: Optional[str] = None, directions: int = 16, seconds: float = 10.0,
-                         grid: int = 80, long_frames: int = 10_000, threads: int = 2):
-    """(rows, paths): module docstring. ``paths[column]`` holds the direction runs (directions, T+1, 2),
-    ``paths["course"]`` the path-following runs per column."""
+                         grid: int = 80, long_frames: int = 10_000, threads: int = 2,
+                         search_rows: Optional[List[Dict[str, Any]]] = None, policy_sha256: Optional[str] = None):
+    """(rows, paths): module docstring. ``paths[column]`` holds the direction runs (``Tracks``; the search
+    baseline's: root paths (directions, T+1, 2)), ``paths["course"]`` the path-following runs per column.
+    With ``search_rows`` (a card's search_mm rows, which no body measure changes) the search baseline is
+    not run again and no dataset is needed; ``policy_sha256`` then names the teacher ``policy_rows`` must
+    hold (else the dataset's)."""
     from swimkit.dataset import schema as DS
     from swimkit.distil.search import SearchMatcher
 
     from .assess import eval_speeds
-    ds = DS.load_dataset(dataset)
-    dt = float(ds.manifest["control_dt"])
+    if search_rows is None and dataset is None:
+        raise ValueError("eval-controllers: the search baseline needs --dataset (or a card's search rows)")
+    ds = DS.load_dataset(dataset) if search_rows is None else None
+    dt = float(ds.manifest["control_dt"]) if ds is not None else control_dt(mm)
+    policy_sha256 = policy_sha256 or (ds.manifest["policy"]["sha256"] if ds is not None else None)
     length = body_length(mm)
     angles = [2 * math.pi * k / directions for k in range(directions)]
     goals = [_unit(a) for a in angles]
@@ -206,28 +225,36 @@ def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy
     speeds = eval_speeds(controller_speed_range(dd)) if dd else [(None, None)]
     cruise_name, cruise = speeds[len(speeds) // 2]
     if policy_rows:
-        per["gait_policy"] = card_policy_rows(policy_rows, ds.manifest["policy"]["sha256"], directions, cruise_name)
+        per["gait_policy"] = card_policy_rows(policy_rows, policy_sha256, directions, cruise_name)
         rows += [dict(r, source=policy_rows) for r in per["gait_policy"]]
     elif policy:
         paths["gait_policy"] = policy_paths(policy, goals, seconds, grid, threads=threads, speed=cruise)
     if dd:
         paths["direct_distillation"] = controller_paths(dd, goals, seconds, speed=cruise)
     paths["motion_matching"] = controller_paths(mm, goals, seconds, speed=cruise)
-    matcher = SearchMatcher(ds)
-    paths["search_mm"] = np.stack([search_course(matcher, seconds, goal_dir=g) for g in goals])
+    matcher = SearchMatcher(ds) if ds is not None else None
+    if matcher is not None:
+        paths["search_mm"] = np.stack([search_course(matcher, seconds, goal_dir=g) for g in goals])
     for name in COLUMNS:
         if name not in paths:
             continue
-        per[name] = []
-        for a, g, p in zip(angles, goals, paths[name]):
-            m = path_metrics(p, g, dt)
-            per[name].append(m)
-            rows.append({"row": "direction", "controller": name, "direction_deg": round(math.degrees(a), 2), **m})
+        if name == "search_mm":   # recorded frames played back: its root path is all the search gives
+            per[name] = [dict(path_metrics(p, g, dt), measured_on="root") for g, p in zip(goals, paths[name])]
+        else:
+            per[name] = paths[name].metrics(goals, dt)
+        rows += [{"row": "direction", "controller": name, "direction_deg": round(math.degrees(a), 2), **m}
+                 for a, m in zip(angles, per[name])]
+    if search_rows is not None:
+        per["search_mm"] = [r for r in search_rows if r["row"] == "direction" and r["controller"] == "search_mm"]
+        rows += per["search_mm"]
     course = designer_path()
     paths["course"] = {"waypoints": course}
     for name in RUNTIME_COLUMNS + ("search_mm",):
         model = {"direct_distillation": dd, "motion_matching": mm}.get(name)
         if name != "search_mm" and not model:
+            continue
+        if name == "search_mm" and matcher is None:
+            rows += [r for r in search_rows if r["row"] in ("path", "goal") and r["controller"] == "search_mm"]
             continue
         pace = runtime_pace(model) if model else matcher.nominal_speed
         path_s, goal_s = path_seconds(course, pace), goal_seconds(pace)
@@ -248,7 +275,8 @@ def evaluate_controllers(mm: str, dataset: str, dd: Optional[str] = None, policy
 def summary(rows: List[Dict[str, Any]], per: Dict[str, List[Dict[str, Any]]], body_length: float,
             directions: int) -> Dict[str, Any]:
     """The targets, each a number beside its check."""
-    out: Dict[str, Any] = {"row": "summary", "directions": directions, "body_length_m": body_length}
+    out: Dict[str, Any] = {"row": "summary", "directions": directions, "body_length_m": body_length,
+                           "converge_measured_on": CONVERGE_ON}
     for name, d in per.items():
         sp = np.array([r["speed_mean"] for r in d])
         out[f"{name}_speed_mean"] = float(sp.mean())
@@ -290,7 +318,7 @@ def figure_controllers(rows: List[Dict[str, Any]], paths: Dict[str, Any], png: s
     for col, name in enumerate(COLUMNS):
         d = [r for r in dirs if r["controller"] == name]
         ax = axes[0, col]
-        ax.set_title(name.replace("_", " "), fontsize=10)
+        ax.set_title(name.replace("_", " ") + (" (its root: recorded frames)" if name == "search_mm" else ""), fontsize=10)
         if d:
             a = [r["direction_deg"] for r in d]
             ax.plot(a, [r["speed_mean"] for r in d], "o-", color="tab:red", ms=3, label="mean")
@@ -309,8 +337,9 @@ def figure_controllers(rows: List[Dict[str, Any]], paths: Dict[str, Any], png: s
             bx.plot(course[name][:, 0], course[name][:, 1], color="tab:green", lw=1.2)
         elif name in paths:
             cmap = plt.get_cmap("hsv")
-            for k, p in enumerate(paths[name]):
-                bx.plot(p[:, 0] - p[0, 0], p[:, 1] - p[0, 1], color=cmap(k / len(paths[name])), lw=1)
+            centres = paths[name].centre
+            for k, p in enumerate(centres):
+                bx.plot(p[:, 0] - p[0, 0], p[:, 1] - p[0, 1], color=cmap(k / len(centres)), lw=1)
         else:
             bx.text(0.5, 0.5, "direction rows from its card;\nno path run" if d else "not run", ha="center",
                     va="center", transform=bx.transAxes, fontsize=9)

@@ -7,7 +7,7 @@ hands on JSON-able rows:
     direction rows   per controller and goal direction (``directions`` evenly spaced around the
                      initial heading; the teacher from rest, the controller from the runtime's start
                      state for a new swimmer): mean and std of speed, speed toward the goal, time
-                     to converge, final heading error
+                     to converge, final heading error, all of the body (``Tracks``)
     turn rows        the response to a 90° change of command after steady swimming
     long rows        ``long_frames``-frame runtime rollouts with and without projection, goals changing
     summary          the issue's targets checked (speed within 10 %, convergence within 1.2x, heading)
@@ -18,16 +18,20 @@ cruise and fast requests of ``swimkit.evaluate.assess.eval_speeds``: its directi
 reached (means over the directions), and the turn, long and summary rows and the paths are those at the
 cruise request. A controller without a speed input gets the rows above only, at its nominal speed.
 
-Definitions (docs/distillation.md): travel direction and speed are those of the root's displacement
-over the last second. A rollout has converged at the first time from which on the travel direction
-stays within 15° of the goal and the speed stays at or above half its mean over the last 2 s (null
-when it never does). Mean and
-std of speed are taken from convergence on (the last half when it never converges); the final heading
-error is the travel direction's error over the last 2 s.
+Definitions (docs/distillation.md): travel direction and speed are those of the body's centre
+(``Body.centre``) over the last second. A rollout has converged at the first time from which on the
+travel direction stays within 15° of the goal, the body's axis (head minus tail, averaged over that
+second) points within 15° of the goal too, and the speed stays at or above half its mean over the last
+2 s (null when it never does). Mean and std of speed are taken from convergence on (the last half when
+it never converges); the final heading error is the travel direction's error over the last 2 s. A root
+that slides toward the goal while its body lies across it has not converged. Cards say which track
+they were measured on (``CONVERGE_ON``, the summary's ``converge_measured_on``); cards measured on the
+root (before it, no such key) are refreshed by ``swimkit refresh-cards``.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any, Dict, List, Optional
 
 import numpy as np
@@ -37,9 +41,11 @@ from swimkit.gait.drivers import rest_start
 from swimkit.gait.teacher import Teacher
 from swimkit.runtime import Controller
 
+from .body import Body
 from .rollout import solo_run
 
 CONVERGED_DEG = 15.0
+CONVERGE_ON = "body_centre_facing"   # what the direction rows measure (module docstring); cards record it
 
 
 def _unit(a: float) -> np.ndarray:
@@ -79,12 +85,35 @@ def path_metrics(xy: np.ndarray, goal: np.ndarray, dt: float, axis: Optional[np.
             "converge_s": t_conv, "final_heading_error_deg": final_err}
 
 
+@dataclass(frozen=True)
+class Tracks:
+    """Runs seen as bodies, each array (runs, T+1, 2): the root's path, the body's centre and its unit
+    axis (head minus tail). ``metrics`` measures the body (the module docstring's definitions)."""
+    root: np.ndarray
+    centre: np.ndarray
+    axis: np.ndarray
+
+    @staticmethod
+    def of(body: Body, root: np.ndarray, links: np.ndarray) -> "Tracks":
+        """From root positions (runs, T+1, 2) and link frames (runs, T+1, links, 3)."""
+        centre, axis = body.track(links)
+        return Tracks(np.asarray(root, np.float64), centre, axis)
+
+    def after(self, step: int) -> "Tracks":
+        """The runs from ``step`` on."""
+        return Tracks(self.root[:, step:], self.centre[:, step:], self.axis[:, step:])
+
+    def metrics(self, goals: List[np.ndarray], dt: float) -> List[Dict[str, float]]:
+        """``path_metrics`` of run k toward goals[k], on the body's centre, facing its goal."""
+        return [path_metrics(self.centre[k], g, dt, self.axis[k]) for k, g in enumerate(goals)]
+
+
 # -- the teacher in the fluid ---------------------------------------------------------------------------
 def policy_paths(policy_path: str, goals: List[np.ndarray], seconds: float, grid: int = 80, hydro: str = "cfd",
                  switch: Optional[List[np.ndarray]] = None, switch_at: float = 0.0, threads: int = 2,
-                 speed: Optional[float] = None) -> np.ndarray:
-    """Root paths (len(goals), T+1, 2) of the gait policy from rest at heading 0, one simulation per
-    goal; with ``switch``, goal k becomes switch[k] at ``switch_at`` seconds; ``speed``: the desired
+                 speed: Optional[float] = None) -> Tracks:
+    """The gait policy's runs from rest at heading 0, one simulation per goal (``Tracks``, len(goals)
+    runs); with ``switch``, goal k becomes switch[k] at ``switch_at`` seconds; ``speed``: the desired
     speed asked of a speed-conditioned policy (ignored by one without a speed input)."""
     teacher = Teacher.load(policy_path)
     n = len(goals)
@@ -97,7 +126,11 @@ def policy_paths(policy_path: str, goals: List[np.ndarray], seconds: float, grid
     steps = int(round(seconds / task.control_dt))
     switch_step = int(round(switch_at / task.control_dt)) if switch is not None else -1
     xy = np.zeros((n, steps + 1, 2))
-    xy[:, 0] = task.q_layout.get(task.q, L.ROOT_POSITION)
+    links = np.zeros((n, steps + 1, len(task.spec.links), 3))
+
+    def read(t: int) -> None:
+        xy[:, t] = task.q_layout.get(task.q, L.ROOT_POSITION)
+        links[:, t] = np.stack([s.link_poses() for s in task.sims])
 
     def turn() -> None:
         for i, g in enumerate(switch):
@@ -106,14 +139,15 @@ def policy_paths(policy_path: str, goals: List[np.ndarray], seconds: float, grid
     def on_step(t: int, result: tuple) -> None:
         if np.any(result[2]):
             raise RuntimeError(f"{policy_path}: the teacher's simulation diverged in the evaluation")
-        xy[:, t + 1] = task.q_layout.get(task.q, L.ROOT_POSITION)
+        read(t + 1)
         if t + 1 == switch_step:
             turn()
 
+    read(0)
     if switch_step == 0:
         turn()
     teacher.drive(task, easing, steps=steps, on_step=on_step)
-    return xy
+    return Tracks.of(Body.from_spec(task.spec), xy, links)
 
 
 # -- the student in the runtime -------------------------------------------------------------------------
@@ -137,8 +171,8 @@ def controller_speed_range(model_path: str) -> Optional[tuple]:
 
 def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, projection: bool = True,
                      switch: Optional[List[np.ndarray]] = None, switch_at: float = 0.0,
-                     speed: Optional[float] = None, state: Optional[np.ndarray] = None) -> np.ndarray:
-    """Root paths (len(goals), T+1, 2) of the controller in the runtime at heading 0, from the state the
+                     speed: Optional[float] = None, state: Optional[np.ndarray] = None) -> Tracks:
+    """The controller's runs in the runtime at heading 0 (``Tracks``, len(goals) runs), from the state the
     runtime gives a new swimmer (its feasible domain's mean state, zero memory): what a game gets; or
     from ``state`` (the contract's body state). ``speed``: the requested speed (default the controller's
     nominal speed)."""
@@ -146,7 +180,8 @@ def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, p
     rate = float(ctrl.info["control_rate_hz"])
     speed = _request(ctrl, speed)
     steps = int(round(seconds * rate))
-    out = np.zeros((len(goals), steps + 1, 2))
+    body = Body.from_arrays(ctrl.links(), ctrl.joints()[:, :4])
+    root, links = [], []
     for k, g in enumerate(goals):
         def command(world: Any, sw: int, t: int, k: int = k, g: np.ndarray = g) -> None:
             if t == 0:
@@ -154,9 +189,10 @@ def controller_paths(model_path: str, goals: List[np.ndarray], seconds: float, p
             if switch is not None and t == int(round(switch_at * rate)):
                 world.set_direction(sw, float(switch[k][0]), float(switch[k][1]), speed)
         rec, _ = solo_run(ctrl, steps, command, projection=projection, state=state)
-        out[k] = rec.root[:, 0, :2]
+        root.append(rec.root[:, 0, :2])
+        links.append(rec.links[:, 0])
     ctrl.close()
-    return out
+    return Tracks.of(body, np.stack(root), np.stack(links))
 
 
 def long_rollout(model_path: str, frames: int, projection: bool, seed: int = 0,
@@ -213,7 +249,8 @@ def convergence_ok(student: List[Dict[str, Any]], teacher: List[Dict[str, Any]])
 # -- everything -----------------------------------------------------------------------------------------
 def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: float = 10.0, grid: int = 80,
              long_frames: int = 10_000, threads: int = 2, dt: float = 1.0 / 30.0):
-    """(rows, paths): the JSON-able rows (module docstring) and the root paths of both controllers."""
+    """(rows, tracks): the JSON-able rows (module docstring) and both controllers' runs at the cruise
+    request (``Tracks``)."""
     from .assess import eval_speeds
     angles = [2 * math.pi * k / directions for k in range(directions)]
     goals = [_unit(a) for a in angles]
@@ -227,7 +264,7 @@ def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: f
         head = {} if v is None else {"speed_name": speed_name, "desired_speed_m_s": v}
         metrics: Dict[str, List[Dict[str, float]]] = {}
         for name, xy in here.items():
-            metrics[name] = [path_metrics(p, g, dt) for g, p in zip(goals, xy)]
+            metrics[name] = xy.metrics(goals, dt)
             rows += [{"row": "direction", "controller": name, **head, "direction_deg": round(math.degrees(a), 2), **m}
                      for a, m in zip(angles, metrics[name])]
         if v is not None:
@@ -246,9 +283,7 @@ def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: f
                                                           switch_at=5.0, threads=threads, speed=cruise)),
                      ("direct_distillation", lambda: controller_paths(model_path, [goals[0]], 10.0, switch=[_unit(math.pi / 2)],
                                                                       switch_at=5.0, speed=cruise))):
-        xy = fn()[0]
-        k0 = int(round(5.0 / dt))
-        m = path_metrics(xy[k0:], _unit(math.pi / 2), dt)
+        m = fn().after(int(round(5.0 / dt))).metrics([_unit(math.pi / 2)], dt)[0]
         turn[name] = m
         rows.append({"row": "turn90", "controller": name, "response_s": m["converge_s"],
                      "final_heading_error_deg": m["final_heading_error_deg"], "speed_mean_after": m["speed_mean"]})
@@ -259,7 +294,7 @@ def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: f
     conv_ok = convergence_ok(student, teacher)
     head_ok = [s["final_heading_error_deg"] < CONVERGED_DEG for s in student]
     policy_speed = float(np.mean([t["speed_mean"] for t in teacher]))
-    summary = {"row": "summary", "directions": directions,
+    summary = {"row": "summary", "directions": directions, "converge_measured_on": CONVERGE_ON,
                "speed_within_10pct": int(sum(speed_ok)), "converge_within_1p2x": int(sum(conv_ok)),
                "heading_error_below_15deg": int(sum(head_ok)),
                "policy_speed_mean": policy_speed,
@@ -279,14 +314,15 @@ def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: f
     return rows, paths
 
 
-def figure(rows: List[Dict[str, Any]], paths: Dict[str, np.ndarray], png: str, title: str = "") -> None:
-    """Fig 4.1-style: paths toward every direction for teacher and student, speed and convergence per
-    direction."""
+def figure(rows: List[Dict[str, Any]], tracks: Dict[str, Tracks], png: str, title: str = "") -> None:
+    """Fig 4.1-style: the body centres' paths toward every direction for teacher and student, speed and
+    convergence per direction."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 4, figsize=(17, 4.4))
     cmap = plt.get_cmap("hsv")
+    paths = {name: t.centre for name, t in tracks.items()}
     span = max(float(np.abs(p - p[:, :1]).max()) for p in paths.values()) * 1.1
     for ax, (name, xy) in zip(axes[:2], paths.items()):
         for k, p in enumerate(xy):

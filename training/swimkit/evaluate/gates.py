@@ -5,7 +5,9 @@ Takes the candidate's and the shipped file's body evaluations (``swimkit evaluat
 Fig 4.1 rows, path and goal); hands on (publish?, why). A candidate is published when it meets every
 body target; or, while the shipped file misses some, when it misses fewer and is no worse on any
 root-path target (``ROOT_PATH``: a count may not drop, a met flag may not be lost, the MM path error
-against the search baseline may not grow). With no shipped file it must meet every body target.
+against the search baseline may not grow). The two root-path cards must measure convergence on the same
+track (``converge_measured_on``; a shipped card from before it is refreshed by ``swimkit refresh-cards``).
+With no shipped file it must meet every body target.
 ``publish_staged`` applies it to a candidate exported into a staging folder (``publish-dd``, ``publish-mm``).
 """
 from __future__ import annotations
@@ -54,6 +56,10 @@ def decide(kind: str, new_body: dict[str, Any], new_root: dict[str, Any],
         return False, (f"misses {missed} body targets and there is no shipped file's evaluation to improve on "
                        "(a first controller must meet them all)")
     before = int(shipped_body["targets_missed"])
+    ours, theirs = ((r or {}).get("converge_measured_on", "root") for r in (new_root, shipped_root))
+    if shipped_root is not None and ours != theirs:
+        return False, (f"the shipped card measured convergence on the {theirs}, the candidate's on the {ours}: "
+                       "refresh the shipped cards first (swimkit refresh-cards models/<swimmer>)")
     if missed >= before:
         return False, f"misses {missed} body targets, the shipped file {before}"
     losses = root_path_losses(kind, new_root, shipped_root or {})
