@@ -62,6 +62,31 @@ def test_sideslip_is_zero_along_the_axis_and_ninety_sideways():
     assert backwards["sideslip_deg_p50"] == pytest.approx(180.0, abs=2.0)
 
 
+def test_a_body_curled_into_itself_crosses_itself_and_a_straight_one_never():
+    body = chain_body(links=5)
+    assert body.self_pairs == ((0, 2), (0, 3), (0, 4), (1, 3), (1, 4), (2, 4))   # joined links may touch
+    assert scene_metrics(chain_record(body, (0.2, 0.0), 0.0), body)["self_crossing_share"] == 0.0
+    curled = scene_metrics(chain_record(body, (0.2, 0.0), 0.0, bend=1.6), body)   # 4 × 1.6 rad: a full circle
+    assert curled["self_crossing_share"] > 0.9
+
+
+def test_self_pairs_are_the_same_from_a_config_and_from_its_controller_file():
+    from swimkit.evaluate.body import rest_frames
+    from swimkit.runtime import Controller
+    for swimmer in ("alien", "goldfish", "four_legged", "five_link"):
+        spec = Body.from_spec(load_swimmer(swimmer))
+        ctrl = Controller.load(f"models/{swimmer}/direct_distillation.onnx")
+        joints = ctrl.joints()[:, :4]
+        runtime = Body.from_arrays(ctrl.links(), joints)
+        ctrl.close()
+        assert spec.self_pairs == runtime.self_pairs and len(spec.self_pairs) > 0
+        rest = rest_frames(joints, len(runtime.capsules))
+        assert not runtime.self_crossing(runtime.segments(rest))     # apart at rest, by definition
+    alien = Body.from_spec(load_swimmer("alien"))
+    names = [l.name for l in load_swimmer("alien").links]
+    assert (names.index("arm_left_lower"), names.index("tail2")) in alien.self_pairs   # a forearm across the tail
+
+
 def test_still_body_has_no_travel_direction():
     body = chain_body()
     still = scene_metrics(chain_record(body, (0.0, 0.0), 0.0), body)

@@ -17,6 +17,8 @@ JSON-able numbers. Definitions (docs/evaluation.md):
     stroke          f, and the amplitude: the largest peak-to-peak excursion of a capsule end about the
                     centre, across the travel direction (2√2 × its standard deviation)
     projection      the share of steps the runtime's feasible-domain projection changed
+    self crossing   the share of steps in which two links of one body that lie apart at rest intersect
+                    (an arm through the tail: the simulator has no self-collision), reported, no target
     school          per frame, member pairs whose capsules intersect; members with a capsule inside an
                     obstacle; members farther than ``LOST_BL`` body lengths from every other for longer
                     than ``LOST_S``; the pace: the members' mean progress along the school's looped path
@@ -39,6 +41,7 @@ STILL_BL = 0.05        # a window in which the centre moves less than this (body
 LOST_BL, LOST_S = 4.0, 5.0
 MIN_BEAT_HZ, MAX_BEAT_HZ = 0.2, 5.0
 SPINE_TOLERANCE_M = 1e-6
+REST_GAP_M = 1e-4      # capsules closer than this at rest touch there (float32 files round their ends)
 FRAMES_PER_CHUNK = 64
 
 
@@ -50,12 +53,15 @@ class Body:
     spine_joints: tuple[int, ...]  # joint indices along the spine
     head: tuple[int, int]          # (link, end 0|1): the head point, the root capsule's front end
     tail: tuple[int, int]          # the tail point: the last spine capsule's end away from its pivot
+    self_pairs: tuple[tuple[int, int], ...] = ()   # link pairs that may not intersect (``rest_apart``)
 
     @staticmethod
-    def from_arrays(capsules: np.ndarray, joints: np.ndarray) -> "Body":
+    def from_arrays(capsules: np.ndarray, joints: np.ndarray, rest_angles: Optional[np.ndarray] = None) -> "Body":
         """From capsules (links, 5) and joints (joints, 4): parent link, child link, anchor x, anchor y
         (the child's pivot in the parent frame). A child hangs on the spine when its pivot lies on the
-        parent's axis (anchor y = 0): limbs and fins hang off it."""
+        parent's axis (anchor y = 0): limbs and fins hang off it. ``rest_angles`` (per joint): the angle
+        of each child's frame at rest, where the capsules do not hold it (a config; controller files
+        hold the capsules at rest)."""
         capsules = np.asarray(capsules, np.float64)
         joints = np.asarray(joints, np.float64)
         spine, spine_joints = [0], []
@@ -68,7 +74,7 @@ class Body:
         head = (0, int(capsules[0, 2] > capsules[0, 0]))
         last = capsules[spine[-1]]
         tail = (spine[-1], int(np.hypot(last[2], last[3]) > np.hypot(last[0], last[1])))
-        return Body(capsules, tuple(spine), tuple(spine_joints), head, tail)
+        return Body(capsules, tuple(spine), tuple(spine_joints), head, tail, rest_apart(capsules, joints, rest_angles))
 
     @staticmethod
     def from_spec(spec: Any) -> "Body":
@@ -76,7 +82,7 @@ class Body:
         names = [l.name for l in spec.links]
         caps = np.array([[*l.a, *l.b, l.radius] for l in spec.links])
         joints = np.array([[names.index(j.parent), names.index(j.child), *j.anchor] for j in spec.joints])
-        return Body.from_arrays(caps, joints.reshape(-1, 4))
+        return Body.from_arrays(caps, joints.reshape(-1, 4), np.array([j.rest_angle for j in spec.joints]))
 
     @property
     def length(self) -> float:
@@ -105,12 +111,50 @@ class Body:
     def axis_points(self, seg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return seg[..., self.head[0], self.head[1], :], seg[..., self.tail[0], self.tail[1], :]
 
+    def self_crossing(self, seg: np.ndarray) -> np.ndarray:
+        """Whether any of ``self_pairs`` intersect (segment distance below the sum of the radii), per
+        frame of world segments (..., links, 2, 2): a limb through the body, which the simulator allows."""
+        if not self.self_pairs:
+            return np.zeros(seg.shape[:-3], bool)
+        i, j = (np.array(k) for k in zip(*self.self_pairs))
+        r = self.capsules[:, 4]
+        d = segment_distance(seg[..., i, 0, :], seg[..., i, 1, :], seg[..., j, 0, :], seg[..., j, 1, :])
+        return np.any(d < r[i] + r[j], axis=-1)
+
     def track(self, links: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The centre (..., 2) and the unit axis, head minus tail (..., 2), for link frames (..., links, 3)."""
         seg = self.segments(links)
         head, tail = self.axis_points(seg)
         axis = head - tail
         return self.centre(seg), axis / np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-12)
+
+
+def rest_frames(joints: np.ndarray, links: int, rest_angles: Optional[np.ndarray] = None) -> np.ndarray:
+    """Link frames (links, 3: x, y, angle) of the body at rest, the root at the origin: every joint at
+    its rest angle (0 unless ``rest_angles``), a child's frame its parent's moved by the anchor."""
+    rest = np.zeros(len(joints)) if rest_angles is None else np.asarray(rest_angles, np.float64)
+    frame = np.full((links, 3), np.nan)
+    frame[0] = 0.0
+    for _ in range(links):                 # joints in any order: a child is placed once its parent is
+        for (parent, child, ax, ay), a in zip(joints[:, :4], rest):
+            x, y, th = frame[int(parent)]
+            if np.isfinite(th):
+                c, s = math.cos(th), math.sin(th)
+                frame[int(child)] = (x + c * ax - s * ay, y + s * ax + c * ay, th + a)
+    return frame
+
+
+def rest_apart(capsules: np.ndarray, joints: np.ndarray, rest_angles: Optional[np.ndarray] = None
+               ) -> tuple[tuple[int, int], ...]:
+    """Link pairs (i < j) joined by no joint whose capsules lie apart in the rest pose (every joint at
+    its rest angle, 0 unless ``rest_angles``). Pairs that touch at rest (siblings hung from one pivot)
+    are left out: only what the body holds apart can cross."""
+    n = len(capsules)
+    seg = Body(capsules, (0,), (), (0, 0), (0, 0)).segments(rest_frames(joints, n, rest_angles))
+    joined = {tuple(sorted((int(p), int(c)))) for p, c in joints[:, :2]}
+    r = capsules[:, 4]
+    return tuple((i, j) for i in range(n) for j in range(i + 1, n) if (i, j) not in joined
+                 and float(segment_distance(seg[i, 0], seg[i, 1], seg[j, 0], seg[j, 1])) > r[i] + r[j] + REST_GAP_M)
 
 
 # -- strokes ------------------------------------------------------------------------------------------
@@ -196,6 +240,8 @@ def scene_metrics(rec: Record, body: Body, members: Optional[Sequence[int]] = No
     bend = np.concatenate([p["bend"] for p in per]) if per else np.zeros(0)
     first = int(round(STARTUP_S / rec.dt))
     proj = np.concatenate([rec.projected[first:int(rec.end[m]) + 1, m] for m in members])
+    crossed = np.concatenate([body.self_crossing(body.segments(rec.links[first:int(rec.end[m]) + 1, m]))
+                              for m in members])
     hz = [p["stroke_hz"] for p in per if p["stroke_hz"] is not None]
     out = {**_percentiles(slip, "sideslip_deg"), "sideslip_windows": int(slip.size),
            "still_windows": int(sum(p["still_windows"] for p in per)),
@@ -204,7 +250,8 @@ def scene_metrics(rec: Record, body: Body, members: Optional[Sequence[int]] = No
            "stroke_hz": round(float(np.median(hz)), 3) if hz else None,
            "amplitude_m": round(float(np.median([p["amplitude_m"] for p in per])), 4),
            "speed_m_s": round(float(np.median([p["speed_m_s"] for p in per])), 4),
-           "projection_share": round(float(proj.mean()), 4) if proj.size else 0.0}
+           "projection_share": round(float(proj.mean()), 4) if proj.size else 0.0,
+           "self_crossing_share": round(float(crossed.mean()), 4) if crossed.size else 0.0}
     out["_windows"] = {"sideslip": slip, "bend": bend}
     return out
 

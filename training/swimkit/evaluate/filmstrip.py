@@ -3,8 +3,8 @@
 Takes ``Record`` values (``swimkit.evaluate.rollout``) and the swimmer's ``Body``; hands on PNGs (one
 panel per side: the teacher in the fluid above, the controller in the runtime below, the same scale) and
 the school scenes' time-lapse GIFs (one panel, or several side by side: ``make demo``'s). Capsules are
-drawn at their real thickness; in the strips colour is time (dark: early, yellow: late) and a thin line
-is the root's path.
+drawn at their real thickness; in the strips colour is time (dark: early, yellow: late), a thin line
+is the root's path, and a body crossing itself (a limb through the tail) is edged red.
 """
 from __future__ import annotations
 
@@ -44,20 +44,26 @@ def capsule_polygons(body: Body, links: np.ndarray) -> list[np.ndarray]:
 
 def draw_outlines(ax, rec: Record, body: Body, every_s: float, members: Optional[Sequence[int]] = None,
                   cmap: str = "viridis") -> None:
-    """Outlines of ``members`` (all) every ``every_s`` seconds up to each run's end, and the root paths."""
+    """Outlines of ``members`` (all) every ``every_s`` seconds up to each run's end, and the root paths; an
+    outline whose body crosses itself there (``Body.self_crossing``) is edged red."""
     members = range(rec.members) if members is None else members
     colour = plt.get_cmap(cmap)
     step = max(1, int(round(every_s / rec.dt)))
-    polys, colours, heads = [], [], []
+    polys, colours, edges, widths, heads = [], [], [], [], []
     for m in members:
         end = int(rec.end[m])
         ax.plot(rec.root[:end + 1, m, 0], rec.root[:end + 1, m, 1], color="0.6", lw=0.6, zorder=1)
         for t in range(0, end + 1, step):
             shape = capsule_polygons(body, rec.links[t, m])
+            seg = body.segments(rec.links[t, m])
+            crossed = bool(body.self_crossing(seg))
             polys += shape
             colours += [colour(t / max(rec.steps, 1))] * len(shape)
-            heads.append(body.axis_points(body.segments(rec.links[t, m]))[0])
-    ax.add_collection(PolyCollection(polys, facecolors=colours, edgecolors="k", linewidths=0.25, alpha=0.85, zorder=2))
+            edges += ["#e00000" if crossed else "k"] * len(shape)
+            widths += [1.0 if crossed else 0.25] * len(shape)
+            heads.append(body.axis_points(seg)[0])
+    ax.add_collection(PolyCollection(polys, facecolors=colours, edgecolors=edges, linewidths=widths, alpha=0.85,
+                                     zorder=2))
     if heads:   # the head of every outline: which way the body points
         h = np.array(heads)
         ax.plot(h[:, 0], h[:, 1], "o", color="k", ms=2.0, zorder=3)

@@ -295,21 +295,23 @@ def table_markdown(cards: list[dict[str, Any]]) -> str:
                  for s in SCENE_ORDER]
         lines.append(f"| {c['swimmer']} | {Path(c['model']).name} | " + " | ".join(cells) + " |")
     lines += ["", "Per scene: sideslip median / p90 (°), bend median (rad) [teacher's 5–95 %], novelty p99 ratio, "
-              "projection share; the teacher's own numbers on its row.", ""]
+              "projection share, the share of steps the body crosses itself (no target); the teacher's own numbers "
+              "on its row.", ""]
     for s in SCENE_ORDER:
         rows = [(c, c["scenes"][s]) for c in cards if s in c["scenes"]]
         if not rows:
             continue
-        lines += [f"### {s}", "", "| swimmer | file | sideslip p50 / p90 | bend [range] | novelty | projection |"
-                  + (" crossing frames | pairs/frame | in obstacle (frames) | lost |" if s == "school" else ""),
-                  "|" + "---|" * (6 + (4 if s == "school" else 0))]
+        lines += [f"### {s}", "", "| swimmer | file | sideslip p50 / p90 | bend [range] | novelty | projection | "
+                  "self crossing |" + (" crossing frames | pairs/frame | in obstacle (frames) | lost |" if s == "school" else ""),
+                  "|" + "---|" * (7 + (4 if s == "school" else 0))]
         for c, e in rows:
             side = e.get("controller") or e["teacher"]
             ref = e.get("teacher", {})
             rng = f" [{_fmt(ref.get('bend_rad_p5'), '{:.2f}')}, {_fmt(ref.get('bend_rad_p95'), '{:.2f}')}]" if ref else ""
             row = (f"| {c['swimmer']} | {Path(c['model']).name} | {_fmt(side['sideslip_deg_p50'])} / "
                    f"{_fmt(side['sideslip_deg_p90'])} | {_fmt(side['bend_rad_median'], '{:.2f}')}{rng} | "
-                   f"{_fmt(side['novelty_p99_ratio'], '{:.2f}')} | {_fmt(side['projection_share'], '{:.1%}')} |")
+                   f"{_fmt(side['novelty_p99_ratio'], '{:.2f}')} | {_fmt(side['projection_share'], '{:.1%}')} | "
+                   f"{_fmt(side.get('self_crossing_share'), '{:.1%}')} |")
             if s == "school":
                 row += (f" {side['crossing_frames_share']:.0%} | {side['crossing_pairs_per_frame']:.2f} | "
                         f"{side['inside_obstacle_frames']} | {side['lost_members']} |")
