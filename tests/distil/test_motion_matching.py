@@ -157,6 +157,51 @@ def test_path_share_picks_the_designer_kind_per_window(chain):
         MMConfig("d", "p", "o", path_share=1.5).check()
 
 
+def test_a_mirrored_window_is_the_reflected_body_trajectories_and_negated_phase(chain):
+    from swimkit.gait.symmetry import observation_mirror
+    from swimkit.simulate.swimmer_config import load_swimmer
+    tmp, _, cfg, _ = chain
+    ds = DS.load_dataset(tmp / "ds")
+    data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed, mirror_share=1.0)
+    starts = data.train_starts[:20]
+    plain = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
+    b = plain.batch(np.random.default_rng(0), len(starts), starts)
+    m = data.batch(np.random.default_rng(0), len(starts), starts)          # every window reflected
+    spec = load_swimmer("five_link")
+    index, scale, shift = observation_mirror(spec, L.body_state_layout(spec))
+    assert np.allclose(m["state"].numpy(), shift + scale * b["state"].numpy()[..., index], atol=1e-6)
+    S = L.body_state_layout(spec)
+    assert torch.equal(S.get(m["state"], L.JOINT_ANGLES), -S.get(b["state"], L.JOINT_ANGLES))   # a chain: each its own image
+    for k in ("past", "future", "designer"):
+        t, r = b[k].reshape(*b[k].shape[:-1], -1, 4), m[k].reshape(*m[k].shape[:-1], -1, 4)
+        assert torch.equal(r[..., 0::2], t[..., 0::2]) and torch.equal(r[..., 1::2], -t[..., 1::2])   # y, vy negated
+    assert torch.equal(m["features"], -b["features"]) and torch.equal(m["frequency"], b["frequency"])
+    assert all(torch.equal(v, w) for v, w in zip(data.mirror(m).values(), b.values()))    # an involution
+    data.mirror_share = 0.5
+    many = np.resize(starts, 400)
+    half = data.batch(np.random.default_rng(1), len(many), many)
+    flipped = (half["features"][:, 0] != plain.features[torch.as_tensor(many)]).any(1).float().mean()
+    assert 0.4 < float(flipped) < 0.6
+    with pytest.raises(ValueError, match="mirror-share"):
+        MMConfig("d", "p", "o", mirror_share=-0.1).check()
+
+
+def test_phase_mirror_study_reports_each_channel(chain, distil_study):
+    """studies/distil/phase_mirror.py on the miniature: one line per channel, a shift in cycles, a
+    constancy in [0, 1], ratios of positive amplitudes, the shares summing to 1."""
+    import contextlib
+    import io
+    tmp, _, _, _ = chain
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        distil_study("phase_mirror").main([str(tmp / "phase"), str(tmp / "ds")])
+    rows = [json.loads(line) for line in out.getvalue().splitlines()]
+    assert [r["channel"] for r in rows] == [0, 1, 2]
+    assert all(-0.5 <= r["shift_cycles"] <= 0.5 and 0.0 <= r["constancy_R"] <= 1.0 + 1e-9 for r in rows)
+    assert all(r["amplitude_ratio"] > 0 and r["frames"] > 0 for r in rows)
+    assert abs(sum(r["amplitude_share"] for r in rows) - 1.0) < 0.01
+
+
 def test_route_trajectory_matches_the_runtime_definition():
     """The Python copy used by the search baseline gives runtime_cpp's test_route_trajectory numbers."""
     out = route_trajectory(np.array([1.0, 1.0, math.pi / 2]), np.array([[1.0, 2.0], [0.0, 2.0]]), 1.0, (0.5, 1.5, 3.0))

@@ -29,8 +29,8 @@ the command as closed-loop-dd matches them, among frames with a full trajectory 
 and joins the windows of every earlier iteration. Then ``steps`` optimiser steps, each a batch of
 recorded windows through ``train_mm.window_loss`` (scheduled sampling at the base run's final
 probability, as ``distil-mm`` ends) plus a batch of visited windows (the visited states and phases in,
-the labels as targets, weighted by ``visited_weight``). closed-loop-dd's left-right mirror of windows
-cannot be had: the periodic autoencoder's channels have no known reflection. ``mirror`` instead reflects
+the labels as targets, weighted by ``visited_weight``). The recorded windows are reflected left-right as
+the base run's were (its ``mirror_share``, ``train_mm.WindowMirror``). ``mirror`` also reflects
 each iteration's rollout (``mirror_rollout``: the run a reflected controller would have swum) and labels
 it as a second rollout: its phase is the network's own on the reflected states and controls
 (``replay_phase``), its labels and teacher windows as the real run's. With ``teacher_every_s`` > 0 every
@@ -82,7 +82,7 @@ STATE = M.OUT_STATE        # the body state's slice of a visited row, as of the 
 class MMClosedLoopConfig(ClosedLoopConfig):
     """closed-loop-dd's settings (their defaults too); ``base`` is a finished distil-mm run folder."""
     mirror: bool = False          # each rollout also labelled reflected left-right (``mirror_rollout``); the
-                                  # recorded windows are not (no reflection of the phase features is known)
+                                  # recorded windows are reflected as the base run's (its ``mirror_share``)
 
 
 def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:
@@ -302,7 +302,7 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
     trained = torch.load(base / "model.pt", map_location="cpu", weights_only=False)
     model = load_mm(base).train()
     data = MMData(ds, load_phase_model(mmc.phase), mmc.window, mmc.validation_frames, mmc.seed, mmc.direction_speed,
-                  mmc.path_share)
+                  mmc.path_share, mmc.mirror_share)     # recorded windows reflected as the base's were
     state_layout = L.body_state_layout(spec)
     expert = PhaseExpert(DatasetExpert(ds, cfg.control_weight, cfg.neighbours, eligible=data.ok,
                                        state_weights=match_weights(cfg, state_layout)), data, model,

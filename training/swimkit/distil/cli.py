@@ -51,7 +51,7 @@ def _train_mm(a: argparse.Namespace) -> None:
                    experts=a.experts, hidden=a.hidden, gate_hidden=a.gate_hidden, transform=a.transform,
                    window=a.window, batch=a.batch, steps=a.steps, lr=a.lr, weight_decay=a.weight_decay,
                    rollout_prob=a.rollout_prob, direction_speed=a.direction_speed, path_share=a.path_share,
-                   eval_every=a.eval_every, seed=a.seed)
+                   mirror_share=a.mirror_share, eval_every=a.eval_every, seed=a.seed)
     try:
         print(json.dumps(train(cfg, resume=a.resume, progress=not a.quiet, command=["swimkit"] + sys.argv[1:],
                                for_steps=a.for_steps, allow_incomplete=a.allow_incomplete)))
@@ -110,6 +110,8 @@ def _add_mm_subcommands(sub: Any) -> None:
                         "speed (default), or the dataset's mean speed everywhere")
     t.add_argument("--path-share", type=float, default=0.75,
                    help="share of training windows given the designer path (the rest: the straight direction)")
+    t.add_argument("--mirror-share", type=float, default=0.0,
+                   help="share of training windows reflected left-right, phase features negated (default 0)")
     _add_run_args(t)
     t.set_defaults(func=_train_mm)
 

@@ -34,6 +34,10 @@ import torch
 from swimkit.dataset import schema as DS
 from swimkit.files import atomic_torch_save, atomic_write_bytes
 
+from swimkit import layouts as L
+from swimkit.gait.symmetry import observation_mirror
+from swimkit.simulate.swimmer_config import load_swimmer
+
 from . import mm as M
 from .phase import label_dataset, load_phase_model
 from .run_folder import RunFolder, require_positive
@@ -57,6 +61,7 @@ class MMConfig:
     rollout_prob: float = 0.5
     direction_speed: str = M.DIRECTION_SPEEDS[0]  # mm.trajectory_features: the pace of the designer_direction samples
     path_share: float = 0.75     # windows trained on designer_path (the rest on designer_direction)
+    mirror_share: float = 0.0    # windows reflected left-right (``WindowMirror``); 0: none
     validation_frames: float = 0.05
     eval_every: int = 250
     seed: int = 0
@@ -71,14 +76,49 @@ class MMConfig:
             raise ValueError(f"--rollout-prob: must be within [0, 1], got {self.rollout_prob}")
         if not 0 <= self.path_share <= 1:
             raise ValueError(f"--path-share: must be within [0, 1], got {self.path_share}")
+        if not 0 <= self.mirror_share <= 1:
+            raise ValueError(f"--mirror-share: must be within [0, 1], got {self.mirror_share}")
+
+
+class WindowMirror:
+    """The left-right reflection of a batch of windows (``MMData.batch``): the body state by
+    ``gait.symmetry.observation_mirror`` (joints swapped with their images and negated, lateral velocities
+    and the turn rate negated), every trajectory sample's y and vy negated, the phase features negated
+    and the frequencies kept: under the reflection each learned channel's phase moves by half a cycle, at
+    the same amplitude and frequency (measured: ``studies/distil/phase_mirror.py``)."""
+
+    def __init__(self, spec: Any):
+        index, scale, shift = observation_mirror(spec, L.body_state_layout(spec))
+        self.index = torch.as_tensor(index)
+        self.scale, self.shift = (torch.as_tensor(v, dtype=torch.float32) for v in (scale, shift))
+        w = L.TRAJECTORY_SAMPLE
+        flip = np.ones(w.total)
+        for name in (L.SAMPLE_POSITION, L.SAMPLE_VELOCITY):
+            flip[w[name].stop - 1] = -1.0          # each sample's y component
+        self.flip = torch.as_tensor(flip, dtype=torch.float32)
+
+    def trajectory(self, t: torch.Tensor) -> torch.Tensor:
+        """(..., samples * 4) trajectories reflected."""
+        shape = t.shape
+        return (t.reshape(*shape[:-1], -1, self.flip.numel()) * self.flip).reshape(shape)
+
+    def __call__(self, b: Dict[str, torch.Tensor]) -> Dict[str, torch.Tensor]:
+        out = dict(b)
+        out["state"] = self.shift + self.scale * b["state"][..., self.index]
+        for k in ("past", "future", "designer"):
+            out[k] = self.trajectory(b[k])
+        out["features"] = -b["features"]
+        return out
 
 
 class MMData:
     """Every per-frame array of training, as tensors, and the window starts of both splits."""
 
     def __init__(self, ds: DS.Dataset, phase_model, window: int, validation: float, seed: int,
-                 direction_speed: str = MMConfig.direction_speed, path_share: float = MMConfig.path_share):
-        self.path_share = path_share
+                 direction_speed: str = MMConfig.direction_speed, path_share: float = MMConfig.path_share,
+                 mirror_share: float = MMConfig.mirror_share):
+        self.path_share, self.mirror_share = path_share, mirror_share
+        self.mirror = WindowMirror(load_swimmer(ds.manifest["settings"]["swimmer"])) if mirror_share > 0 else None
         self.joints = int(ds.manifest["schema"]["joints"])
         self.dt = float(ds.manifest["control_dt"])
         self.nominal_speed = max(float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0), 0.05)
@@ -119,13 +159,19 @@ class MMData:
 
     def batch(self, rng: np.random.Generator, size: int, starts: Optional[np.ndarray] = None) -> Dict[str, torch.Tensor]:
         """Windows (B, window + 1, ...) of every array; ``designer`` is one designer kind per window
-        (``designer_path`` with probability ``path_share``)."""
+        (``designer_path`` with probability ``path_share``); a window is reflected (``WindowMirror``) with
+        probability ``mirror_share``."""
         t0 = rng.choice(self.train_starts, size) if starts is None else starts
         idx = torch.as_tensor(t0[:, None] + np.arange(self.window + 1)[None])
         kind = torch.as_tensor((rng.random(len(t0)) < self.path_share).astype(np.int64))  # 1: designer_path
-        return {"state": self.state[idx], "past": self.past[idx], "future": self.future[idx],
-                "designer": self.designers[kind[:, None], idx], "features": self.features[idx],
-                "frequency": self.frequency[idx]}
+        b = {"state": self.state[idx], "past": self.past[idx], "future": self.future[idx],
+             "designer": self.designers[kind[:, None], idx], "features": self.features[idx],
+             "frequency": self.frequency[idx]}
+        if self.mirror is None:
+            return b
+        flip = torch.as_tensor(rng.random(len(t0)) < self.mirror_share)
+        mirrored = self.mirror(b)
+        return {k: torch.where(flip.view(-1, *([1] * (v.dim() - 1))), mirrored[k], v) for k, v in b.items()}
 
 
 def window_loss(model: M.MotionMatching, b: Dict[str, torch.Tensor], prob: float,
@@ -199,7 +245,7 @@ def train(cfg: MMConfig, resume: bool = False, progress: bool = True, command: O
     ds = DS.load_dataset(cfg.dataset, allow_incomplete=allow_incomplete)   # refused: no run folder made
     run = RunFolder(cfg.out, dataclasses.asdict(cfg), FIELDS, resume, manifest_sha)
     data = MMData(ds, load_phase_model(cfg.phase), cfg.window, cfg.validation_frames, cfg.seed, cfg.direction_speed,
-                  cfg.path_share)
+                  cfg.path_share, cfg.mirror_share)
     torch.manual_seed(cfg.seed)
     model = build_model(data, cfg)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
