@@ -335,3 +335,21 @@ def test_course_time_scales_with_a_slow_controllers_pace():
     slow = path_seconds(course, 0.06)
     assert slow > 3 * PATH_FLOOR_S and slow * 0.06 > length  # time enough to cover it, with room to turn
     assert goal_seconds(0.06) * 0.06 > 4.0
+
+
+def test_straight_bend_study_reports_the_summed_joints_of_a_run(chain, tmp_path, distil_study):
+    """studies/distil/straight_bend.py: per speed factor the summed joint angle and the beat of the runtime
+    run straight ahead, the same for a run folder as for its export."""
+    study = distil_study("straight_bend")
+    mine = str(tmp_path / "mine.onnx")
+    export_run(chain[0] / "run", mine)
+    got = study.bend_and_beat(mine)
+    assert list(got) == [str(f) for f in study.FACTORS]
+    assert all(np.isfinite(v["bend_rad"]) and v["beat_rad"] >= 0 for v in got.values())
+    import contextlib
+    import io
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        study.main([str(chain[0] / "run")])
+    line = json.loads(out.getvalue())
+    assert {k: v for k, v in line.items() if k != "file"} == got
