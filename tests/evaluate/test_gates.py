@@ -34,6 +34,10 @@ def test_root_path_losses_per_kind():
     assert root_path_losses("motion_matching", {**mm, "mm_path_within_half_bl": False}, mm) == ["mm_path_within_half_bl lost"]
     assert root_path_losses("motion_matching", {**mm, "mm_path_error_vs_search": 2.0}, mm)[0].startswith("mm_path_error")
     assert root_path_losses("motion_matching", {}, {"mm_converges_fastest": False}) == []   # nothing met to lose
+    # MM's final heading within 15° of the goal may not be lost in more directions (four_link's closed-loop
+    # candidate of 2026-12-23: 11 of 16 against the shipped 15, with fewer body targets missed)
+    heading = "motion_matching_heading_error_below_15deg"
+    assert root_path_losses("motion_matching", {**mm, heading: 11}, {**mm, heading: 15}) == [f"{heading} 11 < 15"]
 
 
 def stage_candidate(tmp_path):

@@ -24,7 +24,7 @@ from .model import EvaluateSettings, evaluate_model
 ROOT_PATH = {   # kind -> (counts that may not drop, flags that may not be lost, ratios that may not grow)
     "direct_distillation": (("speed_within_10pct", "converge_within_1p2x", "heading_error_below_15deg"),
                             ("long_projection_ok",), ()),
-    "motion_matching": ((), ("mm_converges_fastest", "mm_speed_spread_below_policy", "mm_path_within_half_bl",
+    "motion_matching": (("motion_matching_heading_error_below_15deg",), ("mm_converges_fastest", "mm_speed_spread_below_policy", "mm_path_within_half_bl",
                              "mm_goal_within_half_bl", "long_projection_ok"), ("mm_path_error_vs_search",)),
 }
 
