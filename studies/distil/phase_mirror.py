@@ -23,7 +23,7 @@ import numpy as np
 from swimkit import layouts as L
 from swimkit.dataset import schema as DS
 from swimkit.distil.phase import label_dataset, load_phase_model, phase_input_layout, phase_inputs
-from swimkit.gait.symmetry import joint_mirror
+from swimkit.body_mirror import joint_mirror
 from swimkit.simulate.swimmer_config import load_swimmer
 
 

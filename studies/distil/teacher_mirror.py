@@ -30,7 +30,7 @@ from swimkit import layouts as L
 from swimkit.closed_loop.teacher_labels import place, set_clock_to_beat, teacher_windows
 from swimkit.dataset import schema as DS
 from swimkit.distil.direct import control_layout, dataset_controls
-from swimkit.gait.symmetry import observation_mirror
+from swimkit.body_mirror import observation_mirror
 from swimkit.gait.teacher import Teacher
 from swimkit.simulate.swimmer_config import load_swimmer
 

@@ -158,7 +158,7 @@ def test_path_share_picks_the_designer_kind_per_window(chain):
 
 
 def test_a_mirrored_window_is_the_reflected_body_trajectories_and_negated_phase(chain):
-    from swimkit.gait.symmetry import observation_mirror
+    from swimkit.body_mirror import observation_mirror
     from swimkit.simulate.swimmer_config import load_swimmer
     tmp, _, cfg, _ = chain
     ds = DS.load_dataset(tmp / "ds")

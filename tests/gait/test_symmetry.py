@@ -8,7 +8,7 @@ import torch
 from swimkit import layouts as L
 from swimkit.gait.config import RunConfig
 from swimkit.gait.drivers import rest_start, task_settings_for
-from swimkit.gait.symmetry import joint_mirror
+from swimkit.body_mirror import joint_mirror
 from swimkit.gait.train import build_learner
 from swimkit.simulate.swimmer_config import load_swimmer
 

@@ -54,7 +54,7 @@ from swimkit.evaluate.rollout import Record
 from swimkit.evaluate.scenes import (DIRECTION_SECONDS, STRAIGHT_FACTORS, Command, Scene, command_sequence,
                                      unit)
 from swimkit.files import atomic_write_bytes
-from swimkit.gait.symmetry import observation_mirror
+from swimkit.body_mirror import observation_mirror
 from swimkit.gait.teacher import Teacher
 from swimkit.simulate.swimmer_config import load_swimmer
 
@@ -211,7 +211,7 @@ def visited_controls(scene: Scene, rec: Record, speed_range: Optional[tuple[floa
 
 
 class WindowMirror:
-    """The left-right reflection of windows of the controller's state and control (``gait.symmetry``: the
+    """The left-right reflection of windows of the controller's state and control (``body_mirror``: the
     body is drawn symmetric and the fluid is isotropic, so the reflected window is as valid a sample as
     the recorded one), applied to a random half of a batch: a controller that learns both cannot keep a
     bend to one side."""

@@ -63,7 +63,7 @@ from swimkit.distil.train_mm import MMConfig, MMData, load_mm, validation_errors
 from swimkit.evaluate.body import Body
 from swimkit.evaluate.rollout import Record
 from swimkit.evaluate.scenes import Command, Scene
-from swimkit.gait.symmetry import joint_mirror, observation_mirror
+from swimkit.body_mirror import joint_mirror, observation_mirror
 from swimkit.gait.teacher import Teacher
 from swimkit.files import atomic_write_bytes
 from swimkit.simulate.swimmer_config import load_swimmer
@@ -94,7 +94,7 @@ def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:
 
 def mirror_rollout(scene: Scene, rec: Record, spec: Any) -> tuple[Scene, Record]:
     """``scene`` and its rollout ``rec`` reflected in the world's x axis: every direction command's y
-    negated, the roots' y and heading negated, the body states reflected (``gait.symmetry``: joints
+    negated, the roots' y and heading negated, the body states reflected (``body_mirror``: joints
     swapped with their mirror images and negated, lateral velocities and turn rates negated). A body
     drawn symmetric in a fluid that is isotropic would swim the reflected run under the reflected
     commands; the link frames are not kept (zeros)."""

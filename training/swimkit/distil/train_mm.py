@@ -35,7 +35,7 @@ from swimkit.dataset import schema as DS
 from swimkit.files import atomic_torch_save, atomic_write_bytes
 
 from swimkit import layouts as L
-from swimkit.gait.symmetry import observation_mirror
+from swimkit.body_mirror import observation_mirror
 from swimkit.simulate.swimmer_config import load_swimmer
 
 from . import mm as M
@@ -82,7 +82,7 @@ class MMConfig:
 
 class WindowMirror:
     """The left-right reflection of a batch of windows (``MMData.batch``): the body state by
-    ``gait.symmetry.observation_mirror`` (joints swapped with their images and negated, lateral velocities
+    ``body_mirror.observation_mirror`` (joints swapped with their images and negated, lateral velocities
     and the turn rate negated), every trajectory sample's y and vy negated, the phase features negated
     and the frequencies kept: under the reflection each learned channel's phase moves by half a cycle, at
     the same amplitude and frequency (measured: ``studies/distil/phase_mirror.py``)."""
