@@ -3,10 +3,13 @@ misses fewer while no worse on the root path; a refused one stays staged with th
 import json
 import shutil
 
+from swimkit.evaluate.compare import resummarise
 from swimkit.evaluate.gates import decide, publish_staged, root_path_losses
 from swimkit.evaluate.model import EvaluateSettings
 
-from evaluate_helpers import REFERENCE_DD, TEACHER
+from evaluate_helpers import REFERENCE_DD, ROOT, TEACHER
+
+MODELS = ROOT / "models"
 
 DD_ROOT = {"speed_within_10pct": 12, "converge_within_1p2x": 10, "heading_error_below_15deg": 14,
            "long_projection_ok": True}
@@ -34,10 +37,23 @@ def test_root_path_losses_per_kind():
     assert root_path_losses("motion_matching", {**mm, "mm_path_within_half_bl": False}, mm) == ["mm_path_within_half_bl lost"]
     assert root_path_losses("motion_matching", {**mm, "mm_path_error_vs_search": 2.0}, mm)[0].startswith("mm_path_error")
     assert root_path_losses("motion_matching", {}, {"mm_converges_fastest": False}) == []   # nothing met to lose
-    # MM's final heading within 15° of the goal may not be lost in more directions (four_link's closed-loop
-    # candidate of 2026-12-23: 11 of 16 against the shipped 15, with fewer body targets missed)
-    heading = "motion_matching_heading_error_below_15deg"
-    assert root_path_losses("motion_matching", {**mm, heading: 11}, {**mm, heading: 15}) == [f"{heading} 11 < 15"]
+    # MM may not converge on the body in fewer directions (four_link's closed-loop candidate of 2026-12-23:
+    # 9 of 16 against the shipped 14, with fewer body targets missed)
+    conv = "motion_matching_converged"
+    assert root_path_losses("motion_matching", {**mm, conv: 9}, {**mm, conv: 14}) == [f"{conv} 9 < 14"]
+    # the final heading alone is not compared: alien's candidate faced 12 goals at the end against 13, and
+    # converged in 10 directions against 8
+    head = "motion_matching_heading_error_below_15deg"
+    assert root_path_losses("motion_matching", {**mm, head: 12, conv: 10}, {**mm, head: 13, conv: 8}) == []
+
+
+def test_resummarise_gives_the_stored_summary_and_the_converged_count():
+    for card in sorted(MODELS.glob("*/motion_matching.json")):
+        c = json.loads(card.read_text())
+        new, old = resummarise(c), c["evaluation"]
+        assert {k: v for k, v in new.items() if k in old} == old, card
+        mm = [r for r in c["evaluation_rows"] if r["row"] == "direction" and r["controller"] == "motion_matching"]
+        assert new["motion_matching_converged"] == sum(r["converge_s"] is not None for r in mm), card
 
 
 def stage_candidate(tmp_path):

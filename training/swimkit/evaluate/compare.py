@@ -283,6 +283,7 @@ def summary(rows: List[Dict[str, Any]], per: Dict[str, List[Dict[str, Any]]], bo
         out[f"{name}_speed_spread"] = float(sp.std() / max(sp.mean(), 1e-9))
         out[f"{name}_converge_s_median"] = median_time([r["converge_s"] for r in d])
         out[f"{name}_heading_error_below_15deg"] = int(sum(r["final_heading_error_deg"] < CONVERGED_DEG for r in d))
+        out[f"{name}_converged"] = int(sum(r["converge_s"] is not None for r in d))
     mm_t = out.get("motion_matching_converge_s_median")
     others = [out.get(f"{n}_converge_s_median", None) for n in ("gait_policy", "direct_distillation") if n in per]
     out["mm_converges_fastest"] = mm_t is not None and all(o is None or mm_t < o for o in others)
@@ -303,6 +304,18 @@ def summary(rows: List[Dict[str, Any]], per: Dict[str, List[Dict[str, Any]]], bo
     if longs:
         r = longs[0]
         out["long_projection_ok"] = bool(r["nonfinite_frames"] == 0 and r["max_abs_state"] < 1e3 and r["mean_speed"] > 0.05)
+    return out
+
+
+def resummarise(card: Dict[str, Any]) -> Dict[str, Any]:
+    """An MM card's summary computed again from its stored rows (no rollouts), so that a target added to
+    ``summary`` since the card was written can be read from it; the card's own definitions stand."""
+    rows = card["evaluation_rows"]
+    old = card["evaluation"]
+    per = {name: [r for r in rows if r["row"] == "direction" and r.get("controller") == name] for name in COLUMNS}
+    per = {name: d for name, d in per.items() if d}
+    out = summary(rows, per, old["body_length_m"], old["directions"])
+    out["converge_measured_on"] = old.get("converge_measured_on", "root")
     return out
 
 

@@ -5,7 +5,10 @@ Takes the candidate's and the shipped file's body evaluations (``swimkit evaluat
 Fig 4.1 rows, path and goal); hands on (publish?, why). A candidate is published when it meets every
 body target; or, while the shipped file misses some, when it misses fewer and is no worse on any
 root-path target (``ROOT_PATH``: a count may not drop, a met flag may not be lost, the MM path error
-against the search baseline may not grow). The two root-path cards must measure convergence on the same
+against the search baseline may not grow; MM's count is of the directions it converged in on the body,
+which asks for its axis within 15° of the goal over the last second as well as its travel, so it is
+stricter than the final heading alone). The shipped MM card's summary is computed again from its rows
+(``compare.resummarise``), so a count added since it was written is compared too. The two root-path cards must measure convergence on the same
 track (``converge_measured_on``; a shipped card from before it is refreshed by ``swimkit refresh-cards``).
 With no shipped file it must meet every body target.
 ``publish_staged`` applies it to a candidate exported into a staging folder (``publish-dd``, ``publish-mm``).
@@ -19,12 +22,13 @@ from typing import Any, Optional, Sequence
 
 from swimkit.files import atomic_write_bytes
 
+from .compare import resummarise
 from .model import EvaluateSettings, evaluate_model
 
 ROOT_PATH = {   # kind -> (counts that may not drop, flags that may not be lost, ratios that may not grow)
     "direct_distillation": (("speed_within_10pct", "converge_within_1p2x", "heading_error_below_15deg"),
                             ("long_projection_ok",), ()),
-    "motion_matching": (("motion_matching_heading_error_below_15deg",), ("mm_converges_fastest", "mm_speed_spread_below_policy", "mm_path_within_half_bl",
+    "motion_matching": (("motion_matching_converged",), ("mm_converges_fastest", "mm_speed_spread_below_policy", "mm_path_within_half_bl",
                              "mm_goal_within_half_bl", "long_projection_ok"), ("mm_path_error_vs_search",)),
 }
 
@@ -80,9 +84,13 @@ def publish_staged(kind: str, stage: Path, dst: Path, card: dict[str, Any], teac
     body = rows[-1]["summary"]
     shipped_body = dst / f"{kind}_evaluation.json"
     shipped_card = dst / f"{kind}.json"
+    shipped_root = json.loads(shipped_card.read_text()) if shipped_card.is_file() else None
+    if shipped_root is not None:
+        mm_rows = kind == "motion_matching" and "evaluation_rows" in shipped_root
+        shipped_root = resummarise(shipped_root) if mm_rows else shipped_root.get("evaluation")
     ok, why = decide(kind, body, card.get("evaluation", {}),
                      json.loads(shipped_body.read_text())["summary"] if shipped_body.is_file() else None,
-                     json.loads(shipped_card.read_text()).get("evaluation") if shipped_card.is_file() else None)
+                     shipped_root)
     card["publish"] = {"published": ok, "why": why, "body_summary": body, "staged_in": str(stage)}
     atomic_write_bytes(stage / f"{kind}.json", json.dumps(card, indent=1).encode())
     if ok:
