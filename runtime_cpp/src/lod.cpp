@@ -49,22 +49,42 @@ void lod_assign(const swk_world* w, Group& g) {
 
 int gait_ring_ticks(double tick_s) { return std::min(GAIT_RING_MAX, (int)std::ceil(GAIT_RING_S / tick_s) + 2); }
 
+static inline float* ring_entry(Group& g, int tick, size_t i) {
+  return &g.gait_ring[((size_t)tick * g.ring_rows + i) * ring_width(g)];
+}
+static inline const float* ring_entry(const Group& g, int tick, size_t i) {
+  return &g.gait_ring[((size_t)tick * g.ring_rows + i) * ring_width(g)];
+}
 static inline const float* ring_at(const Group& g, size_t i, int back) {
-  return &g.gait_ring[(i * g.ring + ((g.gait_head - back) % g.ring + g.ring) % g.ring) * ring_width(g)];
+  return ring_entry(g, ((g.gait_head - back) % g.ring + g.ring) % g.ring, i);
+}
+
+void gait_add_row(Group& g, size_t n) {
+  if (n < g.ring_rows) return;
+  const size_t rows = std::max<size_t>(n + 1, 2 * g.ring_rows), W = (size_t)ring_width(g);
+  std::vector<float> grown((size_t)g.ring * rows * W, 0.f);
+  for (int k = 0; k < g.ring && n > 0; k++)
+    std::memcpy(&grown[(size_t)k * rows * W], ring_entry(g, k, 0), n * W * sizeof(float));
+  g.gait_ring.swap(grown);
+  g.ring_rows = rows;
+}
+
+void gait_remove_row(Group& g, size_t i, size_t last) {
+  if (i == last) return;
+  for (int k = 0; k < g.ring; k++) std::memcpy(ring_entry(g, k, i), ring_entry(g, k, last), ring_width(g) * sizeof(float));
 }
 
 void gait_init(Group& g, size_t i, const float* st, const float* rec) {
   g.gait_lag[i] = g.gait_matched[i] = g.gait_age[i] = 0;
-  const int W = ring_width(g);
   for (int k = 0; k < g.ring; k++) {
-    float* e = &g.gait_ring[(i * g.ring + k) * W];
+    float* e = ring_entry(g, k, i);
     std::memcpy(e, st, g.S * sizeof(float));
     if (g.R) std::memcpy(e + g.S, rec, g.R * sizeof(float));
   }
 }
 
 void gait_observe(Group& g, size_t i, bool ran) {
-  float* e = &g.gait_ring[(i * g.ring + g.gait_head) * ring_width(g)];
+  float* e = ring_entry(g, g.gait_head, i);
   std::memcpy(e, &g.state[i * g.S], g.S * sizeof(float));
   if (g.R) std::memcpy(e + g.S, &g.recurrent[i * g.R], g.R * sizeof(float));
   if (g.gait_age[i] < g.ring) g.gait_age[i]++;
@@ -83,8 +103,6 @@ void gait_continue(Group& g, size_t i) {
     const int lo = std::max(2, (int)std::ceil(GAIT_MIN_LAG_S / g.tick_s)), hi = g.ring - 2;
     const int last = g.gait_lag[i];
     const int from = last ? std::max(lo, last - GAIT_LAG_WINDOW) : lo, to = last ? std::min(hi, last + GAIT_LAG_WINDOW) : hi;
-    const int W = ring_width(g);
-    const float* ring = &g.gait_ring[i * g.ring * W];
     const int aq = sp.s_joint_angles;
     const float* prev = ring_at(g, i, 1);
     float best = INFINITY;
@@ -92,7 +110,7 @@ void gait_continue(Group& g, size_t i) {
     int k = ((g.gait_head - from) % g.ring + g.ring) % g.ring;  // the entry `back` ticks ago
     for (int back = from; back <= to; back++) {
       const int k1 = k == 0 ? g.ring - 1 : k - 1;  // and the one before it
-      const float *then = ring + (size_t)k * W + aq, *before = ring + (size_t)k1 * W + aq;
+      const float *then = ring_entry(g, k, i) + aq, *before = ring_entry(g, k1, i) + aq;
       float d = 0.f;
       for (int j = 0; j < g.J; j++) d += std::fabs(st[aq + j] - then[j]) + std::fabs(prev[aq + j] - before[j]);
       if (d < best) best = d, lag = back;

@@ -124,7 +124,6 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   row_reserve(g.history, n + 1, g.H * 4);
   row_reserve(g.prev_joints, n + 1, g.J);
   for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age}) row_reserve(*v, n + 1, 1);
-  row_reserve(g.gait_ring, n + 1, (size_t)g.ring * ring_width(g));
 
   Slot& s = w->slots[slot];
   s.group = (int)(&g - w->groups.data());
@@ -166,7 +165,7 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   g.gait_lag.push_back(0);
   g.gait_matched.push_back(0);
   g.gait_age.push_back(0);
-  g.gait_ring.insert(g.gait_ring.end(), (size_t)g.ring * ring_width(g), 0.f);
+  gait_add_row(g, n);
   gait_init(g, n, init.data(), rec);
   return id;
 }
@@ -190,7 +189,7 @@ void world_remove_swimmer(swk_world* w, swk_id id) {
   row_swap_remove(g.desired, i, last, 2);
   row_swap_remove(g.history, i, last, g.H * 4);
   row_swap_remove(g.prev_joints, i, last, g.J);
-  row_swap_remove(g.gait_ring, i, last, g.ring * ring_width(g));
+  gait_remove_row(g, i, last);
   for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age}) row_swap_remove(*v, i, last, 1);
   if (i != last) {
     g.ids[i] = g.ids[last];

@@ -51,11 +51,13 @@ struct Group {
   Bodies solo;                        // scratch: one single swimmer's body for its obstacle avoidance
   // Level of detail (lod.cpp): per row its tick divisor, whether it runs its controller this tick, the
   // lag it plays back from between controller ticks (and whether it is matched since its controller
-  // last ran), and its last `ring` states ([count][ring][S],
-  // newest at gait_head: each its state and recurrent state).
+  // last ran), and its last `ring` states and recurrent states, newest at gait_head. The ring is laid out
+  // by tick, [ring][ring_rows][S + R], so a tick writes (and the rows playing back read) one run of
+  // memory rather than one entry every ring * (S + R) floats.
   std::vector<uint8_t> lod_div, lod_active, gait_lag, gait_matched;
   std::vector<uint8_t> gait_age;      // ticks its ring holds of its own motion (up to `ring`)
   std::vector<float> gait_ring;
+  size_t ring_rows = 0;               // rows each tick of the ring has room for (grows by doubling)
   int ring = 0, gait_head = 0;
   uint32_t lod_tick = 0;              // the group's ticks, for the bands' schedules
   int active = 0;                     // rows running their controller this tick
@@ -196,6 +198,10 @@ void gait_continue(Group& g, size_t i);
 void gait_observe(Group& g, size_t i, bool ran);
 // Row i's gait from a state and recurrent state (a new swimmer's, or a reset one's): the ring filled with them.
 void gait_init(Group& g, size_t i, const float* state, const float* recurrent);
+// Room in the ring for row n (a swimmer being added), then filled by gait_init.
+void gait_add_row(Group& g, size_t n);
+// Row `last` moved into row i of the ring (swap-remove of row i).
+void gait_remove_row(Group& g, size_t i, size_t last);
 inline int ring_width(const Group& g) { return g.S + g.R; }  // floats of a ring entry
 // The ring's length for a controller's tick.
 int gait_ring_ticks(double tick_s);

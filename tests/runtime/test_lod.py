@@ -154,3 +154,26 @@ def test_pose_error_within_the_stated_bound(models, runtime, model):
             assert 0.0 < err <= 0.25
     assert all(worlds[1].lod(f) == 8 for f in fish[1])
     assert abs(np.mean(speeds[1]) / np.mean(speeds[0]) - 1.0) <= 0.10
+
+
+def test_a_removal_keeps_the_moved_swimmers_past(models, runtime):
+    """Removing a far swimmer moves the last row into its place, ring and all: the moved swimmer plays on
+    exactly as its twin in a world where nobody was removed (solo swimmers do not steer by each other)."""
+    c = runtime.Controller.load(models / "mm.onnx")
+    worlds = [runtime.World(), runtime.World()]
+    fish = []
+    for w in worlds:
+        _far(w)
+        fish.append([w.add_swimmer(c, 4.0 * k, 0.0, heading=0.3 * k) for k in range(3)])
+        for k, f in enumerate(fish[-1]):
+            w.set_direction(f, np.cos(0.5 * k), np.sin(0.5 * k), 0.3)
+    for _ in range(75):   # 2.5 s: past the first 1.5 s at full rate, so the rings hold their own motion
+        for w in worlds:
+            w.step(DT)
+    assert worlds[0].lod(fish[0][2]) == 8
+    worlds[1].remove_swimmer(fish[1][0])
+    for _ in range(40):
+        for w in worlds:
+            w.step(DT)
+        np.testing.assert_allclose(worlds[1].links(fish[1][2]), worlds[0].links(fish[0][2]), atol=1e-5)
+        np.testing.assert_allclose(worlds[1].links(fish[1][1]), worlds[0].links(fish[0][1]), atol=1e-5)
