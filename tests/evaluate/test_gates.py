@@ -5,7 +5,7 @@ import shutil
 
 from swimkit.evaluate.compare import resummarise
 from swimkit.evaluate.gates import decide, publish_staged, root_path_losses
-from swimkit.evaluate.model import EvaluateSettings
+from swimkit.evaluate.model import SCHOOL_TARGETS, EvaluateSettings
 
 from evaluate_helpers import REFERENCE_DD, ROOT, TEACHER
 
@@ -26,6 +26,10 @@ def test_decide():
     assert decide("direct_distillation", body(3), DD_ROOT, body(5), DD_ROOT)[0]
     ok, why = decide("direct_distillation", body(5), DD_ROOT, body(5), DD_ROOT)
     assert not ok and "5" in why
+    # body cards judged on different targets (a shipped card from before the stroke target) are not compared
+    ok, why = decide("direct_distillation", {**body(3), "target_set": ["a", "stroke"]}, DD_ROOT,
+                     {**body(5), "target_set": ["a"]}, DD_ROOT)
+    assert not ok and "make evaluate-all" in why
     worse = {**DD_ROOT, "converge_within_1p2x": 9}
     ok, why = decide("direct_distillation", body(3), worse, body(5), DD_ROOT)
     assert not ok and "converge_within_1p2x 9 < 10" in why
@@ -74,7 +78,8 @@ MINI = EvaluateSettings(grid=24, scene_seconds=3.0, school_seconds=3.0, school_m
 def test_publish_staged_moves_a_better_candidate_and_keeps_a_worse_one_staged(tmp_path, tiny):
     ds = str(tiny[0] / "ds")
     stage, dst = stage_candidate(tmp_path)
-    (dst / "direct_distillation_evaluation.json").write_text(json.dumps({"summary": body(999)}))
+    (dst / "direct_distillation_evaluation.json").write_text(
+        json.dumps({"summary": {**body(999), "target_set": list(SCHOOL_TARGETS)}}))
     (dst / "direct_distillation.json").write_text(json.dumps({"evaluation": {}}))
     card = publish_staged("direct_distillation", stage, dst, {"evaluation": DD_ROOT}, str(TEACHER), ds, FILES, MINI)
     assert card["publish"]["published"], card["publish"]["why"]

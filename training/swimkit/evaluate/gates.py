@@ -10,7 +10,8 @@ which asks for its axis within 15° of the goal over the last second as well as 
 stricter than the final heading alone). The shipped MM card's summary is computed again from its rows
 (``compare.resummarise``), so a count added since it was written is compared too. The two root-path cards must measure convergence on the same
 track (``converge_measured_on``; a shipped card from before it is refreshed by ``swimkit refresh-cards``).
-With no shipped file it must meet every body target.
+The two body cards must be judged on the same targets (``summary.target_set``). With no shipped file
+it must meet every body target.
 ``publish_staged`` applies it to a candidate exported into a staging folder (``publish-dd``, ``publish-mm``).
 """
 from __future__ import annotations
@@ -60,6 +61,10 @@ def decide(kind: str, new_body: dict[str, Any], new_root: dict[str, Any],
         return False, (f"misses {missed} body targets and there is no shipped file's evaluation to improve on "
                        "(a first controller must meet them all)")
     before = int(shipped_body["targets_missed"])
+    if shipped_body.get("target_set") != new_body.get("target_set"):
+        return False, (f"the shipped file's body card was judged on targets {shipped_body.get('target_set')}, the "
+                       f"candidate's on {new_body.get('target_set')}: evaluate the shipped files again first "
+                       "(make evaluate-all)")
     ours, theirs = ((r or {}).get("converge_measured_on", "root") for r in (new_root, shipped_root))
     if shipped_root is not None and ours != theirs:
         return False, (f"the shipped card measured convergence on the {theirs}, the candidate's on the {ours}: "

@@ -15,7 +15,8 @@ targets (``TARGETS``) when
     bend                its median persistent bend lies in the teacher's 5-95 % range
     novelty             its poses' 99th-percentile novelty <= 1.5x the reference's own
     projection          the projection changed <= 5 % of its steps
-    school: the five above against the teacher's ``commands`` scene (the fluid holds no school: steering
+    stroke              its stroke amplitude within 1.5x of the teacher's, either way
+    school: the six above against the teacher's ``commands`` scene (the fluid holds no school: steering
             is a sequence of changing commands), and
     school: no_obstacle no member's body inside an obstacle in any frame
     school: crossings   member bodies cross in <= 1 % of frames (the runtime's steering)
@@ -51,7 +52,8 @@ SIDESLIP_P90_MARGIN_DEG = 10.0
 NOVELTY_RATIO_MAX = 1.5
 PROJECTION_SHARE_MAX = 0.05
 CROSSING_FRAMES_MAX = 0.01
-TARGETS = ("sideslip_median", "sideslip_p90", "bend", "novelty", "projection")
+STROKE_RATIO_MAX = 1.5   # the stroke's amplitude within this factor of the teacher's, either way
+TARGETS = ("sideslip_median", "sideslip_p90", "bend", "novelty", "projection", "stroke")
 SCHOOL_TARGETS = TARGETS + ("no_obstacle", "crossings")
 SCHOOL_REFERENCE = "commands"   # the teacher's scene a school member's body is held to: steering is changing commands
 STRIP_EVERY_S = {"directions": 2.0, "path": 3.0, "commands": 2.0}   # film-strip interval; 1.5 s otherwise
@@ -163,6 +165,8 @@ def scene_targets(ctrl: dict[str, Any], ref: dict[str, Any]) -> dict[str, bool]:
                  and ref["bend_rad_p5"] <= ctrl["bend_rad_median"] <= ref["bend_rad_p95"]),
         "novelty": le(ctrl["novelty_p99_ratio"], NOVELTY_RATIO_MAX),
         "projection": le(ctrl["projection_share"], PROJECTION_SHARE_MAX),
+        "stroke": (bool(ctrl.get("amplitude_m")) and bool(ref.get("amplitude_m"))
+                   and 1.0 / STROKE_RATIO_MAX <= ctrl["amplitude_m"] / ref["amplitude_m"] <= STROKE_RATIO_MAX),
     }
 
 
@@ -272,7 +276,7 @@ def summarise(card: dict[str, Any]) -> dict[str, Any]:
         per[name] = "pass" if not miss else "miss: " + ", ".join(miss)
         missed += len(miss)
     return {"scenes": per, "scenes_passed": sum(v == "pass" for v in per.values()), "scenes_judged": len(per),
-            "targets_missed": missed, "passes": bool(per) and missed == 0}
+            "targets_missed": missed, "passes": bool(per) and missed == 0, "target_set": list(SCHOOL_TARGETS)}
 
 
 SCENE_ORDER = ("straight_050", "straight_100", "straight_125", "directions", "commands", "path", "school")
@@ -302,16 +306,19 @@ def table_markdown(cards: list[dict[str, Any]]) -> str:
         if not rows:
             continue
         lines += [f"### {s}", "", "| swimmer | file | sideslip p50 / p90 | bend [range] | novelty | projection | "
-                  "self crossing |" + (" crossing frames | pairs/frame | in obstacle (frames) | lost |" if s == "school" else ""),
-                  "|" + "---|" * (7 + (4 if s == "school" else 0))]
+                  "stroke amplitude, m [teacher's] | self crossing |" +
+                  (" crossing frames | pairs/frame | in obstacle (frames) | lost |" if s == "school" else ""),
+                  "|" + "---|" * (8 + (4 if s == "school" else 0))]
         for c, e in rows:
             side = e.get("controller") or e["teacher"]
-            ref = e.get("teacher", {})
+            ref = e.get("teacher") or (c["scenes"].get(e["reference_scene"], {}).get("teacher", {})
+                                       if "reference_scene" in e else {})
             rng = f" [{_fmt(ref.get('bend_rad_p5'), '{:.2f}')}, {_fmt(ref.get('bend_rad_p95'), '{:.2f}')}]" if ref else ""
+            amp = f" [{_fmt(ref.get('amplitude_m'), '{:.3f}')}]" if ref and e.get("controller") else ""
             row = (f"| {c['swimmer']} | {Path(c['model']).name} | {_fmt(side['sideslip_deg_p50'])} / "
                    f"{_fmt(side['sideslip_deg_p90'])} | {_fmt(side['bend_rad_median'], '{:.2f}')}{rng} | "
                    f"{_fmt(side['novelty_p99_ratio'], '{:.2f}')} | {_fmt(side['projection_share'], '{:.1%}')} | "
-                   f"{_fmt(side.get('self_crossing_share'), '{:.1%}')} |")
+                   f"{_fmt(side.get('amplitude_m'), '{:.3f}')}{amp} | {_fmt(side.get('self_crossing_share'), '{:.1%}')} |")
             if s == "school":
                 row += (f" {side['crossing_frames_share']:.0%} | {side['crossing_pairs_per_frame']:.2f} | "
                         f"{side['inside_obstacle_frames']} | {side['lost_members']} |")

@@ -1,0 +1,57 @@
+"""The stroke of DD run folders straight ahead: how far a closed-loop stage changed a controller's limb swing.
+
+Takes ``distil-dd`` or ``closed-loop-dd`` run folders; exports each run's model (as ``publish-dd`` does,
+into ``--out``) and runs it in the runtime in the evaluation's three straight scenes (½, 1 and 1¼ the
+pace). Prints one JSON line per run and scene: the stroke amplitude (``evaluate.body``'s definition, m),
+the speed reached, the median sideslip, and each joint's standard deviation (rad) after the first 2 s.
+The teacher's amplitude in the same scenes is on the shipped DD's body card.
+
+    .venv/bin/python studies/distil/run_stroke.py runs/dd/alien_mix2 runs/cl/alien2_su_cw4_s0
+"""
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from swimkit.dataset import schema as DS
+from swimkit.distil.direct import export_dd
+from swimkit.distil.export import CONTROL_RATE_HZ
+from swimkit.distil.run_folder import run_dataset
+from swimkit.distil.train_dd import load_model
+from swimkit.evaluate.body import Body, scene_metrics
+from swimkit.evaluate.rollout import controller_scene
+from swimkit.evaluate.scenes import STRAIGHT_FACTORS, solo_scenes
+from swimkit.runtime import Controller
+from swimkit.simulate.swimmer_config import load_swimmer
+
+SETTLE_STEPS = 60   # 2 s at 30 Hz before the joints' spread is taken
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("runs", nargs="+")
+    p.add_argument("--out", default="out/run_stroke", help="folder for the exported ONNX files")
+    a = p.parse_args()
+    Path(a.out).mkdir(parents=True, exist_ok=True)
+    for run in map(Path, a.runs):
+        if not (run / "config.json").is_file():
+            raise SystemExit(f"run_stroke: {run}: no config.json (not a run folder)")
+        meta = json.loads((run / "config.json").read_text())
+        ds = run_dataset(meta)
+        onnx = Path(a.out) / f"{run.name}.onnx"
+        speed = float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0)
+        export_dd(load_model(run), load_swimmer(meta["swimmer"]), ds.frames[DS.STATE], str(onnx),
+                  nominal_speed=max(speed, 0.05), control_rate_hz=CONTROL_RATE_HZ, speed_range=ds.speed_range)
+        c = Controller.load(str(onnx))
+        body = Body.from_arrays(c.links(), c.joints()[:, :4])
+        for s in solo_scenes(float(c.info["nominal_speed"]), True)[:len(STRAIGHT_FACTORS)]:
+            rec = controller_scene(c, s)
+            m = scene_metrics(rec, body)
+            print(json.dumps({"run": str(run), "scene": s.name, "amplitude_m": m["amplitude_m"],
+                              "speed_m_s": m.get("speed_m_s"), "sideslip_deg_p50": m["sideslip_deg_p50"],
+                              "joint_std_rad": np.round(rec.joints[SETTLE_STEPS:, 0].std(0), 3).tolist()}), flush=True)
+
+
+if __name__ == "__main__":
+    main()
