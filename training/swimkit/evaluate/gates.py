@@ -8,9 +8,9 @@ root-path target (``ROOT_PATH``: a count may not drop, a met flag may not be los
 against the search baseline may not grow; MM's count is of the directions it converged in on the body,
 which asks for its axis within 15° of the goal over the last second as well as its travel, so it is
 stricter than the final heading alone). The shipped MM card's summary is computed again from its rows
-(``compare.resummarise``), so a count added since it was written is compared too. The two root-path cards must measure convergence on the same
-track (``converge_measured_on``; a shipped card from before it is refreshed by ``swimkit refresh-cards``).
-The two body cards must be judged on the same targets (``summary.target_set``). With no shipped file
+(``compare.resummarise``), so a count added since it was written is compared too. The two root-path
+cards must measure convergence on the same track (``converge_measured_on``; a shipped card from before
+it is refreshed by ``swimkit refresh-cards``). The two body cards must be judged on the same targets (``summary.target_set``). With no shipped file
 it must meet every body target.
 ``publish_staged`` applies it to a candidate exported into a staging folder (``publish-dd``, ``publish-mm``).
 """
@@ -89,10 +89,13 @@ def publish_staged(kind: str, stage: Path, dst: Path, card: dict[str, Any], teac
     body = rows[-1]["summary"]
     shipped_body = dst / f"{kind}_evaluation.json"
     shipped_card = dst / f"{kind}.json"
-    shipped_root = json.loads(shipped_card.read_text()) if shipped_card.is_file() else None
-    if shipped_root is not None:
-        mm_rows = kind == "motion_matching" and "evaluation_rows" in shipped_root
-        shipped_root = resummarise(shipped_root) if mm_rows else shipped_root.get("evaluation")
+    shipped = json.loads(shipped_card.read_text()) if shipped_card.is_file() else None
+    if shipped is None:
+        shipped_root = None
+    elif kind == "motion_matching" and "evaluation_rows" in shipped:
+        shipped_root = resummarise(shipped)
+    else:
+        shipped_root = shipped.get("evaluation")
     ok, why = decide(kind, body, card.get("evaluation", {}),
                      json.loads(shipped_body.read_text())["summary"] if shipped_body.is_file() else None,
                      shipped_root)
