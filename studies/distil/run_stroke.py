@@ -1,6 +1,6 @@
 """The stroke of DD run folders straight ahead: how far a closed-loop stage changed a controller's limb swing.
 
-Takes ``distil-dd`` or ``closed-loop-dd`` run folders; exports each run's model (as ``publish-dd`` does,
+Takes ``distil-dd`` or ``closed-loop-dd`` run folders; exports each run's model (``publish-dd``'s export,
 into ``--out``) and runs it in the runtime in the evaluation's three straight scenes (½, 1 and 1¼ the
 pace). Prints one JSON line per run and scene: the stroke amplitude (``evaluate.body``'s definition, m),
 the speed reached, the median sideslip, and each joint's standard deviation (rad) after the first 2 s.
@@ -14,16 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from swimkit.dataset import schema as DS
-from swimkit.distil.direct import export_dd
-from swimkit.distil.export import CONTROL_RATE_HZ
-from swimkit.distil.run_folder import run_dataset
-from swimkit.distil.train_dd import load_model
+from swimkit.distil.export import export_dd_run
 from swimkit.evaluate.body import Body, scene_metrics
 from swimkit.evaluate.rollout import controller_scene
 from swimkit.evaluate.scenes import STRAIGHT_FACTORS, solo_scenes
 from swimkit.runtime import Controller
-from swimkit.simulate.swimmer_config import load_swimmer
 
 SETTLE_STEPS = 60   # 2 s at 30 Hz before the joints' spread is taken
 
@@ -37,12 +32,8 @@ def main() -> None:
     for run in map(Path, a.runs):
         if not (run / "config.json").is_file():
             raise SystemExit(f"run_stroke: {run}: no config.json (not a run folder)")
-        meta = json.loads((run / "config.json").read_text())
-        ds = run_dataset(meta)
         onnx = Path(a.out) / f"{run.name}.onnx"
-        speed = float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0)
-        export_dd(load_model(run), load_swimmer(meta["swimmer"]), ds.frames[DS.STATE], str(onnx),
-                  nominal_speed=max(speed, 0.05), control_rate_hz=CONTROL_RATE_HZ, speed_range=ds.speed_range)
+        export_dd_run(run, str(onnx))
         c = Controller.load(str(onnx))
         body = Body.from_arrays(c.links(), c.joints()[:, :4])
         for s in solo_scenes(float(c.info["nominal_speed"]), True)[:len(STRAIGHT_FACTORS)]:

@@ -1,8 +1,9 @@
 """The distilled controllers' ONNX files checked against the torch models they were exported from.
 
 Takes a trained model (``direct.DirectDistillation``, ``mm.MotionMatching``) or a ``distil-mm`` run folder
-and an ONNX path; hands on the largest |ONNX Runtime - torch| over a torch rollout, and for motion matching
-the exported, contract-checked file (``export_run``) with what a card states about it. The evaluation
+and an ONNX path; hands on the largest |ONNX Runtime - torch| over a torch rollout, and for a run folder
+of either kind the exported, contract-checked file (``export_run``, ``export_dd_run``) with what a card
+states about it. The evaluation
 stage's publishing (``swimkit.evaluate.publish_dd``, ``publish_mm``) writes the files with these.
 """
 from __future__ import annotations
@@ -17,8 +18,9 @@ import torch
 from swimkit.dataset import schema as DS
 
 from . import mm as M
-from .direct import DirectDistillation
+from .direct import DirectDistillation, dataset_controls, export_dd
 from .run_folder import run_dataset
+from .train_dd import load_model
 from .train_mm import load_mm
 
 CONTROL_RATE_HZ = 30.0   # the exported controllers' control rate (Hz)
@@ -93,5 +95,25 @@ def export_run(run: str | Path, path: str) -> Dict[str, Any]:
     k = int(np.nonzero(traj["valid"])[0][0])
     control = model.control_layout.pack({"past_trajectory": traj["past"][k], "desired_trajectory": traj["designer_direction"][k]})
     err = onnx_vs_torch_mm(model, path, ds.frames[DS.STATE][k], control)
+    return {"file": Path(path).name, "domain": Path(path).with_suffix(".domain").name,
+            "max_abs_diff_vs_torch_300_steps": err, "profiles": ["barracuda", "sentis"]}
+
+
+def export_dd_run(run: str | Path, path: str) -> Dict[str, Any]:
+    """Export a ``distil-dd`` or ``closed-loop-dd`` run's model to ``path`` (contract-checked, sidecar from
+    the dataset, its nominal speed the dataset's mean speed toward the target); returns what the card
+    states about the file."""
+    from swimkit.export.checker import assert_conforms
+    from swimkit.simulate.swimmer_config import load_swimmer
+    import onnx
+    run = Path(run)
+    meta = json.loads((run / "config.json").read_text())
+    ds = run_dataset(meta)
+    model = load_model(run)
+    speed = float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0)
+    export_dd(model, load_swimmer(meta["swimmer"]), ds.frames[DS.STATE], path, nominal_speed=max(speed, 0.05),
+              control_rate_hz=CONTROL_RATE_HZ, speed_range=ds.speed_range)
+    assert_conforms(onnx.load(path), "sentis")
+    err = onnx_vs_torch(model, path, ds.frames[DS.STATE][0], dataset_controls(ds)[:300])
     return {"file": Path(path).name, "domain": Path(path).with_suffix(".domain").name,
             "max_abs_diff_vs_torch_300_steps": err, "profiles": ["barracuda", "sentis"]}

@@ -8,7 +8,7 @@ training command, wall time, ONNX-vs-torch error, evaluation summary) and ``dire
 ``direct_distillation_evaluation.json`` (the body's, ``swimkit evaluate``). The candidate is exported into
 ``<run>/publish/`` and moved into ``models/<swimmer>/`` only when ``gates.decide`` lets it replace the
 shipped file; its card records why (``publish``). The export and its check
-against torch are the distillation stage's (``swimkit.distil.direct.export_dd``, ``swimkit.distil.export``).
+against torch are the distillation stage's (``swimkit.distil.export.export_dd_run``).
 """
 from __future__ import annotations
 
@@ -18,11 +18,8 @@ from typing import Any, Dict
 
 import torch
 
-from swimkit.dataset import schema as DS
-from swimkit.distil.direct import dataset_controls, export_dd
-from swimkit.distil.export import CONTROL_RATE_HZ, onnx_vs_torch
+from swimkit.distil.export import export_dd_run
 from swimkit.distil.run_folder import run_dataset
-from swimkit.distil.train_dd import load_model
 
 from .gates import publish_staged
 from .model import EvaluateSettings
@@ -33,33 +30,22 @@ FILES = ("direct_distillation.onnx", "direct_distillation.domain", "direct_disti
 
 def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, grid: int = 80,
             threads: int = 2) -> Dict[str, Any]:
-    from swimkit.simulate.swimmer_config import load_swimmer
-    from swimkit.export.checker import assert_conforms
-    import onnx
-
     from .controller import evaluate, figure
     run = Path(run)
     meta = json.loads((run / "config.json").read_text())
     ds = run_dataset(meta)
-    spec = load_swimmer(meta["swimmer"])
-    model = load_model(run)
-    dst = Path(models) / spec.name
+    swimmer = meta["swimmer"]
+    dst = Path(models) / swimmer
     stage = run / "publish"          # the candidate, judged here before it may replace the shipped file
     stage.mkdir(parents=True, exist_ok=True)
     onnx_path = str(stage / "direct_distillation.onnx")
-    speed = float(ds.manifest["summary"]["speed_toward_target_m_s"]["mean"] or 0.0)
-    export_dd(model, spec, ds.frames[DS.STATE], onnx_path, nominal_speed=max(speed, 0.05),
-              control_rate_hz=CONTROL_RATE_HZ, speed_range=ds.speed_range)
-    assert_conforms(onnx.load(onnx_path), "sentis")
-    err = onnx_vs_torch(model, onnx_path, ds.frames[DS.STATE][0], dataset_controls(ds)[:300])
+    onnx_card = export_dd_run(run, onnx_path)
     policy = ds.manifest["settings"]["policy"]
     rows, paths = evaluate(onnx_path, policy, grid=grid, long_frames=evaluate_long, threads=threads)
-    figure(rows, paths, str(stage / "direct_distillation_eval.png"), title=f"{spec.name}: gait policy (fluid) vs "
-                                                                          f"direct distillation (runtime)")
+    figure(rows, paths, str(stage / "direct_distillation_eval.png"), title=f"{swimmer}: gait policy (fluid) vs "
+                                                                        f"direct distillation (runtime)")
     trained = torch.load(run / "model.pt", map_location="cpu", weights_only=False)
-    card = {"swimmer": spec.name, "kind": "direct_distillation",
-            "onnx": {"file": "direct_distillation.onnx", "domain": "direct_distillation.domain",
-                     "max_abs_diff_vs_torch_300_steps": err, "profiles": ["barracuda", "sentis"]},
+    card = {"swimmer": swimmer, "kind": "direct_distillation", "onnx": onnx_card,
             "dataset": {"path": meta["config"]["dataset"], "manifest_sha256": meta["dataset_manifest_sha256"],
                         "frames": meta["dataset_frames"], "policy_sha256": ds.manifest["policy"]["sha256"]},
             "training": {"command": " ".join(meta["command"]), "config": meta["config"],
