@@ -35,6 +35,25 @@ def test_decide():
     assert not ok and "converge_within_1p2x 9 < 10" in why
 
 
+MM_ROOT = {"mm_path_within_half_bl": True, "mm_goal_within_half_bl": True, "long_projection_ok": True}
+
+
+def test_a_first_file_is_held_to_the_other_kinds_shipped_file():
+    # four_legged ships a DD and no MM: a first MM may miss no more body targets than the DD, and must
+    # follow the designer path and reach its goal
+    assert decide("motion_matching", body(17), MM_ROOT, None, None, body(17))[0]
+    ok, why = decide("motion_matching", body(18), MM_ROOT, None, None, body(17))
+    assert not ok and "18" in why and "17" in why
+    ok, why = decide("motion_matching", body(3), {**MM_ROOT, "mm_goal_within_half_bl": False}, None, None, body(17))
+    assert not ok and "mm_goal_within_half_bl" in why
+    ok, why = decide("motion_matching", {**body(3), "target_set": ["a", "stroke"]}, MM_ROOT, None, None,
+                     {**body(17), "target_set": ["a"]})
+    assert not ok and "make evaluate-all" in why
+    # the other kind's file is not read while one of this kind ships
+    ok, why = decide("motion_matching", body(10), MM_ROOT, body(8), MM_ROOT, body(17))
+    assert not ok and "the shipped file 8" in why
+
+
 def test_root_path_losses_per_kind():
     mm = {"mm_path_within_half_bl": True, "mm_path_error_vs_search": 1.5, "long_projection_ok": True}
     assert root_path_losses("motion_matching", mm, mm) == []

@@ -10,7 +10,10 @@ which asks for its axis within 15° of the goal over the last second as well as 
 stricter than the final heading alone). The shipped MM card's summary is computed again from its rows
 (``compare.resummarise``), so a count added since it was written is compared too. The two root-path
 cards must measure convergence on the same track (``converge_measured_on``; a shipped card from before
-it is refreshed by ``swimkit refresh-cards``). The two body cards must be judged on the same targets (``summary.target_set``). With no shipped file
+it is refreshed by ``swimkit refresh-cards``). The two body cards must be judged on the same targets (``summary.target_set``).
+With no shipped file of its kind, a candidate is held to the swimmer's shipped file of the other kind
+(``OTHER_KIND``): it may miss no more body targets than that one, and must meet its own kind's
+``FIRST_FILE`` root-path flags (an MM that leaves the designer path is no game's controller); with neither,
 it must meet every body target.
 ``publish_staged`` applies it to a candidate exported into a staging folder (``publish-dd``, ``publish-mm``).
 """
@@ -34,6 +37,13 @@ ROOT_PATH = {   # kind -> (counts that may not drop, flags that may not be lost,
 }
 
 
+OTHER_KIND = {"direct_distillation": "motion_matching", "motion_matching": "direct_distillation"}
+FIRST_FILE = {   # kind -> root-path flags a first file of the kind must meet (publish card's evaluation)
+    "direct_distillation": ("long_projection_ok",),
+    "motion_matching": ("mm_path_within_half_bl", "mm_goal_within_half_bl", "long_projection_ok"),
+}
+
+
 def root_path_losses(kind: str, new: dict[str, Any], shipped: dict[str, Any]) -> list[str]:
     """The root-path targets on which ``new`` (a publish card's ``evaluation`` summary) is worse than
     ``shipped``; a target the shipped card lacks is not compared."""
@@ -52,14 +62,30 @@ def root_path_losses(kind: str, new: dict[str, Any], shipped: dict[str, Any]) ->
 
 
 def decide(kind: str, new_body: dict[str, Any], new_root: dict[str, Any],
-           shipped_body: Optional[dict[str, Any]], shipped_root: Optional[dict[str, Any]]) -> tuple[bool, str]:
-    """(publish?, why) from the two files' body summaries and root-path summaries (module docstring)."""
+           shipped_body: Optional[dict[str, Any]], shipped_root: Optional[dict[str, Any]],
+           other_body: Optional[dict[str, Any]] = None) -> tuple[bool, str]:
+    """(publish?, why) from the two files' body summaries and root-path summaries (module docstring);
+    ``other_body``: the body summary of the swimmer's shipped file of the other kind, read only when
+    there is no shipped file of this kind."""
     missed = int(new_body["targets_missed"])
     if missed == 0:
         return True, "meets every body target"
-    if shipped_body is None:
+    if shipped_body is None and other_body is None:
         return False, (f"misses {missed} body targets and there is no shipped file's evaluation to improve on "
                        "(a first controller must meet them all)")
+    if shipped_body is None:
+        other = OTHER_KIND[kind]
+        if other_body.get("target_set") != new_body.get("target_set"):
+            return False, (f"the shipped {other} body card was judged on targets {other_body.get('target_set')}, "
+                           f"the candidate's on {new_body.get('target_set')}: make evaluate-all first")
+        unmet = [k for k in FIRST_FILE[kind] if new_root.get(k) is not True]
+        if unmet:
+            return False, f"a first {kind} file must meet " + ", ".join(unmet)
+        before = int(other_body["targets_missed"])
+        if missed > before:
+            return False, f"misses {missed} body targets, the shipped {other} {before} (a first file may not miss more)"
+        return True, (f"the first {kind} file: misses {missed} body targets, the shipped {other} {before}, "
+                      "and meets " + ", ".join(FIRST_FILE[kind]))
     before = int(shipped_body["targets_missed"])
     if shipped_body.get("target_set") != new_body.get("target_set"):
         return False, (f"the shipped file's body card was judged on targets {shipped_body.get('target_set')}, the "
@@ -96,9 +122,10 @@ def publish_staged(kind: str, stage: Path, dst: Path, card: dict[str, Any], teac
         shipped_root = resummarise(shipped)
     else:
         shipped_root = shipped.get("evaluation")
+    other_body = dst / f"{OTHER_KIND[kind]}_evaluation.json"
     ok, why = decide(kind, body, card.get("evaluation", {}),
                      json.loads(shipped_body.read_text())["summary"] if shipped_body.is_file() else None,
-                     shipped_root)
+                     shipped_root, json.loads(other_body.read_text())["summary"] if other_body.is_file() else None)
     card["publish"] = {"published": ok, "why": why, "body_summary": body, "staged_in": str(stage)}
     atomic_write_bytes(stage / f"{kind}.json", json.dumps(card, indent=1).encode())
     if ok:
