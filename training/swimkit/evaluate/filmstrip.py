@@ -28,9 +28,8 @@ from .rollout import Record  # noqa: E402
 ARC_POINTS = 8
 
 
-def capsule_polygons(body: Body, links: np.ndarray) -> list[np.ndarray]:
-    """Outlines (a stadium each) of every capsule for link frames (links, 3)."""
-    seg = body.segments(links)
+def capsule_polygons(body: Body, seg: np.ndarray) -> list[np.ndarray]:
+    """Outlines (a stadium each) of every capsule, from its axis ends (``Body.segments``)."""
     out = []
     for (p0, p1), r in zip(seg, body.capsules[:, 4]):
         d = p1 - p0
@@ -54,8 +53,8 @@ def draw_outlines(ax, rec: Record, body: Body, every_s: float, members: Optional
         end = int(rec.end[m])
         ax.plot(rec.root[:end + 1, m, 0], rec.root[:end + 1, m, 1], color="0.6", lw=0.6, zorder=1)
         for t in range(0, end + 1, step):
-            shape = capsule_polygons(body, rec.links[t, m])
             seg = body.segments(rec.links[t, m])
+            shape = capsule_polygons(body, seg)
             crossed = bool(body.self_crossing(seg))
             polys += shape
             colours += [colour(t / max(rec.steps, 1))] * len(shape)
@@ -116,10 +115,10 @@ def school_frames(png: str | Path, body: Body, rec: Record, times_s: Sequence[fl
                                                      max(view[2], lo[1]), min(view[3], hi[1])))
         crossing = crossing_members(body, rec.links[t])
         for m in range(rec.members):
-            shape = capsule_polygons(body, rec.links[t, m])
-            ax.add_collection(PolyCollection(shape, facecolors="#e00000" if m in crossing else "#f9a03f",
-                                             edgecolors="k", linewidths=0.3, zorder=3))
-            head = body.axis_points(body.segments(rec.links[t, m]))[0]
+            seg = body.segments(rec.links[t, m])
+            ax.add_collection(PolyCollection(capsule_polygons(body, seg), facecolors="#e00000" if m in crossing
+                                             else "#f9a03f", edgecolors="k", linewidths=0.3, zorder=3))
+            head = body.axis_points(seg)[0]
             ax.plot(*head, "o", color="k", ms=2.0, zorder=4)
         ax.set_title(f"t = {t * rec.dt:.0f} s: {len(crossing)} of {rec.members} bodies intersect another (red)",
                      fontsize=9)
@@ -200,7 +199,7 @@ def school_panels_animation(out: str | Path, panels: Sequence[SchoolPanel], fps:
             crossing = crossing_members(p.body, p.links[f])
             polys, colours = [], []
             for m in range(p.links.shape[1]):
-                shape = capsule_polygons(p.body, p.links[f, m])
+                shape = capsule_polygons(p.body, p.body.segments(p.links[f, m]))
                 polys += shape
                 colours += ["#e00000" if m in crossing else "#f9a03f"] * len(shape)
             few = p.links.shape[1] <= 200   # outlines only where a body is more than a few pixels long
