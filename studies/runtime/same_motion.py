@@ -3,8 +3,9 @@
 Runs one world in a child process per library (``SWIMKIT_RUNTIME_LIB``): 60 swimmers of MODEL on a
 3 m grid, each toward its own direction at 0.25 m/s, the camera at the grid's corner (so LOD bands 1
 and 2 and play-back take part), one swimmer removed half-way (a row and its past move); 10 s at 30 Hz.
-Prints one JSON line: the largest link difference over every step and swimmer, and whether the two
-runs are bit for bit equal.
+Then a school of 40 on a grid tighter than their length (body steering and contact resolution at
+their defaults), toward a goal past a rock and along a wall, 10 s. Prints one JSON line per world: the
+largest link difference over every step and swimmer, and whether the two runs are bit for bit equal.
 
     .venv/bin/python studies/runtime/same_motion.py /tmp/before/libswimkit.so build/runtime/libswimkit.so
 """
@@ -19,6 +20,25 @@ from pathlib import Path
 import numpy as np
 
 STEPS, REMOVE_AT, SWIMMERS, KEPT = 300, 150, 60, 50
+MEMBERS, MEMBER_SPACING_M = 40, 0.8
+
+
+def run_school(c, runtime) -> np.ndarray:
+    w = runtime.World()
+    w.add_circle(6.0, 0.3, 1.0)
+    w.add_half_plane(0.0, 1.0, -3.5)
+    school = w.create_school()
+    fish = []
+    for k in range(MEMBERS):
+        f = w.add_swimmer(c, MEMBER_SPACING_M * (k % 8), MEMBER_SPACING_M * (k // 8 - 2), heading=0.05 * k)
+        w.add_member(school, f)
+        fish.append(f)
+    w.set_school_goal(school, 14.0, 0.0)
+    links = []
+    for _ in range(STEPS):
+        w.step(1 / 30)
+        links.append(np.stack([w.links(f) for f in fish]))
+    return np.array(links)
 
 
 def run_world(model: str, out: str) -> None:
@@ -35,7 +55,7 @@ def run_world(model: str, out: str) -> None:
         if t == REMOVE_AT:
             w.remove_swimmer(fish.pop(5))
         links.append(np.stack([w.links(f) for f in fish[:KEPT]]))
-    np.save(out, np.array(links))
+    np.savez(out, solo=np.array(links), school=run_school(c, runtime))
 
 
 def main() -> None:
@@ -53,13 +73,14 @@ def main() -> None:
         for k, lib in enumerate((a.lib_a, a.lib_b)):
             if not Path(lib).is_file():
                 raise SystemExit(f"same_motion: {lib}: no such library")
-            out = os.path.join(tmp, f"{k}.npy")
+            out = os.path.join(tmp, f"{k}.npz")
             subprocess.run([sys.executable, __file__, a.lib_a, a.lib_b, "--model", a.model, "--world-out", out],
                            env={**os.environ, "SWIMKIT_RUNTIME_LIB": lib}, check=True)
-            runs.append(np.load(out))
-    diff = float(np.abs(runs[0] - runs[1]).max())
-    print(json.dumps({"model": a.model, "steps": STEPS, "swimmers": SWIMMERS, "max_link_diff_m": diff,
-                      "bit_equal": bool((runs[0] == runs[1]).all())}))
+            runs.append(dict(np.load(out)))
+    for world, swimmers in (("solo", SWIMMERS), ("school", MEMBERS)):
+        x, y = runs[0][world], runs[1][world]
+        print(json.dumps({"model": a.model, "world": world, "steps": STEPS, "swimmers": swimmers,
+                          "max_link_diff_m": float(np.abs(x - y).max()), "bit_equal": bool((x == y).all())}))
 
 
 if __name__ == "__main__":
