@@ -82,7 +82,10 @@ def test_refresh_measures_both_cards_on_the_body_keeps_the_rest_and_runs_once(sh
         assert (folder / f"{kind}_eval.png").stat().st_size > 1000
     mm = json.loads((folder / "motion_matching.json").read_text())
     search = lambda c: [r for r in c["evaluation_rows"] if r["controller"] == "search_mm"]  # noqa: E731
-    assert search(mm) == search(before["motion_matching"]) != []       # the search baseline's rows kept
+    # the search baseline's rows kept, its direction rows saying they are of its root
+    strip = lambda rows: [{k: v for k, v in r.items() if k != "measured_on"} for r in rows]  # noqa: E731
+    assert strip(search(mm)) == strip(search(before["motion_matching"])) != []
+    assert {r.get("measured_on") for r in search(mm) if r["row"] == "direction"} == {"root"}
     dirs = [r for r in mm["evaluation_rows"] if r["row"] == "direction" and r["controller"] == "motion_matching"]
     assert len(dirs) == 2
     assert [l["refreshed"] for l in refresh_cards(folder, **MINI)] == [False, False]   # already refreshed
@@ -101,4 +104,8 @@ def test_every_shipped_card_is_measured_on_the_body():
     cards = sorted(ROOT.glob("models/*/direct_distillation.json")) + sorted(ROOT.glob("models/*/motion_matching.json"))
     assert len(cards) >= 9
     for card in cards:
-        assert json.loads(card.read_text())["evaluation"].get("converge_measured_on") == CONVERGE_ON, card
+        c = json.loads(card.read_text())
+        assert c["evaluation"].get("converge_measured_on") == CONVERGE_ON, card
+        # the search baseline plays recorded frames: its directions are measured on its root, and say so
+        assert {r.get("measured_on") for r in c.get("evaluation_rows", [])
+                if r["controller"] == "search_mm" and r["row"] == "direction"} <= {"root"}, card

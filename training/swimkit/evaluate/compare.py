@@ -245,7 +245,9 @@ def evaluate_controllers(mm: str, dataset: Optional[str] = None, dd: Optional[st
         rows += [{"row": "direction", "controller": name, "direction_deg": round(math.degrees(a), 2), **m}
                  for a, m in zip(angles, per[name])]
     if search_rows is not None:
-        per["search_mm"] = [r for r in search_rows if r["row"] == "direction" and r["controller"] == "search_mm"]
+        # kept rows say what they were measured on: the root (cards from before the body's track lack it)
+        per["search_mm"] = [{**r, "measured_on": r.get("measured_on", "root")} for r in search_rows
+                            if r["row"] == "direction" and r["controller"] == "search_mm"]
         rows += per["search_mm"]
     course = designer_path()
     paths["course"] = {"waypoints": course}
