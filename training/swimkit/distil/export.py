@@ -13,9 +13,13 @@ from pathlib import Path
 from typing import Any, Dict
 
 import numpy as np
+import onnx
+import onnxruntime as ort
 import torch
 
 from swimkit.dataset import schema as DS
+from swimkit.export.checker import assert_conforms
+from swimkit.simulate.swimmer_config import load_swimmer
 
 from . import mm as M
 from .direct import DirectDistillation, dataset_controls, export_dd
@@ -35,7 +39,6 @@ def onnx_vs_torch_parts(model: DirectDistillation, path: str, state0: np.ndarray
     of frames asks for endless turning, under which an LSTM cell can integrate to |c| ~ 10^2, where one
     float32 step is above 1e-5 and the comparison would measure rounding, not the graph. Returns the
     largest state and recurrent differences and the largest |recurrent| reached."""
-    import onnxruntime as ort
     sess = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
     seq = np.atleast_2d(np.asarray(controls, np.float32))
     s = torch.as_tensor(state0[None], dtype=torch.float32)
@@ -63,7 +66,6 @@ def onnx_vs_torch_mm(model: M.MotionMatching, path: str, state0: np.ndarray, con
                      steps: int = 300) -> float:
     """Largest |ONNX Runtime - torch| of every output over a ``steps``-step torch rollout (both run on
     the rollout's state and phase at every step, as ``onnx_vs_torch`` does for DD)."""
-    import onnxruntime as ort
     sess = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
     s = torch.as_tensor(state0[None], dtype=torch.float32)
     u = torch.as_tensor(control[None], dtype=torch.float32)
@@ -81,9 +83,6 @@ def onnx_vs_torch_mm(model: M.MotionMatching, path: str, state0: np.ndarray, con
 def export_run(run: str | Path, path: str) -> Dict[str, Any]:
     """Export a run's model to ``path`` (contract-checked, sidecar from the dataset); returns what the
     card states about the file."""
-    from swimkit.export.checker import assert_conforms
-    from swimkit.simulate.swimmer_config import load_swimmer
-    import onnx
     run = Path(run)
     meta = json.loads((run / "config.json").read_text())
     ds = run_dataset(meta)
@@ -103,9 +102,6 @@ def export_dd_run(run: str | Path, path: str) -> Dict[str, Any]:
     """Export a ``distil-dd`` or ``closed-loop-dd`` run's model to ``path`` (contract-checked, sidecar from
     the dataset, its nominal speed the dataset's mean speed toward the target); returns what the card
     states about the file."""
-    from swimkit.export.checker import assert_conforms
-    from swimkit.simulate.swimmer_config import load_swimmer
-    import onnx
     run = Path(run)
     meta = json.loads((run / "config.json").read_text())
     ds = run_dataset(meta)

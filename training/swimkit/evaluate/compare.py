@@ -25,7 +25,11 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
+from swimkit.dataset import schema as DS
+from swimkit.distil.search import SearchMatcher, path_target, route_trajectory
 from swimkit.runtime import Controller
+
+from .assess import eval_speeds
 
 from .controller import (CONVERGE_ON, CONVERGED_DEG, median_time, _unit, controller_paths, controller_speed_range,
                          long_rollout, path_metrics, policy_paths)
@@ -128,7 +132,6 @@ def search_course(matcher, seconds: float, path: Optional[np.ndarray] = None,
                   goal_dir: Optional[np.ndarray] = None) -> np.ndarray:
     """Root path (T+1, 2) of the search baseline steered like the runtime steers a motion-matching
     network: a goal direction (straight line), the path (its remaining waypoints), or ``GOAL``."""
-    from swimkit.distil.search import path_target, route_trajectory
     speed, times = matcher.nominal_speed, matcher.future_times
     state = {"next": 0}
 
@@ -206,10 +209,7 @@ def evaluate_controllers(mm: str, dataset: Optional[str] = None, dd: Optional[st
     With ``search_rows`` (a card's search_mm rows, which no body measure changes) the search baseline is
     not run again and no dataset is needed; ``policy_sha256`` then names the teacher ``policy_rows`` must
     hold (else the dataset's)."""
-    from swimkit.dataset import schema as DS
-    from swimkit.distil.search import SearchMatcher
 
-    from .assess import eval_speeds
     if search_rows is None and dataset is None:
         raise ValueError("eval-controllers: the search baseline needs --dataset (or a card's search rows)")
     ds = DS.load_dataset(dataset) if search_rows is None else None

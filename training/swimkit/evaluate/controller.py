@@ -37,10 +37,12 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 
 from swimkit import layouts as L
+from swimkit.export.contract import META_SPEED_RANGE
 from swimkit.gait.drivers import rest_start
 from swimkit.gait.teacher import Teacher
 from swimkit.runtime import Controller
 
+from .assess import eval_speeds
 from .body import Body
 from .rollout import solo_run
 
@@ -158,7 +160,6 @@ def _request(ctrl: Any, speed: Optional[float]) -> float:
 
 def controller_speed_range(model_path: str) -> Optional[tuple]:
     """(low, high) m/s of a controller file's ``swimkit.speed_range``; None without a speed input."""
-    from swimkit.export.contract import META_SPEED_RANGE
     ctrl = Controller.load(model_path)
     try:
         lo, hi = (float(v) for v in ctrl.metadata(META_SPEED_RANGE).split(","))
@@ -251,7 +252,6 @@ def evaluate(model_path: str, policy_path: str, directions: int = 16, seconds: f
              long_frames: int = 10_000, threads: int = 2, dt: float = 1.0 / 30.0):
     """(rows, tracks): the JSON-able rows (module docstring) and both controllers' runs at the cruise
     request (``Tracks``)."""
-    from .assess import eval_speeds
     angles = [2 * math.pi * k / directions for k in range(directions)]
     goals = [_unit(a) for a in angles]
     rows: List[Dict[str, Any]] = []

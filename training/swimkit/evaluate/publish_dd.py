@@ -21,6 +21,7 @@ import torch
 from swimkit.distil.export import export_dd_run
 from swimkit.distil.run_folder import run_dataset
 
+from .controller import evaluate, figure
 from .gates import publish_staged
 from .model import EvaluateSettings
 
@@ -30,7 +31,6 @@ FILES = ("direct_distillation.onnx", "direct_distillation.domain", "direct_disti
 
 def publish(run: str | Path, models: str | Path, evaluate_long: int = 10_000, grid: int = 80,
             threads: int = 2) -> Dict[str, Any]:
-    from .controller import evaluate, figure
     run = Path(run)
     meta = json.loads((run / "config.json").read_text())
     ds = run_dataset(meta)

@@ -19,6 +19,7 @@ import torch
 from swimkit.dataset import schema as DS
 from swimkit.distil.export import export_run
 
+from .compare import evaluate_controllers, figure_controllers
 from .gates import publish_staged
 from .model import EvaluateSettings
 
@@ -27,7 +28,6 @@ FILES = ("motion_matching.onnx", "motion_matching.domain", "motion_matching.json
 
 def publish_mm(run: str | Path, models: str | Path, policy_rows: Optional[str] = None, grid: int = 80,
                long_frames: int = 10_000, threads: int = 2) -> Dict[str, Any]:
-    from .compare import evaluate_controllers, figure_controllers
     run = Path(run)
     meta = json.loads((run / "config.json").read_text())
     swimmer = meta["swimmer"]
