@@ -69,3 +69,54 @@ $(addprefix mm-,$(DISTIL_SWIMMERS)): mm-%: dataset-$$(mm_data) runs/phase/$$(mm_
 # which tests/distil/test_shipped_motion_matching.py then judges.
 MM_SWIMMERS := $(filter-out four_legged,$(DISTIL_SWIMMERS))
 mm-all: $(addprefix mm-,$(MM_SWIMMERS))
+
+# The closed-loop recipe (docs/distillation.md, docs/motion_matching.md), one per kind for every swimmer:
+# a game-rate dataset (episodes whose commands change every 0.5-3 s, and school-like steering), its base
+# controller as above, then the controller rolled out under a game's commands and fine-tuned on the
+# states it visited, labelled from the dataset (DD) or by the teacher in the fluid (MM), then the gate.
+# `make cl-dd-<swimmer>` / `make cl-mm-<swimmer>`, each step resuming. The shipped closed-loop
+# controllers' cards name these commands (alien's, five_link's and four_link's DD; alien's and
+# five_link's MM).
+MIX_FRAMES ?= 200000
+MIX_EPISODES := classic=0.5,game=0.3,school=0.2
+# alien's game-rate dataset is the second made for it (the first was of the gait it had before 2026-12-23).
+MIX_DATA_alien := alien_mix2
+mix_data = $(or $(MIX_DATA_$*),$*_mix)
+# The closed-loop stage's seed where seed 0 was not shipped (docs/results/2026-12-21-closed-loop-dd.md,
+# 2026-12-22-slow-teacher-windows.md); 0 for the others.
+CL_DD_SEED_five_link := 2
+# The base DD's frames weighted by 1 / their desired speed except where the shipped base was not.
+CL_BASE_SPEED_WEIGHT_five_link := 0
+CL_MM_SEED_five_link := 2
+CL_DD_ARGS := --iterations 4 --control-weight 4
+CL_MM_ARGS := --iterations 5 --teacher-every-s 1.0 --teacher-weight 3 --teacher-slow-every-s 0.25
+
+.PHONY: cl-all $(addprefix mix-dataset-,$(DISTIL_SWIMMERS)) $(addprefix cl-dd-,$(DISTIL_SWIMMERS)) \
+	$(addprefix cl-mm-,$(DISTIL_SWIMMERS))
+
+## mix-dataset-<swimmer>: the game-rate dataset of the closed-loop recipe (resumes by shard)
+$(addprefix mix-dataset-,$(DISTIL_SWIMMERS)): mix-dataset-%: setup
+	$(PY) -m swimkit.cli make-dataset --swimmer $* --frames $(MIX_FRAMES) --out datasets/$(mix_data) \
+	  --episode-mix $(MIX_EPISODES) --threads 1 --quiet
+
+## cl-dd-<swimmer>: the closed-loop DD recipe, through the publishing gate
+$(addprefix cl-dd-,$(DISTIL_SWIMMERS)): cl-dd-%: mix-dataset-% | runtime-build
+	$(PY) -m swimkit.cli distil-dd --dataset datasets/$(mix_data) --out runs/dd/$(mix_data) --resume --restart-stale \
+	  --seed $(or $(DD_SEED_$*),0) --speed-weight $(or $(CL_BASE_SPEED_WEIGHT_$*),1) --quiet
+	$(PY) -m swimkit.cli closed-loop-dd runs/dd/$(mix_data) --out runs/cl/$(mix_data) --resume $(CL_DD_ARGS) \
+	  --seed $(or $(CL_DD_SEED_$*),0) --quiet
+	$(PY) -m swimkit.cli publish-dd runs/cl/$(mix_data) --models models --threads 1
+
+## cl-mm-<swimmer>: the closed-loop MM recipe, through the publishing gate
+$(addprefix cl-mm-,$(DISTIL_SWIMMERS)): cl-mm-%: mix-dataset-% | runtime-build
+	test -f runs/phase/$(mix_data)/model.pt || \
+	  $(PY) -m swimkit.cli train-phase --dataset datasets/$(mix_data) --out runs/phase/$(mix_data) --quiet
+	$(PY) -m swimkit.cli distil-mm --dataset datasets/$(mix_data) --phase runs/phase/$(mix_data) \
+	  --out runs/mm/$(mix_data) --resume --seed 0 --quiet
+	$(PY) -m swimkit.cli closed-loop-mm runs/mm/$(mix_data) --out runs/clmm/$(mix_data) --resume $(CL_MM_ARGS) \
+	  --seed $(or $(CL_MM_SEED_$*),0) --quiet
+	$(PY) -m swimkit.cli publish-mm runs/clmm/$(mix_data) --models models --threads 1 \
+	  $(if $(wildcard models/$*/direct_distillation.json),--policy-rows models/$*/direct_distillation.json)
+
+## cl-all: both closed-loop recipes for every swimmer (days on two cores)
+cl-all: $(addprefix cl-dd-,$(DISTIL_SWIMMERS)) $(addprefix cl-mm-,$(DISTIL_SWIMMERS))

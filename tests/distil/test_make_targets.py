@@ -1,4 +1,5 @@
-"""mk/distil.mk: every shipped swimmer keeps its dataset -> DD and dataset -> MM make chains (a dry run)."""
+"""mk/distil.mk: every shipped swimmer keeps its dataset -> DD and dataset -> MM make chains, and the
+closed-loop recipe of each kind (a dry run)."""
 import subprocess
 from pathlib import Path
 
@@ -21,3 +22,23 @@ def test_each_swimmer_has_its_dd_and_mm_chains(swimmer):
     assert f"swimkit.cli publish-dd runs/dd/{swimmer} --models models" in dd
     mm = dry_run(f"mm-{swimmer}")
     assert "swimkit.cli distil-mm" in mm and f"runs/mm/{swimmer}" in mm
+
+
+@pytest.mark.parametrize("swimmer", SWIMMERS)
+def test_each_swimmer_has_the_closed_loop_recipes(swimmer):
+    data = "alien_mix2" if swimmer == "alien" else f"{swimmer}_mix"
+    dd = dry_run(f"cl-dd-{swimmer}")
+    assert f"make-dataset --swimmer {swimmer} --frames 200000 --out datasets/{data}" in dd
+    assert "--episode-mix classic=0.5,game=0.3,school=0.2" in dd
+    assert f"closed-loop-dd runs/dd/{data} --out runs/cl/{data} --resume --iterations 4 --control-weight 4" in dd
+    assert f"publish-dd runs/cl/{data} --models models" in dd
+    mm = dry_run(f"cl-mm-{swimmer}")
+    assert f"closed-loop-mm runs/mm/{data} --out runs/clmm/{data} --resume --iterations 5 --teacher-every-s 1.0" in mm
+    assert f"publish-mm runs/clmm/{data} --models models" in mm
+
+
+def test_the_closed_loop_recipes_name_the_shipped_cards_seeds():
+    # five_link's shipped closed-loop DD: base seed 1 unweighted, closed-loop seed 2 (its card's command)
+    dd = dry_run("cl-dd-five_link")
+    assert "--seed 1 --speed-weight 0" in dd and "--seed 2 --quiet" in dd
+    assert "--seed 1 --speed-weight 1" in dry_run("cl-dd-alien")
