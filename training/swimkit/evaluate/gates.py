@@ -73,24 +73,20 @@ def decide(kind: str, new_body: dict[str, Any], new_root: dict[str, Any],
     if shipped_body is None and other_body is None:
         return False, (f"misses {missed} body targets and there is no shipped file's evaluation to improve on "
                        "(a first controller must meet them all)")
+    ref, ref_name = ((shipped_body, "the shipped file") if shipped_body is not None
+                     else (other_body, f"the shipped {OTHER_KIND[kind]}"))
+    if ref.get("target_set") != new_body.get("target_set"):
+        return False, (f"{ref_name}'s body card was judged on targets {ref.get('target_set')}, the candidate's on "
+                       f"{new_body.get('target_set')}: evaluate the shipped files again first (make evaluate-all)")
+    before = int(ref["targets_missed"])
     if shipped_body is None:
-        other = OTHER_KIND[kind]
-        if other_body.get("target_set") != new_body.get("target_set"):
-            return False, (f"the shipped {other} body card was judged on targets {other_body.get('target_set')}, "
-                           f"the candidate's on {new_body.get('target_set')}: make evaluate-all first")
         unmet = [k for k in FIRST_FILE[kind] if new_root.get(k) is not True]
         if unmet:
             return False, f"a first {kind} file must meet " + ", ".join(unmet)
-        before = int(other_body["targets_missed"])
         if missed > before:
-            return False, f"misses {missed} body targets, the shipped {other} {before} (a first file may not miss more)"
-        return True, (f"the first {kind} file: misses {missed} body targets, the shipped {other} {before}, "
+            return False, f"misses {missed} body targets, {ref_name} {before} (a first file may not miss more)"
+        return True, (f"the first {kind} file: misses {missed} body targets, {ref_name} {before}, "
                       "and meets " + ", ".join(FIRST_FILE[kind]))
-    before = int(shipped_body["targets_missed"])
-    if shipped_body.get("target_set") != new_body.get("target_set"):
-        return False, (f"the shipped file's body card was judged on targets {shipped_body.get('target_set')}, the "
-                       f"candidate's on {new_body.get('target_set')}: evaluate the shipped files again first "
-                       "(make evaluate-all)")
     ours, theirs = ((r or {}).get("converge_measured_on", "root") for r in (new_root, shipped_root))
     if shipped_root is not None and ours != theirs:
         return False, (f"the shipped card measured convergence on the {theirs}, the candidate's on the {ours}: "
