@@ -4,7 +4,7 @@ end in the time allowed at the controller's pace (``compare.runtime_path_row``),
 straight ahead at ``evaluate.JOINT_BEAT_FACTORS`` of that pace (``joint_beat`` ≥ ``JOINT_BEAT_MIN_RAD``).
 Each run is exported (contract-checked) into a temporary folder; an ``.onnx`` argument (any controller kind) is
 checked as it is. Prints one JSON line per argument, so a seed sweep can pick the runs worth a full
-``publish-mm`` (which takes minutes).
+``publish-mm`` (which takes minutes, and refuses a run that fails them: ``gates.SHIPPABLE``).
 
     .venv/bin/python studies/distil/mm_path_check.py runs/mm/alien_ps_s0 runs/mm/alien_ps_s4
     .venv/bin/python studies/distil/mm_path_check.py models/*/motion_matching.onnx
@@ -17,8 +17,8 @@ import tempfile
 from pathlib import Path
 from typing import Any, Dict
 
-from swimkit.evaluate.compare import runtime_pace, runtime_path_row
-from swimkit.evaluate.controller import JOINT_BEAT_FACTORS, JOINT_BEAT_MIN_RAD, joint_beat
+from swimkit.evaluate.compare import beat_rows, runtime_pace, runtime_path_row
+from swimkit.evaluate.controller import JOINT_BEAT_MIN_RAD
 from swimkit.distil.export import export_run
 
 
@@ -30,7 +30,7 @@ def check_run(run: str, folder: Path) -> Dict[str, Any]:
         export_run(run, model)
     pace = runtime_pace(model)
     row = runtime_path_row(model)
-    beats = [joint_beat(model, f * pace) for f in JOINT_BEAT_FACTORS]
+    beats = [r["joint_beat_rad"] for r in beat_rows(model)]
     return {"run": run, "pace_m_s": round(pace, 4), "allowed_s": round(row["allowed_s"], 1),
             "reached_end": row["reached_end"], "closest_to_end_m": round(row["closest_to_end_m"], 2),
             "time_s": round(row["time_s"], 1),

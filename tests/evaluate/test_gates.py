@@ -35,7 +35,21 @@ def test_decide():
     assert not ok and "converge_within_1p2x 9 < 10" in why
 
 
-MM_ROOT = {"mm_path_within_half_bl": True, "mm_goal_within_half_bl": True, "long_projection_ok": True}
+MM_ROOT = {"mm_path_within_half_bl": True, "mm_goal_within_half_bl": True, "long_projection_ok": True,
+           "mm_reached_path_end": True, "mm_beats_at_every_pace": True}
+
+
+def test_an_mm_the_shipped_file_tests_would_fail_is_never_published():
+    # even one meeting every body target: a published MM must reach the path's end and beat at every pace
+    # (tests/distil/test_shipped_motion_matching.py), or make test fails after the publish
+    for flag in ("mm_reached_path_end", "mm_beats_at_every_pace", "mm_path_within_half_bl"):
+        for shipped in ((body(20), MM_ROOT), (None, None)):
+            ok, why = decide("motion_matching", body(0), {**MM_ROOT, flag: False}, *shipped, body(17))
+            assert not ok and flag in why and "shipped-file tests" in why
+    ok, why = decide("motion_matching", body(3), {k: v for k, v in MM_ROOT.items() if k != "mm_beats_at_every_pace"},
+                     body(20), MM_ROOT)
+    assert not ok and "mm_beats_at_every_pace" in why        # a card without the check is not trusted
+    assert decide("motion_matching", body(0), MM_ROOT, body(20), MM_ROOT)[0]
 
 
 def test_a_first_file_is_held_to_the_other_kinds_shipped_file():
@@ -113,3 +127,16 @@ def test_publish_staged_moves_a_better_candidate_and_keeps_a_worse_one_staged(tm
     assert not card["publish"]["published"] and "the shipped file" in card["publish"]["why"]
     assert (stage / "direct_distillation.onnx").is_file() and (dst / "direct_distillation.onnx").read_bytes() == before
     assert json.loads((stage / "direct_distillation.json").read_text())["publish"]["published"] is False
+
+
+def test_the_mm_summary_carries_the_shipped_file_checks():
+    c = json.loads((MODELS / "five_link" / "motion_matching.json").read_text())
+    path = next(r for r in c["evaluation_rows"] if r["row"] == "path" and r["controller"] == "motion_matching")
+    beats = [{"row": "beat", "controller": "motion_matching", "factor": f, "joint_beat_rad": b}
+             for f, b in ((0.5, 0.30), (1.0, 0.05), (1.25, 0.20))]
+    s = resummarise({**c, "evaluation_rows": c["evaluation_rows"] + beats})
+    assert s["mm_reached_path_end"] is path["reached_end"]
+    assert s["mm_joint_beat_min_rad"] == 0.05 and s["mm_beats_at_every_pace"] is False
+    s = resummarise({**c, "evaluation_rows": c["evaluation_rows"] + [dict(b, joint_beat_rad=0.2) for b in beats]})
+    assert s["mm_beats_at_every_pace"] is True
+    assert "mm_beats_at_every_pace" not in resummarise(c)      # a card from before the check has no verdict

@@ -13,7 +13,8 @@ Rows: ``direction`` (16 goal directions, ``controller.path_metrics``), ``path`` 
 and a U-turn, ``scenes.designer_path``: mean / max distance of the root to the path while on it, in metres and
 body lengths, and whether the end was reached), ``goal`` (a goal 4 m away at 120°: the closest approach
 and the final distance); both get the time ``path_seconds`` / ``goal_seconds`` allow at the controller's pace, ``speed`` (speed commands of 0.5–1.25× nominal: speed reached, tail-beat frequency and amplitude,
-``speed_rows``), ``long`` (10,000-frame runtime rollouts of the MM controller,
+``speed_rows``), ``beat`` (the MM's largest joint spread straight ahead at ``JOINT_BEAT_FACTORS`` of its
+pace, ``controller.joint_beat``: the shipped-controller tests' check), ``long`` (10,000-frame runtime rollouts of the MM controller,
 ``controller.long_rollout``) and a ``summary`` checking the targets of docs/motion_matching.md.
 """
 from __future__ import annotations
@@ -31,8 +32,9 @@ from swimkit.runtime import Controller
 
 from .assess import eval_speeds
 
-from .controller import (CONVERGE_ON, CONVERGED_DEG, median_time, _unit, controller_paths, controller_speed_range,
-                         long_rollout, path_metrics, policy_paths)
+from .controller import (CONVERGE_ON, CONVERGED_DEG, JOINT_BEAT_FACTORS, JOINT_BEAT_MIN_RAD, median_time, _unit,
+                         controller_paths, controller_speed_range, joint_beat, long_rollout, path_metrics,
+                         policy_paths)
 from .rollout import solo_run
 from .scenes import PATH_SLACK, designer_path, path_seconds
 
@@ -177,6 +179,13 @@ def speed_rows(model_path: str, factors=(0.5, 0.75, 1.0, 1.25), seconds: float =
     return rows
 
 
+def beat_rows(model_path: str) -> List[Dict[str, Any]]:
+    """``joint_beat`` straight ahead at each of ``JOINT_BEAT_FACTORS`` × the controller's pace."""
+    pace = runtime_pace(model_path)
+    return [{"row": "beat", "controller": "motion_matching", "factor": f, "requested_m_s": f * pace,
+             "joint_beat_rad": joint_beat(model_path, f * pace)} for f in JOINT_BEAT_FACTORS]
+
+
 def card_policy_rows(card_path: str, policy_sha256: str, directions: int,
                      speed_name: Optional[str] = None) -> List[Dict[str, Any]]:
     """The gait policy's direction rows of a DD card (``models/<swimmer>/direct_distillation.json``), at
@@ -267,7 +276,7 @@ def evaluate_controllers(mm: str, dataset: Optional[str] = None, dd: Optional[st
                      **path_row(on_path, course, length, dt)})
         rows.append({"row": "goal", "controller": name, "goal": list(GOAL), "allowed_s": goal_s,
                      **goal_row(to_goal, length)})
-    rows += speed_rows(mm) + (speed_rows(dd) if dd else [])
+    rows += speed_rows(mm) + (speed_rows(dd) if dd else []) + beat_rows(mm)
     longs = [long_rollout(mm, long_frames, proj) for proj in (True, False)] if long_frames else []
     rows += [{"row": "long", "controller": "motion_matching", **r} for r in longs]
     rows.append(summary(rows, per, length, directions))
@@ -298,6 +307,11 @@ def summary(rows: List[Dict[str, Any]], per: Dict[str, List[Dict[str, Any]]], bo
         out["mm_path_within_half_bl"] = paths["motion_matching"]["mean_distance_bl"] <= 0.5
         out["mm_goal_final_bl"] = goals["motion_matching"]["final_bl"]
         out["mm_goal_within_half_bl"] = goals["motion_matching"]["final_bl"] <= 0.5
+        out["mm_reached_path_end"] = bool(paths["motion_matching"]["reached_end"])
+    beats = [r["joint_beat_rad"] for r in rows if r["row"] == "beat" and r["controller"] == "motion_matching"]
+    if beats:
+        out["mm_joint_beat_min_rad"] = float(min(beats))
+        out["mm_beats_at_every_pace"] = min(beats) >= JOINT_BEAT_MIN_RAD
     if "search_mm" in paths and "motion_matching" in paths:
         out["search_path_mean_bl"] = paths["search_mm"]["mean_distance_bl"]
         out["mm_path_error_vs_search"] = paths["motion_matching"]["mean_distance_m"] / max(

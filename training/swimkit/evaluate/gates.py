@@ -14,7 +14,10 @@ it is refreshed by ``swimkit refresh-cards``). The two body cards must be judged
 With no shipped file of its kind, a candidate is held to the swimmer's shipped file of the other kind
 (``OTHER_KIND``): it may miss no more body targets than that one, and must meet its own kind's
 ``FIRST_FILE`` root-path flags (an MM that leaves the designer path is no game's controller); with neither,
-it must meet every body target.
+it must meet every body target. Before any of this, a candidate must pass what the shipped-controller
+tests ask of every shipped file of its kind (``SHIPPABLE``: an MM follows the designer path to its end in
+time, within half a body length, and beats its joints at every paced request), so a published file never
+fails ``make test``.
 ``publish_staged`` applies it to a candidate exported into a staging folder (``publish-dd``, ``publish-mm``).
 """
 from __future__ import annotations
@@ -38,6 +41,10 @@ ROOT_PATH = {   # kind -> (counts that may not drop, flags that may not be lost,
 
 
 OTHER_KIND = {"direct_distillation": "motion_matching", "motion_matching": "direct_distillation"}
+SHIPPABLE = {   # kind -> root-path flags every published file must meet (tests/distil/test_shipped_*.py)
+    "direct_distillation": (),
+    "motion_matching": ("mm_reached_path_end", "mm_path_within_half_bl", "mm_beats_at_every_pace"),
+}
 FIRST_FILE = {   # kind -> root-path flags a first file of the kind must meet (publish card's evaluation)
     "direct_distillation": ("long_projection_ok",),
     "motion_matching": ("mm_path_within_half_bl", "mm_goal_within_half_bl", "long_projection_ok"),
@@ -67,6 +74,9 @@ def decide(kind: str, new_body: dict[str, Any], new_root: dict[str, Any],
     """(publish?, why) from the two files' body summaries and root-path summaries (module docstring);
     ``other_body``: the body summary of the swimmer's shipped file of the other kind, read only when
     there is no shipped file of this kind."""
+    unshippable = [k for k in SHIPPABLE[kind] if new_root.get(k) is not True]
+    if unshippable:
+        return False, "fails the shipped-file tests' checks: " + ", ".join(unshippable)
     missed = int(new_body["targets_missed"])
     if missed == 0:
         return True, "meets every body target"
