@@ -26,7 +26,9 @@ states in, the labels as targets, loss weighted by ``visited_weight``), through 
 states followed by the teacher's next ``window - warmup`` states from the visited state under the run's
 command (``teacher_set``); those windows aggregate as the visited ones do, and every optimiser step adds a
 batch of them (their own targets, weighted by ``teacher_weight``); ``teacher_slow_every_s`` starts them
-more often where a run asks less than the pace. After the last iteration the final model is rolled out
+more often where a run asks less than the pace. With ``tie_weight`` > 0 every optimiser step also runs the
+controller free from a batch of visited windows and holds its root's velocity to what its poses give
+(``tie.tie_loss``, f fitted on the dataset's training chains). After the last iteration the final model is rolled out
 once more and measured.
 """
 from __future__ import annotations
@@ -60,6 +62,7 @@ from swimkit.simulate.swimmer_config import load_swimmer
 
 from .labels import DatasetExpert, keep_for
 from .teacher_labels import teacher_windows
+from .tie import fit_pose_to_root, tie_loss
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
 
 TRAIN_SEED = 500          # command sequences of training; the evaluation's scene uses scenes.COMMAND_SEED
@@ -95,6 +98,7 @@ class ClosedLoopConfig:
                                        # where the dataset's expert labels a glide with more glide
     lr: float = 1e-4              # AdamW, constant (the base run ended its cosine at 5e-5; 3e-4 undid it)
     mirror: bool = True           # half of every batch's windows reflected left-right (``WindowMirror``)
+    tie_weight: float = 0.0       # weight of the pose-root tie on free-running visited windows (tie.py; 0: none)
     seed: int = 0
 
     def check(self) -> None:
@@ -117,6 +121,8 @@ class ClosedLoopConfig:
             raise ValueError(f"--teacher-slow-every-s: must be >= 0, got {self.teacher_slow_every_s}")
         if self.teacher_slow_every_s > 0 and not self.teacher_every_s > 0:
             raise ValueError("--teacher-slow-every-s: needs --teacher-every-s > 0 (the teacher's windows)")
+        if not self.tie_weight >= 0:
+            raise ValueError(f"--tie-weight: must be >= 0, got {self.tie_weight}")
         for name in ("control_weight", "visited_weight", "teacher_weight", "lr"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"--{name.replace('_', '-')}: must be > 0, got {getattr(self, name)}")
@@ -390,13 +396,15 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                         lambda d: Visited.from_dict(d, dd.window),
                         lambda c: {"root_half_life_s": c["half_life_s"], "mirror": False, "startups": 0,  # older runs
                                    "root_match_weight": 1.0, "replay_s": 0.0, "teacher_every_s": 0.0,
-                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, **c})
+                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, "tie_weight": 0.0, **c})
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
     atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())
     n_vis = dd.batch
     teacher = Teacher.load(ds.manifest["settings"]["policy"]) if cfg.teacher_every_s > 0 else None
     every, slow_every = teacher_steps(cfg)
+    tie = (fit_pose_to_root(ds, L.body_state_layout(spec), win.train_chains, seed=cfg.seed)
+           if cfg.tie_weight > 0 else None)
     with run.bar(cfg, f"closed loop {meta['swimmer']}", progress) as bar:
         for k in range(first, cfg.iterations + 1):
             scene, groups = training_scene(k, cfg, pace, ds.speed_range is not None)
@@ -418,7 +426,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
             if run.final(k, cfg.iterations, row):
                 break
             model.train()
-            rec_loss = vis_loss = teach_loss = 0.0
+            rec_loss = vis_loss = teach_loss = tie_gap = 0.0
             for _ in range(cfg.steps):
                 s, u = win.batch(rng, dd.batch)
                 vs, vu, vy = visited.batch(rng, n_vis)
@@ -437,11 +445,15 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                 if teacher is not None:
                     teach_loss += rollout_loss(model, ts, tu, dd.warmup, 0.0, gen, dd.tbptt, backward=True,
                                                weights=weights, frames=torch.full(ts.shape[:2], cfg.teacher_weight))
+                if tie is not None:
+                    tie_gap += tie_loss(model, tie, vs, vu, dd.warmup, cfg.tie_weight, backward=True)
                 torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
                 opt.step()
                 bar.update(1)
             if teacher is not None:
                 row["teacher_loss"] = round(teach_loss / cfg.steps, 5)
+            if tie is not None:
+                row["tie_gap"] = round(tie_gap / cfg.steps, 5)
             run.end_iteration(k, row, (rec_loss, vis_loss), cfg.steps, validation_errors(model, win), bar, model, opt,
                               rng, gen)
     model.eval()

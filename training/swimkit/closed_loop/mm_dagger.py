@@ -84,6 +84,11 @@ class MMClosedLoopConfig(ClosedLoopConfig):
     mirror: bool = False          # each rollout also labelled reflected left-right (``mirror_rollout``); the
                                   # recorded windows are reflected as the base run's (its ``mirror_share``)
 
+    def check(self) -> None:
+        super().check()
+        if self.tie_weight:
+            raise ValueError("tie_weight: the pose-root tie is closed-loop-dd's only")
+
 
 def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:
     """World vectors ``v`` (..., 2) into the root frame of ``heading`` (...), or back with ``into`` False."""
