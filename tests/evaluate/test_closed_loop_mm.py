@@ -12,6 +12,7 @@ import torch
 
 from swimkit import layouts as L
 from swimkit.closed_loop.labels import DatasetExpert
+from swimkit.closed_loop.tie import fit_pose_to_root, mm_tie_gap
 from swimkit.closed_loop.mm_dagger import (MMClosedLoopConfig, PhaseExpert, future_samples, mirror_rollout, replay_phase, rollout_mm,
                                            teacher_mm_windows, train, visited_layout, visited_mm_controls)
 from swimkit.dataset import schema as DS
@@ -220,3 +221,24 @@ def test_bad_settings_and_runs_name_their_option_or_file(mm_run, tiny):
     with pytest.raises(FileNotFoundError, match="not a finished distil-mm run"):
         train(MMClosedLoopConfig(base=str(tmp / "nothing"), out=str(tmp / "bad")), progress=False)
     assert not (tmp / "bad").exists()
+
+
+def test_the_tie_reaches_the_mm_network_and_closed_loop_mm_logs_it(mm_run):
+    tmp, cfg = mm_run
+    ds = DS.load_dataset(tmp / "ds")
+    data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
+    f = fit_pose_to_root(ds, L.body_state_layout(load_swimmer("five_link")), data.train_chains, lags=(2,), steps=50)
+    model = load_mm(tmp / "mm").train()
+    gap = mm_tie_gap(model, f, data.batch(np.random.default_rng(0), 4))
+    gap.backward()
+    assert float(gap) > 0 and any(p.grad is not None and float(p.grad.abs().sum()) > 0 for p in model.parameters())
+    with pytest.raises(ValueError, match="nothing past step"):      # the windows of 6 steps, a lag of 6
+        mm_tie_gap(model, fit_pose_to_root(ds, L.body_state_layout(load_swimmer("five_link")), data.train_chains,
+                                           lags=(6,), steps=1), data.batch(np.random.default_rng(0), 4))
+    tied = MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "clmm_tie"), iterations=1, steps=2, runs=1,
+                              startups=0, seconds=6.0, tie_weight=1.0)
+    with pytest.raises(ValueError, match="--tie-weight: the base run's windows of 6 steps"):
+        train(tied, progress=False)
+    train_mm(dataclasses.replace(cfg, out=str(tmp / "mm8"), window=8), progress=False)   # past the tie's lag of 6
+    result = train(dataclasses.replace(tied, base=str(tmp / "mm8")), progress=False)
+    assert result["rows"][0]["tie_gap"] > 0

@@ -1,6 +1,6 @@
 """The pose-root tie (swimkit.closed_loop.tie) in miniature: f fitted on the tiny dataset gives its root
 velocities, refits to the same weights, and its loss reaches the controller's pose and root but not f;
-closed-loop-dd logs it. Whether it helps is measured by studies/distil/root_from_pose.py and swimkit
+closed-loop-dd logs it (closed-loop-mm's: test_closed_loop_mm.py). Whether it helps is measured by studies/distil/root_from_pose.py and swimkit
 evaluate (docs/results/2026-12-24-root-from-pose.md), not here."""
 import json
 
@@ -10,7 +10,6 @@ import torch
 
 from swimkit import layouts as L
 from swimkit.closed_loop.dagger import ClosedLoopConfig, train
-from swimkit.closed_loop.mm_dagger import MMClosedLoopConfig
 from swimkit.closed_loop.tie import chain_arrays, fit_pose_to_root, pose_inputs, tie_loss
 from swimkit.dataset import schema as DS
 from swimkit.distil.direct import dataset_controls
@@ -56,11 +55,11 @@ def test_the_tie_loss_reaches_the_controller_not_f(tiny):
     assert gap > 0
     grads = [p.grad for p in model.parameters() if p.grad is not None]
     assert grads and any(float(g.abs().sum()) > 0 for g in grads)
-    with pytest.raises(ValueError, match="nothing past warmup"):
+    with pytest.raises(ValueError, match="nothing past step 10"):
         tie_loss(model, f, s[:, :9], u[:, :9], warmup=4, weight=1.0)
 
 
-def test_closed_loop_dd_logs_the_tie_and_mm_refuses_it(tiny):
+def test_closed_loop_dd_logs_the_tie(tiny):
     tmp, _ = tiny
     cfg = ClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "cl_tie"), iterations=1, steps=2, runs=1,
                            seconds=6.0, startups=0, tie_weight=1.0)
@@ -69,5 +68,4 @@ def test_closed_loop_dd_logs_the_tie_and_mm_refuses_it(tiny):
     assert rows[0]["tie_gap"] > 0 and "tie_gap" not in rows[-1]   # the final row only measures
     with pytest.raises(ValueError, match="--tie-weight"):
         ClosedLoopConfig(base="", out="", tie_weight=-1.0).check()
-    with pytest.raises(ValueError, match="closed-loop-dd's only"):
-        MMClosedLoopConfig(base="", out="", tie_weight=1.0).check()
+

@@ -40,9 +40,8 @@ OPTIONS = (
     ("teacher_weight", "loss weight of the teacher's windows against the recorded ones"),
     ("teacher_slow_every_s", "where a run asks less than the pace, the teacher's windows start this often "
                              "instead (0: --teacher-every-s everywhere)"),
+    ("tie_weight", "weight of the pose-root tie on free-running visited windows (0: none)"),
     ("lr", "AdamW learning rate (constant)"), ("seed", ""))
-# closed-loop-dd only
-DD_OPTIONS = (("tie_weight", "weight of the pose-root tie on free-running visited windows (0: none)"),)
 
 
 def _run(a: argparse.Namespace, name: str, config: Callable[..., Any], train_fn: Callable[..., Dict[str, Any]]) -> None:
@@ -65,14 +64,14 @@ def _closed_loop_mm(a: argparse.Namespace) -> None:
     _run(a, "closed-loop-mm", mm_dagger.MMClosedLoopConfig, mm_dagger.train)
 
 
-def _parser(sub: Any, name: str, kind: str, publish: str, extra=()) -> Any:
+def _parser(sub: Any, name: str, kind: str, publish: str) -> Any:
     """The subcommand ``name`` on a finished ``kind`` run, with the settings ``OPTIONS`` names."""
     t = sub.add_parser(name, help=f"closed-loop training (DAgger, the dataset as the expert) of a finished "
                                   f"{kind} run; publish the result with {publish} (resumable)")
     t.add_argument("base", help=f"a finished {kind} run folder")
     t.add_argument("--out", required=True, help="this stage's run folder")
     t.add_argument("--resume", action="store_true")
-    for option, help_ in OPTIONS + tuple(extra):
+    for option, help_ in OPTIONS:
         default = getattr(DEFAULTS, option)
         t.add_argument(f"--{option.replace('_', '-')}", type=type(default), default=default,
                        help=f"{help_} (default {default})".strip())
@@ -81,7 +80,7 @@ def _parser(sub: Any, name: str, kind: str, publish: str, extra=()) -> Any:
 
 
 def add_subcommands(sub: Any) -> None:
-    t = _parser(sub, "closed-loop-dd", "distil-dd", "publish-dd", DD_OPTIONS)
+    t = _parser(sub, "closed-loop-dd", "distil-dd", "publish-dd")
     t.add_argument("--no-mirror", dest="mirror", action="store_false",
                    help="do not reflect half of every batch's windows left-right (the body is symmetric)")
     t.set_defaults(func=_closed_loop_dd)

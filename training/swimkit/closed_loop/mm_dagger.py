@@ -36,7 +36,9 @@ it as a second rollout: its phase is the network's own on the reflected states a
 (``replay_phase``), its labels and teacher windows as the real run's. With ``teacher_every_s`` > 0 every
 optimiser step also takes a batch of the teacher's windows (``teacher_mm_windows``: a second of the
 controller's run, then the teacher in the fluid from its state; weighted by ``teacher_weight``; started more
-often where a run asks less than the pace with ``teacher_slow_every_s``). After the
+often where a run asks less than the pace with ``teacher_slow_every_s``). With ``tie_weight`` > 0 the
+network also runs free through every visited batch and its root is held to what its poses give
+(``tie.mm_tie_gap``, f fitted on the base run's training chains). After the
 last iteration the final model is rolled out once more and measured.
 """
 from __future__ import annotations
@@ -71,6 +73,7 @@ from swimkit.simulate.swimmer_config import load_swimmer
 from .dagger import (ClosedLoopConfig, Visited, label_keep, match_weights, measure, replay_steps, slow_steps,
                      teacher_starts, teacher_steps, training_scene, visited_controls)
 from .labels import DatasetExpert, keep_for
+from .tie import DEFAULT_LAGS as TIE_LAGS, fit_pose_to_root, mm_tie_gap
 from .teacher_labels import teacher_windows
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
 
@@ -83,11 +86,6 @@ class MMClosedLoopConfig(ClosedLoopConfig):
     """closed-loop-dd's settings (their defaults too); ``base`` is a finished distil-mm run folder."""
     mirror: bool = False          # each rollout also labelled reflected left-right (``mirror_rollout``); the
                                   # recorded windows are reflected as the base run's (its ``mirror_share``)
-
-    def check(self) -> None:
-        super().check()
-        if self.tie_weight:
-            raise ValueError("tie_weight: the pose-root tie is closed-loop-dd's only")
 
 
 def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:
@@ -320,9 +318,13 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(mmc.window),
                         lambda d: Visited.from_dict(d, mmc.window),
                         lambda c: {"root_match_weight": 1.0, "replay_s": 0.0, "teacher_every_s": 0.0,
-                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, **c})  # older runs
+                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, "tie_weight": 0.0, **c})  # older runs
     teacher = Teacher.load(ds.manifest["settings"]["policy"]) if cfg.teacher_every_s > 0 else None
     every, slow_every = teacher_steps(cfg)
+    if cfg.tie_weight > 0 and max(TIE_LAGS) >= mmc.window:
+        raise ValueError(f"--tie-weight: the base run's windows of {mmc.window} steps leave nothing past the tie's "
+                         f"longest lag ({max(TIE_LAGS)} steps)")
+    tie = fit_pose_to_root(ds, state_layout, data.train_chains, seed=cfg.seed) if cfg.tie_weight > 0 else None
 
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
@@ -358,12 +360,16 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                 break
             model.train()
             losses = np.zeros(2)      # recorded, visited: summed over the steps
-            teach_loss = 0.0
+            teach_loss = tie_sum = 0.0
             for _ in range(cfg.steps):
                 recorded = window_loss(model, data.batch(rng, mmc.batch), mmc.rollout_prob, gen)["total"]
                 inputs, targets = mm_batch(model, *visited.batch(rng, mmc.batch))
                 own = window_loss(model, inputs, 0.0, None, targets=targets)["total"]
                 loss = recorded + cfg.visited_weight * own
+                if tie is not None:
+                    gap = mm_tie_gap(model, tie, inputs)
+                    loss = loss + cfg.tie_weight * gap
+                    tie_sum += float(gap.detach())
                 if teacher is not None:
                     inputs, targets = mm_batch(model, *visited.teacher_batch(rng, mmc.batch))
                     theirs = window_loss(model, inputs, 0.0, None, targets=targets)["total"]
@@ -377,6 +383,8 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                 bar.update(1)
             if teacher is not None:
                 row["teacher_loss"] = round(teach_loss / cfg.steps, 5)
+            if tie is not None:
+                row["tie_gap"] = round(tie_sum / cfg.steps, 5)
             run.end_iteration(k, row, tuple(losses), cfg.steps, validation_errors(model, data), bar, model, opt,
                               rng, gen)
     model.eval()

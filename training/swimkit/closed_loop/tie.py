@@ -1,5 +1,5 @@
 """The tie between a swimmer's pose and its root's motion, fitted on its teacher's dataset, and a loss
-that holds a controller's rolled-out windows to it (``closed-loop-dd --tie-weight``).
+that holds a controller's rolled-out windows to it (``closed-loop-dd`` / ``closed-loop-mm --tie-weight``).
 
 Takes a motion dataset and hands on ``PoseToRoot`` f: the joint angles and velocities now and ``lags``
 control steps back -> the root's step-consistent velocity (``layouts.ROOT_LINEAR_VELOCITY`` and
@@ -10,7 +10,7 @@ docs/results/2026-12-24-root-from-pose.md). A controller whose root moves otherw
 body would (a body that beats one way and travels another) is what ``tie_loss`` penalises: the
 controller runs on its own predictions through a window from a visited state, and the loss is the
 normalised gap between its root velocity and f of its predicted poses, with f frozen, so the gradient
-reaches both the root and the pose. f is fitted with a seeded generator, so a resumed run refits the same one.
+reaches both the root and the pose (``tie_loss`` for DD, ``mm_tie_gap`` for MM). f is fitted with a seeded generator, so a resumed run refits the same one.
 """
 from __future__ import annotations
 
@@ -93,28 +93,44 @@ def fit_pose_to_root(ds: DS.Dataset, layout: L.Layout, chains: Sequence[np.ndarr
     return f
 
 
+def tie_gap(f: PoseToRoot, layout: L.Layout, seq: torch.Tensor, start: int) -> torch.Tensor:
+    """Mean over steps ``start``.. of rolled-out states ``seq`` (B, T, S; ``layout``) of
+    ((root velocity - f(poses)) / f's output spread)²."""
+    if start >= seq.shape[1]:
+        raise ValueError(f"tie loss: a window of {seq.shape[1]} steps leaves nothing past step {start} "
+                         f"(the warmup and f's longest lag {max(f.lags, default=0)})")
+    feats = pose_inputs(layout.get(seq, L.JOINT_ANGLES), layout.get(seq, L.JOINT_VELOCITIES), f.lags)
+    root = torch.cat([layout.get(seq, k) for k in ROOT_MOTION], -1)
+    return ((root[:, start:] - f(feats[:, start:])) / f.out_std).pow(2).mean()
+
+
 def tie_loss(model: nn.Module, f: PoseToRoot, states: torch.Tensor, controls: torch.Tensor, warmup: int,
              weight: float, backward: bool = False) -> float:
-    """The model (a ``DirectDistillation``) runs ``warmup`` steps on ``states`` (B, W+1, S), then on its own
-    predictions under ``controls``; the mean over the free-running steps past f's longest lag of
-    ((root velocity - f(poses)) / f's output spread)², times ``weight`` (back-propagated with ``backward``)."""
-    lay = model.state_layout
-    B, W = states.shape[0], states.shape[1] - 1
-    memory = model.zero_memory(B)
+    """A ``DirectDistillation`` runs ``warmup`` steps on ``states`` (B, W+1, S), then on its own predictions
+    under ``controls``; ``tie_gap`` over the free-running steps past f's longest lag, times ``weight``
+    (back-propagated with ``backward``); returns the gap."""
+    W = states.shape[1] - 1
+    memory = model.zero_memory(states.shape[0])
     pred = states[:, 0]
     preds = []
     for t in range(W):
         inp = states[:, t] if t <= warmup else pred
         pred, memory = model.step(inp, controls[:, t], memory)
         preds.append(pred)
-    seq = torch.stack(preds, 1)                       # states 1..W
-    feats = pose_inputs(lay.get(seq, L.JOINT_ANGLES), lay.get(seq, L.JOINT_VELOCITIES), f.lags)
-    root = torch.cat([lay.get(seq, k) for k in ROOT_MOTION], -1)
-    start = warmup + max(f.lags, default=0)
-    if start >= W:
-        raise ValueError(f"tie loss: a window of {W} steps leaves nothing past warmup {warmup} + lag {max(f.lags)}")
-    gap = ((root[:, start:] - f(feats[:, start:])) / f.out_std).pow(2).mean()
-    loss = weight * gap
+    gap = tie_gap(f, model.state_layout, torch.stack(preds, 1), warmup + max(f.lags, default=0))
     if backward:
-        loss.backward()
+        (weight * gap).backward()
     return float(gap.detach())
+
+
+def mm_tie_gap(model: nn.Module, f: PoseToRoot, b: dict) -> torch.Tensor:
+    """A ``MotionMatching`` network runs free from the first row of windows ``b`` (``train_mm.window_loss``'s
+    inputs: its own state, phase and frequency fed back, the windows' past and designer trajectories as
+    given); ``tie_gap`` past f's longest lag (the phase is explicit, so no warm-up)."""
+    s, ph, fr = b["state"][:, 0], b["features"][:, 0], b["frequency"][:, 0]
+    preds = []
+    for t in range(b["state"].shape[1] - 1):
+        out = model.step(s, b["past"][:, t], b["designer"][:, t], ph, fr)
+        s, ph, fr = out["next_state"], out["phase"], out["frequency"]
+        preds.append(s)
+    return tie_gap(f, model.state_layout, torch.stack(preds, 1), max(f.lags, default=0))

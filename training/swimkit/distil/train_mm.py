@@ -137,6 +137,7 @@ class MMData:
         self.features, self.frequency = f32(labels.features), f32(labels.frequency)
         self.channels = labels.frequency.shape[1]
         split = Windows(ds, window, validation, seed)
+        self.train_chains = split.train_chains     # closed_loop.tie fits on these
         # a window start t needs frames t .. t+window-1 to qualify (their targets at t+1 included)
         run = np.convolve(ok.astype(int), np.ones(window, int), "full")[window - 1: window - 1 + T]
         starts = np.nonzero(run == window)[0]
