@@ -35,6 +35,25 @@ def test_decide():
     assert not ok and "converge_within_1p2x 9 < 10" in why
 
 
+def test_a_count_that_drops_but_meets_its_target_is_no_loss():
+    shipped = {**DD_ROOT, "speed_within_10pct": 16, "converge_within_1p2x": 16, "heading_error_below_15deg": 16}
+    # goldfish's tied DD: 15 of 16 still meets the 14 of 16 target
+    assert root_path_losses("direct_distillation", {**shipped, "converge_within_1p2x": 15}, shipped) == []
+    assert root_path_losses("direct_distillation", {**shipped, "converge_within_1p2x": 14}, shipped) == []
+    assert root_path_losses("direct_distillation", {**shipped, "converge_within_1p2x": 13}, shipped) == \
+        ["converge_within_1p2x 13 < 16"]
+    # alien's tied DD: 13 against a shipped 14 (which meets the target) is a loss
+    assert root_path_losses("direct_distillation", {**DD_ROOT, "speed_within_10pct": 13},
+                            {**DD_ROOT, "speed_within_10pct": 14}) == ["speed_within_10pct 13 < 14"]
+    # a count without a target may not drop at all
+    assert root_path_losses("direct_distillation", {**shipped, "heading_error_below_15deg": 15}, shipped) == \
+        ["heading_error_below_15deg 15 < 16"]
+    # the target scales with the directions of the card
+    assert root_path_losses("direct_distillation", {**shipped, "directions": 8, "converge_within_1p2x": 7},
+                            {**shipped, "converge_within_1p2x": 8}) == []
+    assert decide("direct_distillation", body(3), {**shipped, "converge_within_1p2x": 15}, body(12), shipped)[0]
+
+
 MM_ROOT = {"mm_path_within_half_bl": True, "mm_goal_within_half_bl": True, "long_projection_ok": True,
            "mm_reached_path_end": True, "mm_beats_at_every_pace": True}
 

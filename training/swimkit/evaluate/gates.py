@@ -4,7 +4,8 @@ Takes the candidate's and the shipped file's body evaluations (``swimkit evaluat
 ``summary.targets_missed``) and their root-path evaluations (the publish card's ``evaluation`` summary:
 Fig 4.1 rows, path and goal); hands on (publish?, why). A candidate is published when it meets every
 body target; or, while the shipped file misses some, when it misses fewer and is no worse on any
-root-path target (``ROOT_PATH``: a count may not drop, a met flag may not be lost, the MM path error
+root-path target (``ROOT_PATH``: a count may not drop, unless it still meets its target
+(``COUNT_TARGETS``: the controllers issue's 14 of 16 for DD's speed and convergence), a met flag may not be lost, the MM path error
 against the search baseline may not grow; MM's count is of the directions it converged in on the body,
 which asks for its axis within 15° of the goal over the last second as well as its travel, so it is
 stricter than the final heading alone). The shipped MM card's summary is computed again from its rows
@@ -23,6 +24,7 @@ fails ``make test``.
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any, Optional, Sequence
@@ -38,6 +40,18 @@ ROOT_PATH = {   # kind -> (counts that may not drop, flags that may not be lost,
     "motion_matching": (("motion_matching_converged",), ("mm_converges_fastest", "mm_speed_spread_below_policy", "mm_path_within_half_bl",
                              "mm_goal_within_half_bl", "long_projection_ok"), ("mm_path_error_vs_search",)),
 }
+
+
+# counts with a target, as a share of the directions: one that drops but still meets it is no loss
+# (goldfish's DD with the pose-root tie: 3 body targets missed against 12, converging within 1.2x in 15 of 16
+# against 16; docs/results/2026-12-24-root-from-pose.md)
+COUNT_TARGETS = {"speed_within_10pct": 14 / 16, "converge_within_1p2x": 14 / 16}
+
+
+def count_target(name: str, directions: int) -> Optional[int]:
+    """The least count of ``directions`` that meets ``name``'s target; None without one."""
+    share = COUNT_TARGETS.get(name)
+    return None if share is None else math.ceil(share * directions - 1e-9)
 
 
 OTHER_KIND = {"direct_distillation": "motion_matching", "motion_matching": "direct_distillation"}
@@ -58,6 +72,9 @@ def root_path_losses(kind: str, new: dict[str, Any], shipped: dict[str, Any]) ->
     out = []
     for k in counts:
         if k in shipped and (new.get(k) or 0) < shipped[k]:
+            floor = count_target(k, int(new.get("directions", 16)))
+            if floor is not None and (new.get(k) or 0) >= floor:
+                continue   # dropped, but still meets its target
             out.append(f"{k} {new.get(k)} < {shipped[k]}")
     for k in flags:
         if shipped.get(k) is True and new.get(k) is not True:
