@@ -55,20 +55,20 @@ def chain_records(ds: DS.Dataset, chains: Sequence[np.ndarray], dt: float, S: L.
     """The dataset's chains as one-member Records (its link frames, root poses and joints)."""
     out = []
     for ix in chains:
-        st = ds.frames["state"][ix]
+        st = ds.frames[DS.STATE][ix]
         m = lambda a: a[:, None]
-        out.append(Record(dt=dt, root=m(ds.frames["root_pose"][ix].astype(np.float64)),
-                          links=m(ds.frames["link_transforms"][ix].astype(np.float64)),
+        out.append(Record(dt=dt, root=m(ds.frames[DS.ROOT_POSE][ix].astype(np.float64)),
+                          links=m(ds.frames[DS.LINKS][ix].astype(np.float64)),
                           joints=m(S.get(st, L.JOINT_ANGLES)), joint_velocities=m(S.get(st, L.JOINT_VELOCITIES)),
                           projected=np.zeros((len(ix), 1), bool), end=np.array([len(ix) - 1])))
     return out
 
 
-def carried_by(rec: Record, f: PoseToRoot, lags: Sequence[int]) -> Record:
+def carried_by(rec: Record, f: PoseToRoot) -> Record:
     """``rec`` with every member's root carried by f of its poses from the same start, links moved with it."""
     root, links = rec.root.copy(), rec.links.copy()
     for m in range(rec.members):
-        v = f.predict(pose_inputs(rec.joints[:, m], rec.joint_velocities[:, m], lags))
+        v = f.predict(pose_inputs(rec.joints[:, m], rec.joint_velocities[:, m], f.lags))
         pose = rec.root[0, m].astype(np.float64)
         for t in range(1, rec.steps + 1):
             pose = root_integrate(pose, v[t, :2], float(v[t, 2]), rec.dt)
@@ -128,7 +128,7 @@ def main() -> None:
     recs = chain_records(ds, held, dt, S)
     for name in ("held-out chains",):
         rec_s = [slip(r, body) for r in recs]
-        car_s = [slip(carried_by(r, f, lags), body) for r in recs]
+        car_s = [slip(carried_by(r, f), body) for r in recs]
         med = lambda rows, k: float(np.nanmedian([r[k] for r in rows if r[k] is not None]))
         print(json.dumps({"row": "scene", "source": "dataset", "scene": name, "runs": len(recs),
                           "recorded_sideslip_p50": round(med(rec_s, "sideslip_p50"), 2),
@@ -150,7 +150,7 @@ def main() -> None:
             if s.name not in wanted:
                 continue
             rec = controller_scene(ctrl, s)
-            r0, r1 = slip(rec, cbody), slip(carried_by(rec, f, lags), cbody)
+            r0, r1 = slip(rec, cbody), slip(carried_by(rec, f), cbody)
             print(json.dumps({"row": "scene", "source": model, "kind": kind, "scene": s.name,
                               "recorded_sideslip_p50": r0["sideslip_p50"] and round(r0["sideslip_p50"], 2),
                               "carried_sideslip_p50": r1["sideslip_p50"] and round(r1["sideslip_p50"], 2),

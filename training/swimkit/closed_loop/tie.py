@@ -63,7 +63,7 @@ def chain_arrays(ds: DS.Dataset, chains: Sequence[np.ndarray], layout: L.Layout,
     """Per chain: (pose features (T, F), root velocity (T, 3)) from the dataset's contract states."""
     out = []
     for ix in chains:
-        st = ds.frames["state"][ix].astype(np.float64)
+        st = ds.frames[DS.STATE][ix].astype(np.float64)
         out.append((pose_inputs(layout.get(st, L.JOINT_ANGLES), layout.get(st, L.JOINT_VELOCITIES), lags),
                     np.concatenate([layout.get(st, k) for k in ROOT_MOTION], -1)))
     return out
