@@ -162,3 +162,20 @@ def test_path_direction_looks_ahead_and_never_goes_back():
     assert cur == 4 and d[0] > 0 and d[1] < 0
     _, cur2 = path_direction(pts, 10, np.array([0.0, 0.0]))
     assert cur2 == 10
+
+
+def test_limb_swing_is_each_limb_joints_spread_within_a_stroke():
+    caps = np.array([[0.0, 0.0, -0.3, 0.0, 0.04]] * 4)
+    joints = np.array([[0, 1, -0.3, 0.0], [1, 2, -0.3, 0.0], [0, 3, -0.1, 0.05]])   # the last hangs off the axis
+    body = Body.from_arrays(caps, joints)
+    assert body.spine_joints == (0, 1) and body.limb_joints == (2,)
+    assert chain_body().limb_joints == ()
+    rec = chain_record(body, (0.2, 0.0), 0.0, beat_hz=1.5)                 # every joint beats 0.05 rad
+    m = scene_metrics(rec, body)
+    assert m["limb_joints"] == [2]
+    assert m["limb_swing_rad"][0] == pytest.approx(0.05 / math.sqrt(2), rel=0.1)   # a sinusoid's spread
+    rec.joints[:, :, 2] = 0.4                                                # held still, swept back
+    assert scene_metrics(rec, body)["limb_swing_rad"][0] < 1e-6
+    rec.joints[:, :, 2] = 0.4 + np.linspace(0, 1, len(rec.joints))[:, None]  # a slow drift is little stroke:
+    assert scene_metrics(rec, body)["limb_swing_rad"][0] < 0.15 * rec.joints[:, 0, 2].std()   # 1 rad over 10 s
+    assert "limb_swing_rad" not in scene_metrics(chain_record(chain_body(), (0.2, 0.0), 0.0), chain_body())

@@ -5,7 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from swimkit.evaluate.model import SCENE_ORDER, SCHOOL_TARGETS, TARGETS
+from swimkit.evaluate.model import LIMBED_ONLY, SCENE_ORDER, SCHOOL_TARGETS, TARGETS
 
 from evaluate_helpers import REFERENCE_DD, TEACHER
 
@@ -24,10 +24,12 @@ def check_card(rows: list[dict], folder: Path) -> dict:
     assert scenes == list(SCENE_ORDER)
     for r in rows:
         if r.get("side") == "controller":
-            assert set(r["targets"]) == set(SCHOOL_TARGETS if r["scene"] == "school" else TARGETS)
+            # five_link has no limbs: the limbs' targets are not judged, nor in the card's target set
+            assert set(r["targets"]) == set(SCHOOL_TARGETS if r["scene"] == "school" else TARGETS) - set(LIMBED_ONLY)
             assert 0.0 <= r["projection_share"] <= 1.0 and r["novelty_p99"] >= r["novelty_p50"] >= 0.0
     card = json.loads((folder / "evaluation.json").read_text())
     assert card["summary"] == rows[-1]["summary"]
+    assert card["summary"]["target_set"] == [k for k in SCHOOL_TARGETS if k not in LIMBED_ONLY]
     assert set(card["scenes"]) == set(SCENE_ORDER)
     for name, entry in card["scenes"].items():
         assert Path(entry["film_strip"]).stat().st_size > 10_000, name   # a picture, not an empty canvas

@@ -5,7 +5,7 @@ import shutil
 
 from swimkit.evaluate.compare import resummarise
 from swimkit.evaluate.gates import decide, publish_staged, root_path_losses
-from swimkit.evaluate.model import SCHOOL_TARGETS, EvaluateSettings
+from swimkit.evaluate.model import LIMBED_ONLY, SCHOOL_TARGETS, EvaluateSettings
 
 from evaluate_helpers import REFERENCE_DD, ROOT, TEACHER
 
@@ -131,7 +131,7 @@ def test_publish_staged_moves_a_better_candidate_and_keeps_a_worse_one_staged(tm
     ds = str(tiny[0] / "ds")
     stage, dst = stage_candidate(tmp_path)
     (dst / "direct_distillation_evaluation.json").write_text(
-        json.dumps({"summary": {**body(999), "target_set": list(SCHOOL_TARGETS)}}))
+        json.dumps({"summary": {**body(999), "target_set": [k for k in SCHOOL_TARGETS if k not in LIMBED_ONLY]}}))
     (dst / "direct_distillation.json").write_text(json.dumps({"evaluation": {}}))
     card = publish_staged("direct_distillation", stage, dst, {"evaluation": DD_ROOT}, str(TEACHER), ds, FILES, MINI)
     assert card["publish"]["published"], card["publish"]["why"]

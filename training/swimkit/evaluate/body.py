@@ -17,6 +17,9 @@ JSON-able numbers. Definitions (docs/evaluation.md):
     stroke          f, and the amplitude: the largest peak-to-peak excursion of a capsule end about the
                     centre, across the travel direction (2√2 × its standard deviation)
     projection      the share of steps the runtime's feasible-domain projection changed
+    limb swing      per joint off the spine (arms, legs, fins), its angle's standard deviation within each
+                    stroke window, averaged over the windows: how far the limb rows in a stroke (a limb
+                    held still along the body has none, however the trunk beats)
     self crossing   the share of steps in which two links of one body that lie apart at rest intersect
                     (an arm through the tail: the simulator has no self-collision), reported, no target
     school          per frame, member pairs whose capsules intersect; members with a capsule inside an
@@ -121,6 +124,11 @@ class Body:
         d = segment_distance(seg[..., i, 0, :], seg[..., i, 1, :], seg[..., j, 0, :], seg[..., j, 1, :])
         return np.any(d < r[i] + r[j], axis=-1)
 
+    @property
+    def limb_joints(self) -> tuple[int, ...]:
+        """Joint indices off the spine (a tree: one joint per link but the root): limbs and fins."""
+        return tuple(j for j in range(len(self.capsules) - 1) if j not in self.spine_joints)
+
     def track(self, links: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The centre (..., 2) and the unit axis, head minus tail (..., 2), for link frames (..., links, 3)."""
         seg = self.segments(links)
@@ -212,10 +220,12 @@ def run_windows(rec: Record, body: Body, m: int) -> dict[str, Any]:
     axis = head - tail
     axis /= np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-12)
     bend_t = joints[:, list(body.spine_joints)].sum(1) if body.spine_joints else np.zeros(len(joints))
-    slips, bends, still = [], [], 0
+    limbs = joints[:, list(body.limb_joints)]
+    slips, bends, swings, still = [], [], [], 0
     for s in range(0, len(centre) - w, stride):
         e = s + w
         bends.append(float(bend_t[s:e].mean()))
+        swings.append(limbs[s:e].std(0))
         travel = centre[e] - centre[s]
         if np.linalg.norm(travel) < STILL_BL * body.length:
             still += 1
@@ -226,6 +236,7 @@ def run_windows(rec: Record, body: Body, m: int) -> dict[str, Any]:
     direction = travel_all / max(float(np.linalg.norm(travel_all)), 1e-9)
     seconds = (len(centre) - 1) * dt
     return {"sideslip": np.array(slips), "bend": np.array(bends), "still_windows": still,
+            "limb_swing": np.mean(swings, 0) if swings else None,
             "stroke_hz": round(f, 3) if beats else None,
             "amplitude_m": round(stroke_amplitude(seg.reshape(len(seg), -1, 2), centre, direction), 4),
             "speed_m_s": round(float(np.linalg.norm(travel_all) / max(seconds, dt)), 4)}
@@ -243,6 +254,7 @@ def scene_metrics(rec: Record, body: Body, members: Optional[Sequence[int]] = No
     crossed = np.concatenate([body.self_crossing(body.segments(rec.links[first:int(rec.end[m]) + 1, m]))
                               for m in members])
     hz = [p["stroke_hz"] for p in per if p["stroke_hz"] is not None]
+    swing = [p["limb_swing"] for p in per if p["limb_swing"] is not None]
     out = {**_percentiles(slip, "sideslip_deg"), "sideslip_windows": int(slip.size),
            "still_windows": int(sum(p["still_windows"] for p in per)),
            "bend_rad_median": round(float(np.median(bend)), 3) if bend.size else None,
@@ -252,6 +264,9 @@ def scene_metrics(rec: Record, body: Body, members: Optional[Sequence[int]] = No
            "speed_m_s": round(float(np.median([p["speed_m_s"] for p in per])), 4),
            "projection_share": round(float(proj.mean()), 4) if proj.size else 0.0,
            "self_crossing_share": round(float(crossed.mean()), 4) if crossed.size else 0.0}
+    if body.limb_joints:   # per limb joint (``Body.limb_joints``), the median over the runs
+        out["limb_joints"] = list(body.limb_joints)
+        out["limb_swing_rad"] = [round(float(v), 4) for v in np.median(swing, 0)] if swing else None
     out["_windows"] = {"sideslip": slip, "bend": bend}
     return out
 

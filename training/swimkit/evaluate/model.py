@@ -16,6 +16,9 @@ targets (``TARGETS``) when
     novelty             its poses' 99th-percentile novelty <= 1.5x the reference's own
     projection          the projection changed <= 5 % of its steps
     stroke              its stroke amplitude within 1.5x of the teacher's, either way
+    limbs               (a body with joints off its spine) each limb's swing within 1.5x of the
+                        teacher's, either way; a limb the teacher holds still (below
+                        ``LIMB_STILL_RAD``) may swing at most 1.5x that
     school: the six above against the teacher's ``commands`` scene (the fluid holds no school: steering
             is a sequence of changing commands), and
     school: no_obstacle no member's body inside an obstacle in any frame
@@ -53,8 +56,10 @@ NOVELTY_RATIO_MAX = 1.5
 PROJECTION_SHARE_MAX = 0.05
 CROSSING_FRAMES_MAX = 0.01
 STROKE_RATIO_MAX = 1.5   # the stroke's amplitude within this factor of the teacher's, either way
-TARGETS = ("sideslip_median", "sideslip_p90", "bend", "novelty", "projection", "stroke")
+LIMB_STILL_RAD = 0.05    # a limb whose swing in the teacher's strokes is below this is held still
+TARGETS = ("sideslip_median", "sideslip_p90", "bend", "novelty", "projection", "stroke", "limbs")
 SCHOOL_TARGETS = TARGETS + ("no_obstacle", "crossings")
+LIMBED_ONLY = ("limbs",)   # judged only on a body with joints off its spine: a card's target_set leaves them out otherwise
 SCHOOL_REFERENCE = "commands"   # the teacher's scene a school member's body is held to: steering is changing commands
 STRIP_EVERY_S = {"directions": 2.0, "path": 3.0, "commands": 2.0}   # film-strip interval; 1.5 s otherwise
 STRIP_SCHOOL_TIMES_S = (25.0, 50.0, 75.0, 100.0)
@@ -152,10 +157,21 @@ def reference_novelty(dataset: Path, allow_incomplete: bool = False) -> Novelty:
     return Novelty(feats[::2], ds.frames[DS.EPISODE][::2])
 
 
+def limbs_met(ctrl: Optional[list[float]], ref: Optional[list[float]]) -> bool:
+    """Each limb's swing (``body.scene_metrics``' ``limb_swing_rad``) against the teacher's: within
+    ``STROKE_RATIO_MAX`` either way, or at most that times ``LIMB_STILL_RAD`` where the teacher's is still."""
+    if not ctrl or not ref or len(ctrl) != len(ref):
+        return False
+    return all(c <= STROKE_RATIO_MAX * max(r, LIMB_STILL_RAD) and (r < LIMB_STILL_RAD or c >= r / STROKE_RATIO_MAX)
+               for c, r in zip(ctrl, ref))
+
+
 def scene_targets(ctrl: dict[str, Any], ref: dict[str, Any]) -> dict[str, bool]:
-    """The per-scene targets (module docstring) of a controller's metrics against its teacher's."""
+    """The per-scene targets (module docstring) of a controller's metrics against its teacher's; the
+    ``LIMBED_ONLY`` ones only where the teacher's body has limbs."""
     def le(a, b):
         return a is not None and b is not None and a <= b
+    limbed = {"limbs": limbs_met(ctrl.get("limb_swing_rad"), ref.get("limb_swing_rad"))} if "limb_joints" in ref else {}
     return {
         "sideslip_median": le(ctrl["sideslip_deg_p50"], None if ref["sideslip_deg_p50"] is None
                               else ref["sideslip_deg_p50"] + SIDESLIP_MEDIAN_MARGIN_DEG),
@@ -167,6 +183,7 @@ def scene_targets(ctrl: dict[str, Any], ref: dict[str, Any]) -> dict[str, bool]:
         "projection": le(ctrl["projection_share"], PROJECTION_SHARE_MAX),
         "stroke": (bool(ctrl.get("amplitude_m")) and bool(ref.get("amplitude_m"))
                    and 1.0 / STROKE_RATIO_MAX <= ctrl["amplitude_m"] / ref["amplitude_m"] <= STROKE_RATIO_MAX),
+        **limbed,
     }
 
 
@@ -268,15 +285,17 @@ def evaluate_model(model: str | Path, out: str | Path, teacher: Optional[str] = 
 
 def summarise(card: dict[str, Any]) -> dict[str, Any]:
     """Per scene: passed or the targets missed; in all: scenes passed, targets missed."""
-    per, missed = {}, 0
+    per, missed, judged = {}, 0, set()
     for name, e in card["scenes"].items():
         if "targets" not in e:
             continue
+        judged |= set(e["targets"])
         miss = [k for k, ok in e["targets"].items() if not ok]
         per[name] = "pass" if not miss else "miss: " + ", ".join(miss)
         missed += len(miss)
     return {"scenes": per, "scenes_passed": sum(v == "pass" for v in per.values()), "scenes_judged": len(per),
-            "targets_missed": missed, "passes": bool(per) and missed == 0, "target_set": list(SCHOOL_TARGETS)}
+            "targets_missed": missed, "passes": bool(per) and missed == 0,
+            "target_set": [k for k in SCHOOL_TARGETS if k not in LIMBED_ONLY or k in judged]}
 
 
 SCENE_ORDER = ("straight_050", "straight_100", "straight_125", "directions", "commands", "path", "school")
@@ -284,6 +303,17 @@ SCENE_ORDER = ("straight_050", "straight_100", "straight_125", "directions", "co
 
 def _fmt(v: Any, f: str = "{:.1f}") -> str:
     return "–" if v is None else f.format(v)
+
+
+def swing_shares(mine: Optional[list[float]], ref: Optional[list[float]]) -> str:
+    """A card table's limb-swing cell: the least and largest share of the teacher's swing over the limbs
+    it swings (``LIMB_STILL_RAD`` or more); the teacher's own median swing (rad) without ``ref``."""
+    if not mine:
+        return "–"
+    if not ref:
+        return f"{float(np.median(mine)):.2f} rad"
+    shares = [c / r for c, r in zip(mine, ref) if r >= LIMB_STILL_RAD]
+    return f"{min(shares):.2f}–{max(shares):.2f}×" if shares else "–"
 
 
 def table_markdown(cards: list[dict[str, Any]]) -> str:
@@ -299,16 +329,16 @@ def table_markdown(cards: list[dict[str, Any]]) -> str:
                  for s in SCENE_ORDER]
         lines.append(f"| {c['swimmer']} | {Path(c['model']).name} | " + " | ".join(cells) + " |")
     lines += ["", "Per scene: sideslip median / p90 (°), bend median (rad) [teacher's 5–95 %], novelty p99 ratio, "
-              "projection share, the share of steps the body crosses itself (no target); the teacher's own numbers "
-              "on its row.", ""]
+              "projection share, the share of steps the body crosses itself (no target), the limbs' swing as the "
+              "least and largest share of the teacher's (a body with limbs or fins); the teacher's own numbers on its row.", ""]
     for s in SCENE_ORDER:
         rows = [(c, c["scenes"][s]) for c in cards if s in c["scenes"]]
         if not rows:
             continue
         lines += [f"### {s}", "", "| swimmer | file | sideslip p50 / p90 | bend [range] | novelty | projection | "
-                  "stroke amplitude, m [teacher's] | self crossing |" +
+                  "stroke amplitude, m [teacher's] | self crossing | limb swing |" +
                   (" crossing frames | pairs/frame | in obstacle (frames) | lost |" if s == "school" else ""),
-                  "|" + "---|" * (8 + (4 if s == "school" else 0))]
+                  "|" + "---|" * (9 + (4 if s == "school" else 0))]
         for c, e in rows:
             side = e.get("controller") or e["teacher"]
             ref = e.get("teacher") or (c["scenes"].get(e["reference_scene"], {}).get("teacher", {})
@@ -318,7 +348,8 @@ def table_markdown(cards: list[dict[str, Any]]) -> str:
             row = (f"| {c['swimmer']} | {Path(c['model']).name} | {_fmt(side['sideslip_deg_p50'])} / "
                    f"{_fmt(side['sideslip_deg_p90'])} | {_fmt(side['bend_rad_median'], '{:.2f}')}{rng} | "
                    f"{_fmt(side['novelty_p99_ratio'], '{:.2f}')} | {_fmt(side['projection_share'], '{:.1%}')} | "
-                   f"{_fmt(side.get('amplitude_m'), '{:.3f}')}{amp} | {_fmt(side.get('self_crossing_share'), '{:.1%}')} |")
+                   f"{_fmt(side.get('amplitude_m'), '{:.3f}')}{amp} | {_fmt(side.get('self_crossing_share'), '{:.1%}')} | "
+                   f"{swing_shares(side.get('limb_swing_rad'), ref.get('limb_swing_rad') if e.get('controller') else None)} |")
             if s == "school":
                 row += (f" {side['crossing_frames_share']:.0%} | {side['crossing_pairs_per_frame']:.2f} | "
                         f"{side['inside_obstacle_frames']} | {side['lost_members']} |")
