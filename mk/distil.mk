@@ -75,7 +75,7 @@ mm-all: $(addprefix mm-,$(MM_SWIMMERS))
 # controller as above, then the controller rolled out under a game's commands and fine-tuned on the
 # states it visited, labelled from the dataset (DD) or by the teacher in the fluid (MM), then the gate.
 # `make cl-dd-<swimmer>` / `make cl-mm-<swimmer>`, each step resuming. The shipped closed-loop
-# controllers' cards name these commands (alien's, five_link's and four_link's DD; alien's and
+# controllers' cards name these commands (alien's, five_link's, four_link's and goldfish's DD; alien's and
 # five_link's MM).
 MIX_FRAMES ?= 200000
 MIX_EPISODES := classic=0.5,game=0.3,school=0.2
@@ -88,6 +88,12 @@ CL_DD_SEED_five_link := 2
 # The base DD's frames weighted by 1 / their desired speed except where the shipped base was not.
 CL_BASE_SPEED_WEIGHT_five_link := 0
 CL_MM_SEED_five_link := 2
+# The pose-root tie's weight (closed_loop/tie.py, --tie-weight) where the shipped file was trained with it
+# (docs/results/2026-12-24-root-from-pose.md, 2026-12-24-limbs-target.md); its run folder ends in _tie<W>.
+CL_DD_TIE_goldfish := 1
+CL_MM_TIE_alien := 1
+cl_dd_out = runs/cl/$(mix_data)$(if $(CL_DD_TIE_$*),_tie$(CL_DD_TIE_$*))
+cl_mm_out = runs/clmm/$(mix_data)$(if $(CL_MM_TIE_$*),_tie$(CL_MM_TIE_$*)_s$(or $(CL_MM_SEED_$*),0))
 CL_DD_ARGS := --iterations 4 --control-weight 4
 CL_MM_ARGS := --iterations 5 --teacher-every-s 1.0 --teacher-weight 3 --teacher-slow-every-s 0.25
 
@@ -103,9 +109,9 @@ $(addprefix mix-dataset-,$(DISTIL_SWIMMERS)): mix-dataset-%: setup
 $(addprefix cl-dd-,$(DISTIL_SWIMMERS)): cl-dd-%: mix-dataset-% | runtime-build
 	$(PY) -m swimkit.cli distil-dd --dataset datasets/$(mix_data) --out runs/dd/$(mix_data) --resume --restart-stale \
 	  --seed $(or $(DD_SEED_$*),0) --speed-weight $(or $(CL_BASE_SPEED_WEIGHT_$*),1) --quiet
-	$(PY) -m swimkit.cli closed-loop-dd runs/dd/$(mix_data) --out runs/cl/$(mix_data) --resume $(CL_DD_ARGS) \
-	  --seed $(or $(CL_DD_SEED_$*),0) --quiet
-	$(PY) -m swimkit.cli publish-dd runs/cl/$(mix_data) --models models --threads 1
+	$(PY) -m swimkit.cli closed-loop-dd runs/dd/$(mix_data) --out $(cl_dd_out) --resume $(CL_DD_ARGS) \
+	  --seed $(or $(CL_DD_SEED_$*),0) $(if $(CL_DD_TIE_$*),--tie-weight $(CL_DD_TIE_$*)) --quiet
+	$(PY) -m swimkit.cli publish-dd $(cl_dd_out) --models models --threads 1
 
 ## cl-mm-<swimmer>: the closed-loop MM recipe, through the publishing gate
 $(addprefix cl-mm-,$(DISTIL_SWIMMERS)): cl-mm-%: mix-dataset-% | runtime-build
@@ -113,9 +119,9 @@ $(addprefix cl-mm-,$(DISTIL_SWIMMERS)): cl-mm-%: mix-dataset-% | runtime-build
 	  $(PY) -m swimkit.cli train-phase --dataset datasets/$(mix_data) --out runs/phase/$(mix_data) --quiet
 	$(PY) -m swimkit.cli distil-mm --dataset datasets/$(mix_data) --phase runs/phase/$(mix_data) \
 	  --out runs/mm/$(mix_data) --resume --seed 0 --quiet
-	$(PY) -m swimkit.cli closed-loop-mm runs/mm/$(mix_data) --out runs/clmm/$(mix_data) --resume $(CL_MM_ARGS) \
-	  --seed $(or $(CL_MM_SEED_$*),0) --quiet
-	$(PY) -m swimkit.cli publish-mm runs/clmm/$(mix_data) --models models --threads 1 \
+	$(PY) -m swimkit.cli closed-loop-mm runs/mm/$(mix_data) --out $(cl_mm_out) --resume $(CL_MM_ARGS) \
+	  --seed $(or $(CL_MM_SEED_$*),0) $(if $(CL_MM_TIE_$*),--tie-weight $(CL_MM_TIE_$*)) --quiet
+	$(PY) -m swimkit.cli publish-mm $(cl_mm_out) --models models --threads 1 \
 	  $(if $(wildcard models/$*/direct_distillation.json),--policy-rows models/$*/direct_distillation.json)
 
 ## cl-all: both closed-loop recipes for every swimmer (days on two cores)
