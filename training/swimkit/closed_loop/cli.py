@@ -83,6 +83,9 @@ def add_subcommands(sub: Any) -> None:
     t = _parser(sub, "closed-loop-dd", "distil-dd", "publish-dd")
     t.add_argument("--no-mirror", dest="mirror", action="store_false",
                    help="do not reflect half of every batch's windows left-right (the body is symmetric)")
+    t.add_argument("--swing-weight", type=float, default=DEFAULTS.swing_weight,
+                   help="weight of the limbs' swing on free-running visited windows against the recorded "
+                        f"windows' (0: none; default {DEFAULTS.swing_weight})")
     t.set_defaults(func=_closed_loop_dd)
     t = _parser(sub, "closed-loop-mm", "distil-mm", "publish-mm")
     t.add_argument("--mirror", action="store_true",

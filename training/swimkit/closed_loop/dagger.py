@@ -28,7 +28,8 @@ command (``teacher_set``); those windows aggregate as the visited ones do, and e
 batch of them (their own targets, weighted by ``teacher_weight``); ``teacher_slow_every_s`` starts them
 more often where a run asks less than the pace. With ``tie_weight`` > 0 every optimiser step also runs the
 controller free from a batch of visited windows and holds its root's velocity to what its poses give
-(``tie.tie_loss``, f fitted on the dataset's training chains). After the last iteration the final model is rolled out
+(``tie.tie_loss``, f fitted on the dataset's training chains); with ``swing_weight`` > 0 the same free run
+is held to the recorded windows' limb swing (``swing.swing_gap``). After the last iteration the final model is rolled out
 once more and measured.
 """
 from __future__ import annotations
@@ -52,6 +53,7 @@ from swimkit.distil.run_folder import run_dataset
 from swimkit.distil.train_dd import (DDConfig, LEGACY_VALUES, Windows, frame_weights, load_model, loss_weights,
                                      rollout_loss, validation_errors)
 from swimkit.evaluate.body import Body, scene_metrics
+from swimkit.evaluate.model import LIMB_STILL_RAD
 from swimkit.evaluate.rollout import Record
 from swimkit.evaluate.scenes import (DIRECTION_SECONDS, STRAIGHT_FACTORS, Command, Scene, command_sequence,
                                      unit)
@@ -62,7 +64,8 @@ from swimkit.simulate.swimmer_config import load_swimmer
 
 from .labels import DatasetExpert, keep_for
 from .teacher_labels import teacher_windows
-from .tie import fit_pose_to_root, tie_loss
+from .swing import swing_gap
+from .tie import fit_pose_to_root, free_run, tie_gap
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
 
 TRAIN_SEED = 500          # command sequences of training; the evaluation's scene uses scenes.COMMAND_SEED
@@ -99,6 +102,8 @@ class ClosedLoopConfig:
     lr: float = 1e-4              # AdamW, constant (the base run ended its cosine at 5e-5; 3e-4 undid it)
     mirror: bool = True           # half of every batch's windows reflected left-right (``WindowMirror``)
     tie_weight: float = 0.0       # weight of the pose-root tie on free-running visited windows (tie.py; 0: none)
+    swing_weight: float = 0.0     # weight of the limbs' swing on free-running visited windows against the recorded
+                                  # windows' (swing.py; 0: none; a body without limbs has nothing to hold)
     seed: int = 0
 
     def check(self) -> None:
@@ -123,6 +128,8 @@ class ClosedLoopConfig:
             raise ValueError("--teacher-slow-every-s: needs --teacher-every-s > 0 (the teacher's windows)")
         if not self.tie_weight >= 0:
             raise ValueError(f"--tie-weight: must be >= 0, got {self.tie_weight}")
+        if not self.swing_weight >= 0:
+            raise ValueError(f"--swing-weight: must be >= 0, got {self.swing_weight}")
         for name in ("control_weight", "visited_weight", "teacher_weight", "lr"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"--{name.replace('_', '-')}: must be > 0, got {getattr(self, name)}")
@@ -396,7 +403,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                         lambda d: Visited.from_dict(d, dd.window),
                         lambda c: {"root_half_life_s": c["half_life_s"], "mirror": False, "startups": 0,  # older runs
                                    "root_match_weight": 1.0, "replay_s": 0.0, "teacher_every_s": 0.0,
-                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, "tie_weight": 0.0, **c})
+                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, "tie_weight": 0.0, "swing_weight": 0.0, **c})
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
     atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())
@@ -426,7 +433,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
             if run.final(k, cfg.iterations, row):
                 break
             model.train()
-            rec_loss = vis_loss = teach_loss = tie_gap = 0.0
+            rec_loss = vis_loss = teach_loss = tie_sum = swing_sum = 0.0
             for _ in range(cfg.steps):
                 s, u = win.batch(rng, dd.batch)
                 vs, vu, vy = visited.batch(rng, n_vis)
@@ -445,15 +452,27 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                 if teacher is not None:
                     teach_loss += rollout_loss(model, ts, tu, dd.warmup, 0.0, gen, dd.tbptt, backward=True,
                                                weights=weights, frames=torch.full(ts.shape[:2], cfg.teacher_weight))
-                if tie is not None:
-                    tie_gap += tie_loss(model, tie, vs, vu, dd.warmup, cfg.tie_weight, backward=True)
+                if tie is not None or cfg.swing_weight > 0:   # one free run from the visited windows serves both
+                    free = free_run(model, vs, vu, dd.warmup)
+                    extra = free.sum() * 0.0
+                    if tie is not None:
+                        gap = tie_gap(tie, model.state_layout, free, dd.warmup + max(tie.lags, default=0))
+                        tie_sum += float(gap.detach())
+                        extra = extra + cfg.tie_weight * gap
+                    if cfg.swing_weight > 0:
+                        gap = swing_gap(model.state_layout, free, s[:, 1:], body.limb_joints, dd.warmup, LIMB_STILL_RAD)
+                        swing_sum += float(gap.detach())
+                        extra = extra + cfg.swing_weight * gap
+                    extra.backward()
                 torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
                 opt.step()
                 bar.update(1)
             if teacher is not None:
                 row["teacher_loss"] = round(teach_loss / cfg.steps, 5)
             if tie is not None:
-                row["tie_gap"] = round(tie_gap / cfg.steps, 5)
+                row["tie_gap"] = round(tie_sum / cfg.steps, 5)
+            if cfg.swing_weight > 0:
+                row["swing_gap"] = round(swing_sum / cfg.steps, 5)
             run.end_iteration(k, row, (rec_loss, vis_loss), cfg.steps, validation_errors(model, win), bar, model, opt,
                               rng, gen)
     model.eval()

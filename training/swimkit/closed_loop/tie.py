@@ -104,20 +104,24 @@ def tie_gap(f: PoseToRoot, layout: L.Layout, seq: torch.Tensor, start: int) -> t
     return ((root[:, start:] - f(feats[:, start:])) / f.out_std).pow(2).mean()
 
 
-def tie_loss(model: nn.Module, f: PoseToRoot, states: torch.Tensor, controls: torch.Tensor, warmup: int,
-             weight: float, backward: bool = False) -> float:
+def free_run(model: nn.Module, states: torch.Tensor, controls: torch.Tensor, warmup: int) -> torch.Tensor:
     """A ``DirectDistillation`` runs ``warmup`` steps on ``states`` (B, W+1, S), then on its own predictions
-    under ``controls``; ``tie_gap`` over the free-running steps past f's longest lag, times ``weight``
-    (back-propagated with ``backward``); returns the gap."""
-    W = states.shape[1] - 1
+    under ``controls``: its predicted states (B, W, S), with their graph."""
     memory = model.zero_memory(states.shape[0])
     pred = states[:, 0]
     preds = []
-    for t in range(W):
+    for t in range(states.shape[1] - 1):
         inp = states[:, t] if t <= warmup else pred
         pred, memory = model.step(inp, controls[:, t], memory)
         preds.append(pred)
-    gap = tie_gap(f, model.state_layout, torch.stack(preds, 1), warmup + max(f.lags, default=0))
+    return torch.stack(preds, 1)
+
+
+def tie_loss(model: nn.Module, f: PoseToRoot, states: torch.Tensor, controls: torch.Tensor, warmup: int,
+             weight: float, backward: bool = False) -> float:
+    """``tie_gap`` over ``free_run``'s steps past f's longest lag, times ``weight`` (back-propagated with
+    ``backward``); returns the gap."""
+    gap = tie_gap(f, model.state_layout, free_run(model, states, controls, warmup), warmup + max(f.lags, default=0))
     if backward:
         (weight * gap).backward()
     return float(gap.detach())
