@@ -91,6 +91,7 @@ CL_MM_SEED_five_link := 2
 # The pose-root tie's weight (closed_loop/tie.py, --tie-weight) where the shipped file was trained with it
 # (docs/results/2026-12-24-root-from-pose.md, 2026-12-24-limbs-target.md); its run folder ends in _tie<W>.
 CL_DD_TIE_goldfish := 1
+CL_DD_TIE_four_link := 1
 CL_MM_TIE_alien := 1
 cl_dd_out = runs/cl/$(mix_data)$(if $(CL_DD_TIE_$*),_tie$(CL_DD_TIE_$*))
 cl_mm_out = runs/clmm/$(mix_data)$(if $(CL_MM_TIE_$*),_tie$(CL_MM_TIE_$*)_s$(or $(CL_MM_SEED_$*),0))
@@ -110,7 +111,7 @@ $(addprefix cl-dd-,$(DISTIL_SWIMMERS)): cl-dd-%: mix-dataset-% | runtime-build
 	$(PY) -m swimkit.cli distil-dd --dataset datasets/$(mix_data) --out runs/dd/$(mix_data) --resume --restart-stale \
 	  --seed $(or $(DD_SEED_$*),0) --speed-weight $(or $(CL_BASE_SPEED_WEIGHT_$*),1) --quiet
 	$(PY) -m swimkit.cli closed-loop-dd runs/dd/$(mix_data) --out $(cl_dd_out) --resume $(CL_DD_ARGS) \
-	  --seed $(or $(CL_DD_SEED_$*),0) $(if $(CL_DD_TIE_$*),--tie-weight $(CL_DD_TIE_$*)) --quiet
+	  --seed $(or $(CL_DD_SEED_$*),0)$(if $(CL_DD_TIE_$*), --tie-weight $(CL_DD_TIE_$*)) --quiet
 	$(PY) -m swimkit.cli publish-dd $(cl_dd_out) --models models --threads 1
 
 ## cl-mm-<swimmer>: the closed-loop MM recipe, through the publishing gate
@@ -120,7 +121,7 @@ $(addprefix cl-mm-,$(DISTIL_SWIMMERS)): cl-mm-%: mix-dataset-% | runtime-build
 	$(PY) -m swimkit.cli distil-mm --dataset datasets/$(mix_data) --phase runs/phase/$(mix_data) \
 	  --out runs/mm/$(mix_data) --resume --seed 0 --quiet
 	$(PY) -m swimkit.cli closed-loop-mm runs/mm/$(mix_data) --out $(cl_mm_out) --resume $(CL_MM_ARGS) \
-	  --seed $(or $(CL_MM_SEED_$*),0) $(if $(CL_MM_TIE_$*),--tie-weight $(CL_MM_TIE_$*)) --quiet
+	  --seed $(or $(CL_MM_SEED_$*),0)$(if $(CL_MM_TIE_$*), --tie-weight $(CL_MM_TIE_$*)) --quiet
 	$(PY) -m swimkit.cli publish-mm $(cl_mm_out) --models models --threads 1 \
 	  $(if $(wildcard models/$*/direct_distillation.json),--policy-rows models/$*/direct_distillation.json)
 

@@ -1,5 +1,6 @@
 """mk/distil.mk: every shipped swimmer keeps its dataset -> DD and dataset -> MM make chains, and the
 closed-loop recipe of each kind (a dry run)."""
+import json
 import subprocess
 from pathlib import Path
 
@@ -24,17 +25,33 @@ def test_each_swimmer_has_its_dd_and_mm_chains(swimmer):
     assert "swimkit.cli distil-mm" in mm and f"runs/mm/{swimmer}" in mm
 
 
+# Where the shipped file was trained with the pose-root tie, its run folder as its card names it
+DD_TIED = {"goldfish": "_tie1", "four_link": "_tie1"}
+MM_TIED = {"alien": "_tie1_s0"}
+
+
 @pytest.mark.parametrize("swimmer", SWIMMERS)
 def test_each_swimmer_has_the_closed_loop_recipes(swimmer):
     data = "alien_mix2" if swimmer == "alien" else f"{swimmer}_mix"
     dd = dry_run(f"cl-dd-{swimmer}")
     assert f"make-dataset --swimmer {swimmer} --frames 200000 --out datasets/{data}" in dd
     assert "--episode-mix classic=0.5,game=0.3,school=0.2" in dd
-    assert f"closed-loop-dd runs/dd/{data} --out runs/cl/{data} --resume --iterations 4 --control-weight 4" in dd
-    assert f"publish-dd runs/cl/{data} --models models" in dd
+    out = f"runs/cl/{data}{DD_TIED.get(swimmer, '')}"
+    assert f"closed-loop-dd runs/dd/{data} --out {out} --resume --iterations 4 --control-weight 4" in dd
+    assert f"publish-dd {out} --models models" in dd
+    assert ("--tie-weight 1" in dd) == (swimmer in DD_TIED)
     mm = dry_run(f"cl-mm-{swimmer}")
-    assert f"closed-loop-mm runs/mm/{data} --out runs/clmm/{data} --resume --iterations 5 --teacher-every-s 1.0" in mm
-    assert f"publish-mm runs/clmm/{data} --models models" in mm
+    out = f"runs/clmm/{data}{MM_TIED.get(swimmer, '')}"
+    assert f"closed-loop-mm runs/mm/{data} --out {out} --resume --iterations 5 --teacher-every-s 1.0" in mm
+    assert f"publish-mm {out} --models models" in mm
+    assert ("--tie-weight 1" in mm) == (swimmer in MM_TIED)
+
+
+def test_a_tied_recipe_names_its_shipped_cards_run():
+    for swimmer, kind, tied in [(s, "direct_distillation", t) for s, t in DD_TIED.items()] + \
+                               [(s, "motion_matching", t) for s, t in MM_TIED.items()]:
+        card = json.loads((ROOT / "models" / swimmer / f"{kind}.json").read_text())
+        assert "--tie-weight 1" in card["training"]["command"] and tied + " " in card["training"]["command"] + " "
 
 
 def test_the_closed_loop_recipes_name_the_shipped_cards_seeds():
