@@ -82,18 +82,20 @@ MIX_EPISODES := classic=0.5,game=0.3,school=0.2
 # alien's game-rate dataset is the second made for it (the first was of the gait it had before 2026-12-23).
 MIX_DATA_alien := alien_mix2
 mix_data = $(or $(MIX_DATA_$*),$*_mix)
-# The closed-loop stage's seed where seed 0 was not shipped (docs/results/2026-12-21-closed-loop-dd.md,
-# 2026-12-22-slow-teacher-windows.md); 0 for the others.
-CL_DD_SEED_five_link := 2
+# The closed-loop stage's seed where seed 0 was not shipped (docs/results/2026-12-22-slow-teacher-windows.md);
+# 0 for the others.
+CL_MM_SEED_five_link := 2
 # The base DD's frames weighted by 1 / their desired speed except where the shipped base was not.
 CL_BASE_SPEED_WEIGHT_five_link := 0
-CL_MM_SEED_five_link := 2
 # The pose-root tie's weight (closed_loop/tie.py, --tie-weight) where the shipped file was trained with it
 # (docs/results/2026-12-24-root-from-pose.md, 2026-12-24-limbs-target.md); its run folder ends in _tie<W>.
 CL_DD_TIE_goldfish := 1
 CL_DD_TIE_four_link := 1
 CL_MM_TIE_alien := 1
-cl_dd_out = runs/cl/$(mix_data)$(if $(CL_DD_TIE_$*),_tie$(CL_DD_TIE_$*))
+CL_DD_TIE_five_link := 1
+# five_link's tied seed 0 was run beside seed 2 (refused on speed: docs/results/2026-12-24-tie-on-every-fish.md)
+CL_DD_OUT_five_link := runs/cl/five_link_mix_tie1_s0
+cl_dd_out = $(or $(CL_DD_OUT_$*),runs/cl/$(mix_data)$(if $(CL_DD_TIE_$*),_tie$(CL_DD_TIE_$*)))
 cl_mm_out = runs/clmm/$(mix_data)$(if $(CL_MM_TIE_$*),_tie$(CL_MM_TIE_$*)_s$(or $(CL_MM_SEED_$*),0))
 CL_DD_ARGS := --iterations 4 --control-weight 4
 CL_MM_ARGS := --iterations 5 --teacher-every-s 1.0 --teacher-weight 3 --teacher-slow-every-s 0.25
