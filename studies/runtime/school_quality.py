@@ -11,6 +11,10 @@ met, and
     pace_share   the members' mean progress along the looped path (arc length walked by each body's
                  centre, from ``scenes.STARTUP_S`` to the end: ``body.path_progress``) per second, over
                  the school's commanded speed
+    travel_share the members' centres' mean speed over the commanded speed, and progress_per_travel the
+                 share of that distance that is progress along the path (their product is about pace_share)
+    lost_ahead_bl per lost member, how far ahead of the members' median progress along the path it was
+                 when it first stood alone (body lengths; negative: behind)
 
     .venv/bin/python studies/runtime/school_quality.py models/five_link/direct_distillation.onnx ...
     options: --scene school dense_school (both by default: scenes.school_scenes); --seconds 120,
@@ -27,11 +31,37 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "training"))
 
-from swimkit.evaluate.scenes import SCHOOL_SECONDS, school_scenes  # noqa: E402
+from swimkit.evaluate.body import LOST_BL, LOST_S, path_progress  # noqa: E402
+from swimkit.evaluate.scenes import SCHOOL_SECONDS, STARTUP_S, school_scenes  # noqa: E402
+from swimkit.evaluate.school import controller_body  # noqa: E402
 from swimkit.evaluate.school import run_scene  # noqa: E402
 from swimkit.runtime.render import SchoolSteering  # noqa: E402
+
+
+def travel(rec, body, scene, line: dict) -> dict:
+    """travel_share, progress_per_travel and lost_ahead_bl (module docstring) of a run's record."""
+    first = int(round(STARTUP_S / rec.dt))
+    centre = body.centre(body.segments(rec.links[first:]))                      # (T, M, 2)
+    speed = float(np.linalg.norm(np.diff(centre, axis=0), axis=-1).mean()) / rec.dt
+    progress = np.stack([path_progress(scene.layout.path_m(controller_body(line["model"])[1]), centre[:, m])
+                         for m in range(centre.shape[1])], 1)                  # (T, M)
+    ahead = []
+    if centre.shape[1] > 1:
+        gap = np.linalg.norm(centre[:, :, None] - centre[:, None], axis=-1)
+        gap[:, np.arange(centre.shape[1]), np.arange(centre.shape[1])] = np.inf
+        alone = gap.min(2) > LOST_BL * body.length
+        need = int(round(LOST_S / rec.dt))
+        for m in range(centre.shape[1]):
+            runs = np.convolve(alone[:, m], np.ones(need + 1), "valid") >= need + 1   # alone longer than LOST_S
+            if runs.any():
+                t = int(np.argmax(runs))
+                ahead.append(round(float(progress[t, m] - np.median(progress[t])) / body.length, 1))
+    return {"travel_share": round(speed / line["speed_m_s"], 3),
+            "progress_per_travel": round(line["pace_m_s"] / max(speed, 1e-9), 3), "lost_ahead_bl": ahead}
 
 
 def scene_parser(doc: str, scenes: dict) -> argparse.ArgumentParser:
@@ -59,9 +89,10 @@ def main() -> None:
     for m in a.models:
         for name in a.scene:
             for seed in a.seeds:
-                line = run_scene(m, scenes[name], seconds=a.seconds, members=a.members or None, seed=seed,
-                                 steering=steering)[2]
-                print(json.dumps({**line, "seed": seed, "steering": steering.label()}), flush=True)
+                rec, body, line = run_scene(m, scenes[name], seconds=a.seconds, members=a.members or None, seed=seed,
+                                            steering=steering)
+                print(json.dumps({**line, **travel(rec, body, scenes[name], line), "seed": seed,
+                                  "steering": steering.label()}), flush=True)
 
 
 if __name__ == "__main__":
