@@ -35,7 +35,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "training"))
 
-from swimkit.evaluate.body import LOST_BL, LOST_S, path_progress  # noqa: E402
+from swimkit.evaluate.body import lost_from, path_progress  # noqa: E402
 from swimkit.evaluate.scenes import SCHOOL_SECONDS, STARTUP_S, school_scenes  # noqa: E402
 from swimkit.evaluate.school import controller_body  # noqa: E402
 from swimkit.evaluate.school import run_scene  # noqa: E402
@@ -49,17 +49,8 @@ def travel(rec, body, scene, line: dict) -> dict:
     speed = float(np.linalg.norm(np.diff(centre, axis=0), axis=-1).mean()) / rec.dt
     progress = np.stack([path_progress(scene.layout.path_m(controller_body(line["model"])[1]), centre[:, m])
                          for m in range(centre.shape[1])], 1)                  # (T, M)
-    ahead = []
-    if centre.shape[1] > 1:
-        gap = np.linalg.norm(centre[:, :, None] - centre[:, None], axis=-1)
-        gap[:, np.arange(centre.shape[1]), np.arange(centre.shape[1])] = np.inf
-        alone = gap.min(2) > LOST_BL * body.length
-        need = int(round(LOST_S / rec.dt))
-        for m in range(centre.shape[1]):
-            runs = np.convolve(alone[:, m], np.ones(need + 1), "valid") >= need + 1   # alone longer than LOST_S
-            if runs.any():
-                t = int(np.argmax(runs))
-                ahead.append(round(float(progress[t, m] - np.median(progress[t])) / body.length, 1))
+    ahead = [round(float(progress[t, m] - np.median(progress[t])) / body.length, 1)
+             for m, t in enumerate(lost_from(centre, rec.dt, body.length)) if t >= 0]
     return {"travel_share": round(speed / line["speed_m_s"], 3),
             "progress_per_travel": round(line["pace_m_s"] / max(speed, 1e-9), 3), "lost_ahead_bl": ahead}
 

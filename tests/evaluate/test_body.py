@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from swimkit.evaluate.body import (Body, Novelty, crossing_members, point_segment_distance, scene_metrics, school_contacts,
-                                   segment_distance)
+from swimkit.evaluate.body import (LOST_BL, LOST_S, Body, Novelty, crossing_members, lost_from, point_segment_distance,
+                                   scene_metrics, school_contacts, segment_distance)
 from swimkit.evaluate.rollout import Record
 from swimkit.evaluate.scenes import COMMAND_GAP_S, COMMAND_SPEED, command_sequence, path_direction, solo_scenes
 from swimkit.simulate import load_swimmer
@@ -129,6 +129,17 @@ def test_school_contacts_count_crossings_obstacles_and_lost_members():
     assert crossing_members(body, overlapping.links[0]) == {0, 1} and crossing_members(body, apart.links[0]) == set()
     far = chain_record(body, (0.2, 0.0), 0.0, members=2, offsets=[(0, 0), (0, 10.0)])
     assert school_contacts(far, body, [], [])["lost_members"] == 2
+
+
+def test_a_member_is_lost_from_the_frame_it_left_for_longer_than_lost_s():
+    dt, length, T = 0.1, 0.5, 200
+    centre = np.zeros((T, 3, 2))
+    centre[:, 1, 0] = 0.5 * length                        # member 1 stays beside member 0
+    centre[60:, 2, 0] = 2 * LOST_BL * length              # member 2 leaves at frame 60 and stays away
+    centre[20:20 + int(LOST_S / dt) - 5, 1, 0] = -3 * LOST_BL * length   # member 1 away, but not long enough
+    got = lost_from(centre, dt, length)
+    assert got.tolist() == [-1, -1, 60]
+    assert lost_from(centre[:, :1], dt, length).tolist() == [-1]          # a lone swimmer is never lost
 
 
 def test_novelty_is_small_on_the_reference_and_large_away_from_it():

@@ -393,24 +393,27 @@ def frame_contacts(links: np.ndarray, dt: float, body: Body, circles: Sequence[t
     for nx, ny, off in half_planes:
         depth = (seg @ np.array([nx, ny])) - r[:, None]      # (T, M, links, 2)
         inside |= np.any(depth < off, axis=(-1, -2))
-    if M > 1:   # each member's nearest neighbour, centre to centre
-        nearest = np.stack([cKDTree(c).query(c, k=2)[0][:, 1] for c in centre])
-    else:
-        nearest = np.full((T, M), np.inf)
-    alone = nearest > LOST_BL * body.length           # (T, M)
-    lost = 0
-    need = int(round(LOST_S / dt))
-    for m in range(M):
-        run = 0
-        for a in alone[:, m]:
-            run = run + 1 if a else 0
-            if run > need:
-                lost += 1
-                break
+    lost = int((lost_from(centre, dt, body.length) >= 0).sum())
     return {"frames": T, "crossing_frames_share": round(float((pairs > 0).mean()), 4),
             "crossing_pairs_per_frame": round(float(pairs.mean()), 3),
             "inside_obstacle_member_frames_share": round(float(inside.mean()), 4),
             "inside_obstacle_frames": int(inside.any(1).sum()), "lost_members": lost}
+
+
+def lost_from(centre: np.ndarray, dt: float, length: float) -> np.ndarray:
+    """Per member of a school's centres (T, M, 2), ``dt`` seconds apart: the first frame of the first
+    stretch longer than ``LOST_S`` in which it was farther than ``LOST_BL`` body lengths (``length`` m)
+    from every other member, centre to centre; -1 for a member never lost."""
+    T, M = centre.shape[:2]
+    if M < 2:
+        return np.full(M, -1)
+    nearest = np.stack([cKDTree(c).query(c, k=2)[0][:, 1] for c in centre])   # (T, M)
+    alone = nearest > LOST_BL * length
+    need = int(round(LOST_S / dt)) + 1
+    if T < need:
+        return np.full(M, -1)
+    stretch = np.stack([np.convolve(alone[:, m], np.ones(need), "valid") >= need for m in range(M)], 1)
+    return np.where(stretch.any(0), stretch.argmax(0), -1)
 
 
 def path_progress(points: np.ndarray, xy: np.ndarray) -> np.ndarray:
