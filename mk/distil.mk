@@ -93,8 +93,11 @@ CL_DD_TIE_goldfish := 1
 CL_DD_TIE_four_link := 1
 CL_MM_TIE_alien := 1
 CL_DD_TIE_five_link := 1
-# five_link's tied seed 0 was run beside seed 2 (refused on speed: docs/results/2026-12-24-tie-on-every-fish.md)
+# five_link's tied seed 0 was run beside seed 2 (refused on speed: docs/results/2026-12-24-tie-on-every-fish.md);
+# goldfish's seed 2 of three met every body target (docs/results/2026-12-24-tied-dd-seeds.md)
 CL_DD_OUT_five_link := runs/cl/five_link_mix_tie1_s0
+CL_DD_SEED_goldfish := 2
+CL_DD_OUT_goldfish := runs/cl/goldfish_mix_tie1_s2
 cl_dd_out = $(or $(CL_DD_OUT_$*),runs/cl/$(mix_data)$(if $(CL_DD_TIE_$*),_tie$(CL_DD_TIE_$*)))
 cl_mm_out = runs/clmm/$(mix_data)$(if $(CL_MM_TIE_$*),_tie$(CL_MM_TIE_$*)_s$(or $(CL_MM_SEED_$*),0))
 CL_DD_ARGS := --iterations 4 --control-weight 4

@@ -26,7 +26,7 @@ def test_each_swimmer_has_its_dd_and_mm_chains(swimmer):
 
 
 # Where the shipped file was trained with the pose-root tie, its run folder as its card names it
-DD_TIED = {"goldfish": "_tie1", "four_link": "_tie1", "five_link": "_tie1_s0"}
+DD_TIED = {"goldfish": "_tie1_s2", "four_link": "_tie1", "five_link": "_tie1_s0"}
 MM_TIED = {"alien": "_tie1_s0"}
 
 
@@ -59,3 +59,4 @@ def test_the_closed_loop_recipes_name_the_shipped_cards_seeds():
     dd = dry_run("cl-dd-five_link")
     assert "--seed 1 --speed-weight 0" in dd and "--seed 0 --tie-weight 1 --quiet" in dd
     assert "--seed 1 --speed-weight 1" in dry_run("cl-dd-alien")
+    assert "--seed 2 --tie-weight 1 --quiet" in dry_run("cl-dd-goldfish")
