@@ -106,7 +106,8 @@ static void bench_lod(swk_controller* c, const char* model_name, int n) {
 }
 
 // Body-aware steering beside root-point steering, in one run: two worlds of each size stepped in turn
-// (so a change in the machine's load hits both alike); the cost is the step time's extra share.
+// (so a change in the machine's load hits both alike); the cost is the step time's extra share, also in
+// the process's CPU time (what another process's load on the core does not add).
 // Each size as a school on the packed grid and spaced by body length, and solo (spaced).
 // only: -1 every layout, else 0 packed, 1 spaced, 2 solo.
 static void bench_body_cost(swk_controller* c, const char* model_name, const std::vector<int>& sizes, int only = -1) {
@@ -118,12 +119,14 @@ static void bench_body_cost(swk_controller* c, const char* model_name, const std
     for (int i = 0; i < 10; i++)
       for (int k = 0; k < 2; k++) bench_check(swk_world_step(w[k], dt), "warm-up");
     const int steps = std::max(30, std::min(2000, 200000 / n));
-    double step_ms[2] = {0, 0}, steer_ms[2] = {0, 0};
+    double step_ms[2] = {0, 0}, steer_ms[2] = {0, 0}, step_cpu[2] = {0, 0};
     for (int i = 0; i < steps; i++)
       for (int k0 = 0; k0 < 2; k0++) {
         const int k = (k0 + i) % 2;  // alternate which goes first
         auto s0 = Clock::now();
+        const double c0 = cpu_ms();
         bench_check(swk_world_step(w[k], dt), "step");
+        step_cpu[k] += cpu_ms() - c0;
         step_ms[k] += std::chrono::duration<double, std::milli>(Clock::now() - s0).count();
         swk_world_stats st;
         swk_world_get_stats(w[k], &st);
@@ -134,10 +137,12 @@ static void bench_body_cost(swk_controller* c, const char* model_name, const std
     printf("{\"bench\": \"body_steering_cost\", \"model\": \"%s\", \"kind\": \"%s\", \"layout\": \"%s\", "
            "\"resolved_share\": %.4f, \"school_size\": %d, "
            "\"steps\": %d, \"step_ms_body\": %.4f, \"step_ms_root\": %.4f, \"steering_ms_body\": %.4f, "
-           "\"steering_ms_root\": %.4f, \"extra_share\": %.4f}\n",
+           "\"steering_ms_root\": %.4f, \"extra_share\": %.4f, \"cpu_ms_body\": %.4f, \"cpu_ms_root\": %.4f, "
+           "\"cpu_extra_share\": %.4f}\n",
            model_name, solo ? "solo" : "school", spaced ? "spaced" : "packed",
            cs.swimmer_ticks ? (double)cs.moved / (double)cs.swimmer_ticks : 0.0, n, steps, step_ms[0] / steps, step_ms[1] / steps, steer_ms[0] / steps,
-           steer_ms[1] / steps, step_ms[0] / step_ms[1] - 1.0);
+           steer_ms[1] / steps, step_ms[0] / step_ms[1] - 1.0, step_cpu[0] / steps, step_cpu[1] / steps,
+           step_cpu[0] / step_cpu[1] - 1.0);
     fflush(stdout);
     for (swk_world* x : w) swk_world_release(x);
   }

@@ -144,6 +144,22 @@ void bodies_add(Bodies* b, const ControllerSpec& sp, const swk_pose2& root, cons
   }
   float r = std::sqrt(r2) + rad;
   if (!std::isfinite(r)) r = 0.f;  // only a degenerate model; such a body then reads as its root point
+  // The hull: the capsule ends' spread along the root's heading and across it, as a segment along the
+  // heading through the middle of the spread, its radius reaching every capsule's surface. Every point of
+  // every capsule axis lies in that box, so within the hull; a long, thin body fills it far better than
+  // its disc (a NaN hull bounds nothing: body_hull_gap is then NaN and nothing is skipped).
+  float amin = INFINITY, amax = -INFINITY, lmin = INFINITY, lmax = -INFINITY;
+  for (size_t k = k0; k < k0 + L; k++)
+    for (int e = 0; e < 4; e += 2) {
+      const float* q = &b->caps[5 * k + e];
+      const float along = (q[0] - cx) * fc[0] + (q[1] - cy) * fs[0], lat = (q[1] - cy) * fc[0] - (q[0] - cx) * fs[0];
+      amin = std::min(amin, along), amax = std::max(amax, along);
+      lmin = std::min(lmin, lat), lmax = std::max(lmax, lat);
+    }
+  const float lm = 0.5f * (lmin + lmax);
+  b->hull.insert(b->hull.end(), {cx + fc[0] * amin - fs[0] * lm, cy + fs[0] * amin + fc[0] * lm,
+                                 cx + fc[0] * amax - fs[0] * lm, cy + fs[0] * amax + fc[0] * lm,
+                                 0.5f * (lmax - lmin) + rad});
   b->disc.push_back(std::isfinite(cx) ? cx : root.x);
   b->disc.push_back(std::isfinite(cy) ? cy : root.y);
   b->disc.push_back(r);
@@ -184,6 +200,13 @@ float segment_closest(float p0x, float p0y, float p1x, float p1y, float q0x, flo
   *t = v;
   const float dx = p0x + d1x * u - (q0x + d2x * v), dy = p0y + d1y * u - (q0y + d2y * v);
   return dx * dx + dy * dy;
+}
+
+float body_hull_gap(const Bodies& b, int i, int j) {
+  const float* A = &b.hull[5 * i];
+  const float* B = &b.hull[5 * j];
+  float u, v;
+  return std::sqrt(segment_closest(A[0], A[1], A[2], A[3], B[0], B[1], B[2], B[3], &u, &v)) - A[4] - B[4];
 }
 
 float body_gap(const Bodies& b, int i, int j, float* pix, float* piy, float* pjx, float* pjy, float cutoff) {
@@ -341,6 +364,8 @@ static void body_translate(Bodies& b, int i, float dx, float dy) {
     b.mid[3 * k] += dx, b.mid[3 * k + 1] += dy;
   }
   b.disc[3 * i] += dx, b.disc[3 * i + 1] += dy;
+  float* h = &b.hull[5 * i];
+  h[0] += dx, h[1] += dy, h[2] += dx, h[3] += dy;
   b.frame[4 * i] += dx, b.frame[4 * i + 1] += dy;
 }
 
@@ -791,8 +816,10 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     const float closing = te * std::sqrt(rvx * rvx + rvy * rvy);
     const float reach = ri + b.disc[3 * j + 2] + std::max(S + closing, CONTACT_GUARD);
     if (!(d2 < reach * reach)) return;
+    const float cutoff = std::max(S + closing, CONTACT_GUARD);
+    if (body_hull_gap(b, i, j) > cutoff) return;  // body_gap would find no capsule pair within the cutoff
     float pix, piy, pjx, pjy;
-    const float gap = body_gap(b, i, j, &pix, &piy, &pjx, &pjy, std::max(S + closing, CONTACT_GUARD));
+    const float gap = body_gap(b, i, j, &pix, &piy, &pjx, &pjy, cutoff);
     if (!std::isfinite(gap)) return;
     if (gap < CONTACT_GUARD) {
       s->near.push_back(((uint64_t)(uint32_t)i << 32) | (uint32_t)j);

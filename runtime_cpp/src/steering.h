@@ -80,6 +80,7 @@ struct Bodies {
   std::vector<float> caps;      // [capsules][5]: x0, y0, x1, y1, radius
   std::vector<float> mid;       // [capsules][3]: the disc around each capsule: centre x, y, radius
   std::vector<float> disc;      // [n][3]: bounding disc centre x, y and radius
+  std::vector<float> hull;      // [n][5]: bounding capsule along the root's heading: x0, y0, x1, y1, radius
   std::vector<float> frame;     // [n][4]: root x, y and heading as a unit vector hx, hy
   std::vector<float> length;    // [n]: the body's length at rest, m
   void clear() {
@@ -88,6 +89,7 @@ struct Bodies {
     caps.clear();
     mid.clear();
     disc.clear();
+    hull.clear();
     frame.clear();
     length.clear();
   }
@@ -113,6 +115,8 @@ float segment_closest(float p0x, float p0y, float p1x, float p1y, float q0x, flo
 // points are the roots).
 float body_gap(const Bodies& b, int i, int j, float* pix, float* piy, float* pjx, float* pjy,
                float cutoff = INFINITY);
+// A lower bound of body_gap(b, i, j): the gap between the two bodies' hulls (NaN for a non-finite body).
+float body_hull_gap(const Bodies& b, int i, int j);
 
 // Adds to (ax, ay) the push away from (and along) every circle and half-plane closer than dist to the
 // point (px, py) moving at (vx, vy).

@@ -235,6 +235,48 @@ static void test_pair_list() {
   CHECK(resolved_same == ticks && moved_any > 0);
 }
 
+// A body's hull bounds its gap to another from below (the pair filter skips a pair only on that), for
+// bodies bent up to curled, in any pose, and after contact resolution moved them; two straight bodies
+// side by side have a hull gap equal to their gap (the hull is tight where a school's bodies lie).
+static void test_body_hull() {
+  const swk::ControllerSpec sp = chain_spec("a,0,0,-0.4,0,0.08;b,0,0,-0.4,0,0.06;c,0,0,-0.3,0,0.04");
+  const float L = swk::body_rest_length(sp);
+  uint32_t seed = 7;
+  auto uni = [&]() {
+    seed = seed * 1664525u + 1013904223u;
+    return (float)(seed >> 8) / 16777216.f;
+  };
+  int bounded = 0, pairs = 0, within = 0;
+  for (int t = 0; t < 400; t++) {
+    swk::Bodies b;
+    b.clear();
+    for (int i = 0; i < 2; i++) {
+      const float ja[2] = {0.8f * (uni() - 0.5f) * (t % 4), 0.8f * (uni() - 0.5f) * (t % 4)};
+      swk::bodies_add(&b, sp, swk_pose2{2.f * L * uni(), 2.f * L * uni(), 6.2832f * uni()}, ja, L);
+    }
+    float px, py, qx, qy;
+    const float gap = swk::body_gap(b, 0, 1, &px, &py, &qx, &qy), hull = swk::body_hull_gap(b, 0, 1);
+    pairs++;
+    bounded += hull <= gap + 1e-5f;
+    within += gap < 0.3f;
+    swk::SteerScratch s;
+    std::vector<float> disp(4);
+    swk::contacts_resolve(b, nullptr, 0, nullptr, 0, true, false, &s, disp.data());
+    bounded += swk::body_hull_gap(b, 0, 1) <= swk::body_gap(b, 0, 1, &px, &py, &qx, &qy) + 1e-5f;
+  }
+  CHECK(bounded == 2 * pairs);
+  CHECK(within > 20);  // close pairs (touching ones too) were among them
+  swk::Bodies b;
+  b.clear();
+  const float ja[2] = {0.f, 0.f};
+  swk::bodies_add(&b, sp, swk_pose2{0.f, 0.f, 0.5f}, ja, L);
+  swk::bodies_add(&b, sp, swk_pose2{-0.4f * std::sin(0.5f), 0.4f * std::cos(0.5f), 0.5f}, ja, L);
+  float px, py, qx, qy;
+  CHECK(std::fabs(swk::body_hull_gap(b, 0, 1) - swk::body_gap(b, 0, 1, &px, &py, &qx, &qy)) < 1e-5f);
+  swk::bodies_add(&b, sp, swk_pose2{NAN, 0.f, 0.f}, ja, L);
+  CHECK(!(swk::body_hull_gap(b, 0, 2) > 0.f));  // a non-finite body is never skipped
+}
+
 // Contact resolution comes apart in a jam: six rows of bodies lying along a wall, each row pressed 2 cm
 // into the next and the first 1 cm into the wall (a school pushed against it by the ones behind), leave
 // no pair overlapping by more than 1 mm and no body in the wall.
@@ -430,6 +472,7 @@ int main() {
   test_steering();
   test_pair_list();
   test_resolve_jam();
+  test_body_hull();
   test_route_trajectory();
   test_path_follow();
   test_metadata();
