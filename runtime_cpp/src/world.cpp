@@ -62,6 +62,7 @@ static Group& group_for(swk_world* w, swk_controller* c) {
   float oldest = 0.f;
   for (float t : sp.past_times) oldest = std::min(oldest, t);
   g.H = sp.past_times.empty() ? 0 : (int)std::ceil(-oldest * sp.control_rate_hz) + 1;
+  for (float t : sp.past_times) g.past_back.push_back(std::min(g.H - 1, (int)std::lround(-t * sp.control_rate_hz)));
   g.body_length = body_rest_length(sp);
   g.ring = gait_ring_ticks(g.tick_s);
   controller_retain(c);
@@ -594,8 +595,8 @@ static void control_build(Group& g, size_t i, float* ctl) {
   }
   // Past trajectory: recorded root positions and velocities, in the current root frame.
   for (size_t k = 0; k < sp.past_times.size(); k++) {
-    int back = std::min(g.H - 1, (int)std::lround(-sp.past_times[k] * sp.control_rate_hz));
-    int e = ((g.history_head - back) % g.H + g.H) % g.H;
+    int e = g.history_head - g.past_back[k];  // both in [0, H)
+    if (e < 0) e += g.H;
     const float* h = &g.history[(i * g.H + e) * 4];
     float* o = ctl + sp.c_past + 4 * k;
     const float rx = h[0] - p.x, ry = h[1] - p.y;

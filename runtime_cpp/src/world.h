@@ -36,6 +36,7 @@ struct SwimmerControl {
 struct Group {
   swk_controller* ctrl = nullptr;
   int S = 0, C = 0, R = 0, T = 0, H = 0;  // widths; T = trajectory floats; H = history length in steps
+  std::vector<int> past_back;             // [past_times]: each past sample's ticks back in the history ring
   std::vector<swk_id> ids;
   std::vector<swk_pose2> pose;
   std::vector<float> state, control, recurrent, next_state, recurrent_out, trajectory;
