@@ -4,7 +4,8 @@
 // frequency and speed at several frame rates (frame_rate.h); the step time of body-aware steering beside
 // root-point steering (body_steering_cost). Prints one JSON object per line.
 // `swk_bench model --lod N` instead: level of detail (lod_step): N swimmers with LOD beside N and 1,000
-// without, body steering and projection on, stepped in turn in one run. `swk_bench model --steering N
+// without, body steering and projection on, stepped in turn in one run, and the member pairs contact
+// resolution moved apart a tick at LOD and at full rate. `swk_bench model --steering N
 // [packed|spaced|solo]`: only the body_steering_cost lines for N swimmers (of one layout). `swk_bench model
 // --swept`: the body's length and the width it sweeps swimming (what sets the spaced layout's rows).
 #include <algorithm>
@@ -100,7 +101,14 @@ static void bench_lod(swk_controller* c, const char* model_name, int n) {
     if (by_div[d]) printf("%s\"%d\": %d", sep, d, by_div[d]), sep = ", ";
   printf("}, \"bands\": [");
   for (size_t b = 0; b < nb; b++) printf("%s[%g, %u]", b ? ", " : "", bands[b].distance, bands[b].divisor);
-  printf("], \"projected_states\": %llu, \"intra_op_threads\": 1}\n", (unsigned long long)st.projected_states);
+  // Avoidance at LOD against full rate: the overlapping member pairs contact resolution moved apart, a tick.
+  swk_contact_stats cl, cf;
+  swk_world_get_contact_stats(w[0], &cl);
+  swk_world_get_contact_stats(w[1], &cf);
+  printf("], \"projected_states\": %llu, \"intra_op_threads\": 1, \"contact_pairs_per_tick_lod\": %.3f, "
+         "\"contact_pairs_per_tick_full\": %.3f}\n", (unsigned long long)st.projected_states,
+         cl.swimmer_ticks ? (double)cl.member_pairs / (double)cl.swimmer_ticks * n : 0.0,
+         cf.swimmer_ticks ? (double)cf.member_pairs / (double)cf.swimmer_ticks * n : 0.0);
   fflush(stdout);
   for (swk_world* x : w) swk_world_release(x);
 }
