@@ -75,8 +75,8 @@ mm-all: $(addprefix mm-,$(MM_SWIMMERS))
 # controller as above, then the controller rolled out under a game's commands and fine-tuned on the
 # states it visited, labelled from the dataset (DD) or by the teacher in the fluid (MM), then the gate.
 # `make cl-dd-<swimmer>` / `make cl-mm-<swimmer>`, each step resuming. The shipped closed-loop
-# controllers' cards name these commands (alien's, five_link's, four_link's and goldfish's DD; alien's and
-# five_link's MM).
+# controllers' cards name these commands (alien's, five_link's, four_link's and goldfish's DD; alien's,
+# five_link's and four_link's MM).
 MIX_FRAMES ?= 200000
 MIX_EPISODES := classic=0.5,game=0.3,school=0.2
 # alien's game-rate dataset is the second made for it (the first was of the gait it had before 2026-12-23).
@@ -92,6 +92,7 @@ CL_BASE_SPEED_WEIGHT_five_link := 0
 CL_DD_TIE_goldfish := 1
 CL_DD_TIE_four_link := 1
 CL_MM_TIE_alien := 1
+CL_MM_TIE_four_link := 1
 CL_DD_TIE_five_link := 1
 # five_link's tied seed 0 was run beside seed 2 (refused on speed: docs/results/2026-12-24-tie-on-every-fish.md);
 # goldfish's seed 2 of three met every body target (docs/results/2026-12-24-tied-dd-seeds.md)

@@ -27,7 +27,7 @@ def test_each_swimmer_has_its_dd_and_mm_chains(swimmer):
 
 # Where the shipped file was trained with the pose-root tie, its run folder as its card names it
 DD_TIED = {"goldfish": "_tie1_s2", "four_link": "_tie1", "five_link": "_tie1_s0"}
-MM_TIED = {"alien": "_tie1_s0"}
+MM_TIED = {"alien": "_tie1_s0", "four_link": "_tie1_s0"}
 
 
 @pytest.mark.parametrize("swimmer", SWIMMERS)
