@@ -40,6 +40,9 @@ set_target_properties(swimkit_runtime PROPERTIES OUTPUT_NAME swimkit EXPORT_NAME
                       VERSION ${PROJECT_VERSION} SOVERSION 0)
 target_compile_definitions(swimkit_runtime PRIVATE SWK_BUILDING)
 target_compile_options(swimkit_runtime PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# The runtime never reads errno: without it a square root is one instruction, not a call behind a branch
+# (the same results; the steering and contact loops take a square root per pair and per capsule).
+target_compile_options(swimkit_runtime PRIVATE -fno-math-errno)
 target_include_directories(swimkit_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(swimkit_runtime PRIVATE swk_onnxruntime)

@@ -639,6 +639,7 @@ float path_follow(const float* path, int npts, bool loop, float x, float y, floa
   }
   path_detour(x, y, &ex, &ey, margin, circles, nc);
   *gx = ex, *gy = ey;
+  cur->progress = progress;
   return progress;
 }
 

@@ -77,6 +77,31 @@ static void row_reserve(std::vector<T>& v, size_t rows, size_t width) {
   if (v.capacity() < rows * width) v.reserve(std::max(rows * width, 2 * v.capacity()));
 }
 
+// The history ring (Group::history): row n's entries, every one at its start pose at rest; the ring
+// grows by doubling its rows.
+static float* history_entry(Group& g, int k, size_t i) { return &g.history[((size_t)k * g.history_rows + i) * 4]; }
+
+static void history_add_row(Group& g, size_t n, const swk_pose2& at) {
+  if (g.H == 0) return;
+  if (n >= g.history_rows) {
+    const size_t rows = std::max<size_t>(n + 1, 2 * g.history_rows);
+    std::vector<float> grown((size_t)g.H * rows * 4, 0.f);
+    for (int k = 0; k < g.H && n > 0; k++)
+      std::memcpy(&grown[(size_t)k * rows * 4], history_entry(g, k, 0), n * 4 * sizeof(float));
+    g.history.swap(grown);
+    g.history_rows = rows;
+  }
+  for (int k = 0; k < g.H; k++) {
+    float* h = history_entry(g, k, n);
+    h[0] = at.x, h[1] = at.y, h[2] = 0.f, h[3] = 0.f;
+  }
+}
+
+static void history_remove_row(Group& g, size_t i, size_t last) {
+  if (i == last) return;
+  for (int k = 0; k < g.H; k++) std::memcpy(history_entry(g, k, i), history_entry(g, k, last), 4 * sizeof(float));
+}
+
 template <class T>
 static void row_push(std::vector<T>& v, const T* src, int width) {
   v.insert(v.end(), src, src + width);
@@ -122,7 +147,6 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   row_reserve(g.control, n + 1, g.C);
   row_reserve(g.trajectory, n + 1, g.T);
   row_reserve(g.desired, n + 1, 2);
-  row_reserve(g.history, n + 1, g.H * 4);
   row_reserve(g.prev_joints, n + 1, g.J);
   for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age}) row_reserve(*v, n + 1, 1);
 
@@ -156,10 +180,7 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   g.controls.push_back(ctl);
   g.desired.push_back(ctl.dir_x * ctl.speed);
   g.desired.push_back(ctl.dir_y * ctl.speed);
-  for (int k = 0; k < g.H; k++) {
-    const float h[4] = {d.pose.x, d.pose.y, 0.f, 0.f};
-    row_push(g.history, h, 4);
-  }
+  history_add_row(g, n, d.pose);
   g.domain_hint.push_back(0);
   g.lod_div.push_back(1);
   g.lod_active.push_back(1);
@@ -188,7 +209,7 @@ void world_remove_swimmer(swk_world* w, swk_id id) {
   row_swap_remove(g.control, i, last, g.C);
   row_swap_remove(g.trajectory, i, last, g.T);
   row_swap_remove(g.desired, i, last, 2);
-  row_swap_remove(g.history, i, last, g.H * 4);
+  history_remove_row(g, i, last);
   row_swap_remove(g.prev_joints, i, last, g.J);
   gait_remove_row(g, i, last);
   for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age}) row_swap_remove(*v, i, last, 1);
@@ -274,8 +295,10 @@ static bool turn_asked(const swk_pose2& p, const float* desired) {
   return (along != 0.f || across != 0.f) && std::fabs(std::atan2(across, along)) > LOD_TURN_RAD;
 }
 
-// Path following (swk_path_following): every member's own point on the school's path, and the factor
-// on the school's speed that makes one behind the school catch up.
+// Path following (swk_path_following): every steered member's own point on the school's path, and the
+// factor on the school's speed that makes one behind the school catch up. A member not steered this
+// tick (level of detail) keeps the progress of its last one: it heads for no point, but still counts in
+// the school's progress.
 static void follow_path(swk_world* w, School& sc, SteerTarget* target) {
   const int n = (int)sc.members.size(), npts = (int)sc.path.size() / 2;
   const swk_path_following& f = sc.follow;
@@ -297,11 +320,15 @@ static void follow_path(swk_world* w, School& sc, SteerTarget* target) {
     Group& g = w->groups[s.group];
     PathCursor& cur = g.controls[s.index].cursor;
     if (cur.version != sc.path_version) cur = PathCursor{-1, 0, sc.path_version};
-    sc.progress[i] = path_follow(sc.path.data(), npts, sc.loop, sc.pos[2 * i], sc.pos[2 * i + 1], ahead, lane,
-                                 PATH_DETOUR_BL * g.body_length, w->circles.data(), (int)w->circles.size(), &cur,
-                                 &sc.goals[2 * i], &sc.goals[2 * i + 1]);
+    if (!sc.active[i] && cur.seg >= 0) sc.progress[i] = cur.progress;
+    else sc.progress[i] = path_follow(sc.path.data(), npts, sc.loop, sc.pos[2 * i], sc.pos[2 * i + 1], ahead, lane,
+                                      PATH_DETOUR_BL * g.body_length, w->circles.data(), (int)w->circles.size(),
+                                      &cur, &sc.goals[2 * i], &sc.goals[2 * i + 1]);
     if (i == 0) ref = sc.progress[0];
-    if (lap > 1e-6) sc.progress[i] = (float)std::remainder((double)sc.progress[i] - ref, lap);
+    if (lap > 1e-6) {  // std::remainder's wrap, without its exact (and costly) reduction
+      const double x = (double)sc.progress[i] - ref;
+      sc.progress[i] = (float)(x - lap * std::nearbyint(x / lap));
+    }
   }
   // Behind whom a member catches up: the school's mean progress, but never more than CATCH_UP_REAR_BL
   // ahead of the school's rear (its members' lower quartile of progress less half the interquartile
@@ -597,7 +624,7 @@ static void control_build(Group& g, size_t i, float* ctl) {
   for (size_t k = 0; k < sp.past_times.size(); k++) {
     int e = g.history_head - g.past_back[k];  // both in [0, H)
     if (e < 0) e += g.H;
-    const float* h = &g.history[(i * g.H + e) * 4];
+    const float* h = history_entry(g, e, i);
     float* o = ctl + sp.c_past + 4 * k;
     const float rx = h[0] - p.x, ry = h[1] - p.y;
     o[0] = c * rx + s * ry;
@@ -765,7 +792,7 @@ static void group_tick(swk_world* w, Group& g, double* steer_ms, double* infer_m
   if (g.H) {
     g.history_head = (g.history_head + 1) % g.H;
     for (int i = 0; i < n; i++) {
-      float* h = &g.history[((size_t)i * g.H + g.history_head) * 4];
+      float* h = history_entry(g, g.history_head, i);
       const float* st = &g.state[(size_t)i * g.S + sp.s_root_velocity];
       h[0] = g.pose[i].x;
       h[1] = g.pose[i].y;

@@ -42,7 +42,10 @@ struct Group {
   std::vector<float> state, control, recurrent, next_state, recurrent_out, trajectory;
   std::vector<float> desired;    // [count][2] desired world velocity
   std::vector<float> route;      // scratch: the waypoints a motion-matching desired trajectory walks
-  std::vector<float> history;    // [count][H][4] world x, y, vx, vy at past control steps (ring)
+  // World x, y, vx, vy at the last H control steps, a ring laid out by tick as the gait ring is,
+  // [H][history_rows][4]: a tick writes one run of memory, and the rows built a control read runs.
+  std::vector<float> history;
+  size_t history_rows = 0;       // rows each tick of the history has room for (grows by doubling)
   std::vector<int> domain_hint;
   std::vector<SwimmerControl> controls;
   std::vector<swk_pose2> prev_pose;   // the tick before the last, for interpolated read-backs
