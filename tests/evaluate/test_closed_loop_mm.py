@@ -12,7 +12,8 @@ import torch
 
 from swimkit import layouts as L
 from swimkit.closed_loop.labels import DatasetExpert
-from swimkit.closed_loop.tie import fit_pose_to_root, mm_tie_gap
+from swimkit.closed_loop.pace import pace_gap
+from swimkit.closed_loop.tie import fit_pose_to_root, mm_free_run, mm_tie_gap
 from swimkit.closed_loop.mm_dagger import (MMClosedLoopConfig, PhaseExpert, future_samples, mirror_rollout, replay_phase, rollout_mm,
                                            teacher_mm_windows, train, visited_layout, visited_mm_controls)
 from swimkit.dataset import schema as DS
@@ -242,3 +243,39 @@ def test_the_tie_reaches_the_mm_network_and_closed_loop_mm_logs_it(mm_run):
     train_mm(dataclasses.replace(cfg, out=str(tmp / "mm8"), window=8), progress=False)   # past the tie's lag of 6
     result = train(dataclasses.replace(tied, base=str(tmp / "mm8")), progress=False)
     assert result["rows"][0]["tie_gap"] > 0
+
+
+def test_the_pace_holds_a_free_runs_mean_velocity_to_the_teachers_and_closed_loop_mm_logs_it(mm_run):
+    tmp, cfg = mm_run
+    ds = DS.load_dataset(tmp / "ds")
+    data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
+    S = L.body_state_layout(load_swimmer("five_link"))
+    f = fit_pose_to_root(ds, S, data.train_chains, lags=(2,), steps=50)
+    b = data.batch(np.random.default_rng(0), 4)
+    teacher = b["state"][:, 1:]
+    assert float(pace_gap(f, S, teacher.clone(), teacher)) == 0.0
+    slow = teacher.clone()
+    v = S.get(slow, L.ROOT_LINEAR_VELOCITY)
+    S.set(slow, L.ROOT_LINEAR_VELOCITY, v * 0.5)               # half the teacher's velocity at every step
+    want = ((0.5 * S.get(teacher, L.ROOT_LINEAR_VELOCITY).mean(1)) / f.out_std[:2]).pow(2).mean()
+    assert float(pace_gap(f, S, slow, teacher)) == pytest.approx(float(want), rel=1e-5) and float(want) > 0
+    wiggle = teacher.clone()                                   # the same window mean, other steps: no gap
+    step = torch.tensor([0.1, -0.1]).repeat(teacher.shape[1] // 2)[None, :, None]
+    S.set(wiggle, L.ROOT_LINEAR_VELOCITY, S.get(teacher, L.ROOT_LINEAR_VELOCITY) + step)
+    assert float(pace_gap(f, S, wiggle, teacher)) == pytest.approx(0.0, abs=1e-9)
+    model = load_mm(tmp / "mm").train()
+    gap = pace_gap(f, S, mm_free_run(model, b), teacher)
+    gap.backward()
+    assert float(gap) > 0 and any(p.grad is not None and float(p.grad.abs().sum()) > 0 for p in model.parameters())
+    with pytest.raises(ValueError, match="pace gap: predicted windows"):
+        pace_gap(f, S, teacher[:, 1:], teacher)
+    with pytest.raises(ValueError, match="--pace-weight: needs --teacher-every-s"):
+        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), pace_weight=1.0), progress=False)
+    with pytest.raises(ValueError, match="--pace-weight: must be >= 0"):
+        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), pace_weight=-1.0,
+                                 teacher_every_s=1.0), progress=False)
+    assert not (tmp / "bad").exists()
+    paced = MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "clmm_pace"), iterations=1, steps=2, runs=1,
+                               startups=0, seconds=6.0, teacher_every_s=2.0, pace_weight=1.0)
+    row = train(paced, progress=False)["rows"][0]
+    assert row["pace_gap"] > 0 and "tie_gap" not in row

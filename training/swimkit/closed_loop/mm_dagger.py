@@ -38,7 +38,9 @@ optimiser step also takes a batch of the teacher's windows (``teacher_mm_windows
 controller's run, then the teacher in the fluid from its state; weighted by ``teacher_weight``; started more
 often where a run asks less than the pace with ``teacher_slow_every_s``). With ``tie_weight`` > 0 the
 network also runs free through every visited batch and its root is held to what its poses give
-(``tie.mm_tie_gap``, f fitted on the base run's training chains). After the
+(``tie.mm_tie_gap``, f fitted on the base run's training chains). With ``pace_weight`` > 0 it also runs
+free through every teacher batch and its mean velocity over each window is held to the teacher's
+(``pace.pace_gap``). After the
 last iteration the final model is rolled out once more and measured.
 """
 from __future__ import annotations
@@ -73,7 +75,8 @@ from swimkit.simulate.swimmer_config import load_swimmer
 from .dagger import (ClosedLoopConfig, Visited, label_keep, match_weights, measure, replay_steps, slow_steps,
                      teacher_starts, teacher_steps, training_scene, visited_controls)
 from .labels import DatasetExpert, keep_for
-from .tie import DEFAULT_LAGS as TIE_LAGS, fit_pose_to_root, mm_tie_gap
+from .pace import pace_gap
+from .tie import DEFAULT_LAGS as TIE_LAGS, fit_pose_to_root, mm_free_run, mm_tie_gap
 from .teacher_labels import teacher_windows
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
 
@@ -86,6 +89,15 @@ class MMClosedLoopConfig(ClosedLoopConfig):
     """closed-loop-dd's settings (their defaults too); ``base`` is a finished distil-mm run folder."""
     mirror: bool = False          # each rollout also labelled reflected left-right (``mirror_rollout``); the
                                   # recorded windows are reflected as the base run's (its ``mirror_share``)
+    pace_weight: float = 0.0      # weight of the pace on free-running teacher windows (pace.py; needs the
+                                  # teacher's windows; 0: none)
+
+    def check(self) -> None:
+        super().check()
+        if not self.pace_weight >= 0:
+            raise ValueError(f"--pace-weight: must be >= 0, got {self.pace_weight}")
+        if self.pace_weight > 0 and not self.teacher_every_s > 0:
+            raise ValueError("--pace-weight: needs --teacher-every-s > 0 (the teacher's windows)")
 
 
 def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:
@@ -318,13 +330,15 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
     run = RunState.open(out, config, resume, model, opt, rng, gen, Visited(mmc.window),
                         lambda d: Visited.from_dict(d, mmc.window),
                         lambda c: {"root_match_weight": 1.0, "replay_s": 0.0, "teacher_every_s": 0.0,
-                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, "tie_weight": 0.0, **c})  # older runs
+                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, "tie_weight": 0.0, "pace_weight": 0.0,
+                                   **c})  # older runs
     teacher = Teacher.load(ds.manifest["settings"]["policy"]) if cfg.teacher_every_s > 0 else None
     every, slow_every = teacher_steps(cfg)
     if cfg.tie_weight > 0 and max(TIE_LAGS) >= mmc.window:
         raise ValueError(f"--tie-weight: the base run's windows of {mmc.window} steps leave nothing past the tie's "
                          f"longest lag ({max(TIE_LAGS)} steps)")
-    tie = fit_pose_to_root(ds, state_layout, data.train_chains, seed=cfg.seed) if cfg.tie_weight > 0 else None
+    tie = (fit_pose_to_root(ds, state_layout, data.train_chains, seed=cfg.seed)
+           if cfg.tie_weight > 0 or cfg.pace_weight > 0 else None)    # the pace is measured in f's spread
 
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
@@ -360,13 +374,13 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                 break
             model.train()
             losses = np.zeros(2)      # recorded, visited: summed over the steps
-            teach_loss = tie_sum = 0.0
+            teach_loss = tie_sum = pace_sum = 0.0
             for _ in range(cfg.steps):
                 recorded = window_loss(model, data.batch(rng, mmc.batch), mmc.rollout_prob, gen)["total"]
                 inputs, targets = mm_batch(model, *visited.batch(rng, mmc.batch))
                 own = window_loss(model, inputs, 0.0, None, targets=targets)["total"]
                 loss = recorded + cfg.visited_weight * own
-                if tie is not None:
+                if cfg.tie_weight > 0:
                     gap = mm_tie_gap(model, tie, inputs)
                     loss = loss + cfg.tie_weight * gap
                     tie_sum += float(gap.detach())
@@ -375,6 +389,10 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                     theirs = window_loss(model, inputs, 0.0, None, targets=targets)["total"]
                     loss = loss + cfg.teacher_weight * theirs
                     teach_loss += float(theirs.detach())
+                    if cfg.pace_weight > 0:
+                        gap = pace_gap(tie, model.state_layout, mm_free_run(model, inputs), targets["state"][:, 1:])
+                        loss = loss + cfg.pace_weight * gap
+                        pace_sum += float(gap.detach())
                 opt.zero_grad()
                 loss.backward()
                 torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
@@ -383,8 +401,10 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                 bar.update(1)
             if teacher is not None:
                 row["teacher_loss"] = round(teach_loss / cfg.steps, 5)
-            if tie is not None:
+            if cfg.tie_weight > 0:
                 row["tie_gap"] = round(tie_sum / cfg.steps, 5)
+            if cfg.pace_weight > 0:
+                row["pace_gap"] = round(pace_sum / cfg.steps, 5)
             run.end_iteration(k, row, tuple(losses), cfg.steps, validation_errors(model, data), bar, model, opt,
                               rng, gen)
     model.eval()

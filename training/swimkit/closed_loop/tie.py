@@ -127,14 +127,20 @@ def tie_loss(model: nn.Module, f: PoseToRoot, states: torch.Tensor, controls: to
     return float(gap.detach())
 
 
-def mm_tie_gap(model: nn.Module, f: PoseToRoot, b: dict) -> torch.Tensor:
+def mm_free_run(model: nn.Module, b: dict) -> torch.Tensor:
     """A ``MotionMatching`` network runs free from the first row of windows ``b`` (``train_mm.window_loss``'s
     inputs: its own state, phase and frequency fed back, the windows' past and designer trajectories as
-    given); ``tie_gap`` past f's longest lag (the phase is explicit, so no warm-up)."""
+    given): its predicted states (B, W, S), with their graph."""
     s, ph, fr = b["state"][:, 0], b["features"][:, 0], b["frequency"][:, 0]
     preds = []
     for t in range(b["state"].shape[1] - 1):
         out = model.step(s, b["past"][:, t], b["designer"][:, t], ph, fr)
         s, ph, fr = out["next_state"], out["phase"], out["frequency"]
         preds.append(s)
-    return tie_gap(f, model.state_layout, torch.stack(preds, 1), max(f.lags, default=0))
+    return torch.stack(preds, 1)
+
+
+def mm_tie_gap(model: nn.Module, f: PoseToRoot, b: dict) -> torch.Tensor:
+    """``tie_gap`` of ``mm_free_run`` on windows ``b`` past f's longest lag (the phase is explicit, so no
+    warm-up)."""
+    return tie_gap(f, model.state_layout, mm_free_run(model, b), max(f.lags, default=0))
