@@ -245,37 +245,45 @@ def test_the_tie_reaches_the_mm_network_and_closed_loop_mm_logs_it(mm_run):
     assert result["rows"][0]["tie_gap"] > 0
 
 
-def test_the_pace_holds_a_free_runs_mean_velocity_to_the_teachers_and_closed_loop_mm_logs_it(mm_run):
+def test_the_pace_holds_a_free_runs_speed_to_the_commands_and_closed_loop_mm_logs_it(mm_run):
     tmp, cfg = mm_run
     ds = DS.load_dataset(tmp / "ds")
     data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
     S = L.body_state_layout(load_swimmer("five_link"))
     f = fit_pose_to_root(ds, S, data.train_chains, lags=(2,), steps=50)
-    b = data.batch(np.random.default_rng(0), 4)
-    teacher = b["state"][:, 1:]
-    assert float(pace_gap(f, S, teacher.clone(), teacher)) == 0.0
-    slow = teacher.clone()
-    v = S.get(slow, L.ROOT_LINEAR_VELOCITY)
-    S.set(slow, L.ROOT_LINEAR_VELOCITY, v * 0.5)               # half the teacher's velocity at every step
-    want = ((0.5 * S.get(teacher, L.ROOT_LINEAR_VELOCITY).mean(1)) / f.out_std[:2]).pow(2).mean()
-    assert float(pace_gap(f, S, slow, teacher)) == pytest.approx(float(want), rel=1e-5) and float(want) > 0
-    wiggle = teacher.clone()                                   # the same window mean, other steps: no gap
-    step = torch.tensor([0.1, -0.1]).repeat(teacher.shape[1] // 2)[None, :, None]
-    S.set(wiggle, L.ROOT_LINEAR_VELOCITY, S.get(teacher, L.ROOT_LINEAR_VELOCITY) + step)
-    assert float(pace_gap(f, S, wiggle, teacher)) == pytest.approx(0.0, abs=1e-9)
+    B, W = 3, 6
+    K = len(M.FUTURE_TIMES)
+    ahead = torch.tensor([0.2, 0.0]).repeat(B, W + 1, 1)                 # 0.2 m/s straight ahead
+
+    def designer(v):
+        tau = torch.tensor(M.FUTURE_TIMES)[None, None, :, None]
+        return L.TRAJECTORY_SAMPLE.pack({L.SAMPLE_POSITION: tau * v[:, :, None], L.SAMPLE_VELOCITY:
+                                         v[:, :, None].expand(-1, -1, K, -1)}).reshape(v.shape[0], v.shape[1], -1)
+    states = torch.zeros(B, W, S.total)
+    S.set(states, L.ROOT_LINEAR_VELOCITY, torch.tensor([0.2, 0.0]))
+    assert float(pace_gap(f, S, states, designer(ahead))) == pytest.approx(0.0, abs=1e-12)
+    S.set(states, L.ROOT_LINEAR_VELOCITY, torch.tensor([0.1, 0.0]))      # half the speed asked
+    assert float(pace_gap(f, S, states, designer(ahead))) == pytest.approx(float((0.1 / f.out_std[0]) ** 2), rel=1e-5)
+    S.set(states, L.ROOT_LINEAR_VELOCITY, torch.tensor([0.0, 0.2]))      # as fast, sideways: speed only
+    assert float(pace_gap(f, S, states, designer(ahead))) == pytest.approx(0.0, abs=1e-12)
+    behind = torch.tensor([-0.2, 0.0]).repeat(B, W + 1, 1)                # a command behind: a turn, not judged
+    S.set(states, L.ROOT_LINEAR_VELOCITY, torch.tensor([0.1, 0.0]))
+    assert float(pace_gap(f, S, states, designer(behind))) == 0.0
+    mixed = ahead.clone()
+    mixed[0] = behind[0]                                                  # only the windows ahead count
+    assert float(pace_gap(f, S, states, designer(mixed))) == pytest.approx(float((0.1 / f.out_std[0]) ** 2), rel=1e-5)
+    with pytest.raises(ValueError, match="pace gap"):
+        pace_gap(f, S, states, designer(ahead)[:, 1:])
     model = load_mm(tmp / "mm").train()
-    gap = pace_gap(f, S, mm_free_run(model, b), teacher)
+    b = data.batch(np.random.default_rng(0), 4)
+    b["designer"] = designer(torch.tensor([0.5, 0.0]).repeat(4, cfg.window + 1, 1))     # faster than it swims
+    gap = pace_gap(f, S, mm_free_run(model, b), b["designer"])
     gap.backward()
     assert float(gap) > 0 and any(p.grad is not None and float(p.grad.abs().sum()) > 0 for p in model.parameters())
-    with pytest.raises(ValueError, match="pace gap: predicted windows"):
-        pace_gap(f, S, teacher[:, 1:], teacher)
-    with pytest.raises(ValueError, match="--pace-weight: needs --teacher-every-s"):
-        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), pace_weight=1.0), progress=False)
     with pytest.raises(ValueError, match="--pace-weight: must be >= 0"):
-        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), pace_weight=-1.0,
-                                 teacher_every_s=1.0), progress=False)
+        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad"), pace_weight=-1.0), progress=False)
     assert not (tmp / "bad").exists()
     paced = MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "clmm_pace"), iterations=1, steps=2, runs=1,
-                               startups=0, seconds=6.0, teacher_every_s=2.0, pace_weight=1.0)
+                               startups=0, seconds=6.0, pace_weight=1.0)
     row = train(paced, progress=False)["rows"][0]
     assert row["pace_gap"] > 0 and "tie_gap" not in row

@@ -101,6 +101,11 @@ def test_root_path_losses_per_kind():
     # converged in 10 directions against 8
     head = "motion_matching_heading_error_below_15deg"
     assert root_path_losses("motion_matching", {**mm, head: 12, conv: 10}, {**mm, head: 13, conv: 8}) == []
+    # nor swim the speeds asked worse: five_link's candidate with the pace held to the teacher's windows swam
+    # 0.30 m/s at ½ pace (0.13 asked), 1.30 off, against the shipped file's 0.29 at worst
+    err = "mm_speed_error_max"
+    assert root_path_losses("motion_matching", {**mm, err: 1.30}, {**mm, err: 0.29}) == [f"{err} 1.3 > 0.29"]
+    assert root_path_losses("motion_matching", {**mm, err: 0.12}, {**mm, err: 0.29}) == []
 
 
 def test_resummarise_gives_the_stored_summary_and_the_converged_count():
@@ -159,3 +164,16 @@ def test_the_mm_summary_carries_the_shipped_file_checks():
     s = resummarise({**c, "evaluation_rows": c["evaluation_rows"] + [dict(b, joint_beat_rad=0.2) for b in beats]})
     assert s["mm_beats_at_every_pace"] is True
     assert "mm_beats_at_every_pace" not in resummarise(c)      # a card from before the check has no verdict
+
+
+def test_the_mm_summary_measures_the_speeds_asked_straight_ahead():
+    c = json.loads((MODELS / "five_link" / "motion_matching.json").read_text())
+    rows = [r for r in c["evaluation_rows"] if r["row"] != "speed"]
+    speed = [{"row": "speed", "controller": "motion_matching", "requested_m_s": asked, "speed_m_s": swum}
+             for asked, swum in ((0.1, 0.11), (0.2, 0.175), (0.3, 0.31))]
+    s = resummarise({**c, "evaluation_rows": rows + speed})
+    assert abs(s["mm_speed_error_max"] - 0.125) < 1e-9 and s["mm_pace_within_15pct"] is True
+    speed[0]["speed_m_s"] = 0.2                                # twice the speed asked at the slowest request
+    s = resummarise({**c, "evaluation_rows": rows + speed})
+    assert abs(s["mm_speed_error_max"] - 1.0) < 1e-9 and s["mm_pace_within_15pct"] is False
+    assert "mm_speed_error_max" not in resummarise({**c, "evaluation_rows": rows})

@@ -91,7 +91,7 @@ def add_subcommands(sub: Any) -> None:
     t.add_argument("--mirror", action="store_true",
                    help="also label each rollout reflected left-right (its phase replayed by the network)")
     t.add_argument("--pace-weight", type=float, default=mm_dagger.MMClosedLoopConfig.pace_weight,
-                   help="weight of the pace on free-running teacher windows: their mean velocity held to the "
-                        f"teacher's (needs --teacher-every-s; 0: none; default {mm_dagger.MMClosedLoopConfig.pace_weight})")
+                   help="weight of the pace on free-running visited windows: their mean speed held to the speed "
+                        f"their command asks (0: none; default {mm_dagger.MMClosedLoopConfig.pace_weight})")
     t.set_defaults(func=_closed_loop_mm)
 

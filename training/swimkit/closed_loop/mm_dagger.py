@@ -38,9 +38,8 @@ optimiser step also takes a batch of the teacher's windows (``teacher_mm_windows
 controller's run, then the teacher in the fluid from its state; weighted by ``teacher_weight``; started more
 often where a run asks less than the pace with ``teacher_slow_every_s``). With ``tie_weight`` > 0 the
 network also runs free through every visited batch and its root is held to what its poses give
-(``tie.mm_tie_gap``, f fitted on the base run's training chains). With ``pace_weight`` > 0 it also runs
-free through every teacher batch and its mean velocity over each window is held to the teacher's
-(``pace.pace_gap``). After the
+(``tie.mm_tie_gap``, f fitted on the base run's training chains). With ``pace_weight`` > 0 the same free
+run's mean speed over each window is held to the speed its command asks (``pace.pace_gap``). After the
 last iteration the final model is rolled out once more and measured.
 """
 from __future__ import annotations
@@ -89,15 +88,13 @@ class MMClosedLoopConfig(ClosedLoopConfig):
     """closed-loop-dd's settings (their defaults too); ``base`` is a finished distil-mm run folder."""
     mirror: bool = False          # each rollout also labelled reflected left-right (``mirror_rollout``); the
                                   # recorded windows are reflected as the base run's (its ``mirror_share``)
-    pace_weight: float = 0.0      # weight of the pace on free-running teacher windows (pace.py; needs the
-                                  # teacher's windows; 0: none)
+    pace_weight: float = 0.0      # weight of the pace on free-running visited windows against the speed
+                                  # their command asks (pace.py; 0: none)
 
     def check(self) -> None:
         super().check()
         if not self.pace_weight >= 0:
             raise ValueError(f"--pace-weight: must be >= 0, got {self.pace_weight}")
-        if self.pace_weight > 0 and not self.teacher_every_s > 0:
-            raise ValueError("--pace-weight: needs --teacher-every-s > 0 (the teacher's windows)")
 
 
 def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:
@@ -380,19 +377,21 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                 inputs, targets = mm_batch(model, *visited.batch(rng, mmc.batch))
                 own = window_loss(model, inputs, 0.0, None, targets=targets)["total"]
                 loss = recorded + cfg.visited_weight * own
-                if cfg.tie_weight > 0:
-                    gap = mm_tie_gap(model, tie, inputs)
-                    loss = loss + cfg.tie_weight * gap
-                    tie_sum += float(gap.detach())
+                if tie is not None:     # one free run from the visited windows serves the tie and the pace
+                    free = mm_free_run(model, inputs)
+                    if cfg.tie_weight > 0:
+                        gap = mm_tie_gap(model, tie, inputs, free)
+                        loss = loss + cfg.tie_weight * gap
+                        tie_sum += float(gap.detach())
+                    if cfg.pace_weight > 0:
+                        gap = pace_gap(tie, model.state_layout, free, inputs["designer"])
+                        loss = loss + cfg.pace_weight * gap
+                        pace_sum += float(gap.detach())
                 if teacher is not None:
                     inputs, targets = mm_batch(model, *visited.teacher_batch(rng, mmc.batch))
                     theirs = window_loss(model, inputs, 0.0, None, targets=targets)["total"]
                     loss = loss + cfg.teacher_weight * theirs
                     teach_loss += float(theirs.detach())
-                    if cfg.pace_weight > 0:
-                        gap = pace_gap(tie, model.state_layout, mm_free_run(model, inputs), targets["state"][:, 1:])
-                        loss = loss + cfg.pace_weight * gap
-                        pace_sum += float(gap.detach())
                 opt.zero_grad()
                 loss.backward()
                 torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)

@@ -14,7 +14,7 @@ reaches both the root and the pose (``tie_loss`` for DD, ``mm_tie_gap`` for MM).
 """
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 import torch
@@ -140,7 +140,7 @@ def mm_free_run(model: nn.Module, b: dict) -> torch.Tensor:
     return torch.stack(preds, 1)
 
 
-def mm_tie_gap(model: nn.Module, f: PoseToRoot, b: dict) -> torch.Tensor:
-    """``tie_gap`` of ``mm_free_run`` on windows ``b`` past f's longest lag (the phase is explicit, so no
-    warm-up)."""
-    return tie_gap(f, model.state_layout, mm_free_run(model, b), max(f.lags, default=0))
+def mm_tie_gap(model: nn.Module, f: PoseToRoot, b: dict, run: Optional[torch.Tensor] = None) -> torch.Tensor:
+    """``tie_gap`` of ``mm_free_run`` on windows ``b`` (or of its result ``run``, taken already) past f's
+    longest lag (the phase is explicit, so no warm-up)."""
+    return tie_gap(f, model.state_layout, mm_free_run(model, b) if run is None else run, max(f.lags, default=0))

@@ -45,6 +45,7 @@ GOAL = (4.0 * math.cos(math.radians(120)), 4.0 * math.sin(math.radians(120)))
 # the controller's pace (the designer path and its time are the scenes': ``scenes.designer_path``,
 # ``scenes.path_seconds``).
 GOAL_FLOOR_S = 30.0
+MM_PACE_TOLERANCE = 0.15   # the controllers issue's MM pace: within ±15 % of the requested speed
 
 
 def goal_seconds(pace_m_s: float) -> float:
@@ -312,6 +313,11 @@ def summary(rows: List[Dict[str, Any]], per: Dict[str, List[Dict[str, Any]]], bo
     if beats:
         out["mm_joint_beat_min_rad"] = float(min(beats))
         out["mm_beats_at_every_pace"] = min(beats) >= JOINT_BEAT_MIN_RAD
+    # The speed asked straight ahead (``speed_rows``: ½ to 1¼ of the pace) against the speed swum.
+    speeds = [r for r in rows if r["row"] == "speed" and r["controller"] == "motion_matching"]
+    if speeds:
+        out["mm_speed_error_max"] = float(max(abs(r["speed_m_s"] / r["requested_m_s"] - 1.0) for r in speeds))
+        out["mm_pace_within_15pct"] = out["mm_speed_error_max"] <= MM_PACE_TOLERANCE
     if "search_mm" in paths and "motion_matching" in paths:
         out["search_path_mean_bl"] = paths["search_mm"]["mean_distance_bl"]
         out["mm_path_error_vs_search"] = paths["motion_matching"]["mean_distance_m"] / max(

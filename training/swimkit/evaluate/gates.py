@@ -6,7 +6,8 @@ Fig 4.1 rows, path and goal); hands on (publish?, why). A candidate is published
 body target; or, while the shipped file misses some, when it misses fewer and is no worse on any
 root-path target (``ROOT_PATH``: a count may not drop, unless it still meets its target
 (``COUNT_TARGETS``: the controllers issue's 14 of 16 for DD's speed and convergence), a met flag may not be lost, the MM path error
-against the search baseline may not grow; MM's count is of the directions it converged in on the body,
+against the search baseline and its largest speed error straight ahead (``mm_speed_error_max``) may not
+grow; MM's count is of the directions it converged in on the body,
 which asks for its axis within 15° of the goal over the last second as well as its travel, so it is
 stricter than the final heading alone). The shipped MM card's summary is computed again from its rows
 (``compare.resummarise``), so a count added since it was written is compared too. The two root-path
@@ -38,7 +39,8 @@ ROOT_PATH = {   # kind -> (counts that may not drop, flags that may not be lost,
     "direct_distillation": (("speed_within_10pct", "converge_within_1p2x", "heading_error_below_15deg"),
                             ("long_projection_ok",), ()),
     "motion_matching": (("motion_matching_converged",), ("mm_converges_fastest", "mm_speed_spread_below_policy", "mm_path_within_half_bl",
-                             "mm_goal_within_half_bl", "long_projection_ok"), ("mm_path_error_vs_search",)),
+                             "mm_goal_within_half_bl", "mm_pace_within_15pct", "long_projection_ok"),
+                        ("mm_path_error_vs_search", "mm_speed_error_max")),
 }
 
 
