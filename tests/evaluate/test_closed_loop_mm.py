@@ -12,6 +12,7 @@ import torch
 
 from swimkit import layouts as L
 from swimkit.closed_loop.labels import DatasetExpert
+from swimkit.closed_loop.beat import BEAT_SLACK, BeatTable, beat_gap, fit_beat_table, window_beat
 from swimkit.closed_loop.pace import pace_gap
 from swimkit.closed_loop.tie import fit_pose_to_root, mm_free_run, mm_tie_gap
 from swimkit.closed_loop.mm_dagger import (MMClosedLoopConfig, PhaseExpert, future_samples, mirror_rollout, replay_phase, rollout_mm,
@@ -287,3 +288,61 @@ def test_the_pace_holds_a_free_runs_speed_to_the_commands_and_closed_loop_mm_log
                                startups=0, seconds=6.0, pace_weight=1.0)
     row = train(paced, progress=False)["rows"][0]
     assert row["pace_gap"] > 0 and "tie_gap" not in row
+
+
+def test_the_beat_asks_a_free_run_to_stroke_as_the_recorded_windows_do_at_the_speed_asked(mm_run):
+    tmp, cfg = mm_run
+    ds = DS.load_dataset(tmp / "ds")
+    data = MMData(ds, load_phase_model(tmp / "phase"), cfg.window, cfg.validation_frames, cfg.seed)
+    S = L.body_state_layout(load_swimmer("five_link"))
+    table = fit_beat_table(data, S, seed=0, windows=1024)
+    assert bool((table.speed[1:] >= table.speed[:-1]).all()) and bool((table.beat > 0).all())
+    again = fit_beat_table(data, S, seed=0, windows=1024)                 # a resumed run refits the same table
+    assert torch.equal(table.speed, again.speed) and torch.equal(table.beat, again.beat)
+    two = BeatTable(torch.tensor([0.1, 0.3]), torch.tensor([0.2, 0.4]))
+    got = two(torch.tensor([0.0, 0.1, 0.2, 0.3, 0.9]))
+    assert torch.allclose(got, torch.tensor([0.2, 0.2, 0.3, 0.4, 0.4]))     # linear between, held beyond
+    B, W = 3, 8
+    K = len(M.FUTURE_TIMES)
+
+    def designer(v):
+        tau = torch.tensor(M.FUTURE_TIMES)[None, None, :, None]
+        return L.TRAJECTORY_SAMPLE.pack({L.SAMPLE_POSITION: tau * v[:, :, None], L.SAMPLE_VELOCITY:
+                                         v[:, :, None].expand(-1, -1, K, -1)}).reshape(v.shape[0], v.shape[1], -1)
+    ahead = designer(torch.tensor([0.2, 0.0]).repeat(B, W + 1, 1))       # 0.2 m/s: wanted beat 0.3 / slack
+    want = 0.3 / BEAT_SLACK
+    t = torch.arange(W, dtype=torch.float32)
+
+    def stroking(amplitude):
+        st = torch.zeros(B, W, S.total)
+        S.set(st, L.JOINT_ANGLES, (amplitude * torch.sin(t * 2.0))[None, :, None].expand(B, W, S[L.JOINT_ANGLES].stop -
+                                                                                        S[L.JOINT_ANGLES].start))
+        return st
+    beat_of = lambda a: float(window_beat(S, stroking(a)).mean())          # noqa: E731
+    big = 2.0 * want / beat_of(1.0)
+    assert float(beat_gap(two, S, stroking(big), ahead)) == 0.0             # beating harder is free
+    held = torch.zeros(B, W, S.total)                                      # joints held still: the glide
+    floor = 1e-3
+    assert float(beat_gap(two, S, held, ahead)) == pytest.approx(float(np.log((want + floor) / floor) ** 2), rel=1e-4)
+    half = 0.5 * want / beat_of(1.0)
+    assert float(beat_gap(two, S, stroking(half), ahead)) == pytest.approx(
+        float(np.log((want + floor) / (0.5 * want + floor)) ** 2), rel=1e-3)
+    behind = designer(torch.tensor([-0.2, 0.0]).repeat(B, W + 1, 1))     # a turn: not judged
+    assert float(beat_gap(two, S, held, behind)) == 0.0
+    still = BeatTable(torch.tensor([0.1, 0.3]), torch.tensor([0.001, 0.001]))   # the recorded windows glide
+    assert float(beat_gap(still, S, held, ahead)) == 0.0
+    with pytest.raises(ValueError, match="beat gap"):
+        beat_gap(two, S, held, ahead[:, 1:])
+    model = load_mm(tmp / "mm").train()
+    b = data.batch(np.random.default_rng(0), 4)
+    stiff = BeatTable(torch.tensor([0.0, 1.0]), torch.tensor([5.0, 5.0]))     # more than any network beats
+    b["designer"] = designer(torch.tensor([0.2, 0.0]).repeat(4, cfg.window + 1, 1))
+    gap = beat_gap(stiff, S, mm_free_run(model, b), b["designer"])
+    gap.backward()
+    assert float(gap) > 0 and any(p.grad is not None and float(p.grad.abs().sum()) > 0 for p in model.parameters())
+    with pytest.raises(ValueError, match="--beat-weight: must be >= 0"):
+        train(MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "bad_beat"), beat_weight=-1.0), progress=False)
+    beaten = MMClosedLoopConfig(base=str(tmp / "mm"), out=str(tmp / "clmm_beat"), iterations=1, steps=2, runs=1,
+                                startups=0, seconds=6.0, beat_weight=1.0)
+    row = train(beaten, progress=False)["rows"][0]
+    assert "beat_gap" in row and row["beat_gap"] >= 0 and "pace_gap" not in row

@@ -93,5 +93,8 @@ def add_subcommands(sub: Any) -> None:
     t.add_argument("--pace-weight", type=float, default=mm_dagger.MMClosedLoopConfig.pace_weight,
                    help="weight of the pace on free-running visited windows: their mean speed held to the speed "
                         f"their command asks (0: none; default {mm_dagger.MMClosedLoopConfig.pace_weight})")
+    t.add_argument("--beat-weight", type=float, default=mm_dagger.MMClosedLoopConfig.beat_weight,
+                   help="weight of the stroke on the same free runs: their joints' beat held to at least the "
+                        f"recorded windows' at the speed asked (0: none; default {mm_dagger.MMClosedLoopConfig.beat_weight})")
     t.set_defaults(func=_closed_loop_mm)
 

@@ -39,7 +39,9 @@ controller's run, then the teacher in the fluid from its state; weighted by ``te
 often where a run asks less than the pace with ``teacher_slow_every_s``). With ``tie_weight`` > 0 the
 network also runs free through every visited batch and its root is held to what its poses give
 (``tie.mm_tie_gap``, f fitted on the base run's training chains). With ``pace_weight`` > 0 the same free
-run's mean speed over each window is held to the speed its command asks (``pace.pace_gap``). After the
+run's mean speed over each window is held to the speed its command asks (``pace.pace_gap``), and with
+``beat_weight`` > 0 its joints' beat to at least the recorded windows' at that speed (``beat.beat_gap``,
+the table fitted on the base run's training windows). After the
 last iteration the final model is rolled out once more and measured.
 """
 from __future__ import annotations
@@ -74,6 +76,7 @@ from swimkit.simulate.swimmer_config import load_swimmer
 from .dagger import (ClosedLoopConfig, Visited, label_keep, match_weights, measure, replay_steps, slow_steps,
                      teacher_starts, teacher_steps, training_scene, visited_controls)
 from .labels import DatasetExpert, keep_for
+from .beat import beat_gap, fit_beat_table
 from .pace import pace_gap
 from .tie import DEFAULT_LAGS as TIE_LAGS, fit_pose_to_root, mm_free_run, mm_tie_gap
 from .teacher_labels import teacher_windows
@@ -90,11 +93,14 @@ class MMClosedLoopConfig(ClosedLoopConfig):
                                   # recorded windows are reflected as the base run's (its ``mirror_share``)
     pace_weight: float = 0.0      # weight of the pace on free-running visited windows against the speed
                                   # their command asks (pace.py; 0: none)
+    beat_weight: float = 0.0      # weight of the stroke on the same free runs against the recorded windows'
+                                  # beat at the speed asked (beat.py; 0: none)
 
     def check(self) -> None:
         super().check()
-        if not self.pace_weight >= 0:
-            raise ValueError(f"--pace-weight: must be >= 0, got {self.pace_weight}")
+        for name in ("pace_weight", "beat_weight"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"--{name.replace('_', '-')}: must be >= 0, got {getattr(self, name)}")
 
 
 def _rotate(heading: np.ndarray, v: np.ndarray, into: bool) -> np.ndarray:
@@ -328,6 +334,7 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                         lambda d: Visited.from_dict(d, mmc.window),
                         lambda c: {"root_match_weight": 1.0, "replay_s": 0.0, "teacher_every_s": 0.0,
                                    "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, "tie_weight": 0.0, "pace_weight": 0.0,
+                                   "beat_weight": 0.0,
                                    **c})  # older runs
     teacher = Teacher.load(ds.manifest["settings"]["policy"]) if cfg.teacher_every_s > 0 else None
     every, slow_every = teacher_steps(cfg)
@@ -335,7 +342,8 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
         raise ValueError(f"--tie-weight: the base run's windows of {mmc.window} steps leave nothing past the tie's "
                          f"longest lag ({max(TIE_LAGS)} steps)")
     tie = (fit_pose_to_root(ds, state_layout, data.train_chains, seed=cfg.seed)
-           if cfg.tie_weight > 0 or cfg.pace_weight > 0 else None)    # the pace is measured in f's spread
+           if cfg.tie_weight > 0 or cfg.pace_weight > 0 or cfg.beat_weight > 0 else None)  # the pace in f's spread
+    beats = fit_beat_table(data, state_layout, cfg.seed) if cfg.beat_weight > 0 else None
 
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
@@ -371,13 +379,13 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                 break
             model.train()
             losses = np.zeros(2)      # recorded, visited: summed over the steps
-            teach_loss = tie_sum = pace_sum = 0.0
+            teach_loss = tie_sum = pace_sum = beat_sum = 0.0
             for _ in range(cfg.steps):
                 recorded = window_loss(model, data.batch(rng, mmc.batch), mmc.rollout_prob, gen)["total"]
                 inputs, targets = mm_batch(model, *visited.batch(rng, mmc.batch))
                 own = window_loss(model, inputs, 0.0, None, targets=targets)["total"]
                 loss = recorded + cfg.visited_weight * own
-                if tie is not None:     # one free run from the visited windows serves the tie and the pace
+                if tie is not None:     # one free run from the visited windows serves the tie, pace and beat
                     free = mm_free_run(model, inputs)
                     if cfg.tie_weight > 0:
                         gap = mm_tie_gap(model, tie, inputs, free)
@@ -387,6 +395,10 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                         gap = pace_gap(tie, model.state_layout, free, inputs["designer"])
                         loss = loss + cfg.pace_weight * gap
                         pace_sum += float(gap.detach())
+                    if beats is not None:
+                        gap = beat_gap(beats, model.state_layout, free, inputs["designer"])
+                        loss = loss + cfg.beat_weight * gap
+                        beat_sum += float(gap.detach())
                 if teacher is not None:
                     inputs, targets = mm_batch(model, *visited.teacher_batch(rng, mmc.batch))
                     theirs = window_loss(model, inputs, 0.0, None, targets=targets)["total"]
@@ -404,6 +416,8 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                 row["tie_gap"] = round(tie_sum / cfg.steps, 5)
             if cfg.pace_weight > 0:
                 row["pace_gap"] = round(pace_sum / cfg.steps, 5)
+            if beats is not None:
+                row["beat_gap"] = round(beat_sum / cfg.steps, 5)
             run.end_iteration(k, row, tuple(losses), cfg.steps, validation_errors(model, data), bar, model, opt,
                               rng, gen)
     model.eval()
