@@ -93,6 +93,11 @@ CL_DD_TIE_goldfish := 1
 CL_DD_TIE_four_link := 1
 CL_MM_TIE_alien := 1
 CL_MM_TIE_four_link := 1
+# goldfish's MM also with the command's pace and the joint beat (--pace-weight, --beat-weight;
+# docs/results/2026-12-24-mm-beat.md); its run folder ends in _tie1_ask1_beat1_s0.
+CL_MM_TIE_goldfish := 1
+CL_MM_PACE_goldfish := 1
+CL_MM_BEAT_goldfish := 1
 CL_DD_TIE_five_link := 1
 # five_link's tied seed 0 was run beside seed 2 (refused on speed: docs/results/2026-12-24-tie-on-every-fish.md);
 # goldfish's seed 2 of three met every body target (docs/results/2026-12-24-tied-dd-seeds.md)
@@ -100,7 +105,8 @@ CL_DD_OUT_five_link := runs/cl/five_link_mix_tie1_s0
 CL_DD_SEED_goldfish := 2
 CL_DD_OUT_goldfish := runs/cl/goldfish_mix_tie1_s2
 cl_dd_out = $(or $(CL_DD_OUT_$*),runs/cl/$(mix_data)$(if $(CL_DD_TIE_$*),_tie$(CL_DD_TIE_$*)))
-cl_mm_out = runs/clmm/$(mix_data)$(if $(CL_MM_TIE_$*),_tie$(CL_MM_TIE_$*)_s$(or $(CL_MM_SEED_$*),0))
+cl_mm_suffix = _tie$(CL_MM_TIE_$*)$(if $(CL_MM_PACE_$*),_ask$(CL_MM_PACE_$*))$(if $(CL_MM_BEAT_$*),_beat$(CL_MM_BEAT_$*))
+cl_mm_out = runs/clmm/$(mix_data)$(if $(CL_MM_TIE_$*),$(cl_mm_suffix)_s$(or $(CL_MM_SEED_$*),0))
 CL_DD_ARGS := --iterations 4 --control-weight 4
 CL_MM_ARGS := --iterations 5 --teacher-every-s 1.0 --teacher-weight 3 --teacher-slow-every-s 0.25
 
@@ -127,7 +133,8 @@ $(addprefix cl-mm-,$(DISTIL_SWIMMERS)): cl-mm-%: mix-dataset-% | runtime-build
 	$(PY) -m swimkit.cli distil-mm --dataset datasets/$(mix_data) --phase runs/phase/$(mix_data) \
 	  --out runs/mm/$(mix_data) --resume --seed 0 --quiet
 	$(PY) -m swimkit.cli closed-loop-mm runs/mm/$(mix_data) --out $(cl_mm_out) --resume $(CL_MM_ARGS) \
-	  --seed $(or $(CL_MM_SEED_$*),0)$(if $(CL_MM_TIE_$*), --tie-weight $(CL_MM_TIE_$*)) --quiet
+	  --seed $(or $(CL_MM_SEED_$*),0)$(if $(CL_MM_TIE_$*), --tie-weight $(CL_MM_TIE_$*)) \
+	  $(if $(CL_MM_PACE_$*),--pace-weight $(CL_MM_PACE_$*)) $(if $(CL_MM_BEAT_$*),--beat-weight $(CL_MM_BEAT_$*)) --quiet
 	$(PY) -m swimkit.cli publish-mm $(cl_mm_out) --models models --threads 1 \
 	  $(if $(wildcard models/$*/direct_distillation.json),--policy-rows models/$*/direct_distillation.json)
 
