@@ -27,7 +27,9 @@ def test_each_swimmer_has_its_dd_and_mm_chains(swimmer):
 
 # Where the shipped file was trained with the pose-root tie, its run folder as its card names it
 DD_TIED = {"goldfish": "_tie1_s2", "four_link": "_tie1", "five_link": "_tie1_s0"}
-MM_TIED = {"alien": "_tie1_s0", "four_link": "_tie1_s0"}
+MM_TIED = {"alien": "_tie1_s0", "four_link": "_tie1_s0", "goldfish": "_tie1_ask1_beat1_s0"}
+# Where it was also trained with the command's pace and the joint beat (--pace-weight, --beat-weight)
+MM_PACED = {"goldfish"}
 
 
 @pytest.mark.parametrize("swimmer", SWIMMERS)
@@ -45,6 +47,7 @@ def test_each_swimmer_has_the_closed_loop_recipes(swimmer):
     assert f"closed-loop-mm runs/mm/{data} --out {out} --resume --iterations 5 --teacher-every-s 1.0" in mm
     assert f"publish-mm {out} --models models" in mm
     assert ("--tie-weight 1" in mm) == (swimmer in MM_TIED)
+    assert ("--pace-weight 1 --beat-weight 1" in mm) == (swimmer in MM_PACED)
 
 
 def test_a_tied_recipe_names_its_shipped_cards_run():
@@ -52,6 +55,9 @@ def test_a_tied_recipe_names_its_shipped_cards_run():
                                [(s, "motion_matching", t) for s, t in MM_TIED.items()]:
         card = json.loads((ROOT / "models" / swimmer / f"{kind}.json").read_text())
         assert "--tie-weight 1" in card["training"]["command"] and tied + " " in card["training"]["command"] + " "
+    for swimmer in MM_PACED:
+        card = json.loads((ROOT / "models" / swimmer / "motion_matching.json").read_text())
+        assert "--pace-weight 1" in card["training"]["command"] and "--beat-weight 1" in card["training"]["command"]
 
 
 def test_the_closed_loop_recipes_name_the_shipped_cards_seeds():
