@@ -82,8 +82,8 @@ MIX_EPISODES := classic=0.5,game=0.3,school=0.2
 # alien's game-rate dataset is the second made for it (the first was of the gait it had before 2026-12-23).
 MIX_DATA_alien := alien_mix2
 mix_data = $(or $(MIX_DATA_$*),$*_mix)
-# The closed-loop stage's seed where seed 0 was not shipped (docs/results/2026-12-22-slow-teacher-windows.md);
-# 0 for the others.
+# The closed-loop stage's seed where seed 0 was not shipped (five_link's MM: seed 0 refused on the designer
+# path, docs/results/2026-12-24-mm-beat.md); 0 for the others.
 CL_MM_SEED_five_link := 2
 # The base DD's frames weighted by 1 / their desired speed except where the shipped base was not.
 CL_BASE_SPEED_WEIGHT_five_link := 0
@@ -93,11 +93,14 @@ CL_DD_TIE_goldfish := 1
 CL_DD_TIE_four_link := 1
 CL_MM_TIE_alien := 1
 CL_MM_TIE_four_link := 1
-# goldfish's MM also with the command's pace and the joint beat (--pace-weight, --beat-weight;
-# docs/results/2026-12-24-mm-beat.md); its run folder ends in _tie1_ask1_beat1_s0.
+# goldfish's and five_link's MMs also with the command's pace and the joint beat (--pace-weight,
+# --beat-weight; docs/results/2026-12-24-mm-beat.md); their run folders end in _tie1_ask1_beat1_s<seed>.
 CL_MM_TIE_goldfish := 1
 CL_MM_PACE_goldfish := 1
 CL_MM_BEAT_goldfish := 1
+CL_MM_TIE_five_link := 1
+CL_MM_PACE_five_link := 1
+CL_MM_BEAT_five_link := 1
 CL_DD_TIE_five_link := 1
 # five_link's tied seed 0 was run beside seed 2 (refused on speed: docs/results/2026-12-24-tie-on-every-fish.md);
 # goldfish's seed 2 of three met every body target (docs/results/2026-12-24-tied-dd-seeds.md)
