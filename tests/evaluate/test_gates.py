@@ -154,7 +154,9 @@ def test_publish_staged_moves_a_better_candidate_and_keeps_a_worse_one_staged(tm
 
 
 def test_the_mm_summary_carries_the_shipped_file_checks():
-    c = json.loads((MODELS / "five_link" / "motion_matching.json").read_text())
+    card = json.loads((MODELS / "five_link" / "motion_matching.json").read_text())
+    # the card as it was before the beat rows: they are added here, as each case needs them
+    c = {**card, "evaluation_rows": [r for r in card["evaluation_rows"] if r["row"] != "beat"]}
     path = next(r for r in c["evaluation_rows"] if r["row"] == "path" and r["controller"] == "motion_matching")
     beats = [{"row": "beat", "controller": "motion_matching", "factor": f, "joint_beat_rad": b}
              for f, b in ((0.5, 0.30), (1.0, 0.05), (1.25, 0.20))]
@@ -164,6 +166,7 @@ def test_the_mm_summary_carries_the_shipped_file_checks():
     s = resummarise({**c, "evaluation_rows": c["evaluation_rows"] + [dict(b, joint_beat_rad=0.2) for b in beats]})
     assert s["mm_beats_at_every_pace"] is True
     assert "mm_beats_at_every_pace" not in resummarise(c)      # a card from before the check has no verdict
+    assert resummarise(card)["mm_beats_at_every_pace"] is True   # the shipped card's own rows
 
 
 def test_the_mm_summary_measures_the_speeds_asked_straight_ahead():
