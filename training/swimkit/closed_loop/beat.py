@@ -66,8 +66,7 @@ def fit_beat_table(data, layout: L.Layout, seed: int, windows: int = TABLE_WINDO
     with torch.no_grad():
         for _ in range(max(1, windows // TABLE_BATCH)):
             b = data.batch(rng, TABLE_BATCH)
-            W = b["state"].shape[1] - 1
-            asked, keep = straight_windows(b["designer"], W)
+            asked, keep = straight_windows(b["state"][:, 1:], b["designer"], "beat table")
             speeds.append(asked[keep])
             beats.append(window_beat(layout, b["state"][:, 1:])[keep])
     speed, beat = torch.cat(speeds), torch.cat(beats)
@@ -83,11 +82,7 @@ def beat_gap(table: BeatTable, layout: L.Layout, predicted: torch.Tensor, design
     """relu(log wanted beat - log ``window_beat`` of ``predicted`` (B, W, S; ``layout``))², the wanted beat
     ``table`` at the mean speed ``designer`` (B, W+1, ·) asks over ``BEAT_SLACK``, averaged over the judged
     windows (module docstring); 0 (with a graph) when none is."""
-    W = predicted.shape[1]
-    if designer.shape[:2] != (predicted.shape[0], W + 1):
-        raise ValueError(f"beat gap: {tuple(predicted.shape[:2])} predicted steps against desired trajectories "
-                         f"{tuple(designer.shape[:2])} (one more row: the window's last)")
-    asked, keep = straight_windows(designer, W)
+    asked, keep = straight_windows(predicted, designer, "beat gap")
     want = table(asked) / BEAT_SLACK
     keep = keep & (want >= BEAT_STILL_RAD)
     if not bool(keep.any()):

@@ -34,11 +34,16 @@ def asked_velocity(designer: torch.Tensor) -> torch.Tensor:
     return L.TRAJECTORY_SAMPLE.get(first, L.SAMPLE_VELOCITY)
 
 
-def straight_windows(designer: torch.Tensor, steps: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """(mean speed asked (B,), judged (B,) bool) over the first ``steps`` rows of desired trajectories
-    ``designer`` (B, T, ·): judged where the command stays within ``PACE_HEADING_RAD`` of the heading
-    throughout and asks a speed (the pace's windows, and the stroke's: ``beat.py``)."""
-    want_v = asked_velocity(designer[:, :steps])
+def straight_windows(predicted: torch.Tensor, designer: torch.Tensor, term: str) -> tuple[torch.Tensor, torch.Tensor]:
+    """(mean speed asked (B,), judged (B,) bool) for predicted steps ``predicted`` (B, W, ·) run under
+    desired trajectories ``designer`` (B, W+1, ·: one more row, the window's last): judged where the
+    command stays within ``PACE_HEADING_RAD`` of the heading throughout and asks a speed (the pace's
+    windows, and the stroke's: ``beat.py``). A shape mismatch raises, naming ``term``."""
+    W = predicted.shape[1]
+    if designer.shape[:2] != (predicted.shape[0], W + 1):
+        raise ValueError(f"{term}: {tuple(predicted.shape[:2])} predicted steps against desired trajectories "
+                         f"{tuple(designer.shape[:2])} (one more row: the window's last)")
+    want_v = asked_velocity(designer[:, :W])
     asked = want_v.norm(dim=-1)
     off = torch.atan2(want_v[..., 1], want_v[..., 0]).abs()
     keep = ((off <= PACE_HEADING_RAD) | (asked <= 1e-6)).all(1) & (asked.mean(1) > 1e-6)
@@ -49,11 +54,7 @@ def pace_gap(f: PoseToRoot, layout: L.Layout, predicted: torch.Tensor, designer:
     """((mean speed of ``predicted`` (B, W, S; ``layout``) - mean speed asked by ``designer`` (B, W+1, ·),
     the desired trajectories the steps were run under) / f's forward spread)², averaged over the windows
     ``straight_windows`` judges; 0 (with a graph) when none is."""
-    W = predicted.shape[1]
-    if designer.shape[:2] != (predicted.shape[0], W + 1):
-        raise ValueError(f"pace gap: {tuple(predicted.shape[:2])} predicted steps against desired trajectories "
-                         f"{tuple(designer.shape[:2])} (one more row: the window's last)")
-    asked, keep = straight_windows(designer, W)
+    asked, keep = straight_windows(predicted, designer, "pace gap")
     if not bool(keep.any()):
         return predicted.sum() * 0.0
     have = layout.get(predicted, L.ROOT_LINEAR_VELOCITY).norm(dim=-1).mean(1)
