@@ -747,8 +747,11 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     }
   }
   // Neighbours pair by pair, each pair once (its bodies' gap measured once, read by both): per member
-  // the sums of separation, alignment and cohesion, and how much it must slow or hurry.
-  enum { SEPX, SEPY, ALX, ALY, COX, COY, CROWD, HURRY, CLOSE, ACC };
+  // the sums of separation, alignment and cohesion, and how much it must hurry. Neighbours turn a member
+  // and never slow it: slowing for a body ahead or on a crossing course jams a dense school (members slowed
+  // in a crowd turn on the spot and mill: docs/results/2026-12-25-schools-turn-not-slow.md); a contact the
+  // turns did not prevent is resolved after the tick.
+  enum { SEPX, SEPY, ALX, ALY, COX, COY, HURRY, CLOSE, ACC };
   s->acc.assign(ACC * (size_t)n, 0.f);
   s->count.assign(n, 0);
   float* acc = s->acc.data();
@@ -767,21 +770,19 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     const bool closing = nx * rvx + ny * rvy < 0.f;
     if (fw >= 1.f && closing && rel < 0.7f) {
       // Crossing or meeting courses, as ships keep them: one with the other on its right, or meeting it
-      // head on, gives way (turns right and slows, passing behind it); one with the other on its left
-      // stands on (and hurries on).
+      // head on, gives way (turns right, passing behind it); one with the other on its left stands on
+      // (and hurries on).
       const float side = fr[2] * (pjy - fr[1]) - fr[3] * (pjx - fr[0]);  // > 0: the other on its left
       if (side < 0.f || rel < -0.85f) {
         a[SEPX] += mag * fr[3];
         a[SEPY] -= mag * fr[2];
-        a[CROWD] = std::max(a[CROWD], near);
       } else {
         a[HURRY] = std::max(a[HURRY], near);
       }
     } else if (fw >= 1.f) {
-      // On its front: it turns away, and a body ahead that it closes on slows it, fully at clearance.
+      // On its front: it turns away.
       a[SEPX] += mag * nx;
       a[SEPY] += mag * ny;
-      if (along < -0.2f) a[CROWD] = std::max(a[CROWD], near);
     } else if (along > 0.2f) {
       // Another's front closing on its rear: turning would swing its tail into it; it hurries on.
       a[HURRY] = std::max(a[HURRY], near);
@@ -876,7 +877,7 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     const float* fr = &b.frame[4 * i];
     const float* a = acc + ACC * (size_t)i;
     float sepx = a[SEPX], sepy = a[SEPY], alx = a[ALX], aly = a[ALY], cox = a[COX], coy = a[COY];
-    float crowd = a[CROWD];
+    float crowd = 0.f;  // how much an obstacle about to touch the front slows it
     const float hurry = a[HURRY];
     const int count = s->count[i];
     turn_not_back(fr[2], fr[3], &sepx, &sepy);

@@ -87,6 +87,8 @@ def test_a_straggler_catches_up(runtime, models):
 
 def test_a_long_file_keeps_its_length(runtime, models):
     starts = [(-1.2 * k, 0.0) for k in range(12)]       # one file, about 18 body lengths nose to tail
-    lengths = [float(np.ptp(_along_path(runtime, models, starts, c, 8.0))) for c in (1.3, 1.0)]
-    # Only its last member, behind the point CATCH_UP_REAR_BL ahead of the rear, may hurry a little.
-    assert lengths[1] - lengths[0] < 0.5, lengths
+    hurried, even = (-np.diff(_along_path(runtime, models, starts, c, 8.0)) for c in (1.3, 1.0))
+    # Only its last member, behind the point CATCH_UP_REAR_BL ahead of the rear, hurries: the gaps ahead
+    # of it close by less than 0.1 m (a body closing on a tail makes the one ahead hurry on a little).
+    assert np.all(np.abs(even - 1.2) < 0.02), even
+    assert np.all(hurried[:-1] > 1.1) and hurried[-1] < 1.1, hurried

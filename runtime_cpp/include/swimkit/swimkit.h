@@ -172,11 +172,11 @@ typedef struct swk_school_params {      /* every field finite and >= 0 */
  *   - Neighbours: a member is pushed from the nearest point of each neighbour's body closer than
  *     separation_radius (the gap `lookahead` seconds on, both moving at their velocities, when it
  *     closes). Swimmers cannot sidestep: a push on the front of its body turns it (never backward: a
- *     push from behind its heading becomes a turn), a body ahead closer than `clearance` also slows it
- *     (to a quarter of its speed at contact); a push on its rear counts for less (turning would swing
- *     the tail into what pushes it) and one from a body closing on its tail makes it hurry (up to 1.3x).
- *     On crossing courses the one with the other on its right, or both when meeting head on, turns
- *     right and slows; the other holds its course.
+ *     push from behind its heading becomes a turn); a push on its rear counts for less (turning would
+ *     swing the tail into what pushes it) and one from a body closing on its tail makes it hurry (up to
+ *     1.3x). On crossing courses the one with the other on its right, or both when meeting head on, turns
+ *     right; the other holds its course. Neighbours never slow a member (in a dense school the slowed
+ *     ones mill); what the turns do not prevent, contact resolution (`resolve`) moves apart.
  *   - Obstacles: the nearest point of the body within avoid_distance is pushed away, now and `lookahead`
  *     on, harder than any neighbour within `clearance`; an obstacle about to touch the front slows it.
  *   - The school: its goal or path point is steered for from the school's centre (one direction for
