@@ -66,9 +66,10 @@ def fit_beat_table(data, layout: L.Layout, seed: int, windows: int = TABLE_WINDO
     with torch.no_grad():
         for _ in range(max(1, windows // TABLE_BATCH)):
             b = data.batch(rng, TABLE_BATCH)
-            asked, keep = straight_windows(b["state"][:, 1:], b["designer"], "beat table")
+            steps = b["state"][:, 1:]
+            asked, keep = straight_windows(steps, b["designer"], "beat table")
             speeds.append(asked[keep])
-            beats.append(window_beat(layout, b["state"][:, 1:])[keep])
+            beats.append(window_beat(layout, steps)[keep])
     speed, beat = torch.cat(speeds), torch.cat(beats)
     if speed.numel() < BEAT_BINS:
         raise ValueError(f"--beat-weight: {speed.numel()} recorded windows ask a speed straight ahead, "
