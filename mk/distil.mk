@@ -85,6 +85,8 @@ mix_data = $(or $(MIX_DATA_$*),$*_mix)
 # The closed-loop stage's seed where seed 0 was not shipped (five_link's MM: seed 0 refused on the designer
 # path, docs/results/2026-12-24-mm-beat.md); 0 for the others.
 CL_MM_SEED_five_link := 2
+# goldfish's MM: seed 1 missed 6 body targets where seed 0 missed 7 (docs/results/2026-12-25-goldfish-mm-seeds.md).
+CL_MM_SEED_goldfish := 1
 # The base DD's frames weighted by 1 / their desired speed except where the shipped base was not.
 CL_BASE_SPEED_WEIGHT_five_link := 0
 # The pose-root tie's weight (closed_loop/tie.py, --tie-weight) where the shipped file was trained with it
