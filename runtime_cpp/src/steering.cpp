@@ -290,8 +290,9 @@ static inline float obstacle_weight(float g, float dist, float clearance) {
   return w;
 }
 
-float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx, float vy, float dist, float clearance,
-                           const Circle* circles, int nc, const HalfPlane* planes, int np, float* ax, float* ay) {
+float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx, float vy, float wx, float wy, float dist,
+                           float clearance, const Circle* circles, int nc, const HalfPlane* planes, int np, float* ax,
+                           float* ay) {
   const float* disc = &b.disc[3 * i];
   const float* fr = &b.frame[4 * i];
   const float dcx = disc[0] + ox, dcy = disc[1] + oy;
@@ -325,9 +326,14 @@ float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx,
     nx /= d, ny /= d;
     const float w = obstacle_weight(best, dist, clearance);
     const float fw = front_weight(b, i, qx, qy);
-    // Out along the normal and along the tangent on the side it already heads to, so it goes around.
+    // Out along the normal and along the tangent on the side of the way it wants to go while that way
+    // is ahead of it (else the side it already heads to), so it goes around toward its goal: chosen by
+    // its heading alone, a swimmer meeting a rock head on goes round whichever side its stroke swung it
+    // to, and may leave its school round the far side; chosen by the goal while turning back, members
+    // of a dense school mill (docs/results/2026-12-25-lane-points-beside-rocks.md).
     float tx = -ny, ty = nx;
-    if (tx * (vx + fr[2]) + ty * (vy + fr[3]) < 0.f) tx = -tx, ty = -ty;
+    const bool wants = wx * fr[2] + wy * fr[3] > 0.f;
+    if (tx * (wants ? wx : vx + fr[2]) + ty * (wants ? wy : vy + fr[3]) < 0.f) tx = -tx, ty = -ty;
     px += fw * w * (nx + tx);
     py += fw * w * (ny + ty);
     slow(best, nx, ny, fw);
@@ -565,7 +571,7 @@ static void path_detour(float px, float py, float* gx, float* gy, float margin, 
 }
 
 float path_follow(const float* path, int npts, bool loop, float x, float y, float ahead, float lane, float margin,
-                  const Circle* circles, int nc, PathCursor* cur, float* gx, float* gy) {
+                  const Circle* circles, int nc, const HalfPlane* planes, int np, PathCursor* cur, float* gx, float* gy) {
   if (npts <= 1 || !std::isfinite(x) || !std::isfinite(y)) {
     *gx = path[0], *gy = path[1];
     return 0.f;
@@ -630,12 +636,32 @@ float path_follow(const float* path, int npts, bool loop, float x, float y, floa
   }
   const float tm = std::sqrt(tx * tx + ty * ty);
   const float keep = std::min(std::max(offset, -lane), lane);
+  const float ox = ex, oy = ey;  // the point on the path
   if (tm > 1e-6f) ex += -ty / tm * keep, ey += tx / tm * keep;
-  // A lane point inside a circle: moved out to the inflated circle's edge.
+  // A lane offset may reach past a wall: the lane point is kept 2 margin clear of every half-plane.
+  for (int h = 0; h < np; h++) {
+    const float depth = planes[h].nx * ex + planes[h].ny * ey - planes[h].offset;
+    if (depth < 2.f * margin) ex += (2.f * margin - depth) * planes[h].nx, ey += (2.f * margin - depth) * planes[h].ny;
+  }
+  // A lane point inside a circle (inflated by margin): moved sideways across the path out to the
+  // inflated edge, on the side the path passes the rock (the side of its centre the point on the path is
+  // on; a path through the rock itself: the lane point's side, on the centre line the member's), so that
+  // the school passes a rock together. Moved out from the centre instead, a point just short of it lands
+  // on the face toward the member, which swims into that face and stays there while its place on the
+  // path never moves on (docs/results/2026-12-25-lane-points-beside-rocks.md).
+  const float ax = tm > 1e-6f ? tx / tm : 1.f, ay = tm > 1e-6f ? ty / tm : 0.f;  // the path's way there
   for (int c = 0; c < nc; c++) {
-    const float dx = ex - circles[c].cx, dy = ey - circles[c].cy, d = std::sqrt(dx * dx + dy * dy);
+    const float dx = ex - circles[c].cx, dy = ey - circles[c].cy;
     const float rho = circles[c].r + margin;
-    if (d < rho && d > 1e-6f) ex = circles[c].cx + dx / d * rho, ey = circles[c].cy + dy / d * rho;
+    if (!(dx * dx + dy * dy < rho * rho)) continue;
+    const float px0 = ox - circles[c].cx, py0 = oy - circles[c].cy;
+    const float across_path = ay * px0 - ax * py0, across = ay * dx - ax * dy;  // > 0: right of the way
+    const float pick = across_path != 0.f ? across_path : across;
+    const float side = pick != 0.f ? (pick > 0.f ? 1.f : -1.f) : (keep > 0.f ? -1.f : 1.f);
+    const float along = dx * ax + dy * ay;
+    const float out = std::sqrt(std::max(rho * rho - along * along, 0.f));
+    ex = circles[c].cx + along * ax + side * out * ay;
+    ey = circles[c].cy + along * ay - side * out * ax;
   }
   path_detour(x, y, &ex, &ey, margin, circles, nc);
   *gx = ex, *gy = ey;
@@ -881,12 +907,33 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     const float hurry = a[HURRY];
     const int count = s->count[i];
     turn_not_back(fr[2], fr[3], &sepx, &sepy);
+    float wgx = 0.f, wgy = 0.f;  // the way to its goal (unit; zero without one)
+    if (target.points) {
+      // Path following: each member heads for its own point on the path.
+      const float gx = target.points[2 * i] - fr[0], gy = target.points[2 * i + 1] - fr[1];
+      const float gm = std::sqrt(gx * gx + gy * gy);
+      if (gm > 1e-6f) wgx = gx / gm, wgy = gy / gm;
+    } else if (target.active) {
+      // The school heads for its goal together: from its centre while the goal is farther than
+      // 2 neighbor_radius (members steering each at one point would funnel into it), from each member's
+      // own root when close.
+      float gx = target.x - fr[0], gy = target.y - fr[1], gm = std::sqrt(gx * gx + gy * gy);
+      const float sx = target.x - ccx, sy = target.y - ccy, sm = std::sqrt(sx * sx + sy * sy);
+      const float u = std::min(1.f, std::max(0.f, (sm - 2.f * R) / R));  // 0 near, 1 far
+      if (gm > 1e-6f && sm > 1e-6f) {
+        gx = (1.f - u) * gx / gm + u * sgx;
+        gy = (1.f - u) * gy / gm + u * sgy;
+        gm = std::sqrt(gx * gx + gy * gy);
+      }
+      if (gm > 1e-6f) wgx = gx / gm, wgy = gy / gm;
+    }
+    if (!std::isfinite(wgx) || !std::isfinite(wgy)) wgx = wgy = 0.f;
     float ax = 0, ay = 0;
     // From where the body is and from where it will be `lookahead` on: it turns slowly, so it starts early.
-    crowd = std::max(crowd, avoid_obstacles_body(b, i, 0.f, 0.f, vx, vy, prm.avoid_distance, bp.clearance, circles,
-                                                 ncircles, planes, nplanes, &ax, &ay));
-    crowd = std::max(crowd, avoid_obstacles_body(b, i, tau * vx, tau * vy, vx, vy, prm.avoid_distance, bp.clearance,
+    crowd = std::max(crowd, avoid_obstacles_body(b, i, 0.f, 0.f, vx, vy, wgx, wgy, prm.avoid_distance, bp.clearance,
                                                  circles, ncircles, planes, nplanes, &ax, &ay));
+    crowd = std::max(crowd, avoid_obstacles_body(b, i, tau * vx, tau * vy, vx, vy, wgx, wgy, prm.avoid_distance,
+                                                 bp.clearance, circles, ncircles, planes, nplanes, &ax, &ay));
     // Obstacles come first: a neighbour's push toward one is dropped (the neighbour avoids it too).
     const float am2 = ax * ax + ay * ay;
     if (engaged) engaged[i] = a[CLOSE] > 0.f || am2 > 0.f;
@@ -904,25 +951,8 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     }
     dx += prm.w_separation * sepx;
     dy += prm.w_separation * sepy;
-    if (target.points) {
-      // Path following: each member heads for its own point on the path.
-      const float gx = target.points[2 * i] - fr[0], gy = target.points[2 * i + 1] - fr[1];
-      const float gm = std::sqrt(gx * gx + gy * gy);
-      if (gm > 1e-6f) { dx += prm.w_goal * gx / gm; dy += prm.w_goal * gy / gm; }
-    } else if (target.active) {
-      // The school heads for its goal together: from its centre while the goal is farther than
-      // 2 neighbor_radius (members steering each at one point would funnel into it), from each member's
-      // own root when close.
-      float gx = target.x - fr[0], gy = target.y - fr[1], gm = std::sqrt(gx * gx + gy * gy);
-      const float sx = target.x - ccx, sy = target.y - ccy, sm = std::sqrt(sx * sx + sy * sy);
-      const float u = std::min(1.f, std::max(0.f, (sm - 2.f * R) / R));  // 0 near, 1 far
-      if (gm > 1e-6f && sm > 1e-6f) {
-        gx = (1.f - u) * gx / gm + u * sgx;
-        gy = (1.f - u) * gy / gm + u * sgy;
-        gm = std::sqrt(gx * gx + gy * gy);
-      }
-      if (gm > 1e-6f) { dx += prm.w_goal * gx / gm; dy += prm.w_goal * gy / gm; }
-    }
+    dx += prm.w_goal * wgx;
+    dy += prm.w_goal * wgy;
     dx += prm.w_avoid * ax;
     dy += prm.w_avoid * ay;
     float m = std::sqrt(dx * dx + dy * dy);

@@ -64,12 +64,14 @@ struct PathCursor {
 // Path following of one member at (x, y): advances its cursor (to the next segment once the member is
 // nearer to it than to its own, or past its end), then writes the point to head for: the path point
 // `ahead` metres on from the member's nearest point, moved off the path by the member's own offset
-// from it clamped to `lane` (members swim abreast), and, when a circle inflated by `margin` stands
-// between the member and that point, the point beside it on the tangent (on the side of the line the
-// member is already on). Returns the member's progress: the arc length from the first point, laps
+// from it clamped to `lane` (members swim abreast), kept 2 `margin` clear of the half-planes and moved
+// sideways out of any circle inflated by `margin` (to the side the path passes it), and, when such a
+// circle stands between the member and that point, the point beside it on the tangent (on the side of
+// the line the member is already on). Returns the member's progress: the arc length from the first point, laps
 // included. A looped path's last segment closes it; a path of one point is that point.
 float path_follow(const float* path, int npts, bool loop, float x, float y, float ahead, float lane, float margin,
-                  const Circle* circles, int nc, PathCursor* cur, float* gx, float* gy);
+                  const Circle* circles, int nc, const HalfPlane* planes, int np, PathCursor* cur, float* gx,
+                  float* gy);
 
 struct ControllerSpec;
 
@@ -101,12 +103,15 @@ float body_rest_length(const ControllerSpec& sp);
 // Appends one member: its capsules placed by links_compute from the root pose and joint angles.
 void bodies_add(Bodies* b, const ControllerSpec& sp, const swk_pose2& root, const float* joint_angles, float length);
 
-// Body-aware obstacle avoidance of member i of `b`, its body moved by (ox, oy) (a prediction): adds the
-// push away from (and along) every circle and half-plane closer than dist to the body, a push on the rear
-// of the body counting for less; returns how close an obstacle ahead is to touching (0: farther than
-// clearance, 1: touching), for slowing down.
-float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx, float vy, float dist, float clearance,
-                           const Circle* circles, int nc, const HalfPlane* planes, int np, float* ax, float* ay);
+// Body-aware obstacle avoidance of member i of `b` moving at (vx, vy), its body moved by (ox, oy) (a
+// prediction): adds the push away from (and along) every circle and half-plane closer than dist to the
+// body, a push on the rear of the body counting for less; along a circle it goes round on the side of
+// (wx, wy), the way it wants to go, while that is ahead of its heading (else, or zero: the side its
+// velocity and heading point to). Returns how close
+// an obstacle ahead is to touching (0: farther than clearance, 1: touching), for slowing down.
+float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx, float vy, float wx, float wy, float dist,
+                           float clearance, const Circle* circles, int nc, const HalfPlane* planes, int np, float* ax,
+                           float* ay);
 
 // Closest points of segments p0-p1 and q0-q1: returns the squared distance, (*s, *t) the parameters.
 float segment_closest(float p0x, float p0y, float p1x, float p1y, float q0x, float q0y, float q1x, float q1y, float* s,

@@ -322,7 +322,8 @@ static void follow_path(swk_world* w, School& sc, SteerTarget* target) {
     if (cur.version != sc.path_version) cur = PathCursor{-1, 0, sc.path_version};
     if (!sc.active[i] && cur.seg >= 0) sc.progress[i] = cur.progress;
     else sc.progress[i] = path_follow(sc.path.data(), npts, sc.loop, sc.pos[2 * i], sc.pos[2 * i + 1], ahead, lane,
-                                      PATH_DETOUR_BL * g.body_length, w->circles.data(), (int)w->circles.size(),
+                                      PATH_DETOUR_BL * g.body_length, w->circles.data(), (int)w->circles.size(), w->planes.data(),
+                                      (int)w->planes.size(),
                                       &cur, &sc.goals[2 * i], &sc.goals[2 * i + 1]);
     if (i == 0) ref = sc.progress[0];
     if (lap > 1e-6) {  // std::remainder's wrap, without its exact (and costly) reduction
@@ -545,9 +546,9 @@ static void desired_velocity(swk_world* w, Group& g, size_t i, bool steer = true
       g.solo.clear();
       bodies_add(&g.solo, sp, p, st + sp.s_joint_angles, g.body_length);
       const float tau = c.body.lookahead;
-      float crowd = avoid_obstacles_body(g.solo, 0, 0.f, 0.f, vx, vy, c.avoid_distance, c.body.clearance, ci, nc, pl,
-                                         np, &ax, &ay);
-      crowd = std::max(crowd, avoid_obstacles_body(g.solo, 0, tau * vx, tau * vy, vx, vy, c.avoid_distance,
+      float crowd = avoid_obstacles_body(g.solo, 0, 0.f, 0.f, vx, vy, dx, dy, c.avoid_distance, c.body.clearance, ci,
+                                         nc, pl, np, &ax, &ay);
+      crowd = std::max(crowd, avoid_obstacles_body(g.solo, 0, tau * vx, tau * vy, vx, vy, dx, dy, c.avoid_distance,
                                                    c.body.clearance, ci, nc, pl, np, &ax, &ay));
       speed *= 1.f - 0.75f * crowd;
     } else {

@@ -277,6 +277,27 @@ static void test_body_hull() {
   CHECK(!(swk::body_hull_gap(b, 0, 2) > 0.f));  // a non-finite body is never skipped
 }
 
+// Body avoidance of a rock met head on goes round on the side of the way the swimmer wants to go while
+// that way is ahead of it, whichever way its stroke has swung its heading; with no such way, or one behind
+// it, on the side it heads to.
+static void test_avoid_toward_goal() {
+  const swk::ControllerSpec sp = chain_spec("a,0,0,-0.4,0,0.08;b,0,0,-0.4,0,0.08;c,0,0,-0.3,0,0.08");
+  const float L = swk::body_rest_length(sp);
+  const float ja[2] = {0.f, 0.f};
+  const swk::Circle rock{0.6f, 0.f, 0.3f};
+  swk::Bodies b;
+  b.clear();
+  swk::bodies_add(&b, sp, swk_pose2{0.f, 0.f, 0.1f}, ja, L);  // heading a little to the left of the rock's centre
+  auto push_y = [&](float wx, float wy) {
+    float ax = 0.f, ay = 0.f;
+    swk::avoid_obstacles_body(b, 0, 0.f, 0.f, 0.3f, 0.f, wx, wy, 1.f, 0.15f, &rock, 1, nullptr, 0, &ax, &ay);
+    return ay;
+  };
+  CHECK(push_y(0.f, 0.f) > 0.f);                          // no goal: round the side it heads to
+  CHECK(push_y(0.8f, -0.6f) < 0.f);                       // a goal ahead on the right: round the right
+  CHECK(push_y(-0.8f, -0.6f) > 0.f);                      // a goal behind it: the side it heads to
+}
+
 // Contact resolution comes apart in a jam: six rows of bodies lying along a wall, each row pressed 2 cm
 // into the next and the first 1 cm into the wall (a school pushed against it by the ones behind), leave
 // no pair overlapping by more than 1 mm and no body in the wall.
@@ -412,44 +433,44 @@ static void test_metadata() {
 
 // Path following: the cursor moves on segment by segment and counts laps, the point ahead turns the
 // corner before the member reaches it, a member's offset is kept up to the lane, and a rock on the way
-// is passed by its tangent on the member's side.
+// is passed by its tangent on the member's side; a lane point is kept off rocks beside the path and walls.
 static void test_path_follow() {
   const float sq[] = {0.f, 0.f, 10.f, 0.f, 10.f, 10.f, 0.f, 10.f};  // a square, counter-clockwise
   swk::PathCursor cur;
   float gx = 0.f, gy = 0.f;
-  float p = swk::path_follow(sq, 4, true, 2.f, 0.f, 1.f, 0.f, 0.f, nullptr, 0, &cur, &gx, &gy);
+  float p = swk::path_follow(sq, 4, true, 2.f, 0.f, 1.f, 0.f, 0.f, nullptr, 0, nullptr, 0, &cur, &gx, &gy);
   CHECK(cur.seg == 0 && cur.laps == 0 && std::fabs(p - 2.f) < 1e-5f);
   CHECK(std::fabs(gx - 3.f) < 1e-5f && std::fabs(gy) < 1e-5f);                 // 1 m on along the path
-  p = swk::path_follow(sq, 4, true, 9.5f, 0.f, 1.f, 0.f, 0.f, nullptr, 0, &cur, &gx, &gy);
+  p = swk::path_follow(sq, 4, true, 9.5f, 0.f, 1.f, 0.f, 0.f, nullptr, 0, nullptr, 0, &cur, &gx, &gy);
   CHECK(cur.seg == 0 && std::fabs(gx - 10.f) < 1e-5f && std::fabs(gy - 0.5f) < 1e-5f);  // round the corner early
   // Offsets: 0.5 m left of the path is kept with a lane of 1 m, 3 m is held to the lane.
   swk::PathCursor c2;
-  swk::path_follow(sq, 4, true, 5.f, 0.5f, 1.f, 1.f, 0.f, nullptr, 0, &c2, &gx, &gy);
+  swk::path_follow(sq, 4, true, 5.f, 0.5f, 1.f, 1.f, 0.f, nullptr, 0, nullptr, 0, &c2, &gx, &gy);
   CHECK(std::fabs(gx - 6.f) < 1e-5f && std::fabs(gy - 0.5f) < 1e-5f);
   swk::PathCursor c3;
-  swk::path_follow(sq, 4, true, 5.f, -3.f, 1.f, 1.f, 0.f, nullptr, 0, &c3, &gx, &gy);
+  swk::path_follow(sq, 4, true, 5.f, -3.f, 1.f, 1.f, 0.f, nullptr, 0, nullptr, 0, &c3, &gx, &gy);
   CHECK(std::fabs(gx - 6.f) < 1e-5f && std::fabs(gy + 1.f) < 1e-5f);
   // Round the square: the segment moves on, and a lap is counted back at the start.
   const float walk[][2] = {{10.5f, 5.f}, {5.f, 10.5f}, {-0.5f, 5.f}, {2.f, -0.2f}};
   const int seg[] = {1, 2, 3, 0};
   for (int k = 0; k < 4; k++) {
-    p = swk::path_follow(sq, 4, true, walk[k][0], walk[k][1], 1.f, 0.f, 0.f, nullptr, 0, &cur, &gx, &gy);
+    p = swk::path_follow(sq, 4, true, walk[k][0], walk[k][1], 1.f, 0.f, 0.f, nullptr, 0, nullptr, 0, &cur, &gx, &gy);
     CHECK(cur.seg == seg[k]);
   }
   CHECK(cur.laps == 1 && std::fabs(p - 42.f) < 1e-4f);
   // An open path ends on its last point; a path of one point is that point.
   swk::PathCursor c4;
-  swk::path_follow(sq, 3, false, 10.f, 9.8f, 5.f, 0.f, 0.f, nullptr, 0, &c4, &gx, &gy);
+  swk::path_follow(sq, 3, false, 10.f, 9.8f, 5.f, 0.f, 0.f, nullptr, 0, nullptr, 0, &c4, &gx, &gy);
   CHECK(c4.seg == 1 && std::fabs(gx - 10.f) < 1e-5f && std::fabs(gy - 10.f) < 1e-5f);
   swk::PathCursor c5;
-  swk::path_follow(sq, 1, false, 3.f, 3.f, 5.f, 0.f, 0.f, nullptr, 0, &c5, &gx, &gy);
+  swk::path_follow(sq, 1, false, 3.f, 3.f, 5.f, 0.f, 0.f, nullptr, 0, nullptr, 0, &c5, &gx, &gy);
   CHECK(gx == 0.f && gy == 0.f);
   // A rock on the path at (5, 0): a member just left of the path passes it on the left, one right of it
   // on the right, each heading for a point clear of the rock inflated by the margin.
   const swk::Circle rock{5.f, 0.f, 1.f};
   for (float side : {0.2f, -0.2f}) {
     swk::PathCursor c6;
-    swk::path_follow(sq, 4, true, 3.f, side, 4.f, 1.f, 0.3f, &rock, 1, &c6, &gx, &gy);
+    swk::path_follow(sq, 4, true, 3.f, side, 4.f, 1.f, 0.3f, &rock, 1, nullptr, 0, &c6, &gx, &gy);
     CHECK(gy * side > 0.f);
     // The straight way to the new point clears the inflated rock.
     float u, v;
@@ -458,11 +479,23 @@ static void test_path_follow() {
   }
   // Nothing on the way: the point is left where it was.
   swk::PathCursor c7;
-  swk::path_follow(sq, 4, true, 3.f, 2.5f, 1.f, 5.f, 0.3f, &rock, 1, &c7, &gx, &gy);
+  swk::path_follow(sq, 4, true, 3.f, 2.5f, 1.f, 5.f, 0.3f, &rock, 1, nullptr, 0, &c7, &gx, &gy);
   CHECK(c7.seg == 0 && std::fabs(gx - 4.f) < 1e-5f && std::fabs(gy - 2.5f) < 1e-5f);
+  // A rock beside the path (its centre 2 m left of it): a lane point inside it, just short of its centre
+  // along the path, moves sideways to the path's side of it, not out toward the member (whose way would
+  // then end on the rock's face).
+  const swk::Circle beside{5.f, 2.f, 1.f};
+  swk::PathCursor c9;
+  swk::path_follow(sq, 4, true, 3.f, 1.8f, 1.9f, 2.f, 0.3f, &beside, 1, nullptr, 0, &c9, &gx, &gy);
+  CHECK(gx > 4.7f && gy < 2.f - 1.29f && gy > 0.f);  // moved out from the centre: (4.41, 0.83)
+  // A lane offset reaching past a wall (solid above y = 1): the point is kept 2 margin below it.
+  const swk::HalfPlane ceiling{0.f, -1.f, -1.f};
+  swk::PathCursor c10;
+  swk::path_follow(sq, 4, true, 3.f, 0.9f, 1.f, 2.f, 0.3f, nullptr, 0, &ceiling, 1, &c10, &gx, &gy);
+  CHECK(std::fabs(gx - 4.f) < 1e-5f && std::fabs(gy - 0.4f) < 1e-5f);
   // Equally near two segments: the one leading to the path's first point (a loop's closing one).
   swk::PathCursor c8;
-  swk::path_follow(sq, 4, true, 3.f, 3.f, 1.f, 5.f, 0.f, nullptr, 0, &c8, &gx, &gy);
+  swk::path_follow(sq, 4, true, 3.f, 3.f, 1.f, 5.f, 0.f, nullptr, 0, nullptr, 0, &c8, &gx, &gy);
   CHECK(c8.seg == 3);
 }
 
@@ -475,6 +508,7 @@ int main() {
   test_body_hull();
   test_route_trajectory();
   test_path_follow();
+  test_avoid_toward_goal();
   test_metadata();
   std::printf("%d passed, %d failed\n", g_passed, g_failed);
   return g_failed ? 1 : 0;

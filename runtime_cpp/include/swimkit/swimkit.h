@@ -179,6 +179,8 @@ typedef struct swk_school_params {      /* every field finite and >= 0 */
  *     ones mill); what the turns do not prevent, contact resolution (`resolve`) moves apart.
  *   - Obstacles: the nearest point of the body within avoid_distance is pushed away, now and `lookahead`
  *     on, harder than any neighbour within `clearance`; an obstacle about to touch the front slows it.
+ *     Round a circle it goes on the side of its goal or path point while that lies ahead of it (else on
+ *     the side it heads to), so a rock met head on does not send it round the far side.
  *   - The school: its goal or path point is steered for from the school's centre (one direction for
  *     all while it is farther than 2 neighbor_radius, so members do not funnel into one point), and that
  *     direction slides past obstacles by a disc the size of the school; alignment follows headings.
@@ -212,8 +214,10 @@ typedef struct swk_body_steering {
  *     off the path by its own offset from it, at most `lane` (the school swims abreast, not in a file).
  *     A school wider than twice neighbor_radius wants `lane` near its half-width: the default folds it
  *     toward the path, every member turning and closing on others, so none plays on under LOD.
- *     When a circle obstacle stands between it and that point, it heads along the tangent past it
- *     (about a third of a body length clear), on the side it is already on.
+ *     That point is moved sideways out of a circle obstacle (inflated by about a third of a body
+ *     length), to the side the path passes it, and kept two thirds of a body length off the walls;
+ *     when a circle stands between the member and that point, it heads along the tangent past it, on
+ *     the side it is already on.
  *   - catch_up: a member more than one body length behind the school's mean progress along the path is
  *     asked a higher speed, up to catch_up times the school's (reached three body lengths behind); a
  *     controller with a speed range (swimkit.speed_range) is held to it.
