@@ -27,7 +27,7 @@ def test_each_swimmer_has_its_dd_and_mm_chains(swimmer):
 
 # Where the shipped file was trained with the pose-root tie, its run folder as its card names it
 DD_TIED = {"goldfish": "_tie1_s2", "four_link": "_tie1", "five_link": "_tie1_s0"}
-MM_TIED = {"alien": "_tie1_s0", "four_link": "_tie1_s0", "goldfish": "_tie1_ask1_beat1_s0",
+MM_TIED = {"alien": "_tie1_s0", "four_link": "_tie1_s0", "goldfish": "_tie1_ask1_beat1_s1",
            "five_link": "_tie1_ask1_beat1_s2"}
 # Where it was also trained with the command's pace and the joint beat (--pace-weight, --beat-weight)
 MM_PACED = {"goldfish", "five_link"}
@@ -68,3 +68,4 @@ def test_the_closed_loop_recipes_name_the_shipped_cards_seeds():
     assert "--seed 1 --speed-weight 1" in dry_run("cl-dd-alien")
     assert "--seed 2 --tie-weight 1 --quiet" in dry_run("cl-dd-goldfish")
     assert "--seed 2 --tie-weight 1" in dry_run("cl-mm-five_link")
+    assert "--seed 1 --tie-weight 1" in dry_run("cl-mm-goldfish")
