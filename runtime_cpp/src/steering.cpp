@@ -644,9 +644,9 @@ float path_follow(const float* path, int npts, bool loop, float x, float y, floa
     if (depth < 2.f * margin) ex += (2.f * margin - depth) * planes[h].nx, ey += (2.f * margin - depth) * planes[h].ny;
   }
   // A lane point inside a circle (inflated by margin): moved sideways across the path out to the
-  // inflated edge, on the side the path passes the rock (the side of its centre the point on the path is
-  // on; a path through the rock itself: the lane point's side, on the centre line the member's), so that
-  // the school passes a rock together. Moved out from the centre instead, a point just short of it lands
+  // inflated edge, on the side the path passes the rock's centre (the side the point on the path is on;
+  // a path through the centre itself: the lane point's side, else the member's), so that the school
+  // passes a rock together, even where the path runs through the rock. Moved out from the centre instead, a point just short of it lands
   // on the face toward the member, which swims into that face and stays there while its place on the
   // path never moves on (docs/results/2026-12-25-lane-points-beside-rocks.md).
   const float ax = tm > 1e-6f ? tx / tm : 1.f, ay = tm > 1e-6f ? ty / tm : 0.f;  // the path's way there

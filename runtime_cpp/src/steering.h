@@ -67,8 +67,8 @@ struct PathCursor {
 // from it clamped to `lane` (members swim abreast), kept 2 `margin` clear of the half-planes and moved
 // sideways out of any circle inflated by `margin` (to the side the path passes it), and, when such a
 // circle stands between the member and that point, the point beside it on the tangent (on the side of
-// the line the member is already on). Returns the member's progress: the arc length from the first point, laps
-// included. A looped path's last segment closes it; a path of one point is that point.
+// the line the member is already on). Returns the member's progress: the arc length from the first
+// point, laps included. A looped path's last segment closes it; a path of one point is that point.
 float path_follow(const float* path, int npts, bool loop, float x, float y, float ahead, float lane, float margin,
                   const Circle* circles, int nc, const HalfPlane* planes, int np, PathCursor* cur, float* gx,
                   float* gy);
@@ -107,8 +107,8 @@ void bodies_add(Bodies* b, const ControllerSpec& sp, const swk_pose2& root, cons
 // prediction): adds the push away from (and along) every circle and half-plane closer than dist to the
 // body, a push on the rear of the body counting for less; along a circle it goes round on the side of
 // (wx, wy), the way it wants to go, while that is ahead of its heading (else, or zero: the side its
-// velocity and heading point to). Returns how close
-// an obstacle ahead is to touching (0: farther than clearance, 1: touching), for slowing down.
+// velocity and heading point to). Returns how close an obstacle ahead is to touching (0: farther than
+// clearance, 1: touching), for slowing down.
 float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx, float vy, float wx, float wy, float dist,
                            float clearance, const Circle* circles, int nc, const HalfPlane* planes, int np, float* ax,
                            float* ay);

@@ -322,9 +322,9 @@ static void follow_path(swk_world* w, School& sc, SteerTarget* target) {
     if (cur.version != sc.path_version) cur = PathCursor{-1, 0, sc.path_version};
     if (!sc.active[i] && cur.seg >= 0) sc.progress[i] = cur.progress;
     else sc.progress[i] = path_follow(sc.path.data(), npts, sc.loop, sc.pos[2 * i], sc.pos[2 * i + 1], ahead, lane,
-                                      PATH_DETOUR_BL * g.body_length, w->circles.data(), (int)w->circles.size(), w->planes.data(),
-                                      (int)w->planes.size(),
-                                      &cur, &sc.goals[2 * i], &sc.goals[2 * i + 1]);
+                                      PATH_DETOUR_BL * g.body_length, w->circles.data(), (int)w->circles.size(),
+                                      w->planes.data(), (int)w->planes.size(), &cur, &sc.goals[2 * i],
+                                      &sc.goals[2 * i + 1]);
     if (i == 0) ref = sc.progress[0];
     if (lap > 1e-6) {  // std::remainder's wrap, without its exact (and costly) reduction
       const double x = (double)sc.progress[i] - ref;
