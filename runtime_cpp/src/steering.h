@@ -59,6 +59,7 @@ struct PathCursor {
   int32_t seg = -1, laps = 0;
   uint32_t version = 0;
   float progress = 0.f;  // what path_follow last returned (valid once seg >= 0)
+  bool rejoining = false;  // strayed from its school, heading for its core (follow_path)
 };
 
 // Path following of one member at (x, y): advances its cursor (to the next segment once the member is

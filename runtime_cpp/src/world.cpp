@@ -343,14 +343,55 @@ static void follow_path(swk_world* w, School& sc, SteerTarget* target) {
     std::nth_element(sc.ranked.begin(), at, sc.ranked.end());
     return *at;
   };
-  const float q1 = quantile(0.25f), q3 = quantile(0.75f), rear = q1 - 0.5f * (q3 - q1);
+  // Ahead of whom a member eases off, in the same way: the school's front (upper quartile plus half the
+  // interquartile range), or its mean if that is ahead. A leader left to swim on at the school's pace
+  // draws away from a school slowed by a rock, and swims the loop alone; eased off from inside the front,
+  // a dense school's front holds back the whole school.
+  const float q1 = quantile(0.25f), q3 = quantile(0.75f), rear = q1 - 0.5f * (q3 - q1), front = q3 + 0.5f * (q3 - q1);
+  const float to = std::max((float)mean, front);
   for (int i = 0; i < n; i++) {
     const Slot& s = w->slots[id_slot(sc.members[i])];
     const float L = std::max(w->groups[s.group].body_length, 1e-3f);
     const float from = std::min((float)mean, rear + CATCH_UP_REAR_BL * L);
-    const float lag = from - sc.progress[i];
+    const float lag = from - sc.progress[i], lead = sc.progress[i] - to;
     const float u = std::min(1.f, std::max(0.f, (lag - CATCH_UP_FROM_BL * L) / (CATCH_UP_FULL_BL * L)));
-    sc.pace[i] = std::isfinite(u) ? 1.f + (f.catch_up - 1.f) * u : 1.f;
+    const float v = std::min(1.f, std::max(0.f, (lead - CATCH_UP_FROM_BL * L) / (CATCH_UP_FULL_BL * L)));
+    const float pace = (1.f + (f.catch_up - 1.f) * u) / (1.f + (f.catch_up - 1.f) * v);
+    sc.pace[i] = std::isfinite(pace) ? pace : 1.f;
+  }
+  // A member strayed from the school (farther from its core, the median position of the members between
+  // its progress quartiles, than twice the members' median distance from it plus REJOIN_BL body lengths)
+  // and not ahead of its front heads for the core instead of its own point, until it is back within the
+  // median distance plus a body length. Its own point can lead it along the path but a lap section away
+  // from the school: a member pushed into a loop's inside, or kept off the path by a lane as wide as the
+  // loop, takes its place on the loop's far side.
+  auto core_median = [&](int axis) {
+    int k = 0;
+    for (int i = 0; i < n; i++)
+      if (sc.progress[i] >= q1 && sc.progress[i] <= q3) sc.ranked[k++] = sc.pos[2 * i + axis];
+    if (k == 0) return NAN;
+    std::nth_element(sc.ranked.begin(), sc.ranked.begin() + k / 2, sc.ranked.begin() + k);
+    return sc.ranked[k / 2];
+  };
+  const float cx = core_median(0), cy = core_median(1);
+  if (std::isfinite(cx) && std::isfinite(cy)) {
+    auto dist2 = [&](int i) {
+      const float dx = sc.pos[2 * i] - cx, dy = sc.pos[2 * i + 1] - cy;
+      return dx * dx + dy * dy;
+    };
+    for (int i = 0; i < n; i++) sc.ranked[i] = dist2(i);
+    const float spread = std::sqrt(quantile(0.5f));
+    for (int i = 0; i < n; i++) {
+      if (!sc.active[i]) continue;
+      const Slot& s = w->slots[id_slot(sc.members[i])];
+      Group& g = w->groups[s.group];
+      bool& back = g.controls[s.index].cursor.rejoining;
+      const float L = std::max(g.body_length, 1e-3f);
+      const float d = std::sqrt(dist2(i));
+      if (sc.progress[i] - to > CATCH_UP_FROM_BL * L || d < spread + L) back = false;
+      else if (d > 2.f * spread + REJOIN_BL * L) back = true;
+      if (back) sc.goals[2 * i] = cx, sc.goals[2 * i + 1] = cy;
+    }
   }
   target->points = sc.goals.data();
   target->pace = sc.pace.data();

@@ -101,6 +101,35 @@ def test_quality_counts_crossings_obstacles_pace_and_lost_members(five_link):
         np.linalg.norm(np.roll(path, -1, 0) - path, axis=1).sum() + np.linalg.norm(path[1] - path[0]))
 
 
+class _Circling:
+    """Stands in for a World whose roots all sit on one point that goes round the demo path's inside on
+    an ellipse (cutting every corner of that narrow loop), a turn every 100 steps, the way the path runs."""
+
+    def __init__(self, path: np.ndarray):
+        self.hub, self.half = path.mean(0), 0.3 * (path.max(0) - path.min(0))
+        nxt = np.roll(path, -1, 0)
+        self.way = np.sign(np.sum(path[:, 0] * nxt[:, 1] - nxt[:, 0] * path[:, 1]))
+        self.t = 0
+
+    def roots(self) -> np.ndarray:
+        a = self.way * 2.0 * np.pi * self.t / 100.0 - 0.5 * np.pi
+        return np.array([[*(self.hub + self.half * np.array([np.cos(a), np.sin(a)])), 0.0]])
+
+
+def test_one_loop_stops_after_a_whole_turn_of_a_centre_that_cuts_the_corners():
+    lay = school_scenes()["school"].layout
+    stop = S.one_loop(lay, 1.0, every_steps=1)
+    world = _Circling(lay.path_m(1.0))
+    fired = None
+    for t in range(400):
+        world.t = t
+        if stop(world, t):
+            fired = t
+            break
+    check = max(1, int(round(S.LOOP_CHECK_S * 30)))   # the rule looks every `check` samples
+    assert fired is not None and 100 <= fired <= 100 + check, fired
+
+
 def test_the_demo_prints_its_schools_quality_and_draws_both_panels(tmp_path):
     gif = tmp_path / "school.gif"
     lines = S.render_demo(MODEL, str(gif), seconds=6.0, crowd=100, crowd_seconds=4.0, frames=5, seed=3)

@@ -31,7 +31,7 @@ from swimkit.runtime import Controller, World
 from swimkit.runtime.render import SchoolLayout, SchoolSteering, body_length, build, school_speed
 
 from . import filmstrip
-from .body import Body, frame_contacts, path_progress, school_pace
+from .body import Body, frame_contacts, school_pace
 from .model import CROSSING_FRAMES_MAX
 from .rollout import Record, school_scene
 from .scenes import SchoolScene, dense_layout, school_scenes
@@ -85,20 +85,26 @@ def controller_body(model: str) -> tuple[Body, float, float, str]:
 
 def one_loop(layout: SchoolLayout, length: float, every_steps: int = 30) -> Callable[[World, int], bool]:
     """A ``stop`` rule for ``rollout.school_scene``: true once the school's centre (its roots' mean, read
-    every ``every_steps`` steps) has walked the layout's looped path once (``body.path_progress``)."""
+    every ``every_steps`` steps) has gone once round the layout's looped path: its angle about the
+    path's centroid, unwrapped, has turned a whole turn the way the path runs. Not by its progress along
+    the path (``body.path_progress``): a centre that cuts a corner of a narrow loop through its inside
+    never comes nearer the corner's short side than the long one it left, so its cursor stays behind."""
     path = layout.path_m(length)
-    lap = float(np.linalg.norm(np.roll(path, -1, 0) - path, axis=1).sum())
+    nxt = np.roll(path, -1, 0)
+    way = np.sign(float(np.sum(path[:, 0] * nxt[:, 1] - nxt[:, 0] * path[:, 1])))   # +1: anticlockwise
+    hub = path.mean(0)
     track: list = []
     check = max(1, int(round(LOOP_CHECK_S * 30 / every_steps)))
 
     def stop(world: World, t: int) -> bool:
         if t % every_steps:
             return False
-        track.append(world.roots()[:, :2].mean(0))
+        c = world.roots()[:, :2].mean(0) - hub
+        track.append(np.arctan2(c[1], c[0]))
         if len(track) < 2 or len(track) % check:
             return False
-        walked = path_progress(path, np.array(track))
-        return bool(walked[-1] - walked[0] >= lap)
+        turned = np.unwrap(np.array(track))
+        return bool(way * (turned[-1] - turned[0]) >= 2.0 * np.pi)
 
     return stop
 
