@@ -1,6 +1,6 @@
 # Four-legged swimmer (thesis Fig. 4.8), newt-like: a body in two halves joined by a spine, a tail on the
 # rear half and four two-segment legs; it swims breaststroke and bends its midline to turn.
-# Why the spine and the tail: on the thesis' rigid body (studies/gait/four_legged_rigid.yaml) the shipped
+# Why the spine and the tail: on the thesis' rigid body (configs/swimmers/four_legged_rigid.yaml) the shipped
 # policy faced 3-4 of 16 goals within 4 s (git show b5a8a3c:models/four_legged/gait_eval.md), and the prescribed strokes of
 # studies/gait/spine_turn.py turned this body furthest (docs/results/2026-12-18-held-out-directions-e3-
 # averages-and-a-bending-midline.md); real four-legged swimmers (newts, crocodiles) bend body and tail too.

@@ -6,7 +6,7 @@ limb thickness with the mean thrust and the speed per stroke.
         > out/limb_thrust/results.jsonl
 
 Bodies (``--bodies``): ``alien``, ``four_legged`` (spined and tailed, as shipped) and ``four_legged_rigid``
-(the thesis' rigid body, ``four_legged_rigid.yaml`` beside this file), or any swimmer name or YAML path.
+(the thesis' rigid body), or any swimmer name or YAML path.
 The stroke is ``stroke_prior.stroke_actions``' mirrored limb stroke (the fastest forward one of
 docs/results/2026-12-15-limbs-across-the-body.md): every limb's first joint swings over its whole range
 (``--amp``) as a sine at ``--hz``, each joint further out lags it by ``--lag`` (alien: -1.6, the elbow
@@ -45,7 +45,6 @@ import argparse
 import dataclasses
 import json
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -56,15 +55,10 @@ from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, co
 from swimkit.simulate.simulation import SimSettings
 from swimkit.simulate.task import SwimTask, TaskSettings
 
-RIGID = Path(__file__).with_name("four_legged_rigid.yaml")
-BODIES = {"four_legged_rigid": RIGID}
 LAGS = {"alien": -1.6}                 # the fastest forward alien stroke; the four-legged bodies: 0
 HELD_DENSITY = 1.0e6                   # kg/m², 1000 x water: a tether (beyond the config checker's 30,000)
 SMOOTHING = 0.2
 
-
-def body_path(body: str) -> Path:
-    return BODIES.get(body) or config_path(body)
 
 
 def limb_links(spec: SwimmerSpec) -> set[str]:
@@ -77,7 +71,7 @@ def thickened(body: str, thickness: float, held: bool, strength: float = 1.0) ->
     """``body``'s config with every limb link's radius x ``thickness``, every limb joint's torque limit, kp and
     kd x ``strength`` and, if ``held``, every other link at ``HELD_DENSITY``; built at run time from the
     shipped file, which is left alone."""
-    path = body_path(body)
+    path = config_path(body)
     spec = parse_swimmer(read_config_file(path), str(path))
     limbs = limb_links(spec)
     what = f"limbs x{thickness:g} thick" + (", held" if held else "")
@@ -96,7 +90,7 @@ def thickened(body: str, thickness: float, held: bool, strength: float = 1.0) ->
 def window(body: str) -> float:
     """The fluid window's side (m): 3 of the shipped body's lengths, whatever the limbs' thickness, so that a
     grid has one cell size per body."""
-    return 3.0 * load_swimmer(body_path(body)).total_length
+    return 3.0 * load_swimmer(config_path(body)).total_length
 
 
 def total_mass(spec: SwimmerSpec) -> float:
@@ -148,7 +142,7 @@ def measure(body: str, grid: int, thickness: float, hz: float, amp: float, lag: 
             threads: int, strength: float = 1.0) -> dict:
     t0 = time.perf_counter()
     free_spec, held_spec = thickened(body, thickness, False, strength), thickened(body, thickness, True, strength)
-    length = load_swimmer(body_path(body)).total_length
+    length = load_swimmer(config_path(body)).total_length
     extent = window(body)
     free = run_episode(free_spec, grid, extent, hz, amp, lag, strokes, threads)
     held = run_episode(held_spec, grid, extent, hz, amp, lag, strokes, threads)
@@ -196,7 +190,7 @@ def main() -> None:
         raise SystemExit(f"--thickness: every value must be in [0.5, 4], got {a.thickness}")
     for body in a.bodies:
         try:
-            spec = load_swimmer(body_path(body))
+            spec = load_swimmer(config_path(body))
         except SwimmerConfigError as e:
             raise SystemExit(str(e))
         if not limb_links(spec):

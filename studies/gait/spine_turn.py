@@ -1,5 +1,4 @@
-"""Would a spine turn four_legged round in time? Its rigid body (``four_legged_rigid.yaml`` beside this
-file) split in two at the middle, joined by a midline joint (the spine), the back legs hung on the rear
+"""Would a spine turn four_legged round in time? Its rigid body (the shipped ``four_legged_rigid``) split in two at the middle, joined by a midline joint (the spine), the back legs hung on the rear
 half; prescribed strokes from rest at 80², one JSON line each with the heading turned by the evaluation's
 deadline (4 s) and the mean turn rate.
 
@@ -44,7 +43,7 @@ from open_loop_wave import turn_measures
 from swimkit.evaluate.assess import AssessSettings, measure, rollouts, window_steps
 from swimkit.gait.stroke_prior import limb_layout, stroke_actions
 from swimkit.simulate.simulation import SimSettings
-from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, load_swimmer,
+from swimkit.simulate.swimmer_config import (SwimmerConfigError, SwimmerSpec, config_path, load_swimmer,
                                              parse_swimmer, read_config_file)
 
 SPINE = "spine"
@@ -52,7 +51,7 @@ TAIL = "tail"
 BOTH = "both"          # the spine and a tail on the rear half, bent and flapped as one
 # The rigid body the study changes: four_legged as shipped until configs/swimmers/four_legged.yaml became
 # this study's spined, tailed body (--midline both --tail-length 0.35 --spine-limit 1.0).
-RIGID = Path(__file__).with_name("four_legged_rigid.yaml")
+RIGID = config_path("four_legged_rigid")
 BASE = "four_legged"
 
 

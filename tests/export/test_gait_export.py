@@ -26,8 +26,9 @@ def _meta(path):
     return {p.key: p.value for p in onnx.load(str(path)).metadata_props}
 
 
-def test_five_gait_policies_are_shipped():
-    assert {p.parent.name for p in SHIPPED} == {"four_link", "five_link", "goldfish", "alien", "four_legged"}
+def test_six_gait_policies_are_shipped():
+    assert {p.parent.name for p in SHIPPED} == {"four_link", "five_link", "goldfish", "alien", "four_legged",
+                                                "four_legged_rigid"}
 
 
 @pytest.mark.parametrize("profile", ["barracuda", "sentis"])

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import pytest
 
+from swimkit.simulate.swimmer_config import config_path
+
 ROOT = Path(__file__).resolve().parents[2]
 STUDY = ROOT / "studies" / "gait" / "open_loop_wave.py"
 
@@ -83,7 +85,7 @@ def test_a_skewed_stroke_rises_over_its_share_of_the_period():
 
 def test_scaled_limbs_are_longer_and_stronger_and_still_checked():
     study = _study()
-    rigid = str(STUDY.with_name("four_legged_rigid.yaml"))     # one root link: every other link is a limb's
+    rigid = str(config_path("four_legged_rigid"))     # one root link: every other link is a limb's
     base = study.scaled_limbs(rigid, 1.0, 1.0)
     big = study.scaled_limbs(rigid, 1.5, 2.0)
     assert [l.length for l in big.links[1:]] == pytest.approx([1.5 * l.length for l in base.links[1:]])

@@ -20,7 +20,7 @@ SWIMMERS = sorted(p.name for p in MODELS.iterdir() if (p / "gait_policy.pt").is_
 
 
 def test_every_thesis_swimmer_has_a_published_gait():
-    assert set(SWIMMERS) == {"four_link", "five_link", "goldfish", "alien", "four_legged"}
+    assert set(SWIMMERS) == {"four_link", "five_link", "goldfish", "alien", "four_legged", "four_legged_rigid"}
 
 
 @pytest.mark.parametrize("swimmer", SWIMMERS)

@@ -18,11 +18,11 @@ from swimkit.gait.options import ConfigError
 from swimkit.gait.train import build_learner, train
 from swimkit.gait.stroke_prior import limb_layout
 from swimkit.gait.warm_start import _action_names
-from swimkit.simulate.swimmer_config import load_swimmer
+from swimkit.simulate.swimmer_config import config_path, load_swimmer
 
 ROOT = Path(__file__).resolve().parents[2]
 STUDY = ROOT / "studies" / "gait" / "spine_turn.py"
-RIGID = STUDY.with_name("four_legged_rigid.yaml")      # the body the study changes
+RIGID = config_path("four_legged_rigid")      # the body the study changes
 
 
 def _study():

@@ -5,7 +5,6 @@ import math
 import subprocess
 import sys
 import textwrap
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,7 +15,7 @@ from swimkit.simulate import Simulation, SwimEnv, load_swimmer
 from swimkit.simulate.swimmer_config import MAX_LENGTH, MIN_LENGTH, parse_swimmer
 
 # four_legged as it was, rigid: its rest pose fits a 0.85 m window that its lowest joint limits leave
-RIGID = Path(__file__).resolve().parents[2] / "studies" / "gait" / "four_legged_rigid.yaml"
+RIGID = "four_legged_rigid"
 
 
 def _with_link(spec, i, **change):

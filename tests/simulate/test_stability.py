@@ -4,7 +4,7 @@ import pytest
 
 from swimkit.simulate import SimSettings, Simulation, stability
 
-SWIMMERS = ["five_link", "four_link", "goldfish", "alien", "four_legged"]
+SWIMMERS = ["five_link", "four_link", "goldfish", "alien", "four_legged", "four_legged_rigid"]
 
 
 @pytest.mark.parametrize("swimmer", SWIMMERS)

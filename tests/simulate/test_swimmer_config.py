@@ -7,7 +7,7 @@ import yaml
 from swimkit.simulate import SwimmerConfigError, available_swimmers, load_swimmer
 from swimkit.simulate.swimmer_config import parse_swimmer
 
-THESIS_SHAPES = {"four_link", "five_link", "goldfish", "alien", "four_legged"}
+THESIS_SHAPES = {"four_link", "five_link", "goldfish", "alien", "four_legged", "four_legged_rigid"}
 
 
 def test_all_thesis_shapes_ship_and_load():

@@ -1,7 +1,7 @@
-# four_legged as it was shipped until 2026-12-19, rigid-bodied: the body that studies/gait/spine_turn.py
-# splits by a spine and hangs a tail on (the shipped configs/swimmers/four_legged.yaml is its spined, tailed
-# body). Its best policy faced 3 / 4 / 4 of 16 goals within 4 s at slow / cruise / fast
-# (git show b5a8a3c:models/four_legged/gait_eval.md). Below: that config, renamed.
+# The thesis' four-legged body (Fig. 4.8), rigid: four_legged as it was shipped until 2026-12-19, and the
+# body that studies/gait/spine_turn.py splits by a spine and hangs a tail on (configs/swimmers/four_legged.yaml
+# is that spined, tailed body). Its best policy faced 3 / 4 / 4 of 16 goals within 4 s at slow / cruise /
+# fast (git show b5a8a3c:models/four_legged/gait_eval.md). Below: that config, renamed.
 # Four-legged swimmer (thesis Fig. 4.8): a body and four two-segment legs; it swims breaststroke.
 # The lower legs are mirrored left/right and move in sync front/back (the thesis' constraint that
 # gives the breaststroke); the hips are free, so the stroke can be asymmetric and the swimmer can
