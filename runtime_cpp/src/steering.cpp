@@ -254,10 +254,6 @@ float body_gap(const Bodies& b, int i, int j, float* pix, float* piy, float* pjx
   return found ? best : INFINITY;
 }
 
-// Body avoidance of a circle: a member heading away from it goes round on its goal's side while the
-// goal is no farther behind it than this (cosine of the angle off its heading: 120 degrees).
-constexpr float AVOID_GOAL_BESIDE = -0.5f;
-
 // How much a push on the body point (px, py) of member i counts: fully on its front, less toward the
 // tail (which follows the head's track: turning the head away swings the tail toward what pushed it).
 static inline float front_weight(const Bodies& b, int i, float px, float py) {
@@ -331,15 +327,14 @@ float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx,
     const float w = obstacle_weight(best, dist, clearance);
     const float fw = front_weight(b, i, qx, qy);
     // Out along the normal and along the tangent on the side of the way it wants to go while that way
-    // is ahead of it, or beside it as it heads away from the rock; else on the side it already heads
-    // to. By its heading alone, a swimmer meeting a rock head on goes round whichever side its stroke
-    // swung it to, and one pushed off a rock's flank turns on round it: either may leave its school
-    // round the far side. By the goal when the goal is behind it, members of a dense school mill
-    // (docs/results/2026-12-25-lane-points-beside-rocks.md, 2026-12-25-leaders-and-rock-flanks.md).
+    // is ahead of it (else the side it already heads to), so it goes around toward its goal: chosen by
+    // its heading alone, a swimmer meeting a rock head on goes round whichever side its stroke swung it
+    // to, and may leave its school round the far side; chosen by the goal while turning back, members
+    // of a dense school mill (docs/results/2026-12-25-lane-points-beside-rocks.md). Also by the goal as
+    // it heads away from a rock it was pushed off, a goal beside it: no fewer members lost over 16
+    // seeds (docs/results/2026-12-25-leaders-and-rock-flanks.md).
     float tx = -ny, ty = nx;
-    const float ahead = wx * fr[2] + wy * fr[3];
-    const bool goal = wx != 0.f || wy != 0.f;
-    const bool wants = ahead > 0.f || (goal && ahead > AVOID_GOAL_BESIDE && nx * fr[2] + ny * fr[3] > 0.f);
+    const bool wants = wx * fr[2] + wy * fr[3] > 0.f;
     if (tx * (wants ? wx : vx + fr[2]) + ty * (wants ? wy : vy + fr[3]) < 0.f) tx = -tx, ty = -ty;
     px += fw * w * (nx + tx);
     py += fw * w * (ny + ty);
@@ -975,11 +970,9 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
       dx = c * fr[2] - sn * fr[3];
       dy = sn * fr[2] + c * fr[3];
     }
-    // Hurrying (a body closing on its tail) and catching up (path following) do not add up; a leader
-    // easing off (path following) does not while a body closes on its tail.
+    // Hurrying (a body closing on its tail) and catching up (path following) do not add up.
     const float pace = target.pace ? target.pace[i] : 1.f;
-    const float speed = prm.speed * (1.f - 0.75f * crowd) *
-                        std::max(pace, hurry > 0.f ? 1.f + 0.3f * hurry * (1.f - crowd) : 0.f);
+    const float speed = prm.speed * (1.f - 0.75f * crowd) * std::max(pace, 1.f + 0.3f * hurry * (1.f - crowd));
     out[2 * i] = dx / m * speed;
     out[2 * i + 1] = dy / m * speed;
   }

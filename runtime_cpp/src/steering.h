@@ -107,10 +107,9 @@ void bodies_add(Bodies* b, const ControllerSpec& sp, const swk_pose2& root, cons
 // Body-aware obstacle avoidance of member i of `b` moving at (vx, vy), its body moved by (ox, oy) (a
 // prediction): adds the push away from (and along) every circle and half-plane closer than dist to the
 // body, a push on the rear of the body counting for less; along a circle it goes round on the side of
-// (wx, wy), the way it wants to go, while that is ahead of its heading, or within AVOID_GOAL_BESIDE of
-// it as the body heads away from the circle (else, or zero: the side its velocity and heading point
-// to). Returns how close an obstacle ahead is to touching (0: farther than clearance, 1: touching), for
-// slowing down.
+// (wx, wy), the way it wants to go, while that is ahead of its heading (else, or zero: the side its
+// velocity and heading point to). Returns how close an obstacle ahead is to touching (0: farther than
+// clearance, 1: touching), for slowing down.
 float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx, float vy, float wx, float wy, float dist,
                            float clearance, const Circle* circles, int nc, const HalfPlane* planes, int np, float* ax,
                            float* ay);

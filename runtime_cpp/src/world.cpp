@@ -343,21 +343,18 @@ static void follow_path(swk_world* w, School& sc, SteerTarget* target) {
     std::nth_element(sc.ranked.begin(), at, sc.ranked.end());
     return *at;
   };
-  // Ahead of whom a member eases off, in the same way: the school's front (upper quartile plus half the
-  // interquartile range), or its mean if that is ahead. A leader left to swim on at the school's pace
-  // draws away from a school slowed by a rock, and swims the loop alone; eased off from inside the front,
-  // a dense school's front holds back the whole school.
+  // The school's front, the same way (upper quartile plus half the interquartile range), or its mean if
+  // that is ahead: a member beyond it does not rejoin (below). Members ahead are not slowed: easing off
+  // a leader lost no fewer members over 16 seeds (docs/results/2026-12-25-leaders-and-rock-flanks.md).
   const float q1 = quantile(0.25f), q3 = quantile(0.75f), rear = q1 - 0.5f * (q3 - q1), front = q3 + 0.5f * (q3 - q1);
   const float to = std::max((float)mean, front);
   for (int i = 0; i < n; i++) {
     const Slot& s = w->slots[id_slot(sc.members[i])];
     const float L = std::max(w->groups[s.group].body_length, 1e-3f);
     const float from = std::min((float)mean, rear + CATCH_UP_REAR_BL * L);
-    const float lag = from - sc.progress[i], lead = sc.progress[i] - to;
+    const float lag = from - sc.progress[i];
     const float u = std::min(1.f, std::max(0.f, (lag - CATCH_UP_FROM_BL * L) / (CATCH_UP_FULL_BL * L)));
-    const float v = std::min(1.f, std::max(0.f, (lead - CATCH_UP_FROM_BL * L) / (CATCH_UP_FULL_BL * L)));
-    const float pace = (1.f + (f.catch_up - 1.f) * u) / (1.f + (f.catch_up - 1.f) * v);
-    sc.pace[i] = std::isfinite(pace) ? pace : 1.f;
+    sc.pace[i] = std::isfinite(u) ? 1.f + (f.catch_up - 1.f) * u : 1.f;
   }
   // A member strayed from the school (farther from its core, the median position of the members between
   // its progress quartiles, than twice the members' median distance from it plus REJOIN_BL body lengths)

@@ -183,8 +183,7 @@ constexpr double LOD_ENGAGED_HOLD_S = 1.0; // s a row runs every tick after its 
 constexpr float LOD_TURN_RAD = 0.35f;      // rad: asked to swim farther than this off its heading, a row runs every tick
 // Path following (swk_path_following): rocks are passed this many body lengths clear of the root; a
 // member this many body lengths behind the school's mean progress (or behind a point CATCH_UP_REAR_BL
-// ahead of its rear, when nearer the rear) starts to catch up, fully that many more on; one as far
-// ahead of the school's front (or of its mean, if that is ahead) eases off in the same way.
+// ahead of its rear, when nearer the rear) starts to catch up, fully that many more on.
 constexpr float PATH_DETOUR_BL = 0.35f;
 constexpr float CATCH_UP_FROM_BL = 1.f;
 constexpr float CATCH_UP_FULL_BL = 2.f;

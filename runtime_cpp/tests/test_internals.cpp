@@ -296,27 +296,6 @@ static void test_avoid_toward_goal() {
   CHECK(push_y(0.f, 0.f) > 0.f);                          // no goal: round the side it heads to
   CHECK(push_y(0.8f, -0.6f) < 0.f);                       // a goal ahead on the right: round the right
   CHECK(push_y(-0.8f, -0.6f) > 0.f);                      // a goal behind it: the side it heads to
-  // Heading away from a rock just behind its tail (pushed off it), a goal behind it: round toward the
-  // goal, not on round the rock the way it heads (a member lost from the demo school did that).
-  b.clear();
-  swk::bodies_add(&b, sp, swk_pose2{0.f, 0.f, -2.f}, ja, L);  // heading south-south-west
-  float tail_x = 0.f, tail_y = 0.f, back = -INFINITY;         // the capsule end farthest behind the root
-  for (size_t k = 0; k < b.caps.size(); k += 5)
-    for (int e = 0; e < 2; e++) {
-      const float x = b.caps[k + 2 * e], y = b.caps[k + 2 * e + 1], along = -(x * std::cos(-2.f) + y * std::sin(-2.f));
-      if (along > back) back = along, tail_x = x, tail_y = y;
-    }
-  const float nx = std::cos(-1.5f), ny = std::sin(-1.5f);     // rock to tail: 0.5 rad off the heading
-  const swk::Circle behind{tail_x - 0.3f * nx, tail_y - 0.3f * ny, 0.2f};
-  auto push_x = [&](float wx, float wy) {
-    float ax = 0.f, ay = 0.f;
-    swk::avoid_obstacles_body(b, 0, 0.f, 0.f, -0.12f, -0.27f, wx, wy, 1.f, 0.15f, &behind, 1, nullptr, 0, &ax, &ay);
-    return ax;
-  };
-  CHECK(push_x(1.f, 0.f) > 0.f);                          // a goal to the east: east
-  CHECK(push_x(-1.f, 0.f) < 0.f);                         // to the west: west
-  CHECK(push_x(0.f, 0.f) < 0.f);                          // no goal: the side it heads to (west)
-  CHECK(push_x(0.2f, 0.98f) < 0.f);                       // a goal far behind it: the side it heads to
 }
 
 // Contact resolution comes apart in a jam: six rows of bodies lying along a wall, each row pressed 2 cm

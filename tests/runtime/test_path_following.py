@@ -1,9 +1,9 @@
 """School path following through the binding (swk_path_following): the settings come with their
 defaults and checks, and on an L-shaped path a school that follows it from every member's own place
 turns the corner within its lane and stays by the second leg; a narrower lane keeps it closer. Catching
-up: a straggler behind a school closes on it and a leader far ahead of it waits, while a school strung
-out many body lengths along the path keeps its length (its rear half does not hurry into the front). A
-member alone, far beside the school, swims to it."""
+up: a straggler behind a school closes on it, while a school strung out many body lengths along the path
+keeps its length (its rear half does not hurry into the front). A member alone, far beside the school,
+swims to it."""
 import numpy as np
 import pytest
 
@@ -84,13 +84,6 @@ def test_a_straggler_catches_up(runtime, models):
     starts = school + [(-7.0, 0.3)]                     # one member about 6 body lengths behind
     gaps = [float(np.min(x[:-1]) - x[-1]) for x in (_along_path(runtime, models, starts, c, 10.0) for c in (1.3, 1.0))]
     assert gaps[0] < gaps[1] - 0.5, gaps                # it closed at least 0.5 m more when catching up
-
-
-def test_a_leader_waits(runtime, models):
-    school = [(-1.2 * (k % 3), 0.6 * (k // 3)) for k in range(6)]
-    starts = school + [(6.0, 0.3)]                      # one member about 6 body lengths ahead
-    gaps = [float(x[-1] - np.max(x[:-1])) for x in (_along_path(runtime, models, starts, c, 10.0) for c in (1.3, 1.0))]
-    assert gaps[0] < gaps[1] - 0.5, gaps                # the school closed at least 0.5 m more on it
 
 
 def test_a_member_alone_rejoins(runtime, models):

@@ -179,9 +179,8 @@ typedef struct swk_school_params {      /* every field finite and >= 0 */
  *     ones mill); what the turns do not prevent, contact resolution (`resolve`) moves apart.
  *   - Obstacles: the nearest point of the body within avoid_distance is pushed away, now and `lookahead`
  *     on, harder than any neighbour within `clearance`; an obstacle about to touch the front slows it.
- *     Round a circle it goes on the side of its goal or path point while that lies ahead of it, or
- *     within 120 degrees of its heading as it heads away from the circle (else on the side it heads
- *     to), so neither a rock met head on nor one it was pushed off sends it round the far side.
+ *     Round a circle it goes on the side of its goal or path point while that lies ahead of it (else on
+ *     the side it heads to), so a rock met head on does not send it round the far side.
  *   - The school: its goal or path point is steered for from the school's centre (one direction for
  *     all while it is farther than 2 neighbor_radius, so members do not funnel into one point), and that
  *     direction slides past obstacles by a disc the size of the school; alignment follows headings.
@@ -219,12 +218,14 @@ typedef struct swk_body_steering {
  *     length), to the side the path passes it, and kept two thirds of a body length off the walls;
  *     when a circle stands between the member and that point, it heads along the tangent past it, on
  *     the side it is already on.
+ *   - A member strayed from the school (farther from its core, the median position of the members
+ *     between the progress quartiles, than twice the members' median distance from it plus two body
+ *     lengths) and not ahead of the school heads for the core instead, until it is back within the
+ *     median distance plus a body length: its own place can be on the loop's far side.
  *   - catch_up: a member more than one body length behind the school's mean progress along the path is
  *     asked a higher speed, up to catch_up times the school's (reached three body lengths behind; in a
- *     school spread along the path, from two body lengths inside its rear rather than from the mean),
- *     and one more than a body length ahead of the school's front (upper quartile of progress plus half
- *     the interquartile range) a lower one, down to the school's / catch_up, unless a body closes on its
- *     tail. A controller with a speed range (swimkit.speed_range) is held to it.
+ *     school spread along the path, from two body lengths inside its rear rather than from the mean);
+ *     a controller with a speed range (swimkit.speed_range) is held to it.
  *   - enabled = 0: the school's centre walks the waypoints (it moves on within 2 neighbor_radius) and all
  *     members head the one way from the centre to it (the steering before path following). */
 typedef struct swk_path_following {
