@@ -145,8 +145,11 @@ struct ContactStats {
 // Contact resolution: rounds at most (it stops once a round moves no pair), and how far a round moves a
 // touching pair apart, in units of what would just part it (over-relaxation: 1.5 parts it and half as far
 // again, so a pack jammed against a solid comes apart in fewer rounds; with 16 plain rounds, five_link
-// DD's dense school kept overlaps in a third of its frames).
-enum { CONTACT_ITERATIONS = 64 };
+// DD's dense school kept overlaps in a third of its frames). A jam of three or more bodies, or a pair
+// touching from two sides (a head inside another's curl), can still touch after 64 rounds: five_link
+// DD's dense school crossed in up to 1.41 % of frames with 64, 0.59 % with 256
+// (docs/results/2026-12-25-contact-rounds.md).
+enum { CONTACT_ITERATIONS = 256 };
 constexpr float CONTACT_RELAX = 1.5f;
 constexpr float CONTACT_MARGIN = 3e-3f;  // m: resolved bodies are left this far apart
 // m: two bodies farther apart than this when a tick's steering runs are taken not to touch after it (a

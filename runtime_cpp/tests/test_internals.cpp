@@ -298,13 +298,14 @@ static void test_avoid_toward_goal() {
   CHECK(push_y(-0.8f, -0.6f) > 0.f);                      // a goal behind it: the side it heads to
 }
 
-// Contact resolution comes apart in a jam: six rows of bodies lying along a wall, each row pressed 2 cm
-// into the next and the first 1 cm into the wall (a school pushed against it by the ones behind), leave
-// no pair overlapping by more than 1 mm and no body in the wall.
-static void test_resolve_jam() {
+// Contact resolution comes apart in a jam: six (and fourteen) rows of bodies lying along a wall, each row
+// pressed 2 cm into the next and the first 1 cm into the wall (a school pushed against it by the ones
+// behind), leave no pair overlapping by more than 1 mm and no body in the wall. Fourteen rows still
+// overlapped 10 mm after 64 rounds (CONTACT_ITERATIONS before 256).
+static void resolve_jam_rows(int rows) {
   const swk::ControllerSpec sp = chain_spec("a,0,0,-0.4,0,0.08;b,0,0,-0.4,0,0.08;c,0,0,-0.3,0,0.08");
   const float L = swk::body_rest_length(sp), r = 0.08f;
-  const int rows = 6, per_row = 8, n = rows * per_row;
+  const int per_row = 8, n = rows * per_row;
   swk::Bodies b;
   b.clear();
   for (int i = 0; i < n; i++) {  // straight bodies heading +y, rows at x = r - 1 cm + k (2r - 2 cm)
@@ -323,6 +324,10 @@ static void test_resolve_jam() {
   for (size_t k = 0; k < b.caps.size(); k += 5) wall_worst = std::min(wall_worst, std::min(b.caps[k], b.caps[k + 2]) - b.caps[k + 4]);
   CHECK(worst > -1e-3f);
   CHECK(wall_worst > -1e-3f);
+}
+
+static void test_resolve_jam() {
+  for (const int rows : {6, 14}) resolve_jam_rows(rows);
 }
 
 // Designer trajectories: a route walked at a speed, in the root frame, resting on its last point.

@@ -196,7 +196,7 @@ typedef struct swk_body_steering {
                                             each tick: members whose bodies overlap are moved apart (each
                                             half the overlap, along the line between their nearest points)
                                             and a body inside an obstacle is moved out, obstacles last, round
-                                            after round while any pair still touches (at most 64), so
+                                            after round while any pair still touches (at most 256), so
                                             read-backs do not show bodies through each other (a pack jammed
                                             against a solid may keep overlaps of a few mm) or through a solid
                                             (a single swimmer: obstacles only, with avoidance on). It slides a
