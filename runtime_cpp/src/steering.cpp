@@ -330,9 +330,9 @@ float avoid_obstacles_body(const Bodies& b, int i, float ox, float oy, float vx,
     // is ahead of it (else the side it already heads to), so it goes around toward its goal: chosen by
     // its heading alone, a swimmer meeting a rock head on goes round whichever side its stroke swung it
     // to, and may leave its school round the far side; chosen by the goal while turning back, members
-    // of a dense school mill (docs/results/2026-12-25-lane-points-beside-rocks.md). Also by the goal as
-    // it heads away from a rock it was pushed off, a goal beside it: no fewer members lost over 16
-    // seeds (docs/results/2026-12-25-leaders-and-rock-flanks.md).
+    // of a dense school mill (docs/results/2026-12-25-lane-points-beside-rocks.md). Choosing by the goal
+    // also while heading away from a rock it was pushed off, the goal beside it, lost no fewer members
+    // over 16 seeds (docs/results/2026-12-25-leaders-and-rock-flanks.md).
     float tx = -ny, ty = nx;
     const bool wants = wx * fr[2] + wy * fr[3] > 0.f;
     if (tx * (wants ? wx : vx + fr[2]) + ty * (wants ? wy : vy + fr[3]) < 0.f) tx = -tx, ty = -ty;
