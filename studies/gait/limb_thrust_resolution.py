@@ -60,7 +60,6 @@ HELD_DENSITY = 1.0e6                   # kg/m², 1000 x water: a tether (beyond 
 SMOOTHING = 0.2
 
 
-
 def limb_links(spec: SwimmerSpec) -> set[str]:
     """Names of the links a limb is made of: the child of every joint whose limb side is not the midline."""
     side = limb_layout(spec)[2]

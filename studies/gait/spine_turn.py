@@ -1,5 +1,6 @@
-"""Would a spine turn four_legged round in time? Its rigid body (the shipped ``four_legged_rigid``) split in two at the middle, joined by a midline joint (the spine), the back legs hung on the rear
-half; prescribed strokes from rest at 80², one JSON line each with the heading turned by the evaluation's
+"""Would a spine turn four_legged round in time? Its rigid body (the shipped ``four_legged_rigid``) split
+in two at the middle, joined by a midline joint (the spine), the back legs hung on the rear half;
+prescribed strokes from rest at 80², one JSON line each with the heading turned by the evaluation's
 deadline (4 s) and the mean turn rate.
 
     .venv/bin/python studies/gait/spine_turn.py --legs-right-amp -1 0 --spine-bias -1 0 1 --spine-amp 0 1 \
@@ -35,7 +36,6 @@ the cruise speed and cost of transport as ``gait-eval`` measures them).
 import argparse
 import itertools
 import json
-from pathlib import Path
 
 import numpy as np
 from open_loop_wave import turn_measures
