@@ -861,8 +861,12 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     nx /= nm, ny /= nm;
     // The gap predicted tau ahead when it closes (members move at their velocities meanwhile).
     const float g = std::min(gap, gap + tau * (nx * rvx + ny * rvy));
-    if (engaged && (g < 2.f * bp.clearance || gap + te * (nx * rvx + ny * rvy) < S))
-      acc[ACC * (size_t)i + CLOSE] = acc[ACC * (size_t)j + CLOSE] = 1.f;  // both steered every tick
+    // Level of detail: a pair about to touch, or closing fast (by more than twice `clearance` over te) to
+    // within S, steers both every tick. Within S alone does not: a school's members keep about that far
+    // apart and their bodies' swing closes and opens each gap, so most of a big school would.
+    const float nrv = nx * rvx + ny * rvy;
+    const bool eng = g < 2.f * bp.clearance || (gap + te * nrv < S && -nrv * te > 2.f * bp.clearance);
+    if (engaged && eng) acc[ACC * (size_t)i + CLOSE] = acc[ACC * (size_t)j + CLOSE] = 1.f;  // both steered every tick
     if (!(g < S) || S <= 0.f) return;
     react(i, j, pix, piy, pjx, pjy, nx, ny, g, rvx, rvy);
     react(j, i, pjx, pjy, pix, piy, -nx, -ny, g, -rvx, -rvy);

@@ -1,7 +1,8 @@
 /* C tests of level of detail (swk_world_set_camera, swk_world_set_lod_bands): bad arguments and the
  * default bands; band assignment by distance from the camera, at once when a swimmer comes nearer, and
  * every tick without a camera or bands; read-backs of a far swimmer stay interpolated between ticks
- * and move as smoothly as at full rate; arrival and path events still fire for far swimmers. */
+ * and move as smoothly as at full rate; arrival and path events still fire for far swimmers; a school
+ * swimming abreast within its separation radius plays on. */
 #include "test_common.h"
 
 static swk_id add_at(swk_world* w, swk_controller* c, float x, float y, float heading) {
@@ -217,6 +218,44 @@ static void test_far_events(const char* name) {
   swk_controller_release(c);
 }
 
+/* Three school members abreast, heading the same way 1 m apart (their bodies within a separation radius
+   of 1 m, not closing fast), along a straight path: far from the camera they play on at divisor 8 most of the
+   time (a neighbour within separation_radius alone does not engage steering every tick, or every member
+   of a big school would run every tick), and their bodies never touch. */
+static void test_school_abreast(const char* name) {
+  swk_controller* c = load(name);
+  swk_world* w = NULL;
+  CHECK(swk_world_create(&w) == SWK_OK);
+  all_far(w);
+  swk_school_params p = swk_school_params_default();
+  swk_controller_info info;
+  CHECK(swk_controller_get_info(c, &info) == SWK_OK);
+  if (info.nominal_speed > 0.f) p.speed = info.nominal_speed;
+  p.separation_radius = 1.f;
+  swk_id school = 0, id[3];
+  CHECK(swk_school_create(w, &p, &school) == SWK_OK);
+  for (int k = 0; k < 3; k++) {
+    id[k] = add_at(w, c, 0.f, 1.f * (float)k, 0.f);
+    CHECK(swk_school_add_member(w, school, id[k]) == SWK_OK);
+  }
+  const float path[4] = {400.f, 1.f, 401.f, 1.f};
+  CHECK(swk_school_set_path(w, school, path, 2, 0) == SWK_OK);
+  int far = 0, total = 0;
+  for (int t = 0; t < 600; t++) {
+    CHECK(swk_world_step(w, 1.f / 30.f) == SWK_OK);
+    if (t < 150) continue; /* past a new swimmer's 1.5 s at full rate and the school's settling */
+    for (int k = 0; k < 3; k++) far += lod_of(w, id[k]) == 8, total++;
+  }
+  swk_contact_stats cs;
+  CHECK(swk_world_get_contact_stats(w, &cs) == SWK_OK);
+  printf("%s school abreast, far: %d of %d member-steps at divisor 8, %llu overlapping pairs resolved\n", name, far,
+         total, (unsigned long long)cs.member_pairs);
+  CHECK(far > total / 2);
+  CHECK(cs.member_pairs == 0);
+  swk_world_release(w);
+  swk_controller_release(c);
+}
+
 int main(int argc, char** argv) {
   test_init(argc, argv);
   test_arguments();
@@ -224,5 +263,7 @@ int main(int argc, char** argv) {
   test_interpolation();
   test_far_events("dd.onnx");
   test_far_events("mm.onnx");
+  test_school_abreast("dd.onnx");
+  test_school_abreast("mm.onnx");
   return test_finish();
 }

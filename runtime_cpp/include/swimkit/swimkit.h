@@ -266,7 +266,8 @@ typedef struct swk_world_stats {
  * Every tick, whatever its band: nearer than the first band (everywhere while no camera is set, or with
  * no bands); its first 1.5 s (and 1.5 s after a reset: the past it plays on from fills); while its
  * steering is engaged and 1 s after: a neighbour's body predicted within twice `clearance`
- * (swk_body_steering), or within separation_radius twice `lookahead` on; an obstacle within its avoid
+ * (swk_body_steering), or closing by more than that to within separation_radius twice `lookahead` on (a
+ * neighbour only within separation_radius does not engage: schools keep about that far apart); an obstacle within its avoid
  * distance; its goal or path point within 2 s of swimming at its speed (plus the arrival radius); or
  * asked to swim more than 0.35 rad off its heading (the play-back cannot turn it). So avoidance, turns and arrival
  * keep full-rate precision. Events keep their ticks: arrival, path and loop events are checked
