@@ -80,7 +80,7 @@ if(SWK_BUILD_TESTS)
     add_test(NAME runtime_${t} COMMAND ${t} "${SWK_MODELS_DIR}")
   endforeach()
   add_executable(test_internals tests/test_internals.cpp src/domain.cpp src/error.cpp src/steering.cpp
-                 src/metadata.cpp)
+                 src/metadata.cpp src/lod.cpp)
   target_include_directories(test_internals PRIVATE src include)
   # error.cpp asks for swk_status_string, which lives with the ABI; the test gives its own.
   target_compile_definitions(test_internals PRIVATE SWK_TEST_STATUS_STRING)

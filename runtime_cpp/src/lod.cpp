@@ -1,6 +1,7 @@
 // Level of detail for big worlds: which rows run their controller on a tick (bands by distance from the
 // camera, staggered so each tick runs an even share of a band), and how a row moves on between its
-// controller ticks (it plays on from the state of its own recent past most like its present one).
+// controller ticks (it plays on from the state of its own recent past most like its present one, its
+// joint angles fading from its own into the past's).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -13,6 +14,11 @@ constexpr double GAIT_RING_S = 1.5;     // s of its own past states a row keeps 
 constexpr double GAIT_MIN_LAG_S = 0.3;  // s: a match at least this far back (more than SWK_MAX_LOD_DIVISOR ticks)
 constexpr int GAIT_LAG_WINDOW = 3;      // ticks either side of the last match searched again
 constexpr int GAIT_RING_MAX = 96;       // ticks a row's ring keeps at most
+// s: the half-life over which a play-back's joint angles fade from the row's own (at the match) into the
+// ring entries'. A learned gait does not repeat exactly from beat to beat, so the best match is still
+// off by a few degrees per joint; taken at once, the body jumps 0.1-0.2 m in a tick (results/
+// 2026-12-25-lod-engagement.md).
+constexpr double GAIT_FADE_HALF_LIFE_S = 0.25;
 
 void lod_assign(const swk_world* w, Group& g) {
   const size_t n = g.ids.size();
@@ -75,7 +81,8 @@ void gait_remove_row(Group& g, size_t i, size_t last) {
 }
 
 void gait_init(Group& g, size_t i, const float* st, const float* rec) {
-  g.gait_lag[i] = g.gait_matched[i] = g.gait_age[i] = 0;
+  g.gait_lag[i] = g.gait_matched[i] = g.gait_age[i] = g.gait_since[i] = 0;
+  std::fill_n(&g.gait_offset[i * g.J], g.J, 0.f);
   for (int k = 0; k < g.ring; k++) {
     float* e = ring_entry(g, k, i);
     std::memcpy(e, st, g.S * sizeof(float));
@@ -118,11 +125,17 @@ void gait_continue(Group& g, size_t i) {
     }
     g.gait_lag[i] = (uint8_t)(lag > 0 ? lag : lo);
     g.gait_matched[i] = 1;
+    g.gait_since[i] = 0;
+    const float* then = ring_at(g, i, g.gait_lag[i]) + aq;
+    for (int j = 0; j < g.J; j++) g.gait_offset[i * g.J + j] = st[aq + j] - then[j];
   }
   // What followed it: the lag stays while the ring moves on, so the next ticks play on from there.
   const float* e = ring_at(g, i, g.gait_lag[i] - 1);
   std::memcpy(ns, e, g.S * sizeof(float));
   if (g.R) std::memcpy(&g.recurrent_out[i * g.R], e + g.S, g.R * sizeof(float));
+  if (g.gait_since[i] < 255) g.gait_since[i]++;
+  const float fade = (float)std::exp2(-g.gait_since[i] * g.tick_s / GAIT_FADE_HALF_LIFE_S);
+  for (int j = 0; j < g.J; j++) ns[sp.s_joint_angles + j] += fade * g.gait_offset[i * g.J + j];
 }
 
 }  // namespace swk

@@ -148,7 +148,9 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   row_reserve(g.trajectory, n + 1, g.T);
   row_reserve(g.desired, n + 1, 2);
   row_reserve(g.prev_joints, n + 1, g.J);
-  for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age}) row_reserve(*v, n + 1, 1);
+  for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age, &g.gait_since})
+    row_reserve(*v, n + 1, 1);
+  row_reserve(g.gait_offset, n + 1, g.J);
 
   Slot& s = w->slots[slot];
   s.group = (int)(&g - w->groups.data());
@@ -187,6 +189,8 @@ swk_id world_add_swimmer(swk_world* w, swk_controller* c, const swk_swimmer_desc
   g.gait_lag.push_back(0);
   g.gait_matched.push_back(0);
   g.gait_age.push_back(0);
+  g.gait_since.push_back(0);
+  g.gait_offset.insert(g.gait_offset.end(), g.J, 0.f);
   gait_add_row(g, n);
   gait_init(g, n, init.data(), rec);
   return id;
@@ -212,7 +216,9 @@ void world_remove_swimmer(swk_world* w, swk_id id) {
   history_remove_row(g, i, last);
   row_swap_remove(g.prev_joints, i, last, g.J);
   gait_remove_row(g, i, last);
-  for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age}) row_swap_remove(*v, i, last, 1);
+  for (auto* v : {&g.lod_div, &g.lod_active, &g.gait_lag, &g.gait_matched, &g.gait_age, &g.gait_since})
+    row_swap_remove(*v, i, last, 1);
+  row_swap_remove(g.gait_offset, i, last, g.J);
   if (i != last) {
     g.ids[i] = g.ids[last];
     g.pose[i] = g.pose[last];

@@ -60,6 +60,10 @@ struct Group {
   // memory rather than one entry every ring * (S + R) floats.
   std::vector<uint8_t> lod_div, lod_active, gait_lag, gait_matched;
   std::vector<uint8_t> gait_age;      // ticks its ring holds of its own motion (up to `ring`)
+  // [count][J]: its joint angles less the matched entry's at the play-back's match, faded into the
+  // play-back (GAIT_FADE_HALF_LIFE_S); and the ticks played back since that match.
+  std::vector<float> gait_offset;
+  std::vector<uint8_t> gait_since;
   std::vector<float> gait_ring;
   size_t ring_rows = 0;               // rows each tick of the ring has room for (grows by doubling)
   int ring = 0, gait_head = 0;
@@ -198,7 +202,8 @@ void lod_assign(const swk_world* w, Group& g);
 // Row i's state (and recurrent state) one tick on without its controller (into next_state and
 // recurrent_out): on the first such tick, the state
 // of its own last GAIT_RING_S most like its present one is found (its gait_lag); it then plays on from
-// there, one ring entry a tick, until its controller runs again.
+// there, one ring entry a tick, until its controller runs again, its joint angles starting from its own
+// and fading into the entries'.
 void gait_continue(Group& g, size_t i);
 // After a tick: row i's state and recurrent state into its ring (at gait_head); `ran`: its controller ran
 // (matches anew).

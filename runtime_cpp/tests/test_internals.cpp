@@ -1,4 +1,5 @@
-// Unit tests of the pieces behind the ABI: domain projection, steering, metadata parsing.
+// Unit tests of the pieces behind the ABI: domain projection, steering, metadata parsing, the level of
+// detail's play-back.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include "error.h"
 #include "metadata.h"
 #include "steering.h"
+#include "world.h"
 
 #ifdef SWK_TEST_STATUS_STRING
 extern "C" const char* swk_status_string(swk_status) { return "status"; }
@@ -330,6 +332,54 @@ static void test_resolve_jam() {
   for (const int rows : {6, 14}) resolve_jam_rows(rows);
 }
 
+// Level of detail's play-back (gait_continue) of a row whose ring holds a beat of two joints (1.5 Hz), and
+// whose present joint angles are 0.1 rad off that beat (a learned gait does not repeat exactly): the
+// played-back joints start from its own and the offset fades, halved every GAIT_FADE_HALF_LIFE_S
+// (0.25 s), over a band's longest run of play-back ticks, rather than jumping onto the ring's entries.
+static void test_gait_fade() {
+  swk_controller ctl;
+  ctl.spec.s_joint_angles = 0;
+  swk::Group g;
+  g.ctrl = &ctl;
+  g.S = g.J = 2;
+  g.tick_s = 1.0 / 30.0;
+  g.ring = swk::gait_ring_ticks(g.tick_s);
+  g.ids.assign(1, 1);
+  g.state.assign(2, 0.f);
+  g.next_state.assign(2, 0.f);
+  g.gait_lag.assign(1, 0);
+  g.gait_matched.assign(1, 0);
+  g.gait_age.assign(1, 0);
+  g.gait_since.assign(1, 0);
+  g.gait_offset.assign(2, 0.f);
+  const double w = 2.0 * M_PI * 1.5;
+  auto beat = [&](int t, int j) { return (float)(0.4 * std::sin(w * t * g.tick_s - 0.5 * j)); };
+  swk::gait_add_row(g, 0);
+  g.state = {beat(0, 0), beat(0, 1)};
+  swk::gait_init(g, 0, g.state.data(), nullptr);
+  int t = 0;
+  for (; t < g.ring; t++) {  // the ring fills with the beat, as ticks of the controller would
+    g.state = {beat(t, 0), beat(t, 1)};
+    g.gait_head = (g.gait_head + 1) % g.ring;
+    swk::gait_observe(g, 0, true);
+  }
+  const float off = 0.1f;  // the controller's last tick left the joints off the beat
+  g.state = {beat(t, 0) + off, beat(t, 1) + off};
+  g.gait_head = (g.gait_head + 1) % g.ring;
+  swk::gait_observe(g, 0, true);
+  float worst = 0.f;
+  for (int k = 1; k < SWK_MAX_LOD_DIVISOR; k++) {
+    swk::gait_continue(g, 0);
+    const float want = off * (float)std::exp2(-k * g.tick_s / 0.25);
+    for (int j = 0; j < 2; j++) worst = std::max(worst, std::fabs(g.next_state[j] - beat(t + k, j) - want));
+    std::swap(g.state, g.next_state);
+    g.gait_head = (g.gait_head + 1) % g.ring;
+    swk::gait_observe(g, 0, false);
+  }
+  std::printf("play-back of a beat 0.1 rad off: joints within %.4f rad of the beat plus the faded offset\n", worst);
+  CHECK(worst < 0.01f);
+}
+
 // Designer trajectories: a route walked at a speed, in the root frame, resting on its last point.
 static void test_route_trajectory() {
   const float times[3] = {0.5f, 1.5f, 3.f};
@@ -515,6 +565,7 @@ int main() {
   test_path_follow();
   test_avoid_toward_goal();
   test_metadata();
+  test_gait_fade();
   std::printf("%d passed, %d failed\n", g_passed, g_failed);
   return g_failed ? 1 : 0;
 }

@@ -262,7 +262,8 @@ typedef struct swk_world_stats {
  * tick only, the band's members spread evenly over the ticks; the farthest band it reaches applies.
  * Between its controller ticks it plays on from its own recent past: the state of its last 1.5 s most
  * like its present one is found, and the states that followed it are taken one a tick (velocities,
- * joints, recurrent state), so read-backs change every tick and are interpolated as without LOD.
+ * joints, recurrent state; the joint angles fade from its own into those, halved every 0.25 s, so the
+ * body does not jump), so read-backs change every tick and are interpolated as without LOD.
  * Every tick, whatever its band: nearer than the first band (everywhere while no camera is set, or with
  * no bands); its first 1.5 s (and 1.5 s after a reset: the past it plays on from fills); while its
  * steering is engaged and 1 s after: a neighbour's body predicted within twice `clearance`
