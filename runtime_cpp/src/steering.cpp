@@ -843,7 +843,9 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     const float far = ri + b.disc[3 * j + 2] + std::max(S + te * (si + s->speed[j]), CONTACT_GUARD);  // >= reach
     if (!(d2 < far * far)) return;
     const float rvx = vx - vel[2 * j], rvy = vy - vel[2 * j + 1];
-    const float closing = te * std::sqrt(rvx * rvx + rvy * rvy);
+    // Within te only a pair closing fast enough to engage (below) is measured: the others react within tau.
+    const float rv = std::sqrt(rvx * rvx + rvy * rvy);
+    const float closing = (te * rv > 2.f * bp.clearance ? te : tau) * rv;
     const float reach = ri + b.disc[3 * j + 2] + std::max(S + closing, CONTACT_GUARD);
     if (!(d2 < reach * reach)) return;
     const float cutoff = std::max(S + closing, CONTACT_GUARD);
