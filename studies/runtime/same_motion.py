@@ -5,7 +5,8 @@ Runs one world in a child process per library (``SWIMKIT_RUNTIME_LIB``): 60 swim
 and 2 and play-back take part), one swimmer removed half-way (a row and its past move); 10 s at 30 Hz.
 Then a school of 40 on a grid tighter than their length (body steering and contact resolution at
 their defaults), toward a goal past a rock and along a wall, 10 s. Prints one JSON line per world: the
-largest link difference over every step and swimmer, and whether the two runs are bit for bit equal.
+largest distance between a link origin's two positions over every step and swimmer (m), and whether
+the two runs are bit for bit equal (angles included).
 
     .venv/bin/python studies/runtime/same_motion.py /tmp/before/libswimkit.so build/runtime/libswimkit.so
 """
@@ -80,7 +81,8 @@ def main() -> None:
     for world, swimmers in (("solo", SWIMMERS), ("school", MEMBERS)):
         x, y = runs[0][world], runs[1][world]
         print(json.dumps({"model": a.model, "world": world, "steps": STEPS, "swimmers": swimmers,
-                          "max_link_diff_m": float(np.abs(x - y).max()), "bit_equal": bool((x == y).all())}))
+                          "max_link_diff_m": float(np.hypot(*(x - y)[..., :2].transpose(-1, *range(x.ndim - 1))).max()),
+                          "bit_equal": bool((x == y).all())}))
 
 
 if __name__ == "__main__":
