@@ -717,6 +717,7 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
                             uint8_t* engaged) {
   const float R = prm.neighbor_radius, R2 = R * R, S = prm.separation_radius, tau = bp.lookahead;
   const float te = engaged ? 2.f * tau : tau;  // level of detail: a pair predicted this far ahead engages
+  const float touch = 2.f * bp.clearance;      // a predicted gap this small (or a closing this fast) engages
   // Cells wide enough that any two bodies within S of each other (now or predicted) are in
   // neighbouring cells: the widest disc twice, S, and what both may close in the look-ahead.
   // Predictions move bodies along their headings at their forward speed: the head of an undulating
@@ -845,7 +846,7 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     const float rvx = vx - vel[2 * j], rvy = vy - vel[2 * j + 1];
     // Within te only a pair closing fast enough to engage (below) is measured: the others react within tau.
     const float rv = std::sqrt(rvx * rvx + rvy * rvy);
-    const float closing = (te * rv > 2.f * bp.clearance ? te : tau) * rv;
+    const float closing = (te * rv > touch ? te : tau) * rv;
     const float reach = ri + b.disc[3 * j + 2] + std::max(S + closing, CONTACT_GUARD);
     if (!(d2 < reach * reach)) return;
     const float cutoff = std::max(S + closing, CONTACT_GUARD);
@@ -867,7 +868,7 @@ static void steering_bodies(const swk_school_params& prm, const float* vel, int 
     // within S, steers both every tick. Within S alone does not: a school's members keep about that far
     // apart and their bodies' swing closes and opens each gap, so most of a big school would.
     const float nrv = nx * rvx + ny * rvy;
-    const bool eng = g < 2.f * bp.clearance || (gap + te * nrv < S && -nrv * te > 2.f * bp.clearance);
+    const bool eng = g < touch || (gap + te * nrv < S && -nrv * te > touch);
     if (engaged && eng) acc[ACC * (size_t)i + CLOSE] = acc[ACC * (size_t)j + CLOSE] = 1.f;  // both steered every tick
     if (!(g < S) || S <= 0.f) return;
     react(i, j, pix, piy, pjx, pjy, nx, ny, g, rvx, rvy);

@@ -4,7 +4,8 @@ Runs one world in a child process per library (``SWIMKIT_RUNTIME_LIB``): 60 swim
 3 m grid, each toward its own direction at 0.25 m/s, the camera at the grid's corner (so LOD bands 1
 and 2 and play-back take part), one swimmer removed half-way (a row and its past move); 10 s at 30 Hz.
 Then a school of 40 on a grid tighter than their length (body steering and contact resolution at
-their defaults), toward a goal past a rock and along a wall, 10 s. Prints one JSON line per world: the
+their defaults), toward a goal past a rock and along a wall, 10 s; and the same school with every
+member far from the camera (divisor 4). Prints one JSON line per world: the
 largest distance between a link origin's two positions over every step and swimmer (m), and whether
 the two runs are bit for bit equal (angles included).
 
@@ -24,8 +25,12 @@ STEPS, REMOVE_AT, SWIMMERS, KEPT = 300, 150, 60, 50
 MEMBERS, MEMBER_SPACING_M = 40, 0.8
 
 
-def run_school(c, runtime) -> np.ndarray:
+def run_school(c, runtime, lod: bool = False) -> np.ndarray:
+    """lod: every member far from the camera (divisor 4), so LOD's steering and play-back take part."""
     w = runtime.World()
+    if lod:
+        w.set_camera(-900.0, 0.0)
+        w.set_lod_bands([(1.0, 4)])
     w.add_circle(6.0, 0.3, 1.0)
     w.add_half_plane(0.0, 1.0, -3.5)
     school = w.create_school()
@@ -56,7 +61,7 @@ def run_world(model: str, out: str) -> None:
         if t == REMOVE_AT:
             w.remove_swimmer(fish.pop(5))
         links.append(np.stack([w.links(f) for f in fish[:KEPT]]))
-    np.savez(out, solo=np.array(links), school=run_school(c, runtime))
+    np.savez(out, solo=np.array(links), school=run_school(c, runtime), school_lod=run_school(c, runtime, lod=True))
 
 
 def main() -> None:
@@ -78,7 +83,7 @@ def main() -> None:
             subprocess.run([sys.executable, __file__, a.lib_a, a.lib_b, "--model", a.model, "--world-out", out],
                            env={**os.environ, "SWIMKIT_RUNTIME_LIB": lib}, check=True)
             runs.append(dict(np.load(out)))
-    for world, swimmers in (("solo", SWIMMERS), ("school", MEMBERS)):
+    for world, swimmers in (("solo", SWIMMERS), ("school", MEMBERS), ("school_lod", MEMBERS)):
         x, y = runs[0][world], runs[1][world]
         print(json.dumps({"model": a.model, "world": world, "steps": STEPS, "swimmers": swimmers,
                           "max_link_diff_m": float(np.hypot(*(x - y)[..., :2].transpose(-1, *range(x.ndim - 1))).max()),
