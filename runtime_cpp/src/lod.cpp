@@ -14,11 +14,6 @@ constexpr double GAIT_RING_S = 1.5;     // s of its own past states a row keeps 
 constexpr double GAIT_MIN_LAG_S = 0.3;  // s: a match at least this far back (more than SWK_MAX_LOD_DIVISOR ticks)
 constexpr int GAIT_LAG_WINDOW = 3;      // ticks either side of the last match searched again
 constexpr int GAIT_RING_MAX = 96;       // ticks a row's ring keeps at most
-// s: the half-life over which a play-back's joint angles fade from the row's own (at the match) into the
-// ring entries'. A learned gait does not repeat exactly from beat to beat, so the best match is still
-// off by a few degrees per joint; taken at once, the body jumps 0.1-0.2 m in a tick (results/
-// 2026-12-25-lod-engagement.md).
-constexpr double GAIT_FADE_HALF_LIFE_S = 0.25;
 
 void lod_assign(const swk_world* w, Group& g) {
   const size_t n = g.ids.size();

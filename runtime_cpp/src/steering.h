@@ -171,8 +171,9 @@ ContactStats contacts_resolve(Bodies& b, const Circle* circles, int nc, const Ha
 // by the root points. active (level of detail): [n] the members steered this tick, null for all; the
 // others' desired velocities are left as they were, and pairs of two of them are not measured.
 // engaged (may be null): [n] set for each steered member with an obstacle within avoid_distance or (by
-// bodies) a neighbour's body predicted within twice `clearance` `lookahead` on or closing by more than that
-// to within separation_radius twice `lookahead` on, (by root points) one close ahead;
+// bodies) a neighbour's body predicted within twice `clearance` one `lookahead` on, or closing by more
+// than twice `clearance` over two `lookahead`s to within separation_radius; (by root points) one close
+// ahead;
 // cleared for the others steered.
 void steering_compute(const swk_school_params& prm, const float* pos, const float* vel, int n,
                       const SteerTarget& target, const Circle* circles, int ncircles, const HalfPlane* planes,

@@ -185,6 +185,11 @@ void school_remove_member(swk_world* w, swk_id school, swk_id swimmer);
 constexpr float LOD_GOAL_NEAR_S = 2.f;     // s of swimming from its goal or path point: a row runs every tick
 constexpr double LOD_ENGAGED_HOLD_S = 1.0; // s a row runs every tick after its steering was last engaged
 constexpr float LOD_TURN_RAD = 0.35f;      // rad: asked to swim farther than this off its heading, a row runs every tick
+// s: the half-life over which a play-back's joint angles fade from the row's own (at the match) into the
+// ring entries' (lod.cpp). A learned gait does not repeat exactly from beat to beat, so the best match is
+// still off by a few degrees per joint; taken at once, the body jumps 0.1-0.2 m in a tick
+// (docs/results/2026-12-25-lod-engagement.md).
+constexpr double GAIT_FADE_HALF_LIFE_S = 0.25;
 // Path following (swk_path_following): rocks are passed this many body lengths clear of the root; a
 // member this many body lengths behind the school's mean progress (or behind a point CATCH_UP_REAR_BL
 // ahead of its rear, when nearer the rear) starts to catch up, fully that many more on.

@@ -334,8 +334,8 @@ static void test_resolve_jam() {
 
 // Level of detail's play-back (gait_continue) of a row whose ring holds a beat of two joints (1.5 Hz), and
 // whose present joint angles are 0.1 rad off that beat (a learned gait does not repeat exactly): the
-// played-back joints start from its own and the offset fades, halved every GAIT_FADE_HALF_LIFE_S
-// (0.25 s), over a band's longest run of play-back ticks, rather than jumping onto the ring's entries.
+// played-back joints start from its own and the offset fades, halved every GAIT_FADE_HALF_LIFE_S,
+// over a band's longest run of play-back ticks, rather than jumping onto the ring's entries.
 static void test_gait_fade() {
   swk_controller ctl;
   ctl.spec.s_joint_angles = 0;
@@ -370,7 +370,7 @@ static void test_gait_fade() {
   float worst = 0.f;
   for (int k = 1; k < SWK_MAX_LOD_DIVISOR; k++) {
     swk::gait_continue(g, 0);
-    const float want = off * (float)std::exp2(-k * g.tick_s / 0.25);
+    const float want = off * (float)std::exp2(-k * g.tick_s / swk::GAIT_FADE_HALF_LIFE_S);
     for (int j = 0; j < 2; j++) worst = std::max(worst, std::fabs(g.next_state[j] - beat(t + k, j) - want));
     std::swap(g.state, g.next_state);
     g.gait_head = (g.gait_head + 1) % g.ring;
