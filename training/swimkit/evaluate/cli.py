@@ -32,6 +32,7 @@ swimkit.limit_blas_threads()  # before anything imports numpy
 
 from . import model as evaluate_model  # noqa: E402
 from . import refresh  # noqa: E402
+from . import rejudge  # noqa: E402
 
 from swimkit.gait.cli import (RUN_OPTION_DESTS, Judges, add_run_options, config_from_args, reporting,  # noqa: E402
                               stderr_log)
@@ -236,6 +237,10 @@ def add_subcommands(subparsers: Any) -> None:
                                                      "again under today's definitions (the body's convergence)")
     refresh.add_arguments(r)
     r.set_defaults(func=refresh.main)
+    j = subparsers.add_parser("rejudge-cards", help="judge body cards again under today's targets from the metrics "
+                                                    "they hold (nothing runs again; JSON lines)")
+    rejudge.add_arguments(j)
+    j.set_defaults(func=rejudge.main)
     b = subparsers.add_parser("evaluate-best", help="print which of the files scores best by the body cards "
                                                     "beside them (<stem>_evaluation.json; make unity-plugin's default)")
     b.add_argument("models", nargs="+")

@@ -12,7 +12,8 @@ which asks for its axis within 15° of the goal over the last second as well as 
 stricter than the final heading alone). The shipped MM card's summary is computed again from its rows
 (``compare.resummarise``), so a count added since it was written is compared too. The two root-path
 cards must measure convergence on the same track (``converge_measured_on``; a shipped card from before
-it is refreshed by ``swimkit refresh-cards``). The two body cards must be judged on the same targets (``summary.target_set``).
+it is refreshed by ``swimkit refresh-cards``). The two body cards must be judged on the same targets (``summary.target_set``);
+the shipped body cards are judged again under today's rules from the metrics they hold (``rejudge.rejudge``).
 With no shipped file of its kind, a candidate is held to the swimmer's shipped file of the other kind
 (``OTHER_KIND``): it may miss no more body targets than that one, and must meet its own kind's
 ``FIRST_FILE`` root-path flags (an MM that leaves the designer path is no game's controller); with neither,
@@ -34,6 +35,7 @@ from swimkit.files import atomic_write_bytes
 
 from .compare import resummarise
 from .model import EvaluateSettings, evaluate_model
+from .rejudge import rejudge
 
 ROOT_PATH = {   # kind -> (counts that may not drop, flags that may not be lost, ratios that may not grow)
     "direct_distillation": (("speed_within_10pct", "converge_within_1p2x", "heading_error_below_15deg"),
@@ -148,9 +150,9 @@ def publish_staged(kind: str, stage: Path, dst: Path, card: dict[str, Any], teac
     else:
         shipped_root = shipped.get("evaluation")
     other_body = dst / f"{OTHER_KIND[kind]}_evaluation.json"
-    ok, why = decide(kind, body, card.get("evaluation", {}),
-                     json.loads(shipped_body.read_text())["summary"] if shipped_body.is_file() else None,
-                     shipped_root, json.loads(other_body.read_text())["summary"] if other_body.is_file() else None)
+    def judged(path: Path) -> Optional[dict[str, Any]]:   # a shipped body card under today's targets
+        return rejudge(json.loads(path.read_text()))["summary"] if path.is_file() else None
+    ok, why = decide(kind, body, card.get("evaluation", {}), judged(shipped_body), shipped_root, judged(other_body))
     card["publish"] = {"published": ok, "why": why, "body_summary": body, "staged_in": str(stage)}
     atomic_write_bytes(stage / f"{kind}.json", json.dumps(card, indent=1).encode())
     if ok:

@@ -12,7 +12,8 @@ targets (``TARGETS``) when
 
     sideslip_median     its median sideslip <= the teacher's + 5°
     sideslip_p90        its 90th percentile <= the teacher's + 10°
-    bend                its median persistent bend lies in the teacher's 5-95 % range
+    bend                its median persistent bend lies in the teacher's 5-95 % range or in that range
+                        reflected (``bend_met``)
     novelty             its poses' 99th-percentile novelty <= 1.5x the reference's own
     projection          the projection changed <= 5 % of its steps
     stroke              its stroke amplitude within 1.5x of the teacher's, either way
@@ -166,6 +167,16 @@ def limbs_met(ctrl: Optional[list[float]], ref: Optional[list[float]]) -> bool:
                for c, r in zip(ctrl, ref))
 
 
+def bend_met(median: Optional[float], p5: Optional[float], p95: Optional[float]) -> bool:
+    """A held bend against the teacher's 5-95 % range [p5, p95] or its reflection [-p95, -p5]: the body and
+    the fluid are left-right symmetric, so a teacher's one-sided bend is as valid to the other side
+    (goldfish's MM holds -0.167 rad at half the pace, where its teacher's range is [0.066, 0.288];
+    docs/results/2026-12-25-bend-reflected.md)."""
+    if median is None or p5 is None or p95 is None:
+        return False
+    return p5 <= median <= p95 or -p95 <= median <= -p5
+
+
 def scene_targets(ctrl: dict[str, Any], ref: dict[str, Any]) -> dict[str, bool]:
     """The per-scene targets (module docstring) of a controller's metrics against its teacher's; the
     ``LIMBED_ONLY`` ones only where the teacher's body has limbs."""
@@ -177,14 +188,20 @@ def scene_targets(ctrl: dict[str, Any], ref: dict[str, Any]) -> dict[str, bool]:
                               else ref["sideslip_deg_p50"] + SIDESLIP_MEDIAN_MARGIN_DEG),
         "sideslip_p90": le(ctrl["sideslip_deg_p90"], None if ref["sideslip_deg_p90"] is None
                            else ref["sideslip_deg_p90"] + SIDESLIP_P90_MARGIN_DEG),
-        "bend": (ctrl["bend_rad_median"] is not None and ref["bend_rad_p5"] is not None
-                 and ref["bend_rad_p5"] <= ctrl["bend_rad_median"] <= ref["bend_rad_p95"]),
+        "bend": bend_met(ctrl["bend_rad_median"], ref["bend_rad_p5"], ref["bend_rad_p95"]),
         "novelty": le(ctrl["novelty_p99_ratio"], NOVELTY_RATIO_MAX),
         "projection": le(ctrl["projection_share"], PROJECTION_SHARE_MAX),
         "stroke": (bool(ctrl.get("amplitude_m")) and bool(ref.get("amplitude_m"))
                    and 1.0 / STROKE_RATIO_MAX <= ctrl["amplitude_m"] / ref["amplitude_m"] <= STROKE_RATIO_MAX),
         **limbed,
     }
+
+
+def school_targets(mine: dict[str, Any], ref: dict[str, Any]) -> dict[str, bool]:
+    """The school scene's targets: ``scene_targets`` of the members' metrics against the teacher's
+    ``SCHOOL_REFERENCE`` scene, and the contacts ``mine`` holds (``body.school_contacts``)."""
+    return {**scene_targets(mine, ref), "no_obstacle": mine["inside_obstacle_frames"] == 0,
+            "crossings": mine["crossing_frames_share"] <= CROSSING_FRAMES_MAX}
 
 
 def _public(m: dict[str, Any]) -> dict[str, Any]:
@@ -263,10 +280,9 @@ def evaluate_model(model: str | Path, out: str | Path, teacher: Optional[str] = 
         contacts = school_contacts(rec, body, circles, planes)
         mine = scene_metrics(rec, body)
         mine.update(novelty.summary(pose_features(rec)[0]))
-        met = {**scene_targets(mine, card["scenes"][SCHOOL_REFERENCE]["teacher"]),
-               "no_obstacle": contacts["inside_obstacle_frames"] == 0,
-               "crossings": contacts["crossing_frames_share"] <= CROSSING_FRAMES_MAX}
-        entry = {"controller": {**_public(mine), **contacts}, "targets": met, "reference_scene": SCHOOL_REFERENCE}
+        mine.update(contacts)
+        met = school_targets(mine, card["scenes"][SCHOOL_REFERENCE]["teacher"])
+        entry = {"controller": _public(mine), "targets": met, "reference_scene": SCHOOL_REFERENCE}
         view = tuple(v * k for v in school_render.VIEW)
         if settings.strips:
             entry["film_strip"] = filmstrip.school_frames(
