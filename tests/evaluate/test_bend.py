@@ -9,7 +9,7 @@ import torch
 from torch import nn
 
 from swimkit import layouts as L
-from swimkit.closed_loop.bend import BEND_SCALE_RAD, bend_gap, straight_bend, straight_controls
+from swimkit.closed_loop.bend import BEND_SCALE_RAD, bend_gap, straight_bend, straight_controls, visited_bend
 from swimkit.closed_loop.dagger import ClosedLoopConfig, WindowMirror, train
 from swimkit.distil.direct import control_layout
 from swimkit.evaluate.body import Body
@@ -63,6 +63,43 @@ def test_the_gap_is_the_held_bend_over_its_scale_and_skips_the_start_up():
     with pytest.raises(ValueError, match="settling"):
         straight_bend(held, start, u, SPINE, steps=10, settle=10)
     assert float(bend_gap(held, start, u, ())) == 0.0
+
+
+class Echo(nn.Module):
+    """A controller whose next state is the state it is given (run free, it holds the last one fed)."""
+
+    def __init__(self):
+        super().__init__()
+        self.state_layout = LAY
+        self.w = nn.Parameter(torch.ones(()))
+
+    def zero_memory(self, batch: int):
+        return None
+
+    def step(self, state, control, memory):
+        return state * self.w, memory
+
+
+def test_free_runs_from_the_straight_runs_start_past_their_start_up_and_half_are_reflected():
+    T1, warmup = 400, 8
+    runs = torch.zeros(16, T1, LAY.total)
+    runs[:, :, LAY[L.JOINT_ANGLES].slice] = 1e-3 * torch.arange(T1, dtype=torch.float32)[None, :, None]
+    u = straight_controls(0.2, (0.1, 0.3))[:1].expand(16, -1)
+    rng = np.random.default_rng(0)
+    bends = visited_bend(Echo(), runs, u, SPINE, rng, warmup)
+    t = bends.detach().numpy() / 4e-3            # the visited step the free run held: t0 + warmup
+    settle, steps = 45, 120
+    assert np.allclose(t, np.round(t), atol=1e-3)
+    assert t.min() >= settle + 2 * warmup and t.max() <= T1 - (steps + 1)
+    mirror = WindowMirror(SPEC, LAY, control_layout(True))
+    signs = np.sign(visited_bend(Echo(), runs, u, SPINE, rng, warmup, mirror).detach().numpy())
+    assert (signs > 0).any() and (signs < 0).any()
+    with pytest.raises(ValueError, match="too short"):
+        visited_bend(Echo(), runs[:, :150], u, SPINE, rng, warmup)
+    both = bend_gap(Echo(), torch.zeros(LAY.total), u[:3], SPINE,     # 3 from the start (no bend) and 16 visited
+                    {"runs": runs, "controls": u, "rng": np.random.default_rng(7), "warmup": warmup})
+    alone = visited_bend(Echo(), runs, u, SPINE, np.random.default_rng(7), warmup)
+    assert float(both) == pytest.approx(float((alone / BEND_SCALE_RAD).pow(2).sum()) / 19, rel=1e-6)
 
 
 def test_descending_the_gap_straightens_a_held_bend():

@@ -1,23 +1,28 @@
 """The body's held bend straight ahead as a closed-loop loss (``closed-loop-dd --bend-weight``): a controller
-sent straight ahead from its start state must swim about a straight spine, not curled to one side.
+sent straight ahead must swim about a straight spine, not curled to one side.
 
-Takes a ``DirectDistillation``, its start state (the dataset's mean state made left-right symmetric: the
-runtime starts a swimmer from its domain's mean), the straight controls at the evaluation's speeds
-(``STRAIGHT_FACTORS`` of the pace; ``straight_controls``) and the spine's joints (``evaluate.body.Body``);
-hands on the gap: per speed, the spine's joint angles summed and averaged over a free run's steps after
-``BEND_SETTLE_S`` (the body card's persistent bend, over more than one stroke at half the pace), over
-``BEND_SCALE_RAD``, squared and averaged over the speeds.
+Takes a ``DirectDistillation``, the straight controls at the evaluation's speeds (``STRAIGHT_FACTORS`` of
+the pace; ``straight_controls``), the spine's joints (``evaluate.body.Body``) and where its free runs
+start: its start state (the dataset's mean state made left-right symmetric: the runtime starts a
+swimmer from its domain's mean; ``straight_bend``) and a random state of each of the iteration's
+straight runs in the runtime, after a warm-up on the states before it, half of them reflected
+(``visited_bend``). Hands on the gap: per free run, the spine's joint angles summed and averaged over
+its steps after ``BEND_SETTLE_S`` (the body card's persistent bend, over more than one stroke at half
+the pace), over ``BEND_SCALE_RAD``, squared and averaged over the runs.
 
 Why: the visited windows' losses (labels, the tie) act on windows of 48 steps from states the runtime
 visited, and half of every batch is reflected, so a bend the controller holds to either side is as likely
 in its data as its mirror image; the tied DDs still hold one straight ahead, five_link's −0.077 rad at
 half the pace and four_link's 0.053 rad at 1¼ (docs/results/2026-12-24-tied-dd-seeds.md). From a
-symmetric start and a straight command, a body that reflects its inputs correctly has no side to bend to,
-so the term asks for no bend at all; the teacher's own small one-sided bend is not asked for.
+symmetric start and a straight command a body that reflects its inputs correctly has no side to bend
+to, and from a bent state of its own straight run it must straighten; so the term asks for no held bend
+at all. Free runs from the start state alone (the first version) straightened the first 4 s but left
+five_link's runtime runs at half the pace bent by −0.075 rad after 2 s
+(docs/results/2026-12-25-bend-term.md).
 """
 from __future__ import annotations
 
-from typing import Optional, Sequence, Tuple
+from typing import Any, Optional, Sequence, Tuple
 
 import numpy as np
 import torch
@@ -27,6 +32,8 @@ from swimkit import layouts as L
 from swimkit.distil.direct import control_layout
 from swimkit.distil.export import CONTROL_RATE_HZ
 from swimkit.evaluate.scenes import STRAIGHT_FACTORS
+
+from .tie import free_run
 
 BEND_SECONDS = 4.0      # length of each free run from the start state
 BEND_SETTLE_S = 1.5     # steps before this are the start-up and not judged
@@ -63,8 +70,38 @@ def straight_bend(model: nn.Module, start: torch.Tensor, controls: torch.Tensor,
     return torch.stack(sums, 1).mean(1)
 
 
-def bend_gap(model: nn.Module, start: torch.Tensor, controls: torch.Tensor, spine_joints: Sequence[int]) -> torch.Tensor:
-    """Mean over ``controls``' rows of (``straight_bend`` / ``BEND_SCALE_RAD``)²; 0 (with a graph) without a spine joint."""
+def visited_bend(model: nn.Module, runs: torch.Tensor, controls: torch.Tensor, spine_joints: Sequence[int],
+                 rng: np.random.Generator, warmup: int, mirror: Optional[Any] = None,
+                 steps: int = int(round(BEND_SECONDS * CONTROL_RATE_HZ)),
+                 settle: int = int(round(BEND_SETTLE_S * CONTROL_RATE_HZ))) -> torch.Tensor:
+    """(R,) per straight run of ``runs`` (R, T+1, S: the states the runtime visited in the iteration's
+    straight runs, under ``controls`` (R, C)), the spine's summed angle averaged over steps ``settle``.. of a
+    free run of ``steps`` (``tie.free_run``) after ``warmup`` steps on its visited states from a random
+    step past the start-up; ``mirror`` (``dagger.WindowMirror``) reflects a random half of them."""
+    if not 0 <= settle < steps:
+        raise ValueError(f"bend: the settling steps ({settle}) must be fewer than the run's ({steps})")
+    R, T1 = runs.shape[:2]
+    length = warmup + steps + 1
+    first = settle + warmup   # the run's own start-up is not a state to start from
+    if T1 < first + length:
+        raise ValueError(f"bend: straight runs of {T1} states are too short for free runs of {length}")
+    t0 = rng.integers(first, T1 - length + 1, R)
+    states = torch.stack([runs[r, t:t + length] for r, t in enumerate(t0)])
+    u = controls[:, None].expand(R, length - 1, controls.shape[-1])
+    if mirror is not None:
+        states, u = mirror.apply(rng, states, u)
+    pred = free_run(model, states, u, warmup)[:, warmup + settle:]
+    return model.state_layout.get(pred, L.JOINT_ANGLES)[..., list(spine_joints)].sum(-1).mean(1)
+
+
+def bend_gap(model: nn.Module, start: torch.Tensor, controls: torch.Tensor, spine_joints: Sequence[int],
+             visited: Optional[dict] = None) -> torch.Tensor:
+    """Mean over the free runs of (held bend / ``BEND_SCALE_RAD``)²: ``straight_bend``'s from ``start`` under
+    each row of ``controls`` and, with ``visited`` (``visited_bend``'s arguments past the model), as many from
+    the iteration's straight runs; 0 (with a graph) without a spine joint."""
     if not spine_joints:
         return sum(p.sum() for p in model.parameters()) * 0.0
-    return (straight_bend(model, start, controls, spine_joints) / BEND_SCALE_RAD).pow(2).mean()
+    bends = [straight_bend(model, start, controls, spine_joints)]
+    if visited is not None:
+        bends.append(visited_bend(model, spine_joints=spine_joints, **visited))
+    return (torch.cat(bends) / BEND_SCALE_RAD).pow(2).mean()

@@ -30,8 +30,8 @@ more often where a run asks less than the pace. With ``tie_weight`` > 0 every op
 controller free from a batch of visited windows and holds its root's velocity to what its poses give
 (``tie.tie_loss``, f fitted on the dataset's training chains); with ``swing_weight`` > 0 the same free run
 is held to the recorded windows' limb swing (``swing.swing_gap``); with ``bend_weight`` > 0 the controller
-also runs free straight ahead from its start state at the evaluation's speeds and its held bend is
-penalised (``bend.bend_gap``). After the last iteration the final model is rolled out
+also runs free straight ahead at the evaluation's speeds, from its start state and from states of the
+iteration's straight runs, and its held bend is penalised (``bend.bend_gap``). After the last iteration the final model is rolled out
 once more and measured.
 """
 from __future__ import annotations
@@ -107,8 +107,8 @@ class ClosedLoopConfig:
     tie_weight: float = 0.0       # weight of the pose-root tie on free-running visited windows (tie.py; 0: none)
     swing_weight: float = 0.0     # weight of the limbs' swing on free-running visited windows against the recorded
                                   # windows' (swing.py; 0: none; a body without limbs has nothing to hold)
-    bend_weight: float = 0.0      # weight of the held bend of free runs straight ahead from the start state, at the
-                                  # evaluation's speeds (bend.py; 0: none)
+    bend_weight: float = 0.0      # weight of the held bend of free runs straight ahead at the evaluation's speeds,
+                                  # from the start state and from the straight runs' states (bend.py; 0: none)
     seed: int = 0
 
     def check(self) -> None:
@@ -452,6 +452,10 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                 row.update({"teacher_windows": visited.teacher_count, "teacher_s": round(time.perf_counter() - t0, 1)})
             if run.final(k, cfg.iterations, row):
                 break
+            if cfg.bend_weight > 0:   # this iteration's straight runs, one per row of bend_controls
+                straight = list(groups["straight"])
+                bend_visited = {"runs": torch.as_tensor(np.swapaxes(rec.states[:, straight], 0, 1), dtype=torch.float32),
+                                "controls": bend_controls, "rng": rng, "warmup": dd.warmup, "mirror": mirror}
             model.train()
             rec_loss = vis_loss = teach_loss = tie_sum = swing_sum = bend_sum = 0.0
             for _ in range(cfg.steps):
@@ -485,7 +489,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                         extra = extra + cfg.swing_weight * gap
                     extra.backward()
                 if cfg.bend_weight > 0:
-                    gap = bend_gap(model, bend_start, bend_controls, body.spine_joints)
+                    gap = bend_gap(model, bend_start, bend_controls, body.spine_joints, bend_visited)
                     bend_sum += float(gap.detach())
                     (cfg.bend_weight * gap).backward()
                 torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
