@@ -9,7 +9,8 @@ import torch
 from torch import nn
 
 from swimkit import layouts as L
-from swimkit.closed_loop.bend import BEND_SCALE_RAD, bend_gap, straight_bend, straight_controls, visited_bend
+from swimkit.closed_loop.bend import (BEND_SCALE_RAD, BEND_SETTLE_S, BEND_SECONDS, bend_gap, held_bend, straight_bend,
+                                     straight_controls, visited_bend)
 from swimkit.closed_loop.dagger import ClosedLoopConfig, WindowMirror, train
 from swimkit.distil.direct import control_layout
 from swimkit.evaluate.body import Body
@@ -58,8 +59,9 @@ def test_the_gap_is_the_held_bend_over_its_scale_and_skips_the_start_up():
     assert float(bend_gap(held, start, u, SPINE)) == pytest.approx((0.04 / BEND_SCALE_RAD) ** 2, rel=1e-5)
     assert float(bend_gap(Held([0.1, -0.1, 0.05, -0.05]), start, u, SPINE)) < 1e-10   # a wave about straight
     # a start-up curl within the settling steps is not judged; one that lasts past them is
-    assert float(bend_gap(Held([0.0] * 4, first=[0.3] * 4, kick=40), start, u, SPINE)) < 1e-10
-    assert float(bend_gap(Held([0.0] * 4, first=[0.3] * 4, kick=60), start, u, SPINE)) > 0.1
+    settle = int(round(BEND_SETTLE_S * 30))
+    assert float(bend_gap(Held([0.0] * 4, first=[0.3] * 4, kick=settle), start, u, SPINE)) < 1e-10
+    assert float(bend_gap(Held([0.0] * 4, first=[0.3] * 4, kick=settle + 60), start, u, SPINE)) > 0.1
     with pytest.raises(ValueError, match="settling"):
         straight_bend(held, start, u, SPINE, steps=10, settle=10)
     assert float(bend_gap(held, start, u, ())) == 0.0
@@ -88,18 +90,27 @@ def test_free_runs_from_the_straight_runs_start_past_their_start_up_and_half_are
     rng = np.random.default_rng(0)
     bends = visited_bend(Echo(), runs, u, SPINE, rng, warmup)
     t = bends.detach().numpy() / 4e-3            # the visited step the free run held: t0 + warmup
-    settle, steps = 45, 120
+    settle, steps = int(round(BEND_SETTLE_S * 30)), int(round(BEND_SECONDS * 30))
     assert np.allclose(t, np.round(t), atol=1e-3)
     assert t.min() >= settle + 2 * warmup and t.max() <= T1 - (steps + 1)
     mirror = WindowMirror(SPEC, LAY, control_layout(True))
     signs = np.sign(visited_bend(Echo(), runs, u, SPINE, rng, warmup, mirror).detach().numpy())
     assert (signs > 0).any() and (signs < 0).any()
     with pytest.raises(ValueError, match="too short"):
-        visited_bend(Echo(), runs[:, :150], u, SPINE, rng, warmup)
+        visited_bend(Echo(), runs[:, :200], u, SPINE, rng, warmup)
     both = bend_gap(Echo(), torch.zeros(LAY.total), u[:3], SPINE,     # 3 from the start (no bend) and 16 visited
                     {"runs": runs, "controls": u, "rng": np.random.default_rng(7), "warmup": warmup})
     alone = visited_bend(Echo(), runs, u, SPINE, np.random.default_rng(7), warmup)
     assert float(both) == pytest.approx(float((alone / BEND_SCALE_RAD).pow(2).sum()) / 19, rel=1e-6)
+
+
+def test_the_held_bend_is_blind_to_a_stroke_of_two_periods_and_sees_a_bias():
+    T = int(round((BEND_SECONDS - BEND_SETTLE_S) * 30))
+    t = torch.arange(T) / 30.0
+    stroke = torch.stack([0.8 * torch.sin(2 * np.pi * 0.44 * t + p) for p in np.linspace(0, 6, 12)])  # five_link at ½ pace
+    plain = stroke.mean(1).abs().max()
+    assert float(held_bend(stroke).abs().max()) < 0.03 * 0.8 < float(plain)   # the plain mean leaks several times more
+    assert torch.allclose(held_bend(stroke + 0.05), held_bend(stroke) + 0.05, atol=1e-6)
 
 
 def test_descending_the_gap_straightens_a_held_bend():
@@ -127,7 +138,9 @@ def test_the_start_state_made_symmetric_is_its_own_reflection():
 def test_closed_loop_dd_logs_the_bend(tiny):
     tmp, _ = tiny
     cfg = ClosedLoopConfig(base=str(tmp / "run"), out=str(tmp / "cl_bend"), iterations=1, steps=2, runs=1,
-                           seconds=6.0, startups=0, bend_weight=1.0)
+                           seconds=8.0, startups=0, bend_weight=1.0)
+    with pytest.raises(ValueError, match="--seconds: --bend-weight"):
+        train(ClosedLoopConfig(**{**cfg.__dict__, "seconds": 6.0}), progress=False)
     train(cfg, progress=False)
     rows = [json.loads(x) for x in (tmp / "cl_bend" / "iterations.jsonl").read_text().splitlines()]
     assert rows[0]["bend_gap"] > 0 and "bend_gap" not in rows[-1]

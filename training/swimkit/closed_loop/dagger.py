@@ -66,7 +66,7 @@ from swimkit.simulate.swimmer_config import load_swimmer
 
 from .labels import DatasetExpert, keep_for
 from .teacher_labels import teacher_windows
-from .bend import bend_gap, straight_controls
+from .bend import bend_gap, shortest_run_s, straight_controls
 from .swing import swing_gap
 from .tie import fit_pose_to_root, free_run, tie_gap
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
@@ -427,6 +427,9 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     every, slow_every = teacher_steps(cfg)
     tie = (fit_pose_to_root(ds, L.body_state_layout(spec), win.train_chains, seed=cfg.seed)
            if cfg.tie_weight > 0 else None)
+    if cfg.bend_weight > 0 and cfg.seconds < shortest_run_s(dd.warmup):
+        raise ValueError(f"--seconds: --bend-weight starts free runs in the straight runs, which need at least "
+                         f"{shortest_run_s(dd.warmup):.1f} s, got {cfg.seconds}")
     if cfg.bend_weight > 0:   # the runtime starts a swimmer from its domain's mean state
         bend_start = torch.as_tensor(ds.frames[DS.STATE].mean(0), dtype=torch.float32)
         if mirror is not None:
