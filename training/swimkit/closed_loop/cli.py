@@ -86,9 +86,6 @@ def add_subcommands(sub: Any) -> None:
     t.add_argument("--swing-weight", type=float, default=DEFAULTS.swing_weight,
                    help="weight of the limbs' swing on free-running visited windows against the recorded "
                         f"windows' (0: none; default {DEFAULTS.swing_weight})")
-    t.add_argument("--bend-weight", type=float, default=DEFAULTS.bend_weight,
-                   help="weight of the held bend of free runs straight ahead from the start state at the "
-                        f"evaluation's speeds (0: none; default {DEFAULTS.bend_weight})")
     t.set_defaults(func=_closed_loop_dd)
     t = _parser(sub, "closed-loop-mm", "distil-mm", "publish-mm")
     t.add_argument("--mirror", action="store_true",

@@ -29,9 +29,7 @@ batch of them (their own targets, weighted by ``teacher_weight``); ``teacher_slo
 more often where a run asks less than the pace. With ``tie_weight`` > 0 every optimiser step also runs the
 controller free from a batch of visited windows and holds its root's velocity to what its poses give
 (``tie.tie_loss``, f fitted on the dataset's training chains); with ``swing_weight`` > 0 the same free run
-is held to the recorded windows' limb swing (``swing.swing_gap``); with ``bend_weight`` > 0 the controller
-also runs free straight ahead at the evaluation's speeds, from its start state and from states of the
-iteration's straight runs, and its held bend is penalised (``bend.bend_gap``). After the last iteration the final model is rolled out
+is held to the recorded windows' limb swing (``swing.swing_gap``). After the last iteration the final model is rolled out
 once more and measured.
 """
 from __future__ import annotations
@@ -66,7 +64,6 @@ from swimkit.simulate.swimmer_config import load_swimmer
 
 from .labels import DatasetExpert, keep_for
 from .teacher_labels import teacher_windows
-from .bend import bend_gap, shortest_run_s, straight_controls
 from .swing import swing_gap
 from .tie import fit_pose_to_root, free_run, tie_gap
 from .run import CANDIDATE, LabelLog, RunState, read_base, run_exported
@@ -107,8 +104,6 @@ class ClosedLoopConfig:
     tie_weight: float = 0.0       # weight of the pose-root tie on free-running visited windows (tie.py; 0: none)
     swing_weight: float = 0.0     # weight of the limbs' swing on free-running visited windows against the recorded
                                   # windows' (swing.py; 0: none; a body without limbs has nothing to hold)
-    bend_weight: float = 0.0      # weight of the held bend of free runs straight ahead at the evaluation's speeds,
-                                  # from the start state and from the straight runs' states (bend.py; 0: none)
     seed: int = 0
 
     def check(self) -> None:
@@ -135,8 +130,6 @@ class ClosedLoopConfig:
             raise ValueError(f"--tie-weight: must be >= 0, got {self.tie_weight}")
         if not self.swing_weight >= 0:
             raise ValueError(f"--swing-weight: must be >= 0, got {self.swing_weight}")
-        if not self.bend_weight >= 0:
-            raise ValueError(f"--bend-weight: must be >= 0, got {self.bend_weight}")
         for name in ("control_weight", "visited_weight", "teacher_weight", "lr"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"--{name.replace('_', '-')}: must be > 0, got {getattr(self, name)}")
@@ -252,11 +245,6 @@ class WindowMirror:
         out = [torch.where(flip[:, None, None], x[..., i] * sc, x) for x, i, sc in
                ((states, si, ss), (controls, ci, cs), *(((labels, si, ss),) if labels is not None else ()))]
         return tuple(out)
-
-    def symmetric_state(self, state: torch.Tensor) -> torch.Tensor:
-        """The mean of ``state`` (..., S) and its reflection: a state with no side."""
-        index, scale = self.parts[0]
-        return 0.5 * (state + state[..., index] * scale)
 
 
 class Visited:
@@ -417,8 +405,7 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                         lambda d: Visited.from_dict(d, dd.window),
                         lambda c: {"root_half_life_s": c["half_life_s"], "mirror": False, "startups": 0,  # older runs
                                    "root_match_weight": 1.0, "replay_s": 0.0, "teacher_every_s": 0.0,
-                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, "tie_weight": 0.0, "swing_weight": 0.0,
-                                   "bend_weight": 0.0, **c})
+                                   "teacher_weight": 1.0, "teacher_slow_every_s": 0.0, "tie_weight": 0.0, "swing_weight": 0.0, **c})
     visited, rows, first = run.visited, run.rows, run.first
     run_meta = {**meta, "command": command or [], "base_command": meta.get("command", []), "closed_loop": config}
     atomic_write_bytes(out / "config.json", json.dumps(run_meta, indent=1).encode())
@@ -427,14 +414,6 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
     every, slow_every = teacher_steps(cfg)
     tie = (fit_pose_to_root(ds, L.body_state_layout(spec), win.train_chains, seed=cfg.seed)
            if cfg.tie_weight > 0 else None)
-    if cfg.bend_weight > 0 and cfg.seconds < shortest_run_s(dd.warmup):
-        raise ValueError(f"--seconds: --bend-weight starts free runs in the straight runs, which need at least "
-                         f"{shortest_run_s(dd.warmup):.1f} s, got {cfg.seconds}")
-    if cfg.bend_weight > 0:   # the runtime starts a swimmer from its domain's mean state
-        bend_start = torch.as_tensor(ds.frames[DS.STATE].mean(0), dtype=torch.float32)
-        if mirror is not None:
-            bend_start = mirror.symmetric_state(bend_start)
-        bend_controls = straight_controls(pace, ds.speed_range)
     with run.bar(cfg, f"closed loop {meta['swimmer']}", progress) as bar:
         for k in range(first, cfg.iterations + 1):
             scene, groups = training_scene(k, cfg, pace, ds.speed_range is not None)
@@ -455,12 +434,8 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                 row.update({"teacher_windows": visited.teacher_count, "teacher_s": round(time.perf_counter() - t0, 1)})
             if run.final(k, cfg.iterations, row):
                 break
-            if cfg.bend_weight > 0:   # this iteration's straight runs, one per row of bend_controls
-                straight = list(groups["straight"])
-                bend_visited = {"runs": torch.as_tensor(np.swapaxes(rec.states[:, straight], 0, 1), dtype=torch.float32),
-                                "controls": bend_controls, "rng": rng, "warmup": dd.warmup, "mirror": mirror}
             model.train()
-            rec_loss = vis_loss = teach_loss = tie_sum = swing_sum = bend_sum = 0.0
+            rec_loss = vis_loss = teach_loss = tie_sum = swing_sum = 0.0
             for _ in range(cfg.steps):
                 s, u = win.batch(rng, dd.batch)
                 vs, vu, vy = visited.batch(rng, n_vis)
@@ -491,10 +466,6 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                         swing_sum += float(gap.detach())
                         extra = extra + cfg.swing_weight * gap
                     extra.backward()
-                if cfg.bend_weight > 0:
-                    gap = bend_gap(model, bend_start, bend_controls, body.spine_joints, bend_visited)
-                    bend_sum += float(gap.detach())
-                    (cfg.bend_weight * gap).backward()
                 torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
                 opt.step()
                 bar.update(1)
@@ -504,8 +475,6 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                 row["tie_gap"] = round(tie_sum / cfg.steps, 5)
             if cfg.swing_weight > 0:
                 row["swing_gap"] = round(swing_sum / cfg.steps, 5)
-            if cfg.bend_weight > 0:
-                row["bend_gap"] = round(bend_sum / cfg.steps, 5)
             run.end_iteration(k, row, (rec_loss, vis_loss), cfg.steps, validation_errors(model, win), bar, model, opt,
                               rng, gen)
     model.eval()
