@@ -183,7 +183,7 @@ def test_two_iterations_fine_tune_a_controller_the_runtime_runs(tiny):
     for r in rows:
         assert r["label_distance_p90"] >= r["label_distance_p50"] >= 0
         assert r["root_gap_m_s_p90"] >= r["root_gap_m_s_p50"] >= 0
-        assert len(r["straight_bend_rad_median"]) == 1   # one straight run: the tiny DD takes no speed
+        assert list(r["straight_bend_rad_median"]) == ["1.0"]   # one straight run, at the pace: the tiny DD takes no speed
     base, tuned = load_model(tmp / "run"), load_model(tmp / "cl")
     assert any(not torch.equal(a, b) for a, b in zip(base.state_dict().values(), tuned.state_dict().values()))
     meta = json.loads((tmp / "cl" / "config.json").read_text())

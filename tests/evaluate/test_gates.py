@@ -1,19 +1,14 @@
 """The publishing gate: a candidate replaces the shipped file only when it meets every body target, or
 misses fewer while no worse on the root path; a refused one stays staged with the reason on its card."""
 import json
-import shutil
 
 from swimkit.evaluate.compare import resummarise
 from swimkit.evaluate.gates import decide, publish_staged, root_path_losses
-from swimkit.evaluate.model import LIMBED_ONLY, SCHOOL_TARGETS, EvaluateSettings
+from swimkit.evaluate.model import LIMBED_ONLY, SCHOOL_TARGETS
 
-from evaluate_helpers import REFERENCE_DD, ROOT, TEACHER
+from evaluate_helpers import DD_ROOT, FILES, MINI, ROOT, TEACHER, stage_candidate
 
 MODELS = ROOT / "models"
-
-DD_ROOT = {"speed_within_10pct": 12, "converge_within_1p2x": 10, "heading_error_below_15deg": 14,
-           "long_projection_ok": True}
-
 
 def body(missed):
     return {"targets_missed": missed}
@@ -115,21 +110,6 @@ def test_resummarise_gives_the_stored_summary_and_the_converged_count():
         assert {k: v for k, v in new.items() if k in old} == old, card
         mm = [r for r in c["evaluation_rows"] if r["row"] == "direction" and r["controller"] == "motion_matching"]
         assert new["motion_matching_converged"] == sum(r["converge_s"] is not None for r in mm), card
-
-
-def stage_candidate(tmp_path):
-    stage, dst = tmp_path / "run" / "publish", tmp_path / "models" / "five_link"
-    stage.mkdir(parents=True)
-    dst.mkdir(parents=True)
-    shutil.copy(REFERENCE_DD, stage / "direct_distillation.onnx")
-    shutil.copy(REFERENCE_DD.with_suffix(".domain"), stage / "dd.domain")   # the name its metadata gives
-    (stage / "direct_distillation_eval.png").write_bytes(b"png")
-    return stage, dst
-
-
-FILES = ("direct_distillation.onnx", "dd.domain", "direct_distillation.json",
-         "direct_distillation_eval.png")
-MINI = EvaluateSettings(grid=24, scene_seconds=3.0, school_seconds=3.0, school_members=2, strips=False)
 
 
 def test_publish_staged_moves_a_better_candidate_and_keeps_a_worse_one_staged(tmp_path, tiny):

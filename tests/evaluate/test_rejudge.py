@@ -3,16 +3,17 @@
 rewritten once, bad files are named, and the publishing gate compares a candidate with the shipped card
 judged again, not with the summary stored in it."""
 import json
-from pathlib import Path
+import subprocess
+import sys
 
 import pytest
-from test_gates import DD_ROOT, FILES, MINI, TEACHER, stage_candidate
+from evaluate_helpers import DD_ROOT, FILES, MINI, ROOT, TEACHER, stage_candidate
 
 from swimkit.evaluate.gates import publish_staged
 from swimkit.evaluate.model import bend_met, scene_targets
 from swimkit.evaluate.rejudge import changes, rejudge, rejudge_files
 
-MODELS = Path(__file__).resolve().parents[2] / "models"
+MODELS = ROOT / "models"
 GOLDFISH_MM = MODELS / "goldfish" / "motion_matching_evaluation.json"
 FIVE_LINK_DD = MODELS / "five_link" / "direct_distillation_evaluation.json"
 
@@ -44,11 +45,52 @@ def test_rejudging_reproduces_every_verdict_but_the_changed_rule():
     after = rejudge(before)
     assert changes(before, after) == ["straight_050: bend ✗->✓"]
     assert after["scenes"]["straight_050"]["targets"]["bend"] is True
-    missed = sum(not ok for e in after["scenes"].values() for ok in e.get("targets", {}).values())
-    assert after["summary"]["targets_missed"] == missed
+    assert after["summary"]["targets_missed"] == 5 and after["summary"]["passes"] is False   # the shipped count
     assert rejudge(after) == after                                   # judged again: nothing moves
     teacher_card = json.loads((MODELS / "goldfish" / "gait_policy_evaluation.json").read_text())
     assert rejudge(teacher_card) == teacher_card                     # no targets, nothing to judge
+
+
+def test_changes_name_added_and_removed_targets():
+    card = json.loads(GOLDFISH_MM.read_text())
+    fewer = json.loads(json.dumps(card))
+    del fewer["scenes"]["school"]["targets"]["limbs"]
+    assert changes(fewer, card) == [f"school: limbs added {'✓' if card['scenes']['school']['targets']['limbs'] else '✗'}"]
+    assert changes(card, fewer) == ["school: limbs removed"]
+    assert changes(card, card) == []
+
+
+def test_every_shipped_card_is_judged_under_todays_targets():
+    cards = sorted(MODELS.glob("*/*_evaluation.json"))
+    assert len(cards) >= 15
+    for path in cards:
+        card = json.loads(path.read_text())
+        assert rejudge(card) == card, f"{path}: judged under older targets (swimkit rejudge-cards)"
+
+
+def test_a_card_lacking_a_metric_is_refused_by_name():
+    card = json.loads(FIVE_LINK_DD.read_text())
+    del card["scenes"]["path"]["controller"]["amplitude_m"]
+    with pytest.raises(ValueError, match="'path'.*amplitude_m"):
+        rejudge(card)
+    del card["scenes"]["school"]["controller"]["crossing_frames_share"]
+    card["scenes"]["path"]["controller"]["amplitude_m"] = 0.1
+    with pytest.raises(ValueError, match="'school'.*crossing_frames_share"):
+        rejudge(card)
+
+
+def test_the_command_prints_a_line_per_card_and_names_a_bad_one(tmp_path):
+    path = tmp_path / "motion_matching_evaluation.json"
+    path.write_text(json.dumps(card_judged_before()))
+    r = subprocess.run([sys.executable, "-m", "swimkit.cli", "rejudge-cards", str(path)], capture_output=True,
+                       text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    line = json.loads(r.stdout.strip().splitlines()[-1])
+    assert line["card"] == str(path) and line["changed"] == ["straight_050: bend ✗->✓"]
+    (tmp_path / "bad.json").write_text("[")
+    r = subprocess.run([sys.executable, "-m", "swimkit.cli", "rejudge-cards", str(tmp_path / "bad.json")],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode != 0 and "rejudge-cards:" in r.stderr and "bad.json" in r.stderr
 
 
 def test_rejudge_files_rewrites_a_card_once_and_names_a_bad_one(tmp_path):
@@ -84,4 +126,12 @@ def test_the_gate_compares_with_the_shipped_card_judged_again(tmp_path, tiny):
     out = publish_staged("direct_distillation", stage, dst, {"evaluation": DD_ROOT}, str(TEACHER),
                          str(tiny[0] / "ds"), FILES, MINI)
     assert not out["publish"]["published"] and f"the shipped file {real}" in out["publish"]["why"]
+    # a shipped card the gate cannot judge again stops it before the candidate's evaluation, naming the card
+    del card["scenes"]["commands"]
+    (dst / "direct_distillation_evaluation.json").write_text(json.dumps(card))
+    stage, _ = stage_candidate(tmp_path / "again")
+    with pytest.raises(ValueError, match="direct_distillation_evaluation.json: the shipped body card"):
+        publish_staged("direct_distillation", stage, dst, {"evaluation": DD_ROOT}, str(TEACHER),
+                       str(tiny[0] / "ds"), FILES, MINI)
+    assert not (stage / "evaluation").exists()
     assert (stage / "direct_distillation.onnx").is_file()   # refused: it stays staged

@@ -172,7 +172,7 @@ def startup_runs(count: int, seconds: float, pace: float, takes_speed: bool, see
     """``count`` runs that start toward directions half a step between the evaluation's ``DIRECTIONS``
     (run j: the angle 2π (j + ½) / count), at its speed factors in turn (``STRAIGHT_FACTORS``), as the
     Fig 4.1 rows start from rest; after ``DIRECTION_SECONDS`` each goes on under a seeded command sequence."""
-    factors = STRAIGHT_FACTORS if takes_speed else (1.0,)
+    factors = straight_factors(takes_speed)
     runs = []
     for j in range(count):
         first = Command(0.0, "direction", (*unit(2 * math.pi * (j + 0.5) / count), factors[j % len(factors)] * pace))
@@ -181,10 +181,16 @@ def startup_runs(count: int, seconds: float, pace: float, takes_speed: bool, see
     return runs
 
 
+def straight_factors(takes_speed: bool) -> tuple[float, ...]:
+    """The factors of the pace the straight runs ask, in ``training_scene``'s order (the pace alone for a
+    controller without a speed input)."""
+    return STRAIGHT_FACTORS if takes_speed else (1.0,)
+
+
 def training_scene(iteration: int, cfg: ClosedLoopConfig, pace: float,
                    takes_speed: bool) -> tuple[Scene, Dict[str, range]]:
     """The runs of ``iteration`` and which of them are which: straight, start-ups, command sequences."""
-    factors = STRAIGHT_FACTORS if takes_speed else (1.0,)
+    factors = straight_factors(takes_speed)
     seed = TRAIN_SEED + 1000 * iteration
     groups = {"straight": [(Command(0.0, "direction", (1.0, 0.0, f * pace)),) for f in factors],
               "startups": startup_runs(cfg.startups, cfg.seconds, pace, takes_speed, seed + 500),
@@ -359,9 +365,11 @@ def rollout(model: torch.nn.Module, spec: Any, ds: DS.Dataset, scene: Scene, fol
 
 
 def measure(rec: Record, body: Body, groups: Dict[str, range], distances: np.ndarray,
-            root_gap: np.ndarray) -> Dict[str, Any]:
+            root_gap: np.ndarray, factors: tuple[float, ...] = ()) -> Dict[str, Any]:
     """What one iteration's rollouts show: sideslip and projection of each group of runs
-    (``training_scene``), how far the visited states were from the data, and how far the root's velocity was from the
+    (``training_scene``), each straight run's held bend keyed by its factor of the pace (``factors``:
+    ``straight_factors``, as the body card's straight scenes read it), how far the visited states were
+    from the data, and how far the root's velocity was from the
     one the data has with the nearest pose and command (``root_gap``, m/s: how loosely the root's motion
     is tied to what the body does)."""
     row: Dict[str, Any] = {}
@@ -370,8 +378,11 @@ def measure(rec: Record, body: Body, groups: Dict[str, range], distances: np.nda
             continue
         m = scene_metrics(rec, body, list(members))
         row.update({f"{name}_{k}": m[k] for k in ("sideslip_deg_p50", "sideslip_deg_p90", "projection_share")})
-    if groups.get("straight"):   # each straight run's held bend (speeds as training_scene orders them), as the body card reads it
-        row["straight_bend_rad_median"] = [scene_metrics(rec, body, [j])["bend_rad_median"] for j in groups["straight"]]
+    if factors:
+        if len(factors) != len(groups["straight"]):
+            raise ValueError(f"{len(factors)} factors for {len(groups['straight'])} straight runs")
+        row["straight_bend_rad_median"] = {str(f): scene_metrics(rec, body, [j])["bend_rad_median"]
+                                           for f, j in zip(factors, groups["straight"])}
     row.update({"label_distance_p50": round(float(np.median(distances)), 3),
                 "label_distance_p90": round(float(np.percentile(distances, 90)), 3),
                 "root_gap_m_s_p50": round(float(np.median(root_gap)), 4),
@@ -425,7 +436,8 @@ def train(cfg: ClosedLoopConfig, resume: bool = False, progress: bool = True,
                 labels, dist, i = expert.label(rec.states[:-1, m], controls[:-1, m], keep, replay_steps(cfg))
                 visited.add(rec.states[:, m], controls[:, m], np.concatenate([rec.states[:1, m], labels]))
                 log.add(rec.states[:-1, m], dist, i)
-            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, *log.arrays())}
+            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, *log.arrays(),
+                                                             straight_factors(ds.speed_range is not None))}
             if teacher is not None and k < cfg.iterations:
                 t0 = time.perf_counter()
                 visited.add_teacher(*teacher_set(teacher, rec, controls, dd, every, int(ds.manifest["settings"]["grid"]),

@@ -74,7 +74,7 @@ from swimkit.files import atomic_write_bytes
 from swimkit.simulate.swimmer_config import load_swimmer
 
 from .dagger import (ClosedLoopConfig, Visited, label_keep, match_weights, measure, replay_steps, slow_steps,
-                     teacher_starts, teacher_steps, training_scene, visited_controls)
+                     straight_factors, teacher_starts, teacher_steps, training_scene, visited_controls)
 from .labels import DatasetExpert, keep_for
 from .beat import beat_gap, fit_beat_table
 from .pace import pace_gap
@@ -372,7 +372,7 @@ def train(cfg: MMClosedLoopConfig, resume: bool = False, progress: bool = True,
                                                             mmc.window, every, int(ds.manifest["settings"]["grid"]),
                                                             str(ds.manifest["settings"]["hydro"]), slow_every))
                     t_teacher += time.perf_counter() - t0
-            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, *log.arrays())}
+            row: Dict[str, Any] = {"iteration": k, **measure(rec, body, groups, *log.arrays(), straight_factors(True))}
             if teacher is not None and learn:
                 row.update({"teacher_windows": visited.teacher_count, "teacher_s": round(t_teacher, 1)})
             if run.final(k, cfg.iterations, row):

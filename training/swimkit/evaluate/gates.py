@@ -130,6 +130,17 @@ def decide(kind: str, new_body: dict[str, Any], new_root: dict[str, Any],
     return True, f"misses fewer body targets ({missed} < {before}) and is no worse on the root path"
 
 
+def judged_summary(path: Path) -> Optional[dict[str, Any]]:
+    """The summary of the body card at ``path`` judged again under today's targets (``rejudge.rejudge``);
+    None without the file; a card that cannot be judged again is refused, naming it."""
+    if not path.is_file():
+        return None
+    try:
+        return rejudge(json.loads(path.read_text()))["summary"]
+    except (ValueError, KeyError, json.JSONDecodeError) as e:
+        raise ValueError(f"{path}: the shipped body card cannot be judged again ({e})") from None
+
+
 def publish_staged(kind: str, stage: Path, dst: Path, card: dict[str, Any], teacher: str, dataset: str,
                    files: Sequence[str], settings: EvaluateSettings = EvaluateSettings()) -> dict[str, Any]:
     """Judge a candidate exported into ``stage`` (its ``files``: ONNX, sidecar, card, figure) by its body
@@ -137,10 +148,14 @@ def publish_staged(kind: str, stage: Path, dst: Path, card: dict[str, Any], teac
     shipped file in ``dst``; publish means moving the files into ``dst`` with the body card beside them
     (``<kind>_evaluation.json``). The card records the decision (``publish``) either way; a refused
     candidate stays in ``stage``."""
+    # the shipped body cards, judged before the minutes of the candidate's evaluation; the other kind's is
+    # read only without one of this kind
+    shipped_body = dst / f"{kind}_evaluation.json"
+    shipped_summary = judged_summary(shipped_body)
+    other_summary = judged_summary(dst / f"{OTHER_KIND[kind]}_evaluation.json") if shipped_summary is None else None
     rows = list(evaluate_model(stage / f"{kind}.onnx", stage / "evaluation", teacher=teacher, dataset=dataset,
                                settings=settings))
     body = rows[-1]["summary"]
-    shipped_body = dst / f"{kind}_evaluation.json"
     shipped_card = dst / f"{kind}.json"
     shipped = json.loads(shipped_card.read_text()) if shipped_card.is_file() else None
     if shipped is None:
@@ -149,10 +164,7 @@ def publish_staged(kind: str, stage: Path, dst: Path, card: dict[str, Any], teac
         shipped_root = resummarise(shipped)
     else:
         shipped_root = shipped.get("evaluation")
-    other_body = dst / f"{OTHER_KIND[kind]}_evaluation.json"
-    def judged(path: Path) -> Optional[dict[str, Any]]:   # a shipped body card under today's targets
-        return rejudge(json.loads(path.read_text()))["summary"] if path.is_file() else None
-    ok, why = decide(kind, body, card.get("evaluation", {}), judged(shipped_body), shipped_root, judged(other_body))
+    ok, why = decide(kind, body, card.get("evaluation", {}), shipped_summary, shipped_root, other_summary)
     card["publish"] = {"published": ok, "why": why, "body_summary": body, "staged_in": str(stage)}
     atomic_write_bytes(stage / f"{kind}.json", json.dumps(card, indent=1).encode())
     if ok:

@@ -20,6 +20,18 @@ from swimkit.files import atomic_write_bytes
 
 from .model import SCHOOL_REFERENCE, school_targets, scene_targets, summarise
 
+# the metrics the targets read (model.scene_targets / school_targets): a card without one cannot be judged
+CONTROLLER_METRICS = ("sideslip_deg_p50", "sideslip_deg_p90", "bend_rad_median", "novelty_p99_ratio",
+                      "projection_share", "amplitude_m")
+TEACHER_METRICS = ("sideslip_deg_p50", "sideslip_deg_p90", "bend_rad_p5", "bend_rad_p95", "amplitude_m")
+SCHOOL_METRICS = ("inside_obstacle_frames", "crossing_frames_share")
+
+
+def _need(metrics: Dict[str, Any], names: tuple, scene: str, side: str) -> None:
+    missing = [k for k in names if k not in metrics]
+    if missing:
+        raise ValueError(f"scene {scene!r}: the {side}'s metrics lack {', '.join(missing)}; evaluate the file again")
+
 
 def rejudge(card: Dict[str, Any]) -> Dict[str, Any]:
     """A copy of a controller's body ``card`` with its scenes' targets and summary judged again; a teacher's
@@ -29,12 +41,16 @@ def rejudge(card: Dict[str, Any]) -> Dict[str, Any]:
     for name, entry in scenes.items():
         if "targets" not in entry:
             continue
+        _need(entry.get("controller", {}), CONTROLLER_METRICS, name, "controller")
         if "teacher" in entry:
+            _need(entry["teacher"], TEACHER_METRICS, name, "teacher")
             entry["targets"] = scene_targets(entry["controller"], entry["teacher"])
         else:
             ref = entry.get("reference_scene", SCHOOL_REFERENCE)
             if ref not in scenes or "teacher" not in scenes[ref]:
                 raise ValueError(f"scene {name!r} is judged against {ref!r}, which the card does not hold")
+            _need(scenes[ref]["teacher"], TEACHER_METRICS, ref, "teacher")
+            _need(entry["controller"], SCHOOL_METRICS, name, "controller")
             entry["targets"] = school_targets(entry["controller"], scenes[ref]["teacher"])
     if any("targets" in e for e in scenes.values()):
         out["summary"] = summarise(out)
@@ -42,13 +58,20 @@ def rejudge(card: Dict[str, Any]) -> Dict[str, Any]:
 
 
 def changes(before: Dict[str, Any], after: Dict[str, Any]) -> List[str]:
-    """``scene: target ✓->✗`` for each verdict that differs between two cards of one file."""
+    """``scene: target ✓->✗`` for each verdict that differs between two cards of one file; a target only
+    one of them judges reads ``scene: target added ✓`` or ``scene: target removed``."""
+    mark = {True: "✓", False: "✗"}
     out = []
-    for name, entry in after.get("scenes", {}).items():
-        old = before["scenes"].get(name, {}).get("targets", {})
-        for k, ok in entry.get("targets", {}).items():
-            if old.get(k) is not ok:
-                out.append(f"{name}: {k} {'✓' if old.get(k) else '✗'}->{'✓' if ok else '✗'}")
+    was, now = before.get("scenes", {}), after.get("scenes", {})
+    for name in list(now) + [n for n in was if n not in now]:
+        old, new = was.get(name, {}).get("targets", {}), now.get(name, {}).get("targets", {})
+        for k in list(new) + [k for k in old if k not in new]:
+            if k not in old:
+                out.append(f"{name}: {k} added {mark[bool(new[k])]}")
+            elif k not in new:
+                out.append(f"{name}: {k} removed")
+            elif old[k] != new[k]:
+                out.append(f"{name}: {k} {mark[bool(old[k])]}->{mark[bool(new[k])]}")
     return out
 
 
